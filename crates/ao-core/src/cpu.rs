@@ -1,0 +1,348 @@
+//! CPU reference of the Alchemy estimator and the cross-bilateral filter, in f64.
+//!
+//! The maths is `shaders/ao_estimate.wgsl` and `shaders/ao_filter.wgsl` restated: the same estimator
+//! (McGuire et al. 2011, "Equation" slide), the same sample pattern ([`crate::pattern`]) and the same choice of
+//! sample pixel. Only the pixel choice and the quantities it depends on (r_px, the LOD band) are computed in
+//! f32, in the shader's order of operations, so that GPU and CPU read the same pixels and can be compared
+//! pixel for pixel; everything summed is f64.
+
+use crate::pattern::{pattern_table, sample_pixel};
+use crate::{AoError, AoParams, Projection};
+
+/// A G-buffer on the CPU: linear depth (positive distance along -z; <= 0 or non-finite: no geometry) and
+/// view-space normals, row-major, at the full (guard-banded) size.
+#[derive(Clone, Debug)]
+pub struct GBuffer {
+    pub width: u32,
+    pub height: u32,
+    pub depth: Vec<f32>,
+    /// Stored as the GPU's `Rgba16Float` normal target holds them (each component rounded to binary16), so
+    /// that both sides see the same normal.
+    pub normal: Vec<[f32; 3]>,
+}
+
+impl GBuffer {
+    /// Builds a G-buffer; normals are rounded to binary16 as the GPU's normal texture would store them.
+    pub fn new(width: u32, height: u32, depth: Vec<f32>, normal: Vec<[f32; 3]>) -> Result<Self, AoError> {
+        let count = width as usize * height as usize;
+        if depth.len() != count || normal.len() != count {
+            return Err(AoError::Size(format!(
+                "G-buffer of {width}x{height} needs {count} depths and normals, got {} and {}",
+                depth.len(),
+                normal.len()
+            )));
+        }
+        let normal = normal
+            .into_iter()
+            .map(|n| n.map(|c| half::f16::from_f32(c).to_f32()))
+            .collect();
+        Ok(Self { width, height, depth, normal })
+    }
+
+    fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+
+    /// The AO image size for a guard band of `guard_band_px`.
+    pub fn out_size(&self, guard_band_px: u32) -> Result<[u32; 2], AoError> {
+        let w = self.width.checked_sub(2 * guard_band_px).filter(|w| *w > 0);
+        let h = self.height.checked_sub(2 * guard_band_px).filter(|h| *h > 0);
+        match (w, h) {
+            (Some(w), Some(h)) => Ok([w, h]),
+            _ => Err(AoError::Size(format!(
+                "a {}x{} G-buffer leaves no pixels inside a guard band of {guard_band_px} px",
+                self.width, self.height
+            ))),
+        }
+    }
+}
+
+/// A single-channel AO image (1 = open, 0 = fully obscured), row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AoImage {
+    pub width: u32,
+    pub height: u32,
+    pub values: Vec<f64>,
+}
+
+impl AoImage {
+    pub fn get(&self, x: u32, y: u32) -> f64 {
+        self.values[y as usize * self.width as usize + x as usize]
+    }
+}
+
+fn is_geometry(depth: f32) -> bool {
+    depth > 0.0 && depth < 3.0e38
+}
+
+fn view_position(projection: &Projection, x: i32, y: i32, depth: f64) -> [f64; 3] {
+    let px = (f64::from(x) + 0.5 - f64::from(projection.center_px[0])) / f64::from(projection.focal_px[0]);
+    let py = (f64::from(y) + 0.5 - f64::from(projection.center_px[1])) / f64::from(projection.focal_px[1]);
+    [px * depth, -py * depth, -depth]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The raw obscurance estimate for every pixel inside the guard band.
+pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> Result<AoImage, AoError> {
+    params.validate()?;
+    let [out_w, out_h] = gbuffer.out_size(params.guard_band_px)?;
+    let table = pattern_table();
+    let precision = params.depth_precision;
+    let guard = params.guard_band_px;
+    let radius_focal = params.radius * projection.focal_px[1];
+    let radius_sq = f64::from(params.radius) * f64::from(params.radius);
+    let mut values = Vec::with_capacity(out_w as usize * out_h as usize);
+    for oy in 0..out_h {
+        for ox in 0..out_w {
+            let (gx, gy) = (ox + guard, oy + guard);
+            let i = gbuffer.index(gx, gy);
+            let depth = precision.quantize(gbuffer.depth[i]);
+            let n = gbuffer.normal[i].map(f64::from);
+            let n_len_sq = dot(n, n);
+            let samples = params.samples_at_depth(depth);
+            if !is_geometry(depth) || !(n_len_sq > 1e-12 && n_len_sq < 1e30) || samples == 0 {
+                values.push(1.0);
+                continue;
+            }
+            let n = n.map(|c| c / n_len_sq.sqrt());
+            let radius_px = (radius_focal * (1.0 / depth)).min(params.max_radius_px);
+            let c = view_position(projection, gx as i32, gy as i32, f64::from(depth));
+            let bias_depth = f64::from(params.bias) * f64::from(depth);
+            let mut sum = 0.0;
+            for s in 0..samples {
+                let [qx, qy] = sample_pixel(&table, [gx, gy], radius_px, samples, s);
+                if qx < 0 || qy < 0 || qx >= gbuffer.width as i32 || qy >= gbuffer.height as i32 {
+                    continue;
+                }
+                let q_depth = precision.quantize(gbuffer.depth[gbuffer.index(qx as u32, qy as u32)]);
+                if !is_geometry(q_depth) {
+                    continue;
+                }
+                let q = view_position(projection, qx, qy, f64::from(q_depth));
+                let v = [q[0] - c[0], q[1] - c[1], q[2] - c[2]];
+                let vv = dot(v, v);
+                if vv > radius_sq {
+                    continue;
+                }
+                sum += (dot(v, n) - bias_depth).max(0.0) / (vv + f64::from(params.epsilon));
+            }
+            let open = (1.0 - 2.0 * f64::from(params.sigma) / f64::from(samples) * sum).max(0.0);
+            values.push(open.powf(f64::from(params.contrast)));
+        }
+    }
+    Ok(AoImage { width: out_w, height: out_h, values })
+}
+
+/// Which way a 1-D filter pass runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    Horizontal,
+    Vertical,
+}
+
+/// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band).
+pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axis) -> AoImage {
+    let radius = params.filter_radius() as i32;
+    let sigma = f64::from(params.filter_sigma_px());
+    let sharpness = f64::from(params.filter_depth_sharpness);
+    let guard = params.guard_band_px;
+    let precision = params.depth_precision;
+    let depth_at = |x: i32, y: i32| precision.quantize(gbuffer.depth[gbuffer.index(x as u32 + guard, y as u32 + guard)]);
+    let (dx, dy) = match axis {
+        Axis::Horizontal => (1, 0),
+        Axis::Vertical => (0, 1),
+    };
+    let mut values = Vec::with_capacity(ao.values.len());
+    for y in 0..ao.height as i32 {
+        for x in 0..ao.width as i32 {
+            let centre = depth_at(x, y);
+            if !is_geometry(centre) {
+                values.push(1.0);
+                continue;
+            }
+            let centre = f64::from(centre);
+            let (mut sum, mut weight_sum) = (0.0, 0.0);
+            for j in -radius..=radius {
+                let (tx, ty) = (x + dx * j, y + dy * j);
+                if tx < 0 || ty < 0 || tx >= ao.width as i32 || ty >= ao.height as i32 {
+                    continue;
+                }
+                let tap = depth_at(tx, ty);
+                if !is_geometry(tap) {
+                    continue;
+                }
+                let spatial = (-f64::from(j * j) / (2.0 * sigma * sigma)).exp();
+                let edge = (1.0 - sharpness * (f64::from(tap) - centre).abs() / centre).max(0.0);
+                let w = spatial * edge;
+                sum += w * ao.get(tx as u32, ty as u32);
+                weight_sum += w;
+            }
+            values.push(sum / weight_sum);
+        }
+    }
+    AoImage { width: ao.width, height: ao.height, values }
+}
+
+/// The full reconstruction: horizontal then vertical pass; a width of 1 returns the input unchanged.
+pub fn filter(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams) -> AoImage {
+    if params.filter_radius() == 0 {
+        return ao.clone();
+    }
+    let h = filter_pass(ao, gbuffer, params, Axis::Horizontal);
+    filter_pass(&h, gbuffer, params, Axis::Vertical)
+}
+
+/// Synthetic G-buffers with known geometry, for tests and demonstrations: each is ray-cast exactly through
+/// every pixel centre of a camera described by `projection`.
+pub mod synthetic {
+    use super::GBuffer;
+    use crate::{AoError, Projection};
+
+    /// A surface hit: linear depth and view-space normal.
+    pub type Hit = Option<(f64, [f64; 3])>;
+
+    /// Casts a ray through every pixel centre; `hit(origin-free direction)` returns the distance along the
+    /// ray's -z component (the linear depth) and the normal.
+    pub fn raycast(width: u32, height: u32, projection: &Projection, hit: impl Fn([f64; 3]) -> Hit) -> Result<GBuffer, AoError> {
+        let mut depth = Vec::with_capacity((width * height) as usize);
+        let mut normal = Vec::with_capacity((width * height) as usize);
+        for y in 0..height {
+            for x in 0..width {
+                let dir = [
+                    (f64::from(x) + 0.5 - f64::from(projection.center_px[0])) / f64::from(projection.focal_px[0]),
+                    -(f64::from(y) + 0.5 - f64::from(projection.center_px[1])) / f64::from(projection.focal_px[1]),
+                    -1.0,
+                ];
+                match hit(dir) {
+                    Some((d, n)) => {
+                        depth.push(d as f32);
+                        normal.push(n.map(|c| c as f32));
+                    }
+                    None => {
+                        depth.push(0.0);
+                        normal.push([0.0; 3]);
+                    }
+                }
+            }
+        }
+        GBuffer::new(width, height, depth, normal)
+    }
+
+    /// Nearest positive hit of a ray from the origin with direction `dir` (z = -1) on the plane
+    /// `dot(n, p) = offset`, as a linear depth.
+    pub fn plane_hit(dir: [f64; 3], n: [f64; 3], offset: f64) -> Option<f64> {
+        let denom = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
+        if denom.abs() < 1e-12 {
+            return None;
+        }
+        let t = offset / denom;
+        (t > 0.0).then_some(t)
+    }
+
+    /// Nearest positive hit with a sphere, as a linear depth, and the outward normal there.
+    pub fn sphere_hit(dir: [f64; 3], centre: [f64; 3], radius: f64) -> Option<(f64, [f64; 3])> {
+        let a = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+        let b = -2.0 * (dir[0] * centre[0] + dir[1] * centre[1] + dir[2] * centre[2]);
+        let c = centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2] - radius * radius;
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            return None;
+        }
+        let t = (-b - disc.sqrt()) / (2.0 * a);
+        if t <= 0.0 {
+            return None;
+        }
+        let p = dir.map(|d| d * t);
+        let n = [(p[0] - centre[0]) / radius, (p[1] - centre[1]) / radius, (p[2] - centre[2]) / radius];
+        Some((t, n))
+    }
+
+    /// A view looking down at a ground plane y = -height_below_eye, tilted by `pitch_rad`, in view space.
+    fn ground(pitch_rad: f64, height_below_eye: f64) -> ([f64; 3], f64) {
+        // The world's up vector seen from a camera pitched down by `pitch_rad`.
+        let up = [0.0, pitch_rad.cos(), pitch_rad.sin()];
+        (up, -height_below_eye)
+    }
+
+    /// An open floor seen from above at an angle.
+    pub fn plane(width: u32, height: u32, projection: &Projection) -> Result<GBuffer, AoError> {
+        let (n, offset) = ground(0.6, 2.0);
+        raycast(width, height, projection, |dir| plane_hit(dir, n, offset).map(|t| (t, n)))
+    }
+
+    /// The inside of a corner where the floor meets a wall facing the camera: the wall's normal points at the
+    /// camera, the floor's up. `wall_depth` is the wall's distance along the view axis.
+    pub fn inner_corner(width: u32, height: u32, projection: &Projection, wall_depth: f64) -> Result<GBuffer, AoError> {
+        let (floor_n, floor_offset) = ground(0.5, 1.0);
+        // A wall perpendicular to the floor, facing the camera: normal = horizontal component towards the eye.
+        let wall_n = [0.0, -floor_n[2], floor_n[1]];
+        let wall_offset = -wall_depth * floor_n[1];
+        raycast(width, height, projection, |dir| {
+            let floor = plane_hit(dir, floor_n, floor_offset).map(|t| (t, floor_n));
+            let wall = plane_hit(dir, wall_n, wall_offset).map(|t| (t, wall_n));
+            nearest(floor, wall)
+        })
+    }
+
+    /// A sphere resting on the floor.
+    pub fn sphere_on_plane(width: u32, height: u32, projection: &Projection) -> Result<GBuffer, AoError> {
+        let (n, offset) = ground(0.5, 1.0);
+        let radius = 0.5;
+        // Centre: 4 units ahead along the floor direction, `radius` above the floor.
+        let forward = [0.0, n[2], -n[1]];
+        let c: [f64; 3] = std::array::from_fn(|k| forward[k] * 4.0 + n[k] * (offset + radius));
+        raycast(width, height, projection, |dir| {
+            let floor = plane_hit(dir, n, offset).map(|t| (t, n));
+            nearest(floor, sphere_hit(dir, c, radius))
+        })
+    }
+
+    /// A rough terrain: a height field y = h(x, z) of sums of sines, found by marching each ray.
+    pub fn height_field(width: u32, height: u32, projection: &Projection) -> Result<GBuffer, AoError> {
+        let pitch: f64 = 0.55;
+        let (s, c) = pitch.sin_cos();
+        // view -> world rotation for a camera pitched down, at height 2.
+        let to_world = move |v: [f64; 3]| [v[0], v[1] * c + v[2] * s, -v[1] * s + v[2] * c];
+        let to_view = move |w: [f64; 3]| [w[0], w[1] * c - w[2] * s, w[1] * s + w[2] * c];
+        let eye_height = 2.0;
+        let h = |x: f64, z: f64| 0.25 * (1.7 * x).sin() * (1.3 * z).cos() + 0.1 * (4.1 * x + 2.3 * z).sin();
+        let grad = |x: f64, z: f64| {
+            let dx = 0.25 * 1.7 * (1.7 * x).cos() * (1.3 * z).cos() + 0.1 * 4.1 * (4.1 * x + 2.3 * z).cos();
+            let dz = -0.25 * 1.3 * (1.7 * x).sin() * (1.3 * z).sin() + 0.1 * 2.3 * (4.1 * x + 2.3 * z).cos();
+            (dx, dz)
+        };
+        raycast(width, height, projection, |dir| {
+            let w = to_world(dir);
+            let f = |t: f64| eye_height + w[1] * t - h(w[0] * t, w[2] * t);
+            let (mut t0, step) = (0.0, 0.02);
+            let mut t1 = step;
+            while t1 < 40.0 {
+                if f(t1) < 0.0 {
+                    for _ in 0..60 {
+                        let mid = 0.5 * (t0 + t1);
+                        if f(mid) < 0.0 { t1 = mid } else { t0 = mid }
+                    }
+                    let (x, z) = (w[0] * t1, w[2] * t1);
+                    let (dx, dz) = grad(x, z);
+                    let len = (dx * dx + 1.0 + dz * dz).sqrt();
+                    let n = to_view([-dx / len, 1.0 / len, -dz / len]);
+                    return Some((t1, n));
+                }
+                t0 = t1;
+                t1 += step;
+            }
+            None
+        })
+    }
+
+    fn nearest(a: Hit, b: Hit) -> Hit {
+        match (a, b) {
+            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+            (a, None) => a,
+            (None, b) => b,
+        }
+    }
+}

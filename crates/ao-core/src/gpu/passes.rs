@@ -1,0 +1,367 @@
+//! The two Alchemy passes on wgpu: the obscurance estimate (`shaders/ao_estimate.wgsl`) and the separable
+//! cross-bilateral reconstruction (`shaders/ao_filter.wgsl`, a horizontal and a vertical entry point).
+//!
+//! `AoPasses` owns pipelines, layouts and the constant pattern table; `AoTargets` owns the size-dependent AO
+//! textures and is rebuilt on resize. Work the view does not need is skipped: s = 0 clears the raw target to
+//! 1 without running the estimate, and the filter runs only when asked for and wider than one tap.
+
+use wgpu::util::DeviceExt;
+
+use super::shaders;
+use super::timer::GpuTimer;
+use super::uniform::AoUniform;
+use crate::{cpu, pattern, AoError, AoParams, Projection};
+
+/// The G-buffer textures the passes read and the projection that made them.
+pub struct AoInputs<'a> {
+    /// `R32Float` linear depth (positive distance along -z; <= 0 or non-finite: no geometry), full
+    /// guard-banded size.
+    pub depth: &'a wgpu::Texture,
+    /// `Rgba16Float` (or `Rgba32Float`) view-space normals, same size.
+    pub normal: &'a wgpu::Texture,
+    pub projection: Projection,
+}
+
+/// A CPU G-buffer uploaded to textures the passes accept.
+pub struct GpuGBuffer {
+    pub depth: wgpu::Texture,
+    pub normal: wgpu::Texture,
+}
+
+impl GpuGBuffer {
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, gbuffer: &cpu::GBuffer) -> Self {
+        let size = wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 };
+        let desc = |label, format| wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        };
+        let depth = device.create_texture_with_data(
+            queue,
+            &desc("ao_input_depth", wgpu::TextureFormat::R32Float),
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&gbuffer.depth),
+        );
+        let normals: Vec<u16> = gbuffer
+            .normal
+            .iter()
+            .flat_map(|n| [n[0], n[1], n[2], 0.0].map(|c| half::f16::from_f32(c).to_bits()))
+            .collect();
+        let normal = device.create_texture_with_data(
+            queue,
+            &desc("ao_input_normal", wgpu::TextureFormat::Rgba16Float),
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&normals),
+        );
+        Self { depth, normal }
+    }
+
+    pub fn inputs(&self, projection: Projection) -> AoInputs<'_> {
+        AoInputs { depth: &self.depth, normal: &self.normal, projection }
+    }
+}
+
+/// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
+/// `R32Float` at the AO size (the G-buffer minus its guard band).
+pub struct AoTargets {
+    pub width: u32,
+    pub height: u32,
+    raw: wgpu::Texture,
+    temp: wgpu::Texture,
+    filtered: wgpu::Texture,
+}
+
+impl AoTargets {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        let make = |label| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::STORAGE_BINDING
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+        };
+        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target") }
+    }
+
+    /// The raw estimate.
+    pub fn raw(&self) -> &wgpu::Texture {
+        &self.raw
+    }
+
+    /// The reconstructed AO for `params`: the filter's output, or the raw estimate where the filter did not
+    /// run (width 1 or s = 0).
+    pub fn filtered(&self, params: &AoParams) -> &wgpu::Texture {
+        if filter_runs(params) {
+            &self.filtered
+        } else {
+            &self.raw
+        }
+    }
+}
+
+fn filter_runs(params: &AoParams) -> bool {
+    params.filter_radius() > 0 && params.samples > 0
+}
+
+/// Pipelines, layouts and constant buffers of the estimate and the filter.
+pub struct AoPasses {
+    estimate_layout: wgpu::BindGroupLayout,
+    estimate: wgpu::ComputePipeline,
+    filter_layout: wgpu::BindGroupLayout,
+    filter_h: wgpu::ComputePipeline,
+    filter_v: wgpu::ComputePipeline,
+    uniform: wgpu::Buffer,
+    pattern: wgpu::Buffer,
+}
+
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<AoUniform>() as u64),
+        },
+        count: None,
+    }
+}
+
+fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: wgpu::TextureFormat::R32Float,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        },
+        count: None,
+    }
+}
+
+fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+) -> wgpu::ComputePipeline {
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pipeline_layout),
+        module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+impl AoPasses {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let estimate_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ao_estimate_shader"),
+            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_ESTIMATE).into()),
+        });
+        let filter_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ao_filter_shader"),
+            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_FILTER).into()),
+        });
+        let estimate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ao_estimate_bind_group_layout"),
+            entries: &[
+                uniform_entry(0),
+                texture_entry(1),
+                texture_entry(2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage_texture_entry(4),
+            ],
+        });
+        let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ao_filter_bind_group_layout"),
+            entries: &[uniform_entry(0), texture_entry(1), texture_entry(2), storage_texture_entry(3)],
+        });
+        let estimate = compute_pipeline(device, "ao_estimate_pipeline", &estimate_layout, &estimate_module, "main");
+        let filter_h = compute_pipeline(device, "ao_filter_h_pipeline", &filter_layout, &filter_module, "horizontal");
+        let filter_v = compute_pipeline(device, "ao_filter_v_pipeline", &filter_layout, &filter_module, "vertical");
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ao_uniform"),
+            size: std::mem::size_of::<AoUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let pattern = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ao_pattern_table"),
+            contents: bytemuck::cast_slice(&pattern::pattern_table()),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        Self { estimate_layout, estimate, filter_layout, filter_h, filter_v, uniform, pattern }
+    }
+
+    /// Records the estimate and, when `filter` is true, the reconstruction, for one frame.
+    ///
+    /// The uniform is written through `queue`, so record at most once per submission. Timed passes are
+    /// labelled `ao_estimate`, `ao_filter_h` and `ao_filter_v`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        filter: bool,
+        timer: &mut GpuTimer,
+    ) -> Result<(), AoError> {
+        params.validate()?;
+        let guard = 2 * params.guard_band_px;
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        if gw != targets.width + guard || gh != targets.height + guard {
+            return Err(AoError::Size(format!(
+                "G-buffer is {gw}x{gh}, but AO targets of {}x{} with a guard band of {} px need {}x{}",
+                targets.width,
+                targets.height,
+                params.guard_band_px,
+                targets.width + guard,
+                targets.height + guard
+            )));
+        }
+        if inputs.normal.width() != gw || inputs.normal.height() != gh {
+            return Err(AoError::Size(format!(
+                "normal texture is {}x{}, depth is {gw}x{gh}",
+                inputs.normal.width(),
+                inputs.normal.height()
+            )));
+        }
+        let uniform = AoUniform::new(params, &inputs.projection, [targets.width, targets.height]);
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+        let groups = [targets.width.div_ceil(8), targets.height.div_ceil(8)];
+        let depth_view = view(inputs.depth);
+
+        if params.samples == 0 {
+            // A = 1 everywhere: clear instead of estimating.
+            let raw_view = view(&targets.raw);
+            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ao_estimate_clear"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &raw_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::WHITE), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            return Ok(());
+        }
+
+        encoder.push_debug_group("ao_estimate");
+        {
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ao_estimate_bind_group"),
+                layout: &self.estimate_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&depth_view) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
+                    wgpu::BindGroupEntry { binding: 3, resource: self.pattern.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.raw)) },
+                ],
+            });
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("ao_estimate_pass"),
+                timestamp_writes: timer.compute_pass("ao_estimate"),
+            });
+            pass.set_pipeline(&self.estimate);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], 1);
+        }
+        encoder.pop_debug_group();
+
+        if !(filter && filter_runs(params)) {
+            return Ok(());
+        }
+        encoder.push_debug_group("ao_filter");
+        for (label, pipeline, input, output) in [
+            ("ao_filter_h", &self.filter_h, &targets.raw, &targets.temp),
+            ("ao_filter_v", &self.filter_v, &targets.temp, &targets.filtered),
+        ] {
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ao_filter_bind_group"),
+                layout: &self.filter_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&depth_view) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(input)) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(output)) },
+                ],
+            });
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: timer.compute_pass(label),
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], 1);
+        }
+        encoder.pop_debug_group();
+        Ok(())
+    }
+}
+
+/// 32-bit words of memory traffic per pixel for the estimate and for one filter pass, counted as the
+/// paper's performance table counts them: the estimate reads the centre depth (1), the normal (2 as
+/// `Rgba16Float`), one depth per sample (s) and writes one value (1); a filter pass reads a depth and an AO
+/// value per tap and writes one value.
+pub fn io_words_per_pixel(params: &AoParams) -> (u32, u32) {
+    let estimate = if params.samples == 0 { 1 } else { 1 + 2 + params.samples + 1 };
+    let filter = if filter_runs(params) { 2 * params.filter_width + 1 } else { 0 };
+    (estimate, filter)
+}

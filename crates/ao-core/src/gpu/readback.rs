@@ -1,0 +1,67 @@
+//! Copies a texture back to the CPU, for tests, screenshots and measurements.
+
+use crate::AoError;
+
+fn read_raw(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>, AoError> {
+    let (width, height) = (texture.width(), texture.height());
+    let unpadded = width * bytes_per_pixel;
+    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("ao_readback_buffer"),
+        size: u64::from(padded) * u64::from(height),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ao_readback") });
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(height) },
+        },
+        wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+    );
+    queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| AoError::Readback(e.to_string()))?;
+    rx.recv().map_err(|e| AoError::Readback(e.to_string()))?.map_err(|e| AoError::Readback(e.to_string()))?;
+    let data = slice.get_mapped_range().map_err(|e| AoError::Readback(e.to_string()))?;
+    let mut out = Vec::with_capacity((unpadded * height) as usize);
+    for row in data.chunks(padded as usize) {
+        out.extend_from_slice(&row[..unpadded as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    Ok(out)
+}
+
+/// Reads an `R32Float` texture as one f32 per pixel, row-major.
+pub fn read_texture_f32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<Vec<f32>, AoError> {
+    if texture.format() != wgpu::TextureFormat::R32Float {
+        return Err(AoError::Readback(format!("expected an R32Float texture, got {:?}", texture.format())));
+    }
+    Ok(bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 4)?))
+}
+
+/// Reads a four-channel texture (`Rgba32Float`, `Rgba16Float` or an 8-bit RGBA format) as f32 RGBA per pixel.
+/// 8-bit formats come back as their stored 0..1 values (sRGB formats are not decoded).
+pub fn read_texture_rgba(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<Vec<[f32; 4]>, AoError> {
+    use wgpu::TextureFormat as F;
+    let format = texture.format();
+    Ok(match format {
+        F::Rgba32Float => bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&read_raw(device, queue, texture, 16)?),
+        F::Rgba16Float => {
+            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 8)?);
+            halves.chunks_exact(4).map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32())).collect()
+        }
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => read_raw(device, queue, texture, 4)?
+            .chunks_exact(4)
+            .map(|c| std::array::from_fn(|i| f32::from(c[i]) / 255.0))
+            .collect(),
+        other => return Err(AoError::Readback(format!("cannot read back a {other:?} texture"))),
+    })
+}

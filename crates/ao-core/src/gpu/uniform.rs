@@ -1,0 +1,88 @@
+//! The private GPU uniform, derived from [`AoParams`] and a [`Projection`]. Its layout mirrors `AoUniform` in
+//! `shaders/common.wgsl`; `tests/shader_validation.rs` checks every offset against naga's layout.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::{AoParams, DepthPrecision, Projection};
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct AoUniform {
+    pub inv_focal_px: [f32; 2],
+    pub center_px: [f32; 2],
+    pub radius_focal: f32,
+    pub radius: f32,
+    pub bias: f32,
+    pub two_sigma: f32,
+    pub epsilon: f32,
+    pub contrast: f32,
+    pub samples: u32,
+    pub max_radius_px: f32,
+    pub guard_band_px: u32,
+    pub depth_f16: u32,
+    pub lod_enabled: u32,
+    pub lod_samples_per_band: u32,
+    pub lod_max_bands: u32,
+    pub inv_lod_band_distance: f32,
+    pub out_size: [u32; 2],
+    pub filter_radius: i32,
+    pub inv_two_filter_sigma_sq: f32,
+    pub depth_sharpness: f32,
+    pub _pad: [u32; 3],
+}
+
+impl AoUniform {
+    pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2]) -> Self {
+        let sigma_px = params.filter_sigma_px();
+        Self {
+            inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
+            center_px: projection.center_px,
+            radius_focal: params.radius * projection.focal_px[1],
+            radius: params.radius,
+            bias: params.bias,
+            two_sigma: 2.0 * params.sigma,
+            epsilon: params.epsilon,
+            contrast: params.contrast,
+            samples: params.samples,
+            max_radius_px: params.max_radius_px,
+            guard_band_px: params.guard_band_px,
+            depth_f16: u32::from(params.depth_precision == DepthPrecision::F16),
+            lod_enabled: u32::from(params.lod),
+            lod_samples_per_band: params.lod_samples_per_band,
+            lod_max_bands: params.lod_max_bands,
+            inv_lod_band_distance: 1.0 / params.lod_band_distance,
+            out_size,
+            filter_radius: params.filter_radius() as i32,
+            inv_two_filter_sigma_sq: 1.0 / (2.0 * sigma_px * sigma_px),
+            depth_sharpness: params.filter_depth_sharpness,
+            _pad: [0; 3],
+        }
+    }
+
+    /// (field name, byte offset) for every field, for the layout test.
+    pub fn field_offsets() -> Vec<(&'static str, usize)> {
+        use std::mem::offset_of;
+        vec![
+            ("inv_focal_px", offset_of!(Self, inv_focal_px)),
+            ("center_px", offset_of!(Self, center_px)),
+            ("radius_focal", offset_of!(Self, radius_focal)),
+            ("radius", offset_of!(Self, radius)),
+            ("bias", offset_of!(Self, bias)),
+            ("two_sigma", offset_of!(Self, two_sigma)),
+            ("epsilon", offset_of!(Self, epsilon)),
+            ("contrast", offset_of!(Self, contrast)),
+            ("samples", offset_of!(Self, samples)),
+            ("max_radius_px", offset_of!(Self, max_radius_px)),
+            ("guard_band_px", offset_of!(Self, guard_band_px)),
+            ("depth_f16", offset_of!(Self, depth_f16)),
+            ("lod_enabled", offset_of!(Self, lod_enabled)),
+            ("lod_samples_per_band", offset_of!(Self, lod_samples_per_band)),
+            ("lod_max_bands", offset_of!(Self, lod_max_bands)),
+            ("inv_lod_band_distance", offset_of!(Self, inv_lod_band_distance)),
+            ("out_size", offset_of!(Self, out_size)),
+            ("filter_radius", offset_of!(Self, filter_radius)),
+            ("inv_two_filter_sigma_sq", offset_of!(Self, inv_two_filter_sigma_sq)),
+            ("depth_sharpness", offset_of!(Self, depth_sharpness)),
+        ]
+    }
+}

@@ -1,0 +1,60 @@
+//! Alchemy screen-space ambient obscurance (McGuire, Osman, Bukowski, Hennessy, HPG 2011).
+//!
+//! This crate holds the two passes of the algorithm, the obscurance estimate and the cross-bilateral
+//! reconstruction filter, on wgpu with the WGSL in `shaders/`, and [`cpu`], the same maths in f64 so every GPU
+//! result can be checked pixel for pixel. It knows no scene, window or file format: it takes a linear depth
+//! texture, a view-space normal texture and a [`Projection`], and writes AO textures.
+
+pub mod cpu;
+pub mod gpu;
+pub mod params;
+pub mod pattern;
+
+pub use params::{AoParams, DepthPrecision, MAX_FILTER_WIDTH, MAX_SAMPLES};
+
+/// What can go wrong in this crate. Every message names the field, size or feature involved.
+#[derive(Debug, thiserror::Error)]
+pub enum AoError {
+    #[error("{field} = {value} is out of range (allowed: {range})")]
+    OutOfRange { field: &'static str, value: String, range: String },
+    #[error("unknown AO parameter '{key}' (known: {known})")]
+    UnknownKey { key: String, known: String },
+    #[error("bad value for AO parameter '{key}': {message}")]
+    BadValue { key: String, message: String },
+    #[error("AO parameters: {0}")]
+    Params(String),
+    #[error("size: {0}")]
+    Size(String),
+    #[error("no GPU adapter found ({0}); on a machine without a GPU install Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1")]
+    NoAdapter(String),
+    #[error("GPU device request failed: {0}")]
+    Device(String),
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}
+
+/// A pinhole projection in pixels, for the full (guard-banded) G-buffer: a view-space point (x, y, z) with
+/// z < 0 lands at pixel `(center_px.x + focal_px.x · x / -z, center_px.y - focal_px.y · y / -z)`; pixel rows
+/// grow downwards.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Projection {
+    /// Focal lengths in pixels: pixels per scene unit at depth 1 (the slides' "projection scale").
+    pub focal_px: [f32; 2],
+    /// Principal point in pixels.
+    pub center_px: [f32; 2],
+}
+
+impl Projection {
+    /// A symmetric perspective with square pixels for an image of `width` x `height` and vertical field of
+    /// view `fov_y_rad`.
+    pub fn symmetric(width: u32, height: u32, fov_y_rad: f32) -> Self {
+        let focal = 0.5 * height as f32 / (0.5 * fov_y_rad).tan();
+        Self { focal_px: [focal, focal], center_px: [0.5 * width as f32, 0.5 * height as f32] }
+    }
+
+    /// The projection of a G-buffer that adds `guard_px` on every side of a view with this projection.
+    pub fn with_guard_band(&self, guard_px: u32) -> Self {
+        let g = guard_px as f32;
+        Self { focal_px: self.focal_px, center_px: [self.center_px[0] + g, self.center_px[1] + g] }
+    }
+}

@@ -1,0 +1,320 @@
+//! The parameters of the Alchemy estimator and its reconstruction filter.
+//!
+//! `AoParams` is the single source of truth: the command line's `--set key=value`, preset files, screenshot
+//! metadata and the GPU uniform are all derived from it. Names follow the slides (McGuire et al. 2011, the
+//! "Equation" slide): r = `radius`, σ = `sigma`, s = `samples`, β = `bias`, ε = `epsilon`, k = `contrast`.
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+
+use crate::AoError;
+
+/// Largest sample count the sample-pattern table holds.
+pub const MAX_SAMPLES: u32 = 128;
+/// Widest reconstruction filter, in taps.
+pub const MAX_FILTER_WIDTH: u32 = 31;
+
+/// Precision of the linear depth the estimator and the filter read.
+///
+/// `F16` rounds every depth read to IEEE binary16, which reproduces the paper's "round-off errors at 16-bit
+/// depth precision" on purpose (the "Bias" slide).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthPrecision {
+    /// 32-bit float linear depth (the default).
+    #[default]
+    F32,
+    /// Depth rounded to 16-bit float on every read.
+    F16,
+}
+
+impl DepthPrecision {
+    /// The spelling used in presets, `--set` and JSON output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DepthPrecision::F32 => "f32",
+            DepthPrecision::F16 => "16",
+        }
+    }
+
+    /// Applies this precision to one depth value, exactly as the shaders do (`round_to_f16`: nearest binary16, ties to even).
+    pub fn quantize(self, depth: f32) -> f32 {
+        match self {
+            DepthPrecision::F32 => depth,
+            DepthPrecision::F16 => half::f16::from_f32(depth).to_f32(),
+        }
+    }
+}
+
+impl fmt::Display for DepthPrecision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for DepthPrecision {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for DepthPrecision {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Text(String),
+            Bits(i64),
+        }
+        let parsed = match Raw::deserialize(deserializer)? {
+            Raw::Text(text) => match text.to_ascii_lowercase().as_str() {
+                "f32" | "32" => Some(DepthPrecision::F32),
+                "16" | "f16" => Some(DepthPrecision::F16),
+                _ => None,
+            },
+            Raw::Bits(32) => Some(DepthPrecision::F32),
+            Raw::Bits(16) => Some(DepthPrecision::F16),
+            Raw::Bits(_) => None,
+        };
+        parsed.ok_or_else(|| serde::de::Error::custom("depth_precision must be \"f32\" or \"16\""))
+    }
+}
+
+/// Every parameter of the obscurance estimate and the reconstruction filter.
+///
+/// Distances are in scene units (metres for glTF). `Default` gives the slides' typical values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AoParams {
+    /// r: world-space sampling radius, scene units. Default 0.5. Range 1e-5 to 1e5.
+    pub radius: f32,
+    /// β: shadow bias in scene units per unit of depth, subtracted as `β·|z_C|`. Default 1e-4. Range 0 to 1.
+    pub bias: f32,
+    /// σ: strength; higher is darker. Default 1.0. Range 0 to 100.
+    pub sigma: f32,
+    /// k: contrast exponent applied to the clamped sum. Default 1.0. Range 0.05 to 20.
+    pub contrast: f32,
+    /// s: samples per pixel (the maximum when shader LOD is on). 0 turns AO off (A = 1). Default 12.
+    /// Range 0 to 128.
+    pub samples: u32,
+    /// ε: added to `v·v` so the divide stays finite, scene units squared. Default 1e-5. Range 1e-12 to 1e6.
+    pub epsilon: f32,
+    /// Taps of each 1-D bilateral pass; odd; 1 turns the filter off. Default 11. Range 1 to 31.
+    pub filter_width: u32,
+    /// Edge-stopping strength of the filter: a tap whose depth differs from the centre's by a fraction
+    /// `1 / filter_depth_sharpness` of the centre depth gets weight 0. 0 makes the filter a plain Gaussian.
+    /// Default 10. Range 0 to 1000.
+    pub filter_depth_sharpness: f32,
+    /// Shader LOD: evaluate fewer bands of samples on distant pixels. Default off.
+    pub lod: bool,
+    /// Samples in one LOD band. Default 4. Range 1 to 32.
+    pub lod_samples_per_band: u32,
+    /// Bands a pixel nearer than `lod_band_distance` evaluates. Default 3. Range 1 to 16.
+    pub lod_max_bands: u32,
+    /// Depth, scene units, over which a pixel loses one band: bands = max_bands - floor(depth / distance).
+    /// Default 10. Range 1e-6 to 1e9.
+    pub lod_band_distance: f32,
+    /// Extra pixels of G-buffer rendered on every side of the view so samples near the border find depth.
+    /// Default 16. Range 0 to 512.
+    pub guard_band_px: u32,
+    /// Clamp on the screen-space sampling radius, pixels (the slides' near-plane limitation). Default 256.
+    /// Range 1 to 4096.
+    pub max_radius_px: f32,
+    /// Precision of the depth the passes read. Default `f32`.
+    pub depth_precision: DepthPrecision,
+}
+
+impl Default for AoParams {
+    fn default() -> Self {
+        Self {
+            radius: 0.5,
+            bias: 1e-4,
+            sigma: 1.0,
+            contrast: 1.0,
+            samples: 12,
+            epsilon: 1e-5,
+            filter_width: 11,
+            filter_depth_sharpness: 10.0,
+            lod: false,
+            lod_samples_per_band: 4,
+            lod_max_bands: 3,
+            lod_band_distance: 10.0,
+            guard_band_px: 16,
+            max_radius_px: 256.0,
+            depth_precision: DepthPrecision::F32,
+        }
+    }
+}
+
+fn check_f32(field: &'static str, value: f32, min: f32, max: f32) -> Result<(), AoError> {
+    if value.is_finite() && (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(AoError::OutOfRange { field, value: value.to_string(), range: format!("{min:e} to {max:e}") })
+    }
+}
+
+fn check_u32(field: &'static str, value: u32, min: u32, max: u32) -> Result<(), AoError> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(AoError::OutOfRange { field, value: value.to_string(), range: format!("{min} to {max}") })
+    }
+}
+
+impl AoParams {
+    /// Checks every field against its documented range; the error names the first field that is out.
+    pub fn validate(&self) -> Result<(), AoError> {
+        check_f32("radius", self.radius, 1e-5, 1e5)?;
+        check_f32("bias", self.bias, 0.0, 1.0)?;
+        check_f32("sigma", self.sigma, 0.0, 100.0)?;
+        check_f32("contrast", self.contrast, 0.05, 20.0)?;
+        check_u32("samples", self.samples, 0, MAX_SAMPLES)?;
+        check_f32("epsilon", self.epsilon, 1e-12, 1e6)?;
+        check_u32("filter_width", self.filter_width, 1, MAX_FILTER_WIDTH)?;
+        if self.filter_width % 2 == 0 {
+            return Err(AoError::OutOfRange {
+                field: "filter_width",
+                value: self.filter_width.to_string(),
+                range: format!("odd numbers 1 to {MAX_FILTER_WIDTH}"),
+            });
+        }
+        check_f32("filter_depth_sharpness", self.filter_depth_sharpness, 0.0, 1000.0)?;
+        check_u32("lod_samples_per_band", self.lod_samples_per_band, 1, 32)?;
+        check_u32("lod_max_bands", self.lod_max_bands, 1, 16)?;
+        check_f32("lod_band_distance", self.lod_band_distance, 1e-6, 1e9)?;
+        check_u32("guard_band_px", self.guard_band_px, 0, 512)?;
+        check_f32("max_radius_px", self.max_radius_px, 1.0, 4096.0)?;
+        Ok(())
+    }
+
+    /// The field names, in declaration order, as presets and `--set` spell them.
+    pub fn field_names() -> Vec<String> {
+        match toml::Table::try_from(AoParams::default()) {
+            Ok(table) => table.keys().cloned().collect(),
+            Err(_) => Vec::new(),
+        }
+    }
+
+    /// Sets one field from text, as `--set key=value` gives it, and validates the result. On error `self`
+    /// is left unchanged and the message names the key and what it accepts.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), AoError> {
+        let mut table = toml::Table::try_from(*self).map_err(|e| AoError::Params(e.to_string()))?;
+        if !table.contains_key(key) {
+            return Err(AoError::UnknownKey { key: key.to_string(), known: Self::field_names().join(", ") });
+        }
+        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+            Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(value.to_string())),
+            Err(_) => toml::Value::String(value.to_string()),
+        };
+        let parsed = match (&table[key], parsed) {
+            // Integers are accepted where floats are expected, so `radius=2` works.
+            (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+            (_, other) => other,
+        };
+        table.insert(key.to_string(), parsed);
+        let candidate: AoParams = table
+            .try_into()
+            .map_err(|e: toml::de::Error| AoError::BadValue { key: key.to_string(), message: e.message().to_string() })?;
+        candidate.validate()?;
+        *self = candidate;
+        Ok(())
+    }
+
+    /// Parses a TOML preset: every key must be a field name; missing keys keep their defaults.
+    pub fn from_toml(text: &str) -> Result<Self, AoError> {
+        let params: AoParams = toml::from_str(text).map_err(|e| AoError::Params(e.message().to_string()))?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Writes every field as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Samples a pixel at linear depth `depth` evaluates: `samples` without LOD, otherwise
+    /// `min(samples, lod_samples_per_band · bands(depth))`.
+    pub fn samples_at_depth(&self, depth: f32) -> u32 {
+        if !self.lod {
+            return self.samples;
+        }
+        // The shader multiplies by the reciprocal the uniform carries; doing the same here keeps band edges on
+        // the same pixels.
+        let inv_distance = 1.0 / self.lod_band_distance;
+        let dropped = (depth * inv_distance).floor();
+        let bands = (self.lod_max_bands as f32 - dropped).clamp(0.0, self.lod_max_bands as f32) as u32;
+        self.samples.min(bands * self.lod_samples_per_band)
+    }
+
+    /// Half-width of the filter kernel in taps.
+    pub fn filter_radius(&self) -> u32 {
+        self.filter_width / 2
+    }
+
+    /// Standard deviation of the filter's spatial Gaussian, pixels: half the kernel's half-width.
+    pub fn filter_sigma_px(&self) -> f32 {
+        (self.filter_radius() as f32 * 0.5).max(0.5)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_round_trip_through_toml() {
+        let params = AoParams::default();
+        params.validate().unwrap();
+        let text = params.to_toml();
+        assert_eq!(AoParams::from_toml(&text).unwrap(), params);
+        assert!(text.contains("depth_precision = \"f32\""));
+    }
+
+    #[test]
+    fn set_parses_each_kind_of_value() {
+        let mut p = AoParams::default();
+        p.set("radius", "2").unwrap();
+        assert_eq!(p.radius, 2.0);
+        p.set("samples", "4").unwrap();
+        assert_eq!(p.samples, 4);
+        p.set("depth_precision", "16").unwrap();
+        assert_eq!(p.depth_precision, DepthPrecision::F16);
+        p.set("depth_precision", "f32").unwrap();
+        assert_eq!(p.depth_precision, DepthPrecision::F32);
+        p.set("lod", "true").unwrap();
+        assert!(p.lod);
+    }
+
+    #[test]
+    fn set_refuses_bad_input_and_keeps_the_old_value() {
+        let mut p = AoParams::default();
+        let err = p.set("radiuss", "1").unwrap_err().to_string();
+        assert!(err.contains("radiuss") && err.contains("radius"), "{err}");
+        let err = p.set("sigma", "1000").unwrap_err().to_string();
+        assert!(err.contains("sigma") && err.contains("100"), "{err}");
+        let err = p.set("filter_width", "8").unwrap_err().to_string();
+        assert!(err.contains("filter_width") && err.contains("odd"), "{err}");
+        let err = p.set("samples", "many").unwrap_err().to_string();
+        assert!(err.contains("samples"), "{err}");
+        let err = p.set("radius", "nan").unwrap_err().to_string();
+        assert!(err.contains("radius"), "{err}");
+        assert_eq!(p, AoParams::default());
+    }
+
+    #[test]
+    fn presets_with_unknown_keys_are_refused() {
+        let err = AoParams::from_toml("radius = 1.0\nshadow = 3\n").unwrap_err().to_string();
+        assert!(err.contains("shadow"), "{err}");
+    }
+
+    #[test]
+    fn lod_drops_one_band_per_distance_step() {
+        let p = AoParams { lod: true, samples: 12, lod_samples_per_band: 4, lod_max_bands: 3, lod_band_distance: 10.0, ..Default::default() };
+        assert_eq!(p.samples_at_depth(1.0), 12);
+        assert_eq!(p.samples_at_depth(15.0), 8);
+        assert_eq!(p.samples_at_depth(25.0), 4);
+        assert_eq!(p.samples_at_depth(35.0), 0);
+        let off = AoParams { lod: false, ..p };
+        assert_eq!(off.samples_at_depth(35.0), 12);
+    }
+}

@@ -1,0 +1,103 @@
+//! Analytic properties of the estimator, checked on the CPU reference and on the GPU.
+
+mod support;
+
+use ao_core::cpu::{self, synthetic};
+use ao_core::gpu::AoPasses;
+use ao_core::AoParams;
+use support::*;
+
+const W: u32 = 96;
+const H: u32 = 64;
+const G: u32 = 8;
+
+fn params() -> AoParams {
+    AoParams { guard_band_px: G, ..AoParams::default() }
+}
+
+#[test]
+fn an_open_plane_stays_open_with_bias() {
+    let p = projection(W, H, G);
+    let plane = synthetic::plane(W + 2 * G, H + 2 * G, &p).unwrap();
+    for bias in [1e-4, 1e-3] {
+        for radius in [0.1, 0.5, 2.0] {
+            let params = AoParams { bias, radius, ..params() };
+            let (raw, filtered) = run_cpu(&plane, p, &params);
+            let min = raw.values.iter().chain(&filtered.values).cloned().fold(f64::INFINITY, f64::min);
+            assert!(min >= 0.999, "bias {bias} radius {radius}: min A = {min}");
+        }
+    }
+}
+
+#[test]
+fn no_samples_or_no_strength_gives_exactly_one() {
+    let ctx = gpu();
+    let passes = ctx.as_ref().map(|c| AoPasses::new(&c.device));
+    for (name, gbuffer, projection) in scenes(W, H, G) {
+        for params in [AoParams { samples: 0, ..params() }, AoParams { sigma: 0.0, ..params() }] {
+            let (raw, filtered) = run_cpu(&gbuffer, projection, &params);
+            assert!(raw.values.iter().chain(&filtered.values).all(|a| *a == 1.0), "{name} cpu {params:?}");
+            if let (Some(ctx), Some(passes)) = (&ctx, &passes) {
+                let (raw, filtered) = run_gpu(ctx, passes, &gbuffer, projection, &params);
+                assert!(raw.values.iter().chain(&filtered.values).all(|a| *a == 1.0), "{name} gpu {params:?}");
+            }
+        }
+    }
+}
+
+fn corner() -> (cpu::GBuffer, ao_core::Projection) {
+    let p = projection(W, H, G);
+    (synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap(), p)
+}
+
+#[test]
+fn more_strength_never_lightens_any_pixel_of_the_corner() {
+    let (gbuffer, p) = corner();
+    let mut previous: Option<cpu::AoImage> = None;
+    for sigma in [0.1, 0.5, 1.0, 2.0, 8.0] {
+        let (raw, _) = run_cpu(&gbuffer, p, &AoParams { sigma, ..params() });
+        if let Some(prev) = &previous {
+            for (a, b) in raw.values.iter().zip(&prev.values) {
+                assert!(a <= b, "sigma {sigma}: {a} > {b}");
+            }
+        }
+        previous = Some(raw);
+    }
+}
+
+/// A larger radius spreads the obscurance over more pixels. It does not darken every pixel: the estimator
+/// averages `v·n / v·v` over a disk that grows with r while s stays fixed, so right at the crease the sum
+/// thins out as r grows (see docs/alchemy-notes.md). What must hold is that the obscured footprint grows and
+/// that pixels beyond the old radius only darken.
+#[test]
+fn a_larger_radius_widens_the_obscured_footprint() {
+    let (gbuffer, p) = corner();
+    let mut previous: Option<(usize, cpu::AoImage)> = None;
+    for radius in [0.05, 0.1, 0.25, 0.5, 1.0] {
+        let (raw, filtered) = run_cpu(&gbuffer, p, &AoParams { radius, max_radius_px: 4096.0, ..params() });
+        let footprint = filtered.values.iter().filter(|a| **a < 0.95).count();
+        if let Some((prev_footprint, prev_raw)) = &previous {
+            assert!(footprint > *prev_footprint, "radius {radius}: footprint {footprint} <= {prev_footprint}");
+            for (a, b) in raw.values.iter().zip(&prev_raw.values) {
+                assert!(*b < 1.0 || a <= b, "radius {radius}: an open pixel got lighter");
+            }
+        }
+        previous = Some((footprint, raw));
+    }
+}
+
+#[test]
+fn the_inner_corner_is_darker_than_the_open_floor() {
+    let (gbuffer, p) = corner();
+    let params = params();
+    let (_, filtered) = run_cpu(&gbuffer, p, &params);
+    // Find the crease: per column, the last wall pixel above the first floor pixel. Wall and floor are told
+    // apart by their normals.
+    let is_floor = |x: u32, y: u32| gbuffer.normal[((y + G) * gbuffer.width + x + G) as usize][1] > 0.6;
+    let x = W / 2;
+    let crease = (0..H).find(|&y| is_floor(x, y)).expect("floor visible");
+    let at_corner = filtered.get(x, crease);
+    let open_floor = filtered.get(x, H - 1);
+    assert!(at_corner + 0.2 < open_floor, "corner {at_corner} vs open floor {open_floor}");
+}
+

@@ -1,0 +1,79 @@
+//! The GPU passes against the f64 CPU reference on synthetic G-buffers, over a matrix of parameters.
+//! Tolerances (max |diff| <= 2e-3, mean <= 2e-4, raw and filtered) were set on Mesa lavapipe.
+
+mod support;
+
+use ao_core::gpu::AoPasses;
+use ao_core::{AoParams, DepthPrecision};
+use support::*;
+
+fn matrix() -> Vec<(String, AoParams)> {
+    let base = AoParams { guard_band_px: 8, ..AoParams::default() };
+    let mut cases = vec![("defaults".to_string(), base)];
+    for samples in [1, 4, 12, 31] {
+        cases.push((format!("samples={samples}"), AoParams { samples, ..base }));
+    }
+    for radius in [0.05, 0.25, 1.0, 3.0] {
+        cases.push((format!("radius={radius}"), AoParams { radius, ..base }));
+    }
+    for (sigma, contrast) in [(0.3, 1.0), (2.0, 0.5), (1.0, 3.0)] {
+        cases.push((format!("sigma={sigma},contrast={contrast}"), AoParams { sigma, contrast, ..base }));
+    }
+    cases.push(("bias=0.01".into(), AoParams { bias: 0.01, ..base }));
+    cases.push(("bias=0".into(), AoParams { bias: 0.0, ..base }));
+    cases.push(("epsilon=0.01".into(), AoParams { epsilon: 0.01, ..base }));
+    cases.push(("filter_width=1".into(), AoParams { filter_width: 1, ..base }));
+    cases.push(("filter_width=31".into(), AoParams { filter_width: 31, ..base }));
+    cases.push(("sharpness=0".into(), AoParams { filter_depth_sharpness: 0.0, ..base }));
+    cases.push(("max_radius_px=4".into(), AoParams { max_radius_px: 4.0, ..base }));
+    cases.push(("lod".into(), AoParams { lod: true, lod_band_distance: 2.0, ..base }));
+    cases.push(("depth16".into(), AoParams { depth_precision: DepthPrecision::F16, ..base }));
+    cases.push(("guard0".into(), AoParams { guard_band_px: 0, ..base }));
+    cases
+}
+
+#[test]
+fn gpu_matches_cpu_reference_on_synthetic_gbuffers() {
+    let Some(ctx) = gpu() else { return };
+    let passes = AoPasses::new(&ctx.device);
+    let (w, h) = (96, 64);
+    let mut failures = Vec::new();
+    let mut worst = (0.0f64, String::new());
+    for (label, params) in matrix() {
+        for (name, gbuffer, projection) in scenes(w, h, params.guard_band_px) {
+            let (gpu_raw, gpu_filtered) = run_gpu(&ctx, &passes, &gbuffer, projection, &params);
+            let (cpu_raw, cpu_filtered) = run_cpu(&gbuffer, projection, &params);
+            for (which, g, c) in [("raw", &gpu_raw, &cpu_raw), ("filtered", &gpu_filtered, &cpu_filtered)] {
+                let (max, mean, at) = difference(g, c);
+                if max > worst.0 {
+                    worst = (max, format!("{name} {label} {which}"));
+                }
+                if max > 2e-3 || mean > 2e-4 {
+                    failures.push(format!(
+                        "{name} [{label}] {which}: max {max:.2e} at ({}, {}) gpu {} cpu {}, mean {mean:.2e}",
+                        at as u32 % w,
+                        at as u32 / w,
+                        g.values[at],
+                        c.values[at]
+                    ));
+                }
+            }
+        }
+    }
+    eprintln!("worst max |gpu - cpu|: {:.2e} ({})", worst.0, worst.1);
+    assert!(failures.is_empty(), "GPU and CPU differ:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn the_reference_is_not_trivially_open() {
+    // Guards the comparison above: on the corner and the sphere the estimate must actually darken pixels,
+    // or matching would prove nothing.
+    let params = AoParams { guard_band_px: 8, ..AoParams::default() };
+    for (name, gbuffer, projection) in scenes(96, 64, 8) {
+        let (raw, _) = run_cpu(&gbuffer, projection, &params);
+        let dark = raw.values.iter().filter(|a| **a < 0.8).count();
+        if name != "plane" {
+            assert!(dark > 50, "{name}: only {dark} pixels below 0.8");
+        }
+    }
+}

@@ -1,0 +1,82 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use ao_core::cpu::{self, AoImage, GBuffer};
+use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer};
+use ao_core::{AoParams, Projection};
+
+/// The adapter for GPU tests. Outside CI a missing adapter is reported and the caller returns early; with
+/// `CI=true` it fails the test.
+pub fn gpu() -> Option<GpuContext> {
+    match GpuContext::new_headless() {
+        Ok(ctx) => {
+            eprintln!("GPU tests run on {}", ctx.adapter_description());
+            Some(ctx)
+        }
+        Err(e) => {
+            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true and no GPU adapter: {e}");
+            eprintln!("SKIPPED: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+/// The G-buffer size, guard band included, for an AO image of `w` x `h`.
+pub fn projection(w: u32, h: u32, guard: u32) -> Projection {
+    Projection::symmetric(w, h, 60f32.to_radians()).with_guard_band(guard)
+}
+
+/// Runs both GPU passes; returns (raw, filtered) as f64 images.
+pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projection: Projection, params: &AoParams) -> (AoImage, AoImage) {
+    let [w, h] = gbuffer.out_size(params.guard_band_px).unwrap();
+    let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
+    let targets = AoTargets::new(&ctx.device, w, h);
+    let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    passes
+        .record(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(projection), &targets, params, true, &mut timer)
+        .unwrap();
+    ctx.queue.submit([encoder.finish()]);
+    let read = |t| {
+        let values = read_texture_f32(&ctx.device, &ctx.queue, t).unwrap().into_iter().map(f64::from).collect();
+        AoImage { width: w, height: h, values }
+    };
+    (read(targets.raw()), read(targets.filtered(params)))
+}
+
+/// Runs the CPU reference; returns (raw, filtered).
+pub fn run_cpu(gbuffer: &GBuffer, projection: Projection, params: &AoParams) -> (AoImage, AoImage) {
+    let raw = cpu::estimate(gbuffer, &projection, params).unwrap();
+    let filtered = cpu::filter(&raw, gbuffer, params);
+    (raw, filtered)
+}
+
+/// (max |a - b|, mean |a - b|, index of the max).
+pub fn difference(a: &AoImage, b: &AoImage) -> (f64, f64, usize) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let mut max = 0.0f64;
+    let mut at = 0;
+    let mut sum = 0.0;
+    for (i, (x, y)) in a.values.iter().zip(&b.values).enumerate() {
+        let d = (x - y).abs();
+        assert!(d.is_finite(), "non-finite value at {i}: {x} vs {y}");
+        if d > max {
+            max = d;
+            at = i;
+        }
+        sum += d;
+    }
+    (max, sum / a.values.len() as f64, at)
+}
+
+/// The named synthetic G-buffers of the ao-core tests, each `w` x `h` plus the guard band.
+pub fn scenes(w: u32, h: u32, guard: u32) -> Vec<(&'static str, GBuffer, Projection)> {
+    let p = projection(w, h, guard);
+    let (gw, gh) = (w + 2 * guard, h + 2 * guard);
+    vec![
+        ("plane", cpu::synthetic::plane(gw, gh, &p).unwrap(), p),
+        ("inner_corner", cpu::synthetic::inner_corner(gw, gh, &p, 4.0).unwrap(), p),
+        ("sphere_on_plane", cpu::synthetic::sphere_on_plane(gw, gh, &p).unwrap(), p),
+        ("height_field", cpu::synthetic::height_field(gw, gh, &p).unwrap(), p),
+    ]
+}

@@ -1,0 +1,91 @@
+// Alchemy obscurance estimate, the "Equation" slide of McGuire et al. 2011:
+//   A = max(0, 1 - (2 sigma / s) * sum_i max(0, v_i . n - beta |z_C|) / (v_i . v_i + epsilon))^k
+// with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
+// per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
+// H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
+// order of operations as `ao_core::pattern::sample_pixel`.
+
+@group(0) @binding(0) var<uniform> u: AoUniform;
+@group(0) @binding(1) var depth_tex: texture_2d<f32>;
+@group(0) @binding(2) var normal_tex: texture_2d<f32>;
+@group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;
+@group(0) @binding(4) var ao_out: texture_storage_2d<r32float, write>;
+
+const ROTATION_STEPS: u32 = 1024u;
+const TURNS_PER_RADIAN_FIXED: u32 = 683565276u;
+
+fn rotation_index(p: vec2<u32>) -> u32 {
+    let h = ((3u * p.x) ^ (p.y + p.x * p.y)) * 10u;
+    return ((h * TURNS_PER_RADIAN_FIXED + (1u << 21u)) >> 22u) & (ROTATION_STEPS - 1u);
+}
+
+fn pattern_base(samples: u32) -> u32 {
+    return ROTATION_STEPS + samples * (samples - 1u) / 2u;
+}
+
+fn samples_at_depth(depth: f32) -> u32 {
+    if u.lod_enabled == 0u {
+        return u.samples;
+    }
+    let dropped = floor(depth * u.inv_lod_band_distance);
+    let max_bands = f32(u.lod_max_bands);
+    let bands = u32(clamp(max_bands - dropped, 0.0, max_bands));
+    return min(u.samples, bands * u.lod_samples_per_band);
+}
+
+fn obscurance(out_px: vec2<u32>) -> f32 {
+    let g = vec2<i32>(out_px) + vec2<i32>(i32(u.guard_band_px));
+    let depth = load_depth(depth_tex, g, u.depth_f16);
+    if !is_geometry(depth) {
+        return 1.0;
+    }
+    let n_raw = textureLoad(normal_tex, g, 0).xyz;
+    let n_len_sq = dot(n_raw, n_raw);
+    // Zero, NaN and infinite normals give no direction to integrate around: treat the pixel as open.
+    if !(n_len_sq > 1.0e-12 && n_len_sq < 1.0e30) {
+        return 1.0;
+    }
+    let n = n_raw * inverseSqrt(n_len_sq);
+    let s = samples_at_depth(depth);
+    if s == 0u {
+        return 1.0;
+    }
+    let radius_px = min(u.radius_focal * (1.0 / depth), u.max_radius_px);
+    let c = view_position(u, g, depth);
+    let rot = pattern[rotation_index(vec2<u32>(g))];
+    let base = pattern_base(s);
+    let size = vec2<i32>(textureDimensions(depth_tex));
+    let centre = vec2<f32>(g) + vec2<f32>(0.5);
+    let bias_depth = u.bias * depth;
+    let radius_sq = u.radius * u.radius;
+    var sum = 0.0;
+    for (var i = 0u; i < s; i++) {
+        let unit = pattern[base + i];
+        let ox = unit.x * rot.x - unit.y * rot.y;
+        let oy = unit.x * rot.y + unit.y * rot.x;
+        let q = vec2<i32>(floor(centre + vec2<f32>(ox, oy) * radius_px));
+        if any(q < vec2<i32>(0)) || any(q >= size) {
+            continue;
+        }
+        let q_depth = load_depth(depth_tex, q, u.depth_f16);
+        if !is_geometry(q_depth) {
+            continue;
+        }
+        let v = view_position(u, q, q_depth) - c;
+        let vv = dot(v, v);
+        if vv > radius_sq {
+            continue;
+        }
+        sum += max(0.0, dot(v, n) - bias_depth) / (vv + u.epsilon);
+    }
+    let open = max(0.0, 1.0 - u.two_sigma / f32(s) * sum);
+    return pow(open, u.contrast);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= u.out_size.x || id.y >= u.out_size.y {
+        return;
+    }
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy), 0.0, 0.0, 1.0));
+}

@@ -1,0 +1,73 @@
+// Shared by the Alchemy passes (McGuire, Osman, Bukowski, Hennessy, HPG 2011): the uniform every pass reads,
+// depth loading with the optional 16-bit rounding, and view-space reconstruction from linear depth.
+// Conventions: view space is right-handed, the camera looks down -z; "depth" is the positive distance -z_view;
+// depth <= 0 or non-finite marks a pixel with no geometry. No bindings live here, so any shader may include it.
+
+// Mirrors `AoUniform` in crates/ao-core/src/gpu/uniform.rs; a test checks every offset against naga.
+struct AoUniform {
+    inv_focal_px: vec2<f32>,     // 1 / focal length in pixels (x, y)
+    center_px: vec2<f32>,        // principal point in G-buffer pixels
+    radius_focal: f32,           // r * focal_y: r_px = radius_focal / depth
+    radius: f32,                 // r, scene units
+    bias: f32,                   // beta
+    two_sigma: f32,              // 2 sigma
+    epsilon: f32,
+    contrast: f32,               // k
+    samples: u32,                // s (maximum under LOD)
+    max_radius_px: f32,
+    guard_band_px: u32,
+    depth_f16: u32,              // 1: round depth reads to binary16
+    lod_enabled: u32,
+    lod_samples_per_band: u32,
+    lod_max_bands: u32,
+    inv_lod_band_distance: f32,
+    out_size: vec2<u32>,         // AO image size (the G-buffer minus the guard band)
+    filter_radius: i32,          // taps on each side of the centre
+    inv_two_filter_sigma_sq: f32,
+    depth_sharpness: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+fn is_geometry(depth: f32) -> bool {
+    // NaN fails both comparisons; +inf fails the second.
+    return depth > 0.0 && depth < 3.0e38;
+}
+
+// Rounds to the nearest IEEE binary16 value, ties to even, and back to f32: bit-exact with the CPU's
+// `half::f16::from_f32`. Written with integer ops because `quantizeToF16` needs a capability that not every
+// adapter has, and its rounding mode is the implementation's choice.
+fn round_to_f16(x: f32) -> f32 {
+    let bits = bitcast<u32>(x);
+    let sign = bits & 0x80000000u;
+    let a = bits & 0x7fffffffu;
+    if a >= 0x7f800000u {
+        return x;
+    }
+    if a >= 0x477ff000u {
+        // 65520 and above round to infinity.
+        return bitcast<f32>(sign | 0x7f800000u);
+    }
+    if a < 0x38800000u {
+        // Below binary16's smallest normal: a multiple of 2^-24. Scaling by powers of two is exact.
+        let r = round(bitcast<f32>(a) * 16777216.0) * (1.0 / 16777216.0);
+        return bitcast<f32>(sign | bitcast<u32>(r));
+    }
+    let lsb = (a >> 13u) & 1u;
+    return bitcast<f32>(sign | ((a + 0xfffu + lsb) & ~0x1fffu));
+}
+
+fn load_depth(tex: texture_2d<f32>, coord: vec2<i32>, depth_f16: u32) -> f32 {
+    let d = textureLoad(tex, coord, 0).r;
+    if depth_f16 != 0u {
+        return round_to_f16(d);
+    }
+    return d;
+}
+
+// View-space position of the centre of G-buffer pixel `coord` at linear depth `depth`.
+fn view_position(u: AoUniform, coord: vec2<i32>, depth: f32) -> vec3<f32> {
+    let p = (vec2<f32>(coord) + vec2<f32>(0.5) - u.center_px) * u.inv_focal_px;
+    return vec3<f32>(p.x * depth, -p.y * depth, -depth);
+}
