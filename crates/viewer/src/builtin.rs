@@ -1,0 +1,143 @@
+//! The built-in scene, generated in code to show ambient obscurance where it matters: an inner room corner,
+//! steps against the wall, a column, spheres and boxes resting on the floor, and a narrow gap between two
+//! blocks. Units are metres, +y is up. Meshes are reused by several instances so that exporting it
+//! exercises node transforms and instancing.
+
+use glam::{Mat4, Quat, Vec3};
+
+use crate::scene::{Instance, Mesh, Scene};
+
+fn unit_box(name: &str, color: [f32; 4]) -> Mesh {
+    // Flat-shaded: four vertices per face so every face keeps its own normal.
+    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
+    let faces: [(Vec3, Vec3, Vec3); 6] = [
+        (Vec3::X, Vec3::Y, Vec3::Z),
+        (Vec3::NEG_X, Vec3::Y, Vec3::NEG_Z),
+        (Vec3::Y, Vec3::Z, Vec3::X),
+        (Vec3::NEG_Y, Vec3::NEG_Z, Vec3::X),
+        (Vec3::Z, Vec3::Y, Vec3::NEG_X),
+        (Vec3::NEG_Z, Vec3::Y, Vec3::X),
+    ];
+    for (n, up, _) in faces {
+        let right = up.cross(n);
+        let base = m.positions.len() as u32;
+        for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let p = 0.5 * (n + right * su + up * sv);
+            m.positions.push(p.to_array());
+            m.normals.push(n.to_array());
+        }
+        m.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    m
+}
+
+fn unit_sphere(name: &str, color: [f32; 4], rings: u32, segments: u32) -> Mesh {
+    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            m.positions.push(n.to_array());
+            m.normals.push(n.to_array());
+        }
+    }
+    let row = segments + 1;
+    for r in 0..rings {
+        for s in 0..segments {
+            let a = r * row + s;
+            let b = a + row;
+            if r != 0 {
+                m.indices.extend([a, b, a + 1]);
+            }
+            if r != rings - 1 {
+                m.indices.extend([a + 1, b, b + 1]);
+            }
+        }
+    }
+    m
+}
+
+/// A closed cylinder of radius 1 from y = 0 to y = 1.
+fn unit_cylinder(name: &str, color: [f32; 4], segments: u32) -> Mesh {
+    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
+    for s in 0..=segments {
+        let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+        let n = Vec3::new(phi.cos(), 0.0, -phi.sin());
+        for y in [0.0, 1.0] {
+            m.positions.push((n + Vec3::Y * y).to_array());
+            m.normals.push(n.to_array());
+        }
+    }
+    for s in 0..segments {
+        let a = 2 * s;
+        m.indices.extend([a, a + 2, a + 1, a + 1, a + 2, a + 3]);
+    }
+    for (y, n) in [(0.0, Vec3::NEG_Y), (1.0, Vec3::Y)] {
+        let centre = m.positions.len() as u32;
+        m.positions.push([0.0, y, 0.0]);
+        m.normals.push(n.to_array());
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            m.positions.push([phi.cos(), y, -phi.sin()]);
+            m.normals.push(n.to_array());
+        }
+        for s in 0..segments {
+            let (a, b) = (centre + 1 + s, centre + 2 + s);
+            if y > 0.5 {
+                m.indices.extend([centre, a, b]);
+            } else {
+                m.indices.extend([centre, b, a]);
+            }
+        }
+    }
+    m
+}
+
+const WALL: [f32; 4] = [0.85, 0.82, 0.76, 1.0];
+const FLOOR: [f32; 4] = [0.62, 0.62, 0.64, 1.0];
+const RED: [f32; 4] = [0.70, 0.22, 0.18, 1.0];
+const BLUE: [f32; 4] = [0.22, 0.36, 0.70, 1.0];
+const SAND: [f32; 4] = [0.78, 0.66, 0.45, 1.0];
+
+fn place(center: Vec3, size: Vec3, yaw_deg: f32) -> Mat4 {
+    Mat4::from_scale_rotation_translation(size, Quat::from_rotation_y(yaw_deg.to_radians()), center)
+}
+
+/// The built-in scene: about 10 m across.
+pub fn scene() -> Scene {
+    let meshes = vec![
+        unit_box("floor_box", FLOOR),
+        unit_box("wall_box", WALL),
+        unit_box("red_box", RED),
+        unit_sphere("blue_sphere", BLUE, 24, 48),
+        unit_cylinder("column", SAND, 40),
+    ];
+    let (floor, wall, red, sphere, column) = (0, 1, 2, 3, 4);
+    let mut instances = Vec::new();
+    let mut add = |mesh, world_from_local| instances.push(Instance { mesh, world_from_local });
+    // Floor slab, top face at y = 0.
+    add(floor, place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(12.0, 0.2, 12.0), 0.0));
+    // Back wall and left wall: their meeting line and the floor make the inner room corner at (-5, 0, -4).
+    add(wall, place(Vec3::new(0.5, 2.0, -4.1), Vec3::new(11.0, 4.0, 0.2), 0.0));
+    add(wall, place(Vec3::new(-5.1, 2.0, 0.9), Vec3::new(0.2, 4.0, 10.0), 0.0));
+    // Four steps against the back wall.
+    for i in 0..4 {
+        let h = 0.25 * (i + 1) as f32;
+        let depth = 0.4 * (4 - i) as f32;
+        add(wall, place(Vec3::new(2.5, h * 0.5, -4.0 + depth * 0.5), Vec3::new(2.0, h, depth), 0.0));
+    }
+    // A column standing on the floor.
+    add(column, Mat4::from_scale_rotation_translation(Vec3::new(0.35, 3.6, 0.35), Quat::IDENTITY, Vec3::new(-2.6, 0.0, -2.2)));
+    // Spheres resting on the floor (centre at their radius).
+    for (c, r) in [(Vec3::new(0.3, 0.0, -0.6), 0.7), (Vec3::new(-1.4, 0.0, 1.6), 0.35), (Vec3::new(1.6, 0.0, 1.9), 0.2)] {
+        add(sphere, place(c + Vec3::Y * r, Vec3::splat(r), 0.0));
+    }
+    // Boxes on the floor, one turned.
+    add(red, place(Vec3::new(2.6, 0.5, 0.4), Vec3::splat(1.0), 30.0));
+    add(red, place(Vec3::new(-4.3, 0.35, -3.3), Vec3::new(0.7, 0.7, 0.7), 0.0));
+    // A narrow gap: two blocks 5 cm apart.
+    add(red, place(Vec3::new(-2.2, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
+    add(red, place(Vec3::new(-3.15, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
+    Scene { name: "builtin".into(), meshes, instances, skipped: Vec::new() }
+}

@@ -1,0 +1,117 @@
+//! A look-at camera, read from TOML or framed from a scene's bounds, and the matrices and pixel projection
+//! it gives for an image with a guard band.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use glam::{Mat4, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::scene::Bounds;
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+fn default_fov() -> f32 {
+    50.0
+}
+
+/// A perspective camera. In TOML: `eye`, `target`, optional `up` (default +y), `fov_y_deg` (default 50),
+/// optional `near` and `far` (default: from the scene's bounds).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    pub eye: [f32; 3],
+    pub target: [f32; 3],
+    #[serde(default = "default_up")]
+    pub up: [f32; 3],
+    #[serde(default = "default_fov")]
+    pub fov_y_deg: f32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub near: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub far: Option<f32>,
+}
+
+impl Camera {
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read camera file", path.display()))?;
+        let camera: Camera = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
+        camera.validate().with_context(|| path.display().to_string())?;
+        Ok(camera)
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        let (eye, target, up) = (Vec3::from(self.eye), Vec3::from(self.target), Vec3::from(self.up));
+        if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
+            bail!("camera eye, target and up must be finite");
+        }
+        if (target - eye).length() <= 0.0 {
+            bail!("camera eye and target are the same point");
+        }
+        if (target - eye).normalize().cross(up.normalize_or_zero()).length() < 1e-6 {
+            bail!("camera up is parallel to the view direction");
+        }
+        if !(1.0..=170.0).contains(&self.fov_y_deg) {
+            bail!("fov_y_deg = {} is out of range (allowed: 1 to 170)", self.fov_y_deg);
+        }
+        if let Some(n) = self.near {
+            if !(n.is_finite() && n > 0.0) {
+                bail!("near = {n} must be positive");
+            }
+        }
+        if let (Some(n), Some(f)) = (self.near, self.far) {
+            if !(f.is_finite() && f > n) {
+                bail!("far = {f} must be greater than near = {n}");
+            }
+        }
+        Ok(())
+    }
+
+    /// A view of the whole of `bounds` from the front, right and above.
+    pub fn frame(bounds: &Bounds) -> Self {
+        let fov_y_deg = default_fov();
+        let (center, radius) = if bounds.is_valid() {
+            (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6))
+        } else {
+            (Vec3::ZERO, 1.0)
+        };
+        let dir = Vec3::new(0.55, 0.5, 1.0).normalize();
+        let distance = radius / (0.5 * fov_y_deg.to_radians()).sin() * 0.62;
+        Self { eye: (center + dir * distance).to_array(), target: center.to_array(), up: default_up(), fov_y_deg, near: None, far: None }
+    }
+
+    /// Near and far planes: as given, or just enclosing `bounds`.
+    pub fn near_far(&self, bounds: &Bounds) -> (f32, f32) {
+        let eye = Vec3::from(self.eye);
+        let (auto_near, auto_far) = if bounds.is_valid() {
+            let radius = 0.5 * bounds.diagonal();
+            let distance = (bounds.center() - eye).length();
+            let far = (distance + radius) * 1.01;
+            ((distance - radius).max(far * 1e-4), far)
+        } else {
+            (0.01, 1000.0)
+        };
+        let near = self.near.unwrap_or(auto_near);
+        (near, self.far.unwrap_or(auto_far).max(near * 1.001))
+    }
+
+    pub fn view_from_world(&self) -> Mat4 {
+        Mat4::look_at_rh(Vec3::from(self.eye), Vec3::from(self.target), Vec3::from(self.up))
+    }
+
+    /// Clip from view for an image of `width` x `height` plus `guard` pixels on every side, with reversed
+    /// depth (1 at the near plane, 0 at the far plane).
+    pub fn clip_from_view(&self, width: u32, height: u32, guard: u32, near: f32, far: f32) -> Mat4 {
+        let tan_half = (0.5 * self.fov_y_deg.to_radians()).tan();
+        let half_h = near * tan_half * (height + 2 * guard) as f32 / height as f32;
+        let half_w = near * tan_half * (width + 2 * guard) as f32 / height as f32;
+        // Swapping the planes in perspective_rh maps the near plane to depth 1 and the far plane to 0.
+        Mat4::perspective_rh(2.0 * (half_h / near).atan(), half_w / half_h, far, near)
+    }
+
+    /// The pixel projection of the guard-banded G-buffer.
+    pub fn projection(&self, width: u32, height: u32, guard: u32) -> ao_core::Projection {
+        ao_core::Projection::symmetric(width, height, self.fov_y_deg.to_radians()).with_guard_band(guard)
+    }
+}

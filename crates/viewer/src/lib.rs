@@ -1,0 +1,10 @@
+//! ao-viewer: loads glTF scenes or the built-in scene, renders them deferred with environment light
+//! modulated by Alchemy AO (from `ao-core`), and writes or measures what it renders.
+
+pub mod builtin;
+pub mod camera;
+pub mod cli;
+pub mod gltf_io;
+pub mod output;
+pub mod render;
+pub mod scene;

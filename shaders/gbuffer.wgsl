@@ -1,0 +1,57 @@
+// G-buffer pass: linear view-space depth, view-space normal and linear base colour for every pixel of the
+// guard-banded image. Depth is the positive distance along -z (the AO passes' convention); pixels no
+// triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
+// single-sided walls seen from inside still face the camera.
+
+struct Camera {
+    clip_from_world: mat4x4<f32>,
+    view_from_world: mat4x4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> camera: Camera;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) view_position: vec3<f32>,
+    @location(1) view_normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
+    out.view_position = (camera.view_from_world * vec4<f32>(v.position, 1.0)).xyz;
+    out.view_normal = (camera.view_from_world * vec4<f32>(v.normal, 0.0)).xyz;
+    out.color = v.color;
+    return out;
+}
+
+struct GBufferOut {
+    @location(0) depth: vec4<f32>,
+    @location(1) normal: vec4<f32>,
+    @location(2) albedo: vec4<f32>,
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
+    var out: GBufferOut;
+    out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 0.0);
+    let len_sq = dot(in.view_normal, in.view_normal);
+    var n = vec3<f32>(0.0);
+    if len_sq > 1.0e-20 {
+        n = in.view_normal * inverseSqrt(len_sq);
+    }
+    if !front {
+        n = -n;
+    }
+    out.normal = vec4<f32>(n, 0.0);
+    out.albedo = vec4<f32>(in.color.rgb, 1.0);
+    return out;
+}
