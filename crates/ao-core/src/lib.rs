@@ -29,6 +29,10 @@ pub enum AoError {
     NoAdapter(String),
     #[error("GPU device request failed: {0}")]
     Device(String),
+    #[error("the GPU adapter cannot run the AO passes: {0}")]
+    Unsupported(String),
+    #[error("GPU validation: {0}")]
+    Validation(String),
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }

@@ -32,7 +32,7 @@ fn an_open_plane_stays_open_with_bias() {
 #[test]
 fn no_samples_or_no_strength_gives_exactly_one() {
     let ctx = gpu();
-    let passes = ctx.as_ref().map(|c| AoPasses::new(&c.device));
+    let passes = ctx.as_ref().map(|c| AoPasses::new(&c.device).unwrap());
     for (name, gbuffer, projection) in scenes(W, H, G) {
         for params in [AoParams { samples: 0, ..params() }, AoParams { sigma: 0.0, ..params() }] {
             let (raw, filtered) = run_cpu(&gbuffer, projection, &params);

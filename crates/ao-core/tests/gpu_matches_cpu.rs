@@ -35,7 +35,7 @@ fn matrix() -> Vec<(String, AoParams)> {
 #[test]
 fn gpu_matches_cpu_reference_on_synthetic_gbuffers() {
     let Some(ctx) = gpu() else { return };
-    let passes = AoPasses::new(&ctx.device);
+    let passes = AoPasses::new(&ctx.device).unwrap();
     let (w, h) = (96, 64);
     let mut failures = Vec::new();
     let mut worst = (0.0f64, String::new());

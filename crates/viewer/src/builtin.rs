@@ -135,7 +135,7 @@ pub fn scene() -> Scene {
     }
     // Boxes on the floor, one turned.
     add(red, place(Vec3::new(2.6, 0.5, 0.4), Vec3::splat(1.0), 30.0));
-    add(red, place(Vec3::new(-4.3, 0.35, -3.3), Vec3::new(0.7, 0.7, 0.7), 0.0));
+    add(red, place(Vec3::new(-4.6, 0.35, 2.6), Vec3::new(0.7, 0.7, 0.7), 0.0));
     // A narrow gap: two blocks 5 cm apart.
     add(red, place(Vec3::new(-2.2, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
     add(red, place(Vec3::new(-3.15, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));

@@ -173,7 +173,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     let ctx = GpuContext::new_headless()?;
     check_size(&ctx, args.size, &job.params)?;
     let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx);
+    let mut renderer = Renderer::new(ctx)?;
     let gpu_scene = GpuScene::new(&renderer.ctx.device, &job.scene);
     let (w, h) = args.size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
@@ -224,7 +224,7 @@ fn bench(args: &BenchArgs) -> Result<()> {
     let scene = builtin::scene();
     let ctx = GpuContext::new_headless()?;
     let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx);
+    let mut renderer = Renderer::new(ctx)?;
     let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
     let camera = Camera::frame(&scene.bounds());
     let (w, h) = args.size;

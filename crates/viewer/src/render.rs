@@ -188,7 +188,17 @@ fn attachment(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachmen
 }
 
 impl Renderer {
-    pub fn new(ctx: GpuContext) -> Self {
+    /// Builds every pipeline; a device that rejects one gives an error naming it.
+    pub fn new(ctx: GpuContext) -> Result<Self> {
+        let ao = AoPasses::new(&ctx.device)?;
+        let built = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || Self::build(&ctx))?;
+        let (gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer) = built;
+        let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
+        Ok(Self { ctx, gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer, ao, timer })
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn build(ctx: &GpuContext) -> (wgpu::RenderPipeline, wgpu::Buffer, wgpu::BindGroup, wgpu::RenderPipeline, wgpu::BindGroupLayout, wgpu::Buffer) {
         let device = &ctx.device;
         let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("gbuffer_bind_group_layout"),
@@ -312,9 +322,7 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let ao = AoPasses::new(device);
-        let timer = GpuTimer::new(device, &ctx.queue, ctx.timestamps, 8);
-        Self { ctx, gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer, ao, timer }
+        (gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer)
     }
 
     /// Renders one frame of `view` into `targets` and returns the GPU time of each pass that ran, in ms.
@@ -329,6 +337,22 @@ impl Renderer {
         targets: &FrameTargets,
     ) -> Result<Vec<(&'static str, f64)>> {
         params.validate()?;
+        let scope = self.ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = self.record_and_submit(scene, camera, params, view_kind, targets);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            anyhow::bail!("GPU validation while rendering the {} view: {}", view_kind.name(), e.to_string().replace('\n', " "));
+        }
+        result
+    }
+
+    fn record_and_submit(
+        &mut self,
+        scene: &GpuScene,
+        camera: &Camera,
+        params: &AoParams,
+        view_kind: View,
+        targets: &FrameTargets,
+    ) -> Result<Vec<(&'static str, f64)>> {
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);

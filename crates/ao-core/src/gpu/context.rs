@@ -11,6 +11,39 @@ pub struct GpuContext {
     pub timestamps: bool,
 }
 
+/// Formats the passes and the viewer need, and how they use them.
+const REQUIRED_FORMATS: [(wgpu::TextureFormat, wgpu::TextureUsages); 3] = [
+    (wgpu::TextureFormat::R32Float, wgpu::TextureUsages::STORAGE_BINDING.union(wgpu::TextureUsages::RENDER_ATTACHMENT)),
+    (wgpu::TextureFormat::Rgba16Float, wgpu::TextureUsages::RENDER_ATTACHMENT),
+    (wgpu::TextureFormat::Rgba32Float, wgpu::TextureUsages::RENDER_ATTACHMENT),
+];
+
+fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), AoError> {
+    let name = adapter_description(adapter);
+    if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+        return Err(AoError::Unsupported(format!("{name} has no compute shaders; use a Vulkan adapter (on a machine without a GPU: apt-get install mesa-vulkan-drivers libvulkan1)")));
+    }
+    for (format, usage) in REQUIRED_FORMATS {
+        let features = adapter.get_texture_format_features(format);
+        if !features.allowed_usages.contains(usage) {
+            return Err(AoError::Unsupported(format!(
+                "{name} cannot use {format:?} as {usage:?}; use a Vulkan adapter (on a machine without a GPU: apt-get install mesa-vulkan-drivers libvulkan1)"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Runs `f` inside a validation error scope and turns a captured error into [`AoError::Validation`].
+pub fn validated<T>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> T) -> Result<T, AoError> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    match pollster::block_on(scope.pop()) {
+        None => Ok(value),
+        Some(e) => Err(AoError::Validation(format!("{what}: {e}").replace('\n', " "))),
+    }
+}
+
 /// One line naming the adapter: name, backend and driver.
 pub fn adapter_description(adapter: &wgpu::Adapter) -> String {
     let info = adapter.get_info();
@@ -28,8 +61,9 @@ impl GpuContext {
         Self::from_adapter(adapter)
     }
 
-    /// Opens a device on a given adapter.
+    /// Opens a device on a given adapter, after checking that it has what the passes need.
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self, AoError> {
+        check_adapter(&adapter)?;
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
         let limits = adapter.limits();
@@ -41,6 +75,23 @@ impl GpuContext {
         }))
         .map_err(|e| AoError::Device(e.to_string()))?;
         Ok(Self { adapter, device, queue, timestamps })
+    }
+
+    /// The adapter for GPU tests. Without one, outside CI, this says so on stderr and returns `None` so the
+    /// test can return early; with `CI=true` a missing adapter fails the test.
+    pub fn for_tests() -> Option<Self> {
+        match Self::new_headless() {
+            Ok(ctx) => {
+                eprintln!("GPU tests run on {}", ctx.adapter_description());
+                Some(ctx)
+            }
+            Err(e) => {
+                let in_ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
+                assert!(!in_ci, "CI=true and no GPU adapter: {e}");
+                eprintln!("SKIPPED: no GPU adapter ({e})");
+                None
+            }
+        }
     }
 
     pub fn adapter_description(&self) -> String {

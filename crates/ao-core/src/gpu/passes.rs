@@ -193,7 +193,12 @@ fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
 }
 
 impl AoPasses {
-    pub fn new(device: &wgpu::Device) -> Self {
+    /// Builds the pipelines; a shader or layout the device rejects comes back as an error.
+    pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
+        super::validated(device, "building the AO pipelines", || Self::build(device))
+    }
+
+    fn build(device: &wgpu::Device) -> Self {
         let estimate_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ao_estimate_shader"),
             source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_ESTIMATE).into()),

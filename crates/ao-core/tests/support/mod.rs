@@ -5,20 +5,9 @@ use ao_core::cpu::{self, AoImage, GBuffer};
 use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer};
 use ao_core::{AoParams, Projection};
 
-/// The adapter for GPU tests. Outside CI a missing adapter is reported and the caller returns early; with
-/// `CI=true` it fails the test.
+/// The adapter for GPU tests (see `GpuContext::for_tests`).
 pub fn gpu() -> Option<GpuContext> {
-    match GpuContext::new_headless() {
-        Ok(ctx) => {
-            eprintln!("GPU tests run on {}", ctx.adapter_description());
-            Some(ctx)
-        }
-        Err(e) => {
-            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true and no GPU adapter: {e}");
-            eprintln!("SKIPPED: no GPU adapter ({e})");
-            None
-        }
-    }
+    GpuContext::for_tests()
 }
 
 /// The G-buffer size, guard band included, for an AO image of `w` x `h`.

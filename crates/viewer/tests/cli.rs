@@ -1,0 +1,128 @@
+//! The `ao-viewer` binary as a user runs it: exit codes, the JSON line, the files it writes, and the
+//! messages bad input gets.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use ao_core::gpu::GpuContext;
+
+fn ao_viewer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ao-viewer")).args(args).output().unwrap()
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ao-viewer-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Our own error line: the one starting with "error: " (drivers may print their own lines on stderr).
+fn error_line(out: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let ours: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error: ") && !l.contains("XDG_RUNTIME_DIR")).collect();
+    assert_eq!(ours.len(), 1, "expected one error line, got: {stderr}");
+    ours[0].to_string()
+}
+
+fn json_line(out: &Output) -> serde_json::Value {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "expected one JSON line, got: {stdout}");
+    serde_json::from_str(lines[0]).unwrap()
+}
+
+#[test]
+fn render_writes_a_single_channel_exr_and_describes_it() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("exr");
+    let out_path = dir.join("ao.exr");
+    let out = ao_viewer(&["render", "builtin", "-o", out_path.to_str().unwrap(), "--view", "ao", "--size", "160x90", "--set", "samples=8"]);
+    let json = json_line(&out);
+    for key in ["view", "width", "height", "adapter", "triangles", "params", "ms"] {
+        assert!(json.get(key).is_some(), "missing key {key} in {json}");
+    }
+    assert_eq!(json["view"], "ao");
+    assert_eq!((json["width"].as_u64(), json["height"].as_u64()), (Some(160), Some(90)));
+    assert_eq!(json["params"]["samples"], 8);
+    for field in ao_core::AoParams::field_names() {
+        assert!(json["params"].get(&field).is_some(), "params lacks {field}");
+    }
+    assert!(json["ms"].get("ao_estimate").is_some(), "{}", json["ms"]);
+    assert_eq!(json["triangles"].as_u64().unwrap() as usize, ao_viewer::builtin::scene().triangle_count());
+
+    let image = exr::prelude::read_first_flat_layer_from_file(&out_path).unwrap();
+    let layer = &image.layer_data;
+    assert_eq!(layer.channel_data.list.len(), 1, "AO EXR must hold one channel");
+    let values = layer.channel_data.list[0].sample_data.values_as_f32().collect::<Vec<_>>();
+    assert_eq!(values.len(), 160 * 90);
+    assert!(values.iter().all(|a| (0.0..=1.0).contains(a)));
+    assert!(values.iter().any(|a| *a < 0.5), "no obscured pixel in the AO image");
+}
+
+#[test]
+fn exported_builtin_renders_like_the_builtin() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("export");
+    let glb = dir.join("builtin.glb");
+    let out = ao_viewer(&["export-builtin", glb.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let a = json_line(&ao_viewer(&["render", "builtin", "-o", dir.join("a.png").to_str().unwrap(), "--size", "96x54"]));
+    let b = json_line(&ao_viewer(&["render", glb.to_str().unwrap(), "-o", dir.join("b.png").to_str().unwrap(), "--size", "96x54"]));
+    assert_eq!(a["triangles"], b["triangles"]);
+    assert_eq!(a["params"]["radius"], b["params"]["radius"]);
+    let (ia, ib) = (image::open(dir.join("a.png")).unwrap().to_rgb8(), image::open(dir.join("b.png")).unwrap().to_rgb8());
+    let max = ia.as_raw().iter().zip(ib.as_raw()).map(|(x, y)| x.abs_diff(*y)).max().unwrap();
+    assert!(max <= 2, "the exported scene renders differently (max channel difference {max})");
+}
+
+#[test]
+fn bad_parameters_are_refused_with_the_key_named() {
+    let dir = tempdir("bad");
+    let out_path = dir.join("x.png");
+    let out = out_path.to_str().unwrap();
+    for (args, expect) in [
+        (vec!["render", "-o", out, "--set", "radiuss=1"], vec!["radiuss", "radius"]),
+        (vec!["render", "-o", out, "--set", "samples=500"], vec!["samples", "128"]),
+        (vec!["render", "-o", out, "--set", "filter_width=4"], vec!["filter_width", "odd"]),
+        (vec!["render", "-o", out, "--set", "bias"], vec!["bias", "key=value"]),
+        (vec!["render", "-o", out, "--set", "depth_precision=8"], vec!["depth_precision"]),
+    ] {
+        let result = ao_viewer(&args);
+        assert!(!result.status.success(), "{args:?} succeeded");
+        let line = error_line(&result);
+        for word in expect {
+            assert!(line.contains(word), "{args:?}: '{line}' does not mention {word}");
+        }
+    }
+    assert!(!out_path.exists(), "a refused render wrote its output");
+}
+
+#[test]
+fn bad_files_are_named() {
+    let dir = tempdir("files");
+    let out = dir.join("x.png");
+    let preset = dir.join("p.toml");
+    std::fs::write(&preset, "radius = 0.5\nstrength = 2\n").unwrap();
+    let camera = dir.join("c.toml");
+    std::fs::write(&camera, "eye = [0, 1, 5]\ntarget = [0, 1, 5]\n").unwrap();
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"glTF\x02\0\0\0garbage").unwrap();
+    for (args, expect) in [
+        (vec!["render", "missing.glb", "-o", out.to_str().unwrap()], "missing.glb"),
+        (vec!["render", broken.to_str().unwrap(), "-o", out.to_str().unwrap()], "broken.glb"),
+        (vec!["render", "scene.obj", "-o", out.to_str().unwrap()], ".gltf or .glb"),
+        (vec!["render", "--preset", preset.to_str().unwrap(), "-o", out.to_str().unwrap()], "strength"),
+        (vec!["render", "--camera", camera.to_str().unwrap(), "-o", out.to_str().unwrap()], "c.toml"),
+        (vec!["export-builtin", dir.join("x.obj").to_str().unwrap()], ".glb"),
+    ] {
+        let result = ao_viewer(&args);
+        assert!(!result.status.success(), "{args:?} succeeded");
+        let line = error_line(&result);
+        assert!(line.contains(expect), "{args:?}: '{line}' does not mention {expect}");
+    }
+}

@@ -1,0 +1,88 @@
+//! The built-in scene exported as GLB and loaded back, and the real scenes in ../shared/scenes.
+
+use std::path::PathBuf;
+
+use ao_viewer::{builtin, gltf_io};
+
+#[test]
+fn exported_builtin_loads_back_identically() {
+    let scene = builtin::scene();
+    let dir = tempdir();
+    let path = dir.join("builtin.glb");
+    gltf_io::write_glb(&scene, &path).unwrap();
+    let loaded = gltf_io::load(&path).unwrap();
+    assert_eq!(loaded.triangle_count(), scene.triangle_count());
+    assert_eq!(loaded.instances.len(), scene.instances.len());
+    let (a, b) = (scene.bounds(), loaded.bounds());
+    assert!((a.min - b.min).length() < 1e-5 && (a.max - b.max).length() < 1e-5, "{a:?} vs {b:?}");
+    let (va, _) = scene.world_geometry();
+    let (vb, _) = loaded.world_geometry();
+    for (x, y) in va.iter().zip(&vb) {
+        for k in 0..3 {
+            assert!((x.position[k] - y.position[k]).abs() < 1e-5);
+            assert!((x.normal[k] - y.normal[k]).abs() < 1e-5);
+        }
+        assert_eq!(x.color, y.color);
+    }
+    assert!(loaded.skipped.is_empty(), "{:?}", loaded.skipped);
+}
+
+#[test]
+fn a_missing_file_and_a_bad_index_are_named() {
+    let dir = tempdir();
+    let err = format!("{:#}", gltf_io::load(&dir.join("nope.glb")).unwrap_err());
+    assert!(err.contains("nope.glb"), "{err}");
+    // A .gltf whose index points past its three vertices.
+    let bin: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.].iter().flat_map(|f| f.to_le_bytes()).chain([0u16, 1, 7, 0].iter().flat_map(|i| i.to_le_bytes())).collect();
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let json = format!(r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+      "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+      "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},{{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}],
+      "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":6}}],
+      "buffers":[{{"byteLength":44,"uri":"{uri}"}}]}}"#);
+    let path = dir.join("bad_index.gltf");
+    std::fs::write(&path, json).unwrap();
+    let err = format!("{:#}", gltf_io::load(&path).unwrap_err());
+    assert!(err.contains("bad_index.gltf") && err.contains("index 7"), "{err}");
+}
+
+fn base64(data: &[u8]) -> String {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in data.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for i in 0..4 {
+            if i <= chunk.len() {
+                out.push(T[(n >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+fn tempdir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ao-viewer-test-{}-{:?}", std::process::id(), std::thread::current().id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The shared scenes must be present (they are in CI); when they are not, the test fails and says where it
+/// looked, rather than passing.
+#[test]
+fn shared_scenes_load_with_their_triangle_counts() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes");
+    assert!(root.is_dir(), "the shared scenes are missing: expected them at {}", root.display());
+    for (file, triangles) in [
+        ("cornell_box_mcguire/CornellBox-Original.gltf", 36),
+        ("suzanne/Suzanne.glb", 3_936),
+        ("flight_helmet/FlightHelmet.gltf", 94_722),
+        ("sponza/Sponza.gltf", 262_267),
+    ] {
+        let scene = gltf_io::load(&root.join(file)).unwrap_or_else(|e| panic!("{file}: {e:#}"));
+        assert_eq!(scene.triangle_count(), triangles, "{file}");
+        assert!(scene.bounds().is_valid(), "{file}: bounds");
+    }
+}

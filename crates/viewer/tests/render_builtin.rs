@@ -1,0 +1,94 @@
+//! The built-in scene through the whole GPU path (G-buffer, AO, shading) on whatever adapter wgpu finds.
+
+use ao_core::gpu::GpuContext;
+use ao_viewer::camera::Camera;
+use ao_viewer::output::read_view;
+use ao_viewer::render::{FrameTargets, GpuScene, Renderer, View};
+use ao_viewer::{builtin, cli};
+use glam::Vec3;
+
+const W: u32 = 480;
+const H: u32 = 270;
+
+/// Pixel of a world point in the view (no guard band).
+fn pixel_of(camera: &Camera, p: Vec3) -> (u32, u32) {
+    let v = camera.view_from_world().transform_point3(p);
+    let proj = camera.projection(W, H, 0);
+    let x = proj.center_px[0] + proj.focal_px[0] * v.x / -v.z;
+    let y = proj.center_px[1] - proj.focal_px[1] * v.y / -v.z;
+    assert!(x >= 0.0 && y >= 0.0 && x < W as f32 && y < H as f32, "{p} is off screen at ({x}, {y})");
+    (x as u32, y as u32)
+}
+
+fn mean_around(image: &ao_viewer::output::ViewImage, (x, y): (u32, u32)) -> f32 {
+    let mut sum = 0.0;
+    for dy in -1i32..=1 {
+        for dx in -1i32..=1 {
+            sum += image.pixel((x as i32 + dx) as u32, (y as i32 + dy) as u32)[0];
+        }
+    }
+    sum / 9.0
+}
+
+#[test]
+fn corners_and_contacts_are_darker_than_open_floor() {
+    let Some(ctx) = GpuContext::for_tests() else { return };
+    let scene = builtin::scene();
+    let camera = Camera::frame(&scene.bounds());
+    let args = cli::SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None };
+    let params = cli::resolve_params(&scene, &args).unwrap();
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+
+    renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets).unwrap();
+    let ao = read_view(&renderer, &targets, &params, View::Ao).unwrap();
+    assert!(ao.data.iter().all(|a| a.is_finite() && (0.0..=1.0).contains(a)), "AO outside [0, 1] or not finite");
+
+    let open_floor = mean_around(&ao, pixel_of(&camera, Vec3::new(3.5, 0.0, 3.5)));
+    let room_corner = mean_around(&ao, pixel_of(&camera, Vec3::new(-4.9, 0.05, -3.9)));
+    let wall_crease = mean_around(&ao, pixel_of(&camera, Vec3::new(-1.0, 0.05, -3.95)));
+    // Floor just outside the big sphere's contact point, on the camera's side.
+    let sphere_contact = mean_around(&ao, pixel_of(&camera, Vec3::new(0.3, 0.0, -0.6) + Vec3::new(0.25, 0.0, 0.25)));
+    // Floor at the foot of the turned box, on the camera's side.
+    let box_contact = mean_around(&ao, pixel_of(&camera, Vec3::new(2.6, 0.02, 0.4) + Vec3::new(0.0, 0.0, 0.75)));
+    eprintln!("open {open_floor} corner {room_corner} crease {wall_crease} sphere {sphere_contact} box {box_contact}");
+    assert!(open_floor > 0.97, "open floor is not open: {open_floor}");
+    for (what, value) in [("room corner", room_corner), ("wall crease", wall_crease), ("sphere contact", sphere_contact), ("box contact", box_contact)] {
+        assert!(value < open_floor - 0.15, "{what} ({value}) is not darker than open floor ({open_floor})");
+    }
+
+    renderer.render(&gpu_scene, &camera, &params, View::Lit, &targets).unwrap();
+    let lit = read_view(&renderer, &targets, &params, View::Lit).unwrap();
+    assert!(lit.data.iter().all(|v| v.is_finite()), "lit image has non-finite values");
+    let mean = lit.data.iter().sum::<f32>() / lit.data.len() as f32;
+    let var = lit.data.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / lit.data.len() as f32;
+    assert!(mean > 0.05 && var.sqrt() > 0.02, "lit image looks blank: mean {mean}, std {}", var.sqrt());
+    // The AO darkens the lit crease too.
+    let lit_at = |p: (u32, u32)| lit.pixel(p.0, p.1)[1];
+    assert!(lit_at(pixel_of(&camera, Vec3::new(-4.9, 0.05, -3.9))) < lit_at(pixel_of(&camera, Vec3::new(3.5, 0.0, 3.5))));
+}
+
+#[test]
+fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
+    let Some(ctx) = GpuContext::for_tests() else { return };
+    let scene = builtin::scene();
+    let camera = Camera::frame(&scene.bounds());
+    let params = ao_core::AoParams { radius: scene.default_radius(), ..Default::default() };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+    let times = renderer.render(&gpu_scene, &camera, &params, View::AoRaw, &targets).unwrap();
+    assert!(!times.iter().any(|(k, _)| k.starts_with("ao_filter") || *k == "shade"), "raw view ran the filter or shading: {times:?}");
+    let raw = read_view(&renderer, &targets, &params, View::AoRaw).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets).unwrap();
+    let filtered = read_view(&renderer, &targets, &params, View::Ao).unwrap();
+    let changed = raw.data.iter().zip(&filtered.data).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(changed > 1000, "the filter changed only {changed} pixels");
+
+    let off = ao_core::AoParams { samples: 0, ..params };
+    let times = renderer.render(&gpu_scene, &camera, &off, View::Ao, &targets).unwrap();
+    assert!(!times.iter().any(|(k, _)| *k == "ao_estimate"), "s = 0 still ran the estimate: {times:?}");
+    let open = read_view(&renderer, &targets, &off, View::Ao).unwrap();
+    assert!(open.data.iter().all(|a| *a == 1.0));
+}
