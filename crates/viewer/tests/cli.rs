@@ -126,3 +126,18 @@ fn bad_files_are_named() {
         assert!(line.contains(expect), "{args:?}: '{line}' does not mention {expect}");
     }
 }
+
+#[test]
+fn shipped_presets_load_and_are_valid() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
+    let scene = ao_viewer::builtin::scene();
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let args = ao_viewer::cli::SceneArgs { scene: "builtin".into(), presets: vec![path.clone()], sets: vec![], camera: None };
+        let params = ao_viewer::cli::resolve_params(&scene, &args).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        assert_ne!(params, ao_core::AoParams { radius: scene.default_radius(), ..Default::default() }, "{} changes nothing", path.display());
+        count += 1;
+    }
+    assert!(count >= 3, "only {count} presets in {}", dir.display());
+}
