@@ -74,6 +74,11 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| AoError::Device(e.to_string()))?;
+        // Work outside an error scope must not abort the program: report it on one line instead. Passes
+        // and frames run inside scopes (`validated`) and return their errors.
+        device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+            eprintln!("error: GPU: {}", e.to_string().replace('\n', " "));
+        }));
         Ok(Self { adapter, device, queue, timestamps })
     }
 
