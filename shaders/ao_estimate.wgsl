@@ -3,13 +3,13 @@
 // with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
 // per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
 // H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
-// order of operations as `ao_core::pattern::sample_pixel`.
+// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth), for the filter.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
 @group(0) @binding(2) var normal_tex: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;
-@group(0) @binding(4) var ao_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(4) var ao_out: texture_storage_2d<rg32float, write>;
 
 const ROTATION_STEPS: u32 = 1024u;
 const TURNS_PER_RADIAN_FIXED: u32 = 683565276u;
@@ -87,5 +87,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= u.out_size.x || id.y >= u.out_size.y {
         return;
     }
-    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy), 0.0, 0.0, 1.0));
+    // The filter reads (A, depth) as one texel.
+    let depth = load_depth(depth_tex, vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px)), u.depth_f16);
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy), depth, 0.0, 1.0));
 }

@@ -23,11 +23,10 @@ struct AoUniform {
     inv_lod_band_distance: f32,
     out_size: vec2<u32>,         // AO image size (the G-buffer minus the guard band)
     filter_radius: i32,          // taps on each side of the centre
-    inv_two_filter_sigma_sq: f32,
     depth_sharpness: f32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
+    filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 
 fn is_geometry(depth: f32) -> bool {

@@ -143,10 +143,15 @@ pub enum Axis {
     Vertical,
 }
 
+/// The spatial (Gaussian) weight of the tap `j` pixels from the centre.
+pub fn filter_tap_weight(j: i32, params: &AoParams) -> f64 {
+    let sigma = f64::from(params.filter_sigma_px());
+    (-f64::from(j * j) / (2.0 * sigma * sigma)).exp()
+}
+
 /// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band).
 pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axis) -> AoImage {
     let radius = params.filter_radius() as i32;
-    let sigma = f64::from(params.filter_sigma_px());
     let sharpness = f64::from(params.filter_depth_sharpness);
     let guard = params.guard_band_px;
     let precision = params.depth_precision;
@@ -174,7 +179,7 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axi
                 if !is_geometry(tap) {
                     continue;
                 }
-                let spatial = (-f64::from(j * j) / (2.0 * sigma * sigma)).exp();
+                let spatial = filter_tap_weight(j, params);
                 let edge = (1.0 - sharpness * (f64::from(tap) - centre).abs() / centre).max(0.0);
                 let w = spatial * edge;
                 sum += w * ao.get(tx as u32, ty as u32);

@@ -235,14 +235,17 @@ fn bench(args: &BenchArgs) -> Result<()> {
     println!("timing: {}", if renderer.timer.enabled() { "GPU timestamps" } else { "CPU time per submission" });
     println!("size: {w}x{h}, scene: builtin ({} triangles), radius {} m, median of {} frames", gpu_scene.triangles, base.radius, args.frames);
     println!();
-    println!("| samples | filter width | estimate ms | filter H ms | filter V ms | AO total ms | estimate words/px | filter words/px (2 passes) |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| samples | filter width | estimate ms | filter H ms (or both) | filter V ms | AO total ms | frame wall ms | estimate words/px | filter words/px (2 passes) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for samples in [4u32, 8, 12, 16] {
         for filter_width in [9u32, 13] {
             let params = AoParams { samples, filter_width, ..base };
             let mut per_pass: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
+            let mut wall = Vec::new();
             for frame in 0..args.frames + 3 {
+                let start = std::time::Instant::now();
                 let times = renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets)?;
+                wall.push(start.elapsed().as_secs_f64() * 1e3);
                 if frame >= 3 {
                     for (label, ms) in times {
                         per_pass.entry(label).or_default().push(ms);
@@ -250,10 +253,13 @@ fn bench(args: &BenchArgs) -> Result<()> {
                 }
             }
             let get = |k: &str| per_pass.get(k).cloned().map(median).unwrap_or(f64::NAN);
-            let (e, fh, fv) = (get("ao_estimate"), get("ao_filter_h"), get("ao_filter_v"));
-            let total = if renderer.timer.enabled() { e + fh + fv } else { get("ao") };
+            let e = get("ao_estimate");
+            // Timestamps time each filter pass; whole-submission timing times both together.
+            let (fh, fv) = if renderer.timer.enabled() { (get("ao_filter_h"), get("ao_filter_v")) } else { (get("ao_filter"), 0.0) };
+            let total = e + fh + fv;
             let (ew, fw) = io_words_per_pixel(&params);
-            println!("| {samples} | {filter_width} | {e:.2} | {fh:.2} | {fv:.2} | {total:.2} | {ew} | {} |", 2 * fw);
+            let wall = median(wall[3..].to_vec());
+            println!("| {samples} | {filter_width} | {e:.2} | {fh:.2} | {fv:.2} | {total:.2} | {wall:.2} | {ew} | {} |", 2 * fw);
         }
     }
     Ok(())

@@ -402,9 +402,15 @@ impl Renderer {
 
         if view_kind.needs_ao() {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
-            self.ao.record(device, queue, &mut encoder, &inputs, &targets.ao, params, view_kind.needs_filter(), &mut self.timer)?;
+            self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
             if !timed {
-                encoder = submit_timed(device, queue, encoder, "ao", &mut cpu_times)?;
+                encoder = submit_timed(device, queue, encoder, "ao_estimate", &mut cpu_times)?;
+            }
+            if view_kind.needs_filter() {
+                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer);
+                if !timed {
+                    encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
+                }
             }
         }
 
@@ -455,7 +461,9 @@ impl Renderer {
             queue.submit([encoder.finish()]);
             Ok(self.timer.read(device)?)
         } else {
-            submit_timed(device, queue, encoder, "shade", &mut cpu_times)?;
+            if view_kind == View::Lit {
+                submit_timed(device, queue, encoder, "shade", &mut cpu_times)?;
+            }
             Ok(cpu_times)
         }
     }

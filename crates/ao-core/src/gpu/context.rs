@@ -7,7 +7,8 @@ pub struct GpuContext {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
-    /// True when the device can write timestamps at pass boundaries.
+    /// True when passes are timed with timestamp queries; false where the adapter has none, on CPU adapters
+    /// (see `from_adapter`) and with `AO_TIMING=cpu`.
     pub timestamps: bool,
 }
 
@@ -64,7 +65,11 @@ impl GpuContext {
     /// Opens a device on a given adapter, after checking that it has what the passes need.
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self, AoError> {
         check_adapter(&adapter)?;
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        // lavapipe (a CPU device) has timestamp queries, but around compute passes that use workgroup
+        // barriers they report about 0.1 ms for 15 ms of work; there, whole submissions are timed instead.
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY)
+            && adapter.get_info().device_type != wgpu::DeviceType::Cpu
+            && std::env::var("AO_TIMING").map(|v| v != "cpu").unwrap_or(true);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {

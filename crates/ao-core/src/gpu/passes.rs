@@ -67,7 +67,7 @@ impl GpuGBuffer {
 }
 
 /// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
-/// `R32Float` at the AO size (the G-buffer minus its guard band).
+/// `Rg32Float` (A, linear depth) at the AO size (the G-buffer minus its guard band). Channel r is the AO.
 pub struct AoTargets {
     pub width: u32,
     pub height: u32,
@@ -85,7 +85,7 @@ impl AoTargets {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::R32Float,
+                format: AO_FORMAT,
                 usage: wgpu::TextureUsages::STORAGE_BINDING
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC
@@ -111,6 +111,9 @@ impl AoTargets {
         }
     }
 }
+
+/// The format of every AO target: (A, depth) per texel.
+pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 
 fn filter_runs(params: &AoParams) -> bool {
     params.filter_radius() > 0 && params.samples > 0
@@ -159,7 +162,7 @@ fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::StorageTexture {
             access: wgpu::StorageTextureAccess::WriteOnly,
-            format: wgpu::TextureFormat::R32Float,
+            format: AO_FORMAT,
             view_dimension: wgpu::TextureViewDimension::D2,
         },
         count: None,
@@ -228,7 +231,7 @@ impl AoPasses {
         });
         let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_filter_bind_group_layout"),
-            entries: &[uniform_entry(0), texture_entry(1), texture_entry(2), storage_texture_entry(3)],
+            entries: &[uniform_entry(0), texture_entry(1), storage_texture_entry(2)],
         });
         let estimate = compute_pipeline(device, "ao_estimate_pipeline", &estimate_layout, &estimate_module, "main");
         let filter_h = compute_pipeline(device, "ao_filter_h_pipeline", &filter_layout, &filter_module, "horizontal");
@@ -261,6 +264,24 @@ impl AoPasses {
         targets: &AoTargets,
         params: &AoParams,
         filter: bool,
+        timer: &mut GpuTimer,
+    ) -> Result<(), AoError> {
+        self.record_estimate(device, queue, encoder, inputs, targets, params, timer)?;
+        if filter {
+            self.record_filter(device, encoder, targets, params, timer);
+        }
+        Ok(())
+    }
+
+    /// Records the estimate alone (s = 0: a clear to A = 1) and writes the uniform the filter uses too.
+    pub fn record_estimate(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
         params.validate()?;
@@ -329,23 +350,28 @@ impl AoPasses {
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
         encoder.pop_debug_group();
+        Ok(())
+    }
 
-        if !(filter && filter_runs(params)) {
-            return Ok(());
+    /// Records both filter passes over the raw estimate, with the uniform the last `record_estimate` wrote
+    /// (the same `params`). Does nothing where the filter does not run (width 1 or s = 0).
+    pub fn record_filter(&self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder, targets: &AoTargets, params: &AoParams, timer: &mut GpuTimer) {
+        if !filter_runs(params) {
+            return;
         }
         encoder.push_debug_group("ao_filter");
-        for (label, pipeline, input, output) in [
-            ("ao_filter_h", &self.filter_h, &targets.raw, &targets.temp),
-            ("ao_filter_v", &self.filter_v, &targets.temp, &targets.filtered),
+        let (w, h) = (targets.width, targets.height);
+        for (label, pipeline, input, output, groups) in [
+            ("ao_filter_h", &self.filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
+            ("ao_filter_v", &self.filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
         ] {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_filter_bind_group"),
                 layout: &self.filter_layout,
                 entries: &[
                     wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&depth_view) },
-                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(input)) },
-                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(output)) },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&view(input)) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(output)) },
                 ],
             });
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -357,16 +383,15 @@ impl AoPasses {
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
         encoder.pop_debug_group();
-        Ok(())
     }
 }
 
 /// 32-bit words of memory traffic per pixel for the estimate and for one filter pass, counted as the
 /// paper's performance table counts them: the estimate reads the centre depth (1), the normal (2 as
-/// `Rgba16Float`), one depth per sample (s) and writes one value (1); a filter pass reads a depth and an AO
-/// value per tap and writes one value.
+/// `Rgba16Float`), one depth per sample (s) and writes (A, depth) (2); a filter pass reads one (A, depth)
+/// texel per tap and writes one.
 pub fn io_words_per_pixel(params: &AoParams) -> (u32, u32) {
-    let estimate = if params.samples == 0 { 1 } else { 1 + 2 + params.samples + 1 };
-    let filter = if filter_runs(params) { 2 * params.filter_width + 1 } else { 0 };
+    let estimate = if params.samples == 0 { 2 } else { 1 + 2 + params.samples + 2 };
+    let filter = if filter_runs(params) { 2 * params.filter_width + 2 } else { 0 };
     (estimate, filter)
 }

@@ -26,14 +26,17 @@ pub(crate) struct AoUniform {
     pub inv_lod_band_distance: f32,
     pub out_size: [u32; 2],
     pub filter_radius: i32,
-    pub inv_two_filter_sigma_sq: f32,
     pub depth_sharpness: f32,
-    pub _pad: [u32; 3],
+    pub _pad: [u32; 2],
+    pub filter_weights: [[f32; 4]; 4],
 }
 
 impl AoUniform {
     pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2]) -> Self {
-        let sigma_px = params.filter_sigma_px();
+        let mut filter_weights = [[0.0f32; 4]; 4];
+        for j in 0..=params.filter_radius() as usize {
+            filter_weights[j / 4][j % 4] = crate::cpu::filter_tap_weight(j as i32, params) as f32;
+        }
         Self {
             inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
             center_px: projection.center_px,
@@ -53,9 +56,9 @@ impl AoUniform {
             inv_lod_band_distance: 1.0 / params.lod_band_distance,
             out_size,
             filter_radius: params.filter_radius() as i32,
-            inv_two_filter_sigma_sq: 1.0 / (2.0 * sigma_px * sigma_px),
             depth_sharpness: params.filter_depth_sharpness,
-            _pad: [0; 3],
+            _pad: [0; 2],
+            filter_weights,
         }
     }
 
@@ -81,8 +84,8 @@ impl AoUniform {
             ("inv_lod_band_distance", offset_of!(Self, inv_lod_band_distance)),
             ("out_size", offset_of!(Self, out_size)),
             ("filter_radius", offset_of!(Self, filter_radius)),
-            ("inv_two_filter_sigma_sq", offset_of!(Self, inv_two_filter_sigma_sq)),
             ("depth_sharpness", offset_of!(Self, depth_sharpness)),
+            ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }
 }
