@@ -404,9 +404,10 @@ impl Renderer {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
             self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
             if !timed {
-                encoder = submit_timed(device, queue, encoder, "ao_estimate", &mut cpu_times)?;
+                let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
+                encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
             }
-            if view_kind.needs_filter() {
+            if view_kind.needs_filter() && ao_core::gpu::filter_runs(params) {
                 self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer);
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;

@@ -115,7 +115,8 @@ impl AoTargets {
 /// The format of every AO target: (A, depth) per texel.
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 
-fn filter_runs(params: &AoParams) -> bool {
+/// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
+pub fn filter_runs(params: &AoParams) -> bool {
     params.filter_radius() > 0 && params.samples > 0
 }
 
