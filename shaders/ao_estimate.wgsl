@@ -23,16 +23,6 @@ fn pattern_base(samples: u32) -> u32 {
     return ROTATION_STEPS + samples * (samples - 1u) / 2u;
 }
 
-fn samples_at_depth(depth: f32) -> u32 {
-    if u.lod_enabled == 0u {
-        return u.samples;
-    }
-    let dropped = floor(depth * u.inv_lod_band_distance);
-    let max_bands = f32(u.lod_max_bands);
-    let bands = u32(clamp(max_bands - dropped, 0.0, max_bands));
-    return min(u.samples, bands * u.lod_samples_per_band);
-}
-
 fn obscurance(out_px: vec2<u32>) -> f32 {
     let g = vec2<i32>(out_px) + vec2<i32>(i32(u.guard_band_px));
     let depth = load_depth(depth_tex, g, u.depth_f16);
@@ -46,7 +36,7 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
         return 1.0;
     }
     let n = n_raw * inverseSqrt(n_len_sq);
-    let s = samples_at_depth(depth);
+    let s = samples_at_depth(u, depth);
     if s == 0u {
         return 1.0;
     }

@@ -70,3 +70,15 @@ fn view_position(u: AoUniform, coord: vec2<i32>, depth: f32) -> vec3<f32> {
     let p = (vec2<f32>(coord) + vec2<f32>(0.5) - u.center_px) * u.inv_focal_px;
     return vec3<f32>(p.x * depth, -p.y * depth, -depth);
 }
+
+// Samples a pixel at linear depth `depth` evaluates (shader LOD): all of them without LOD, otherwise
+// min(samples, samples_per_band * bands) with one band dropped per `lod_band_distance` of depth.
+fn samples_at_depth(u: AoUniform, depth: f32) -> u32 {
+    if u.lod_enabled == 0u {
+        return u.samples;
+    }
+    let dropped = floor(depth * u.inv_lod_band_distance);
+    let max_bands = f32(u.lod_max_bands);
+    let bands = u32(clamp(max_bands - dropped, 0.0, max_bands));
+    return min(u.samples, bands * u.lod_samples_per_band);
+}

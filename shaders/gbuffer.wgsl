@@ -1,26 +1,37 @@
 // G-buffer pass: linear view-space depth, view-space normal and linear base colour for every pixel of the
 // guard-banded image. Depth is the positive distance along -z (the AO passes' convention); pixels no
 // triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
-// single-sided walls seen from inside still face the camera.
+// single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here.
 
 struct Camera {
     clip_from_world: mat4x4<f32>,
     view_from_world: mat4x4<f32>,
 }
 
+struct Material {
+    base_color: vec4<f32>,
+    alpha_cutoff: f32,           // < 0: opaque
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
 @group(0) @binding(0) var<uniform> camera: Camera;
+@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(1) var base_color_tex: texture_2d<f32>;
+@group(1) @binding(2) var base_color_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(2) color: vec4<f32>,
+    @location(2) uv: vec2<f32>,
 }
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) view_position: vec3<f32>,
     @location(1) view_normal: vec3<f32>,
-    @location(2) color: vec4<f32>,
+    @location(2) uv: vec2<f32>,
 }
 
 @vertex
@@ -29,7 +40,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
     out.view_position = (camera.view_from_world * vec4<f32>(v.position, 1.0)).xyz;
     out.view_normal = (camera.view_from_world * vec4<f32>(v.normal, 0.0)).xyz;
-    out.color = v.color;
+    out.uv = v.uv;
     return out;
 }
 
@@ -41,6 +52,10 @@ struct GBufferOut {
 
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
+    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    if material.alpha_cutoff >= 0.0 && color.a < material.alpha_cutoff {
+        discard;
+    }
     var out: GBufferOut;
     out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 0.0);
     let len_sq = dot(in.view_normal, in.view_normal);
@@ -52,6 +67,6 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
         n = -n;
     }
     out.normal = vec4<f32>(n, 0.0);
-    out.albedo = vec4<f32>(in.color.rgb, 1.0);
+    out.albedo = vec4<f32>(color.rgb, 1.0);
     return out;
 }

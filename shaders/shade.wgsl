@@ -1,26 +1,45 @@
-// Shading pass for the lit view: environment irradiance x albedo x AO. AO modulates the environment term
-// only (McGuire et al. 2011: "Environment Only" against "Modulated by Alchemy AO"). The environment is a
-// procedural sky: a zenith-to-horizon gradient above a darker ground, whose diffuse irradiance for a normal
-// is the same gradient read at the normal's elevation. Pixels without geometry show the sky itself.
+// Shading and display (after McGuire et al. 2011: "Environment Only" against "Modulated by Alchemy AO").
+// Lit = albedo x (environment irradiance x AO + directional light), where AO modulates the environment term
+// only. Irradiance comes from order-2 spherical harmonics of the environment map; pixels without geometry
+// show the map itself. Every view is produced here, so that a split view can put any two side by side:
+// fs_display writes what the screen and PNG files show (tone-mapped sRGB for lit views; AO, normals and
+// depth as their values in 8 bits), fs_linear writes the lit views' linear radiance for EXR files.
+// Compiled after common.wgsl (AoUniform, samples_at_depth).
 
 struct Shade {
     world_from_view: mat4x4<f32>,
-    sky_zenith: vec4<f32>,
-    sky_horizon: vec4<f32>,
-    ground: vec4<f32>,
+    sh: array<vec4<f32>, 9>,
+    sun_direction: vec4<f32>,    // xyz towards the light (world); w: 1 when the light is on
+    sun_color: vec4<f32>,
     inv_focal_px: vec2<f32>,
     center_px: vec2<f32>,
     guard_band_px: u32,
-    use_ao: u32,
+    left_view: u32,
+    right_view: u32,
+    split_x: f32,                // pixels; the right view starts here
+    exposure: f32,
+    depth_scale: f32,            // 1 / the depth shown as white
     _pad0: u32,
     _pad1: u32,
 }
 
+const VIEW_LIT: u32 = 0u;
+const VIEW_ENV_ONLY: u32 = 1u;
+const VIEW_AO: u32 = 2u;
+const VIEW_AO_RAW: u32 = 3u;
+const VIEW_NORMALS: u32 = 4u;
+const VIEW_DEPTH: u32 = 5u;
+const VIEW_LOD: u32 = 6u;
+
 @group(0) @binding(0) var<uniform> shade: Shade;
-@group(0) @binding(1) var depth_tex: texture_2d<f32>;
-@group(0) @binding(2) var normal_tex: texture_2d<f32>;
-@group(0) @binding(3) var albedo_tex: texture_2d<f32>;
-@group(0) @binding(4) var ao_tex: texture_2d<f32>;
+@group(0) @binding(1) var<uniform> u: AoUniform;
+@group(0) @binding(2) var depth_tex: texture_2d<f32>;
+@group(0) @binding(3) var normal_tex: texture_2d<f32>;
+@group(0) @binding(4) var albedo_tex: texture_2d<f32>;
+@group(0) @binding(5) var ao_raw_tex: texture_2d<f32>;
+@group(0) @binding(6) var ao_filtered_tex: texture_2d<f32>;
+@group(0) @binding(7) var env_tex: texture_2d<f32>;
+@group(0) @binding(8) var env_sampler: sampler;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
@@ -28,40 +47,139 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
 }
 
-fn environment(dir_world: vec3<f32>) -> vec3<f32> {
-    let up = clamp(dir_world.y, -1.0, 1.0);
-    if up >= 0.0 {
-        return mix(shade.sky_horizon.rgb, shade.sky_zenith.rgb, sqrt(up));
+fn irradiance(n: vec3<f32>) -> vec3<f32> {
+    let basis = array<f32, 9>(
+        0.282095,
+        0.488603 * n.y,
+        0.488603 * n.z,
+        0.488603 * n.x,
+        1.092548 * n.x * n.y,
+        1.092548 * n.y * n.z,
+        0.315392 * (3.0 * n.z * n.z - 1.0),
+        1.092548 * n.x * n.z,
+        0.546274 * (n.x * n.x - n.y * n.y),
+    );
+    var e = vec3<f32>(0.0);
+    for (var i = 0u; i < 9u; i++) {
+        e += shade.sh[i].xyz * basis[i];
     }
-    return mix(shade.sky_horizon.rgb, shade.ground.rgb, sqrt(-up));
+    return max(e, vec3<f32>(0.0));
 }
 
-// Cosine-weighted irradiance of the gradient sky, approximated by the sky at the normal's elevation
-// blended towards the hemisphere average: a normal facing up sees mostly sky, facing down mostly ground.
-fn irradiance(n_world: vec3<f32>) -> vec3<f32> {
-    let t = 0.5 + 0.5 * clamp(n_world.y, -1.0, 1.0);
-    let sky = 0.5 * (shade.sky_zenith.rgb + shade.sky_horizon.rgb);
-    let ground = 0.5 * (shade.ground.rgb + shade.sky_horizon.rgb);
-    return mix(ground, sky, t);
+fn environment(d: vec3<f32>) -> vec3<f32> {
+    let u_coord = atan2(d.x, -d.z) / 6.2831853 + 0.5;
+    let v_coord = acos(clamp(d.y, -1.0, 1.0)) / 3.1415927;
+    return textureSampleLevel(env_tex, env_sampler, vec2<f32>(u_coord, v_coord), 0.0).rgb;
+}
+
+// Khronos PBR Neutral tone mapping: leaves colours below 0.8 nearly untouched, compresses highlights.
+fn tone_map(c: vec3<f32>) -> vec3<f32> {
+    let start = 0.76;
+    let desat = 0.15;
+    let x = min(c.r, min(c.g, c.b));
+    let offset = select(0.04, x - 6.25 * x * x, x < 0.08);
+    var color = c - offset;
+    let peak = max(color.r, max(color.g, color.b));
+    if peak < start {
+        return color;
+    }
+    let d = 1.0 - start;
+    let new_peak = 1.0 - d * d / (peak + d - start);
+    color *= new_peak / peak;
+    let g = 1.0 - 1.0 / (desat * (peak - new_peak) + 1.0);
+    return mix(color, vec3<f32>(new_peak), g);
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let lo = c / 12.92;
+    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
+}
+
+struct Evaluated {
+    value: vec3<f32>,
+    is_radiance: bool,
+}
+
+// The value of `view` at output pixel `p`: radiance for lit views, the raw quantity for the others.
+fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
+    let g = p + vec2<i32>(i32(shade.guard_band_px));
+    let depth = textureLoad(depth_tex, g, 0).r;
+    let geometry = is_geometry(depth);
+    let n_view = textureLoad(normal_tex, g, 0).xyz;
+    switch view {
+        case VIEW_LIT, VIEW_ENV_ONLY: {
+            if !geometry {
+                let v = (vec2<f32>(g) + vec2<f32>(0.5) - shade.center_px) * shade.inv_focal_px;
+                let dir_world = (shade.world_from_view * vec4<f32>(normalize(vec3<f32>(v.x, -v.y, -1.0)), 0.0)).xyz;
+                return Evaluated(environment(dir_world), true);
+            }
+            let n = normalize((shade.world_from_view * vec4<f32>(n_view, 0.0)).xyz);
+            let albedo = textureLoad(albedo_tex, g, 0).rgb;
+            var ao = 1.0;
+            if view == VIEW_LIT {
+                ao = textureLoad(ao_filtered_tex, p, 0).r;
+            }
+            var radiance = albedo * irradiance(n) * (ao / 3.1415927);
+            if shade.sun_direction.w > 0.0 {
+                radiance += albedo * (max(dot(n, shade.sun_direction.xyz), 0.0) / 3.1415927) * shade.sun_color.rgb;
+            }
+            return Evaluated(radiance, true);
+        }
+        case VIEW_AO: {
+            return Evaluated(vec3<f32>(textureLoad(ao_filtered_tex, p, 0).r), false);
+        }
+        case VIEW_AO_RAW: {
+            return Evaluated(vec3<f32>(textureLoad(ao_raw_tex, p, 0).r), false);
+        }
+        case VIEW_NORMALS: {
+            return Evaluated(n_view, false);
+        }
+        case VIEW_DEPTH: {
+            return Evaluated(vec3<f32>(select(0.0, depth, geometry)), false);
+        }
+        default: {
+            // Shader LOD map: the share of the maximum sample count this pixel evaluates.
+            var share = 0.0;
+            if geometry && u.samples > 0u {
+                share = f32(samples_at_depth(u, depth)) / f32(u.samples);
+            }
+            return Evaluated(vec3<f32>(share), false);
+        }
+    }
+}
+
+fn view_at(p: vec2<i32>) -> u32 {
+    if f32(p.x) + 0.5 >= shade.split_x {
+        return shade.right_view;
+    }
+    return shade.left_view;
 }
 
 @fragment
-fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(frag.xy);
-    let g = p + vec2<i32>(i32(shade.guard_band_px));
-    let depth = textureLoad(depth_tex, g, 0).r;
-    if !(depth > 0.0 && depth < 3.0e38) {
-        let v = (vec2<f32>(g) + vec2<f32>(0.5) - shade.center_px) * shade.inv_focal_px;
-        let dir_view = normalize(vec3<f32>(v.x, -v.y, -1.0));
-        let dir_world = (shade.world_from_view * vec4<f32>(dir_view, 0.0)).xyz;
-        return vec4<f32>(environment(dir_world), 1.0);
+    // A one-pixel divider where the split view changes sides.
+    if abs(frag.x - shade.split_x) < 0.5 {
+        return vec4<f32>(1.0, 0.85, 0.2, 1.0);
     }
-    let n_view = textureLoad(normal_tex, g, 0).xyz;
-    let n_world = (shade.world_from_view * vec4<f32>(n_view, 0.0)).xyz;
-    let albedo = textureLoad(albedo_tex, g, 0).rgb;
-    var ao = 1.0;
-    if shade.use_ao != 0u {
-        ao = textureLoad(ao_tex, p, 0).r;
+    let view = view_at(p);
+    let e = evaluate(view, p);
+    if e.is_radiance {
+        return vec4<f32>(tone_map(e.value * shade.exposure), 1.0);
     }
-    return vec4<f32>(albedo * irradiance(n_world) * ao, 1.0);
+    // The target is sRGB: decode first so the stored 8-bit value is the quantity itself.
+    var shown = e.value;
+    if view == VIEW_NORMALS {
+        shown = 0.5 + 0.5 * e.value;
+    } else if view == VIEW_DEPTH {
+        shown = e.value * shade.depth_scale;
+    }
+    return vec4<f32>(srgb_to_linear(clamp(shown, vec3<f32>(0.0), vec3<f32>(1.0))), 1.0);
+}
+
+@fragment
+fn fs_linear(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = vec2<i32>(frag.xy);
+    return vec4<f32>(evaluate(view_at(p), p).value, 1.0);
 }

@@ -5,20 +5,21 @@
 
 use glam::{Mat4, Quat, Vec3};
 
-use crate::scene::{Instance, Mesh, Scene};
+use crate::scene::{Instance, Material, Mesh, Scene};
 
-fn unit_box(name: &str, color: [f32; 4]) -> Mesh {
+fn unit_box(name: &str, material: usize) -> Mesh {
     // Flat-shaded: four vertices per face so every face keeps its own normal.
-    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
-    let faces: [(Vec3, Vec3, Vec3); 6] = [
-        (Vec3::X, Vec3::Y, Vec3::Z),
-        (Vec3::NEG_X, Vec3::Y, Vec3::NEG_Z),
-        (Vec3::Y, Vec3::Z, Vec3::X),
-        (Vec3::NEG_Y, Vec3::NEG_Z, Vec3::X),
-        (Vec3::Z, Vec3::Y, Vec3::NEG_X),
-        (Vec3::NEG_Z, Vec3::Y, Vec3::X),
+    let mut m = Mesh { name: name.into(), material, ..Default::default() };
+    // (outward normal, the face's up direction)
+    let faces: [(Vec3, Vec3); 6] = [
+        (Vec3::X, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Y),
+        (Vec3::Y, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::NEG_Z),
+        (Vec3::Z, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y),
     ];
-    for (n, up, _) in faces {
+    for (n, up) in faces {
         let right = up.cross(n);
         let base = m.positions.len() as u32;
         for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
@@ -31,8 +32,8 @@ fn unit_box(name: &str, color: [f32; 4]) -> Mesh {
     m
 }
 
-fn unit_sphere(name: &str, color: [f32; 4], rings: u32, segments: u32) -> Mesh {
-    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
+fn unit_sphere(name: &str, material: usize, rings: u32, segments: u32) -> Mesh {
+    let mut m = Mesh { name: name.into(), material, ..Default::default() };
     for r in 0..=rings {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
@@ -59,8 +60,8 @@ fn unit_sphere(name: &str, color: [f32; 4], rings: u32, segments: u32) -> Mesh {
 }
 
 /// A closed cylinder of radius 1 from y = 0 to y = 1.
-fn unit_cylinder(name: &str, color: [f32; 4], segments: u32) -> Mesh {
-    let mut m = Mesh { name: name.into(), base_color: color, ..Default::default() };
+fn unit_cylinder(name: &str, material: usize, segments: u32) -> Mesh {
+    let mut m = Mesh { name: name.into(), material, ..Default::default() };
     for s in 0..=segments {
         let phi = std::f32::consts::TAU * s as f32 / segments as f32;
         let n = Vec3::new(phi.cos(), 0.0, -phi.sin());
@@ -106,12 +107,19 @@ fn place(center: Vec3, size: Vec3, yaw_deg: f32) -> Mat4 {
 
 /// The built-in scene: about 10 m across.
 pub fn scene() -> Scene {
+    let materials = vec![
+        Material::plain("floor", FLOOR),
+        Material::plain("wall", WALL),
+        Material::plain("red", RED),
+        Material::plain("blue", BLUE),
+        Material::plain("sand", SAND),
+    ];
     let meshes = vec![
-        unit_box("floor_box", FLOOR),
-        unit_box("wall_box", WALL),
-        unit_box("red_box", RED),
-        unit_sphere("blue_sphere", BLUE, 24, 48),
-        unit_cylinder("column", SAND, 40),
+        unit_box("floor_box", 0),
+        unit_box("wall_box", 1),
+        unit_box("red_box", 2),
+        unit_sphere("blue_sphere", 3, 24, 48),
+        unit_cylinder("column", 4, 40),
     ];
     let (floor, wall, red, sphere, column) = (0, 1, 2, 3, 4);
     let mut instances = Vec::new();
@@ -139,5 +147,5 @@ pub fn scene() -> Scene {
     // A narrow gap: two blocks 5 cm apart.
     add(red, place(Vec3::new(-2.2, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
     add(red, place(Vec3::new(-3.15, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
-    Scene { name: "builtin".into(), meshes, instances, skipped: Vec::new() }
+    Scene { name: "builtin".into(), meshes, instances, materials, ..Default::default() }
 }

@@ -1,4 +1,5 @@
-//! The command line: `render`, `export-builtin` and `bench`.
+//! The command line. Without a subcommand it opens the viewer window; `render`, `export-builtin` and
+//! `bench` work headless.
 
 use std::path::{Path, PathBuf};
 
@@ -9,15 +10,40 @@ use clap::{Parser, Subcommand};
 use serde_json::json;
 
 use crate::camera::Camera;
-use crate::render::{FrameTargets, GpuScene, Renderer, View};
+use crate::environment::Environment;
+use crate::output::FileKind;
+use crate::recipe::Recipe;
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::scene::Scene;
 use crate::{builtin, gltf_io, output};
 
 #[derive(Parser, Debug)]
-#[command(name = "ao-viewer", version, about = "Alchemy screen-space ambient obscurance: render, measure, compare")]
+#[command(name = "ao-viewer", version, about = "Alchemy screen-space ambient obscurance: view, tune, render, measure")]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Without a subcommand: open the viewer window.
+    #[command(flatten)]
+    pub open: OpenArgs,
+}
+
+/// Options of the viewer window.
+#[derive(clap::Args, Debug, Clone)]
+pub struct OpenArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Window size (the 3-D view gets what the side panel leaves).
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    #[arg(long, value_enum, default_value = "lit")]
+    pub view: View,
+    /// Save a screenshot of the 3-D view after `--frames` frames, then exit.
+    #[arg(long, value_name = "OUT.png")]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to render before `--screenshot` is taken.
+    #[arg(long, default_value_t = 3)]
+    pub frames: u32,
 }
 
 #[derive(Subcommand, Debug)]
@@ -47,12 +73,19 @@ pub struct SceneArgs {
     /// Camera file (TOML: eye, target, up, fov_y_deg, near, far). Default: frame the scene's bounds.
     #[arg(long, value_name = "FILE.toml")]
     pub camera: Option<PathBuf>,
+    /// Equirectangular environment map (.hdr). Default: a procedural sky.
+    #[arg(long, value_name = "FILE.hdr")]
+    pub env: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Re-render a screenshot from its recipe (its PNG text chunk or sidecar .toml); other scene options are
+    /// then ignored except --set, which is applied on top.
+    #[arg(long, value_name = "SHOT.png|SHOT.toml")]
+    pub from: Option<PathBuf>,
     /// Output file, .png or .exr.
     #[arg(short, long)]
     pub out: PathBuf,
@@ -70,6 +103,10 @@ pub struct BenchArgs {
     pub frames: usize,
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
+    /// Time whole lit frames (each pass's share) for these scenes at 1280x720 and 640x360 with the default
+    /// parameters, instead of the AO passes over a range of settings.
+    #[arg(long, num_args = 1.., value_name = "SCENE")]
+    pub frame: Option<Vec<String>>,
 }
 
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -87,12 +124,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Render(args)) => render(&args).context("render"),
         Some(Command::ExportBuiltin { out }) => export_builtin(&out),
         Some(Command::Bench(args)) => bench(&args).context("bench"),
-        None => {
-            use clap::CommandFactory;
-            Cli::command().print_help()?;
-            println!();
-            Ok(())
-        }
+        None => crate::app::run(cli.open),
     }
 }
 
@@ -147,6 +179,7 @@ pub struct Job {
     pub scene: Scene,
     pub params: AoParams,
     pub camera: Camera,
+    pub environment: Option<Environment>,
 }
 
 pub fn prepare(args: &SceneArgs) -> Result<Job> {
@@ -154,12 +187,13 @@ pub fn prepare(args: &SceneArgs) -> Result<Job> {
     let params = resolve_params(&scene, args)?;
     let camera = match &args.camera {
         Some(path) => Camera::load(path)?,
-        None => Camera::frame(&scene.bounds()),
+        None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
     };
-    Ok(Job { scene, params, camera })
+    let environment = args.env.as_deref().map(Environment::load).transpose()?;
+    Ok(Job { scene, params, camera, environment })
 }
 
-fn check_size(ctx: &GpuContext, (w, h): (u32, u32), params: &AoParams) -> Result<()> {
+pub fn check_size(ctx: &GpuContext, (w, h): (u32, u32), params: &AoParams) -> Result<()> {
     let max = ctx.device.limits().max_texture_dimension_2d;
     let g = 2 * params.guard_band_px;
     if w + g > max || h + g > max {
@@ -169,22 +203,57 @@ fn check_size(ctx: &GpuContext, (w, h): (u32, u32), params: &AoParams) -> Result
 }
 
 fn render(args: &RenderArgs) -> Result<()> {
-    let job = prepare(&args.scene)?;
+    let kind = output::file_kind(&args.out)?;
+    let (job, spec, lighting, size) = match &args.from {
+        Some(path) => {
+            let recipe = Recipe::load(path)?;
+            let mut scene_args = SceneArgs { scene: recipe.scene.clone(), presets: vec![], sets: args.scene.sets.clone(), camera: None, env: recipe.environment.as_ref().map(PathBuf::from) };
+            scene_args.presets.clear();
+            let scene = load_scene(&scene_args.scene)?;
+            let mut params = recipe.params;
+            for set in &scene_args.sets {
+                let (key, value) = set.split_once('=').with_context(|| format!("--set '{set}' must look like key=value"))?;
+                params.set(key.trim(), value.trim()).context("--set")?;
+            }
+            let environment = scene_args.env.as_deref().map(Environment::load).transpose()?;
+            (Job { scene, params, camera: recipe.camera, environment }, recipe.view, recipe.lighting, (recipe.width, recipe.height))
+        }
+        None => (prepare(&args.scene)?, ViewSpec::single(args.view), Default::default(), args.size),
+    };
     let ctx = GpuContext::new_headless()?;
-    check_size(&ctx, args.size, &job.params)?;
+    check_size(&ctx, size, &job.params)?;
     let adapter = ctx.adapter_description();
     let mut renderer = Renderer::new(ctx)?;
-    let gpu_scene = GpuScene::new(&renderer.ctx.device, &job.scene);
-    let (w, h) = args.size;
+    if let Some(env) = &job.environment {
+        renderer.set_environment(env);
+    }
+    renderer.lighting = lighting;
+    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    let (w, h) = size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
-    let times = renderer.render(&gpu_scene, &job.camera, &job.params, args.view, &targets)?;
-    let image = output::read_view(&renderer, &targets, &job.params, args.view)?;
-    output::write_view(&image, &args.out)?;
+    let present = if kind == FileKind::Exr { Present::Linear } else { Present::Display };
+    let times = renderer.render(&gpu_scene, &job.camera, &job.params, &spec, &targets, present)?;
+    let recipe = Recipe {
+        scene: args.from.as_ref().map(|_| job.scene.name.clone()).unwrap_or_else(|| args.scene.scene.clone()),
+        environment: job.environment.as_ref().and(args.scene.env.as_ref()).map(|p| p.display().to_string()),
+        width: w,
+        height: h,
+        view: spec,
+        adapter: adapter.clone(),
+        camera: job.camera,
+        lighting: renderer.lighting,
+        params: job.params,
+    };
+    let bytes = match kind {
+        FileKind::Png => output::png_bytes(&output::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks())?,
+        FileKind::Exr => output::exr_bytes(&output::read_linear(&renderer, &targets, spec.left)?)?,
+    };
+    output::write_atomic(&args.out, &bytes)?;
     let ms: serde_json::Map<String, serde_json::Value> = times.iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
     let (estimate_words, filter_words) = io_words_per_pixel(&job.params);
     let (near, far) = job.camera.near_far(&gpu_scene.bounds);
     let line = json!({
-        "view": args.view.name(),
+        "view": spec.left.name(),
         "width": w,
         "height": h,
         "adapter": adapter,
@@ -194,7 +263,9 @@ fn render(args: &RenderArgs) -> Result<()> {
         "ms": ms,
         "timing": if renderer.timer.enabled() { "gpu-timestamps" } else { "cpu-per-submit" },
         "camera": {"eye": job.camera.eye, "target": job.camera.target, "up": job.camera.up, "fov_y_deg": job.camera.fov_y_deg, "near": near, "far": far},
+        "environment": renderer.environment_name,
         "io_words_per_pixel": {"ao_estimate": estimate_words, "ao_filter_pass": filter_words},
+        "loaded": job.scene.summary(),
         "skipped": job.scene.skipped,
         "output": args.out.display().to_string(),
     });
@@ -212,55 +283,9 @@ fn export_builtin(out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v[v.len() / 2]
-}
-
 fn bench(args: &BenchArgs) -> Result<()> {
-    let scene = builtin::scene();
-    let ctx = GpuContext::new_headless()?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
-    let camera = Camera::frame(&scene.bounds());
-    let (w, h) = args.size;
-    let base = AoParams { radius: scene.default_radius(), ..AoParams::default() };
-    check_size(&renderer.ctx, args.size, &base)?;
-    let targets = FrameTargets::new(&renderer.ctx.device, w, h, base.guard_band_px);
-    println!("adapter: {adapter}");
-    println!("timing: {}", if renderer.timer.enabled() { "GPU timestamps" } else { "CPU time per submission" });
-    println!("size: {w}x{h}, scene: builtin ({} triangles), radius {} m, median of {} frames", gpu_scene.triangles, base.radius, args.frames);
-    println!();
-    println!("| samples | filter width | estimate ms | filter H ms (or both) | filter V ms | AO total ms | frame wall ms | estimate words/px | filter words/px (2 passes) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    for samples in [4u32, 8, 12, 16] {
-        for filter_width in [9u32, 13] {
-            let params = AoParams { samples, filter_width, ..base };
-            let mut per_pass: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
-            let mut wall = Vec::new();
-            for frame in 0..args.frames + 3 {
-                let start = std::time::Instant::now();
-                let times = renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets)?;
-                wall.push(start.elapsed().as_secs_f64() * 1e3);
-                if frame >= 3 {
-                    for (label, ms) in times {
-                        per_pass.entry(label).or_default().push(ms);
-                    }
-                }
-            }
-            let get = |k: &str| per_pass.get(k).cloned().map(median).unwrap_or(f64::NAN);
-            let e = get("ao_estimate");
-            // Timestamps time each filter pass; whole-submission timing times both together.
-            let (fh, fv) = if renderer.timer.enabled() { (get("ao_filter_h"), get("ao_filter_v")) } else { (get("ao_filter"), 0.0) };
-            let total = e + fh + fv;
-            let (ew, fw) = io_words_per_pixel(&params);
-            let wall = median(wall[3..].to_vec());
-            println!("| {samples} | {filter_width} | {e:.2} | {fh:.2} | {fv:.2} | {total:.2} | {wall:.2} | {ew} | {} |", 2 * fw);
-        }
+    match &args.frame {
+        Some(scenes) => crate::bench::frames(scenes, args.frames),
+        None => crate::bench::ao_passes(args.size, args.frames),
     }
-    Ok(())
 }

@@ -1,30 +1,77 @@
-//! glTF 2.0 in and out, the minimal path: positions, normals (generated when absent), indices, node
-//! transforms of the default scene, and each primitive's base-colour factor. Everything else in a file is
-//! counted in `Scene::skipped`.
+//! glTF 2.0 in and out. Reading keeps what shading uses: positions, normals (generated when absent),
+//! texture coordinates, indices (strips and fans converted to lists), the default scene's node hierarchy
+//! (matrix or TRS), base-colour factor and texture (sRGB), alpha mask as a cut-out (blend is treated as a
+//! mask), and perspective cameras as viewpoints. Everything else is counted in `Scene::skipped`. A texture
+//! that is missing or cannot be decoded is skipped with a note; the material keeps its factor.
 
-use std::collections::BTreeMap;
-use std::path::Path;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use glam::Mat4;
+use glam::{Mat4, Vec3};
 
-use crate::scene::{generate_normals, Instance, Mesh, Scene};
+use crate::camera::Camera;
+use crate::scene::{generate_normals, Instance, Material, Mesh, NamedCamera, Scene, TextureImage};
 
 /// Nodes nested deeper than this are refused (a cycle, or a file built to exhaust the stack).
 const MAX_NODE_DEPTH: usize = 256;
+/// Extensions a file may require that loading handles (by ignoring what they add, which shading does not use).
+const SUPPORTED_REQUIRED: &[&str] = &["KHR_materials_emissive_strength", "KHR_texture_transform", "KHR_materials_ior", "KHR_materials_specular"];
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Scene> {
-    let gltf = gltf::Gltf::open(path).with_context(|| format!("{}: not a readable glTF file", path.display()))?;
-    let base = path.parent().unwrap_or_else(|| Path::new("."));
-    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
-        .with_context(|| format!("{}: cannot load its buffers", path.display()))?;
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    from_document(&gltf.document, &buffers, name).with_context(|| path.display().to_string())
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    load_slice(&bytes, &base, name).with_context(|| path.display().to_string())
 }
 
-fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], name: String) -> Result<Scene> {
+/// Loads glTF from memory; external files are looked up under `base`.
+pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+    for ext in gltf.document.extensions_required() {
+        if !SUPPORTED_REQUIRED.contains(&ext) {
+            bail!("requires the extension {ext}, which is not supported (supported: {})", SUPPORTED_REQUIRED.join(", "));
+        }
+    }
+    // Validation after the extension check, so an unsupported compression extension gets its own message.
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| anyhow!("invalid glTF: {e}"))?;
+    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone()).map_err(|e| anyhow!("cannot load its buffers: {e}"))?;
+    from_document(&gltf.document, &buffers, base, name)
+}
+
+fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Path, name: String) -> Result<Scene> {
     let mut skipped: BTreeMap<String, usize> = BTreeMap::new();
+    let mut note = |what: String| *skipped.entry(what).or_default() += 1;
+
+    let (textures, texture_map, texture_notes) = load_textures(doc, buffers, base);
+    for n in texture_notes {
+        note(n);
+    }
+    let mut materials: Vec<Material> = doc
+        .materials()
+        .map(|m| {
+            let pbr = m.pbr_metallic_roughness();
+            let alpha_cutoff = match m.alpha_mode() {
+                gltf::material::AlphaMode::Opaque => None,
+                gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
+                gltf::material::AlphaMode::Blend => Some(0.5),
+            };
+            Material {
+                name: m.name().unwrap_or("").to_string(),
+                base_color: pbr.base_color_factor(),
+                base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
+                alpha_cutoff,
+            }
+        })
+        .collect();
+    let blended = doc.materials().filter(|m| m.alpha_mode() == gltf::material::AlphaMode::Blend).count();
+    if blended > 0 {
+        *skipped.entry("blended materials (drawn as alpha mask at 0.5)".into()).or_default() += blended;
+    }
+    let default_material = materials.len();
+    materials.push(Material::plain("default", [1.0; 4]));
+
     let mut meshes = Vec::new();
     // glTF mesh index -> our meshes (one per triangle primitive).
     let mut mesh_map: Vec<Vec<usize>> = Vec::new();
@@ -63,36 +110,116 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], name: Str
                     generate_normals(&positions, &indices)
                 }
             };
-            let material = prim.material();
-            let base_color = material.pbr_metallic_roughness().base_color_factor();
-            if material.pbr_metallic_roughness().base_color_texture().is_some() {
-                *skipped.entry("base-colour textures".into()).or_default() += 1;
+            let uvs: Vec<[f32; 2]> = reader.read_tex_coords(0).map(|t| t.into_f32().collect()).unwrap_or_default();
+            if !uvs.is_empty() && uvs.len() != positions.len() {
+                bail!("{label}: {} texture coordinates for {} positions", uvs.len(), positions.len());
             }
+            let material = prim.material().index().unwrap_or(default_material);
             ours.push(meshes.len());
-            meshes.push(Mesh { name: label, positions, normals, indices, base_color });
+            meshes.push(Mesh { name: label, positions, normals, uvs, indices, material });
         }
         mesh_map.push(ours);
     }
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
     let mut instances = Vec::new();
+    let mut cameras = Vec::new();
     for node in scene.nodes() {
-        visit(&node, Mat4::IDENTITY, 0, &mesh_map, &mut instances)?;
+        visit(&node, Mat4::IDENTITY, 0, &mesh_map, &mut instances, &mut cameras, &mut skipped)?;
     }
-    for (what, count) in [
-        ("cameras", doc.cameras().count()),
-        ("animations", doc.animations().count()),
-        ("skins", doc.skins().count()),
-        ("textures", doc.textures().count()),
-    ] {
+    for (what, count) in [("animations", doc.animations().count()), ("skins", doc.skins().count())] {
         if count > 0 {
             *skipped.entry(what.into()).or_default() += count;
         }
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    Ok(Scene { name, meshes, instances, skipped })
+    Ok(Scene { name, meshes, instances, materials, textures, cameras, skipped })
 }
 
-fn visit(node: &gltf::Node, parent: Mat4, depth: usize, mesh_map: &[Vec<usize>], out: &mut Vec<Instance>) -> Result<()> {
+/// Decodes every texture used as a base colour, two at a time. Returns the images, the glTF texture index
+/// to image map, and notes for textures that could not be read.
+fn load_textures(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Path) -> (Vec<TextureImage>, HashMap<usize, usize>, Vec<String>) {
+    let mut wanted: Vec<gltf::Texture> = Vec::new();
+    for m in doc.materials() {
+        if let Some(info) = m.pbr_metallic_roughness().base_color_texture() {
+            if !wanted.iter().any(|t| t.index() == info.texture().index()) {
+                wanted.push(info.texture());
+            }
+        }
+    }
+    let decode = |tex: &gltf::Texture| -> Result<TextureImage> {
+        let image = tex.source();
+        let label = format!("texture {} ('{}')", tex.index(), tex.name().or(image.name()).unwrap_or(""));
+        let bytes: Vec<u8> = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let data = buffers.get(view.buffer().index()).ok_or_else(|| anyhow!("{label}: missing buffer"))?;
+                let end = view.offset() + view.length();
+                data.0.get(view.offset()..end).ok_or_else(|| anyhow!("{label}: buffer view past the end of its buffer"))?.to_vec()
+            }
+            gltf::image::Source::Uri { uri, .. } => read_uri(uri, base).with_context(|| label.clone())?,
+        };
+        let decoded = image::load_from_memory(&bytes).map_err(|e| anyhow!("{label}: cannot decode: {e}"))?.to_rgba8();
+        let (width, height) = decoded.dimensions();
+        Ok(TextureImage { name: label, width, height, rgba8: decoded.into_raw() })
+    };
+    let results: Vec<Result<TextureImage>> = std::thread::scope(|s| {
+        let chunks: Vec<_> = wanted.chunks(wanted.len().div_ceil(2).max(1)).collect();
+        let handles: Vec<_> = chunks.iter().map(|chunk| s.spawn(|| chunk.iter().map(decode).collect::<Vec<_>>())).collect();
+        handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
+    });
+    let mut images = Vec::new();
+    let mut map = HashMap::new();
+    let mut notes = Vec::new();
+    for (tex, result) in wanted.iter().zip(results) {
+        match result {
+            Ok(img) => {
+                map.insert(tex.index(), images.len());
+                images.push(img);
+            }
+            Err(e) => notes.push(format!("unreadable texture ({e:#})")),
+        }
+    }
+    (images, map, notes)
+}
+
+fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {
+    use base64::Engine;
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, data) = rest.split_once(";base64,").ok_or_else(|| anyhow!("data URI is not base64"))?;
+        return base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| anyhow!("bad base64 in data URI: {e}"));
+    }
+    let decoded = percent_decode(uri);
+    let path = base.join(&decoded);
+    std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+fn percent_decode(text: &str) -> String {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            if let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok()) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn visit(
+    node: &gltf::Node,
+    parent: Mat4,
+    depth: usize,
+    mesh_map: &[Vec<usize>],
+    out: &mut Vec<Instance>,
+    cameras: &mut Vec<NamedCamera>,
+    skipped: &mut BTreeMap<String, usize>,
+) -> Result<()> {
     if depth > MAX_NODE_DEPTH {
         bail!("node {} is nested more than {MAX_NODE_DEPTH} deep (a cycle in the node hierarchy?)", node.index());
     }
@@ -102,8 +229,32 @@ fn visit(node: &gltf::Node, parent: Mat4, depth: usize, mesh_map: &[Vec<usize>],
             out.push(Instance { mesh: m, world_from_local: world });
         }
     }
+    if let Some(cam) = node.camera() {
+        match cam.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                let eye = world.transform_point3(Vec3::ZERO);
+                let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+                let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+                let camera = Camera {
+                    eye: eye.to_array(),
+                    target: (eye + forward).to_array(),
+                    up: up.to_array(),
+                    fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0),
+                    near: Some(p.znear()),
+                    far: p.zfar(),
+                };
+                if camera.validate().is_ok() {
+                    let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
+                    cameras.push(NamedCamera { name, camera });
+                } else {
+                    *skipped.entry("degenerate cameras".into()).or_default() += 1;
+                }
+            }
+            gltf::camera::Projection::Orthographic(_) => *skipped.entry("orthographic cameras".into()).or_default() += 1,
+        }
+    }
     for child in node.children() {
-        visit(&child, world, depth + 1, mesh_map, out)?;
+        visit(&child, world, depth + 1, mesh_map, out, cameras, skipped)?;
     }
     Ok(())
 }
@@ -118,7 +269,8 @@ fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
     }
 }
 
-/// Writes `scene` as a binary glTF (.glb): one glTF mesh and material per mesh, one node per instance.
+/// Writes `scene` as a binary glTF (.glb): one glTF mesh per mesh, its materials' factors, one node per
+/// instance. Textures are not written (the built-in scene has none).
 pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
     use serde_json::json;
     let mut bin: Vec<u8> = Vec::new();
@@ -133,8 +285,7 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         views.len() - 1
     };
     let mut gl_meshes = Vec::new();
-    let mut materials = Vec::new();
-    for (i, mesh) in scene.meshes.iter().enumerate() {
+    for mesh in &scene.meshes {
         let mut min = [f32::INFINITY; 3];
         let mut max = [f32::NEG_INFINITY; 3];
         for p in &mesh.positions {
@@ -150,12 +301,16 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         let iv = push_view(&mut bin, bytemuck::cast_slice(&mesh.indices), 34963);
         accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": mesh.indices.len(), "type": "SCALAR"}));
         let a = accessors.len() - 3;
-        materials.push(json!({"name": mesh.name, "pbrMetallicRoughness": {"baseColorFactor": mesh.base_color, "metallicFactor": 0.0, "roughnessFactor": 1.0}}));
-        gl_meshes.push(json!({"name": mesh.name, "primitives": [{"attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "material": i}]}));
+        gl_meshes.push(json!({"name": mesh.name, "primitives": [{"attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "material": mesh.material}]}));
     }
     while bin.len() % 4 != 0 {
         bin.push(0);
     }
+    let materials: Vec<_> = scene
+        .materials
+        .iter()
+        .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": 0.0, "roughnessFactor": 1.0}}))
+        .collect();
     let nodes: Vec<_> = scene
         .instances
         .iter()

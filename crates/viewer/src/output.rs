@@ -1,17 +1,18 @@
-//! Reading a view back from the GPU and writing it: PNG (8-bit; sRGB for the lit view, linear grey for AO
-//! views) or EXR (32-bit float, linear: AO views one `Y` channel holding A itself, depth one `Y` channel of
-//! linear view-space depth with 0 for no geometry, normals and lit `R`, `G`, `B`). Files are written to a
-//! temporary name in the same folder and renamed, so a failed write never leaves half a file.
+//! Reading a frame back from the GPU and writing it: PNG from the display texture (8-bit; sRGB for lit views,
+//! the value itself for AO, depth and LOD views, one grey channel when the image shows only one of those),
+//! with text chunks that carry the recipe; EXR from the linear pass (32-bit float: AO, depth and LOD views one
+//! `Y` channel holding the value itself, depth 0 where there is no geometry; normals and lit views `R`, `G`,
+//! `B`). Files are written to a temporary name in the same folder and renamed, so a failed write never leaves
+//! half a file and never harms an existing one.
 
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use ao_core::gpu::{read_texture_f32, read_texture_rgba};
-use ao_core::AoParams;
+use ao_core::gpu::read_texture_rgba;
 
-use crate::render::{FrameTargets, Renderer, View};
+use crate::render::{FrameTargets, Renderer, View, ViewSpec};
 
-/// A view's pixels on the CPU: `channels` (1 or 3) f32 values per pixel, row-major.
+/// A view's linear values on the CPU: `channels` (1 or 3) f32 values per pixel, row-major.
 #[derive(Clone, Debug)]
 pub struct ViewImage {
     pub view: View,
@@ -28,34 +29,41 @@ impl ViewImage {
     }
 }
 
-fn crop<T: Copy>(data: &[T], full_width: u32, guard: u32, width: u32, height: u32) -> Vec<T> {
-    let mut out = Vec::with_capacity((width * height) as usize);
-    for y in 0..height {
-        let start = ((y + guard) * full_width + guard) as usize;
-        out.extend_from_slice(&data[start..start + width as usize]);
-    }
-    out
+/// The display texture's bytes: RGBA, sRGB-encoded where the view is lit.
+#[derive(Clone, Debug)]
+pub struct DisplayImage {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
 }
 
-/// Reads the texture that holds `view` after a frame rendered for it.
-pub fn read_view(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, view: View) -> Result<ViewImage> {
-    let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
-    let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
-    let full_w = w + 2 * g;
-    let (channels, data) = match view {
-        View::Ao => (1, read_texture_f32(device, queue, targets.ao.filtered(params))?),
-        View::AoRaw => (1, read_texture_f32(device, queue, targets.ao.raw())?),
-        View::Depth => (1, crop(&read_texture_f32(device, queue, &targets.linear_depth)?, full_w, g, w, h)),
-        View::Normals => {
-            let rgba = crop(&read_texture_rgba(device, queue, &targets.normal)?, full_w, g, w, h);
-            (3, rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect())
-        }
-        View::Lit => {
-            let rgba = read_texture_rgba(device, queue, &targets.lit)?;
-            (3, rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect())
-        }
-    };
-    Ok(ViewImage { view, width: w, height: h, channels, data })
+/// Views whose display is one grey value per pixel.
+pub fn is_grey(spec: &ViewSpec) -> bool {
+    let grey = |v: View| matches!(v, View::Ao | View::AoRaw | View::Depth | View::Lod);
+    grey(spec.left) && (spec.split.is_none() || grey(spec.right))
+}
+
+fn channels(view: View) -> usize {
+    if matches!(view, View::Ao | View::AoRaw | View::Depth | View::Lod) {
+        1
+    } else {
+        3
+    }
+}
+
+/// Reads the linear values of a frame rendered with `Present::Linear` for `view`.
+pub fn read_linear(renderer: &Renderer, targets: &FrameTargets, view: View) -> Result<ViewImage> {
+    let rgba = read_texture_rgba(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear)?;
+    let channels = channels(view);
+    let data = rgba.iter().flat_map(|p| p[..channels].to_vec()).collect();
+    Ok(ViewImage { view, width: targets.width, height: targets.height, channels, data })
+}
+
+/// Reads the display texture of a frame rendered with `Present::Display`.
+pub fn read_display(renderer: &Renderer, targets: &FrameTargets) -> Result<DisplayImage> {
+    let rgba = read_texture_rgba(&renderer.ctx.device, &renderer.ctx.queue, &targets.display)?;
+    let bytes = rgba.iter().flat_map(|p| p.map(|c| (c * 255.0).round() as u8)).collect();
+    Ok(DisplayImage { width: targets.width, height: targets.height, rgba: bytes })
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
@@ -70,57 +78,67 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-fn srgb_encode(linear: f32) -> f32 {
-    let c = linear.clamp(0.0, 1.0);
-    if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
+/// The output format `path` asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    Png,
+    Exr,
 }
 
-fn to_u8(v: f32) -> u8 {
-    if v.is_nan() {
-        return 0;
-    }
-    (v.clamp(0.0, 1.0) * 255.0).round() as u8
-}
-
-/// The 8-bit encoding of a view: sRGB for lit, linear for AO, 0.5 + 0.5 n for normals, depth scaled so the
-/// farthest geometry is white (no geometry: black).
-pub fn encode_8bit(image: &ViewImage) -> Vec<u8> {
-    match image.view {
-        View::Lit => image.data.iter().map(|v| to_u8(srgb_encode(*v))).collect(),
-        View::Ao | View::AoRaw => image.data.iter().map(|v| to_u8(*v)).collect(),
-        View::Normals => image.data.iter().map(|v| to_u8(0.5 + 0.5 * v)).collect(),
-        View::Depth => {
-            let max = image.data.iter().cloned().filter(|d| d.is_finite() && *d > 0.0).fold(0.0f32, f32::max);
-            image.data.iter().map(|d| if *d > 0.0 && max > 0.0 { to_u8(d / max) } else { 0 }).collect()
-        }
-    }
-}
-
-/// Writes a view as PNG or EXR, chosen by the extension of `path`.
-pub fn write_view(image: &ViewImage, path: &Path) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let bytes = match ext.as_deref() {
-        Some("png") => encode_png(image)?,
-        Some("exr") => encode_exr(image)?,
+pub fn file_kind(path: &Path) -> Result<FileKind> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("png") => Ok(FileKind::Png),
+        Some("exr") => Ok(FileKind::Exr),
         _ => bail!("{}: the output must end in .png or .exr", path.display()),
-    };
-    write_atomic(path, &bytes)
+    }
 }
 
-fn encode_png(image: &ViewImage) -> Result<Vec<u8>> {
-    let pixels = encode_8bit(image);
-    let color = if image.channels == 1 { image::ExtendedColorType::L8 } else { image::ExtendedColorType::Rgb8 };
+/// PNG bytes of a display image, grey or RGB, with `text` as tEXt chunks (keyword, value).
+pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) -> Result<Vec<u8>> {
     let mut out = Vec::new();
-    image::ImageEncoder::write_image(image::codecs::png::PngEncoder::new(&mut out), &pixels, image.width, image.height, color)
-        .context("PNG encoding failed")?;
+    {
+        let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
+        encoder.set_color(if grey { png::ColorType::Grayscale } else { png::ColorType::Rgb });
+        encoder.set_depth(png::BitDepth::Eight);
+        if !grey {
+            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        }
+        for (key, value) in text {
+            encoder.add_itxt_chunk(key.clone(), value.clone()).context("PNG text chunk")?;
+        }
+        let mut writer = encoder.write_header().context("PNG header")?;
+        let pixels: Vec<u8> = if grey {
+            image.rgba.chunks_exact(4).map(|p| p[0]).collect()
+        } else {
+            image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
+        };
+        writer.write_image_data(&pixels).context("PNG encoding failed")?;
+    }
     Ok(out)
 }
 
-fn encode_exr(image: &ViewImage) -> Result<Vec<u8>> {
+/// Reads the text chunks of a PNG file (tEXt, zTXt and iTXt), keyword to value.
+pub fn png_text(path: &Path) -> Result<Vec<(String, String)>> {
+    let file = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let reader = decoder.read_info().with_context(|| format!("{}: not a PNG file", path.display()))?;
+    let info = reader.info();
+    let mut out: Vec<(String, String)> = info.uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
+    for t in &info.utf8_text {
+        if let Ok(text) = t.get_text() {
+            out.push((t.keyword.clone(), text));
+        }
+    }
+    for t in &info.compressed_latin1_text {
+        if let Ok(text) = t.get_text() {
+            out.push((t.keyword.clone(), text));
+        }
+    }
+    Ok(out)
+}
+
+/// EXR bytes of linear values: one `Y` channel, or `R`, `G`, `B`.
+pub fn exr_bytes(image: &ViewImage) -> Result<Vec<u8>> {
     use exr::prelude::*;
     let names: &[&str] = if image.channels == 1 { &["Y"] } else { &["R", "G", "B"] };
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = names

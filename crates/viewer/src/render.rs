@@ -1,16 +1,17 @@
-//! The frame: G-buffer pass (`shaders/gbuffer.wgsl`), the ao-core passes, and the shading pass
-//! (`shaders/shade.wgsl`), into our own textures. Each view runs only the passes it needs: AO views skip
-//! the shading, the raw AO view also skips the filter, and normals and depth views stop after the G-buffer.
+//! The frame: G-buffer pass (`shaders/gbuffer.wgsl`), the ao-core passes, and the shading/display pass
+//! (`shaders/shade.wgsl`), into our own textures. A frame runs only what its views need: the estimate only
+//! for views that show AO, the filter only for views that show filtered AO, the lighting only for lit
+//! pixels, and no display pass at all when the caller reads raw textures (EXR of AO, depth, normals).
 
 use anyhow::{Context, Result};
-use ao_core::gpu::{AoInputs, AoPasses, AoTargets, GpuContext, GpuTimer};
+use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoTargets, GpuContext, GpuTimer};
 use ao_core::AoParams;
 use bytemuck::{Pod, Zeroable};
-use glam::Mat4;
 use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
-use crate::scene::{Scene, WorldVertex};
+use crate::environment::{Environment, Lighting};
+use crate::scene::{Bounds, DrawRange, Scene, TextureImage, WorldVertex};
 
 pub const GBUFFER_WGSL: &str = include_str!("../../../shaders/gbuffer.wgsl");
 pub const SHADE_WGSL: &str = include_str!("../../../shaders/shade.wgsl");
@@ -19,14 +20,18 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-const LIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// What the screen and PNG files show.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
 /// What a frame shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum View {
-    /// Environment light x albedo x filtered AO.
+    /// Environment light x albedo x filtered AO, plus the directional light.
     Lit,
+    /// The same lighting with AO off ("Environment Only").
+    Env,
     /// Filtered AO.
     Ao,
     /// The raw estimate, before reconstruction.
@@ -35,17 +40,37 @@ pub enum View {
     Normals,
     /// Linear view-space depth.
     Depth,
+    /// Shader LOD: the share of the maximum sample count each pixel evaluates.
+    Lod,
 }
 
 impl View {
+    pub const ALL: [View; 7] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod];
+
     pub fn name(self) -> &'static str {
         match self {
             View::Lit => "lit",
+            View::Env => "env",
             View::Ao => "ao",
             View::AoRaw => "ao-raw",
             View::Normals => "normals",
             View::Depth => "depth",
+            View::Lod => "lod",
         }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            View::Lit => "Lit (modulated by AO)",
+            View::Env => "Environment only",
+            View::Ao => "AO filtered",
+            View::AoRaw => "AO raw",
+            View::Normals => "Normals",
+            View::Depth => "Depth",
+            View::Lod => "Shader LOD map",
+        }
+    }
+    fn code(self) -> u32 {
+        self as u32
     }
     fn needs_ao(self) -> bool {
         matches!(self, View::Lit | View::Ao | View::AoRaw)
@@ -53,6 +78,39 @@ impl View {
     fn needs_filter(self) -> bool {
         matches!(self, View::Lit | View::Ao)
     }
+    /// Views whose pixels are radiance (tone-mapped for display).
+    pub fn is_lit(self) -> bool {
+        matches!(self, View::Lit | View::Env)
+    }
+}
+
+/// One view, or two side by side with the divider at `split` (a fraction of the width).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ViewSpec {
+    pub left: View,
+    pub right: View,
+    pub split: Option<f32>,
+}
+
+impl ViewSpec {
+    pub fn single(view: View) -> Self {
+        Self { left: view, right: view, split: None }
+    }
+    fn views(&self) -> impl Iterator<Item = View> {
+        let right = self.split.map(|_| self.right);
+        std::iter::once(self.left).chain(right)
+    }
+}
+
+/// What the frame's last pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Present {
+    /// The 8-bit display texture (screen, PNG).
+    Display,
+    /// Linear float radiance (EXR of lit views).
+    Linear,
+    /// Nothing: the caller reads the AO, depth or normal textures themselves.
+    None,
 }
 
 #[repr(C)]
@@ -64,47 +122,142 @@ pub struct CameraUniform {
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
+pub struct MaterialUniform {
+    pub base_color: [f32; 4],
+    pub alpha_cutoff: f32,
+    pub _pad: [u32; 3],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ShadeUniform {
     pub world_from_view: [[f32; 4]; 4],
-    pub sky_zenith: [f32; 4],
-    pub sky_horizon: [f32; 4],
-    pub ground: [f32; 4],
+    pub sh: [[f32; 4]; 9],
+    pub sun_direction: [f32; 4],
+    pub sun_color: [f32; 4],
     pub inv_focal_px: [f32; 2],
     pub center_px: [f32; 2],
     pub guard_band_px: u32,
-    pub use_ao: u32,
+    pub left_view: u32,
+    pub right_view: u32,
+    pub split_x: f32,
+    pub exposure: f32,
+    pub depth_scale: f32,
     pub _pad: [u32; 2],
 }
 
-/// The scene's triangles in world space on the GPU.
+/// The scene's triangles in world space on the GPU, with one bind group per material.
 pub struct GpuScene {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
-    index_count: u32,
+    draws: Vec<DrawRange>,
+    materials: Vec<wgpu::BindGroup>,
     pub triangles: usize,
-    pub bounds: crate::scene::Bounds,
+    pub bounds: Bounds,
+}
+
+/// Box-filtered mip chain of an RGBA8 image (filtered in its stored encoding).
+fn mip_chain(image: &TextureImage, max_size: u32) -> (u32, u32, Vec<Vec<u8>>) {
+    let (mut w, mut h) = (image.width.max(1), image.height.max(1));
+    let mut level = image.rgba8.clone();
+    let halve = |data: &[u8], w: u32, h: u32| {
+        let (w2, h2) = ((w / 2).max(1), (h / 2).max(1));
+        let mut out = vec![0u8; (w2 * h2 * 4) as usize];
+        for y in 0..h2 {
+            for x in 0..w2 {
+                for c in 0..4 {
+                    let mut sum = 0u32;
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                        sum += u32::from(data[((sy * w + sx) * 4 + c) as usize]);
+                    }
+                    out[((y * w2 + x) * 4 + c) as usize] = ((sum + 2) / 4) as u8;
+                }
+            }
+        }
+        (w2, h2, out)
+    };
+    while w > max_size || h > max_size {
+        let (w2, h2, next) = halve(&level, w, h);
+        (w, h, level) = (w2, h2, next);
+    }
+    let (base_w, base_h) = (w, h);
+    let mut levels = vec![level];
+    while w > 1 || h > 1 {
+        let (w2, h2, next) = halve(levels.last().map(Vec::as_slice).unwrap_or(&[]), w, h);
+        levels.push(next);
+        (w, h) = (w2, h2);
+    }
+    (base_w, base_h, levels)
+}
+
+fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, image: &TextureImage) -> wgpu::Texture {
+    let max = device.limits().max_texture_dimension_2d.min(4096);
+    let (w, h, levels) = mip_chain(image, max);
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("scene_base_color_texture"),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (mip, data) in levels.iter().enumerate() {
+        let (mw, mh) = ((w >> mip).max(1), (h >> mip).max(1));
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: mip as u32, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            data,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(mw * 4), rows_per_image: Some(mh) },
+            wgpu::Extent3d { width: mw, height: mh, depth_or_array_layers: 1 },
+        );
+    }
+    texture
 }
 
 impl GpuScene {
-    pub fn new(device: &wgpu::Device, scene: &Scene) -> Self {
-        let (vertices, indices) = scene.world_geometry();
-        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    pub fn new(renderer: &Renderer, scene: &Scene) -> Self {
+        let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
+        let geometry = scene.world_geometry();
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene_vertices"),
-            contents: bytemuck::cast_slice(&vertices),
+            contents: bytemuck::cast_slice(&geometry.vertices),
             usage: wgpu::BufferUsages::VERTEX,
         });
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene_indices"),
-            contents: bytemuck::cast_slice(&indices),
+            contents: bytemuck::cast_slice(&geometry.indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        Self {
-            vertices: vertex_buffer,
-            indices: index_buffer,
-            index_count: indices.len() as u32,
-            triangles: indices.len() / 3,
-            bounds: scene.bounds(),
-        }
+        let textures: Vec<wgpu::TextureView> =
+            scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| {
+                let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("scene_material_uniform"),
+                    contents: bytemuck::bytes_of(&MaterialUniform {
+                        base_color: m.base_color,
+                        alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
+                        _pad: [0; 3],
+                    }),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.white_texture);
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("scene_material_bind_group"),
+                    layout: &renderer.material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&renderer.material_sampler) },
+                    ],
+                })
+            })
+            .collect();
+        Self { vertices, indices, draws: geometry.draws, materials, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
     }
 }
 
@@ -118,7 +271,8 @@ pub struct FrameTargets {
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
     pub ao: AoTargets,
-    pub lit: wgpu::Texture,
+    pub display: wgpu::Texture,
+    pub linear: wgpu::Texture,
 }
 
 fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
@@ -147,28 +301,33 @@ impl FrameTargets {
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
             ao: AoTargets::new(device, width, height),
-            lit: target(device, "shade_lit", width, height, LIT_FORMAT, attach),
+            display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach),
+            linear: target(device, "shade_linear", width, height, LINEAR_FORMAT, attach),
         }
     }
 }
 
-/// Pipelines and uniforms of the whole frame.
+/// Pipelines, uniforms and the environment of the whole frame.
 pub struct Renderer {
     pub ctx: GpuContext,
     gbuffer_pipeline: wgpu::RenderPipeline,
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
-    shade_pipeline: wgpu::RenderPipeline,
+    material_layout: wgpu::BindGroupLayout,
+    material_sampler: wgpu::Sampler,
+    white_texture: wgpu::TextureView,
+    shade_display: wgpu::RenderPipeline,
+    shade_linear: wgpu::RenderPipeline,
     shade_layout: wgpu::BindGroupLayout,
     shade_buffer: wgpu::Buffer,
+    env_texture: wgpu::TextureView,
+    env_sampler: wgpu::Sampler,
+    env_sh: [[f32; 4]; 9],
+    pub environment_name: String,
+    pub lighting: Lighting,
     pub ao: AoPasses,
     pub timer: GpuTimer,
 }
-
-/// The sky of the procedural environment, linear RGB.
-pub const SKY_ZENITH: [f32; 4] = [0.50, 0.68, 1.00, 1.0];
-pub const SKY_HORIZON: [f32; 4] = [0.95, 0.95, 0.92, 1.0];
-pub const GROUND: [f32; 4] = [0.30, 0.27, 0.24, 1.0];
 
 fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
     texture.create_view(&wgpu::TextureViewDescriptor::default())
@@ -187,160 +346,293 @@ fn attachment(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachmen
     })
 }
 
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState { module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &[] },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            targets: &[color_target(format)],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+struct Built {
+    gbuffer_pipeline: wgpu::RenderPipeline,
+    camera_buffer: wgpu::Buffer,
+    camera_bind_group: wgpu::BindGroup,
+    material_layout: wgpu::BindGroupLayout,
+    material_sampler: wgpu::Sampler,
+    white_texture: wgpu::TextureView,
+    shade_display: wgpu::RenderPipeline,
+    shade_linear: wgpu::RenderPipeline,
+    shade_layout: wgpu::BindGroupLayout,
+    shade_buffer: wgpu::Buffer,
+    env_sampler: wgpu::Sampler,
+}
+
+fn build(ctx: &GpuContext) -> Built {
+    let device = &ctx.device;
+    let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("gbuffer_camera_layout"),
+        entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
+    });
+    let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("gbuffer_material_layout"),
+        entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT), texture_entry(1, true), sampler_entry(2)],
+    });
+    let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("gbuffer_camera"),
+        size: std::mem::size_of::<CameraUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("gbuffer_camera_bind_group"),
+        layout: &camera_layout,
+        entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
+    });
+    let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("gbuffer_material_sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::Repeat,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    });
+    let white = device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("gbuffer_white_texture"),
+            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &[255, 255, 255, 255],
+    );
+    let gbuffer_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("gbuffer_shader"),
+        source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()),
+    });
+    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("gbuffer_pipeline_layout"),
+        bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+        immediate_size: 0,
+    });
+    let gbuffer_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("gbuffer_pipeline"),
+        layout: Some(&gbuffer_layout),
+        vertex: wgpu::VertexState {
+            module: &gbuffer_module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<WorldVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+            })],
+        },
+        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &gbuffer_module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+
+    let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("shade_bind_group_layout"),
+        entries: &[
+            uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+            uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
+            texture_entry(2, false),
+            texture_entry(3, false),
+            texture_entry(4, false),
+            texture_entry(5, false),
+            texture_entry(6, false),
+            texture_entry(7, true),
+            sampler_entry(8),
+        ],
+    });
+    let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("shade_shader"),
+        source: wgpu::ShaderSource::Wgsl(ao_core::gpu::shaders::compose(SHADE_WGSL).into()),
+    });
+    let shade_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("shade_pipeline_layout"),
+        bind_group_layouts: &[Some(&shade_layout)],
+        immediate_size: 0,
+    });
+    let shade_display = fullscreen_pipeline(device, "shade_display_pipeline", &shade_pipeline_layout, &shade_module, "fs_display", DISPLAY_FORMAT);
+    let shade_linear = fullscreen_pipeline(device, "shade_linear_pipeline", &shade_pipeline_layout, &shade_module, "fs_linear", LINEAR_FORMAT);
+    let shade_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("shade_uniform"),
+        size: std::mem::size_of::<ShadeUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shade_env_sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    Built {
+        gbuffer_pipeline,
+        camera_buffer,
+        camera_bind_group,
+        material_layout,
+        material_sampler,
+        white_texture: white.create_view(&Default::default()),
+        shade_display,
+        shade_linear,
+        shade_layout,
+        shade_buffer,
+        env_sampler,
+    }
+}
+
+fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("shade_environment"),
+                size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba16Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&env.rgba16()),
+        )
+        .create_view(&Default::default())
+}
+
+/// GPU time per pass that ran, in ms.
+pub type PassTimes = Vec<(&'static str, f64)>;
+
 impl Renderer {
-    /// Builds every pipeline; a device that rejects one gives an error naming it.
+    /// Builds every pipeline with the procedural sky; a device that rejects one gives an error naming it.
     pub fn new(ctx: GpuContext) -> Result<Self> {
         let ao = AoPasses::new(&ctx.device)?;
-        let built = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || Self::build(&ctx))?;
-        let (gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer) = built;
+        let b = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || build(&ctx))?;
+        let env = Environment::procedural();
+        let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
-        Ok(Self { ctx, gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer, ao, timer })
+        Ok(Self {
+            gbuffer_pipeline: b.gbuffer_pipeline,
+            camera_buffer: b.camera_buffer,
+            camera_bind_group: b.camera_bind_group,
+            material_layout: b.material_layout,
+            material_sampler: b.material_sampler,
+            white_texture: b.white_texture,
+            shade_display: b.shade_display,
+            shade_linear: b.shade_linear,
+            shade_layout: b.shade_layout,
+            shade_buffer: b.shade_buffer,
+            env_texture,
+            env_sampler: b.env_sampler,
+            env_sh: env.sh,
+            environment_name: env.name,
+            lighting: Lighting::default(),
+            ao,
+            timer,
+            ctx,
+        })
     }
 
-    #[allow(clippy::type_complexity)]
-    fn build(ctx: &GpuContext) -> (wgpu::RenderPipeline, wgpu::Buffer, wgpu::BindGroup, wgpu::RenderPipeline, wgpu::BindGroupLayout, wgpu::Buffer) {
-        let device = &ctx.device;
-        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("gbuffer_bind_group_layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-                count: None,
-            }],
-        });
-        let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gbuffer_camera"),
-            size: std::mem::size_of::<CameraUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("gbuffer_bind_group"),
-            layout: &camera_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
-        });
-        let gbuffer_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("gbuffer_shader"),
-            source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()),
-        });
-        let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("gbuffer_pipeline_layout"),
-            bind_group_layouts: &[Some(&camera_layout)],
-            immediate_size: 0,
-        });
-        let gbuffer_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("gbuffer_pipeline"),
-            layout: Some(&gbuffer_layout),
-            vertex: wgpu::VertexState {
-                module: &gbuffer_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4],
-                })],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &gbuffer_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
-        let tex = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
-        let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shade_bind_group_layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-                    count: None,
-                },
-                tex(1),
-                tex(2),
-                tex(3),
-                tex(4),
-            ],
-        });
-        let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("shade_shader"),
-            source: wgpu::ShaderSource::Wgsl(SHADE_WGSL.into()),
-        });
-        let shade_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shade_pipeline_layout"),
-            bind_group_layouts: &[Some(&shade_layout)],
-            immediate_size: 0,
-        });
-        let shade_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shade_pipeline"),
-            layout: Some(&shade_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shade_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shade_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[color_target(LIT_FORMAT)],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let shade_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("shade_uniform"),
-            size: std::mem::size_of::<ShadeUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        (gbuffer_pipeline, camera_buffer, camera_bind_group, shade_pipeline, shade_layout, shade_buffer)
+    /// Replaces the environment map and its irradiance.
+    pub fn set_environment(&mut self, env: &Environment) {
+        self.env_texture = environment_texture(&self.ctx, env);
+        self.env_sh = env.sh;
+        self.environment_name = env.name.clone();
     }
 
-    /// Renders one frame of `view` into `targets` and returns the GPU time of each pass that ran, in ms.
-    /// Without timestamp queries each pass is submitted alone and timed on the CPU, which includes
-    /// submission overhead.
+    /// Renders one frame of `spec` into `targets` and returns the time of each pass that ran. Without
+    /// timestamp queries each pass is submitted alone and timed on the CPU.
     pub fn render(
         &mut self,
         scene: &GpuScene,
         camera: &Camera,
         params: &AoParams,
-        view_kind: View,
+        spec: &ViewSpec,
         targets: &FrameTargets,
-    ) -> Result<Vec<(&'static str, f64)>> {
+        present: Present,
+    ) -> Result<PassTimes> {
         params.validate()?;
         let scope = self.ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let result = self.record_and_submit(scene, camera, params, view_kind, targets);
+        let result = self.record_and_submit(scene, camera, params, spec, targets, present);
         if let Some(e) = pollster::block_on(scope.pop()) {
-            anyhow::bail!("GPU validation while rendering the {} view: {}", view_kind.name(), e.to_string().replace('\n', " "));
+            anyhow::bail!("GPU validation while rendering {}: {}", spec.left.name(), e.to_string().replace('\n', " "));
         }
         result
     }
@@ -350,9 +642,10 @@ impl Renderer {
         scene: &GpuScene,
         camera: &Camera,
         params: &AoParams,
-        view_kind: View,
+        spec: &ViewSpec,
         targets: &FrameTargets,
-    ) -> Result<Vec<(&'static str, f64)>> {
+        present: Present,
+    ) -> Result<PassTimes> {
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
@@ -363,17 +656,13 @@ impl Renderer {
         queue.write_buffer(
             &self.camera_buffer,
             0,
-            bytemuck::bytes_of(&CameraUniform {
-                clip_from_world: clip_from_world.to_cols_array_2d(),
-                view_from_world: view_from_world.to_cols_array_2d(),
-            }),
+            bytemuck::bytes_of(&CameraUniform { clip_from_world: clip_from_world.to_cols_array_2d(), view_from_world: view_from_world.to_cols_array_2d() }),
         );
         let projection = camera.projection(w, h, g);
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        // G-buffer.
         {
             let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -392,68 +681,83 @@ impl Renderer {
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));
             pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            if scene.index_count > 0 {
-                pass.draw_indexed(0..scene.index_count, 0, 0..1);
+            for draw in &scene.draws {
+                pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
             }
         }
         if !timed {
             encoder = submit_timed(device, queue, encoder, "gbuffer", &mut cpu_times)?;
         }
 
-        if view_kind.needs_ao() {
+        if spec.views().any(View::needs_ao) {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
             self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
             if !timed {
                 let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
                 encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
             }
-            if view_kind.needs_filter() && ao_core::gpu::filter_runs(params) {
+            if spec.views().any(View::needs_filter) && filter_runs(params) {
                 self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer);
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
                 }
             }
+        } else {
+            self.ao.write_uniform(queue, params, &projection, [w, h]);
         }
 
-        if view_kind == View::Lit {
-            let world_from_view: Mat4 = view_from_world.inverse();
+        if present != Present::None {
+            let split_x = spec.split.map(|f| f.clamp(0.0, 1.0) * w as f32).unwrap_or(f32::INFINITY);
+            let l = self.lighting;
+            let sun = glam::Vec3::from(l.sun_direction).normalize_or_zero();
             queue.write_buffer(
                 &self.shade_buffer,
                 0,
                 bytemuck::bytes_of(&ShadeUniform {
-                    world_from_view: world_from_view.to_cols_array_2d(),
-                    sky_zenith: SKY_ZENITH,
-                    sky_horizon: SKY_HORIZON,
-                    ground: GROUND,
+                    world_from_view: view_from_world.inverse().to_cols_array_2d(),
+                    sh: self.env_sh,
+                    sun_direction: [sun.x, sun.y, sun.z, if l.sun_enabled { 1.0 } else { 0.0 }],
+                    sun_color: [l.sun_color[0], l.sun_color[1], l.sun_color[2], 1.0],
                     inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
                     center_px: projection.center_px,
                     guard_band_px: g,
-                    use_ao: 1,
+                    left_view: spec.left.code(),
+                    right_view: if spec.split.is_some() { spec.right.code() } else { spec.left.code() },
+                    split_x,
+                    exposure: l.exposure,
+                    depth_scale: 1.0 / far,
                     _pad: [0; 2],
                 }),
             );
-            let ao_view = view(targets.ao.filtered(params));
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("shade_bind_group"),
                 layout: &self.shade_layout,
                 entries: &[
                     wgpu::BindGroupEntry { binding: 0, resource: self.shade_buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&view(&targets.linear_depth)) },
-                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&targets.normal)) },
-                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&targets.albedo)) },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&ao_view) },
+                    wgpu::BindGroupEntry { binding: 1, resource: self.ao.uniform_buffer().as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&targets.linear_depth)) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&targets.normal)) },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.albedo)) },
+                    wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(targets.ao.raw())) },
+                    wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(targets.ao.filtered(params))) },
+                    wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
+                    wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.env_sampler) },
                 ],
             });
-            let lit = view(&targets.lit);
+            let (output, pipeline) = match present {
+                Present::Linear => (view(&targets.linear), &self.shade_linear),
+                _ => (view(&targets.display), &self.shade_display),
+            };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shade_pass"),
-                color_attachments: &[attachment(&lit)],
+                color_attachments: &[attachment(&output)],
                 depth_stencil_attachment: None,
                 timestamp_writes: self.timer.render_pass("shade"),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.shade_pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.draw(0..3, 0..1);
         }
@@ -462,21 +766,17 @@ impl Renderer {
             queue.submit([encoder.finish()]);
             Ok(self.timer.read(device)?)
         } else {
-            if view_kind == View::Lit {
+            if present != Present::None {
                 submit_timed(device, queue, encoder, "shade", &mut cpu_times)?;
+            } else {
+                queue.submit([encoder.finish()]);
             }
             Ok(cpu_times)
         }
     }
 }
 
-fn submit_timed(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    encoder: wgpu::CommandEncoder,
-    label: &'static str,
-    times: &mut Vec<(&'static str, f64)>,
-) -> Result<wgpu::CommandEncoder> {
+fn submit_timed(device: &wgpu::Device, queue: &wgpu::Queue, encoder: wgpu::CommandEncoder, label: &'static str, times: &mut PassTimes) -> Result<wgpu::CommandEncoder> {
     let start = std::time::Instant::now();
     queue.submit([encoder.finish()]);
     device.poll(wgpu::PollType::wait_indefinitely()).context("waiting for the GPU")?;

@@ -1,16 +1,22 @@
-//! The scene as the renderer sees it: meshes (positions, normals, indices, a base colour), instances that
-//! place them in the world, and bounds. Loading keeps only what shading uses.
+//! The scene as the renderer sees it: meshes (positions, normals, texture coordinates, indices, a
+//! material), instances that place them in the world, materials (base colour factor and texture, alpha
+//! cut-out), decoded base-colour textures, the file's cameras, and bounds. Loading keeps only what shading
+//! uses and lists what it skipped.
 
 use glam::{Mat3, Mat4, Vec3};
 
-/// One triangle mesh with one material's base colour (linear RGBA).
+use crate::camera::Camera;
+
+/// One triangle mesh with one material.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub name: String,
     pub positions: Vec<[f32; 3]>,
     pub normals: Vec<[f32; 3]>,
+    /// Texture coordinates (set 0); empty when the mesh has none.
+    pub uvs: Vec<[f32; 2]>,
     pub indices: Vec<u32>,
-    pub base_color: [f32; 4],
+    pub material: usize,
 }
 
 impl Mesh {
@@ -19,11 +25,45 @@ impl Mesh {
     }
 }
 
+/// What shading uses of a material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Linear RGBA factor.
+    pub base_color: [f32; 4],
+    /// Index into `Scene::textures` (sRGB).
+    pub base_color_texture: Option<usize>,
+    /// Alpha below this is cut out in the G-buffer; `None` is opaque.
+    pub alpha_cutoff: Option<f32>,
+}
+
+impl Material {
+    pub fn plain(name: &str, base_color: [f32; 4]) -> Self {
+        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None }
+    }
+}
+
+/// A decoded texture: sRGB-encoded RGBA8, row-major.
+#[derive(Clone, Debug)]
+pub struct TextureImage {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+}
+
 /// A mesh placed in the world.
 #[derive(Clone, Copy, Debug)]
 pub struct Instance {
     pub mesh: usize,
     pub world_from_local: Mat4,
+}
+
+/// A viewpoint stored in the scene file.
+#[derive(Clone, Debug)]
+pub struct NamedCamera {
+    pub name: String,
+    pub camera: Camera,
 }
 
 /// Axis-aligned bounds in world space.
@@ -58,17 +98,35 @@ pub struct Scene {
     pub name: String,
     pub meshes: Vec<Mesh>,
     pub instances: Vec<Instance>,
-    /// One line per kind of item the loader ignored ("3 line primitives", ...).
+    pub materials: Vec<Material>,
+    pub textures: Vec<TextureImage>,
+    pub cameras: Vec<NamedCamera>,
+    /// One line per kind of item the loader ignored or repaired ("3 Lines primitives", ...).
     pub skipped: Vec<String>,
 }
 
-/// World-space vertices of every instance, ready for one vertex buffer.
+/// One vertex of the world-space vertex buffer.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct WorldVertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
-    pub color: [f32; 4],
+    pub uv: [f32; 2],
+}
+
+/// A run of indices drawn with one material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawRange {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub material: usize,
+}
+
+/// The flattened scene: world-space vertices, indices, and draw ranges sorted by material.
+pub struct WorldGeometry {
+    pub vertices: Vec<WorldVertex>,
+    pub indices: Vec<u32>,
+    pub draws: Vec<DrawRange>,
 }
 
 impl Scene {
@@ -90,25 +148,48 @@ impl Scene {
         b
     }
 
+    /// One line: what was loaded and what was skipped.
+    pub fn summary(&self) -> String {
+        let mut line = format!(
+            "{}: {} meshes, {} instances, {} triangles, {} materials, {} textures",
+            self.name,
+            self.meshes.len(),
+            self.instances.len(),
+            self.triangle_count(),
+            self.materials.len(),
+            self.textures.len()
+        );
+        if !self.skipped.is_empty() {
+            line.push_str(&format!("; skipped: {}", self.skipped.join(", ")));
+        }
+        line
+    }
+
     /// Flattens the instances into world space (normals by the inverse transpose, so non-uniform scale
-    /// keeps them perpendicular).
-    pub fn world_geometry(&self) -> (Vec<WorldVertex>, Vec<u32>) {
+    /// keeps them perpendicular), instances of the same material next to each other.
+    pub fn world_geometry(&self) -> WorldGeometry {
+        let mut order: Vec<usize> = (0..self.instances.len()).collect();
+        order.sort_by_key(|i| self.meshes[self.instances[*i].mesh].material);
         let mut vertices = Vec::new();
         let mut indices = Vec::with_capacity(self.triangle_count() * 3);
-        for inst in &self.instances {
+        let mut draws: Vec<DrawRange> = Vec::new();
+        for i in order {
+            let inst = &self.instances[i];
             let mesh = &self.meshes[inst.mesh];
             let base = vertices.len() as u32;
-            let normal_matrix = Mat3::from_mat4(inst.world_from_local).inverse().transpose();
-            // A mirroring transform flips the winding; keep triangles front-facing.
-            let mirrored = Mat3::from_mat4(inst.world_from_local).determinant() < 0.0;
-            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            let linear = Mat3::from_mat4(inst.world_from_local);
+            let normal_matrix = linear.inverse().transpose();
+            // A mirroring transform flips the winding; keep front faces front-facing.
+            let mirrored = linear.determinant() < 0.0;
+            for (k, (p, n)) in mesh.positions.iter().zip(&mesh.normals).enumerate() {
                 let n = (normal_matrix * Vec3::from(*n)).normalize_or_zero();
                 vertices.push(WorldVertex {
                     position: inst.world_from_local.transform_point3(Vec3::from(*p)).to_array(),
                     normal: n.to_array(),
-                    color: mesh.base_color,
+                    uv: mesh.uvs.get(k).copied().unwrap_or([0.0, 0.0]),
                 });
             }
+            let first_index = indices.len() as u32;
             for tri in mesh.indices.chunks_exact(3) {
                 if mirrored {
                     indices.extend([base + tri[0], base + tri[2], base + tri[1]]);
@@ -116,8 +197,16 @@ impl Scene {
                     indices.extend(tri.iter().map(|i| base + i));
                 }
             }
+            let count = indices.len() as u32 - first_index;
+            match draws.last_mut() {
+                Some(last) if last.material == mesh.material && last.first_index + last.index_count == first_index => {
+                    last.index_count += count;
+                }
+                _ if count > 0 => draws.push(DrawRange { first_index, index_count: count, material: mesh.material }),
+                _ => {}
+            }
         }
-        (vertices, indices)
+        WorldGeometry { vertices, indices, draws }
     }
 
     /// The default AO radius for this scene: 4% of its bounding diagonal, to two significant digits.

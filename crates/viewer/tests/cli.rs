@@ -134,7 +134,7 @@ fn shipped_presets_load_and_are_valid() {
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        let args = ao_viewer::cli::SceneArgs { scene: "builtin".into(), presets: vec![path.clone()], sets: vec![], camera: None };
+        let args = ao_viewer::cli::SceneArgs { scene: "builtin".into(), presets: vec![path.clone()], sets: vec![], camera: None, env: None };
         let params = ao_viewer::cli::resolve_params(&scene, &args).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         assert_ne!(params, ao_core::AoParams { radius: scene.default_radius(), ..Default::default() }, "{} changes nothing", path.display());
         count += 1;

@@ -15,15 +15,16 @@ fn exported_builtin_loads_back_identically() {
     assert_eq!(loaded.instances.len(), scene.instances.len());
     let (a, b) = (scene.bounds(), loaded.bounds());
     assert!((a.min - b.min).length() < 1e-5 && (a.max - b.max).length() < 1e-5, "{a:?} vs {b:?}");
-    let (va, _) = scene.world_geometry();
-    let (vb, _) = loaded.world_geometry();
-    for (x, y) in va.iter().zip(&vb) {
+    let (ga, gb) = (scene.world_geometry(), loaded.world_geometry());
+    assert_eq!(ga.indices, gb.indices);
+    for (x, y) in ga.vertices.iter().zip(&gb.vertices) {
         for k in 0..3 {
             assert!((x.position[k] - y.position[k]).abs() < 1e-5);
             assert!((x.normal[k] - y.normal[k]).abs() < 1e-5);
         }
-        assert_eq!(x.color, y.color);
     }
+    let colors = |s: &ao_viewer::scene::Scene| ga.draws.iter().map(|d| s.materials[d.material].base_color).collect::<Vec<_>>();
+    assert_eq!(colors(&scene), colors(&loaded));
     assert!(loaded.skipped.is_empty(), "{:?}", loaded.skipped);
 }
 
@@ -81,8 +82,34 @@ fn shared_scenes_load_with_their_triangle_counts() {
         ("flight_helmet/FlightHelmet.gltf", 94_722),
         ("sponza/Sponza.gltf", 262_267),
     ] {
-        let scene = gltf_io::load(&root.join(file)).unwrap_or_else(|e| panic!("{file}: {e:#}"));
+        let path = root.join(file);
+        let scene = gltf_io::load(&path).unwrap_or_else(|e| panic!("{file}: {e:#}"));
         assert_eq!(scene.triangle_count(), triangles, "{file}");
         assert!(scene.bounds().is_valid(), "{file}: bounds");
+        // Materials and base-colour textures, counted straight from the file's JSON.
+        let (json_materials, json_base_textures, json_masked) = count_materials(&path);
+        assert_eq!(scene.materials.len(), json_materials + 1, "{file}: materials (plus the default)");
+        assert_eq!(scene.textures.len(), json_base_textures, "{file}: base-colour textures");
+        let masked = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
+        assert_eq!(masked, json_masked, "{file}: alpha-masked materials");
+        let textured = scene.materials.iter().filter(|m| m.base_color_texture.is_some()).count();
+        assert!(json_base_textures == 0 || textured > 0, "{file}: no material got its texture");
     }
+}
+
+/// (materials, distinct base-colour textures, materials with alpha mask or blend) from the glTF JSON.
+fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
+    let bytes = std::fs::read(path).unwrap();
+    let json: serde_json::Value = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+    } else {
+        serde_json::from_slice(&bytes).unwrap()
+    };
+    let materials = json["materials"].as_array().cloned().unwrap_or_default();
+    let mut textures: Vec<u64> = materials.iter().filter_map(|m| m["pbrMetallicRoughness"]["baseColorTexture"]["index"].as_u64()).collect();
+    textures.sort();
+    textures.dedup();
+    let masked = materials.iter().filter(|m| matches!(m["alphaMode"].as_str(), Some("MASK") | Some("BLEND"))).count();
+    (materials.len(), textures.len(), masked)
 }

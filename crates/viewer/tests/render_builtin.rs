@@ -2,8 +2,8 @@
 
 use ao_core::gpu::GpuContext;
 use ao_viewer::camera::Camera;
-use ao_viewer::output::read_view;
-use ao_viewer::render::{FrameTargets, GpuScene, Renderer, View};
+use ao_viewer::output::{read_display, read_linear};
+use ao_viewer::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use ao_viewer::{builtin, cli};
 use glam::Vec3;
 
@@ -35,14 +35,14 @@ fn corners_and_contacts_are_darker_than_open_floor() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let scene = builtin::scene();
     let camera = Camera::frame(&scene.bounds());
-    let args = cli::SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None };
+    let args = cli::SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None, env: None };
     let params = cli::resolve_params(&scene, &args).unwrap();
     let mut renderer = Renderer::new(ctx).unwrap();
-    let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
+    let gpu_scene = GpuScene::new(&renderer, &scene);
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
 
-    renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets).unwrap();
-    let ao = read_view(&renderer, &targets, &params, View::Ao).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
+    let ao = read_linear(&renderer, &targets, View::Ao).unwrap();
     assert!(ao.data.iter().all(|a| a.is_finite() && (0.0..=1.0).contains(a)), "AO outside [0, 1] or not finite");
 
     let open_floor = mean_around(&ao, pixel_of(&camera, Vec3::new(3.5, 0.0, 3.5)));
@@ -58,8 +58,8 @@ fn corners_and_contacts_are_darker_than_open_floor() {
         assert!(value < open_floor - 0.15, "{what} ({value}) is not darker than open floor ({open_floor})");
     }
 
-    renderer.render(&gpu_scene, &camera, &params, View::Lit, &targets).unwrap();
-    let lit = read_view(&renderer, &targets, &params, View::Lit).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Linear).unwrap();
+    let lit = read_linear(&renderer, &targets, View::Lit).unwrap();
     assert!(lit.data.iter().all(|v| v.is_finite()), "lit image has non-finite values");
     let mean = lit.data.iter().sum::<f32>() / lit.data.len() as f32;
     let var = lit.data.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / lit.data.len() as f32;
@@ -76,19 +76,53 @@ fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
     let camera = Camera::frame(&scene.bounds());
     let params = ao_core::AoParams { radius: scene.default_radius(), ..Default::default() };
     let mut renderer = Renderer::new(ctx).unwrap();
-    let gpu_scene = GpuScene::new(&renderer.ctx.device, &scene);
+    let gpu_scene = GpuScene::new(&renderer, &scene);
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
-    let times = renderer.render(&gpu_scene, &camera, &params, View::AoRaw, &targets).unwrap();
-    assert!(!times.iter().any(|(k, _)| k.starts_with("ao_filter") || *k == "shade"), "raw view ran the filter or shading: {times:?}");
-    let raw = read_view(&renderer, &targets, &params, View::AoRaw).unwrap();
-    renderer.render(&gpu_scene, &camera, &params, View::Ao, &targets).unwrap();
-    let filtered = read_view(&renderer, &targets, &params, View::Ao).unwrap();
+    let times = renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::AoRaw), &targets, Present::Linear).unwrap();
+    assert!(!times.iter().any(|(k, _)| k.starts_with("ao_filter")), "raw view ran the filter: {times:?}");
+    let raw = read_linear(&renderer, &targets, View::AoRaw).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
+    let filtered = read_linear(&renderer, &targets, View::Ao).unwrap();
     let changed = raw.data.iter().zip(&filtered.data).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
     assert!(changed > 1000, "the filter changed only {changed} pixels");
 
     let off = ao_core::AoParams { samples: 0, ..params };
-    let times = renderer.render(&gpu_scene, &camera, &off, View::Ao, &targets).unwrap();
+    let times = renderer.render(&gpu_scene, &camera, &off, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
     assert!(!times.iter().any(|(k, _)| *k == "ao_estimate"), "s = 0 still ran the estimate: {times:?}");
-    let open = read_view(&renderer, &targets, &off, View::Ao).unwrap();
+    let open = read_linear(&renderer, &targets, View::Ao).unwrap();
     assert!(open.data.iter().all(|a| *a == 1.0));
+}
+
+#[test]
+fn a_split_view_shows_raw_left_and_filtered_right() {
+    let Some(ctx) = GpuContext::for_tests() else { return };
+    let scene = builtin::scene();
+    let camera = Camera::frame(&scene.bounds());
+    let params = ao_core::AoParams { radius: scene.default_radius(), ..Default::default() };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+    let spec = |left, right, split| ViewSpec { left, right, split };
+    renderer.render(&gpu_scene, &camera, &params, &spec(View::AoRaw, View::Ao, Some(0.5)), &targets, Present::Display).unwrap();
+    let split = read_display(&renderer, &targets).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::AoRaw), &targets, Present::Display).unwrap();
+    let raw = read_display(&renderer, &targets).unwrap();
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Display).unwrap();
+    let filtered = read_display(&renderer, &targets).unwrap();
+    let px = |img: &ao_viewer::output::DisplayImage, x: u32, y: u32| img.rgba[((y * W + x) * 4) as usize];
+    let (mut left_same, mut right_same, mut n) = (0, 0, 0);
+    for y in 0..H {
+        for x in [W / 4, W / 8, 3 * W / 8] {
+            left_same += usize::from(px(&split, x, y).abs_diff(px(&raw, x, y)) <= 1);
+            right_same += usize::from(px(&split, W - 1 - x, y).abs_diff(px(&filtered, W - 1 - x, y)) <= 1);
+            n += 1;
+        }
+    }
+    assert_eq!(left_same, n, "left half is not the raw view");
+    assert_eq!(right_same, n, "right half is not the filtered view");
+    // The AO display stores A itself: compare with the linear value.
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
+    let linear = read_linear(&renderer, &targets, View::Ao).unwrap();
+    let worst = (0..W * H).map(|i| (f32::from(filtered.rgba[(i * 4) as usize]) / 255.0 - linear.data[i as usize]).abs()).fold(0.0, f32::max);
+    assert!(worst <= 1.5 / 255.0, "display AO differs from A by {worst}");
 }

@@ -1,6 +1,6 @@
 //! The viewer's uniforms against naga's layout of the WGSL structs they mirror.
 
-use ao_viewer::render::{CameraUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
+use ao_viewer::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
 
 fn struct_layout(source: &str, name: &str) -> (Vec<(String, u32)>, u32) {
     let module = naga::front::wgsl::parse_str(source).unwrap();
@@ -27,15 +27,27 @@ fn camera_uniform_matches() {
 #[test]
 fn shade_uniform_matches() {
     use std::mem::offset_of;
-    let (members, size) = struct_layout(SHADE_WGSL, "Shade");
+    let (members, size) = struct_layout(&ao_core::gpu::shaders::compose(SHADE_WGSL), "Shade");
     assert_eq!(size as usize, std::mem::size_of::<ShadeUniform>());
     let offset = |n: &str| members.iter().find(|(m, _)| m == n).map(|(_, o)| *o as usize).unwrap();
     assert_eq!(offset("world_from_view"), offset_of!(ShadeUniform, world_from_view));
-    assert_eq!(offset("sky_zenith"), offset_of!(ShadeUniform, sky_zenith));
-    assert_eq!(offset("sky_horizon"), offset_of!(ShadeUniform, sky_horizon));
-    assert_eq!(offset("ground"), offset_of!(ShadeUniform, ground));
+    assert_eq!(offset("sh"), offset_of!(ShadeUniform, sh));
+    assert_eq!(offset("sun_direction"), offset_of!(ShadeUniform, sun_direction));
+    assert_eq!(offset("sun_color"), offset_of!(ShadeUniform, sun_color));
+    assert_eq!(offset("split_x"), offset_of!(ShadeUniform, split_x));
+    assert_eq!(offset("left_view"), offset_of!(ShadeUniform, left_view));
+    assert_eq!(offset("right_view"), offset_of!(ShadeUniform, right_view));
+    assert_eq!(offset("exposure"), offset_of!(ShadeUniform, exposure));
+    assert_eq!(offset("depth_scale"), offset_of!(ShadeUniform, depth_scale));
     assert_eq!(offset("inv_focal_px"), offset_of!(ShadeUniform, inv_focal_px));
     assert_eq!(offset("center_px"), offset_of!(ShadeUniform, center_px));
     assert_eq!(offset("guard_band_px"), offset_of!(ShadeUniform, guard_band_px));
-    assert_eq!(offset("use_ao"), offset_of!(ShadeUniform, use_ao));
+}
+
+#[test]
+fn material_uniform_matches() {
+    let (members, size) = struct_layout(GBUFFER_WGSL, "Material");
+    assert_eq!(size as usize, std::mem::size_of::<MaterialUniform>());
+    assert_eq!(members[0], ("base_color".into(), std::mem::offset_of!(MaterialUniform, base_color) as u32));
+    assert_eq!(members[1], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
 }

@@ -251,6 +251,18 @@ impl AoPasses {
         Self { estimate_layout, estimate, filter_layout, filter_h, filter_v, uniform, pattern }
     }
 
+    /// Writes the uniform for `params` (the estimate does this itself; views that only need the parameters,
+    /// such as a shader-LOD map, call it directly).
+    pub fn write_uniform(&self, queue: &wgpu::Queue, params: &AoParams, projection: &Projection, out_size: [u32; 2]) {
+        let uniform = AoUniform::new(params, projection, out_size);
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+    }
+
+    /// The uniform buffer (`AoUniform` in `shaders/common.wgsl`), for passes that read the parameters.
+    pub fn uniform_buffer(&self) -> &wgpu::Buffer {
+        &self.uniform
+    }
+
     /// Records the estimate and, when `filter` is true, the reconstruction, for one frame.
     ///
     /// The uniform is written through `queue`, so record at most once per submission. Timed passes are
@@ -305,8 +317,7 @@ impl AoPasses {
                 inputs.normal.height()
             )));
         }
-        let uniform = AoUniform::new(params, &inputs.projection, [targets.width, targets.height]);
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+        self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let groups = [targets.width.div_ceil(8), targets.height.div_ceil(8)];
         let depth_view = view(inputs.depth);
 

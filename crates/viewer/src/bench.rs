@@ -1,0 +1,126 @@
+//! Benchmarks that print numbers: the AO passes over a range of settings, and whole interactive frames.
+//! Each configuration renders 3 warm-up frames, then reports medians.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+use ao_core::gpu::{io_words_per_pixel, GpuContext};
+use ao_core::AoParams;
+
+use crate::camera::Camera;
+use crate::cli::{check_size, load_scene};
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+
+const WARM_UP: usize = 3;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[v.len() / 2]
+}
+
+/// Median time per pass label and median wall time of whole frames.
+struct Timing {
+    passes: BTreeMap<&'static str, f64>,
+    frame_ms: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn time_frames(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &Camera,
+    params: &AoParams,
+    spec: &ViewSpec,
+    targets: &FrameTargets,
+    present: Present,
+    frames: usize,
+) -> Result<Timing> {
+    let mut per_pass: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
+    let mut wall = Vec::new();
+    for frame in 0..frames + WARM_UP {
+        let start = std::time::Instant::now();
+        let times = renderer.render(scene, camera, params, spec, targets, present)?;
+        if frame >= WARM_UP {
+            wall.push(start.elapsed().as_secs_f64() * 1e3);
+            for (label, ms) in times {
+                per_pass.entry(label).or_default().push(ms);
+            }
+        }
+    }
+    Ok(Timing { passes: per_pass.into_iter().map(|(k, v)| (k, median(v))).collect(), frame_ms: median(wall) })
+}
+
+fn header(renderer: &Renderer) {
+    println!("adapter: {}", renderer.ctx.adapter_description());
+    println!("timing: {}", if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" });
+}
+
+/// The AO passes on the built-in scene at s = 4, 8, 12, 16 and filter widths 9 and 13.
+pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
+    let scene = load_scene("builtin")?;
+    let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let camera = Camera::frame(&scene.bounds());
+    let base = AoParams { radius: scene.default_radius(), ..AoParams::default() };
+    check_size(&renderer.ctx, (w, h), &base)?;
+    let targets = FrameTargets::new(&renderer.ctx.device, w, h, base.guard_band_px);
+    header(&renderer);
+    println!("size: {w}x{h}, scene: builtin ({} triangles), radius {} m, median of {frames} frames", gpu_scene.triangles, base.radius);
+    println!();
+    println!("| samples | filter width | estimate ms | filter ms (H+V) | AO total ms | estimate words/px | filter words/px (H+V) |");
+    println!("|---|---|---|---|---|---|---|");
+    for samples in [4u32, 8, 12, 16] {
+        for filter_width in [9u32, 13] {
+            let params = AoParams { samples, filter_width, ..base };
+            let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
+            let get = |k: &str| t.passes.get(k).copied().unwrap_or(0.0);
+            let estimate = get("ao_estimate");
+            let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
+            let (ew, fw) = io_words_per_pixel(&params);
+            println!("| {samples} | {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |", estimate + filter, 2 * fw);
+        }
+    }
+    Ok(())
+}
+
+/// Whole lit frames at 1280x720 and 640x360 for each scene, default parameters, with each pass's share.
+pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
+    let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
+    header(&renderer);
+    println!("view: lit (G-buffer, AO estimate, filter, shading), default parameters, median of {frames} frames");
+    println!();
+    println!("| scene | triangles | size | samples | filter | frame ms | fps | G-buffer | AO estimate | AO filter | shading |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for name in scenes {
+        let scene = load_scene(name)?;
+        let gpu_scene = GpuScene::new(&renderer, &scene);
+        let camera = scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds()));
+        let params = AoParams { radius: scene.default_radius(), filter_width: 13, ..AoParams::default() };
+        for (w, h) in [(1280u32, 720u32), (640, 360)] {
+            let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
+            let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
+            let sum: f64 = t.passes.values().sum();
+            let share = |keys: &[&str]| {
+                let ms: f64 = keys.iter().filter_map(|k| t.passes.get(k)).sum();
+                format!("{ms:.1} ms ({:.0}%)", 100.0 * ms / sum.max(1e-9))
+            };
+            println!(
+                "| {} | {} | {w}x{h} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} |",
+                scene.name,
+                gpu_scene.triangles,
+                params.samples,
+                params.filter_width,
+                t.frame_ms,
+                1000.0 / t.frame_ms,
+                share(&["gbuffer"]),
+                share(&["ao_estimate"]),
+                share(&["ao_filter", "ao_filter_h", "ao_filter_v"]),
+                share(&["shade"]),
+            );
+        }
+    }
+    Ok(())
+}

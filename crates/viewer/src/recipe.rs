@@ -1,0 +1,75 @@
+//! Everything needed to reproduce an image exactly: scene, view, AO parameters, camera, lighting, size and
+//! the adapter it came from. Written as a sidecar `.toml` beside screenshots and as PNG text chunks, read back
+//! from either. Unknown keys and out-of-range values are refused with the key named.
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use ao_core::AoParams;
+use serde::{Deserialize, Serialize};
+
+use crate::camera::Camera;
+use crate::environment::Lighting;
+use crate::render::ViewSpec;
+
+/// The PNG text keyword that holds the whole recipe as TOML.
+pub const PNG_KEY: &str = "ao-viewer-recipe";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recipe {
+    /// `builtin` or the scene file's path.
+    pub scene: String,
+    /// The environment map's path; absent for the procedural sky.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment: Option<String>,
+    pub width: u32,
+    pub height: u32,
+    pub view: ViewSpec,
+    pub adapter: String,
+    pub camera: Camera,
+    pub lighting: Lighting,
+    pub params: AoParams,
+}
+
+impl Recipe {
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let recipe: Recipe = toml::from_str(text).map_err(|e| anyhow!("{}", e.message()))?;
+        recipe.params.validate()?;
+        recipe.camera.validate()?;
+        if recipe.width == 0 || recipe.height == 0 {
+            bail!("width and height must be at least 1");
+        }
+        Ok(recipe)
+    }
+
+    /// Reads a sidecar `.toml` or the text chunk of a screenshot `.png`.
+    pub fn load(path: &Path) -> Result<Self> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let text = match ext.as_deref() {
+            Some("png") => crate::output::png_text(path)?
+                .into_iter()
+                .find(|(k, _)| k == PNG_KEY)
+                .map(|(_, v)| v)
+                .ok_or_else(|| anyhow!("{}: this PNG carries no ao-viewer recipe", path.display()))?,
+            _ => std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?,
+        };
+        Self::from_toml(&text).with_context(|| path.display().to_string())
+    }
+
+    /// Text chunks for a PNG: the whole recipe, and its parts for people reading the file's metadata.
+    pub fn png_chunks(&self) -> Vec<(String, String)> {
+        vec![
+            (PNG_KEY.to_string(), self.to_toml()),
+            ("Software".into(), format!("ao-viewer {}", env!("CARGO_PKG_VERSION"))),
+            ("ao-params".into(), self.params.to_toml()),
+            ("camera".into(), toml::to_string(&self.camera).unwrap_or_default()),
+            ("scene".into(), self.scene.clone()),
+            ("adapter".into(), self.adapter.clone()),
+        ]
+    }
+}
