@@ -1,1 +1,285 @@
-pub fn run(_args: crate::cli::OpenArgs) -> anyhow::Result<()> { anyhow::bail!("window not built") }
+//! The window: winit for the event loop, egui (egui-winit, egui-wgpu) for the controls. The 3-D view is
+//! rendered by `Viewer` into its own display texture at the view's size (times the render scale) and shown
+//! by egui as an image. Resize, minimise (0x0), DPI changes and lost or outdated surfaces are handled;
+//! errors in the frame are shown once and the previous state stays.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{anyhow, Context, Result};
+use ao_core::gpu::GpuContext;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::window::{Window, WindowId};
+
+use crate::cli::OpenArgs;
+use crate::render::Renderer;
+use crate::ui::{self, Action, UiState};
+use crate::viewer::Viewer;
+
+/// The proportional (Ubuntu Light) and monospace (Hack) fonts egui uses by default.
+fn fonts() -> egui::FontDefinitions {
+    let mut fonts = egui::FontDefinitions::empty();
+    for (name, bytes) in [("ubuntu_light", epaint_default_fonts::UBUNTU_LIGHT), ("hack", epaint_default_fonts::HACK_REGULAR)] {
+        fonts.font_data.insert(name.into(), Arc::new(egui::FontData::from_static(bytes)));
+    }
+    fonts.families.insert(egui::FontFamily::Proportional, vec!["ubuntu_light".into(), "hack".into()]);
+    fonts.families.insert(egui::FontFamily::Monospace, vec!["hack".into(), "ubuntu_light".into()]);
+    fonts
+}
+
+/// Opens the window and runs until it closes (or, with `--screenshot`, until the screenshot is saved).
+pub fn run(args: OpenArgs) -> Result<()> {
+    let event_loop = EventLoop::new().context("cannot open a window (is there a display? under CI use xvfb-run)")?;
+    event_loop.set_control_flow(ControlFlow::Wait);
+    let mut app = App { args, running: None, result: Ok(()) };
+    event_loop.run_app(&mut app).context("event loop")?;
+    app.result
+}
+
+struct App {
+    args: OpenArgs,
+    running: Option<Running>,
+    result: Result<()>,
+}
+
+struct Running {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    texture: Option<egui::TextureId>,
+    viewer: Viewer,
+    ui: UiState,
+    frames: u32,
+    last_error: Option<String>,
+}
+
+impl Running {
+    fn new(event_loop: &ActiveEventLoop, args: &OpenArgs) -> Result<Self> {
+        let (w, h) = args.size;
+        let attributes = Window::default_attributes()
+            .with_title("ao-viewer: Alchemy ambient obscurance")
+            .with_inner_size(winit::dpi::PhysicalSize::new(w, h));
+        let window = Arc::new(event_loop.create_window(attributes).context("cannot create the window")?);
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance.create_surface(window.clone()).context("cannot create a surface for the window")?;
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, Some(&surface)))
+            .map_err(|e| anyhow!(ao_core::AoError::NoAdapter(e.to_string())))?;
+        let ctx = GpuContext::from_adapter(adapter)?;
+        let caps = surface.get_capabilities(&ctx.adapter);
+        let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).or(caps.formats.first().copied()).context("the surface offers no format")?;
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes.first().copied().unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+            color_space: Default::default(),
+        };
+        surface.configure(&ctx.device, &config);
+        let egui_ctx = egui::Context::default();
+        egui_ctx.set_fonts(fonts());
+        let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
+        let egui_state = egui_winit::State::new(egui_ctx.clone(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, Some(max_side));
+        let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        let renderer = Renderer::new(ctx)?;
+        let viewer = Viewer::new(renderer, args)?;
+        eprintln!("{}", viewer.scene.summary());
+        Ok(Self { window, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None })
+    }
+
+    fn resize(&mut self, width: u32, height: u32) {
+        if width == 0 || height == 0 {
+            return; // minimised: keep the old configuration until the window comes back
+        }
+        let max = self.viewer.renderer.ctx.device.limits().max_texture_dimension_2d;
+        self.config.width = width.min(max);
+        self.config.height = height.min(max);
+        self.surface.configure(&self.viewer.renderer.ctx.device, &self.config);
+    }
+
+    fn apply(&mut self, action: Action) -> bool {
+        let result = match action {
+            Action::OpenPath(path) if path.as_os_str() == "builtin" => self.viewer.open_scene("builtin"),
+            Action::OpenPath(path) => self.viewer.open_path(&path),
+            Action::SavePreset(path) => self.viewer.save_preset(&path),
+            Action::Screenshot => self.viewer.screenshot(None),
+            Action::FrameAll => {
+                self.viewer.frame_all();
+                return false;
+            }
+            Action::Quit => return true,
+        };
+        self.viewer.report(result);
+        false
+    }
+
+    /// One frame: UI, the 3-D view if anything changed, egui on top. Returns true to quit.
+    fn redraw(&mut self, screenshot: Option<&PathBuf>, frames_before_screenshot: u32) -> Result<bool> {
+        let input = self.egui_state.take_egui_input(&self.window);
+        let mut actions = Vec::new();
+        let (render_w, render_h, clamped) = self.viewer.render_size(self.ui.view_size_px.0, self.ui.view_size_px.1);
+        let full = self.egui_ctx.run_ui(input, |ui| {
+            actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
+            if self.ui.show_panel {
+                egui::Panel::right("controls").resizable(true).default_size(340.0).show(ui, |ui| {
+                    actions.extend(ui::side_panel(ui, &mut self.viewer, &mut self.ui));
+                });
+            }
+            egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+                ui::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
+            });
+        });
+        self.egui_state.handle_platform_output(&self.window, full.platform_output);
+        let mut quit = false;
+        for action in actions {
+            quit |= self.apply(action);
+        }
+
+        // The 3-D view, at the size the panel had.
+        let device = self.viewer.renderer.ctx.device.clone();
+        let queue = self.viewer.renderer.ctx.queue.clone();
+        if self.viewer.ensure_targets(render_w, render_h) || self.texture.is_none() {
+            if let Some(targets) = self.viewer.targets() {
+                let view = targets.display_view_for_ui();
+                match self.texture {
+                    Some(id) => self.egui_renderer.update_egui_texture_from_wgpu_texture(&device, &view, wgpu::FilterMode::Linear, id),
+                    None => self.texture = Some(self.egui_renderer.register_native_texture(&device, &view, wgpu::FilterMode::Linear)),
+                }
+            }
+        }
+        match self.viewer.render() {
+            Ok(()) => self.last_error = None,
+            Err(e) => {
+                let text = format!("{e:#}");
+                // A failing frame fails again every frame: say it once.
+                if self.last_error.as_deref() != Some(text.as_str()) {
+                    self.viewer.report(Err(anyhow!(text.clone())));
+                    self.last_error = Some(text);
+                }
+            }
+        }
+        self.frames += 1;
+        if let Some(path) = screenshot {
+            if self.frames >= frames_before_screenshot.max(1) {
+                let message = self.viewer.screenshot(Some(path))?;
+                eprintln!("{message}");
+                return Ok(true);
+            }
+            self.window.request_redraw();
+        }
+
+        // egui on top of everything, into the surface.
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&device, &self.config);
+                self.window.request_redraw();
+                return Ok(quit);
+            }
+            _ => {
+                self.window.request_redraw();
+                return Ok(quit);
+            }
+        };
+        let ppp = full.pixels_per_point;
+        let jobs = self.egui_ctx.tessellate(full.shapes, ppp);
+        for (id, deltas) in &full.textures_delta.set {
+            for delta in deltas {
+                self.egui_renderer.update_texture(&device, &queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [self.config.width, self.config.height], pixels_per_point: ppp };
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("egui") });
+        let extra = self.egui_renderer.update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
+        {
+            let view = frame.texture.create_view(&Default::default());
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui_pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.1, g: 0.1, b: 0.1, a: 1.0 }), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
+        }
+        queue.submit(extra.into_iter().chain([encoder.finish()]));
+        queue.present(frame);
+        for id in &full.textures_delta.free {
+            self.egui_renderer.free_texture(id);
+        }
+        let repaint_now = full.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
+        if repaint_now || self.viewer.dirty {
+            self.window.request_redraw();
+        }
+        Ok(quit)
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.running.is_some() {
+            return;
+        }
+        match Running::new(event_loop, &self.args) {
+            Ok(running) => {
+                running.window.request_redraw();
+                self.running = Some(running);
+            }
+            Err(e) => {
+                self.result = Err(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(running) = self.running.as_mut() else { return };
+        let response = running.egui_state.on_window_event(&running.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                running.resize(size.width, size.height);
+                running.window.request_redraw();
+            }
+            WindowEvent::ScaleFactorChanged { .. } => running.window.request_redraw(),
+            WindowEvent::DroppedFile(path) => {
+                let result = running.viewer.open_path(&path);
+                running.viewer.report(result);
+                running.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => {
+                let size = running.window.inner_size();
+                if size.width == 0 || size.height == 0 {
+                    return;
+                }
+                match running.redraw(self.args.screenshot.as_ref(), self.args.frames) {
+                    Ok(true) => event_loop.exit(),
+                    Ok(false) => {}
+                    Err(e) => {
+                        self.result = Err(e);
+                        event_loop.exit();
+                    }
+                }
+            }
+            _ => {}
+        }
+        if response.repaint {
+            running.window.request_redraw();
+        }
+    }
+}

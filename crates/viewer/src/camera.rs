@@ -115,3 +115,88 @@ impl Camera {
         ao_core::Projection::symmetric(width, height, self.fov_y_deg.to_radians()).with_guard_band(guard)
     }
 }
+
+/// Interactive camera: orbit around a target, pan, zoom, and fly (look around the eye and move).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitController {
+    pub target: Vec3,
+    /// Radians around +y; 0 looks down -z.
+    pub yaw: f32,
+    /// Radians above the horizon the eye sits at, seen from the target.
+    pub pitch: f32,
+    pub distance: f32,
+    pub fov_y_deg: f32,
+    pub near: Option<f32>,
+    pub far: Option<f32>,
+    /// Scene size, for movement speeds.
+    pub scale: f32,
+}
+
+impl OrbitController {
+    pub fn from_camera(camera: &Camera, scale: f32) -> Self {
+        let (eye, target) = (Vec3::from(camera.eye), Vec3::from(camera.target));
+        let offset = eye - target;
+        let distance = offset.length().max(1e-6);
+        let dir = offset / distance;
+        Self {
+            target,
+            yaw: dir.x.atan2(dir.z),
+            pitch: dir.y.clamp(-1.0, 1.0).asin(),
+            distance,
+            fov_y_deg: camera.fov_y_deg,
+            near: camera.near,
+            far: camera.far,
+            scale: scale.max(1e-6),
+        }
+    }
+
+    fn offset_dir(&self) -> Vec3 {
+        Vec3::new(self.pitch.cos() * self.yaw.sin(), self.pitch.sin(), self.pitch.cos() * self.yaw.cos())
+    }
+
+    pub fn eye(&self) -> Vec3 {
+        self.target + self.offset_dir() * self.distance
+    }
+
+    pub fn camera(&self) -> Camera {
+        Camera { eye: self.eye().to_array(), target: self.target.to_array(), up: default_up(), fov_y_deg: self.fov_y_deg, near: self.near, far: self.far }
+    }
+
+    const LIMIT: f32 = 1.55;
+
+    /// Turns around the target by a drag of (dx, dy) pixels.
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.yaw -= dx * 0.008;
+        self.pitch = (self.pitch + dy * 0.008).clamp(-Self::LIMIT, Self::LIMIT);
+    }
+
+    /// Moves eye and target in the view plane, so the point under the cursor follows it.
+    pub fn pan(&mut self, dx: f32, dy: f32, viewport_height_px: f32) {
+        let world_per_px = 2.0 * self.distance * (0.5 * self.fov_y_deg.to_radians()).tan() / viewport_height_px.max(1.0);
+        let forward = -self.offset_dir();
+        let right = forward.cross(Vec3::Y).normalize_or_zero();
+        let up = right.cross(forward);
+        self.target += (-right * dx + up * dy) * world_per_px;
+    }
+
+    /// Wheel zoom: each step changes the distance by 10%.
+    pub fn zoom(&mut self, steps: f32) {
+        self.distance = (self.distance * 0.9f32.powf(steps)).clamp(self.scale * 1e-4, self.scale * 100.0);
+    }
+
+    /// Fly mode: turns the view direction around the eye.
+    pub fn look(&mut self, dx: f32, dy: f32) {
+        let eye = self.eye();
+        self.yaw -= dx * 0.005;
+        self.pitch = (self.pitch + dy * 0.005).clamp(-Self::LIMIT, Self::LIMIT);
+        self.target = eye - self.offset_dir() * self.distance;
+    }
+
+    /// Fly mode: moves eye and target along the view (forward, right, up) for `seconds`.
+    pub fn fly(&mut self, forward: f32, right: f32, up: f32, seconds: f32) {
+        let f = -self.offset_dir();
+        let r = f.cross(Vec3::Y).normalize_or_zero();
+        let speed = 0.25 * self.scale;
+        self.target += (f * forward + r * right + Vec3::Y * up) * speed * seconds;
+    }
+}

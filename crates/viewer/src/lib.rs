@@ -12,3 +12,5 @@ pub mod output;
 pub mod recipe;
 pub mod render;
 pub mod scene;
+pub mod ui;
+pub mod viewer;

@@ -276,6 +276,8 @@ pub struct FrameTargets {
 }
 
 fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
+    // The display texture can also be viewed without sRGB decoding: egui samples textures as stored bytes.
+    let view_formats: &[wgpu::TextureFormat] = if format == DISPLAY_FORMAT { &[wgpu::TextureFormat::Rgba8Unorm] } else { &[] };
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
@@ -284,11 +286,16 @@ fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::Text
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
-        view_formats: &[],
+        view_formats,
     })
 }
 
 impl FrameTargets {
+    /// A view of the display texture's stored bytes, as egui samples its textures.
+    pub fn display_view_for_ui(&self) -> wgpu::TextureView {
+        self.display.create_view(&wgpu::TextureViewDescriptor { format: Some(wgpu::TextureFormat::Rgba8Unorm), ..Default::default() })
+    }
+
     pub fn new(device: &wgpu::Device, width: u32, height: u32, guard_band_px: u32) -> Self {
         let (gw, gh) = (width + 2 * guard_band_px, height + 2 * guard_band_px);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;

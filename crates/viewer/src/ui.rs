@@ -1,0 +1,338 @@
+//! The egui controls: a side panel with every AO parameter, the views, lighting, presets, files and
+//! screenshots; the 3-D view with its timing overlay; and the camera's mouse and keyboard handling.
+
+use std::path::PathBuf;
+
+use ao_core::{AoParams, DepthPrecision, MAX_FILTER_WIDTH, MAX_SAMPLES};
+use egui::{Color32, RichText};
+
+use crate::render::View;
+use crate::viewer::Viewer;
+
+/// What the UI asks the app to do after this frame's UI ran.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    OpenPath(PathBuf),
+    SavePreset(PathBuf),
+    Screenshot,
+    FrameAll,
+    Quit,
+}
+
+/// UI state that is not part of the viewer.
+pub struct UiState {
+    pub show_panel: bool,
+    pub path_text: String,
+    pub preset_text: String,
+    /// Size in physical pixels of the 3-D view rectangle last frame.
+    pub view_size_px: (u32, u32),
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        Self { show_panel: true, path_text: String::new(), preset_text: "preset.toml".into(), view_size_px: (1, 1) }
+    }
+}
+
+fn slider_f32(ui: &mut egui::Ui, value: &mut f32, range: std::ops::RangeInclusive<f32>, log: bool, label: &str, hint: &str) -> bool {
+    let r = ui.add(egui::Slider::new(value, range).logarithmic(log).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint);
+    r.changed()
+}
+
+fn slider_u32(ui: &mut egui::Ui, value: &mut u32, range: std::ops::RangeInclusive<u32>, label: &str, hint: &str) -> bool {
+    ui.add(egui::Slider::new(value, range).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint).changed()
+}
+
+/// Controls for every `AoParams` field; returns true when one changed. Ranges are the validated ones, so
+/// the sliders cannot produce an invalid value.
+pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
+    let mut changed = false;
+    ui.heading("Obscurance");
+    changed |= slider_f32(ui, &mut p.radius, 1e-5..=1e5, true, "radius r (m)", "World-space sampling radius");
+    changed |= slider_f32(ui, &mut p.sigma, 0.0..=100.0, true, "sigma σ", "Strength: higher is darker");
+    changed |= slider_f32(ui, &mut p.contrast, 0.05..=20.0, true, "contrast k", "Exponent: higher is a sharper transition");
+    changed |= slider_u32(ui, &mut p.samples, 0..=MAX_SAMPLES, "samples s", "Samples per pixel; 0 turns AO off");
+    changed |= slider_f32(ui, &mut p.bias, 0.0..=1.0, true, "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
+    changed |= slider_f32(ui, &mut p.epsilon, 1e-12..=1e6, true, "epsilon ε (m²)", "Keeps the divide finite");
+    changed |= slider_f32(ui, &mut p.max_radius_px, 1.0..=4096.0, true, "radius clamp (px)", "Largest screen-space radius, for pixels near the camera");
+    changed |= slider_u32(ui, &mut p.guard_band_px, 0..=512, "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
+    ui.horizontal(|ui| {
+        ui.label("depth precision");
+        changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F32, "f32").changed();
+        changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F16, "16-bit").on_hover_text("Rounds depth to binary16: shows the paper's round-off artifact at β = 0").changed();
+    });
+
+    ui.heading("Shader LOD");
+    changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").changed();
+    ui.add_enabled_ui(p.lod, |ui| {
+        changed |= slider_u32(ui, &mut p.lod_samples_per_band, 1..=32, "samples per band", "");
+        changed |= slider_u32(ui, &mut p.lod_max_bands, 1..=16, "maximum bands", "");
+        changed |= slider_f32(ui, &mut p.lod_band_distance, 1e-6..=1e9, true, "band distance (m)", "One band is dropped per this much depth");
+    });
+
+    ui.heading("Reconstruction filter");
+    let mut width = p.filter_width;
+    if ui.add(egui::Slider::new(&mut width, 1..=MAX_FILTER_WIDTH).step_by(2.0).text("filter width (taps)").clamping(egui::SliderClamping::Always)).on_hover_text("1 turns the filter off").changed() {
+        p.filter_width = if width % 2 == 0 { width + 1 } else { width }.min(MAX_FILTER_WIDTH);
+        changed = true;
+    }
+    changed |= slider_f32(ui, &mut p.filter_depth_sharpness, 0.0..=1000.0, true, "depth sharpness", "Edge stopping: weight 0 at a relative depth step of 1/sharpness");
+
+    if ui.button("Reset to defaults").clicked() {
+        *p = *defaults;
+        changed = true;
+    }
+    changed
+}
+
+fn view_combo(ui: &mut egui::Ui, id: &str, view: &mut View) -> bool {
+    let mut changed = false;
+    egui::ComboBox::from_id_salt(id).selected_text(view.label()).show_ui(ui, |ui| {
+        for v in View::ALL {
+            changed |= ui.selectable_value(view, v, v.label()).changed();
+        }
+    });
+    changed
+}
+
+/// The side panel. Returns actions for the app.
+pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -> Vec<Action> {
+    let mut actions = Vec::new();
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        ui.heading("View");
+        let mut changed = view_combo(ui, "view_left", &mut viewer.view.left);
+        let mut split = viewer.view.split.is_some();
+        if ui.checkbox(&mut split, "split view").on_hover_text("Two views side by side; drag the divider").changed() {
+            viewer.view.split = split.then_some(0.5);
+            if split && viewer.view.left == viewer.view.right {
+                viewer.view.left = View::AoRaw;
+                viewer.view.right = View::Ao;
+            }
+            changed = true;
+        }
+        if let Some(mut at) = viewer.view.split {
+            ui.horizontal(|ui| {
+                ui.label("right:");
+                changed |= view_combo(ui, "view_right", &mut viewer.view.right);
+            });
+            if ui.add(egui::Slider::new(&mut at, 0.0..=1.0).text("divider")).changed() {
+                viewer.view.split = Some(at);
+                changed = true;
+            }
+        }
+        changed |= ui.add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale")).on_hover_text("Render at a fraction of the view's pixels").changed();
+        ui.separator();
+        changed |= params_controls(ui, &mut viewer.params, &viewer.default_params);
+        ui.separator();
+
+        ui.heading("Lighting");
+        let l = &mut viewer.renderer.lighting;
+        changed |= ui.add(egui::Slider::new(&mut l.exposure, 0.05..=20.0).logarithmic(true).text("exposure")).changed();
+        changed |= ui.checkbox(&mut l.sun_enabled, "directional light (not modulated by AO)").changed();
+        ui.add_enabled_ui(l.sun_enabled, |ui| {
+            let mut dir = glam::Vec3::from(l.sun_direction);
+            let (mut az, mut el) = (dir.x.atan2(dir.z).to_degrees(), dir.y.clamp(-1.0, 1.0).asin().to_degrees());
+            let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth (°)")).changed();
+            let e = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("elevation (°)")).changed();
+            if a || e {
+                let (az, el) = (az.to_radians(), el.to_radians());
+                dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+                l.sun_direction = dir.to_array();
+                changed = true;
+            }
+            let mut intensity = l.sun_color[0] / 1.0;
+            if ui.add(egui::Slider::new(&mut intensity, 0.0..=20.0).text("intensity")).changed() {
+                l.sun_color = [intensity, intensity * 0.95, intensity * 0.875];
+                changed = true;
+            }
+        });
+        ui.label(format!("environment: {}", viewer.renderer.environment_name));
+        if viewer.environment_path.is_some() && ui.button("Use the procedural sky").clicked() {
+            viewer.procedural_environment();
+        }
+        ui.separator();
+
+        ui.heading("Camera");
+        if ui.button("Frame all (F)").clicked() {
+            actions.push(Action::FrameAll);
+        }
+        let mut fov = viewer.controller.fov_y_deg;
+        if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)")).changed() {
+            viewer.controller.fov_y_deg = fov;
+            changed = true;
+        }
+        let names: Vec<String> = viewer.scene.cameras.iter().map(|c| c.name.clone()).collect();
+        for (i, name) in names.iter().enumerate() {
+            if ui.button(format!("Camera: {name}")).clicked() {
+                viewer.use_scene_camera(i);
+            }
+        }
+        ui.label("Orbit: left drag. Pan: middle drag or shift + left drag. Zoom: wheel. Fly: right drag + W A S D (Q/E down/up).");
+        ui.separator();
+
+        ui.heading("Files");
+        ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), screenshot (.png) or environment (.hdr); files can also be dropped on the window.");
+        ui.text_edit_singleline(&mut state.path_text);
+        ui.horizontal(|ui| {
+            if ui.button("Open").clicked() && !state.path_text.trim().is_empty() {
+                actions.push(Action::OpenPath(PathBuf::from(state.path_text.trim())));
+            }
+            if ui.button("Built-in scene").clicked() {
+                actions.push(Action::OpenPath(PathBuf::from("builtin")));
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.text_edit_singleline(&mut state.preset_text);
+            if ui.button("Save preset").clicked() {
+                actions.push(Action::SavePreset(PathBuf::from(state.preset_text.trim())));
+            }
+        });
+        let presets_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
+        if let Ok(entries) = std::fs::read_dir(&presets_dir) {
+            let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "toml")).collect();
+            files.sort();
+            egui::ComboBox::from_id_salt("shipped_presets").selected_text("Shipped presets").show_ui(ui, |ui| {
+                for f in files {
+                    let name = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                    if ui.selectable_label(false, name).clicked() {
+                        actions.push(Action::OpenPath(f.clone()));
+                    }
+                }
+            });
+        }
+        if ui.button("Screenshot (F12)").clicked() {
+            actions.push(Action::Screenshot);
+        }
+        ui.label(format!("Screenshots go to {}", viewer.screenshot_dir.display()));
+        if ui.button("Quit").clicked() {
+            actions.push(Action::Quit);
+        }
+        if changed {
+            viewer.dirty = true;
+        }
+    });
+    actions
+}
+
+fn divider_id() -> egui::Id {
+    egui::Id::unique("ao_split_divider_drag")
+}
+
+/// The 3-D view: the rendered image, the timing overlay, notices, and camera input.
+pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, texture: Option<egui::TextureId>, clamped: bool) {
+    let rect = ui.available_rect_before_wrap();
+    let ppp = ui.ctx().pixels_per_point();
+    state.view_size_px = (((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1));
+    let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    if let Some(id) = texture {
+        ui.painter().image(id, rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+    }
+
+    // Camera input.
+    let (shift, dt) = ui.input(|i| (i.modifiers.shift, i.stable_dt.min(0.1)));
+    let delta = response.drag_delta() * ppp;
+    let mut moved = false;
+    if let Some(split) = viewer.view.split {
+        // Dragging near the divider moves it.
+        let divider_x = rect.left() + split * rect.width();
+        if response.dragged_by(egui::PointerButton::Primary) {
+            if let Some(pos) = response.interact_pointer_pos() {
+                if (response.drag_started() && (pos.x - divider_x).abs() < 6.0) || ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false)) {
+                    ui.memory_mut(|m| m.data.insert_temp(divider_id(), true));
+                    viewer.view.split = Some(((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0));
+                    viewer.dirty = true;
+                }
+            }
+        } else {
+            ui.memory_mut(|m| m.data.remove::<bool>(divider_id()));
+        }
+    }
+    let dragging_divider = ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false));
+    if !dragging_divider {
+        if response.dragged_by(egui::PointerButton::Primary) && !shift {
+            viewer.controller.orbit(delta.x, delta.y);
+            moved |= delta != egui::Vec2::ZERO;
+        }
+        if response.dragged_by(egui::PointerButton::Middle) || (response.dragged_by(egui::PointerButton::Primary) && shift) {
+            viewer.controller.pan(delta.x, delta.y, state.view_size_px.1 as f32);
+            moved |= delta != egui::Vec2::ZERO;
+        }
+    }
+    if response.dragged_by(egui::PointerButton::Secondary) {
+        viewer.controller.look(delta.x, delta.y);
+        let keys = ui.input(|i| {
+            let k = |key| if i.key_down(key) { 1.0 } else { 0.0 };
+            (k(egui::Key::W) - k(egui::Key::S), k(egui::Key::D) - k(egui::Key::A), k(egui::Key::E) - k(egui::Key::Q))
+        });
+        if keys != (0.0, 0.0, 0.0) {
+            viewer.controller.fly(keys.0, keys.1, keys.2, dt);
+            ui.ctx().request_repaint();
+        }
+        moved = true;
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            viewer.controller.zoom(scroll / 50.0);
+            moved = true;
+        }
+    }
+    if moved {
+        viewer.dirty = true;
+    }
+
+    // Overlay: timings, adapter, radius on screen.
+    let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
+    for (label, ms) in &viewer.last_times {
+        lines.push(format!("{label}: {ms:.2} ms"));
+    }
+    lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
+    if let Some(t) = viewer.targets() {
+        lines.push(format!("render {}x{}", t.width, t.height));
+    }
+    lines.push(viewer.renderer.ctx.adapter_description());
+    if clamped {
+        lines.push("render size clamped to the adapter's texture limit".into());
+    }
+    let overlay = egui::Area::new(egui::Id::unique("ao_timing_overlay")).fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0)).interactable(false);
+    overlay.show(ui.ctx(), |ui| {
+        egui::Frame::NONE.fill(Color32::from_black_alpha(150)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
+            for line in &lines {
+                ui.label(RichText::new(line).color(Color32::WHITE).monospace().size(11.0));
+            }
+        });
+    });
+    if let Some(notice) = viewer.notice.clone() {
+        egui::Area::new(egui::Id::unique("ao_notice")).fixed_pos(rect.left_bottom() + egui::vec2(8.0, -40.0)).show(ui.ctx(), |ui| {
+            let color = if notice.is_error { Color32::from_rgb(200, 40, 40) } else { Color32::from_rgb(40, 90, 160) };
+            egui::Frame::NONE.fill(color).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.label(RichText::new(&notice.text).color(Color32::WHITE));
+                    if ui.button("×").clicked() {
+                        viewer.notice = None;
+                    }
+                });
+            });
+        });
+    }
+}
+
+/// Keyboard shortcuts that work anywhere: F frames all, F12 takes a screenshot, Tab hides the panel.
+pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
+    let mut actions = Vec::new();
+    if ctx.egui_wants_keyboard_input() {
+        return actions;
+    }
+    ctx.input(|i| {
+        if i.key_pressed(egui::Key::F12) {
+            actions.push(Action::Screenshot);
+        }
+        if i.key_pressed(egui::Key::F) && !i.pointer.secondary_down() {
+            actions.push(Action::FrameAll);
+        }
+        if i.key_pressed(egui::Key::Tab) {
+            state.show_panel = !state.show_panel;
+        }
+    });
+    actions
+}

@@ -1,0 +1,304 @@
+//! The viewer's state, apart from the window: the scene, the parameters, the camera, the views, the
+//! renderer and its targets, and the operations the controls trigger (open a scene, load or save a preset,
+//! take a screenshot, restore a screenshot's recipe). Every operation that can fail reports its error and
+//! leaves the current scene and settings as they were.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use ao_core::AoParams;
+
+use crate::camera::{Camera, OrbitController};
+use crate::cli::{load_scene, resolve_params, OpenArgs};
+use crate::environment::Environment;
+use crate::output;
+use crate::recipe::Recipe;
+use crate::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
+use crate::scene::Scene;
+
+/// A message shown over the 3-D view until dismissed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Notice {
+    pub text: String,
+    pub is_error: bool,
+}
+
+pub struct Viewer {
+    pub renderer: Renderer,
+    pub scene: Scene,
+    /// `builtin` or the scene's path.
+    pub scene_source: String,
+    gpu_scene: GpuScene,
+    pub params: AoParams,
+    /// What "Reset" returns to: the defaults for this scene.
+    pub default_params: AoParams,
+    pub controller: OrbitController,
+    pub view: ViewSpec,
+    /// Render resolution as a fraction of the view's pixels.
+    pub render_scale: f32,
+    pub environment_path: Option<PathBuf>,
+    targets: Option<FrameTargets>,
+    pub last_times: PassTimes,
+    pub frame_ms: f64,
+    pub notice: Option<Notice>,
+    /// Set when anything that changes the image changed.
+    pub dirty: bool,
+    pub screenshot_dir: PathBuf,
+    screenshot_count: u32,
+}
+
+fn scale_of(scene: &Scene) -> f32 {
+    let d = scene.bounds().diagonal();
+    if d.is_finite() && d > 0.0 {
+        d
+    } else {
+        1.0
+    }
+}
+
+impl Viewer {
+    pub fn new(renderer: Renderer, args: &OpenArgs) -> Result<Self> {
+        let job = crate::cli::prepare(&args.scene)?;
+        let mut renderer = renderer;
+        if let Some(env) = &job.environment {
+            renderer.set_environment(env);
+        }
+        let gpu_scene = GpuScene::new(&renderer, &job.scene);
+        let default_params = AoParams { radius: job.scene.default_radius(), ..AoParams::default() };
+        let controller = OrbitController::from_camera(&job.camera, scale_of(&job.scene));
+        Ok(Self {
+            renderer,
+            scene_source: args.scene.scene.clone(),
+            gpu_scene,
+            params: job.params,
+            default_params,
+            controller,
+            view: ViewSpec::single(args.view),
+            render_scale: 1.0,
+            environment_path: args.scene.env.clone(),
+            targets: None,
+            last_times: Vec::new(),
+            frame_ms: 0.0,
+            notice: Some(Notice { text: job.scene.summary(), is_error: false }),
+            dirty: true,
+            screenshot_dir: PathBuf::from("screenshots"),
+            screenshot_count: 0,
+            scene: job.scene,
+        })
+    }
+
+    pub fn report(&mut self, result: Result<String>) {
+        match result {
+            Ok(text) => self.notice = Some(Notice { text, is_error: false }),
+            Err(e) => {
+                let text = format!("{e:#}").replace('\n', " ");
+                eprintln!("error: {text}");
+                self.notice = Some(Notice { text, is_error: true });
+            }
+        }
+    }
+
+    pub fn camera(&self) -> Camera {
+        self.controller.camera()
+    }
+
+    /// Loads a scene; on failure the current one stays.
+    pub fn open_scene(&mut self, source: &str) -> Result<String> {
+        let scene = load_scene(source)?;
+        if scene.triangle_count() == 0 {
+            bail!("{source}: the scene has no triangles");
+        }
+        self.gpu_scene = GpuScene::new(&self.renderer, &scene);
+        self.default_params = AoParams { radius: scene.default_radius(), ..self.params };
+        self.params.radius = scene.default_radius();
+        let camera = scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds()));
+        self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
+        self.scene_source = source.to_string();
+        let summary = scene.summary();
+        self.scene = scene;
+        self.dirty = true;
+        Ok(summary)
+    }
+
+    pub fn frame_all(&mut self) {
+        let camera = Camera::frame(&self.scene.bounds());
+        self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
+        self.dirty = true;
+    }
+
+    pub fn use_scene_camera(&mut self, index: usize) {
+        if let Some(c) = self.scene.cameras.get(index) {
+            self.controller = OrbitController::from_camera(&c.camera, scale_of(&self.scene));
+            self.dirty = true;
+        }
+    }
+
+    pub fn open_environment(&mut self, path: &Path) -> Result<String> {
+        let env = Environment::load(path)?;
+        self.renderer.set_environment(&env);
+        self.environment_path = Some(path.to_path_buf());
+        self.dirty = true;
+        Ok(format!("environment: {}", env.name))
+    }
+
+    pub fn procedural_environment(&mut self) {
+        self.renderer.set_environment(&Environment::procedural());
+        self.environment_path = None;
+        self.dirty = true;
+    }
+
+    /// Applies a preset on top of the current parameters; any bad key leaves them untouched.
+    pub fn load_preset(&mut self, path: &Path) -> Result<String> {
+        let args = crate::cli::SceneArgs { scene: self.scene_source.clone(), presets: vec![path.to_path_buf()], sets: vec![], camera: None, env: None };
+        // Presets apply over the scene's defaults, as on the command line.
+        let params = resolve_params(&self.scene, &args)?;
+        self.params = params;
+        self.dirty = true;
+        Ok(format!("preset {} loaded", path.display()))
+    }
+
+    pub fn save_preset(&self, path: &Path) -> Result<String> {
+        output::write_atomic(path, self.params.to_toml().as_bytes())?;
+        Ok(format!("preset saved to {}", path.display()))
+    }
+
+    pub fn recipe(&self) -> Recipe {
+        let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
+        Recipe {
+            scene: self.scene_source.clone(),
+            environment: self.environment_path.as_ref().map(|p| p.display().to_string()),
+            width: w,
+            height: h,
+            view: self.view,
+            adapter: self.renderer.ctx.adapter_description(),
+            camera: self.camera(),
+            lighting: self.renderer.lighting,
+            params: self.params,
+        }
+    }
+
+    /// Restores a screenshot's view from its sidecar `.toml` or its PNG.
+    pub fn load_recipe(&mut self, path: &Path) -> Result<String> {
+        let recipe = Recipe::load(path)?;
+        if recipe.scene != self.scene_source {
+            self.open_scene(&recipe.scene).with_context(|| format!("{}: its scene", path.display()))?;
+        }
+        match &recipe.environment {
+            Some(env) => {
+                self.open_environment(Path::new(env))?;
+            }
+            None => self.procedural_environment(),
+        }
+        self.params = recipe.params;
+        self.view = recipe.view;
+        self.renderer.lighting = recipe.lighting;
+        self.controller = OrbitController::from_camera(&recipe.camera, scale_of(&self.scene));
+        self.dirty = true;
+        Ok(format!("restored {}", path.display()))
+    }
+
+    /// Opens whatever was dropped or typed: a scene, a preset or recipe (.toml), a screenshot (.png) or an
+    /// environment map (.hdr).
+    pub fn open_path(&mut self, path: &Path) -> Result<String> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+        match ext.as_str() {
+            "gltf" | "glb" => self.open_scene(&path.display().to_string()),
+            "png" => self.load_recipe(path),
+            "hdr" | "exr" => self.open_environment(path),
+            "toml" => {
+                let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+                if text.contains("[params]") {
+                    self.load_recipe(path)
+                } else {
+                    self.load_preset(path)
+                }
+            }
+            _ => bail!("{}: cannot open .{ext} files (scenes: .gltf .glb; presets and recipes: .toml; screenshots: .png; environments: .hdr)", path.display()),
+        }
+    }
+
+    /// The size the 3-D view renders at for a view of `width` x `height` pixels, clamped to the adapter.
+    pub fn render_size(&self, width: u32, height: u32) -> (u32, u32, bool) {
+        let max = self.renderer.ctx.device.limits().max_texture_dimension_2d.saturating_sub(2 * self.params.guard_band_px).max(1);
+        let scaled = |v: u32| ((v as f32 * self.render_scale).round() as u32).max(1);
+        let (w, h) = (scaled(width), scaled(height));
+        (w.min(max), h.min(max), w > max || h > max)
+    }
+
+    /// Makes sure the targets have this size and the current guard band; returns true when rebuilt.
+    pub fn ensure_targets(&mut self, width: u32, height: u32) -> bool {
+        let fits = self.targets.as_ref().is_some_and(|t| t.width == width && t.height == height && t.guard_band_px == self.params.guard_band_px);
+        if !fits {
+            self.targets = Some(FrameTargets::new(&self.renderer.ctx.device, width, height, self.params.guard_band_px));
+            self.dirty = true;
+        }
+        !fits
+    }
+
+    pub fn targets(&self) -> Option<&FrameTargets> {
+        self.targets.as_ref()
+    }
+
+    /// Renders the 3-D view into the display texture when anything changed.
+    pub fn render(&mut self) -> Result<()> {
+        if !self.dirty {
+            return Ok(());
+        }
+        if self.targets.as_ref().is_some_and(|t| t.guard_band_px != self.params.guard_band_px) {
+            let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
+            self.ensure_targets(w, h);
+        }
+        let Some(targets) = self.targets.as_ref() else { return Ok(()) };
+        let start = std::time::Instant::now();
+        let camera = self.controller.camera();
+        let result = self.renderer.render(&self.gpu_scene, &camera, &self.params, &self.view, targets, Present::Display);
+        self.dirty = false;
+        self.last_times = result?;
+        self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(())
+    }
+
+    /// Saves the 3-D view (without the UI) at render resolution as a PNG with its recipe in text chunks and
+    /// in a sidecar `.toml`. With no path, a numbered file in `screenshot_dir`.
+    pub fn screenshot(&mut self, path: Option<&Path>) -> Result<String> {
+        let targets = self.targets.as_ref().context("nothing rendered yet")?;
+        let path = match path {
+            Some(p) => p.to_path_buf(),
+            None => {
+                std::fs::create_dir_all(&self.screenshot_dir).with_context(|| format!("cannot create {}", self.screenshot_dir.display()))?;
+                loop {
+                    self.screenshot_count += 1;
+                    let p = self.screenshot_dir.join(format!("ao-{:04}.png", self.screenshot_count));
+                    if !p.exists() {
+                        break p;
+                    }
+                }
+            }
+        };
+        if output::file_kind(&path)? != output::FileKind::Png {
+            bail!("{}: screenshots are PNG files", path.display());
+        }
+        let image = output::read_display(&self.renderer, targets)?;
+        let recipe = self.recipe();
+        output::write_atomic(&path, &output::png_bytes(&image, output::is_grey(&self.view), &recipe.png_chunks())?)?;
+        let sidecar = path.with_extension("toml");
+        output::write_atomic(&sidecar, recipe.to_toml().as_bytes())?;
+        Ok(format!("saved {} and {}", path.display(), sidecar.display()))
+    }
+
+    /// The AO radius in pixels at the orbit target, where an artist's attention usually is.
+    pub fn radius_px_at_target(&self) -> f32 {
+        let Some(t) = self.targets.as_ref() else { return 0.0 };
+        let focal = 0.5 * t.height as f32 / (0.5 * self.controller.fov_y_deg.to_radians()).tan();
+        let depth = self.controller.distance.max(1e-9);
+        (self.params.radius * focal / depth).min(self.params.max_radius_px)
+    }
+
+    pub fn views_needed(&self) -> Vec<View> {
+        let mut v = vec![self.view.left];
+        if self.view.split.is_some() {
+            v.push(self.view.right);
+        }
+        v
+    }
+}
