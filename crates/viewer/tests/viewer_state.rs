@@ -1,0 +1,82 @@
+//! The viewer's operations without a window: bad input leaves the scene and settings as they were, presets
+//! and screenshots round-trip, and a screenshot's recipe restores the exact view.
+
+use ao_core::gpu::GpuContext;
+use ao_viewer::cli::{OpenArgs, SceneArgs};
+use ao_viewer::render::{Renderer, View};
+use ao_viewer::viewer::Viewer;
+
+fn viewer() -> Option<Viewer> {
+    let ctx = GpuContext::for_tests()?;
+    let args = OpenArgs {
+        scene: SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None, env: None },
+        size: (320, 180),
+        view: View::Lit,
+        screenshot: None,
+        frames: 1,
+    };
+    let mut v = Viewer::new(Renderer::new(ctx).unwrap(), &args).unwrap();
+    v.ensure_targets(320, 180);
+    v.render().unwrap();
+    Some(v)
+}
+
+fn tempdir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("ao-viewer-state-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn bad_files_keep_the_current_scene_and_settings() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("bad");
+    let before = (v.scene.triangle_count(), v.params, v.camera());
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"glTF\x02\0\0\0\x10\0\0\0").unwrap();
+    let bad_preset = dir.join("bad.toml");
+    std::fs::write(&bad_preset, "radius = 0.2\nsamples = 4000\n").unwrap();
+    let unknown_key = dir.join("unknown.toml");
+    std::fs::write(&unknown_key, "radius = 0.2\nshadows = 1\n").unwrap();
+    for (path, expect) in [(broken, "broken.glb"), (bad_preset, "samples"), (unknown_key, "shadows"), (dir.join("x.obj"), ".obj")] {
+        let err = format!("{:#}", v.open_path(&path).unwrap_err());
+        assert!(err.contains(expect), "{}: '{err}' does not mention {expect}", path.display());
+        assert_eq!((v.scene.triangle_count(), v.params, v.camera()), before, "{} changed the state", path.display());
+    }
+    v.render().unwrap();
+}
+
+#[test]
+fn presets_and_screenshots_round_trip() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("round");
+    v.params.samples = 7;
+    v.params.radius = 0.42;
+    let preset = dir.join("p.toml");
+    v.save_preset(&preset).unwrap();
+    v.params.samples = 3;
+    v.open_path(&preset).unwrap();
+    assert_eq!((v.params.samples, v.params.radius), (7, 0.42));
+
+    v.view.left = View::Ao;
+    v.controller.orbit(40.0, -10.0);
+    v.dirty = true;
+    v.render().unwrap();
+    let shot = dir.join("shot.png");
+    v.screenshot(Some(&shot)).unwrap();
+    let (params, camera, view) = (v.params, v.camera(), v.view);
+    // Change everything, then restore from the screenshot itself.
+    v.params.samples = 2;
+    v.controller.orbit(-100.0, 30.0);
+    v.view.left = View::Normals;
+    v.open_path(&shot).unwrap();
+    assert_eq!(v.params, params);
+    assert_eq!(v.view, view);
+    let restored = v.camera();
+    for k in 0..3 {
+        assert!((restored.eye[k] - camera.eye[k]).abs() < 1e-4 && (restored.target[k] - camera.target[k]).abs() < 1e-4);
+    }
+    // The AO view's screenshot is one grey channel holding A.
+    let image = image::open(&shot).unwrap();
+    assert_eq!(image.color(), image::ColorType::L8);
+}

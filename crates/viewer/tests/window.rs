@@ -1,0 +1,70 @@
+//! The real window under Xvfb on the real adapter: the app renders the built-in scene, saves a screenshot
+//! through its own screenshot path, and the screenshot shows AO darkening the room corner. Needs `xvfb-run`
+//! (`.ci/run` installs it); without it the test says so, and fails under CI=true.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use ao_core::gpu::GpuContext;
+use ao_viewer::recipe::Recipe;
+use glam::Vec3;
+
+fn have_xvfb() -> bool {
+    let found = Command::new("sh").args(["-c", "command -v xvfb-run"]).output().map(|o| o.status.success()).unwrap_or(false);
+    if !found {
+        let in_ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
+        assert!(!in_ci, "CI=true and xvfb-run is missing (apt-get install xvfb)");
+        eprintln!("SKIPPED: xvfb-run is not installed (apt-get install xvfb)");
+    }
+    found
+}
+
+fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
+    let v = recipe.camera.view_from_world().transform_point3(p);
+    let proj = recipe.camera.projection(recipe.width, recipe.height, 0);
+    let x = proj.center_px[0] + proj.focal_px[0] * v.x / -v.z;
+    let y = proj.center_px[1] - proj.focal_px[1] * v.y / -v.z;
+    (x as u32, y as u32)
+}
+
+#[test]
+fn the_window_renders_and_saves_a_screenshot_with_ao() {
+    if !have_xvfb() || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shot: PathBuf = dir.join("shot.png");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x800x24", env!("CARGO_BIN_EXE_ao-viewer"), "--size", "1200x700", "--screenshot"])
+        .arg(&shot)
+        .args(["--frames", "3"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "the viewer failed: {}", String::from_utf8_lossy(&out.stderr));
+    let recipe = Recipe::load(&shot.with_extension("toml")).unwrap();
+    assert_eq!(Recipe::load(&shot).unwrap(), recipe, "the PNG's recipe and the sidecar differ");
+    let image = image::open(&shot).unwrap().to_rgb8();
+    assert_eq!((image.width(), image.height()), (recipe.width, recipe.height));
+    assert!(recipe.width > 400 && recipe.height > 400, "the 3-D view is only {}x{}", recipe.width, recipe.height);
+
+    let luma: Vec<f32> = image.pixels().map(|p| 0.2126 * f32::from(p[0]) + 0.7152 * f32::from(p[1]) + 0.0722 * f32::from(p[2])).collect();
+    let mean = luma.iter().sum::<f32>() / luma.len() as f32;
+    let std = (luma.iter().map(|l| (l - mean).powi(2)).sum::<f32>() / luma.len() as f32).sqrt();
+    assert!(mean > 20.0 && std > 10.0, "the screenshot looks blank: mean {mean}, std {std}");
+
+    let around = |(x, y): (u32, u32)| {
+        let mut sum = 0.0;
+        for dy in 0..3 {
+            for dx in 0..3 {
+                sum += luma[((y + dy - 1) * recipe.width + x + dx - 1) as usize];
+            }
+        }
+        sum / 9.0
+    };
+    // The floor at the room corner against the same floor out in the open: same albedo and normal, so the
+    // difference is the AO.
+    let corner = around(pixel_of(&recipe, Vec3::new(-4.85, 0.0, -3.85)));
+    let open = around(pixel_of(&recipe, Vec3::new(-1.0, 0.0, 3.0)));
+    assert!(corner < open * 0.8, "the corner ({corner}) is not darker than open floor ({open})");
+}
