@@ -50,12 +50,7 @@ struct GBufferOut {
     @location(2) albedo: vec4<f32>,
 }
 
-@fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
-    if material.alpha_cutoff >= 0.0 && color.a < material.alpha_cutoff {
-        discard;
-    }
+fn write_gbuffer(in: VertexOut, front: bool, color: vec4<f32>) -> GBufferOut {
     var out: GBufferOut;
     out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 0.0);
     let len_sq = dot(in.view_normal, in.view_normal);
@@ -69,4 +64,21 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
     out.normal = vec4<f32>(n, 0.0);
     out.albedo = vec4<f32>(color.rgb, 1.0);
     return out;
+}
+
+// Opaque materials: no discard, so the depth test can run before the shader.
+@fragment
+fn fs_opaque(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
+    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    return write_gbuffer(in, front, color);
+}
+
+// Alpha-masked materials, drawn after the opaque ones.
+@fragment
+fn fs_masked(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
+    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    if color.a < material.alpha_cutoff {
+        discard;
+    }
+    return write_gbuffer(in, front, color);
 }

@@ -48,21 +48,15 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
 }
 
 fn irradiance(n: vec3<f32>) -> vec3<f32> {
-    let basis = array<f32, 9>(
-        0.282095,
-        0.488603 * n.y,
-        0.488603 * n.z,
-        0.488603 * n.x,
-        1.092548 * n.x * n.y,
-        1.092548 * n.y * n.z,
-        0.315392 * (3.0 * n.z * n.z - 1.0),
-        1.092548 * n.x * n.z,
-        0.546274 * (n.x * n.x - n.y * n.y),
-    );
-    var e = vec3<f32>(0.0);
-    for (var i = 0u; i < 9u; i++) {
-        e += shade.sh[i].xyz * basis[i];
-    }
+    let e = shade.sh[0].xyz * 0.282095
+        + shade.sh[1].xyz * (0.488603 * n.y)
+        + shade.sh[2].xyz * (0.488603 * n.z)
+        + shade.sh[3].xyz * (0.488603 * n.x)
+        + shade.sh[4].xyz * (1.092548 * n.x * n.y)
+        + shade.sh[5].xyz * (1.092548 * n.y * n.z)
+        + shade.sh[6].xyz * (0.315392 * (3.0 * n.z * n.z - 1.0))
+        + shade.sh[7].xyz * (1.092548 * n.x * n.z)
+        + shade.sh[8].xyz * (0.546274 * (n.x * n.x - n.y * n.y));
     return max(e, vec3<f32>(0.0));
 }
 

@@ -64,7 +64,7 @@ pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let camera = Camera::frame(&scene.bounds());
-    let base = AoParams { radius: scene.default_radius(), ..AoParams::default() };
+    let base = scene.default_params();
     check_size(&renderer.ctx, (w, h), &base)?;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, base.guard_band_px);
     header(&renderer);
@@ -94,11 +94,19 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
     println!();
     println!("| scene | triangles | size | samples | filter | frame ms | fps | G-buffer | AO estimate | AO filter | shading |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for name in scenes {
+    for entry in scenes {
+        // SCENE or SCENE=CAMERA.toml
+        let (name, camera_file) = match entry.split_once('=') {
+            Some((n, c)) => (n, Some(c)),
+            None => (entry.as_str(), None),
+        };
         let scene = load_scene(name)?;
         let gpu_scene = GpuScene::new(&renderer, &scene);
-        let camera = scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds()));
-        let params = AoParams { radius: scene.default_radius(), filter_width: 13, ..AoParams::default() };
+        let camera = match camera_file {
+            Some(path) => Camera::load(std::path::Path::new(path))?,
+            None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
+        };
+        let params = AoParams { filter_width: 13, ..scene.default_params() };
         for (w, h) in [(1280u32, 720u32), (640, 360)] {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;

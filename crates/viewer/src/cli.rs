@@ -104,7 +104,7 @@ pub struct BenchArgs {
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Time whole lit frames (each pass's share) for these scenes at 1280x720 and 640x360 with the default
-    /// parameters, instead of the AO passes over a range of settings.
+    /// parameters, instead of the AO passes over a range of settings. Each is SCENE or SCENE=CAMERA.toml.
     #[arg(long, num_args = 1.., value_name = "SCENE")]
     pub frame: Option<Vec<String>>,
 }
@@ -144,7 +144,7 @@ pub fn load_scene(name: &str) -> Result<Scene> {
 /// The parameters for a scene: defaults, the scene's radius unless a preset or `--set` gives one, then the
 /// presets in order, then each `--set`.
 pub fn resolve_params(scene: &Scene, args: &SceneArgs) -> Result<AoParams> {
-    let mut params = AoParams { radius: scene.default_radius(), ..AoParams::default() };
+    let mut params = scene.default_params();
     for preset in &args.presets {
         let text = std::fs::read_to_string(preset).with_context(|| format!("{}: cannot read preset", preset.display()))?;
         let table: toml::Table = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", preset.display(), e.message()))?;
@@ -264,6 +264,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         "timing": if renderer.timer.enabled() { "gpu-timestamps" } else { "cpu-per-submit" },
         "camera": {"eye": job.camera.eye, "target": job.camera.target, "up": job.camera.up, "fov_y_deg": job.camera.fov_y_deg, "near": near, "far": far},
         "environment": renderer.environment_name,
+        "bounds": {"min": gpu_scene.bounds.min.to_array(), "max": gpu_scene.bounds.max.to_array()},
         "io_words_per_pixel": {"ao_estimate": estimate_words, "ao_filter_pass": filter_words},
         "loaded": job.scene.summary(),
         "skipped": job.scene.skipped,

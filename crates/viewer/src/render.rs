@@ -152,6 +152,8 @@ pub struct GpuScene {
     indices: wgpu::Buffer,
     draws: Vec<DrawRange>,
     materials: Vec<wgpu::BindGroup>,
+    /// Per material: drawn with the alpha-mask pipeline.
+    masked: Vec<bool>,
     pub triangles: usize,
     pub bounds: Bounds,
 }
@@ -257,7 +259,8 @@ impl GpuScene {
                 })
             })
             .collect();
-        Self { vertices, indices, draws: geometry.draws, materials, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
+        let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
+        Self { vertices, indices, draws: geometry.draws, materials, masked, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
     }
 }
 
@@ -317,7 +320,8 @@ impl FrameTargets {
 /// Pipelines, uniforms and the environment of the whole frame.
 pub struct Renderer {
     pub ctx: GpuContext,
-    gbuffer_pipeline: wgpu::RenderPipeline,
+    gbuffer_opaque: wgpu::RenderPipeline,
+    gbuffer_masked: wgpu::RenderPipeline,
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
     material_layout: wgpu::BindGroupLayout,
@@ -411,7 +415,8 @@ fn fullscreen_pipeline(
 }
 
 struct Built {
-    gbuffer_pipeline: wgpu::RenderPipeline,
+    gbuffer_opaque: wgpu::RenderPipeline,
+    gbuffer_masked: wgpu::RenderPipeline,
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
     material_layout: wgpu::BindGroupLayout,
@@ -478,37 +483,41 @@ fn build(ctx: &GpuContext) -> Built {
         bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
         immediate_size: 0,
     });
-    let gbuffer_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("gbuffer_pipeline"),
-        layout: Some(&gbuffer_layout),
-        vertex: wgpu::VertexState {
-            module: &gbuffer_module,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<WorldVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
-            })],
-        },
-        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Greater),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &gbuffer_module,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let gbuffer_pipeline = |entry: &str| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&format!("gbuffer_{entry}_pipeline")),
+            layout: Some(&gbuffer_layout),
+            vertex: wgpu::VertexState {
+                module: &gbuffer_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+                })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &gbuffer_module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let gbuffer_opaque = gbuffer_pipeline("fs_opaque");
+    let gbuffer_masked = gbuffer_pipeline("fs_masked");
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
@@ -550,7 +559,8 @@ fn build(ctx: &GpuContext) -> Built {
         ..Default::default()
     });
     Built {
-        gbuffer_pipeline,
+        gbuffer_opaque,
+        gbuffer_masked,
         camera_buffer,
         camera_bind_group,
         material_layout,
@@ -596,7 +606,8 @@ impl Renderer {
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
         Ok(Self {
-            gbuffer_pipeline: b.gbuffer_pipeline,
+            gbuffer_opaque: b.gbuffer_opaque,
+            gbuffer_masked: b.gbuffer_masked,
             camera_buffer: b.camera_buffer,
             camera_bind_group: b.camera_bind_group,
             material_layout: b.material_layout,
@@ -684,13 +695,16 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.gbuffer_pipeline);
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));
             pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            for draw in &scene.draws {
-                pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-                pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+            // Opaque first, with early depth testing; alpha-masked materials after them.
+            for (masked, pipeline) in [(false, &self.gbuffer_opaque), (true, &self.gbuffer_masked)] {
+                pass.set_pipeline(pipeline);
+                for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked) {
+                    pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                    pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+                }
             }
         }
         if !timed {

@@ -64,7 +64,7 @@ impl Viewer {
             renderer.set_environment(env);
         }
         let gpu_scene = GpuScene::new(&renderer, &job.scene);
-        let default_params = AoParams { radius: job.scene.default_radius(), ..AoParams::default() };
+        let default_params = job.scene.default_params();
         let controller = OrbitController::from_camera(&job.camera, scale_of(&job.scene));
         Ok(Self {
             renderer,
@@ -109,8 +109,10 @@ impl Viewer {
             bail!("{source}: the scene has no triangles");
         }
         self.gpu_scene = GpuScene::new(&self.renderer, &scene);
-        self.default_params = AoParams { radius: scene.default_radius(), ..self.params };
-        self.params.radius = scene.default_radius();
+        // The scene's lengths replace the old scene's; the other settings stay.
+        let d = scene.default_params();
+        self.default_params = d;
+        (self.params.radius, self.params.sigma, self.params.lod_band_distance) = (d.radius, d.sigma, d.lod_band_distance);
         let camera = scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds()));
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
         self.scene_source = source.to_string();

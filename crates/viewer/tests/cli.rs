@@ -136,7 +136,7 @@ fn shipped_presets_load_and_are_valid() {
         let path = entry.unwrap().path();
         let args = ao_viewer::cli::SceneArgs { scene: "builtin".into(), presets: vec![path.clone()], sets: vec![], camera: None, env: None };
         let params = ao_viewer::cli::resolve_params(&scene, &args).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
-        assert_ne!(params, ao_core::AoParams { radius: scene.default_radius(), ..Default::default() }, "{} changes nothing", path.display());
+        assert_ne!(params, scene.default_params(), "{} changes nothing", path.display());
         count += 1;
     }
     assert!(count >= 3, "only {count} presets in {}", dir.display());

@@ -74,7 +74,7 @@ fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let scene = builtin::scene();
     let camera = Camera::frame(&scene.bounds());
-    let params = ao_core::AoParams { radius: scene.default_radius(), ..Default::default() };
+    let params = scene.default_params();
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
@@ -98,7 +98,7 @@ fn a_split_view_shows_raw_left_and_filtered_right() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let scene = builtin::scene();
     let camera = Camera::frame(&scene.bounds());
-    let params = ao_core::AoParams { radius: scene.default_radius(), ..Default::default() };
+    let params = scene.default_params();
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
