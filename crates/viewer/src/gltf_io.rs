@@ -62,6 +62,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 base_color: pbr.base_color_factor(),
                 base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
                 alpha_cutoff,
+                double_sided: m.double_sided(),
             }
         })
         .collect();

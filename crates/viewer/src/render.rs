@@ -154,6 +154,8 @@ pub struct GpuScene {
     materials: Vec<wgpu::BindGroup>,
     /// Per material: drawn with the alpha-mask pipeline.
     masked: Vec<bool>,
+    /// Per material: both faces drawn.
+    double_sided: Vec<bool>,
     pub triangles: usize,
     pub bounds: Bounds,
 }
@@ -260,7 +262,8 @@ impl GpuScene {
             })
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
-        Self { vertices, indices, draws: geometry.draws, materials, masked, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
+        let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
+        Self { vertices, indices, draws: geometry.draws, materials, masked, double_sided, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
     }
 }
 
@@ -320,8 +323,8 @@ impl FrameTargets {
 /// Pipelines, uniforms and the environment of the whole frame.
 pub struct Renderer {
     pub ctx: GpuContext,
-    gbuffer_opaque: wgpu::RenderPipeline,
-    gbuffer_masked: wgpu::RenderPipeline,
+    /// G-buffer pipelines by [alpha-masked][double-sided].
+    gbuffer: [[wgpu::RenderPipeline; 2]; 2],
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
     material_layout: wgpu::BindGroupLayout,
@@ -415,8 +418,7 @@ fn fullscreen_pipeline(
 }
 
 struct Built {
-    gbuffer_opaque: wgpu::RenderPipeline,
-    gbuffer_masked: wgpu::RenderPipeline,
+    gbuffer: [[wgpu::RenderPipeline; 2]; 2],
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
     material_layout: wgpu::BindGroupLayout,
@@ -483,9 +485,9 @@ fn build(ctx: &GpuContext) -> Built {
         bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
         immediate_size: 0,
     });
-    let gbuffer_pipeline = |entry: &str| {
+    let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&format!("gbuffer_{entry}_pipeline")),
+            label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
             layout: Some(&gbuffer_layout),
             vertex: wgpu::VertexState {
                 module: &gbuffer_module,
@@ -497,7 +499,7 @@ fn build(ctx: &GpuContext) -> Built {
                     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
                 })],
             },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
@@ -516,8 +518,11 @@ fn build(ctx: &GpuContext) -> Built {
             cache: None,
         })
     };
-    let gbuffer_opaque = gbuffer_pipeline("fs_opaque");
-    let gbuffer_masked = gbuffer_pipeline("fs_masked");
+    // [opaque, masked] x [single-sided (back faces culled), double-sided]
+    let gbuffer = [
+        [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
+        [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
+    ];
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
@@ -559,8 +564,7 @@ fn build(ctx: &GpuContext) -> Built {
         ..Default::default()
     });
     Built {
-        gbuffer_opaque,
-        gbuffer_masked,
+        gbuffer,
         camera_buffer,
         camera_bind_group,
         material_layout,
@@ -594,6 +598,34 @@ fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView
         .create_view(&Default::default())
 }
 
+/// The six planes of a view frustum, for culling instances by their bounds (Gribb and Hartmann's plane
+/// extraction from the clip matrix; depth is [0, 1], reversed, so near and far are w ± z rows alike).
+struct Frustum {
+    planes: [glam::Vec4; 6],
+}
+
+impl Frustum {
+    fn from_clip(m: glam::Mat4) -> Self {
+        let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
+        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2] }
+    }
+
+    /// False only when the box is entirely outside one plane.
+    fn may_see(&self, b: &Bounds) -> bool {
+        if !b.is_valid() {
+            return true;
+        }
+        self.planes.iter().all(|p| {
+            let corner = glam::Vec3::new(
+                if p.x >= 0.0 { b.max.x } else { b.min.x },
+                if p.y >= 0.0 { b.max.y } else { b.min.y },
+                if p.z >= 0.0 { b.max.z } else { b.min.z },
+            );
+            p.truncate().dot(corner) + p.w >= 0.0
+        })
+    }
+}
+
 /// GPU time per pass that ran, in ms.
 pub type PassTimes = Vec<(&'static str, f64)>;
 
@@ -606,8 +638,7 @@ impl Renderer {
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
         Ok(Self {
-            gbuffer_opaque: b.gbuffer_opaque,
-            gbuffer_masked: b.gbuffer_masked,
+            gbuffer: b.gbuffer,
             camera_buffer: b.camera_buffer,
             camera_bind_group: b.camera_bind_group,
             material_layout: b.material_layout,
@@ -698,12 +729,23 @@ impl Renderer {
             pass.set_bind_group(0, &self.camera_bind_group, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));
             pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            // Opaque first, with early depth testing; alpha-masked materials after them.
-            for (masked, pipeline) in [(false, &self.gbuffer_opaque), (true, &self.gbuffer_masked)] {
-                pass.set_pipeline(pipeline);
-                for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked) {
-                    pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-                    pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+            // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
+            // bounds lie outside the view are not drawn.
+            let frustum = Frustum::from_clip(clip_from_world);
+            for masked in [false, true] {
+                for double_sided in [false, true] {
+                    pass.set_pipeline(&self.gbuffer[usize::from(masked)][usize::from(double_sided)]);
+                    let mut bound = usize::MAX;
+                    for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
+                        if !frustum.may_see(&draw.bounds) {
+                            continue;
+                        }
+                        if bound != draw.material {
+                            pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                            bound = draw.material;
+                        }
+                        pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+                    }
                 }
             }
         }

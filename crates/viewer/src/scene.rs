@@ -35,11 +35,13 @@ pub struct Material {
     pub base_color_texture: Option<usize>,
     /// Alpha below this is cut out in the G-buffer; `None` is opaque.
     pub alpha_cutoff: Option<f32>,
+    /// Both faces are drawn; single-sided materials have their back faces culled.
+    pub double_sided: bool,
 }
 
 impl Material {
     pub fn plain(name: &str, base_color: [f32; 4]) -> Self {
-        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None }
+        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false }
     }
 }
 
@@ -114,12 +116,13 @@ pub struct WorldVertex {
     pub uv: [f32; 2],
 }
 
-/// A run of indices drawn with one material.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The indices of one instance, drawn with one material, and its world-space bounds (for culling).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrawRange {
     pub first_index: u32,
     pub index_count: u32,
     pub material: usize,
+    pub bounds: Bounds,
 }
 
 /// The flattened scene: world-space vertices, indices, and draw ranges sorted by material.
@@ -190,6 +193,10 @@ impl Scene {
                 });
             }
             let first_index = indices.len() as u32;
+            let mut bounds = Bounds::empty();
+            for v in &vertices[base as usize..] {
+                bounds.include(Vec3::from(v.position));
+            }
             for tri in mesh.indices.chunks_exact(3) {
                 if mirrored {
                     indices.extend([base + tri[0], base + tri[2], base + tri[1]]);
@@ -198,12 +205,8 @@ impl Scene {
                 }
             }
             let count = indices.len() as u32 - first_index;
-            match draws.last_mut() {
-                Some(last) if last.material == mesh.material && last.first_index + last.index_count == first_index => {
-                    last.index_count += count;
-                }
-                _ if count > 0 => draws.push(DrawRange { first_index, index_count: count, material: mesh.material }),
-                _ => {}
+            if count > 0 {
+                draws.push(DrawRange { first_index, index_count: count, material: mesh.material, bounds });
             }
         }
         WorldGeometry { vertices, indices, draws }
