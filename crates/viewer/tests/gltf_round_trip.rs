@@ -113,3 +113,39 @@ fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
     let masked = materials.iter().filter(|m| matches!(m["alphaMode"].as_str(), Some("MASK") | Some("BLEND"))).count();
     (materials.len(), textures.len(), masked)
 }
+
+#[test]
+fn required_extensions_that_are_not_supported_are_named() {
+    let dir = tempdir();
+    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let path = dir.join(format!("{ext}.gltf"));
+        std::fs::write(&path, format!(r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"],"scenes":[{{"nodes":[]}}]}}"#)).unwrap();
+        let err = format!("{:#}", gltf_io::load(&path).unwrap_err());
+        assert!(err.contains(ext) && err.contains("not supported"), "{err}");
+    }
+}
+
+#[test]
+fn strips_fans_cameras_and_skipped_primitives() {
+    // One strip of 4 vertices (2 triangles), one fan of 4 (2 triangles), one line primitive, a camera.
+    let positions: Vec<f32> = vec![0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.];
+    let bin: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let json = format!(r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1]}}],
+      "nodes":[{{"mesh":0}},{{"camera":0,"translation":[0,0,5]}}],
+      "cameras":[{{"type":"perspective","perspective":{{"yfov":0.8,"znear":0.1}}}}],
+      "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"mode":5}},{{"attributes":{{"POSITION":0}},"mode":6}},{{"attributes":{{"POSITION":0}},"mode":1}}]}}],
+      "accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+      "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}}],
+      "buffers":[{{"byteLength":48,"uri":"{uri}"}}]}}"#);
+    let dir = tempdir();
+    let path = dir.join("modes.gltf");
+    std::fs::write(&path, json).unwrap();
+    let scene = gltf_io::load(&path).unwrap();
+    assert_eq!(scene.triangle_count(), 4);
+    assert!(scene.skipped.iter().any(|s| s.contains("Lines")), "{:?}", scene.skipped);
+    assert!(scene.skipped.iter().any(|s| s.contains("without normals")), "{:?}", scene.skipped);
+    assert_eq!(scene.cameras.len(), 1);
+    assert_eq!(scene.cameras[0].camera.eye, [0.0, 0.0, 5.0]);
+    assert!((scene.cameras[0].camera.fov_y_deg - 0.8f32.to_degrees()).abs() < 1e-3);
+}
