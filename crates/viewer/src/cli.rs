@@ -57,6 +57,27 @@ pub enum Command {
     },
     /// Time each AO pass at 1280x720 on the built-in scene over a range of settings.
     Bench(BenchArgs),
+    /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
+    /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
+    Compare(CompareArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    pub a: PathBuf,
+    pub b: PathBuf,
+    /// Write the difference heat map (PNG) here.
+    #[arg(short, long, value_name = "DIFF.png")]
+    pub out: Option<PathBuf>,
+    /// Largest RMSE that still counts as the same image.
+    #[arg(long, default_value_t = 0.0)]
+    pub threshold: f64,
+    /// Signed heat map (blue: B darker than A, red: B brighter) instead of absolute.
+    #[arg(long)]
+    pub signed: bool,
+    /// Multiplies the differences in the heat map.
+    #[arg(long, default_value_t = 1.0)]
+    pub gain: f32,
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -119,13 +140,92 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-pub fn run(cli: Cli) -> Result<()> {
+/// Runs a command; returns the process exit code (errors are returned, and exit 1 in `main`).
+pub fn run(cli: Cli) -> Result<i32> {
     match cli.command {
-        Some(Command::Render(args)) => render(&args).context("render"),
-        Some(Command::ExportBuiltin { out }) => export_builtin(&out),
-        Some(Command::Bench(args)) => bench(&args).context("bench"),
-        None => crate::app::run(cli.open),
+        Some(Command::Render(args)) if args.from.is_none() && args.scene.presets.len() > 1 => contact_sheet(&args).context("render").map(|_| 0),
+        Some(Command::Render(args)) => render(&args).context("render").map(|_| 0),
+        Some(Command::ExportBuiltin { out }) => export_builtin(&out).map(|_| 0),
+        Some(Command::Bench(args)) => bench(&args).context("bench").map(|_| 0),
+        Some(Command::Compare(args)) => Ok(compare(&args)),
+        None => crate::app::run(cli.open).map(|_| 0),
     }
+}
+
+/// `compare`: bad input is reported here and exits 2, so scripts can tell it from "the images differ".
+fn compare(args: &CompareArgs) -> i32 {
+    let result = (|| -> Result<(crate::compare::Metrics, bool)> {
+        let a = crate::compare::load(&args.a)?;
+        let b = crate::compare::load(&args.b)?;
+        let metrics = crate::compare::compare(&a, &b, None).with_context(|| format!("{} and {}", args.a.display(), args.b.display()))?;
+        if let Some(out) = &args.out {
+            let (w, h, rgb) = crate::compare::heatmap(&a, &b, args.signed, args.gain)?;
+            let image = output::DisplayImage { width: w, height: h, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+            output::write_atomic(out, &output::png_bytes(&image, false, &[])?)?;
+        }
+        Ok((metrics, metrics.rmse > args.threshold))
+    })();
+    match result {
+        Ok((m, differ)) => {
+            let mut line = serde_json::to_value(m).unwrap_or_default();
+            if let Some(map) = line.as_object_mut() {
+                map.insert("size".into(), json!([m.width, m.height]));
+                map.insert("threshold".into(), json!(args.threshold));
+                map.insert("differ".into(), json!(differ));
+                map.insert("a".into(), json!(args.a.display().to_string()));
+                map.insert("b".into(), json!(args.b.display().to_string()));
+            }
+            println!("{line}");
+            i32::from(differ)
+        }
+        Err(e) => {
+            eprintln!("error: compare: {}", format!("{e:#}").replace('\n', " "));
+            2
+        }
+    }
+}
+
+/// `render` with two or more presets: one tile per preset of the same view, captioned with the preset's
+/// name and its AO time.
+fn contact_sheet(args: &RenderArgs) -> Result<()> {
+    if output::file_kind(&args.out)? != FileKind::Png {
+        bail!("{}: contact sheets are PNG files", args.out.display());
+    }
+    let scene = load_scene(&args.scene.scene)?;
+    let camera = match &args.scene.camera {
+        Some(path) => Camera::load(path)?,
+        None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
+    };
+    let ctx = GpuContext::new_headless()?;
+    let adapter = ctx.adapter_description();
+    let mut renderer = Renderer::new(ctx)?;
+    if let Some(env) = &args.scene.env {
+        renderer.set_environment(&Environment::load(env)?);
+    }
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let (w, h) = args.size;
+    let spec = ViewSpec::single(args.view);
+    let mut tiles = Vec::new();
+    let mut described = Vec::new();
+    for preset in &args.scene.presets {
+        let one = SceneArgs { presets: vec![preset.clone()], ..args.scene.clone() };
+        let params = resolve_params(&scene, &one)?;
+        check_size(&renderer.ctx, args.size, &params)?;
+        let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
+        // One frame to warm up, one to time.
+        renderer.render(&gpu_scene, &camera, &params, &spec, &targets, Present::Display)?;
+        let times = renderer.render(&gpu_scene, &camera, &params, &spec, &targets, Present::Display)?;
+        let ao_ms: f64 = times.iter().filter(|(k, _)| k.starts_with("ao_")).map(|(_, v)| v).sum();
+        let name = preset.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let lines = vec![name.clone(), format!("AO {ao_ms:.1} ms  s={} r={} filter={}", params.samples, params.radius, params.filter_width)];
+        tiles.push((output::read_display(&renderer, &targets)?, lines));
+        described.push(json!({"preset": name, "ao_ms": ao_ms, "params": params_json(&params)}));
+    }
+    let (sw, sh, rgb) = crate::sheet::compose(&tiles)?;
+    let image = output::DisplayImage { width: sw, height: sh, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+    output::write_atomic(&args.out, &output::png_bytes(&image, false, &[])?)?;
+    println!("{}", json!({"view": args.view.name(), "width": sw, "height": sh, "tile": [w, h], "adapter": adapter, "scene": scene.name, "tiles": described, "output": args.out.display().to_string()}));
+    Ok(())
 }
 
 /// Loads `builtin` or a glTF file.

@@ -141,3 +141,82 @@ fn shipped_presets_load_and_are_valid() {
     }
     assert!(count >= 3, "only {count} presets in {}", dir.display());
 }
+
+#[test]
+fn compare_reports_numbers_and_exit_codes() {
+    let dir = tempdir("compare");
+    let write = |name: &str, f: &dyn Fn(u32, u32) -> u8| {
+        let path = dir.join(name);
+        image::GrayImage::from_fn(40, 20, |x, y| image::Luma([f(x, y)])).save(&path).unwrap();
+        path
+    };
+    let a = write("a.png", &|_, _| 100);
+    let b = write("b.png", &|x, _| if x < 10 { 151 } else { 100 });
+    let small = dir.join("small.png");
+    image::GrayImage::new(10, 10).save(&small).unwrap();
+    let run = |args: &[&std::path::Path]| {
+        let mut cmd = vec!["compare"];
+        let strs: Vec<String> = args.iter().map(|p| p.display().to_string()).collect();
+        cmd.extend(strs.iter().map(String::as_str));
+        ao_viewer(&cmd)
+    };
+    let same = run(&[&a, &a]);
+    assert_eq!(same.status.code(), Some(0));
+    let json: serde_json::Value = serde_json::from_slice(&same.stdout).unwrap();
+    assert_eq!((json["rmse"].as_f64(), json["max_abs"].as_f64(), json["ssim"].as_f64()), (Some(0.0), Some(0.0), Some(1.0)));
+
+    let diff_png = dir.join("diff.png");
+    let differ = ao_viewer(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "-o", diff_png.to_str().unwrap()]);
+    assert_eq!(differ.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&differ.stdout).unwrap();
+    // A quarter of the pixels are brighter by 51/255 = 0.2.
+    assert!((json["mean_signed"].as_f64().unwrap() - 0.05).abs() < 1e-6, "{json}");
+    assert!((json["max_abs"].as_f64().unwrap() - 0.2).abs() < 1e-6, "{json}");
+    assert!((json["differing_pixel_fraction"].as_f64().unwrap() - 0.25).abs() < 1e-9, "{json}");
+    assert!((json["rmse"].as_f64().unwrap() - 0.1).abs() < 1e-6, "{json}");
+    assert_eq!(json["size"], serde_json::json!([40, 20]));
+    assert!(diff_png.exists());
+    let lenient = ao_viewer(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--threshold", "0.2"]);
+    assert_eq!(lenient.status.code(), Some(0));
+
+    let missing = dir.join("missing.png");
+    for (args, expect) in [([a.as_path(), small.as_path()], "40x20"), ([a.as_path(), missing.as_path()], "missing.png")] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(error_line(&out).contains(expect), "{}", error_line(&out));
+    }
+}
+
+#[test]
+fn a_screenshot_re_renders_from_its_own_metadata() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("from");
+    let first = dir.join("first.png");
+    let again = dir.join("again.png");
+    json_line(&ao_viewer(&["render", "-o", first.to_str().unwrap(), "--size", "160x90", "--view", "ao", "--set", "samples=5", "--set", "radius=0.4"]));
+    let json = json_line(&ao_viewer(&["render", "--from", first.to_str().unwrap(), "-o", again.to_str().unwrap()]));
+    assert_eq!(json["params"]["samples"], 5);
+    assert_eq!((json["width"].as_u64(), json["height"].as_u64()), (Some(160), Some(90)));
+    let out = ao_viewer(&["compare", first.to_str().unwrap(), again.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
+}
+
+#[test]
+fn several_presets_make_a_contact_sheet() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("sheet");
+    let sheet = dir.join("sheet.png");
+    let presets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
+    let a = presets.join("paper-xbox360.toml");
+    let b = presets.join("paper-geforce580.toml");
+    let json = json_line(&ao_viewer(&["render", "--preset", a.to_str().unwrap(), "--preset", b.to_str().unwrap(), "--size", "120x80", "-o", sheet.to_str().unwrap()]));
+    assert_eq!(json["tiles"].as_array().unwrap().len(), 2);
+    assert_eq!(json["tiles"][0]["preset"], "paper-xbox360");
+    let image = image::open(&sheet).unwrap();
+    assert_eq!(image.width(), 240);
+    assert!(image.height() > 80, "no caption strip");
+}
