@@ -116,6 +116,14 @@ impl Running {
                 self.viewer.frame_all();
                 return false;
             }
+            Action::Pin => self.viewer.pin_current(),
+            Action::Flick => {
+                if self.viewer.pin.is_some() {
+                    self.viewer.compare_mode = crate::viewer::CompareMode::Flick;
+                    self.viewer.flick_pin = !self.viewer.flick_pin;
+                }
+                return false;
+            }
             Action::Quit => return true,
         };
         self.viewer.report(result);

@@ -7,7 +7,7 @@ use ao_core::{AoParams, DepthPrecision, MAX_FILTER_WIDTH, MAX_SAMPLES};
 use egui::{Color32, RichText};
 
 use crate::render::View;
-use crate::viewer::Viewer;
+use crate::viewer::{CompareMode, Viewer};
 
 /// What the UI asks the app to do after this frame's UI ran.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +16,8 @@ pub enum Action {
     SavePreset(PathBuf),
     Screenshot,
     FrameAll,
+    Pin,
+    Flick,
     Quit,
 }
 
@@ -26,11 +28,86 @@ pub struct UiState {
     pub preset_text: String,
     /// Size in physical pixels of the 3-D view rectangle last frame.
     pub view_size_px: (u32, u32),
+    /// The pinned image as an egui texture, and the pin generation it shows.
+    pin_texture: Option<(u64, egui::TextureHandle)>,
+    heat_texture: Option<egui::TextureHandle>,
 }
 
 impl Default for UiState {
     fn default() -> Self {
-        Self { show_panel: true, path_text: String::new(), preset_text: "preset.toml".into(), view_size_px: (1, 1) }
+        Self { show_panel: true, path_text: String::new(), preset_text: "preset.toml".into(), view_size_px: (1, 1), pin_texture: None, heat_texture: None }
+    }
+}
+
+fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> egui::ColorImage {
+    let pixels = rgb_or_rgba.chunks_exact(channels).map(|p| Color32::from_rgb(p[0], p[1], p[2])).collect();
+    egui::ColorImage::new([width as usize, height as usize], pixels)
+}
+
+/// The Compare section: pin, modes, numbers, and the parameters that differ from the pin.
+fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Action>) {
+    ui.heading("Compare");
+    ui.horizontal(|ui| {
+        if ui.button("Pin A (P)").on_hover_text("Freeze the current view as A").clicked() {
+            actions.push(Action::Pin);
+        }
+        if viewer.pin.is_some() && ui.button("Unpin").clicked() {
+            viewer.pin = None;
+            viewer.compare_mode = CompareMode::Off;
+        }
+    });
+    if viewer.pin.is_none() {
+        ui.label("Pin a view, change parameters, then compare A with the live view.");
+        return;
+    }
+    let mut mode = viewer.compare_mode;
+    ui.horizontal_wrapped(|ui| {
+        ui.selectable_value(&mut mode, CompareMode::Off, "Live");
+        ui.selectable_value(&mut mode, CompareMode::Wipe, "Wipe");
+        ui.selectable_value(&mut mode, CompareMode::Flick, "Flick (X)");
+        let diff = if let CompareMode::Difference { .. } = mode { mode } else { CompareMode::Difference { signed: false, gain: 4.0 } };
+        ui.selectable_value(&mut mode, diff, "Difference");
+        ui.selectable_value(&mut mode, CompareMode::SideBySide, "Side by side");
+    });
+    if let CompareMode::Difference { signed, gain } = &mut mode {
+        ui.checkbox(signed, "signed (red: live brighter, blue: darker)");
+        ui.add(egui::Slider::new(gain, 1.0..=64.0).logarithmic(true).text("gain"));
+        ui.label(format!("colour scale: 0 (black) to {:.3} (white){}", 1.0 / *gain, if *signed { ", negative in blue" } else { "" }));
+    }
+    if mode != viewer.compare_mode {
+        viewer.compare_mode = mode;
+        viewer.comparison = None;
+    }
+    if let Some(why) = viewer.pin_mismatch() {
+        ui.colored_label(Color32::from_rgb(230, 120, 60), why);
+        return;
+    }
+    match viewer.compare_with_pin() {
+        Ok(Some(c)) => {
+            let m = c.metrics;
+            ui.label(format!("over {} geometry pixels:", m.pixels));
+            ui.monospace(format!("RMSE {:.5}  max {:.4}\nmean signed {:+.5}\nSSIM {:.5}  PSNR {}", m.rmse, m.max_abs, m.mean_signed, m.ssim, m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into())));
+            if c.differences.is_empty() {
+                ui.label("same parameters");
+            } else {
+                egui::Grid::new("pin_differences").striped(true).show(ui, |ui| {
+                    ui.strong("key");
+                    ui.strong("A");
+                    ui.strong("live");
+                    ui.end_row();
+                    for (k, a, b) in &c.differences {
+                        ui.label(k);
+                        ui.label(a);
+                        ui.label(b);
+                        ui.end_row();
+                    }
+                });
+            }
+        }
+        Ok(None) => {}
+        Err(e) => {
+            ui.colored_label(Color32::RED, format!("{e:#}"));
+        }
     }
 }
 
@@ -125,6 +202,9 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         changed |= params_controls(ui, &mut viewer.params, &viewer.default_params);
         ui.separator();
 
+        compare_controls(ui, viewer, &mut actions);
+        ui.separator();
+
         ui.heading("Lighting");
         let l = &mut viewer.renderer.lighting;
         changed |= ui.add(egui::Slider::new(&mut l.exposure, 0.05..=20.0).logarithmic(true).text("exposure")).changed();
@@ -214,6 +294,64 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
     actions
 }
 
+/// Draws the live view, or the live view against the pin in the chosen compare mode.
+fn draw_view(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, texture: Option<egui::TextureId>, rect: egui::Rect) {
+    let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+    let painter = ui.painter();
+    let Some(live) = texture else { return };
+    if let Some(pin) = &viewer.pin {
+        if state.pin_texture.as_ref().map(|(g, _)| *g) != Some(viewer.pin_generation) {
+            let image = color_image(pin.image.width, pin.image.height, &pin.image.rgba, 4);
+            state.pin_texture = Some((viewer.pin_generation, ui.ctx().load_texture("ao_pin", image, egui::TextureOptions::LINEAR)));
+        }
+    }
+    let pinned = state.pin_texture.as_ref().map(|(_, t)| t.id());
+    let mismatch = viewer.pin_mismatch();
+    let mode = match (viewer.pin.is_some(), viewer.compare_mode, &mismatch) {
+        (false, _, _) => CompareMode::Off,
+        // Another camera: only side by side makes sense.
+        (true, CompareMode::Wipe | CompareMode::Flick | CompareMode::Difference { .. }, Some(_)) => CompareMode::SideBySide,
+        (true, m, _) => m,
+    };
+    match (mode, pinned) {
+        (CompareMode::Wipe, Some(pin)) => {
+            painter.image(live, rect, full, Color32::WHITE);
+            let x = rect.left() + viewer.wipe_at * rect.width();
+            let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.bottom()));
+            painter.image(pin, left, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(viewer.wipe_at, 1.0)), Color32::WHITE);
+            painter.vline(x, rect.y_range(), egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 40)));
+            painter.text(rect.left_bottom() + egui::vec2(8.0, -60.0), egui::Align2::LEFT_BOTTOM, "A", egui::FontId::proportional(18.0), Color32::YELLOW);
+            painter.text(rect.right_bottom() + egui::vec2(-8.0, -60.0), egui::Align2::RIGHT_BOTTOM, "live", egui::FontId::proportional(18.0), Color32::YELLOW);
+        }
+        (CompareMode::Flick, Some(pin)) => {
+            painter.image(if viewer.flick_pin { pin } else { live }, rect, full, Color32::WHITE);
+            let label = if viewer.flick_pin { "A (X: live)" } else { "live (X: A)" };
+            painter.text(rect.right_top() + egui::vec2(-8.0, 8.0), egui::Align2::RIGHT_TOP, label, egui::FontId::proportional(18.0), Color32::YELLOW);
+        }
+        (CompareMode::Difference { .. }, Some(_)) => {
+            let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.clone());
+            if let Some((w, h, rgb)) = heat {
+                let handle = ui.ctx().load_texture("ao_difference", color_image(w, h, &rgb, 3), egui::TextureOptions::NEAREST);
+                ui.painter().image(handle.id(), rect, full, Color32::WHITE);
+                state.heat_texture = Some(handle);
+            }
+        }
+        (CompareMode::SideBySide, Some(pin)) => {
+            let half = egui::vec2(rect.width() * 0.5, rect.height() * 0.5);
+            let top = rect.top() + rect.height() * 0.25;
+            let left = egui::Rect::from_min_size(egui::pos2(rect.left(), top), half);
+            let right = egui::Rect::from_min_size(egui::pos2(rect.center().x, top), half);
+            painter.image(pin, left, full, Color32::WHITE);
+            painter.image(live, right, full, Color32::WHITE);
+            painter.text(left.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "A", egui::FontId::proportional(18.0), Color32::YELLOW);
+            painter.text(right.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "live", egui::FontId::proportional(18.0), Color32::YELLOW);
+        }
+        _ => {
+            painter.image(live, rect, full, Color32::WHITE);
+        }
+    }
+}
+
 fn divider_id() -> egui::Id {
     egui::Id::unique("ao_split_divider_drag")
 }
@@ -224,23 +362,28 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
     let ppp = ui.ctx().pixels_per_point();
     state.view_size_px = (((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1));
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-    if let Some(id) = texture {
-        ui.painter().image(id, rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
-    }
+    draw_view(ui, viewer, state, texture, rect);
 
     // Camera input.
     let (shift, dt) = ui.input(|i| (i.modifiers.shift, i.stable_dt.min(0.1)));
     let delta = response.drag_delta() * ppp;
     let mut moved = false;
-    if let Some(split) = viewer.view.split {
-        // Dragging near the divider moves it.
+    let wipe = viewer.pin.is_some() && viewer.compare_mode == CompareMode::Wipe && viewer.pin_mismatch().is_none();
+    let divider = if wipe { Some(viewer.wipe_at) } else { viewer.view.split };
+    if let Some(split) = divider {
+        // Dragging near the divider (the split view's, or the wipe's) moves it.
         let divider_x = rect.left() + split * rect.width();
         if response.dragged_by(egui::PointerButton::Primary) {
             if let Some(pos) = response.interact_pointer_pos() {
                 if (response.drag_started() && (pos.x - divider_x).abs() < 6.0) || ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false)) {
                     ui.memory_mut(|m| m.data.insert_temp(divider_id(), true));
-                    viewer.view.split = Some(((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0));
-                    viewer.dirty = true;
+                    let at = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
+                    if wipe {
+                        viewer.wipe_at = at;
+                    } else {
+                        viewer.view.split = Some(at);
+                        viewer.dirty = true;
+                    }
                 }
             }
         } else {
@@ -332,6 +475,12 @@ pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
         }
         if i.key_pressed(egui::Key::Tab) {
             state.show_panel = !state.show_panel;
+        }
+        if i.key_pressed(egui::Key::P) {
+            actions.push(Action::Pin);
+        }
+        if i.key_pressed(egui::Key::X) {
+            actions.push(Action::Flick);
         }
     });
     actions

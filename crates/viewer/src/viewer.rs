@@ -16,6 +16,40 @@ use crate::recipe::Recipe;
 use crate::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
 use crate::scene::Scene;
 
+/// A frozen image to compare the live view against, with the recipe that made it.
+#[derive(Clone, Debug)]
+pub struct Pin {
+    pub image: output::DisplayImage,
+    pub grey: bool,
+    pub recipe: Recipe,
+    /// Pixels that showed geometry (the numbers are computed over these, or the live view's).
+    pub geometry: Vec<bool>,
+}
+
+/// How the pinned image and the live view are shown together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CompareMode {
+    /// The live view only.
+    Off,
+    /// The pin left of a draggable divider, live to its right.
+    Wipe,
+    /// The pin or the live view, toggled with a key.
+    Flick,
+    /// A heat map of live − pin.
+    Difference { signed: bool, gain: f32 },
+    /// Both, each at half width (allowed even when the cameras differ).
+    SideBySide,
+}
+
+/// The live view against the pin: the numbers and the parameters that differ.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub metrics: crate::compare::Metrics,
+    /// (key, pinned value, live value) for every recipe entry that differs.
+    pub differences: Vec<(String, String, String)>,
+    pub heat: Option<(u32, u32, Vec<u8>)>,
+}
+
 /// A message shown over the 3-D view until dismissed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Notice {
@@ -45,6 +79,16 @@ pub struct Viewer {
     pub dirty: bool,
     pub screenshot_dir: PathBuf,
     screenshot_count: u32,
+    pub pin: Option<Pin>,
+    pub compare_mode: CompareMode,
+    /// Where the wipe divider sits, as a fraction of the width.
+    pub wipe_at: f32,
+    /// In flick mode: whether the pin is showing.
+    pub flick_pin: bool,
+    /// The numbers for the current live frame against the pin; recomputed after each new frame.
+    pub comparison: Option<Comparison>,
+    /// Counts pins, so the UI knows when to upload a new one.
+    pub pin_generation: u64,
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -83,6 +127,12 @@ impl Viewer {
             dirty: true,
             screenshot_dir: PathBuf::from("screenshots"),
             screenshot_count: 0,
+            pin: None,
+            compare_mode: CompareMode::Off,
+            wipe_at: 0.5,
+            flick_pin: false,
+            comparison: None,
+            pin_generation: 0,
             scene: job.scene,
         })
     }
@@ -257,7 +307,76 @@ impl Viewer {
         self.dirty = false;
         self.last_times = result?;
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.comparison = None;
         Ok(())
+    }
+
+    /// Pixels of the last frame that show geometry.
+    fn geometry_mask(&self) -> Result<Vec<bool>> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let depth = ao_core::gpu::read_texture_f32(&self.renderer.ctx.device, &self.renderer.ctx.queue, &t.linear_depth)?;
+        let full_w = t.width + 2 * t.guard_band_px;
+        let g = t.guard_band_px;
+        Ok((0..t.height)
+            .flat_map(|y| (0..t.width).map(move |x| ((y + g) * full_w + x + g) as usize))
+            .map(|i| depth[i] > 0.0 && depth[i].is_finite())
+            .collect())
+    }
+
+    /// Freezes the current frame as the pin.
+    pub fn pin_current(&mut self) -> Result<String> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let image = output::read_display(&self.renderer, t)?;
+        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()? });
+        self.pin_generation += 1;
+        self.comparison = None;
+        if self.compare_mode == CompareMode::Off {
+            self.compare_mode = CompareMode::Wipe;
+        }
+        Ok("pinned the current view as A".into())
+    }
+
+    /// Why the pin and the live view cannot be laid over each other, if they cannot: another camera or size.
+    pub fn pin_mismatch(&self) -> Option<String> {
+        let pin = self.pin.as_ref()?;
+        let live = self.recipe();
+        if (pin.recipe.width, pin.recipe.height) != (live.width, live.height) {
+            return Some(format!("the pin is {}x{}, the view {}x{}", pin.recipe.width, pin.recipe.height, live.width, live.height));
+        }
+        let (a, b) = (&pin.recipe.camera, &live.camera);
+        let scale = self.controller.scale * 1e-5;
+        let close = |p: [f32; 3], q: [f32; 3]| (0..3).all(|k| (p[k] - q[k]).abs() <= scale);
+        if !(close(a.eye, b.eye) && close(a.target, b.target) && (a.fov_y_deg - b.fov_y_deg).abs() < 1e-4) || pin.recipe.scene != live.scene {
+            return Some("the pin was taken from another camera or scene; wipe and difference compare the same view only".into());
+        }
+        None
+    }
+
+    /// The numbers for the live frame against the pin (and the heat map in difference mode), computed once
+    /// per frame.
+    pub fn compare_with_pin(&mut self) -> Result<Option<&Comparison>> {
+        if self.pin.is_none() || self.pin_mismatch().is_some() {
+            self.comparison = None;
+            return Ok(None);
+        }
+        if self.comparison.is_none() {
+            let pin = self.pin.as_ref().context("no pin")?;
+            let t = self.targets.as_ref().context("nothing rendered yet")?;
+            let live = output::read_display(&self.renderer, t)?;
+            let grey = pin.grey && output::is_grey(&self.view);
+            let a = crate::compare::FloatImage::from_rgba8(pin.image.width, pin.image.height, &pin.image.rgba, grey);
+            let b = crate::compare::FloatImage::from_rgba8(live.width, live.height, &live.rgba, grey);
+            let live_geometry = self.geometry_mask()?;
+            let mask: Vec<bool> = pin.geometry.iter().zip(&live_geometry).map(|(p, l)| *p || *l).collect();
+            let metrics = crate::compare::compare(&a, &b, Some(&mask))?;
+            let heat = match self.compare_mode {
+                CompareMode::Difference { signed, gain } => Some(crate::compare::heatmap(&a, &b, signed, gain)?),
+                _ => None,
+            };
+            let differences = recipe_differences(&pin.recipe, &self.recipe());
+            self.comparison = Some(Comparison { metrics, differences, heat });
+        }
+        Ok(self.comparison.as_ref())
     }
 
     /// Saves the 3-D view (without the UI) at render resolution as a PNG with its recipe in text chunks and
@@ -303,4 +422,38 @@ impl Viewer {
         }
         v
     }
+}
+
+/// Every recipe entry (parameters, view, lighting, environment) whose value differs, as (key, pinned, live).
+pub fn recipe_differences(pinned: &Recipe, live: &Recipe) -> Vec<(String, String, String)> {
+    fn flatten(prefix: &str, value: &toml::Value, out: &mut Vec<(String, String)>) {
+        match value {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    flatten(&key, v, out);
+                }
+            }
+            other => out.push((prefix.to_string(), other.to_string())),
+        }
+    }
+    let table = |r: &Recipe| {
+        let mut out = Vec::new();
+        if let Ok(v) = toml::Value::try_from(r) {
+            flatten("", &v, &mut out);
+        }
+        out.retain(|(k, _)| k != "adapter" && !k.starts_with("camera."));
+        out
+    };
+    let (a, b) = (table(pinned), table(live));
+    let mut keys: Vec<&String> = a.iter().map(|(k, _)| k).chain(b.iter().map(|(k, _)| k)).collect();
+    keys.sort();
+    keys.dedup();
+    let get = |list: &Vec<(String, String)>, key: &str| list.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone()).unwrap_or_else(|| "-".into());
+    keys.into_iter()
+        .filter_map(|k| {
+            let (x, y) = (get(&a, k), get(&b, k));
+            (x != y).then(|| (k.strip_prefix("params.").unwrap_or(k).to_string(), x, y))
+        })
+        .collect()
 }

@@ -80,3 +80,33 @@ fn presets_and_screenshots_round_trip() {
     let image = image::open(&shot).unwrap();
     assert_eq!(image.color(), image::ColorType::L8);
 }
+
+#[test]
+fn a_pin_compares_with_the_live_view() {
+    use ao_viewer::viewer::CompareMode;
+    let Some(mut v) = viewer() else { return };
+    v.pin_current().unwrap();
+    let same = v.compare_with_pin().unwrap().unwrap().clone();
+    assert_eq!(same.metrics.rmse, 0.0);
+    assert!(same.differences.is_empty(), "{:?}", same.differences);
+    assert!(same.metrics.pixels > 1000 && same.metrics.pixels < 320 * 180, "geometry pixels only: {}", same.metrics.pixels);
+
+    // Pins survive parameter changes; the numbers and the differing keys follow.
+    v.params.samples = 3;
+    v.compare_mode = CompareMode::Difference { signed: true, gain: 4.0 };
+    v.dirty = true;
+    v.render().unwrap();
+    let c = v.compare_with_pin().unwrap().unwrap().clone();
+    assert!(c.metrics.rmse > 0.0 && c.metrics.ssim < 1.0, "{:?}", c.metrics);
+    assert_eq!(c.differences, vec![("samples".to_string(), "12".to_string(), "3".to_string())]);
+    let (w, h, _) = c.heat.expect("a heat map in difference mode");
+    assert!(w == 320 && h > 180);
+
+    // Another camera: no overlay comparison, with a reason.
+    v.controller.orbit(60.0, 0.0);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(v.pin_mismatch().unwrap().contains("another camera"));
+    assert!(v.compare_with_pin().unwrap().is_none());
+    assert!(v.pin.is_some(), "the pin survives");
+}
