@@ -201,6 +201,14 @@ fn a_screenshot_re_renders_from_its_own_metadata() {
     assert_eq!((json["width"].as_u64(), json["height"].as_u64()), (Some(160), Some(90)));
     let out = ao_viewer(&["compare", first.to_str().unwrap(), again.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
+    // EXR files compare as floats: the same recipe gives the same values, another sample count does not.
+    let (e1, e2, e3) = (dir.join("a.exr"), dir.join("b.exr"), dir.join("c.exr"));
+    for (path, samples) in [(&e1, "5"), (&e2, "5"), (&e3, "9")] {
+        json_line(&ao_viewer(&["render", "-o", path.to_str().unwrap(), "--size", "160x90", "--view", "ao", "--set", &format!("samples={samples}")]));
+    }
+    assert_eq!(ao_viewer(&["compare", e1.to_str().unwrap(), e2.to_str().unwrap()]).status.code(), Some(0));
+    let differ = ao_viewer(&["compare", e1.to_str().unwrap(), e3.to_str().unwrap()]);
+    assert_eq!(differ.status.code(), Some(1));
 }
 
 #[test]
