@@ -246,6 +246,19 @@ impl AoParams {
         self.samples.min(bands * self.lod_samples_per_band)
     }
 
+    /// The defaults with every length scaled to a radius of `radius`: σ = r (σ carries a length: the slides'
+    /// 2πu/s became 2σ/s) and ε = 4·10⁻⁵·r² (an area; 1e-5 at the slides' r = 0.5). Results are then the same
+    /// at every scene scale up to r = 100, where σ reaches the top of its range.
+    pub fn scaled_to(radius: f32) -> Self {
+        let radius = radius.clamp(1e-5, 1e5);
+        Self { radius, sigma: radius.min(100.0), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
+    }
+
+    /// The same parameters with another LOD band distance.
+    pub fn with_lod_band_distance(self, distance: f32) -> Self {
+        Self { lod_band_distance: distance, ..self }
+    }
+
     /// Half-width of the filter kernel in taps.
     pub fn filter_radius(&self) -> u32 {
         self.filter_width / 2

@@ -30,6 +30,25 @@ fn an_open_plane_stays_open_with_bias() {
 }
 
 #[test]
+fn scaled_defaults_give_the_same_ao_at_every_scale() {
+    // The inner corner at scales 1e-3, 1 and 100, with every length of the parameters scaled alike. (σ is
+    // capped at 100, so at larger scales it cannot follow the radius.)
+    let p = projection(W, H, G);
+    let reference = {
+        let g = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
+        run_cpu(&g, p, &AoParams { guard_band_px: G, ..AoParams::scaled_to(0.5) }).1
+    };
+    for scale in [1e-3f32, 100.0] {
+        let mut g = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
+        g.depth.iter_mut().for_each(|d| *d *= scale);
+        let params = AoParams { guard_band_px: G, ..AoParams::scaled_to(0.5 * scale) };
+        let (_, filtered) = run_cpu(&g, p, &params);
+        let (max, mean, _) = difference(&filtered, &reference);
+        assert!(mean < 1e-3 && max < 0.05, "scale {scale}: max {max}, mean {mean}");
+    }
+}
+
+#[test]
 fn no_samples_or_no_strength_gives_exactly_one() {
     let ctx = gpu();
     let passes = ctx.as_ref().map(|c| AoPasses::new(&c.device).unwrap());

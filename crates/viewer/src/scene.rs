@@ -215,12 +215,13 @@ impl Scene {
     /// The AO parameters a scene starts with: the paper's typical values, with the lengths taken from the
     /// scene's size. The radius is 4% of the bounding diagonal; σ carries a length too (the slides' 2πu/s
     /// became 2σ/s, u a distance), so it is set equal to the radius, which keeps the look the same at every
-    /// scene scale; LOD drops a band per half diagonal of depth.
+    /// scene scale; ε (an area) scales with r², matching the slides' 1e-5 m² at r = 0.5 m; LOD drops a band
+    /// per half diagonal of depth.
     pub fn default_params(&self) -> ao_core::AoParams {
         let radius = self.default_radius();
         let d = self.bounds().diagonal();
         let band = if d.is_finite() && d > 0.0 { (0.5 * d).clamp(1e-6, 1e9) } else { ao_core::AoParams::default().lod_band_distance };
-        ao_core::AoParams { radius, sigma: radius.clamp(0.0, 100.0), lod_band_distance: band, ..ao_core::AoParams::default() }
+        ao_core::AoParams::scaled_to(radius).with_lod_band_distance(band)
     }
 
     /// The default AO radius for this scene: 4% of its bounding diagonal, to two significant digits.
