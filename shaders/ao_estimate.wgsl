@@ -42,7 +42,8 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
     }
     let radius_px = min(u.radius_focal * (1.0 / depth), u.max_radius_px);
     let c = view_position(u, g, depth);
-    let rot = pattern[rotation_index(vec2<u32>(g))];
+    // The rotation follows the pixel's place in the AO image, so the pattern does not move with the guard band.
+    let rot = pattern[rotation_index(out_px)];
     let base = pattern_base(s);
     let size = vec2<i32>(textureDimensions(depth_tex));
     let centre = vec2<f32>(g) + vec2<f32>(0.5);

@@ -113,7 +113,7 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
             let bias_depth = f64::from(params.bias) * f64::from(depth);
             let mut sum = 0.0;
             for s in 0..samples {
-                let [qx, qy] = sample_pixel(&table, [gx, gy], radius_px, samples, s);
+                let [qx, qy] = sample_pixel(&table, [ox, oy], [gx, gy], radius_px, samples, s);
                 if qx < 0 || qy < 0 || qx >= gbuffer.width as i32 || qy >= gbuffer.height as i32 {
                     continue;
                 }

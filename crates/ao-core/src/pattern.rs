@@ -52,9 +52,11 @@ pub fn pattern_table() -> Vec<[f32; 2]> {
 }
 
 /// The integer pixel the i-th sample of a pixel reads, in G-buffer coordinates, computed in f32 in the same
-/// order of operations as `ao_estimate.wgsl` so that both sides pick the same pixel.
-pub fn sample_pixel(table: &[[f32; 2]], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> [i32; 2] {
-    let rot = table[rotation_index(pixel[0], pixel[1]) as usize];
+/// order of operations as `ao_estimate.wgsl` so that both sides pick the same pixel. The rotation comes from
+/// the pixel's coordinates in the AO image (`view_pixel`), so the pattern stays put on screen whatever the
+/// guard band; the disk is centred on the same pixel in the G-buffer (`pixel`).
+pub fn sample_pixel(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> [i32; 2] {
+    let rot = table[rotation_index(view_pixel[0], view_pixel[1]) as usize];
     let unit = table[(pattern_base(samples) + i) as usize];
     let ox = unit[0] * rot[0] - unit[1] * rot[1];
     let oy = unit[0] * rot[1] + unit[1] * rot[0];
