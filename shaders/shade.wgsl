@@ -30,6 +30,7 @@ const VIEW_AO_RAW: u32 = 3u;
 const VIEW_NORMALS: u32 = 4u;
 const VIEW_DEPTH: u32 = 5u;
 const VIEW_LOD: u32 = 6u;
+const VIEW_HEALTH: u32 = 7u;
 
 @group(0) @binding(0) var<uniform> shade: Shade;
 @group(0) @binding(1) var<uniform> u: AoUniform;
@@ -132,6 +133,9 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
         case VIEW_DEPTH: {
             return Evaluated(vec3<f32>(select(0.0, depth, geometry)), false);
         }
+        case VIEW_HEALTH: {
+            return Evaluated(health(depth, n_view), false);
+        }
         default: {
             // Shader LOD map: the share of the maximum sample count this pixel evaluates.
             var share = 0.0;
@@ -141,6 +145,41 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             return Evaluated(vec3<f32>(share), false);
         }
     }
+}
+
+// Numerical health: where the estimate works near a numerical limit. Dim grey: healthy geometry. Magenta:
+// a NaN, infinite or non-positive depth, or a zero or non-finite normal, which the estimate treats as open.
+// Red: the screen radius was clamped. Blue: epsilon is larger than the squared distance to the nearest
+// sample pixel, so it dominates the denominator there. Yellow: 16-bit depth steps exceed the bias. Green:
+// shader LOD dropped samples. Flags add up.
+fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
+    let n_len_sq = dot(n, n);
+    let depth_bad = !(depth > 0.0 && depth < 3.0e38) && depth != 0.0;
+    let normal_bad = depth > 0.0 && !(n_len_sq > 1.0e-12 && n_len_sq < 1.0e30);
+    if depth_bad || normal_bad {
+        return vec3<f32>(1.0, 0.0, 1.0);
+    }
+    if !is_geometry(depth) {
+        return vec3<f32>(0.0);
+    }
+    var c = vec3<f32>(0.25);
+    if u.radius_focal * (1.0 / depth) > u.max_radius_px {
+        c += vec3<f32>(0.75, 0.0, 0.0);
+    }
+    let pixel_size = depth * u.inv_focal_px.y;
+    if u.epsilon > pixel_size * pixel_size {
+        c += vec3<f32>(0.0, 0.0, 0.75);
+    }
+    if u.depth_f16 != 0u {
+        let step = exp2(floor(log2(depth)) - 10.0);
+        if 0.5 * step > u.bias * depth {
+            c += vec3<f32>(0.75, 0.75, 0.0);
+        }
+    }
+    if samples_at_depth(u, depth) < u.samples {
+        c += vec3<f32>(0.0, 0.75, 0.0);
+    }
+    return min(c, vec3<f32>(1.0));
 }
 
 fn view_at(p: vec2<i32>) -> u32 {
@@ -166,6 +205,8 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     var shown = e.value;
     if view == VIEW_NORMALS {
         shown = 0.5 + 0.5 * e.value;
+    } else if view == VIEW_HEALTH {
+        shown = e.value;
     } else if view == VIEW_DEPTH {
         shown = e.value * shade.depth_scale;
     }

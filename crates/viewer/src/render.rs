@@ -42,10 +42,13 @@ pub enum View {
     Depth,
     /// Shader LOD: the share of the maximum sample count each pixel evaluates.
     Lod,
+    /// Numerical health: where the radius was clamped (red), epsilon dominates (blue), 16-bit depth steps
+    /// exceed the bias (yellow), LOD dropped samples (green), and bad G-buffer values were caught (magenta).
+    Health,
 }
 
 impl View {
-    pub const ALL: [View; 7] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod];
+    pub const ALL: [View; 8] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -56,6 +59,7 @@ impl View {
             View::Normals => "normals",
             View::Depth => "depth",
             View::Lod => "lod",
+            View::Health => "health",
         }
     }
     pub fn label(self) -> &'static str {
@@ -67,6 +71,7 @@ impl View {
             View::Normals => "Normals",
             View::Depth => "Depth",
             View::Lod => "Shader LOD map",
+            View::Health => "Numerical health",
         }
     }
     fn code(self) -> u32 {

@@ -126,3 +126,31 @@ fn a_split_view_shows_raw_left_and_filtered_right() {
     let worst = (0..W * H).map(|i| (f32::from(filtered.rgba[(i * 4) as usize]) / 255.0 - linear.data[i as usize]).abs()).fold(0.0, f32::max);
     assert!(worst <= 1.5 / 255.0, "display AO differs from A by {worst}");
 }
+
+#[test]
+fn the_health_view_flags_each_limit() {
+    let Some(ctx) = GpuContext::for_tests() else { return };
+    let scene = builtin::scene();
+    let camera = Camera::frame(&scene.bounds());
+    let base = scene.default_params();
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, W, H, base.guard_band_px);
+    let floor = pixel_of(&camera, Vec3::new(3.5, 0.0, 3.5));
+    let mut colour = |params: ao_core::AoParams| {
+        renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Health), &targets, Present::Linear).unwrap();
+        let image = read_linear(&renderer, &targets, View::Health).unwrap();
+        let p = image.pixel(floor.0, floor.1);
+        [p[0], p[1], p[2]]
+    };
+    let healthy = colour(base);
+    assert!(healthy.iter().all(|c| (c - 0.25).abs() < 1e-3), "healthy floor should be dim grey: {healthy:?}");
+    let clamped = colour(ao_core::AoParams { max_radius_px: 1.0, ..base });
+    assert!(clamped[0] > 0.9 && clamped[2] < 0.3, "clamped radius should be red: {clamped:?}");
+    let eps = colour(ao_core::AoParams { epsilon: 1e3, ..base });
+    assert!(eps[2] > 0.9 && eps[0] < 0.3, "dominant epsilon should be blue: {eps:?}");
+    let f16 = colour(ao_core::AoParams { depth_precision: ao_core::DepthPrecision::F16, bias: 0.0, ..base });
+    assert!(f16[0] > 0.9 && f16[1] > 0.9 && f16[2] < 0.3, "16-bit steps above the bias should be yellow: {f16:?}");
+    let lod = colour(ao_core::AoParams { lod: true, lod_band_distance: 1e-3, ..base });
+    assert!(lod[1] > 0.9 && lod[0] < 0.3, "dropped LOD bands should be green: {lod:?}");
+}
