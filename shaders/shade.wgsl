@@ -147,11 +147,11 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     }
 }
 
-// Numerical health: where the estimate works near a numerical limit. Dim grey: healthy geometry. Magenta:
-// a NaN, infinite or non-positive depth, or a zero or non-finite normal, which the estimate treats as open.
-// Red: the screen radius was clamped. Blue: epsilon is larger than the squared distance to the nearest
-// sample pixel, so it dominates the denominator there. Yellow: 16-bit depth steps exceed the bias. Green:
-// shader LOD dropped samples. Flags add up.
+// Numerical health: where the estimate works near a numerical limit, one colour per pixel for the first
+// condition that holds, in this order. Magenta: a NaN, infinite or negative depth, or a zero or non-finite
+// normal, which the estimate treats as open. Red: the screen radius was clamped. Blue: epsilon is larger
+// than the squared distance to the nearest sample pixel, so it dominates the denominator there. Yellow:
+// 16-bit depth steps exceed the bias. Green: shader LOD dropped samples. Dim grey: none of these.
 fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
     let n_len_sq = dot(n, n);
     let depth_bad = !(depth > 0.0 && depth < 3.0e38) && depth != 0.0;
@@ -162,24 +162,20 @@ fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
     if !is_geometry(depth) {
         return vec3<f32>(0.0);
     }
-    var c = vec3<f32>(0.25);
     if u.radius_focal * (1.0 / depth) > u.max_radius_px {
-        c += vec3<f32>(0.75, 0.0, 0.0);
+        return vec3<f32>(1.0, 0.15, 0.1);
     }
     let pixel_size = depth * u.inv_focal_px.y;
     if u.epsilon > pixel_size * pixel_size {
-        c += vec3<f32>(0.0, 0.0, 0.75);
+        return vec3<f32>(0.15, 0.3, 1.0);
     }
-    if u.depth_f16 != 0u {
-        let step = exp2(floor(log2(depth)) - 10.0);
-        if 0.5 * step > u.bias * depth {
-            c += vec3<f32>(0.75, 0.75, 0.0);
-        }
+    if u.depth_f16 != 0u && 0.5 * exp2(floor(log2(depth)) - 10.0) > u.bias * depth {
+        return vec3<f32>(1.0, 0.9, 0.1);
     }
     if samples_at_depth(u, depth) < u.samples {
-        c += vec3<f32>(0.0, 0.75, 0.0);
+        return vec3<f32>(0.1, 0.9, 0.2);
     }
-    return min(c, vec3<f32>(1.0));
+    return vec3<f32>(0.25);
 }
 
 fn view_at(p: vec2<i32>) -> u32 {

@@ -42,8 +42,9 @@ pub enum View {
     Depth,
     /// Shader LOD: the share of the maximum sample count each pixel evaluates.
     Lod,
-    /// Numerical health: where the radius was clamped (red), epsilon dominates (blue), 16-bit depth steps
-    /// exceed the bias (yellow), LOD dropped samples (green), and bad G-buffer values were caught (magenta).
+    /// Numerical health, the first condition that holds: bad G-buffer values caught (magenta), radius
+    /// clamped (red), epsilon dominates (blue), 16-bit depth steps exceed the bias (yellow), LOD dropped
+    /// samples (green), healthy (grey).
     Health,
 }
 

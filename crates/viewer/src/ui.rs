@@ -198,7 +198,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
             }
         }
         if viewer.view.left == View::Health || (viewer.view.split.is_some() && viewer.view.right == View::Health) {
-            ui.label("Health: red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, magenta bad G-buffer values (treated as open).");
+            ui.label("Health, first that holds: magenta bad G-buffer values (treated as open), red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, grey healthy.");
         }
         changed |= ui.add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale")).on_hover_text("Render at a fraction of the view's pixels").changed();
         ui.separator();

@@ -150,7 +150,7 @@ fn the_health_view_flags_each_limit() {
     let eps = colour(ao_core::AoParams { epsilon: 1e3, ..base });
     assert!(eps[2] > 0.9 && eps[0] < 0.3, "dominant epsilon should be blue: {eps:?}");
     let f16 = colour(ao_core::AoParams { depth_precision: ao_core::DepthPrecision::F16, bias: 0.0, ..base });
-    assert!(f16[0] > 0.9 && f16[1] > 0.9 && f16[2] < 0.3, "16-bit steps above the bias should be yellow: {f16:?}");
+    assert!(f16[0] > 0.8 && f16[1] > 0.8 && f16[2] < 0.3, "16-bit steps above the bias should be yellow: {f16:?}");
     let lod = colour(ao_core::AoParams { lod: true, lod_band_distance: 1e-3, ..base });
-    assert!(lod[1] > 0.9 && lod[0] < 0.3, "dropped LOD bands should be green: {lod:?}");
+    assert!(lod[1] > 0.8 && lod[0] < 0.3, "dropped LOD bands should be green: {lod:?}");
 }
