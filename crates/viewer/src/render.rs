@@ -255,14 +255,14 @@ impl GpuScene {
                     }),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
-                let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.white_texture);
+                let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.pipes.white_texture);
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("scene_material_bind_group"),
-                    layout: &renderer.material_layout,
+                    layout: &renderer.pipes.material_layout,
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&renderer.material_sampler) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&renderer.pipes.material_sampler) },
                     ],
                 })
             })
@@ -329,19 +329,8 @@ impl FrameTargets {
 /// Pipelines, uniforms and the environment of the whole frame.
 pub struct Renderer {
     pub ctx: GpuContext,
-    /// G-buffer pipelines by [alpha-masked][double-sided].
-    gbuffer: [[wgpu::RenderPipeline; 2]; 2],
-    camera_buffer: wgpu::Buffer,
-    camera_bind_group: wgpu::BindGroup,
-    material_layout: wgpu::BindGroupLayout,
-    material_sampler: wgpu::Sampler,
-    white_texture: wgpu::TextureView,
-    shade_display: wgpu::RenderPipeline,
-    shade_linear: wgpu::RenderPipeline,
-    shade_layout: wgpu::BindGroupLayout,
-    shade_buffer: wgpu::Buffer,
+    pipes: Pipelines,
     env_texture: wgpu::TextureView,
-    env_sampler: wgpu::Sampler,
     env_sh: [[f32; 4]; 9],
     pub environment_name: String,
     pub lighting: Lighting,
@@ -423,7 +412,9 @@ fn fullscreen_pipeline(
     })
 }
 
-struct Built {
+/// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
+struct Pipelines {
+    /// G-buffer pipelines by [alpha-masked][double-sided].
     gbuffer: [[wgpu::RenderPipeline; 2]; 2],
     camera_buffer: wgpu::Buffer,
     camera_bind_group: wgpu::BindGroup,
@@ -437,7 +428,7 @@ struct Built {
     env_sampler: wgpu::Sampler,
 }
 
-fn build(ctx: &GpuContext) -> Built {
+fn build(ctx: &GpuContext) -> Pipelines {
     let device = &ctx.device;
     let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_camera_layout"),
@@ -569,7 +560,7 @@ fn build(ctx: &GpuContext) -> Built {
         min_filter: wgpu::FilterMode::Linear,
         ..Default::default()
     });
-    Built {
+    Pipelines {
         gbuffer,
         camera_buffer,
         camera_bind_group,
@@ -639,30 +630,11 @@ impl Renderer {
     /// Builds every pipeline with the procedural sky; a device that rejects one gives an error naming it.
     pub fn new(ctx: GpuContext) -> Result<Self> {
         let ao = AoPasses::new(&ctx.device)?;
-        let b = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || build(&ctx))?;
+        let pipes = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || build(&ctx))?;
         let env = Environment::procedural();
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
-        Ok(Self {
-            gbuffer: b.gbuffer,
-            camera_buffer: b.camera_buffer,
-            camera_bind_group: b.camera_bind_group,
-            material_layout: b.material_layout,
-            material_sampler: b.material_sampler,
-            white_texture: b.white_texture,
-            shade_display: b.shade_display,
-            shade_linear: b.shade_linear,
-            shade_layout: b.shade_layout,
-            shade_buffer: b.shade_buffer,
-            env_texture,
-            env_sampler: b.env_sampler,
-            env_sh: env.sh,
-            environment_name: env.name,
-            lighting: Lighting::default(),
-            ao,
-            timer,
-            ctx,
-        })
+        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx })
     }
 
     /// Replaces the environment map and its irradiance.
@@ -709,7 +681,7 @@ impl Renderer {
         let view_from_world = camera.view_from_world();
         let clip_from_world = camera.clip_from_view(w, h, g, near, far) * view_from_world;
         queue.write_buffer(
-            &self.camera_buffer,
+            &self.pipes.camera_buffer,
             0,
             bytemuck::bytes_of(&CameraUniform { clip_from_world: clip_from_world.to_cols_array_2d(), view_from_world: view_from_world.to_cols_array_2d() }),
         );
@@ -732,7 +704,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &self.camera_bind_group, &[]);
+            pass.set_bind_group(0, &self.pipes.camera_bind_group, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));
             pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
             // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
@@ -740,7 +712,7 @@ impl Renderer {
             let frustum = Frustum::from_clip(clip_from_world);
             for masked in [false, true] {
                 for double_sided in [false, true] {
-                    pass.set_pipeline(&self.gbuffer[usize::from(masked)][usize::from(double_sided)]);
+                    pass.set_pipeline(&self.pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
                     let mut bound = usize::MAX;
                     for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
                         if !frustum.may_see(&draw.bounds) {
@@ -781,7 +753,7 @@ impl Renderer {
             let l = self.lighting;
             let sun = glam::Vec3::from(l.sun_direction).normalize_or_zero();
             queue.write_buffer(
-                &self.shade_buffer,
+                &self.pipes.shade_buffer,
                 0,
                 bytemuck::bytes_of(&ShadeUniform {
                     world_from_view: view_from_world.inverse().to_cols_array_2d(),
@@ -801,9 +773,9 @@ impl Renderer {
             );
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("shade_bind_group"),
-                layout: &self.shade_layout,
+                layout: &self.pipes.shade_layout,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.shade_buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 0, resource: self.pipes.shade_buffer.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: self.ao.uniform_buffer().as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&targets.linear_depth)) },
                     wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&targets.normal)) },
@@ -811,12 +783,12 @@ impl Renderer {
                     wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(targets.ao.raw())) },
                     wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(targets.ao.filtered(params))) },
                     wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
-                    wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.env_sampler) },
+                    wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
                 ],
             });
             let (output, pipeline) = match present {
-                Present::Linear => (view(&targets.linear), &self.shade_linear),
-                _ => (view(&targets.display), &self.shade_display),
+                Present::Linear => (view(&targets.linear), &self.pipes.shade_linear),
+                _ => (view(&targets.display), &self.pipes.shade_display),
             };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shade_pass"),

@@ -20,6 +20,25 @@ fn pixel_of(camera: &Camera, p: Vec3) -> (u32, u32) {
     (x as u32, y as u32)
 }
 
+/// The built-in scene, framed, with its default parameters, on the test adapter.
+struct Setup {
+    renderer: Renderer,
+    gpu_scene: GpuScene,
+    camera: Camera,
+    params: ao_core::AoParams,
+    targets: FrameTargets,
+}
+
+fn setup() -> Option<Setup> {
+    let ctx = GpuContext::for_tests()?;
+    let scene = builtin::scene();
+    let renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let params = scene.default_params();
+    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+    Some(Setup { renderer, gpu_scene, camera: Camera::frame(&scene.bounds()), params, targets })
+}
+
 fn mean_around(image: &ao_viewer::output::ViewImage, (x, y): (u32, u32)) -> f32 {
     let mut sum = 0.0;
     for dy in -1i32..=1 {
@@ -71,13 +90,7 @@ fn corners_and_contacts_are_darker_than_open_floor() {
 
 #[test]
 fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
-    let Some(ctx) = GpuContext::for_tests() else { return };
-    let scene = builtin::scene();
-    let camera = Camera::frame(&scene.bounds());
-    let params = scene.default_params();
-    let mut renderer = Renderer::new(ctx).unwrap();
-    let gpu_scene = GpuScene::new(&renderer, &scene);
-    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+    let Some(Setup { mut renderer, gpu_scene, camera, params, targets }) = setup() else { return };
     let times = renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::AoRaw), &targets, Present::Linear).unwrap();
     assert!(!times.iter().any(|(k, _)| k.starts_with("ao_filter")), "raw view ran the filter: {times:?}");
     let raw = read_linear(&renderer, &targets, View::AoRaw).unwrap();
@@ -95,13 +108,7 @@ fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
 
 #[test]
 fn a_split_view_shows_raw_left_and_filtered_right() {
-    let Some(ctx) = GpuContext::for_tests() else { return };
-    let scene = builtin::scene();
-    let camera = Camera::frame(&scene.bounds());
-    let params = scene.default_params();
-    let mut renderer = Renderer::new(ctx).unwrap();
-    let gpu_scene = GpuScene::new(&renderer, &scene);
-    let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
+    let Some(Setup { mut renderer, gpu_scene, camera, params, targets }) = setup() else { return };
     let spec = |left, right, split| ViewSpec { left, right, split };
     renderer.render(&gpu_scene, &camera, &params, &spec(View::AoRaw, View::Ao, Some(0.5)), &targets, Present::Display).unwrap();
     let split = read_display(&renderer, &targets).unwrap();
@@ -129,13 +136,7 @@ fn a_split_view_shows_raw_left_and_filtered_right() {
 
 #[test]
 fn the_health_view_flags_each_limit() {
-    let Some(ctx) = GpuContext::for_tests() else { return };
-    let scene = builtin::scene();
-    let camera = Camera::frame(&scene.bounds());
-    let base = scene.default_params();
-    let mut renderer = Renderer::new(ctx).unwrap();
-    let gpu_scene = GpuScene::new(&renderer, &scene);
-    let targets = FrameTargets::new(&renderer.ctx.device, W, H, base.guard_band_px);
+    let Some(Setup { mut renderer, gpu_scene, camera, params: base, targets }) = setup() else { return };
     let floor = pixel_of(&camera, Vec3::new(3.5, 0.0, 3.5));
     let mut colour = |params: ao_core::AoParams| {
         renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Health), &targets, Present::Linear).unwrap();
