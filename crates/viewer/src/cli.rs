@@ -57,9 +57,40 @@ pub enum Command {
     },
     /// Time each AO pass at 1280x720 on the built-in scene over a range of settings.
     Bench(BenchArgs),
+    /// Ray-trace a reference for a view (the Alchemy obscurance integral with exact visibility, or classic
+    /// AO) and measure the screen-space estimate against it.
+    Truth(TruthArgs),
     /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
     /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
     Compare(CompareArgs),
+}
+
+/// Which ray-traced reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TruthKind {
+    Obscurance,
+    Ao,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct TruthArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output file, .exr (one Y channel) or .png (grey).
+    #[arg(short, long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value = "obscurance")]
+    pub kind: TruthKind,
+    /// Rays per pixel.
+    #[arg(long, default_value_t = 256)]
+    pub spp: u32,
+    /// Stop after this many seconds even if fewer rays were traced.
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, default_value = "640x360", value_parser = parse_size)]
+    pub size: (u32, u32),
 }
 
 #[derive(clap::Args, Debug)]
@@ -148,8 +179,85 @@ pub fn run(cli: Cli) -> Result<i32> {
         Some(Command::ExportBuiltin { out }) => export_builtin(&out).map(|_| 0),
         Some(Command::Bench(args)) => bench(&args).context("bench").map(|_| 0),
         Some(Command::Compare(args)) => Ok(compare(&args)),
+        Some(Command::Truth(args)) => truth(&args).context("truth").map(|_| 0),
         None => crate::app::run(cli.open).map(|_| 0),
     }
+}
+
+/// `truth`: the reference for the view, and the estimate's error against it, split into variance (the
+/// estimate at s samples against the same estimator at 128) and screen-space bias (128 samples against the
+/// reference).
+fn truth(args: &TruthArgs) -> Result<()> {
+    use crate::truth as t;
+    let kind = output::file_kind(&args.out)?;
+    let job = prepare(&args.scene)?;
+    let ctx = GpuContext::new_headless()?;
+    check_size(&ctx, args.size, &job.params)?;
+    let adapter = ctx.adapter_description();
+    let mut renderer = Renderer::new(ctx)?;
+    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    let (w, h) = args.size;
+    let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
+    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
+    let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
+    let filtered = t::read_ao(&renderer, &targets, &job.params, true)?;
+    let raw = t::read_ao(&renderer, &targets, &job.params, false)?;
+    let converged_params = AoParams { samples: ao_core::MAX_SAMPLES, ..job.params };
+    renderer.render(&gpu_scene, &job.camera, &converged_params, &ViewSpec::single(View::AoRaw), &targets, Present::None)?;
+    let converged = t::read_ao(&renderer, &targets, &converged_params, false)?;
+
+    let build = std::time::Instant::now();
+    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let build_s = build.elapsed().as_secs_f64();
+    let truth_kind = match args.kind {
+        TruthKind::Obscurance => ao_truth::Kind::Obscurance,
+        TruthKind::Ao => ao_truth::Kind::Ao,
+    };
+    let params = t::truth_params(&job.params, truth_kind, args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
+    let reference = t::trace(&tracer, &samples, &params, true);
+
+    let image = crate::compare::FloatImage { width: w, height: h, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
+    let bytes = match kind {
+        FileKind::Exr => output::exr_bytes(&output::ViewImage { view: View::Ao, width: w, height: h, channels: 1, data: image.data.clone() })?,
+        FileKind::Png => {
+            let rgba: Vec<u8> = image.data.iter().flat_map(|v| { let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8; [b, b, b, 255] }).collect();
+            output::png_bytes(&output::DisplayImage { width: w, height: h, rgba }, true, &[])?
+        }
+    };
+    output::write_atomic(&args.out, &bytes)?;
+    let e_filtered = t::error(&filtered, &reference.values, &samples, w, h)?;
+    let e_raw = t::error(&raw, &reference.values, &samples, w, h)?;
+    let converged_f64: Vec<f64> = converged.iter().map(|v| f64::from(*v)).collect();
+    let variance = t::error(&raw, &converged_f64, &samples, w, h)?;
+    let bias = t::error(&converged, &reference.values, &samples, w, h)?;
+    println!(
+        "{}",
+        json!({
+            "kind": match args.kind { TruthKind::Obscurance => "obscurance", TruthKind::Ao => "ao" },
+            "width": w,
+            "height": h,
+            "adapter": adapter,
+            "scene": job.scene.name,
+            "triangles": tracer.triangle_count(),
+            "bvh_build_s": build_s,
+            "spp": reference.spp,
+            "rays": reference.rays,
+            "seconds": reference.seconds,
+            "rays_per_second": reference.rays_per_second(),
+            "threads": rayon::current_num_threads(),
+            "geometry_pixels": samples.iter().filter(|s| s.is_some()).count(),
+            "params": params_json(&job.params),
+            "error": {
+                "filtered": e_filtered,
+                "raw": e_raw,
+                "variance_rmse": variance.rmse,
+                "screen_space_bias_rmse": bias.rmse,
+                "screen_space_bias_mean_signed": bias.mean_signed,
+            },
+            "output": args.out.display().to_string(),
+        })
+    );
+    Ok(())
 }
 
 /// `compare`: bad input is reported here and exits 2, so scripts can tell it from "the images differ".

@@ -14,5 +14,6 @@ pub mod recipe;
 pub mod render;
 pub mod scene;
 pub mod sheet;
+pub mod truth;
 pub mod ui;
 pub mod viewer;

@@ -228,3 +228,31 @@ fn several_presets_make_a_contact_sheet() {
     assert_eq!(image.width(), 240);
     assert!(image.height() > 80, "no caption strip");
 }
+
+#[test]
+fn truth_writes_a_reference_and_measures_the_estimate() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("truth");
+    let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+    let mut lines = Vec::new();
+    for path in [&a, &b] {
+        lines.push(json_line(&ao_viewer(&["truth", "-o", path.to_str().unwrap(), "--spp", "16", "--size", "96x54"])));
+    }
+    let json = &lines[0];
+    assert_eq!(json["spp"], 16);
+    assert_eq!(json["rays"].as_u64().unwrap(), 16 * json["geometry_pixels"].as_u64().unwrap());
+    assert!(json["rays_per_second"].as_f64().unwrap() > 0.0);
+    for key in ["filtered", "raw"] {
+        let rmse = json["error"][key]["rmse"].as_f64().unwrap();
+        assert!(rmse > 0.0 && rmse < 1.0, "{key}: {rmse}");
+    }
+    assert!(json["error"]["variance_rmse"].as_f64().unwrap() > 0.0);
+    // Deterministic for a seed: the same file twice.
+    assert_eq!(ao_viewer(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]).status.code(), Some(0));
+    let image = exr::prelude::read_first_flat_layer_from_file(&a).unwrap();
+    let values: Vec<f32> = image.layer_data.channel_data.list[0].sample_data.values_as_f32().collect();
+    assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
+    assert!(values.iter().any(|v| *v < 0.5), "the reference shows no obscurance");
+}

@@ -1,0 +1,93 @@
+//! The ray-traced reference for the current view (`ao-truth`), fed with exactly the G-buffer the
+//! screen-space passes read, and the error of the estimate against it.
+
+use anyhow::{Context, Result};
+use ao_core::gpu::read_texture_f32;
+use ao_core::AoParams;
+use ao_truth::{Kind, Reference, Sample, Tracer, TruthParams};
+use glam::{Vec3, Vec4};
+
+use crate::camera::Camera;
+use crate::compare::{self, FloatImage, Metrics};
+use crate::render::{FrameTargets, Renderer};
+use crate::scene::Scene;
+
+/// The scene's triangles in world space, for the tracer.
+pub fn world_triangles(scene: &Scene) -> Vec<[[f32; 3]; 3]> {
+    let g = scene.world_geometry();
+    g.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| g.vertices[t[k] as usize].position)).collect()
+}
+
+/// World-space position, normal and depth of every pixel of the last G-buffer (`None`: no geometry).
+pub fn gbuffer_samples(renderer: &Renderer, targets: &FrameTargets, camera: &Camera) -> Result<Vec<Option<Sample>>> {
+    let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
+    let depth = read_texture_f32(device, queue, &targets.linear_depth)?;
+    let normals = ao_core::gpu::read_texture_rgba(device, queue, &targets.normal)?;
+    let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
+    let full_w = w + 2 * g;
+    let projection = camera.projection(w, h, g);
+    let world_from_view = camera.view_from_world().inverse();
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let i = ((y + g) * full_w + x + g) as usize;
+            let d = depth[i];
+            let n = Vec3::new(normals[i][0], normals[i][1], normals[i][2]);
+            if !(d > 0.0 && d.is_finite()) || !n.is_finite() || n.length_squared() < 1e-12 {
+                out.push(None);
+                continue;
+            }
+            let px = (x + g) as f32 + 0.5;
+            let py = (y + g) as f32 + 0.5;
+            let view = Vec3::new(d * (px - projection.center_px[0]) / projection.focal_px[0], -d * (py - projection.center_px[1]) / projection.focal_px[1], -d);
+            let world = world_from_view * Vec4::new(view.x, view.y, view.z, 1.0);
+            let normal = (world_from_view * n.normalize().extend(0.0)).truncate().normalize_or_zero();
+            out.push(Some(Sample { position: world.truncate().to_array(), normal: normal.to_array(), depth: d }));
+        }
+    }
+    Ok(out)
+}
+
+/// The reference's parameters from the AO parameters.
+pub fn truth_params(params: &AoParams, kind: Kind, spp: u32, seed: u64, budget: Option<std::time::Duration>) -> TruthParams {
+    TruthParams {
+        kind,
+        radius: params.radius,
+        sigma: params.sigma,
+        contrast: params.contrast,
+        bias: params.bias,
+        epsilon: params.epsilon,
+        spp,
+        spp_per_pass: (spp / 16).clamp(1, 64),
+        time_budget: budget,
+        seed,
+    }
+}
+
+/// Traces the reference for the pixels of the last frame, printing progress on stderr when `verbose`.
+pub fn trace(tracer: &Tracer, samples: &[Option<Sample>], params: &TruthParams, verbose: bool) -> Reference {
+    let start = std::time::Instant::now();
+    let reference = ao_truth::integrate(tracer, samples, params, |done, total| {
+        if verbose {
+            eprint!("\rtruth: {:3.0}%  {done}/{total} rays per pixel  {:.1} s", 100.0 * f64::from(done) / f64::from(total), start.elapsed().as_secs_f64());
+        }
+    });
+    if verbose {
+        eprintln!();
+    }
+    reference
+}
+
+/// The error of `estimate` against `reference` over the pixels with geometry.
+pub fn error(estimate: &[f32], reference: &[f64], samples: &[Option<Sample>], width: u32, height: u32) -> Result<Metrics> {
+    let a = FloatImage { width, height, channels: 1, data: reference.iter().map(|v| *v as f32).collect() };
+    let b = FloatImage { width, height, channels: 1, data: estimate.to_vec() };
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    compare::compare(&a, &b, Some(&mask)).context("comparing with the reference")
+}
+
+/// The AO values (filtered, or raw) of the last frame.
+pub fn read_ao(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, filtered: bool) -> Result<Vec<f32>> {
+    let texture = if filtered { targets.ao.filtered(params) } else { targets.ao.raw() };
+    Ok(read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, texture)?)
+}
