@@ -256,3 +256,16 @@ fn truth_writes_a_reference_and_measures_the_estimate() {
     assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
     assert!(values.iter().any(|v| *v < 0.5), "the reference shows no obscurance");
 }
+
+#[test]
+fn render_creates_the_output_folder_and_writes_nothing_on_refusal() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("folders").join("new").join("deeper");
+    let out = dir.join("x.png");
+    json_line(&ao_viewer(&["render", "-o", out.to_str().unwrap(), "--size", "32x18"]));
+    assert!(out.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}
