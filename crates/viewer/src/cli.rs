@@ -60,6 +60,9 @@ pub enum Command {
     /// Ray-trace a reference for a view (the Alchemy obscurance integral with exact visibility, or classic
     /// AO) and measure the screen-space estimate against it.
     Truth(TruthArgs),
+    /// The speed/accuracy trade over samples, filter width, shader LOD and resolution scale, against both
+    /// ray-traced references: trade.csv, trade.md and trade.png in --out.
+    Sweep(crate::sweep::SweepArgs),
     /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
     /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
     Compare(CompareArgs),
@@ -180,6 +183,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         Some(Command::Bench(args)) => bench(&args).context("bench").map(|_| 0),
         Some(Command::Compare(args)) => Ok(compare(&args)),
         Some(Command::Truth(args)) => truth(&args).context("truth").map(|_| 0),
+        Some(Command::Sweep(args)) => crate::sweep::run(&args).context("sweep").map(|_| 0),
         None => crate::app::run(cli.open).map(|_| 0),
     }
 }

@@ -14,6 +14,7 @@ pub mod recipe;
 pub mod render;
 pub mod scene;
 pub mod sheet;
+pub mod sweep;
 pub mod truth;
 pub mod ui;
 pub mod viewer;

@@ -269,3 +269,20 @@ fn render_creates_the_output_folder_and_writes_nothing_on_refusal() {
     let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
+
+#[test]
+fn sweep_writes_the_trade_table_and_plot() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("sweep");
+    let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "64x36", "--frames", "1", "--spp", "4"]));
+    assert_eq!(json["rows"], 112);
+    let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 113, "a header and 112 rows");
+    assert!(csv.lines().skip(1).any(|l| l.ends_with("true,true") || l.contains(",true,")), "no Pareto row marked");
+    let md = std::fs::read_to_string(dir.join("trade.md")).unwrap();
+    assert!(md.contains("◆") && md.contains("Adapter:"), "{md}");
+    let plot = image::open(dir.join("trade.png")).unwrap();
+    assert_eq!((plot.width(), plot.height()), (1000, 650));
+}

@@ -1,0 +1,257 @@
+//! The speed/accuracy trade: for samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 9, 13}, shader LOD
+//! off and on, and resolution scales {1, 0.5}, the median time of the AO passes and the RMSE of the filtered
+//! AO against both ray-traced references, at the display resolution (a half-resolution AO image is
+//! compared pixel for pixel after nearest upsampling). Writes `trade.csv`, `trade.md` (Pareto-optimal rows
+//! marked) and `trade.png` (time against RMSE with the Pareto fronts).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use ao_core::gpu::GpuContext;
+use ao_core::AoParams;
+use plotters::prelude::*;
+
+use crate::cli::{check_size, prepare, SceneArgs};
+use crate::compare::{compare, FloatImage};
+use crate::output;
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::truth as t;
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Folder for trade.csv, trade.md and trade.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Display resolution (the references' resolution).
+    #[arg(long, default_value = "640x360", value_parser = crate::cli::parse_size)]
+    pub size: (u32, u32),
+    /// Timed frames per configuration (after 2 warm-up frames); the median is kept.
+    #[arg(long, default_value_t = 5)]
+    pub frames: usize,
+    /// Rays per pixel of each reference.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+}
+
+/// One configuration's cost and error.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Row {
+    pub scale: f32,
+    pub samples: u32,
+    pub filter_width: u32,
+    pub lod: bool,
+    pub ms: f64,
+    pub rmse_obscurance: f64,
+    pub rmse_ao: f64,
+    pub mean_signed_obscurance: f64,
+    pub mean_signed_ao: f64,
+    pub pareto_obscurance: bool,
+    pub pareto_ao: bool,
+}
+
+/// Marks the rows no other row beats in both time and error.
+pub fn mark_pareto(rows: &mut [Row]) {
+    let front = |rows: &[Row], err: fn(&Row) -> f64| -> Vec<bool> {
+        rows.iter()
+            .map(|r| !rows.iter().any(|o| (o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r))))
+            .collect()
+    };
+    let obs = front(rows, |r| r.rmse_obscurance);
+    let ao = front(rows, |r| r.rmse_ao);
+    for (i, r) in rows.iter_mut().enumerate() {
+        r.pareto_obscurance = obs[i];
+        r.pareto_ao = ao[i];
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// Nearest upsampling of a `w` x `h` image to `full_w` x `full_h`.
+fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec<f32> {
+    (0..full_h)
+        .flat_map(|y| (0..full_w).map(move |x| (x, y)))
+        .map(|(x, y)| values[((y * h / full_h) * w + x * w / full_w) as usize])
+        .collect()
+}
+
+pub fn run(args: &SweepArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let job = prepare(&args.scene)?;
+    let ctx = GpuContext::new_headless()?;
+    check_size(&ctx, args.size, &job.params)?;
+    let adapter = ctx.adapter_description();
+    let mut renderer = Renderer::new(ctx)?;
+    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    let (w, h) = args.size;
+
+    // The references, at the display resolution, for the G-buffer the passes see.
+    let full = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
+    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &full, Present::None)?;
+    let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
+    let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
+        .into_iter()
+        .map(|kind| {
+            let r = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
+            FloatImage { width: w, height: h, channels: 1, data: r.values.iter().map(|v| *v as f32).collect() }
+        })
+        .collect();
+
+    let mut rows = Vec::new();
+    let configs: Vec<(f32, u32, u32, bool)> = [1.0f32, 0.5]
+        .into_iter()
+        .flat_map(|scale| [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |s| [1u32, 5, 9, 13].into_iter().flat_map(move |f| [false, true].map(|lod| (scale, s, f, lod)))))
+        .collect();
+    let spec = ViewSpec::single(View::Ao);
+    for (k, (scale, samples_n, filter_width, lod)) in configs.iter().copied().enumerate() {
+        eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
+        let params = AoParams { samples: samples_n, filter_width, lod, ..job.params };
+        let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
+        let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
+        let mut times = Vec::new();
+        for frame in 0..args.frames + 2 {
+            let passes = renderer.render(&gpu_scene, &job.camera, &params, &spec, &targets, Present::None)?;
+            if frame >= 2 {
+                times.push(passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum());
+            }
+        }
+        let ao = t::read_ao(&renderer, &targets, &params, true)?;
+        let shown = FloatImage { width: w, height: h, channels: 1, data: upsample(&ao, sw, sh, w, h) };
+        let e_obs = compare(&refs[0], &shown, Some(&mask))?;
+        let e_ao = compare(&refs[1], &shown, Some(&mask))?;
+        rows.push(Row {
+            scale,
+            samples: samples_n,
+            filter_width,
+            lod,
+            ms: median(times),
+            rmse_obscurance: e_obs.rmse,
+            rmse_ao: e_ao.rmse,
+            mean_signed_obscurance: e_obs.mean_signed,
+            mean_signed_ao: e_ao.mean_signed,
+            pareto_obscurance: false,
+            pareto_ao: false,
+        });
+    }
+    eprintln!();
+    mark_pareto(&mut rows);
+    write_csv(&args.out.join("trade.csv"), &rows)?;
+    write_md(&args.out.join("trade.md"), &rows, &adapter, &job.scene.name, args)?;
+    plot(&args.out.join("trade.png"), &rows, &adapter, &job.scene.name)?;
+    println!(
+        "{}",
+        serde_json::json!({"rows": rows.len(), "adapter": adapter, "scene": job.scene.name, "size": [w, h], "out": args.out.display().to_string(),
+            "pareto_obscurance": rows.iter().filter(|r| r.pareto_obscurance).count(), "pareto_ao": rows.iter().filter(|r| r.pareto_ao).count()})
+    );
+    Ok(())
+}
+
+fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
+    let mut text = String::from("scale,samples,filter_width,lod,ms,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n");
+    for r in rows {
+        text.push_str(&format!(
+            "{},{},{},{},{:.3},{:.5},{:.5},{:.5},{:.5},{},{}\n",
+            r.scale, r.samples, r.filter_width, r.lod, r.ms, r.rmse_obscurance, r.rmse_ao, r.mean_signed_obscurance, r.mean_signed_ao, r.pareto_obscurance, r.pareto_ao
+        ));
+    }
+    output::write_atomic(path, text.as_bytes())
+}
+
+fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &SweepArgs) -> Result<()> {
+    let mut text = format!(
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference.\n\n| scale | samples | filter | LOD | AO ms | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|\n",
+        args.size.0, args.size.1, args.frames, args.spp
+    );
+    let mut sorted = rows.to_vec();
+    sorted.sort_by(|a, b| a.ms.total_cmp(&b.ms));
+    for r in &sorted {
+        let mark = |b: bool| if b { " ◆" } else { "" };
+        text.push_str(&format!(
+            "| {} | {} | {} | {} | {:.1} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
+            r.scale, r.samples, r.filter_width, if r.lod { "on" } else { "off" }, r.ms, r.rmse_obscurance, mark(r.pareto_obscurance), r.rmse_ao, mark(r.pareto_ao), r.mean_signed_obscurance, r.mean_signed_ao
+        ));
+    }
+    output::write_atomic(path, text.as_bytes())
+}
+
+fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
+    // Once per process: plotters draws text with the UI's own font.
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::HACK_REGULAR);
+    });
+    let (w, h) = (1000u32, 650u32);
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let max_ms = rows.iter().map(|r| r.ms).fold(1.0f64, f64::max) * 1.05;
+        let max_err = rows.iter().map(|r| r.rmse_obscurance.max(r.rmse_ao)).fold(0.01f64, f64::max) * 1.05;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{scene}: AO time against error ({adapter})"), ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..max_ms, 0.0..max_err)
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc("AO passes, ms (median)")
+            .y_desc("RMSE against the reference (geometry pixels)")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        for (label, colour, err, on_front) in [
+            ("obscurance reference", RGBColor(200, 60, 40), (|r: &Row| r.rmse_obscurance) as fn(&Row) -> f64, (|r: &Row| r.pareto_obscurance) as fn(&Row) -> bool),
+            ("classic AO reference", RGBColor(40, 90, 200), |r: &Row| r.rmse_ao, |r: &Row| r.pareto_ao),
+        ] {
+            chart
+                .draw_series(rows.iter().map(|r| Circle::new((r.ms, err(r)), 3, colour.mix(0.6).filled())))
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x, y), 4, colour.filled()));
+            let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| on_front(r)).map(|r| (r.ms, err(r))).collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0));
+            chart.draw_series(LineSeries::new(front, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    let image = output::DisplayImage { width: w, height: h, rgba: buffer.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+    output::write_atomic(path, &output::png_bytes(&image, false, &[])?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(ms: f64, obs: f64, ao: f64) -> Row {
+        Row { scale: 1.0, samples: 4, filter_width: 1, lod: false, ms, rmse_obscurance: obs, rmse_ao: ao, mean_signed_obscurance: 0.0, mean_signed_ao: 0.0, pareto_obscurance: false, pareto_ao: false }
+    }
+
+    #[test]
+    fn the_pareto_front_keeps_only_unbeaten_rows() {
+        let mut rows = vec![row(1.0, 0.5, 0.5), row(2.0, 0.3, 0.6), row(3.0, 0.4, 0.2), row(4.0, 0.1, 0.3)];
+        mark_pareto(&mut rows);
+        assert_eq!(rows.iter().map(|r| r.pareto_obscurance).collect::<Vec<_>>(), vec![true, true, false, true]);
+        assert_eq!(rows.iter().map(|r| r.pareto_ao).collect::<Vec<_>>(), vec![true, false, true, false]);
+    }
+
+    #[test]
+    fn nearest_upsampling_repeats_pixels() {
+        assert_eq!(upsample(&[1.0, 2.0, 3.0, 4.0], 2, 2, 4, 2), vec![1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0, 4.0]);
+    }
+}
