@@ -194,12 +194,7 @@ pub fn run(cli: Cli) -> Result<i32> {
 fn truth(args: &TruthArgs) -> Result<()> {
     use crate::truth as t;
     let kind = output::file_kind(&args.out)?;
-    let job = prepare(&args.scene)?;
-    let ctx = GpuContext::new_headless()?;
-    check_size(&ctx, args.size, &job.params)?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene, args.size)?;
     let (w, h) = args.size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
@@ -403,6 +398,28 @@ pub fn prepare(args: &SceneArgs) -> Result<Job> {
     };
     let environment = args.env.as_deref().map(Environment::load).transpose()?;
     Ok(Job { scene, params, camera, environment })
+}
+
+/// A scene loaded onto a headless renderer, ready to render `size`.
+pub struct Headless {
+    pub job: Job,
+    pub renderer: Renderer,
+    pub gpu_scene: GpuScene,
+    pub adapter: String,
+}
+
+/// Loads the scene and its settings, opens the adapter, checks `size` against it and uploads the scene.
+pub fn headless(args: &SceneArgs, size: (u32, u32)) -> Result<Headless> {
+    let job = prepare(args)?;
+    let ctx = GpuContext::new_headless()?;
+    check_size(&ctx, size, &job.params)?;
+    let adapter = ctx.adapter_description();
+    let mut renderer = Renderer::new(ctx)?;
+    if let Some(env) = &job.environment {
+        renderer.set_environment(env);
+    }
+    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    Ok(Headless { job, renderer, gpu_scene, adapter })
 }
 
 pub fn check_size(ctx: &GpuContext, (w, h): (u32, u32), params: &AoParams) -> Result<()> {

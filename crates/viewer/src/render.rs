@@ -355,6 +355,16 @@ fn attachment(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachmen
     })
 }
 
+/// A uniform buffer written each frame through the queue.
+fn uniform_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
 fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -438,12 +448,7 @@ fn build(ctx: &GpuContext) -> Pipelines {
         label: Some("gbuffer_material_layout"),
         entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT), texture_entry(1, true), sampler_entry(2)],
     });
-    let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("gbuffer_camera"),
-        size: std::mem::size_of::<CameraUniform>() as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
     let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("gbuffer_camera_bind_group"),
         layout: &camera_layout,
@@ -546,12 +551,7 @@ fn build(ctx: &GpuContext) -> Pipelines {
     });
     let shade_display = fullscreen_pipeline(device, "shade_display_pipeline", &shade_pipeline_layout, &shade_module, "fs_display", DISPLAY_FORMAT);
     let shade_linear = fullscreen_pipeline(device, "shade_linear_pipeline", &shade_pipeline_layout, &shade_module, "fs_linear", LINEAR_FORMAT);
-    let shade_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("shade_uniform"),
-        size: std::mem::size_of::<ShadeUniform>() as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let shade_buffer = uniform_buffer(device, "shade_uniform", std::mem::size_of::<ShadeUniform>());
     let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("shade_env_sampler"),
         address_mode_u: wgpu::AddressMode::Repeat,

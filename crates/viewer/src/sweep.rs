@@ -7,14 +7,13 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use ao_core::gpu::GpuContext;
 use ao_core::AoParams;
 use plotters::prelude::*;
 
-use crate::cli::{check_size, prepare, SceneArgs};
+use crate::cli::{headless, Headless, SceneArgs};
 use crate::compare::{compare, FloatImage};
 use crate::output;
-use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::render::{FrameTargets, Present, View, ViewSpec};
 use crate::truth as t;
 
 #[derive(clap::Args, Debug)]
@@ -81,12 +80,7 @@ fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec<f32
 
 pub fn run(args: &SweepArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
-    let job = prepare(&args.scene)?;
-    let ctx = GpuContext::new_headless()?;
-    check_size(&ctx, args.size, &job.params)?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    let gpu_scene = GpuScene::new(&renderer, &job.scene);
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene, args.size)?;
     let (w, h) = args.size;
 
     // The references, at the display resolution, for the G-buffer the passes see.
