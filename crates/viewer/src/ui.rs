@@ -7,7 +7,7 @@ use ao_core::{AoParams, DepthPrecision, MAX_FILTER_WIDTH, MAX_SAMPLES};
 use egui::{Color32, RichText};
 
 use crate::render::View;
-use crate::viewer::{CompareMode, Viewer};
+use crate::viewer::{CompareMode, ReferenceView, Viewer};
 
 /// What the UI asks the app to do after this frame's UI ran.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,17 +31,100 @@ pub struct UiState {
     /// The pinned image as an egui texture, and the pin generation it shows.
     pin_texture: Option<(u64, egui::TextureHandle)>,
     heat_texture: Option<egui::TextureHandle>,
+    /// The reference (as grey) or its error map, and what it shows: (reference generation, showing error,
+    /// live frame generation).
+    reference_texture: Option<((u64, bool, u64), egui::TextureHandle)>,
+    reference_metrics: Option<crate::compare::Metrics>,
+    pub reference_kind_ao: bool,
+    pub reference_spp: u32,
 }
 
 impl Default for UiState {
     fn default() -> Self {
-        Self { show_panel: true, path_text: String::new(), preset_text: "preset.toml".into(), view_size_px: (1, 1), pin_texture: None, heat_texture: None }
+        Self {
+            show_panel: true,
+            path_text: String::new(),
+            preset_text: "preset.toml".into(),
+            view_size_px: (1, 1),
+            pin_texture: None,
+            heat_texture: None,
+            reference_texture: None,
+            reference_metrics: None,
+            reference_kind_ao: false,
+            reference_spp: 128,
+        }
     }
 }
 
 fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> egui::ColorImage {
     let pixels = rgb_or_rgba.chunks_exact(channels).map(|p| Color32::from_rgb(p[0], p[1], p[2])).collect();
     egui::ColorImage::new([width as usize, height as usize], pixels)
+}
+
+/// The Reference section: trace a ray-traced reference for the view in the background, then show it or
+/// the live AO's error against it.
+fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
+    ui.heading("Reference (ray traced)");
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut state.reference_kind_ao, false, "Obscurance integral");
+        ui.selectable_value(&mut state.reference_kind_ao, true, "Classic AO");
+    });
+    ui.add(egui::Slider::new(&mut state.reference_spp, 8..=2048).logarithmic(true).text("rays per pixel"));
+    if ui.button("Trace reference").on_hover_text("Rays against the scene's triangles from this view's own G-buffer pixels").clicked() {
+        let kind = if state.reference_kind_ao { ao_truth::Kind::Ao } else { ao_truth::Kind::Obscurance };
+        let result = viewer.start_reference(kind, state.reference_spp);
+        viewer.report(result);
+    }
+    let Some(job) = &viewer.reference else { return };
+    let done = job.done.load(std::sync::atomic::Ordering::Relaxed);
+    match viewer.finished_reference() {
+        None => {
+            ui.add(egui::ProgressBar::new(done as f32 / job.spp.max(1) as f32).text(format!("{done}/{} rays per pixel", job.spp)));
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(200));
+        }
+        Some((reference, stale)) => {
+            ui.label(format!("{:?}: {} rays per pixel, {:.2} Mrays/s, {:.1} s", job.kind, reference.spp, reference.rays_per_second() / 1e6, reference.seconds));
+            if stale {
+                ui.colored_label(Color32::from_rgb(230, 120, 60), "stale: the camera, size or parameters changed since it was traced");
+            }
+            let mut view = viewer.reference_view;
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut view, ReferenceView::Off, "Live");
+                ui.selectable_value(&mut view, ReferenceView::Reference, "Reference");
+                ui.add_enabled_ui(!stale, |ui| ui.selectable_value(&mut view, ReferenceView::Error, "Error (live − reference)"));
+            });
+            viewer.reference_view = view;
+            if let Some(m) = &state.reference_metrics {
+                if !stale {
+                    ui.monospace(format!("filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}", m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim));
+                    ui.label("Error colours: red, live lighter than the reference; blue, darker; full colour at ±0.5.");
+                }
+            }
+        }
+    }
+}
+
+/// Uploads the reference or its error map when it changed and returns its texture.
+fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState) -> Option<egui::TextureId> {
+    let job = viewer.reference.as_ref()?;
+    let (reference, stale) = viewer.finished_reference()?;
+    let error = viewer.reference_view == ReferenceView::Error && !stale;
+    let key = (job.generation, error, if error { viewer.frame_generation } else { 0 });
+    if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
+        let image = if error {
+            let (metrics, (w, h, rgb)) = viewer.reference_error().ok().flatten()?;
+            state.reference_metrics = Some(metrics);
+            color_image(w, h, &rgb, 3)
+        } else {
+            let grey: Vec<u8> = reference.values.iter().flat_map(|v| {
+                let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                [b, b, b]
+            }).collect();
+            color_image(job.width, job.height, &grey, 3)
+        };
+        state.reference_texture = Some((key, ui.ctx().load_texture("ao_reference", image, egui::TextureOptions::NEAREST)));
+    }
+    state.reference_texture.as_ref().map(|(_, t)| t.id())
 }
 
 /// The Compare section: pin, modes, numbers, and the parameters that differ from the pin.
@@ -207,6 +290,8 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
 
         compare_controls(ui, viewer, &mut actions);
         ui.separator();
+        reference_controls(ui, viewer, state);
+        ui.separator();
 
         ui.heading("Lighting");
         let l = &mut viewer.renderer.lighting;
@@ -365,7 +450,13 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
     let ppp = ui.ctx().pixels_per_point();
     state.view_size_px = (((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1));
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-    draw_view(ui, viewer, state, texture, rect);
+    let reference = if viewer.reference_view == ReferenceView::Off { None } else { reference_texture(ui, viewer, state) };
+    match reference {
+        Some(id) => {
+            ui.painter().image(id, rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+        }
+        None => draw_view(ui, viewer, state, texture, rect),
+    }
 
     // Camera input.
     let (shift, dt) = ui.input(|i| (i.modifiers.shift, i.stable_dt.min(0.1)));

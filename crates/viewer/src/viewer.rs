@@ -50,6 +50,32 @@ pub struct Comparison {
     pub heat: Option<(u32, u32, Vec<u8>)>,
 }
 
+/// A ray-traced reference for the view, traced in the background.
+pub struct ReferenceJob {
+    pub kind: ao_truth::Kind,
+    pub spp: u32,
+    /// Rays per pixel traced so far.
+    pub done: std::sync::Arc<std::sync::atomic::AtomicU32>,
+    pub result: std::sync::Arc<std::sync::Mutex<Option<ao_truth::Reference>>>,
+    /// What the reference was traced for; the view is stale when the live recipe differs.
+    pub recipe: Recipe,
+    pub width: u32,
+    pub height: u32,
+    /// Pixels with geometry.
+    pub mask: Vec<bool>,
+    pub generation: u64,
+}
+
+/// What the 3-D view shows instead of the live image, from the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReferenceView {
+    Off,
+    /// The reference itself, as grey.
+    Reference,
+    /// Live filtered AO minus the reference, signed, with a legend.
+    Error,
+}
+
 /// A message shown over the 3-D view until dismissed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Notice {
@@ -89,6 +115,10 @@ pub struct Viewer {
     pub comparison: Option<Comparison>,
     /// Counts pins, so the UI knows when to upload a new one.
     pub pin_generation: u64,
+    pub reference: Option<ReferenceJob>,
+    pub reference_view: ReferenceView,
+    /// Counts rendered frames, so views derived from the live image know when to update.
+    pub frame_generation: u64,
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -133,6 +163,9 @@ impl Viewer {
             flick_pin: false,
             comparison: None,
             pin_generation: 0,
+            reference: None,
+            reference_view: ReferenceView::Off,
+            frame_generation: 0,
             scene: job.scene,
         })
     }
@@ -308,6 +341,7 @@ impl Viewer {
         self.last_times = result?;
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         self.comparison = None;
+        self.frame_generation += 1;
         Ok(())
     }
 
@@ -456,4 +490,52 @@ pub fn recipe_differences(pinned: &Recipe, live: &Recipe) -> Vec<(String, String
             (x != y).then(|| (k.strip_prefix("params.").unwrap_or(k).to_string(), x, y))
         })
         .collect()
+}
+
+impl Viewer {
+    /// Starts tracing a reference for the current frame's pixels in a background thread (rayon spreads it
+    /// across cores); the UI stays responsive and shows the progress.
+    pub fn start_reference(&mut self, kind: ao_truth::Kind, spp: u32) -> Result<String> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let samples = crate::truth::gbuffer_samples(&self.renderer, t, &self.camera())?;
+        let mask = samples.iter().map(Option::is_some).collect();
+        let triangles = crate::truth::world_triangles(&self.scene);
+        let params = crate::truth::truth_params(&self.params, kind, spp, 1, None);
+        let done = std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0));
+        let result = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let (thread_done, thread_result) = (done.clone(), result.clone());
+        std::thread::Builder::new()
+            .name("ao_reference".into())
+            .spawn(move || {
+                let tracer = ao_truth::Tracer::new(&triangles);
+                let reference = ao_truth::integrate(&tracer, &samples, &params, |d, _| thread_done.store(d, std::sync::atomic::Ordering::Relaxed));
+                if let Ok(mut slot) = thread_result.lock() {
+                    *slot = Some(reference);
+                }
+            })
+            .context("cannot start the reference thread")?;
+        let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
+        self.reference = Some(ReferenceJob { kind, spp, done, result, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
+        Ok(format!("tracing a {kind:?} reference, {spp} rays per pixel"))
+    }
+
+    /// The finished reference, if any, and whether the view has changed since it was traced.
+    pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
+        let job = self.reference.as_ref()?;
+        let reference = job.result.lock().ok()?.clone()?;
+        let live = self.recipe();
+        let stale = live.camera != job.recipe.camera || (live.width, live.height) != (job.width, job.height) || live.params != job.recipe.params || live.scene != job.recipe.scene;
+        Some((reference, stale))
+    }
+
+    /// The live filtered AO against the finished reference: the numbers and the signed heat map.
+    pub fn reference_error(&self) -> Result<Option<(crate::compare::Metrics, (u32, u32, Vec<u8>))>> {
+        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let live = crate::truth::read_ao(&self.renderer, t, &self.params, true)?;
+        let a = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
+        let b = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
+        let metrics = crate::compare::compare(&a, &b, Some(&job.mask))?;
+        Ok(Some((metrics, crate::compare::heatmap(&a, &b, true, 2.0)?)))
+    }
 }

@@ -110,3 +110,26 @@ fn a_pin_compares_with_the_live_view() {
     assert!(v.compare_with_pin().unwrap().is_none());
     assert!(v.pin.is_some(), "the pin survives");
 }
+
+#[test]
+fn a_reference_traces_in_the_background_and_measures_the_live_view() {
+    let Some(mut v) = viewer() else { return };
+    v.start_reference(ao_truth::Kind::Ao, 16).unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while v.finished_reference().is_none() {
+        assert!(std::time::Instant::now() < deadline, "the reference did not finish");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (reference, stale) = v.finished_reference().unwrap();
+    assert!(!stale);
+    assert_eq!(reference.spp, 16);
+    let (metrics, (w, h, _)) = v.reference_error().unwrap().unwrap();
+    assert!(metrics.rmse > 0.0 && metrics.rmse < 0.5, "{metrics:?}");
+    assert!(w == 320 && h > 180);
+    // Moving the camera makes it stale: no error map for another view.
+    v.controller.orbit(30.0, 0.0);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(v.finished_reference().unwrap().1);
+    assert!(v.reference_error().unwrap().is_none());
+}
