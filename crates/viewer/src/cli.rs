@@ -335,7 +335,7 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// Loads `builtin` or a glTF file.
+/// Loads `builtin` or a glTF file; a scene with nothing to draw is refused.
 pub fn load_scene(name: &str) -> Result<Scene> {
     if name == "builtin" {
         return Ok(builtin::scene());
@@ -345,7 +345,11 @@ pub fn load_scene(name: &str) -> Result<Scene> {
     if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
         bail!("{name}: the scene must be a .gltf or .glb file, or `builtin`");
     }
-    gltf_io::load(path)
+    let scene = gltf_io::load(path)?;
+    if scene.triangle_count() == 0 {
+        bail!("{name}: the scene has no triangles to draw ({})", scene.summary());
+    }
+    Ok(scene)
 }
 
 /// The parameters for a scene: defaults, the scene's radius unless a preset or `--set` gives one, then the

@@ -87,17 +87,45 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                     continue;
                 }
             }
+            for (semantic, name) in [(gltf::Semantic::Positions, "POSITION"), (gltf::Semantic::Normals, "NORMAL")] {
+                if let Some(a) = prim.get(&semantic) {
+                    if a.dimensions() != gltf::accessor::Dimensions::Vec3 || a.data_type() != gltf::accessor::DataType::F32 {
+                        bail!("{label}: {name} must be VEC3 of float, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
+                    }
+                }
+            }
+            if let Some(a) = prim.indices() {
+                if a.dimensions() != gltf::accessor::Dimensions::Scalar || a.data_type() == gltf::accessor::DataType::F32 || a.data_type() == gltf::accessor::DataType::I8 || a.data_type() == gltf::accessor::DataType::I16 {
+                    bail!("{label}: indices must be SCALAR of unsigned integers, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
+                }
+            }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
             let positions: Vec<[f32; 3]> =
                 reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
+            let expected = prim.get(&gltf::Semantic::Positions).map(|a| a.count()).unwrap_or(0);
+            if positions.len() != expected {
+                bail!("{label}: POSITION claims {expected} vertices but its buffer view holds {}", positions.len());
+            }
             let raw_indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
             };
+            if let Some(accessor) = prim.indices() {
+                if raw_indices.len() != accessor.count() {
+                    bail!("{label}: the index accessor claims {} indices but its buffer view holds {}", accessor.count(), raw_indices.len());
+                }
+            }
             if let Some(bad) = raw_indices.iter().find(|i| **i as usize >= positions.len()) {
                 bail!("{label}: index {bad} is out of range for {} vertices", positions.len());
             }
-            let indices = triangulate(prim.mode(), &raw_indices);
+            let mut indices = triangulate(prim.mode(), &raw_indices);
+            // Triangles with a NaN or infinite corner cannot be drawn or traced: drop them, and say so.
+            if positions.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
+                let before = indices.len() / 3;
+                let finite = |i: u32| positions[i as usize].iter().all(|c| c.is_finite());
+                indices = indices.chunks_exact(3).filter(|t| t.iter().all(|i| finite(*i))).flatten().copied().collect();
+                *skipped.entry("triangles with non-finite positions (dropped)".into()).or_default() += before - indices.len() / 3;
+            }
             let normals = match reader.read_normals() {
                 Some(n) => {
                     let n: Vec<[f32; 3]> = n.collect();

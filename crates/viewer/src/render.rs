@@ -705,8 +705,10 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &self.pipes.camera_bind_group, &[]);
-            pass.set_vertex_buffer(0, scene.vertices.slice(..));
-            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            if !scene.draws.is_empty() {
+                pass.set_vertex_buffer(0, scene.vertices.slice(..));
+                pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            }
             // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
             // bounds lie outside the view are not drawn.
             let frustum = Frustum::from_clip(clip_from_world);

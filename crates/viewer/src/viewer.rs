@@ -188,9 +188,6 @@ impl Viewer {
     /// Loads a scene; on failure the current one stays.
     pub fn open_scene(&mut self, source: &str) -> Result<String> {
         let scene = load_scene(source)?;
-        if scene.triangle_count() == 0 {
-            bail!("{source}: the scene has no triangles");
-        }
         self.gpu_scene = GpuScene::new(&self.renderer, &scene);
         // The scene's lengths replace the old scene's; the other settings stay.
         let d = scene.default_params();

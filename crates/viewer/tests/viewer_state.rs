@@ -133,3 +133,27 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     assert!(v.finished_reference().unwrap().1);
     assert!(v.reference_error().unwrap().is_none());
 }
+
+#[test]
+fn failed_writes_report_the_error_and_leave_existing_files_intact() {
+    let dir = tempdir("writes");
+    let existing = dir.join("keep.toml");
+    std::fs::write(&existing, "radius = 0.3\n").unwrap();
+    // A folder that cannot be created (its parent is a file).
+    let blocked = existing.join("sub").join("p.toml");
+    let err = format!("{:#}", ao_viewer::output::write_atomic(&blocked, b"x").unwrap_err());
+    assert!(err.contains("keep.toml"), "{err}");
+    // A target that cannot be replaced (it is a folder): the write fails, nothing is left behind.
+    let folder = dir.join("taken.toml");
+    std::fs::create_dir_all(&folder).unwrap();
+    assert!(ao_viewer::output::write_atomic(&folder, b"radius = 1.0\n").is_err());
+    assert!(folder.is_dir());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+    assert_eq!(std::fs::read_to_string(&existing).unwrap(), "radius = 0.3\n");
+    // The viewer reports a failed preset save and keeps its settings.
+    let Some(v) = viewer() else { return };
+    let before = v.params;
+    assert!(v.save_preset(&blocked).is_err());
+    assert_eq!(v.params, before);
+}
