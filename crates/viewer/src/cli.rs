@@ -63,6 +63,9 @@ pub enum Command {
     /// The speed/accuracy trade over samples, filter width, shader LOD and resolution scale, against both
     /// ray-traced references: trade.csv, trade.md and trade.png in --out.
     Sweep(crate::sweep::SweepArgs),
+    /// Under a time budget, fit samples, filter width, sigma, contrast and radius to a ray-traced reference of
+    /// the view; print the best parameters and optionally save them as a preset.
+    Fit(crate::fit::FitArgs),
     /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
     /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
     Compare(CompareArgs),
@@ -184,6 +187,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         Some(Command::Compare(args)) => Ok(compare(&args)),
         Some(Command::Truth(args)) => truth(&args).context("truth").map(|_| 0),
         Some(Command::Sweep(args)) => crate::sweep::run(&args).context("sweep").map(|_| 0),
+        Some(Command::Fit(args)) => crate::fit::run(&args).context("fit").map(|_| 0),
         None => crate::app::run(cli.open).map(|_| 0),
     }
 }

@@ -8,6 +8,7 @@ pub mod camera;
 pub mod cli;
 pub mod compare;
 pub mod environment;
+pub mod fit;
 pub mod gltf_io;
 pub mod output;
 pub mod recipe;

@@ -286,3 +286,23 @@ fn sweep_writes_the_trade_table_and_plot() {
     let plot = image::open(dir.join("trade.png")).unwrap();
     assert_eq!((plot.width(), plot.height()), (1000, 650));
 }
+
+#[test]
+fn fit_finds_settings_no_worse_than_the_start_within_the_budget() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("fit");
+    let preset = dir.join("fitted.toml");
+    let json = json_line(&ao_viewer(&["fit", "--budget-ms", "1000", "--size", "64x36", "--spp", "8", "--save-preset", preset.to_str().unwrap()]));
+    let (start, best) = (json["start"]["rmse"].as_f64().unwrap(), json["best"]["rmse"].as_f64().unwrap());
+    assert!(best <= start, "fit made it worse: {best} > {start}");
+    assert!(json["best"]["ms"].as_f64().unwrap() <= 1000.0);
+    // The saved preset is a valid one.
+    let text = std::fs::read_to_string(&preset).unwrap();
+    ao_core::AoParams::from_toml(&text).unwrap();
+    // An impossible budget is refused with a message.
+    let out = ao_viewer(&["fit", "--budget-ms", "0", "--size", "64x36", "--spp", "4"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(error_line(&out).contains("budget"));
+}

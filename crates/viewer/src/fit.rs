@@ -1,0 +1,150 @@
+//! Fit to reference: under a time budget for the AO passes, the settings (samples, filter width, σ, k,
+//! radius) whose filtered AO is closest (RMSE over pixels with geometry) to a ray-traced reference of the
+//! view. The reference is traced once, with the starting parameters, and then held fixed: the fit tunes the
+//! estimator to match that image. Samples and filter width are tried on a grid and kept when their median
+//! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use ao_core::AoParams;
+
+use crate::cli::{headless, Headless, SceneArgs, TruthKind};
+use crate::compare::{compare, FloatImage};
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::truth as t;
+
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Largest median time of the AO passes, ms.
+    #[arg(long)]
+    pub budget_ms: f64,
+    #[arg(long, value_enum, default_value = "ao")]
+    pub kind: TruthKind,
+    #[arg(long, default_value = "320x180", value_parser = crate::cli::parse_size)]
+    pub size: (u32, u32),
+    /// Rays per pixel of the reference.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Write the best parameters as a preset here.
+    #[arg(long, value_name = "FILE.toml")]
+    pub save_preset: Option<PathBuf>,
+}
+
+struct Fitter<'a> {
+    renderer: &'a mut Renderer,
+    scene: &'a GpuScene,
+    camera: &'a crate::camera::Camera,
+    targets: &'a FrameTargets,
+    reference: &'a FloatImage,
+    mask: &'a [bool],
+    renders: usize,
+}
+
+impl Fitter<'_> {
+    fn rmse(&mut self, params: &AoParams) -> Result<f64> {
+        self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
+        self.renders += 1;
+        let ao = t::read_ao(self.renderer, self.targets, params, true)?;
+        let image = FloatImage { width: self.targets.width, height: self.targets.height, channels: 1, data: ao };
+        Ok(compare(self.reference, &image, Some(self.mask))?.rmse)
+    }
+
+    fn ms(&mut self, params: &AoParams) -> Result<f64> {
+        let mut times = Vec::new();
+        for frame in 0..5 {
+            let passes = self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
+            if frame >= 2 {
+                times.push(passes.iter().filter(|(k, _)| k.starts_with("ao_")).map(|(_, v)| v).sum::<f64>());
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        Ok(times[times.len() / 2])
+    }
+
+    /// Coordinate search over σ, k and r in log space, from `start`.
+    fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
+        let mut best = start;
+        let mut best_err = self.rmse(&best)?;
+        let mut step = 2.0f32;
+        for _ in 0..4 {
+            for field in 0..3 {
+                for factor in [step, 1.0 / step] {
+                    let mut p = best;
+                    match field {
+                        0 => p.sigma = (p.sigma * factor).clamp(0.0, 100.0),
+                        1 => p.contrast = (p.contrast * factor).clamp(0.05, 20.0),
+                        _ => p.radius = (p.radius * factor).clamp(1e-5, 1e5),
+                    }
+                    if p.validate().is_err() {
+                        continue;
+                    }
+                    let err = self.rmse(&p)?;
+                    if err < best_err {
+                        (best, best_err) = (p, err);
+                    }
+                }
+            }
+            step = step.sqrt();
+        }
+        Ok((best, best_err))
+    }
+}
+
+pub fn run(args: &FitArgs) -> Result<()> {
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene, args.size)?;
+    let (w, h) = args.size;
+    let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
+    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &targets, Present::None)?;
+    let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let kind = match args.kind {
+        TruthKind::Obscurance => ao_truth::Kind::Obscurance,
+        TruthKind::Ao => ao_truth::Kind::Ao,
+    };
+    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
+    let reference = FloatImage { width: w, height: h, channels: 1, data: traced.values.iter().map(|v| *v as f32).collect() };
+    let mut fitter = Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+
+    let start_err = fitter.rmse(&job.params)?;
+    let start_ms = fitter.ms(&job.params)?;
+    let mut best: Option<(AoParams, f64, f64)> = None;
+    let mut tried = Vec::new();
+    for samples_n in [4u32, 8, 12, 16, 24, 32] {
+        for filter_width in [1u32, 5, 9, 13] {
+            let p = AoParams { samples: samples_n, filter_width, ..job.params };
+            let ms = fitter.ms(&p)?;
+            if ms > args.budget_ms {
+                continue;
+            }
+            eprint!("\rfit: tuning s={samples_n} filter={filter_width} ({ms:.1} ms)      ");
+            let (tuned, err) = fitter.tune(p)?;
+            tried.push(serde_json::json!({"samples": samples_n, "filter_width": filter_width, "ms": ms, "rmse": err}));
+            if best.as_ref().is_none_or(|b| err < b.1) {
+                best = Some((tuned, err, ms));
+            }
+        }
+    }
+    eprintln!();
+    let Some((params, err, ms)) = best else {
+        bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);
+    };
+    if let Some(path) = &args.save_preset {
+        crate::output::write_atomic(path, params.to_toml().as_bytes())?;
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "adapter": adapter, "scene": job.scene.name, "size": [w, h], "budget_ms": args.budget_ms,
+            "kind": format!("{kind:?}").to_lowercase(), "reference_spp": traced.spp,
+            "start": {"params": crate::cli::params_json(&job.params), "rmse": start_err, "ms": start_ms},
+            "best": {"params": crate::cli::params_json(&params), "rmse": err, "ms": ms},
+            "tried": tried, "renders": fitter.renders,
+            "preset": args.save_preset.as_ref().map(|p| p.display().to_string()),
+        })
+    );
+    Ok(())
+}
