@@ -164,6 +164,14 @@ impl Running {
                 }
             }
         }
+        // The Measure panel's sweep: one setting per frame keeps the window responsive.
+        if self.viewer.measure.as_ref().is_some_and(|m| !m.done()) {
+            if let Err(e) = self.viewer.measure_step() {
+                self.viewer.measure = None;
+                self.viewer.report(Err(e));
+            }
+            self.window.request_redraw();
+        }
         match self.viewer.render() {
             Ok(()) => self.last_error = None,
             Err(e) => {

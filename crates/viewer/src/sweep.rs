@@ -65,13 +65,26 @@ pub fn mark_pareto(rows: &mut [Row]) {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// (resolution scale, samples, filter width, LOD) for every configuration of the sweep.
+pub fn configurations() -> Vec<(f32, u32, u32, bool)> {
+    [1.0f32, 0.5]
+        .into_iter()
+        .flat_map(|scale| [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |s| [1u32, 5, 9, 13].into_iter().flat_map(move |f| [false, true].map(|lod| (scale, s, f, lod)))))
+        .collect()
+}
+
+/// The AO passes' share of a frame's pass times, ms.
+pub fn ao_ms(passes: &crate::render::PassTimes) -> f64 {
+    passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum()
+}
+
+pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// Nearest upsampling of a `w` x `h` image to `full_w` x `full_h`.
-fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec<f32> {
+pub fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec<f32> {
     (0..full_h)
         .flat_map(|y| (0..full_w).map(move |x| (x, y)))
         .map(|(x, y)| values[((y * h / full_h) * w + x * w / full_w) as usize])
@@ -99,10 +112,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         .collect();
 
     let mut rows = Vec::new();
-    let configs: Vec<(f32, u32, u32, bool)> = [1.0f32, 0.5]
-        .into_iter()
-        .flat_map(|scale| [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |s| [1u32, 5, 9, 13].into_iter().flat_map(move |f| [false, true].map(|lod| (scale, s, f, lod)))))
-        .collect();
+    let configs = configurations();
     let spec = ViewSpec::single(View::Ao);
     for (k, (scale, samples_n, filter_width, lod)) in configs.iter().copied().enumerate() {
         eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
@@ -113,7 +123,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         for frame in 0..args.frames + 2 {
             let passes = renderer.render(&gpu_scene, &job.camera, &params, &spec, &targets, Present::None)?;
             if frame >= 2 {
-                times.push(passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum());
+                times.push(ao_ms(&passes));
             }
         }
         let ao = t::read_ao(&renderer, &targets, &params, true)?;

@@ -104,6 +104,68 @@ fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiStat
     }
 }
 
+/// The Measure panel: the sweep against the reference, one setting per frame, drawn as AO time against
+/// RMSE with the Pareto front; the live setting is ringed; clicking a point applies it.
+fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
+    ui.heading("Measure");
+    let ready = matches!(viewer.finished_reference(), Some((_, false)));
+    let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
+    if ui.add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy")).on_hover_text("112 settings against the reference; needs a current reference").clicked() {
+        let result = viewer.start_measure();
+        viewer.report(result);
+    }
+    if !ready && viewer.measure.is_none() {
+        ui.label("Trace a reference for this view first.");
+    }
+    let Some(m) = &viewer.measure else { return };
+    if !m.done() {
+        ui.add(egui::ProgressBar::new(m.next as f32 / m.total() as f32).text(format!("{}/{} settings", m.next, m.total())));
+    }
+    let rows = m.rows.clone();
+    if rows.is_empty() {
+        return;
+    }
+    let (rect, response) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(320.0), 200.0), egui::Sense::click());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, Color32::from_gray(24));
+    let max_ms = rows.iter().map(|r| r.4).fold(1e-3, f64::max) * 1.05;
+    let max_err = rows.iter().map(|r| r.5).fold(1e-3, f64::max) * 1.05;
+    let plot = rect.shrink2(egui::vec2(28.0, 16.0));
+    let to_screen = |ms: f64, err: f64| egui::pos2(plot.left() + (ms / max_ms) as f32 * plot.width(), plot.bottom() - (err / max_err) as f32 * plot.height());
+    painter.line_segment([plot.left_bottom(), plot.right_bottom()], egui::Stroke::new(1.0, Color32::GRAY));
+    painter.line_segment([plot.left_bottom(), plot.left_top()], egui::Stroke::new(1.0, Color32::GRAY));
+    painter.text(plot.right_bottom() + egui::vec2(0.0, 2.0), egui::Align2::RIGHT_TOP, format!("AO ms (max {max_ms:.1})"), egui::FontId::proportional(10.0), Color32::GRAY);
+    painter.text(plot.left_top() - egui::vec2(2.0, 14.0), egui::Align2::LEFT_TOP, format!("RMSE (max {max_err:.3})"), egui::FontId::proportional(10.0), Color32::GRAY);
+    let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| !rows.iter().any(|o| (o.4 <= r.4 && o.5 < r.5) || (o.4 < r.4 && o.5 <= r.5))).map(|r| (r.4, r.5)).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    painter.add(egui::Shape::line(front.iter().map(|(x, y)| to_screen(*x, *y)).collect(), egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 40))));
+    let live = (viewer.render_scale, viewer.params.samples, viewer.params.filter_width, viewer.params.lod);
+    let mut nearest: Option<(usize, f32)> = None;
+    let pointer = response.hover_pos();
+    for (i, r) in rows.iter().enumerate() {
+        let p = to_screen(r.4, r.5);
+        let colour = if r.0 < 1.0 { Color32::from_rgb(240, 140, 60) } else { Color32::from_rgb(90, 150, 240) };
+        painter.circle_filled(p, 2.5, colour);
+        if (r.0, r.1, r.2, r.3) == live {
+            painter.circle_stroke(p, 6.0, egui::Stroke::new(1.5, Color32::WHITE));
+        }
+        if let Some(ptr) = pointer {
+            let d = p.distance(ptr);
+            if d < 8.0 && nearest.is_none_or(|(_, best)| d < best) {
+                nearest = Some((i, d));
+            }
+        }
+    }
+    if let Some((i, _)) = nearest {
+        let r = rows[i];
+        response.clone().on_hover_text(format!("scale {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4}\nclick to apply", r.0, r.1, r.2, if r.3 { "on" } else { "off" }, r.4, r.5));
+        if response.clicked() {
+            viewer.apply_measured(i);
+        }
+    }
+    ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
+}
+
 /// Uploads the reference or its error map when it changed and returns its texture.
 fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState) -> Option<egui::TextureId> {
     let job = viewer.reference.as_ref()?;
@@ -291,6 +353,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         compare_controls(ui, viewer, &mut actions);
         ui.separator();
         reference_controls(ui, viewer, state);
+        measure_controls(ui, viewer);
         ui.separator();
 
         ui.heading("Lighting");

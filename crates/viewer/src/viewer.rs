@@ -66,6 +66,28 @@ pub struct ReferenceJob {
     pub generation: u64,
 }
 
+/// The speed/accuracy sweep of the Measure panel, one configuration per UI frame, against the finished
+/// reference.
+pub struct Measure {
+    configs: Vec<(f32, u32, u32, bool)>,
+    pub next: usize,
+    /// (scale, samples, filter width, LOD, AO ms, RMSE) per measured configuration.
+    pub rows: Vec<(f32, u32, u32, bool, f64, f64)>,
+    reference: Vec<f32>,
+    mask: Vec<bool>,
+    width: u32,
+    height: u32,
+}
+
+impl Measure {
+    pub fn total(&self) -> usize {
+        self.configs.len()
+    }
+    pub fn done(&self) -> bool {
+        self.next >= self.configs.len()
+    }
+}
+
 /// What the 3-D view shows instead of the live image, from the reference.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ReferenceView {
@@ -119,6 +141,7 @@ pub struct Viewer {
     pub reference_view: ReferenceView,
     /// Counts rendered frames, so views derived from the live image know when to update.
     pub frame_generation: u64,
+    pub measure: Option<Measure>,
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -166,6 +189,7 @@ impl Viewer {
             reference: None,
             reference_view: ReferenceView::Off,
             frame_generation: 0,
+            measure: None,
             scene: job.scene,
         })
     }
@@ -534,5 +558,60 @@ impl Viewer {
         let b = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
         let metrics = crate::compare::compare(&a, &b, Some(&job.mask))?;
         Ok(Some((metrics, crate::compare::heatmap(&a, &b, true, 2.0)?)))
+    }
+}
+
+impl Viewer {
+    /// Starts measuring every sweep configuration against the finished, current reference.
+    pub fn start_measure(&mut self) -> Result<String> {
+        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
+            bail!("trace a reference for this view first (Reference section); the sweep measures against it");
+        };
+        self.measure = Some(Measure {
+            configs: crate::sweep::configurations(),
+            next: 0,
+            rows: Vec::new(),
+            reference: reference.values.iter().map(|v| *v as f32).collect(),
+            mask: job.mask.clone(),
+            width: job.width,
+            height: job.height,
+        });
+        Ok("measuring 112 settings against the reference".into())
+    }
+
+    /// Measures the next configuration (a few frames into separate targets, so the live view is untouched).
+    pub fn measure_step(&mut self) -> Result<()> {
+        let Some(m) = self.measure.as_mut() else { return Ok(()) };
+        let Some(&(scale, samples, filter_width, lod)) = m.configs.get(m.next) else { return Ok(()) };
+        m.next += 1;
+        let params = AoParams { samples, filter_width, lod, ..self.params };
+        let (w, h) = (m.width, m.height);
+        let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
+        let targets = FrameTargets::new(&self.renderer.ctx.device, sw, sh, params.guard_band_px);
+        let camera = self.controller.camera();
+        let mut times = Vec::new();
+        for frame in 0..4 {
+            let passes = self.renderer.render(&self.gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
+            if frame >= 1 {
+                times.push(crate::sweep::ao_ms(&passes));
+            }
+        }
+        let ao = crate::truth::read_ao(&self.renderer, &targets, &params, true)?;
+        let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
+        let reference = crate::compare::FloatImage { width: w, height: h, channels: 1, data: m.reference.clone() };
+        let rmse = crate::compare::compare(&reference, &shown, Some(&m.mask))?.rmse;
+        m.rows.push((scale, samples, filter_width, lod, crate::sweep::median(times), rmse));
+        Ok(())
+    }
+
+    /// Applies a measured configuration to the live view.
+    pub fn apply_measured(&mut self, row: usize) {
+        if let Some(&(scale, samples, filter_width, lod, _, _)) = self.measure.as_ref().and_then(|m| m.rows.get(row)) {
+            self.params.samples = samples;
+            self.params.filter_width = filter_width;
+            self.params.lod = lod;
+            self.render_scale = scale;
+            self.dirty = true;
+        }
     }
 }

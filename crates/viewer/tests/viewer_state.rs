@@ -157,3 +157,29 @@ fn failed_writes_report_the_error_and_leave_existing_files_intact() {
     assert!(v.save_preset(&blocked).is_err());
     assert_eq!(v.params, before);
 }
+
+#[test]
+fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
+    let Some(mut v) = viewer() else { return };
+    assert!(v.start_measure().is_err(), "measuring needs a reference first");
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.start_measure().unwrap();
+    let mut steps = 0;
+    while !v.measure.as_ref().unwrap().done() {
+        v.measure_step().unwrap();
+        steps += 1;
+    }
+    let rows = v.measure.as_ref().unwrap().rows.clone();
+    assert_eq!((steps, rows.len()), (112, 112));
+    assert!(rows.iter().all(|r| r.4.is_finite() && r.5 > 0.0 && r.5 < 1.0), "{rows:?}");
+    // Zero samples is the cheapest and, against AO, not the closest.
+    let zero = rows.iter().filter(|r| r.1 == 0).map(|r| r.5).fold(f64::INFINITY, f64::min);
+    let best = rows.iter().map(|r| r.5).fold(f64::INFINITY, f64::min);
+    assert!(best < zero);
+    let pick = rows.iter().position(|r| r.0 == 0.5 && r.1 == 8 && r.2 == 5 && !r.3).unwrap();
+    v.apply_measured(pick);
+    assert_eq!((v.params.samples, v.params.filter_width, v.params.lod, v.render_scale), (8, 5, false, 0.5));
+}
