@@ -172,6 +172,13 @@ impl Running {
             }
             self.window.request_redraw();
         }
+        if self.viewer.fit.as_ref().is_some_and(|f| f.next < f.total) {
+            if let Err(e) = self.viewer.fit_step() {
+                self.viewer.fit = None;
+                self.viewer.report(Err(e));
+            }
+            self.window.request_redraw();
+        }
         match self.viewer.render() {
             Ok(()) => self.last_error = None,
             Err(e) => {

@@ -33,18 +33,41 @@ pub struct FitArgs {
     pub save_preset: Option<PathBuf>,
 }
 
-struct Fitter<'a> {
-    renderer: &'a mut Renderer,
-    scene: &'a GpuScene,
-    camera: &'a crate::camera::Camera,
-    targets: &'a FrameTargets,
-    reference: &'a FloatImage,
-    mask: &'a [bool],
-    renders: usize,
+/// Renders candidate settings and scores them against a fixed reference.
+pub struct Fitter<'a> {
+    pub renderer: &'a mut Renderer,
+    pub scene: &'a GpuScene,
+    pub camera: &'a crate::camera::Camera,
+    pub targets: &'a FrameTargets,
+    pub reference: &'a FloatImage,
+    pub mask: &'a [bool],
+    pub renders: usize,
 }
 
+/// The (samples, filter width) grid the fit tries.
+pub fn grid() -> Vec<(u32, u32)> {
+    [4u32, 8, 12, 16, 24, 32].into_iter().flat_map(|s| [1u32, 5, 9, 13].map(|f| (s, f))).collect()
+}
+
+/// The best of a fit so far: parameters, RMSE, AO ms.
+pub type Best = Option<(AoParams, f64, f64)>;
+
 impl Fitter<'_> {
-    fn rmse(&mut self, params: &AoParams) -> Result<f64> {
+    /// Tries one grid point: measured against the budget, tuned when it fits; keeps it in `best` if closer.
+    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<(f64, f64)>> {
+        let p = AoParams { samples, filter_width, ..*base };
+        let ms = self.ms(&p)?;
+        if ms > budget_ms {
+            return Ok(None);
+        }
+        let (tuned, err) = self.tune(p)?;
+        if best.as_ref().is_none_or(|b| err < b.1) {
+            *best = Some((tuned, err, ms));
+        }
+        Ok(Some((ms, err)))
+    }
+
+    pub fn rmse(&mut self, params: &AoParams) -> Result<f64> {
         self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
         self.renders += 1;
         let ao = t::read_ao(self.renderer, self.targets, params, true)?;
@@ -52,7 +75,7 @@ impl Fitter<'_> {
         Ok(compare(self.reference, &image, Some(self.mask))?.rmse)
     }
 
-    fn ms(&mut self, params: &AoParams) -> Result<f64> {
+    pub fn ms(&mut self, params: &AoParams) -> Result<f64> {
         let mut times = Vec::new();
         for frame in 0..5 {
             let passes = self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
@@ -65,7 +88,7 @@ impl Fitter<'_> {
     }
 
     /// Coordinate search over σ, k and r in log space, from `start`.
-    fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
+    pub fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
         let mut best = start;
         let mut best_err = self.rmse(&best)?;
         let mut step = 2.0f32;
@@ -111,21 +134,13 @@ pub fn run(args: &FitArgs) -> Result<()> {
 
     let start_err = fitter.rmse(&job.params)?;
     let start_ms = fitter.ms(&job.params)?;
-    let mut best: Option<(AoParams, f64, f64)> = None;
+    let mut best: Best = None;
     let mut tried = Vec::new();
-    for samples_n in [4u32, 8, 12, 16, 24, 32] {
-        for filter_width in [1u32, 5, 9, 13] {
-            let p = AoParams { samples: samples_n, filter_width, ..job.params };
-            let ms = fitter.ms(&p)?;
-            if ms > args.budget_ms {
-                continue;
-            }
-            eprint!("\rfit: tuning s={samples_n} filter={filter_width} ({ms:.1} ms)      ");
-            let (tuned, err) = fitter.tune(p)?;
-            tried.push(serde_json::json!({"samples": samples_n, "filter_width": filter_width, "ms": ms, "rmse": err}));
-            if best.as_ref().is_none_or(|b| err < b.1) {
-                best = Some((tuned, err, ms));
-            }
+    let points = grid();
+    for (k, point) in points.iter().enumerate() {
+        eprint!("\rfit: {}/{} grid points", k + 1, points.len());
+        if let Some((ms, err)) = fitter.try_point(&job.params, *point, args.budget_ms, &mut best)? {
+            tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err}));
         }
     }
     eprintln!();

@@ -37,6 +37,7 @@ pub struct UiState {
     reference_metrics: Option<crate::compare::Metrics>,
     pub reference_kind_ao: bool,
     pub reference_spp: u32,
+    pub fit_budget_ms: f64,
 }
 
 impl Default for UiState {
@@ -52,6 +53,7 @@ impl Default for UiState {
             reference_metrics: None,
             reference_kind_ao: false,
             reference_spp: 128,
+            fit_budget_ms: 30.0,
         }
     }
 }
@@ -164,6 +166,51 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         }
     }
     ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
+}
+
+/// Fit to reference: under a time budget, the samples, filter width, σ, k and r closest to the reference,
+/// shown next to the current settings.
+fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
+    let ready = matches!(viewer.finished_reference(), Some((_, false)));
+    let running = viewer.fit.as_ref().is_some_and(|f| f.next < f.total);
+    ui.horizontal(|ui| {
+        ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)"));
+        if ui.add_enabled(ready && !running, egui::Button::new("Fit to reference")).clicked() {
+            let result = viewer.start_fit(state.fit_budget_ms);
+            viewer.report(result);
+        }
+    });
+    let Some(fit) = &viewer.fit else { return };
+    if fit.next < fit.total {
+        ui.add(egui::ProgressBar::new(fit.next as f32 / fit.total as f32).text(format!("{}/{} grid points", fit.next, fit.total)));
+    }
+    let (start, best, finished) = (fit.start, fit.best, fit.next >= fit.total);
+    egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
+        ui.strong("");
+        ui.strong("current");
+        ui.strong("fitted");
+        ui.end_row();
+        let row = |ui: &mut egui::Ui, name: &str, a: String, b: String| {
+            ui.label(name);
+            ui.label(a);
+            ui.label(b);
+            ui.end_row();
+        };
+        let b = |f: &dyn Fn(&(AoParams, f64, f64)) -> String| best.as_ref().map(f).unwrap_or_else(|| "-".into());
+        row(ui, "RMSE", format!("{:.4}", start.1), b(&|x| format!("{:.4}", x.1)));
+        row(ui, "AO ms", format!("{:.1}", start.2), b(&|x| format!("{:.1}", x.2)));
+        row(ui, "samples", start.0.samples.to_string(), b(&|x| x.0.samples.to_string()));
+        row(ui, "filter width", start.0.filter_width.to_string(), b(&|x| x.0.filter_width.to_string()));
+        row(ui, "σ", format!("{:.3}", start.0.sigma), b(&|x| format!("{:.3}", x.0.sigma)));
+        row(ui, "k", format!("{:.3}", start.0.contrast), b(&|x| format!("{:.3}", x.0.contrast)));
+        row(ui, "radius", format!("{:.4}", start.0.radius), b(&|x| format!("{:.4}", x.0.radius)));
+    });
+    if best.is_some() && ui.button("Apply the fitted settings").clicked() {
+        viewer.apply_fit();
+    }
+    if finished && best.is_none() {
+        ui.colored_label(Color32::from_rgb(230, 120, 60), "no setting fits the budget");
+    }
 }
 
 /// Uploads the reference or its error map when it changed and returns its texture.
@@ -354,6 +401,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         ui.separator();
         reference_controls(ui, viewer, state);
         measure_controls(ui, viewer);
+        fit_controls(ui, viewer, state);
         ui.separator();
 
         ui.heading("Lighting");

@@ -142,6 +142,18 @@ pub struct Viewer {
     /// Counts rendered frames, so views derived from the live image know when to update.
     pub frame_generation: u64,
     pub measure: Option<Measure>,
+    pub fit: Option<FitState>,
+}
+
+/// Fit to reference in the viewer: one grid point per frame.
+pub struct FitState {
+    pub budget_ms: f64,
+    pub next: usize,
+    pub total: usize,
+    pub start: (AoParams, f64, f64),
+    pub best: crate::fit::Best,
+    reference: crate::compare::FloatImage,
+    mask: Vec<bool>,
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -190,6 +202,7 @@ impl Viewer {
             reference_view: ReferenceView::Off,
             frame_generation: 0,
             measure: None,
+            fit: None,
             scene: job.scene,
         })
     }
@@ -611,6 +624,43 @@ impl Viewer {
             self.params.filter_width = filter_width;
             self.params.lod = lod;
             self.render_scale = scale;
+            self.dirty = true;
+        }
+    }
+}
+
+impl Viewer {
+    /// Starts a fit of the current settings to the finished, current reference under `budget_ms`.
+    pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
+        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
+            bail!("trace a reference for this view first (Reference section); the fit matches it");
+        };
+        let reference = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
+        let mask = job.mask.clone();
+        let targets = FrameTargets::new(&self.renderer.ctx.device, job.width, job.height, self.params.guard_band_px);
+        let camera = self.controller.camera();
+        let mut fitter = crate::fit::Fitter { renderer: &mut self.renderer, scene: &self.gpu_scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+        let start = (self.params, fitter.rmse(&self.params)?, fitter.ms(&self.params)?);
+        self.fit = Some(FitState { budget_ms, next: 0, total: crate::fit::grid().len(), start, best: None, reference, mask });
+        Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
+    }
+
+    /// Tries the next grid point of the fit.
+    pub fn fit_step(&mut self) -> Result<()> {
+        let Some(fit) = self.fit.as_mut() else { return Ok(()) };
+        let Some(point) = crate::fit::grid().get(fit.next).copied() else { return Ok(()) };
+        fit.next += 1;
+        let targets = FrameTargets::new(&self.renderer.ctx.device, fit.reference.width, fit.reference.height, self.params.guard_band_px);
+        let camera = self.controller.camera();
+        let mut fitter = crate::fit::Fitter { renderer: &mut self.renderer, scene: &self.gpu_scene, camera: &camera, targets: &targets, reference: &fit.reference, mask: &fit.mask, renders: 0 };
+        fitter.try_point(&fit.start.0, point, fit.budget_ms, &mut fit.best)?;
+        Ok(())
+    }
+
+    /// Applies the fit's best parameters.
+    pub fn apply_fit(&mut self) {
+        if let Some((params, _, _)) = self.fit.as_ref().and_then(|f| f.best) {
+            self.params = params;
             self.dirty = true;
         }
     }

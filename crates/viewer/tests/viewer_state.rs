@@ -183,3 +183,22 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     v.apply_measured(pick);
     assert_eq!((v.params.samples, v.params.filter_width, v.params.lod, v.render_scale), (8, 5, false, 0.5));
 }
+
+#[test]
+fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
+    let Some(mut v) = viewer() else { return };
+    assert!(v.start_fit(100.0).is_err(), "fitting needs a reference first");
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.start_fit(1000.0).unwrap();
+    while v.fit.as_ref().is_some_and(|f| f.next < f.total) {
+        v.fit_step().unwrap();
+    }
+    let fit = v.fit.as_ref().unwrap();
+    let (params, rmse, _) = fit.best.expect("a generous budget fits something");
+    assert!(rmse <= fit.start.1, "{rmse} > {}", fit.start.1);
+    v.apply_fit();
+    assert_eq!(v.params, params);
+}
