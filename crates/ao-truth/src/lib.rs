@@ -20,6 +20,7 @@ use std::time::{Duration, Instant};
 use glam34::Vec3A;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
+use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
@@ -61,8 +62,8 @@ pub struct Sample {
 /// The triangles of a scene in world space, in a BVH.
 pub struct Tracer {
     bvh: CwBvh,
-    /// Triangles in the BVH's primitive order.
-    triangles: Vec<Triangle>,
+    /// Triangles in the BVH's primitive order, with their edges precomputed for intersection.
+    triangles: Vec<RtTriangle>,
     /// Size of the scene, for the ray offset that avoids hitting the surface a ray starts on.
     scale: f32,
 }
@@ -84,10 +85,10 @@ impl Tracer {
         }
         let scale = if tris.is_empty() { 1.0 } else { (hi - lo).length().max(1e-12) };
         if tris.is_empty() {
-            return Self { bvh: CwBvh::default(), triangles: tris, scale };
+            return Self { bvh: CwBvh::default(), triangles: Vec::new(), scale };
         }
         let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, obvhs::BvhBuildParams::medium_build(), &mut Duration::default());
-        let triangles = bvh.primitive_indices.iter().map(|i| tris[*i as usize]).collect();
+        let triangles = bvh.primitive_indices.iter().map(|i| RtTriangle::from(&tris[*i as usize])).collect();
         Self { bvh, triangles, scale }
     }
 
