@@ -202,3 +202,4 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     v.apply_fit();
     assert_eq!(v.params, params);
 }
+
