@@ -34,10 +34,31 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
             bail!("requires the extension {ext}, which is not supported (supported: {})", SUPPORTED_REQUIRED.join(", "));
         }
     }
+    check_primitive_accessors(gltf.document.as_json())?;
     // Validation after the extension check, so an unsupported compression extension gets its own message.
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| anyhow!("invalid glTF: {e}"))?;
+    // The gltf crate's validation can still panic on files it did not expect; that is an error here too.
+    let gltf = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gltf::Gltf::from_slice(bytes)))
+        .map_err(|_| anyhow!("invalid glTF: the parser failed on this file"))?
+        .map_err(|e| anyhow!("invalid glTF: {e}"))?;
     let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone()).map_err(|e| anyhow!("cannot load its buffers: {e}"))?;
     from_document(&gltf.document, &buffers, base, name)
+}
+
+/// Every accessor a primitive names must exist. (gltf 1.4's validation indexes the POSITION accessor
+/// before checking it, and panics when it is missing; found by fuzzing.)
+fn check_primitive_accessors(root: &gltf::json::Root) -> Result<()> {
+    let count = root.accessors.len();
+    for (mi, mesh) in root.meshes.iter().enumerate() {
+        for (pi, prim) in mesh.primitives.iter().enumerate() {
+            let named = prim.attributes.values().map(|i| i.value()).chain(prim.indices.as_ref().map(|i| i.value()));
+            for index in named {
+                if index >= count {
+                    bail!("mesh {mi} primitive {pi} names accessor {index}, but the file has {count} accessors");
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Path, name: String) -> Result<Scene> {

@@ -149,3 +149,13 @@ fn strips_fans_cameras_and_skipped_primitives() {
     assert_eq!(scene.cameras[0].camera.eye, [0.0, 0.0, 5.0]);
     assert!((scene.cameras[0].camera.fov_y_deg - 0.8f32.to_degrees()).abs() < 1e-3);
 }
+
+/// Found by fuzzing the loader: a primitive naming an accessor the file does not have made the gltf crate's
+/// validation panic. Now it is an error naming the accessor.
+#[test]
+fn a_primitive_naming_a_missing_accessor_is_an_error_not_a_panic() {
+    let json = br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#;
+    let err = format!("{:#}", gltf_io::load_slice(json, std::path::Path::new("."), "missing_accessor.gltf".into()).unwrap_err());
+    assert!(err.contains("accessor 0") && err.contains("0 accessors"), "{err}");
+}
