@@ -28,7 +28,16 @@ pub fn load(path: &Path) -> Result<Scene> {
 
 /// Loads glTF from memory; external files are looked up under `base`.
 pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
-    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+    // A GLB header shorter than itself makes gltf 1.4 subtract past zero (found by fuzzing).
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize).unwrap_or(0);
+        if bytes.len() < 20 || declared < 20 || declared > bytes.len() {
+            bail!("not a readable glTF file: the GLB header declares {declared} bytes, the file has {}", bytes.len());
+        }
+    }
+    let gltf = std::panic::catch_unwind(|| gltf::Gltf::from_slice_without_validation(bytes))
+        .map_err(|_| anyhow!("not a readable glTF file: the parser failed on it"))?
+        .map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
     for ext in gltf.document.extensions_required() {
         if !SUPPORTED_REQUIRED.contains(&ext) {
             bail!("requires the extension {ext}, which is not supported (supported: {})", SUPPORTED_REQUIRED.join(", "));

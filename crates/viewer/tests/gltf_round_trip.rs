@@ -159,3 +159,14 @@ fn a_primitive_naming_a_missing_accessor_is_an_error_not_a_panic() {
     let err = format!("{:#}", gltf_io::load_slice(json, std::path::Path::new("."), "missing_accessor.gltf".into()).unwrap_err());
     assert!(err.contains("accessor 0") && err.contains("0 accessors"), "{err}");
 }
+
+/// Found by fuzzing: a GLB header declaring fewer bytes than the header itself.
+#[test]
+fn a_glb_header_shorter_than_itself_is_an_error() {
+    let mut bytes = b"glTF".to_vec();
+    bytes.extend_from_slice(&2u32.to_le_bytes());
+    bytes.extend_from_slice(&4u32.to_le_bytes());
+    bytes.extend_from_slice(&[0u8; 40]);
+    let err = format!("{:#}", gltf_io::load_slice(&bytes, std::path::Path::new("."), "short.glb".into()).unwrap_err());
+    assert!(err.contains("declares 4 bytes"), "{err}");
+}
