@@ -84,10 +84,6 @@ impl View {
     fn needs_filter(self) -> bool {
         matches!(self, View::Lit | View::Ao)
     }
-    /// Views whose pixels are radiance (tone-mapped for display).
-    pub fn is_lit(self) -> bool {
-        matches!(self, View::Lit | View::Env)
-    }
 }
 
 /// One view, or two side by side with the divider at `split` (a fraction of the width).

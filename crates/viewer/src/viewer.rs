@@ -482,14 +482,6 @@ impl Viewer {
         let depth = self.controller.distance.max(1e-9);
         (self.params.radius * focal / depth).min(self.params.max_radius_px)
     }
-
-    pub fn views_needed(&self) -> Vec<View> {
-        let mut v = vec![self.view.left];
-        if self.view.split.is_some() {
-            v.push(self.view.right);
-        }
-        v
-    }
 }
 
 /// Every recipe entry (parameters, view, lighting, environment) whose value differs, as (key, pinned, live).
