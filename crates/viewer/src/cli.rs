@@ -302,18 +302,10 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
     if output::file_kind(&args.out)? != FileKind::Png {
         bail!("{}: contact sheets are PNG files", args.out.display());
     }
-    let scene = load_scene(&args.scene.scene)?;
-    let camera = match &args.scene.camera {
-        Some(path) => Camera::load(path)?,
-        None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
-    };
-    let ctx = GpuContext::new_headless()?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    if let Some(env) = &args.scene.env {
-        renderer.set_environment(&Environment::load(env)?);
-    }
-    let gpu_scene = GpuScene::new(&renderer, &scene);
+    // The presets are resolved one per tile below; the scene, camera and environment once.
+    let shared = SceneArgs { presets: vec![], ..args.scene.clone() };
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&shared, args.size)?;
+    let (scene, camera) = (job.scene, job.camera);
     let (w, h) = args.size;
     let spec = ViewSpec::single(args.view);
     let mut tiles = Vec::new();
@@ -367,11 +359,17 @@ pub fn resolve_params(scene: &Scene, args: &SceneArgs) -> Result<AoParams> {
             params.set(&key, &value.to_string()).with_context(|| format!("preset {}", preset.display()))?;
         }
     }
-    for set in &args.sets {
+    apply_sets(&mut params, &args.sets)?;
+    Ok(params)
+}
+
+/// Applies `--set key=value` arguments in order; the first bad one is the error.
+fn apply_sets(params: &mut AoParams, sets: &[String]) -> Result<()> {
+    for set in sets {
         let (key, value) = set.split_once('=').with_context(|| format!("--set '{set}' must look like key=value"))?;
         params.set(key.trim(), value.trim()).context("--set")?;
     }
-    Ok(params)
+    Ok(())
 }
 
 /// Every AoParams field by name. The fields are f32; each float is written with the shortest decimal that
@@ -418,7 +416,11 @@ pub struct Headless {
 
 /// Loads the scene and its settings, opens the adapter, checks `size` against it and uploads the scene.
 pub fn headless(args: &SceneArgs, size: (u32, u32)) -> Result<Headless> {
-    let job = prepare(args)?;
+    headless_for(prepare(args)?, size)
+}
+
+/// `headless` for a job already resolved.
+fn headless_for(job: Job, size: (u32, u32)) -> Result<Headless> {
     let ctx = GpuContext::new_headless()?;
     check_size(&ctx, size, &job.params)?;
     let adapter = ctx.adapter_description();
@@ -444,28 +446,16 @@ fn render(args: &RenderArgs) -> Result<()> {
     let (job, spec, lighting, size) = match &args.from {
         Some(path) => {
             let recipe = Recipe::load(path)?;
-            let mut scene_args = SceneArgs { scene: recipe.scene.clone(), presets: vec![], sets: args.scene.sets.clone(), camera: None, env: recipe.environment.as_ref().map(PathBuf::from) };
-            scene_args.presets.clear();
-            let scene = load_scene(&scene_args.scene)?;
+            let scene = load_scene(&recipe.scene)?;
             let mut params = recipe.params;
-            for set in &scene_args.sets {
-                let (key, value) = set.split_once('=').with_context(|| format!("--set '{set}' must look like key=value"))?;
-                params.set(key.trim(), value.trim()).context("--set")?;
-            }
-            let environment = scene_args.env.as_deref().map(Environment::load).transpose()?;
+            apply_sets(&mut params, &args.scene.sets)?;
+            let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
             (Job { scene, params, camera: recipe.camera, environment }, recipe.view, recipe.lighting, (recipe.width, recipe.height))
         }
         None => (prepare(&args.scene)?, ViewSpec::single(args.view), Default::default(), args.size),
     };
-    let ctx = GpuContext::new_headless()?;
-    check_size(&ctx, size, &job.params)?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    if let Some(env) = &job.environment {
-        renderer.set_environment(env);
-    }
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
-    let gpu_scene = GpuScene::new(&renderer, &job.scene);
     let (w, h) = size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     let present = if kind == FileKind::Exr { Present::Linear } else { Present::Display };

@@ -386,9 +386,19 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len()}],
     });
-    let mut json_bytes = serde_json::to_vec(&doc)?;
+    crate::output::write_atomic(path, &glb_bytes(&doc, &bin)?)
+}
+
+/// A binary glTF container: the header, the JSON chunk (padded with spaces) and the BIN chunk (padded with
+/// zeros), each to four bytes.
+pub fn glb_bytes(json: &serde_json::Value, bin: &[u8]) -> Result<Vec<u8>> {
+    let mut json_bytes = serde_json::to_vec(json)?;
     while json_bytes.len() % 4 != 0 {
         json_bytes.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
     }
     let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
     let mut out = Vec::with_capacity(total);
@@ -401,5 +411,5 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
-    crate::output::write_atomic(path, &out)
+    Ok(out)
 }
