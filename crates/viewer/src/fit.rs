@@ -76,15 +76,7 @@ impl Fitter<'_> {
     }
 
     pub fn ms(&mut self, params: &AoParams) -> Result<f64> {
-        let mut times = Vec::new();
-        for frame in 0..5 {
-            let passes = self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
-            if frame >= 2 {
-                times.push(passes.iter().filter(|(k, _)| k.starts_with("ao_")).map(|(_, v)| v).sum::<f64>());
-            }
-        }
-        times.sort_by(f64::total_cmp);
-        Ok(times[times.len() / 2])
+        crate::sweep::median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, 2, 3)
     }
 
     /// Coordinate search over σ, k and r in log space, from `start`.

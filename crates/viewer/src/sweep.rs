@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use crate::cli::{headless, Headless, SceneArgs};
 use crate::compare::{compare, FloatImage};
 use crate::output;
-use crate::render::{FrameTargets, Present, View, ViewSpec};
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::truth as t;
 
 #[derive(clap::Args, Debug)]
@@ -73,6 +73,28 @@ pub fn configurations() -> Vec<(f32, u32, u32, bool)> {
         .collect()
 }
 
+/// Renders the AO view `warm_up + frames` times and returns the median time of the AO passes over the last
+/// `frames`, ms.
+#[allow(clippy::too_many_arguments)]
+pub fn median_ao_ms(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &crate::camera::Camera,
+    params: &AoParams,
+    targets: &FrameTargets,
+    warm_up: usize,
+    frames: usize,
+) -> Result<f64> {
+    let mut times = Vec::with_capacity(frames);
+    for frame in 0..warm_up + frames {
+        let passes = renderer.render(scene, camera, params, &ViewSpec::single(View::Ao), targets, Present::None)?;
+        if frame >= warm_up {
+            times.push(ao_ms(&passes));
+        }
+    }
+    Ok(median(times))
+}
+
 /// The AO passes' share of a frame's pass times, ms.
 pub fn ao_ms(passes: &crate::render::PassTimes) -> f64 {
     passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum()
@@ -113,19 +135,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
 
     let mut rows = Vec::new();
     let configs = configurations();
-    let spec = ViewSpec::single(View::Ao);
     for (k, (scale, samples_n, filter_width, lod)) in configs.iter().copied().enumerate() {
         eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
         let params = AoParams { samples: samples_n, filter_width, lod, ..job.params };
         let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
         let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
-        let mut times = Vec::new();
-        for frame in 0..args.frames + 2 {
-            let passes = renderer.render(&gpu_scene, &job.camera, &params, &spec, &targets, Present::None)?;
-            if frame >= 2 {
-                times.push(ao_ms(&passes));
-            }
-        }
+        let ms = median_ao_ms(&mut renderer, &gpu_scene, &job.camera, &params, &targets, 2, args.frames)?;
         let ao = t::read_ao(&renderer, &targets, &params, true)?;
         let shown = FloatImage { width: w, height: h, channels: 1, data: upsample(&ao, sw, sh, w, h) };
         let e_obs = compare(&refs[0], &shown, Some(&mask))?;
@@ -135,7 +150,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             samples: samples_n,
             filter_width,
             lod,
-            ms: median(times),
+            ms,
             rmse_obscurance: e_obs.rmse,
             rmse_ao: e_ao.rmse,
             mean_signed_obscurance: e_obs.mean_signed,

@@ -13,7 +13,7 @@ use crate::cli::{load_scene, resolve_params, OpenArgs};
 use crate::environment::Environment;
 use crate::output;
 use crate::recipe::Recipe;
-use crate::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
+use crate::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, ViewSpec};
 use crate::scene::Scene;
 
 /// A frozen image to compare the live view against, with the recipe that made it.
@@ -594,18 +594,12 @@ impl Viewer {
         let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
         let targets = FrameTargets::new(&self.renderer.ctx.device, sw, sh, params.guard_band_px);
         let camera = self.controller.camera();
-        let mut times = Vec::new();
-        for frame in 0..4 {
-            let passes = self.renderer.render(&self.gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
-            if frame >= 1 {
-                times.push(crate::sweep::ao_ms(&passes));
-            }
-        }
+        let ms = crate::sweep::median_ao_ms(&mut self.renderer, &self.gpu_scene, &camera, &params, &targets, 1, 3)?;
         let ao = crate::truth::read_ao(&self.renderer, &targets, &params, true)?;
         let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
         let reference = crate::compare::FloatImage { width: w, height: h, channels: 1, data: m.reference.clone() };
         let rmse = crate::compare::compare(&reference, &shown, Some(&m.mask))?.rmse;
-        m.rows.push((scale, samples, filter_width, lod, crate::sweep::median(times), rmse));
+        m.rows.push((scale, samples, filter_width, lod, ms, rmse));
         Ok(())
     }
 
