@@ -5,7 +5,7 @@
 // H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
 // order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth), for the filter.
 
-@group(0) @binding(0) var<uniform> u: AoUniform;
+@group(0) @binding(0) var<storage, read> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
 @group(0) @binding(2) var normal_tex: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;

@@ -7,7 +7,7 @@
 // The estimate packs (A, depth) into one rg32float texel, so each tap is one fetch. (A variant that staged a
 // row of texels in workgroup memory measured no faster on lavapipe, so the simple form stays.)
 
-@group(0) @binding(0) var<uniform> u: AoUniform;
+@group(0) @binding(0) var<storage, read> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
 @group(0) @binding(2) var ao_out: texture_storage_2d<rg32float, write>;
 

@@ -17,7 +17,7 @@ struct Material {
 }
 
 @group(0) @binding(0) var<uniform> camera: Camera;
-@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(0) var<storage, read> material: Material;
 @group(1) @binding(1) var base_color_tex: texture_2d<f32>;
 @group(1) @binding(2) var base_color_sampler: sampler;
 

@@ -32,8 +32,8 @@ const VIEW_DEPTH: u32 = 5u;
 const VIEW_LOD: u32 = 6u;
 const VIEW_HEALTH: u32 = 7u;
 
-@group(0) @binding(0) var<uniform> shade: Shade;
-@group(0) @binding(1) var<uniform> u: AoUniform;
+@group(0) @binding(0) var<storage, read> shade: Shade;
+@group(0) @binding(1) var<storage, read> u: AoUniform;
 @group(0) @binding(2) var depth_tex: texture_2d<f32>;
 @group(0) @binding(3) var normal_tex: texture_2d<f32>;
 @group(0) @binding(4) var albedo_tex: texture_2d<f32>;

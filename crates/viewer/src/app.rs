@@ -56,6 +56,8 @@ struct Running {
     ui: UiState,
     frames: u32,
     last_error: Option<String>,
+    /// When egui wants the next frame, if it asked for one later rather than now.
+    repaint_at: Option<std::time::Instant>,
 }
 
 impl Running {
@@ -93,7 +95,7 @@ impl Running {
         let renderer = Renderer::new(ctx)?;
         let viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
-        Ok(Self { window, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None })
+        Ok(Self { window, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None, repaint_at: None })
     }
 
     fn resize(&mut self, width: u32, height: u32) {
@@ -245,9 +247,12 @@ impl Running {
         for id in &full.textures_delta.free {
             self.egui_renderer.free_texture(id);
         }
-        let repaint_now = full.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
-        if repaint_now || self.viewer.dirty {
+        let delay = full.viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.repaint_delay).unwrap_or(std::time::Duration::MAX);
+        if delay.is_zero() || self.viewer.dirty {
             self.window.request_redraw();
+        } else {
+            // A later repaint egui asked for (a progress bar), woken by the event loop's timer.
+            self.repaint_at = std::time::Instant::now().checked_add(delay);
         }
         Ok(quit)
     }
@@ -270,9 +275,25 @@ impl ApplicationHandler for App {
         }
     }
 
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(running) = self.running.as_mut() else { return };
+        match running.repaint_at {
+            Some(at) if at <= std::time::Instant::now() => {
+                running.repaint_at = None;
+                running.window.request_redraw();
+                event_loop.set_control_flow(ControlFlow::Wait);
+            }
+            Some(at) => event_loop.set_control_flow(ControlFlow::WaitUntil(at)),
+            None => event_loop.set_control_flow(ControlFlow::Wait),
+        }
+    }
+
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(running) = self.running.as_mut() else { return };
         let response = running.egui_state.on_window_event(&running.window, &event);
+        // egui-winit asks for a repaint after every event, RedrawRequested included; honouring it there
+        // would redraw forever. Its own repaint requests arrive through the frame's repaint delay.
+        let wants_repaint = response.repaint && !matches!(event, WindowEvent::RedrawRequested);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
@@ -301,7 +322,7 @@ impl ApplicationHandler for App {
             }
             _ => {}
         }
-        if response.repaint {
+        if wants_repaint {
             running.window.request_redraw();
         }
     }

@@ -249,7 +249,7 @@ impl GpuScene {
                         alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
                         _pad: [0; 3],
                     }),
-                    usage: wgpu::BufferUsages::UNIFORM,
+                    usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.pipes.white_texture);
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -356,7 +356,7 @@ fn uniform_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buff
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: size as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     })
 }
@@ -366,6 +366,18 @@ fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
         binding,
         visibility,
         ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+/// Parameters the fragment shaders branch on (the view, the light switch, the alpha cutoff) are bound as
+/// read-only storage buffers, not uniform buffers: see `ao_core::gpu::passes` on lavapipe's specialisation of
+/// uniform-buffer values, which leaked about 1.6 MB per frame in the shading pass alone.
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     }
 }
@@ -442,7 +454,7 @@ fn build(ctx: &GpuContext) -> Pipelines {
     });
     let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_material_layout"),
-        entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT), texture_entry(1, true), sampler_entry(2)],
+        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2)],
     });
     let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
     let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -525,8 +537,8 @@ fn build(ctx: &GpuContext) -> Pipelines {
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
         entries: &[
-            uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
-            uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
+            storage_entry(0),
+            storage_entry(1),
             texture_entry(2, false),
             texture_entry(3, false),
             texture_entry(4, false),

@@ -68,3 +68,36 @@ fn the_window_renders_and_saves_a_screenshot_with_ao() {
     let open = around(pixel_of(&recipe, Vec3::new(-1.0, 0.0, 3.0)));
     assert!(corner < open * 0.8, "the corner ({corner}) is not darker than open floor ({open})");
 }
+
+fn have_xdotool() -> bool {
+    let found = Command::new("sh").args(["-c", "command -v xdotool"]).output().map(|o| o.status.success()).unwrap_or(false);
+    if !found {
+        let in_ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
+        assert!(!in_ci, "CI=true and xdotool is missing (apt-get install xdotool)");
+        eprintln!("SKIPPED: xdotool is not installed (apt-get install xdotool)");
+    }
+    found
+}
+
+/// Two thousand resizes of the real window, down to 1x1 and up to 900x600: the viewer survives, goes idle
+/// again, and its resident memory stays within 10% of what it was before the storm.
+#[test]
+fn a_resize_storm_neither_crashes_nor_grows_memory() {
+    if !have_xvfb() || !have_xdotool() || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer"), "2"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{stdout}");
+    let kb = |prefix: &str| stdout.lines().find_map(|l| l.strip_prefix(prefix)).and_then(|v| v.trim().parse::<f64>().ok());
+    let before = kb("rss_kb before ").unwrap_or_else(|| panic!("no memory reading before the storm: {stdout} {}", String::from_utf8_lossy(&out.stderr)));
+    let after = kb("rss_kb round 2 ").unwrap_or_else(|| panic!("the storm did not finish: {stdout} {}", String::from_utf8_lossy(&out.stderr)));
+    assert!(stdout.lines().any(|l| l == "alive"), "the viewer did not survive the storm: {}", String::from_utf8_lossy(&out.stderr));
+    let growth = after / before - 1.0;
+    eprintln!("resident memory {:.1} MB before, {:.1} MB after 2000 resizes ({:+.1}%)", before / 1024.0, after / 1024.0, growth * 100.0);
+    assert!(growth < 0.10, "resident memory grew {:.1}% over 2000 resizes ({before} kB -> {after} kB)", growth * 100.0);
+}

@@ -144,12 +144,17 @@ fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+/// The parameters are bound as a read-only storage buffer rather than a uniform buffer. lavapipe (Mesa
+/// 22.3) specialises a shader on the values of uniform-buffer fields that steer its control flow (the
+/// sample count, the LOD switch) and leaks the specialised copy's memory on every dispatch, about 0.4 MB
+/// per frame here; storage buffers are not specialised. On other adapters the two cost the same for a
+/// few hundred bytes read by every invocation.
+fn params_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
             has_dynamic_offset: false,
             min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<AoUniform>() as u64),
         },
@@ -214,7 +219,7 @@ impl AoPasses {
         let estimate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_estimate_bind_group_layout"),
             entries: &[
-                uniform_entry(0),
+                params_entry(0),
                 texture_entry(1),
                 texture_entry(2),
                 wgpu::BindGroupLayoutEntry {
@@ -232,7 +237,7 @@ impl AoPasses {
         });
         let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_filter_bind_group_layout"),
-            entries: &[uniform_entry(0), texture_entry(1), storage_texture_entry(2)],
+            entries: &[params_entry(0), texture_entry(1), storage_texture_entry(2)],
         });
         let estimate = compute_pipeline(device, "ao_estimate_pipeline", &estimate_layout, &estimate_module, "main");
         let filter_h = compute_pipeline(device, "ao_filter_h_pipeline", &filter_layout, &filter_module, "horizontal");
@@ -240,7 +245,7 @@ impl AoPasses {
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ao_uniform"),
             size: std::mem::size_of::<AoUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let pattern = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
