@@ -5,11 +5,18 @@
 // H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
 // order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth), for the filter.
 
-@group(0) @binding(0) var<storage, read> u: AoUniform;
+@group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
 @group(0) @binding(2) var normal_tex: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;
 @group(0) @binding(4) var ao_out: texture_storage_2d<rg32float, write>;
+
+// Set per pipeline (see `AoPasses`): the sample count s (the maximum under LOD), 16-bit depth, shader LOD.
+// They equal the parameter buffer's `samples`, `depth_f16` and `lod_enabled`; as constants, the compiler can
+// unroll the sample loop and drop the branches that do not apply.
+override SAMPLES: u32 = 1u;
+override DEPTH_F16: bool = false;
+override LOD: bool = false;
 
 const ROTATION_STEPS: u32 = 1024u;
 const TURNS_PER_RADIAN_FIXED: u32 = 683565276u;
@@ -25,7 +32,7 @@ fn pattern_base(samples: u32) -> u32 {
 
 fn obscurance(out_px: vec2<u32>) -> f32 {
     let g = vec2<i32>(out_px) + vec2<i32>(i32(u.guard_band_px));
-    let depth = load_depth(depth_tex, g, u.depth_f16);
+    let depth = load_depth(depth_tex, g, u32(DEPTH_F16));
     if !is_geometry(depth) {
         return 1.0;
     }
@@ -36,7 +43,10 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
         return 1.0;
     }
     let n = n_raw * inverseSqrt(n_len_sq);
-    let s = samples_at_depth(u, depth);
+    var s = SAMPLES;
+    if LOD {
+        s = samples_at_depth(u, depth);
+    }
     if s == 0u {
         return 1.0;
     }
@@ -50,7 +60,10 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
     let bias_depth = u.bias * depth;
     let radius_sq = u.radius * u.radius;
     var sum = 0.0;
-    for (var i = 0u; i < s; i++) {
+    for (var i = 0u; i < SAMPLES; i++) {
+        if i >= s {
+            break;
+        }
         let unit = pattern[base + i];
         let ox = unit.x * rot.x - unit.y * rot.y;
         let oy = unit.x * rot.y + unit.y * rot.x;
@@ -58,7 +71,7 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
         if any(q < vec2<i32>(0)) || any(q >= size) {
             continue;
         }
-        let q_depth = load_depth(depth_tex, q, u.depth_f16);
+        let q_depth = load_depth(depth_tex, q, u32(DEPTH_F16));
         if !is_geometry(q_depth) {
             continue;
         }
@@ -75,10 +88,11 @@ fn obscurance(out_px: vec2<u32>) -> f32 {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= u.out_size.x || id.y >= u.out_size.y {
+    // The size comes from the texture, not from `u`: see `AoPasses` on branching on uniform values.
+    if any(id.xy >= textureDimensions(ao_out)) {
         return;
     }
     // The filter reads (A, depth) as one texel.
-    let depth = load_depth(depth_tex, vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px)), u.depth_f16);
+    let depth = load_depth(depth_tex, vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px)), u32(DEPTH_F16));
     textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy), depth, 0.0, 1.0));
 }

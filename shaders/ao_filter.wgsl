@@ -7,9 +7,13 @@
 // The estimate packs (A, depth) into one rg32float texel, so each tap is one fetch. (A variant that staged a
 // row of texels in workgroup memory measured no faster on lavapipe, so the simple form stays.)
 
-@group(0) @binding(0) var<storage, read> u: AoUniform;
+@group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
 @group(0) @binding(2) var ao_out: texture_storage_2d<rg32float, write>;
+
+// Taps on each side of the centre, set per pipeline (see `AoPasses`); equals the parameter buffer's
+// `filter_radius`. As a constant it lets the compiler unroll the tap loop.
+override FILTER_RADIUS: i32 = 1;
 
 fn filter_weight(j: i32) -> f32 {
     let k = u32(abs(j));
@@ -17,7 +21,7 @@ fn filter_weight(j: i32) -> f32 {
 }
 
 fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
-    let size = vec2<i32>(u.out_size);
+    let size = vec2<i32>(textureDimensions(ao_in));
     if any(p >= size) {
         return;
     }
@@ -27,8 +31,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
         let inv_centre_depth = 1.0 / centre.y;
         var sum = 0.0;
         var weight_sum = 0.0;
-        let radius = u.filter_radius;
-        for (var j = -radius; j <= radius; j++) {
+        for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
             let t = p + axis * j;
             if any(t < vec2<i32>(0)) || any(t >= size) {
                 continue;

@@ -370,9 +370,10 @@ fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
     }
 }
 
-/// Parameters the fragment shaders branch on (the view, the light switch, the alpha cutoff) are bound as
-/// read-only storage buffers, not uniform buffers: see `ao_core::gpu::passes` on lavapipe's specialisation of
-/// uniform-buffer values, which leaked about 1.6 MB per frame in the shading pass alone.
+/// Parameter blocks the fragment shaders branch on (the view, the light switch, the LOD and 16-bit switches)
+/// are bound as read-only storage buffers, not uniform buffers: lavapipe (Mesa 22.3) specialises a shader on
+/// uniform-buffer values that steer its control flow and leaks memory each time, 1.6 MB per frame in the
+/// shading pass alone (see `ao_core::gpu::passes`). The shading pass also measured faster this way.
 fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -749,7 +750,7 @@ impl Renderer {
                 encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
             }
             if spec.views().any(View::needs_filter) && filter_runs(params) {
-                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer);
+                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
                 }

@@ -5,12 +5,15 @@
 //! textures and is rebuilt on resize. Work the view does not need is skipped: s = 0 clears the raw target to
 //! 1 without running the estimate, and the filter runs only when asked for and wider than one tap.
 
+use std::collections::HashMap;
+use std::sync::Mutex;
+
 use wgpu::util::DeviceExt;
 
 use super::shaders;
 use super::timer::GpuTimer;
 use super::uniform::AoUniform;
-use crate::{cpu, pattern, AoError, AoParams, Projection};
+use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, Projection};
 
 /// The G-buffer textures the passes read and the projection that made them.
 pub struct AoInputs<'a> {
@@ -120,13 +123,26 @@ pub fn filter_runs(params: &AoParams) -> bool {
     params.filter_radius() > 0 && params.samples > 0
 }
 
+/// What the estimate's pipelines are specialised on: the sample count, 16-bit depth and shader LOD.
+type EstimateKey = (u32, bool, bool);
+
 /// Pipelines, layouts and constant buffers of the estimate and the filter.
+///
+/// The values the passes branch on and loop over (the sample count, 16-bit depth, shader LOD, the filter
+/// radius) are pipeline-overridable constants, so each setting gets a pipeline compiled for it, built the
+/// first time it is used and kept. With them known at compile time the compiler can unroll the loops and drop
+/// the branches: on lavapipe, 12 samples at 1280x720, the estimate takes 36 ms this way against 59 ms with
+/// the values read from a storage buffer (docs/performance.md).
 pub struct AoPasses {
     estimate_layout: wgpu::BindGroupLayout,
-    estimate: wgpu::ComputePipeline,
+    estimate_pipeline_layout: wgpu::PipelineLayout,
+    estimate_module: wgpu::ShaderModule,
+    estimates: Mutex<HashMap<EstimateKey, wgpu::ComputePipeline>>,
     filter_layout: wgpu::BindGroupLayout,
-    filter_h: wgpu::ComputePipeline,
-    filter_v: wgpu::ComputePipeline,
+    filter_pipeline_layout: wgpu::PipelineLayout,
+    filter_module: wgpu::ShaderModule,
+    /// (horizontal, vertical) per filter radius.
+    filters: Mutex<HashMap<u32, (wgpu::ComputePipeline, wgpu::ComputePipeline)>>,
     uniform: wgpu::Buffer,
     pattern: wgpu::Buffer,
 }
@@ -144,17 +160,17 @@ fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// The parameters are bound as a read-only storage buffer rather than a uniform buffer. lavapipe (Mesa
-/// 22.3) specialises a shader on the values of uniform-buffer fields that steer its control flow (the
-/// sample count, the LOD switch) and leaks the specialised copy's memory on every dispatch, about 0.4 MB
-/// per frame here; storage buffers are not specialised. On other adapters the two cost the same for a
-/// few hundred bytes read by every invocation.
+/// The parameters are a uniform buffer, but neither pass branches or loops on a value read from it. lavapipe
+/// (Mesa 22.3) specialises a shader on uniform-buffer values that steer its control flow and leaks memory on
+/// every dispatch that does so (0.4 MB per frame for these two passes), whether or not the values changed.
+/// What the passes branch on is a pipeline constant instead (`AoPasses`), and image sizes come from
+/// `textureDimensions`.
 fn params_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: false,
             min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<AoUniform>() as u64),
         },
@@ -178,23 +194,37 @@ fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 fn compute_pipeline(
     device: &wgpu::Device,
     label: &str,
-    layout: &wgpu::BindGroupLayout,
+    layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     entry: &str,
-) -> wgpu::ComputePipeline {
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(label),
-        layout: Some(&pipeline_layout),
-        module,
-        entry_point: Some(entry),
-        compilation_options: Default::default(),
-        cache: None,
+    constants: &[(&str, f64)],
+) -> Result<wgpu::ComputePipeline, AoError> {
+    super::validated(device, label, || {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            module,
+            entry_point: Some(entry),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            cache: None,
+        })
     })
+}
+
+fn pipeline_layout(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 })
+}
+
+/// The value of a cache behind a lock, built by `make` when missing. A poisoned lock only means another
+/// thread panicked while building; the map itself is still valid.
+fn cached<K: std::hash::Hash + Eq, V: Clone>(map: &Mutex<HashMap<K, V>>, key: K, make: impl FnOnce() -> Result<V, AoError>) -> Result<V, AoError> {
+    let mut map = map.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(v) = map.get(&key) {
+        return Ok(v.clone());
+    }
+    let v = make()?;
+    map.insert(key, v.clone());
+    Ok(v)
 }
 
 fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
@@ -239,13 +269,12 @@ impl AoPasses {
             label: Some("ao_filter_bind_group_layout"),
             entries: &[params_entry(0), texture_entry(1), storage_texture_entry(2)],
         });
-        let estimate = compute_pipeline(device, "ao_estimate_pipeline", &estimate_layout, &estimate_module, "main");
-        let filter_h = compute_pipeline(device, "ao_filter_h_pipeline", &filter_layout, &filter_module, "horizontal");
-        let filter_v = compute_pipeline(device, "ao_filter_v_pipeline", &filter_layout, &filter_module, "vertical");
+        let estimate_pipeline_layout = pipeline_layout(device, "ao_estimate_pipeline_layout", &estimate_layout);
+        let filter_pipeline_layout = pipeline_layout(device, "ao_filter_pipeline_layout", &filter_layout);
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ao_uniform"),
             size: std::mem::size_of::<AoUniform>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let pattern = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -253,7 +282,41 @@ impl AoPasses {
             contents: bytemuck::cast_slice(&pattern::pattern_table()),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        Self { estimate_layout, estimate, filter_layout, filter_h, filter_v, uniform, pattern }
+        Self {
+            estimate_layout,
+            estimate_pipeline_layout,
+            estimate_module,
+            estimates: Mutex::default(),
+            filter_layout,
+            filter_pipeline_layout,
+            filter_module,
+            filters: Mutex::default(),
+            uniform,
+            pattern,
+        }
+    }
+
+    /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
+    fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
+        let key = (params.samples, params.depth_precision == DepthPrecision::F16, params.lod);
+        cached(&self.estimates, key, || {
+            let label = format!("ao_estimate_pipeline s={} f16={} lod={}", key.0, key.1, key.2);
+            let constants = [("SAMPLES", f64::from(key.0)), ("DEPTH_F16", f64::from(u8::from(key.1))), ("LOD", f64::from(u8::from(key.2)))];
+            compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_module, "main", &constants)
+        })
+    }
+
+    /// Both filter passes compiled for `params`' filter radius.
+    fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
+        let radius = params.filter_radius();
+        cached(&self.filters, radius, || {
+            let constants = [("FILTER_RADIUS", f64::from(radius))];
+            let make = |entry, axis| {
+                let label = format!("ao_filter_{axis}_pipeline radius={radius}");
+                compute_pipeline(device, &label, &self.filter_pipeline_layout, &self.filter_module, entry, &constants)
+            };
+            Ok((make("horizontal", "h")?, make("vertical", "v")?))
+        })
     }
 
     /// Writes the uniform for `params` (the estimate does this itself; views that only need the parameters,
@@ -286,7 +349,7 @@ impl AoPasses {
     ) -> Result<(), AoError> {
         self.record_estimate(device, queue, encoder, inputs, targets, params, timer)?;
         if filter {
-            self.record_filter(device, encoder, targets, params, timer);
+            self.record_filter(device, encoder, targets, params, timer)?;
         }
         Ok(())
     }
@@ -323,10 +386,11 @@ impl AoPasses {
             )));
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
+        let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
         let groups = [targets.width.div_ceil(8), targets.height.div_ceil(8)];
         let depth_view = view(inputs.depth);
 
-        if params.samples == 0 {
+        let Some(estimate) = estimate else {
             // A = 1 everywhere: clear instead of estimating.
             let raw_view = view(&targets.raw);
             encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -343,7 +407,7 @@ impl AoPasses {
                 multiview_mask: None,
             });
             return Ok(());
-        }
+        };
 
         encoder.push_debug_group("ao_estimate");
         {
@@ -362,7 +426,7 @@ impl AoPasses {
                 label: Some("ao_estimate_pass"),
                 timestamp_writes: timer.compute_pass("ao_estimate"),
             });
-            pass.set_pipeline(&self.estimate);
+            pass.set_pipeline(&estimate);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
@@ -372,15 +436,23 @@ impl AoPasses {
 
     /// Records both filter passes over the raw estimate, with the uniform the last `record_estimate` wrote
     /// (the same `params`). Does nothing where the filter does not run (width 1 or s = 0).
-    pub fn record_filter(&self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder, targets: &AoTargets, params: &AoParams, timer: &mut GpuTimer) {
+    pub fn record_filter(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &AoTargets,
+        params: &AoParams,
+        timer: &mut GpuTimer,
+    ) -> Result<(), AoError> {
         if !filter_runs(params) {
-            return;
+            return Ok(());
         }
+        let (filter_h, filter_v) = self.filter_pipelines(device, params)?;
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);
         for (label, pipeline, input, output, groups) in [
-            ("ao_filter_h", &self.filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
-            ("ao_filter_v", &self.filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
+            ("ao_filter_h", &filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
+            ("ao_filter_v", &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
         ] {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_filter_bind_group"),
@@ -400,6 +472,7 @@ impl AoPasses {
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
         encoder.pop_debug_group();
+        Ok(())
     }
 }
 
