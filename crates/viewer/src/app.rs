@@ -46,6 +46,7 @@ struct App {
 
 struct Running {
     window: Arc<Window>,
+    instance: wgpu::Instance,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     egui_ctx: egui::Context,
@@ -58,6 +59,16 @@ struct Running {
     last_error: Option<String>,
     /// When egui wants the next frame, if it asked for one later rather than now.
     repaint_at: Option<std::time::Instant>,
+    /// Fault injection for tests: destroy the device before this frame (`AO_VIEWER_LOSE_DEVICE_AT_FRAME`).
+    lose_device_at: Option<u32>,
+}
+
+/// The egui context with our fonts, and its winit state, for a device with `max_texture_side`.
+fn egui_context(window: &Window, max_texture_side: usize) -> (egui::Context, egui_winit::State) {
+    let ctx = egui::Context::default();
+    ctx.set_fonts(fonts());
+    let state = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, window, Some(window.scale_factor() as f32), None, Some(max_texture_side));
+    (ctx, state)
 }
 
 impl Running {
@@ -87,15 +98,13 @@ impl Running {
             color_space: Default::default(),
         };
         surface.configure(&ctx.device, &config);
-        let egui_ctx = egui::Context::default();
-        egui_ctx.set_fonts(fonts());
-        let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
-        let egui_state = egui_winit::State::new(egui_ctx.clone(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, Some(max_side));
+        let (egui_ctx, egui_state) = egui_context(&window, ctx.device.limits().max_texture_dimension_2d as usize);
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
         let renderer = Renderer::new(ctx)?;
         let viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
-        Ok(Self { window, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None, repaint_at: None })
+        let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
+        Ok(Self { window, instance, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None, repaint_at: None, lose_device_at })
     }
 
     fn resize(&mut self, width: u32, height: u32) {
@@ -106,6 +115,27 @@ impl Running {
         self.config.width = width.min(max);
         self.config.height = height.min(max);
         self.surface.configure(&self.viewer.renderer.ctx.device, &self.config);
+    }
+
+    /// The device was lost: a new device on a new adapter, the surface configured for it, egui's renderer
+    /// and context made again (their textures lived on the old device), and the viewer's renderer rebuilt
+    /// with the scene uploaded again. Parameters, camera, views and the pin stay.
+    fn recover_device(&mut self, reason: &str) -> Result<()> {
+        eprintln!("error: GPU device lost ({reason}); rebuilding the renderer");
+        let failed = |e: anyhow::Error| anyhow!("the GPU device was lost ({reason}) and could not be made again: {e:#}");
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&self.instance, Some(&self.surface)))
+            .map_err(|e| failed(anyhow!(ao_core::AoError::NoAdapter(e.to_string()))))?;
+        let ctx = GpuContext::from_adapter(adapter).map_err(|e| failed(e.into()))?;
+        self.surface.configure(&ctx.device, &self.config);
+        self.egui_renderer = egui_wgpu::Renderer::new(&ctx.device, self.config.format, egui_wgpu::RendererOptions::default());
+        (self.egui_ctx, self.egui_state) = egui_context(&self.window, ctx.device.limits().max_texture_dimension_2d as usize);
+        self.texture = None;
+        self.ui.forget_textures();
+        self.last_error = None;
+        let message = self.viewer.recover(ctx).map_err(failed)?;
+        eprintln!("{message}");
+        self.viewer.report(Ok(format!("The GPU device was lost ({reason}); {message}.")));
+        Ok(())
     }
 
     fn apply(&mut self, action: Action) -> bool {
@@ -134,6 +164,13 @@ impl Running {
 
     /// One frame: UI, the 3-D view if anything changed, egui on top. Returns true to quit.
     fn redraw(&mut self, screenshot: Option<&PathBuf>, frames_before_screenshot: u32) -> Result<bool> {
+        if self.lose_device_at == Some(self.frames) {
+            self.lose_device_at = None;
+            self.viewer.renderer.ctx.device.destroy();
+        }
+        if let Some(reason) = self.viewer.renderer.ctx.lost() {
+            self.recover_device(&reason)?;
+        }
         let input = self.egui_state.take_egui_input(&self.window);
         let mut actions = Vec::new();
         let (render_w, render_h, clamped) = self.viewer.render_size(self.ui.view_size_px.0, self.ui.view_size_px.1);
@@ -183,6 +220,11 @@ impl Running {
         }
         match self.viewer.render() {
             Ok(()) => self.last_error = None,
+            // A device lost during the frame is rebuilt at the start of the next one.
+            Err(_) if self.viewer.renderer.ctx.lost().is_some() => {
+                self.window.request_redraw();
+                return Ok(quit);
+            }
             Err(e) => {
                 let text = format!("{e:#}");
                 // A failing frame fails again every frame: say it once.

@@ -58,6 +58,16 @@ impl Default for UiState {
     }
 }
 
+impl UiState {
+    /// Drops the egui textures made for the pin, the difference and the reference, so they are made again
+    /// (after the device, and with it every texture, was lost).
+    pub fn forget_textures(&mut self) {
+        self.pin_texture = None;
+        self.heat_texture = None;
+        self.reference_texture = None;
+    }
+}
+
 fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> egui::ColorImage {
     let pixels = rgb_or_rgba.chunks_exact(channels).map(|p| Color32::from_rgb(p[0], p[1], p[2])).collect();
     egui::ColorImage::new([width as usize, height as usize], pixels)

@@ -239,6 +239,31 @@ impl Viewer {
         Ok(summary)
     }
 
+    /// After the device was lost: builds the renderer again on `ctx`, uploads the scene (kept in memory) and
+    /// the environment again, and keeps everything else (parameters, camera, views, pin, reference). The
+    /// frame targets are made again at the next `ensure_targets`.
+    pub fn recover(&mut self, ctx: ao_core::gpu::GpuContext) -> Result<String> {
+        let adapter = ctx.adapter_description();
+        let mut renderer = Renderer::new(ctx).context("rebuilding the renderer")?;
+        renderer.lighting = self.renderer.lighting;
+        let mut note = String::new();
+        if let Some(path) = &self.environment_path {
+            match Environment::load(path) {
+                Ok(env) => renderer.set_environment(&env),
+                Err(e) => {
+                    note = format!("; the environment could not be read again ({e:#}), so the procedural sky is shown");
+                    self.environment_path = None;
+                }
+            }
+        }
+        self.gpu_scene = GpuScene::new(&renderer, &self.scene);
+        self.renderer = renderer;
+        self.targets = None;
+        self.comparison = None;
+        self.dirty = true;
+        Ok(format!("renderer rebuilt on {adapter} and {} uploaded again{note}", self.scene_source))
+    }
+
     pub fn frame_all(&mut self) {
         let camera = Camera::frame(&self.scene.bounds());
         self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));

@@ -203,3 +203,36 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     assert_eq!(v.params, params);
 }
 
+
+#[test]
+fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("lost");
+    v.params.samples = 9;
+    v.params.radius = 0.5;
+    v.view = ao_viewer::render::ViewSpec::single(View::Ao);
+    v.dirty = true;
+    v.render().unwrap();
+    let before_shot = dir.join("before.png");
+    v.screenshot(Some(&before_shot)).unwrap();
+    let before = (v.scene.triangle_count(), v.params, v.camera(), v.view);
+
+    v.renderer.ctx.device.destroy();
+    let reason = v.renderer.ctx.lost().expect("a destroyed device reports itself lost");
+    assert!(reason.contains("destroyed"), "{reason}");
+    // A frame on the lost device does not panic (wgpu drops its work).
+    v.dirty = true;
+    let _ = v.render();
+
+    let message = v.recover(GpuContext::for_tests().unwrap()).unwrap();
+    assert!(message.contains("builtin"), "{message}");
+    assert!(v.renderer.ctx.lost().is_none());
+    assert_eq!((v.scene.triangle_count(), v.params, v.camera(), v.view), before, "recovery changed the state");
+    v.ensure_targets(320, 180);
+    v.render().unwrap();
+    let after_shot = dir.join("after.png");
+    v.screenshot(Some(&after_shot)).unwrap();
+    let (a, b) = (image::open(&before_shot).unwrap().to_rgba8(), image::open(&after_shot).unwrap().to_rgba8());
+    assert_eq!(a.dimensions(), b.dimensions());
+    assert!(a == b, "the view after recovery differs from the view before the loss");
+}

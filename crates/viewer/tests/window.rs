@@ -1,6 +1,8 @@
 //! The real window under Xvfb on the real adapter: the app renders the built-in scene, saves a screenshot
-//! through its own screenshot path, and the screenshot shows AO darkening the room corner. Needs `xvfb-run`
-//! (`.ci/run` installs it); without it the test says so, and fails under CI=true.
+//! through its own screenshot path, and the screenshot shows AO darkening the room corner; it does so again
+//! after its device is destroyed mid-run; and a storm of resizes neither crashes it nor grows its memory.
+//! Needs `xvfb-run` and `xdotool` (`.ci/run` installs them); without them the tests say so, and fail under
+//! CI=true.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -27,21 +29,21 @@ fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
     (x as u32, y as u32)
 }
 
-#[test]
-fn the_window_renders_and_saves_a_screenshot_with_ao() {
-    if !have_xvfb() || GpuContext::for_tests().is_none() {
-        return;
-    }
-    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}", std::process::id()));
+/// Runs the viewer under Xvfb with `--screenshot` after `frames` frames and returns its stderr, after
+/// checking that it exited cleanly and that the screenshot shows the built-in scene with AO in the corner.
+fn screenshot_through_the_window(name: &str, frames: u32, env: &[(&str, &str)]) -> String {
+    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let shot: PathBuf = dir.join("shot.png");
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x800x24", env!("CARGO_BIN_EXE_ao-viewer"), "--size", "1200x700", "--screenshot"])
         .arg(&shot)
-        .args(["--frames", "3"])
+        .args(["--frames", &frames.to_string()])
+        .envs(env.iter().copied())
         .output()
         .unwrap();
-    assert!(out.status.success(), "the viewer failed: {}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "the viewer failed: {stderr}");
     let recipe = Recipe::load(&shot.with_extension("toml")).unwrap();
     assert_eq!(Recipe::load(&shot).unwrap(), recipe, "the PNG's recipe and the sidecar differ");
     let image = image::open(&shot).unwrap().to_rgb8();
@@ -67,6 +69,28 @@ fn the_window_renders_and_saves_a_screenshot_with_ao() {
     let corner = around(pixel_of(&recipe, Vec3::new(-4.85, 0.0, -3.85)));
     let open = around(pixel_of(&recipe, Vec3::new(-1.0, 0.0, 3.0)));
     assert!(corner < open * 0.8, "the corner ({corner}) is not darker than open floor ({open})");
+    stderr
+}
+
+#[test]
+fn the_window_renders_and_saves_a_screenshot_with_ao() {
+    if !have_xvfb() || GpuContext::for_tests().is_none() {
+        return;
+    }
+    screenshot_through_the_window("plain", 3, &[]);
+}
+
+/// The device is destroyed before the second frame (the viewer's fault-injection switch): the viewer says
+/// so, rebuilds its renderer on a new device, uploads the scene again, and the screenshot taken after it is
+/// the same view with AO.
+#[test]
+fn the_window_survives_a_lost_device() {
+    if !have_xvfb() || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let stderr = screenshot_through_the_window("lost", 5, &[("AO_VIEWER_LOSE_DEVICE_AT_FRAME", "2")]);
+    assert!(stderr.contains("GPU device lost (the device was destroyed)"), "no loss reported: {stderr}");
+    assert!(stderr.contains("renderer rebuilt on"), "no recovery reported: {stderr}");
 }
 
 fn have_xdotool() -> bool {

@@ -1,5 +1,7 @@
 //! A headless device on whatever adapter wgpu finds (on machines without a GPU: Mesa's lavapipe).
 
+use std::sync::{Arc, Mutex};
+
 use crate::AoError;
 
 /// An adapter, its device and queue, and the optional features this crate uses.
@@ -10,6 +12,8 @@ pub struct GpuContext {
     /// True when passes are timed with timestamp queries; false where the adapter has none, on CPU adapters
     /// (see `from_adapter`) and with `AO_TIMING=cpu`.
     pub timestamps: bool,
+    /// Set by the device-lost callback: why the device was lost.
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 /// Formats the passes and the viewer need, and how they use them.
@@ -81,10 +85,27 @@ impl GpuContext {
         .map_err(|e| AoError::Device(e.to_string()))?;
         // Work outside an error scope must not abort the program: report it on one line instead. Passes
         // and frames run inside scopes (`validated`) and return their errors.
-        device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+        device.on_uncaptured_error(Arc::new(|e: wgpu::Error| {
             eprintln!("error: GPU: {}", e.to_string().replace('\n', " "));
         }));
-        Ok(Self { adapter, device, queue, timestamps })
+        let lost = Arc::new(Mutex::new(None));
+        let flag = Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            let why = match reason {
+                wgpu::DeviceLostReason::Destroyed => "the device was destroyed".to_string(),
+                wgpu::DeviceLostReason::Unknown => "the driver reported it lost".to_string(),
+            };
+            let text = if message.is_empty() { why } else { format!("{why}: {}", message.replace('\n', " ")) };
+            *flag.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(text);
+        });
+        Ok(Self { adapter, device, queue, timestamps, lost })
+    }
+
+    /// Why the device was lost, if it was. Polls the device first, so that a loss the driver has reported
+    /// (or a `destroy`) reaches the callback.
+    pub fn lost(&self) -> Option<String> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        self.lost.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
     }
 
     /// The adapter for GPU tests. Without one, outside CI, this says so on stderr and returns `None` so the
