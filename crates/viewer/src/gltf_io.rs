@@ -156,6 +156,17 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 indices = indices.chunks_exact(3).filter(|t| t.iter().all(|i| finite(*i))).flatten().copied().collect();
                 *skipped.entry("triangles with non-finite positions (dropped)".into()).or_default() += before - indices.len() / 3;
             }
+            // Zero-area triangles (two corners equal, or all three in a line) cover no pixel and have no normal.
+            let before = indices.len() / 3;
+            let corner = |i: u32| Vec3::from(positions[i as usize]);
+            indices = indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
+            if indices.len() / 3 < before {
+                *skipped.entry("zero-area triangles (dropped)".into()).or_default() += before - indices.len() / 3;
+            }
+            if indices.is_empty() {
+                *skipped.entry("primitives with no triangles left to draw".into()).or_default() += 1;
+                continue;
+            }
             let normals = match reader.read_normals() {
                 Some(n) => {
                     let n: Vec<[f32; 3]> = n.collect();

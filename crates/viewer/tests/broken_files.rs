@@ -111,7 +111,40 @@ fn flaws_that_can_be_worked_around_render_with_a_note() {
         std::fs::write(dir.join(name), glb(&j, &bin)).unwrap();
     }
     std::fs::write(dir.join("corrupt.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
-    for (name, note) in [("nan_positions.glb", "non-finite"), ("missing_texture.glb", "unreadable texture"), ("corrupt_texture.glb", "unreadable texture")] {
+    // A zero-area triangle (the first triangle's corners made one vertex), and a mesh whose only triangle is
+    // degenerate, so it has nothing left to draw.
+    {
+        let mut j = json.clone();
+        let mut b = bin.clone();
+        let indices = &j["accessors"][j["meshes"][0]["primitives"][0]["indices"].as_u64().unwrap() as usize];
+        assert_eq!(indices["componentType"], 5125, "the export writes u32 indices");
+        let view = &j["bufferViews"][indices["bufferView"].as_u64().unwrap() as usize];
+        let off = (view["byteOffset"].as_u64().unwrap_or(0) + indices["byteOffset"].as_u64().unwrap_or(0)) as usize;
+        let first = b[off..off + 4].to_vec();
+        b[off + 4..off + 8].copy_from_slice(&first);
+        b[off + 8..off + 12].copy_from_slice(&first);
+        let at = b.len() as u64;
+        b.extend_from_slice(&[0u8; 12]);
+        j["buffers"][0]["byteLength"] = serde_json::json!(b.len());
+        let views = j["bufferViews"].as_array().unwrap().len();
+        j["bufferViews"].as_array_mut().unwrap().push(serde_json::json!({"buffer": 0, "byteOffset": at, "byteLength": 12}));
+        let accessors = j["accessors"].as_array().unwrap().len();
+        j["accessors"].as_array_mut().unwrap().push(serde_json::json!({"bufferView": views, "componentType": 5125, "count": 3, "type": "SCALAR"}));
+        let position = j["meshes"][0]["primitives"][0]["attributes"]["POSITION"].clone();
+        let meshes = j["meshes"].as_array().unwrap().len();
+        j["meshes"].as_array_mut().unwrap().push(serde_json::json!({"primitives": [{"attributes": {"POSITION": position}, "indices": accessors}]}));
+        let nodes = j["nodes"].as_array().unwrap().len();
+        j["nodes"].as_array_mut().unwrap().push(serde_json::json!({"mesh": meshes}));
+        j["scenes"][0]["nodes"].as_array_mut().unwrap().push(serde_json::json!(nodes));
+        std::fs::write(dir.join("degenerate.glb"), glb(&j, &b)).unwrap();
+    }
+    for (name, note) in [
+        ("nan_positions.glb", "non-finite"),
+        ("missing_texture.glb", "unreadable texture"),
+        ("corrupt_texture.glb", "unreadable texture"),
+        ("degenerate.glb", "2 zero-area triangles"),
+        ("degenerate.glb", "1 primitives with no triangles left"),
+    ] {
         let out = dir.join(format!("{name}.png"));
         let result = ao_viewer(&["render", dir.join(name).to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "64x36"]);
         assert!(result.status.success(), "{name}: {}", String::from_utf8_lossy(&result.stderr));

@@ -76,15 +76,18 @@ fn tempdir() -> PathBuf {
 fn shared_scenes_load_with_their_triangle_counts() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes");
     assert!(root.is_dir(), "the shared scenes are missing: expected them at {}", root.display());
-    for (file, triangles) in [
-        ("cornell_box_mcguire/CornellBox-Original.gltf", 36),
-        ("suzanne/Suzanne.glb", 3_936),
-        ("flight_helmet/FlightHelmet.gltf", 94_722),
-        ("sponza/Sponza.gltf", 262_267),
+    // (file, triangles in the file, of which zero-area)
+    for (file, triangles, zero_area) in [
+        ("cornell_box_mcguire/CornellBox-Original.gltf", 36, 0),
+        ("suzanne/Suzanne.glb", 3_936, 0),
+        ("flight_helmet/FlightHelmet.gltf", 94_722, 0),
+        ("sponza/Sponza.gltf", 262_267, 1),
     ] {
         let path = root.join(file);
         let scene = gltf_io::load(&path).unwrap_or_else(|e| panic!("{file}: {e:#}"));
-        assert_eq!(scene.triangle_count(), triangles, "{file}");
+        assert_eq!(scene.triangle_count(), triangles - zero_area, "{file}");
+        let dropped = scene.skipped.iter().find_map(|s| s.strip_suffix(" zero-area triangles (dropped)")).map(|n| n.parse::<usize>().unwrap()).unwrap_or(0);
+        assert_eq!(dropped, zero_area, "{file}: zero-area triangles noted: {:?}", scene.skipped);
         assert!(scene.bounds().is_valid(), "{file}: bounds");
         // Materials and base-colour textures, counted straight from the file's JSON.
         let (json_materials, json_base_textures, json_masked) = count_materials(&path);
