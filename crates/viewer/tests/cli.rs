@@ -306,3 +306,22 @@ fn fit_finds_settings_no_worse_than_the_start_within_the_budget() {
     assert_eq!(out.status.code(), Some(1));
     assert!(error_line(&out).contains("budget"));
 }
+
+/// With no Vulkan driver to load (the loader pointed at a driver list that does not exist), the program
+/// exits 1 with one line that says how to get a software adapter. Nothing is written.
+#[test]
+fn no_adapter_at_all_says_how_to_get_lavapipe() {
+    let dir = tempdir("no-adapter");
+    let out_png = dir.join("out.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_ao-viewer"))
+        .args(["render", "-o", out_png.to_str().unwrap(), "--size", "32x18"])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", dir.join("no-such-driver.json"))
+        .env("VK_DRIVER_FILES", dir.join("no-such-driver.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let line = error_line(&out);
+    assert!(line.contains("no GPU adapter") && line.contains("apt-get install mesa-vulkan-drivers"), "{line}");
+    assert!(!out_png.exists());
+}
