@@ -14,8 +14,8 @@ struct Shade {
     inv_focal_px: vec2<f32>,
     center_px: vec2<f32>,
     guard_band_px: u32,
-    left_view: u32,
-    right_view: u32,
+    left_view: u32,              // the pipeline is specialised on these (LEFT_VIEW, RIGHT_VIEW); kept so the
+    right_view: u32,             // block describes the whole frame
     split_x: f32,                // pixels; the right view starts here
     exposure: f32,
     depth_scale: f32,            // 1 / the depth shown as white
@@ -31,6 +31,14 @@ const VIEW_NORMALS: u32 = 4u;
 const VIEW_DEPTH: u32 = 5u;
 const VIEW_LOD: u32 = 6u;
 const VIEW_HEALTH: u32 = 7u;
+
+// Set per pipeline (`Renderer::render` keeps one per combination): the view shown left of the split (or
+// everywhere), the view right of it, and whether the image is split. As constants they let the compiler drop
+// every view but the one a pixel shows, which made the lit view's shading about a quarter faster on
+// lavapipe than branching on the block's fields.
+override LEFT_VIEW: u32 = 0u;
+override RIGHT_VIEW: u32 = 0u;
+override SPLIT: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -179,17 +187,17 @@ fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
 }
 
 fn view_at(p: vec2<i32>) -> u32 {
-    if f32(p.x) + 0.5 >= shade.split_x {
-        return shade.right_view;
+    if SPLIT && f32(p.x) + 0.5 >= shade.split_x {
+        return RIGHT_VIEW;
     }
-    return shade.left_view;
+    return LEFT_VIEW;
 }
 
 @fragment
 fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(frag.xy);
     // A one-pixel divider where the split view changes sides.
-    if abs(frag.x - shade.split_x) < 0.5 {
+    if SPLIT && abs(frag.x - shade.split_x) < 0.5 {
         return vec4<f32>(1.0, 0.85, 0.2, 1.0);
     }
     let view = view_at(p);

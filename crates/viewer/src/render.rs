@@ -412,6 +412,7 @@ fn fullscreen_pipeline(
     module: &wgpu::ShaderModule,
     entry: &str,
     format: wgpu::TextureFormat,
+    constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -423,7 +424,7 @@ fn fullscreen_pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
             targets: &[color_target(format)],
         }),
         multiview_mask: None,
@@ -440,8 +441,10 @@ struct Pipelines {
     material_layout: wgpu::BindGroupLayout,
     material_sampler: wgpu::Sampler,
     white_texture: wgpu::TextureView,
-    shade_display: wgpu::RenderPipeline,
-    shade_linear: wgpu::RenderPipeline,
+    shade_module: wgpu::ShaderModule,
+    shade_pipeline_layout: wgpu::PipelineLayout,
+    /// Shading pipelines by (linear output, left view, right view, split), built on first use.
+    shade_pipelines: std::collections::HashMap<(bool, u32, u32, bool), wgpu::RenderPipeline>,
     shade_layout: wgpu::BindGroupLayout,
     shade_buffer: wgpu::Buffer,
     env_sampler: wgpu::Sampler,
@@ -558,8 +561,6 @@ fn build(ctx: &GpuContext) -> Pipelines {
         bind_group_layouts: &[Some(&shade_layout)],
         immediate_size: 0,
     });
-    let shade_display = fullscreen_pipeline(device, "shade_display_pipeline", &shade_pipeline_layout, &shade_module, "fs_display", DISPLAY_FORMAT);
-    let shade_linear = fullscreen_pipeline(device, "shade_linear_pipeline", &shade_pipeline_layout, &shade_module, "fs_linear", LINEAR_FORMAT);
     let shade_buffer = uniform_buffer(device, "shade_uniform", std::mem::size_of::<ShadeUniform>());
     let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("shade_env_sampler"),
@@ -576,8 +577,9 @@ fn build(ctx: &GpuContext) -> Pipelines {
         material_layout,
         material_sampler,
         white_texture: white.create_view(&Default::default()),
-        shade_display,
-        shade_linear,
+        shade_module,
+        shade_pipeline_layout,
+        shade_pipelines: std::collections::HashMap::new(),
         shade_layout,
         shade_buffer,
         env_sampler,
@@ -797,10 +799,17 @@ impl Renderer {
                     wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
                 ],
             });
-            let (output, pipeline) = match present {
-                Present::Linear => (view(&targets.linear), &self.pipes.shade_linear),
-                _ => (view(&targets.display), &self.pipes.shade_display),
-            };
+            let linear = present == Present::Linear;
+            let output = if linear { view(&targets.linear) } else { view(&targets.display) };
+            let split = spec.split.is_some();
+            let key = (linear, spec.left.code(), if split { spec.right.code() } else { spec.left.code() }, split);
+            let pipes = &mut self.pipes;
+            let pipeline = pipes.shade_pipelines.entry(key).or_insert_with(|| {
+                let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
+                let constants = [("LEFT_VIEW", f64::from(key.1)), ("RIGHT_VIEW", f64::from(key.2)), ("SPLIT", f64::from(u8::from(key.3)))];
+                let label = format!("shade_pipeline {entry} {}|{} split={split}", key.1, key.2);
+                fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants)
+            });
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shade_pass"),
                 color_attachments: &[attachment(&output)],
