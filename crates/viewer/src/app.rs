@@ -203,14 +203,6 @@ impl Running {
                 }
             }
         }
-        // The Measure panel's sweep: one setting per frame keeps the window responsive.
-        if self.viewer.measure.as_ref().is_some_and(|m| !m.done()) {
-            if let Err(e) = self.viewer.measure_step() {
-                self.viewer.measure = None;
-                self.viewer.report(Err(e));
-            }
-            self.window.request_redraw();
-        }
         if self.viewer.fit.as_ref().is_some_and(|f| f.next < f.total) {
             if let Err(e) = self.viewer.fit_step() {
                 self.viewer.fit = None;

@@ -116,8 +116,9 @@ fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiStat
     }
 }
 
-/// The Measure panel: the sweep against the reference, one setting per frame, drawn as AO time against
-/// RMSE with the Pareto front; the live setting is ringed; clicking a point applies it.
+/// The Measure panel: the sweep against the reference (run by its own thread), drawn as AO time against
+/// RMSE with the Pareto front as the settings come in; the live setting is ringed; clicking a point
+/// applies it.
 fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     ui.heading("Measure");
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
@@ -131,9 +132,14 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     }
     let Some(m) = &viewer.measure else { return };
     if !m.done() {
-        ui.add(egui::ProgressBar::new(m.next as f32 / m.total() as f32).text(format!("{}/{} settings", m.next, m.total())));
+        let n = m.measured();
+        ui.add(egui::ProgressBar::new(n as f32 / m.total() as f32).text(format!("{n}/{} settings", m.total())));
+        ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
     }
-    let rows = m.rows.clone();
+    if let Some(e) = m.error() {
+        ui.colored_label(Color32::from_rgb(230, 90, 70), e);
+    }
+    let rows = m.rows();
     if rows.is_empty() {
         return;
     }

@@ -4,6 +4,8 @@
 //! leaves the current scene and settings as they were.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use anyhow::{bail, Context, Result};
 use ao_core::AoParams;
@@ -66,26 +68,55 @@ pub struct ReferenceJob {
     pub generation: u64,
 }
 
-/// The speed/accuracy sweep of the Measure panel, one configuration per UI frame, against the finished
-/// reference.
+/// One measured setting of the Measure panel: (scale, samples, filter width, LOD, AO ms, RMSE).
+pub type MeasuredRow = (f32, u32, u32, bool, f64, f64);
+
+/// What the Measure panel's worker thread reports.
+#[derive(Default)]
+struct MeasureShared {
+    rows: Mutex<Vec<MeasuredRow>>,
+    error: Mutex<Option<String>>,
+    finished: AtomicBool,
+    cancel: AtomicBool,
+}
+
+/// The speed/accuracy sweep of the Measure panel against the finished reference, run by a thread of its
+/// own with its own renderer on the same device and scene, so the window stays responsive. Dropping it
+/// stops the thread after the setting it is measuring.
 pub struct Measure {
-    configs: Vec<(f32, u32, u32, bool)>,
-    pub next: usize,
-    /// (scale, samples, filter width, LOD, AO ms, RMSE) per measured configuration.
-    pub rows: Vec<(f32, u32, u32, bool, f64, f64)>,
-    reference: Vec<f32>,
-    mask: Vec<bool>,
-    width: u32,
-    height: u32,
+    total: usize,
+    shared: Arc<MeasureShared>,
 }
 
 impl Measure {
     pub fn total(&self) -> usize {
-        self.configs.len()
+        self.total
+    }
+    /// Settings measured so far.
+    pub fn measured(&self) -> usize {
+        lock(&self.shared.rows).len()
+    }
+    pub fn rows(&self) -> Vec<MeasuredRow> {
+        lock(&self.shared.rows).clone()
+    }
+    /// Why the sweep stopped early, if it did.
+    pub fn error(&self) -> Option<String> {
+        lock(&self.shared.error).clone()
     }
     pub fn done(&self) -> bool {
-        self.next >= self.configs.len()
+        self.shared.finished.load(Ordering::Acquire)
     }
+}
+
+impl Drop for Measure {
+    fn drop(&mut self) {
+        self.shared.cancel.store(true, Ordering::Release);
+    }
+}
+
+/// A lock that a panicked holder did not leave unusable (the data are plain rows and messages).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// What the 3-D view shows instead of the live image, from the reference.
@@ -110,7 +141,8 @@ pub struct Viewer {
     pub scene: Scene,
     /// `builtin` or the scene's path.
     pub scene_source: String,
-    gpu_scene: GpuScene,
+    /// Shared with the Measure panel's thread.
+    gpu_scene: Arc<GpuScene>,
     pub params: AoParams,
     /// What "Reset" returns to: the defaults for this scene.
     pub default_params: AoParams,
@@ -172,7 +204,7 @@ impl Viewer {
         if let Some(env) = &job.environment {
             renderer.set_environment(env);
         }
-        let gpu_scene = GpuScene::new(&renderer, &job.scene);
+        let gpu_scene = Arc::new(GpuScene::new(&renderer, &job.scene));
         let default_params = job.scene.default_params();
         let controller = OrbitController::from_camera(&job.camera, scale_of(&job.scene));
         Ok(Self {
@@ -225,7 +257,7 @@ impl Viewer {
     /// Loads a scene; on failure the current one stays.
     pub fn open_scene(&mut self, source: &str) -> Result<String> {
         let scene = load_scene(source)?;
-        self.gpu_scene = GpuScene::new(&self.renderer, &scene);
+        self.gpu_scene = Arc::new(GpuScene::new(&self.renderer, &scene));
         // The scene's lengths replace the old scene's; the other settings stay.
         let d = scene.default_params();
         self.default_params = d;
@@ -256,7 +288,7 @@ impl Viewer {
                 }
             }
         }
-        self.gpu_scene = GpuScene::new(&renderer, &self.scene);
+        self.gpu_scene = Arc::new(GpuScene::new(&renderer, &self.scene));
         self.renderer = renderer;
         self.targets = None;
         self.comparison = None;
@@ -597,46 +629,76 @@ impl Viewer {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
             bail!("trace a reference for this view first (Reference section); the sweep measures against it");
         };
-        self.measure = Some(Measure {
-            configs: crate::sweep::configurations(),
-            next: 0,
-            rows: Vec::new(),
-            reference: reference.values.iter().map(|v| *v as f32).collect(),
+        let configs = crate::sweep::configurations();
+        let shared = Arc::new(MeasureShared::default());
+        let work = MeasureWork {
+            ctx: self.renderer.ctx.clone(),
+            scene: Arc::clone(&self.gpu_scene),
+            camera: self.controller.camera(),
+            params: self.params,
+            configs: configs.clone(),
+            reference: crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() },
             mask: job.mask.clone(),
-            width: job.width,
-            height: job.height,
-        });
-        Ok("measuring 112 settings against the reference".into())
-    }
-
-    /// Measures the next configuration (a few frames into separate targets, so the live view is untouched).
-    pub fn measure_step(&mut self) -> Result<()> {
-        let Some(m) = self.measure.as_mut() else { return Ok(()) };
-        let Some(&(scale, samples, filter_width, lod)) = m.configs.get(m.next) else { return Ok(()) };
-        m.next += 1;
-        let params = AoParams { samples, filter_width, lod, ..self.params };
-        let (w, h) = (m.width, m.height);
-        let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
-        let targets = FrameTargets::new(&self.renderer.ctx.device, sw, sh, params.guard_band_px);
-        let camera = self.controller.camera();
-        let ms = crate::sweep::median_ao_ms(&mut self.renderer, &self.gpu_scene, &camera, &params, &targets, 1, 3)?;
-        let ao = crate::truth::read_ao(&self.renderer, &targets, &params, true)?;
-        let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
-        let reference = crate::compare::FloatImage { width: w, height: h, channels: 1, data: m.reference.clone() };
-        let rmse = crate::compare::compare(&reference, &shown, Some(&m.mask))?.rmse;
-        m.rows.push((scale, samples, filter_width, lod, ms, rmse));
-        Ok(())
+        };
+        let worker = Arc::clone(&shared);
+        std::thread::Builder::new()
+            .name("ao-measure".into())
+            .spawn(move || {
+                if let Err(e) = work.run(&worker) {
+                    *lock(&worker.error) = Some(format!("measuring: {e:#}"));
+                }
+                worker.finished.store(true, Ordering::Release);
+            })
+            .context("cannot start the measuring thread")?;
+        // A running sweep is stopped when this one replaces it.
+        self.measure = Some(Measure { total: configs.len(), shared });
+        Ok(format!("measuring {} settings against the reference", configs.len()))
     }
 
     /// Applies a measured configuration to the live view.
     pub fn apply_measured(&mut self, row: usize) {
-        if let Some(&(scale, samples, filter_width, lod, _, _)) = self.measure.as_ref().and_then(|m| m.rows.get(row)) {
+        if let Some((scale, samples, filter_width, lod, _, _)) = self.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
             self.params.samples = samples;
             self.params.filter_width = filter_width;
             self.params.lod = lod;
             self.render_scale = scale;
             self.dirty = true;
         }
+    }
+}
+
+/// What the Measure panel's thread needs: the device (shared), the scene's GPU buffers (shared), and
+/// copies of the view and the reference.
+struct MeasureWork {
+    ctx: ao_core::gpu::GpuContext,
+    scene: Arc<GpuScene>,
+    camera: Camera,
+    params: AoParams,
+    configs: Vec<(f32, u32, u32, bool)>,
+    reference: crate::compare::FloatImage,
+    mask: Vec<bool>,
+}
+
+impl MeasureWork {
+    /// Each setting: a few frames into targets of its own (the live view is untouched), the median AO
+    /// time, and the RMSE of the filtered AO, upsampled to the reference's size, against the reference.
+    fn run(self, shared: &MeasureShared) -> Result<()> {
+        let mut renderer = Renderer::new(self.ctx)?;
+        let (w, h) = (self.reference.width, self.reference.height);
+        for &(scale, samples, filter_width, lod) in &self.configs {
+            if shared.cancel.load(Ordering::Acquire) {
+                break;
+            }
+            let params = AoParams { samples, filter_width, lod, ..self.params };
+            let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
+            let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
+            let ms = crate::sweep::median_ao_ms(&mut renderer, &self.scene, &self.camera, &params, &targets, 1, 3)?;
+            let ao = crate::truth::read_ao(&renderer, &targets, &params, true)?;
+            let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
+            let rmse = crate::compare::compare(&self.reference, &shown, Some(&self.mask))?.rmse;
+            lock(&shared.rows).push((scale, samples, filter_width, lod, ms, rmse));
+        }
+        Ok(())
     }
 }
 

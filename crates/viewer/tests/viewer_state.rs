@@ -167,13 +167,21 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     v.start_measure().unwrap();
-    let mut steps = 0;
+    // The sweep runs on its own thread: the live view keeps rendering meanwhile.
+    let mut frames_meanwhile = 0;
     while !v.measure.as_ref().unwrap().done() {
-        v.measure_step().unwrap();
-        steps += 1;
+        v.params.samples = 4 + frames_meanwhile % 8;
+        v.dirty = true;
+        v.render().unwrap();
+        frames_meanwhile += 1;
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let rows = v.measure.as_ref().unwrap().rows.clone();
-    assert_eq!((steps, rows.len()), (112, 112));
+    let m = v.measure.as_ref().unwrap();
+    assert_eq!(m.error(), None);
+    let rows = m.rows();
+    assert_eq!((m.measured(), rows.len()), (112, 112));
+    assert!(frames_meanwhile > 0);
+    v.params.samples = 12;
     assert!(rows.iter().all(|r| r.4.is_finite() && r.5 > 0.0 && r.5 < 1.0), "{rows:?}");
     // Zero samples is the cheapest and, against AO, not the closest.
     let zero = rows.iter().filter(|r| r.1 == 0).map(|r| r.5).fold(f64::INFINITY, f64::min);

@@ -4,7 +4,8 @@ use std::sync::{Arc, Mutex};
 
 use crate::AoError;
 
-/// An adapter, its device and queue, and the optional features this crate uses.
+/// An adapter, its device and queue, and the optional features this crate uses. A clone shares the device.
+#[derive(Clone)]
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
