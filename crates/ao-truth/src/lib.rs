@@ -184,8 +184,11 @@ pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParam
             let origin = Vec3A::from(px.position) + normal * (tracer.scale * 1e-6 + px.depth.abs() * 1e-5);
             let mut rng = Rng::new(params.seed, i as u64, pass);
             let mut local = 0.0f64;
-            for _ in 0..n {
-                let (u1, u2) = (rng.unit(), rng.unit());
+            for k in 0..n {
+                // The azimuth is stratified over the pass's n rays, one stratum each, in order: unbiased,
+                // a little less noisy than independent samples, and consecutive rays leave in neighbouring
+                // directions, so they meet the same BVH nodes while those are in cache.
+                let (u1, u2) = (rng.unit(), (k as f32 + rng.unit()) / n as f32);
                 let phi = std::f32::consts::TAU * u2;
                 match params.kind {
                     Kind::Obscurance => {

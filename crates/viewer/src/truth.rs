@@ -58,7 +58,7 @@ pub fn truth_params(params: &AoParams, kind: Kind, spp: u32, seed: u64, budget: 
         bias: params.bias,
         epsilon: params.epsilon,
         spp,
-        spp_per_pass: (spp / 16).clamp(1, 64),
+        spp_per_pass: spp.clamp(1, 16),
         time_budget: budget,
         seed,
     }
