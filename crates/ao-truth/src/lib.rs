@@ -11,8 +11,9 @@
 //!   directions as the share of rays that travel r without a hit.
 //!
 //! Sampling is progressive and deterministic for a seed: pass p of pixel i uses a generator seeded by
-//! (seed, i, p), whatever the thread layout. Rayon spreads pixels across cores; obvhs (a compressed wide
-//! BVH, CWBVH) answers the rays.
+//! (seed, i, p), whatever the thread layout. Rayon spreads pixels across cores. Embree (the system's
+//! libembree3) answers the rays by default; obvhs (a compressed wide BVH, CWBVH, in Rust) is the other
+//! choice (`Bvh`), about half as fast on these short rays (docs/performance.md).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -59,59 +60,128 @@ pub struct Sample {
     pub depth: f32,
 }
 
-/// The triangles of a scene in world space, in a BVH.
+/// Which BVH answers the rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bvh {
+    /// Embree 3, the default.
+    Embree,
+    /// obvhs's compressed wide BVH.
+    Obvhs,
+}
+
+impl Bvh {
+    /// `AO_TRUTH_BVH=obvhs` picks obvhs; anything else, or nothing, Embree.
+    pub fn from_env() -> Self {
+        match std::env::var("AO_TRUTH_BVH").as_deref() {
+            Ok("obvhs") => Bvh::Obvhs,
+            _ => Bvh::Embree,
+        }
+    }
+}
+
+/// The triangles of a scene in world space, ready to be traced.
 pub struct Tracer {
-    bvh: CwBvh,
-    /// Triangles in the BVH's primitive order, with their edges precomputed for intersection.
-    triangles: Vec<RtTriangle>,
+    bvh: Bvh,
+    /// The finite triangles as given.
+    source: Vec<Triangle>,
+    /// With obvhs: its BVH and the triangles in its primitive order, edges precomputed. Embree's BVH is
+    /// built by `integrate` itself (its binding ties the scene to a borrow of the device).
+    obvhs: Option<(CwBvh, Vec<RtTriangle>)>,
     /// Size of the scene, for the ray offset that avoids hitting the surface a ray starts on.
     scale: f32,
 }
 
 impl Tracer {
-    /// Builds the BVH over world-space triangles (`[v0, v1, v2]`). Triangles with non-finite corners are left out.
+    /// Prepares world-space triangles (`[v0, v1, v2]`) for the BVH `Bvh::from_env` names. Triangles with
+    /// non-finite corners are left out.
     pub fn new(triangles: &[[[f32; 3]; 3]]) -> Self {
-        let tris: Vec<Triangle> = triangles
+        Self::with_bvh(triangles, Bvh::from_env())
+    }
+
+    pub fn with_bvh(triangles: &[[[f32; 3]; 3]], bvh: Bvh) -> Self {
+        let source: Vec<Triangle> = triangles
             .iter()
             .filter(|t| t.iter().flatten().all(|c| c.is_finite()))
             .map(|t| Triangle { v0: Vec3A::from(t[0]), v1: Vec3A::from(t[1]), v2: Vec3A::from(t[2]) })
             .collect();
         let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
-        for t in &tris {
+        for t in &source {
             for v in [t.v0, t.v1, t.v2] {
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
         }
-        let scale = if tris.is_empty() { 1.0 } else { (hi - lo).length().max(1e-12) };
-        if tris.is_empty() {
-            return Self { bvh: CwBvh::default(), triangles: Vec::new(), scale };
-        }
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, obvhs::BvhBuildParams::medium_build(), &mut Duration::default());
-        let triangles = bvh.primitive_indices.iter().map(|i| RtTriangle::from(&tris[*i as usize])).collect();
-        Self { bvh, triangles, scale }
+        let scale = if source.is_empty() { 1.0 } else { (hi - lo).length().max(1e-12) };
+        let obvhs = (bvh == Bvh::Obvhs && !source.is_empty()).then(|| {
+            let cwbvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&source, obvhs::BvhBuildParams::medium_build(), &mut Duration::default());
+            let ordered = cwbvh.primitive_indices.iter().map(|i| RtTriangle::from(&source[*i as usize])).collect();
+            (cwbvh, ordered)
+        });
+        Self { bvh, source, obvhs, scale }
     }
 
     pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
+        self.source.len()
     }
 
+    /// The BVH that answers this tracer's rays.
+    pub fn bvh(&self) -> Bvh {
+        self.bvh
+    }
+}
+
+/// The two questions a reference asks of the scene.
+trait Rays: Sync {
     /// Distance to the first surface along `dir` within `tmax`, if any.
-    pub fn first_hit(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<f32> {
-        if self.triangles.is_empty() {
-            return None;
-        }
-        let mut hit = RayHit::none();
-        let ray = Ray::new(origin, dir, 0.0, tmax);
-        self.bvh.ray_traverse(ray, &mut hit, |ray, id| self.triangles[id].intersect(ray)).then_some(hit.t)
-    }
-
+    fn first_hit(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<f32>;
     /// Whether anything lies along `dir` within `tmax`.
-    pub fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
-        if self.triangles.is_empty() {
-            return false;
-        }
+    fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool;
+}
+
+/// A scene without triangles.
+struct Empty;
+
+impl Rays for Empty {
+    fn first_hit(&self, _: Vec3A, _: Vec3A, _: f32) -> Option<f32> {
+        None
+    }
+    fn occluded(&self, _: Vec3A, _: Vec3A, _: f32) -> bool {
+        false
+    }
+}
+
+struct ObvhsRays<'a> {
+    bvh: &'a CwBvh,
+    triangles: &'a [RtTriangle],
+}
+
+impl Rays for ObvhsRays<'_> {
+    fn first_hit(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<f32> {
+        let mut hit = RayHit::none();
+        self.bvh.ray_traverse(Ray::new(origin, dir, 0.0, tmax), &mut hit, |ray, id| self.triangles[id].intersect(ray)).then_some(hit.t)
+    }
+    fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
         !self.bvh.ray_traverse_miss(Ray::new(origin, dir, 0.0, tmax), |ray, id| self.triangles[id].intersect(ray))
+    }
+}
+
+struct EmbreeRays<'a>(embree::CommittedScene<'a>);
+
+fn embree_ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> embree::Ray {
+    embree::Ray::segment(cgmath::Vector3::new(origin.x, origin.y, origin.z), cgmath::Vector3::new(dir.x, dir.y, dir.z), 0.0, tmax)
+}
+
+impl Rays for EmbreeRays<'_> {
+    fn first_hit(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<f32> {
+        let mut hit = embree::RayHit::new(embree_ray(origin, dir, tmax));
+        self.0.intersect(&mut embree::IntersectContext::coherent(), &mut hit);
+        hit.hit.hit().then_some(hit.ray.tfar)
+    }
+    fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
+        let mut ray = embree_ray(origin, dir, tmax);
+        self.0.occluded(&mut embree::IntersectContext::coherent(), &mut ray);
+        // Embree marks an occluded ray by setting its far end to -inf.
+        ray.tfar < 0.0
     }
 }
 
@@ -152,7 +222,10 @@ pub struct Reference {
     /// Rays per pixel actually traced.
     pub spp: u32,
     pub rays: u64,
+    /// Tracing time (after the BVH was built).
     pub seconds: f64,
+    /// Time to build the BVH inside `integrate` (Embree's; obvhs's is built by `Tracer::new`).
+    pub bvh_seconds: f64,
 }
 
 impl Reference {
@@ -162,8 +235,41 @@ impl Reference {
 }
 
 /// Integrates every pixel (`None`: no geometry, A = 1). `progress(done_spp, total_spp)` is called after
-/// each pass.
-pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParams, mut progress: impl FnMut(u32, u32)) -> Reference {
+/// each pass. With Embree, its BVH is built here first (`Reference::bvh_seconds`).
+pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParams, progress: impl FnMut(u32, u32)) -> Reference {
+    if tracer.source.is_empty() {
+        return integrate_with(&Empty, tracer.scale, pixels, params, progress);
+    }
+    if let Some((bvh, triangles)) = &tracer.obvhs {
+        return integrate_with(&ObvhsRays { bvh, triangles }, tracer.scale, pixels, params, progress);
+    }
+    let build = Instant::now();
+    let device = embree::Device::new();
+    let n = tracer.source.len();
+    let mut mesh = embree::TriangleMesh::unanimated(&device, n, 3 * n);
+    {
+        let mut vertices = mesh.vertex_buffer.map();
+        for (i, t) in tracer.source.iter().enumerate() {
+            for (k, p) in [t.v0, t.v1, t.v2].iter().enumerate() {
+                vertices[3 * i + k] = cgmath::Vector4::new(p.x, p.y, p.z, 0.0);
+            }
+        }
+        let mut indices = mesh.index_buffer.map();
+        for i in 0..n {
+            let first = 3 * i as u32;
+            indices[i] = cgmath::Vector3::new(first, first + 1, first + 2);
+        }
+    }
+    let mut geometry = embree::Geometry::Triangle(mesh);
+    geometry.commit();
+    let mut scene = embree::Scene::new(&device);
+    scene.attach_geometry(geometry);
+    let rays = EmbreeRays(scene.commit());
+    let bvh_seconds = build.elapsed().as_secs_f64();
+    Reference { bvh_seconds, ..integrate_with(&rays, tracer.scale, pixels, params, progress) }
+}
+
+fn integrate_with(tracer: &impl Rays, scale: f32, pixels: &[Option<Sample>], params: &TruthParams, mut progress: impl FnMut(u32, u32)) -> Reference {
     let start = Instant::now();
     let rays = AtomicU64::new(0);
     // Per pixel: (sum of the estimator's terms or of escaped rays, rays so far).
@@ -181,7 +287,7 @@ pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParam
                 return;
             }
             let (t1, t2) = basis(normal);
-            let origin = Vec3A::from(px.position) + normal * (tracer.scale * 1e-6 + px.depth.abs() * 1e-5);
+            let origin = Vec3A::from(px.position) + normal * (scale * 1e-6 + px.depth.abs() * 1e-5);
             let mut rng = Rng::new(params.seed, i as u64, pass);
             let mut local = 0.0f64;
             for k in 0..n {
@@ -236,7 +342,7 @@ pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParam
             },
         })
         .collect();
-    Reference { values, spp: done, rays: rays.into_inner(), seconds: start.elapsed().as_secs_f64() }
+    Reference { values, spp: done, rays: rays.into_inner(), seconds: start.elapsed().as_secs_f64(), bvh_seconds: 0.0 }
 }
 
 #[cfg(test)]
@@ -247,8 +353,8 @@ mod tests {
         [[a, b, c], [a, c, d]]
     }
 
-    /// A floor (y = 0) and, optionally, walls at x = 0 and z = 0, each 200 units across.
-    fn corner(walls: usize) -> Tracer {
+    /// A floor (y = 0) and, optionally, walls at x = 0 and z = 0, each 200 units across, for each BVH.
+    fn corners(walls: usize) -> [Tracer; 2] {
         let s = 100.0;
         let mut tris = Vec::new();
         tris.extend(quad([-s, 0.0, -s], [s, 0.0, -s], [s, 0.0, s], [-s, 0.0, s]));
@@ -258,7 +364,7 @@ mod tests {
         if walls >= 2 {
             tris.extend(quad([-s, 0.0, 0.0], [s, 0.0, 0.0], [s, s, 0.0], [-s, s, 0.0]));
         }
-        Tracer::new(&tris)
+        [Tracer::with_bvh(&tris, Bvh::Embree), Tracer::with_bvh(&tris, Bvh::Obvhs)]
     }
 
     fn params(kind: Kind, spp: u32) -> TruthParams {
@@ -271,10 +377,36 @@ mod tests {
 
     #[test]
     fn an_open_plane_is_fully_open() {
-        let t = corner(0);
-        for kind in [Kind::Obscurance, Kind::Ao] {
-            let r = integrate(&t, &[at(0.3, -0.2)], &params(kind, 4096), |_, _| {});
-            assert_eq!(r.values[0], 1.0, "{kind:?}");
+        for t in corners(0) {
+            for kind in [Kind::Obscurance, Kind::Ao] {
+                let r = integrate(&t, &[at(0.3, -0.2)], &params(kind, 4096), |_, _| {});
+                assert_eq!(r.values[0], 1.0, "{kind:?} with {:?}", t.bvh());
+            }
+        }
+    }
+
+    #[test]
+    fn each_bvh_is_the_one_asked_for() {
+        let [embree, obvhs] = corners(1);
+        assert_eq!((embree.bvh(), obvhs.bvh()), (Bvh::Embree, Bvh::Obvhs));
+        assert_eq!(Tracer::with_bvh(&[], Bvh::Embree).triangle_count(), 0);
+        let nothing = integrate(&Tracer::with_bvh(&[], Bvh::Embree), &[at(0.0, 0.0)], &params(Kind::Ao, 16), |_, _| {});
+        assert_eq!(nothing.values[0], 1.0);
+    }
+
+    #[test]
+    fn both_bvhs_give_the_same_reference() {
+        // The same rays against the same triangles: classic AO counts the same escapes (binary answers),
+        // the obscurance integral differs only by the last bits of the hit distances.
+        let pixels: Vec<_> = (0..64).map(|i| at(0.05 + i as f32 * 0.07, 0.1 + (i % 8) as f32 * 0.3)).collect();
+        let [embree, obvhs] = corners(2);
+        let a = integrate(&embree, &pixels, &params(Kind::Ao, 256), |_, _| {});
+        let b = integrate(&obvhs, &pixels, &params(Kind::Ao, 256), |_, _| {});
+        assert_eq!(a.values, b.values);
+        let a = integrate(&embree, &pixels, &params(Kind::Obscurance, 256), |_, _| {});
+        let b = integrate(&obvhs, &pixels, &params(Kind::Obscurance, 256), |_, _| {});
+        for (x, y) in a.values.iter().zip(&b.values) {
+            assert!((x - y).abs() < 1e-4, "{x} against {y}");
         }
     }
 
@@ -282,10 +414,12 @@ mod tests {
     fn classic_ao_in_corners_matches_closed_forms() {
         // At the foot of one wall, the wall hides the half hemisphere x < 0: by symmetry of the cosine
         // weight the visible share is exactly 1/2. In the corner of two walls and the floor it is 1/4.
-        let one = integrate(&corner(1), &[at(1e-2, 5.0)], &params(Kind::Ao, 200_000), |_, _| {});
-        assert!((one.values[0] - 0.5).abs() < 0.005, "one wall: {}", one.values[0]);
-        let two = integrate(&corner(2), &[at(1e-2, 1e-2)], &params(Kind::Ao, 200_000), |_, _| {});
-        assert!((two.values[0] - 0.25).abs() < 0.0025, "corner: {}", two.values[0]);
+        for (one_wall, two_walls) in corners(1).iter().zip(&corners(2)) {
+            let one = integrate(one_wall, &[at(1e-2, 5.0)], &params(Kind::Ao, 200_000), |_, _| {});
+            assert!((one.values[0] - 0.5).abs() < 0.005, "one wall with {:?}: {}", one_wall.bvh(), one.values[0]);
+            let two = integrate(two_walls, &[at(1e-2, 1e-2)], &params(Kind::Ao, 200_000), |_, _| {});
+            assert!((two.values[0] - 0.25).abs() < 0.0025, "corner with {:?}: {}", two_walls.bvh(), two.values[0]);
+        }
     }
 
     #[test]
@@ -310,13 +444,15 @@ mod tests {
             }
         }
         let expected = (1.0 - exact / std::f64::consts::PI * 0.1).max(0.0);
-        let traced = integrate(&corner(1), &[at(d as f32, 3.0)], &TruthParams { sigma: 0.1, ..params(Kind::Obscurance, 400_000) }, |_, _| {});
-        assert!((traced.values[0] - expected).abs() < 0.01 * expected, "traced {} expected {expected}", traced.values[0]);
+        for wall in corners(1) {
+            let traced = integrate(&wall, &[at(d as f32, 3.0)], &TruthParams { sigma: 0.1, ..params(Kind::Obscurance, 400_000) }, |_, _| {});
+            assert!((traced.values[0] - expected).abs() < 0.01 * expected, "traced {} with {:?}, expected {expected}", traced.values[0], wall.bvh());
+        }
     }
 
     #[test]
     fn the_same_seed_gives_the_same_reference() {
-        let t = corner(2);
+        let [t, _] = corners(2);
         let pixels: Vec<_> = (0..64).map(|i| at(0.1 + i as f32 * 0.05, 0.2)).collect();
         let a = integrate(&t, &pixels, &params(Kind::Obscurance, 64), |_, _| {});
         let b = integrate(&t, &pixels, &params(Kind::Obscurance, 64), |_, _| {});
