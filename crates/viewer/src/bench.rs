@@ -53,6 +53,35 @@ fn time_frames(
     Ok(Timing { passes: per_pass.into_iter().map(|(k, v)| (k, median(v))).collect(), frame_ms: median(wall) })
 }
 
+/// Median wall time of frames in which only an AO parameter changes (the radius, by a part in a million,
+/// so the work is the same): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
+#[allow(clippy::too_many_arguments)]
+fn time_tuning_frames(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &Camera,
+    params: &AoParams,
+    spec: &ViewSpec,
+    targets: &FrameTargets,
+    frames: usize,
+) -> Result<f64> {
+    renderer.reuse = true;
+    let mut wall = Vec::new();
+    let result = (|| {
+        for frame in 0..frames + WARM_UP {
+            let p = AoParams { radius: params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 }, ..*params };
+            let start = std::time::Instant::now();
+            renderer.render(scene, camera, &p, spec, targets, Present::Display)?;
+            if frame >= WARM_UP {
+                wall.push(start.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        Ok(median(wall))
+    })();
+    renderer.reuse = false;
+    result
+}
+
 fn header(renderer: &Renderer) {
     println!("adapter: {}", renderer.ctx.adapter_description());
     println!("timing: {}", if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" });
@@ -91,9 +120,10 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     header(&renderer);
     println!("view: lit (G-buffer, AO estimate, filter, shading), default parameters, median of {frames} frames");
+    println!("tuning AO: frames in which only an AO parameter changes, so the viewer keeps the G-buffer");
     println!();
-    println!("| scene | triangles | size | samples | filter | frame ms | fps | G-buffer | AO estimate | AO filter | shading |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| scene | triangles | size | samples | filter | frame ms | fps | G-buffer | AO estimate | AO filter | shading | tuning AO ms | tuning fps |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for entry in scenes {
         // SCENE or SCENE=CAMERA.toml
         let (name, camera_file) = match entry.split_once('=') {
@@ -110,13 +140,14 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
         for (w, h) in [(1280u32, 720u32), (640, 360)] {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
+            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, frames)?;
             let sum: f64 = t.passes.values().sum();
             let share = |keys: &[&str]| {
                 let ms: f64 = keys.iter().filter_map(|k| t.passes.get(k)).sum();
                 format!("{ms:.1} ms ({:.0}%)", 100.0 * ms / sum.max(1e-9))
             };
             println!(
-                "| {} | {} | {w}x{h} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} |",
+                "| {} | {} | {w}x{h} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {tuning:.1} | {:.1} |",
                 scene.name,
                 gpu_scene.triangles,
                 params.samples,
@@ -127,6 +158,7 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
                 share(&["ao_estimate"]),
                 share(&["ao_filter", "ao_filter_h", "ao_filter_v"]),
                 share(&["shade"]),
+                1000.0 / tuning,
             );
         }
     }

@@ -150,6 +150,8 @@ pub struct ShadeUniform {
 
 /// The scene's triangles in world space on the GPU, with one bind group per material.
 pub struct GpuScene {
+    /// Tells uploads apart, for `Renderer::reuse`.
+    id: u64,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     draws: Vec<DrawRange>,
@@ -265,12 +267,21 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        Self { vertices, indices, draws: geometry.draws, materials, masked, double_sided, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
+        Self { id: next_id(), vertices, indices, draws: geometry.draws, materials, masked, double_sided, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
     }
+}
+
+/// A number no other scene upload or set of targets has, so a frame can tell whether it draws into the
+/// same targets from the same scene as the last one.
+fn next_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// The size-dependent textures of a frame.
 pub struct FrameTargets {
+    /// Tells sets of targets apart, for `Renderer::reuse`.
+    id: u64,
     pub width: u32,
     pub height: u32,
     pub guard_band_px: u32,
@@ -308,6 +319,7 @@ impl FrameTargets {
         let (gw, gh) = (width + 2 * guard_band_px, height + 2 * guard_band_px);
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
         Self {
+            id: next_id(),
             width,
             height,
             guard_band_px,
@@ -332,6 +344,23 @@ pub struct Renderer {
     pub lighting: Lighting,
     pub ao: AoPasses,
     pub timer: GpuTimer,
+    /// Keep the last frame's G-buffer when the scene, the targets and the camera are the same, and its AO
+    /// when the parameters are the same too (the interactive viewer: dragging an AO slider re-runs only AO
+    /// and shading, changing the exposure or the view only the shading). Off for benchmarks and every
+    /// headless use, which time or read each pass.
+    pub reuse: bool,
+    last_gbuffer: Option<GBufferKey>,
+    /// The G-buffer and parameters the AO targets hold, and whether the filter ran.
+    last_ao: Option<(GBufferKey, AoParams, bool)>,
+}
+
+/// What a G-buffer was made from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct GBufferKey {
+    scene: u64,
+    targets: u64,
+    clip_from_world: [[f32; 4]; 4],
+    view_from_world: [[f32; 4]; 4],
 }
 
 fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
@@ -645,7 +674,7 @@ impl Renderer {
         let env = Environment::procedural();
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
-        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx })
+        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx, reuse: false, last_gbuffer: None, last_ao: None })
     }
 
     /// Replaces the environment map and its irradiance.
@@ -669,7 +698,11 @@ impl Renderer {
         params.validate()?;
         let scope = self.ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = self.record_and_submit(scene, camera, params, spec, targets, present);
+        if result.is_err() {
+            (self.last_gbuffer, self.last_ao) = (None, None);
+        }
         if let Some(e) = pollster::block_on(scope.pop()) {
+            (self.last_gbuffer, self.last_ao) = (None, None);
             anyhow::bail!("GPU validation while rendering {}: {}", spec.left.name(), e.to_string().replace('\n', " "));
         }
         result
@@ -701,61 +734,82 @@ impl Renderer {
         let mut cpu_times = Vec::new();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        {
-            let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("gbuffer_pass"),
-                color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: self.timer.render_pass("gbuffer"),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.pipes.camera_bind_group, &[]);
-            if !scene.draws.is_empty() {
-                pass.set_vertex_buffer(0, scene.vertices.slice(..));
-                pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            }
-            // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
-            // bounds lie outside the view are not drawn.
-            let frustum = Frustum::from_clip(clip_from_world);
-            for masked in [false, true] {
-                for double_sided in [false, true] {
-                    pass.set_pipeline(&self.pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
-                    let mut bound = usize::MAX;
-                    for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
-                        if !frustum.may_see(&draw.bounds) {
-                            continue;
+        let key = GBufferKey {
+            scene: scene.id,
+            targets: targets.id,
+            clip_from_world: clip_from_world.to_cols_array_2d(),
+            view_from_world: view_from_world.to_cols_array_2d(),
+        };
+        let gbuffer_kept = self.reuse && self.last_gbuffer == Some(key);
+        if gbuffer_kept {
+            cpu_times.push(("gbuffer (kept)", 0.0));
+        } else {
+            {
+                let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("gbuffer_pass"),
+                    color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &depth_view,
+                        depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: self.timer.render_pass("gbuffer"),
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &self.pipes.camera_bind_group, &[]);
+                if !scene.draws.is_empty() {
+                    pass.set_vertex_buffer(0, scene.vertices.slice(..));
+                    pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+                }
+                // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
+                // bounds lie outside the view are not drawn.
+                let frustum = Frustum::from_clip(clip_from_world);
+                for masked in [false, true] {
+                    for double_sided in [false, true] {
+                        pass.set_pipeline(&self.pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
+                        let mut bound = usize::MAX;
+                        for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
+                            if !frustum.may_see(&draw.bounds) {
+                                continue;
+                            }
+                            if bound != draw.material {
+                                pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                                bound = draw.material;
+                            }
+                            pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
                         }
-                        if bound != draw.material {
-                            pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-                            bound = draw.material;
-                        }
-                        pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
                     }
                 }
             }
+            if !timed {
+                encoder = submit_timed(device, queue, encoder, "gbuffer", &mut cpu_times)?;
+            }
         }
-        if !timed {
-            encoder = submit_timed(device, queue, encoder, "gbuffer", &mut cpu_times)?;
-        }
+        self.last_gbuffer = Some(key);
 
         if spec.views().any(View::needs_ao) {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
-            self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
-            if !timed {
-                let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
-                encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
-            }
-            if spec.views().any(View::needs_filter) && filter_runs(params) {
-                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
+            let filter = spec.views().any(View::needs_filter) && filter_runs(params);
+            let ao_kept = gbuffer_kept && self.last_ao.is_some_and(|(k, p, filtered)| k == key && p == *params && (filtered || !filter));
+            if ao_kept {
+                // The shading pass reads the parameters too; a frame without AO may have changed them.
+                self.ao.write_uniform(queue, params, &projection, [w, h]);
+                cpu_times.push(("ao (kept)", 0.0));
+            } else {
+                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
+                self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
                 if !timed {
-                    encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
+                    let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
+                    encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
                 }
+                if filter {
+                    self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
+                    if !timed {
+                        encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
+                    }
+                }
+                self.last_ao = Some((key, *params, filter));
             }
         } else {
             self.ao.write_uniform(queue, params, &projection, [w, h]);

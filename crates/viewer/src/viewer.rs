@@ -201,6 +201,8 @@ impl Viewer {
     pub fn new(renderer: Renderer, args: &OpenArgs) -> Result<Self> {
         let job = crate::cli::prepare(&args.scene)?;
         let mut renderer = renderer;
+        // Interactive frames redo only what changed (an AO slider: AO and shading; the exposure: shading).
+        renderer.reuse = true;
         if let Some(env) = &job.environment {
             renderer.set_environment(env);
         }
@@ -278,6 +280,7 @@ impl Viewer {
         let adapter = ctx.adapter_description();
         let mut renderer = Renderer::new(ctx).context("rebuilding the renderer")?;
         renderer.lighting = self.renderer.lighting;
+        renderer.reuse = self.renderer.reuse;
         let mut note = String::new();
         if let Some(path) = &self.environment_path {
             match Environment::load(path) {

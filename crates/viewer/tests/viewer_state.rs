@@ -244,3 +244,41 @@ fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
     assert_eq!(a.dimensions(), b.dimensions());
     assert!(a == b, "the view after recovery differs from the view before the loss");
 }
+
+/// Interactive frames redo only what changed, and what they keep is what they would have made.
+#[test]
+fn frames_redo_only_what_changed() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("reuse");
+    let passes = |v: &Viewer| v.last_times.iter().map(|(name, _)| *name).collect::<Vec<_>>();
+    // An AO parameter: the G-buffer is kept, AO and shading run.
+    v.params.samples = 7;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(passes(&v).contains(&"gbuffer (kept)") && passes(&v).contains(&"ao_estimate"), "{:?}", passes(&v));
+    let kept = dir.join("kept.png");
+    v.screenshot(Some(&kept)).unwrap();
+    // The exposure: only the shading runs.
+    let lighting = v.renderer.lighting;
+    v.renderer.lighting.exposure *= 1.5;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(passes(&v).contains(&"gbuffer (kept)") && passes(&v).contains(&"ao (kept)"), "{:?}", passes(&v));
+    // The camera: everything runs.
+    let camera = v.controller;
+    v.controller.orbit(20.0, 0.0);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(!passes(&v).iter().any(|p| p.ends_with("(kept)")), "{:?}", passes(&v));
+    // The kept frame against the same settings made from scratch.
+    v.controller = camera;
+    v.renderer.lighting = lighting;
+    v.renderer.reuse = false;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(!passes(&v).iter().any(|p| p.ends_with("(kept)")), "{:?}", passes(&v));
+    let fresh = dir.join("fresh.png");
+    v.screenshot(Some(&fresh)).unwrap();
+    let (a, b) = (image::open(&kept).unwrap().to_rgba8(), image::open(&fresh).unwrap().to_rgba8());
+    assert!(a == b, "a frame that kept the G-buffer differs from one made from scratch");
+}
