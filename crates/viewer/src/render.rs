@@ -744,45 +744,7 @@ impl Renderer {
         if gbuffer_kept {
             cpu_times.push(("gbuffer (kept)", 0.0));
         } else {
-            {
-                let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("gbuffer_pass"),
-                    color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: self.timer.render_pass("gbuffer"),
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_bind_group(0, &self.pipes.camera_bind_group, &[]);
-                if !scene.draws.is_empty() {
-                    pass.set_vertex_buffer(0, scene.vertices.slice(..));
-                    pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-                }
-                // Opaque first, with early depth testing; alpha-masked materials after them. Instances whose
-                // bounds lie outside the view are not drawn.
-                let frustum = Frustum::from_clip(clip_from_world);
-                for masked in [false, true] {
-                    for double_sided in [false, true] {
-                        pass.set_pipeline(&self.pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
-                        let mut bound = usize::MAX;
-                        for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
-                            if !frustum.may_see(&draw.bounds) {
-                                continue;
-                            }
-                            if bound != draw.material {
-                                pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-                                bound = draw.material;
-                            }
-                            pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
-                        }
-                    }
-                }
-            }
+            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world);
             if !timed {
                 encoder = submit_timed(device, queue, encoder, "gbuffer", &mut cpu_times)?;
             }
@@ -887,6 +849,46 @@ impl Renderer {
                 queue.submit([encoder.finish()]);
             }
             Ok(cpu_times)
+        }
+    }
+}
+
+/// The G-buffer pass: opaque materials first, with early depth testing, alpha-masked ones after them;
+/// instances whose bounds lie outside the view are not drawn.
+fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, targets: &FrameTargets, clip_from_world: glam::Mat4) {
+    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("gbuffer_pass"),
+        color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth_view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: timer.render_pass("gbuffer"),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, &pipes.camera_bind_group, &[]);
+    if !scene.draws.is_empty() {
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+    }
+    let frustum = Frustum::from_clip(clip_from_world);
+    for masked in [false, true] {
+        for double_sided in [false, true] {
+            pass.set_pipeline(&pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
+            let mut bound = usize::MAX;
+            for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
+                if !frustum.may_see(&draw.bounds) {
+                    continue;
+                }
+                if bound != draw.material {
+                    pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                    bound = draw.material;
+                }
+                pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+            }
         }
     }
 }
