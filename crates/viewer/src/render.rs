@@ -344,14 +344,23 @@ pub struct Renderer {
     pub lighting: Lighting,
     pub ao: AoPasses,
     pub timer: GpuTimer,
-    /// Keep the last frame's G-buffer when the scene, the targets and the camera are the same, and its AO
-    /// when the parameters are the same too (the interactive viewer: dragging an AO slider re-runs only AO
-    /// and shading, changing the exposure or the view only the shading). Off for benchmarks and every
+    /// Keep the last frame's G-buffer when the scene, the targets and the camera are the same, its raw
+    /// estimate when the estimate's parameters are the same too, and its filtered AO when all parameters
+    /// are (the interactive viewer: dragging an AO slider re-runs only AO and shading, a filter slider only
+    /// the filter and shading, the exposure or the view only the shading). Off for benchmarks and every
     /// headless use, which time or read each pass.
     pub reuse: bool,
     last_gbuffer: Option<GBufferKey>,
-    /// The G-buffer and parameters the AO targets hold, and whether the filter ran.
-    last_ao: Option<(GBufferKey, AoParams, bool)>,
+    /// The G-buffer and estimate parameters (`estimate_inputs`) the raw AO target holds.
+    last_estimate: Option<(GBufferKey, AoParams)>,
+    /// The G-buffer and parameters the filtered AO target holds.
+    last_filter: Option<(GBufferKey, AoParams)>,
+}
+
+/// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
+fn estimate_inputs(p: &AoParams) -> AoParams {
+    let d = AoParams::default();
+    AoParams { filter_width: d.filter_width, filter_depth_sharpness: d.filter_depth_sharpness, ..*p }
 }
 
 /// What a G-buffer was made from.
@@ -674,7 +683,7 @@ impl Renderer {
         let env = Environment::procedural();
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
-        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx, reuse: false, last_gbuffer: None, last_ao: None })
+        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx, reuse: false, last_gbuffer: None, last_estimate: None, last_filter: None })
     }
 
     /// Replaces the environment map and its irradiance.
@@ -699,10 +708,10 @@ impl Renderer {
         let scope = self.ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = self.record_and_submit(scene, camera, params, spec, targets, present);
         if result.is_err() {
-            (self.last_gbuffer, self.last_ao) = (None, None);
+            (self.last_gbuffer, self.last_estimate, self.last_filter) = (None, None, None);
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            (self.last_gbuffer, self.last_ao) = (None, None);
+            (self.last_gbuffer, self.last_estimate, self.last_filter) = (None, None, None);
             anyhow::bail!("GPU validation while rendering {}: {}", spec.left.name(), e.to_string().replace('\n', " "));
         }
         result
@@ -753,11 +762,11 @@ impl Renderer {
 
         if spec.views().any(View::needs_ao) {
             let filter = spec.views().any(View::needs_filter) && filter_runs(params);
-            let ao_kept = gbuffer_kept && self.last_ao.is_some_and(|(k, p, filtered)| k == key && p == *params && (filtered || !filter));
-            if ao_kept {
-                // The shading pass reads the parameters too; a frame without AO may have changed them.
+            let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
+            if estimate_kept {
+                // The filter and the shading read the parameters too, and they may have changed.
                 self.ao.write_uniform(queue, params, &projection, [w, h]);
-                cpu_times.push(("ao (kept)", 0.0));
+                cpu_times.push(("ao_estimate (kept)", 0.0));
             } else {
                 let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
                 self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
@@ -765,13 +774,19 @@ impl Renderer {
                     let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
                     encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
                 }
-                if filter {
+                self.last_estimate = Some((key, estimate_inputs(params)));
+                self.last_filter = None;
+            }
+            if filter {
+                if estimate_kept && self.last_filter == Some((key, *params)) {
+                    cpu_times.push(("ao_filter (kept)", 0.0));
+                } else {
                     self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
                     if !timed {
                         encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
                     }
+                    self.last_filter = Some((key, *params));
                 }
-                self.last_ao = Some((key, *params, filter));
             }
         } else {
             self.ao.write_uniform(queue, params, &projection, [w, h]);

@@ -256,6 +256,11 @@ fn frames_redo_only_what_changed() {
     v.dirty = true;
     v.render().unwrap();
     assert!(passes(&v).contains(&"gbuffer (kept)") && passes(&v).contains(&"ao_estimate"), "{:?}", passes(&v));
+    // A filter parameter: the raw estimate is kept too, the filter runs.
+    v.params.filter_width = 5;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(passes(&v).contains(&"ao_estimate (kept)") && passes(&v).contains(&"ao_filter"), "{:?}", passes(&v));
     let kept = dir.join("kept.png");
     v.screenshot(Some(&kept)).unwrap();
     // The exposure: only the shading runs.
@@ -263,7 +268,7 @@ fn frames_redo_only_what_changed() {
     v.renderer.lighting.exposure *= 1.5;
     v.dirty = true;
     v.render().unwrap();
-    assert!(passes(&v).contains(&"gbuffer (kept)") && passes(&v).contains(&"ao (kept)"), "{:?}", passes(&v));
+    assert!(passes(&v).contains(&"ao_estimate (kept)") && passes(&v).contains(&"ao_filter (kept)"), "{:?}", passes(&v));
     // The camera: everything runs.
     let camera = v.controller;
     v.controller.orbit(20.0, 0.0);
