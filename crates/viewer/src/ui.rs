@@ -648,7 +648,10 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
     // Overlay: timings, adapter, radius on screen.
     let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
     for (label, ms) in &viewer.last_times {
-        lines.push(format!("{label}: {ms:.2} ms"));
+        match label.strip_suffix(" (kept)") {
+            Some(pass) => lines.push(format!("{pass}: kept from the last frame")),
+            None => lines.push(format!("{label}: {ms:.2} ms")),
+        }
     }
     lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
     if let Some(t) = viewer.targets() {
