@@ -203,13 +203,6 @@ impl Running {
                 }
             }
         }
-        if self.viewer.fit.as_ref().is_some_and(|f| f.next < f.total) {
-            if let Err(e) = self.viewer.fit_step() {
-                self.viewer.fit = None;
-                self.viewer.report(Err(e));
-            }
-            self.window.request_redraw();
-        }
         match self.viewer.render() {
             Ok(()) => self.last_error = None,
             // A device lost during the frame is rebuilt at the start of the next one.

@@ -188,7 +188,7 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
 /// shown next to the current settings.
 fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
-    let running = viewer.fit.as_ref().is_some_and(|f| f.next < f.total);
+    let running = viewer.fit.as_ref().is_some_and(|f| !f.done());
     ui.horizontal(|ui| {
         ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)"));
         if ui.add_enabled(ready && !running, egui::Button::new("Fit to reference")).clicked() {
@@ -197,10 +197,19 @@ fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
         }
     });
     let Some(fit) = &viewer.fit else { return };
-    if fit.next < fit.total {
-        ui.add(egui::ProgressBar::new(fit.next as f32 / fit.total as f32).text(format!("{}/{} grid points", fit.next, fit.total)));
+    if !fit.done() {
+        let n = fit.tried();
+        ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points", fit.total)));
+        ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
     }
-    let (start, best, finished) = (fit.start, fit.best, fit.next >= fit.total);
+    if let Some(e) = fit.error() {
+        ui.colored_label(Color32::from_rgb(230, 90, 70), e);
+    }
+    let Some(start) = fit.start() else {
+        ui.label("measuring the current settings");
+        return;
+    };
+    let (best, finished) = (fit.best(), fit.done());
     egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
         ui.strong("");
         ui.strong("current");

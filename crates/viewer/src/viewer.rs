@@ -177,15 +177,50 @@ pub struct Viewer {
     pub fit: Option<FitState>,
 }
 
-/// Fit to reference in the viewer: one grid point per frame.
+/// What the fit's worker thread reports.
+#[derive(Default)]
+struct FitShared {
+    tried: std::sync::atomic::AtomicUsize,
+    /// The current settings: (parameters, RMSE, AO ms).
+    start: Mutex<Option<(AoParams, f64, f64)>>,
+    best: Mutex<crate::fit::Best>,
+    error: Mutex<Option<String>>,
+    finished: AtomicBool,
+    cancel: AtomicBool,
+}
+
+/// Fit to reference in the viewer, run by a thread of its own (like the Measure panel's sweep). Dropping it
+/// stops the thread after the grid point it is trying.
 pub struct FitState {
     pub budget_ms: f64,
-    pub next: usize,
     pub total: usize,
-    pub start: (AoParams, f64, f64),
-    pub best: crate::fit::Best,
-    reference: crate::compare::FloatImage,
-    mask: Vec<bool>,
+    shared: Arc<FitShared>,
+}
+
+impl FitState {
+    /// Grid points tried so far.
+    pub fn tried(&self) -> usize {
+        self.shared.tried.load(Ordering::Acquire)
+    }
+    pub fn done(&self) -> bool {
+        self.shared.finished.load(Ordering::Acquire)
+    }
+    /// The current settings measured: (parameters, RMSE, AO ms), once they are.
+    pub fn start(&self) -> Option<(AoParams, f64, f64)> {
+        *lock(&self.shared.start)
+    }
+    pub fn best(&self) -> crate::fit::Best {
+        *lock(&self.shared.best)
+    }
+    pub fn error(&self) -> Option<String> {
+        lock(&self.shared.error).clone()
+    }
+}
+
+impl Drop for FitState {
+    fn drop(&mut self) {
+        self.shared.cancel.store(true, Ordering::Release);
+    }
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -706,36 +741,51 @@ impl MeasureWork {
 }
 
 impl Viewer {
-    /// Starts a fit of the current settings to the finished, current reference under `budget_ms`.
+    /// Starts a fit of the current settings to the finished, current reference under `budget_ms`, on a
+    /// thread of its own with its own renderer on the same device and scene.
     pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
             bail!("trace a reference for this view first (Reference section); the fit matches it");
         };
         let reference = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
         let mask = job.mask.clone();
-        let targets = FrameTargets::new(&self.renderer.ctx.device, job.width, job.height, self.params.guard_band_px);
-        let camera = self.controller.camera();
-        let mut fitter = crate::fit::Fitter { renderer: &mut self.renderer, scene: &self.gpu_scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
-        let start = (self.params, fitter.rmse(&self.params)?, fitter.ms(&self.params)?);
-        self.fit = Some(FitState { budget_ms, next: 0, total: crate::fit::grid().len(), start, best: None, reference, mask });
+        let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
+        let grid = crate::fit::grid();
+        let total = grid.len();
+        let shared = Arc::new(FitShared::default());
+        let worker = Arc::clone(&shared);
+        std::thread::Builder::new()
+            .name("ao-fit".into())
+            .spawn(move || {
+                let result = (|| -> Result<()> {
+                    let mut renderer = Renderer::new(ctx)?;
+                    let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
+                    let mut fitter = crate::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+                    *lock(&worker.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
+                    let mut best = None;
+                    for point in grid {
+                        if worker.cancel.load(Ordering::Acquire) {
+                            break;
+                        }
+                        fitter.try_point(&params, point, budget_ms, &mut best)?;
+                        *lock(&worker.best) = best;
+                        worker.tried.fetch_add(1, Ordering::AcqRel);
+                    }
+                    Ok(())
+                })();
+                if let Err(e) = result {
+                    *lock(&worker.error) = Some(format!("fitting: {e:#}"));
+                }
+                worker.finished.store(true, Ordering::Release);
+            })
+            .context("cannot start the fitting thread")?;
+        self.fit = Some(FitState { budget_ms, total, shared });
         Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
-    }
-
-    /// Tries the next grid point of the fit.
-    pub fn fit_step(&mut self) -> Result<()> {
-        let Some(fit) = self.fit.as_mut() else { return Ok(()) };
-        let Some(point) = crate::fit::grid().get(fit.next).copied() else { return Ok(()) };
-        fit.next += 1;
-        let targets = FrameTargets::new(&self.renderer.ctx.device, fit.reference.width, fit.reference.height, self.params.guard_band_px);
-        let camera = self.controller.camera();
-        let mut fitter = crate::fit::Fitter { renderer: &mut self.renderer, scene: &self.gpu_scene, camera: &camera, targets: &targets, reference: &fit.reference, mask: &fit.mask, renders: 0 };
-        fitter.try_point(&fit.start.0, point, fit.budget_ms, &mut fit.best)?;
-        Ok(())
     }
 
     /// Applies the fit's best parameters.
     pub fn apply_fit(&mut self) {
-        if let Some((params, _, _)) = self.fit.as_ref().and_then(|f| f.best) {
+        if let Some((params, _, _)) = self.fit.as_ref().and_then(FitState::best) {
             self.params = params;
             self.dirty = true;
         }

@@ -201,12 +201,18 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     v.start_fit(1000.0).unwrap();
-    while v.fit.as_ref().is_some_and(|f| f.next < f.total) {
-        v.fit_step().unwrap();
+    // The fit runs on its own thread; the live view keeps rendering meanwhile.
+    while !v.fit.as_ref().unwrap().done() {
+        v.dirty = true;
+        v.render().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let fit = v.fit.as_ref().unwrap();
-    let (params, rmse, _) = fit.best.expect("a generous budget fits something");
-    assert!(rmse <= fit.start.1, "{rmse} > {}", fit.start.1);
+    assert_eq!(fit.error(), None);
+    assert_eq!(fit.tried(), fit.total);
+    let (params, rmse, _) = fit.best().expect("a generous budget fits something");
+    let start = fit.start().expect("the current settings were measured");
+    assert!(rmse <= start.1, "{rmse} > {}", start.1);
     v.apply_fit();
     assert_eq!(v.params, params);
 }
