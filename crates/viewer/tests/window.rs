@@ -11,6 +11,15 @@ use ao_core::gpu::GpuContext;
 use ao_viewer::recipe::Recipe;
 use glam::Vec3;
 
+/// One virtual X server at a time: `xvfb-run -a` picks a free display number by looking for lock files, so
+/// servers started at the same moment by parallel tests can pick the same one and one viewer finds no
+/// server. Each test holds this while its server runs.
+static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_server() -> std::sync::MutexGuard<'static, ()> {
+    ONE_SERVER.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 fn have_xvfb() -> bool {
     let found = Command::new("sh").args(["-c", "command -v xvfb-run"]).output().map(|o| o.status.success()).unwrap_or(false);
     if !found {
@@ -35,6 +44,7 @@ fn screenshot_through_the_window(name: &str, frames: u32, env: &[(&str, &str)]) 
     let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let shot: PathBuf = dir.join("shot.png");
+    let _server = one_server();
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x800x24", env!("CARGO_BIN_EXE_ao-viewer"), "--size", "1200x700", "--screenshot"])
         .arg(&shot)
@@ -111,6 +121,7 @@ fn a_resize_storm_neither_crashes_nor_grows_memory() {
         return;
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
+    let _server = one_server();
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer"), "2"])
         .output()
