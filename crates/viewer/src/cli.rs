@@ -78,6 +78,15 @@ pub enum TruthKind {
     Ao,
 }
 
+impl From<TruthKind> for ao_truth::Kind {
+    fn from(kind: TruthKind) -> Self {
+        match kind {
+            TruthKind::Obscurance => ao_truth::Kind::Obscurance,
+            TruthKind::Ao => ao_truth::Kind::Ao,
+        }
+    }
+}
+
 #[derive(clap::Args, Debug)]
 pub struct TruthArgs {
     #[command(flatten)]
@@ -212,14 +221,10 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let build = std::time::Instant::now();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let build_s = build.elapsed().as_secs_f64();
-    let truth_kind = match args.kind {
-        TruthKind::Obscurance => ao_truth::Kind::Obscurance,
-        TruthKind::Ao => ao_truth::Kind::Ao,
-    };
-    let params = t::truth_params(&job.params, truth_kind, args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
+    let params = t::truth_params(&job.params, args.kind.into(), args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
     let reference = t::trace(&tracer, &samples, &params, true);
 
-    let image = crate::compare::FloatImage { width: w, height: h, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
+    let image = t::reference_image(&reference, w, h);
     let bytes = match kind {
         FileKind::Exr => output::exr_bytes(&output::ViewImage { view: View::Ao, width: w, height: h, channels: 1, data: image.data.clone() })?,
         FileKind::Png => {

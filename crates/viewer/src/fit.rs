@@ -115,13 +115,10 @@ pub fn run(args: &FitArgs) -> Result<()> {
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &targets, Present::None)?;
     let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
-    let kind = match args.kind {
-        TruthKind::Obscurance => ao_truth::Kind::Obscurance,
-        TruthKind::Ao => ao_truth::Kind::Ao,
-    };
+    let kind = args.kind.into();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
-    let reference = FloatImage { width: w, height: h, channels: 1, data: traced.values.iter().map(|v| *v as f32).collect() };
+    let reference = t::reference_image(&traced, w, h);
     let mut fitter = Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
 
     let start_err = fitter.rmse(&job.params)?;

@@ -128,8 +128,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
         .into_iter()
         .map(|kind| {
-            let r = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
-            FloatImage { width: w, height: h, channels: 1, data: r.values.iter().map(|v| *v as f32).collect() }
+            t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h)
         })
         .collect();
 

@@ -78,6 +78,11 @@ pub fn trace(tracer: &Tracer, samples: &[Option<Sample>], params: &TruthParams, 
     reference
 }
 
+/// The reference as a one-channel image of the view's size.
+pub fn reference_image(reference: &Reference, width: u32, height: u32) -> FloatImage {
+    FloatImage { width, height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() }
+}
+
 /// The error of `estimate` against `reference` over the pixels with geometry.
 pub fn error(estimate: &[f32], reference: &[f64], samples: &[Option<Sample>], width: u32, height: u32) -> Result<Metrics> {
     let a = FloatImage { width, height, channels: 1, data: reference.iter().map(|v| *v as f32).collect() };

@@ -71,44 +71,52 @@ pub struct ReferenceJob {
 /// One measured setting of the Measure panel: (scale, samples, filter width, LOD, AO ms, RMSE).
 pub type MeasuredRow = (f32, u32, u32, bool, f64, f64);
 
-/// What the Measure panel's worker thread reports.
-#[derive(Default)]
-struct MeasureShared {
-    rows: Mutex<Vec<MeasuredRow>>,
+/// Work on a thread of its own that reports its progress into `S` (the Measure panel's sweep, the fit).
+/// Dropping it asks the thread to stop after the step it is taking.
+struct Background<S> {
+    shared: Arc<BackgroundShared<S>>,
+}
+
+struct BackgroundShared<S> {
+    progress: S,
+    /// Why the work stopped early, if it did.
     error: Mutex<Option<String>>,
     finished: AtomicBool,
     cancel: AtomicBool,
 }
 
-/// The speed/accuracy sweep of the Measure panel against the finished reference, run by a thread of its
-/// own with its own renderer on the same device and scene, so the window stays responsive. Dropping it
-/// stops the thread after the setting it is measuring.
-pub struct Measure {
-    total: usize,
-    shared: Arc<MeasureShared>,
+impl<S: Default + Send + Sync + 'static> Background<S> {
+    /// Runs `work(progress, stop)` on a thread named `name`; `stop()` turns true once the handle is
+    /// dropped. An error is kept with `what` in front of it.
+    fn spawn(name: &str, what: &'static str, work: impl FnOnce(&S, &dyn Fn() -> bool) -> Result<()> + Send + 'static) -> Result<Self> {
+        let shared = Arc::new(BackgroundShared { progress: S::default(), error: Mutex::new(None), finished: AtomicBool::new(false), cancel: AtomicBool::new(false) });
+        let worker = Arc::clone(&shared);
+        std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                if let Err(e) = work(&worker.progress, &|| worker.cancel.load(Ordering::Acquire)) {
+                    *lock(&worker.error) = Some(format!("{what}: {e:#}"));
+                }
+                worker.finished.store(true, Ordering::Release);
+            })
+            .with_context(|| format!("cannot start the {name} thread"))?;
+        Ok(Self { shared })
+    }
 }
 
-impl Measure {
-    pub fn total(&self) -> usize {
-        self.total
+impl<S> Background<S> {
+    fn progress(&self) -> &S {
+        &self.shared.progress
     }
-    /// Settings measured so far.
-    pub fn measured(&self) -> usize {
-        lock(&self.shared.rows).len()
-    }
-    pub fn rows(&self) -> Vec<MeasuredRow> {
-        lock(&self.shared.rows).clone()
-    }
-    /// Why the sweep stopped early, if it did.
-    pub fn error(&self) -> Option<String> {
-        lock(&self.shared.error).clone()
-    }
-    pub fn done(&self) -> bool {
+    fn done(&self) -> bool {
         self.shared.finished.load(Ordering::Acquire)
     }
+    fn error(&self) -> Option<String> {
+        lock(&self.shared.error).clone()
+    }
 }
 
-impl Drop for Measure {
+impl<S> Drop for Background<S> {
     fn drop(&mut self) {
         self.shared.cancel.store(true, Ordering::Release);
     }
@@ -117,6 +125,34 @@ impl Drop for Measure {
 /// A lock that a panicked holder did not leave unusable (the data are plain rows and messages).
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// The speed/accuracy sweep of the Measure panel against the finished reference, run by a thread of its
+/// own with its own renderer on the same device and scene, so the window stays responsive. Dropping it
+/// stops the thread after the setting it is measuring.
+pub struct Measure {
+    total: usize,
+    work: Background<Mutex<Vec<MeasuredRow>>>,
+}
+
+impl Measure {
+    pub fn total(&self) -> usize {
+        self.total
+    }
+    /// Settings measured so far.
+    pub fn measured(&self) -> usize {
+        lock(self.work.progress()).len()
+    }
+    pub fn rows(&self) -> Vec<MeasuredRow> {
+        lock(self.work.progress()).clone()
+    }
+    /// Why the sweep stopped early, if it did.
+    pub fn error(&self) -> Option<String> {
+        self.work.error()
+    }
+    pub fn done(&self) -> bool {
+        self.work.done()
+    }
 }
 
 /// What the 3-D view shows instead of the live image, from the reference.
@@ -177,16 +213,13 @@ pub struct Viewer {
     pub fit: Option<FitState>,
 }
 
-/// What the fit's worker thread reports.
+/// What the fit's thread reports.
 #[derive(Default)]
-struct FitShared {
+struct FitProgress {
     tried: std::sync::atomic::AtomicUsize,
     /// The current settings: (parameters, RMSE, AO ms).
     start: Mutex<Option<(AoParams, f64, f64)>>,
     best: Mutex<crate::fit::Best>,
-    error: Mutex<Option<String>>,
-    finished: AtomicBool,
-    cancel: AtomicBool,
 }
 
 /// Fit to reference in the viewer, run by a thread of its own (like the Measure panel's sweep). Dropping it
@@ -194,32 +227,26 @@ struct FitShared {
 pub struct FitState {
     pub budget_ms: f64,
     pub total: usize,
-    shared: Arc<FitShared>,
+    work: Background<FitProgress>,
 }
 
 impl FitState {
     /// Grid points tried so far.
     pub fn tried(&self) -> usize {
-        self.shared.tried.load(Ordering::Acquire)
+        self.work.progress().tried.load(Ordering::Acquire)
     }
     pub fn done(&self) -> bool {
-        self.shared.finished.load(Ordering::Acquire)
+        self.work.done()
     }
     /// The current settings measured: (parameters, RMSE, AO ms), once they are.
     pub fn start(&self) -> Option<(AoParams, f64, f64)> {
-        *lock(&self.shared.start)
+        *lock(&self.work.progress().start)
     }
     pub fn best(&self) -> crate::fit::Best {
-        *lock(&self.shared.best)
+        *lock(&self.work.progress().best)
     }
     pub fn error(&self) -> Option<String> {
-        lock(&self.shared.error).clone()
-    }
-}
-
-impl Drop for FitState {
-    fn drop(&mut self) {
-        self.shared.cancel.store(true, Ordering::Release);
+        self.work.error()
     }
 }
 
@@ -654,7 +681,7 @@ impl Viewer {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let live = crate::truth::read_ao(&self.renderer, t, &self.params, true)?;
-        let a = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
+        let a = crate::truth::reference_image(&reference, job.width, job.height);
         let b = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
         let metrics = crate::compare::compare(&a, &b, Some(&job.mask))?;
         Ok(Some((metrics, crate::compare::heatmap(&a, &b, true, 2.0)?)))
@@ -662,35 +689,24 @@ impl Viewer {
 }
 
 impl Viewer {
+    /// The finished reference for the current view as an image, and its geometry mask; `needed_for` ends the
+    /// message when there is none.
+    fn current_reference(&self, needed_for: &str) -> Result<(crate::compare::FloatImage, Vec<bool>)> {
+        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
+            bail!("trace a reference for this view first (Reference section); {needed_for}");
+        };
+        Ok((crate::truth::reference_image(&reference, job.width, job.height), job.mask.clone()))
+    }
+
     /// Starts measuring every sweep configuration against the finished, current reference.
     pub fn start_measure(&mut self) -> Result<String> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
-            bail!("trace a reference for this view first (Reference section); the sweep measures against it");
-        };
+        let (reference, mask) = self.current_reference("the sweep measures against it")?;
         let configs = crate::sweep::configurations();
-        let shared = Arc::new(MeasureShared::default());
-        let work = MeasureWork {
-            ctx: self.renderer.ctx.clone(),
-            scene: Arc::clone(&self.gpu_scene),
-            camera: self.controller.camera(),
-            params: self.params,
-            configs: configs.clone(),
-            reference: crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() },
-            mask: job.mask.clone(),
-        };
-        let worker = Arc::clone(&shared);
-        std::thread::Builder::new()
-            .name("ao-measure".into())
-            .spawn(move || {
-                if let Err(e) = work.run(&worker) {
-                    *lock(&worker.error) = Some(format!("measuring: {e:#}"));
-                }
-                worker.finished.store(true, Ordering::Release);
-            })
-            .context("cannot start the measuring thread")?;
+        let total = configs.len();
+        let work = MeasureWork { ctx: self.renderer.ctx.clone(), scene: Arc::clone(&self.gpu_scene), camera: self.controller.camera(), params: self.params, configs, reference, mask };
         // A running sweep is stopped when this one replaces it.
-        self.measure = Some(Measure { total: configs.len(), shared });
-        Ok(format!("measuring {} settings against the reference", configs.len()))
+        self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
+        Ok(format!("measuring {total} settings against the reference"))
     }
 
     /// Applies a measured configuration to the live view.
@@ -720,11 +736,11 @@ struct MeasureWork {
 impl MeasureWork {
     /// Each setting: a few frames into targets of its own (the live view is untouched), the median AO
     /// time, and the RMSE of the filtered AO, upsampled to the reference's size, against the reference.
-    fn run(self, shared: &MeasureShared) -> Result<()> {
+    fn run(self, rows: &Mutex<Vec<MeasuredRow>>, stop: &dyn Fn() -> bool) -> Result<()> {
         let mut renderer = Renderer::new(self.ctx)?;
         let (w, h) = (self.reference.width, self.reference.height);
         for &(scale, samples, filter_width, lod) in &self.configs {
-            if shared.cancel.load(Ordering::Acquire) {
+            if stop() {
                 break;
             }
             let params = AoParams { samples, filter_width, lod, ..self.params };
@@ -734,7 +750,7 @@ impl MeasureWork {
             let ao = crate::truth::read_ao(&renderer, &targets, &params, true)?;
             let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
             let rmse = crate::compare::compare(&self.reference, &shown, Some(&self.mask))?.rmse;
-            lock(&shared.rows).push((scale, samples, filter_width, lod, ms, rmse));
+            lock(rows).push((scale, samples, filter_width, lod, ms, rmse));
         }
         Ok(())
     }
@@ -744,42 +760,27 @@ impl Viewer {
     /// Starts a fit of the current settings to the finished, current reference under `budget_ms`, on a
     /// thread of its own with its own renderer on the same device and scene.
     pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
-            bail!("trace a reference for this view first (Reference section); the fit matches it");
-        };
-        let reference = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() };
-        let mask = job.mask.clone();
+        let (reference, mask) = self.current_reference("the fit matches it")?;
         let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
         let grid = crate::fit::grid();
         let total = grid.len();
-        let shared = Arc::new(FitShared::default());
-        let worker = Arc::clone(&shared);
-        std::thread::Builder::new()
-            .name("ao-fit".into())
-            .spawn(move || {
-                let result = (|| -> Result<()> {
-                    let mut renderer = Renderer::new(ctx)?;
-                    let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
-                    let mut fitter = crate::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
-                    *lock(&worker.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
-                    let mut best = None;
-                    for point in grid {
-                        if worker.cancel.load(Ordering::Acquire) {
-                            break;
-                        }
-                        fitter.try_point(&params, point, budget_ms, &mut best)?;
-                        *lock(&worker.best) = best;
-                        worker.tried.fetch_add(1, Ordering::AcqRel);
-                    }
-                    Ok(())
-                })();
-                if let Err(e) = result {
-                    *lock(&worker.error) = Some(format!("fitting: {e:#}"));
+        let work = Background::spawn("ao-fit", "fitting", move |progress: &FitProgress, stop| {
+            let mut renderer = Renderer::new(ctx)?;
+            let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
+            let mut fitter = crate::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+            *lock(&progress.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
+            let mut best = None;
+            for point in grid {
+                if stop() {
+                    break;
                 }
-                worker.finished.store(true, Ordering::Release);
-            })
-            .context("cannot start the fitting thread")?;
-        self.fit = Some(FitState { budget_ms, total, shared });
+                fitter.try_point(&params, point, budget_ms, &mut best)?;
+                *lock(&progress.best) = best;
+                progress.tried.fetch_add(1, Ordering::AcqRel);
+            }
+            Ok(())
+        })?;
+        self.fit = Some(FitState { budget_ms, total, work });
         Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
     }
 
