@@ -10,16 +10,9 @@ use ao_core::AoParams;
 use crate::camera::Camera;
 use crate::cli::{check_size, load_scene};
 use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::sweep::median;
 
 const WARM_UP: usize = 3;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v[v.len() / 2]
-}
 
 /// Median time per pass label and median wall time of whole frames.
 struct Timing {
@@ -27,12 +20,13 @@ struct Timing {
     frame_ms: f64,
 }
 
+/// Times `frames` frames after the warm-up, frame `i` rendered with `params(i)`.
 #[allow(clippy::too_many_arguments)]
 fn time_frames(
     renderer: &mut Renderer,
     scene: &GpuScene,
     camera: &Camera,
-    params: &AoParams,
+    params: impl Fn(usize) -> AoParams,
     spec: &ViewSpec,
     targets: &FrameTargets,
     present: Present,
@@ -42,7 +36,7 @@ fn time_frames(
     let mut wall = Vec::new();
     for frame in 0..frames + WARM_UP {
         let start = std::time::Instant::now();
-        let times = renderer.render(scene, camera, params, spec, targets, present)?;
+        let times = renderer.render(scene, camera, &params(frame), spec, targets, present)?;
         if frame >= WARM_UP {
             wall.push(start.elapsed().as_secs_f64() * 1e3);
             for (label, ms) in times {
@@ -55,31 +49,12 @@ fn time_frames(
 
 /// Median wall time of frames in which only an AO parameter changes (the radius, by a part in a million,
 /// so the work is the same): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
-#[allow(clippy::too_many_arguments)]
-fn time_tuning_frames(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &Camera,
-    params: &AoParams,
-    spec: &ViewSpec,
-    targets: &FrameTargets,
-    frames: usize,
-) -> Result<f64> {
+fn time_tuning_frames(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, spec: &ViewSpec, targets: &FrameTargets, frames: usize) -> Result<f64> {
     renderer.reuse = true;
-    let mut wall = Vec::new();
-    let result = (|| {
-        for frame in 0..frames + WARM_UP {
-            let p = AoParams { radius: params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 }, ..*params };
-            let start = std::time::Instant::now();
-            renderer.render(scene, camera, &p, spec, targets, Present::Display)?;
-            if frame >= WARM_UP {
-                wall.push(start.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-        Ok(median(wall))
-    })();
+    let radius = |frame: usize| params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 };
+    let timing = time_frames(renderer, scene, camera, |frame| AoParams { radius: radius(frame), ..*params }, spec, targets, Present::Display, frames);
     renderer.reuse = false;
-    result
+    Ok(timing?.frame_ms)
 }
 
 fn header(renderer: &Renderer) {
@@ -104,7 +79,7 @@ pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
     for samples in [4u32, 8, 12, 16] {
         for filter_width in [9u32, 13] {
             let params = AoParams { samples, filter_width, ..base };
-            let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
+            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
             let get = |k: &str| t.passes.get(k).copied().unwrap_or(0.0);
             let estimate = get("ao_estimate");
             let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
@@ -139,7 +114,7 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
         let params = AoParams { filter_width: 13, ..scene.default_params() };
         for (w, h) in [(1280u32, 720u32), (640, 360)] {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
-            let t = time_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
+            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, frames)?;
             let sum: f64 = t.passes.values().sum();
             let share = |keys: &[&str]| {
