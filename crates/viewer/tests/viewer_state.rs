@@ -217,7 +217,6 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     assert_eq!(v.params, params);
 }
 
-
 #[test]
 fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
     let Some(mut v) = viewer() else { return };

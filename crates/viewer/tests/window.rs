@@ -20,14 +20,19 @@ fn one_server() -> std::sync::MutexGuard<'static, ()> {
     ONE_SERVER.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-fn have_xvfb() -> bool {
-    let found = Command::new("sh").args(["-c", "command -v xvfb-run"]).output().map(|o| o.status.success()).unwrap_or(false);
+/// Whether `command` is on the PATH; without it the test says so, and under CI=true fails.
+fn have(command: &str, package: &str) -> bool {
+    let found = Command::new("sh").args(["-c", &format!("command -v {command}")]).output().map(|o| o.status.success()).unwrap_or(false);
     if !found {
         let in_ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
-        assert!(!in_ci, "CI=true and xvfb-run is missing (apt-get install xvfb)");
-        eprintln!("SKIPPED: xvfb-run is not installed (apt-get install xvfb)");
+        assert!(!in_ci, "CI=true and {command} is missing (apt-get install {package})");
+        eprintln!("SKIPPED: {command} is not installed (apt-get install {package})");
     }
     found
+}
+
+fn have_xvfb() -> bool {
+    have("xvfb-run", "xvfb")
 }
 
 fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
@@ -103,21 +108,11 @@ fn the_window_survives_a_lost_device() {
     assert!(stderr.contains("renderer rebuilt on"), "no recovery reported: {stderr}");
 }
 
-fn have_xdotool() -> bool {
-    let found = Command::new("sh").args(["-c", "command -v xdotool"]).output().map(|o| o.status.success()).unwrap_or(false);
-    if !found {
-        let in_ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
-        assert!(!in_ci, "CI=true and xdotool is missing (apt-get install xdotool)");
-        eprintln!("SKIPPED: xdotool is not installed (apt-get install xdotool)");
-    }
-    found
-}
-
 /// Two thousand resizes of the real window, down to 1x1 and up to 900x600: the viewer survives, goes idle
 /// again, and its resident memory stays within 10% of what it was before the storm.
 #[test]
 fn a_resize_storm_neither_crashes_nor_grows_memory() {
-    if !have_xvfb() || !have_xdotool() || GpuContext::for_tests().is_none() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
         return;
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
