@@ -14,13 +14,13 @@ struct Shade {
     inv_focal_px: vec2<f32>,
     center_px: vec2<f32>,
     guard_band_px: u32,
-    left_view: u32,              // the pipeline is specialised on these (LEFT_VIEW, RIGHT_VIEW); kept so the
-    right_view: u32,             // block describes the whole frame
-    split_x: f32,                // pixels; the right view starts here
+    split_x: f32,                // pixels; the right view starts here (the views are LEFT_VIEW, RIGHT_VIEW)
     exposure: f32,
     depth_scale: f32,            // 1 / the depth shown as white
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
 }
 
 const VIEW_LIT: u32 = 0u;

@@ -140,12 +140,10 @@ pub struct ShadeUniform {
     pub inv_focal_px: [f32; 2],
     pub center_px: [f32; 2],
     pub guard_band_px: u32,
-    pub left_view: u32,
-    pub right_view: u32,
     pub split_x: f32,
     pub exposure: f32,
     pub depth_scale: f32,
-    pub _pad: [u32; 2],
+    pub _pad: [u32; 4],
 }
 
 /// The scene's triangles in world space on the GPU, with one bind group per material.
@@ -807,12 +805,10 @@ impl Renderer {
                     inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
                     center_px: projection.center_px,
                     guard_band_px: g,
-                    left_view: spec.left.code(),
-                    right_view: if spec.split.is_some() { spec.right.code() } else { spec.left.code() },
                     split_x,
                     exposure: l.exposure,
                     depth_scale: 1.0 / far,
-                    _pad: [0; 2],
+                    _pad: [0; 4],
                 }),
             );
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

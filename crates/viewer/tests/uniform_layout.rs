@@ -35,8 +35,6 @@ fn shade_uniform_matches() {
     assert_eq!(offset("sun_direction"), offset_of!(ShadeUniform, sun_direction));
     assert_eq!(offset("sun_color"), offset_of!(ShadeUniform, sun_color));
     assert_eq!(offset("split_x"), offset_of!(ShadeUniform, split_x));
-    assert_eq!(offset("left_view"), offset_of!(ShadeUniform, left_view));
-    assert_eq!(offset("right_view"), offset_of!(ShadeUniform, right_view));
     assert_eq!(offset("exposure"), offset_of!(ShadeUniform, exposure));
     assert_eq!(offset("depth_scale"), offset_of!(ShadeUniform, depth_scale));
     assert_eq!(offset("inv_focal_px"), offset_of!(ShadeUniform, inv_focal_px));
