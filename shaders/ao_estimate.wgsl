@@ -3,13 +3,14 @@
 // with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
 // per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
 // H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
-// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth), for the filter.
+// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth, octahedral normal),
+// everything the filter's taps read, in one fetch.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
 @group(0) @binding(2) var normal_tex: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;
-@group(0) @binding(4) var ao_out: texture_storage_2d<rg32float, write>;
+@group(0) @binding(4) var ao_out: texture_storage_2d<rgba32float, write>;
 
 // Set per pipeline (see `AoPasses`): the sample count s (the maximum under LOD), 16-bit depth, shader LOD.
 // They equal the parameter buffer's `samples`, `depth_f16` and `lod_enabled`; as constants, the compiler can
@@ -30,19 +31,21 @@ fn pattern_base(samples: u32) -> u32 {
     return ROTATION_STEPS + samples * (samples - 1u) / 2u;
 }
 
-fn obscurance(out_px: vec2<u32>) -> f32 {
-    let g = vec2<i32>(out_px) + vec2<i32>(i32(u.guard_band_px));
-    let depth = load_depth(depth_tex, g, u32(DEPTH_F16));
-    if !is_geometry(depth) {
-        return 1.0;
-    }
+// The unit normal at a G-buffer pixel; zero, NaN and infinite normals give no direction to integrate around
+// and come back as 0 (the pixel is open).
+fn unit_normal(g: vec2<i32>) -> vec3<f32> {
     let n_raw = textureLoad(normal_tex, g, 0).xyz;
     let n_len_sq = dot(n_raw, n_raw);
-    // Zero, NaN and infinite normals give no direction to integrate around: treat the pixel as open.
     if !(n_len_sq > 1.0e-12 && n_len_sq < 1.0e30) {
+        return vec3<f32>(0.0);
+    }
+    return n_raw * inverseSqrt(n_len_sq);
+}
+
+fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+    if !is_geometry(depth) || all(n == vec3<f32>(0.0)) {
         return 1.0;
     }
-    let n = n_raw * inverseSqrt(n_len_sq);
     var s = SAMPLES;
     if LOD {
         s = samples_at_depth(u, depth);
@@ -92,7 +95,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(id.xy >= textureDimensions(ao_out)) {
         return;
     }
-    // The filter reads (A, depth) as one texel.
-    let depth = load_depth(depth_tex, vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px)), u32(DEPTH_F16));
-    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy), depth, 0.0, 1.0));
+    let g = vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px));
+    let depth = load_depth(depth_tex, g, u32(DEPTH_F16));
+    let n = unit_normal(g);
+    // The filter reads (A, depth, normal) as one texel; a pixel without a normal is given the one facing the
+    // camera.
+    let packed_normal = select(oct_encode(n), vec2<f32>(0.0), all(n == vec3<f32>(0.0)));
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy, g, depth, n), depth, packed_normal));
 }

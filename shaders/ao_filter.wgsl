@@ -1,23 +1,40 @@
 // Cross-bilateral reconstruction of the raw estimate (McGuire et al. 2011, "Cross-Bilateral Reconstruction"):
-// a Gaussian in screen space, made edge-preserving by a depth-difference weight, run as two separable 1-D
-// passes (horizontal, then vertical). Tap weight: g(j) * max(0, 1 - sharpness |z_j - z_0| / z_0), with the
-// Gaussian g(j) precomputed in the uniform. Taps outside the image or on pixels without geometry are
-// skipped; the centre tap always counts, so the weight sum is never zero. Mirrors `ao_core::cpu::filter_pass`.
+// a Gaussian in screen space made edge-preserving, run as two separable 1-D passes (horizontal, then
+// vertical). Tap weight: g(j) * edge(j), with the Gaussian g(j) precomputed in the uniform and edge(j) one of
+// - `surface` (SURFACE = true): max(0, 1 - plane_sharpness * plane distance / tap distance) *
+//   max(0, n_0 . n_j)^normal_power * max(0, 1 - |P_j - P_0| / (reach * r)), where the plane distance is the
+//   tap's distance from the centre's tangent plane and the tap distance is |j| pixels at the centre's depth.
+//   A receding floor keeps its taps (they lie on the plane), a step or a groove stops them even where depth
+//   is continuous (they leave the plane or turn their normal), and no tap reaches beyond a share of the
+//   estimate's own radius (a grazing floor, where one pixel spans much of r, keeps only its nearest taps).
+// - `depth` (the paper's): max(0, 1 - depth_sharpness * |z_j - z_0| / z_0).
+// Taps outside the image or on pixels without geometry are skipped; the centre tap always counts, so the
+// weight sum is never zero. Mirrors `ao_core::cpu::filter_pass`.
 //
-// The estimate packs (A, depth) into one rg32float texel, so each tap is one fetch. (A variant that staged a
-// row of texels in workgroup memory measured no faster on lavapipe, so the simple form stays.)
+// Each texel is (A, depth, octahedral normal), written by the estimate, so a tap is one fetch; both passes
+// write the same layout. (A variant that staged a row of texels in workgroup memory measured no faster on
+// lavapipe, so the simple form stays.)
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
-@group(0) @binding(2) var ao_out: texture_storage_2d<rg32float, write>;
+@group(0) @binding(2) var ao_out: texture_storage_2d<rgba32float, write>;
 
-// Taps on each side of the centre, set per pipeline (see `AoPasses`); equals the parameter buffer's
-// `filter_radius`. As a constant it lets the compiler unroll the tap loop.
+// Taps on each side of the centre and the edge weight, set per pipeline (see `AoPasses`); they equal the
+// parameter buffer's `filter_radius` and `filter_edges`. As constants they let the compiler unroll the tap
+// loop and drop the weight not used.
 override FILTER_RADIUS: i32 = 1;
+override SURFACE: bool = true;
 
 fn filter_weight(j: i32) -> f32 {
     let k = u32(abs(j));
     return u.filter_weights[k / 4u][k % 4u];
+}
+
+// The view ray through the centre of AO pixel `p` scaled to depth 1: the view-space position at depth z is
+// z times this.
+fn unit_depth_ray(p: vec2<i32>) -> vec3<f32> {
+    let xy = (vec2<f32>(p + vec2<i32>(i32(u.guard_band_px))) + vec2<f32>(0.5) - u.center_px) * u.inv_focal_px;
+    return vec3<f32>(xy.x, -xy.y, -1.0);
 }
 
 fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
@@ -25,10 +42,14 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
     if any(p >= size) {
         return;
     }
-    let centre = textureLoad(ao_in, p, 0).rg;
-    var result = vec2<f32>(1.0, centre.y);
+    let centre = textureLoad(ao_in, p, 0);
+    var result = vec4<f32>(1.0, centre.yzw);
     if is_geometry(centre.y) {
         let inv_centre_depth = 1.0 / centre.y;
+        let n0 = oct_decode(centre.zw);
+        let ray0 = unit_depth_ray(p);
+        // The world size of one pixel along the pass's axis, over the centre's depth.
+        let pixel_over_depth = dot(u.inv_focal_px, vec2<f32>(axis));
         var sum = 0.0;
         var weight_sum = 0.0;
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
@@ -36,18 +57,31 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
             if any(t < vec2<i32>(0)) || any(t >= size) {
                 continue;
             }
-            let tap = textureLoad(ao_in, t, 0).rg;
+            let tap = textureLoad(ao_in, t, 0);
             if !is_geometry(tap.y) {
                 continue;
             }
-            let edge = max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - centre.y) * inv_centre_depth);
-            let w = filter_weight(j) * edge;
+            var edge: f32;
+            if SURFACE {
+                // Positions in units of the centre's depth, so nothing overflows at extreme depths.
+                let offset = unit_depth_ray(t) * (tap.y * inv_centre_depth) - ray0;
+                let plane_ratio = abs(dot(n0, offset)) / (f32(max(abs(j), 1)) * pixel_over_depth);
+                let plane = select(0.0, max(0.0, 1.0 - u.plane_sharpness * plane_ratio), plane_ratio <= 1.0e30);
+                let facing = max(0.0, dot(n0, oct_decode(tap.zw)));
+                let normal = select(pow(facing, u.normal_power), 1.0, u.normal_power == 0.0);
+                let reach = length(offset) * (centre.y * u.inv_reach);
+                let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
+                edge = plane * normal * near;
+            } else {
+                edge = max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - centre.y) * inv_centre_depth);
+            }
+            let w = select(filter_weight(j) * edge, 1.0, j == 0);
             sum += w * tap.x;
             weight_sum += w;
         }
         result.x = sum / weight_sum;
     }
-    textureStore(ao_out, p, vec4<f32>(result, 0.0, 1.0));
+    textureStore(ao_out, p, result);
 }
 
 @compute @workgroup_size(8, 8, 1)

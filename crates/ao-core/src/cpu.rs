@@ -1,4 +1,4 @@
-//! CPU reference of the Alchemy estimator and the cross-bilateral filter, in f64.
+//! CPU reference of the Alchemy estimator and the cross-bilateral filter (both edge weights), in f64.
 //!
 //! The maths is `shaders/ao_estimate.wgsl` and `shaders/ao_filter.wgsl` restated: the same estimator
 //! (McGuire et al. 2011, "Equation" slide), the same sample pattern ([`crate::pattern`]) and the same choice of
@@ -7,7 +7,7 @@
 //! pixel for pixel; everything summed is f64.
 
 use crate::pattern::{pattern_table, sample_pixel};
-use crate::{AoError, AoParams, Projection};
+use crate::{AoError, AoParams, FilterEdges, Projection};
 
 /// A G-buffer on the CPU: linear depth (positive distance along -z; <= 0 or non-finite: no geometry) and
 /// view-space normals, row-major, at the full (guard-banded) size.
@@ -149,17 +149,34 @@ pub fn filter_tap_weight(j: i32, params: &AoParams) -> f64 {
     (-f64::from(j * j) / (2.0 * sigma * sigma)).exp()
 }
 
-/// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band).
-pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axis) -> AoImage {
+/// The unit normal the filter uses at a G-buffer pixel: the stored normal normalised, or the one facing the
+/// camera where it is zero or not finite (as the estimate packs it).
+fn filter_normal(gbuffer: &GBuffer, x: u32, y: u32) -> [f64; 3] {
+    let n = gbuffer.normal[gbuffer.index(x, y)].map(f64::from);
+    let len_sq = dot(n, n);
+    if len_sq > 1e-12 && len_sq < 1e30 {
+        n.map(|c| c / len_sq.sqrt())
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band), with the edge
+/// weight `params.filter_edges` names.
+pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, axis: Axis) -> AoImage {
     let radius = params.filter_radius() as i32;
-    let sharpness = f64::from(params.filter_depth_sharpness);
     let guard = params.guard_band_px;
     let precision = params.depth_precision;
     let depth_at = |x: i32, y: i32| precision.quantize(gbuffer.depth[gbuffer.index(x as u32 + guard, y as u32 + guard)]);
-    let (dx, dy) = match axis {
-        Axis::Horizontal => (1, 0),
-        Axis::Vertical => (0, 1),
+    let normal_at = |x: i32, y: i32| filter_normal(gbuffer, x as u32 + guard, y as u32 + guard);
+    // The view ray through an AO pixel's centre, scaled to depth 1.
+    let ray = |x: i32, y: i32| view_position(projection, x + guard as i32, y + guard as i32, 1.0);
+    let (dx, dy, focal) = match axis {
+        Axis::Horizontal => (1, 0, projection.focal_px[0]),
+        Axis::Vertical => (0, 1, projection.focal_px[1]),
     };
+    let pixel_over_depth = 1.0 / f64::from(focal);
+    let inv_reach = f64::from(params.inv_filter_reach());
     let mut values = Vec::with_capacity(ao.values.len());
     for y in 0..ao.height as i32 {
         for x in 0..ao.width as i32 {
@@ -169,6 +186,7 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axi
                 continue;
             }
             let centre = f64::from(centre);
+            let (n0, ray0) = (normal_at(x, y), ray(x, y));
             let (mut sum, mut weight_sum) = (0.0, 0.0);
             for j in -radius..=radius {
                 let (tx, ty) = (x + dx * j, y + dy * j);
@@ -179,9 +197,23 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axi
                 if !is_geometry(tap) {
                     continue;
                 }
-                let spatial = filter_tap_weight(j, params);
-                let edge = (1.0 - sharpness * (f64::from(tap) - centre).abs() / centre).max(0.0);
-                let w = spatial * edge;
+                let tap = f64::from(tap);
+                let edge = match params.filter_edges {
+                    FilterEdges::Surface => {
+                        let rho = tap / centre;
+                        let t = ray(tx, ty);
+                        let offset = [t[0] * rho - ray0[0], t[1] * rho - ray0[1], t[2] * rho - ray0[2]];
+                        let plane_ratio = dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth);
+                        let plane = if plane_ratio <= 1e30 { (1.0 - f64::from(params.filter_plane_sharpness) * plane_ratio).max(0.0) } else { 0.0 };
+                        let facing = dot(n0, normal_at(tx, ty)).max(0.0);
+                        let normal = if params.filter_normal_power == 0.0 { 1.0 } else { facing.powf(f64::from(params.filter_normal_power)) };
+                        let reach = dot(offset, offset).sqrt() * (centre * inv_reach);
+                        let near = if reach <= 1e30 { (1.0 - reach).max(0.0) } else { 0.0 };
+                        plane * normal * near
+                    }
+                    FilterEdges::Depth => (1.0 - f64::from(params.filter_depth_sharpness) * (tap - centre).abs() / centre).max(0.0),
+                };
+                let w = if j == 0 { 1.0 } else { filter_tap_weight(j, params) * edge };
                 sum += w * ao.get(tx as u32, ty as u32);
                 weight_sum += w;
             }
@@ -192,12 +224,12 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams, axis: Axi
 }
 
 /// The full reconstruction: horizontal then vertical pass; a width of 1 returns the input unchanged.
-pub fn filter(ao: &AoImage, gbuffer: &GBuffer, params: &AoParams) -> AoImage {
+pub fn filter(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> AoImage {
     if params.filter_radius() == 0 {
         return ao.clone();
     }
-    let h = filter_pass(ao, gbuffer, params, Axis::Horizontal);
-    filter_pass(&h, gbuffer, params, Axis::Vertical)
+    let h = filter_pass(ao, gbuffer, projection, params, Axis::Horizontal);
+    filter_pass(&h, gbuffer, projection, params, Axis::Vertical)
 }
 
 /// Synthetic G-buffers with known geometry, for tests and demonstrations: each is ray-cast exactly through
@@ -302,6 +334,42 @@ pub mod synthetic {
         raycast(width, height, projection, |dir| {
             let floor = plane_hit(dir, n, offset).map(|t| (t, n));
             nearest(floor, sphere_hit(dir, c, radius))
+        })
+    }
+
+    /// A floor pitched down by `pitch_rad`, 2 units below the eye, cut by grooves of rectangular section that
+    /// run across the view (along world x): each groove is `(z_start, width)` in world z (the floor recedes
+    /// along -z) and `depth` deep. Narrow grooves far away are one or two pixels wide.
+    pub fn grooved_floor(width: u32, height: u32, projection: &Projection, pitch_rad: f64, grooves: &[(f64, f64)], depth: f64) -> Result<GBuffer, AoError> {
+        let (s, c) = pitch_rad.sin_cos();
+        let to_world = move |v: [f64; 3]| [v[0], v[1] * c + v[2] * s, -v[1] * s + v[2] * c];
+        let to_view = move |w: [f64; 3]| [w[0], w[1] * c - w[2] * s, w[1] * s + w[2] * c];
+        let eye_height = 2.0;
+        raycast(width, height, projection, |dir| {
+            let w = to_world(dir);
+            if w[1] >= 0.0 {
+                return None;
+            }
+            // Linear depth along the view axis is the ray parameter, since `dir` has z = -1 in view space.
+            let t_top = eye_height / -w[1];
+            let z_top = w[2] * t_top;
+            let Some(&(z0, gw)) = grooves.iter().find(|(z0, gw)| z_top >= *z0 && z_top <= z0 + gw) else {
+                return Some((t_top, to_view([0.0, 1.0, 0.0])));
+            };
+            let t_bottom = (eye_height + depth) / -w[1];
+            // The ray moves towards -z (away from the eye), so it can meet the groove's far wall (z = z0, facing +z).
+            if w[2] < 0.0 {
+                let t_wall = z0 / w[2];
+                if t_wall > t_top && t_wall < t_bottom {
+                    return Some((t_wall, to_view([0.0, 0.0, 1.0])));
+                }
+            } else if w[2] > 0.0 {
+                let t_wall = (z0 + gw) / w[2];
+                if t_wall > t_top && t_wall < t_bottom {
+                    return Some((t_wall, to_view([0.0, 0.0, -1.0])));
+                }
+            }
+            Some((t_bottom, to_view([0.0, 1.0, 0.0])))
         })
     }
 

@@ -79,6 +79,34 @@ impl<'de> Deserialize<'de> for DepthPrecision {
     }
 }
 
+/// What stops the reconstruction filter at an edge.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterEdges {
+    /// The tap's distance from the centre's tangent plane and the angle between their normals (the
+    /// default): receding floors and walls keep their taps; steps, creases and grooves stop them.
+    #[default]
+    Surface,
+    /// The paper's weight: the tap's depth relative to the centre's, `1 - sharpness·|z_j - z_0| / z_0`.
+    Depth,
+}
+
+impl FilterEdges {
+    /// The spelling used in presets, `--set` and JSON output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FilterEdges::Surface => "surface",
+            FilterEdges::Depth => "depth",
+        }
+    }
+}
+
+impl fmt::Display for FilterEdges {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Every parameter of the obscurance estimate and the reconstruction filter.
 ///
 /// Distances are in scene units (metres for glTF). `Default` gives the slides' typical values.
@@ -98,12 +126,28 @@ pub struct AoParams {
     pub samples: u32,
     /// ε: added to `v·v` so the divide stays finite, scene units squared. Default 1e-5. Range 1e-12 to 1e6.
     pub epsilon: f32,
-    /// Taps of each 1-D bilateral pass; odd; 1 turns the filter off. Default 11. Range 1 to 31.
+    /// Taps of each 1-D bilateral pass; odd; 1 turns the filter off. The spatial Gaussian's standard
+    /// deviation is a quarter of the width less one tap (1.5 px at 7). Default 7. Range 1 to 31.
     pub filter_width: u32,
-    /// Edge-stopping strength of the filter: a tap whose depth differs from the centre's by a fraction
-    /// `1 / filter_depth_sharpness` of the centre depth gets weight 0. 0 makes the filter a plain Gaussian.
-    /// Default 10. Range 0 to 1000.
+    /// What stops the filter at an edge: `surface` (plane and normal weights, the default) or `depth` (the
+    /// paper's depth-difference weight).
+    pub filter_edges: FilterEdges,
+    /// `depth` edges: a tap whose depth differs from the centre's by a fraction `1 / filter_depth_sharpness`
+    /// of the centre depth gets weight 0. 0 makes the filter a plain Gaussian. Default 10. Range 0 to 1000.
     pub filter_depth_sharpness: f32,
+    /// `surface` edges: a tap whose distance from the centre's tangent plane is `1 / filter_plane_sharpness`
+    /// of its distance from the centre (measured across the view, in the centre's depth) gets weight 0; 1
+    /// stops taps off the plane by 45 degrees or more. 0 turns the plane weight off. Default 1. Range 0 to
+    /// 1000.
+    pub filter_plane_sharpness: f32,
+    /// `surface` edges: the normal weight is `max(0, n_0·n_j)^filter_normal_power`; 16 halves a tap's
+    /// weight at 17 degrees. 0 turns it off. Default 16. Range 0 to 256.
+    pub filter_normal_power: f32,
+    /// `surface` edges: a tap farther than `filter_reach · r` from the centre in 3-D gets weight 0, falling
+    /// linearly from 1 at the centre. The filter stays inside the estimate's own footprint: a floor seen at a
+    /// grazing angle, where each pixel spans a large share of r, keeps only its nearest taps. 0 turns it
+    /// off. Default 0.3. Range 0 to 100.
+    pub filter_reach: f32,
     /// Shader LOD: evaluate fewer bands of samples on distant pixels. Default off.
     pub lod: bool,
     /// Samples in one LOD band. Default 4. Range 1 to 32.
@@ -132,8 +176,12 @@ impl Default for AoParams {
             contrast: 1.0,
             samples: 12,
             epsilon: 1e-5,
-            filter_width: 11,
+            filter_width: 7,
+            filter_edges: FilterEdges::Surface,
             filter_depth_sharpness: 10.0,
+            filter_plane_sharpness: 1.0,
+            filter_normal_power: 16.0,
+            filter_reach: 0.3,
             lod: false,
             lod_samples_per_band: 4,
             lod_max_bands: 3,
@@ -179,6 +227,9 @@ impl AoParams {
             });
         }
         check_f32("filter_depth_sharpness", self.filter_depth_sharpness, 0.0, 1000.0)?;
+        check_f32("filter_plane_sharpness", self.filter_plane_sharpness, 0.0, 1000.0)?;
+        check_f32("filter_normal_power", self.filter_normal_power, 0.0, 256.0)?;
+        check_f32("filter_reach", self.filter_reach, 0.0, 100.0)?;
         check_u32("lod_samples_per_band", self.lod_samples_per_band, 1, 32)?;
         check_u32("lod_max_bands", self.lod_max_bands, 1, 16)?;
         check_f32("lod_band_distance", self.lod_band_distance, 1e-6, 1e9)?;
@@ -262,6 +313,16 @@ impl AoParams {
     /// Half-width of the filter kernel in taps.
     pub fn filter_radius(&self) -> u32 {
         self.filter_width / 2
+    }
+
+    /// `1 / (filter_reach · r)`, or 0 where the reach weight is off (reach 0, or a product too small to invert).
+    pub fn inv_filter_reach(&self) -> f32 {
+        let reach = self.filter_reach * self.radius;
+        if reach > 0.0 && (1.0 / reach).is_finite() {
+            1.0 / reach
+        } else {
+            0.0
+        }
     }
 
     /// Standard deviation of the filter's spatial Gaussian, pixels: half the kernel's half-width.

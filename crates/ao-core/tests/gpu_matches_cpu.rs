@@ -4,7 +4,7 @@
 mod support;
 
 use ao_core::gpu::AoPasses;
-use ao_core::{AoParams, DepthPrecision};
+use ao_core::{AoParams, DepthPrecision, FilterEdges};
 use support::*;
 
 fn matrix() -> Vec<(String, AoParams)> {
@@ -24,7 +24,15 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("epsilon=0.01".into(), AoParams { epsilon: 0.01, ..base }));
     cases.push(("filter_width=1".into(), AoParams { filter_width: 1, ..base }));
     cases.push(("filter_width=31".into(), AoParams { filter_width: 31, ..base }));
-    cases.push(("sharpness=0".into(), AoParams { filter_depth_sharpness: 0.0, ..base }));
+    cases.push(("edges=depth".into(), AoParams { filter_edges: FilterEdges::Depth, ..base }));
+    cases.push(("edges=depth,sharpness=0".into(), AoParams { filter_edges: FilterEdges::Depth, filter_depth_sharpness: 0.0, ..base }));
+    cases.push(("edges=depth,width=13".into(), AoParams { filter_edges: FilterEdges::Depth, filter_width: 13, ..base }));
+    cases.push(("plane_sharpness=0".into(), AoParams { filter_plane_sharpness: 0.0, ..base }));
+    cases.push(("plane_sharpness=20".into(), AoParams { filter_plane_sharpness: 20.0, ..base }));
+    cases.push(("normal_power=0".into(), AoParams { filter_normal_power: 0.0, ..base }));
+    cases.push(("normal_power=256".into(), AoParams { filter_normal_power: 256.0, ..base }));
+    cases.push(("reach=0".into(), AoParams { filter_reach: 0.0, ..base }));
+    cases.push(("reach=0.05".into(), AoParams { filter_reach: 0.05, ..base }));
     cases.push(("max_radius_px=4".into(), AoParams { max_radius_px: 4.0, ..base }));
     cases.push(("lod".into(), AoParams { lod: true, lod_band_distance: 2.0, ..base }));
     cases.push(("depth16".into(), AoParams { depth_precision: DepthPrecision::F16, ..base }));

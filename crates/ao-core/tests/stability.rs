@@ -9,7 +9,7 @@ mod support;
 
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
 use ao_core::gpu::AoPasses;
-use ao_core::{AoParams, DepthPrecision, Projection};
+use ao_core::{AoParams, DepthPrecision, FilterEdges, Projection};
 use support::*;
 
 const W: u32 = 48;
@@ -99,7 +99,16 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
         add(&format!("filter_width={filter_width}"), AoParams { filter_width, ..base });
     }
     for filter_depth_sharpness in [0.0, 1e-3, 999.0, 1000.0] {
-        add(&format!("sharpness={filter_depth_sharpness}"), AoParams { filter_depth_sharpness, ..base });
+        add(&format!("depth edges, sharpness={filter_depth_sharpness}"), AoParams { filter_edges: FilterEdges::Depth, filter_depth_sharpness, ..base });
+    }
+    for filter_plane_sharpness in [0.0, 1e-3, 999.0, 1000.0] {
+        add(&format!("plane_sharpness={filter_plane_sharpness}"), AoParams { filter_plane_sharpness, ..base });
+    }
+    for filter_normal_power in [0.0, 1e-3, 255.0, 256.0] {
+        add(&format!("normal_power={filter_normal_power}"), AoParams { filter_normal_power, ..base });
+    }
+    for filter_reach in [0.0, 1e-3, 99.0, 100.0] {
+        add(&format!("reach={filter_reach}"), AoParams { filter_reach, ..base });
     }
     for (spb, bands, distance) in [(1, 1, 1e-6), (1, 16, 1e9), (32, 16, 1.0), (32, 1, 1e-3)] {
         add(&format!("lod={spb}x{bands}@{distance}"), AoParams { lod: true, lod_samples_per_band: spb, lod_max_bands: bands, lod_band_distance: distance, samples: 128, ..base });
@@ -233,13 +242,20 @@ fn small_parameter_changes_make_small_output_changes() {
     };
     let mean = |img: &AoImage| img.values.iter().sum::<f64>() / img.values.len() as f64;
     let reference = run_cpu(&g, p, &base).1;
+    let depth_edges = AoParams { filter_edges: FilterEdges::Depth, ..base };
+    let depth_reference = run_cpu(&g, p, &depth_edges).1;
+    let depth_nudged = AoParams { filter_depth_sharpness: depth_edges.filter_depth_sharpness * 1.001, ..depth_edges };
+    let (_, depth_mean_abs, _) = difference(&run_cpu(&g, p, &depth_nudged).1, &depth_reference);
+    assert!(depth_mean_abs < 0.01, "depth sharpness: mean |Δ| {depth_mean_abs}");
     for (label, q) in [
         ("radius", nudged(&|q| q.radius *= 1.001)),
         ("sigma", nudged(&|q| q.sigma *= 1.001)),
         ("contrast", nudged(&|q| q.contrast *= 1.001)),
         ("bias", nudged(&|q| q.bias *= 1.001)),
         ("epsilon", nudged(&|q| q.epsilon *= 1.001)),
-        ("sharpness", nudged(&|q| q.filter_depth_sharpness *= 1.001)),
+        ("plane sharpness", nudged(&|q| q.filter_plane_sharpness *= 1.001)),
+        ("normal power", nudged(&|q| q.filter_normal_power *= 1.001)),
+        ("reach", nudged(&|q| q.filter_reach *= 1.001)),
         ("max_radius_px", nudged(&|q| q.max_radius_px *= 1.001)),
     ] {
         let filtered = run_cpu(&g, p, &q).1;

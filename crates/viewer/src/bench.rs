@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use anyhow::Result;
 use ao_core::gpu::{io_words_per_pixel, GpuContext};
-use ao_core::AoParams;
+use ao_core::{AoParams, FilterEdges};
 
 use crate::camera::Camera;
 use crate::cli::{check_size, load_scene};
@@ -62,7 +62,13 @@ fn header(renderer: &Renderer) {
     println!("timing: {}", if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" });
 }
 
-/// The AO passes on the built-in scene at s = 4, 8, 12, 16 and filter widths 9 and 13.
+/// The filters the AO-pass benchmark compares: the default (surface edges, 7 taps) against the paper's
+/// depth-only weight at its widths.
+const FILTERS: [(FilterEdges, u32); 4] = [(FilterEdges::Surface, 7), (FilterEdges::Depth, 11), (FilterEdges::Surface, 9), (FilterEdges::Depth, 13)];
+
+/// The AO passes on the built-in scene at s = 4, 8, 12, 16 with each filter of `FILTERS`, in two rounds
+/// that alternate the configurations, so drift in the machine's speed shows as a difference between rounds
+/// rather than between filters.
 pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
     let scene = load_scene("builtin")?;
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
@@ -74,23 +80,25 @@ pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
     header(&renderer);
     println!("size: {w}x{h}, scene: builtin ({} triangles), radius {} m, median of {frames} frames", gpu_scene.triangles, base.radius);
     println!();
-    println!("| samples | filter width | estimate ms | filter ms (H+V) | AO total ms | estimate words/px | filter words/px (H+V) |");
-    println!("|---|---|---|---|---|---|---|");
-    for samples in [4u32, 8, 12, 16] {
-        for filter_width in [9u32, 13] {
-            let params = AoParams { samples, filter_width, ..base };
-            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
-            let get = |k: &str| t.passes.get(k).copied().unwrap_or(0.0);
-            let estimate = get("ao_estimate");
-            let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
-            let (ew, fw) = io_words_per_pixel(&params);
-            println!("| {samples} | {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |", estimate + filter, 2 * fw);
+    println!("| round | samples | filter | estimate ms | filter ms (H+V) | AO total ms | estimate words/px | filter words/px (H+V) |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for round in 1..=2 {
+        for samples in [4u32, 8, 12, 16] {
+            for (filter_edges, filter_width) in FILTERS {
+                let params = AoParams { samples, filter_width, filter_edges, ..base };
+                let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
+                let get = |k: &str| t.passes.get(k).copied().unwrap_or(0.0);
+                let estimate = get("ao_estimate");
+                let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
+                let (ew, fw) = io_words_per_pixel(&params);
+                println!("| {round} | {samples} | {filter_edges} {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |", estimate + filter, 2 * fw);
+            }
         }
     }
     Ok(())
 }
 
-/// Whole lit frames at 1280x720 and 640x360 for each scene, default parameters, with each pass's share.
+/// Whole lit frames at 1280x720 and 640x360 for each scene, the scene's default parameters, with each pass's share.
 pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     header(&renderer);
@@ -111,7 +119,7 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
             Some(path) => Camera::load(std::path::Path::new(path))?,
             None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
         };
-        let params = AoParams { filter_width: 13, ..scene.default_params() };
+        let params = scene.default_params();
         for (w, h) in [(1280u32, 720u32), (640, 360)] {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;

@@ -358,7 +358,15 @@ pub struct Renderer {
 /// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
 fn estimate_inputs(p: &AoParams) -> AoParams {
     let d = AoParams::default();
-    AoParams { filter_width: d.filter_width, filter_depth_sharpness: d.filter_depth_sharpness, ..*p }
+    AoParams {
+        filter_width: d.filter_width,
+        filter_edges: d.filter_edges,
+        filter_depth_sharpness: d.filter_depth_sharpness,
+        filter_plane_sharpness: d.filter_plane_sharpness,
+        filter_normal_power: d.filter_normal_power,
+        filter_reach: d.filter_reach,
+        ..*p
+    }
 }
 
 /// What a G-buffer was made from.

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use ao_core::{AoParams, DepthPrecision, MAX_FILTER_WIDTH, MAX_SAMPLES};
+use ao_core::{AoParams, DepthPrecision, FilterEdges, MAX_FILTER_WIDTH, MAX_SAMPLES};
 use egui::{Color32, RichText};
 
 use crate::render::View;
@@ -370,7 +370,21 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
         p.filter_width = if width % 2 == 0 { width + 1 } else { width }.min(MAX_FILTER_WIDTH);
         changed = true;
     }
-    changed |= slider_f32(ui, &mut p.filter_depth_sharpness, 0.0..=1000.0, true, "depth sharpness", "Edge stopping: weight 0 at a relative depth step of 1/sharpness");
+    ui.horizontal(|ui| {
+        ui.label("edges");
+        changed |= ui.selectable_value(&mut p.filter_edges, FilterEdges::Surface, "surface").on_hover_text("Stop at taps off the centre's plane or turned away from its normal: keeps creases and grooves").changed();
+        changed |= ui.selectable_value(&mut p.filter_edges, FilterEdges::Depth, "depth (paper)").on_hover_text("The paper's weight: relative depth difference only").changed();
+    });
+    match p.filter_edges {
+        FilterEdges::Surface => {
+            changed |= slider_f32(ui, &mut p.filter_plane_sharpness, 0.0..=1000.0, true, "plane sharpness", "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off");
+            changed |= slider_f32(ui, &mut p.filter_normal_power, 0.0..=256.0, true, "normal power", "Normal weight max(0, n₀·nⱼ)^power; 0 turns it off");
+            changed |= slider_f32(ui, &mut p.filter_reach, 0.0..=100.0, true, "reach (× r)", "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off");
+        }
+        FilterEdges::Depth => {
+            changed |= slider_f32(ui, &mut p.filter_depth_sharpness, 0.0..=1000.0, true, "depth sharpness", "Edge stopping: weight 0 at a relative depth step of 1/sharpness");
+        }
+    }
 
     if ui.button("Reset to defaults").clicked() {
         *p = *defaults;

@@ -13,7 +13,7 @@ use wgpu::util::DeviceExt;
 use super::shaders;
 use super::timer::GpuTimer;
 use super::uniform::AoUniform;
-use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, Projection};
+use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, FilterEdges, Projection};
 
 /// The G-buffer textures the passes read and the projection that made them.
 pub struct AoInputs<'a> {
@@ -70,7 +70,8 @@ impl GpuGBuffer {
 }
 
 /// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
-/// `Rg32Float` (A, linear depth) at the AO size (the G-buffer minus its guard band). Channel r is the AO.
+/// `Rgba32Float` (A, linear depth, octahedral normal) at the AO size (the G-buffer minus its guard band).
+/// Channel r is the AO.
 pub struct AoTargets {
     pub width: u32,
     pub height: u32,
@@ -115,16 +116,28 @@ impl AoTargets {
     }
 }
 
-/// The format of every AO target: (A, depth) per texel.
-pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
+/// The format of every AO target: (A, depth, octahedral normal) per texel, everything a filter tap reads.
+pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
 /// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
 pub fn filter_runs(params: &AoParams) -> bool {
     params.filter_radius() > 0 && params.samples > 0
 }
 
-/// What the estimate's pipelines are specialised on: the sample count, 16-bit depth and shader LOD.
-type EstimateKey = (u32, bool, bool);
+/// What an estimate pipeline is specialised on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct EstimateVariant {
+    samples: u32,
+    depth_f16: bool,
+    lod: bool,
+}
+
+/// What a pair of filter pipelines is specialised on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct FilterVariant {
+    radius: u32,
+    edges: FilterEdges,
+}
 
 /// Pipelines, layouts and constant buffers of the estimate and the filter.
 ///
@@ -137,12 +150,12 @@ pub struct AoPasses {
     estimate_layout: wgpu::BindGroupLayout,
     estimate_pipeline_layout: wgpu::PipelineLayout,
     estimate_module: wgpu::ShaderModule,
-    estimates: Mutex<HashMap<EstimateKey, wgpu::ComputePipeline>>,
+    estimates: Mutex<HashMap<EstimateVariant, wgpu::ComputePipeline>>,
     filter_layout: wgpu::BindGroupLayout,
     filter_pipeline_layout: wgpu::PipelineLayout,
     filter_module: wgpu::ShaderModule,
-    /// (horizontal, vertical) per filter radius.
-    filters: Mutex<HashMap<u32, (wgpu::ComputePipeline, wgpu::ComputePipeline)>>,
+    /// (horizontal, vertical) per filter radius and edge weight.
+    filters: Mutex<HashMap<FilterVariant, (wgpu::ComputePipeline, wgpu::ComputePipeline)>>,
     uniform: wgpu::Buffer,
     pattern: wgpu::Buffer,
 }
@@ -298,21 +311,26 @@ impl AoPasses {
 
     /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
     fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
-        let key = (params.samples, params.depth_precision == DepthPrecision::F16, params.lod);
+        let key = EstimateVariant { samples: params.samples, depth_f16: params.depth_precision == DepthPrecision::F16, lod: params.lod };
         cached(&self.estimates, key, || {
-            let label = format!("ao_estimate_pipeline s={} f16={} lod={}", key.0, key.1, key.2);
-            let constants = [("SAMPLES", f64::from(key.0)), ("DEPTH_F16", f64::from(u8::from(key.1))), ("LOD", f64::from(u8::from(key.2)))];
+            let label = format!("ao_estimate_pipeline s={} f16={} lod={}", key.samples, key.depth_f16, key.lod);
+            let constants = [
+                ("SAMPLES", f64::from(key.samples)),
+                ("DEPTH_F16", f64::from(u8::from(key.depth_f16))),
+                ("LOD", f64::from(u8::from(key.lod))),
+            ];
             compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_module, "main", &constants)
         })
     }
 
-    /// Both filter passes compiled for `params`' filter radius.
+    /// Both filter passes compiled for `params`' filter radius and edge weight.
     fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
-        let radius = params.filter_radius();
-        cached(&self.filters, radius, || {
-            let constants = [("FILTER_RADIUS", f64::from(radius))];
+        let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges };
+        cached(&self.filters, key, || {
+            let surface = key.edges == FilterEdges::Surface;
+            let constants = [("FILTER_RADIUS", f64::from(key.radius)), ("SURFACE", f64::from(u8::from(surface)))];
             let make = |entry, axis| {
-                let label = format!("ao_filter_{axis}_pipeline radius={radius}");
+                let label = format!("ao_filter_{axis}_pipeline radius={} edges={}", key.radius, key.edges);
                 compute_pipeline(device, &label, &self.filter_pipeline_layout, &self.filter_module, entry, &constants)
             };
             Ok((make("horizontal", "h")?, make("vertical", "v")?))
@@ -478,10 +496,10 @@ impl AoPasses {
 
 /// 32-bit words of memory traffic per pixel for the estimate and for one filter pass, counted as the
 /// paper's performance table counts them: the estimate reads the centre depth (1), the normal (2 as
-/// `Rgba16Float`), one depth per sample (s) and writes (A, depth) (2); a filter pass reads one (A, depth)
+/// `Rgba16Float`), one depth per sample (s) and writes (A, depth, normal) (4); a filter pass reads one such
 /// texel per tap and writes one.
 pub fn io_words_per_pixel(params: &AoParams) -> (u32, u32) {
-    let estimate = if params.samples == 0 { 2 } else { 1 + 2 + params.samples + 2 };
-    let filter = if filter_runs(params) { 2 * params.filter_width + 2 } else { 0 };
+    let estimate = if params.samples == 0 { 4 } else { 1 + 2 + params.samples + 4 };
+    let filter = if filter_runs(params) { 4 * params.filter_width + 4 } else { 0 };
     (estimate, filter)
 }

@@ -39,17 +39,17 @@ fn read_raw(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture,
     Ok(out)
 }
 
-/// Reads the first channel of an `R32Float` or `Rg32Float` texture (for AO targets: A) as one f32 per
-/// pixel, row-major.
+/// Reads the first channel of an `R32Float`, `Rg32Float` or `Rgba32Float` texture (for AO targets: A) as one
+/// f32 per pixel, row-major.
 pub fn read_texture_f32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<Vec<f32>, AoError> {
-    match texture.format() {
-        wgpu::TextureFormat::R32Float => Ok(bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 4)?)),
-        wgpu::TextureFormat::Rg32Float => {
-            let pairs: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 8)?);
-            Ok(pairs.into_iter().map(|p| p[0]).collect())
-        }
-        other => Err(AoError::Readback(format!("expected an R32Float or Rg32Float texture, got {other:?}"))),
-    }
+    let channels = match texture.format() {
+        wgpu::TextureFormat::R32Float => 1,
+        wgpu::TextureFormat::Rg32Float => 2,
+        wgpu::TextureFormat::Rgba32Float => 4,
+        other => return Err(AoError::Readback(format!("expected an R32Float, Rg32Float or Rgba32Float texture, got {other:?}"))),
+    };
+    let values: Vec<f32> = bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 4 * channels)?);
+    Ok(values.into_iter().step_by(channels as usize).collect())
 }
 
 /// Reads a four-channel texture (`Rgba32Float`, `Rgba16Float` or an 8-bit RGBA format) as f32 RGBA per pixel.

@@ -27,7 +27,10 @@ pub(crate) struct AoUniform {
     pub out_size: [u32; 2],
     pub filter_radius: i32,
     pub depth_sharpness: f32,
-    pub _pad: [u32; 2],
+    pub plane_sharpness: f32,
+    pub normal_power: f32,
+    pub inv_reach: f32,
+    pub _pad: [u32; 3],
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -57,7 +60,10 @@ impl AoUniform {
             out_size,
             filter_radius: params.filter_radius() as i32,
             depth_sharpness: params.filter_depth_sharpness,
-            _pad: [0; 2],
+            plane_sharpness: params.filter_plane_sharpness,
+            normal_power: params.filter_normal_power,
+            inv_reach: params.inv_filter_reach(),
+            _pad: [0; 3],
             filter_weights,
         }
     }
@@ -85,6 +91,9 @@ impl AoUniform {
             ("out_size", offset_of!(Self, out_size)),
             ("filter_radius", offset_of!(Self, filter_radius)),
             ("depth_sharpness", offset_of!(Self, depth_sharpness)),
+            ("plane_sharpness", offset_of!(Self, plane_sharpness)),
+            ("normal_power", offset_of!(Self, normal_power)),
+            ("inv_reach", offset_of!(Self, inv_reach)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

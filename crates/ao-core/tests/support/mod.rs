@@ -36,7 +36,7 @@ pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projectio
 /// Runs the CPU reference; returns (raw, filtered).
 pub fn run_cpu(gbuffer: &GBuffer, projection: Projection, params: &AoParams) -> (AoImage, AoImage) {
     let raw = cpu::estimate(gbuffer, &projection, params).unwrap();
-    let filtered = cpu::filter(&raw, gbuffer, params);
+    let filtered = cpu::filter(&raw, gbuffer, &projection, params);
     (raw, filtered)
 }
 
@@ -62,10 +62,13 @@ pub fn difference(a: &AoImage, b: &AoImage) -> (f64, f64, usize) {
 pub fn scenes(w: u32, h: u32, guard: u32) -> Vec<(&'static str, GBuffer, Projection)> {
     let p = projection(w, h, guard);
     let (gw, gh) = (w + 2 * guard, h + 2 * guard);
+    // One- to three-pixel grooves across the floor.
+    let grooves: Vec<(f64, f64)> = (0..12).map(|k| (-2.5 - 0.8 * f64::from(k), 0.02 + 0.02 * f64::from(k % 3))).collect();
     vec![
         ("plane", cpu::synthetic::plane(gw, gh, &p).unwrap(), p),
         ("inner_corner", cpu::synthetic::inner_corner(gw, gh, &p, 4.0).unwrap(), p),
         ("sphere_on_plane", cpu::synthetic::sphere_on_plane(gw, gh, &p).unwrap(), p),
         ("height_field", cpu::synthetic::height_field(gw, gh, &p).unwrap(), p),
+        ("grooved_floor", cpu::synthetic::grooved_floor(gw, gh, &p, 0.45, &grooves, 0.15).unwrap(), p),
     ]
 }
