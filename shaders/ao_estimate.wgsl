@@ -3,7 +3,7 @@
 // with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
 // per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
 // H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
-// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth, octahedral normal),
+// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth, n.x, n.y),
 // everything the filter's taps read, in one fetch.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
@@ -98,8 +98,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px));
     let depth = load_depth(depth_tex, g, u32(DEPTH_F16));
     let n = unit_normal(g);
-    // The filter reads (A, depth, normal) as one texel; a pixel without a normal is given the one facing the
-    // camera.
-    let packed_normal = select(oct_encode(n), vec2<f32>(0.0), all(n == vec3<f32>(0.0)));
-    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy, g, depth, n), depth, packed_normal));
+    // The filter reads (A, depth, n.x, n.y) as one texel (a pixel without a normal stores 0, 0: the normal
+    // facing the camera).
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy, g, depth, n), depth, n.xy));
 }

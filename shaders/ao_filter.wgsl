@@ -1,9 +1,10 @@
 // Cross-bilateral reconstruction of the raw estimate (McGuire et al. 2011, "Cross-Bilateral Reconstruction"):
 // a Gaussian in screen space made edge-preserving, run as two separable 1-D passes (horizontal, then
 // vertical). Tap weight: g(j) * edge(j), with the Gaussian g(j) precomputed in the uniform and edge(j) one of
-// - `surface` (SURFACE = true): max(0, 1 - plane_sharpness * plane distance / tap distance) *
-//   max(0, n_0 . n_j)^normal_power * max(0, 1 - |P_j - P_0| / (reach * r)), where the plane distance is the
-//   tap's distance from the centre's tangent plane and the tap distance is |j| pixels at the centre's depth.
+// - `surface` (SURFACE = true), the product of
+//     plane:  max(0, 1 - plane_sharpness * |n_0 . (P_j - P_0)| / (|j| pixels at the centre's depth)),
+//     normal: max(0, 1 - normal_sharpness * (1 - n_0 . n_j)),
+//     reach:  max(0, 1 - |P_j - P_0| / (reach * r)).
 //   A receding floor keeps its taps (they lie on the plane), a step or a groove stops them even where depth
 //   is continuous (they leave the plane or turn their normal), and no tap reaches beyond a share of the
 //   estimate's own radius (a grazing floor, where one pixel spans much of r, keeps only its nearest taps).
@@ -11,9 +12,14 @@
 // Taps outside the image or on pixels without geometry are skipped; the centre tap always counts, so the
 // weight sum is never zero. Mirrors `ao_core::cpu::filter_pass`.
 //
-// Each texel is (A, depth, octahedral normal), written by the estimate, so a tap is one fetch; both passes
-// write the same layout. (A variant that staged a row of texels in workgroup memory measured no faster on
-// lavapipe, so the simple form stays.)
+// Each texel is (A, depth, n.x, n.y), written by the estimate, so a tap is one fetch; both passes write the
+// same layout. (A variant that staged a row of texels in workgroup memory measured no faster on lavapipe, so
+// the simple form stays.)
+//
+// Positions are kept in units of the centre's depth, so nothing overflows at extreme depths: with
+// rho = z_j / z_0, the tap's offset from the centre is z_0 ((rho - 1) ray_0 + rho j d), where ray_0 is the
+// centre's view ray at depth 1 and d the step of that ray per pixel along the pass's axis (one of its
+// components is a constant 0 in each entry point, so the compiler drops it).
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
@@ -37,6 +43,12 @@ fn unit_depth_ray(p: vec2<i32>) -> vec3<f32> {
     return vec3<f32>(xy.x, -xy.y, -1.0);
 }
 
+// The unit normal from the two components the estimate stores; z is the one facing the camera (a normal the
+// G-buffer turned away, by a fraction of a degree at most at a silhouette, comes back in the image plane).
+fn stored_normal(xy: vec2<f32>) -> vec3<f32> {
+    return vec3<f32>(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
+}
+
 fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
     let size = vec2<i32>(textureDimensions(ao_in));
     if any(p >= size) {
@@ -46,10 +58,13 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
     var result = vec4<f32>(1.0, centre.yzw);
     if is_geometry(centre.y) {
         let inv_centre_depth = 1.0 / centre.y;
-        let n0 = oct_decode(centre.zw);
+        let n0 = stored_normal(centre.zw);
         let ray0 = unit_depth_ray(p);
-        // The world size of one pixel along the pass's axis, over the centre's depth.
-        let pixel_over_depth = dot(u.inv_focal_px, vec2<f32>(axis));
+        // The view ray's step per pixel along the axis (rows grow downwards, view y upwards).
+        let step = vec3<f32>(vec2<f32>(axis) * u.inv_focal_px * vec2<f32>(1.0, -1.0), 0.0);
+        // Plane distance over the tap's distance across the view (|j| steps), times the sharpness.
+        let plane_scale = u.plane_sharpness * inverseSqrt(dot(step, step));
+        let reach_scale = centre.y * u.inv_reach;
         var sum = 0.0;
         var weight_sum = 0.0;
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
@@ -63,13 +78,13 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
             }
             var edge: f32;
             if SURFACE {
-                // Positions in units of the centre's depth, so nothing overflows at extreme depths.
-                let offset = unit_depth_ray(t) * (tap.y * inv_centre_depth) - ray0;
-                let plane_ratio = abs(dot(n0, offset)) / (f32(max(abs(j), 1)) * pixel_over_depth);
-                let plane = select(0.0, max(0.0, 1.0 - u.plane_sharpness * plane_ratio), plane_ratio <= 1.0e30);
-                let facing = max(0.0, dot(n0, oct_decode(tap.zw)));
-                let normal = select(pow(facing, u.normal_power), 1.0, u.normal_power == 0.0);
-                let reach = length(offset) * (centre.y * u.inv_reach);
+                let rho = tap.y * inv_centre_depth;
+                // Formed as a vector, so an overflow is an infinity the guards below catch, never inf - inf.
+                let offset = (rho - 1.0) * ray0 + (rho * f32(j)) * step;
+                let plane_ratio = abs(dot(n0, offset)) * (plane_scale / f32(max(abs(j), 1)));
+                let plane = select(0.0, max(0.0, 1.0 - plane_ratio), plane_ratio <= 1.0e30);
+                let normal = max(0.0, 1.0 - u.normal_sharpness * (1.0 - dot(n0, stored_normal(tap.zw))));
+                let reach = sqrt(dot(offset, offset)) * reach_scale;
                 let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
                 edge = plane * normal * near;
             } else {

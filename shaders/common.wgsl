@@ -25,7 +25,7 @@ struct AoUniform {
     filter_radius: i32,          // taps on each side of the centre
     depth_sharpness: f32,        // `depth` edges: weight 0 at a relative depth step of 1 / sharpness
     plane_sharpness: f32,        // `surface` edges: weight 0 at a plane distance of 1 / sharpness of the tap distance
-    normal_power: f32,           // `surface` edges: weight max(0, n0 . nj)^power
+    normal_sharpness: f32,       // `surface` edges: weight max(0, 1 - sharpness (1 - n0 . nj))
     inv_reach: f32,              // `surface` edges: 1 / (filter_reach * r), 0 when the reach is off
     _pad0: u32,
     _pad1: u32,
@@ -87,25 +87,3 @@ fn samples_at_depth(u: AoUniform, depth: f32) -> u32 {
     return min(u.samples, bands * u.lod_samples_per_band);
 }
 
-// Octahedral encoding of a unit vector in two numbers in [-1, 1] (the estimate stores the normal beside A so
-// the filter reads both in one texel). The CPU reference reads the normal itself, so a test of the filter
-// against it covers this round trip too.
-fn sign_not_zero(v: vec2<f32>) -> vec2<f32> {
-    return select(vec2<f32>(-1.0), vec2<f32>(1.0), v >= vec2<f32>(0.0));
-}
-
-fn oct_encode(n: vec3<f32>) -> vec2<f32> {
-    let p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
-    if n.z < 0.0 {
-        return (vec2<f32>(1.0) - abs(p.yx)) * sign_not_zero(p);
-    }
-    return p;
-}
-
-fn oct_decode(e: vec2<f32>) -> vec3<f32> {
-    var n = vec3<f32>(e, 1.0 - abs(e.x) - abs(e.y));
-    if n.z < 0.0 {
-        n = vec3<f32>((vec2<f32>(1.0) - abs(n.yx)) * sign_not_zero(n.xy), n.z);
-    }
-    return normalize(n);
-}

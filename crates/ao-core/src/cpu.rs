@@ -149,16 +149,13 @@ pub fn filter_tap_weight(j: i32, params: &AoParams) -> f64 {
     (-f64::from(j * j) / (2.0 * sigma * sigma)).exp()
 }
 
-/// The unit normal the filter uses at a G-buffer pixel: the stored normal normalised, or the one facing the
-/// camera where it is zero or not finite (as the estimate packs it).
+/// The unit normal the filter uses at a G-buffer pixel, as the estimate packs it for the GPU filter: x and y
+/// of the normalised normal (0, 0 where it is zero or not finite), z rebuilt facing the camera.
 fn filter_normal(gbuffer: &GBuffer, x: u32, y: u32) -> [f64; 3] {
     let n = gbuffer.normal[gbuffer.index(x, y)].map(f64::from);
     let len_sq = dot(n, n);
-    if len_sq > 1e-12 && len_sq < 1e30 {
-        n.map(|c| c / len_sq.sqrt())
-    } else {
-        [0.0, 0.0, 1.0]
-    }
+    let [x, y] = if len_sq > 1e-12 && len_sq < 1e30 { [n[0] / len_sq.sqrt(), n[1] / len_sq.sqrt()] } else { [0.0, 0.0] };
+    [x, y, (1.0 - x * x - y * y).max(0.0).sqrt()]
 }
 
 /// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band), with the edge
@@ -202,11 +199,11 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
                     FilterEdges::Surface => {
                         let rho = tap / centre;
                         let t = ray(tx, ty);
-                        let offset = [t[0] * rho - ray0[0], t[1] * rho - ray0[1], t[2] * rho - ray0[2]];
-                        let plane_ratio = dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth);
-                        let plane = if plane_ratio <= 1e30 { (1.0 - f64::from(params.filter_plane_sharpness) * plane_ratio).max(0.0) } else { 0.0 };
-                        let facing = dot(n0, normal_at(tx, ty)).max(0.0);
-                        let normal = if params.filter_normal_power == 0.0 { 1.0 } else { facing.powf(f64::from(params.filter_normal_power)) };
+                        let offset = [0, 1, 2].map(|k| t[k] * rho - ray0[k]);
+                        // As the shader: a ratio that overflowed (or is 0 · inf) gives weight 0.
+                        let plane_ratio = f64::from(params.filter_plane_sharpness) * dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth);
+                        let plane = if plane_ratio <= 1e30 { (1.0 - plane_ratio).max(0.0) } else { 0.0 };
+                        let normal = (1.0 - f64::from(params.filter_normal_sharpness) * (1.0 - dot(n0, normal_at(tx, ty)))).max(0.0);
                         let reach = dot(offset, offset).sqrt() * (centre * inv_reach);
                         let near = if reach <= 1e30 { (1.0 - reach).max(0.0) } else { 0.0 };
                         plane * normal * near

@@ -140,9 +140,9 @@ pub struct AoParams {
     /// stops taps off the plane by 45 degrees or more. 0 turns the plane weight off. Default 1. Range 0 to
     /// 1000.
     pub filter_plane_sharpness: f32,
-    /// `surface` edges: the normal weight is `max(0, n_0·n_j)^filter_normal_power`; 16 halves a tap's
-    /// weight at 17 degrees. 0 turns it off. Default 16. Range 0 to 256.
-    pub filter_normal_power: f32,
+    /// `surface` edges: the normal weight is `max(0, 1 - filter_normal_sharpness · (1 - n_0·n_j))`; 8 gives
+    /// a tap weight 0 from 29 degrees between the normals. 0 turns it off. Default 8. Range 0 to 1000.
+    pub filter_normal_sharpness: f32,
     /// `surface` edges: a tap farther than `filter_reach · r` from the centre in 3-D gets weight 0, falling
     /// linearly from 1 at the centre. The filter stays inside the estimate's own footprint: a floor seen at a
     /// grazing angle, where each pixel spans a large share of r, keeps only its nearest taps. 0 turns it
@@ -180,7 +180,7 @@ impl Default for AoParams {
             filter_edges: FilterEdges::Surface,
             filter_depth_sharpness: 10.0,
             filter_plane_sharpness: 1.0,
-            filter_normal_power: 16.0,
+            filter_normal_sharpness: 8.0,
             filter_reach: 0.3,
             lod: false,
             lod_samples_per_band: 4,
@@ -228,7 +228,7 @@ impl AoParams {
         }
         check_f32("filter_depth_sharpness", self.filter_depth_sharpness, 0.0, 1000.0)?;
         check_f32("filter_plane_sharpness", self.filter_plane_sharpness, 0.0, 1000.0)?;
-        check_f32("filter_normal_power", self.filter_normal_power, 0.0, 256.0)?;
+        check_f32("filter_normal_sharpness", self.filter_normal_sharpness, 0.0, 1000.0)?;
         check_f32("filter_reach", self.filter_reach, 0.0, 100.0)?;
         check_u32("lod_samples_per_band", self.lod_samples_per_band, 1, 32)?;
         check_u32("lod_max_bands", self.lod_max_bands, 1, 16)?;

@@ -29,8 +29,8 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("edges=depth,width=13".into(), AoParams { filter_edges: FilterEdges::Depth, filter_width: 13, ..base }));
     cases.push(("plane_sharpness=0".into(), AoParams { filter_plane_sharpness: 0.0, ..base }));
     cases.push(("plane_sharpness=20".into(), AoParams { filter_plane_sharpness: 20.0, ..base }));
-    cases.push(("normal_power=0".into(), AoParams { filter_normal_power: 0.0, ..base }));
-    cases.push(("normal_power=256".into(), AoParams { filter_normal_power: 256.0, ..base }));
+    cases.push(("normal_sharpness=0".into(), AoParams { filter_normal_sharpness: 0.0, ..base }));
+    cases.push(("normal_sharpness=200".into(), AoParams { filter_normal_sharpness: 200.0, ..base }));
     cases.push(("reach=0".into(), AoParams { filter_reach: 0.0, ..base }));
     cases.push(("reach=0.05".into(), AoParams { filter_reach: 0.05, ..base }));
     cases.push(("max_radius_px=4".into(), AoParams { max_radius_px: 4.0, ..base }));

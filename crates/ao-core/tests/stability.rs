@@ -104,8 +104,8 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     for filter_plane_sharpness in [0.0, 1e-3, 999.0, 1000.0] {
         add(&format!("plane_sharpness={filter_plane_sharpness}"), AoParams { filter_plane_sharpness, ..base });
     }
-    for filter_normal_power in [0.0, 1e-3, 255.0, 256.0] {
-        add(&format!("normal_power={filter_normal_power}"), AoParams { filter_normal_power, ..base });
+    for filter_normal_sharpness in [0.0, 1e-3, 999.0, 1000.0] {
+        add(&format!("normal_sharpness={filter_normal_sharpness}"), AoParams { filter_normal_sharpness, ..base });
     }
     for filter_reach in [0.0, 1e-3, 99.0, 100.0] {
         add(&format!("reach={filter_reach}"), AoParams { filter_reach, ..base });
@@ -254,7 +254,7 @@ fn small_parameter_changes_make_small_output_changes() {
         ("bias", nudged(&|q| q.bias *= 1.001)),
         ("epsilon", nudged(&|q| q.epsilon *= 1.001)),
         ("plane sharpness", nudged(&|q| q.filter_plane_sharpness *= 1.001)),
-        ("normal power", nudged(&|q| q.filter_normal_power *= 1.001)),
+        ("normal sharpness", nudged(&|q| q.filter_normal_sharpness *= 1.001)),
         ("reach", nudged(&|q| q.filter_reach *= 1.001)),
         ("max_radius_px", nudged(&|q| q.max_radius_px *= 1.001)),
     ] {

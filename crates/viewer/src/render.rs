@@ -363,7 +363,7 @@ fn estimate_inputs(p: &AoParams) -> AoParams {
         filter_edges: d.filter_edges,
         filter_depth_sharpness: d.filter_depth_sharpness,
         filter_plane_sharpness: d.filter_plane_sharpness,
-        filter_normal_power: d.filter_normal_power,
+        filter_normal_sharpness: d.filter_normal_sharpness,
         filter_reach: d.filter_reach,
         ..*p
     }

@@ -378,7 +378,7 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
     match p.filter_edges {
         FilterEdges::Surface => {
             changed |= slider_f32(ui, &mut p.filter_plane_sharpness, 0.0..=1000.0, true, "plane sharpness", "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off");
-            changed |= slider_f32(ui, &mut p.filter_normal_power, 0.0..=256.0, true, "normal power", "Normal weight max(0, n₀·nⱼ)^power; 0 turns it off");
+            changed |= slider_f32(ui, &mut p.filter_normal_sharpness, 0.0..=1000.0, true, "normal sharpness", "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off");
             changed |= slider_f32(ui, &mut p.filter_reach, 0.0..=100.0, true, "reach (× r)", "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off");
         }
         FilterEdges::Depth => {

@@ -70,7 +70,7 @@ impl GpuGBuffer {
 }
 
 /// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
-/// `Rgba32Float` (A, linear depth, octahedral normal) at the AO size (the G-buffer minus its guard band).
+/// `Rgba32Float` (A, linear depth, n.x, n.y) at the AO size (the G-buffer minus its guard band).
 /// Channel r is the AO.
 pub struct AoTargets {
     pub width: u32,
@@ -116,7 +116,7 @@ impl AoTargets {
     }
 }
 
-/// The format of every AO target: (A, depth, octahedral normal) per texel, everything a filter tap reads.
+/// The format of every AO target: (A, depth, n.x, n.y) per texel, everything a filter tap reads.
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
 /// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
