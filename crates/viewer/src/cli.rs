@@ -203,7 +203,7 @@ pub fn run(cli: Cli) -> Result<i32> {
 
 /// `truth`: the reference for the view, and the estimate's error against it, split into variance (the
 /// estimate at s samples against the same estimator at 128) and screen-space bias (128 samples against the
-/// reference).
+/// reference), and what the filter buys against the 128-sample estimate (`FilterGain`).
 fn truth(args: &TruthArgs) -> Result<()> {
     use crate::truth as t;
     let kind = output::file_kind(&args.out)?;
@@ -214,9 +214,9 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
     let filtered = t::read_ao(&renderer, &targets, &job.params, true)?;
     let raw = t::read_ao(&renderer, &targets, &job.params, false)?;
-    let converged_params = AoParams { samples: ao_core::MAX_SAMPLES, ..job.params };
-    renderer.render(&gpu_scene, &job.camera, &converged_params, &ViewSpec::single(View::AoRaw), &targets, Present::None)?;
-    let converged = t::read_ao(&renderer, &targets, &converged_params, false)?;
+    let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &targets)?;
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let filter = t::filter_gain(&raw, &filtered, &converged, &mask);
 
     let build = std::time::Instant::now();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
@@ -263,6 +263,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
                 "screen_space_bias_rmse": bias.rmse,
                 "screen_space_bias_mean_signed": bias.mean_signed,
             },
+            "filter": filter,
             "output": args.out.display().to_string(),
         })
     );

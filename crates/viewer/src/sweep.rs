@@ -1,8 +1,10 @@
-//! The speed/accuracy trade: for samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 9, 13}, shader LOD
-//! off and on, and resolution scales {1, 0.5}, the median time of the AO passes and the RMSE of the filtered
-//! AO against both ray-traced references, at the display resolution (a half-resolution AO image is
-//! compared pixel for pixel after nearest upsampling). Writes `trade.csv`, `trade.md` (Pareto-optimal rows
-//! marked) and `trade.png` (time against RMSE with the Pareto fronts).
+//! The speed/accuracy trade: for samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader
+//! LOD off and on, and resolution scales {1, 0.5}, the median time of the AO passes, the RMSE of the
+//! filtered AO against both ray-traced references and the filter gain against the view's converged
+//! estimate, at the display resolution (a half-resolution AO image is compared pixel for pixel after
+//! nearest upsampling). Writes `trade.csv`, `trade.md` (Pareto-optimal rows marked) and `trade.png` (time
+//! against RMSE with the Pareto fronts). `measure` is the per-setting step the viewer's Measure panel runs
+//! too.
 
 use std::path::{Path, PathBuf};
 
@@ -34,6 +36,83 @@ pub struct SweepArgs {
     pub spp: u32,
 }
 
+/// One point of the sweep: what it changes from the view's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Setting {
+    /// Resolution scale of the AO passes (1 or 0.5).
+    pub scale: f32,
+    pub samples: u32,
+    pub filter_width: u32,
+    pub lod: bool,
+}
+
+impl Setting {
+    /// `base` with this setting's samples, filter width and LOD.
+    pub fn params(&self, base: &AoParams) -> AoParams {
+        AoParams { samples: self.samples, filter_width: self.filter_width, lod: self.lod, ..*base }
+    }
+
+    /// The filter gain as a table shows it: "-" where the filter does not run (one tap, or no samples) or the
+    /// gain is undefined.
+    pub fn gain_text(&self, gain: f64) -> String {
+        if self.filter_width > 1 && self.samples > 0 && gain.is_finite() {
+            format!("{gain:.3}")
+        } else {
+            "-".to_string()
+        }
+    }
+
+    /// Whether `params` at `scale` is this setting.
+    pub fn is(&self, params: &AoParams, scale: f32) -> bool {
+        *self == Setting { scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod }
+    }
+}
+
+/// What each setting is measured against, at the display size: the references, the view's converged
+/// estimate (for the filter gain) and the pixels with geometry.
+pub struct Truths<'a> {
+    pub width: u32,
+    pub height: u32,
+    pub references: &'a [FloatImage],
+    pub converged: &'a [f32],
+    pub mask: &'a [bool],
+}
+
+/// One setting measured: the median AO time, the filtered AO's error against each reference, and the
+/// filter gain.
+pub struct Measured {
+    pub ms: f64,
+    pub errors: Vec<crate::compare::Metrics>,
+    pub filter: t::FilterGain,
+}
+
+/// Renders `setting` (a few frames into targets of its own size), times its AO passes and measures its
+/// filtered AO, upsampled to the display size, against `truths`. Written once for the `sweep` command and
+/// the viewer's Measure panel.
+#[allow(clippy::too_many_arguments)]
+pub fn measure(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &crate::camera::Camera,
+    base: &AoParams,
+    setting: Setting,
+    truths: &Truths<'_>,
+    warm_up: usize,
+    frames: usize,
+) -> Result<Measured> {
+    let params = setting.params(base);
+    let (w, h) = (truths.width, truths.height);
+    let (sw, sh) = (((w as f32 * setting.scale).round() as u32).max(1), ((h as f32 * setting.scale).round() as u32).max(1));
+    let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
+    let ms = median_ao_ms(renderer, scene, camera, &params, &targets, warm_up, frames)?;
+    let shown = |filtered| -> Result<Vec<f32>> { Ok(upsample(&t::read_ao(renderer, &targets, &params, filtered)?, sw, sh, w, h)) };
+    let (filtered, raw) = (shown(true)?, shown(false)?);
+    let image = FloatImage { width: w, height: h, channels: 1, data: filtered };
+    let errors = truths.references.iter().map(|r| compare(r, &image, Some(truths.mask))).collect::<Result<Vec<_>>>()?;
+    let filter = t::filter_gain(&raw, &image.data, truths.converged, truths.mask);
+    Ok(Measured { ms, errors, filter })
+}
+
 /// One configuration's cost and error.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Row {
@@ -42,6 +121,8 @@ pub struct Row {
     pub filter_width: u32,
     pub lod: bool,
     pub ms: f64,
+    /// RMSE(filtered, converged) / RMSE(raw, converged): below 1 where the filter helps.
+    pub filter_gain: f64,
     pub rmse_obscurance: f64,
     pub rmse_ao: f64,
     pub mean_signed_obscurance: f64,
@@ -65,11 +146,16 @@ pub fn mark_pareto(rows: &mut [Row]) {
     }
 }
 
-/// (resolution scale, samples, filter width, LOD) for every configuration of the sweep.
-pub fn configurations() -> Vec<(f32, u32, u32, bool)> {
+/// Every setting of the sweep: resolution scales {1, 0.5}, samples {0, 4, 8, 12, 16, 24, 32}, filter
+/// widths {1, 5, 7, 9, 13}, shader LOD off and on.
+pub fn configurations() -> Vec<Setting> {
     [1.0f32, 0.5]
         .into_iter()
-        .flat_map(|scale| [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |s| [1u32, 5, 9, 13].into_iter().flat_map(move |f| [false, true].map(|lod| (scale, s, f, lod)))))
+        .flat_map(|scale| {
+            [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
+                [1u32, 5, 7, 9, 13].into_iter().flat_map(move |filter_width| [false, true].map(|lod| Setting { scale, samples, filter_width, lod }))
+            })
+        })
         .collect()
 }
 
@@ -132,24 +218,22 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         })
         .collect();
 
+    let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
+    let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
+
     let mut rows = Vec::new();
     let configs = configurations();
-    for (k, (scale, samples_n, filter_width, lod)) in configs.iter().copied().enumerate() {
+    for (k, setting) in configs.iter().copied().enumerate() {
         eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
-        let params = AoParams { samples: samples_n, filter_width, lod, ..job.params };
-        let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
-        let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
-        let ms = median_ao_ms(&mut renderer, &gpu_scene, &job.camera, &params, &targets, 2, args.frames)?;
-        let ao = t::read_ao(&renderer, &targets, &params, true)?;
-        let shown = FloatImage { width: w, height: h, channels: 1, data: upsample(&ao, sw, sh, w, h) };
-        let e_obs = compare(&refs[0], &shown, Some(&mask))?;
-        let e_ao = compare(&refs[1], &shown, Some(&mask))?;
+        let m = measure(&mut renderer, &gpu_scene, &job.camera, &job.params, setting, &truths, 2, args.frames)?;
+        let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
         rows.push(Row {
-            scale,
-            samples: samples_n,
-            filter_width,
-            lod,
-            ms,
+            scale: setting.scale,
+            samples: setting.samples,
+            filter_width: setting.filter_width,
+            lod: setting.lod,
+            ms: m.ms,
+            filter_gain: m.filter.gain,
             rmse_obscurance: e_obs.rmse,
             rmse_ao: e_ao.rmse,
             mean_signed_obscurance: e_obs.mean_signed,
@@ -172,11 +256,11 @@ pub fn run(args: &SweepArgs) -> Result<()> {
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    let mut text = String::from("scale,samples,filter_width,lod,ms,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n");
+    let mut text = String::from("scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n");
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{:.3},{:.5},{:.5},{:.5},{:.5},{},{}\n",
-            r.scale, r.samples, r.filter_width, r.lod, r.ms, r.rmse_obscurance, r.rmse_ao, r.mean_signed_obscurance, r.mean_signed_ao, r.pareto_obscurance, r.pareto_ao
+            "{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{}\n",
+            r.scale, r.samples, r.filter_width, r.lod, r.ms, r.filter_gain, r.rmse_obscurance, r.rmse_ao, r.mean_signed_obscurance, r.mean_signed_ao, r.pareto_obscurance, r.pareto_ao
         ));
     }
     output::write_atomic(path, text.as_bytes())
@@ -184,15 +268,16 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &SweepArgs) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference.\n\n| scale | samples | filter | LOD | AO ms | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference. Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp
     );
     let mut sorted = rows.to_vec();
     sorted.sort_by(|a, b| a.ms.total_cmp(&b.ms));
     for r in &sorted {
         let mark = |b: bool| if b { " ◆" } else { "" };
+        let gain = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod }.gain_text(r.filter_gain);
         text.push_str(&format!(
-            "| {} | {} | {} | {} | {:.1} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
+            "| {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
             r.scale, r.samples, r.filter_width, if r.lod { "on" } else { "off" }, r.ms, r.rmse_obscurance, mark(r.pareto_obscurance), r.rmse_ao, mark(r.pareto_ao), r.mean_signed_obscurance, r.mean_signed_ao
         ));
     }
@@ -257,7 +342,7 @@ mod tests {
     use super::*;
 
     fn row(ms: f64, obs: f64, ao: f64) -> Row {
-        Row { scale: 1.0, samples: 4, filter_width: 1, lod: false, ms, rmse_obscurance: obs, rmse_ao: ao, mean_signed_obscurance: 0.0, mean_signed_ao: 0.0, pareto_obscurance: false, pareto_ao: false }
+        Row { scale: 1.0, samples: 4, filter_width: 1, lod: false, ms, filter_gain: 1.0, rmse_obscurance: obs, rmse_ao: ao, mean_signed_obscurance: 0.0, mean_signed_ao: 0.0, pareto_obscurance: false, pareto_ao: false }
     }
 
     #[test]

@@ -9,7 +9,7 @@ use glam::{Vec3, Vec4};
 
 use crate::camera::Camera;
 use crate::compare::{self, FloatImage, Metrics};
-use crate::render::{FrameTargets, Renderer};
+use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::scene::Scene;
 
 /// The scene's triangles in world space, for the tracer.
@@ -89,6 +89,42 @@ pub fn error(estimate: &[f32], reference: &[f64], samples: &[Option<Sample>], wi
     let b = FloatImage { width, height, channels: 1, data: estimate.to_vec() };
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     compare::compare(&a, &b, Some(&mask)).context("comparing with the reference")
+}
+
+/// What the reconstruction filter buys: the raw and the filtered estimate's RMSE against the converged
+/// estimate (the same view's unfiltered estimate at `ao_core::MAX_SAMPLES` samples) over pixels with
+/// geometry, their ratio (below 1: the filter brings the image closer), and the filter's mean shift
+/// (filtered minus raw).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct FilterGain {
+    pub gain: f64,
+    pub raw_rmse: f64,
+    pub filtered_rmse: f64,
+    pub mean_shift: f64,
+}
+
+/// The filter gain from images of one size; `mask` selects the pixels with geometry. Where the raw estimate
+/// equals the converged one the gain is undefined (NaN, written as null in JSON).
+pub fn filter_gain(raw: &[f32], filtered: &[f32], converged: &[f32], mask: &[bool]) -> FilterGain {
+    let (mut raw_sq, mut filtered_sq, mut shift, mut n) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    for i in (0..raw.len()).filter(|i| mask[*i]) {
+        let (r, f, c) = (f64::from(raw[i]), f64::from(filtered[i]), f64::from(converged[i]));
+        raw_sq += (r - c) * (r - c);
+        filtered_sq += (f - c) * (f - c);
+        shift += f - r;
+        n += 1;
+    }
+    let n = n.max(1) as f64;
+    let (raw_rmse, filtered_rmse) = ((raw_sq / n).sqrt(), (filtered_sq / n).sqrt());
+    FilterGain { gain: if raw_rmse > 0.0 { filtered_rmse / raw_rmse } else { f64::NAN }, raw_rmse, filtered_rmse, mean_shift: shift / n }
+}
+
+/// The converged estimate of the view `targets` hold: `params` at `ao_core::MAX_SAMPLES` samples,
+/// unfiltered, rendered into `targets`.
+pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, targets: &FrameTargets) -> Result<Vec<f32>> {
+    let converged_params = AoParams { samples: ao_core::MAX_SAMPLES, ..*params };
+    renderer.render(scene, camera, &converged_params, &ViewSpec::single(View::AoRaw), targets, Present::None)?;
+    read_ao(renderer, targets, &converged_params, false)
 }
 
 /// The AO values (filtered, or raw) of the last frame.

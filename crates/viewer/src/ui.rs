@@ -146,25 +146,25 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let (rect, response) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(320.0), 200.0), egui::Sense::click());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, Color32::from_gray(24));
-    let max_ms = rows.iter().map(|r| r.4).fold(1e-3, f64::max) * 1.05;
-    let max_err = rows.iter().map(|r| r.5).fold(1e-3, f64::max) * 1.05;
+    let max_ms = rows.iter().map(|r| r.ms).fold(1e-3, f64::max) * 1.05;
+    let max_err = rows.iter().map(|r| r.rmse).fold(1e-3, f64::max) * 1.05;
     let plot = rect.shrink2(egui::vec2(28.0, 16.0));
     let to_screen = |ms: f64, err: f64| egui::pos2(plot.left() + (ms / max_ms) as f32 * plot.width(), plot.bottom() - (err / max_err) as f32 * plot.height());
     painter.line_segment([plot.left_bottom(), plot.right_bottom()], egui::Stroke::new(1.0, Color32::GRAY));
     painter.line_segment([plot.left_bottom(), plot.left_top()], egui::Stroke::new(1.0, Color32::GRAY));
     painter.text(plot.right_bottom() + egui::vec2(0.0, 2.0), egui::Align2::RIGHT_TOP, format!("AO ms (max {max_ms:.1})"), egui::FontId::proportional(10.0), Color32::GRAY);
     painter.text(plot.left_top() - egui::vec2(2.0, 14.0), egui::Align2::LEFT_TOP, format!("RMSE (max {max_err:.3})"), egui::FontId::proportional(10.0), Color32::GRAY);
-    let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| !rows.iter().any(|o| (o.4 <= r.4 && o.5 < r.5) || (o.4 < r.4 && o.5 <= r.5))).map(|r| (r.4, r.5)).collect();
+    let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| !rows.iter().any(|o| (o.ms <= r.ms && o.rmse < r.rmse) || (o.ms < r.ms && o.rmse <= r.rmse))).map(|r| (r.ms, r.rmse)).collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     painter.add(egui::Shape::line(front.iter().map(|(x, y)| to_screen(*x, *y)).collect(), egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 40))));
-    let live = (viewer.render_scale, viewer.params.samples, viewer.params.filter_width, viewer.params.lod);
+
     let mut nearest: Option<(usize, f32)> = None;
     let pointer = response.hover_pos();
     for (i, r) in rows.iter().enumerate() {
-        let p = to_screen(r.4, r.5);
-        let colour = if r.0 < 1.0 { Color32::from_rgb(240, 140, 60) } else { Color32::from_rgb(90, 150, 240) };
+        let p = to_screen(r.ms, r.rmse);
+        let colour = if r.setting.scale < 1.0 { Color32::from_rgb(240, 140, 60) } else { Color32::from_rgb(90, 150, 240) };
         painter.circle_filled(p, 2.5, colour);
-        if (r.0, r.1, r.2, r.3) == live {
+        if r.setting.is(&viewer.params, viewer.render_scale) {
             painter.circle_stroke(p, 6.0, egui::Stroke::new(1.5, Color32::WHITE));
         }
         if let Some(ptr) = pointer {
@@ -176,12 +176,26 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     }
     if let Some((i, _)) = nearest {
         let r = rows[i];
-        response.clone().on_hover_text(format!("scale {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4}\nclick to apply", r.0, r.1, r.2, if r.3 { "on" } else { "off" }, r.4, r.5));
+        let s = r.setting;
+        response.clone().on_hover_text(format!(
+            "scale {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
+            s.scale,
+            s.samples,
+            s.filter_width,
+            if s.lod { "on" } else { "off" },
+            r.ms,
+            r.rmse,
+            s.gain_text(r.filter_gain)
+        ));
         if response.clicked() {
             viewer.apply_measured(i);
         }
     }
     ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
+    if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
+        ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
+            .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
+    }
 }
 
 /// Fit to reference: under a time budget, the samples, filter width, σ, k and r closest to the reference,

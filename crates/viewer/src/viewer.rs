@@ -68,8 +68,16 @@ pub struct ReferenceJob {
     pub generation: u64,
 }
 
-/// One measured setting of the Measure panel: (scale, samples, filter width, LOD, AO ms, RMSE).
-pub type MeasuredRow = (f32, u32, u32, bool, f64, f64);
+/// One measured setting of the Measure panel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredRow {
+    pub setting: crate::sweep::Setting,
+    pub ms: f64,
+    /// The filtered AO's RMSE against the reference.
+    pub rmse: f64,
+    /// RMSE(filtered, converged) / RMSE(raw, converged).
+    pub filter_gain: f64,
+}
 
 /// Work on a thread of its own that reports its progress into `S` (the Measure panel's sweep, the fit).
 /// Dropping it asks the thread to stop after the step it is taking.
@@ -711,11 +719,9 @@ impl Viewer {
 
     /// Applies a measured configuration to the live view.
     pub fn apply_measured(&mut self, row: usize) {
-        if let Some((scale, samples, filter_width, lod, _, _)) = self.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
-            self.params.samples = samples;
-            self.params.filter_width = filter_width;
-            self.params.lod = lod;
-            self.render_scale = scale;
+        if let Some(measured) = self.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
+            self.params = measured.setting.params(&self.params);
+            self.render_scale = measured.setting.scale;
             self.dirty = true;
         }
     }
@@ -728,29 +734,27 @@ struct MeasureWork {
     scene: Arc<GpuScene>,
     camera: Camera,
     params: AoParams,
-    configs: Vec<(f32, u32, u32, bool)>,
+    configs: Vec<crate::sweep::Setting>,
     reference: crate::compare::FloatImage,
     mask: Vec<bool>,
 }
 
 impl MeasureWork {
-    /// Each setting: a few frames into targets of its own (the live view is untouched), the median AO
-    /// time, and the RMSE of the filtered AO, upsampled to the reference's size, against the reference.
+    /// Each setting through `sweep::measure` (targets of its own: the live view is untouched), against the
+    /// reference and the view's converged estimate.
     fn run(self, rows: &Mutex<Vec<MeasuredRow>>, stop: &dyn Fn() -> bool) -> Result<()> {
         let mut renderer = Renderer::new(self.ctx)?;
         let (w, h) = (self.reference.width, self.reference.height);
-        for &(scale, samples, filter_width, lod) in &self.configs {
+        let full = FrameTargets::new(&renderer.ctx.device, w, h, self.params.guard_band_px);
+        let converged = crate::truth::converged(&mut renderer, &self.scene, &self.camera, &self.params, &full)?;
+        let references = [self.reference];
+        let truths = crate::sweep::Truths { width: w, height: h, references: &references, converged: &converged, mask: &self.mask };
+        for &setting in &self.configs {
             if stop() {
                 break;
             }
-            let params = AoParams { samples, filter_width, lod, ..self.params };
-            let (sw, sh) = (((w as f32 * scale).round() as u32).max(1), ((h as f32 * scale).round() as u32).max(1));
-            let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
-            let ms = crate::sweep::median_ao_ms(&mut renderer, &self.scene, &self.camera, &params, &targets, 1, 3)?;
-            let ao = crate::truth::read_ao(&renderer, &targets, &params, true)?;
-            let shown = crate::compare::FloatImage { width: w, height: h, channels: 1, data: crate::sweep::upsample(&ao, sw, sh, w, h) };
-            let rmse = crate::compare::compare(&self.reference, &shown, Some(&self.mask))?.rmse;
-            lock(rows).push((scale, samples, filter_width, lod, ms, rmse));
+            let m = crate::sweep::measure(&mut renderer, &self.scene, &self.camera, &self.params, setting, &truths, 1, 3)?;
+            lock(rows).push(MeasuredRow { setting, ms: m.ms, rmse: m.errors[0].rmse, filter_gain: m.filter.gain });
         }
         Ok(())
     }

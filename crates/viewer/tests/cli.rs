@@ -249,6 +249,11 @@ fn truth_writes_a_reference_and_measures_the_estimate() {
         assert!(rmse > 0.0 && rmse < 1.0, "{key}: {rmse}");
     }
     assert!(json["error"]["variance_rmse"].as_f64().unwrap() > 0.0);
+    // What the filter buys against the 128-sample estimate: closer, and the mean kept.
+    let filter = &json["filter"];
+    let (gain, raw, filtered) = (filter["gain"].as_f64().unwrap(), filter["raw_rmse"].as_f64().unwrap(), filter["filtered_rmse"].as_f64().unwrap());
+    assert!(gain > 0.0 && gain < 1.0 && (gain - filtered / raw).abs() < 1e-9, "{filter}");
+    assert!(filter["mean_shift"].as_f64().unwrap().abs() < 0.01, "{filter}");
     // Deterministic for a seed: the same file twice.
     assert_eq!(ao_viewer(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]).status.code(), Some(0));
     let image = exr::prelude::read_first_flat_layer_from_file(&a).unwrap();
@@ -276,10 +281,20 @@ fn sweep_writes_the_trade_table_and_plot() {
         return;
     }
     let dir = tempdir("sweep");
-    let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "64x36", "--frames", "1", "--spp", "4"]));
-    assert_eq!(json["rows"], 112);
+    let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4"]));
+    assert_eq!(json["rows"], 140);
     let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 113, "a header and 112 rows");
+    assert_eq!(csv.lines().count(), 141, "a header and 140 rows");
+    // The filter gain column: 1 where the filter does not run, below 1 for 12 samples and the default filter.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (samples, width, scale, gain) = (column("samples"), column("filter_width"), column("scale"), column("filter_gain"));
+    let gain_of = |s: &str, f: &str| -> f64 {
+        let row: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
+        row[gain].parse().unwrap()
+    };
+    assert_eq!(gain_of("12", "1"), 1.0);
+    assert!(gain_of("12", "7") < 1.0, "{csv}");
     assert!(csv.lines().skip(1).any(|l| l.ends_with("true,true") || l.contains(",true,")), "no Pareto row marked");
     let md = std::fs::read_to_string(dir.join("trade.md")).unwrap();
     assert!(md.contains("◆") && md.contains("Adapter:"), "{md}");

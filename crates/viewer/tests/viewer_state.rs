@@ -179,15 +179,19 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     let m = v.measure.as_ref().unwrap();
     assert_eq!(m.error(), None);
     let rows = m.rows();
-    assert_eq!((m.measured(), rows.len()), (112, 112));
+    assert_eq!((m.measured(), rows.len()), (140, 140));
     assert!(frames_meanwhile > 0);
     v.params.samples = 12;
-    assert!(rows.iter().all(|r| r.4.is_finite() && r.5 > 0.0 && r.5 < 1.0), "{rows:?}");
+    assert!(rows.iter().all(|r| r.ms.is_finite() && r.rmse > 0.0 && r.rmse < 1.0), "{rows:?}");
     // Zero samples is the cheapest and, against AO, not the closest.
-    let zero = rows.iter().filter(|r| r.1 == 0).map(|r| r.5).fold(f64::INFINITY, f64::min);
-    let best = rows.iter().map(|r| r.5).fold(f64::INFINITY, f64::min);
+    let zero = rows.iter().filter(|r| r.setting.samples == 0).map(|r| r.rmse).fold(f64::INFINITY, f64::min);
+    let best = rows.iter().map(|r| r.rmse).fold(f64::INFINITY, f64::min);
     assert!(best < zero);
-    let pick = rows.iter().position(|r| r.0 == 0.5 && r.1 == 8 && r.2 == 5 && !r.3).unwrap();
+    // The filter gain: exactly 1 where no filter runs, below 1 for the default filter at full resolution.
+    let gain = |s: u32, f: u32| rows.iter().find(|r| r.setting.scale == 1.0 && r.setting.samples == s && r.setting.filter_width == f && !r.setting.lod).unwrap().filter_gain;
+    assert_eq!(gain(12, 1), 1.0);
+    assert!(gain(12, 7) < 1.0, "the default filter does not help: gain {}", gain(12, 7));
+    let pick = rows.iter().position(|r| r.setting.scale == 0.5 && r.setting.samples == 8 && r.setting.filter_width == 5 && !r.setting.lod).unwrap();
     v.apply_measured(pick);
     assert_eq!((v.params.samples, v.params.filter_width, v.params.lod, v.render_scale), (8, 5, false, 0.5));
 }
