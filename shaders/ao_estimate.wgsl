@@ -18,6 +18,9 @@
 override SAMPLES: u32 = 1u;
 override DEPTH_F16: bool = false;
 override LOD: bool = false;
+// `border_renormalize`: samples that land outside the G-buffer are left out of the average instead of
+// counting as unoccluded.
+override RENORMALIZE: bool = false;
 
 const ROTATION_STEPS: u32 = 1024u;
 const TURNS_PER_RADIAN_FIXED: u32 = 683565276u;
@@ -63,6 +66,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
     let bias_depth = u.bias * depth;
     let radius_sq = u.radius * u.radius;
     var sum = 0.0;
+    var outside = 0u;
     for (var i = 0u; i < SAMPLES; i++) {
         if i >= s {
             break;
@@ -72,6 +76,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         let oy = unit.x * rot.y + unit.y * rot.x;
         let q = vec2<i32>(floor(centre + vec2<f32>(ox, oy) * radius_px));
         if any(q < vec2<i32>(0)) || any(q >= size) {
+            outside += 1u;
             continue;
         }
         let q_depth = load_depth(depth_tex, q, u32(DEPTH_F16));
@@ -85,7 +90,14 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         }
         sum += max(0.0, dot(v, n) - bias_depth) / (vv + u.epsilon);
     }
-    let open = max(0.0, 1.0 - u.two_sigma / f32(s) * sum);
+    var counted = s;
+    if RENORMALIZE {
+        counted = s - outside;
+        if counted == 0u {
+            return 1.0;
+        }
+    }
+    let open = max(0.0, 1.0 - u.two_sigma / f32(counted) * sum);
     return pow(open, u.contrast);
 }
 

@@ -112,9 +112,11 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
             let c = view_position(projection, gx as i32, gy as i32, f64::from(depth));
             let bias_depth = f64::from(params.bias) * f64::from(depth);
             let mut sum = 0.0;
+            let mut outside = 0;
             for s in 0..samples {
                 let [qx, qy] = sample_pixel(&table, [ox, oy], [gx, gy], radius_px, samples, s);
                 if qx < 0 || qy < 0 || qx >= gbuffer.width as i32 || qy >= gbuffer.height as i32 {
+                    outside += 1;
                     continue;
                 }
                 let q_depth = precision.quantize(gbuffer.depth[gbuffer.index(qx as u32, qy as u32)]);
@@ -129,7 +131,12 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
                 }
                 sum += (dot(v, n) - bias_depth).max(0.0) / (vv + f64::from(params.epsilon));
             }
-            let open = (1.0 - 2.0 * f64::from(params.sigma) / f64::from(samples) * sum).max(0.0);
+            let counted = if params.border_renormalize { samples - outside } else { samples };
+            if counted == 0 {
+                values.push(1.0);
+                continue;
+            }
+            let open = (1.0 - 2.0 * f64::from(params.sigma) / f64::from(counted) * sum).max(0.0);
             values.push(open.powf(f64::from(params.contrast)));
         }
     }

@@ -160,6 +160,11 @@ pub struct AoParams {
     /// Extra pixels of G-buffer rendered on every side of the view so samples near the border find depth.
     /// Default 16. Range 0 to 512.
     pub guard_band_px: u32,
+    /// Samples that land outside the G-buffer (past the guard band) are left out of the average, which is
+    /// then taken over the samples that landed inside; off, they count as unoccluded, as in the paper, and a
+    /// strip along the border as wide as the radius in pixels beyond the band comes out too light. Default
+    /// on.
+    pub border_renormalize: bool,
     /// Clamp on the screen-space sampling radius, pixels (the slides' near-plane limitation). Default 256.
     /// Range 1 to 4096.
     pub max_radius_px: f32,
@@ -187,6 +192,7 @@ impl Default for AoParams {
             lod_max_bands: 3,
             lod_band_distance: 10.0,
             guard_band_px: 16,
+            border_renormalize: true,
             max_radius_px: 256.0,
             depth_precision: DepthPrecision::F32,
         }

@@ -37,6 +37,8 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("lod".into(), AoParams { lod: true, lod_band_distance: 2.0, ..base }));
     cases.push(("depth16".into(), AoParams { depth_precision: DepthPrecision::F16, ..base }));
     cases.push(("guard0".into(), AoParams { guard_band_px: 0, ..base }));
+    cases.push(("guard0,no renormalize".into(), AoParams { guard_band_px: 0, border_renormalize: false, ..base }));
+    cases.push(("no renormalize".into(), AoParams { border_renormalize: false, ..base }));
     cases
 }
 

@@ -116,6 +116,7 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     for max_radius_px in [1.0, 2.0, 4095.0, 4096.0] {
         add(&format!("max_radius_px={max_radius_px}"), AoParams { max_radius_px, ..base });
     }
+    add("border_renormalize=false", AoParams { border_renormalize: false, ..base });
     cases
 }
 
@@ -312,10 +313,11 @@ fn a_guard_band_restores_obscurance_at_the_border() {
     let big = 64u32;
     let p_full = projection(W, H, big);
     let full = synthetic::inner_corner(W + 2 * big, H + 2 * big, &p_full, 4.0).unwrap();
-    let params = AoParams { filter_width: 1, samples: 32, ..AoParams::scaled_to(0.5) };
+    // The paper's treatment of samples past the band: they count as unoccluded.
+    let params = AoParams { filter_width: 1, samples: 32, border_renormalize: false, ..AoParams::scaled_to(0.5) };
     // The reference: the same view computed with a very wide guard band.
     let reference = cpu::estimate(&full, &p_full, &AoParams { guard_band_px: big, ..params }).unwrap();
-    let crop = |guard: u32| {
+    let crop = |guard: u32, border_renormalize: bool| {
         let off = big - guard;
         let (w, h) = (W + 2 * guard, H + 2 * guard);
         let mut depth = Vec::new();
@@ -328,22 +330,30 @@ fn a_guard_band_restores_obscurance_at_the_border() {
             }
         }
         let g = GBuffer::new(w, h, depth, normal).unwrap();
-        cpu::estimate(&g, &projection(W, H, guard), &AoParams { guard_band_px: guard, ..params }).unwrap()
+        cpu::estimate(&g, &projection(W, H, guard), &AoParams { guard_band_px: guard, border_renormalize, ..params }).unwrap()
     };
-    let border_error = |img: &AoImage| {
+    let border_difference = |img: &AoImage, f: fn(f64) -> f64| {
         let mut sum = 0.0;
         let mut n = 0;
         for y in 0..H {
             for x in [0, 1, W - 2, W - 1] {
-                sum += (img.get(x, y) - reference.get(x, y)).abs();
+                sum += f(img.get(x, y) - reference.get(x, y));
                 n += 1;
             }
         }
         sum / n as f64
     };
-    let none = border_error(&crop(0));
-    let wide = border_error(&crop(32));
+    let border_error = |img: &AoImage| border_difference(img, f64::abs);
+    let border_bias = |img: &AoImage| border_difference(img, |d| d);
+    let none = border_error(&crop(0, false));
+    let wide = border_error(&crop(32, false));
     eprintln!("mean border |ΔA| against the reference: guard 0: {none:.4}, guard 32: {wide:.4}");
     assert!(none > 0.005, "without a guard band the border should lose obscurance: {none}");
     assert!(wide < 1e-9, "a 32 px guard band should restore it exactly: {wide} against {none}");
+    // Averaging over the samples that landed inside removes the bias (the border no longer comes out
+    // lighter on average); what is left is the noise of using fewer samples.
+    let (bias_open, bias_renormalized) = (border_bias(&crop(0, false)), border_bias(&crop(0, true)));
+    eprintln!("mean border ΔA at guard 0: samples outside open {bias_open:+.4}, averaged over samples inside {bias_renormalized:+.4}");
+    assert!(bias_open > 0.005, "samples outside counted open should lighten the border: {bias_open}");
+    assert!(bias_renormalized.abs() < 0.5 * bias_open, "averaging over the samples inside should remove most of the bias: {bias_renormalized} against {bias_open}");
 }

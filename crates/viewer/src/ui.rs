@@ -364,6 +364,10 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
     changed |= slider_f32(ui, &mut p.epsilon, 1e-12..=1e6, true, "epsilon ε (m²)", "Keeps the divide finite");
     changed |= slider_f32(ui, &mut p.max_radius_px, 1.0..=4096.0, true, "radius clamp (px)", "Largest screen-space radius, for pixels near the camera");
     changed |= slider_u32(ui, &mut p.guard_band_px, 0..=512, "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
+    changed |= ui
+        .checkbox(&mut p.border_renormalize, "average over samples inside")
+        .on_hover_text("Samples past the guard band are left out of the average; off, they count as unoccluded (the paper) and the border comes out too light")
+        .changed();
     ui.horizontal(|ui| {
         ui.label("depth precision");
         changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F32, "f32").changed();

@@ -130,6 +130,7 @@ struct EstimateVariant {
     samples: u32,
     depth_f16: bool,
     lod: bool,
+    renormalize: bool,
 }
 
 /// What a pair of filter pipelines is specialised on.
@@ -311,13 +312,19 @@ impl AoPasses {
 
     /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
     fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
-        let key = EstimateVariant { samples: params.samples, depth_f16: params.depth_precision == DepthPrecision::F16, lod: params.lod };
+        let key = EstimateVariant {
+            samples: params.samples,
+            depth_f16: params.depth_precision == DepthPrecision::F16,
+            lod: params.lod,
+            renormalize: params.border_renormalize,
+        };
         cached(&self.estimates, key, || {
-            let label = format!("ao_estimate_pipeline s={} f16={} lod={}", key.samples, key.depth_f16, key.lod);
+            let label = format!("ao_estimate_pipeline s={} f16={} lod={} renormalize={}", key.samples, key.depth_f16, key.lod, key.renormalize);
             let constants = [
                 ("SAMPLES", f64::from(key.samples)),
                 ("DEPTH_F16", f64::from(u8::from(key.depth_f16))),
                 ("LOD", f64::from(u8::from(key.lod))),
+                ("RENORMALIZE", f64::from(u8::from(key.renormalize))),
             ];
             compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_module, "main", &constants)
         })
