@@ -31,6 +31,12 @@ pub struct FitArgs {
     /// Write the best parameters as a preset here.
     #[arg(long, value_name = "FILE.toml")]
     pub save_preset: Option<PathBuf>,
+    /// Try only this sample count (default: the whole grid).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Try only this filter width (default: the whole grid).
+    #[arg(long)]
+    pub filter_width: Option<u32>,
 }
 
 /// Renders candidate settings and scores them against a fixed reference.
@@ -46,7 +52,7 @@ pub struct Fitter<'a> {
 
 /// The (samples, filter width) grid the fit tries.
 pub fn grid() -> Vec<(u32, u32)> {
-    [4u32, 8, 12, 16, 24, 32].into_iter().flat_map(|s| [1u32, 5, 9, 13].map(|f| (s, f))).collect()
+    [4u32, 8, 12, 16, 24, 32].into_iter().flat_map(|s| [1u32, 5, 7, 9, 13].map(|f| (s, f))).collect()
 }
 
 /// The best of a fit so far: parameters, RMSE, AO ms.
@@ -54,7 +60,8 @@ pub type Best = Option<(AoParams, f64, f64)>;
 
 impl Fitter<'_> {
     /// Tries one grid point: measured against the budget, tuned when it fits; keeps it in `best` if closer.
-    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<(f64, f64)>> {
+    /// Returns the point's time, its tuned parameters and their RMSE.
+    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<(f64, AoParams, f64)>> {
         let p = AoParams { samples, filter_width, ..*base };
         let ms = self.ms(&p)?;
         if ms > budget_ms {
@@ -64,7 +71,7 @@ impl Fitter<'_> {
         if best.as_ref().is_none_or(|b| err < b.1) {
             *best = Some((tuned, err, ms));
         }
-        Ok(Some((ms, err)))
+        Ok(Some((ms, tuned, err)))
     }
 
     pub fn rmse(&mut self, params: &AoParams) -> Result<f64> {
@@ -125,11 +132,18 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let start_ms = fitter.ms(&job.params)?;
     let mut best: Best = None;
     let mut tried = Vec::new();
-    let points = grid();
+    let points: Vec<(u32, u32)> = grid()
+        .into_iter()
+        .filter(|(s, f)| args.samples.is_none_or(|want| want == *s) && args.filter_width.is_none_or(|want| want == *f))
+        .collect();
+    if points.is_empty() {
+        bail!("the grid has no point with samples {:?} and filter width {:?}; it holds samples 4, 8, 12, 16, 24, 32 and widths 1, 5, 7, 9, 13", args.samples, args.filter_width);
+    }
     for (k, point) in points.iter().enumerate() {
         eprint!("\rfit: {}/{} grid points", k + 1, points.len());
-        if let Some((ms, err)) = fitter.try_point(&job.params, *point, args.budget_ms, &mut best)? {
-            tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err}));
+        if let Some((ms, tuned, err)) = fitter.try_point(&job.params, *point, args.budget_ms, &mut best)? {
+            tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err,
+                "sigma": tuned.sigma, "contrast": tuned.contrast, "radius": tuned.radius}));
         }
     }
     eprintln!();
