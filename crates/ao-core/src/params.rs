@@ -13,6 +13,11 @@ use crate::AoError;
 pub const MAX_SAMPLES: u32 = 128;
 /// Widest reconstruction filter, in taps.
 pub const MAX_FILTER_WIDTH: u32 = 31;
+/// σ over r in the scene defaults (`AoParams::scaled_to`). Fitted against classic-AO references of the
+/// shared scenes and the built-in one with 12 samples and the default filter (docs/accuracy.md): σ = 0.6 r
+/// with k = 1 came within 1% of the best rule tried and cut the RMSE by a quarter (geometric mean) from
+/// σ = r.
+pub const SIGMA_PER_RADIUS: f32 = 0.6;
 
 /// Precision of the linear depth the estimator and the filter read.
 ///
@@ -303,12 +308,12 @@ impl AoParams {
         self.samples.min(bands * self.lod_samples_per_band)
     }
 
-    /// The defaults with every length scaled to a radius of `radius`: σ = r (σ carries a length: the slides'
-    /// 2πu/s became 2σ/s) and ε = 4·10⁻⁵·r² (an area; 1e-5 at the slides' r = 0.5). Results are then the same
-    /// at every scene scale up to r = 100, where σ reaches the top of its range.
+    /// The defaults with every length scaled to a radius of `radius`: σ = `SIGMA_PER_RADIUS` · r (σ carries
+    /// a length: the slides' 2πu/s became 2σ/s) and ε = 4·10⁻⁵·r² (an area; 1e-5 at the slides' r = 0.5).
+    /// Results are then the same at every scene scale up to r = 166, where σ reaches the top of its range.
     pub fn scaled_to(radius: f32) -> Self {
         let radius = radius.clamp(1e-5, 1e5);
-        Self { radius, sigma: radius.min(100.0), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
+        Self { radius, sigma: (SIGMA_PER_RADIUS * radius).min(100.0), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
     }
 
     /// The same parameters with another LOD band distance.

@@ -274,7 +274,8 @@ fn bias_removes_16_bit_self_shadowing_on_an_open_plane() {
     let p = projection(W, H, 8);
     let g = synthetic::plane(W + 16, H + 16, &p).unwrap();
     let count = |bias: f32, precision: DepthPrecision| {
-        let params = AoParams { guard_band_px: 8, bias, depth_precision: precision, filter_width: 1, ..AoParams::scaled_to(0.5) };
+        // σ = r, as the counts in docs/stability.md were taken (the defaults' lighter σ hides some of it).
+        let params = AoParams { guard_band_px: 8, bias, depth_precision: precision, filter_width: 1, sigma: 0.5, ..AoParams::scaled_to(0.5) };
         let (raw, _) = run_cpu(&g, p, &params);
         raw.values.iter().filter(|a| **a < 0.99).count()
     };
