@@ -51,7 +51,7 @@ fn render_writes_a_single_channel_exr_and_describes_it() {
         assert!(json["params"].get(&field).is_some(), "params lacks {field}");
     }
     assert!(json["ms"].get("ao_estimate").is_some(), "{}", json["ms"]);
-    assert_eq!(json["triangles"].as_u64().unwrap() as usize, ao_viewer::builtin::scene().triangle_count());
+    assert_eq!(json["triangles"].as_u64().unwrap() as usize, ao_viewer::model::builtin::scene().triangle_count());
 
     let image = exr::prelude::read_first_flat_layer_from_file(&out_path).unwrap();
     let layer = &image.layer_data;
@@ -130,12 +130,12 @@ fn bad_files_are_named() {
 #[test]
 fn shipped_presets_load_and_are_valid() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
-    let scene = ao_viewer::builtin::scene();
+    let scene = ao_viewer::model::builtin::scene();
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        let args = ao_viewer::cli::SceneArgs { scene: "builtin".into(), presets: vec![path.clone()], sets: vec![], camera: None, env: None };
-        let params = ao_viewer::cli::resolve_params(&scene, &args).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        let args = ao_viewer::measure::session::SceneSpec { presets: vec![path.clone()], ..ao_viewer::measure::session::SceneSpec::builtin() };
+        let params = ao_viewer::measure::session::resolve_params(&scene, &args).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
         assert_ne!(params, scene.default_params(), "{} changes nothing", path.display());
         count += 1;
     }

@@ -5,11 +5,11 @@
 
 use ao_core::gpu::GpuContext;
 use ao_core::AoParams;
-use ao_viewer::builtin;
-use ao_viewer::camera::Camera;
-use ao_viewer::output::read_linear;
-use ao_viewer::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use ao_viewer::scene::Scene;
+use ao_viewer::model::builtin;
+use ao_viewer::model::camera::Camera;
+use ao_viewer::gpu::readback::read_linear;
+use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::scene::Scene;
 use glam::{Mat4, Vec3};
 
 const W: u32 = 160;

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use ao_viewer::{builtin, gltf_io};
+use ao_viewer::{model::builtin, model::gltf_io};
 
 #[test]
 fn exported_builtin_loads_back_identically() {
@@ -23,7 +23,7 @@ fn exported_builtin_loads_back_identically() {
             assert!((x.normal[k] - y.normal[k]).abs() < 1e-5);
         }
     }
-    let colors = |s: &ao_viewer::scene::Scene| ga.draws.iter().map(|d| s.materials[d.material].base_color).collect::<Vec<_>>();
+    let colors = |s: &ao_viewer::model::scene::Scene| ga.draws.iter().map(|d| s.materials[d.material].base_color).collect::<Vec<_>>();
     assert_eq!(colors(&scene), colors(&loaded));
     assert!(loaded.skipped.is_empty(), "{:?}", loaded.skipped);
 }

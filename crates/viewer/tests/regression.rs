@@ -7,12 +7,13 @@
 use std::path::{Path, PathBuf};
 
 use ao_core::gpu::GpuContext;
-use ao_viewer::camera::Camera;
-use ao_viewer::cli::{resolve_params, SceneArgs};
-use ao_viewer::compare::{self, FloatImage};
-use ao_viewer::output::{self, read_display};
-use ao_viewer::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use ao_viewer::builtin;
+use ao_viewer::model::camera::Camera;
+use ao_viewer::measure::session::{resolve_params, SceneSpec};
+use ao_viewer::files::compare::{self, FloatImage};
+use ao_viewer::files::output;
+use ao_viewer::gpu::readback::read_display;
+use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::builtin;
 
 /// Largest RMSE against a reference (values 0 to 1). Renders on the adapter that set the references match
 /// exactly; this leaves room for another driver's rounding, not for a change in the look.
@@ -40,7 +41,7 @@ fn shipped_presets_render_like_their_references() {
     let mut failures = Vec::new();
     let mut compared = 0;
     for preset in &presets {
-        let args = SceneArgs { scene: "builtin".into(), presets: preset.iter().cloned().collect(), sets: vec![], camera: None, env: None };
+        let args = SceneSpec { presets: preset.iter().cloned().collect(), ..SceneSpec::builtin() };
         let params = resolve_params(&scene, &args).unwrap();
         let name = preset.as_ref().map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).unwrap_or_else(|| "defaults".into());
         let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);

@@ -1,10 +1,10 @@
 //! The built-in scene through the whole GPU path (G-buffer, AO, shading) on whatever adapter wgpu finds.
 
 use ao_core::gpu::GpuContext;
-use ao_viewer::camera::Camera;
-use ao_viewer::output::{read_display, read_linear};
-use ao_viewer::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use ao_viewer::{builtin, cli};
+use ao_viewer::model::camera::Camera;
+use ao_viewer::gpu::readback::{read_display, read_linear};
+use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::{measure::session, model::builtin};
 use glam::Vec3;
 
 const W: u32 = 480;
@@ -39,7 +39,7 @@ fn setup() -> Option<Setup> {
     Some(Setup { renderer, gpu_scene, camera: Camera::frame(&scene.bounds()), params, targets })
 }
 
-fn mean_around(image: &ao_viewer::output::ViewImage, (x, y): (u32, u32)) -> f32 {
+fn mean_around(image: &ao_viewer::files::output::ViewImage, (x, y): (u32, u32)) -> f32 {
     let mut sum = 0.0;
     for dy in -1i32..=1 {
         for dx in -1i32..=1 {
@@ -54,8 +54,7 @@ fn corners_and_contacts_are_darker_than_open_floor() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let scene = builtin::scene();
     let camera = Camera::frame(&scene.bounds());
-    let args = cli::SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None, env: None };
-    let params = cli::resolve_params(&scene, &args).unwrap();
+    let params = session::resolve_params(&scene, &session::SceneSpec::builtin()).unwrap();
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
@@ -116,7 +115,7 @@ fn a_split_view_shows_raw_left_and_filtered_right() {
     let raw = read_display(&renderer, &targets).unwrap();
     renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Display).unwrap();
     let filtered = read_display(&renderer, &targets).unwrap();
-    let px = |img: &ao_viewer::output::DisplayImage, x: u32, y: u32| img.rgba[((y * W + x) * 4) as usize];
+    let px = |img: &ao_viewer::files::output::DisplayImage, x: u32, y: u32| img.rgba[((y * W + x) * 4) as usize];
     let (mut left_same, mut right_same, mut n) = (0, 0, 0);
     for y in 0..H {
         for x in [W / 4, W / 8, 3 * W / 8] {

@@ -1,6 +1,6 @@
 //! The viewer's uniforms against naga's layout of the WGSL structs they mirror.
 
-use ao_viewer::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
+use ao_viewer::gpu::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
 
 fn struct_layout(source: &str, name: &str) -> (Vec<(String, u32)>, u32) {
     let module = naga::front::wgsl::parse_str(source).unwrap();

@@ -2,14 +2,14 @@
 //! and screenshots round-trip, and a screenshot's recipe restores the exact view.
 
 use ao_core::gpu::GpuContext;
-use ao_viewer::cli::{OpenArgs, SceneArgs};
-use ao_viewer::render::{Renderer, View};
-use ao_viewer::viewer::Viewer;
+use ao_viewer::measure::session::SceneSpec;
+use ao_viewer::gpu::render::{Renderer, View};
+use ao_viewer::window::viewer::{Viewer, WindowOptions};
 
 fn viewer() -> Option<Viewer> {
     let ctx = GpuContext::for_tests()?;
-    let args = OpenArgs {
-        scene: SceneArgs { scene: "builtin".into(), presets: vec![], sets: vec![], camera: None, env: None },
+    let args = WindowOptions {
+        scene: SceneSpec::builtin(),
         size: (320, 180),
         view: View::Lit,
         screenshot: None,
@@ -83,7 +83,7 @@ fn presets_and_screenshots_round_trip() {
 
 #[test]
 fn a_pin_compares_with_the_live_view() {
-    use ao_viewer::viewer::CompareMode;
+    use ao_viewer::window::viewer::CompareMode;
     let Some(mut v) = viewer() else { return };
     v.pin_current().unwrap();
     let same = v.compare_with_pin().unwrap().unwrap().clone();
@@ -141,12 +141,12 @@ fn failed_writes_report_the_error_and_leave_existing_files_intact() {
     std::fs::write(&existing, "radius = 0.3\n").unwrap();
     // A folder that cannot be created (its parent is a file).
     let blocked = existing.join("sub").join("p.toml");
-    let err = format!("{:#}", ao_viewer::output::write_atomic(&blocked, b"x").unwrap_err());
+    let err = format!("{:#}", ao_viewer::files::output::write_atomic(&blocked, b"x").unwrap_err());
     assert!(err.contains("keep.toml"), "{err}");
     // A target that cannot be replaced (it is a folder): the write fails, nothing is left behind.
     let folder = dir.join("taken.toml");
     std::fs::create_dir_all(&folder).unwrap();
-    assert!(ao_viewer::output::write_atomic(&folder, b"radius = 1.0\n").is_err());
+    assert!(ao_viewer::files::output::write_atomic(&folder, b"radius = 1.0\n").is_err());
     assert!(folder.is_dir());
     let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
@@ -227,7 +227,7 @@ fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
     let dir = tempdir("lost");
     v.params.samples = 9;
     v.params.radius = 0.5;
-    v.view = ao_viewer::render::ViewSpec::single(View::Ao);
+    v.view = ao_viewer::gpu::render::ViewSpec::single(View::Ao);
     v.dirty = true;
     v.render().unwrap();
     let before_shot = dir.join("before.png");

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use ao_core::gpu::GpuContext;
-use ao_viewer::recipe::Recipe;
+use ao_viewer::files::recipe::Recipe;
 use glam::Vec3;
 
 /// One virtual X server at a time: `xvfb-run -a` picks a free display number by looking for lock files, so

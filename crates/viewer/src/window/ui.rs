@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use ao_core::{AoParams, DepthPrecision, FilterEdges, MAX_FILTER_WIDTH, MAX_SAMPLES};
 use egui::{Color32, RichText};
 
-use crate::render::View;
-use crate::viewer::{CompareMode, ReferenceView, Viewer};
+use crate::gpu::render::View;
+use crate::window::viewer::{CompareMode, ReferenceView, Viewer};
 
 /// What the UI asks the app to do after this frame's UI ran.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,7 +34,7 @@ pub struct UiState {
     /// The reference (as grey) or its error map, and what it shows: (reference generation, showing error,
     /// live frame generation).
     reference_texture: Option<((u64, bool, u64), egui::TextureHandle)>,
-    reference_metrics: Option<crate::compare::Metrics>,
+    reference_metrics: Option<crate::files::compare::Metrics>,
     pub reference_kind_ao: bool,
     pub reference_spp: u32,
     pub fit_budget_ms: f64,

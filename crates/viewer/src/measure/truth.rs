@@ -7,10 +7,10 @@ use ao_core::AoParams;
 use ao_truth::{Kind, Reference, Sample, Tracer, TruthParams};
 use glam::{Vec3, Vec4};
 
-use crate::camera::Camera;
-use crate::compare::{self, FloatImage, Metrics};
-use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::scene::Scene;
+use crate::model::camera::Camera;
+use crate::files::compare::{self, FloatImage, Metrics};
+use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::model::scene::Scene;
 
 /// The scene's triangles in world space, for the tracer.
 pub fn world_triangles(scene: &Scene) -> Vec<[[f32; 3]; 3]> {

@@ -13,10 +13,10 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-use crate::cli::OpenArgs;
-use crate::render::Renderer;
-use crate::ui::{self, Action, UiState};
-use crate::viewer::Viewer;
+
+use crate::gpu::render::Renderer;
+use crate::window::ui::{self, Action, UiState};
+use crate::window::viewer::{Viewer, WindowOptions};
 
 /// The proportional (Ubuntu Light) and monospace (Hack) fonts egui uses by default.
 fn fonts() -> egui::FontDefinitions {
@@ -29,8 +29,9 @@ fn fonts() -> egui::FontDefinitions {
     fonts
 }
 
+
 /// Opens the window and runs until it closes (or, with `--screenshot`, until the screenshot is saved).
-pub fn run(args: OpenArgs) -> Result<()> {
+pub fn run(args: WindowOptions) -> Result<()> {
     let event_loop = EventLoop::new().context("cannot open a window (is there a display? under CI use xvfb-run)")?;
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { args, running: None, result: Ok(()) };
@@ -39,7 +40,7 @@ pub fn run(args: OpenArgs) -> Result<()> {
 }
 
 struct App {
-    args: OpenArgs,
+    args: WindowOptions,
     running: Option<Running>,
     result: Result<()>,
 }
@@ -72,7 +73,7 @@ fn egui_context(window: &Window, max_texture_side: usize) -> (egui::Context, egu
 }
 
 impl Running {
-    fn new(event_loop: &ActiveEventLoop, args: &OpenArgs) -> Result<Self> {
+    fn new(event_loop: &ActiveEventLoop, args: &WindowOptions) -> Result<Self> {
         let (w, h) = args.size;
         let attributes = Window::default_attributes()
             .with_title("ao-viewer: Alchemy ambient obscurance")
@@ -151,7 +152,7 @@ impl Running {
             Action::Pin => self.viewer.pin_current(),
             Action::Flick => {
                 if self.viewer.pin.is_some() {
-                    self.viewer.compare_mode = crate::viewer::CompareMode::Flick;
+                    self.viewer.compare_mode = crate::window::viewer::CompareMode::Flick;
                     self.viewer.flick_pin = !self.viewer.flick_pin;
                 }
                 return false;

@@ -9,12 +9,14 @@ use ao_core::AoParams;
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::camera::Camera;
-use crate::environment::{Environment, Lighting};
-use crate::scene::{Bounds, DrawRange, Scene, TextureImage, WorldVertex};
+use crate::model::camera::Camera;
+use crate::model::environment::{Environment, Lighting};
+use crate::model::bounds::Bounds;
+pub use crate::model::view::{View, ViewSpec};
+use crate::model::scene::{DrawRange, Scene, TextureImage, WorldVertex};
 
-pub const GBUFFER_WGSL: &str = include_str!("../../../shaders/gbuffer.wgsl");
-pub const SHADE_WGSL: &str = include_str!("../../../shaders/shade.wgsl");
+pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
+pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
 
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
@@ -23,86 +25,6 @@ const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// What the screen and PNG files show.
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-
-/// What a frame shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum View {
-    /// Environment light x albedo x filtered AO, plus the directional light.
-    Lit,
-    /// The same lighting with AO off ("Environment Only").
-    Env,
-    /// Filtered AO.
-    Ao,
-    /// The raw estimate, before reconstruction.
-    AoRaw,
-    /// View-space normals.
-    Normals,
-    /// Linear view-space depth.
-    Depth,
-    /// Shader LOD: the share of the maximum sample count each pixel evaluates.
-    Lod,
-    /// Numerical health, the first condition that holds: bad G-buffer values caught (magenta), radius
-    /// clamped (red), epsilon dominates (blue), 16-bit depth steps exceed the bias (yellow), LOD dropped
-    /// samples (green), healthy (grey).
-    Health,
-}
-
-impl View {
-    pub const ALL: [View; 8] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            View::Lit => "lit",
-            View::Env => "env",
-            View::Ao => "ao",
-            View::AoRaw => "ao-raw",
-            View::Normals => "normals",
-            View::Depth => "depth",
-            View::Lod => "lod",
-            View::Health => "health",
-        }
-    }
-    pub fn label(self) -> &'static str {
-        match self {
-            View::Lit => "Lit (modulated by AO)",
-            View::Env => "Environment only",
-            View::Ao => "AO filtered",
-            View::AoRaw => "AO raw",
-            View::Normals => "Normals",
-            View::Depth => "Depth",
-            View::Lod => "Shader LOD map",
-            View::Health => "Numerical health",
-        }
-    }
-    fn code(self) -> u32 {
-        self as u32
-    }
-    fn needs_ao(self) -> bool {
-        matches!(self, View::Lit | View::Ao | View::AoRaw)
-    }
-    fn needs_filter(self) -> bool {
-        matches!(self, View::Lit | View::Ao)
-    }
-}
-
-/// One view, or two side by side with the divider at `split` (a fraction of the width).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ViewSpec {
-    pub left: View,
-    pub right: View,
-    pub split: Option<f32>,
-}
-
-impl ViewSpec {
-    pub fn single(view: View) -> Self {
-        Self { left: view, right: view, split: None }
-    }
-    fn views(&self) -> impl Iterator<Item = View> {
-        let right = self.split.map(|_| self.right);
-        std::iter::once(self.left).chain(right)
-    }
-}
 
 /// What the frame's last pass writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

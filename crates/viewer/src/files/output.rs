@@ -1,4 +1,4 @@
-//! Reading a frame back from the GPU and writing it: PNG from the display texture (8-bit; sRGB for lit views,
+//! Writing a frame read back from the GPU (`gpu::readback`): PNG from the display texture (8-bit; sRGB for lit views,
 //! the value itself for AO, depth and LOD views, one grey channel when the image shows only one of those),
 //! with text chunks that carry the recipe; EXR from the linear pass (32-bit float: AO, depth and LOD views one
 //! `Y` channel holding the value itself, depth 0 where there is no geometry; normals and lit views `R`, `G`,
@@ -8,9 +8,7 @@
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use ao_core::gpu::read_texture_rgba;
-
-use crate::render::{FrameTargets, Renderer, View, ViewSpec};
+use crate::model::view::{View, ViewSpec};
 
 /// A view's linear values on the CPU: `channels` (1 or 3) f32 values per pixel, row-major.
 #[derive(Clone, Debug)]
@@ -43,7 +41,8 @@ pub fn is_grey(spec: &ViewSpec) -> bool {
     grey(spec.left) && (spec.split.is_none() || grey(spec.right))
 }
 
-fn channels(view: View) -> usize {
+/// Channels of a view's linear image: 1 for AO, depth and LOD, 3 for the others.
+pub fn channels(view: View) -> usize {
     if matches!(view, View::Ao | View::AoRaw | View::Depth | View::Lod) {
         1
     } else {
@@ -51,34 +50,7 @@ fn channels(view: View) -> usize {
     }
 }
 
-/// Reads the linear values of a frame rendered with `Present::Linear` for `view`.
-pub fn read_linear(renderer: &Renderer, targets: &FrameTargets, view: View) -> Result<ViewImage> {
-    let rgba = read_texture_rgba(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear)?;
-    let channels = channels(view);
-    let data = rgba.iter().flat_map(|p| p[..channels].to_vec()).collect();
-    Ok(ViewImage { view, width: targets.width, height: targets.height, channels, data })
-}
-
-/// Reads the display texture of a frame rendered with `Present::Display`.
-pub fn read_display(renderer: &Renderer, targets: &FrameTargets) -> Result<DisplayImage> {
-    let rgba = read_texture_rgba(&renderer.ctx.device, &renderer.ctx.queue, &targets.display)?;
-    let bytes = rgba.iter().flat_map(|p| p.map(|c| (c * 255.0).round() as u8)).collect();
-    Ok(DisplayImage { width: targets.width, height: targets.height, rgba: bytes })
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, creating the folder
-/// when it does not exist.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
-    let name = path.file_name().with_context(|| format!("{}: not a file name", path.display()))?;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {}", dir.display()))?;
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow::anyhow!("cannot move {} to {}: {e}", tmp.display(), path.display())
-    })
-}
+pub use crate::model::io::write_atomic;
 
 /// The output format `path` asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

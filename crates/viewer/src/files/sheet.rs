@@ -4,7 +4,7 @@
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use anyhow::{anyhow, Result};
 
-use crate::output::DisplayImage;
+use crate::files::output::DisplayImage;
 
 const CAPTION_PX: f32 = 14.0;
 

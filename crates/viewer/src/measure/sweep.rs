@@ -6,35 +6,17 @@
 //! against RMSE with the Pareto fronts). `measure` is the per-setting step the viewer's Measure panel runs
 //! too.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use ao_core::AoParams;
 use plotters::prelude::*;
 
-use crate::cli::{headless, Headless, SceneArgs};
-use crate::compare::{compare, FloatImage};
-use crate::output;
-use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::truth as t;
+use crate::files::compare::{compare, FloatImage};
+use crate::files::output;
+use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::measure::truth as t;
 
-#[derive(clap::Args, Debug)]
-pub struct SweepArgs {
-    #[command(flatten)]
-    pub scene: SceneArgs,
-    /// Folder for trade.csv, trade.md and trade.png.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Display resolution (the references' resolution).
-    #[arg(long, default_value = "640x360", value_parser = crate::cli::parse_size)]
-    pub size: (u32, u32),
-    /// Timed frames per configuration (after 2 warm-up frames); the median is kept.
-    #[arg(long, default_value_t = 5)]
-    pub frames: usize,
-    /// Rays per pixel of each reference.
-    #[arg(long, default_value_t = 64)]
-    pub spp: u32,
-}
 
 /// One point of the sweep: what it changes from the view's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -82,7 +64,7 @@ pub struct Truths<'a> {
 /// filter gain.
 pub struct Measured {
     pub ms: f64,
-    pub errors: Vec<crate::compare::Metrics>,
+    pub errors: Vec<crate::files::compare::Metrics>,
     pub filter: t::FilterGain,
 }
 
@@ -93,7 +75,7 @@ pub struct Measured {
 pub fn measure(
     renderer: &mut Renderer,
     scene: &GpuScene,
-    camera: &crate::camera::Camera,
+    camera: &crate::model::camera::Camera,
     base: &AoParams,
     setting: Setting,
     truths: &Truths<'_>,
@@ -165,7 +147,7 @@ pub fn configurations() -> Vec<Setting> {
 pub fn median_ao_ms(
     renderer: &mut Renderer,
     scene: &GpuScene,
-    camera: &crate::camera::Camera,
+    camera: &crate::model::camera::Camera,
     params: &AoParams,
     targets: &FrameTargets,
     warm_up: usize,
@@ -182,7 +164,7 @@ pub fn median_ao_ms(
 }
 
 /// The AO passes' share of a frame's pass times, ms.
-pub fn ao_ms(passes: &crate::render::PassTimes) -> f64 {
+pub fn ao_ms(passes: &crate::gpu::render::PassTimes) -> f64 {
     passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum()
 }
 
@@ -199,60 +181,19 @@ pub fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec
         .collect()
 }
 
-pub fn run(args: &SweepArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
-    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene, args.size)?;
-    let (w, h) = args.size;
+/// Writes `trade.csv`, `trade.md` and `trade.png` for `rows` into `dir`; `conditions` (size, frames,
+/// reference rays) head the table.
+pub fn write_reports(dir: &Path, rows: &[Row], adapter: &str, scene: &str, conditions: &Conditions) -> Result<()> {
+    write_csv(&dir.join("trade.csv"), rows)?;
+    write_md(&dir.join("trade.md"), rows, adapter, scene, conditions)?;
+    plot(&dir.join("trade.png"), rows, adapter, scene)
+}
 
-    // The references, at the display resolution, for the G-buffer the passes see.
-    let full = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
-    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &full, Present::None)?;
-    let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
-    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
-    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
-    eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
-    let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
-        .into_iter()
-        .map(|kind| {
-            t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h)
-        })
-        .collect();
-
-    let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
-    let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
-
-    let mut rows = Vec::new();
-    let configs = configurations();
-    for (k, setting) in configs.iter().copied().enumerate() {
-        eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
-        let m = measure(&mut renderer, &gpu_scene, &job.camera, &job.params, setting, &truths, 2, args.frames)?;
-        let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
-        rows.push(Row {
-            scale: setting.scale,
-            samples: setting.samples,
-            filter_width: setting.filter_width,
-            lod: setting.lod,
-            ms: m.ms,
-            filter_gain: m.filter.gain,
-            rmse_obscurance: e_obs.rmse,
-            rmse_ao: e_ao.rmse,
-            mean_signed_obscurance: e_obs.mean_signed,
-            mean_signed_ao: e_ao.mean_signed,
-            pareto_obscurance: false,
-            pareto_ao: false,
-        });
-    }
-    eprintln!();
-    mark_pareto(&mut rows);
-    write_csv(&args.out.join("trade.csv"), &rows)?;
-    write_md(&args.out.join("trade.md"), &rows, &adapter, &job.scene.name, args)?;
-    plot(&args.out.join("trade.png"), &rows, &adapter, &job.scene.name)?;
-    println!(
-        "{}",
-        serde_json::json!({"rows": rows.len(), "adapter": adapter, "scene": job.scene.name, "size": [w, h], "out": args.out.display().to_string(),
-            "pareto_obscurance": rows.iter().filter(|r| r.pareto_obscurance).count(), "pareto_ao": rows.iter().filter(|r| r.pareto_ao).count()})
-    );
-    Ok(())
+/// What a sweep was measured under, for its table's heading.
+pub struct Conditions {
+    pub size: (u32, u32),
+    pub frames: usize,
+    pub spp: u32,
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
@@ -266,7 +207,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     output::write_atomic(path, text.as_bytes())
 }
 
-fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &SweepArgs) -> Result<()> {
+fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
         "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference. Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp

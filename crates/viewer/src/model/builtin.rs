@@ -5,7 +5,7 @@
 
 use glam::{Mat4, Quat, Vec3};
 
-use crate::scene::{Instance, Material, Mesh, Scene};
+use crate::model::scene::{Instance, Material, Mesh, Scene};
 
 fn unit_box(name: &str, material: usize) -> Mesh {
     // Flat-shaded: four vertices per face so every face keeps its own normal.

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use glam::{Mat4, Vec3};
 
-use crate::camera::Camera;
-use crate::scene::{generate_normals, Instance, Material, Mesh, NamedCamera, Scene, TextureImage};
+use crate::model::camera::Camera;
+use crate::model::scene::{generate_normals, Instance, Material, Mesh, NamedCamera, Scene, TextureImage};
 
 /// Nodes nested deeper than this are refused (a cycle, or a file built to exhaust the stack).
 const MAX_NODE_DEPTH: usize = 256;
@@ -397,7 +397,7 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len()}],
     });
-    crate::output::write_atomic(path, &glb_bytes(&doc, &bin)?)
+    crate::model::io::write_atomic(path, &glb_bytes(&doc, &bin)?)
 }
 
 /// A binary glTF container: the header, the JSON chunk (padded with spaces) and the BIN chunk (padded with

@@ -8,9 +8,9 @@ use anyhow::{anyhow, bail, Context, Result};
 use ao_core::AoParams;
 use serde::{Deserialize, Serialize};
 
-use crate::camera::Camera;
-use crate::environment::Lighting;
-use crate::render::ViewSpec;
+use crate::model::camera::Camera;
+use crate::model::environment::Lighting;
+use crate::model::view::ViewSpec;
 
 /// The PNG text keyword that holds the whole recipe as TOML.
 pub const PNG_KEY: &str = "ao-viewer-recipe";
@@ -51,7 +51,7 @@ impl Recipe {
     pub fn load(path: &Path) -> Result<Self> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         let text = match ext.as_deref() {
-            Some("png") => crate::output::png_text(path)?
+            Some("png") => crate::files::output::png_text(path)?
                 .into_iter()
                 .find(|(k, _)| k == PNG_KEY)
                 .map(|(_, v)| v)

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use glam::{Mat4, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::scene::Bounds;
+use crate::model::bounds::Bounds;
 
 fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]

@@ -10,13 +10,25 @@ use std::sync::{Arc, Mutex};
 use anyhow::{bail, Context, Result};
 use ao_core::AoParams;
 
-use crate::camera::{Camera, OrbitController};
-use crate::cli::{load_scene, resolve_params, OpenArgs};
-use crate::environment::Environment;
-use crate::output;
-use crate::recipe::Recipe;
-use crate::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, ViewSpec};
-use crate::scene::Scene;
+use crate::model::camera::{Camera, OrbitController};
+use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
+use crate::model::environment::Environment;
+use crate::files::output;
+use crate::files::recipe::Recipe;
+use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
+use crate::model::scene::Scene;
+
+/// What the window opens with.
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    pub scene: SceneSpec,
+    /// Window size (the 3-D view gets what the side panel leaves).
+    pub size: (u32, u32),
+    pub view: View,
+    /// Save a screenshot of the 3-D view after `frames` frames, then exit.
+    pub screenshot: Option<std::path::PathBuf>,
+    pub frames: u32,
+}
 
 /// A frozen image to compare the live view against, with the recipe that made it.
 #[derive(Clone, Debug)]
@@ -46,7 +58,7 @@ pub enum CompareMode {
 /// The live view against the pin: the numbers and the parameters that differ.
 #[derive(Clone, Debug)]
 pub struct Comparison {
-    pub metrics: crate::compare::Metrics,
+    pub metrics: crate::files::compare::Metrics,
     /// (key, pinned value, live value) for every recipe entry that differs.
     pub differences: Vec<(String, String, String)>,
     pub heat: Option<(u32, u32, Vec<u8>)>,
@@ -71,7 +83,7 @@ pub struct ReferenceJob {
 /// One measured setting of the Measure panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasuredRow {
-    pub setting: crate::sweep::Setting,
+    pub setting: crate::measure::sweep::Setting,
     pub ms: f64,
     /// The filtered AO's RMSE against the reference.
     pub rmse: f64,
@@ -227,7 +239,7 @@ struct FitProgress {
     tried: std::sync::atomic::AtomicUsize,
     /// The current settings: (parameters, RMSE, AO ms).
     start: Mutex<Option<(AoParams, f64, f64)>>,
-    best: Mutex<crate::fit::Best>,
+    best: Mutex<crate::measure::fit::Best>,
 }
 
 /// Fit to reference in the viewer, run by a thread of its own (like the Measure panel's sweep). Dropping it
@@ -250,7 +262,7 @@ impl FitState {
     pub fn start(&self) -> Option<(AoParams, f64, f64)> {
         *lock(&self.work.progress().start)
     }
-    pub fn best(&self) -> crate::fit::Best {
+    pub fn best(&self) -> crate::measure::fit::Best {
         *lock(&self.work.progress().best)
     }
     pub fn error(&self) -> Option<String> {
@@ -268,8 +280,8 @@ fn scale_of(scene: &Scene) -> f32 {
 }
 
 impl Viewer {
-    pub fn new(renderer: Renderer, args: &OpenArgs) -> Result<Self> {
-        let job = crate::cli::prepare(&args.scene)?;
+    pub fn new(renderer: Renderer, args: &WindowOptions) -> Result<Self> {
+        let job = prepare(&args.scene)?;
         let mut renderer = renderer;
         // Interactive frames redo only what changed (an AO slider: AO and shading; the exposure: shading).
         renderer.reuse = true;
@@ -398,7 +410,7 @@ impl Viewer {
 
     /// Applies a preset on top of the current parameters; any bad key leaves them untouched.
     pub fn load_preset(&mut self, path: &Path) -> Result<String> {
-        let args = crate::cli::SceneArgs { scene: self.scene_source.clone(), presets: vec![path.to_path_buf()], sets: vec![], camera: None, env: None };
+        let args = SceneSpec { scene: self.scene_source.clone(), presets: vec![path.to_path_buf()], ..SceneSpec::default() };
         // Presets apply over the scene's defaults, as on the command line.
         let params = resolve_params(&self.scene, &args)?;
         self.params = params;
@@ -524,7 +536,7 @@ impl Viewer {
     /// Freezes the current frame as the pin.
     pub fn pin_current(&mut self) -> Result<String> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let image = output::read_display(&self.renderer, t)?;
+        let image = crate::gpu::readback::read_display(&self.renderer, t)?;
         self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()? });
         self.pin_generation += 1;
         self.comparison = None;
@@ -560,15 +572,15 @@ impl Viewer {
         if self.comparison.is_none() {
             let pin = self.pin.as_ref().context("no pin")?;
             let t = self.targets.as_ref().context("nothing rendered yet")?;
-            let live = output::read_display(&self.renderer, t)?;
+            let live = crate::gpu::readback::read_display(&self.renderer, t)?;
             let grey = pin.grey && output::is_grey(&self.view);
-            let a = crate::compare::FloatImage::from_rgba8(pin.image.width, pin.image.height, &pin.image.rgba, grey);
-            let b = crate::compare::FloatImage::from_rgba8(live.width, live.height, &live.rgba, grey);
+            let a = crate::files::compare::FloatImage::from_rgba8(pin.image.width, pin.image.height, &pin.image.rgba, grey);
+            let b = crate::files::compare::FloatImage::from_rgba8(live.width, live.height, &live.rgba, grey);
             let live_geometry = self.geometry_mask()?;
             let mask: Vec<bool> = pin.geometry.iter().zip(&live_geometry).map(|(p, l)| *p || *l).collect();
-            let metrics = crate::compare::compare(&a, &b, Some(&mask))?;
+            let metrics = crate::files::compare::compare(&a, &b, Some(&mask))?;
             let heat = match self.compare_mode {
-                CompareMode::Difference { signed, gain } => Some(crate::compare::heatmap(&a, &b, signed, gain)?),
+                CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap(&a, &b, signed, gain)?),
                 _ => None,
             };
             let differences = recipe_differences(&pin.recipe, &self.recipe());
@@ -597,7 +609,7 @@ impl Viewer {
         if output::file_kind(&path)? != output::FileKind::Png {
             bail!("{}: screenshots are PNG files", path.display());
         }
-        let image = output::read_display(&self.renderer, targets)?;
+        let image = crate::gpu::readback::read_display(&self.renderer, targets)?;
         let recipe = self.recipe();
         output::write_atomic(&path, &output::png_bytes(&image, output::is_grey(&self.view), &recipe.png_chunks())?)?;
         let sidecar = path.with_extension("toml");
@@ -653,10 +665,10 @@ impl Viewer {
     /// across cores); the UI stays responsive and shows the progress.
     pub fn start_reference(&mut self, kind: ao_truth::Kind, spp: u32) -> Result<String> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let samples = crate::truth::gbuffer_samples(&self.renderer, t, &self.camera())?;
+        let samples = crate::measure::truth::gbuffer_samples(&self.renderer, t, &self.camera())?;
         let mask = samples.iter().map(Option::is_some).collect();
-        let triangles = crate::truth::world_triangles(&self.scene);
-        let params = crate::truth::truth_params(&self.params, kind, spp, 1, None);
+        let triangles = crate::measure::truth::world_triangles(&self.scene);
+        let params = crate::measure::truth::truth_params(&self.params, kind, spp, 1, None);
         let done = std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0));
         let result = std::sync::Arc::new(std::sync::Mutex::new(None));
         let (thread_done, thread_result) = (done.clone(), result.clone());
@@ -685,31 +697,31 @@ impl Viewer {
     }
 
     /// The live filtered AO against the finished reference: the numbers and the signed heat map.
-    pub fn reference_error(&self) -> Result<Option<(crate::compare::Metrics, (u32, u32, Vec<u8>))>> {
+    pub fn reference_error(&self) -> Result<Option<(crate::files::compare::Metrics, (u32, u32, Vec<u8>))>> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let live = crate::truth::read_ao(&self.renderer, t, &self.params, true)?;
-        let a = crate::truth::reference_image(&reference, job.width, job.height);
-        let b = crate::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
-        let metrics = crate::compare::compare(&a, &b, Some(&job.mask))?;
-        Ok(Some((metrics, crate::compare::heatmap(&a, &b, true, 2.0)?)))
+        let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
+        let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
+        let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
+        let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
+        Ok(Some((metrics, crate::files::compare::heatmap(&a, &b, true, 2.0)?)))
     }
 }
 
 impl Viewer {
     /// The finished reference for the current view as an image, and its geometry mask; `needed_for` ends the
     /// message when there is none.
-    fn current_reference(&self, needed_for: &str) -> Result<(crate::compare::FloatImage, Vec<bool>)> {
+    fn current_reference(&self, needed_for: &str) -> Result<(crate::files::compare::FloatImage, Vec<bool>)> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
             bail!("trace a reference for this view first (Reference section); {needed_for}");
         };
-        Ok((crate::truth::reference_image(&reference, job.width, job.height), job.mask.clone()))
+        Ok((crate::measure::truth::reference_image(&reference, job.width, job.height), job.mask.clone()))
     }
 
     /// Starts measuring every sweep configuration against the finished, current reference.
     pub fn start_measure(&mut self) -> Result<String> {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
-        let configs = crate::sweep::configurations();
+        let configs = crate::measure::sweep::configurations();
         let total = configs.len();
         let work = MeasureWork { ctx: self.renderer.ctx.clone(), scene: Arc::clone(&self.gpu_scene), camera: self.controller.camera(), params: self.params, configs, reference, mask };
         // A running sweep is stopped when this one replaces it.
@@ -734,8 +746,8 @@ struct MeasureWork {
     scene: Arc<GpuScene>,
     camera: Camera,
     params: AoParams,
-    configs: Vec<crate::sweep::Setting>,
-    reference: crate::compare::FloatImage,
+    configs: Vec<crate::measure::sweep::Setting>,
+    reference: crate::files::compare::FloatImage,
     mask: Vec<bool>,
 }
 
@@ -746,14 +758,14 @@ impl MeasureWork {
         let mut renderer = Renderer::new(self.ctx)?;
         let (w, h) = (self.reference.width, self.reference.height);
         let full = FrameTargets::new(&renderer.ctx.device, w, h, self.params.guard_band_px);
-        let converged = crate::truth::converged(&mut renderer, &self.scene, &self.camera, &self.params, &full)?;
+        let converged = crate::measure::truth::converged(&mut renderer, &self.scene, &self.camera, &self.params, &full)?;
         let references = [self.reference];
-        let truths = crate::sweep::Truths { width: w, height: h, references: &references, converged: &converged, mask: &self.mask };
+        let truths = crate::measure::sweep::Truths { width: w, height: h, references: &references, converged: &converged, mask: &self.mask };
         for &setting in &self.configs {
             if stop() {
                 break;
             }
-            let m = crate::sweep::measure(&mut renderer, &self.scene, &self.camera, &self.params, setting, &truths, 1, 3)?;
+            let m = crate::measure::sweep::measure(&mut renderer, &self.scene, &self.camera, &self.params, setting, &truths, 1, 3)?;
             lock(rows).push(MeasuredRow { setting, ms: m.ms, rmse: m.errors[0].rmse, filter_gain: m.filter.gain });
         }
         Ok(())
@@ -766,12 +778,12 @@ impl Viewer {
     pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
         let (reference, mask) = self.current_reference("the fit matches it")?;
         let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
-        let grid = crate::fit::grid();
+        let grid = crate::measure::fit::grid();
         let total = grid.len();
         let work = Background::spawn("ao-fit", "fitting", move |progress: &FitProgress, stop| {
             let mut renderer = Renderer::new(ctx)?;
             let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
-            let mut fitter = crate::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+            let mut fitter = crate::measure::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
             *lock(&progress.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
             let mut best = None;
             for point in grid {

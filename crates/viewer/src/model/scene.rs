@@ -5,7 +5,8 @@
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::camera::Camera;
+use crate::model::bounds::Bounds;
+use crate::model::camera::Camera;
 
 /// One triangle mesh with one material.
 #[derive(Clone, Debug, Default)]
@@ -66,32 +67,6 @@ pub struct Instance {
 pub struct NamedCamera {
     pub name: String,
     pub camera: Camera,
-}
-
-/// Axis-aligned bounds in world space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bounds {
-    pub min: Vec3,
-    pub max: Vec3,
-}
-
-impl Bounds {
-    pub fn empty() -> Self {
-        Self { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) }
-    }
-    pub fn include(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
-    }
-    pub fn is_valid(&self) -> bool {
-        self.min.is_finite() && self.max.is_finite() && self.min.cmple(self.max).all()
-    }
-    pub fn center(&self) -> Vec3 {
-        0.5 * (self.min + self.max)
-    }
-    pub fn diagonal(&self) -> f32 {
-        (self.max - self.min).length()
-    }
 }
 
 /// Everything loaded from a file or generated, plus a summary of what loading skipped.

@@ -1,21 +1,23 @@
-//! The command line. Without a subcommand it opens the viewer window; `render`, `export-builtin` and
-//! `bench` work headless.
+//! The command line: its arguments, and one function per command. Without a subcommand `main` opens the
+//! viewer window; every command works headless.
+
+pub mod bench;
+pub mod fit;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use ao_core::gpu::{io_words_per_pixel, GpuContext};
-use ao_core::AoParams;
+use ao_core::gpu::io_words_per_pixel;
 use clap::{Parser, Subcommand};
 use serde_json::json;
 
-use crate::camera::Camera;
-use crate::environment::Environment;
-use crate::output::FileKind;
-use crate::recipe::Recipe;
-use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::scene::Scene;
-use crate::{builtin, gltf_io, output};
+use crate::model::environment::Environment;
+use crate::files::output::FileKind;
+use crate::measure::session::{apply_sets, check_size, headless, headless_for, load_scene, params_json, prepare, resolve_params, Headless, Job, SceneSpec};
+use crate::files::recipe::Recipe;
+use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
+use crate::{model::builtin, model::gltf_io, files::output};
 
 #[derive(Parser, Debug)]
 #[command(name = "ao-viewer", version, about = "Alchemy screen-space ambient obscurance: view, tune, render, measure")]
@@ -36,7 +38,7 @@ pub struct OpenArgs {
     /// Window size (the 3-D view gets what the side panel leaves).
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
-    #[arg(long, value_enum, default_value = "lit")]
+    #[arg(long, default_value = "lit", value_parser = view_parser())]
     pub view: View,
     /// Save a screenshot of the 3-D view after `--frames` frames, then exit.
     #[arg(long, value_name = "OUT.png")]
@@ -62,10 +64,10 @@ pub enum Command {
     Truth(TruthArgs),
     /// The speed/accuracy trade over samples, filter width, shader LOD and resolution scale, against both
     /// ray-traced references: trade.csv, trade.md and trade.png in --out.
-    Sweep(crate::sweep::SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// Under a time budget, fit samples, filter width, sigma, contrast and radius to a ray-traced reference of
     /// the view; print the best parameters and optionally save them as a preset.
-    Fit(crate::fit::FitArgs),
+    Fit(fit::FitArgs),
     /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
     /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
     Compare(CompareArgs),
@@ -145,6 +147,13 @@ pub struct SceneArgs {
     pub env: Option<PathBuf>,
 }
 
+impl SceneArgs {
+    /// What to load, for the layers below the command line.
+    pub fn spec(&self) -> SceneSpec {
+        SceneSpec { scene: self.scene.clone(), presets: self.presets.clone(), sets: self.sets.clone(), camera: self.camera.clone(), env: self.env.clone() }
+    }
+}
+
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
     #[command(flatten)]
@@ -156,7 +165,7 @@ pub struct RenderArgs {
     /// Output file, .png or .exr.
     #[arg(short, long)]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value = "lit")]
+    #[arg(long, default_value = "lit", value_parser = view_parser())]
     pub view: View,
     /// Image size.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -176,6 +185,12 @@ pub struct BenchArgs {
     pub frame: Option<Vec<String>>,
 }
 
+/// Parses a view by name, offering the names in `--help` and in the error.
+fn view_parser() -> impl clap::builder::TypedValueParser<Value = View> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(View::ALL.map(View::name)).map(|name: String| View::from_name(&name).unwrap_or(View::Lit))
+}
+
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(|| format!("size '{text}' must look like 1280x720"))?;
     let parse = |s: &str| s.trim().parse::<u32>().map_err(|_| format!("size '{text}' must look like 1280x720"));
@@ -186,18 +201,18 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// Runs a command; returns the process exit code (errors are returned, and exit 1 in `main`).
-pub fn run(cli: Cli) -> Result<i32> {
-    match cli.command {
-        Some(Command::Render(args)) if args.from.is_none() && args.scene.presets.len() > 1 => contact_sheet(&args).context("render").map(|_| 0),
-        Some(Command::Render(args)) => render(&args).context("render").map(|_| 0),
-        Some(Command::ExportBuiltin { out }) => export_builtin(&out).map(|_| 0),
-        Some(Command::Bench(args)) => bench(&args).context("bench").map(|_| 0),
-        Some(Command::Compare(args)) => Ok(compare(&args)),
-        Some(Command::Truth(args)) => truth(&args).context("truth").map(|_| 0),
-        Some(Command::Sweep(args)) => crate::sweep::run(&args).context("sweep").map(|_| 0),
-        Some(Command::Fit(args)) => crate::fit::run(&args).context("fit").map(|_| 0),
-        None => crate::app::run(cli.open).map(|_| 0),
+/// Runs a command; returns the process exit code (errors are returned, and exit 1 in `main`). Without a
+/// command `main` opens the window.
+pub fn run(command: Command) -> Result<i32> {
+    match command {
+        Command::Render(args) if args.from.is_none() && args.scene.presets.len() > 1 => contact_sheet(&args).context("render").map(|_| 0),
+        Command::Render(args) => render(&args).context("render").map(|_| 0),
+        Command::ExportBuiltin { out } => export_builtin(&out).map(|_| 0),
+        Command::Bench(args) => bench(&args).context("bench").map(|_| 0),
+        Command::Compare(args) => Ok(compare(&args)),
+        Command::Truth(args) => truth(&args).context("truth").map(|_| 0),
+        Command::Sweep(args) => sweep::run(&args).context("sweep").map(|_| 0),
+        Command::Fit(args) => fit::run(&args).context("fit").map(|_| 0),
     }
 }
 
@@ -205,9 +220,9 @@ pub fn run(cli: Cli) -> Result<i32> {
 /// estimate at s samples against the same estimator at 128) and screen-space bias (128 samples against the
 /// reference), and what the filter buys against the 128-sample estimate (`FilterGain`).
 fn truth(args: &TruthArgs) -> Result<()> {
-    use crate::truth as t;
+    use crate::measure::truth as t;
     let kind = output::file_kind(&args.out)?;
-    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene, args.size)?;
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
     let (w, h) = args.size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
@@ -272,12 +287,12 @@ fn truth(args: &TruthArgs) -> Result<()> {
 
 /// `compare`: bad input is reported here and exits 2, so scripts can tell it from "the images differ".
 fn compare(args: &CompareArgs) -> i32 {
-    let result = (|| -> Result<(crate::compare::Metrics, bool)> {
-        let a = crate::compare::load(&args.a)?;
-        let b = crate::compare::load(&args.b)?;
-        let metrics = crate::compare::compare(&a, &b, None).with_context(|| format!("{} and {}", args.a.display(), args.b.display()))?;
+    let result = (|| -> Result<(crate::files::compare::Metrics, bool)> {
+        let a = crate::files::compare::load(&args.a)?;
+        let b = crate::files::compare::load(&args.b)?;
+        let metrics = crate::files::compare::compare(&a, &b, None).with_context(|| format!("{} and {}", args.a.display(), args.b.display()))?;
         if let Some(out) = &args.out {
-            let (w, h, rgb) = crate::compare::heatmap(&a, &b, args.signed, args.gain)?;
+            let (w, h, rgb) = crate::files::compare::heatmap(&a, &b, args.signed, args.gain)?;
             let image = output::DisplayImage { width: w, height: h, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
             output::write_atomic(out, &output::png_bytes(&image, false, &[])?)?;
         }
@@ -310,7 +325,7 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
         bail!("{}: contact sheets are PNG files", args.out.display());
     }
     // The presets are resolved one per tile below; the scene, camera and environment once.
-    let shared = SceneArgs { presets: vec![], ..args.scene.clone() };
+    let shared = SceneSpec { presets: vec![], ..args.scene.spec() };
     let Headless { job, mut renderer, gpu_scene, adapter } = headless(&shared, args.size)?;
     let (scene, camera) = (job.scene, job.camera);
     let (w, h) = args.size;
@@ -318,7 +333,7 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
     let mut tiles = Vec::new();
     let mut described = Vec::new();
     for preset in &args.scene.presets {
-        let one = SceneArgs { presets: vec![preset.clone()], ..args.scene.clone() };
+        let one = SceneSpec { presets: vec![preset.clone()], ..args.scene.spec() };
         let params = resolve_params(&scene, &one)?;
         check_size(&renderer.ctx, args.size, &params)?;
         let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
@@ -328,123 +343,13 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
         let ao_ms: f64 = times.iter().filter(|(k, _)| k.starts_with("ao_")).map(|(_, v)| v).sum();
         let name = preset.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let lines = vec![name.clone(), format!("AO {ao_ms:.1} ms  s={} r={} filter={}", params.samples, params.radius, params.filter_width)];
-        tiles.push((output::read_display(&renderer, &targets)?, lines));
+        tiles.push((crate::gpu::readback::read_display(&renderer, &targets)?, lines));
         described.push(json!({"preset": name, "ao_ms": ao_ms, "params": params_json(&params)}));
     }
-    let (sw, sh, rgb) = crate::sheet::compose(&tiles)?;
+    let (sw, sh, rgb) = crate::files::sheet::compose(&tiles)?;
     let image = output::DisplayImage { width: sw, height: sh, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
     output::write_atomic(&args.out, &output::png_bytes(&image, false, &[])?)?;
     println!("{}", json!({"view": args.view.name(), "width": sw, "height": sh, "tile": [w, h], "adapter": adapter, "scene": scene.name, "tiles": described, "output": args.out.display().to_string()}));
-    Ok(())
-}
-
-/// Loads `builtin` or a glTF file; a scene with nothing to draw is refused.
-pub fn load_scene(name: &str) -> Result<Scene> {
-    if name == "builtin" {
-        return Ok(builtin::scene());
-    }
-    let path = Path::new(name);
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
-        bail!("{name}: the scene must be a .gltf or .glb file, or `builtin`");
-    }
-    let scene = gltf_io::load(path)?;
-    if scene.triangle_count() == 0 {
-        bail!("{name}: the scene has no triangles to draw ({})", scene.summary());
-    }
-    Ok(scene)
-}
-
-/// The parameters for a scene: defaults, the scene's radius unless a preset or `--set` gives one, then the
-/// presets in order, then each `--set`.
-pub fn resolve_params(scene: &Scene, args: &SceneArgs) -> Result<AoParams> {
-    let mut params = scene.default_params();
-    for preset in &args.presets {
-        let text = std::fs::read_to_string(preset).with_context(|| format!("{}: cannot read preset", preset.display()))?;
-        let table: toml::Table = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", preset.display(), e.message()))?;
-        for (key, value) in table {
-            params.set(&key, &value.to_string()).with_context(|| format!("preset {}", preset.display()))?;
-        }
-    }
-    apply_sets(&mut params, &args.sets)?;
-    Ok(params)
-}
-
-/// Applies `--set key=value` arguments in order; the first bad one is the error.
-fn apply_sets(params: &mut AoParams, sets: &[String]) -> Result<()> {
-    for set in sets {
-        let (key, value) = set.split_once('=').with_context(|| format!("--set '{set}' must look like key=value"))?;
-        params.set(key.trim(), value.trim()).context("--set")?;
-    }
-    Ok(())
-}
-
-/// Every AoParams field by name. The fields are f32; each float is written with the shortest decimal that
-/// reads back as the same f32 (0.0001, not 0.00009999999747378752).
-pub fn params_json(params: &AoParams) -> serde_json::Value {
-    let mut value = serde_json::to_value(params).unwrap_or_default();
-    if let Some(map) = value.as_object_mut() {
-        for v in map.values_mut() {
-            if let Some(x) = v.as_f64().filter(|_| v.is_f64()) {
-                let short: f64 = (x as f32).to_string().parse().unwrap_or(x);
-                *v = json!(short);
-            }
-        }
-    }
-    value
-}
-
-/// Everything one render needs, resolved from the command line.
-pub struct Job {
-    pub scene: Scene,
-    pub params: AoParams,
-    pub camera: Camera,
-    pub environment: Option<Environment>,
-}
-
-pub fn prepare(args: &SceneArgs) -> Result<Job> {
-    let scene = load_scene(&args.scene)?;
-    let params = resolve_params(&scene, args)?;
-    let camera = match &args.camera {
-        Some(path) => Camera::load(path)?,
-        None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
-    };
-    let environment = args.env.as_deref().map(Environment::load).transpose()?;
-    Ok(Job { scene, params, camera, environment })
-}
-
-/// A scene loaded onto a headless renderer, ready to render `size`.
-pub struct Headless {
-    pub job: Job,
-    pub renderer: Renderer,
-    pub gpu_scene: GpuScene,
-    pub adapter: String,
-}
-
-/// Loads the scene and its settings, opens the adapter, checks `size` against it and uploads the scene.
-pub fn headless(args: &SceneArgs, size: (u32, u32)) -> Result<Headless> {
-    headless_for(prepare(args)?, size)
-}
-
-/// `headless` for a job already resolved.
-fn headless_for(job: Job, size: (u32, u32)) -> Result<Headless> {
-    let ctx = GpuContext::new_headless()?;
-    check_size(&ctx, size, &job.params)?;
-    let adapter = ctx.adapter_description();
-    let mut renderer = Renderer::new(ctx)?;
-    if let Some(env) = &job.environment {
-        renderer.set_environment(env);
-    }
-    let gpu_scene = GpuScene::new(&renderer, &job.scene);
-    Ok(Headless { job, renderer, gpu_scene, adapter })
-}
-
-pub fn check_size(ctx: &GpuContext, (w, h): (u32, u32), params: &AoParams) -> Result<()> {
-    let max = ctx.device.limits().max_texture_dimension_2d;
-    let g = 2 * params.guard_band_px;
-    if w + g > max || h + g > max {
-        bail!("size {w}x{h} plus a guard band of {} px exceeds the adapter's texture limit of {max} px", params.guard_band_px);
-    }
     Ok(())
 }
 
@@ -459,7 +364,7 @@ fn render(args: &RenderArgs) -> Result<()> {
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
             (Job { scene, params, camera: recipe.camera, environment }, recipe.view, recipe.lighting, (recipe.width, recipe.height))
         }
-        None => (prepare(&args.scene)?, ViewSpec::single(args.view), Default::default(), args.size),
+        None => (prepare(&args.scene.spec())?, ViewSpec::single(args.view), Default::default(), args.size),
     };
     let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
@@ -479,8 +384,8 @@ fn render(args: &RenderArgs) -> Result<()> {
         params: job.params,
     };
     let bytes = match kind {
-        FileKind::Png => output::png_bytes(&output::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks())?,
-        FileKind::Exr => output::exr_bytes(&output::read_linear(&renderer, &targets, spec.left)?)?,
+        FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks())?,
+        FileKind::Exr => output::exr_bytes(&crate::gpu::readback::read_linear(&renderer, &targets, spec.left)?)?,
     };
     output::write_atomic(&args.out, &bytes)?;
     let ms: serde_json::Map<String, serde_json::Value> = times.iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
@@ -520,7 +425,7 @@ fn export_builtin(out: &Path) -> Result<()> {
 
 fn bench(args: &BenchArgs) -> Result<()> {
     match &args.frame {
-        Some(scenes) => crate::bench::frames(scenes, args.frames),
-        None => crate::bench::ao_passes(args.size, args.frames),
+        Some(scenes) => crate::cli::bench::frames(scenes, args.frames),
+        None => crate::cli::bench::ao_passes(args.size, args.frames),
     }
 }

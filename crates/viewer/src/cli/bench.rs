@@ -7,10 +7,10 @@ use anyhow::Result;
 use ao_core::gpu::{io_words_per_pixel, GpuContext};
 use ao_core::{AoParams, FilterEdges};
 
-use crate::camera::Camera;
-use crate::cli::{check_size, load_scene};
-use crate::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::sweep::median;
+use crate::model::camera::Camera;
+use crate::measure::session::{check_size, load_scene};
+use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::measure::sweep::median;
 
 const WARM_UP: usize = 3;
 

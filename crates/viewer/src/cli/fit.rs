@@ -1,0 +1,89 @@
+//! `fit`: the settings closest to a reference of the view under a time budget (`measure::fit`), printed as
+//! JSON and optionally saved as a preset.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+
+use super::{SceneArgs, TruthKind};
+use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
+use crate::measure::fit::{grid, Best, Fitter};
+use crate::measure::session::{headless, params_json, Headless};
+use crate::measure::truth as t;
+
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Largest median time of the AO passes, ms.
+    #[arg(long)]
+    pub budget_ms: f64,
+    #[arg(long, value_enum, default_value = "ao")]
+    pub kind: TruthKind,
+    #[arg(long, default_value = "320x180", value_parser = super::parse_size)]
+    pub size: (u32, u32),
+    /// Rays per pixel of the reference.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Write the best parameters as a preset here.
+    #[arg(long, value_name = "FILE.toml")]
+    pub save_preset: Option<PathBuf>,
+    /// Try only this sample count (default: the whole grid).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Try only this filter width (default: the whole grid).
+    #[arg(long)]
+    pub filter_width: Option<u32>,
+}
+
+pub fn run(args: &FitArgs) -> Result<()> {
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
+    let (w, h) = args.size;
+    let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
+    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &targets, Present::None)?;
+    let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let kind = args.kind.into();
+    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
+    let reference = t::reference_image(&traced, w, h);
+    let mut fitter = Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+
+    let start_err = fitter.rmse(&job.params)?;
+    let start_ms = fitter.ms(&job.params)?;
+    let mut best: Best = None;
+    let mut tried = Vec::new();
+    let points: Vec<(u32, u32)> = grid()
+        .into_iter()
+        .filter(|(s, f)| args.samples.is_none_or(|want| want == *s) && args.filter_width.is_none_or(|want| want == *f))
+        .collect();
+    if points.is_empty() {
+        bail!("the grid has no point with samples {:?} and filter width {:?}; it holds samples 4, 8, 12, 16, 24, 32 and widths 1, 5, 7, 9, 13", args.samples, args.filter_width);
+    }
+    for (k, point) in points.iter().enumerate() {
+        eprint!("\rfit: {}/{} grid points", k + 1, points.len());
+        if let Some((ms, tuned, err)) = fitter.try_point(&job.params, *point, args.budget_ms, &mut best)? {
+            tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err,
+                "sigma": tuned.sigma, "contrast": tuned.contrast, "radius": tuned.radius}));
+        }
+    }
+    eprintln!();
+    let Some((params, err, ms)) = best else {
+        bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);
+    };
+    if let Some(path) = &args.save_preset {
+        crate::files::output::write_atomic(path, params.to_toml().as_bytes())?;
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "adapter": adapter, "scene": job.scene.name, "size": [w, h], "budget_ms": args.budget_ms,
+            "kind": format!("{kind:?}").to_lowercase(), "reference_spp": traced.spp,
+            "start": {"params": params_json(&job.params), "rmse": start_err, "ms": start_ms},
+            "best": {"params": params_json(&params), "rmse": err, "ms": ms},
+            "tried": tried, "renders": fitter.renders,
+            "preset": args.save_preset.as_ref().map(|p| p.display().to_string()),
+        })
+    );
+    Ok(())
+}

@@ -1,0 +1,85 @@
+//! `sweep`: the speed/accuracy trade of `measure::sweep` for one view, written as `trade.csv`, `trade.md` and
+//! `trade.png`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use super::SceneArgs;
+use crate::files::compare::FloatImage;
+use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
+use crate::measure::session::{headless, Headless};
+use crate::measure::sweep::{configurations, mark_pareto, measure, write_reports, Conditions, Row, Truths};
+use crate::measure::truth as t;
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Folder for trade.csv, trade.md and trade.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Display resolution (the references' resolution).
+    #[arg(long, default_value = "640x360", value_parser = super::parse_size)]
+    pub size: (u32, u32),
+    /// Timed frames per configuration (after 2 warm-up frames); the median is kept.
+    #[arg(long, default_value_t = 5)]
+    pub frames: usize,
+    /// Rays per pixel of each reference.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+}
+
+pub fn run(args: &SweepArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
+    let (w, h) = args.size;
+
+    // The references, at the display resolution, for the G-buffer the passes see.
+    let full = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
+    renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &full, Present::None)?;
+    let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
+    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
+    let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
+        .into_iter()
+        .map(|kind| {
+            t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h)
+        })
+        .collect();
+
+    let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
+    let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
+
+    let mut rows = Vec::new();
+    let configs = configurations();
+    for (k, setting) in configs.iter().copied().enumerate() {
+        eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
+        let m = measure(&mut renderer, &gpu_scene, &job.camera, &job.params, setting, &truths, 2, args.frames)?;
+        let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
+        rows.push(Row {
+            scale: setting.scale,
+            samples: setting.samples,
+            filter_width: setting.filter_width,
+            lod: setting.lod,
+            ms: m.ms,
+            filter_gain: m.filter.gain,
+            rmse_obscurance: e_obs.rmse,
+            rmse_ao: e_ao.rmse,
+            mean_signed_obscurance: e_obs.mean_signed,
+            mean_signed_ao: e_ao.mean_signed,
+            pareto_obscurance: false,
+            pareto_ao: false,
+        });
+    }
+    eprintln!();
+    mark_pareto(&mut rows);
+    write_reports(&args.out, &rows, &adapter, &job.scene.name, &Conditions { size: args.size, frames: args.frames, spp: args.spp })?;
+    println!(
+        "{}",
+        serde_json::json!({"rows": rows.len(), "adapter": adapter, "scene": job.scene.name, "size": [w, h], "out": args.out.display().to_string(),
+            "pareto_obscurance": rows.iter().filter(|r| r.pareto_obscurance).count(), "pareto_ao": rows.iter().filter(|r| r.pareto_ao).count()})
+    );
+    Ok(())
+}

@@ -1,0 +1,7 @@
+//! Files the program reads and writes: images (PNG with text chunks, EXR), screenshot recipes, contact
+//! sheets, and the comparison of two images.
+
+pub mod compare;
+pub mod output;
+pub mod recipe;
+pub mod sheet;

@@ -1,0 +1,5 @@
+//! The GPU frame: frame targets, the G-buffer and shading passes, and the renderer that runs them with
+//! ao-core's passes in between.
+
+pub mod readback;
+pub mod render;

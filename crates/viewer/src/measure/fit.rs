@@ -1,0 +1,90 @@
+//! Fit to reference: under a time budget for the AO passes, the settings (samples, filter width, σ, k,
+//! radius) whose filtered AO is closest (RMSE over pixels with geometry) to a ray-traced reference of the
+//! view. The reference is traced once, with the starting parameters, and then held fixed: the fit tunes the
+//! estimator to match that image. Samples and filter width are tried on a grid and kept when their median
+//! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
+
+use anyhow::Result;
+use ao_core::AoParams;
+
+use crate::files::compare::{compare, FloatImage};
+use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::measure::truth as t;
+
+
+/// Renders candidate settings and scores them against a fixed reference.
+pub struct Fitter<'a> {
+    pub renderer: &'a mut Renderer,
+    pub scene: &'a GpuScene,
+    pub camera: &'a crate::model::camera::Camera,
+    pub targets: &'a FrameTargets,
+    pub reference: &'a FloatImage,
+    pub mask: &'a [bool],
+    pub renders: usize,
+}
+
+/// The (samples, filter width) grid the fit tries.
+pub fn grid() -> Vec<(u32, u32)> {
+    [4u32, 8, 12, 16, 24, 32].into_iter().flat_map(|s| [1u32, 5, 7, 9, 13].map(|f| (s, f))).collect()
+}
+
+/// The best of a fit so far: parameters, RMSE, AO ms.
+pub type Best = Option<(AoParams, f64, f64)>;
+
+impl Fitter<'_> {
+    /// Tries one grid point: measured against the budget, tuned when it fits; keeps it in `best` if closer.
+    /// Returns the point's time, its tuned parameters and their RMSE.
+    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<(f64, AoParams, f64)>> {
+        let p = AoParams { samples, filter_width, ..*base };
+        let ms = self.ms(&p)?;
+        if ms > budget_ms {
+            return Ok(None);
+        }
+        let (tuned, err) = self.tune(p)?;
+        if best.as_ref().is_none_or(|b| err < b.1) {
+            *best = Some((tuned, err, ms));
+        }
+        Ok(Some((ms, tuned, err)))
+    }
+
+    pub fn rmse(&mut self, params: &AoParams) -> Result<f64> {
+        self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
+        self.renders += 1;
+        let ao = t::read_ao(self.renderer, self.targets, params, true)?;
+        let image = FloatImage { width: self.targets.width, height: self.targets.height, channels: 1, data: ao };
+        Ok(compare(self.reference, &image, Some(self.mask))?.rmse)
+    }
+
+    pub fn ms(&mut self, params: &AoParams) -> Result<f64> {
+        crate::measure::sweep::median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, 2, 3)
+    }
+
+    /// Coordinate search over σ, k and r in log space, from `start`.
+    pub fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
+        let mut best = start;
+        let mut best_err = self.rmse(&best)?;
+        let mut step = 2.0f32;
+        for _ in 0..4 {
+            for field in 0..3 {
+                for factor in [step, 1.0 / step] {
+                    let mut p = best;
+                    match field {
+                        0 => p.sigma = (p.sigma * factor).clamp(0.0, 100.0),
+                        1 => p.contrast = (p.contrast * factor).clamp(0.05, 20.0),
+                        _ => p.radius = (p.radius * factor).clamp(1e-5, 1e5),
+                    }
+                    if p.validate().is_err() {
+                        continue;
+                    }
+                    let err = self.rmse(&p)?;
+                    if err < best_err {
+                        (best, best_err) = (p, err);
+                    }
+                }
+            }
+            step = step.sqrt();
+        }
+        Ok((best, best_err))
+    }
+}
+

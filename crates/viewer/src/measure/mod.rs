@@ -1,0 +1,7 @@
+//! Measurement shared by the window and the command line: ray-traced references and the error against
+//! them, the speed/accuracy sweep, and the fit to a reference.
+
+pub mod fit;
+pub mod session;
+pub mod sweep;
+pub mod truth;

@@ -1,0 +1,90 @@
+//! Which image a frame shows: the views, and one view or two side by side.
+
+/// What a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum View {
+    /// Environment light x albedo x filtered AO, plus the directional light.
+    Lit,
+    /// The same lighting with AO off ("Environment Only").
+    Env,
+    /// Filtered AO.
+    Ao,
+    /// The raw estimate, before reconstruction.
+    AoRaw,
+    /// View-space normals.
+    Normals,
+    /// Linear view-space depth.
+    Depth,
+    /// Shader LOD: the share of the maximum sample count each pixel evaluates.
+    Lod,
+    /// Numerical health, the first condition that holds: bad G-buffer values caught (magenta), radius
+    /// clamped (red), epsilon dominates (blue), 16-bit depth steps exceed the bias (yellow), LOD dropped
+    /// samples (green), healthy (grey).
+    Health,
+}
+
+impl View {
+    pub const ALL: [View; 8] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health];
+
+    /// The view by its name (`lit`, `ao-raw`, ...), as the command line and recipes spell it.
+    pub fn from_name(name: &str) -> Option<View> {
+        View::ALL.into_iter().find(|v| v.name() == name)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Lit => "lit",
+            View::Env => "env",
+            View::Ao => "ao",
+            View::AoRaw => "ao-raw",
+            View::Normals => "normals",
+            View::Depth => "depth",
+            View::Lod => "lod",
+            View::Health => "health",
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            View::Lit => "Lit (modulated by AO)",
+            View::Env => "Environment only",
+            View::Ao => "AO filtered",
+            View::AoRaw => "AO raw",
+            View::Normals => "Normals",
+            View::Depth => "Depth",
+            View::Lod => "Shader LOD map",
+            View::Health => "Numerical health",
+        }
+    }
+    /// The view's number in `shaders/shade.wgsl`.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+    /// Whether the view shows AO (so the AO passes must run).
+    pub fn needs_ao(self) -> bool {
+        matches!(self, View::Lit | View::Ao | View::AoRaw)
+    }
+    /// Whether the view shows the filtered AO.
+    pub fn needs_filter(self) -> bool {
+        matches!(self, View::Lit | View::Ao)
+    }
+}
+
+/// One view, or two side by side with the divider at `split` (a fraction of the width).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ViewSpec {
+    pub left: View,
+    pub right: View,
+    pub split: Option<f32>,
+}
+
+impl ViewSpec {
+    pub fn single(view: View) -> Self {
+        Self { left: view, right: view, split: None }
+    }
+    /// The views shown: one, or both sides of the split.
+    pub fn views(&self) -> impl Iterator<Item = View> {
+        let right = self.split.map(|_| self.right);
+        std::iter::once(self.left).chain(right)
+    }
+}

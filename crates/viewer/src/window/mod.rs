@@ -1,0 +1,5 @@
+//! The viewer window: the event loop, the egui panel, and the viewer's state.
+
+pub mod app;
+pub mod ui;
+pub mod viewer;
