@@ -26,16 +26,9 @@ impl GBuffer {
     pub fn new(width: u32, height: u32, depth: Vec<f32>, normal: Vec<[f32; 3]>) -> Result<Self, AoError> {
         let count = width as usize * height as usize;
         if depth.len() != count || normal.len() != count {
-            return Err(AoError::Size(format!(
-                "G-buffer of {width}x{height} needs {count} depths and normals, got {} and {}",
-                depth.len(),
-                normal.len()
-            )));
+            return Err(AoError::Size(format!("G-buffer of {width}x{height} needs {count} depths and normals, got {} and {}", depth.len(), normal.len())));
         }
-        let normal = normal
-            .into_iter()
-            .map(|n| n.map(|c| half::f16::from_f32(c).to_f32()))
-            .collect();
+        let normal = normal.into_iter().map(|n| n.map(|c| half::f16::from_f32(c).to_f32())).collect();
         Ok(Self { width, height, depth, normal })
     }
 
@@ -49,10 +42,7 @@ impl GBuffer {
         let h = self.height.checked_sub(2 * guard_band_px).filter(|h| *h > 0);
         match (w, h) {
             (Some(w), Some(h)) => Ok([w, h]),
-            _ => Err(AoError::Size(format!(
-                "a {}x{} G-buffer leaves no pixels inside a guard band of {guard_band_px} px",
-                self.width, self.height
-            ))),
+            _ => Err(AoError::Size(format!("a {}x{} G-buffer leaves no pixels inside a guard band of {guard_band_px} px", self.width, self.height))),
         }
     }
 }
@@ -103,7 +93,7 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
             let n = gbuffer.normal[i].map(f64::from);
             let n_len_sq = dot(n, n);
             let samples = params.samples_at_depth(depth);
-            if !is_geometry(depth) || !(n_len_sq > 1e-12 && n_len_sq < 1e30) || samples == 0 {
+            if !(is_geometry(depth) && n_len_sq > 1e-12 && n_len_sq < 1e30) || samples == 0 {
                 values.push(1.0);
                 continue;
             }
@@ -400,7 +390,11 @@ pub mod synthetic {
                 if f(t1) < 0.0 {
                     for _ in 0..60 {
                         let mid = 0.5 * (t0 + t1);
-                        if f(mid) < 0.0 { t1 = mid } else { t0 = mid }
+                        if f(mid) < 0.0 {
+                            t1 = mid
+                        } else {
+                            t0 = mid
+                        }
                     }
                     let (x, z) = (w[0] * t1, w[2] * t1);
                     let (dx, dz) = grad(x, z);

@@ -274,9 +274,8 @@ impl AoParams {
             (_, other) => other,
         };
         table.insert(key.to_string(), parsed);
-        let candidate: AoParams = table
-            .try_into()
-            .map_err(|e: toml::de::Error| AoError::BadValue { key: key.to_string(), message: e.message().to_string() })?;
+        let candidate: AoParams =
+            table.try_into().map_err(|e: toml::de::Error| AoError::BadValue { key: key.to_string(), message: e.message().to_string() })?;
         candidate.validate()?;
         *self = candidate;
         Ok(())

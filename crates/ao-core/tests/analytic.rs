@@ -1,5 +1,8 @@
 //! Analytic properties of the estimator, checked on the CPU reference and on the GPU.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod support;
 
 use ao_core::cpu::{self, synthetic};
@@ -119,4 +122,3 @@ fn the_inner_corner_is_darker_than_the_open_floor() {
     let open_floor = filtered.get(x, H - 1);
     assert!(at_corner + 0.2 < open_floor, "corner {at_corner} vs open floor {open_floor}");
 }
-

@@ -5,6 +5,9 @@
 //! paper's depth-only weight is measured on the same images, so the test shows what it guards against.
 //! CPU reference only (the GPU filter is held to it by `gpu_matches_cpu`).
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
 use ao_core::{AoParams, FilterEdges, Projection};
 

@@ -1,6 +1,9 @@
 //! The GPU passes against the f64 CPU reference on synthetic G-buffers, over a matrix of parameters.
 //! Tolerances (max |diff| <= 2e-3, mean <= 2e-4, raw and filtered) were set on Mesa lavapipe.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod support;
 
 use ao_core::gpu::AoPasses;

@@ -1,6 +1,9 @@
 //! Every WGSL file is parsed and validated by naga (no GPU needed), and the uniform's layout is checked
 //! against the Rust struct.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_core::gpu::{shaders, uniform_layout};
 
 fn shader_dir() -> std::path::PathBuf {

@@ -5,6 +5,9 @@
 //! asserts: everything finite, A in [0, 1], s = 0 or σ = 0 gives exactly 1, and GPU against CPU within the
 //! tolerances of `gpu_matches_cpu.rs`. `AO_STABILITY_EXHAUSTIVE=1` adds every pair of extremes.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod support;
 
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
@@ -111,7 +114,10 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
         add(&format!("reach={filter_reach}"), AoParams { filter_reach, ..base });
     }
     for (spb, bands, distance) in [(1, 1, 1e-6), (1, 16, 1e9), (32, 16, 1.0), (32, 1, 1e-3)] {
-        add(&format!("lod={spb}x{bands}@{distance}"), AoParams { lod: true, lod_samples_per_band: spb, lod_max_bands: bands, lod_band_distance: distance, samples: 128, ..base });
+        add(
+            &format!("lod={spb}x{bands}@{distance}"),
+            AoParams { lod: true, lod_samples_per_band: spb, lod_max_bands: bands, lod_band_distance: distance, samples: 128, ..base },
+        );
     }
     for max_radius_px in [1.0, 2.0, 4095.0, 4096.0] {
         add(&format!("max_radius_px={max_radius_px}"), AoParams { max_radius_px, ..base });
@@ -132,6 +138,7 @@ fn check_image(label: &str, image: &AoImage, failures: &mut Vec<String>) {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_case(ctx: &ao_core::gpu::GpuContext, passes: &AoPasses, name: &str, label: &str, g: &GBuffer, p: Projection, params: &AoParams, out: &mut Checked) {
     params.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     let full = format!("{name} [{label}, depth {}]", params.depth_precision);
@@ -222,7 +229,12 @@ fn an_open_plane_stays_open_at_every_scale() {
     for scale in [1e-3f32, 1.0, 1e4] {
         let g = scaled(synthetic::plane(W + 16, H + 16, &p).unwrap(), scale);
         for precision in [DepthPrecision::F32, DepthPrecision::F16] {
-            let params = AoParams { guard_band_px: 8, depth_precision: precision, bias: if precision == DepthPrecision::F16 { 1e-3 } else { 1e-4 }, ..AoParams::scaled_to(0.5 * scale) };
+            let params = AoParams {
+                guard_band_px: 8,
+                depth_precision: precision,
+                bias: if precision == DepthPrecision::F16 { 1e-3 } else { 1e-4 },
+                ..AoParams::scaled_to(0.5 * scale)
+            };
             let (raw, filtered) = run_cpu(&g, p, &params);
             let min = raw.values.iter().chain(&filtered.values).cloned().fold(1.0, f64::min);
             assert!(min >= 0.999, "scale {scale}, depth {precision}: min A {min}");
@@ -356,5 +368,8 @@ fn a_guard_band_restores_obscurance_at_the_border() {
     let (bias_open, bias_renormalized) = (border_bias(&crop(0, false)), border_bias(&crop(0, true)));
     eprintln!("mean border ΔA at guard 0: samples outside open {bias_open:+.4}, averaged over samples inside {bias_renormalized:+.4}");
     assert!(bias_open > 0.005, "samples outside counted open should lighten the border: {bias_open}");
-    assert!(bias_renormalized.abs() < 0.5 * bias_open, "averaging over the samples inside should remove most of the bias: {bias_renormalized} against {bias_open}");
+    assert!(
+        bias_renormalized.abs() < 0.5 * bias_open,
+        "averaging over the samples inside should remove most of the bias: {bias_renormalized} against {bias_open}"
+    );
 }

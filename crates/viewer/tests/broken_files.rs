@@ -3,6 +3,9 @@
 //! file and the problem; a file with a flaw that can be worked around (a missing texture, degenerate or
 //! non-finite triangles) renders with a note. Nothing panics or hangs.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -54,10 +57,14 @@ fn refused(dir: &Path) -> Vec<(String, Vec<u8>, Vec<&'static str>)> {
     edit("node_cycle.glb", &|j| j["nodes"][0]["children"] = serde_json::json!([0]), vec!["node_cycle.glb"]);
     edit("unsupported_extension.glb", &|j| j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]), vec!["KHR_draco_mesh_compression"]);
     edit("empty_scene.glb", &|j| j["scenes"][0]["nodes"] = serde_json::json!([]), vec!["empty_scene.glb", "no triangles"]);
-    edit("no_scene_at_all.glb", &|j| {
-        j.as_object_mut().unwrap().remove("scenes");
-        j.as_object_mut().unwrap().remove("scene");
-    }, vec!["no_scene_at_all.glb"]);
+    edit(
+        "no_scene_at_all.glb",
+        &|j| {
+            j.as_object_mut().unwrap().remove("scenes");
+            j.as_object_mut().unwrap().remove("scene");
+        },
+        vec!["no_scene_at_all.glb"],
+    );
     edit("missing_bin.glb", &|j| j["buffers"][0]["uri"] = serde_json::json!("missing.bin"), vec!["missing_bin.glb"]);
     cases.push(("truncated.glb".into(), bytes[..bytes.len() / 2].to_vec(), vec!["truncated.glb"]));
     let mut wrong_chunk = bytes.clone();

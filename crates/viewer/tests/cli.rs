@@ -1,6 +1,9 @@
 //! The `ao-viewer` binary as a user runs it: exit codes, the JSON line, the files it writes, and the
 //! messages bad input gets.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -221,7 +224,8 @@ fn several_presets_make_a_contact_sheet() {
     let presets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
     let a = presets.join("paper-xbox360.toml");
     let b = presets.join("paper-geforce580.toml");
-    let json = json_line(&ao_viewer(&["render", "--preset", a.to_str().unwrap(), "--preset", b.to_str().unwrap(), "--size", "120x80", "-o", sheet.to_str().unwrap()]));
+    let json =
+        json_line(&ao_viewer(&["render", "--preset", a.to_str().unwrap(), "--preset", b.to_str().unwrap(), "--size", "120x80", "-o", sheet.to_str().unwrap()]));
     assert_eq!(json["tiles"].as_array().unwrap().len(), 2);
     assert_eq!(json["tiles"][0]["preset"], "paper-xbox360");
     let image = image::open(&sheet).unwrap();
@@ -290,7 +294,8 @@ fn sweep_writes_the_trade_table_and_plot() {
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (samples, width, scale, gain) = (column("samples"), column("filter_width"), column("scale"), column("filter_gain"));
     let gain_of = |s: &str, f: &str| -> f64 {
-        let row: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
+        let row: Vec<&str> =
+            csv.lines().skip(1).map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
         row[gain].parse().unwrap()
     };
     assert_eq!(gain_of("12", "1"), 1.0);

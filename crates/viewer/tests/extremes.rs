@@ -3,12 +3,15 @@
 //! parameters at their limits. Every view stays finite; AO stays in [0, 1]; at 1e-3 the scene-scaled
 //! defaults give the same AO as at scale 1.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_core::gpu::GpuContext;
 use ao_core::AoParams;
-use ao_viewer::model::builtin;
-use ao_viewer::model::camera::Camera;
 use ao_viewer::gpu::readback::read_linear;
 use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::builtin;
+use ao_viewer::model::camera::Camera;
 use ao_viewer::model::scene::Scene;
 use glam::{Mat4, Vec3};
 
@@ -85,7 +88,16 @@ fn cameras_and_scales_at_their_extremes() {
     check("inside the sphere", &views(&mut renderer, &scene, &inside, &scene.default_params()));
     for params in [
         AoParams { radius: 1e5, sigma: 100.0, contrast: 20.0, samples: 128, epsilon: 1e-12, ..scene.default_params() },
-        AoParams { radius: 1e-5, contrast: 0.05, bias: 1.0, filter_width: 31, filter_depth_sharpness: 1000.0, max_radius_px: 1.0, guard_band_px: 0, ..scene.default_params() },
+        AoParams {
+            radius: 1e-5,
+            contrast: 0.05,
+            bias: 1.0,
+            filter_width: 31,
+            filter_depth_sharpness: 1000.0,
+            max_radius_px: 1.0,
+            guard_band_px: 0,
+            ..scene.default_params()
+        },
         AoParams { depth_precision: ao_core::DepthPrecision::F16, bias: 0.0, lod: true, guard_band_px: 512, ..scene.default_params() },
     ] {
         check(&format!("{params:?}"), &views(&mut renderer, &scene, &framed, &params));

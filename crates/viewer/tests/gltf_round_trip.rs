@@ -1,5 +1,8 @@
 //! The built-in scene exported as GLB and loaded back, and the real scenes in ../shared/scenes.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 
 use ao_viewer::{model::builtin, model::gltf_io};
@@ -34,13 +37,16 @@ fn a_missing_file_and_a_bad_index_are_named() {
     let err = format!("{:#}", gltf_io::load(&dir.join("nope.glb")).unwrap_err());
     assert!(err.contains("nope.glb"), "{err}");
     // A .gltf whose index points past its three vertices.
-    let bin: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.].iter().flat_map(|f| f.to_le_bytes()).chain([0u16, 1, 7, 0].iter().flat_map(|i| i.to_le_bytes())).collect();
+    let bin: Vec<u8> =
+        [0f32, 0., 0., 1., 0., 0., 0., 1., 0.].iter().flat_map(|f| f.to_le_bytes()).chain([0u16, 1, 7, 0].iter().flat_map(|i| i.to_le_bytes())).collect();
     let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
-    let json = format!(r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
       "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
       "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},{{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}}],
       "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":6}}],
-      "buffers":[{{"byteLength":44,"uri":"{uri}"}}]}}"#);
+      "buffers":[{{"byteLength":44,"uri":"{uri}"}}]}}"#
+    );
     let path = dir.join("bad_index.gltf");
     std::fs::write(&path, json).unwrap();
     let err = format!("{:#}", gltf_io::load(&path).unwrap_err());
@@ -122,7 +128,11 @@ fn required_extensions_that_are_not_supported_are_named() {
     let dir = tempdir();
     for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
         let path = dir.join(format!("{ext}.gltf"));
-        std::fs::write(&path, format!(r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"],"scenes":[{{"nodes":[]}}]}}"#)).unwrap();
+        std::fs::write(
+            &path,
+            format!(r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"],"scenes":[{{"nodes":[]}}]}}"#),
+        )
+        .unwrap();
         let err = format!("{:#}", gltf_io::load(&path).unwrap_err());
         assert!(err.contains(ext) && err.contains("not supported"), "{err}");
     }
@@ -134,13 +144,15 @@ fn strips_fans_cameras_and_skipped_primitives() {
     let positions: Vec<f32> = vec![0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.];
     let bin: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
     let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
-    let json = format!(r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1]}}],
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1]}}],
       "nodes":[{{"mesh":0}},{{"camera":0,"translation":[0,0,5]}}],
       "cameras":[{{"type":"perspective","perspective":{{"yfov":0.8,"znear":0.1}}}}],
       "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"mode":5}},{{"attributes":{{"POSITION":0}},"mode":6}},{{"attributes":{{"POSITION":0}},"mode":1}}]}}],
       "accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
       "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}}],
-      "buffers":[{{"byteLength":48,"uri":"{uri}"}}]}}"#);
+      "buffers":[{{"byteLength":48,"uri":"{uri}"}}]}}"#
+    );
     let dir = tempdir();
     let path = dir.join("modes.gltf");
     std::fs::write(&path, json).unwrap();

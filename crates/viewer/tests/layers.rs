@@ -4,6 +4,9 @@
 //! the command line, wgpu to the GPU frame and above) appear nowhere else. Reads the sources as text: no
 //! build or GPU needed.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -182,7 +185,14 @@ fn the_check_reports_each_kind_of_crossing() {
         module("model", "view", "fn f(d: &wgpu::Device) {}"),
     ];
     let found = violations(&bad);
-    for expected in ["model/scene uses crate::gpu", "window/viewer uses crate::cli", "model/camera is part of a circle", "model/bounds is part of a circle", "files/output uses clap", "model/view uses wgpu"] {
+    for expected in [
+        "model/scene uses crate::gpu",
+        "window/viewer uses crate::cli",
+        "model/camera is part of a circle",
+        "model/bounds is part of a circle",
+        "files/output uses clap",
+        "model/view uses wgpu",
+    ] {
         assert!(found.iter().any(|f| f.contains(expected)), "not reported: {expected}\n{}", found.join("\n"));
     }
     // Comments do not count.

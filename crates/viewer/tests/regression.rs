@@ -4,16 +4,19 @@
 //! reference fails; `AO_UPDATE_REFERENCES=1` writes them. On failure the actual image and a difference heat
 //! map are written to `target/regression/` so the failure can be looked at.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 
 use ao_core::gpu::GpuContext;
-use ao_viewer::model::camera::Camera;
-use ao_viewer::measure::session::{resolve_params, SceneSpec};
 use ao_viewer::files::compare::{self, FloatImage};
 use ao_viewer::files::output;
 use ao_viewer::gpu::readback::read_display;
 use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::measure::session::{resolve_params, SceneSpec};
 use ao_viewer::model::builtin;
+use ao_viewer::model::camera::Camera;
 
 /// Largest RMSE against a reference (values 0 to 1). Renders on the adapter that set the references match
 /// exactly; this leaves room for another driver's rounding, not for a change in the look.
@@ -66,8 +69,7 @@ fn shipped_presets_render_like_their_references() {
                 std::fs::create_dir_all(&out_dir).unwrap();
                 let stem = file.trim_end_matches(".png");
                 output::write_atomic(&out_dir.join(format!("{stem}-actual.png")), &output::png_bytes(&display, grey, &[]).unwrap()).unwrap();
-                let (dw, dh, rgb) = compare::heatmap(&reference, &actual, true, 4.0).unwrap();
-                let diff = output::DisplayImage { width: dw, height: dh, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+                let diff = compare::heatmap(&reference, &actual, true, 4.0).unwrap();
                 output::write_atomic(&out_dir.join(format!("{stem}-difference.png")), &output::png_bytes(&diff, false, &[]).unwrap()).unwrap();
                 failures.push(format!("{file}: RMSE {:.4} > {TOLERANCE_RMSE} (max {:.3}); see {}", m.rmse, m.max_abs, out_dir.display()));
             }

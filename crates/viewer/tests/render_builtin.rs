@@ -1,9 +1,12 @@
 //! The built-in scene through the whole GPU path (G-buffer, AO, shading) on whatever adapter wgpu finds.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_core::gpu::GpuContext;
-use ao_viewer::model::camera::Camera;
 use ao_viewer::gpu::readback::{read_display, read_linear};
 use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::camera::Camera;
 use ao_viewer::{measure::session, model::builtin};
 use glam::Vec3;
 

@@ -1,5 +1,8 @@
 //! The viewer's uniforms against naga's layout of the WGSL structs they mirror.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_viewer::gpu::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
 
 fn struct_layout(source: &str, name: &str) -> (Vec<(String, u32)>, u32) {

@@ -1,20 +1,17 @@
 //! The viewer's operations without a window: bad input leaves the scene and settings as they were, presets
 //! and screenshots round-trip, and a screenshot's recipe restores the exact view.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use ao_core::gpu::GpuContext;
-use ao_viewer::measure::session::SceneSpec;
 use ao_viewer::gpu::render::{Renderer, View};
+use ao_viewer::measure::session::SceneSpec;
 use ao_viewer::window::viewer::{Viewer, WindowOptions};
 
 fn viewer() -> Option<Viewer> {
     let ctx = GpuContext::for_tests()?;
-    let args = WindowOptions {
-        scene: SceneSpec::builtin(),
-        size: (320, 180),
-        view: View::Lit,
-        screenshot: None,
-        frames: 1,
-    };
+    let args = WindowOptions { scene: SceneSpec::builtin(), size: (320, 180), view: View::Lit, screenshot: None, frames: 1 };
     let mut v = Viewer::new(Renderer::new(ctx).unwrap(), &args).unwrap();
     v.ensure_targets(320, 180);
     v.render().unwrap();
@@ -99,8 +96,8 @@ fn a_pin_compares_with_the_live_view() {
     let c = v.compare_with_pin().unwrap().unwrap().clone();
     assert!(c.metrics.rmse > 0.0 && c.metrics.ssim < 1.0, "{:?}", c.metrics);
     assert_eq!(c.differences, vec![("samples".to_string(), "12".to_string(), "3".to_string())]);
-    let (w, h, _) = c.heat.expect("a heat map in difference mode");
-    assert!(w == 320 && h > 180);
+    let heat = c.heat.expect("a heat map in difference mode");
+    assert!(heat.width == 320 && heat.height > 180);
 
     // Another camera: no overlay comparison, with a reason.
     v.controller.orbit(60.0, 0.0);
@@ -123,9 +120,9 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     let (reference, stale) = v.finished_reference().unwrap();
     assert!(!stale);
     assert_eq!(reference.spp, 16);
-    let (metrics, (w, h, _)) = v.reference_error().unwrap().unwrap();
+    let (metrics, map) = v.reference_error().unwrap().unwrap();
     assert!(metrics.rmse > 0.0 && metrics.rmse < 0.5, "{metrics:?}");
-    assert!(w == 320 && h > 180);
+    assert!(map.width == 320 && map.height > 180);
     // Moving the camera makes it stale: no error map for another view.
     v.controller.orbit(30.0, 0.0);
     v.dirty = true;
@@ -188,7 +185,9 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     let best = rows.iter().map(|r| r.rmse).fold(f64::INFINITY, f64::min);
     assert!(best < zero);
     // The filter gain: exactly 1 where no filter runs, below 1 for the default filter at full resolution.
-    let gain = |s: u32, f: u32| rows.iter().find(|r| r.setting.scale == 1.0 && r.setting.samples == s && r.setting.filter_width == f && !r.setting.lod).unwrap().filter_gain;
+    let gain = |s: u32, f: u32| {
+        rows.iter().find(|r| r.setting.scale == 1.0 && r.setting.samples == s && r.setting.filter_width == f && !r.setting.lod).unwrap().filter_gain
+    };
     assert_eq!(gain(12, 1), 1.0);
     assert!(gain(12, 7) < 1.0, "the default filter does not help: gain {}", gain(12, 7));
     let pick = rows.iter().position(|r| r.setting.scale == 0.5 && r.setting.samples == 8 && r.setting.filter_width == 5 && !r.setting.lod).unwrap();

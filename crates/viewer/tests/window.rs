@@ -4,6 +4,9 @@
 //! Needs `xvfb-run` and `xdotool` (`.ci/run` installs them); without them the tests say so, and fail under
 //! CI=true.
 
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -117,10 +120,7 @@ fn a_resize_storm_neither_crashes_nor_grows_memory() {
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
     let _server = one_server();
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer"), "2"])
-        .output()
-        .unwrap();
+    let out = Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer"), "2"]).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("{stdout}");
     let kb = |prefix: &str| stdout.lines().find_map(|l| l.strip_prefix(prefix)).and_then(|v| v.trim().parse::<f64>().ok());

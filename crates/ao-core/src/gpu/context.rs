@@ -27,7 +27,9 @@ const REQUIRED_FORMATS: [(wgpu::TextureFormat, wgpu::TextureUsages); 3] = [
 fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), AoError> {
     let name = adapter_description(adapter);
     if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
-        return Err(AoError::Unsupported(format!("{name} has no compute shaders; use a Vulkan adapter (on a machine without a GPU: apt-get install mesa-vulkan-drivers libvulkan1)")));
+        return Err(AoError::Unsupported(format!(
+            "{name} has no compute shaders; use a Vulkan adapter (on a machine without a GPU: apt-get install mesa-vulkan-drivers libvulkan1)"
+        )));
     }
     for (format, usage) in REQUIRED_FORMATS {
         let features = adapter.get_texture_format_features(format);
@@ -62,8 +64,7 @@ impl GpuContext {
     /// asking for timestamp queries where the adapter has them.
     pub fn new_headless() -> Result<Self, AoError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
-            .map_err(|e| AoError::NoAdapter(e.to_string()))?;
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)).map_err(|e| AoError::NoAdapter(e.to_string()))?;
         Self::from_adapter(adapter)
     }
 

@@ -50,11 +50,7 @@ impl GpuGBuffer {
             wgpu::util::TextureDataOrder::LayerMajor,
             bytemuck::cast_slice(&gbuffer.depth),
         );
-        let normals: Vec<u16> = gbuffer
-            .normal
-            .iter()
-            .flat_map(|n| [n[0], n[1], n[2], 0.0].map(|c| half::f16::from_f32(c).to_bits()))
-            .collect();
+        let normals: Vec<u16> = gbuffer.normal.iter().flat_map(|n| [n[0], n[1], n[2], 0.0].map(|c| half::f16::from_f32(c).to_bits())).collect();
         let normal = device.create_texture_with_data(
             queue,
             &desc("ao_input_normal", wgpu::TextureFormat::Rgba16Float),
@@ -380,6 +376,7 @@ impl AoPasses {
     }
 
     /// Records the estimate alone (s = 0: a clear to A = 1) and writes the uniform the filter uses too.
+    #[allow(clippy::too_many_arguments)]
     pub fn record_estimate(
         &self,
         device: &wgpu::Device,
@@ -404,11 +401,7 @@ impl AoPasses {
             )));
         }
         if inputs.normal.width() != gw || inputs.normal.height() != gh {
-            return Err(AoError::Size(format!(
-                "normal texture is {}x{}, depth is {gw}x{gh}",
-                inputs.normal.width(),
-                inputs.normal.height()
-            )));
+            return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
@@ -447,10 +440,8 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.raw)) },
                 ],
             });
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("ao_estimate_pass"),
-                timestamp_writes: timer.compute_pass("ao_estimate"),
-            });
+            let mut pass = encoder
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_estimate_pass"), timestamp_writes: timer.compute_pass("ao_estimate") });
             pass.set_pipeline(&estimate);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
@@ -488,10 +479,7 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(output)) },
                 ],
             });
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(label),
-                timestamp_writes: timer.compute_pass(label),
-            });
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes: timer.compute_pass(label) });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);

@@ -63,10 +63,9 @@ pub fn read_texture_rgba(device: &wgpu::Device, queue: &wgpu::Queue, texture: &w
             let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 8)?);
             halves.chunks_exact(4).map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32())).collect()
         }
-        F::Rgba8Unorm | F::Rgba8UnormSrgb => read_raw(device, queue, texture, 4)?
-            .chunks_exact(4)
-            .map(|c| std::array::from_fn(|i| f32::from(c[i]) / 255.0))
-            .collect(),
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => {
+            read_raw(device, queue, texture, 4)?.chunks_exact(4).map(|c| std::array::from_fn(|i| f32::from(c[i]) / 255.0)).collect()
+        }
         other => return Err(AoError::Readback(format!("cannot read back a {other:?} texture"))),
     })
 }

@@ -26,11 +26,7 @@ impl GpuTimer {
         let queries = enabled.then(|| {
             let size = u64::from(count) * 8;
             Queries {
-                set: device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("ao_timer_queries"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count,
-                }),
+                set: device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("ao_timer_queries"), ty: wgpu::QueryType::Timestamp, count }),
                 resolve: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("ao_timer_resolve"),
                     size,
@@ -108,9 +104,7 @@ impl GpuTimer {
             let _ = tx.send(r);
         });
         device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| AoError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| AoError::Readback(e.to_string()))?
-            .map_err(|e| AoError::Readback(e.to_string()))?;
+        rx.recv().map_err(|e| AoError::Readback(e.to_string()))?.map_err(|e| AoError::Readback(e.to_string()))?;
         let stamps: Vec<u64> = {
             let data = slice.get_mapped_range().map_err(|e| AoError::Readback(e.to_string()))?;
             bytemuck::pod_collect_to_vec(&data)

@@ -22,9 +22,7 @@ pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projectio
     let targets = AoTargets::new(&ctx.device, w, h);
     let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    passes
-        .record(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(projection), &targets, params, true, &mut timer)
-        .unwrap();
+    passes.record(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(projection), &targets, params, true, &mut timer).unwrap();
     ctx.queue.submit([encoder.finish()]);
     let read = |t| {
         let values = read_texture_f32(&ctx.device, &ctx.queue, t).unwrap().into_iter().map(f64::from).collect();

@@ -7,10 +7,10 @@ use anyhow::Result;
 use ao_core::gpu::{io_words_per_pixel, GpuContext};
 use ao_core::{AoParams, FilterEdges};
 
-use crate::model::camera::Camera;
-use crate::measure::session::{check_size, load_scene};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::measure::session::{check_size, load_scene};
 use crate::measure::sweep::median;
+use crate::model::camera::Camera;
 
 const WARM_UP: usize = 3;
 
@@ -49,7 +49,15 @@ fn time_frames(
 
 /// Median wall time of frames in which only an AO parameter changes (the radius, by a part in a million,
 /// so the work is the same): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
-fn time_tuning_frames(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, spec: &ViewSpec, targets: &FrameTargets, frames: usize) -> Result<f64> {
+fn time_tuning_frames(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &Camera,
+    params: &AoParams,
+    spec: &ViewSpec,
+    targets: &FrameTargets,
+    frames: usize,
+) -> Result<f64> {
     renderer.reuse = true;
     let radius = |frame: usize| params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 };
     let timing = time_frames(renderer, scene, camera, |frame| AoParams { radius: radius(frame), ..*params }, spec, targets, Present::Display, frames);
@@ -91,7 +99,11 @@ pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
                 let estimate = get("ao_estimate");
                 let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
                 let (ew, fw) = io_words_per_pixel(&params);
-                println!("| {round} | {samples} | {filter_edges} {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |", estimate + filter, 2 * fw);
+                println!(
+                    "| {round} | {samples} | {filter_edges} {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |",
+                    estimate + filter,
+                    2 * fw
+                );
             }
         }
     }

@@ -47,18 +47,21 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
     let reference = t::reference_image(&traced, w, h);
-    let mut fitter = Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+    let mut fitter =
+        Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
 
     let start_err = fitter.rmse(&job.params)?;
     let start_ms = fitter.ms(&job.params)?;
     let mut best: Best = None;
     let mut tried = Vec::new();
-    let points: Vec<(u32, u32)> = grid()
-        .into_iter()
-        .filter(|(s, f)| args.samples.is_none_or(|want| want == *s) && args.filter_width.is_none_or(|want| want == *f))
-        .collect();
+    let points: Vec<(u32, u32)> =
+        grid().into_iter().filter(|(s, f)| args.samples.is_none_or(|want| want == *s) && args.filter_width.is_none_or(|want| want == *f)).collect();
     if points.is_empty() {
-        bail!("the grid has no point with samples {:?} and filter width {:?}; it holds samples 4, 8, 12, 16, 24, 32 and widths 1, 5, 7, 9, 13", args.samples, args.filter_width);
+        bail!(
+            "the grid has no point with samples {:?} and filter width {:?}; it holds samples 4, 8, 12, 16, 24, 32 and widths 1, 5, 7, 9, 13",
+            args.samples,
+            args.filter_width
+        );
     }
     for (k, point) in points.iter().enumerate() {
         eprint!("\rfit: {}/{} grid points", k + 1, points.len());

@@ -12,12 +12,12 @@ use ao_core::gpu::io_words_per_pixel;
 use clap::{Parser, Subcommand};
 use serde_json::json;
 
-use crate::model::environment::Environment;
 use crate::files::output::FileKind;
-use crate::measure::session::{apply_sets, check_size, headless, headless_for, load_scene, params_json, prepare, resolve_params, Headless, Job, SceneSpec};
 use crate::files::recipe::Recipe;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
-use crate::{model::builtin, model::gltf_io, files::output};
+use crate::measure::session::{apply_sets, check_size, headless, headless_for, load_scene, params_json, prepare, resolve_params, Headless, Job, SceneSpec};
+use crate::model::environment::Environment;
+use crate::{files::output, model::builtin, model::gltf_io};
 
 #[derive(Parser, Debug)]
 #[command(name = "ao-viewer", version, about = "Alchemy screen-space ambient obscurance: view, tune, render, measure")]
@@ -243,7 +243,14 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let bytes = match kind {
         FileKind::Exr => output::exr_bytes(&output::ViewImage { view: View::Ao, width: w, height: h, channels: 1, data: image.data.clone() })?,
         FileKind::Png => {
-            let rgba: Vec<u8> = image.data.iter().flat_map(|v| { let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8; [b, b, b, 255] }).collect();
+            let rgba: Vec<u8> = image
+                .data
+                .iter()
+                .flat_map(|v| {
+                    let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                    [b, b, b, 255]
+                })
+                .collect();
             output::png_bytes(&output::DisplayImage { width: w, height: h, rgba }, true, &[])?
         }
     };
@@ -292,8 +299,7 @@ fn compare(args: &CompareArgs) -> i32 {
         let b = crate::files::compare::load(&args.b)?;
         let metrics = crate::files::compare::compare(&a, &b, None).with_context(|| format!("{} and {}", args.a.display(), args.b.display()))?;
         if let Some(out) = &args.out {
-            let (w, h, rgb) = crate::files::compare::heatmap(&a, &b, args.signed, args.gain)?;
-            let image = output::DisplayImage { width: w, height: h, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+            let image = crate::files::compare::heatmap(&a, &b, args.signed, args.gain)?;
             output::write_atomic(out, &output::png_bytes(&image, false, &[])?)?;
         }
         Ok((metrics, metrics.rmse > args.threshold))
@@ -346,10 +352,13 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
         tiles.push((crate::gpu::readback::read_display(&renderer, &targets)?, lines));
         described.push(json!({"preset": name, "ao_ms": ao_ms, "params": params_json(&params)}));
     }
-    let (sw, sh, rgb) = crate::files::sheet::compose(&tiles)?;
-    let image = output::DisplayImage { width: sw, height: sh, rgba: rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+    let image = crate::files::sheet::compose(&tiles)?;
+    let (sw, sh) = (image.width, image.height);
     output::write_atomic(&args.out, &output::png_bytes(&image, false, &[])?)?;
-    println!("{}", json!({"view": args.view.name(), "width": sw, "height": sh, "tile": [w, h], "adapter": adapter, "scene": scene.name, "tiles": described, "output": args.out.display().to_string()}));
+    println!(
+        "{}",
+        json!({"view": args.view.name(), "width": sw, "height": sh, "tile": [w, h], "adapter": adapter, "scene": scene.name, "tiles": described, "output": args.out.display().to_string()})
+    );
     Ok(())
 }
 
@@ -419,7 +428,10 @@ fn export_builtin(out: &Path) -> Result<()> {
     }
     let scene = builtin::scene();
     gltf_io::write_glb(&scene, out).with_context(|| format!("export-builtin: {}", out.display()))?;
-    println!("{}", json!({"output": out.display().to_string(), "meshes": scene.meshes.len(), "nodes": scene.instances.len(), "triangles": scene.triangle_count()}));
+    println!(
+        "{}",
+        json!({"output": out.display().to_string(), "meshes": scene.meshes.len(), "nodes": scene.instances.len(), "triangles": scene.triangle_count()})
+    );
     Ok(())
 }
 

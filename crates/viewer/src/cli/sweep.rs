@@ -44,9 +44,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
     let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
         .into_iter()
-        .map(|kind| {
-            t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h)
-        })
+        .map(|kind| t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h))
         .collect();
 
     let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;

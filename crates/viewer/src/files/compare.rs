@@ -5,6 +5,7 @@
 //! SSIM follows Wang, Bovik, Sheikh and Simoncelli 2004: luminance, an 11-tap Gaussian window with σ = 1.5,
 //! C1 = (0.01 L)², C2 = (0.03 L)² with L = 1, averaged over the compared pixels.
 
+use crate::files::output::DisplayImage;
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -63,11 +64,7 @@ pub fn load(path: &Path) -> Result<FloatImage> {
             let image = image::open(path).with_context(|| format!("{}: unreadable image", path.display()))?;
             let (width, height) = (image.width(), image.height());
             let grey = matches!(image.color(), image::ColorType::L8 | image::ColorType::L16 | image::ColorType::La8 | image::ColorType::La16);
-            let data = if grey {
-                image.to_luma32f().into_raw()
-            } else {
-                image.to_rgb32f().into_raw()
-            };
+            let data = if grey { image.to_luma32f().into_raw() } else { image.to_rgb32f().into_raw() };
             Ok(FloatImage { width, height, channels: if grey { 1 } else { 3 }, data })
         }
         _ => bail!("{}: compare reads .png and .exr files", path.display()),
@@ -78,9 +75,7 @@ fn load_exr(path: &Path) -> Result<FloatImage> {
     let image = exr::prelude::read_first_flat_layer_from_file(path).map_err(|e| anyhow!("{}: unreadable EXR: {e}", path.display()))?;
     let layer = &image.layer_data;
     let (width, height) = (layer.size.0 as u32, layer.size.1 as u32);
-    let channel = |name: &str| {
-        layer.channel_data.list.iter().find(|c| c.name.to_string() == name).map(|c| c.sample_data.values_as_f32().collect::<Vec<f32>>())
-    };
+    let channel = |name: &str| layer.channel_data.list.iter().find(|c| c.name.to_string() == name).map(|c| c.sample_data.values_as_f32().collect::<Vec<f32>>());
     if let (Some(r), Some(g), Some(b)) = (channel("R"), channel("G"), channel("B")) {
         let data = (0..r.len()).flat_map(|i| [r[i], g[i], b[i]]).collect();
         return Ok(FloatImage { width, height, channels: 3, data });
@@ -161,7 +156,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
     let selected = |i: usize| mask.map(|m| m.get(i).copied().unwrap_or(false)).unwrap_or(true);
     let ssim = ssim_map(&a3, &b3);
     let (mut sq, mut signed, mut max, mut n, mut differing, mut ssim_sum) = (0.0f64, 0.0f64, 0.0f64, 0usize, 0usize, 0.0f64);
-    for i in 0..a3.pixels() {
+    for (i, pixel_ssim) in ssim.iter().enumerate().take(a3.pixels()) {
         if !selected(i) {
             continue;
         }
@@ -175,7 +170,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
         }
         max = max.max(pixel_max);
         differing += usize::from(pixel_max > 1.0 / 255.0 + 1e-9);
-        ssim_sum += ssim[i];
+        ssim_sum += pixel_ssim;
         n += 1;
     }
     let samples = (n * ch).max(1) as f64;
@@ -210,16 +205,16 @@ pub fn heat_color(value: f32, signed: bool) -> [u8; 3] {
     }
 }
 
-/// The difference heat map of `b − a` (largest channel difference per pixel, times `gain`), RGB8, with a
-/// legend bar along the bottom (the colour scale from 0, or −1, to 1 / gain).
-pub fn heatmap(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Result<(u32, u32, Vec<u8>)> {
+/// The difference heat map of `b − a` (largest channel difference per pixel, times `gain`), with a legend
+/// bar along the bottom (the colour scale from 0, or −1, to 1 / gain).
+pub fn heatmap(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Result<DisplayImage> {
     if (a.width, a.height) != (b.width, b.height) {
         bail!("the images differ in size: {}x{} and {}x{}", a.width, a.height, b.width, b.height);
     }
     let (a3, b3) = (a.to_rgb(), b.to_rgb());
     let (w, h) = (a.width, a.height);
     let legend = (h / 16).clamp(4, 24);
-    let mut out = Vec::with_capacity((w * (h + legend) * 3) as usize);
+    let mut out = Vec::with_capacity((w * (h + legend) * 4) as usize);
     for i in 0..a3.pixels() {
         let d: Vec<f32> = (0..3).map(|c| b3.data[i * 3 + c] - a3.data[i * 3 + c]).collect();
         let v = if signed {
@@ -228,15 +223,19 @@ pub fn heatmap(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Resul
         } else {
             d.iter().fold(0.0f32, |acc, x| acc.max(x.abs()))
         };
-        out.extend(heat_color(if v.is_finite() { v * gain } else { 1.0 }, signed));
+        out.extend(opaque(heat_color(if v.is_finite() { v * gain } else { 1.0 }, signed)));
     }
     for _ in 0..legend {
         for x in 0..w {
             let t = x as f32 / (w.max(2) - 1) as f32;
-            out.extend(heat_color(if signed { 2.0 * t - 1.0 } else { t }, signed));
+            out.extend(opaque(heat_color(if signed { 2.0 * t - 1.0 } else { t }, signed)));
         }
     }
-    Ok((w, h + legend, out))
+    Ok(DisplayImage { width: w, height: h + legend, rgba: out })
+}
+
+fn opaque([r, g, b]: [u8; 3]) -> [u8; 4] {
+    [r, g, b, 255]
 }
 
 #[cfg(test)]
@@ -285,9 +284,9 @@ mod tests {
     fn the_heat_map_has_a_legend_and_is_black_where_equal() {
         let a = grey(8, 8, |_, _| 0.5);
         let b = grey(8, 8, |x, _| if x == 0 { 1.0 } else { 0.5 });
-        let (w, h, rgb) = heatmap(&a, &b, false, 2.0).unwrap();
-        assert_eq!((w, h), (8, 12));
-        assert_eq!(&rgb[3..6], &[0, 0, 0]);
-        assert_eq!(&rgb[0..3], &[255, 255, 255]);
+        let map = heatmap(&a, &b, false, 2.0).unwrap();
+        assert_eq!((map.width, map.height), (8, 12));
+        assert_eq!(&map.rgba[4..8], &[0, 0, 0, 255]);
+        assert_eq!(&map.rgba[0..4], &[255, 255, 255, 255]);
     }
 }

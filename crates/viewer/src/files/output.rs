@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
 use crate::model::view::{View, ViewSpec};
+use anyhow::{bail, Context, Result};
 
 /// A view's linear values on the CPU: `channels` (1 or 3) f32 values per pixel, row-major.
 #[derive(Clone, Debug)]
@@ -81,11 +81,8 @@ pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) ->
             encoder.add_itxt_chunk(key.clone(), value.clone()).context("PNG text chunk")?;
         }
         let mut writer = encoder.write_header().context("PNG header")?;
-        let pixels: Vec<u8> = if grey {
-            image.rgba.chunks_exact(4).map(|p| p[0]).collect()
-        } else {
-            image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
-        };
+        let pixels: Vec<u8> =
+            if grey { image.rgba.chunks_exact(4).map(|p| p[0]).collect() } else { image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
         writer.write_image_data(&pixels).context("PNG encoding failed")?;
     }
     Ok(out)

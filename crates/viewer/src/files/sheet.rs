@@ -41,7 +41,7 @@ fn caption(width: u32, lines: &[String]) -> Result<(u32, Vec<u8>)> {
 }
 
 /// Lays `tiles` out in a grid (as square as it gets) with their captions; all tiles have one size.
-pub fn compose(tiles: &[(DisplayImage, Vec<String>)]) -> Result<(u32, u32, Vec<u8>)> {
+pub fn compose(tiles: &[(DisplayImage, Vec<String>)]) -> Result<DisplayImage> {
     let first = tiles.first().ok_or_else(|| anyhow!("a contact sheet needs at least one tile"))?;
     let (tw, th) = (first.0.width, first.0.height);
     let lines = tiles.iter().map(|t| t.1.len()).max().unwrap_or(1);
@@ -50,13 +50,13 @@ pub fn compose(tiles: &[(DisplayImage, Vec<String>)]) -> Result<(u32, u32, Vec<u
     let rows = (tiles.len() as u32).div_ceil(cols);
     let (cell_w, cell_h) = (tw, th + cap_h);
     let (w, h) = (cols * cell_w, rows * cell_h);
-    let mut out = vec![32u8; (w * h * 3) as usize];
+    let mut out: Vec<u8> = std::iter::repeat_n([32u8, 32, 32, 255], (w * h) as usize).flatten().collect();
     for (k, (image, text)) in tiles.iter().enumerate() {
         let (cx, cy) = ((k as u32 % cols) * cell_w, (k as u32 / cols) * cell_h);
         for y in 0..th {
             for x in 0..tw {
                 let src = ((y * tw + x) * 4) as usize;
-                let dst = (((cy + y) * w + cx + x) * 3) as usize;
+                let dst = (((cy + y) * w + cx + x) * 4) as usize;
                 out[dst..dst + 3].copy_from_slice(&image.rgba[src..src + 3]);
             }
         }
@@ -64,9 +64,12 @@ pub fn compose(tiles: &[(DisplayImage, Vec<String>)]) -> Result<(u32, u32, Vec<u
         padded.resize(lines, String::new());
         let (_, strip) = caption(tw, &padded)?;
         for y in 0..cap_h {
-            let dst = (((cy + th + y) * w + cx) * 3) as usize;
-            out[dst..dst + (tw * 3) as usize].copy_from_slice(&strip[(y * tw * 3) as usize..((y + 1) * tw * 3) as usize]);
+            for x in 0..tw {
+                let src = ((y * tw + x) * 3) as usize;
+                let dst = (((cy + th + y) * w + cx + x) * 4) as usize;
+                out[dst..dst + 3].copy_from_slice(&strip[src..src + 3]);
+            }
         }
     }
-    Ok((w, h, out))
+    Ok(DisplayImage { width: w, height: h, rgba: out })
 }

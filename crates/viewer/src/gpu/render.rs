@@ -9,11 +9,11 @@ use ao_core::AoParams;
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
+use crate::model::bounds::Bounds;
 use crate::model::camera::Camera;
 use crate::model::environment::{Environment, Lighting};
-use crate::model::bounds::Bounds;
-pub use crate::model::view::{View, ViewSpec};
 use crate::model::scene::{DrawRange, Scene, TextureImage, WorldVertex};
+pub use crate::model::view::{View, ViewSpec};
 
 pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
 pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
@@ -158,19 +158,14 @@ impl GpuScene {
             contents: bytemuck::cast_slice(&geometry.indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        let textures: Vec<wgpu::TextureView> =
-            scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
+        let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
         let materials = scene
             .materials
             .iter()
             .map(|m| {
                 let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("scene_material_uniform"),
-                    contents: bytemuck::bytes_of(&MaterialUniform {
-                        base_color: m.base_color,
-                        alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
-                        _pad: [0; 3],
-                    }),
+                    contents: bytemuck::bytes_of(&MaterialUniform { base_color: m.base_color, alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0), _pad: [0; 3] }),
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.pipes.white_texture);
@@ -187,7 +182,17 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        Self { id: next_id(), vertices, indices, draws: geometry.draws, materials, masked, double_sided, triangles: geometry.indices.len() / 3, bounds: scene.bounds() }
+        Self {
+            id: next_id(),
+            vertices,
+            indices,
+            draws: geometry.draws,
+            materials,
+            masked,
+            double_sided,
+            triangles: geometry.indices.len() / 3,
+            bounds: scene.bounds(),
+        }
     }
 }
 
@@ -456,10 +461,8 @@ fn build(ctx: &GpuContext) -> Pipelines {
         wgpu::util::TextureDataOrder::LayerMajor,
         &[255, 255, 255, 255],
     );
-    let gbuffer_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("gbuffer_shader"),
-        source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()),
-    });
+    let gbuffer_module =
+        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
     let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("gbuffer_pipeline_layout"),
         bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
@@ -611,7 +614,20 @@ impl Renderer {
         let env = Environment::procedural();
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
-        Ok(Self { pipes, env_texture, env_sh: env.sh, environment_name: env.name, lighting: Lighting::default(), ao, timer, ctx, reuse: false, last_gbuffer: None, last_estimate: None, last_filter: None })
+        Ok(Self {
+            pipes,
+            env_texture,
+            env_sh: env.sh,
+            environment_name: env.name,
+            lighting: Lighting::default(),
+            ao,
+            timer,
+            ctx,
+            reuse: false,
+            last_gbuffer: None,
+            last_estimate: None,
+            last_filter: None,
+        })
     }
 
     /// Replaces the environment map and its irradiance.
@@ -796,7 +812,14 @@ impl Renderer {
 
 /// The G-buffer pass: opaque materials first, with early depth testing, alpha-masked ones after them;
 /// instances whose bounds lie outside the view are not drawn.
-fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, targets: &FrameTargets, clip_from_world: glam::Mat4) {
+fn record_gbuffer(
+    pipes: &Pipelines,
+    timer: &mut GpuTimer,
+    encoder: &mut wgpu::CommandEncoder,
+    scene: &GpuScene,
+    targets: &FrameTargets,
+    clip_from_world: glam::Mat4,
+) {
     let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("gbuffer_pass"),
@@ -834,7 +857,13 @@ fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::C
     }
 }
 
-fn submit_timed(device: &wgpu::Device, queue: &wgpu::Queue, encoder: wgpu::CommandEncoder, label: &'static str, times: &mut PassTimes) -> Result<wgpu::CommandEncoder> {
+fn submit_timed(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    encoder: wgpu::CommandEncoder,
+    label: &'static str,
+    times: &mut PassTimes,
+) -> Result<wgpu::CommandEncoder> {
     let start = std::time::Instant::now();
     queue.submit([encoder.finish()]);
     device.poll(wgpu::PollType::wait_indefinitely()).context("waiting for the GPU")?;

@@ -11,7 +11,6 @@ use crate::files::compare::{compare, FloatImage};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::measure::truth as t;
 
-
 /// Renders candidate settings and scores them against a fixed reference.
 pub struct Fitter<'a> {
     pub renderer: &'a mut Renderer,
@@ -87,4 +86,3 @@ impl Fitter<'_> {
         Ok((best, best_err))
     }
 }
-

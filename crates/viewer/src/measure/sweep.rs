@@ -17,7 +17,6 @@ use crate::files::output;
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::measure::truth as t;
 
-
 /// One point of the sweep: what it changes from the view's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Setting {
@@ -116,9 +115,7 @@ pub struct Row {
 /// Marks the rows no other row beats in both time and error.
 pub fn mark_pareto(rows: &mut [Row]) {
     let front = |rows: &[Row], err: fn(&Row) -> f64| -> Vec<bool> {
-        rows.iter()
-            .map(|r| !rows.iter().any(|o| (o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r))))
-            .collect()
+        rows.iter().map(|r| !rows.iter().any(|o| (o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r)))).collect()
     };
     let obs = front(rows, |r| r.rmse_obscurance);
     let ao = front(rows, |r| r.rmse_ao);
@@ -175,10 +172,7 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 
 /// Nearest upsampling of a `w` x `h` image to `full_w` x `full_h`.
 pub fn upsample(values: &[f32], w: u32, h: u32, full_w: u32, full_h: u32) -> Vec<f32> {
-    (0..full_h)
-        .flat_map(|y| (0..full_w).map(move |x| (x, y)))
-        .map(|(x, y)| values[((y * h / full_h) * w + x * w / full_w) as usize])
-        .collect()
+    (0..full_h).flat_map(|y| (0..full_w).map(move |x| (x, y))).map(|(x, y)| values[((y * h / full_h) * w + x * w / full_w) as usize]).collect()
 }
 
 /// Writes `trade.csv`, `trade.md` and `trade.png` for `rows` into `dir`; `conditions` (size, frames,
@@ -197,11 +191,24 @@ pub struct Conditions {
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    let mut text = String::from("scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n");
+    let mut text = String::from(
+        "scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n",
+    );
     for r in rows {
         text.push_str(&format!(
             "{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{}\n",
-            r.scale, r.samples, r.filter_width, r.lod, r.ms, r.filter_gain, r.rmse_obscurance, r.rmse_ao, r.mean_signed_obscurance, r.mean_signed_ao, r.pareto_obscurance, r.pareto_ao
+            r.scale,
+            r.samples,
+            r.filter_width,
+            r.lod,
+            r.ms,
+            r.filter_gain,
+            r.rmse_obscurance,
+            r.rmse_ao,
+            r.mean_signed_obscurance,
+            r.mean_signed_ao,
+            r.pareto_obscurance,
+            r.pareto_ao
         ));
     }
     output::write_atomic(path, text.as_bytes())
@@ -219,7 +226,17 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
         let gain = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod }.gain_text(r.filter_gain);
         text.push_str(&format!(
             "| {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
-            r.scale, r.samples, r.filter_width, if r.lod { "on" } else { "off" }, r.ms, r.rmse_obscurance, mark(r.pareto_obscurance), r.rmse_ao, mark(r.pareto_ao), r.mean_signed_obscurance, r.mean_signed_ao
+            r.scale,
+            r.samples,
+            r.filter_width,
+            if r.lod { "on" } else { "off" },
+            r.ms,
+            r.rmse_obscurance,
+            mark(r.pareto_obscurance),
+            r.rmse_ao,
+            mark(r.pareto_ao),
+            r.mean_signed_obscurance,
+            r.mean_signed_ao
         ));
     }
     output::write_atomic(path, text.as_bytes())
@@ -253,7 +270,12 @@ fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
             .draw()
             .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
         for (label, colour, err, on_front) in [
-            ("obscurance reference", RGBColor(200, 60, 40), (|r: &Row| r.rmse_obscurance) as fn(&Row) -> f64, (|r: &Row| r.pareto_obscurance) as fn(&Row) -> bool),
+            (
+                "obscurance reference",
+                RGBColor(200, 60, 40),
+                (|r: &Row| r.rmse_obscurance) as fn(&Row) -> f64,
+                (|r: &Row| r.pareto_obscurance) as fn(&Row) -> bool,
+            ),
             ("classic AO reference", RGBColor(40, 90, 200), |r: &Row| r.rmse_ao, |r: &Row| r.pareto_ao),
         ] {
             chart
@@ -283,7 +305,20 @@ mod tests {
     use super::*;
 
     fn row(ms: f64, obs: f64, ao: f64) -> Row {
-        Row { scale: 1.0, samples: 4, filter_width: 1, lod: false, ms, filter_gain: 1.0, rmse_obscurance: obs, rmse_ao: ao, mean_signed_obscurance: 0.0, mean_signed_ao: 0.0, pareto_obscurance: false, pareto_ao: false }
+        Row {
+            scale: 1.0,
+            samples: 4,
+            filter_width: 1,
+            lod: false,
+            ms,
+            filter_gain: 1.0,
+            rmse_obscurance: obs,
+            rmse_ao: ao,
+            mean_signed_obscurance: 0.0,
+            mean_signed_ao: 0.0,
+            pareto_obscurance: false,
+            pareto_ao: false,
+        }
     }
 
     #[test]

@@ -7,9 +7,9 @@ use ao_core::AoParams;
 use ao_truth::{Kind, Reference, Sample, Tracer, TruthParams};
 use glam::{Vec3, Vec4};
 
-use crate::model::camera::Camera;
 use crate::files::compare::{self, FloatImage, Metrics};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use crate::model::camera::Camera;
 use crate::model::scene::Scene;
 
 /// The scene's triangles in world space, for the tracer.
@@ -33,7 +33,7 @@ pub fn gbuffer_samples(renderer: &Renderer, targets: &FrameTargets, camera: &Cam
             let i = ((y + g) * full_w + x + g) as usize;
             let d = depth[i];
             let n = Vec3::new(normals[i][0], normals[i][1], normals[i][2]);
-            if !(d > 0.0 && d.is_finite()) || !n.is_finite() || n.length_squared() < 1e-12 {
+            if !(d > 0.0 && d.is_finite() && n.is_finite()) || n.length_squared() < 1e-12 {
                 out.push(None);
                 continue;
             }

@@ -11,14 +11,8 @@ fn unit_box(name: &str, material: usize) -> Mesh {
     // Flat-shaded: four vertices per face so every face keeps its own normal.
     let mut m = Mesh { name: name.into(), material, ..Default::default() };
     // (outward normal, the face's up direction)
-    let faces: [(Vec3, Vec3); 6] = [
-        (Vec3::X, Vec3::Y),
-        (Vec3::NEG_X, Vec3::Y),
-        (Vec3::Y, Vec3::Z),
-        (Vec3::NEG_Y, Vec3::NEG_Z),
-        (Vec3::Z, Vec3::Y),
-        (Vec3::NEG_Z, Vec3::Y),
-    ];
+    let faces: [(Vec3, Vec3); 6] =
+        [(Vec3::X, Vec3::Y), (Vec3::NEG_X, Vec3::Y), (Vec3::Y, Vec3::Z), (Vec3::NEG_Y, Vec3::NEG_Z), (Vec3::Z, Vec3::Y), (Vec3::NEG_Z, Vec3::Y)];
     for (n, up) in faces {
         let right = up.cross(n);
         let base = m.positions.len() as u32;
@@ -114,13 +108,8 @@ pub fn scene() -> Scene {
         Material::plain("blue", BLUE),
         Material::plain("sand", SAND),
     ];
-    let meshes = vec![
-        unit_box("floor_box", 0),
-        unit_box("wall_box", 1),
-        unit_box("red_box", 2),
-        unit_sphere("blue_sphere", 3, 24, 48),
-        unit_cylinder("column", 4, 40),
-    ];
+    let meshes =
+        vec![unit_box("floor_box", 0), unit_box("wall_box", 1), unit_box("red_box", 2), unit_sphere("blue_sphere", 3, 24, 48), unit_cylinder("column", 4, 40)];
     let (floor, wall, red, sphere, column) = (0, 1, 2, 3, 4);
     let mut instances = Vec::new();
     let mut add = |mesh, world_from_local| instances.push(Instance { mesh, world_from_local });

@@ -71,11 +71,7 @@ impl Camera {
     /// A view of the whole of `bounds` from the front, right and above.
     pub fn frame(bounds: &Bounds) -> Self {
         let fov_y_deg = default_fov();
-        let (center, radius) = if bounds.is_valid() {
-            (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6))
-        } else {
-            (Vec3::ZERO, 1.0)
-        };
+        let (center, radius) = if bounds.is_valid() { (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6)) } else { (Vec3::ZERO, 1.0) };
         let dir = Vec3::new(0.55, 0.5, 1.0).normalize();
         let distance = radius / (0.5 * fov_y_deg.to_radians()).sin() * 0.62;
         Self { eye: (center + dir * distance).to_array(), target: center.to_array(), up: default_up(), fov_y_deg, near: None, far: None }

@@ -136,10 +136,7 @@ impl Environment {
 
     /// The map as `Rgba16Float` texels for upload.
     pub fn rgba16(&self) -> Vec<u16> {
-        self.texels
-            .iter()
-            .flat_map(|t| [t[0], t[1], t[2], 1.0].map(|c| half::f16::from_f32(c.min(65000.0)).to_bits()))
-            .collect()
+        self.texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0].map(|c| half::f16::from_f32(c.min(65000.0)).to_bits())).collect()
     }
 }
 

@@ -125,13 +125,16 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 }
             }
             if let Some(a) = prim.indices() {
-                if a.dimensions() != gltf::accessor::Dimensions::Scalar || a.data_type() == gltf::accessor::DataType::F32 || a.data_type() == gltf::accessor::DataType::I8 || a.data_type() == gltf::accessor::DataType::I16 {
+                if a.dimensions() != gltf::accessor::Dimensions::Scalar
+                    || a.data_type() == gltf::accessor::DataType::F32
+                    || a.data_type() == gltf::accessor::DataType::I8
+                    || a.data_type() == gltf::accessor::DataType::I16
+                {
                     bail!("{label}: indices must be SCALAR of unsigned integers, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
                 }
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
-            let positions: Vec<[f32; 3]> =
-                reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
+            let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
             let expected = prim.get(&gltf::Semantic::Positions).map(|a| a.count()).unwrap_or(0);
             if positions.len() != expected {
                 bail!("{label}: POSITION claims {expected} vertices but its buffer view holds {}", positions.len());
@@ -159,7 +162,8 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             // Zero-area triangles (two corners equal, or all three in a line) cover no pixel and have no normal.
             let before = indices.len() / 3;
             let corner = |i: u32| Vec3::from(positions[i as usize]);
-            indices = indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
+            indices =
+                indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
             if indices.len() / 3 < before {
                 *skipped.entry("zero-area triangles (dropped)".into()).or_default() += before - indices.len() / 3;
             }
@@ -331,9 +335,9 @@ fn visit(
 
 fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
     match mode {
-        gltf::mesh::Mode::TriangleStrip => (2..idx.len())
-            .flat_map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] })
-            .collect(),
+        gltf::mesh::Mode::TriangleStrip => {
+            (2..idx.len()).flat_map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] }).collect()
+        }
         gltf::mesh::Mode::TriangleFan => (2..idx.len()).flat_map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
         _ => idx[..idx.len() / 3 * 3].to_vec(),
     }
@@ -371,7 +375,8 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         let iv = push_view(&mut bin, bytemuck::cast_slice(&mesh.indices), 34963);
         accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": mesh.indices.len(), "type": "SCALAR"}));
         let a = accessors.len() - 3;
-        gl_meshes.push(json!({"name": mesh.name, "primitives": [{"attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "material": mesh.material}]}));
+        gl_meshes
+            .push(json!({"name": mesh.name, "primitives": [{"attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "material": mesh.material}]}));
     }
     while bin.len() % 4 != 0 {
         bin.push(0);
@@ -381,11 +386,7 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         .iter()
         .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": 0.0, "roughnessFactor": 1.0}}))
         .collect();
-    let nodes: Vec<_> = scene
-        .instances
-        .iter()
-        .map(|inst| json!({"mesh": inst.mesh, "matrix": inst.world_from_local.to_cols_array()}))
-        .collect();
+    let nodes: Vec<_> = scene.instances.iter().map(|inst| json!({"mesh": inst.mesh, "matrix": inst.world_from_local.to_cols_array()})).collect();
     let doc = json!({
         "asset": {"version": "2.0", "generator": "ao-viewer export-builtin"},
         "scene": 0,

@@ -13,7 +13,6 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-
 use crate::gpu::render::Renderer;
 use crate::window::ui::{self, Action, UiState};
 use crate::window::viewer::{Viewer, WindowOptions};
@@ -28,7 +27,6 @@ fn fonts() -> egui::FontDefinitions {
     fonts.families.insert(egui::FontFamily::Monospace, vec!["hack".into(), "ubuntu_light".into()]);
     fonts
 }
-
 
 /// Opens the window and runs until it closes (or, with `--screenshot`, until the screenshot is saved).
 pub fn run(args: WindowOptions) -> Result<()> {
@@ -75,9 +73,7 @@ fn egui_context(window: &Window, max_texture_side: usize) -> (egui::Context, egu
 impl Running {
     fn new(event_loop: &ActiveEventLoop, args: &WindowOptions) -> Result<Self> {
         let (w, h) = args.size;
-        let attributes = Window::default_attributes()
-            .with_title("ao-viewer: Alchemy ambient obscurance")
-            .with_inner_size(winit::dpi::PhysicalSize::new(w, h));
+        let attributes = Window::default_attributes().with_title("ao-viewer: Alchemy ambient obscurance").with_inner_size(winit::dpi::PhysicalSize::new(w, h));
         let window = Arc::new(event_loop.create_window(attributes).context("cannot create the window")?);
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let surface = instance.create_surface(window.clone()).context("cannot create a surface for the window")?;
@@ -105,7 +101,22 @@ impl Running {
         let viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
         let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
-        Ok(Self { window, instance, surface, config, egui_ctx, egui_state, egui_renderer, texture: None, viewer, ui: UiState::default(), frames: 0, last_error: None, repaint_at: None, lose_device_at })
+        Ok(Self {
+            window,
+            instance,
+            surface,
+            config,
+            egui_ctx,
+            egui_state,
+            egui_renderer,
+            texture: None,
+            viewer,
+            ui: UiState::default(),
+            frames: 0,
+            last_error: None,
+            repaint_at: None,
+            lose_device_at,
+        })
     }
 
     fn resize(&mut self, width: u32, height: u32) {

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use ao_core::{AoParams, DepthPrecision, FilterEdges, MAX_FILTER_WIDTH, MAX_SAMPLES};
 use egui::{Color32, RichText};
 
+use crate::files::output::DisplayImage;
 use crate::gpu::render::View;
 use crate::window::viewer::{CompareMode, ReferenceView, Viewer};
 
@@ -68,6 +69,10 @@ impl UiState {
     }
 }
 
+fn display_image(image: &DisplayImage) -> egui::ColorImage {
+    color_image(image.width, image.height, &image.rgba, 4)
+}
+
 fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> egui::ColorImage {
     let pixels = rgb_or_rgba.chunks_exact(channels).map(|p| Color32::from_rgb(p[0], p[1], p[2])).collect();
     egui::ColorImage::new([width as usize, height as usize], pixels)
@@ -108,7 +113,10 @@ fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiStat
             viewer.reference_view = view;
             if let Some(m) = &state.reference_metrics {
                 if !stale {
-                    ui.monospace(format!("filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}", m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim));
+                    ui.monospace(format!(
+                        "filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}",
+                        m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim
+                    ));
                     ui.label("Error colours: red, live lighter than the reference; blue, darker; full colour at ±0.5.");
                 }
             }
@@ -123,7 +131,11 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     ui.heading("Measure");
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
-    if ui.add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy")).on_hover_text("112 settings against the reference; needs a current reference").clicked() {
+    if ui
+        .add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy"))
+        .on_hover_text("112 settings against the reference; needs a current reference")
+        .clicked()
+    {
         let result = viewer.start_measure();
         viewer.report(result);
     }
@@ -152,9 +164,22 @@ fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let to_screen = |ms: f64, err: f64| egui::pos2(plot.left() + (ms / max_ms) as f32 * plot.width(), plot.bottom() - (err / max_err) as f32 * plot.height());
     painter.line_segment([plot.left_bottom(), plot.right_bottom()], egui::Stroke::new(1.0, Color32::GRAY));
     painter.line_segment([plot.left_bottom(), plot.left_top()], egui::Stroke::new(1.0, Color32::GRAY));
-    painter.text(plot.right_bottom() + egui::vec2(0.0, 2.0), egui::Align2::RIGHT_TOP, format!("AO ms (max {max_ms:.1})"), egui::FontId::proportional(10.0), Color32::GRAY);
-    painter.text(plot.left_top() - egui::vec2(2.0, 14.0), egui::Align2::LEFT_TOP, format!("RMSE (max {max_err:.3})"), egui::FontId::proportional(10.0), Color32::GRAY);
-    let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| !rows.iter().any(|o| (o.ms <= r.ms && o.rmse < r.rmse) || (o.ms < r.ms && o.rmse <= r.rmse))).map(|r| (r.ms, r.rmse)).collect();
+    painter.text(
+        plot.right_bottom() + egui::vec2(0.0, 2.0),
+        egui::Align2::RIGHT_TOP,
+        format!("AO ms (max {max_ms:.1})"),
+        egui::FontId::proportional(10.0),
+        Color32::GRAY,
+    );
+    painter.text(
+        plot.left_top() - egui::vec2(2.0, 14.0),
+        egui::Align2::LEFT_TOP,
+        format!("RMSE (max {max_err:.3})"),
+        egui::FontId::proportional(10.0),
+        Color32::GRAY,
+    );
+    let mut front: Vec<(f64, f64)> =
+        rows.iter().filter(|r| !rows.iter().any(|o| (o.ms <= r.ms && o.rmse < r.rmse) || (o.ms < r.ms && o.rmse <= r.rmse))).map(|r| (r.ms, r.rmse)).collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     painter.add(egui::Shape::line(front.iter().map(|(x, y)| to_screen(*x, *y)).collect(), egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 40))));
 
@@ -260,14 +285,18 @@ fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState) -> Opt
     let key = (job.generation, error, if error { viewer.frame_generation } else { 0 });
     if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
         let image = if error {
-            let (metrics, (w, h, rgb)) = viewer.reference_error().ok().flatten()?;
+            let (metrics, map) = viewer.reference_error().ok().flatten()?;
             state.reference_metrics = Some(metrics);
-            color_image(w, h, &rgb, 3)
+            display_image(&map)
         } else {
-            let grey: Vec<u8> = reference.values.iter().flat_map(|v| {
-                let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-                [b, b, b]
-            }).collect();
+            let grey: Vec<u8> = reference
+                .values
+                .iter()
+                .flat_map(|v| {
+                    let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                    [b, b, b]
+                })
+                .collect();
             color_image(job.width, job.height, &grey, 3)
         };
         state.reference_texture = Some((key, ui.ctx().load_texture("ao_reference", image, egui::TextureOptions::NEAREST)));
@@ -317,7 +346,14 @@ fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Ac
         Ok(Some(c)) => {
             let m = c.metrics;
             ui.label(format!("over {} geometry pixels:", m.pixels));
-            ui.monospace(format!("RMSE {:.5}  max {:.4}\nmean signed {:+.5}\nSSIM {:.5}  PSNR {}", m.rmse, m.max_abs, m.mean_signed, m.ssim, m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into())));
+            ui.monospace(format!(
+                "RMSE {:.5}  max {:.4}\nmean signed {:+.5}\nSSIM {:.5}  PSNR {}",
+                m.rmse,
+                m.max_abs,
+                m.mean_signed,
+                m.ssim,
+                m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into())
+            ));
             if c.differences.is_empty() {
                 ui.label("same parameters");
             } else {
@@ -371,7 +407,10 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
     ui.horizontal(|ui| {
         ui.label("depth precision");
         changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F32, "f32").changed();
-        changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F16, "16-bit").on_hover_text("Rounds depth to binary16: shows the paper's round-off artifact at β = 0").changed();
+        changed |= ui
+            .selectable_value(&mut p.depth_precision, DepthPrecision::F16, "16-bit")
+            .on_hover_text("Rounds depth to binary16: shows the paper's round-off artifact at β = 0")
+            .changed();
     });
 
     ui.heading("Shader LOD");
@@ -384,23 +423,61 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
 
     ui.heading("Reconstruction filter");
     let mut width = p.filter_width;
-    if ui.add(egui::Slider::new(&mut width, 1..=MAX_FILTER_WIDTH).step_by(2.0).text("filter width (taps)").clamping(egui::SliderClamping::Always)).on_hover_text("1 turns the filter off").changed() {
+    if ui
+        .add(egui::Slider::new(&mut width, 1..=MAX_FILTER_WIDTH).step_by(2.0).text("filter width (taps)").clamping(egui::SliderClamping::Always))
+        .on_hover_text("1 turns the filter off")
+        .changed()
+    {
         p.filter_width = if width % 2 == 0 { width + 1 } else { width }.min(MAX_FILTER_WIDTH);
         changed = true;
     }
     ui.horizontal(|ui| {
         ui.label("edges");
-        changed |= ui.selectable_value(&mut p.filter_edges, FilterEdges::Surface, "surface").on_hover_text("Stop at taps off the centre's plane or turned away from its normal: keeps creases and grooves").changed();
-        changed |= ui.selectable_value(&mut p.filter_edges, FilterEdges::Depth, "depth (paper)").on_hover_text("The paper's weight: relative depth difference only").changed();
+        changed |= ui
+            .selectable_value(&mut p.filter_edges, FilterEdges::Surface, "surface")
+            .on_hover_text("Stop at taps off the centre's plane or turned away from its normal: keeps creases and grooves")
+            .changed();
+        changed |= ui
+            .selectable_value(&mut p.filter_edges, FilterEdges::Depth, "depth (paper)")
+            .on_hover_text("The paper's weight: relative depth difference only")
+            .changed();
     });
     match p.filter_edges {
         FilterEdges::Surface => {
-            changed |= slider_f32(ui, &mut p.filter_plane_sharpness, 0.0..=1000.0, true, "plane sharpness", "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off");
-            changed |= slider_f32(ui, &mut p.filter_normal_sharpness, 0.0..=1000.0, true, "normal sharpness", "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off");
-            changed |= slider_f32(ui, &mut p.filter_reach, 0.0..=100.0, true, "reach (× r)", "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off");
+            changed |= slider_f32(
+                ui,
+                &mut p.filter_plane_sharpness,
+                0.0..=1000.0,
+                true,
+                "plane sharpness",
+                "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off",
+            );
+            changed |= slider_f32(
+                ui,
+                &mut p.filter_normal_sharpness,
+                0.0..=1000.0,
+                true,
+                "normal sharpness",
+                "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off",
+            );
+            changed |= slider_f32(
+                ui,
+                &mut p.filter_reach,
+                0.0..=100.0,
+                true,
+                "reach (× r)",
+                "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off",
+            );
         }
         FilterEdges::Depth => {
-            changed |= slider_f32(ui, &mut p.filter_depth_sharpness, 0.0..=1000.0, true, "depth sharpness", "Edge stopping: weight 0 at a relative depth step of 1/sharpness");
+            changed |= slider_f32(
+                ui,
+                &mut p.filter_depth_sharpness,
+                0.0..=1000.0,
+                true,
+                "depth sharpness",
+                "Edge stopping: weight 0 at a relative depth step of 1/sharpness",
+            );
         }
     }
 
@@ -557,7 +634,7 @@ fn draw_view(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, textur
     let Some(live) = texture else { return };
     if let Some(pin) = &viewer.pin {
         if state.pin_texture.as_ref().map(|(g, _)| *g) != Some(viewer.pin_generation) {
-            let image = color_image(pin.image.width, pin.image.height, &pin.image.rgba, 4);
+            let image = display_image(&pin.image);
             state.pin_texture = Some((viewer.pin_generation, ui.ctx().load_texture("ao_pin", image, egui::TextureOptions::LINEAR)));
         }
     }
@@ -586,8 +663,8 @@ fn draw_view(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, textur
         }
         (CompareMode::Difference { .. }, Some(_)) => {
             let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.clone());
-            if let Some((w, h, rgb)) = heat {
-                let handle = ui.ctx().load_texture("ao_difference", color_image(w, h, &rgb, 3), egui::TextureOptions::NEAREST);
+            if let Some(map) = heat {
+                let handle = ui.ctx().load_texture("ao_difference", display_image(&map), egui::TextureOptions::NEAREST);
                 ui.painter().image(handle.id(), rect, full, Color32::WHITE);
                 state.heat_texture = Some(handle);
             }

@@ -10,12 +10,12 @@ use std::sync::{Arc, Mutex};
 use anyhow::{bail, Context, Result};
 use ao_core::AoParams;
 
-use crate::model::camera::{Camera, OrbitController};
-use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
-use crate::model::environment::Environment;
-use crate::files::output;
+use crate::files::output::{self, DisplayImage};
 use crate::files::recipe::Recipe;
 use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
+use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
+use crate::model::camera::{Camera, OrbitController};
+use crate::model::environment::Environment;
 use crate::model::scene::Scene;
 
 /// What the window opens with.
@@ -61,7 +61,7 @@ pub struct Comparison {
     pub metrics: crate::files::compare::Metrics,
     /// (key, pinned value, live value) for every recipe entry that differs.
     pub differences: Vec<(String, String, String)>,
-    pub heat: Option<(u32, u32, Vec<u8>)>,
+    pub heat: Option<DisplayImage>,
 }
 
 /// A ray-traced reference for the view, traced in the background.
@@ -109,7 +109,8 @@ impl<S: Default + Send + Sync + 'static> Background<S> {
     /// Runs `work(progress, stop)` on a thread named `name`; `stop()` turns true once the handle is
     /// dropped. An error is kept with `what` in front of it.
     fn spawn(name: &str, what: &'static str, work: impl FnOnce(&S, &dyn Fn() -> bool) -> Result<()> + Send + 'static) -> Result<Self> {
-        let shared = Arc::new(BackgroundShared { progress: S::default(), error: Mutex::new(None), finished: AtomicBool::new(false), cancel: AtomicBool::new(false) });
+        let shared =
+            Arc::new(BackgroundShared { progress: S::default(), error: Mutex::new(None), finished: AtomicBool::new(false), cancel: AtomicBool::new(false) });
         let worker = Arc::clone(&shared);
         std::thread::Builder::new()
             .name(name.into())
@@ -527,10 +528,7 @@ impl Viewer {
         let depth = ao_core::gpu::read_texture_f32(&self.renderer.ctx.device, &self.renderer.ctx.queue, &t.linear_depth)?;
         let full_w = t.width + 2 * t.guard_band_px;
         let g = t.guard_band_px;
-        Ok((0..t.height)
-            .flat_map(|y| (0..t.width).map(move |x| ((y + g) * full_w + x + g) as usize))
-            .map(|i| depth[i] > 0.0 && depth[i].is_finite())
-            .collect())
+        Ok((0..t.height).flat_map(|y| (0..t.width).map(move |x| ((y + g) * full_w + x + g) as usize)).map(|i| depth[i] > 0.0 && depth[i].is_finite()).collect())
     }
 
     /// Freezes the current frame as the pin.
@@ -692,12 +690,15 @@ impl Viewer {
         let job = self.reference.as_ref()?;
         let reference = job.result.lock().ok()?.clone()?;
         let live = self.recipe();
-        let stale = live.camera != job.recipe.camera || (live.width, live.height) != (job.width, job.height) || live.params != job.recipe.params || live.scene != job.recipe.scene;
+        let stale = live.camera != job.recipe.camera
+            || (live.width, live.height) != (job.width, job.height)
+            || live.params != job.recipe.params
+            || live.scene != job.recipe.scene;
         Some((reference, stale))
     }
 
     /// The live filtered AO against the finished reference: the numbers and the signed heat map.
-    pub fn reference_error(&self) -> Result<Option<(crate::files::compare::Metrics, (u32, u32, Vec<u8>))>> {
+    pub fn reference_error(&self) -> Result<Option<(crate::files::compare::Metrics, DisplayImage)>> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
@@ -723,7 +724,15 @@ impl Viewer {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
         let configs = crate::measure::sweep::configurations();
         let total = configs.len();
-        let work = MeasureWork { ctx: self.renderer.ctx.clone(), scene: Arc::clone(&self.gpu_scene), camera: self.controller.camera(), params: self.params, configs, reference, mask };
+        let work = MeasureWork {
+            ctx: self.renderer.ctx.clone(),
+            scene: Arc::clone(&self.gpu_scene),
+            camera: self.controller.camera(),
+            params: self.params,
+            configs,
+            reference,
+            mask,
+        };
         // A running sweep is stopped when this one replaces it.
         self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
         Ok(format!("measuring {total} settings against the reference"))
@@ -783,7 +792,15 @@ impl Viewer {
         let work = Background::spawn("ao-fit", "fitting", move |progress: &FitProgress, stop| {
             let mut renderer = Renderer::new(ctx)?;
             let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
-            let mut fitter = crate::measure::fit::Fitter { renderer: &mut renderer, scene: &scene, camera: &camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+            let mut fitter = crate::measure::fit::Fitter {
+                renderer: &mut renderer,
+                scene: &scene,
+                camera: &camera,
+                targets: &targets,
+                reference: &reference,
+                mask: &mask,
+                renders: 0,
+            };
             *lock(&progress.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
             let mut best = None;
             for point in grid {
