@@ -289,8 +289,8 @@ impl AoParams {
     }
 
     /// Writes every field as TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
+    pub fn to_toml(&self) -> Result<String, AoError> {
+        toml::to_string(self).map_err(|e| AoError::Params(format!("cannot write the parameters as TOML: {e}")))
     }
 
     /// Samples a pixel at linear depth `depth` evaluates: `samples` without LOD, otherwise
@@ -349,7 +349,7 @@ mod tests {
     fn defaults_are_valid_and_round_trip_through_toml() {
         let params = AoParams::default();
         params.validate().unwrap();
-        let text = params.to_toml();
+        let text = params.to_toml().unwrap();
         assert_eq!(AoParams::from_toml(&text).unwrap(), params);
         assert!(text.contains("depth_precision = \"f32\""));
     }

@@ -8,7 +8,7 @@ use ao_core::gpu::{io_words_per_pixel, GpuContext};
 use ao_core::{AoParams, FilterEdges};
 
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::measure::session::{check_size, load_scene};
+use crate::measure::session::{apply_sets, check_size, load_scene};
 use crate::measure::sweep::median;
 use crate::model::camera::Camera;
 
@@ -77,12 +77,13 @@ const FILTERS: [(FilterEdges, u32); 4] = [(FilterEdges::Surface, 7), (FilterEdge
 /// The AO passes on the built-in scene at s = 4, 8, 12, 16 with each filter of `FILTERS`, in two rounds
 /// that alternate the configurations, so drift in the machine's speed shows as a difference between rounds
 /// rather than between filters.
-pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
+pub fn ao_passes((w, h): (u32, u32), sets: &[String], frames: usize) -> Result<()> {
     let scene = load_scene("builtin")?;
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let camera = Camera::frame(&scene.bounds());
-    let base = scene.default_params();
+    let mut base = scene.default_params();
+    apply_sets(&mut base, sets)?;
     check_size(&renderer.ctx, (w, h), &base)?;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, base.guard_band_px);
     header(&renderer);
@@ -110,8 +111,8 @@ pub fn ao_passes((w, h): (u32, u32), frames: usize) -> Result<()> {
     Ok(())
 }
 
-/// Whole lit frames at 1280x720 and 640x360 for each scene, the scene's default parameters, with each pass's share.
-pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
+/// Whole lit frames at each of `sizes` for each scene, the scene's default parameters with `sets` applied, with each pass's share.
+pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: usize) -> Result<()> {
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     header(&renderer);
     println!("view: lit (G-buffer, AO estimate, filter, shading), default parameters, median of {frames} frames");
@@ -131,8 +132,10 @@ pub fn frames(scenes: &[String], frames: usize) -> Result<()> {
             Some(path) => Camera::load(std::path::Path::new(path))?,
             None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
         };
-        let params = scene.default_params();
-        for (w, h) in [(1280u32, 720u32), (640, 360)] {
+        let mut params = scene.default_params();
+        apply_sets(&mut params, sets)?;
+        for &(w, h) in sizes {
+            check_size(&renderer.ctx, (w, h), &params)?;
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, frames)?;

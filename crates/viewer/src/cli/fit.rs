@@ -75,7 +75,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
         bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);
     };
     if let Some(path) = &args.save_preset {
-        crate::files::output::write_atomic(path, params.to_toml().as_bytes())?;
+        crate::files::output::write_atomic(path, params.to_toml()?.as_bytes())?;
     }
     println!(
         "{}",

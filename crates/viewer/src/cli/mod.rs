@@ -177,8 +177,13 @@ pub struct BenchArgs {
     /// Frames timed per configuration (after 3 warm-up frames); the median is reported.
     #[arg(long, default_value_t = 15)]
     pub frames: usize,
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-    pub size: (u32, u32),
+    /// Render size. Default: 1280x720 for the AO passes; 1280x720 and 640x360 for `--frame`.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Set an AO parameter for every configuration, after the scene's defaults (`--set filter_width=9`);
+    /// the AO-pass table still varies samples and the filter over its own grid.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Time whole lit frames (each pass's share) for these scenes at 1280x720 and 640x360 with the default
     /// parameters, instead of the AO passes over a range of settings. Each is SCENE or SCENE=CAMERA.toml.
     #[arg(long, num_args = 1.., value_name = "SCENE")]
@@ -393,7 +398,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         params: job.params,
     };
     let bytes = match kind {
-        FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks())?,
+        FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks()?)?,
         FileKind::Exr => output::exr_bytes(&crate::gpu::readback::read_linear(&renderer, &targets, spec.left)?)?,
     };
     output::write_atomic(&args.out, &bytes)?;
@@ -437,7 +442,10 @@ fn export_builtin(out: &Path) -> Result<()> {
 
 fn bench(args: &BenchArgs) -> Result<()> {
     match &args.frame {
-        Some(scenes) => crate::cli::bench::frames(scenes, args.frames),
-        None => crate::cli::bench::ao_passes(args.size, args.frames),
+        Some(scenes) => {
+            let sizes = args.size.map_or_else(|| vec![(1280, 720), (640, 360)], |size| vec![size]);
+            bench::frames(scenes, &sizes, &args.sets, args.frames)
+        }
+        None => bench::ao_passes(args.size.unwrap_or((1280, 720)), &args.sets, args.frames),
     }
 }

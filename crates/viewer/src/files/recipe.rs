@@ -33,8 +33,15 @@ pub struct Recipe {
 }
 
 impl Recipe {
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| anyhow!("cannot write the recipe as TOML: {e}"))
+    }
+
+    /// Whether `text` is a recipe rather than a preset: a recipe's parameters are a `params` table beside the
+    /// scene and camera, a preset's are keys at the top level. Text that is not TOML is neither (the preset
+    /// loader then names the error).
+    pub fn is_recipe(text: &str) -> bool {
+        toml::from_str::<toml::Table>(text).is_ok_and(|table| table.get("params").is_some_and(toml::Value::is_table) && table.contains_key("camera"))
     }
 
     pub fn from_toml(text: &str) -> Result<Self> {
@@ -62,14 +69,46 @@ impl Recipe {
     }
 
     /// Text chunks for a PNG: the whole recipe, and its parts for people reading the file's metadata.
-    pub fn png_chunks(&self) -> Vec<(String, String)> {
-        vec![
-            (PNG_KEY.to_string(), self.to_toml()),
+    pub fn png_chunks(&self) -> Result<Vec<(String, String)>> {
+        Ok(vec![
+            (PNG_KEY.to_string(), self.to_toml()?),
             ("Software".into(), format!("ao-viewer {}", env!("CARGO_PKG_VERSION"))),
-            ("ao-params".into(), self.params.to_toml()),
-            ("camera".into(), toml::to_string(&self.camera).unwrap_or_default()),
+            ("ao-params".into(), self.params.to_toml()?),
+            ("camera".into(), toml::to_string(&self.camera).map_err(|e| anyhow!("cannot write the camera as TOML: {e}"))?),
             ("scene".into(), self.scene.clone()),
             ("adapter".into(), self.adapter.clone()),
-        ]
+        ])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn recipe() -> Recipe {
+        Recipe {
+            scene: "builtin".into(),
+            environment: None,
+            width: 64,
+            height: 36,
+            view: ViewSpec::single(crate::model::view::View::Ao),
+            adapter: "test".into(),
+            camera: Camera::frame(&crate::model::builtin::scene().bounds()),
+            lighting: Lighting::default(),
+            params: AoParams::default(),
+        }
+    }
+
+    #[test]
+    fn recipes_and_presets_are_told_apart_by_their_structure() {
+        let text = recipe().to_toml().unwrap();
+        assert!(Recipe::is_recipe(&text));
+        assert_eq!(Recipe::from_toml(&text).unwrap(), recipe());
+        // A preset is keys at the top level, even one whose comment names a params table.
+        assert!(!Recipe::is_recipe("# copied from a recipe's [params]\nradius = 0.3\nsamples = 8\n"));
+        assert!(!Recipe::is_recipe(&AoParams::default().to_toml().unwrap()));
+        // A params table alone, without a camera, is not a recipe either; nor is text that is not TOML.
+        assert!(!Recipe::is_recipe("[params]\nradius = 0.3\n"));
+        assert!(!Recipe::is_recipe("[params\n"));
     }
 }

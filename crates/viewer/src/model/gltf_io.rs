@@ -237,8 +237,10 @@ fn load_textures(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     };
     let results: Vec<Result<TextureImage>> = std::thread::scope(|s| {
         let chunks: Vec<_> = wanted.chunks(wanted.len().div_ceil(2).max(1)).collect();
-        let handles: Vec<_> = chunks.iter().map(|chunk| s.spawn(|| chunk.iter().map(decode).collect::<Vec<_>>())).collect();
-        handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
+        let handles: Vec<_> = chunks.iter().map(|chunk| (chunk.len(), s.spawn(|| chunk.iter().map(decode).collect::<Vec<_>>()))).collect();
+        // A thread that panicked still accounts for each of its textures, so they stay paired with their
+        // materials below.
+        handles.into_iter().flat_map(|(len, h)| h.join().unwrap_or_else(|_| (0..len).map(|_| Err(anyhow!("the texture decoder panicked"))).collect())).collect()
     });
     let mut images = Vec::new();
     let mut map = HashMap::new();

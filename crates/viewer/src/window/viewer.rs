@@ -420,7 +420,7 @@ impl Viewer {
     }
 
     pub fn save_preset(&self, path: &Path) -> Result<String> {
-        output::write_atomic(path, self.params.to_toml().as_bytes())?;
+        output::write_atomic(path, self.params.to_toml()?.as_bytes())?;
         Ok(format!("preset saved to {}", path.display()))
     }
 
@@ -469,7 +469,7 @@ impl Viewer {
             "hdr" | "exr" => self.open_environment(path),
             "toml" => {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-                if text.contains("[params]") {
+                if Recipe::is_recipe(&text) {
                     self.load_recipe(path)
                 } else {
                     self.load_preset(path)
@@ -609,9 +609,9 @@ impl Viewer {
         }
         let image = crate::gpu::readback::read_display(&self.renderer, targets)?;
         let recipe = self.recipe();
-        output::write_atomic(&path, &output::png_bytes(&image, output::is_grey(&self.view), &recipe.png_chunks())?)?;
+        output::write_atomic(&path, &output::png_bytes(&image, output::is_grey(&self.view), &recipe.png_chunks()?)?)?;
         let sidecar = path.with_extension("toml");
-        output::write_atomic(&sidecar, recipe.to_toml().as_bytes())?;
+        output::write_atomic(&sidecar, recipe.to_toml()?.as_bytes())?;
         Ok(format!("saved {} and {}", path.display(), sidecar.display()))
     }
 
@@ -675,9 +675,7 @@ impl Viewer {
             .spawn(move || {
                 let tracer = ao_truth::Tracer::new(&triangles);
                 let reference = ao_truth::integrate(&tracer, &samples, &params, |d, _| thread_done.store(d, std::sync::atomic::Ordering::Relaxed));
-                if let Ok(mut slot) = thread_result.lock() {
-                    *slot = Some(reference);
-                }
+                *lock(&thread_result) = Some(reference);
             })
             .context("cannot start the reference thread")?;
         let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
@@ -688,7 +686,7 @@ impl Viewer {
     /// The finished reference, if any, and whether the view has changed since it was traced.
     pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
         let job = self.reference.as_ref()?;
-        let reference = job.result.lock().ok()?.clone()?;
+        let reference = lock(&job.result).clone()?;
         let live = self.recipe();
         let stale = live.camera != job.recipe.camera
             || (live.width, live.height) != (job.width, job.height)
