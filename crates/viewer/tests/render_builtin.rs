@@ -94,7 +94,7 @@ fn corners_and_contacts_are_darker_than_open_floor() {
 fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
     let Some(Setup { mut renderer, gpu_scene, camera, params, targets }) = setup() else { return };
     let times = renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::AoRaw), &targets, Present::Linear).unwrap();
-    assert!(!times.iter().any(|(k, _)| k.starts_with("ao_filter")), "raw view ran the filter: {times:?}");
+    assert!(!times.iter().any(|t| t.pass.is_filter()), "raw view ran the filter: {times:?}");
     let raw = read_linear(&renderer, &targets, View::AoRaw).unwrap();
     renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
     let filtered = read_linear(&renderer, &targets, View::Ao).unwrap();
@@ -103,7 +103,7 @@ fn raw_and_filtered_views_differ_and_samples_zero_is_open() {
 
     let off = ao_core::AoParams { samples: 0, ..params };
     let times = renderer.render(&gpu_scene, &camera, &off, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
-    assert!(!times.iter().any(|(k, _)| *k == "ao_estimate"), "s = 0 still ran the estimate: {times:?}");
+    assert!(!times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate), "s = 0 still ran the estimate: {times:?}");
     let open = read_linear(&renderer, &targets, View::Ao).unwrap();
     assert!(open.data.iter().all(|a| *a == 1.0));
 }

@@ -4,7 +4,7 @@
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use ao_core::gpu::GpuContext;
+use ao_core::gpu::{GpuContext, Pass};
 use ao_viewer::gpu::render::{Renderer, View};
 use ao_viewer::measure::session::SceneSpec;
 use ao_viewer::window::viewer::{Viewer, WindowOptions};
@@ -258,17 +258,19 @@ fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
 fn frames_redo_only_what_changed() {
     let Some(mut v) = viewer() else { return };
     let dir = tempdir("reuse");
-    let passes = |v: &Viewer| v.last_times.iter().map(|(name, _)| *name).collect::<Vec<_>>();
+    // (pass, kept) of the last frame.
+    let passes = |v: &Viewer| v.last_times.iter().map(|t| (t.pass, t.kept)).collect::<Vec<_>>();
+    let (ran, kept_pass) = (|p: Pass| (p, false), |p: Pass| (p, true));
     // An AO parameter: the G-buffer is kept, AO and shading run.
     v.params.samples = 7;
     v.dirty = true;
     v.render().unwrap();
-    assert!(passes(&v).contains(&"gbuffer (kept)") && passes(&v).contains(&"ao_estimate"), "{:?}", passes(&v));
+    assert!(passes(&v).contains(&kept_pass(Pass::GBuffer)) && passes(&v).contains(&ran(Pass::AoEstimate)), "{:?}", passes(&v));
     // A filter parameter: the raw estimate is kept too, the filter runs.
     v.params.filter_width = 5;
     v.dirty = true;
     v.render().unwrap();
-    assert!(passes(&v).contains(&"ao_estimate (kept)") && passes(&v).contains(&"ao_filter"), "{:?}", passes(&v));
+    assert!(passes(&v).contains(&kept_pass(Pass::AoEstimate)) && passes(&v).contains(&ran(Pass::AoFilter)), "{:?}", passes(&v));
     let kept = dir.join("kept.png");
     v.screenshot(Some(&kept)).unwrap();
     // The exposure: only the shading runs.
@@ -276,20 +278,20 @@ fn frames_redo_only_what_changed() {
     v.renderer.lighting.exposure *= 1.5;
     v.dirty = true;
     v.render().unwrap();
-    assert!(passes(&v).contains(&"ao_estimate (kept)") && passes(&v).contains(&"ao_filter (kept)"), "{:?}", passes(&v));
+    assert!(passes(&v).contains(&kept_pass(Pass::AoEstimate)) && passes(&v).contains(&kept_pass(Pass::AoFilter)), "{:?}", passes(&v));
     // The camera: everything runs.
     let camera = v.controller;
     v.controller.orbit(20.0, 0.0);
     v.dirty = true;
     v.render().unwrap();
-    assert!(!passes(&v).iter().any(|p| p.ends_with("(kept)")), "{:?}", passes(&v));
+    assert!(!passes(&v).iter().any(|(_, k)| *k), "{:?}", passes(&v));
     // The kept frame against the same settings made from scratch.
     v.controller = camera;
     v.renderer.lighting = lighting;
     v.renderer.reuse = false;
     v.dirty = true;
     v.render().unwrap();
-    assert!(!passes(&v).iter().any(|p| p.ends_with("(kept)")), "{:?}", passes(&v));
+    assert!(!passes(&v).iter().any(|(_, k)| *k), "{:?}", passes(&v));
     let fresh = dir.join("fresh.png");
     v.screenshot(Some(&fresh)).unwrap();
     let (a, b) = (image::open(&kept).unwrap().to_rgba8(), image::open(&fresh).unwrap().to_rgba8());

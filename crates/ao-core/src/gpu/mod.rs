@@ -10,7 +10,7 @@ pub(crate) mod uniform;
 pub use context::{adapter_description, validated, GpuContext};
 pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoTargets, GpuGBuffer};
 pub use readback::{read_texture_f32, read_texture_rgba};
-pub use timer::GpuTimer;
+pub use timer::{GpuTimer, Pass, PassTime};
 
 /// The composed WGSL source of each pass: `common.wgsl` followed by the pass's own file.
 pub mod shaders {

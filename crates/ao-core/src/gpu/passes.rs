@@ -11,7 +11,7 @@ use std::sync::Mutex;
 use wgpu::util::DeviceExt;
 
 use super::shaders;
-use super::timer::GpuTimer;
+use super::timer::{GpuTimer, Pass};
 use super::uniform::AoUniform;
 use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, FilterEdges, Projection};
 
@@ -355,7 +355,7 @@ impl AoPasses {
     /// Records the estimate and, when `filter` is true, the reconstruction, for one frame.
     ///
     /// The uniform is written through `queue`, so record at most once per submission. Timed passes are
-    /// labelled `ao_estimate`, `ao_filter_h` and `ao_filter_v`.
+    /// `Pass::AoEstimate`, `Pass::AoFilterH` and `Pass::AoFilterV`.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -441,7 +441,7 @@ impl AoPasses {
                 ],
             });
             let mut pass = encoder
-                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_estimate_pass"), timestamp_writes: timer.compute_pass("ao_estimate") });
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_estimate_pass"), timestamp_writes: timer.compute_pass(Pass::AoEstimate) });
             pass.set_pipeline(&estimate);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
@@ -466,9 +466,9 @@ impl AoPasses {
         let (filter_h, filter_v) = self.filter_pipelines(device, params)?;
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);
-        for (label, pipeline, input, output, groups) in [
-            ("ao_filter_h", &filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
-            ("ao_filter_v", &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
+        for (pass_kind, pipeline, input, output, groups) in [
+            (Pass::AoFilterH, &filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
+            (Pass::AoFilterV, &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
         ] {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_filter_bind_group"),
@@ -479,7 +479,8 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(output)) },
                 ],
             });
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes: timer.compute_pass(label) });
+            let mut pass =
+                encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(pass_kind.label()), timestamp_writes: timer.compute_pass(pass_kind) });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);

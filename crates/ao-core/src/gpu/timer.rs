@@ -5,10 +5,69 @@
 
 use crate::AoError;
 
-/// Hands out begin/end timestamp slots for labelled passes, then reads their durations back.
+/// A pass of a frame, as its timings name it: the AO passes of this crate and the frame's own passes
+/// around them (the G-buffer before, the shading after).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pass {
+    GBuffer,
+    /// s = 0: the raw target cleared to A = 1 instead of estimated.
+    AoClear,
+    AoEstimate,
+    /// Both filter passes, where they are timed together (on the CPU, one submission).
+    AoFilter,
+    AoFilterH,
+    AoFilterV,
+    Shade,
+}
+
+impl Pass {
+    /// The pass's name in output (JSON keys, tables, the overlay), also its GPU label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Pass::GBuffer => "gbuffer",
+            Pass::AoClear => "ao_clear",
+            Pass::AoEstimate => "ao_estimate",
+            Pass::AoFilter => "ao_filter",
+            Pass::AoFilterH => "ao_filter_h",
+            Pass::AoFilterV => "ao_filter_v",
+            Pass::Shade => "shade",
+        }
+    }
+
+    /// Whether the pass belongs to AO (what the AO time of a frame sums).
+    pub fn is_ao(self) -> bool {
+        matches!(self, Pass::AoClear | Pass::AoEstimate | Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
+    }
+
+    /// Whether the pass is (part of) the reconstruction filter.
+    pub fn is_filter(self) -> bool {
+        matches!(self, Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
+    }
+}
+
+/// One pass's time in a frame. `kept`: the pass did not run because what it made last frame still held
+/// (its `ms` is then 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PassTime {
+    pub pass: Pass,
+    pub ms: f64,
+    pub kept: bool,
+}
+
+impl PassTime {
+    pub fn ran(pass: Pass, ms: f64) -> Self {
+        Self { pass, ms, kept: false }
+    }
+
+    pub fn kept(pass: Pass) -> Self {
+        Self { pass, ms: 0.0, kept: true }
+    }
+}
+
+/// Hands out begin/end timestamp slots for passes, then reads their durations back.
 pub struct GpuTimer {
     queries: Option<Queries>,
-    labels: Vec<&'static str>,
+    passes: Vec<Pass>,
     capacity: u32,
 }
 
@@ -42,7 +101,7 @@ impl GpuTimer {
                 period_ns: queue.get_timestamp_period(),
             }
         });
-        Self { queries, labels: Vec::new(), capacity: max_passes }
+        Self { queries, passes: Vec::new(), capacity: max_passes }
     }
 
     /// Whether this timer writes timestamps.
@@ -50,28 +109,28 @@ impl GpuTimer {
         self.queries.is_some()
     }
 
-    fn slot(&mut self, label: &'static str) -> Option<(&wgpu::QuerySet, u32)> {
+    fn slot(&mut self, pass: Pass) -> Option<(&wgpu::QuerySet, u32)> {
         let queries = self.queries.as_ref()?;
-        if self.labels.len() as u32 >= self.capacity {
+        if self.passes.len() as u32 >= self.capacity {
             return None;
         }
-        let index = self.labels.len() as u32 * 2;
-        self.labels.push(label);
+        let index = self.passes.len() as u32 * 2;
+        self.passes.push(pass);
         Some((&queries.set, index))
     }
 
-    /// Timestamp writes for a compute pass called `label`.
-    pub fn compute_pass(&mut self, label: &'static str) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
-        self.slot(label).map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+    /// Timestamp writes for the compute pass `pass`.
+    pub fn compute_pass(&mut self, pass: Pass) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.slot(pass).map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
             query_set,
             beginning_of_pass_write_index: Some(i),
             end_of_pass_write_index: Some(i + 1),
         })
     }
 
-    /// Timestamp writes for a render pass called `label`.
-    pub fn render_pass(&mut self, label: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
-        self.slot(label).map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
+    /// Timestamp writes for the render pass `pass`.
+    pub fn render_pass(&mut self, pass: Pass) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.slot(pass).map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
             query_set,
             beginning_of_pass_write_index: Some(i),
             end_of_pass_write_index: Some(i + 1),
@@ -81,7 +140,7 @@ impl GpuTimer {
     /// Records the resolve of this frame's queries; call once, after the last timed pass.
     pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
         if let Some(q) = &self.queries {
-            let used = self.labels.len() as u32 * 2;
+            let used = self.passes.len() as u32 * 2;
             if used > 0 {
                 encoder.resolve_query_set(&q.set, 0..used, &q.resolve, 0);
                 encoder.copy_buffer_to_buffer(&q.resolve, 0, &q.read, 0, u64::from(used) * 8);
@@ -89,15 +148,15 @@ impl GpuTimer {
         }
     }
 
-    /// Waits for the frame and returns (label, milliseconds) per timed pass, then forgets the labels so the
-    /// timer can be used for the next frame.
-    pub fn read(&mut self, device: &wgpu::Device) -> Result<Vec<(&'static str, f64)>, AoError> {
-        let labels = std::mem::take(&mut self.labels);
+    /// Waits for the frame and returns the time of each timed pass, then forgets the passes so the timer
+    /// can be used for the next frame.
+    pub fn read(&mut self, device: &wgpu::Device) -> Result<Vec<PassTime>, AoError> {
+        let passes = std::mem::take(&mut self.passes);
         let Some(q) = &self.queries else { return Ok(Vec::new()) };
-        if labels.is_empty() {
+        if passes.is_empty() {
             return Ok(Vec::new());
         }
-        let bytes = u64::from(labels.len() as u32 * 2) * 8;
+        let bytes = u64::from(passes.len() as u32 * 2) * 8;
         let slice = q.read.slice(0..bytes);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -111,12 +170,12 @@ impl GpuTimer {
         };
         q.read.unmap();
         let period = f64::from(q.period_ns);
-        Ok(labels
+        Ok(passes
             .iter()
             .enumerate()
-            .map(|(i, label)| {
+            .map(|(i, pass)| {
                 let ticks = stamps[2 * i + 1].saturating_sub(stamps[2 * i]);
-                (*label, ticks as f64 * period * 1e-6)
+                PassTime::ran(*pass, ticks as f64 * period * 1e-6)
             })
             .collect())
     }

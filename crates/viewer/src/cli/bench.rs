@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use anyhow::Result;
-use ao_core::gpu::{io_words_per_pixel, GpuContext};
+use ao_core::gpu::{io_words_per_pixel, GpuContext, Pass};
 use ao_core::{AoParams, FilterEdges};
 
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
@@ -16,8 +16,15 @@ const WARM_UP: usize = 3;
 
 /// Median time per pass label and median wall time of whole frames.
 struct Timing {
-    passes: BTreeMap<&'static str, f64>,
+    passes: BTreeMap<Pass, f64>,
     frame_ms: f64,
+}
+
+impl Timing {
+    /// The summed median time of the passes `which` selects.
+    fn ms(&self, which: impl Fn(Pass) -> bool) -> f64 {
+        self.passes.iter().filter(|(p, _)| which(**p)).map(|(_, ms)| ms).sum()
+    }
 }
 
 /// Times `frames` frames after the warm-up, frame `i` rendered with `params(i)`.
@@ -32,15 +39,15 @@ fn time_frames(
     present: Present,
     frames: usize,
 ) -> Result<Timing> {
-    let mut per_pass: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
+    let mut per_pass: BTreeMap<Pass, Vec<f64>> = BTreeMap::new();
     let mut wall = Vec::new();
     for frame in 0..frames + WARM_UP {
         let start = std::time::Instant::now();
         let times = renderer.render(scene, camera, &params(frame), spec, targets, present)?;
         if frame >= WARM_UP {
             wall.push(start.elapsed().as_secs_f64() * 1e3);
-            for (label, ms) in times {
-                per_pass.entry(label).or_default().push(ms);
+            for t in times {
+                per_pass.entry(t.pass).or_default().push(t.ms);
             }
         }
     }
@@ -96,9 +103,8 @@ pub fn ao_passes((w, h): (u32, u32), sets: &[String], frames: usize) -> Result<(
             for (filter_edges, filter_width) in FILTERS {
                 let params = AoParams { samples, filter_width, filter_edges, ..base };
                 let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
-                let get = |k: &str| t.passes.get(k).copied().unwrap_or(0.0);
-                let estimate = get("ao_estimate");
-                let filter = get("ao_filter") + get("ao_filter_h") + get("ao_filter_v");
+                let estimate = t.ms(|p| p == Pass::AoEstimate);
+                let filter = t.ms(Pass::is_filter);
                 let (ew, fw) = io_words_per_pixel(&params);
                 println!(
                     "| {round} | {samples} | {filter_edges} {filter_width} | {estimate:.1} | {filter:.1} | {:.1} | {ew} | {} |",
@@ -140,8 +146,8 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, frames)?;
             let sum: f64 = t.passes.values().sum();
-            let share = |keys: &[&str]| {
-                let ms: f64 = keys.iter().filter_map(|k| t.passes.get(k)).sum();
+            let share = |which: fn(Pass) -> bool| {
+                let ms = t.ms(which);
                 format!("{ms:.1} ms ({:.0}%)", 100.0 * ms / sum.max(1e-9))
             };
             println!(
@@ -152,10 +158,10 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
                 params.filter_width,
                 t.frame_ms,
                 1000.0 / t.frame_ms,
-                share(&["gbuffer"]),
-                share(&["ao_estimate"]),
-                share(&["ao_filter", "ao_filter_h", "ao_filter_v"]),
-                share(&["shade"]),
+                share(|p| p == Pass::GBuffer),
+                share(|p| p == Pass::AoEstimate),
+                share(Pass::is_filter),
+                share(|p| p == Pass::Shade),
                 1000.0 / tuning,
             );
         }

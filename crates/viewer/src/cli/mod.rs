@@ -351,7 +351,7 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
         // One frame to warm up, one to time.
         renderer.render(&gpu_scene, &camera, &params, &spec, &targets, Present::Display)?;
         let times = renderer.render(&gpu_scene, &camera, &params, &spec, &targets, Present::Display)?;
-        let ao_ms: f64 = times.iter().filter(|(k, _)| k.starts_with("ao_")).map(|(_, v)| v).sum();
+        let ao_ms = crate::measure::sweep::ao_ms(&times);
         let name = preset.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let lines = vec![name.clone(), format!("AO {ao_ms:.1} ms  s={} r={} filter={}", params.samples, params.radius, params.filter_width)];
         tiles.push((crate::gpu::readback::read_display(&renderer, &targets)?, lines));
@@ -402,7 +402,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         FileKind::Exr => output::exr_bytes(&crate::gpu::readback::read_linear(&renderer, &targets, spec.left)?)?,
     };
     output::write_atomic(&args.out, &bytes)?;
-    let ms: serde_json::Map<String, serde_json::Value> = times.iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
+    let ms: serde_json::Map<String, serde_json::Value> = times.iter().map(|t| (t.pass.label().to_string(), json!(t.ms))).collect();
     let (estimate_words, filter_words) = io_words_per_pixel(&job.params);
     let (near, far) = job.camera.near_far(&gpu_scene.bounds);
     let line = json!({

@@ -5,6 +5,7 @@
 
 use anyhow::{Context, Result};
 use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoTargets, GpuContext, GpuTimer};
+use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -603,8 +604,8 @@ impl Frustum {
     }
 }
 
-/// GPU time per pass that ran, in ms.
-pub type PassTimes = Vec<(&'static str, f64)>;
+/// The time of each pass of a frame, those kept from the last frame included.
+pub type PassTimes = Vec<PassTime>;
 
 impl Renderer {
     /// Builds every pipeline with the procedural sky; a device that rejects one gives an error naming it.
@@ -695,11 +696,11 @@ impl Renderer {
         };
         let gbuffer_kept = self.reuse && self.last_gbuffer == Some(key);
         if gbuffer_kept {
-            cpu_times.push(("gbuffer (kept)", 0.0));
+            cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
             record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world);
             if !timed {
-                encoder = submit_timed(device, queue, encoder, "gbuffer", &mut cpu_times)?;
+                encoder = submit_timed(device, queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
         }
         self.last_gbuffer = Some(key);
@@ -710,24 +711,24 @@ impl Renderer {
             if estimate_kept {
                 // The filter and the shading read the parameters too, and they may have changed.
                 self.ao.write_uniform(queue, params, &projection, [w, h]);
-                cpu_times.push(("ao_estimate (kept)", 0.0));
+                cpu_times.push(PassTime::kept(Pass::AoEstimate));
             } else {
                 let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
                 self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
                 if !timed {
-                    let label = if params.samples == 0 { "ao_clear" } else { "ao_estimate" };
-                    encoder = submit_timed(device, queue, encoder, label, &mut cpu_times)?;
+                    let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
+                    encoder = submit_timed(device, queue, encoder, pass, &mut cpu_times)?;
                 }
                 self.last_estimate = Some((key, estimate_inputs(params)));
                 self.last_filter = None;
             }
             if filter {
                 if estimate_kept && self.last_filter == Some((key, *params)) {
-                    cpu_times.push(("ao_filter (kept)", 0.0));
+                    cpu_times.push(PassTime::kept(Pass::AoFilter));
                 } else {
                     self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
                     if !timed {
-                        encoder = submit_timed(device, queue, encoder, "ao_filter", &mut cpu_times)?;
+                        encoder = submit_timed(device, queue, encoder, Pass::AoFilter, &mut cpu_times)?;
                     }
                     self.last_filter = Some((key, *params));
                 }
@@ -787,7 +788,7 @@ impl Renderer {
                 label: Some("shade_pass"),
                 color_attachments: &[attachment(&output)],
                 depth_stencil_attachment: None,
-                timestamp_writes: self.timer.render_pass("shade"),
+                timestamp_writes: self.timer.render_pass(Pass::Shade),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -801,7 +802,7 @@ impl Renderer {
             Ok(self.timer.read(device)?)
         } else {
             if present != Present::None {
-                submit_timed(device, queue, encoder, "shade", &mut cpu_times)?;
+                submit_timed(device, queue, encoder, Pass::Shade, &mut cpu_times)?;
             } else {
                 queue.submit([encoder.finish()]);
             }
@@ -829,7 +830,7 @@ fn record_gbuffer(
             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
             stencil_ops: None,
         }),
-        timestamp_writes: timer.render_pass("gbuffer"),
+        timestamp_writes: timer.render_pass(Pass::GBuffer),
         occlusion_query_set: None,
         multiview_mask: None,
     });
@@ -857,16 +858,10 @@ fn record_gbuffer(
     }
 }
 
-fn submit_timed(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    encoder: wgpu::CommandEncoder,
-    label: &'static str,
-    times: &mut PassTimes,
-) -> Result<wgpu::CommandEncoder> {
+fn submit_timed(device: &wgpu::Device, queue: &wgpu::Queue, encoder: wgpu::CommandEncoder, pass: Pass, times: &mut PassTimes) -> Result<wgpu::CommandEncoder> {
     let start = std::time::Instant::now();
     queue.submit([encoder.finish()]);
     device.poll(wgpu::PollType::wait_indefinitely()).context("waiting for the GPU")?;
-    times.push((label, start.elapsed().as_secs_f64() * 1e3));
+    times.push(PassTime::ran(pass, start.elapsed().as_secs_f64() * 1e3));
     Ok(device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") }))
 }

@@ -162,7 +162,7 @@ pub fn median_ao_ms(
 
 /// The AO passes' share of a frame's pass times, ms.
 pub fn ao_ms(passes: &crate::gpu::render::PassTimes) -> f64 {
-    passes.iter().filter(|(name, _)| name.starts_with("ao_")).map(|(_, ms)| ms).sum()
+    passes.iter().filter(|t| t.pass.is_ao()).map(|t| t.ms).sum()
 }
 
 pub fn median(mut v: Vec<f64>) -> f64 {

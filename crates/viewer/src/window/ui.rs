@@ -765,10 +765,11 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
 
     // Overlay: timings, adapter, radius on screen.
     let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
-    for (label, ms) in &viewer.last_times {
-        match label.strip_suffix(" (kept)") {
-            Some(pass) => lines.push(format!("{pass}: kept from the last frame")),
-            None => lines.push(format!("{label}: {ms:.2} ms")),
+    for t in &viewer.last_times {
+        if t.kept {
+            lines.push(format!("{}: kept from the last frame", t.pass.label()));
+        } else {
+            lines.push(format!("{}: {:.2} ms", t.pass.label(), t.ms));
         }
     }
     lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
