@@ -204,7 +204,65 @@ impl Default for AoParams {
     }
 }
 
-fn check_f32(field: &'static str, value: f32, min: f32, max: f32) -> Result<(), AoError> {
+/// One numeric field's valid range and unit: the one table validation, the viewer's sliders, the fit's
+/// clamps and the docs read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldRange {
+    pub field: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// Scene units (`m` for glTF), `px`, or empty for a plain number.
+    pub unit: &'static str,
+    /// Whether the range spans decades, so a slider over it should be logarithmic.
+    pub logarithmic: bool,
+}
+
+const fn range(field: &'static str, min: f64, max: f64, unit: &'static str, logarithmic: bool) -> FieldRange {
+    FieldRange { field, min, max, unit, logarithmic }
+}
+
+/// Every numeric field of `AoParams` with its range.
+pub const FIELD_RANGES: [FieldRange; 16] = [
+    range("radius", 1e-5, 1e5, "m", true),
+    range("bias", 0.0, 1.0, "m/m", true),
+    range("sigma", 0.0, 100.0, "m", true),
+    range("contrast", 0.05, 20.0, "", true),
+    range("samples", 0.0, MAX_SAMPLES as f64, "", false),
+    range("epsilon", 1e-12, 1e6, "m²", true),
+    range("filter_width", 1.0, MAX_FILTER_WIDTH as f64, "taps", false),
+    range("filter_depth_sharpness", 0.0, 1000.0, "", true),
+    range("filter_plane_sharpness", 0.0, 1000.0, "", true),
+    range("filter_normal_sharpness", 0.0, 1000.0, "", true),
+    range("filter_reach", 0.0, 100.0, "× r", true),
+    range("lod_samples_per_band", 1.0, 32.0, "", false),
+    range("lod_max_bands", 1.0, 16.0, "", false),
+    range("lod_band_distance", 1e-6, 1e9, "m", true),
+    range("guard_band_px", 0.0, 512.0, "px", false),
+    range("max_radius_px", 1.0, 4096.0, "px", true),
+];
+
+impl FieldRange {
+    /// The row for `field`. Every numeric field has one (a test holds the table to the struct).
+    pub fn of(field: &str) -> FieldRange {
+        FIELD_RANGES.iter().copied().find(|r| r.field == field).unwrap_or(FieldRange { field: "", min: f64::MIN, max: f64::MAX, unit: "", logarithmic: false })
+    }
+
+    pub fn f32(&self) -> std::ops::RangeInclusive<f32> {
+        self.min as f32..=self.max as f32
+    }
+
+    pub fn u32(&self) -> std::ops::RangeInclusive<u32> {
+        self.min as u32..=self.max as u32
+    }
+
+    /// `value` moved into the range.
+    pub fn clamp_f32(&self, value: f32) -> f32 {
+        value.clamp(self.min as f32, self.max as f32)
+    }
+}
+
+fn check_f32(field: &'static str, value: f32) -> Result<(), AoError> {
+    let (min, max) = (FieldRange::of(field).min as f32, FieldRange::of(field).max as f32);
     if value.is_finite() && (min..=max).contains(&value) {
         Ok(())
     } else {
@@ -212,7 +270,8 @@ fn check_f32(field: &'static str, value: f32, min: f32, max: f32) -> Result<(), 
     }
 }
 
-fn check_u32(field: &'static str, value: u32, min: u32, max: u32) -> Result<(), AoError> {
+fn check_u32(field: &'static str, value: u32) -> Result<(), AoError> {
+    let (min, max) = (FieldRange::of(field).min as u32, FieldRange::of(field).max as u32);
     if (min..=max).contains(&value) {
         Ok(())
     } else {
@@ -223,13 +282,13 @@ fn check_u32(field: &'static str, value: u32, min: u32, max: u32) -> Result<(), 
 impl AoParams {
     /// Checks every field against its documented range; the error names the first field that is out.
     pub fn validate(&self) -> Result<(), AoError> {
-        check_f32("radius", self.radius, 1e-5, 1e5)?;
-        check_f32("bias", self.bias, 0.0, 1.0)?;
-        check_f32("sigma", self.sigma, 0.0, 100.0)?;
-        check_f32("contrast", self.contrast, 0.05, 20.0)?;
-        check_u32("samples", self.samples, 0, MAX_SAMPLES)?;
-        check_f32("epsilon", self.epsilon, 1e-12, 1e6)?;
-        check_u32("filter_width", self.filter_width, 1, MAX_FILTER_WIDTH)?;
+        check_f32("radius", self.radius)?;
+        check_f32("bias", self.bias)?;
+        check_f32("sigma", self.sigma)?;
+        check_f32("contrast", self.contrast)?;
+        check_u32("samples", self.samples)?;
+        check_f32("epsilon", self.epsilon)?;
+        check_u32("filter_width", self.filter_width)?;
         if self.filter_width % 2 == 0 {
             return Err(AoError::OutOfRange {
                 field: "filter_width",
@@ -237,15 +296,15 @@ impl AoParams {
                 range: format!("odd numbers 1 to {MAX_FILTER_WIDTH}"),
             });
         }
-        check_f32("filter_depth_sharpness", self.filter_depth_sharpness, 0.0, 1000.0)?;
-        check_f32("filter_plane_sharpness", self.filter_plane_sharpness, 0.0, 1000.0)?;
-        check_f32("filter_normal_sharpness", self.filter_normal_sharpness, 0.0, 1000.0)?;
-        check_f32("filter_reach", self.filter_reach, 0.0, 100.0)?;
-        check_u32("lod_samples_per_band", self.lod_samples_per_band, 1, 32)?;
-        check_u32("lod_max_bands", self.lod_max_bands, 1, 16)?;
-        check_f32("lod_band_distance", self.lod_band_distance, 1e-6, 1e9)?;
-        check_u32("guard_band_px", self.guard_band_px, 0, 512)?;
-        check_f32("max_radius_px", self.max_radius_px, 1.0, 4096.0)?;
+        check_f32("filter_depth_sharpness", self.filter_depth_sharpness)?;
+        check_f32("filter_plane_sharpness", self.filter_plane_sharpness)?;
+        check_f32("filter_normal_sharpness", self.filter_normal_sharpness)?;
+        check_f32("filter_reach", self.filter_reach)?;
+        check_u32("lod_samples_per_band", self.lod_samples_per_band)?;
+        check_u32("lod_max_bands", self.lod_max_bands)?;
+        check_f32("lod_band_distance", self.lod_band_distance)?;
+        check_u32("guard_band_px", self.guard_band_px)?;
+        check_f32("max_radius_px", self.max_radius_px)?;
         Ok(())
     }
 
@@ -389,6 +448,47 @@ mod tests {
     fn presets_with_unknown_keys_are_refused() {
         let err = AoParams::from_toml("radius = 1.0\nshadow = 3\n").unwrap_err().to_string();
         assert!(err.contains("shadow"), "{err}");
+    }
+
+    #[test]
+    fn every_numeric_field_has_one_range_and_the_ranges_are_what_validation_enforces() {
+        let defaults = toml::Table::try_from(AoParams::default()).unwrap();
+        let numeric: std::collections::BTreeSet<&str> = defaults.iter().filter(|(_, v)| v.is_float() || v.is_integer()).map(|(k, _)| k.as_str()).collect();
+        let table: std::collections::BTreeSet<&str> = FIELD_RANGES.iter().map(|r| r.field).collect();
+        assert_eq!(numeric, table, "FIELD_RANGES must list every numeric field once");
+        assert_eq!(table.len(), FIELD_RANGES.len(), "a field is listed twice");
+        for r in FIELD_RANGES {
+            let value = |v: f64| if defaults[r.field].is_integer() { format!("{}", v as i64) } else { format!("{v:e}") };
+            // Just inside passes; just outside fails, naming the field (the odd-width rule aside).
+            let mut p = AoParams::default();
+            assert!(p.set(r.field, &value(r.min)).is_ok() && p.set(r.field, &value(r.max)).is_ok(), "{}: the ends of its range are refused", r.field);
+            let below = if defaults[r.field].is_integer() { r.min - 1.0 } else { r.min - r.min.abs().max(1e-30) * 0.5 - 1e-30 };
+            if below >= 0.0 || defaults[r.field].is_float() {
+                let err = p.set(r.field, &value(below)).err().map(|e| e.to_string()).unwrap_or_default();
+                assert!(err.contains(r.field), "{}: {below} below its range was accepted ({err})", r.field);
+            }
+            let above = if defaults[r.field].is_integer() { r.max + 2.0 } else { r.max * 2.0 + 1.0 };
+            let err = p.set(r.field, &value(above)).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(err.contains(r.field), "{}: {above} above its range was accepted", r.field);
+        }
+    }
+
+    /// The field docs state the ranges the table holds (the docs are generated from nothing, so they are
+    /// checked against it).
+    #[test]
+    fn the_field_docs_state_the_tables_ranges() {
+        let source = include_str!("params.rs");
+        for r in FIELD_RANGES {
+            let decl = format!("    pub {}:", r.field);
+            let at = source.find(&decl).unwrap_or_else(|| panic!("no declaration of {}", r.field));
+            let docs: Vec<&str> = source[..at].lines().rev().take_while(|l| l.trim_start().starts_with("///")).collect();
+            let text: String = docs.iter().rev().map(|l| l.trim_start().trim_start_matches("///").trim()).collect::<Vec<_>>().join(" ");
+            let range = text.split("Range ").nth(1).unwrap_or_else(|| panic!("{}: its doc states no range: {text}", r.field));
+            // "1e-5 to 1e5. ..." or "0 to 1000." (a sentence's full stop follows the second number).
+            let mut numbers = range.split_whitespace().map(|w| w.trim_end_matches('.').parse::<f64>());
+            let (min, max) = (numbers.next().and_then(Result::ok), numbers.nth(1).and_then(Result::ok));
+            assert_eq!((min, max), (Some(r.min), Some(r.max)), "{}: the doc says 'Range {range}', the table {} to {}", r.field, r.min, r.max);
+        }
     }
 
     #[test]

@@ -34,6 +34,30 @@ pub enum Kind {
     Ao,
 }
 
+impl Kind {
+    pub const ALL: [Kind; 2] = [Kind::Obscurance, Kind::Ao];
+
+    /// The name the command line and JSON use: `obscurance` or `ao`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Obscurance => "obscurance",
+            Kind::Ao => "ao",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Kind> {
+        Kind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// How a person reads it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Kind::Obscurance => "Obscurance integral",
+            Kind::Ao => "Classic AO",
+        }
+    }
+}
+
 /// The parameters the references share with the estimator (same units and conventions as `AoParams`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthParams {

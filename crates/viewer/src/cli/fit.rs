@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::{SceneArgs, TruthKind};
+use super::SceneArgs;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::fit::{grid, Best, Fitter};
 use crate::measure::session::{headless, params_json, Headless};
@@ -18,8 +18,8 @@ pub struct FitArgs {
     /// Largest median time of the AO passes, ms.
     #[arg(long)]
     pub budget_ms: f64,
-    #[arg(long, value_enum, default_value = "ao")]
-    pub kind: TruthKind,
+    #[arg(long, default_value = "ao", value_parser = super::kind_parser())]
+    pub kind: ao_truth::Kind,
     #[arg(long, default_value = "320x180", value_parser = super::parse_size)]
     pub size: (u32, u32),
     /// Rays per pixel of the reference.
@@ -43,7 +43,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &targets, Present::None)?;
     let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
-    let kind = args.kind.into();
+    let kind = args.kind;
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
     let reference = t::reference_image(&traced, w, h);
@@ -81,7 +81,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
         "{}",
         serde_json::json!({
             "adapter": adapter, "scene": job.scene.name, "size": [w, h], "budget_ms": args.budget_ms,
-            "kind": format!("{kind:?}").to_lowercase(), "reference_spp": traced.spp,
+            "kind": kind.name(), "reference_spp": traced.spp,
             "start": {"params": params_json(&job.params), "rmse": start_err, "ms": start_ms},
             "best": {"params": params_json(&params), "rmse": err, "ms": ms},
             "tried": tried, "renders": fitter.renders,

@@ -73,20 +73,11 @@ pub enum Command {
     Compare(CompareArgs),
 }
 
-/// Which ray-traced reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TruthKind {
-    Obscurance,
-    Ao,
-}
-
-impl From<TruthKind> for ao_truth::Kind {
-    fn from(kind: TruthKind) -> Self {
-        match kind {
-            TruthKind::Obscurance => ao_truth::Kind::Obscurance,
-            TruthKind::Ao => ao_truth::Kind::Ao,
-        }
-    }
+/// Parses a reference kind by name (`obscurance`, `ao`), offering the names in `--help` and in the error.
+fn kind_parser() -> impl clap::builder::TypedValueParser<Value = ao_truth::Kind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(ao_truth::Kind::ALL.map(ao_truth::Kind::name))
+        .map(|name: String| ao_truth::Kind::from_name(&name).unwrap_or(ao_truth::Kind::Obscurance))
 }
 
 #[derive(clap::Args, Debug)]
@@ -96,8 +87,8 @@ pub struct TruthArgs {
     /// Output file, .exr (one Y channel) or .png (grey).
     #[arg(short, long)]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value = "obscurance")]
-    pub kind: TruthKind,
+    #[arg(long, default_value = "obscurance", value_parser = kind_parser())]
+    pub kind: ao_truth::Kind,
     /// Rays per pixel.
     #[arg(long, default_value_t = 256)]
     pub spp: u32,
@@ -241,7 +232,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let build = std::time::Instant::now();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let build_s = build.elapsed().as_secs_f64();
-    let params = t::truth_params(&job.params, args.kind.into(), args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
+    let params = t::truth_params(&job.params, args.kind, args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
     let reference = t::trace(&tracer, &samples, &params, true);
 
     let image = t::reference_image(&reference, w, h);
@@ -268,7 +259,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
     println!(
         "{}",
         json!({
-            "kind": match args.kind { TruthKind::Obscurance => "obscurance", TruthKind::Ao => "ao" },
+            "kind": args.kind.name(),
             "width": w,
             "height": h,
             "adapter": adapter,

@@ -42,7 +42,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
-    let refs: Vec<FloatImage> = [ao_truth::Kind::Obscurance, ao_truth::Kind::Ao]
+    let refs: Vec<FloatImage> = ao_truth::Kind::ALL
         .into_iter()
         .map(|kind| t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h))
         .collect();

@@ -5,7 +5,7 @@
 //! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
 
 use anyhow::Result;
-use ao_core::AoParams;
+use ao_core::{AoParams, FieldRange};
 
 use crate::files::compare::{compare, FloatImage};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
@@ -68,9 +68,9 @@ impl Fitter<'_> {
                 for factor in [step, 1.0 / step] {
                     let mut p = best;
                     match field {
-                        0 => p.sigma = (p.sigma * factor).clamp(0.0, 100.0),
-                        1 => p.contrast = (p.contrast * factor).clamp(0.05, 20.0),
-                        _ => p.radius = (p.radius * factor).clamp(1e-5, 1e5),
+                        0 => p.sigma = FieldRange::of("sigma").clamp_f32(p.sigma * factor),
+                        1 => p.contrast = FieldRange::of("contrast").clamp_f32(p.contrast * factor),
+                        _ => p.radius = FieldRange::of("radius").clamp_f32(p.radius * factor),
                     }
                     if p.validate().is_err() {
                         continue;

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use ao_core::{AoParams, DepthPrecision, FilterEdges, MAX_FILTER_WIDTH, MAX_SAMPLES};
+use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, MAX_FILTER_WIDTH};
 use egui::{Color32, RichText};
 
 use crate::files::output::DisplayImage;
@@ -36,7 +36,7 @@ pub struct UiState {
     /// live frame generation).
     reference_texture: Option<((u64, bool, u64), egui::TextureHandle)>,
     reference_metrics: Option<crate::files::compare::Metrics>,
-    pub reference_kind_ao: bool,
+    pub reference_kind: ao_truth::Kind,
     pub reference_spp: u32,
     pub fit_budget_ms: f64,
 }
@@ -52,7 +52,7 @@ impl Default for UiState {
             heat_texture: None,
             reference_texture: None,
             reference_metrics: None,
-            reference_kind_ao: false,
+            reference_kind: ao_truth::Kind::Obscurance,
             reference_spp: 128,
             fit_budget_ms: 30.0,
         }
@@ -83,12 +83,13 @@ fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> 
 fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
     ui.heading("Reference (ray traced)");
     ui.horizontal(|ui| {
-        ui.selectable_value(&mut state.reference_kind_ao, false, "Obscurance integral");
-        ui.selectable_value(&mut state.reference_kind_ao, true, "Classic AO");
+        for kind in ao_truth::Kind::ALL {
+            ui.selectable_value(&mut state.reference_kind, kind, kind.label());
+        }
     });
     ui.add(egui::Slider::new(&mut state.reference_spp, 8..=2048).logarithmic(true).text("rays per pixel"));
     if ui.button("Trace reference").on_hover_text("Rays against the scene's triangles from this view's own G-buffer pixels").clicked() {
-        let kind = if state.reference_kind_ao { ao_truth::Kind::Ao } else { ao_truth::Kind::Obscurance };
+        let kind = state.reference_kind;
         let result = viewer.start_reference(kind, state.reference_spp);
         viewer.report(result);
     }
@@ -378,13 +379,15 @@ fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Ac
     }
 }
 
-fn slider_f32(ui: &mut egui::Ui, value: &mut f32, range: std::ops::RangeInclusive<f32>, log: bool, label: &str, hint: &str) -> bool {
-    let r = ui.add(egui::Slider::new(value, range).logarithmic(log).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint);
+/// A slider over `field`'s valid range (`ao_core::FIELD_RANGES`), logarithmic where the range spans decades.
+fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: &str, label: &str, hint: &str) -> bool {
+    let range = FieldRange::of(field);
+    let r = ui.add(egui::Slider::new(value, range.f32()).logarithmic(range.logarithmic).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint);
     r.changed()
 }
 
-fn slider_u32(ui: &mut egui::Ui, value: &mut u32, range: std::ops::RangeInclusive<u32>, label: &str, hint: &str) -> bool {
-    ui.add(egui::Slider::new(value, range).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint).changed()
+fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: &str, label: &str, hint: &str) -> bool {
+    ui.add(egui::Slider::new(value, FieldRange::of(field).u32()).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint).changed()
 }
 
 /// Controls for every `AoParams` field; returns true when one changed. Ranges are the validated ones, so
@@ -392,14 +395,14 @@ fn slider_u32(ui: &mut egui::Ui, value: &mut u32, range: std::ops::RangeInclusiv
 pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
     let mut changed = false;
     ui.heading("Obscurance");
-    changed |= slider_f32(ui, &mut p.radius, 1e-5..=1e5, true, "radius r (m)", "World-space sampling radius");
-    changed |= slider_f32(ui, &mut p.sigma, 0.0..=100.0, true, "sigma σ", "Strength: higher is darker");
-    changed |= slider_f32(ui, &mut p.contrast, 0.05..=20.0, true, "contrast k", "Exponent: higher is a sharper transition");
-    changed |= slider_u32(ui, &mut p.samples, 0..=MAX_SAMPLES, "samples s", "Samples per pixel; 0 turns AO off");
-    changed |= slider_f32(ui, &mut p.bias, 0.0..=1.0, true, "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
-    changed |= slider_f32(ui, &mut p.epsilon, 1e-12..=1e6, true, "epsilon ε (m²)", "Keeps the divide finite");
-    changed |= slider_f32(ui, &mut p.max_radius_px, 1.0..=4096.0, true, "radius clamp (px)", "Largest screen-space radius, for pixels near the camera");
-    changed |= slider_u32(ui, &mut p.guard_band_px, 0..=512, "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
+    changed |= slider_f32(ui, &mut p.radius, "radius", "radius r (m)", "World-space sampling radius");
+    changed |= slider_f32(ui, &mut p.sigma, "sigma", "sigma σ", "Strength: higher is darker");
+    changed |= slider_f32(ui, &mut p.contrast, "contrast", "contrast k", "Exponent: higher is a sharper transition");
+    changed |= slider_u32(ui, &mut p.samples, "samples", "samples s", "Samples per pixel; 0 turns AO off");
+    changed |= slider_f32(ui, &mut p.bias, "bias", "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
+    changed |= slider_f32(ui, &mut p.epsilon, "epsilon", "epsilon ε (m²)", "Keeps the divide finite");
+    changed |= slider_f32(ui, &mut p.max_radius_px, "max_radius_px", "radius clamp (px)", "Largest screen-space radius, for pixels near the camera");
+    changed |= slider_u32(ui, &mut p.guard_band_px, "guard_band_px", "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
     changed |= ui
         .checkbox(&mut p.border_renormalize, "average over samples inside")
         .on_hover_text("Samples past the guard band are left out of the average; off, they count as unoccluded (the paper) and the border comes out too light")
@@ -416,9 +419,9 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
     ui.heading("Shader LOD");
     changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").changed();
     ui.add_enabled_ui(p.lod, |ui| {
-        changed |= slider_u32(ui, &mut p.lod_samples_per_band, 1..=32, "samples per band", "");
-        changed |= slider_u32(ui, &mut p.lod_max_bands, 1..=16, "maximum bands", "");
-        changed |= slider_f32(ui, &mut p.lod_band_distance, 1e-6..=1e9, true, "band distance (m)", "One band is dropped per this much depth");
+        changed |= slider_u32(ui, &mut p.lod_samples_per_band, "lod_samples_per_band", "samples per band", "");
+        changed |= slider_u32(ui, &mut p.lod_max_bands, "lod_max_bands", "maximum bands", "");
+        changed |= slider_f32(ui, &mut p.lod_band_distance, "lod_band_distance", "band distance (m)", "One band is dropped per this much depth");
     });
 
     ui.heading("Reconstruction filter");
@@ -447,24 +450,21 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
             changed |= slider_f32(
                 ui,
                 &mut p.filter_plane_sharpness,
-                0.0..=1000.0,
-                true,
+                "filter_plane_sharpness",
                 "plane sharpness",
                 "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off",
             );
             changed |= slider_f32(
                 ui,
                 &mut p.filter_normal_sharpness,
-                0.0..=1000.0,
-                true,
+                "filter_normal_sharpness",
                 "normal sharpness",
                 "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off",
             );
             changed |= slider_f32(
                 ui,
                 &mut p.filter_reach,
-                0.0..=100.0,
-                true,
+                "filter_reach",
                 "reach (× r)",
                 "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off",
             );
@@ -473,8 +473,7 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
             changed |= slider_f32(
                 ui,
                 &mut p.filter_depth_sharpness,
-                0.0..=1000.0,
-                true,
+                "filter_depth_sharpness",
                 "depth sharpness",
                 "Edge stopping: weight 0 at a relative depth step of 1/sharpness",
             );
