@@ -39,8 +39,7 @@ fn filter_weight(j: i32) -> f32 {
 // The view ray through the centre of AO pixel `p` scaled to depth 1: the view-space position at depth z is
 // z times this.
 fn unit_depth_ray(p: vec2<i32>) -> vec3<f32> {
-    let xy = (vec2<f32>(p + vec2<i32>(i32(u.guard_band_px))) + vec2<f32>(0.5) - u.center_px) * u.inv_focal_px;
-    return vec3<f32>(xy.x, -xy.y, -1.0);
+    return view_position(u, p + vec2<i32>(i32(u.guard_band_px)), 1.0);
 }
 
 // The unit normal from the two components the estimate stores; z is the one facing the camera (a normal the

@@ -7,7 +7,7 @@
 //! pixel for pixel; everything summed is f64.
 
 use crate::pattern::{pattern_table, sample_pixel};
-use crate::{AoError, AoParams, FilterEdges, Projection};
+use crate::{is_geometry, AoError, AoParams, FilterEdges, Projection};
 
 /// A G-buffer on the CPU: linear depth (positive distance along -z; <= 0 or non-finite: no geometry) and
 /// view-space normals, row-major, at the full (guard-banded) size.
@@ -61,14 +61,8 @@ impl AoImage {
     }
 }
 
-fn is_geometry(depth: f32) -> bool {
-    depth > 0.0 && depth < 3.0e38
-}
-
 fn view_position(projection: &Projection, x: i32, y: i32, depth: f64) -> [f64; 3] {
-    let px = (f64::from(x) + 0.5 - f64::from(projection.center_px[0])) / f64::from(projection.focal_px[0]);
-    let py = (f64::from(y) + 0.5 - f64::from(projection.center_px[1])) / f64::from(projection.focal_px[1]);
-    [px * depth, -py * depth, -depth]
+    projection.unproject([f64::from(x) + 0.5, f64::from(y) + 0.5], depth)
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -242,11 +236,7 @@ pub mod synthetic {
         let mut normal = Vec::with_capacity((width * height) as usize);
         for y in 0..height {
             for x in 0..width {
-                let dir = [
-                    (f64::from(x) + 0.5 - f64::from(projection.center_px[0])) / f64::from(projection.focal_px[0]),
-                    -(f64::from(y) + 0.5 - f64::from(projection.center_px[1])) / f64::from(projection.focal_px[1]),
-                    -1.0,
-                ];
+                let dir = projection.unproject([f64::from(x) + 0.5, f64::from(y) + 0.5], 1.0);
                 match hit(dir) {
                     Some((d, n)) => {
                         depth.push(d as f32);

@@ -37,6 +37,12 @@ pub enum AoError {
     Readback(String),
 }
 
+/// Whether a linear depth marks a pixel with geometry: positive and finite (the shaders' `is_geometry`:
+/// NaN, zero, negative and infinite depths are sky).
+pub fn is_geometry(depth: f32) -> bool {
+    depth > 0.0 && depth < 3.0e38
+}
+
 /// A pinhole projection in pixels, for the full (guard-banded) G-buffer: a view-space point (x, y, z) with
 /// z < 0 lands at pixel `(center_px.x + focal_px.x · x / -z, center_px.y - focal_px.y · y / -z)`; pixel rows
 /// grow downwards.
@@ -54,6 +60,22 @@ impl Projection {
     pub fn symmetric(width: u32, height: u32, fov_y_rad: f32) -> Self {
         let focal = 0.5 * height as f32 / (0.5 * fov_y_rad).tan();
         Self { focal_px: [focal, focal], center_px: [0.5 * width as f32, 0.5 * height as f32] }
+    }
+
+    /// Where the view-space point `p` (z < 0) lands, in pixels: the mapping above.
+    pub fn project(&self, p: [f64; 3]) -> [f64; 2] {
+        let [fx, fy] = self.focal_px.map(f64::from);
+        let [cx, cy] = self.center_px.map(f64::from);
+        [cx + fx * p[0] / -p[2], cy - fy * p[1] / -p[2]]
+    }
+
+    /// The view-space point at linear depth `depth` on the ray through the pixel position `pixel` (a pixel's
+    /// centre is its integer coordinates plus 0.5): the inverse of `project`. The shaders' `view_position`
+    /// is the same in f32.
+    pub fn unproject(&self, pixel: [f64; 2], depth: f64) -> [f64; 3] {
+        let [fx, fy] = self.focal_px.map(f64::from);
+        let [cx, cy] = self.center_px.map(f64::from);
+        [(pixel[0] - cx) / fx * depth, -(pixel[1] - cy) / fy * depth, -depth]
     }
 
     /// The projection of a G-buffer that adds `guard_px` on every side of a view with this projection.

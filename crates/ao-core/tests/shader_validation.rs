@@ -56,3 +56,43 @@ fn uniform_layout_matches_wgsl() {
     let named_in_wgsl = ty.iter().filter(|m| !m.name.as_deref().unwrap_or("_").starts_with('_')).count();
     assert_eq!(named_in_wgsl, rust_fields.len(), "WGSL and Rust name different sets of fields");
 }
+
+/// The value of the WGSL `const` called `name` (a u32 literal).
+fn wgsl_const_u32(module: &naga::Module, name: &str) -> u32 {
+    let (_, constant) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("no const {name}"));
+    match module.global_expressions[constant.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => v,
+        ref other => panic!("{name} is not a u32 literal: {other:?}"),
+    }
+}
+
+/// What Rust and WGSL must agree on besides the uniform: the sample pattern's constants, the workgroup
+/// size the dispatches divide by, and room for the widest filter's weights.
+#[test]
+fn constants_shared_with_rust_agree() {
+    let estimate = validate("ao_estimate.wgsl", &shaders::compose(shaders::AO_ESTIMATE));
+    assert_eq!(wgsl_const_u32(&estimate, "ROTATION_STEPS"), ao_core::pattern::ROTATION_STEPS);
+    assert_eq!(wgsl_const_u32(&estimate, "TURNS_PER_RADIAN_FIXED"), ao_core::pattern::TURNS_PER_RADIAN_FIXED);
+    let filter = validate("ao_filter.wgsl", &shaders::compose(shaders::AO_FILTER));
+    let size = ao_core::gpu::WORKGROUP_SIZE;
+    for module in [&estimate, &filter] {
+        for entry in &module.entry_points {
+            assert_eq!(entry.workgroup_size, [size, size, 1], "{}: workgroup size", entry.name);
+        }
+    }
+    assert_eq!(filter.entry_points.len(), 2, "the filter's two passes");
+    let weights = estimate
+        .types
+        .iter()
+        .find_map(|(_, t)| match &t.inner {
+            naga::TypeInner::Struct { members, .. } if t.name.as_deref() == Some("AoUniform") => {
+                members.iter().find(|m| m.name.as_deref() == Some("filter_weights")).map(|m| m.ty)
+            }
+            _ => None,
+        })
+        .expect("filter_weights in AoUniform");
+    let naga::TypeInner::Array { size: naga::ArraySize::Constant(n), .. } = estimate.types[weights].inner else {
+        panic!("filter_weights is not a sized array")
+    };
+    assert!(4 * n.get() > ao_core::MAX_FILTER_WIDTH / 2, "{} weights for a widest filter of {} taps", 4 * n.get(), ao_core::MAX_FILTER_WIDTH);
+}

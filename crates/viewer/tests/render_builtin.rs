@@ -17,8 +17,7 @@ const H: u32 = 270;
 fn pixel_of(camera: &Camera, p: Vec3) -> (u32, u32) {
     let v = camera.view_from_world().transform_point3(p);
     let proj = camera.projection(W, H, 0);
-    let x = proj.center_px[0] + proj.focal_px[0] * v.x / -v.z;
-    let y = proj.center_px[1] - proj.focal_px[1] * v.y / -v.z;
+    let [x, y] = proj.project([v.x, v.y, v.z].map(f64::from)).map(|c| c as f32);
     assert!(x >= 0.0 && y >= 0.0 && x < W as f32 && y < H as f32, "{p} is off screen at ({x}, {y})");
     (x as u32, y as u32)
 }

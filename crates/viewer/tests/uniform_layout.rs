@@ -1,9 +1,12 @@
-//! The viewer's uniforms against naga's layout of the WGSL structs they mirror.
+//! What the viewer's Rust and WGSL must agree on, against naga's reading of the WGSL: the uniforms' layouts,
+//! the vertex layout, and the view codes the shading pass is compiled with.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use ao_viewer::gpu::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL};
+use ao_viewer::gpu::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
+use ao_viewer::model::scene::WorldVertex;
+use ao_viewer::model::view::View;
 
 fn struct_layout(source: &str, name: &str) -> (Vec<(String, u32)>, u32) {
     let module = naga::front::wgsl::parse_str(source).unwrap();
@@ -51,4 +54,50 @@ fn material_uniform_matches() {
     assert_eq!(size as usize, std::mem::size_of::<MaterialUniform>());
     assert_eq!(members[0], ("base_color".into(), std::mem::offset_of!(MaterialUniform, base_color) as u32));
     assert_eq!(members[1], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
+}
+
+#[test]
+fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
+    use std::mem::offset_of;
+    let module = naga::front::wgsl::parse_str(GBUFFER_WGSL).unwrap();
+    let members = module
+        .types
+        .iter()
+        .find_map(|(_, t)| match &t.inner {
+            naga::TypeInner::Struct { members, .. } if t.name.as_deref() == Some("VertexIn") => Some(members.clone()),
+            _ => None,
+        })
+        .expect("VertexIn in gbuffer.wgsl");
+    let rust = [("position", offset_of!(WorldVertex, position)), ("normal", offset_of!(WorldVertex, normal)), ("uv", offset_of!(WorldVertex, uv))];
+    assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
+    for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES) {
+        let name = member.name.clone().unwrap_or_default();
+        let Some(naga::Binding::Location { location, .. }) = member.binding else { panic!("{name} has no location") };
+        assert_eq!(location, attribute.shader_location, "{name}: location");
+        let naga::TypeInner::Vector { size, scalar } = module.types[member.ty].inner else { panic!("{name} is not a vector") };
+        let components = size as u64;
+        assert_eq!(scalar, naga::Scalar::F32, "{name}");
+        assert_eq!(attribute.format.size(), 4 * components, "{name}: {:?} for {components} f32", attribute.format);
+        let offset = rust.iter().find(|(n, _)| *n == name).map(|(_, o)| *o as u64).unwrap_or_else(|| panic!("WorldVertex lacks {name}"));
+        assert_eq!(attribute.offset, offset, "{name}: offset");
+    }
+}
+
+#[test]
+fn view_codes_match_the_shading_shaders_constants() {
+    let module = naga::front::wgsl::parse_str(&ao_core::gpu::shaders::compose(SHADE_WGSL)).unwrap();
+    let value = |name: &str| {
+        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("no const {name}"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name}: {other:?}"),
+        }
+    };
+    for view in View::ALL {
+        let name = match view {
+            View::Env => "VIEW_ENV_ONLY".to_string(),
+            other => format!("VIEW_{}", other.name().replace('-', "_").to_uppercase()),
+        };
+        assert_eq!(value(&name), view.code(), "{name}");
+    }
 }

@@ -41,8 +41,7 @@ fn have_xvfb() -> bool {
 fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
     let v = recipe.camera.view_from_world().transform_point3(p);
     let proj = recipe.camera.projection(recipe.width, recipe.height, 0);
-    let x = proj.center_px[0] + proj.focal_px[0] * v.x / -v.z;
-    let y = proj.center_px[1] - proj.focal_px[1] * v.y / -v.z;
+    let [x, y] = proj.project([v.x, v.y, v.z].map(f64::from)).map(|c| c as f32);
     (x as u32, y as u32)
 }
 

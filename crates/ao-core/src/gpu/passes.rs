@@ -112,6 +112,10 @@ impl AoTargets {
     }
 }
 
+/// Side of the square workgroup of every AO pass (`@workgroup_size(8, 8, 1)` in the WGSL; a test holds
+/// them equal).
+pub const WORKGROUP_SIZE: u32 = 8;
+
 /// The format of every AO target: (A, depth, n.x, n.y) per texel, everything a filter tap reads.
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
@@ -405,7 +409,7 @@ impl AoPasses {
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
-        let groups = [targets.width.div_ceil(8), targets.height.div_ceil(8)];
+        let groups = [targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE)];
         let depth_view = view(inputs.depth);
 
         let Some(estimate) = estimate else {
@@ -467,8 +471,8 @@ impl AoPasses {
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);
         for (pass_kind, pipeline, input, output, groups) in [
-            (Pass::AoFilterH, &filter_h, &targets.raw, &targets.temp, [w.div_ceil(8), h.div_ceil(8)]),
-            (Pass::AoFilterV, &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(8), h.div_ceil(8)]),
+            (Pass::AoFilterH, &filter_h, &targets.raw, &targets.temp, [w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE)]),
+            (Pass::AoFilterV, &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE)]),
         ] {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_filter_bind_group"),

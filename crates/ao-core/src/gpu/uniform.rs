@@ -34,6 +34,9 @@ pub(crate) struct AoUniform {
     pub filter_weights: [[f32; 4]; 4],
 }
 
+// One Gaussian weight per tap offset 0..=radius, four to a vec4: the widest filter must fit.
+const _: () = assert!(crate::MAX_FILTER_WIDTH / 2 < 4 * 4, "filter_weights holds too few weights for MAX_FILTER_WIDTH");
+
 impl AoUniform {
     pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2]) -> Self {
         let mut filter_weights = [[0.0f32; 4]; 4];

@@ -33,13 +33,12 @@ pub fn gbuffer_samples(renderer: &Renderer, targets: &FrameTargets, camera: &Cam
             let i = ((y + g) * full_w + x + g) as usize;
             let d = depth[i];
             let n = Vec3::new(normals[i][0], normals[i][1], normals[i][2]);
-            if !(d > 0.0 && d.is_finite() && n.is_finite()) || n.length_squared() < 1e-12 {
+            if !(ao_core::is_geometry(d) && n.is_finite()) || n.length_squared() < 1e-12 {
                 out.push(None);
                 continue;
             }
-            let px = (x + g) as f32 + 0.5;
-            let py = (y + g) as f32 + 0.5;
-            let view = Vec3::new(d * (px - projection.center_px[0]) / projection.focal_px[0], -d * (py - projection.center_px[1]) / projection.focal_px[1], -d);
+            let [vx, vy, vz] = projection.unproject([f64::from(x + g) + 0.5, f64::from(y + g) + 0.5], f64::from(d));
+            let view = Vec3::new(vx as f32, vy as f32, vz as f32);
             let world = world_from_view * Vec4::new(view.x, view.y, view.z, 1.0);
             let normal = (world_from_view * n.normalize().extend(0.0)).truncate().normalize_or_zero();
             out.push(Some(Sample { position: world.truncate().to_array(), normal: normal.to_array(), depth: d }));
