@@ -50,9 +50,6 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let mut fitter =
         Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
 
-    let start_err = fitter.rmse(&job.params)?;
-    let start_ms = fitter.ms(&job.params)?;
-    let mut best: Best = None;
     let mut tried = Vec::new();
     let points: Vec<(u32, u32)> =
         grid().into_iter().filter(|(s, f)| args.samples.is_none_or(|want| want == *s) && args.filter_width.is_none_or(|want| want == *f)).collect();
@@ -63,13 +60,21 @@ pub fn run(args: &FitArgs) -> Result<()> {
             args.filter_width
         );
     }
-    for (k, point) in points.iter().enumerate() {
-        eprint!("\rfit: {}/{} grid points", k + 1, points.len());
-        if let Some((ms, tuned, err)) = fitter.try_point(&job.params, *point, args.budget_ms, &mut best)? {
-            tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err,
-                "sigma": tuned.sigma, "contrast": tuned.contrast, "radius": tuned.radius}));
-        }
-    }
+    let (mut start_err, mut start_ms) = (f64::NAN, f64::NAN);
+    let best: Best = fitter.fit(
+        &job.params,
+        &points,
+        args.budget_ms,
+        &|| false,
+        |rmse, ms| (start_err, start_ms) = (rmse, ms),
+        |k, point, result, _| {
+            eprint!("\rfit: {}/{} grid points", k + 1, points.len());
+            if let Some((ms, tuned, err)) = result {
+                tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err,
+                    "sigma": tuned.sigma, "contrast": tuned.contrast, "radius": tuned.radius}));
+            }
+        },
+    )?;
     eprintln!();
     let Some((params, err, ms)) = best else {
         bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);

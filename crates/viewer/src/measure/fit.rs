@@ -46,6 +46,31 @@ impl Fitter<'_> {
         Ok(Some((ms, tuned, err)))
     }
 
+    /// The whole fit, written once for the command and the window: the starting settings `base` measured
+    /// (`on_start(rmse, ms)`), then each of `points` tried against `budget_ms` and tuned where it fits
+    /// (`on_point(index, point, its (ms, tuned, rmse) or None, the best so far)`). `stop` ends it before
+    /// the next point. Returns the best found.
+    pub fn fit(
+        &mut self,
+        base: &AoParams,
+        points: &[(u32, u32)],
+        budget_ms: f64,
+        stop: &dyn Fn() -> bool,
+        on_start: impl FnOnce(f64, f64),
+        mut on_point: impl FnMut(usize, (u32, u32), Option<(f64, AoParams, f64)>, &Best),
+    ) -> Result<Best> {
+        on_start(self.rmse(base)?, self.ms(base)?);
+        let mut best: Best = None;
+        for (k, &point) in points.iter().enumerate() {
+            if stop() {
+                break;
+            }
+            let result = self.try_point(base, point, budget_ms, &mut best)?;
+            on_point(k, point, result, &best);
+        }
+        Ok(best)
+    }
+
     pub fn rmse(&mut self, params: &AoParams) -> Result<f64> {
         self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
         self.renders += 1;

@@ -94,14 +94,24 @@ fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiStat
         viewer.report(result);
     }
     let Some(job) = &viewer.reference else { return };
-    let done = job.done.load(std::sync::atomic::Ordering::Relaxed);
+    let done = job.rays_done();
+    if let Some(e) = job.error() {
+        ui.colored_label(Color32::from_rgb(230, 90, 70), e);
+        return;
+    }
     match viewer.finished_reference() {
         None => {
             ui.add(egui::ProgressBar::new(done as f32 / job.spp.max(1) as f32).text(format!("{done}/{} rays per pixel", job.spp)));
             ui.ctx().request_repaint_after(std::time::Duration::from_millis(200));
         }
         Some((reference, stale)) => {
-            ui.label(format!("{:?}: {} rays per pixel, {:.2} Mrays/s, {:.1} s", job.kind, reference.spp, reference.rays_per_second() / 1e6, reference.seconds));
+            ui.label(format!(
+                "{}: {} rays per pixel, {:.2} Mrays/s, {:.1} s",
+                job.kind.label(),
+                reference.spp,
+                reference.rays_per_second() / 1e6,
+                reference.seconds
+            ));
             if stale {
                 ui.colored_label(Color32::from_rgb(230, 120, 60), "stale: the camera, size or parameters changed since it was traced");
             }

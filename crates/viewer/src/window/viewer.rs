@@ -4,7 +4,7 @@
 //! leaves the current scene and settings as they were.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
 use anyhow::{bail, Context, Result};
@@ -17,6 +17,7 @@ use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
 use crate::model::camera::{Camera, OrbitController};
 use crate::model::environment::Environment;
 use crate::model::scene::Scene;
+use crate::window::background::{lock, Background, FitProgress, FitState, Measure, MeasuredRow, ReferenceJob};
 
 /// What the window opens with.
 #[derive(Clone, Debug)]
@@ -62,118 +63,6 @@ pub struct Comparison {
     /// (key, pinned value, live value) for every recipe entry that differs.
     pub differences: Vec<(String, String, String)>,
     pub heat: Option<DisplayImage>,
-}
-
-/// A ray-traced reference for the view, traced in the background.
-pub struct ReferenceJob {
-    pub kind: ao_truth::Kind,
-    pub spp: u32,
-    /// Rays per pixel traced so far.
-    pub done: std::sync::Arc<std::sync::atomic::AtomicU32>,
-    pub result: std::sync::Arc<std::sync::Mutex<Option<ao_truth::Reference>>>,
-    /// What the reference was traced for; the view is stale when the live recipe differs.
-    pub recipe: Recipe,
-    pub width: u32,
-    pub height: u32,
-    /// Pixels with geometry.
-    pub mask: Vec<bool>,
-    pub generation: u64,
-}
-
-/// One measured setting of the Measure panel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MeasuredRow {
-    pub setting: crate::measure::sweep::Setting,
-    pub ms: f64,
-    /// The filtered AO's RMSE against the reference.
-    pub rmse: f64,
-    /// RMSE(filtered, converged) / RMSE(raw, converged).
-    pub filter_gain: f64,
-}
-
-/// Work on a thread of its own that reports its progress into `S` (the Measure panel's sweep, the fit).
-/// Dropping it asks the thread to stop after the step it is taking.
-struct Background<S> {
-    shared: Arc<BackgroundShared<S>>,
-}
-
-struct BackgroundShared<S> {
-    progress: S,
-    /// Why the work stopped early, if it did.
-    error: Mutex<Option<String>>,
-    finished: AtomicBool,
-    cancel: AtomicBool,
-}
-
-impl<S: Default + Send + Sync + 'static> Background<S> {
-    /// Runs `work(progress, stop)` on a thread named `name`; `stop()` turns true once the handle is
-    /// dropped. An error is kept with `what` in front of it.
-    fn spawn(name: &str, what: &'static str, work: impl FnOnce(&S, &dyn Fn() -> bool) -> Result<()> + Send + 'static) -> Result<Self> {
-        let shared =
-            Arc::new(BackgroundShared { progress: S::default(), error: Mutex::new(None), finished: AtomicBool::new(false), cancel: AtomicBool::new(false) });
-        let worker = Arc::clone(&shared);
-        std::thread::Builder::new()
-            .name(name.into())
-            .spawn(move || {
-                if let Err(e) = work(&worker.progress, &|| worker.cancel.load(Ordering::Acquire)) {
-                    *lock(&worker.error) = Some(format!("{what}: {e:#}"));
-                }
-                worker.finished.store(true, Ordering::Release);
-            })
-            .with_context(|| format!("cannot start the {name} thread"))?;
-        Ok(Self { shared })
-    }
-}
-
-impl<S> Background<S> {
-    fn progress(&self) -> &S {
-        &self.shared.progress
-    }
-    fn done(&self) -> bool {
-        self.shared.finished.load(Ordering::Acquire)
-    }
-    fn error(&self) -> Option<String> {
-        lock(&self.shared.error).clone()
-    }
-}
-
-impl<S> Drop for Background<S> {
-    fn drop(&mut self) {
-        self.shared.cancel.store(true, Ordering::Release);
-    }
-}
-
-/// A lock that a panicked holder did not leave unusable (the data are plain rows and messages).
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-/// The speed/accuracy sweep of the Measure panel against the finished reference, run by a thread of its
-/// own with its own renderer on the same device and scene, so the window stays responsive. Dropping it
-/// stops the thread after the setting it is measuring.
-pub struct Measure {
-    total: usize,
-    work: Background<Mutex<Vec<MeasuredRow>>>,
-}
-
-impl Measure {
-    pub fn total(&self) -> usize {
-        self.total
-    }
-    /// Settings measured so far.
-    pub fn measured(&self) -> usize {
-        lock(self.work.progress()).len()
-    }
-    pub fn rows(&self) -> Vec<MeasuredRow> {
-        lock(self.work.progress()).clone()
-    }
-    /// Why the sweep stopped early, if it did.
-    pub fn error(&self) -> Option<String> {
-        self.work.error()
-    }
-    pub fn done(&self) -> bool {
-        self.work.done()
-    }
 }
 
 /// What the 3-D view shows instead of the live image, from the reference.
@@ -232,43 +121,6 @@ pub struct Viewer {
     pub frame_generation: u64,
     pub measure: Option<Measure>,
     pub fit: Option<FitState>,
-}
-
-/// What the fit's thread reports.
-#[derive(Default)]
-struct FitProgress {
-    tried: std::sync::atomic::AtomicUsize,
-    /// The current settings: (parameters, RMSE, AO ms).
-    start: Mutex<Option<(AoParams, f64, f64)>>,
-    best: Mutex<crate::measure::fit::Best>,
-}
-
-/// Fit to reference in the viewer, run by a thread of its own (like the Measure panel's sweep). Dropping it
-/// stops the thread after the grid point it is trying.
-pub struct FitState {
-    pub budget_ms: f64,
-    pub total: usize,
-    work: Background<FitProgress>,
-}
-
-impl FitState {
-    /// Grid points tried so far.
-    pub fn tried(&self) -> usize {
-        self.work.progress().tried.load(Ordering::Acquire)
-    }
-    pub fn done(&self) -> bool {
-        self.work.done()
-    }
-    /// The current settings measured: (parameters, RMSE, AO ms), once they are.
-    pub fn start(&self) -> Option<(AoParams, f64, f64)> {
-        *lock(&self.work.progress().start)
-    }
-    pub fn best(&self) -> crate::measure::fit::Best {
-        *lock(&self.work.progress().best)
-    }
-    pub fn error(&self) -> Option<String> {
-        self.work.error()
-    }
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -667,26 +519,16 @@ impl Viewer {
         let mask = samples.iter().map(Option::is_some).collect();
         let triangles = crate::measure::truth::world_triangles(&self.scene);
         let params = crate::measure::truth::truth_params(&self.params, kind, spp, 1, None);
-        let done = std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0));
-        let result = std::sync::Arc::new(std::sync::Mutex::new(None));
-        let (thread_done, thread_result) = (done.clone(), result.clone());
-        std::thread::Builder::new()
-            .name("ao_reference".into())
-            .spawn(move || {
-                let tracer = ao_truth::Tracer::new(&triangles);
-                let reference = ao_truth::integrate(&tracer, &samples, &params, |d, _| thread_done.store(d, std::sync::atomic::Ordering::Relaxed));
-                *lock(&thread_result) = Some(reference);
-            })
-            .context("cannot start the reference thread")?;
+        let work = ReferenceJob::spawn(triangles, samples, params)?;
         let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
-        self.reference = Some(ReferenceJob { kind, spp, done, result, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
-        Ok(format!("tracing a {kind:?} reference, {spp} rays per pixel"))
+        self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
+        Ok(format!("tracing a {} reference, {spp} rays per pixel", kind.label().to_lowercase()))
     }
 
     /// The finished reference, if any, and whether the view has changed since it was traced.
     pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
         let job = self.reference.as_ref()?;
-        let reference = lock(&job.result).clone()?;
+        let reference = job.result()?;
         let live = self.recipe();
         let stale = live.camera != job.recipe.camera
             || (live.width, live.height) != (job.width, job.height)
@@ -799,16 +641,17 @@ impl Viewer {
                 mask: &mask,
                 renders: 0,
             };
-            *lock(&progress.start) = Some((params, fitter.rmse(&params)?, fitter.ms(&params)?));
-            let mut best = None;
-            for point in grid {
-                if stop() {
-                    break;
-                }
-                fitter.try_point(&params, point, budget_ms, &mut best)?;
-                *lock(&progress.best) = best;
-                progress.tried.fetch_add(1, Ordering::AcqRel);
-            }
+            fitter.fit(
+                &params,
+                &grid,
+                budget_ms,
+                stop,
+                |rmse, ms| *lock(&progress.start) = Some((params, rmse, ms)),
+                |_, _, _, best| {
+                    *lock(&progress.best) = *best;
+                    progress.tried.fetch_add(1, Ordering::AcqRel);
+                },
+            )?;
             Ok(())
         })?;
         self.fit = Some(FitState { budget_ms, total, work });
