@@ -151,12 +151,12 @@ pub struct AoPasses {
     estimate_layout: wgpu::BindGroupLayout,
     estimate_pipeline_layout: wgpu::PipelineLayout,
     estimate_module: wgpu::ShaderModule,
-    estimates: Mutex<HashMap<EstimateVariant, wgpu::ComputePipeline>>,
+    estimates: PipelineCache<EstimateVariant, wgpu::ComputePipeline>,
     filter_layout: wgpu::BindGroupLayout,
     filter_pipeline_layout: wgpu::PipelineLayout,
     filter_module: wgpu::ShaderModule,
     /// (horizontal, vertical) per filter radius and edge weight.
-    filters: Mutex<HashMap<FilterVariant, (wgpu::ComputePipeline, wgpu::ComputePipeline)>>,
+    filters: PipelineCache<FilterVariant, (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
     uniform: wgpu::Buffer,
     pattern: wgpu::Buffer,
 }
@@ -229,16 +229,31 @@ fn pipeline_layout(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupL
     device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 })
 }
 
-/// The value of a cache behind a lock, built by `make` when missing. A poisoned lock only means another
-/// thread panicked while building; the map itself is still valid.
-fn cached<K: std::hash::Hash + Eq, V: Clone>(map: &Mutex<HashMap<K, V>>, key: K, make: impl FnOnce() -> Result<V, AoError>) -> Result<V, AoError> {
-    let mut map = map.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-    if let Some(v) = map.get(&key) {
-        return Ok(v.clone());
+/// Pipelines specialised on a key (a named variant struct), each built the first time it is asked for and
+/// kept: the AO passes' and the viewer's shading pass's. Shared across threads (the window's background
+/// work renders with its own renderer on the same device).
+pub struct PipelineCache<K, V> {
+    map: Mutex<HashMap<K, V>>,
+}
+
+impl<K, V> Default for PipelineCache<K, V> {
+    fn default() -> Self {
+        Self { map: Mutex::new(HashMap::new()) }
     }
-    let v = make()?;
-    map.insert(key, v.clone());
-    Ok(v)
+}
+
+impl<K: std::hash::Hash + Eq, V: Clone> PipelineCache<K, V> {
+    /// The pipeline for `key`, built by `make` when missing. A poisoned lock only means another thread
+    /// panicked while building; the map itself is still valid.
+    pub fn get_or_build<E>(&self, key: K, make: impl FnOnce() -> Result<V, E>) -> Result<V, E> {
+        let mut map = self.map.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(v) = map.get(&key) {
+            return Ok(v.clone());
+        }
+        let v = make()?;
+        map.insert(key, v.clone());
+        Ok(v)
+    }
 }
 
 fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
@@ -300,11 +315,11 @@ impl AoPasses {
             estimate_layout,
             estimate_pipeline_layout,
             estimate_module,
-            estimates: Mutex::default(),
+            estimates: PipelineCache::default(),
             filter_layout,
             filter_pipeline_layout,
             filter_module,
-            filters: Mutex::default(),
+            filters: PipelineCache::default(),
             uniform,
             pattern,
         }
@@ -318,7 +333,7 @@ impl AoPasses {
             lod: params.lod,
             renormalize: params.border_renormalize,
         };
-        cached(&self.estimates, key, || {
+        self.estimates.get_or_build(key, || {
             let label = format!("ao_estimate_pipeline s={} f16={} lod={} renormalize={}", key.samples, key.depth_f16, key.lod, key.renormalize);
             let constants = [
                 ("SAMPLES", f64::from(key.samples)),
@@ -333,7 +348,7 @@ impl AoPasses {
     /// Both filter passes compiled for `params`' filter radius and edge weight.
     fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
         let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges };
-        cached(&self.filters, key, || {
+        self.filters.get_or_build(key, || {
             let surface = key.edges == FilterEdges::Surface;
             let constants = [("FILTER_RADIUS", f64::from(key.radius)), ("SURFACE", f64::from(u8::from(surface)))];
             let make = |entry, axis| {

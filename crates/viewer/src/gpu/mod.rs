@@ -1,5 +1,8 @@
 //! The GPU frame: frame targets, the G-buffer and shading passes, and the renderer that runs them with
 //! ao-core's passes in between.
 
+pub mod pipelines;
 pub mod readback;
 pub mod render;
+pub mod scene;
+pub mod targets;

@@ -4,32 +4,20 @@
 //! pixels, and no display pass at all when the caller reads raw textures (EXR of AO, depth, normals).
 
 use anyhow::{Context, Result};
-use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoTargets, GpuContext, GpuTimer};
+use ao_core::gpu::{filter_runs, AoInputs, AoPasses, GpuContext, GpuTimer};
 use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
-use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
+use crate::gpu::pipelines::{attachment, build, environment_texture, fullscreen_pipeline, view, Pipelines, ShadeVariant};
+pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
+pub use crate::gpu::scene::GpuScene;
+use crate::gpu::targets::LINEAR_FORMAT;
+pub use crate::gpu::targets::{FrameTargets, DISPLAY_FORMAT};
 use crate::model::bounds::Bounds;
 use crate::model::camera::Camera;
 use crate::model::environment::{Environment, Lighting};
-use crate::model::scene::{DrawRange, Scene, TextureImage, WorldVertex};
+use crate::model::scene::Scene;
 pub use crate::model::view::{View, ViewSpec};
-
-pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
-pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
-
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
-const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
-/// holds the locations, formats and offsets to both).
-pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
-
-/// What the screen and PNG files show.
-pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
 /// What the frame's last pass writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,228 +28,6 @@ pub enum Present {
     Linear,
     /// Nothing: the caller reads the AO, depth or normal textures themselves.
     None,
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct CameraUniform {
-    pub clip_from_world: [[f32; 4]; 4],
-    pub view_from_world: [[f32; 4]; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct MaterialUniform {
-    pub base_color: [f32; 4],
-    pub alpha_cutoff: f32,
-    pub _pad: [u32; 3],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct ShadeUniform {
-    pub world_from_view: [[f32; 4]; 4],
-    pub sh: [[f32; 4]; 9],
-    pub sun_direction: [f32; 4],
-    pub sun_color: [f32; 4],
-    pub inv_focal_px: [f32; 2],
-    pub center_px: [f32; 2],
-    pub guard_band_px: u32,
-    pub split_x: f32,
-    pub exposure: f32,
-    pub depth_scale: f32,
-    pub _pad: [u32; 4],
-}
-
-/// The scene's triangles in world space on the GPU, with one bind group per material.
-pub struct GpuScene {
-    /// Tells uploads apart, for `Renderer::reuse`.
-    id: u64,
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    draws: Vec<DrawRange>,
-    materials: Vec<wgpu::BindGroup>,
-    /// Per material: drawn with the alpha-mask pipeline.
-    masked: Vec<bool>,
-    /// Per material: both faces drawn.
-    double_sided: Vec<bool>,
-    pub triangles: usize,
-    pub bounds: Bounds,
-}
-
-/// Box-filtered mip chain of an RGBA8 image (filtered in its stored encoding).
-fn mip_chain(image: &TextureImage, max_size: u32) -> (u32, u32, Vec<Vec<u8>>) {
-    let (mut w, mut h) = (image.width.max(1), image.height.max(1));
-    let mut level = image.rgba8.clone();
-    let halve = |data: &[u8], w: u32, h: u32| {
-        let (w2, h2) = ((w / 2).max(1), (h / 2).max(1));
-        let mut out = vec![0u8; (w2 * h2 * 4) as usize];
-        for y in 0..h2 {
-            for x in 0..w2 {
-                for c in 0..4 {
-                    let mut sum = 0u32;
-                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                        let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
-                        sum += u32::from(data[((sy * w + sx) * 4 + c) as usize]);
-                    }
-                    out[((y * w2 + x) * 4 + c) as usize] = ((sum + 2) / 4) as u8;
-                }
-            }
-        }
-        (w2, h2, out)
-    };
-    while w > max_size || h > max_size {
-        let (w2, h2, next) = halve(&level, w, h);
-        (w, h, level) = (w2, h2, next);
-    }
-    let (base_w, base_h) = (w, h);
-    let mut levels = vec![level];
-    while w > 1 || h > 1 {
-        let (w2, h2, next) = halve(levels.last().map(Vec::as_slice).unwrap_or(&[]), w, h);
-        levels.push(next);
-        (w, h) = (w2, h2);
-    }
-    (base_w, base_h, levels)
-}
-
-fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, image: &TextureImage) -> wgpu::Texture {
-    let max = device.limits().max_texture_dimension_2d.min(4096);
-    let (w, h, levels) = mip_chain(image, max);
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("scene_base_color_texture"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: levels.len() as u32,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    for (mip, data) in levels.iter().enumerate() {
-        let (mw, mh) = ((w >> mip).max(1), (h >> mip).max(1));
-        queue.write_texture(
-            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: mip as u32, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-            data,
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(mw * 4), rows_per_image: Some(mh) },
-            wgpu::Extent3d { width: mw, height: mh, depth_or_array_layers: 1 },
-        );
-    }
-    texture
-}
-
-impl GpuScene {
-    pub fn new(renderer: &Renderer, scene: &Scene) -> Self {
-        let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
-        let geometry = scene.world_geometry();
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene_vertices"),
-            contents: bytemuck::cast_slice(&geometry.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene_indices"),
-            contents: bytemuck::cast_slice(&geometry.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
-        let materials = scene
-            .materials
-            .iter()
-            .map(|m| {
-                let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("scene_material_uniform"),
-                    contents: bytemuck::bytes_of(&MaterialUniform { base_color: m.base_color, alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0), _pad: [0; 3] }),
-                    usage: wgpu::BufferUsages::STORAGE,
-                });
-                let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&renderer.pipes.white_texture);
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("scene_material_bind_group"),
-                    layout: &renderer.pipes.material_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&renderer.pipes.material_sampler) },
-                    ],
-                })
-            })
-            .collect();
-        let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
-        let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        Self {
-            id: next_id(),
-            vertices,
-            indices,
-            draws: geometry.draws,
-            materials,
-            masked,
-            double_sided,
-            triangles: geometry.indices.len() / 3,
-            bounds: scene.bounds(),
-        }
-    }
-}
-
-/// A number no other scene upload or set of targets has, so a frame can tell whether it draws into the
-/// same targets from the same scene as the last one.
-fn next_id() -> u64 {
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
-    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-}
-
-/// The size-dependent textures of a frame.
-pub struct FrameTargets {
-    /// Tells sets of targets apart, for `Renderer::reuse`.
-    id: u64,
-    pub width: u32,
-    pub height: u32,
-    pub guard_band_px: u32,
-    depth: wgpu::Texture,
-    pub linear_depth: wgpu::Texture,
-    pub normal: wgpu::Texture,
-    pub albedo: wgpu::Texture,
-    pub ao: AoTargets,
-    pub display: wgpu::Texture,
-    pub linear: wgpu::Texture,
-}
-
-fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
-    // The display texture can also be viewed without sRGB decoding: egui samples textures as stored bytes.
-    let view_formats: &[wgpu::TextureFormat] = if format == DISPLAY_FORMAT { &[wgpu::TextureFormat::Rgba8Unorm] } else { &[] };
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats,
-    })
-}
-
-impl FrameTargets {
-    /// A view of the display texture's stored bytes, as egui samples its textures.
-    pub fn display_view_for_ui(&self) -> wgpu::TextureView {
-        self.display.create_view(&wgpu::TextureViewDescriptor { format: Some(wgpu::TextureFormat::Rgba8Unorm), ..Default::default() })
-    }
-
-    pub fn new(device: &wgpu::Device, width: u32, height: u32, guard_band_px: u32) -> Self {
-        let (gw, gh) = (width + 2 * guard_band_px, height + 2 * guard_band_px);
-        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
-        Self {
-            id: next_id(),
-            width,
-            height,
-            guard_band_px,
-            depth: target(device, "gbuffer_depth", gw, gh, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
-            linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
-            normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
-            albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
-            ao: AoTargets::new(device, width, height),
-            display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach),
-            linear: target(device, "shade_linear", width, height, LINEAR_FORMAT, attach),
-        }
-    }
 }
 
 /// Pipelines, uniforms and the environment of the whole frame.
@@ -310,274 +76,11 @@ struct GBufferKey {
     view_from_world: [[f32; 4]; 4],
 }
 
-fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
-    texture.create_view(&wgpu::TextureViewDescriptor::default())
-}
-
-fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
-    Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
-}
-
-fn attachment(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
-    Some(wgpu::RenderPassColorAttachment {
-        view,
-        depth_slice: None,
-        resolve_target: None,
-        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
-    })
-}
-
-/// A uniform buffer written each frame through the queue.
-fn uniform_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-        count: None,
+impl GpuScene {
+    /// Uploads `scene` for `renderer`'s pipelines.
+    pub fn new(renderer: &Renderer, scene: &Scene) -> Self {
+        Self::upload(&renderer.ctx, &renderer.pipes, scene)
     }
-}
-
-/// Parameter blocks the fragment shaders branch on (the view, the light switch, the LOD and 16-bit switches)
-/// are bound as read-only storage buffers, not uniform buffers: lavapipe (Mesa 22.3) specialises a shader on
-/// uniform-buffer values that steer its control flow and leaks memory each time, 1.6 MB per frame in the
-/// shading pass alone (see `ao_core::gpu::passes`). The shading pass also measured faster this way.
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
-        count: None,
-    }
-}
-
-fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-        count: None,
-    }
-}
-
-fn fullscreen_pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    layout: &wgpu::PipelineLayout,
-    module: &wgpu::ShaderModule,
-    entry: &str,
-    format: wgpu::TextureFormat,
-    constants: &[(&str, f64)],
-) -> wgpu::RenderPipeline {
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState { module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &[] },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(entry),
-            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
-            targets: &[color_target(format)],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
-
-/// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
-struct Pipelines {
-    /// G-buffer pipelines by [alpha-masked][double-sided].
-    gbuffer: [[wgpu::RenderPipeline; 2]; 2],
-    camera_buffer: wgpu::Buffer,
-    camera_bind_group: wgpu::BindGroup,
-    material_layout: wgpu::BindGroupLayout,
-    material_sampler: wgpu::Sampler,
-    white_texture: wgpu::TextureView,
-    shade_module: wgpu::ShaderModule,
-    shade_pipeline_layout: wgpu::PipelineLayout,
-    /// Shading pipelines by (linear output, left view, right view, split), built on first use.
-    shade_pipelines: std::collections::HashMap<(bool, u32, u32, bool), wgpu::RenderPipeline>,
-    shade_layout: wgpu::BindGroupLayout,
-    shade_buffer: wgpu::Buffer,
-    env_sampler: wgpu::Sampler,
-}
-
-fn build(ctx: &GpuContext) -> Pipelines {
-    let device = &ctx.device;
-    let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("gbuffer_camera_layout"),
-        entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
-    });
-    let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("gbuffer_material_layout"),
-        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2)],
-    });
-    let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
-    let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("gbuffer_camera_bind_group"),
-        layout: &camera_layout,
-        entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
-    });
-    let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("gbuffer_material_sampler"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::Repeat,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        ..Default::default()
-    });
-    let white = device.create_texture_with_data(
-        &ctx.queue,
-        &wgpu::TextureDescriptor {
-            label: Some("gbuffer_white_texture"),
-            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        &[255, 255, 255, 255],
-    );
-    let gbuffer_module =
-        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
-    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("gbuffer_pipeline_layout"),
-        bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
-        immediate_size: 0,
-    });
-    let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
-            layout: Some(&gbuffer_layout),
-            vertex: wgpu::VertexState {
-                module: &gbuffer_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES,
-                })],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &gbuffer_module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
-    };
-    // [opaque, masked] x [single-sided (back faces culled), double-sided]
-    let gbuffer = [
-        [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
-        [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
-    ];
-
-    let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("shade_bind_group_layout"),
-        entries: &[
-            storage_entry(0),
-            storage_entry(1),
-            texture_entry(2, false),
-            texture_entry(3, false),
-            texture_entry(4, false),
-            texture_entry(5, false),
-            texture_entry(6, false),
-            texture_entry(7, true),
-            sampler_entry(8),
-        ],
-    });
-    let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("shade_shader"),
-        source: wgpu::ShaderSource::Wgsl(ao_core::gpu::shaders::compose(SHADE_WGSL).into()),
-    });
-    let shade_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("shade_pipeline_layout"),
-        bind_group_layouts: &[Some(&shade_layout)],
-        immediate_size: 0,
-    });
-    let shade_buffer = uniform_buffer(device, "shade_uniform", std::mem::size_of::<ShadeUniform>());
-    let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("shade_env_sampler"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::ClampToEdge,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        ..Default::default()
-    });
-    Pipelines {
-        gbuffer,
-        camera_buffer,
-        camera_bind_group,
-        material_layout,
-        material_sampler,
-        white_texture: white.create_view(&Default::default()),
-        shade_module,
-        shade_pipeline_layout,
-        shade_pipelines: std::collections::HashMap::new(),
-        shade_layout,
-        shade_buffer,
-        env_sampler,
-    }
-}
-
-fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {
-    ctx.device
-        .create_texture_with_data(
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("shade_environment"),
-                size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba16Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            bytemuck::cast_slice(&env.rgba16()),
-        )
-        .create_view(&Default::default())
 }
 
 /// The six planes of a view frustum, for culling instances by their bounds (Gribb and Hartmann's plane
@@ -780,14 +283,15 @@ impl Renderer {
             let linear = present == Present::Linear;
             let output = if linear { view(&targets.linear) } else { view(&targets.display) };
             let split = spec.split.is_some();
-            let key = (linear, spec.left.code(), if split { spec.right.code() } else { spec.left.code() }, split);
-            let pipes = &mut self.pipes;
-            let pipeline = pipes.shade_pipelines.entry(key).or_insert_with(|| {
+            let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split };
+            let pipes = &self.pipes;
+            let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
                 let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
-                let constants = [("LEFT_VIEW", f64::from(key.1)), ("RIGHT_VIEW", f64::from(key.2)), ("SPLIT", f64::from(u8::from(key.3)))];
-                let label = format!("shade_pipeline {entry} {}|{} split={split}", key.1, key.2);
-                fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants)
-            });
+                let constants =
+                    [("LEFT_VIEW", f64::from(key.left.code())), ("RIGHT_VIEW", f64::from(key.right.code())), ("SPLIT", f64::from(u8::from(key.split)))];
+                let label = format!("shade_pipeline {entry} {}|{} split={split}", key.left.name(), key.right.name());
+                Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
+            })?;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shade_pass"),
                 color_attachments: &[attachment(&output)],
@@ -796,7 +300,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(pipeline);
+            pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.draw(0..3, 0..1);
         }

@@ -1,7 +1,7 @@
 //! Which image a frame shows: the views, and one view or two side by side.
 
 /// What a frame shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum View {
     /// Environment light x albedo x filtered AO, plus the directional light.

@@ -1,0 +1,329 @@
+//! Everything of the G-buffer and shading passes that does not change with the scene or the frame: their
+//! shaders, uniform blocks, layouts and pipelines, and the environment texture.
+
+use ao_core::gpu::{GpuContext, PipelineCache};
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT};
+use crate::model::environment::Environment;
+use crate::model::scene::WorldVertex;
+use crate::model::view::View;
+
+pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
+pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
+
+/// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
+/// holds the locations, formats and offsets to both).
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct CameraUniform {
+    pub clip_from_world: [[f32; 4]; 4],
+    pub view_from_world: [[f32; 4]; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct MaterialUniform {
+    pub base_color: [f32; 4],
+    pub alpha_cutoff: f32,
+    pub _pad: [u32; 3],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct ShadeUniform {
+    pub world_from_view: [[f32; 4]; 4],
+    pub sh: [[f32; 4]; 9],
+    pub sun_direction: [f32; 4],
+    pub sun_color: [f32; 4],
+    pub inv_focal_px: [f32; 2],
+    pub center_px: [f32; 2],
+    pub guard_band_px: u32,
+    pub split_x: f32,
+    pub exposure: f32,
+    pub depth_scale: f32,
+    pub _pad: [u32; 4],
+}
+
+pub(crate) fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+pub(crate) fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
+    Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
+}
+
+pub(crate) fn attachment(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+    })
+}
+
+/// A uniform buffer written each frame through the queue.
+pub(crate) fn uniform_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+pub(crate) fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+/// Parameter blocks the fragment shaders branch on (the view, the light switch, the LOD and 16-bit switches)
+/// are bound as read-only storage buffers, not uniform buffers: lavapipe (Mesa 22.3) specialises a shader on
+/// uniform-buffer values that steer its control flow and leaks memory each time, 1.6 MB per frame in the
+/// shading pass alone (see `ao_core::gpu::passes`). The shading pass also measured faster this way.
+pub(crate) fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+pub(crate) fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+pub(crate) fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    format: wgpu::TextureFormat,
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState { module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &[] },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(entry),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            targets: &[color_target(format)],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// What a shading pipeline is specialised on: linear (EXR) or display output, the view on each side and
+/// whether the frame is split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct ShadeVariant {
+    pub(crate) linear: bool,
+    pub(crate) left: View,
+    pub(crate) right: View,
+    pub(crate) split: bool,
+}
+
+/// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
+pub(crate) struct Pipelines {
+    /// G-buffer pipelines by [alpha-masked][double-sided].
+    pub(crate) gbuffer: [[wgpu::RenderPipeline; 2]; 2],
+    pub(crate) camera_buffer: wgpu::Buffer,
+    pub(crate) camera_bind_group: wgpu::BindGroup,
+    pub(crate) material_layout: wgpu::BindGroupLayout,
+    pub(crate) material_sampler: wgpu::Sampler,
+    pub(crate) white_texture: wgpu::TextureView,
+    pub(crate) shade_module: wgpu::ShaderModule,
+    pub(crate) shade_pipeline_layout: wgpu::PipelineLayout,
+    /// Shading pipelines by variant, built on first use.
+    pub(crate) shade_pipelines: PipelineCache<ShadeVariant, wgpu::RenderPipeline>,
+    pub(crate) shade_layout: wgpu::BindGroupLayout,
+    pub(crate) shade_buffer: wgpu::Buffer,
+    pub(crate) env_sampler: wgpu::Sampler,
+}
+
+pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
+    let device = &ctx.device;
+    let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("gbuffer_camera_layout"),
+        entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
+    });
+    let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("gbuffer_material_layout"),
+        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2)],
+    });
+    let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
+    let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("gbuffer_camera_bind_group"),
+        layout: &camera_layout,
+        entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
+    });
+    let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("gbuffer_material_sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::Repeat,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    });
+    let white = device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("gbuffer_white_texture"),
+            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &[255, 255, 255, 255],
+    );
+    let gbuffer_module =
+        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
+    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("gbuffer_pipeline_layout"),
+        bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+        immediate_size: 0,
+    });
+    let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
+            layout: Some(&gbuffer_layout),
+            vertex: wgpu::VertexState {
+                module: &gbuffer_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES,
+                })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &gbuffer_module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    // [opaque, masked] x [single-sided (back faces culled), double-sided]
+    let gbuffer = [
+        [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
+        [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
+    ];
+
+    let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("shade_bind_group_layout"),
+        entries: &[
+            storage_entry(0),
+            storage_entry(1),
+            texture_entry(2, false),
+            texture_entry(3, false),
+            texture_entry(4, false),
+            texture_entry(5, false),
+            texture_entry(6, false),
+            texture_entry(7, true),
+            sampler_entry(8),
+        ],
+    });
+    let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("shade_shader"),
+        source: wgpu::ShaderSource::Wgsl(ao_core::gpu::shaders::compose(SHADE_WGSL).into()),
+    });
+    let shade_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("shade_pipeline_layout"),
+        bind_group_layouts: &[Some(&shade_layout)],
+        immediate_size: 0,
+    });
+    let shade_buffer = uniform_buffer(device, "shade_uniform", std::mem::size_of::<ShadeUniform>());
+    let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shade_env_sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    Pipelines {
+        gbuffer,
+        camera_buffer,
+        camera_bind_group,
+        material_layout,
+        material_sampler,
+        white_texture: white.create_view(&Default::default()),
+        shade_module,
+        shade_pipeline_layout,
+        shade_pipelines: PipelineCache::default(),
+        shade_layout,
+        shade_buffer,
+        env_sampler,
+    }
+}
+
+pub(crate) fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("shade_environment"),
+                size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba16Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&env.rgba16()),
+        )
+        .create_view(&Default::default())
+}

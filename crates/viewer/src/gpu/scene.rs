@@ -1,0 +1,139 @@
+//! The scene on the GPU: its world-space vertex and index buffers, its textures with their mip chains, and
+//! one bind group per material.
+
+use ao_core::gpu::GpuContext;
+use wgpu::util::DeviceExt;
+
+use crate::gpu::pipelines::{MaterialUniform, Pipelines};
+use crate::gpu::targets::next_id;
+use crate::model::bounds::Bounds;
+use crate::model::scene::{DrawRange, Scene, TextureImage};
+
+/// The scene's triangles in world space on the GPU, with one bind group per material.
+pub struct GpuScene {
+    /// Tells uploads apart, for `Renderer::reuse`.
+    pub(crate) id: u64,
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) indices: wgpu::Buffer,
+    pub(crate) draws: Vec<DrawRange>,
+    pub(crate) materials: Vec<wgpu::BindGroup>,
+    /// Per material: drawn with the alpha-mask pipeline.
+    pub(crate) masked: Vec<bool>,
+    /// Per material: both faces drawn.
+    pub(crate) double_sided: Vec<bool>,
+    pub triangles: usize,
+    pub bounds: Bounds,
+}
+
+/// Box-filtered mip chain of an RGBA8 image (filtered in its stored encoding).
+fn mip_chain(image: &TextureImage, max_size: u32) -> (u32, u32, Vec<Vec<u8>>) {
+    let (mut w, mut h) = (image.width.max(1), image.height.max(1));
+    let mut level = image.rgba8.clone();
+    let halve = |data: &[u8], w: u32, h: u32| {
+        let (w2, h2) = ((w / 2).max(1), (h / 2).max(1));
+        let mut out = vec![0u8; (w2 * h2 * 4) as usize];
+        for y in 0..h2 {
+            for x in 0..w2 {
+                for c in 0..4 {
+                    let mut sum = 0u32;
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                        sum += u32::from(data[((sy * w + sx) * 4 + c) as usize]);
+                    }
+                    out[((y * w2 + x) * 4 + c) as usize] = ((sum + 2) / 4) as u8;
+                }
+            }
+        }
+        (w2, h2, out)
+    };
+    while w > max_size || h > max_size {
+        let (w2, h2, next) = halve(&level, w, h);
+        (w, h, level) = (w2, h2, next);
+    }
+    let (base_w, base_h) = (w, h);
+    let mut levels = vec![level];
+    while w > 1 || h > 1 {
+        let (w2, h2, next) = halve(levels.last().map(Vec::as_slice).unwrap_or(&[]), w, h);
+        levels.push(next);
+        (w, h) = (w2, h2);
+    }
+    (base_w, base_h, levels)
+}
+
+fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, image: &TextureImage) -> wgpu::Texture {
+    let max = device.limits().max_texture_dimension_2d.min(4096);
+    let (w, h, levels) = mip_chain(image, max);
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("scene_base_color_texture"),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (mip, data) in levels.iter().enumerate() {
+        let (mw, mh) = ((w >> mip).max(1), (h >> mip).max(1));
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: mip as u32, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            data,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(mw * 4), rows_per_image: Some(mh) },
+            wgpu::Extent3d { width: mw, height: mh, depth_or_array_layers: 1 },
+        );
+    }
+    texture
+}
+
+impl GpuScene {
+    /// Uploads `scene` with the material layout and defaults of `pipes`.
+    pub(crate) fn upload(ctx: &GpuContext, pipes: &Pipelines, scene: &Scene) -> Self {
+        let (device, queue) = (&ctx.device, &ctx.queue);
+        let geometry = scene.world_geometry();
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene_vertices"),
+            contents: bytemuck::cast_slice(&geometry.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene_indices"),
+            contents: bytemuck::cast_slice(&geometry.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| {
+                let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("scene_material_uniform"),
+                    contents: bytemuck::bytes_of(&MaterialUniform { base_color: m.base_color, alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0), _pad: [0; 3] }),
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+                let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("scene_material_bind_group"),
+                    layout: &pipes.material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&pipes.material_sampler) },
+                    ],
+                })
+            })
+            .collect();
+        let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
+        let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
+        Self {
+            id: next_id(),
+            vertices,
+            indices,
+            draws: geometry.draws,
+            materials,
+            masked,
+            double_sided,
+            triangles: geometry.indices.len() / 3,
+            bounds: scene.bounds(),
+        }
+    }
+}

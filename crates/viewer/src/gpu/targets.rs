@@ -1,0 +1,75 @@
+//! The size-dependent textures of a frame: the G-buffer (with its guard band), the AO targets and the
+//! display and linear outputs.
+
+use ao_core::gpu::AoTargets;
+
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+pub(crate) const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// What the screen and PNG files show.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub(crate) const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// A number no other scene upload or set of targets has, so a frame can tell whether it draws into the
+/// same targets from the same scene as the last one.
+pub(crate) fn next_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// The size-dependent textures of a frame.
+pub struct FrameTargets {
+    /// Tells sets of targets apart, for `Renderer::reuse`.
+    pub(crate) id: u64,
+    pub width: u32,
+    pub height: u32,
+    pub guard_band_px: u32,
+    pub(crate) depth: wgpu::Texture,
+    pub linear_depth: wgpu::Texture,
+    pub normal: wgpu::Texture,
+    pub albedo: wgpu::Texture,
+    pub ao: AoTargets,
+    pub display: wgpu::Texture,
+    pub linear: wgpu::Texture,
+}
+
+fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
+    // The display texture can also be viewed without sRGB decoding: egui samples textures as stored bytes.
+    let view_formats: &[wgpu::TextureFormat] = if format == DISPLAY_FORMAT { &[wgpu::TextureFormat::Rgba8Unorm] } else { &[] };
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats,
+    })
+}
+
+impl FrameTargets {
+    /// A view of the display texture's stored bytes, as egui samples its textures.
+    pub fn display_view_for_ui(&self) -> wgpu::TextureView {
+        self.display.create_view(&wgpu::TextureViewDescriptor { format: Some(wgpu::TextureFormat::Rgba8Unorm), ..Default::default() })
+    }
+
+    pub fn new(device: &wgpu::Device, width: u32, height: u32, guard_band_px: u32) -> Self {
+        let (gw, gh) = (width + 2 * guard_band_px, height + 2 * guard_band_px);
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+        Self {
+            id: next_id(),
+            width,
+            height,
+            guard_band_px,
+            depth: target(device, "gbuffer_depth", gw, gh, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
+            normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
+            albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
+            ao: AoTargets::new(device, width, height),
+            display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach),
+            linear: target(device, "shade_linear", width, height, LINEAR_FORMAT, attach),
+        }
+    }
+}
