@@ -72,7 +72,8 @@ impl GpuContext {
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self, AoError> {
         check_adapter(&adapter)?;
         // lavapipe (a CPU device) has timestamp queries, but around compute passes that use workgroup
-        // barriers they report about 0.1 ms for 15 ms of work; there, whole submissions are timed instead.
+        // barriers they report a small fraction of the pass's wall time (docs/performance.md); there, whole
+        // submissions are timed instead.
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY)
             && adapter.get_info().device_type != wgpu::DeviceType::Cpu
             && std::env::var("AO_TIMING").map(|v| v != "cpu").unwrap_or(true);

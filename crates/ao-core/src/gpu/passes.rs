@@ -145,8 +145,8 @@ struct FilterVariant {
 /// The values the passes branch on and loop over (the sample count, 16-bit depth, shader LOD, the filter
 /// radius) are pipeline-overridable constants, so each setting gets a pipeline compiled for it, built the
 /// first time it is used and kept. With them known at compile time the compiler can unroll the loops and drop
-/// the branches: on lavapipe, 12 samples at 1280x720, the estimate takes 36 ms this way against 59 ms with
-/// the values read from a storage buffer (docs/performance.md).
+/// the branches, which measured clearly faster on lavapipe (docs/performance.md, "Parameter buffers and
+/// pipeline constants").
 pub struct AoPasses {
     estimate_layout: wgpu::BindGroupLayout,
     estimate_pipeline_layout: wgpu::PipelineLayout,

@@ -199,66 +199,8 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         mipmap_filter: wgpu::MipmapFilterMode::Linear,
         ..Default::default()
     });
-    let white = device.create_texture_with_data(
-        &ctx.queue,
-        &wgpu::TextureDescriptor {
-            label: Some("gbuffer_white_texture"),
-            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        &[255, 255, 255, 255],
-    );
-    let gbuffer_module =
-        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
-    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("gbuffer_pipeline_layout"),
-        bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
-        immediate_size: 0,
-    });
-    let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
-            layout: Some(&gbuffer_layout),
-            vertex: wgpu::VertexState {
-                module: &gbuffer_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES,
-                })],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &gbuffer_module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
-    };
-    // [opaque, masked] x [single-sided (back faces culled), double-sided]
-    let gbuffer = [
-        [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
-        [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
-    ];
+    let white_texture = white_texture(ctx);
+    let gbuffer = gbuffer_pipelines(device, &camera_layout, &material_layout);
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
@@ -298,7 +240,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         camera_bind_group,
         material_layout,
         material_sampler,
-        white_texture: white.create_view(&Default::default()),
+        white_texture,
         shade_module,
         shade_pipeline_layout,
         shade_pipelines: PipelineCache::default(),
@@ -306,6 +248,74 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         shade_buffer,
         env_sampler,
     }
+}
+
+/// The 1x1 white texture materials without a base-colour texture sample.
+fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
+    let white = ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("gbuffer_white_texture"),
+            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &[255, 255, 255, 255],
+    );
+    white.create_view(&Default::default())
+}
+
+/// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided].
+fn gbuffer_pipelines(device: &wgpu::Device, camera_layout: &wgpu::BindGroupLayout, material_layout: &wgpu::BindGroupLayout) -> [[wgpu::RenderPipeline; 2]; 2] {
+    let gbuffer_module =
+        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
+    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("gbuffer_pipeline_layout"),
+        bind_group_layouts: &[Some(camera_layout), Some(material_layout)],
+        immediate_size: 0,
+    });
+    let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
+            layout: Some(&gbuffer_layout),
+            vertex: wgpu::VertexState {
+                module: &gbuffer_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES,
+                })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &gbuffer_module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    [
+        [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
+        [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
+    ]
 }
 
 pub(crate) fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {

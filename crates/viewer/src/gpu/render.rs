@@ -178,145 +178,189 @@ impl Renderer {
         targets: &FrameTargets,
         present: Present,
     ) -> Result<PassTimes> {
-        let device = &self.ctx.device;
-        let queue = &self.ctx.queue;
         let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
         anyhow::ensure!(g == params.guard_band_px, "frame targets have a guard band of {g} px, parameters ask for {}", params.guard_band_px);
         let (near, far) = camera.near_far(&scene.bounds);
         let view_from_world = camera.view_from_world();
         let clip_from_world = camera.clip_from_view(w, h, g, near, far) * view_from_world;
-        queue.write_buffer(
-            &self.pipes.camera_buffer,
-            0,
-            bytemuck::bytes_of(&CameraUniform { clip_from_world: clip_from_world.to_cols_array_2d(), view_from_world: view_from_world.to_cols_array_2d() }),
-        );
-        let projection = camera.projection(w, h, g);
+        let (clip, view) = (clip_from_world.to_cols_array_2d(), view_from_world.to_cols_array_2d());
+        self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
+        let frame = Frame {
+            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view },
+            projection: camera.projection(w, h, g),
+            view_from_world,
+            far,
+        };
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        let key = GBufferKey {
-            scene: scene.id,
-            targets: targets.id,
-            clip_from_world: clip_from_world.to_cols_array_2d(),
-            view_from_world: view_from_world.to_cols_array_2d(),
-        };
-        let gbuffer_kept = self.reuse && self.last_gbuffer == Some(key);
+        let gbuffer_kept = self.reuse && self.last_gbuffer == Some(frame.key);
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
             record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world);
             if !timed {
-                encoder = submit_timed(device, queue, encoder, Pass::GBuffer, &mut cpu_times)?;
+                encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
         }
-        self.last_gbuffer = Some(key);
-
-        if spec.views().any(View::needs_ao) {
-            let filter = spec.views().any(View::needs_filter) && filter_runs(params);
-            let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
-            if estimate_kept {
-                // The filter and the shading read the parameters too, and they may have changed.
-                self.ao.write_uniform(queue, params, &projection, [w, h]);
-                cpu_times.push(PassTime::kept(Pass::AoEstimate));
-            } else {
-                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
-                self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
-                if !timed {
-                    let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
-                    encoder = submit_timed(device, queue, encoder, pass, &mut cpu_times)?;
-                }
-                self.last_estimate = Some((key, estimate_inputs(params)));
-                self.last_filter = None;
-            }
-            if filter {
-                if estimate_kept && self.last_filter == Some((key, *params)) {
-                    cpu_times.push(PassTime::kept(Pass::AoFilter));
-                } else {
-                    self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
-                    if !timed {
-                        encoder = submit_timed(device, queue, encoder, Pass::AoFilter, &mut cpu_times)?;
-                    }
-                    self.last_filter = Some((key, *params));
-                }
-            }
-        } else {
-            self.ao.write_uniform(queue, params, &projection, [w, h]);
-        }
-
+        self.last_gbuffer = Some(frame.key);
+        encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, &mut cpu_times)?;
         if present != Present::None {
-            let split_x = spec.split.map(|f| f.clamp(0.0, 1.0) * w as f32).unwrap_or(f32::INFINITY);
-            let l = self.lighting;
-            let sun = glam::Vec3::from(l.sun_direction).normalize_or_zero();
-            queue.write_buffer(
-                &self.pipes.shade_buffer,
-                0,
-                bytemuck::bytes_of(&ShadeUniform {
-                    world_from_view: view_from_world.inverse().to_cols_array_2d(),
-                    sh: self.env_sh,
-                    sun_direction: [sun.x, sun.y, sun.z, if l.sun_enabled { 1.0 } else { 0.0 }],
-                    sun_color: [l.sun_color[0], l.sun_color[1], l.sun_color[2], 1.0],
-                    inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
-                    center_px: projection.center_px,
-                    guard_band_px: g,
-                    split_x,
-                    exposure: l.exposure,
-                    depth_scale: 1.0 / far,
-                    _pad: [0; 4],
-                }),
-            );
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("shade_bind_group"),
-                layout: &self.pipes.shade_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.pipes.shade_buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: self.ao.uniform_buffer().as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&targets.linear_depth)) },
-                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&targets.normal)) },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.albedo)) },
-                    wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(targets.ao.raw())) },
-                    wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(targets.ao.filtered(params))) },
-                    wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
-                    wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
-                ],
-            });
-            let linear = present == Present::Linear;
-            let output = if linear { view(&targets.linear) } else { view(&targets.display) };
-            let split = spec.split.is_some();
-            let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split };
-            let pipes = &self.pipes;
-            let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
-                let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
-                let constants =
-                    [("LEFT_VIEW", f64::from(key.left.code())), ("RIGHT_VIEW", f64::from(key.right.code())), ("SPLIT", f64::from(u8::from(key.split)))];
-                let label = format!("shade_pipeline {entry} {}|{} split={split}", key.left.name(), key.right.name());
-                Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
-            })?;
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shade_pass"),
-                color_attachments: &[attachment(&output)],
-                depth_stencil_attachment: None,
-                timestamp_writes: self.timer.render_pass(Pass::Shade),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.draw(0..3, 0..1);
+            self.record_shade(&mut encoder, &frame, targets, params, spec, present)?;
         }
+
         self.timer.resolve(&mut encoder);
         if timed {
-            queue.submit([encoder.finish()]);
-            Ok(self.timer.read(device)?)
+            self.ctx.queue.submit([encoder.finish()]);
+            Ok(self.timer.read(&self.ctx.device)?)
         } else {
             if present != Present::None {
-                submit_timed(device, queue, encoder, Pass::Shade, &mut cpu_times)?;
+                submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::Shade, &mut cpu_times)?;
             } else {
-                queue.submit([encoder.finish()]);
+                self.ctx.queue.submit([encoder.finish()]);
             }
             Ok(cpu_times)
         }
     }
+
+    /// The estimate and the filter where the views need them, each kept from the last frame when what made
+    /// it is unchanged (with `reuse`); the AO uniform is written either way, since the shading reads it.
+    #[allow(clippy::too_many_arguments)]
+    fn record_ao(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        frame: &Frame,
+        targets: &FrameTargets,
+        params: &AoParams,
+        spec: &ViewSpec,
+        gbuffer_kept: bool,
+        cpu_times: &mut PassTimes,
+    ) -> Result<wgpu::CommandEncoder> {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        let (size, timed, key) = ([targets.width, targets.height], self.timer.enabled(), frame.key);
+        if !spec.views().any(View::needs_ao) {
+            self.ao.write_uniform(queue, params, &frame.projection, size);
+            return Ok(encoder);
+        }
+        let filter = spec.views().any(View::needs_filter) && filter_runs(params);
+        let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
+        if estimate_kept {
+            // The filter and the shading read the parameters too, and they may have changed.
+            self.ao.write_uniform(queue, params, &frame.projection, size);
+            cpu_times.push(PassTime::kept(Pass::AoEstimate));
+        } else {
+            let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+            self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
+            if !timed {
+                let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
+                encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
+            }
+            self.last_estimate = Some((key, estimate_inputs(params)));
+            self.last_filter = None;
+        }
+        if filter {
+            if estimate_kept && self.last_filter == Some((key, *params)) {
+                cpu_times.push(PassTime::kept(Pass::AoFilter));
+            } else {
+                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
+                if !timed {
+                    encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
+                }
+                self.last_filter = Some((key, *params));
+            }
+        }
+        Ok(encoder)
+    }
+
+    /// The shading (or display) pass into the display or the linear texture, with the pipeline compiled for
+    /// the frame's views.
+    fn record_shade(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &Frame,
+        targets: &FrameTargets,
+        params: &AoParams,
+        spec: &ViewSpec,
+        present: Present,
+    ) -> Result<()> {
+        let device = &self.ctx.device;
+        let l = self.lighting;
+        let sun = glam::Vec3::from(l.sun_direction).normalize_or_zero();
+        let p = frame.projection;
+        self.ctx.queue.write_buffer(
+            &self.pipes.shade_buffer,
+            0,
+            bytemuck::bytes_of(&ShadeUniform {
+                world_from_view: frame.view_from_world.inverse().to_cols_array_2d(),
+                sh: self.env_sh,
+                sun_direction: [sun.x, sun.y, sun.z, if l.sun_enabled { 1.0 } else { 0.0 }],
+                sun_color: [l.sun_color[0], l.sun_color[1], l.sun_color[2], 1.0],
+                inv_focal_px: [1.0 / p.focal_px[0], 1.0 / p.focal_px[1]],
+                center_px: p.center_px,
+                guard_band_px: targets.guard_band_px,
+                split_x: spec.split.map(|f| f.clamp(0.0, 1.0) * targets.width as f32).unwrap_or(f32::INFINITY),
+                exposure: l.exposure,
+                depth_scale: 1.0 / frame.far,
+                _pad: [0; 4],
+            }),
+        );
+        let texture = |t: &wgpu::Texture| view(t);
+        let (depth, normal, albedo, raw, filtered) = (
+            texture(&targets.linear_depth),
+            texture(&targets.normal),
+            texture(&targets.albedo),
+            texture(targets.ao.raw()),
+            texture(targets.ao.filtered(params)),
+        );
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shade_bind_group"),
+            layout: &self.pipes.shade_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.pipes.shade_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: self.ao.uniform_buffer().as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&depth) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&normal) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&albedo) },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&raw) },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&filtered) },
+                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
+                wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
+            ],
+        });
+        let linear = present == Present::Linear;
+        let output = if linear { view(&targets.linear) } else { view(&targets.display) };
+        let split = spec.split.is_some();
+        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split };
+        let pipes = &self.pipes;
+        let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
+            let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
+            let constants = [("LEFT_VIEW", f64::from(key.left.code())), ("RIGHT_VIEW", f64::from(key.right.code())), ("SPLIT", f64::from(u8::from(key.split)))];
+            let label = format!("shade_pipeline {entry} {}|{} split={split}", key.left.name(), key.right.name());
+            Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
+        })?;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shade_pass"),
+            color_attachments: &[attachment(&output)],
+            depth_stencil_attachment: None,
+            timestamp_writes: self.timer.render_pass(Pass::Shade),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.draw(0..3, 0..1);
+        Ok(())
+    }
+}
+
+/// What the passes of one frame share: what made its G-buffer, the projection, the camera and the far
+/// plane.
+struct Frame {
+    key: GBufferKey,
+    projection: ao_core::Projection,
+    view_from_world: glam::Mat4,
+    far: f32,
 }
 
 /// The G-buffer pass: opaque materials first, with early depth testing, alpha-masked ones after them;

@@ -14,8 +14,9 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::gpu::render::Renderer;
-use crate::window::ui::{self, Action, UiState};
+use crate::window::state::{Action, UiState};
 use crate::window::viewer::{Viewer, WindowOptions};
+use crate::window::{ui, viewport};
 
 /// The proportional (Ubuntu Light) and monospace (Hack) fonts egui uses by default.
 fn fonts() -> egui::FontDefinitions {
@@ -194,7 +195,7 @@ impl Running {
                 });
             }
             egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
-                ui::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
+                viewport::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
             });
         });
         self.egui_state.handle_platform_output(&self.window, full.platform_output);

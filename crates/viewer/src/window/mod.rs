@@ -2,5 +2,8 @@
 
 pub mod app;
 pub mod background;
+pub mod panels;
+pub mod state;
 pub mod ui;
 pub mod viewer;
+pub mod viewport;

@@ -1,0 +1,62 @@
+//! What the window's UI keeps between frames, and what it asks the app to do.
+
+use std::path::PathBuf;
+
+/// What the UI asks the app to do after this frame's UI ran.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    OpenPath(PathBuf),
+    SavePreset(PathBuf),
+    Screenshot,
+    FrameAll,
+    Pin,
+    Flick,
+    Quit,
+}
+
+/// UI state that is not part of the viewer.
+pub struct UiState {
+    pub show_panel: bool,
+    pub path_text: String,
+    pub preset_text: String,
+    /// Size in physical pixels of the 3-D view rectangle last frame.
+    pub view_size_px: (u32, u32),
+    /// The pinned image as an egui texture, and the pin generation it shows.
+    pub(crate) pin_texture: Option<(u64, egui::TextureHandle)>,
+    pub(crate) heat_texture: Option<egui::TextureHandle>,
+    /// The reference (as grey) or its error map, and what it shows: (reference generation, showing error,
+    /// live frame generation).
+    pub(crate) reference_texture: Option<((u64, bool, u64), egui::TextureHandle)>,
+    pub(crate) reference_metrics: Option<crate::files::compare::Metrics>,
+    pub reference_kind: ao_truth::Kind,
+    pub reference_spp: u32,
+    pub fit_budget_ms: f64,
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        Self {
+            show_panel: true,
+            path_text: String::new(),
+            preset_text: "preset.toml".into(),
+            view_size_px: (1, 1),
+            pin_texture: None,
+            heat_texture: None,
+            reference_texture: None,
+            reference_metrics: None,
+            reference_kind: ao_truth::Kind::Obscurance,
+            reference_spp: 128,
+            fit_budget_ms: 30.0,
+        }
+    }
+}
+
+impl UiState {
+    /// Drops the egui textures made for the pin, the difference and the reference, so they are made again
+    /// (after the device, and with it every texture, was lost).
+    pub fn forget_textures(&mut self) {
+        self.pin_texture = None;
+        self.heat_texture = None;
+        self.reference_texture = None;
+    }
+}
