@@ -198,7 +198,8 @@ impl Running {
                 viewport::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
             });
         });
-        self.egui_state.handle_platform_output(&self.window, full.platform_output);
+        let mut full = full;
+        self.egui_state.handle_platform_output(&self.window, std::mem::take(&mut full.platform_output));
         let mut quit = false;
         for action in actions {
             quit |= self.apply(action);
@@ -206,7 +207,6 @@ impl Running {
 
         // The 3-D view, at the size the panel had.
         let device = self.viewer.renderer.ctx.device.clone();
-        let queue = self.viewer.renderer.ctx.queue.clone();
         if self.viewer.ensure_targets(render_w, render_h) || self.texture.is_none() {
             if let Some(targets) = self.viewer.targets() {
                 let view = targets.display_view_for_ui();
@@ -243,17 +243,31 @@ impl Running {
         }
 
         // egui on top of everything, into the surface.
+        let delay = full.viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.repaint_delay).unwrap_or(std::time::Duration::MAX);
+        if !self.paint_ui(full) {
+            self.window.request_redraw();
+            return Ok(quit);
+        }
+        if delay.is_zero() || self.viewer.dirty {
+            self.window.request_redraw();
+        } else {
+            // A later repaint egui asked for (a progress bar), woken by the event loop's timer.
+            self.repaint_at = std::time::Instant::now().checked_add(delay);
+        }
+        Ok(quit)
+    }
+
+    /// Tessellates and paints this frame's UI into the window's surface and presents it; false when the
+    /// surface had no texture to give (it is reconfigured when outdated), so the frame must be drawn again.
+    fn paint_ui(&mut self, full: egui::FullOutput) -> bool {
+        let (device, queue) = (self.viewer.renderer.ctx.device.clone(), self.viewer.renderer.ctx.queue.clone());
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&device, &self.config);
-                self.window.request_redraw();
-                return Ok(quit);
+                return false;
             }
-            _ => {
-                self.window.request_redraw();
-                return Ok(quit);
-            }
+            _ => return false,
         };
         let ppp = full.pixels_per_point;
         let jobs = self.egui_ctx.tessellate(full.shapes, ppp);
@@ -287,14 +301,7 @@ impl Running {
         for id in &full.textures_delta.free {
             self.egui_renderer.free_texture(id);
         }
-        let delay = full.viewport_output.get(&egui::ViewportId::ROOT).map(|v| v.repaint_delay).unwrap_or(std::time::Duration::MAX);
-        if delay.is_zero() || self.viewer.dirty {
-            self.window.request_redraw();
-        } else {
-            // A later repaint egui asked for (a progress bar), woken by the event loop's timer.
-            self.repaint_at = std::time::Instant::now().checked_add(delay);
-        }
-        Ok(quit)
+        true
     }
 }
 

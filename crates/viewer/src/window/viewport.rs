@@ -119,7 +119,27 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
         None => draw_view(ui, viewer, state, texture, rect),
     }
 
-    // Camera input.
+    camera_input(ui, viewer, state, &response, rect);
+    timing_overlay(ui, viewer, rect, clamped);
+    if let Some(notice) = viewer.notice.clone() {
+        egui::Area::new(egui::Id::unique("ao_notice")).fixed_pos(rect.left_bottom() + egui::vec2(8.0, -40.0)).show(ui.ctx(), |ui| {
+            let color = if notice.is_error { Color32::from_rgb(200, 40, 40) } else { Color32::from_rgb(40, 90, 160) };
+            egui::Frame::NONE.fill(color).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.label(RichText::new(&notice.text).color(Color32::WHITE));
+                    if ui.button("×").clicked() {
+                        viewer.notice = None;
+                    }
+                });
+            });
+        });
+    }
+}
+
+/// The camera from the mouse over the 3-D view (orbit, pan, fly, zoom), and the split or wipe divider when
+/// a drag starts on it.
+fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &egui::Response, rect: egui::Rect) {
+    let ppp = ui.ctx().pixels_per_point();
     let (shift, dt) = ui.input(|i| (i.modifiers.shift, i.stable_dt.min(0.1)));
     let delta = response.drag_delta() * ppp;
     let mut moved = false;
@@ -178,8 +198,11 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
     if moved {
         viewer.dirty = true;
     }
+}
 
-    // Overlay: timings, adapter, radius on screen.
+/// The timing overlay: each pass's time (or that it was kept), the radius in pixels, the render size and
+/// the adapter.
+fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: bool) {
     let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
     for t in &viewer.last_times {
         if t.kept {
@@ -204,17 +227,4 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
             }
         });
     });
-    if let Some(notice) = viewer.notice.clone() {
-        egui::Area::new(egui::Id::unique("ao_notice")).fixed_pos(rect.left_bottom() + egui::vec2(8.0, -40.0)).show(ui.ctx(), |ui| {
-            let color = if notice.is_error { Color32::from_rgb(200, 40, 40) } else { Color32::from_rgb(40, 90, 160) };
-            egui::Frame::NONE.fill(color).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    ui.label(RichText::new(&notice.text).color(Color32::WHITE));
-                    if ui.button("×").clicked() {
-                        viewer.notice = None;
-                    }
-                });
-            });
-        });
-    }
 }
