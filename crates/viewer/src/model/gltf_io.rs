@@ -78,7 +78,134 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     for n in texture_notes {
         note(n);
     }
-    let mut materials: Vec<Material> = doc
+    let mut materials = read_materials(doc, &texture_map, &mut skipped);
+    let default_material = materials.len();
+    materials.push(Material::plain("default", [1.0; 4]));
+
+    let mut meshes = Vec::new();
+    // glTF mesh index -> our meshes (one per triangle primitive).
+    let mut mesh_map: Vec<Vec<usize>> = Vec::new();
+    for mesh in doc.meshes() {
+        let mut ours = Vec::new();
+        for (pi, prim) in mesh.primitives().enumerate() {
+            let label = format!("mesh {} ('{}') primitive {pi}", mesh.index(), mesh.name().unwrap_or(""));
+            match prim.mode() {
+                gltf::mesh::Mode::Triangles | gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {}
+                other => {
+                    *skipped.entry(format!("{other:?} primitives")).or_default() += 1;
+                    continue;
+                }
+            }
+            let Some(Triangles { positions, normals, uvs, indices }) = read_primitive(&prim, &label, buffers, &mut skipped)? else { continue };
+            let material = prim.material().index().unwrap_or(default_material);
+            ours.push(meshes.len());
+            meshes.push(Mesh { name: label, positions, normals, uvs, indices, material });
+        }
+        mesh_map.push(ours);
+    }
+    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
+    let mut instances = Vec::new();
+    let mut cameras = Vec::new();
+    for node in scene.nodes() {
+        visit(&node, Mat4::IDENTITY, 0, &mesh_map, &mut instances, &mut cameras, &mut skipped)?;
+    }
+    for (what, count) in [("animations", doc.animations().count()), ("skins", doc.skins().count())] {
+        if count > 0 {
+            *skipped.entry(what.into()).or_default() += count;
+        }
+    }
+    let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
+    Ok(Scene { name, meshes, instances, materials, textures, cameras, skipped })
+}
+
+/// The triangles of one primitive: positions, normals (generated where the file has none), texture
+/// coordinates and indices, with non-finite and zero-area triangles dropped and noted in `skipped`.
+/// `None` when nothing is left to draw; an error names `label` and what is malformed.
+fn read_primitive(prim: &gltf::Primitive, label: &str, buffers: &[gltf::buffer::Data], skipped: &mut BTreeMap<String, usize>) -> Result<Option<Triangles>> {
+    for (semantic, name) in [(gltf::Semantic::Positions, "POSITION"), (gltf::Semantic::Normals, "NORMAL")] {
+        if let Some(a) = prim.get(&semantic) {
+            if a.dimensions() != gltf::accessor::Dimensions::Vec3 || a.data_type() != gltf::accessor::DataType::F32 {
+                bail!("{label}: {name} must be VEC3 of float, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
+            }
+        }
+    }
+    if let Some(a) = prim.indices() {
+        if a.dimensions() != gltf::accessor::Dimensions::Scalar
+            || a.data_type() == gltf::accessor::DataType::F32
+            || a.data_type() == gltf::accessor::DataType::I8
+            || a.data_type() == gltf::accessor::DataType::I16
+        {
+            bail!("{label}: indices must be SCALAR of unsigned integers, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
+        }
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
+    let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
+    let expected = prim.get(&gltf::Semantic::Positions).map(|a| a.count()).unwrap_or(0);
+    if positions.len() != expected {
+        bail!("{label}: POSITION claims {expected} vertices but its buffer view holds {}", positions.len());
+    }
+    let raw_indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..positions.len() as u32).collect(),
+    };
+    if let Some(accessor) = prim.indices() {
+        if raw_indices.len() != accessor.count() {
+            bail!("{label}: the index accessor claims {} indices but its buffer view holds {}", accessor.count(), raw_indices.len());
+        }
+    }
+    if let Some(bad) = raw_indices.iter().find(|i| **i as usize >= positions.len()) {
+        bail!("{label}: index {bad} is out of range for {} vertices", positions.len());
+    }
+    let mut indices = triangulate(prim.mode(), &raw_indices);
+    // Triangles with a NaN or infinite corner cannot be drawn or traced: drop them, and say so.
+    if positions.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
+        let before = indices.len() / 3;
+        let finite = |i: u32| positions[i as usize].iter().all(|c| c.is_finite());
+        indices = indices.chunks_exact(3).filter(|t| t.iter().all(|i| finite(*i))).flatten().copied().collect();
+        *skipped.entry("triangles with non-finite positions (dropped)".into()).or_default() += before - indices.len() / 3;
+    }
+    // Zero-area triangles (two corners equal, or all three in a line) cover no pixel and have no normal.
+    let before = indices.len() / 3;
+    let corner = |i: u32| Vec3::from(positions[i as usize]);
+    indices = indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
+    if indices.len() / 3 < before {
+        *skipped.entry("zero-area triangles (dropped)".into()).or_default() += before - indices.len() / 3;
+    }
+    if indices.is_empty() {
+        *skipped.entry("primitives with no triangles left to draw".into()).or_default() += 1;
+        return Ok(None);
+    }
+    let normals = match reader.read_normals() {
+        Some(n) => {
+            let n: Vec<[f32; 3]> = n.collect();
+            if n.len() != positions.len() {
+                bail!("{label}: {} normals for {} positions", n.len(), positions.len());
+            }
+            n
+        }
+        None => {
+            *skipped.entry("primitives without normals (generated)".into()).or_default() += 1;
+            generate_normals(&positions, &indices)
+        }
+    };
+    let uvs: Vec<[f32; 2]> = reader.read_tex_coords(0).map(|t| t.into_f32().collect()).unwrap_or_default();
+    if !uvs.is_empty() && uvs.len() != positions.len() {
+        bail!("{label}: {} texture coordinates for {} positions", uvs.len(), positions.len());
+    }
+    Ok(Some(Triangles { positions, normals, uvs, indices }))
+}
+
+/// One primitive's vertex attributes and triangle indices, as read.
+struct Triangles {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    indices: Vec<u32>,
+}
+
+/// The file's materials as the renderer draws them (blended ones as an alpha mask at 0.5, noted).
+fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>, skipped: &mut BTreeMap<String, usize>) -> Vec<Material> {
+    let materials: Vec<Material> = doc
         .materials()
         .map(|m| {
             let pbr = m.pbr_metallic_roughness();
@@ -100,113 +227,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     if blended > 0 {
         *skipped.entry("blended materials (drawn as alpha mask at 0.5)".into()).or_default() += blended;
     }
-    let default_material = materials.len();
-    materials.push(Material::plain("default", [1.0; 4]));
-
-    let mut meshes = Vec::new();
-    // glTF mesh index -> our meshes (one per triangle primitive).
-    let mut mesh_map: Vec<Vec<usize>> = Vec::new();
-    for mesh in doc.meshes() {
-        let mut ours = Vec::new();
-        for (pi, prim) in mesh.primitives().enumerate() {
-            let label = format!("mesh {} ('{}') primitive {pi}", mesh.index(), mesh.name().unwrap_or(""));
-            match prim.mode() {
-                gltf::mesh::Mode::Triangles | gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {}
-                other => {
-                    *skipped.entry(format!("{other:?} primitives")).or_default() += 1;
-                    continue;
-                }
-            }
-            for (semantic, name) in [(gltf::Semantic::Positions, "POSITION"), (gltf::Semantic::Normals, "NORMAL")] {
-                if let Some(a) = prim.get(&semantic) {
-                    if a.dimensions() != gltf::accessor::Dimensions::Vec3 || a.data_type() != gltf::accessor::DataType::F32 {
-                        bail!("{label}: {name} must be VEC3 of float, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
-                    }
-                }
-            }
-            if let Some(a) = prim.indices() {
-                if a.dimensions() != gltf::accessor::Dimensions::Scalar
-                    || a.data_type() == gltf::accessor::DataType::F32
-                    || a.data_type() == gltf::accessor::DataType::I8
-                    || a.data_type() == gltf::accessor::DataType::I16
-                {
-                    bail!("{label}: indices must be SCALAR of unsigned integers, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
-                }
-            }
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
-            let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
-            let expected = prim.get(&gltf::Semantic::Positions).map(|a| a.count()).unwrap_or(0);
-            if positions.len() != expected {
-                bail!("{label}: POSITION claims {expected} vertices but its buffer view holds {}", positions.len());
-            }
-            let raw_indices: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..positions.len() as u32).collect(),
-            };
-            if let Some(accessor) = prim.indices() {
-                if raw_indices.len() != accessor.count() {
-                    bail!("{label}: the index accessor claims {} indices but its buffer view holds {}", accessor.count(), raw_indices.len());
-                }
-            }
-            if let Some(bad) = raw_indices.iter().find(|i| **i as usize >= positions.len()) {
-                bail!("{label}: index {bad} is out of range for {} vertices", positions.len());
-            }
-            let mut indices = triangulate(prim.mode(), &raw_indices);
-            // Triangles with a NaN or infinite corner cannot be drawn or traced: drop them, and say so.
-            if positions.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
-                let before = indices.len() / 3;
-                let finite = |i: u32| positions[i as usize].iter().all(|c| c.is_finite());
-                indices = indices.chunks_exact(3).filter(|t| t.iter().all(|i| finite(*i))).flatten().copied().collect();
-                *skipped.entry("triangles with non-finite positions (dropped)".into()).or_default() += before - indices.len() / 3;
-            }
-            // Zero-area triangles (two corners equal, or all three in a line) cover no pixel and have no normal.
-            let before = indices.len() / 3;
-            let corner = |i: u32| Vec3::from(positions[i as usize]);
-            indices =
-                indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
-            if indices.len() / 3 < before {
-                *skipped.entry("zero-area triangles (dropped)".into()).or_default() += before - indices.len() / 3;
-            }
-            if indices.is_empty() {
-                *skipped.entry("primitives with no triangles left to draw".into()).or_default() += 1;
-                continue;
-            }
-            let normals = match reader.read_normals() {
-                Some(n) => {
-                    let n: Vec<[f32; 3]> = n.collect();
-                    if n.len() != positions.len() {
-                        bail!("{label}: {} normals for {} positions", n.len(), positions.len());
-                    }
-                    n
-                }
-                None => {
-                    *skipped.entry("primitives without normals (generated)".into()).or_default() += 1;
-                    generate_normals(&positions, &indices)
-                }
-            };
-            let uvs: Vec<[f32; 2]> = reader.read_tex_coords(0).map(|t| t.into_f32().collect()).unwrap_or_default();
-            if !uvs.is_empty() && uvs.len() != positions.len() {
-                bail!("{label}: {} texture coordinates for {} positions", uvs.len(), positions.len());
-            }
-            let material = prim.material().index().unwrap_or(default_material);
-            ours.push(meshes.len());
-            meshes.push(Mesh { name: label, positions, normals, uvs, indices, material });
-        }
-        mesh_map.push(ours);
-    }
-    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
-    let mut instances = Vec::new();
-    let mut cameras = Vec::new();
-    for node in scene.nodes() {
-        visit(&node, Mat4::IDENTITY, 0, &mesh_map, &mut instances, &mut cameras, &mut skipped)?;
-    }
-    for (what, count) in [("animations", doc.animations().count()), ("skins", doc.skins().count())] {
-        if count > 0 {
-            *skipped.entry(what.into()).or_default() += count;
-        }
-    }
-    let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    Ok(Scene { name, meshes, instances, materials, textures, cameras, skipped })
+    materials
 }
 
 /// Decodes every texture used as a base colour, two at a time. Returns the images, the glTF texture index
