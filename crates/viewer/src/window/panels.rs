@@ -5,6 +5,7 @@ use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, MAX_FILTER_WIDT
 use egui::Color32;
 
 use crate::gpu::render::View;
+use crate::window::background::MeasuredRow;
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::{CompareMode, ReferenceView, Viewer};
 
@@ -96,6 +97,17 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     if rows.is_empty() {
         return;
     }
+    trade_plot(ui, viewer, &rows);
+    ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
+    if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
+        ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
+            .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
+    }
+}
+
+/// Time against RMSE for the measured rows, with the Pareto front and the live setting ringed; hovering a
+/// point shows its setting, clicking it applies it.
+fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
     let (rect, response) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(320.0), 200.0), egui::Sense::click());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, Color32::from_gray(24));
@@ -156,11 +168,6 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         if response.clicked() {
             viewer.apply_measured(i);
         }
-    }
-    ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
-    if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
-        ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
-            .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
     }
 }
 
@@ -337,6 +344,18 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
         changed |= slider_f32(ui, &mut p.lod_band_distance, "lod_band_distance", "band distance (m)", "One band is dropped per this much depth");
     });
 
+    changed |= filter_controls(ui, p);
+
+    if ui.button("Reset to defaults").clicked() {
+        *p = *defaults;
+        changed = true;
+    }
+    changed
+}
+
+/// The reconstruction filter's width, edge weight and that weight's own controls.
+fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
+    let mut changed = false;
     ui.heading("Reconstruction filter");
     let mut width = p.filter_width;
     if ui
@@ -391,11 +410,6 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
                 "Edge stopping: weight 0 at a relative depth step of 1/sharpness",
             );
         }
-    }
-
-    if ui.button("Reset to defaults").clicked() {
-        *p = *defaults;
-        changed = true;
     }
     changed
 }
