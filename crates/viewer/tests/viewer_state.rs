@@ -80,7 +80,7 @@ fn presets_and_screenshots_round_trip() {
 
 #[test]
 fn a_pin_compares_with_the_live_view() {
-    use ao_viewer::window::viewer::CompareMode;
+    use ao_viewer::window::compare::CompareMode;
     let Some(mut v) = viewer() else { return };
     v.pin_current().unwrap();
     let same = v.compare_with_pin().unwrap().unwrap().clone();

@@ -37,6 +37,43 @@ impl Recipe {
         toml::to_string(self).map_err(|e| anyhow!("cannot write the recipe as TOML: {e}"))
     }
 
+    /// Every entry (parameters, view, lighting, environment) whose value differs between this recipe and
+    /// `live`, as (key, this value, live value). Numbers read as the sliders show them: the shortest
+    /// decimal that is the same f32 (0.035, not 0.03500000014901161).
+    pub fn differences(&self, live: &Recipe) -> Vec<(String, String, String)> {
+        fn flatten(prefix: &str, value: &toml::Value, out: &mut Vec<(String, String)>) {
+            match value {
+                toml::Value::Table(t) => {
+                    for (k, v) in t {
+                        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                        flatten(&key, v, out);
+                    }
+                }
+                toml::Value::Float(x) => out.push((prefix.to_string(), (*x as f32).to_string())),
+                other => out.push((prefix.to_string(), other.to_string())),
+            }
+        }
+        let table = |r: &Recipe| {
+            let mut out = Vec::new();
+            if let Ok(v) = toml::Value::try_from(r) {
+                flatten("", &v, &mut out);
+            }
+            out.retain(|(k, _)| k != "adapter" && !k.starts_with("camera."));
+            out
+        };
+        let (a, b) = (table(self), table(live));
+        let mut keys: Vec<&String> = a.iter().map(|(k, _)| k).chain(b.iter().map(|(k, _)| k)).collect();
+        keys.sort();
+        keys.dedup();
+        let get = |list: &Vec<(String, String)>, key: &str| list.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone()).unwrap_or_else(|| "-".into());
+        keys.into_iter()
+            .filter_map(|k| {
+                let (x, y) = (get(&a, k), get(&b, k));
+                (x != y).then(|| (k.strip_prefix("params.").unwrap_or(k).to_string(), x, y))
+            })
+            .collect()
+    }
+
     /// Whether `text` is a recipe rather than a preset: a recipe's parameters are a `params` table beside the
     /// scene and camera, a preset's are keys at the top level. Text that is not TOML is neither (the preset
     /// loader then names the error).
@@ -110,5 +147,14 @@ mod tests {
         // A params table alone, without a camera, is not a recipe either; nor is text that is not TOML.
         assert!(!Recipe::is_recipe("[params]\nradius = 0.3\n"));
         assert!(!Recipe::is_recipe("[params\n"));
+    }
+
+    #[test]
+    fn differences_name_the_keys_and_print_floats_as_set() {
+        let pinned = recipe();
+        let live = Recipe { params: AoParams { radius: 0.035, samples: 8, ..pinned.params }, ..recipe() };
+        let d = pinned.differences(&live);
+        assert_eq!(d, vec![("radius".to_string(), "0.5".to_string(), "0.035".to_string()), ("samples".to_string(), "12".to_string(), "8".to_string())]);
+        assert!(pinned.differences(&recipe()).is_empty());
     }
 }

@@ -164,7 +164,7 @@ impl Running {
             Action::Pin => self.viewer.pin_current(),
             Action::Flick => {
                 if self.viewer.pin.is_some() {
-                    self.viewer.compare_mode = crate::window::viewer::CompareMode::Flick;
+                    self.viewer.compare_mode = crate::window::compare::CompareMode::Flick;
                     self.viewer.flick_pin = !self.viewer.flick_pin;
                 }
                 return false;

@@ -2,6 +2,7 @@
 
 pub mod app;
 pub mod background;
+pub mod compare;
 pub mod panels;
 pub mod state;
 pub mod ui;

@@ -6,8 +6,9 @@ use egui::Color32;
 
 use crate::gpu::render::View;
 use crate::window::background::MeasuredRow;
+use crate::window::compare::CompareMode;
 use crate::window::state::{Action, UiState};
-use crate::window::viewer::{CompareMode, ReferenceView, Viewer};
+use crate::window::viewer::{ReferenceView, Viewer};
 
 /// The Reference section: trace a ray-traced reference for the view in the background, then show it or
 /// the live AO's error against it.

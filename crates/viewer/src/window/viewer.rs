@@ -18,6 +18,7 @@ use crate::model::camera::{Camera, OrbitController};
 use crate::model::environment::Environment;
 use crate::model::scene::Scene;
 use crate::window::background::{lock, Background, FitProgress, FitState, Measure, MeasuredRow, ReferenceJob};
+use crate::window::compare::{CompareMode, Comparison, Pin};
 
 /// What the window opens with.
 #[derive(Clone, Debug)]
@@ -29,40 +30,6 @@ pub struct WindowOptions {
     /// Save a screenshot of the 3-D view after `frames` frames, then exit.
     pub screenshot: Option<std::path::PathBuf>,
     pub frames: u32,
-}
-
-/// A frozen image to compare the live view against, with the recipe that made it.
-#[derive(Clone, Debug)]
-pub struct Pin {
-    pub image: output::DisplayImage,
-    pub grey: bool,
-    pub recipe: Recipe,
-    /// Pixels that showed geometry (the numbers are computed over these, or the live view's).
-    pub geometry: Vec<bool>,
-}
-
-/// How the pinned image and the live view are shown together.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum CompareMode {
-    /// The live view only.
-    Off,
-    /// The pin left of a draggable divider, live to its right.
-    Wipe,
-    /// The pin or the live view, toggled with a key.
-    Flick,
-    /// A heat map of live − pin.
-    Difference { signed: bool, gain: f32 },
-    /// Both, each at half width (allowed even when the cameras differ).
-    SideBySide,
-}
-
-/// The live view against the pin: the numbers and the parameters that differ.
-#[derive(Clone, Debug)]
-pub struct Comparison {
-    pub metrics: crate::files::compare::Metrics,
-    /// (key, pinned value, live value) for every recipe entry that differs.
-    pub differences: Vec<(String, String, String)>,
-    pub heat: Option<DisplayImage>,
 }
 
 /// What the 3-D view shows instead of the live image, from the reference.
@@ -433,7 +400,7 @@ impl Viewer {
                 CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap(&a, &b, signed, gain)?),
                 _ => None,
             };
-            let differences = recipe_differences(&pin.recipe, &self.recipe());
+            let differences = pin.recipe.differences(&self.recipe());
             self.comparison = Some(Comparison { metrics, differences, heat });
         }
         Ok(self.comparison.as_ref())
@@ -474,40 +441,6 @@ impl Viewer {
         let depth = self.controller.distance.max(1e-9);
         (self.params.radius * focal / depth).min(self.params.max_radius_px)
     }
-}
-
-/// Every recipe entry (parameters, view, lighting, environment) whose value differs, as (key, pinned, live).
-pub fn recipe_differences(pinned: &Recipe, live: &Recipe) -> Vec<(String, String, String)> {
-    fn flatten(prefix: &str, value: &toml::Value, out: &mut Vec<(String, String)>) {
-        match value {
-            toml::Value::Table(t) => {
-                for (k, v) in t {
-                    let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-                    flatten(&key, v, out);
-                }
-            }
-            other => out.push((prefix.to_string(), other.to_string())),
-        }
-    }
-    let table = |r: &Recipe| {
-        let mut out = Vec::new();
-        if let Ok(v) = toml::Value::try_from(r) {
-            flatten("", &v, &mut out);
-        }
-        out.retain(|(k, _)| k != "adapter" && !k.starts_with("camera."));
-        out
-    };
-    let (a, b) = (table(pinned), table(live));
-    let mut keys: Vec<&String> = a.iter().map(|(k, _)| k).chain(b.iter().map(|(k, _)| k)).collect();
-    keys.sort();
-    keys.dedup();
-    let get = |list: &Vec<(String, String)>, key: &str| list.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone()).unwrap_or_else(|| "-".into());
-    keys.into_iter()
-        .filter_map(|k| {
-            let (x, y) = (get(&a, k), get(&b, k));
-            (x != y).then(|| (k.strip_prefix("params.").unwrap_or(k).to_string(), x, y))
-        })
-        .collect()
 }
 
 impl Viewer {

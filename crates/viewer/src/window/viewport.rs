@@ -4,8 +4,9 @@
 use egui::{Color32, RichText};
 
 use crate::files::output::DisplayImage;
+use crate::window::compare::CompareMode;
 use crate::window::state::UiState;
-use crate::window::viewer::{CompareMode, ReferenceView, Viewer};
+use crate::window::viewer::{ReferenceView, Viewer};
 
 fn display_image(image: &DisplayImage) -> egui::ColorImage {
     color_image(image.width, image.height, &image.rgba, 4)
