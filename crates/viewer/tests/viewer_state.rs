@@ -213,11 +213,11 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     let fit = v.fit.as_ref().unwrap();
     assert_eq!(fit.error(), None);
     assert_eq!(fit.tried(), fit.total);
-    let (params, rmse, _) = fit.best().expect("a generous budget fits something");
+    let best = fit.best().expect("a generous budget fits something");
     let start = fit.start().expect("the current settings were measured");
-    assert!(rmse <= start.1, "{rmse} > {}", start.1);
+    assert!(best.rmse <= start.rmse, "{} > {}", best.rmse, start.rmse);
     v.apply_fit();
-    assert_eq!(v.params, params);
+    assert_eq!(v.params, best.params);
 }
 
 #[test]

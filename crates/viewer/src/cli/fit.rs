@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 
 use super::SceneArgs;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
-use crate::measure::fit::{grid, Best, Fitter};
+use crate::measure::fit::{grid, Best, Fitted, Fitter};
 use crate::measure::session::{headless, params_json, Headless};
 use crate::measure::truth as t;
 
@@ -60,23 +60,24 @@ pub fn run(args: &FitArgs) -> Result<()> {
             args.filter_width
         );
     }
-    let (mut start_err, mut start_ms) = (f64::NAN, f64::NAN);
+    let mut start = None;
     let best: Best = fitter.fit(
         &job.params,
         &points,
         args.budget_ms,
         &|| false,
-        |rmse, ms| (start_err, start_ms) = (rmse, ms),
+        |fitted| start = Some(fitted),
         |k, point, result, _| {
             eprint!("\rfit: {}/{} grid points", k + 1, points.len());
-            if let Some((ms, tuned, err)) = result {
-                tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": ms, "rmse": err,
-                    "sigma": tuned.sigma, "contrast": tuned.contrast, "radius": tuned.radius}));
+            if let Some(f) = result {
+                tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": f.ms, "rmse": f.rmse,
+                    "sigma": f.params.sigma, "contrast": f.params.contrast, "radius": f.params.radius}));
             }
         },
     )?;
     eprintln!();
-    let Some((params, err, ms)) = best else {
+    let start = start.unwrap_or(Fitted { params: job.params, rmse: f64::NAN, ms: f64::NAN });
+    let Some(Fitted { params, rmse: err, ms }) = best else {
         bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);
     };
     if let Some(path) = &args.save_preset {
@@ -87,7 +88,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
         serde_json::json!({
             "adapter": adapter, "scene": job.scene.name, "size": [w, h], "budget_ms": args.budget_ms,
             "kind": kind.name(), "reference_spp": traced.spp,
-            "start": {"params": params_json(&job.params), "rmse": start_err, "ms": start_ms},
+            "start": {"params": params_json(&start.params), "rmse": start.rmse, "ms": start.ms},
             "best": {"params": params_json(&params), "rmse": err, "ms": ms},
             "tried": tried, "renders": fitter.renders,
             "preset": args.save_preset.as_ref().map(|p| p.display().to_string()),

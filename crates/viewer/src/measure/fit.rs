@@ -27,28 +27,37 @@ pub fn grid() -> Vec<(u32, u32)> {
     [4u32, 8, 12, 16, 24, 32].into_iter().flat_map(|s| [1u32, 5, 7, 9, 13].map(|f| (s, f))).collect()
 }
 
-/// The best of a fit so far: parameters, RMSE, AO ms.
-pub type Best = Option<(AoParams, f64, f64)>;
+/// Settings measured against the reference: the parameters, their RMSE and their median AO time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fitted {
+    pub params: AoParams,
+    pub rmse: f64,
+    pub ms: f64,
+}
+
+/// The best of a fit so far.
+pub type Best = Option<Fitted>;
 
 impl Fitter<'_> {
     /// Tries one grid point: measured against the budget, tuned when it fits; keeps it in `best` if closer.
-    /// Returns the point's time, its tuned parameters and their RMSE.
-    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<(f64, AoParams, f64)>> {
+    /// Returns the point tuned, or `None` where it does not fit the budget.
+    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<Fitted>> {
         let p = AoParams { samples, filter_width, ..*base };
         let ms = self.ms(&p)?;
         if ms > budget_ms {
             return Ok(None);
         }
-        let (tuned, err) = self.tune(p)?;
-        if best.as_ref().is_none_or(|b| err < b.1) {
-            *best = Some((tuned, err, ms));
+        let (params, rmse) = self.tune(p)?;
+        let fitted = Fitted { params, rmse, ms };
+        if best.as_ref().is_none_or(|b| rmse < b.rmse) {
+            *best = Some(fitted);
         }
-        Ok(Some((ms, tuned, err)))
+        Ok(Some(fitted))
     }
 
     /// The whole fit, written once for the command and the window: the starting settings `base` measured
-    /// (`on_start(rmse, ms)`), then each of `points` tried against `budget_ms` and tuned where it fits
-    /// (`on_point(index, point, its (ms, tuned, rmse) or None, the best so far)`). `stop` ends it before
+    /// (`on_start`), then each of `points` tried against `budget_ms` and tuned where it fits
+    /// (`on_point(index, point, the point tuned or None, the best so far)`). `stop` ends it before
     /// the next point. Returns the best found.
     pub fn fit(
         &mut self,
@@ -56,10 +65,10 @@ impl Fitter<'_> {
         points: &[(u32, u32)],
         budget_ms: f64,
         stop: &dyn Fn() -> bool,
-        on_start: impl FnOnce(f64, f64),
-        mut on_point: impl FnMut(usize, (u32, u32), Option<(f64, AoParams, f64)>, &Best),
+        on_start: impl FnOnce(Fitted),
+        mut on_point: impl FnMut(usize, (u32, u32), Option<Fitted>, &Best),
     ) -> Result<Best> {
-        on_start(self.rmse(base)?, self.ms(base)?);
+        on_start(Fitted { params: *base, rmse: self.rmse(base)?, ms: self.ms(base)? });
         let mut best: Best = None;
         for (k, &point) in points.iter().enumerate() {
             if stop() {

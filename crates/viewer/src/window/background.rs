@@ -5,9 +5,9 @@ use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, Result};
-use ao_core::AoParams;
 
 use crate::files::recipe::Recipe;
+use crate::measure::fit::Fitted;
 
 /// One measured setting of the Measure panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,7 +164,7 @@ impl ReferenceJob {
 pub(crate) struct FitProgress {
     pub(crate) tried: AtomicUsize,
     /// The current settings: (parameters, RMSE, AO ms).
-    pub(crate) start: Mutex<Option<(AoParams, f64, f64)>>,
+    pub(crate) start: Mutex<Option<Fitted>>,
     pub(crate) best: Mutex<crate::measure::fit::Best>,
 }
 
@@ -184,8 +184,8 @@ impl FitState {
     pub fn done(&self) -> bool {
         self.work.done()
     }
-    /// The current settings measured: (parameters, RMSE, AO ms), once they are.
-    pub fn start(&self) -> Option<(AoParams, f64, f64)> {
+    /// The current settings measured, once they are.
+    pub fn start(&self) -> Option<Fitted> {
         *lock(&self.work.progress().start)
     }
     pub fn best(&self) -> crate::measure::fit::Best {

@@ -5,6 +5,7 @@ use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, MAX_FILTER_WIDT
 use egui::Color32;
 
 use crate::gpu::render::View;
+use crate::measure::fit::Fitted;
 use crate::window::background::MeasuredRow;
 use crate::window::compare::CompareMode;
 use crate::window::state::{Action, UiState};
@@ -209,14 +210,14 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
             ui.label(b);
             ui.end_row();
         };
-        let b = |f: &dyn Fn(&(AoParams, f64, f64)) -> String| best.as_ref().map(f).unwrap_or_else(|| "-".into());
-        row(ui, "RMSE", format!("{:.4}", start.1), b(&|x| format!("{:.4}", x.1)));
-        row(ui, "AO ms", format!("{:.1}", start.2), b(&|x| format!("{:.1}", x.2)));
-        row(ui, "samples", start.0.samples.to_string(), b(&|x| x.0.samples.to_string()));
-        row(ui, "filter width", start.0.filter_width.to_string(), b(&|x| x.0.filter_width.to_string()));
-        row(ui, "σ", format!("{:.3}", start.0.sigma), b(&|x| format!("{:.3}", x.0.sigma)));
-        row(ui, "k", format!("{:.3}", start.0.contrast), b(&|x| format!("{:.3}", x.0.contrast)));
-        row(ui, "radius", format!("{:.4}", start.0.radius), b(&|x| format!("{:.4}", x.0.radius)));
+        let both = |ui: &mut egui::Ui, name: &str, f: &dyn Fn(&Fitted) -> String| row(ui, name, f(&start), best.as_ref().map(f).unwrap_or_else(|| "-".into()));
+        both(ui, "RMSE", &|x| format!("{:.4}", x.rmse));
+        both(ui, "AO ms", &|x| format!("{:.1}", x.ms));
+        both(ui, "samples", &|x| x.params.samples.to_string());
+        both(ui, "filter width", &|x| x.params.filter_width.to_string());
+        both(ui, "σ", &|x| format!("{:.3}", x.params.sigma));
+        both(ui, "k", &|x| format!("{:.3}", x.params.contrast));
+        both(ui, "radius", &|x| format!("{:.4}", x.params.radius));
     });
     if best.is_some() && ui.button("Apply the fitted settings").clicked() {
         viewer.apply_fit();

@@ -579,7 +579,7 @@ impl Viewer {
                 &grid,
                 budget_ms,
                 stop,
-                |rmse, ms| *lock(&progress.start) = Some((params, rmse, ms)),
+                |fitted| *lock(&progress.start) = Some(fitted),
                 |_, _, _, best| {
                     *lock(&progress.best) = *best;
                     progress.tried.fetch_add(1, Ordering::AcqRel);
@@ -593,8 +593,8 @@ impl Viewer {
 
     /// Applies the fit's best parameters.
     pub fn apply_fit(&mut self) {
-        if let Some((params, _, _)) = self.fit.as_ref().and_then(FitState::best) {
-            self.params = params;
+        if let Some(fitted) = self.fit.as_ref().and_then(FitState::best) {
+            self.params = fitted.params;
             self.dirty = true;
         }
     }
