@@ -9,7 +9,16 @@ use clap::Parser;
 fn main() {
     let args = Cli::parse();
     let result = match args.command {
-        Some(command) => cli::run(command),
+        Some(command) => {
+            // Mesa's Vulkan device-selection layer looks for a desktop session to pick the GPU that drives
+            // it and, without one, prints "XDG_RUNTIME_DIR is invalid" twice. Headless there is no display
+            // to match, so the layer has nothing to choose: it is turned off unless the user set it. (Set
+            // here, before any thread or GPU instance exists.)
+            if std::env::var_os("NODEVICE_SELECT").is_none() {
+                std::env::set_var("NODEVICE_SELECT", "1");
+            }
+            cli::run(command)
+        }
         None => {
             let open = args.open;
             let options = WindowOptions { scene: open.scene.spec(), size: open.size, view: open.view, screenshot: open.screenshot, frames: open.frames };

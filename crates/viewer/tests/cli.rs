@@ -345,3 +345,26 @@ fn no_adapter_at_all_says_how_to_get_lavapipe() {
     assert!(line.contains("no GPU adapter") && line.contains("apt-get install mesa-vulkan-drivers"), "{line}");
     assert!(!out_png.exists());
 }
+
+/// A headless command on a machine without a desktop session says nothing on stderr when it succeeds (the
+/// window-system probing that made Mesa complain about XDG_RUNTIME_DIR is not done headless).
+#[test]
+fn headless_commands_are_quiet_without_a_desktop_session() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("quiet");
+    let (png, exr) = (dir.join("quiet.png"), dir.join("quiet.exr"));
+    for args in [vec!["render", "-o", png.to_str().unwrap(), "--size", "64x36"], vec!["truth", "-o", exr.to_str().unwrap(), "--size", "48x27", "--spp", "4"]] {
+        let output = Command::new(env!("CARGO_BIN_EXE_ao-viewer"))
+            .args(&args)
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("WGPU_BACKEND")
+            .env_remove("NODEVICE_SELECT")
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        // Progress lines go to a terminal only; here stderr is a pipe.
+        assert_eq!(String::from_utf8_lossy(&output.stderr), "", "stderr of a successful {}", args[0]);
+    }
+}

@@ -62,10 +62,23 @@ pub fn adapter_description(adapter: &wgpu::Adapter) -> String {
 impl GpuContext {
     /// Finds an adapter (respecting `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`) and opens a device on it,
     /// asking for timestamp queries where the adapter has them.
+    ///
+    /// Without `WGPU_BACKEND` it looks at the primary backends (Vulkan, Metal, DX12) first and at OpenGL
+    /// only when none has an adapter: OpenGL cannot run the passes (the error then says so), and probing it
+    /// through EGL makes Mesa print window-system complaints on a machine without a desktop session.
     pub fn new_headless() -> Result<Self, AoError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)).map_err(|e| AoError::NoAdapter(e.to_string()))?;
-        Self::from_adapter(adapter)
+        let chosen = wgpu::Backends::from_env();
+        let mut tried = Vec::new();
+        for backends in chosen.map_or_else(|| vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL], |b| vec![b]) {
+            let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            descriptor.backends = backends;
+            let instance = wgpu::Instance::new(descriptor);
+            match pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None)) {
+                Ok(adapter) => return Self::from_adapter(adapter),
+                Err(e) => tried.push(format!("{backends:?}: {e}")),
+            }
+        }
+        Err(AoError::NoAdapter(tried.join("; ")))
     }
 
     /// Opens a device on a given adapter, after checking that it has what the passes need.

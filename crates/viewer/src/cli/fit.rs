@@ -45,7 +45,8 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let kind = args.kind;
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
-    let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true);
+    let progress = super::show_progress();
+    let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress);
     let reference = t::reference_image(&traced, w, h);
     let mut fitter =
         Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
@@ -68,14 +69,18 @@ pub fn run(args: &FitArgs) -> Result<()> {
         &|| false,
         |fitted| start = Some(fitted),
         |k, point, result, _| {
-            eprint!("\rfit: {}/{} grid points", k + 1, points.len());
+            if progress {
+                eprint!("\rfit: {}/{} grid points", k + 1, points.len());
+            }
             if let Some(f) = result {
                 tried.push(serde_json::json!({"samples": point.0, "filter_width": point.1, "ms": f.ms, "rmse": f.rmse,
                     "sigma": f.params.sigma, "contrast": f.params.contrast, "radius": f.params.radius}));
             }
         },
     )?;
-    eprintln!();
+    if progress {
+        eprintln!();
+    }
     let start = start.unwrap_or(Fitted { params: job.params, rmse: f64::NAN, ms: f64::NAN });
     let Some(Fitted { params, rmse: err, ms }) = best else {
         bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);

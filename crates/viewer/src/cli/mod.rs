@@ -181,6 +181,12 @@ pub struct BenchArgs {
     pub frame: Option<Vec<String>>,
 }
 
+/// Whether progress lines go to stderr: only when it is a terminal, so scripts and logs get the JSON line
+/// and real errors alone.
+fn show_progress() -> bool {
+    std::io::IsTerminal::is_terminal(&std::io::stderr())
+}
+
 /// Parses a view by name, offering the names in `--help` and in the error.
 fn view_parser() -> impl clap::builder::TypedValueParser<Value = View> {
     use clap::builder::TypedValueParser;
@@ -233,7 +239,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
     let build_s = build.elapsed().as_secs_f64();
     let params = t::truth_params(&job.params, args.kind, args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
-    let reference = t::trace(&tracer, &samples, &params, true);
+    let reference = t::trace(&tracer, &samples, &params, show_progress());
 
     let image = t::reference_image(&reference, w, h);
     let bytes = match kind {

@@ -41,10 +41,13 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
-    eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
+    let progress = super::show_progress();
+    if progress {
+        eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
+    }
     let refs: Vec<FloatImage> = ao_truth::Kind::ALL
         .into_iter()
-        .map(|kind| t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), true), w, h))
+        .map(|kind| t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress), w, h))
         .collect();
 
     let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
@@ -53,7 +56,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let mut rows = Vec::new();
     let configs = configurations();
     for (k, setting) in configs.iter().copied().enumerate() {
-        eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
+        if progress {
+            eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
+        }
         let m = measure(&mut renderer, &gpu_scene, &job.camera, &job.params, setting, &truths, 2, args.frames)?;
         let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
         rows.push(Row {
@@ -71,7 +76,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             pareto_ao: false,
         });
     }
-    eprintln!();
+    if progress {
+        eprintln!();
+    }
     mark_pareto(&mut rows);
     write_reports(&args.out, &rows, &adapter, &job.scene.name, &Conditions { size: args.size, frames: args.frames, spp: args.spp })?;
     println!(
