@@ -123,6 +123,22 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     let (metrics, map) = v.reference_error().unwrap().unwrap();
     assert!(metrics.rmse > 0.0 && metrics.rmse < 0.5, "{metrics:?}");
     assert!(map.width == 320 && map.height > 180);
+    // What the reference does not depend on leaves it current: a classic-AO reference does not change with
+    // the sample count, the filter or σ (so a fitted or measured setting can be checked against it) ...
+    let traced = v.params;
+    let changes: [fn(&mut ao_core::AoParams); 5] = [|p| p.samples = 4, |p| p.filter_width = 13, |p| p.sigma *= 2.0, |p| p.contrast = 2.0, |p| p.lod = true];
+    for change in changes {
+        change(&mut v.params);
+        v.dirty = true;
+        v.render().unwrap();
+        assert!(!v.finished_reference().unwrap().1, "stale after a change the reference does not depend on: {:?}", v.params);
+    }
+    assert!(v.reference_error().unwrap().is_some());
+    // ... and the radius does change it.
+    v.params.radius *= 1.5;
+    assert!(v.finished_reference().unwrap().1, "a new radius should make it stale");
+    v.params = traced;
+    assert!(!v.finished_reference().unwrap().1);
     // Moving the camera makes it stale: no error map for another view.
     v.controller.orbit(30.0, 0.0);
     v.dirty = true;

@@ -63,6 +63,17 @@ pub fn truth_params(params: &AoParams, kind: Kind, spp: u32, seed: u64, budget: 
     }
 }
 
+/// Whether a reference of `kind` traced with the parameters `traced` still holds for `live`: classic AO
+/// depends on r alone, the obscurance integral on r, σ, β, ε and k. The sample count, the filter, LOD, the
+/// guard band and the depth precision change only the estimate, never the reference.
+pub fn reference_holds(kind: Kind, traced: &AoParams, live: &AoParams) -> bool {
+    let integral = |p: &AoParams| (p.radius, p.sigma, p.bias, p.epsilon, p.contrast);
+    match kind {
+        Kind::Ao => traced.radius == live.radius,
+        Kind::Obscurance => integral(traced) == integral(live),
+    }
+}
+
 /// Traces the reference for the pixels of the last frame, printing progress on stderr when `verbose`.
 pub fn trace(tracer: &Tracer, samples: &[Option<Sample>], params: &TruthParams, verbose: bool) -> Reference {
     let start = std::time::Instant::now();
@@ -130,4 +141,25 @@ pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, par
 pub fn read_ao(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, filtered: bool) -> Result<Vec<f32>> {
     let texture = if filtered { targets.ao.filtered(params) } else { targets.ao.raw() };
     Ok(read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, texture)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reference_holds_until_what_it_depends_on_changes() {
+        let traced = AoParams::default();
+        let estimate_only = AoParams { samples: 3, filter_width: 1, lod: true, guard_band_px: 40, depth_precision: ao_core::DepthPrecision::F16, ..traced };
+        for kind in Kind::ALL {
+            assert!(reference_holds(kind, &traced, &estimate_only), "{kind:?}");
+            assert!(!reference_holds(kind, &traced, &AoParams { radius: 0.7, ..traced }), "{kind:?}");
+        }
+        for integral_only in
+            [AoParams { sigma: 2.0, ..traced }, AoParams { bias: 0.01, ..traced }, AoParams { epsilon: 0.1, ..traced }, AoParams { contrast: 3.0, ..traced }]
+        {
+            assert!(!reference_holds(Kind::Obscurance, &traced, &integral_only));
+            assert!(reference_holds(Kind::Ao, &traced, &integral_only));
+        }
+    }
 }

@@ -465,7 +465,7 @@ impl Viewer {
         let live = self.recipe();
         let stale = live.camera != job.recipe.camera
             || (live.width, live.height) != (job.width, job.height)
-            || live.params != job.recipe.params
+            || !crate::measure::truth::reference_holds(job.kind, &job.recipe.params, &live.params)
             || live.scene != job.recipe.scene;
         Some((reference, stale))
     }
