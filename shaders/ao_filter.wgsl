@@ -36,18 +36,6 @@ fn filter_weight(j: i32) -> f32 {
     return u.filter_weights[k / 4u][k % 4u];
 }
 
-// The view ray through the centre of AO pixel `p` scaled to depth 1: the view-space position at depth z is
-// z times this.
-fn unit_depth_ray(p: vec2<i32>) -> vec3<f32> {
-    return view_position(u, p + vec2<i32>(i32(u.guard_band_px)), 1.0);
-}
-
-// The unit normal from the two components the estimate stores; z is the one facing the camera (a normal the
-// G-buffer turned away, by a fraction of a degree at most at a silhouette, comes back in the image plane).
-fn stored_normal(xy: vec2<f32>) -> vec3<f32> {
-    return vec3<f32>(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
-}
-
 fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
     let size = vec2<i32>(textureDimensions(ao_in));
     if any(p >= size) {
@@ -56,14 +44,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
     let centre = textureLoad(ao_in, p, 0);
     var result = vec4<f32>(1.0, centre.yzw);
     if is_geometry(centre.y) {
-        let inv_centre_depth = 1.0 / centre.y;
-        let n0 = stored_normal(centre.zw);
-        let ray0 = unit_depth_ray(p);
-        // The view ray's step per pixel along the axis (rows grow downwards, view y upwards).
-        let step = vec3<f32>(vec2<f32>(axis) * u.inv_focal_px * vec2<f32>(1.0, -1.0), 0.0);
-        // Plane distance over the tap's distance across the view (|j| steps), times the sharpness.
-        let plane_scale = u.plane_sharpness * inverseSqrt(dot(step, step));
-        let reach_scale = centre.y * u.inv_reach;
+        let c = filter_centre(u, p, centre, axis);
         var sum = 0.0;
         var weight_sum = 0.0;
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
@@ -75,21 +56,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
             if !is_geometry(tap.y) {
                 continue;
             }
-            var edge: f32;
-            if SURFACE {
-                let rho = tap.y * inv_centre_depth;
-                // Formed as a vector, so an overflow is an infinity the guards below catch, never inf - inf.
-                let offset = (rho - 1.0) * ray0 + (rho * f32(j)) * step;
-                let plane_ratio = abs(dot(n0, offset)) * (plane_scale / f32(max(abs(j), 1)));
-                let plane = select(0.0, max(0.0, 1.0 - plane_ratio), plane_ratio <= 1.0e30);
-                let normal = max(0.0, 1.0 - u.normal_sharpness * (1.0 - dot(n0, stored_normal(tap.zw))));
-                let reach = sqrt(dot(offset, offset)) * reach_scale;
-                let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
-                edge = plane * normal * near;
-            } else {
-                edge = max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - centre.y) * inv_centre_depth);
-            }
-            let w = select(filter_weight(j) * edge, 1.0, j == 0);
+            let w = select(filter_weight(j) * filter_edge(u, SURFACE, c, tap, j), 1.0, j == 0);
             sum += w * tap.x;
             weight_sum += w;
         }

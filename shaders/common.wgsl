@@ -27,9 +27,9 @@ struct AoUniform {
     plane_sharpness: f32,        // `surface` edges: weight 0 at a plane distance of 1 / sharpness of the tap distance
     normal_sharpness: f32,       // `surface` edges: weight max(0, 1 - sharpness (1 - n0 . nj))
     inv_reach: f32,              // `surface` edges: 1 / (filter_reach * r), 0 when the reach is off
+    filter_surface: u32,         // 1: `surface` edges, 0: `depth` (the filter itself is compiled for one)
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
     filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 
@@ -87,3 +87,54 @@ fn samples_at_depth(u: AoUniform, depth: f32) -> u32 {
     return min(u.samples, bands * u.lod_samples_per_band);
 }
 
+// The unit normal from the two components the estimate stores beside A; z is the one facing the camera (a
+// normal the G-buffer turned away, by a fraction of a degree at most at a silhouette, comes back in the
+// image plane).
+fn stored_normal(xy: vec2<f32>) -> vec3<f32> {
+    return vec3<f32>(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
+}
+
+// What the reconstruction filter's edge weight needs of a centre texel (A, depth, n.x, n.y) at AO pixel `p`
+// for taps along `axis`, worked out once per pixel (see shaders/ao_filter.wgsl for the weights).
+struct FilterCentre {
+    depth: f32,
+    inv_depth: f32,
+    n0: vec3<f32>,
+    // The view ray through the centre at depth 1, and its step per pixel along the axis.
+    ray0: vec3<f32>,
+    step: vec3<f32>,
+    // The plane sharpness over the world size of one step at depth 1; the centre depth over the reach.
+    plane_scale: f32,
+    reach_scale: f32,
+}
+
+fn filter_centre(u: AoUniform, p: vec2<i32>, centre: vec4<f32>, axis: vec2<i32>) -> FilterCentre {
+    // Rows grow downwards, view y upwards.
+    let step = vec3<f32>(vec2<f32>(axis) * u.inv_focal_px * vec2<f32>(1.0, -1.0), 0.0);
+    return FilterCentre(
+        centre.y,
+        1.0 / centre.y,
+        stored_normal(centre.zw),
+        view_position(u, p + vec2<i32>(i32(u.guard_band_px)), 1.0),
+        step,
+        u.plane_sharpness * inverseSqrt(dot(step, step)),
+        centre.y * u.inv_reach,
+    );
+}
+
+// The edge weight of `tap`, `j` pixels from the centre: the surface weights (plane, normal, reach) or the
+// paper's depth weight. Shared by the filter and the health view, so the two cannot disagree.
+fn filter_edge(u: AoUniform, surface: bool, c: FilterCentre, tap: vec4<f32>, j: i32) -> f32 {
+    if !surface {
+        return max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - c.depth) * c.inv_depth);
+    }
+    let rho = tap.y * c.inv_depth;
+    // Formed as a vector, so an overflow is an infinity the guards below catch, never inf - inf.
+    let offset = (rho - 1.0) * c.ray0 + (rho * f32(j)) * c.step;
+    let plane_ratio = abs(dot(c.n0, offset)) * (c.plane_scale / f32(max(abs(j), 1)));
+    let plane = select(0.0, max(0.0, 1.0 - plane_ratio), plane_ratio <= 1.0e30);
+    let normal = max(0.0, 1.0 - u.normal_sharpness * (1.0 - dot(c.n0, stored_normal(tap.zw))));
+    let reach = sqrt(dot(offset, offset)) * c.reach_scale;
+    let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
+    return plane * normal * near;
+}

@@ -142,7 +142,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             return Evaluated(vec3<f32>(select(0.0, depth, geometry)), false);
         }
         case VIEW_HEALTH: {
-            return Evaluated(health(depth, n_view), false);
+            return Evaluated(health(depth, n_view, p), false);
         }
         default: {
             // Shader LOD map: the share of the maximum sample count this pixel evaluates.
@@ -159,8 +159,10 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
 // condition that holds, in this order. Magenta: a NaN, infinite or negative depth, or a zero or non-finite
 // normal, which the estimate treats as open. Red: the screen radius was clamped. Blue: epsilon is larger
 // than the squared distance to the nearest sample pixel, so it dominates the denominator there. Yellow:
-// 16-bit depth steps exceed the bias. Green: shader LOD dropped samples. Dim grey: none of these.
-fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
+// 16-bit depth steps exceed the bias. Green: shader LOD dropped samples. Orange: the reconstruction filter
+// keeps none of the pixel's four nearest neighbours (each is stopped by an edge weight), so the filter
+// cannot lower its noise. Dim grey: none of these.
+fn health(depth: f32, n: vec3<f32>, p: vec2<i32>) -> vec3<f32> {
     let n_len_sq = dot(n, n);
     let depth_bad = !(depth > 0.0 && depth < 3.0e38) && depth != 0.0;
     let normal_bad = depth > 0.0 && !(n_len_sq > 1.0e-12 && n_len_sq < 1.0e30);
@@ -183,7 +185,29 @@ fn health(depth: f32, n: vec3<f32>) -> vec3<f32> {
     if samples_at_depth(u, depth) < u.samples {
         return vec3<f32>(0.1, 0.9, 0.2);
     }
+    if u.filter_radius > 0 && u.samples > 0u && filter_isolated(p) {
+        return vec3<f32>(1.0, 0.55, 0.1);
+    }
     return vec3<f32>(0.25);
+}
+
+// Whether the filter's edge weight stops all four nearest neighbours of AO pixel `p` (see `health`).
+fn filter_isolated(p: vec2<i32>) -> bool {
+    let size = vec2<i32>(textureDimensions(ao_raw_tex));
+    let centre = textureLoad(ao_raw_tex, p, 0);
+    for (var k = 0; k < 4; k++) {
+        let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), k < 2);
+        let j = select(1, -1, k % 2 == 1);
+        let t = p + axis * j;
+        if any(t < vec2<i32>(0)) || any(t >= size) {
+            continue;
+        }
+        let tap = textureLoad(ao_raw_tex, t, 0);
+        if is_geometry(tap.y) && filter_edge(u, u.filter_surface != 0u, filter_centre(u, p, centre, axis), tap, j) > 0.0 {
+            return false;
+        }
+    }
+    return true;
 }
 
 fn view_at(p: vec2<i32>) -> u32 {

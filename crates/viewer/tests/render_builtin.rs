@@ -155,4 +155,7 @@ fn the_health_view_flags_each_limit() {
     assert!(f16[0] > 0.8 && f16[1] > 0.8 && f16[2] < 0.3, "16-bit steps above the bias should be yellow: {f16:?}");
     let lod = colour(ao_core::AoParams { lod: true, lod_band_distance: 1e-3, ..base });
     assert!(lod[1] > 0.8 && lod[0] < 0.3, "dropped LOD bands should be green: {lod:?}");
+    // A reach far below one pixel's spacing: the filter keeps no neighbour.
+    let isolated = colour(ao_core::AoParams { filter_reach: 1e-3, ..base });
+    assert!(isolated[0] > 0.9 && (isolated[1] - 0.55).abs() < 0.05 && isolated[2] < 0.3, "a filter with no neighbour should be orange: {isolated:?}");
 }

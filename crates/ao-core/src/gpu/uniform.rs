@@ -30,7 +30,8 @@ pub(crate) struct AoUniform {
     pub plane_sharpness: f32,
     pub normal_sharpness: f32,
     pub inv_reach: f32,
-    pub _pad: [u32; 3],
+    pub filter_surface: u32,
+    pub _pad: [u32; 2],
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -66,7 +67,8 @@ impl AoUniform {
             plane_sharpness: params.filter_plane_sharpness,
             normal_sharpness: params.filter_normal_sharpness,
             inv_reach: params.inv_filter_reach(),
-            _pad: [0; 3],
+            filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
+            _pad: [0; 2],
             filter_weights,
         }
     }
@@ -97,6 +99,7 @@ impl AoUniform {
             ("plane_sharpness", offset_of!(Self, plane_sharpness)),
             ("normal_sharpness", offset_of!(Self, normal_sharpness)),
             ("inv_reach", offset_of!(Self, inv_reach)),
+            ("filter_surface", offset_of!(Self, filter_surface)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

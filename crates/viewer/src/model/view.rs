@@ -20,7 +20,7 @@ pub enum View {
     Lod,
     /// Numerical health, the first condition that holds: bad G-buffer values caught (magenta), radius
     /// clamped (red), epsilon dominates (blue), 16-bit depth steps exceed the bias (yellow), LOD dropped
-    /// samples (green), healthy (grey).
+    /// samples (green), the filter keeps no neighbour (orange), healthy (grey).
     Health,
 }
 
@@ -60,9 +60,10 @@ impl View {
     pub fn code(self) -> u32 {
         self as u32
     }
-    /// Whether the view shows AO (so the AO passes must run).
+    /// Whether the view reads the raw estimate's texels (so the estimate must run): the AO views, and the
+    /// health view, which reads the filter's inputs from them.
     pub fn needs_ao(self) -> bool {
-        matches!(self, View::Lit | View::Ao | View::AoRaw)
+        matches!(self, View::Lit | View::Ao | View::AoRaw | View::Health)
     }
     /// Whether the view shows the filtered AO.
     pub fn needs_filter(self) -> bool {

@@ -58,7 +58,7 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         }
     }
     if viewer.view.left == View::Health || (viewer.view.split.is_some() && viewer.view.right == View::Health) {
-        ui.label("Health, first that holds: magenta bad G-buffer values (treated as open), red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, grey healthy.");
+        ui.label("Health, first that holds: magenta bad G-buffer values (treated as open), red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, orange the filter keeps no neighbour, grey healthy.");
     }
     changed |= ui
         .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale"))
