@@ -6,5 +6,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = ao_viewer::gltf_io::load_slice(data, std::path::Path::new("/nonexistent-fuzz-base"), "fuzz.glb".into());
+    let _ = ao_viewer::model::gltf_io::load_slice(data, std::path::Path::new("/nonexistent-fuzz-base"), "fuzz.glb".into());
 });
