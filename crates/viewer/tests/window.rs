@@ -130,3 +130,37 @@ fn a_resize_storm_neither_crashes_nor_grows_memory() {
     eprintln!("resident memory {:.1} MB before, {:.1} MB after 2000 resizes ({:+.1}%)", before / 1024.0, after / 1024.0, growth * 100.0);
     assert!(growth < 0.10, "resident memory grew {:.1}% over 2000 resizes ({before} kB -> {after} kB)", growth * 100.0);
 }
+
+/// A resize with no other input redraws the 3-D view at the new size (it used to keep the old frame,
+/// stretched, until the mouse moved): the last frame after the resize was rendered for the new window.
+#[test]
+fn a_resize_redraws_the_view_without_other_input() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_redraw.sh");
+    let _server = one_server();
+    let out = Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer")]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{}{stderr}", String::from_utf8_lossy(&out.stdout));
+    // "frame N: window WxH, rendered WxH"
+    let frame = |line: &str| -> Option<((u32, u32), (u32, u32))> {
+        let rest = line.strip_prefix("frame ")?;
+        let (_, rest) = rest.split_once(": window ")?;
+        let (window, rendered) = rest.split_once(", rendered ")?;
+        let size = |s: &str| s.split_once('x').and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
+        Some((size(window)?, size(rendered)?))
+    };
+    let (before, after) = stderr.split_once("resized").unwrap_or_else(|| panic!("no resize happened: {stderr}"));
+    let last_before = before.lines().rev().find_map(frame).unwrap_or_else(|| panic!("no frame before the resize: {stderr}"));
+    let last_after = after.lines().rev().find_map(frame).unwrap_or_else(|| panic!("no frame after the resize: {stderr}"));
+    assert_eq!(last_after.0, (1100, 700), "the window was not resized: {stderr}");
+    assert_ne!(last_after.0, last_before.0);
+    // The 3-D view is the window less the side panel: wider by what the window gained.
+    let gained = last_after.0 .0 as i64 - last_before.0 .0 as i64;
+    let grew = last_after.1 .0 as i64 - last_before.1 .0 as i64;
+    assert!(
+        (grew - gained).abs() <= 2 && last_after.1 .1 > last_before.1 .1,
+        "after the resize the view was still rendered for the old window: {last_before:?} -> {last_after:?}\n{stderr}"
+    );
+}

@@ -59,8 +59,12 @@ struct Running {
     last_error: Option<String>,
     /// When egui wants the next frame, if it asked for one later rather than now.
     repaint_at: Option<std::time::Instant>,
+    /// Whether the last frame's render size was clamped to the adapter (the overlay says so).
+    clamped: bool,
     /// Fault injection for tests: destroy the device before this frame (`AO_VIEWER_LOSE_DEVICE_AT_FRAME`).
     lose_device_at: Option<u32>,
+    /// `AO_VIEWER_LOG_FRAMES`: one line on stderr per frame with the window and render sizes (for tests).
+    log_frames: bool,
 }
 
 /// The egui context with our fonts, and its winit state, for a device with `max_texture_side`.
@@ -102,6 +106,7 @@ impl Running {
         let viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
         let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
+        let log_frames = std::env::var_os("AO_VIEWER_LOG_FRAMES").is_some();
         Ok(Self {
             window,
             instance,
@@ -116,7 +121,9 @@ impl Running {
             frames: 0,
             last_error: None,
             repaint_at: None,
+            clamped: false,
             lose_device_at,
+            log_frames,
         })
     }
 
@@ -186,7 +193,7 @@ impl Running {
         }
         let input = self.egui_state.take_egui_input(&self.window);
         let mut actions = Vec::new();
-        let (render_w, render_h, clamped) = self.viewer.render_size(self.ui.view_size_px.0, self.ui.view_size_px.1);
+        let clamped = self.clamped;
         let full = self.egui_ctx.run_ui(input, |ui| {
             actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
             if self.ui.show_panel {
@@ -198,6 +205,10 @@ impl Running {
                 viewport::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
             });
         });
+        // The size the UI just gave the 3-D view, so a frame after a resize renders at the new size instead
+        // of showing the old image stretched until the next input.
+        let (render_w, render_h, clamped) = self.viewer.render_size(self.ui.view_size_px.0, self.ui.view_size_px.1);
+        self.clamped = clamped;
         let mut full = full;
         self.egui_state.handle_platform_output(&self.window, std::mem::take(&mut full.platform_output));
         let mut quit = false;
@@ -233,6 +244,9 @@ impl Running {
             }
         }
         self.frames += 1;
+        if self.log_frames {
+            eprintln!("frame {}: window {}x{}, rendered {render_w}x{render_h}", self.frames, self.config.width, self.config.height);
+        }
         if let Some(path) = screenshot {
             if self.frames >= frames_before_screenshot.max(1) {
                 let message = self.viewer.screenshot(Some(path))?;
