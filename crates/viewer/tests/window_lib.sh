@@ -1,0 +1,28 @@
+# Shared by the window test scripts, sourced after the viewer was started in the background as $pid.
+
+cpu() { awk '{ print $14 + $15 }' "/proc/$pid/stat"; }
+
+# Idle: no CPU time used over one second (the viewer renders only when something changed).
+wait_idle() {
+    local last now
+    last="$(cpu)"
+    for _ in $(seq 120); do
+        sleep 1
+        kill -0 "$pid" 2>/dev/null || return 1
+        now="$(cpu)"
+        [ "$now" = "$last" ] && return 0
+        last="$now"
+    done
+    return 1
+}
+
+# Sets $wid to the viewer's window, waiting up to 30 s for it; fails when it never appears.
+find_window() {
+    wid=""
+    for _ in $(seq 300); do
+        wid="$(xdotool search --name 'ao-viewer' 2>/dev/null | head -1)"
+        [ -n "$wid" ] && return 0
+        sleep 0.1
+    done
+    return 1
+}
