@@ -262,8 +262,9 @@ impl FieldRange {
 }
 
 fn check_f32(field: &'static str, value: f32) -> Result<(), AoError> {
-    let (min, max) = (FieldRange::of(field).min as f32, FieldRange::of(field).max as f32);
-    if value.is_finite() && (min..=max).contains(&value) {
+    let range = FieldRange::of(field).f32();
+    let (min, max) = (*range.start(), *range.end());
+    if value.is_finite() && range.contains(&value) {
         Ok(())
     } else {
         Err(AoError::OutOfRange { field, value: value.to_string(), range: format!("{min:e} to {max:e}") })
@@ -271,8 +272,9 @@ fn check_f32(field: &'static str, value: f32) -> Result<(), AoError> {
 }
 
 fn check_u32(field: &'static str, value: u32) -> Result<(), AoError> {
-    let (min, max) = (FieldRange::of(field).min as u32, FieldRange::of(field).max as u32);
-    if (min..=max).contains(&value) {
+    let range = FieldRange::of(field).u32();
+    let (min, max) = (*range.start(), *range.end());
+    if range.contains(&value) {
         Ok(())
     } else {
         Err(AoError::OutOfRange { field, value: value.to_string(), range: format!("{min} to {max}") })
