@@ -2,6 +2,7 @@
 //! opens.
 
 use ao_viewer::cli::{self, Cli};
+use ao_viewer::model::view::ViewSpec;
 use ao_viewer::window::app;
 use ao_viewer::window::viewer::WindowOptions;
 use clap::Parser;
@@ -21,7 +22,11 @@ fn main() {
         }
         None => {
             let open = args.open;
-            let options = WindowOptions { scene: open.scene.spec(), size: open.size, view: open.view, screenshot: open.screenshot, frames: open.frames };
+            let view = match open.split {
+                Some(right) => ViewSpec { left: open.view, right, split: Some(0.5) },
+                None => ViewSpec::single(open.view),
+            };
+            let options = WindowOptions { scene: open.scene.spec(), size: open.size, view, screenshot: open.screenshot, frames: open.frames };
             app::run(options).map(|_| 0)
         }
     };

@@ -242,7 +242,7 @@ fn truth_writes_a_reference_and_measures_the_estimate() {
     let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
     let mut lines = Vec::new();
     for path in [&a, &b] {
-        lines.push(json_line(&ao_viewer(&["truth", "-o", path.to_str().unwrap(), "--spp", "16", "--size", "96x54"])));
+        lines.push(json_line(&ao_viewer(&["truth", "-o", path.to_str().unwrap(), "--spp", "16", "--size", "192x108"])));
     }
     let json = &lines[0];
     assert_eq!(json["spp"], 16);

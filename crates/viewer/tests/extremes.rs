@@ -56,7 +56,7 @@ fn cameras_and_scales_at_their_extremes() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
     let scene = builtin::scene();
-    let framed = Camera::frame(&scene.bounds());
+    let framed = Camera::frame(&scene.bounds(), W as f32 / H as f32);
 
     let near_far = Camera { near: Some(1e-4), far: Some(1e6), ..framed };
     check("near 1e-4, far 1e6", &views(&mut renderer, &scene, &near_far, &scene.default_params()));

@@ -33,7 +33,7 @@ fn shipped_presets_render_like_their_references() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let update = std::env::var("AO_UPDATE_REFERENCES").is_ok_and(|v| v == "1");
     let scene = builtin::scene();
-    let camera = Camera::frame(&scene.bounds());
+    let camera = Camera::frame(&scene.bounds(), W as f32 / H as f32);
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let mut presets: Vec<Option<PathBuf>> = vec![None];

@@ -38,7 +38,7 @@ fn setup() -> Option<Setup> {
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let params = scene.default_params();
     let targets = FrameTargets::new(&renderer.ctx.device, W, H, params.guard_band_px);
-    Some(Setup { renderer, gpu_scene, camera: Camera::frame(&scene.bounds()), params, targets })
+    Some(Setup { renderer, gpu_scene, camera: Camera::frame(&scene.bounds(), W as f32 / H as f32), params, targets })
 }
 
 fn mean_around(image: &ao_viewer::files::output::ViewImage, (x, y): (u32, u32)) -> f32 {
@@ -55,7 +55,7 @@ fn mean_around(image: &ao_viewer::files::output::ViewImage, (x, y): (u32, u32)) 
 fn corners_and_contacts_are_darker_than_open_floor() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let scene = builtin::scene();
-    let camera = Camera::frame(&scene.bounds());
+    let camera = Camera::frame(&scene.bounds(), W as f32 / H as f32);
     let params = session::resolve_params(&scene, &session::SceneSpec::builtin()).unwrap();
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);

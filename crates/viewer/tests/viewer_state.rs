@@ -11,7 +11,8 @@ use ao_viewer::window::viewer::{Viewer, WindowOptions};
 
 fn viewer() -> Option<Viewer> {
     let ctx = GpuContext::for_tests()?;
-    let args = WindowOptions { scene: SceneSpec::builtin(), size: (320, 180), view: View::Lit, screenshot: None, frames: 1 };
+    let args =
+        WindowOptions { scene: SceneSpec::builtin(), size: (320, 180), view: ao_viewer::model::view::ViewSpec::single(View::Lit), screenshot: None, frames: 1 };
     let mut v = Viewer::new(Renderer::new(ctx).unwrap(), &args).unwrap();
     v.ensure_targets(320, 180);
     v.render().unwrap();
@@ -312,4 +313,107 @@ fn frames_redo_only_what_changed() {
     v.screenshot(Some(&fresh)).unwrap();
     let (a, b) = (image::open(&kept).unwrap().to_rgba8(), image::open(&fresh).unwrap().to_rgba8());
     assert!(a == b, "a frame that kept the G-buffer differs from one made from scratch");
+}
+
+/// The mean filtered AO over the pixels with geometry, for the viewer's current frame.
+fn mean_ao(v: &Viewer) -> f64 {
+    let t = v.targets().unwrap();
+    let ao = ao_viewer::measure::truth::read_ao(&v.renderer, t, &v.params, true).unwrap();
+    let depth = ao_core::gpu::read_texture_f32(&v.renderer.ctx.device, &v.renderer.ctx.queue, &t.linear_depth).unwrap();
+    let (g, full_w) = (t.guard_band_px, t.width + 2 * t.guard_band_px);
+    let mut sum = 0.0;
+    let mut n = 0;
+    for y in 0..t.height {
+        for x in 0..t.width {
+            if ao_core::is_geometry(depth[((y + g) * full_w + x + g) as usize]) {
+                sum += f64::from(ao[(y * t.width + x) as usize]);
+                n += 1;
+            }
+        }
+    }
+    sum / f64::from(n)
+}
+
+/// "σ follows r": moving the radius scales σ with it (σ/r stays), so a larger radius darkens what it newly
+/// reaches; with σ left where it was, the same larger radius comes out lighter than that (the surprise the
+/// switch is there to avoid: an artist raising r expects more AO, not less).
+#[test]
+fn sigma_follows_the_radius_and_keeps_the_darkness() {
+    use ao_viewer::window::panels::set_radius;
+    let Some(mut v) = viewer() else { return };
+    let start = v.params;
+    let before = mean_ao(&v);
+    let mut follows = start;
+    set_radius(&mut follows, start.radius * 2.0, true);
+    assert!(
+        (follows.sigma / follows.radius - start.sigma / start.radius).abs() < 1e-6,
+        "σ/r changed: {} -> {}",
+        start.sigma / start.radius,
+        follows.sigma / follows.radius
+    );
+    let mut fixed = start;
+    set_radius(&mut fixed, start.radius * 2.0, false);
+    assert_eq!(fixed.sigma, start.sigma);
+    let mut mean = |p: ao_core::AoParams| {
+        v.params = p;
+        v.dirty = true;
+        v.render().unwrap();
+        mean_ao(&v)
+    };
+    let (with, without) = (mean(follows), mean(fixed));
+    eprintln!("mean filtered AO: {before:.4} at r, {with:.4} at 2r with σ following, {without:.4} at 2r with σ fixed");
+    assert!(with < before - 0.01, "a larger radius with σ following should reach more occluders and darken: {before} -> {with}");
+    assert!(without > with + 0.01, "a fixed σ should make the larger radius lighter than σ following: {without} against {with}");
+}
+
+/// What the 3-D view shows follows the View menu, the Reference section and the Compare section: a stale
+/// reference is never shown, choosing a view shows it, and a pin of another view is shown side by side
+/// (never wiped or differenced against it) until "go to A" brings the view back.
+#[test]
+fn the_view_shown_follows_the_menus() {
+    use ao_viewer::window::compare::CompareMode;
+    use ao_viewer::window::viewer::{ReferenceView, Shown};
+    let Some(mut v) = viewer() else { return };
+    assert_eq!(v.shown(), Shown::Live);
+    assert!(v.cycle_reference().is_err(), "no reference yet");
+    v.start_reference(ao_truth::Kind::Ao, 4).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.cycle_reference().unwrap();
+    assert_eq!(v.shown(), Shown::Reference);
+    v.cycle_reference().unwrap();
+    assert_eq!(v.shown(), Shown::ReferenceError);
+    // The camera moves: the stale reference gives way to the live view.
+    let camera = v.controller;
+    v.controller.orbit(25.0, 0.0);
+    v.dirty = true;
+    v.render().unwrap();
+    assert_eq!(v.shown(), Shown::Live);
+    v.controller = camera;
+    v.dirty = true;
+    v.render().unwrap();
+    assert_eq!(v.shown(), Shown::ReferenceError, "back at the traced camera the reference holds again");
+    // Choosing a view shows it.
+    v.show_view(View::Normals);
+    assert_eq!((v.shown(), v.reference_view), (Shown::Live, ReferenceView::Off));
+    v.render().unwrap();
+    // A pin of another view: side by side only, with the reason; "go to A" brings the view back.
+    v.pin_current().unwrap();
+    assert_eq!(v.shown(), Shown::Compare(CompareMode::Wipe));
+    v.show_view(View::Ao);
+    v.render().unwrap();
+    assert!(v.pin_mismatch().unwrap().contains("the pin shows"), "{:?}", v.pin_mismatch());
+    assert_eq!(v.shown(), Shown::Compare(CompareMode::SideBySide));
+    assert!(v.compare_with_pin().unwrap().is_none());
+    v.go_to_pin().unwrap();
+    v.render().unwrap();
+    assert_eq!((v.shown(), v.view.left), (Shown::Compare(CompareMode::Wipe), View::Normals));
+    // The screenshot is what is shown: the wipe, pin left of the divider.
+    let dir = tempdir("shown");
+    v.wipe_at = 0.25;
+    let path = dir.join("wipe.png");
+    v.screenshot(Some(&path)).unwrap();
+    let recipe = ao_viewer::files::recipe::Recipe::load(&path).unwrap();
+    assert!(recipe.shows.unwrap().starts_with("pin A left of 0.25"));
 }

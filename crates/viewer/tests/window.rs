@@ -1,7 +1,9 @@
 //! The real window under Xvfb on the real adapter: the app renders the built-in scene, saves a screenshot
 //! through its own screenshot path, and the screenshot shows AO darkening the room corner; it does so again
-//! after its device is destroyed mid-run; and a storm of resizes neither crashes it nor grows its memory.
-//! Needs `xvfb-run` and `xdotool` (`.ci/run` installs them); without them the tests say so, and fail under
+//! after its device is destroyed mid-run; a storm of resizes neither crashes it nor grows its memory; a
+//! resize redraws by itself; what is on screen (captured with xwd) is the view chosen and what F12 saves;
+//! the keyboard works after Tab; the dividers move from their handles without moving the camera. Needs
+//! `xvfb-run`, `xdotool` and `xwd` (`.ci/run` installs them); without them the tests say so, and fail under
 //! CI=true.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
@@ -12,6 +14,9 @@ use std::process::Command;
 
 use ao_core::gpu::GpuContext;
 use ao_viewer::files::recipe::Recipe;
+use ao_viewer::model::builtin;
+use ao_viewer::model::camera::Camera;
+use ao_viewer::model::view::View;
 use glam::Vec3;
 
 /// One virtual X server at a time: `xvfb-run -a` picks a free display number by looking for lock files, so
@@ -163,4 +168,117 @@ fn a_resize_redraws_the_view_without_other_input() {
         (grew - gained).abs() <= 2 && last_after.1 .1 > last_before.1 .1,
         "after the resize the view was still rendered for the old window: {last_before:?} -> {last_after:?}\n{stderr}"
     );
+}
+
+/// The window's pixels from an `xwd` dump (ZPixmap, 32 bits per pixel, either byte order) as RGB.
+fn read_xwd(path: &std::path::Path) -> image::RgbImage {
+    let data = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let word = |i: usize| u32::from_be_bytes(data[4 * i..4 * i + 4].try_into().unwrap());
+    let (header, format, width, height, byte_order, bits, line, colours) = (word(0), word(2), word(4), word(5), word(7), word(11), word(12), word(19));
+    assert!(format == 2 && bits == 32, "{}: not a 32-bit ZPixmap dump (format {format}, {bits} bits)", path.display());
+    let start = header as usize + 12 * colours as usize;
+    image::RgbImage::from_fn(width, height, |x, y| {
+        let p = &data[start + (y * line + 4 * x) as usize..][..4];
+        // LSB first: B G R x; MSB first: x R G B.
+        if byte_order == 0 {
+            image::Rgb([p[2], p[1], p[0]])
+        } else {
+            image::Rgb([p[1], p[2], p[3]])
+        }
+    })
+}
+
+/// Mean absolute difference per channel of `a` and `b` over the middle of the image (clear of the notice
+/// at the top right and the legend at the bottom left), in 8-bit levels.
+fn middle_difference(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    assert_eq!(a.dimensions(), b.dimensions(), "the capture and the screenshot differ in size");
+    let (w, h) = a.dimensions();
+    let (mut sum, mut n) = (0.0, 0u64);
+    for y in h / 5..h * 17 / 20 {
+        for x in w / 20..w * 19 / 20 {
+            for c in 0..3 {
+                sum += (f64::from(a.get_pixel(x, y)[c]) - f64::from(b.get_pixel(x, y)[c])).abs();
+                n += 1;
+            }
+        }
+    }
+    sum / n as f64
+}
+
+/// How far from grey the middle of the image is: the mean of max − min channel, in 8-bit levels.
+fn colourfulness(image: &image::RgbImage) -> f64 {
+    let n = image.pixels().len() as f64;
+    image.pixels().map(|p| f64::from(p.0.iter().max().unwrap() - p.0.iter().min().unwrap())).sum::<f64>() / n
+}
+
+/// Runs `script` (one of this folder's) under Xvfb in a fresh folder and returns the folder.
+fn run_window_script(script: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = format!("{}/tests/{script}", env!("CARGO_MANIFEST_DIR"));
+    let _server = one_server();
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1200x800x24", "bash", &script, env!("CARGO_BIN_EXE_ao-viewer")])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    dir
+}
+
+/// What is on screen is what the View menu and the Reference section say, and F12 saves exactly that,
+/// with the keyboard alone after Tab hid the panel: the reference when R shows it; after the camera moved
+/// (the reference is stale) the View menu's filtered AO, not the old reference; then the lit view; and F
+/// frames the whole scene at the view's aspect.
+#[test]
+fn the_view_on_screen_is_the_view_chosen_and_f12_saves_it() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || !have("xwd", "x11-apps") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = run_window_script("shown_view.sh", "shown");
+    let shot = |n: u32| dir.join(format!("screenshots/ao-{n:04}.png"));
+    let recipes: Vec<Recipe> = (1..=4).map(|n| Recipe::load(&shot(n).with_extension("toml")).unwrap()).collect();
+    for (n, r) in recipes.iter().enumerate() {
+        // Tab hid the panel: the 3-D view is the whole window.
+        assert_eq!((r.width, r.height), (900, 560), "screenshot {} is {}x{}: the panel did not hide", n + 1, r.width, r.height);
+    }
+    for n in 1..=3 {
+        let capture = read_xwd(&dir.join(format!("cap-{n}.xwd")));
+        let saved = image::open(shot(n)).unwrap().to_rgb8();
+        let difference = middle_difference(&capture, &saved);
+        assert!(difference < 1.5, "step {n}: the screen and the F12 screenshot differ by {difference:.2} levels on average");
+    }
+    let shows = |n: usize| recipes[n - 1].shows.clone().unwrap_or_default();
+    assert!(shows(1).contains("reference"), "R did not show the reference: {:?}", recipes[0].shows);
+    assert!(colourfulness(&image::open(shot(1)).unwrap().to_rgb8()) < 1.0, "the reference is shown in grey");
+    // The camera moved: the stale reference gives way to the view chosen (3: filtered AO).
+    assert_ne!(recipes[1].camera, recipes[0].camera, "the drag did not move the camera");
+    assert_eq!((recipes[1].view.left, recipes[1].shows.as_deref()), (View::Ao, None), "after the camera moved the screen showed {:?}", recipes[1].shows);
+    assert_eq!((recipes[2].view.left, recipes[2].shows.as_deref()), (View::Lit, None));
+    assert!(colourfulness(&image::open(shot(3)).unwrap().to_rgb8()) > 10.0, "the lit view is not in colour");
+    // F: the whole scene framed for the 900x560 view at the current field of view.
+    let framed = Camera::frame_with(&builtin::scene().bounds(), 900.0 / 560.0, recipes[2].camera.fov_y_deg);
+    let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-3);
+    assert!(close(recipes[3].camera.eye, framed.eye) && close(recipes[3].camera.target, framed.target), "F framed {:?}, not {framed:?}", recipes[3].camera);
+}
+
+/// The split view's divider and the wipe's move when dragged from their handle at once, without a pause
+/// first, and the camera does not move (so the pin stays comparable).
+#[test]
+fn dividers_move_from_their_handle_and_leave_the_camera() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = run_window_script("divider.sh", "divider");
+    let recipes: Vec<Recipe> = (1..=3).map(|n| Recipe::load(&dir.join(format!("screenshots/ao-{n:04}.toml"))).unwrap()).collect();
+    let split = |r: &Recipe| r.view.split.unwrap();
+    assert!((split(&recipes[0]) - 0.5).abs() < 1e-6);
+    assert!((split(&recipes[1]) - 650.0 / 900.0).abs() < 0.02, "the split divider went to {}", split(&recipes[1]));
+    assert_eq!(recipes[1].camera, recipes[0].camera, "dragging the split divider moved the camera");
+    assert_eq!(recipes[2].camera, recipes[0].camera, "dragging the wipe divider moved the camera");
+    let shows = recipes[2].shows.clone().unwrap_or_default();
+    let at: f32 =
+        shows.strip_prefix("pin A left of ").and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("not a wipe: {shows}"));
+    assert!((at - 250.0 / 900.0).abs() < 0.02, "the wipe divider went to {at}");
 }

@@ -88,7 +88,7 @@ pub fn ao_passes((w, h): (u32, u32), sets: &[String], frames: usize) -> Result<(
     let scene = load_scene("builtin")?;
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     let gpu_scene = GpuScene::new(&renderer, &scene);
-    let camera = Camera::frame(&scene.bounds());
+    let camera = Camera::frame(&scene.bounds(), w as f32 / h as f32);
     let mut base = scene.default_params();
     apply_sets(&mut base, sets)?;
     check_size(&renderer.ctx, (w, h), &base)?;
@@ -136,7 +136,7 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
         let gpu_scene = GpuScene::new(&renderer, &scene);
         let camera = match camera_file {
             Some(path) => Camera::load(std::path::Path::new(path))?,
-            None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
+            None => scene.default_camera(sizes.first().map(|&(w, h)| w as f32 / h as f32).unwrap_or(16.0 / 9.0)),
         };
         let mut params = scene.default_params();
         apply_sets(&mut params, sets)?;

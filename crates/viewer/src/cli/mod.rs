@@ -40,6 +40,9 @@ pub struct OpenArgs {
     pub size: (u32, u32),
     #[arg(long, default_value = "lit", value_parser = view_parser())]
     pub view: View,
+    /// Open with the view split: `--view` left of the divider, this view right of it.
+    #[arg(long, value_name = "VIEW", value_parser = view_parser())]
+    pub split: Option<View>,
     /// Save a screenshot of the 3-D view after `--frames` frames, then exit.
     #[arg(long, value_name = "OUT.png")]
     pub screenshot: Option<PathBuf>,
@@ -375,7 +378,7 @@ fn render(args: &RenderArgs) -> Result<()> {
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
             (Job { scene, params, camera: recipe.camera, environment }, recipe.view, recipe.lighting, (recipe.width, recipe.height))
         }
-        None => (prepare(&args.scene.spec())?, ViewSpec::single(args.view), Default::default(), args.size),
+        None => (prepare(&args.scene.spec(), args.size.0 as f32 / args.size.1.max(1) as f32)?, ViewSpec::single(args.view), Default::default(), args.size),
     };
     let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
@@ -393,6 +396,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         camera: job.camera,
         lighting: renderer.lighting,
         params: job.params,
+        shows: None,
     };
     let bytes = match kind {
         FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks()?)?,

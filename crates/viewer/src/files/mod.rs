@@ -5,3 +5,4 @@ pub mod compare;
 pub mod output;
 pub mod recipe;
 pub mod sheet;
+pub mod shipped;

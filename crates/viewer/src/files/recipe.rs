@@ -30,6 +30,10 @@ pub struct Recipe {
     pub camera: Camera,
     pub lighting: Lighting,
     pub params: AoParams,
+    /// What the image shows when it is not the live render of `view` (the reference, its error, the pin
+    /// against the live view); the settings above are the live view's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shows: Option<String>,
 }
 
 impl Recipe {
@@ -130,9 +134,10 @@ mod tests {
             height: 36,
             view: ViewSpec::single(crate::model::view::View::Ao),
             adapter: "test".into(),
-            camera: Camera::frame(&crate::model::builtin::scene().bounds()),
+            camera: Camera::frame(&crate::model::builtin::scene().bounds(), 64.0 / 36.0),
             lighting: Lighting::default(),
             params: AoParams::default(),
+            shows: None,
         }
     }
 

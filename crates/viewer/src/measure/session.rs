@@ -101,12 +101,12 @@ pub struct Job {
     pub environment: Option<Environment>,
 }
 
-pub fn prepare(args: &SceneSpec) -> Result<Job> {
+pub fn prepare(args: &SceneSpec, aspect: f32) -> Result<Job> {
     let scene = load_scene(&args.scene)?;
     let params = resolve_params(&scene, args)?;
     let camera = match &args.camera {
         Some(path) => Camera::load(path)?,
-        None => scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds())),
+        None => scene.default_camera(aspect),
     };
     let environment = args.env.as_deref().map(Environment::load).transpose()?;
     Ok(Job { scene, params, camera, environment })
@@ -122,7 +122,7 @@ pub struct Headless {
 
 /// Loads the scene and its settings, opens the adapter, checks `size` against it and uploads the scene.
 pub fn headless(args: &SceneSpec, size: (u32, u32)) -> Result<Headless> {
-    headless_for(prepare(args)?, size)
+    headless_for(prepare(args, size.0 as f32 / size.1.max(1) as f32)?, size)
 }
 
 /// `headless` for a job already resolved.

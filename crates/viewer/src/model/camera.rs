@@ -16,6 +16,10 @@ fn default_fov() -> f32 {
     50.0
 }
 
+/// The share of the image's half-width and half-height that frame-all leaves between the scene's bounding
+/// box and the image's edge.
+pub const FRAME_MARGIN: f32 = 0.06;
+
 /// A perspective camera. In TOML: `eye`, `target`, optional `up` (default +y), `fov_y_deg` (default 50),
 /// optional `near` and `far` (default: from the scene's bounds).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,12 +72,33 @@ impl Camera {
         Ok(())
     }
 
-    /// A view of the whole of `bounds` from the front, right and above.
-    pub fn frame(bounds: &Bounds) -> Self {
-        let fov_y_deg = default_fov();
-        let (center, radius) = if bounds.is_valid() { (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6)) } else { (Vec3::ZERO, 1.0) };
+    /// A view of the whole of `bounds` from the front, right and above, for an image `aspect` (width over
+    /// height) wide, at the default field of view.
+    pub fn frame(bounds: &Bounds, aspect: f32) -> Self {
+        Self::frame_with(bounds, aspect, default_fov())
+    }
+
+    /// A view of the whole of `bounds` from the front, right and above at `fov_y_deg`: the camera is as
+    /// close as it can be with all eight corners of the box inside the image, each side keeping
+    /// `FRAME_MARGIN` of the half-width (or half-height) spare, whatever the aspect (portrait too).
+    pub fn frame_with(bounds: &Bounds, aspect: f32, fov_y_deg: f32) -> Self {
+        let (min, max) = if bounds.is_valid() { (bounds.min, bounds.max) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
+        let center = 0.5 * (min + max);
+        // From the target towards the eye, and the camera's right and up (look_at_rh's).
         let dir = Vec3::new(0.55, 0.5, 1.0).normalize();
-        let distance = radius / (0.5 * fov_y_deg.to_radians()).sin() * 0.62;
+        let right = Vec3::from(default_up()).cross(dir).normalize();
+        let up = dir.cross(right);
+        let tan_y = (0.5 * fov_y_deg.clamp(1.0, 170.0).to_radians()).tan() * (1.0 - FRAME_MARGIN);
+        let tan_x = tan_y * if aspect.is_finite() { aspect.clamp(0.05, 20.0) } else { 1.0 };
+        // A corner at offset o from the centre is inside the image when |o.right| <= tan_x (d - o.dir), and
+        // the same for up: the distance d is the largest any corner needs.
+        let mut distance = 0.0f32;
+        for i in 0..8 {
+            let corner = Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
+            let o = corner - center;
+            distance = distance.max(o.dot(right).abs() / tan_x + o.dot(dir)).max(o.dot(up).abs() / tan_y + o.dot(dir));
+        }
+        let distance = distance.max(1e-6);
         Self { eye: (center + dir * distance).to_array(), target: center.to_array(), up: default_up(), fov_y_deg, near: None, far: None }
     }
 

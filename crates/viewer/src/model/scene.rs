@@ -187,6 +187,12 @@ impl Scene {
         WorldGeometry { vertices, indices, draws }
     }
 
+    /// The view a scene opens with when no camera is given: its first own camera, else all of its bounds
+    /// framed for an image `aspect` (width over height) wide.
+    pub fn default_camera(&self, aspect: f32) -> Camera {
+        self.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&self.bounds(), aspect))
+    }
+
     /// The AO parameters a scene starts with: the paper's typical values, with the lengths taken from the
     /// scene's size. The radius is 4% of the bounding diagonal; σ carries a length too (the slides' 2πu/s
     /// became 2σ/s, u a distance), so it is set equal to the radius, which keeps the look the same at every

@@ -176,6 +176,12 @@ impl Running {
                 }
                 return false;
             }
+            Action::TraceReference => self.viewer.start_reference(self.ui.reference_kind, self.ui.reference_spp),
+            Action::CycleReference => self.viewer.cycle_reference(),
+            Action::ShowView(view) => {
+                self.viewer.show_view(view);
+                return false;
+            }
             Action::Quit => return true,
         };
         self.viewer.report(result);
@@ -351,6 +357,22 @@ impl ApplicationHandler for App {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(running) = self.running.as_mut() else { return };
+        // Tab hides the panel unless a text field is being edited; egui never sees it, so it cannot move the
+        // keyboard focus to a widget (which used to leave every shortcut dead).
+        if let WindowEvent::KeyboardInput { event: key, .. } = &event {
+            if key.logical_key == winit::keyboard::Key::Named(winit::keyboard::NamedKey::Tab) && !running.egui_ctx.text_edit_focused() {
+                if key.state.is_pressed() && !key.repeat {
+                    running.ui.show_panel = !running.ui.show_panel;
+                    running.egui_ctx.memory_mut(|m| {
+                        if let Some(id) = m.focused() {
+                            m.surrender_focus(id);
+                        }
+                    });
+                    running.window.request_redraw();
+                }
+                return;
+            }
+        }
         let response = running.egui_state.on_window_event(&running.window, &event);
         // egui-winit asks for a repaint after every event, RedrawRequested included; honouring it there
         // would redraw forever. Its own repaint requests arrive through the frame's repaint delay.

@@ -148,6 +148,11 @@ impl ReferenceJob {
         self.work.progress().done.load(Ordering::Relaxed)
     }
 
+    /// Whether the reference is traced.
+    pub fn finished(&self) -> bool {
+        lock(&self.work.progress().result).is_some()
+    }
+
     /// The reference, once traced.
     pub fn result(&self) -> Option<ao_truth::Reference> {
         lock(&self.work.progress().result).clone()

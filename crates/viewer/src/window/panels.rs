@@ -46,14 +46,22 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
                 reference.seconds
             ));
             if stale {
-                ui.colored_label(Color32::from_rgb(230, 120, 60), "stale: the camera, size or parameters changed since it was traced");
+                // A stale reference is not shown: the View menu's view is.
+                viewer.reference_view = ReferenceView::Off;
+                ui.colored_label(
+                    Color32::from_rgb(230, 120, 60),
+                    "stale: the camera, size or a parameter it depends on changed since it was traced; trace again (T) to see it or its error",
+                );
             }
             let mut view = viewer.reference_view;
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut view, ReferenceView::Off, "Live");
-                ui.selectable_value(&mut view, ReferenceView::Reference, "Reference");
-                ui.add_enabled_ui(!stale, |ui| ui.selectable_value(&mut view, ReferenceView::Error, "Error (live − reference)"));
+                ui.add_enabled_ui(!stale, |ui| {
+                    ui.selectable_value(&mut view, ReferenceView::Reference, "Reference");
+                    ui.selectable_value(&mut view, ReferenceView::Error, "Error (live − reference)");
+                });
             });
+            ui.label("R: live, reference, error in turn");
             viewer.reference_view = view;
             if let Some(m) = &state.reference_metrics {
                 if !stale {
@@ -77,7 +85,7 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
     if ui
         .add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy"))
-        .on_hover_text("112 settings against the reference; needs a current reference")
+        .on_hover_text("The sweep's settings, and the live one, against the reference; needs a current reference")
         .clicked()
     {
         let result = viewer.start_measure();
@@ -110,29 +118,37 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
 /// Time against RMSE for the measured rows, with the Pareto front and the live setting ringed; hovering a
 /// point shows its setting, clicking it applies it.
 fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
-    let (rect, response) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(320.0), 200.0), egui::Sense::click());
+    let (rect, response) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(340.0), 220.0), egui::Sense::click());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, Color32::from_gray(24));
-    let max_ms = rows.iter().map(|r| r.ms).fold(1e-3, f64::max) * 1.05;
-    let max_err = rows.iter().map(|r| r.rmse).fold(1e-3, f64::max) * 1.05;
-    let plot = rect.shrink2(egui::vec2(28.0, 16.0));
-    let to_screen = |ms: f64, err: f64| egui::pos2(plot.left() + (ms / max_ms) as f32 * plot.width(), plot.bottom() - (err / max_err) as f32 * plot.height());
-    painter.line_segment([plot.left_bottom(), plot.right_bottom()], egui::Stroke::new(1.0, Color32::GRAY));
-    painter.line_segment([plot.left_bottom(), plot.left_top()], egui::Stroke::new(1.0, Color32::GRAY));
-    painter.text(
-        plot.right_bottom() + egui::vec2(0.0, 2.0),
-        egui::Align2::RIGHT_TOP,
-        format!("AO ms (max {max_ms:.1})"),
-        egui::FontId::proportional(10.0),
-        Color32::GRAY,
-    );
-    painter.text(
-        plot.left_top() - egui::vec2(2.0, 14.0),
-        egui::Align2::LEFT_TOP,
-        format!("RMSE (max {max_err:.3})"),
-        egui::FontId::proportional(10.0),
-        Color32::GRAY,
-    );
+    // The axes cover the data (with a little room), not zero to the maximum.
+    let span = |values: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let pad = ((hi - lo) * 0.06).max(hi.abs() * 0.02).max(1e-6);
+        ((lo - pad).max(0.0), hi + pad)
+    };
+    let (x0, x1) = span(&mut rows.iter().map(|r| r.ms));
+    let (y0, y1) = span(&mut rows.iter().map(|r| r.rmse));
+    let plot = egui::Rect::from_min_max(rect.min + egui::vec2(44.0, 18.0), rect.max - egui::vec2(10.0, 30.0));
+    let to_screen = |ms: f64, err: f64| {
+        egui::pos2(plot.left() + ((ms - x0) / (x1 - x0)) as f32 * plot.width(), plot.bottom() - ((err - y0) / (y1 - y0)) as f32 * plot.height())
+    };
+    let axis = egui::Stroke::new(1.0, Color32::GRAY);
+    painter.line_segment([plot.left_bottom(), plot.right_bottom()], axis);
+    painter.line_segment([plot.left_bottom(), plot.left_top()], axis);
+    let small = egui::FontId::proportional(10.0);
+    for t in nice_ticks(x0, x1, 5) {
+        let x = to_screen(t, y0).x;
+        painter.line_segment([egui::pos2(x, plot.bottom()), egui::pos2(x, plot.bottom() + 4.0)], axis);
+        painter.text(egui::pos2(x, plot.bottom() + 5.0), egui::Align2::CENTER_TOP, tick_label(t), small.clone(), Color32::GRAY);
+    }
+    for t in nice_ticks(y0, y1, 5) {
+        let y = to_screen(x0, t).y;
+        painter.line_segment([egui::pos2(plot.left() - 4.0, y), egui::pos2(plot.left(), y)], axis);
+        painter.text(egui::pos2(plot.left() - 6.0, y), egui::Align2::RIGHT_CENTER, tick_label(t), small.clone(), Color32::GRAY);
+    }
+    painter.text(rect.center_bottom() + egui::vec2(0.0, -2.0), egui::Align2::CENTER_BOTTOM, "AO passes, ms", small.clone(), Color32::GRAY);
+    painter.text(rect.left_top() + egui::vec2(4.0, 2.0), egui::Align2::LEFT_TOP, "RMSE against the reference", small, Color32::GRAY);
     let mut front: Vec<(f64, f64)> =
         rows.iter().filter(|r| !rows.iter().any(|o| (o.ms <= r.ms && o.rmse < r.rmse) || (o.ms < r.ms && o.rmse <= r.rmse))).map(|r| (r.ms, r.rmse)).collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -145,7 +161,8 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
         let colour = if r.setting.scale < 1.0 { Color32::from_rgb(240, 140, 60) } else { Color32::from_rgb(90, 150, 240) };
         painter.circle_filled(p, 2.5, colour);
         if r.setting.is(&viewer.params, viewer.render_scale) {
-            painter.circle_stroke(p, 6.0, egui::Stroke::new(1.5, Color32::WHITE));
+            painter.circle_stroke(p, 6.0, egui::Stroke::new(2.0, Color32::WHITE));
+            painter.text(p + egui::vec2(8.0, -8.0), egui::Align2::LEFT_BOTTOM, "live", egui::FontId::proportional(11.0), Color32::WHITE);
         }
         if let Some(ptr) = pointer {
             let d = p.distance(ptr);
@@ -171,6 +188,25 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
             viewer.apply_measured(i);
         }
     }
+}
+
+/// About `count` round values (1, 2 or 5 times a power of ten apart) from `lo` to `hi`.
+pub fn nice_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    if hi <= lo || !lo.is_finite() || !hi.is_finite() {
+        return Vec::new();
+    }
+    let raw = (hi - lo) / count.max(1) as f64;
+    let power = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * power).find(|s| *s >= raw).unwrap_or(10.0 * power);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|i| i as f64 * step).collect()
+}
+
+/// A tick's value with as many decimals as it needs (at most 4).
+fn tick_label(v: f64) -> String {
+    let text = format!("{v:.4}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// Fit to reference: under a time budget, the samples, filter width, σ, k and r closest to the reference,
@@ -263,6 +299,10 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
     }
     if let Some(why) = viewer.pin_mismatch() {
         ui.colored_label(Color32::from_rgb(230, 120, 60), why);
+        if ui.button("Go to A's camera and view").on_hover_text("Puts the live view back where A was taken, so wipe and difference work again").clicked() {
+            let result = viewer.go_to_pin();
+            viewer.report(result);
+        }
         return;
     }
     match viewer.compare_with_pin() {
@@ -301,29 +341,96 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
     }
 }
 
-/// A slider over `field`'s valid range (`ao_core::FIELD_RANGES`), logarithmic where the range spans decades.
-pub(crate) fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: &str, label: &str, hint: &str) -> bool {
+/// The slider's own range for `field`: its whole valid range, except that a logarithmic range wider than
+/// three decades is narrowed to 1.5 decades either side of `around` (the scene's default), so a drag moves
+/// the value by steps an artist can control. Typed values may still take the whole valid range.
+pub fn slider_range(field: &str, around: f32) -> (f32, f32) {
     let range = FieldRange::of(field);
-    let r = ui.add(egui::Slider::new(value, range.f32()).logarithmic(range.logarithmic).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint);
-    r.changed()
+    let (min, max) = (range.min as f32, range.max as f32);
+    let decades = if min > 0.0 { (max / min).log10() } else { f32::INFINITY };
+    if !range.logarithmic || decades <= 3.0 || !(around.is_finite() && around > 0.0) {
+        return (min, max);
+    }
+    let spread = 10f32.powf(1.5);
+    ((around / spread).max(min), (around * spread).min(max))
+}
+
+/// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes
+/// `value`: a tenth of what the same drag does without shift.
+pub fn fine_drag(value: f32, dx: f32, width: f32, (lo, hi): (f32, f32), logarithmic: bool) -> f32 {
+    let t = 0.1 * dx / width.max(1.0);
+    if logarithmic && lo > 0.0 && value > 0.0 {
+        value * (hi / lo).powf(t)
+    } else {
+        value + (hi - lo) * t
+    }
+}
+
+/// A slider for `field` over `slider_range(field, around)`, with typed entry over the whole valid range
+/// and a fine drag with shift.
+pub(crate) fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: &str, around: f32, label: &str, hint: &str) -> bool {
+    let range = FieldRange::of(field);
+    let (lo, hi) = slider_range(field, around);
+    let before = *value;
+    let r = ui
+        .add(egui::Slider::new(value, lo..=hi).logarithmic(range.logarithmic).text(label).clamping(egui::SliderClamping::Never))
+        .on_hover_text(format!("{hint}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", range.min, range.max));
+    if r.dragged() && ui.input(|i| i.modifiers.shift) {
+        *value = fine_drag(before, r.drag_delta().x, ui.spacing().slider_width, (lo, hi), range.logarithmic);
+    }
+    let valid = range.f32();
+    *value = value.clamp(*valid.start(), *valid.end());
+    *value != before
 }
 
 pub(crate) fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: &str, label: &str, hint: &str) -> bool {
     ui.add(egui::Slider::new(value, FieldRange::of(field).u32()).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint).changed()
 }
 
+/// Sets the radius to `radius`, and σ with it when `sigma_follows` (keeping σ/r: the estimate's sum falls
+/// as 1/r for the same geometry, so with σ fixed a larger r comes out lighter, against what an artist
+/// raising the radius expects).
+pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
+    if sigma_follows && p.radius > 0.0 {
+        let range = FieldRange::of("sigma").f32();
+        p.sigma = (p.sigma * radius / p.radius).clamp(*range.start(), *range.end());
+    }
+    p.radius = radius;
+}
+
 /// Controls for every `AoParams` field; returns true when one changed. Ranges are the validated ones, so
-/// the sliders cannot produce an invalid value.
-pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
+/// the sliders cannot produce an invalid value. `sigma_follows` is the "σ follows r" switch.
+pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
     let mut changed = false;
     ui.heading("Obscurance");
-    changed |= slider_f32(ui, &mut p.radius, "radius", "radius r (m)", "World-space sampling radius");
-    changed |= slider_f32(ui, &mut p.sigma, "sigma", "sigma σ", "Strength: higher is darker");
-    changed |= slider_f32(ui, &mut p.contrast, "contrast", "contrast k", "Exponent: higher is a sharper transition");
+    ui.spacing_mut().slider_width = 170.0;
+    let mut radius = p.radius;
+    if slider_f32(ui, &mut radius, "radius", defaults.radius, "radius r (m)", "World-space sampling radius") {
+        set_radius(p, radius, *sigma_follows);
+        changed = true;
+    }
+    ui.checkbox(sigma_follows, "σ follows r")
+        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = r); off, a larger r with the same σ comes out lighter");
+    if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
+        ui.label(format!(
+            "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",
+            p.sigma / p.radius,
+            defaults.sigma / defaults.radius
+        ));
+    }
+    changed |= slider_f32(ui, &mut p.sigma, "sigma", defaults.sigma * p.radius / defaults.radius, "sigma σ", "Strength: higher is darker");
+    changed |= slider_f32(ui, &mut p.contrast, "contrast", defaults.contrast, "contrast k", "Exponent: higher is a sharper transition");
     changed |= slider_u32(ui, &mut p.samples, "samples", "samples s", "Samples per pixel; 0 turns AO off");
-    changed |= slider_f32(ui, &mut p.bias, "bias", "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
-    changed |= slider_f32(ui, &mut p.epsilon, "epsilon", "epsilon ε (m²)", "Keeps the divide finite");
-    changed |= slider_f32(ui, &mut p.max_radius_px, "max_radius_px", "radius clamp (px)", "Largest screen-space radius, for pixels near the camera");
+    changed |= slider_f32(ui, &mut p.bias, "bias", defaults.bias, "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
+    changed |= slider_f32(ui, &mut p.epsilon, "epsilon", defaults.epsilon * (p.radius / defaults.radius).powi(2), "epsilon ε (m²)", "Keeps the divide finite");
+    changed |= slider_f32(
+        ui,
+        &mut p.max_radius_px,
+        "max_radius_px",
+        defaults.max_radius_px,
+        "radius clamp (px)",
+        "Largest screen-space radius, for pixels near the camera",
+    );
     changed |= slider_u32(ui, &mut p.guard_band_px, "guard_band_px", "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
     changed |= ui
         .checkbox(&mut p.border_renormalize, "average over samples inside")
@@ -343,10 +450,17 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
     ui.add_enabled_ui(p.lod, |ui| {
         changed |= slider_u32(ui, &mut p.lod_samples_per_band, "lod_samples_per_band", "samples per band", "");
         changed |= slider_u32(ui, &mut p.lod_max_bands, "lod_max_bands", "maximum bands", "");
-        changed |= slider_f32(ui, &mut p.lod_band_distance, "lod_band_distance", "band distance (m)", "One band is dropped per this much depth");
+        changed |= slider_f32(
+            ui,
+            &mut p.lod_band_distance,
+            "lod_band_distance",
+            defaults.lod_band_distance,
+            "band distance (m)",
+            "One band is dropped per this much depth",
+        );
     });
 
-    changed |= filter_controls(ui, p);
+    changed |= filter_controls(ui, p, defaults);
 
     if ui.button("Reset to defaults").clicked() {
         *p = *defaults;
@@ -356,7 +470,7 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams)
 }
 
 /// The reconstruction filter's width, edge weight and that weight's own controls.
-fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
+fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
     let mut changed = false;
     ui.heading("Reconstruction filter");
     let mut width = p.filter_width;
@@ -385,6 +499,7 @@ fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
                 ui,
                 &mut p.filter_plane_sharpness,
                 "filter_plane_sharpness",
+                defaults.filter_plane_sharpness,
                 "plane sharpness",
                 "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off",
             );
@@ -392,6 +507,7 @@ fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
                 ui,
                 &mut p.filter_normal_sharpness,
                 "filter_normal_sharpness",
+                defaults.filter_normal_sharpness,
                 "normal sharpness",
                 "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off",
             );
@@ -399,6 +515,7 @@ fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
                 ui,
                 &mut p.filter_reach,
                 "filter_reach",
+                defaults.filter_reach,
                 "reach (× r)",
                 "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off",
             );
@@ -408,6 +525,7 @@ fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams) -> bool {
                 ui,
                 &mut p.filter_depth_sharpness,
                 "filter_depth_sharpness",
+                defaults.filter_depth_sharpness,
                 "depth sharpness",
                 "Edge stopping: weight 0 at a relative depth step of 1/sharpness",
             );
@@ -424,4 +542,31 @@ pub(crate) fn view_combo(ui: &mut egui::Ui, id: &str, view: &mut View) -> bool {
         }
     });
     changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_logarithmic_ranges_are_narrowed_around_the_default_and_shift_drags_finely() {
+        // The radius's valid range spans ten decades; the slider spans three around the scene's value.
+        let (lo, hi) = slider_range("radius", 0.5);
+        assert!((hi / lo - 1000.0).abs() < 1.0 && lo < 0.5 && hi > 0.5, "{lo}..{hi}");
+        // Narrow or linear ranges stay whole.
+        assert_eq!(slider_range("contrast", 1.0), (0.05, 20.0));
+        assert_eq!(slider_range("samples", 12.0), (0.0, ao_core::MAX_SAMPLES as f32));
+        // A fine drag across the whole slider moves the value a tenth of the way (in the slider's own scale).
+        let fine = fine_drag(lo, 200.0, 200.0, (lo, hi), true);
+        assert!((fine / lo - 1000f32.powf(0.1)).abs() < 1e-3, "{fine}");
+        assert!((fine_drag(1.0, 50.0, 100.0, (0.0, 20.0), false) - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn ticks_are_round_and_inside_the_range() {
+        assert_eq!(nice_ticks(0.0, 1.0, 5), vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]);
+        let t = nice_ticks(13.2, 87.9, 5);
+        assert!(t.first().is_some_and(|v| *v >= 13.2) && t.last().is_some_and(|v| *v <= 87.9) && t.len() >= 3, "{t:?}");
+        assert!(nice_ticks(1.0, 1.0, 5).is_empty());
+    }
 }

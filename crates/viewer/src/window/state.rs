@@ -11,12 +11,20 @@ pub enum Action {
     FrameAll,
     Pin,
     Flick,
+    /// Trace a reference for the view with the Reference section's kind and rays per pixel.
+    TraceReference,
+    /// Live, the reference, its error, in turn (those the reference allows).
+    CycleReference,
+    /// Show this view (the View menu's left view), and leave the reference and compare displays.
+    ShowView(crate::model::view::View),
     Quit,
 }
 
 /// UI state that is not part of the viewer.
 pub struct UiState {
     pub show_panel: bool,
+    /// The timing overlay over the 3-D view.
+    pub show_overlay: bool,
     pub path_text: String,
     pub preset_text: String,
     /// Size in physical pixels of the 3-D view rectangle last frame.
@@ -37,6 +45,7 @@ impl Default for UiState {
     fn default() -> Self {
         Self {
             show_panel: true,
+            show_overlay: true,
             path_text: String::new(),
             preset_text: "preset.toml".into(),
             view_size_px: (1, 1),

@@ -14,7 +14,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
     egui::ScrollArea::vertical().show(ui, |ui| {
         let mut changed = view_section(ui, viewer);
         ui.separator();
-        changed |= params_controls(ui, &mut viewer.params, &viewer.default_params);
+        changed |= params_controls(ui, &mut viewer.params, &viewer.default_params, &mut viewer.sigma_follows_radius);
         ui.separator();
         compare_controls(ui, viewer, &mut actions);
         ui.separator();
@@ -27,6 +27,8 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         changed |= camera_section(ui, viewer, &mut actions);
         ui.separator();
         files_section(ui, viewer, state, &mut actions);
+        ui.separator();
+        help_section(ui);
         if changed {
             viewer.dirty = true;
         }
@@ -37,13 +39,19 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
 /// The views, the split and the render scale; returns whether the frame must be redrawn.
 fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     ui.heading("View");
-    let mut changed = view_combo(ui, "view_left", &mut viewer.view.left);
+    let mut left = viewer.view.left;
+    let mut changed = false;
+    if view_combo(ui, "view_left", &mut left) {
+        // Choosing a view shows it, whatever the Reference section showed.
+        viewer.show_view(left);
+        changed = true;
+    }
     let mut split = viewer.view.split.is_some();
-    if ui.checkbox(&mut split, "split view").on_hover_text("Two views side by side; drag the divider").changed() {
+    if ui.checkbox(&mut split, "split view").on_hover_text("Two views side by side; drag the divider by its handle").changed() {
         viewer.view.split = split.then_some(0.5);
+        // The main view stays; the right side gets the other of filtered and raw AO when it would repeat it.
         if split && viewer.view.left == viewer.view.right {
-            viewer.view.left = View::AoRaw;
-            viewer.view.right = View::Ao;
+            viewer.view.right = if viewer.view.left == View::AoRaw { View::Ao } else { View::AoRaw };
         }
         changed = true;
     }
@@ -59,6 +67,11 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     }
     if viewer.view.left == View::Health || (viewer.view.split.is_some() && viewer.view.right == View::Health) {
         ui.label("Health, first that holds: magenta bad G-buffer values (treated as open), red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, orange the filter keeps no neighbour, grey healthy.");
+    }
+    if viewer.view.left == View::Lod || (viewer.view.split.is_some() && viewer.view.right == View::Lod) {
+        ui.label(
+            "LOD map: the share of the sample count each pixel evaluates, white all of it, black none; one band of samples drops per band distance of depth.",
+        );
     }
     changed |= ui
         .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale"))
@@ -102,31 +115,45 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
 fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Action>) -> bool {
     let mut changed = false;
     ui.heading("Camera");
-    if ui.button("Frame all (F)").clicked() {
-        actions.push(Action::FrameAll);
-    }
+    let own: Vec<String> = viewer.scene.cameras.iter().map(|c| c.name.clone()).collect();
+    let shipped = crate::files::shipped::cameras_for(&viewer.scene_source);
+    ui.horizontal(|ui| {
+        if ui.button("Frame all (F)").clicked() {
+            actions.push(Action::FrameAll);
+        }
+        egui::ComboBox::from_id_salt("cameras").selected_text(format!("Cameras ({})", own.len() + shipped.len())).show_ui(ui, |ui| {
+            if own.is_empty() && shipped.is_empty() {
+                ui.label("this scene has no cameras of its own, and none is shipped for it");
+            }
+            for (i, name) in own.iter().enumerate() {
+                if ui.selectable_label(false, format!("{name} (the scene's)")).clicked() {
+                    viewer.use_scene_camera(i);
+                }
+            }
+            for (name, path) in &shipped {
+                if ui.selectable_label(false, format!("{name} (assets/cameras)")).clicked() {
+                    actions.push(Action::OpenPath(path.clone()));
+                }
+            }
+        });
+    });
     let mut fov = viewer.controller.fov_y_deg;
     if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)")).changed() {
         viewer.controller.fov_y_deg = fov;
         changed = true;
-    }
-    let names: Vec<String> = viewer.scene.cameras.iter().map(|c| c.name.clone()).collect();
-    for (i, name) in names.iter().enumerate() {
-        if ui.button(format!("Camera: {name}")).clicked() {
-            viewer.use_scene_camera(i);
-        }
     }
     ui.label("Orbit: left drag. Pan: middle drag or shift + left drag. Zoom: wheel. Fly: right drag + W A S D (Q/E down/up).");
     changed
 }
 
 /// Opening files, saving presets, the shipped presets and screenshots.
-fn files_section(ui: &mut egui::Ui, viewer: &Viewer, state: &mut UiState, actions: &mut Vec<Action>) {
+fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, actions: &mut Vec<Action>) {
     ui.heading("Files");
-    ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), screenshot (.png) or environment (.hdr); files can also be dropped on the window.");
-    ui.text_edit_singleline(&mut state.path_text);
+    ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), camera (.toml), screenshot (.png) or environment (.hdr); Enter opens it. Files can also be dropped on the window.");
+    let path = ui.text_edit_singleline(&mut state.path_text);
+    let entered = path.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
     ui.horizontal(|ui| {
-        if ui.button("Open").clicked() && !state.path_text.trim().is_empty() {
+        if (ui.button("Open").clicked() || entered) && !state.path_text.trim().is_empty() {
             actions.push(Action::OpenPath(PathBuf::from(state.path_text.trim())));
         }
         if ui.button("Built-in scene").clicked() {
@@ -134,54 +161,114 @@ fn files_section(ui: &mut egui::Ui, viewer: &Viewer, state: &mut UiState, action
         }
     });
     ui.horizontal(|ui| {
-        ui.text_edit_singleline(&mut state.preset_text);
-        if ui.button("Save preset").clicked() {
+        let field = ui.text_edit_singleline(&mut state.preset_text);
+        let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        if ui.button("Save preset").clicked() || entered {
             actions.push(Action::SavePreset(PathBuf::from(state.preset_text.trim())));
         }
     });
-    let presets_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets");
-    if let Ok(entries) = std::fs::read_dir(&presets_dir) {
-        let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "toml")).collect();
-        files.sort();
+    let presets = crate::files::shipped::list("presets");
+    if !presets.is_empty() {
         egui::ComboBox::from_id_salt("shipped_presets").selected_text("Shipped presets").show_ui(ui, |ui| {
-            for f in files {
-                let name = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            for (name, path) in presets {
                 if ui.selectable_label(false, name).clicked() {
-                    actions.push(Action::OpenPath(f.clone()));
+                    actions.push(Action::OpenPath(path));
                 }
             }
         });
     }
-    if ui.button("Screenshot (F12)").clicked() {
+    if ui.button("Screenshot (F12)").on_hover_text("Saves what the 3-D view shows, without the panel, with its recipe").clicked() {
         actions.push(Action::Screenshot);
     }
-    ui.label(format!("Screenshots go to {}", viewer.screenshot_dir.display()));
+    ui.horizontal(|ui| {
+        ui.label("folder");
+        let mut folder = viewer.screenshot_dir.display().to_string();
+        if ui.text_edit_singleline(&mut folder).changed() {
+            viewer.screenshot_dir = PathBuf::from(folder);
+        }
+    });
+    let full = std::path::absolute(&viewer.screenshot_dir).unwrap_or_else(|_| viewer.screenshot_dir.clone());
+    ui.horizontal_wrapped(|ui| {
+        ui.label(format!("Screenshots go to {}", full.display()));
+        if full.is_dir() && ui.button("Open folder").clicked() {
+            let opened = std::process::Command::new("xdg-open").arg(&full).spawn();
+            viewer.report(opened.map(|_| format!("opened {}", full.display())).map_err(|e| anyhow::anyhow!("cannot open {} (xdg-open: {e})", full.display())));
+        }
+    });
     if ui.button("Quit").clicked() {
         actions.push(Action::Quit);
     }
 }
 
-/// Keyboard shortcuts that work anywhere: F frames all, F12 takes a screenshot, Tab hides the panel.
+/// Every shortcut, as the README lists them.
+fn help_section(ui: &mut egui::Ui) {
+    egui::CollapsingHeader::new("Keyboard and mouse").default_open(false).show(ui, |ui| {
+        egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+            for (keys, what) in SHORTCUTS {
+                ui.monospace(keys);
+                ui.label(what);
+                ui.end_row();
+            }
+        });
+        ui.label("Shortcuts work whatever has the focus, except while a text field is being edited.");
+    });
+}
+
+/// Every keyboard shortcut, as (keys, what they do): listed in the panel's help and the README.
+pub const SHORTCUTS: [(&str, &str); 13] = [
+    ("Tab", "hide or show the side panel"),
+    ("F", "frame all: the whole scene in view"),
+    ("1 … 8", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health"),
+    ("P", "pin the current view as A"),
+    ("X", "flick between A and the live view"),
+    ("T", "trace a reference for this view"),
+    ("R", "show the live view, the reference, its error, in turn"),
+    ("O", "hide or show the timing overlay"),
+    ("F12", "save a screenshot of what the view shows, with its recipe"),
+    ("Shift + drag on a slider", "fine adjustment"),
+    ("left drag / shift + left or middle drag", "orbit / pan"),
+    ("wheel", "zoom"),
+    ("right drag + W A S D, Q/E", "fly, down/up"),
+];
+
+/// Keyboard shortcuts: they work whatever has the keyboard focus, unless a text field is being edited
+/// (Tab is taken before egui sees it, in the app, so that it never moves the focus instead).
 pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
     let mut actions = Vec::new();
-    if ctx.egui_wants_keyboard_input() {
+    if ctx.text_edit_focused() {
         return actions;
     }
     ctx.input(|i| {
-        if i.key_pressed(egui::Key::F12) {
+        if i.modifiers.command || i.modifiers.alt {
+            return;
+        }
+        let pressed = |key| i.key_pressed(key);
+        if pressed(egui::Key::F12) {
             actions.push(Action::Screenshot);
         }
-        if i.key_pressed(egui::Key::F) && !i.pointer.secondary_down() {
+        if pressed(egui::Key::F) && !i.pointer.secondary_down() {
             actions.push(Action::FrameAll);
         }
-        if i.key_pressed(egui::Key::Tab) {
-            state.show_panel = !state.show_panel;
-        }
-        if i.key_pressed(egui::Key::P) {
+        if pressed(egui::Key::P) {
             actions.push(Action::Pin);
         }
-        if i.key_pressed(egui::Key::X) {
+        if pressed(egui::Key::X) {
             actions.push(Action::Flick);
+        }
+        if pressed(egui::Key::T) {
+            actions.push(Action::TraceReference);
+        }
+        if pressed(egui::Key::R) {
+            actions.push(Action::CycleReference);
+        }
+        if pressed(egui::Key::O) {
+            state.show_overlay = !state.show_overlay;
+        }
+        let numbers = [egui::Key::Num1, egui::Key::Num2, egui::Key::Num3, egui::Key::Num4, egui::Key::Num5, egui::Key::Num6, egui::Key::Num7, egui::Key::Num8];
+        for (key, view) in numbers.into_iter().zip(View::ALL) {
+            if pressed(key) {
+                actions.push(Action::ShowView(view));
+            }
         }
     });
     actions

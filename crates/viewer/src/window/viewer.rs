@@ -12,7 +12,7 @@ use ao_core::AoParams;
 
 use crate::files::output::{self, DisplayImage};
 use crate::files::recipe::Recipe;
-use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, View, ViewSpec};
+use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, ViewSpec};
 use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
 use crate::model::camera::{Camera, OrbitController};
 use crate::model::environment::Environment;
@@ -26,7 +26,7 @@ pub struct WindowOptions {
     pub scene: SceneSpec,
     /// Window size (the 3-D view gets what the side panel leaves).
     pub size: (u32, u32),
-    pub view: View,
+    pub view: ViewSpec,
     /// Save a screenshot of the 3-D view after `frames` frames, then exit.
     pub screenshot: Option<std::path::PathBuf>,
     pub frames: u32,
@@ -42,11 +42,40 @@ pub enum ReferenceView {
     Error,
 }
 
-/// A message shown over the 3-D view until dismissed.
+/// What the 3-D view shows this frame, decided from the View menu, the Reference section and the Compare
+/// section together: the viewport draws it and a screenshot saves it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shown {
+    /// The live render of the View menu's view (or split).
+    Live,
+    /// The finished reference, current for this view, as grey.
+    Reference,
+    /// The live filtered AO minus the current reference, signed.
+    ReferenceError,
+    /// The pin against the live view, in this mode (never `Off`; wipe, flick and difference become side
+    /// by side when the two cannot be laid over each other).
+    Compare(CompareMode),
+}
+
+/// How long a message that is not an error stays over the 3-D view.
+pub const NOTICE_SECONDS: f32 = 6.0;
+
+/// A message shown over the 3-D view: an error until dismissed, anything else for `NOTICE_SECONDS`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Notice {
     pub text: String,
     pub is_error: bool,
+    pub since: std::time::Instant,
+}
+
+impl Notice {
+    pub fn info(text: impl Into<String>) -> Self {
+        Self { text: text.into(), is_error: false, since: std::time::Instant::now() }
+    }
+    /// Whether it has been shown long enough to go.
+    pub fn expired(&self) -> bool {
+        !self.is_error && self.since.elapsed().as_secs_f32() > NOTICE_SECONDS
+    }
 }
 
 pub struct Viewer {
@@ -88,6 +117,10 @@ pub struct Viewer {
     pub frame_generation: u64,
     pub measure: Option<Measure>,
     pub fit: Option<FitState>,
+    /// Whether σ is moved with r (keeping σ/r) when the radius changes in the panel.
+    pub sigma_follows_radius: bool,
+    /// The opening view frames the scene: frame it again once the view's size (its aspect) is known.
+    reframe: bool,
 }
 
 fn scale_of(scene: &Scene) -> f32 {
@@ -101,7 +134,9 @@ fn scale_of(scene: &Scene) -> f32 {
 
 impl Viewer {
     pub fn new(renderer: Renderer, args: &WindowOptions) -> Result<Self> {
-        let job = prepare(&args.scene)?;
+        // Framed at 16:9 for now; framed again for the view's own aspect when its size is first known.
+        let job = prepare(&args.scene, 16.0 / 9.0)?;
+        let reframe = args.scene.camera.is_none() && job.scene.cameras.is_empty();
         let mut renderer = renderer;
         // Interactive frames redo only what changed (an AO slider: AO and shading; the exposure: shading).
         renderer.reuse = true;
@@ -118,13 +153,13 @@ impl Viewer {
             params: job.params,
             default_params,
             controller,
-            view: ViewSpec::single(args.view),
+            view: args.view,
             render_scale: 1.0,
             environment_path: args.scene.env.clone(),
             targets: None,
             last_times: Vec::new(),
             frame_ms: 0.0,
-            notice: Some(Notice { text: job.scene.summary(), is_error: false }),
+            notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
             screenshot_dir: PathBuf::from("screenshots"),
             screenshot_count: 0,
@@ -139,17 +174,19 @@ impl Viewer {
             frame_generation: 0,
             measure: None,
             fit: None,
+            sigma_follows_radius: true,
+            reframe,
             scene: job.scene,
         })
     }
 
     pub fn report(&mut self, result: Result<String>) {
         match result {
-            Ok(text) => self.notice = Some(Notice { text, is_error: false }),
+            Ok(text) => self.notice = Some(Notice::info(text)),
             Err(e) => {
                 let text = format!("{e:#}").replace('\n', " ");
                 eprintln!("error: {text}");
-                self.notice = Some(Notice { text, is_error: true });
+                self.notice = Some(Notice { text, is_error: true, since: std::time::Instant::now() });
             }
         }
     }
@@ -166,7 +203,7 @@ impl Viewer {
         let d = scene.default_params();
         self.default_params = d;
         (self.params.radius, self.params.sigma, self.params.lod_band_distance) = (d.radius, d.sigma, d.lod_band_distance);
-        let camera = scene.cameras.first().map(|c| c.camera).unwrap_or_else(|| Camera::frame(&scene.bounds()));
+        let camera = scene.default_camera(self.aspect());
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
         self.scene_source = source.to_string();
         let summary = scene.summary();
@@ -201,10 +238,33 @@ impl Viewer {
         Ok(format!("renderer rebuilt on {adapter} and {} uploaded again{note}", self.scene_source))
     }
 
+    /// The 3-D view's width over its height (16:9 before the first frame).
+    pub fn aspect(&self) -> f32 {
+        self.targets.as_ref().map(|t| t.width as f32 / t.height.max(1) as f32).unwrap_or(16.0 / 9.0)
+    }
+
+    /// The whole scene in view with a margin, at the current field of view and the view's aspect.
     pub fn frame_all(&mut self) {
-        let camera = Camera::frame(&self.scene.bounds());
+        let camera = Camera::frame_with(&self.scene.bounds(), self.aspect(), self.controller.fov_y_deg);
         self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
         self.dirty = true;
+    }
+
+    /// Looks through a camera file (a shipped one from the camera menu, say); on failure the camera stays.
+    pub fn use_camera_file(&mut self, path: &Path) -> Result<String> {
+        let camera = Camera::load(path)?;
+        self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
+        self.dirty = true;
+        Ok(format!("camera {}", crate::files::shipped::name_of(path).unwrap_or_else(|| path.display().to_string())))
+    }
+
+    /// Moves the live view to the pin's camera and view, so the two can be laid over each other again.
+    pub fn go_to_pin(&mut self) -> Result<String> {
+        let pin = self.pin.as_ref().context("nothing is pinned")?;
+        self.controller = OrbitController::from_camera(&pin.recipe.camera, scale_of(&self.scene));
+        self.view = pin.recipe.view;
+        self.dirty = true;
+        Ok("back at A's camera and view".into())
     }
 
     pub fn use_scene_camera(&mut self, index: usize) {
@@ -235,7 +295,7 @@ impl Viewer {
         let params = resolve_params(&self.scene, &args)?;
         self.params = params;
         self.dirty = true;
-        Ok(format!("preset {} loaded", path.display()))
+        Ok(format!("preset {} loaded", crate::files::shipped::name_of(path).unwrap_or_else(|| path.display().to_string())))
     }
 
     pub fn save_preset(&self, path: &Path) -> Result<String> {
@@ -255,6 +315,7 @@ impl Viewer {
             camera: self.camera(),
             lighting: self.renderer.lighting,
             params: self.params,
+            shows: None,
         }
     }
 
@@ -288,8 +349,11 @@ impl Viewer {
             "hdr" | "exr" => self.open_environment(path),
             "toml" => {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+                let camera = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("eye") && t.contains_key("target") && !t.contains_key("params"));
                 if Recipe::is_recipe(&text) {
                     self.load_recipe(path)
+                } else if camera {
+                    self.use_camera_file(path)
                 } else {
                     self.load_preset(path)
                 }
@@ -312,6 +376,9 @@ impl Viewer {
         if !fits {
             self.targets = Some(FrameTargets::new(&self.renderer.ctx.device, width, height, self.params.guard_band_px));
             self.dirty = true;
+            if std::mem::take(&mut self.reframe) {
+                self.frame_all();
+            }
         }
         !fits
     }
@@ -376,6 +443,17 @@ impl Viewer {
         if !(close(a.eye, b.eye) && close(a.target, b.target) && (a.fov_y_deg - b.fov_y_deg).abs() < 1e-4) || pin.recipe.scene != live.scene {
             return Some("the pin was taken from another camera or scene; wipe and difference compare the same view only".into());
         }
+        if pin.recipe.view != live.view {
+            let name = |v: &crate::model::view::ViewSpec| match v.split {
+                Some(_) => format!("{} | {}", v.left.label(), v.right.label()),
+                None => v.left.label().to_string(),
+            };
+            return Some(format!(
+                "the pin shows {}, the live view {}; wipe and difference compare the same view only",
+                name(&pin.recipe.view),
+                name(&live.view)
+            ));
+        }
         None
     }
 
@@ -406,10 +484,14 @@ impl Viewer {
         Ok(self.comparison.as_ref())
     }
 
-    /// Saves the 3-D view (without the UI) at render resolution as a PNG with its recipe in text chunks and
-    /// in a sidecar `.toml`. With no path, a numbered file in `screenshot_dir`.
+    /// Saves what the 3-D view shows (`shown`: the live view, the reference or its error, or the pin against
+    /// the live view), without the UI, at render resolution, as a PNG with its recipe in text chunks and in a
+    /// sidecar `.toml` (the recipe's `shows` says what it is when it is not the live render). With no path, a
+    /// numbered file in `screenshot_dir`. The message names both files by their full paths.
     pub fn screenshot(&mut self, path: Option<&Path>) -> Result<String> {
-        let targets = self.targets.as_ref().context("nothing rendered yet")?;
+        if self.targets.is_none() {
+            bail!("nothing rendered yet");
+        }
         let path = match path {
             Some(p) => p.to_path_buf(),
             None => {
@@ -426,12 +508,13 @@ impl Viewer {
         if output::file_kind(&path)? != output::FileKind::Png {
             bail!("{}: screenshots are PNG files", path.display());
         }
-        let image = crate::gpu::readback::read_display(&self.renderer, targets)?;
-        let recipe = self.recipe();
-        output::write_atomic(&path, &output::png_bytes(&image, output::is_grey(&self.view), &recipe.png_chunks()?)?)?;
+        let (image, grey, shows) = self.shown_image()?;
+        let recipe = Recipe { shows, ..self.recipe() };
+        output::write_atomic(&path, &output::png_bytes(&image, grey, &recipe.png_chunks()?)?)?;
         let sidecar = path.with_extension("toml");
         output::write_atomic(&sidecar, recipe.to_toml()?.as_bytes())?;
-        Ok(format!("saved {} and {}", path.display(), sidecar.display()))
+        let full = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()).display().to_string();
+        Ok(format!("saved {} and {}", full(&path), full(&sidecar)))
     }
 
     /// The AO radius in pixels at the orbit target, where an artist's attention usually is.
@@ -462,12 +545,7 @@ impl Viewer {
     pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
         let job = self.reference.as_ref()?;
         let reference = job.result()?;
-        let live = self.recipe();
-        let stale = live.camera != job.recipe.camera
-            || (live.width, live.height) != (job.width, job.height)
-            || !crate::measure::truth::reference_holds(job.kind, &job.recipe.params, &live.params)
-            || live.scene != job.recipe.scene;
-        Some((reference, stale))
+        Some((reference, self.reference_stale(job)))
     }
 
     /// The live filtered AO against the finished reference: the numbers and the signed heat map.
@@ -495,7 +573,17 @@ impl Viewer {
     /// Starts measuring every sweep configuration against the finished, current reference.
     pub fn start_measure(&mut self) -> Result<String> {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
-        let configs = crate::measure::sweep::configurations();
+        let mut configs = crate::measure::sweep::configurations();
+        // The live setting is always measured, so the plot can ring it.
+        let live = crate::measure::sweep::Setting {
+            scale: self.render_scale,
+            samples: self.params.samples,
+            filter_width: self.params.filter_width,
+            lod: self.params.lod,
+        };
+        if !configs.contains(&live) {
+            configs.insert(0, live);
+        }
         let total = configs.len();
         let work = MeasureWork {
             ctx: self.renderer.ctx.clone(),
@@ -597,5 +685,140 @@ impl Viewer {
             self.params = fitted.params;
             self.dirty = true;
         }
+    }
+}
+
+impl Viewer {
+    /// Whether the reference is finished and still holds for the live view (without copying it).
+    fn reference_current(&self) -> bool {
+        self.reference.as_ref().is_some_and(|job| job.finished() && !self.reference_stale(job))
+    }
+
+    /// Whether the live view changed since `job` was traced in a way the reference depends on.
+    fn reference_stale(&self, job: &ReferenceJob) -> bool {
+        let live = self.recipe();
+        live.camera != job.recipe.camera
+            || (live.width, live.height) != (job.width, job.height)
+            || !crate::measure::truth::reference_holds(job.kind, &job.recipe.params, &live.params)
+            || live.scene != job.recipe.scene
+    }
+
+    /// What the 3-D view shows: the reference or its error when chosen in the Reference section and the
+    /// reference is current for this view (a stale one is never shown: the View menu's view is), else the
+    /// pin against the live view when a compare mode is on, else the live view.
+    pub fn shown(&self) -> Shown {
+        if self.reference_view != ReferenceView::Off && self.reference_current() {
+            return if self.reference_view == ReferenceView::Error { Shown::ReferenceError } else { Shown::Reference };
+        }
+        if self.pin.is_none() {
+            return Shown::Live;
+        }
+        match (self.compare_mode, self.pin_mismatch()) {
+            (CompareMode::Off, _) => Shown::Live,
+            (CompareMode::Wipe | CompareMode::Flick | CompareMode::Difference { .. }, Some(_)) => Shown::Compare(CompareMode::SideBySide),
+            (mode, _) => Shown::Compare(mode),
+        }
+    }
+
+    /// The image the 3-D view shows (`shown`), at render resolution without the UI drawn over it; whether
+    /// it is grey; and what it is, when it is not the live render.
+    pub fn shown_image(&mut self) -> Result<(DisplayImage, bool, Option<String>)> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let live = crate::gpu::readback::read_display(&self.renderer, t)?;
+        let live_grey = output::is_grey(&self.view);
+        match self.shown() {
+            Shown::Live => Ok((live, live_grey, None)),
+            Shown::Reference => {
+                let job = self.reference.as_ref().context("no reference")?;
+                let reference = job.result().context("the reference is not finished")?;
+                let rgba = reference
+                    .values
+                    .iter()
+                    .flat_map(|v| {
+                        let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                        [b, b, b, 255]
+                    })
+                    .collect();
+                let what = format!("the ray-traced {} reference, {} rays per pixel", job.kind.label().to_lowercase(), reference.spp);
+                Ok((DisplayImage { width: job.width, height: job.height, rgba }, true, Some(what)))
+            }
+            Shown::ReferenceError => {
+                let (_, map) = self.reference_error()?.context("the reference is not current")?;
+                Ok((map, false, Some("live filtered AO minus the reference (red: lighter, blue: darker; full colour at ±0.5)".into())))
+            }
+            Shown::Compare(mode) => {
+                let pin = self.pin.as_ref().context("nothing is pinned")?;
+                let grey = pin.grey && live_grey;
+                let a = &pin.image;
+                match mode {
+                    CompareMode::Wipe => {
+                        let split = (self.wipe_at * live.width as f32).round() as usize;
+                        let mut rgba = live.rgba.clone();
+                        for (row, pinned) in rgba.chunks_exact_mut(4 * live.width as usize).zip(a.rgba.chunks_exact(4 * a.width as usize)) {
+                            let n = 4 * split.min(row.len() / 4).min(pinned.len() / 4);
+                            row[..n].copy_from_slice(&pinned[..n]);
+                        }
+                        Ok((DisplayImage { rgba, ..live }, grey, Some(format!("pin A left of {:.2} of the width, the live view right of it", self.wipe_at))))
+                    }
+                    CompareMode::Flick if self.flick_pin => Ok((a.clone(), pin.grey, Some("pin A".into()))),
+                    CompareMode::Difference { signed, gain } => {
+                        let heat = self.compare_with_pin()?.and_then(|c| c.heat.clone()).context("no difference to show")?;
+                        Ok((heat, false, Some(format!("live minus pin A, {}, gain {gain}", if signed { "signed" } else { "absolute" }))))
+                    }
+                    CompareMode::SideBySide => Ok((side_by_side(a, &live), grey, Some("pin A (left) and the live view (right), each at half size".into()))),
+                    CompareMode::Flick | CompareMode::Off => Ok((live, live_grey, None)),
+                }
+            }
+        }
+    }
+}
+
+/// `a` and `b` at half size side by side, centred vertically on the window's dark grey, as the 3-D view
+/// draws them (each 2x2 block averaged).
+fn side_by_side(a: &DisplayImage, b: &DisplayImage) -> DisplayImage {
+    let (w, h) = (b.width, b.height);
+    let mut rgba: Vec<u8> = [26u8, 26, 26, 255].repeat((w * h) as usize);
+    let (hw, hh) = (w / 2, h / 2);
+    for (image, x0) in [(a, 0), (b, hw)] {
+        for y in 0..hh.min(image.height / 2) {
+            for x in 0..hw.min(image.width / 2) {
+                let at = |dx: u32, dy: u32, c: usize| u32::from(image.rgba[(((2 * y + dy) * image.width + 2 * x + dx) * 4) as usize + c]);
+                let out = (((y + h / 4) * w + x0 + x) * 4) as usize;
+                for c in 0..4 {
+                    rgba[out + c] = ((at(0, 0, c) + at(1, 0, c) + at(0, 1, c) + at(1, 1, c) + 2) / 4) as u8;
+                }
+            }
+        }
+    }
+    DisplayImage { width: w, height: h, rgba }
+}
+
+impl Viewer {
+    /// Shows `view` (the View menu's left view) and leaves the reference display, so the view chosen is
+    /// the view shown.
+    pub fn show_view(&mut self, view: crate::model::view::View) {
+        self.view.left = view;
+        self.reference_view = ReferenceView::Off;
+        self.dirty = true;
+    }
+
+    /// The live view, the reference, its error, in turn; the reference's two only while it holds for
+    /// this view.
+    pub fn cycle_reference(&mut self) -> Result<String> {
+        if !self.reference_current() {
+            self.reference_view = ReferenceView::Off;
+            bail!("no reference holds for this view: trace one (T, or the Reference section)");
+        }
+        self.reference_view = match self.reference_view {
+            ReferenceView::Off => ReferenceView::Reference,
+            ReferenceView::Reference => ReferenceView::Error,
+            ReferenceView::Error => ReferenceView::Off,
+        };
+        Ok(match self.reference_view {
+            ReferenceView::Off => "showing the live view",
+            ReferenceView::Reference => "showing the reference",
+            ReferenceView::Error => "showing live minus the reference",
+        }
+        .into())
     }
 }

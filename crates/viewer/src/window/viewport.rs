@@ -4,9 +4,10 @@
 use egui::{Color32, RichText};
 
 use crate::files::output::DisplayImage;
+use crate::model::view::View;
 use crate::window::compare::CompareMode;
 use crate::window::state::UiState;
-use crate::window::viewer::{ReferenceView, Viewer};
+use crate::window::viewer::{Shown, Viewer};
 
 fn display_image(image: &DisplayImage) -> egui::ColorImage {
     color_image(image.width, image.height, &image.rgba, 4)
@@ -17,11 +18,9 @@ fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> 
     egui::ColorImage::new([width as usize, height as usize], pixels)
 }
 
-/// Uploads the reference or its error map when it changed and returns its texture.
-pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState) -> Option<egui::TextureId> {
+/// Uploads the reference (`error` false) or its error map when it changed and returns its texture.
+pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, error: bool) -> Option<egui::TextureId> {
     let job = viewer.reference.as_ref()?;
-    let (reference, stale) = viewer.finished_reference()?;
-    let error = viewer.reference_view == ReferenceView::Error && !stale;
     let key = (job.generation, error, if error { viewer.frame_generation } else { 0 });
     if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
         let image = if error {
@@ -29,6 +28,7 @@ pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiSt
             state.reference_metrics = Some(metrics);
             display_image(&map)
         } else {
+            let reference = job.result()?;
             let grey: Vec<u8> = reference
                 .values
                 .iter()
@@ -44,41 +44,34 @@ pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiSt
     state.reference_texture.as_ref().map(|(_, t)| t.id())
 }
 
-/// Draws the live view, or the live view against the pin in the chosen compare mode.
-fn draw_view(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, texture: Option<egui::TextureId>, rect: egui::Rect) {
+/// Draws the pin against the live view in `mode` (as `Viewer::shown` decided it).
+fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, live: egui::TextureId, mode: CompareMode, rect: egui::Rect) {
     let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-    let painter = ui.painter();
-    let Some(live) = texture else { return };
     if let Some(pin) = &viewer.pin {
         if state.pin_texture.as_ref().map(|(g, _)| *g) != Some(viewer.pin_generation) {
             let image = display_image(&pin.image);
             state.pin_texture = Some((viewer.pin_generation, ui.ctx().load_texture("ao_pin", image, egui::TextureOptions::LINEAR)));
         }
     }
-    let pinned = state.pin_texture.as_ref().map(|(_, t)| t.id());
-    let mismatch = viewer.pin_mismatch();
-    let mode = match (viewer.pin.is_some(), viewer.compare_mode, &mismatch) {
-        (false, _, _) => CompareMode::Off,
-        // Another camera: only side by side makes sense.
-        (true, CompareMode::Wipe | CompareMode::Flick | CompareMode::Difference { .. }, Some(_)) => CompareMode::SideBySide,
-        (true, m, _) => m,
+    let Some(pin) = state.pin_texture.as_ref().map(|(_, t)| t.id()) else { return };
+    let painter = ui.painter();
+    let label = |at: egui::Pos2, align: egui::Align2, text: &str| {
+        painter.text(at, align, text, egui::FontId::proportional(18.0), Color32::YELLOW);
     };
-    match (mode, pinned) {
-        (CompareMode::Wipe, Some(pin)) => {
+    match mode {
+        CompareMode::Wipe => {
             painter.image(live, rect, full, Color32::WHITE);
             let x = rect.left() + viewer.wipe_at * rect.width();
             let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.bottom()));
             painter.image(pin, left, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(viewer.wipe_at, 1.0)), Color32::WHITE);
-            painter.vline(x, rect.y_range(), egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 40)));
-            painter.text(rect.left_bottom() + egui::vec2(8.0, -60.0), egui::Align2::LEFT_BOTTOM, "A", egui::FontId::proportional(18.0), Color32::YELLOW);
-            painter.text(rect.right_bottom() + egui::vec2(-8.0, -60.0), egui::Align2::RIGHT_BOTTOM, "live", egui::FontId::proportional(18.0), Color32::YELLOW);
+            label(rect.left_bottom() + egui::vec2(8.0, -60.0), egui::Align2::LEFT_BOTTOM, "A");
+            label(rect.right_bottom() + egui::vec2(-8.0, -60.0), egui::Align2::RIGHT_BOTTOM, "live");
         }
-        (CompareMode::Flick, Some(pin)) => {
+        CompareMode::Flick => {
             painter.image(if viewer.flick_pin { pin } else { live }, rect, full, Color32::WHITE);
-            let label = if viewer.flick_pin { "A (X: live)" } else { "live (X: A)" };
-            painter.text(rect.right_top() + egui::vec2(-8.0, 8.0), egui::Align2::RIGHT_TOP, label, egui::FontId::proportional(18.0), Color32::YELLOW);
+            label(rect.center_bottom() + egui::vec2(0.0, -12.0), egui::Align2::CENTER_BOTTOM, if viewer.flick_pin { "A (X: live)" } else { "live (X: A)" });
         }
-        (CompareMode::Difference { .. }, Some(_)) => {
+        CompareMode::Difference { .. } => {
             let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.clone());
             if let Some(map) = heat {
                 let handle = ui.ctx().load_texture("ao_difference", display_image(&map), egui::TextureOptions::NEAREST);
@@ -86,88 +79,186 @@ fn draw_view(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, textur
                 state.heat_texture = Some(handle);
             }
         }
-        (CompareMode::SideBySide, Some(pin)) => {
+        CompareMode::SideBySide => {
             let half = egui::vec2(rect.width() * 0.5, rect.height() * 0.5);
             let top = rect.top() + rect.height() * 0.25;
             let left = egui::Rect::from_min_size(egui::pos2(rect.left(), top), half);
             let right = egui::Rect::from_min_size(egui::pos2(rect.center().x, top), half);
             painter.image(pin, left, full, Color32::WHITE);
             painter.image(live, right, full, Color32::WHITE);
-            painter.text(left.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "A", egui::FontId::proportional(18.0), Color32::YELLOW);
-            painter.text(right.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "live", egui::FontId::proportional(18.0), Color32::YELLOW);
+            label(left.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "A");
+            label(right.left_top() + egui::vec2(6.0, 6.0), egui::Align2::LEFT_TOP, "live");
         }
-        _ => {
+        CompareMode::Off => {
             painter.image(live, rect, full, Color32::WHITE);
         }
     }
 }
 
+/// Where the divider is grabbed: this many points either side of it.
+const DIVIDER_GRAB: f32 = 10.0;
+
 fn divider_id() -> egui::Id {
     egui::Id::unique("ao_split_divider_drag")
 }
 
-/// The 3-D view: the rendered image, the timing overlay, notices, and camera input.
+/// The divider the 3-D view has now, as a fraction of its width: the wipe's when a wipe is shown, else the
+/// split view's; and whether it is the wipe's.
+fn divider(viewer: &Viewer) -> Option<(f32, bool)> {
+    match viewer.shown() {
+        Shown::Compare(CompareMode::Wipe) => Some((viewer.wipe_at, true)),
+        Shown::Live => viewer.view.split.map(|s| (s, false)),
+        _ => None,
+    }
+}
+
+/// The divider as a line with a grip in the middle, brighter while hovered or dragged.
+fn draw_divider(ui: &egui::Ui, rect: egui::Rect, at: f32, active: bool) {
+    let x = rect.left() + at * rect.width();
+    let colour = if active { Color32::from_rgb(255, 230, 120) } else { Color32::from_rgb(255, 200, 40) };
+    let painter = ui.painter();
+    painter.vline(x, rect.y_range(), egui::Stroke::new(2.0, colour));
+    let grip = egui::Rect::from_center_size(egui::pos2(x, rect.center().y), egui::vec2(14.0, 44.0));
+    painter.rect_filled(grip, 4.0, colour);
+    for dy in [-8.0, 0.0, 8.0] {
+        painter.hline(grip.x_range().shrink(3.0), grip.center().y + dy, egui::Stroke::new(1.0, Color32::from_black_alpha(160)));
+    }
+}
+
+/// The 3-D view: what `Viewer::shown` says (the live image, the reference or its error, or the pin against
+/// the live view), the divider, the legend of coded views, the timing overlay, notices, and camera input.
 pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, texture: Option<egui::TextureId>, clamped: bool) {
     let rect = ui.available_rect_before_wrap();
     let ppp = ui.ctx().pixels_per_point();
     state.view_size_px = (((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1));
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-    let reference = if viewer.reference_view == ReferenceView::Off { None } else { reference_texture(ui, viewer, state) };
-    match reference {
-        Some(id) => {
-            ui.painter().image(id, rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+    let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+    let shown = viewer.shown();
+    match (shown, texture) {
+        (Shown::Reference | Shown::ReferenceError, _) => {
+            if let Some(id) = reference_texture(ui, viewer, state, shown == Shown::ReferenceError) {
+                ui.painter().image(id, rect, full, Color32::WHITE);
+            }
         }
-        None => draw_view(ui, viewer, state, texture, rect),
+        (Shown::Compare(mode), Some(live)) => draw_compare(ui, viewer, state, live, mode, rect),
+        (_, Some(live)) => {
+            ui.painter().image(live, rect, full, Color32::WHITE);
+        }
+        (_, None) => {}
     }
 
     camera_input(ui, viewer, state, &response, rect);
-    timing_overlay(ui, viewer, rect, clamped);
-    if let Some(notice) = viewer.notice.clone() {
-        egui::Area::new(egui::Id::unique("ao_notice")).fixed_pos(rect.left_bottom() + egui::vec2(8.0, -40.0)).show(ui.ctx(), |ui| {
+    if let Some((at, _)) = divider(viewer) {
+        let dragging = ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false));
+        let near = response.hover_pos().is_some_and(|p| (p.x - (rect.left() + at * rect.width())).abs() < DIVIDER_GRAB);
+        if near || dragging {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
+        }
+        draw_divider(ui, rect, at, near || dragging);
+    }
+    legend(ui, viewer, rect);
+    if state.show_overlay {
+        timing_overlay(ui, viewer, rect, clamped);
+    }
+    notice(ui, viewer, rect);
+}
+
+/// The colour key of what is shown, when its colours code something (health, the LOD map, an error or
+/// difference map), at the bottom left of the view.
+fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
+    let views = [Some(viewer.view.left), viewer.view.split.map(|_| viewer.view.right)];
+    let mut lines: Vec<String> = Vec::new();
+    match viewer.shown() {
+        Shown::ReferenceError => lines.push("live − reference: red, live lighter; blue, darker; full colour at ±0.5".into()),
+        Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(format!(
+            "|live − A|{}: black 0, white {:.3} and more{}",
+            if signed { " signed" } else { "" },
+            1.0 / gain,
+            if signed { "; red, live brighter; blue, darker" } else { "" }
+        )),
+        Shown::Live => {
+            if views.contains(&Some(View::Health)) {
+                lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey healthy".into());
+            }
+            if views.contains(&Some(View::Lod)) {
+                lines.push("LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth".into());
+            }
+        }
+        _ => {}
+    }
+    if lines.is_empty() {
+        return;
+    }
+    let at = rect.left_bottom() + egui::vec2(8.0, -8.0);
+    egui::Area::new(egui::Id::unique("ao_legend")).fixed_pos(at).pivot(egui::Align2::LEFT_BOTTOM).constrain_to(rect).interactable(false).show(ui.ctx(), |ui| {
+        ui.set_max_width((rect.width() - 16.0).max(80.0));
+        egui::Frame::NONE.fill(Color32::from_black_alpha(170)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
+            for line in &lines {
+                ui.label(RichText::new(line).color(Color32::WHITE).size(12.0));
+            }
+        });
+    });
+}
+
+/// The last message, at the top right of the view, wrapped to fit it; messages that are not errors go by
+/// themselves after a few seconds.
+fn notice(ui: &egui::Ui, viewer: &mut Viewer, rect: egui::Rect) {
+    if viewer.notice.as_ref().is_some_and(|n| n.expired()) {
+        viewer.notice = None;
+    }
+    let Some(notice) = viewer.notice.clone() else { return };
+    if !notice.is_error {
+        ui.ctx().request_repaint_after(std::time::Duration::from_secs_f32(crate::window::viewer::NOTICE_SECONDS + 0.1));
+    }
+    let width = (rect.width() * 0.5).clamp(120.0, 520.0).min(rect.width() - 16.0);
+    egui::Area::new(egui::Id::unique("ao_notice")).fixed_pos(rect.right_top() + egui::vec2(-8.0, 8.0)).pivot(egui::Align2::RIGHT_TOP).constrain_to(rect).show(
+        ui.ctx(),
+        |ui| {
+            ui.set_max_width(width);
             let color = if notice.is_error { Color32::from_rgb(200, 40, 40) } else { Color32::from_rgb(40, 90, 160) };
             egui::Frame::NONE.fill(color).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    ui.label(RichText::new(&notice.text).color(Color32::WHITE));
+                ui.horizontal_top(|ui| {
                     if ui.button("×").clicked() {
                         viewer.notice = None;
                     }
+                    ui.add(egui::Label::new(RichText::new(&notice.text).color(Color32::WHITE)).wrap());
                 });
             });
-        });
-    }
+        },
+    );
 }
 
 /// The camera from the mouse over the 3-D view (orbit, pan, fly, zoom), and the split or wipe divider when
-/// a drag starts on it.
+/// the press lands on it: the divider is grabbed at the press (not after the drag threshold), and while it
+/// is held the camera does not move.
 fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &egui::Response, rect: egui::Rect) {
     let ppp = ui.ctx().pixels_per_point();
     let (shift, dt) = ui.input(|i| (i.modifiers.shift, i.stable_dt.min(0.1)));
     let delta = response.drag_delta() * ppp;
     let mut moved = false;
-    let wipe = viewer.pin.is_some() && viewer.compare_mode == CompareMode::Wipe && viewer.pin_mismatch().is_none();
-    let divider = if wipe { Some(viewer.wipe_at) } else { viewer.view.split };
-    if let Some(split) = divider {
-        // Dragging near the divider (the split view's, or the wipe's) moves it.
-        let divider_x = rect.left() + split * rect.width();
-        if response.dragged_by(egui::PointerButton::Primary) {
-            if let Some(pos) = response.interact_pointer_pos() {
-                if (response.drag_started() && (pos.x - divider_x).abs() < 6.0) || ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false)) {
-                    ui.memory_mut(|m| m.data.insert_temp(divider_id(), true));
-                    let at = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
-                    if wipe {
-                        viewer.wipe_at = at;
-                    } else {
-                        viewer.view.split = Some(at);
-                        viewer.dirty = true;
-                    }
-                }
-            }
-        } else {
-            ui.memory_mut(|m| m.data.remove::<bool>(divider_id()));
+    let (pressed, down, origin, pointer) =
+        ui.input(|i| (i.pointer.primary_pressed(), i.pointer.primary_down(), i.pointer.press_origin(), i.pointer.interact_pos()));
+    if let Some((at, _)) = divider(viewer) {
+        let x = rect.left() + at * rect.width();
+        if pressed && response.hovered() && origin.is_some_and(|o| rect.contains(o) && (o.x - x).abs() < DIVIDER_GRAB) {
+            ui.memory_mut(|m| m.data.insert_temp(divider_id(), true));
         }
     }
+    if !down {
+        ui.memory_mut(|m| m.data.remove::<bool>(divider_id()));
+    }
     let dragging_divider = ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false));
-    if !dragging_divider {
+    if dragging_divider {
+        if let (Some(pos), Some((_, wipe))) = (pointer, divider(viewer)) {
+            let at = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
+            if wipe {
+                viewer.wipe_at = at;
+            } else {
+                viewer.view.split = Some(at);
+                viewer.dirty = true;
+            }
+        }
+    } else {
         if response.dragged_by(egui::PointerButton::Primary) && !shift {
             viewer.controller.orbit(delta.x, delta.y);
             moved |= delta != egui::Vec2::ZERO;
@@ -220,8 +311,10 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
     if clamped {
         lines.push("render size clamped to the adapter's texture limit".into());
     }
-    let overlay = egui::Area::new(egui::Id::unique("ao_timing_overlay")).fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0)).interactable(false);
+    let overlay =
+        egui::Area::new(egui::Id::unique("ao_timing_overlay")).fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0)).constrain_to(rect).interactable(false);
     overlay.show(ui.ctx(), |ui| {
+        ui.set_max_width((rect.width() - 16.0).max(60.0));
         egui::Frame::NONE.fill(Color32::from_black_alpha(150)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
             for line in &lines {
                 ui.label(RichText::new(line).color(Color32::WHITE).monospace().size(11.0));
