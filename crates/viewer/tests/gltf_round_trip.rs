@@ -82,7 +82,7 @@ fn tempdir() -> PathBuf {
 fn shared_scenes_load_with_their_triangle_counts() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes");
     assert!(root.is_dir(), "the shared scenes are missing: expected them at {}", root.display());
-    // (file, triangles in the file, of which zero-area)
+    // (file, triangles in the file, of which zero-area); triangles of BLEND materials are not drawn either
     for (file, triangles, zero_area) in [
         ("cornell_box_mcguire/CornellBox-Original.gltf", 36, 0),
         ("suzanne/Suzanne.glb", 3_936, 0),
@@ -91,7 +91,15 @@ fn shared_scenes_load_with_their_triangle_counts() {
     ] {
         let path = root.join(file);
         let scene = gltf_io::load(&path).unwrap_or_else(|e| panic!("{file}: {e:#}"));
-        assert_eq!(scene.triangle_count(), triangles - zero_area, "{file}");
+        let blended = blended_triangles(&path);
+        assert_eq!(scene.triangle_count(), triangles - zero_area - blended, "{file}");
+        let noted = scene
+            .skipped
+            .iter()
+            .find_map(|s| s.strip_suffix(" triangles of see-through (BLEND) materials (not drawn)"))
+            .map(|n| n.parse::<usize>().unwrap())
+            .unwrap_or(0);
+        assert_eq!(noted, blended, "{file}: blended triangles noted: {:?}", scene.skipped);
         let dropped = scene.skipped.iter().find_map(|s| s.strip_suffix(" zero-area triangles (dropped)")).map(|n| n.parse::<usize>().unwrap()).unwrap_or(0);
         assert_eq!(dropped, zero_area, "{file}: zero-area triangles noted: {:?}", scene.skipped);
         assert!(scene.bounds().is_valid(), "{file}: bounds");
@@ -106,20 +114,41 @@ fn shared_scenes_load_with_their_triangle_counts() {
     }
 }
 
-/// (materials, distinct base-colour textures, materials with alpha mask or blend) from the glTF JSON.
-fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
+/// The glTF JSON of a .gltf or .glb file.
+fn gltf_json(path: &std::path::Path) -> serde_json::Value {
     let bytes = std::fs::read(path).unwrap();
-    let json: serde_json::Value = if bytes.starts_with(b"glTF") {
+    if bytes.starts_with(b"glTF") {
         let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
         serde_json::from_slice(&bytes[20..20 + len]).unwrap()
     } else {
         serde_json::from_slice(&bytes).unwrap()
-    };
+    }
+}
+
+/// Triangles of primitives (triangle lists) whose material is BLEND, counted from the glTF JSON.
+fn blended_triangles(path: &std::path::Path) -> usize {
+    let json = gltf_json(path);
+    let blend = |m: &serde_json::Value| m.as_u64().and_then(|i| json["materials"][i as usize]["alphaMode"].as_str().map(|a| a == "BLEND")).unwrap_or(false);
+    let mut triangles = 0;
+    for mesh in json["meshes"].as_array().cloned().unwrap_or_default() {
+        for prim in mesh["primitives"].as_array().cloned().unwrap_or_default() {
+            if blend(&prim["material"]) {
+                let accessor = prim["indices"].as_u64().unwrap_or_else(|| prim["attributes"]["POSITION"].as_u64().unwrap());
+                triangles += json["accessors"][accessor as usize]["count"].as_u64().unwrap() as usize / 3;
+            }
+        }
+    }
+    triangles
+}
+
+/// (materials, distinct base-colour textures, materials with an alpha mask) from the glTF JSON.
+fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
+    let json = gltf_json(path);
     let materials = json["materials"].as_array().cloned().unwrap_or_default();
     let mut textures: Vec<u64> = materials.iter().filter_map(|m| m["pbrMetallicRoughness"]["baseColorTexture"]["index"].as_u64()).collect();
     textures.sort();
     textures.dedup();
-    let masked = materials.iter().filter(|m| matches!(m["alphaMode"].as_str(), Some("MASK") | Some("BLEND"))).count();
+    let masked = materials.iter().filter(|m| m["alphaMode"].as_str() == Some("MASK")).count();
     (materials.len(), textures.len(), masked)
 }
 
@@ -184,4 +213,75 @@ fn a_glb_header_shorter_than_itself_is_an_error() {
     bytes.extend_from_slice(&[0u8; 40]);
     let err = format!("{:#}", gltf_io::load_slice(&bytes, std::path::Path::new("."), "short.glb".into()).unwrap_err());
     assert!(err.contains("declares 4 bytes"), "{err}");
+}
+
+/// A floor, and a quad above it whose material is BLEND (alpha 0.9, which a mask at 0.5 would draw as
+/// solid): the quad is left out of the scene, noted, and the depth seen through it from above is the
+/// floor's, so it neither occludes nor shows as a flat patch in the AO and depth views. From below, the
+/// single-sided floor is culled unless back faces are drawn.
+#[test]
+fn see_through_materials_are_left_out_of_the_g_buffer() {
+    let dir = tempdir();
+    // Two quads in the xz plane: the floor (2 x 2 at y = 0) and the glass (1 x 1 at y = 0.5).
+    let mut bin: Vec<u8> = Vec::new();
+    for (y, h) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
+        for (x, z) in [(-h, -h), (h, -h), (h, h), (-h, h)] {
+            for v in [x, y, z] {
+                bin.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    for i in [0u16, 2, 1, 0, 3, 2] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    std::fs::write(dir.join("glass.bin"), &bin).unwrap();
+    let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+        "nodes":[{"mesh":0},{"mesh":1}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":2,"material":0}]},
+                  {"primitives":[{"attributes":{"POSITION":1},"indices":2,"material":1}]}],
+        "materials":[{"name":"floor"},{"name":"glass","alphaMode":"BLEND","pbrMetallicRoughness":{"baseColorFactor":[1,1,1,0.9]}}],
+        "buffers":[{"uri":"glass.bin","byteLength":108}],
+        "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},{"buffer":0,"byteOffset":96,"byteLength":12}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,0,-1],"max":[1,0,1]},
+                     {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3","min":[-0.5,0.5,-0.5],"max":[0.5,0.5,0.5]},
+                     {"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}]}"#;
+    let path = dir.join("glass.gltf");
+    std::fs::write(&path, json).unwrap();
+    let scene = gltf_io::load(&path).unwrap();
+    assert_eq!(scene.triangle_count(), 2, "only the floor is drawn");
+    assert!(scene.skipped.iter().any(|s| s == "2 triangles of see-through (BLEND) materials (not drawn)"), "{:?}", scene.skipped);
+    assert_eq!(blended_triangles(&path), 2);
+
+    // From 2 m above the middle, looking down: the depth at the centre is the floor's (2 m), not the glass's (1.5 m).
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let camera = ao_viewer::model::camera::Camera {
+        eye: [0.0, 2.0, 0.0],
+        target: [0.0, 0.0, 0.0],
+        up: [0.0, 0.0, -1.0],
+        fov_y_deg: 40.0,
+        near: Some(0.1),
+        far: Some(10.0),
+    };
+    let params = scene.default_params();
+    let targets = FrameTargets::new(&renderer.ctx.device, 64, 64, params.guard_band_px);
+    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Depth), &targets, Present::Display).unwrap();
+    let depth = ao_core::gpu::read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth).unwrap();
+    let g = params.guard_band_px;
+    let centre = depth[((32 + g) * (64 + 2 * g) + 32 + g) as usize];
+    assert!((centre.abs() - 2.0).abs() < 1e-3, "the depth through the glass is {centre}, not the floor's 2 m");
+
+    // From below, the single-sided floor is culled, as glTF asks; with back faces drawn it is there.
+    let below = ao_viewer::model::camera::Camera { eye: [0.0, -2.0, 0.0], ..camera };
+    let mut centre_from_below = |back_faces: bool| {
+        renderer.back_faces = back_faces;
+        renderer.render(&gpu_scene, &below, &params, &ViewSpec::single(View::Depth), &targets, Present::Display).unwrap();
+        let depth = ao_core::gpu::read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth).unwrap();
+        depth[((32 + g) * (64 + 2 * g) + 32 + g) as usize]
+    };
+    assert!(!ao_core::is_geometry(centre_from_below(false)), "the floor's back face was drawn");
+    let seen = centre_from_below(true);
+    assert!((seen.abs() - 2.0).abs() < 1e-3, "with back faces drawn the floor is at {seen}, not 2 m");
 }

@@ -369,19 +369,22 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
 
 fn render(args: &RenderArgs) -> Result<()> {
     let kind = output::file_kind(&args.out)?;
-    let (job, spec, lighting, size) = match &args.from {
+    let (job, spec, (lighting, back_faces), size) = match &args.from {
         Some(path) => {
             let recipe = Recipe::load(path)?;
             let scene = load_scene(&recipe.scene)?;
             let mut params = recipe.params;
             apply_sets(&mut params, &args.scene.sets)?;
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
-            (Job { scene, params, camera: recipe.camera, environment }, recipe.view, recipe.lighting, (recipe.width, recipe.height))
+            (Job { scene, params, camera: recipe.camera, environment }, recipe.view, (recipe.lighting, recipe.back_faces), (recipe.width, recipe.height))
         }
-        None => (prepare(&args.scene.spec(), args.size.0 as f32 / args.size.1.max(1) as f32)?, ViewSpec::single(args.view), Default::default(), args.size),
+        None => {
+            (prepare(&args.scene.spec(), args.size.0 as f32 / args.size.1.max(1) as f32)?, ViewSpec::single(args.view), (Default::default(), false), args.size)
+        }
     };
     let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
+    renderer.back_faces = back_faces;
     let (w, h) = size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     let present = if kind == FileKind::Exr { Present::Linear } else { Present::Display };
@@ -397,6 +400,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         lighting: renderer.lighting,
         params: job.params,
         shows: None,
+        back_faces: renderer.back_faces,
     };
     let bytes = match kind {
         FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks()?)?,

@@ -34,6 +34,9 @@ pub struct Recipe {
     /// against the live view); the settings above are the live view's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shows: Option<String>,
+    /// Back faces of single-sided materials drawn too (`Renderer::back_faces`); absent: culled, as glTF asks.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub back_faces: bool,
 }
 
 impl Recipe {
@@ -138,6 +141,7 @@ mod tests {
             lighting: Lighting::default(),
             params: AoParams::default(),
             shows: None,
+            back_faces: false,
         }
     }
 

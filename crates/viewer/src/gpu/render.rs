@@ -46,6 +46,9 @@ pub struct Renderer {
     /// the filter and shading, the exposure or the view only the shading). Off for benchmarks and every
     /// headless use, which time or read each pass.
     pub reuse: bool,
+    /// Draw the back faces of single-sided materials too (glTF culls them): an open shell seen from inside
+    /// (a helmet through its eyehole) then shows its inner surface instead of what lies beyond it.
+    pub back_faces: bool,
     last_gbuffer: Option<GBufferKey>,
     /// The G-buffer and estimate parameters (`estimate_inputs`) the raw AO target holds.
     last_estimate: Option<(GBufferKey, AoParams)>,
@@ -74,6 +77,7 @@ struct GBufferKey {
     targets: u64,
     clip_from_world: [[f32; 4]; 4],
     view_from_world: [[f32; 4]; 4],
+    back_faces: bool,
 }
 
 impl GpuScene {
@@ -132,6 +136,7 @@ impl Renderer {
             timer,
             ctx,
             reuse: false,
+            back_faces: false,
             last_gbuffer: None,
             last_estimate: None,
             last_filter: None,
@@ -186,7 +191,7 @@ impl Renderer {
         let (clip, view) = (clip_from_world.to_cols_array_2d(), view_from_world.to_cols_array_2d());
         self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
         let frame = Frame {
-            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view },
+            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces },
             projection: camera.projection(w, h, g),
             view_from_world,
             far,
@@ -199,7 +204,7 @@ impl Renderer {
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
-            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world);
+            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world, self.back_faces);
             if !timed {
                 encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
@@ -372,6 +377,7 @@ fn record_gbuffer(
     scene: &GpuScene,
     targets: &FrameTargets,
     clip_from_world: glam::Mat4,
+    back_faces: bool,
 ) {
     let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -396,7 +402,9 @@ fn record_gbuffer(
         for double_sided in [false, true] {
             pass.set_pipeline(&pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
             let mut bound = usize::MAX;
-            for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && scene.double_sided[d.material] == double_sided) {
+            // With back faces drawn, every material goes through the two-sided pipelines.
+            let two_sided = |m: usize| scene.double_sided[m] || back_faces;
+            for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && two_sided(d.material) == double_sided) {
                 if !frustum.may_see(&draw.bounds) {
                     continue;
                 }

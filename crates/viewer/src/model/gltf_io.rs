@@ -1,7 +1,9 @@
 //! glTF 2.0 in and out. Reading keeps what shading uses: positions, normals (generated when absent),
 //! texture coordinates, indices (strips and fans converted to lists), the default scene's node hierarchy
-//! (matrix or TRS), base-colour factor and texture (sRGB), alpha mask as a cut-out (blend is treated as a
-//! mask), and perspective cameras as viewpoints. Everything else is counted in `Scene::skipped`. A texture
+//! (matrix or TRS), base-colour factor and texture (sRGB), alpha mask as a cut-out, and perspective
+//! cameras as viewpoints. Primitives of blended (`BLEND`, see-through) materials are left out: ambient
+//! obscurance belongs to opaque surfaces, and glass neither occludes nor receives it, so they are not in
+//! the G-buffer, the AO or the references (drawn as a mask they showed as flat, hard-edged patches). Everything else is counted in `Scene::skipped`. A texture
 //! that is missing or cannot be decoded is skipped with a note; the material keeps its factor.
 
 use std::collections::{BTreeMap, HashMap};
@@ -78,7 +80,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     for n in texture_notes {
         note(n);
     }
-    let mut materials = read_materials(doc, &texture_map, &mut skipped);
+    let mut materials = read_materials(doc, &texture_map);
     let default_material = materials.len();
     materials.push(Material::plain("default", [1.0; 4]));
 
@@ -97,6 +99,15 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 }
             }
             let Some(Triangles { positions, normals, uvs, indices }) = read_primitive(&prim, &label, buffers, &mut skipped)? else { continue };
+            if prim.material().alpha_mode() == gltf::material::AlphaMode::Blend {
+                let vertices = prim.indices().map(|a| a.count()).or_else(|| prim.get(&gltf::Semantic::Positions).map(|a| a.count())).unwrap_or(0);
+                let triangles = match prim.mode() {
+                    gltf::mesh::Mode::Triangles => vertices / 3,
+                    _ => vertices.saturating_sub(2),
+                };
+                *skipped.entry("triangles of see-through (BLEND) materials (not drawn)".into()).or_default() += triangles;
+                continue;
+            }
             let material = prim.material().index().unwrap_or(default_material);
             ours.push(meshes.len());
             meshes.push(Mesh { name: label, positions, normals, uvs, indices, material });
@@ -203,16 +214,14 @@ struct Triangles {
     indices: Vec<u32>,
 }
 
-/// The file's materials as the renderer draws them (blended ones as an alpha mask at 0.5, noted).
-fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>, skipped: &mut BTreeMap<String, usize>) -> Vec<Material> {
-    let materials: Vec<Material> = doc
-        .materials()
+/// The file's materials as the renderer draws them (blended ones are not drawn: see the module's note).
+fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> Vec<Material> {
+    doc.materials()
         .map(|m| {
             let pbr = m.pbr_metallic_roughness();
             let alpha_cutoff = match m.alpha_mode() {
-                gltf::material::AlphaMode::Opaque => None,
+                gltf::material::AlphaMode::Opaque | gltf::material::AlphaMode::Blend => None,
                 gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
-                gltf::material::AlphaMode::Blend => Some(0.5),
             };
             Material {
                 name: m.name().unwrap_or("").to_string(),
@@ -222,12 +231,7 @@ fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>, ski
                 double_sided: m.double_sided(),
             }
         })
-        .collect();
-    let blended = doc.materials().filter(|m| m.alpha_mode() == gltf::material::AlphaMode::Blend).count();
-    if blended > 0 {
-        *skipped.entry("blended materials (drawn as alpha mask at 0.5)".into()).or_default() += blended;
-    }
-    materials
+        .collect()
 }
 
 /// Decodes every texture used as a base colour, two at a time. Returns the images, the glTF texture index

@@ -74,6 +74,10 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         );
     }
     changed |= ui
+        .checkbox(&mut viewer.renderer.back_faces, "draw back faces")
+        .on_hover_text("Single-sided surfaces are culled from behind, as glTF asks; drawn, an open shell seen from inside shows its inner surface (and its AO) instead of what lies beyond")
+        .changed();
+    changed |= ui
         .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale"))
         .on_hover_text("Render at a fraction of the view's pixels")
         .changed();

@@ -220,6 +220,7 @@ impl Viewer {
         let mut renderer = Renderer::new(ctx).context("rebuilding the renderer")?;
         renderer.lighting = self.renderer.lighting;
         renderer.reuse = self.renderer.reuse;
+        renderer.back_faces = self.renderer.back_faces;
         let mut note = String::new();
         if let Some(path) = &self.environment_path {
             match Environment::load(path) {
@@ -316,6 +317,7 @@ impl Viewer {
             lighting: self.renderer.lighting,
             params: self.params,
             shows: None,
+            back_faces: self.renderer.back_faces,
         }
     }
 
@@ -334,6 +336,7 @@ impl Viewer {
         self.params = recipe.params;
         self.view = recipe.view;
         self.renderer.lighting = recipe.lighting;
+        self.renderer.back_faces = recipe.back_faces;
         self.controller = OrbitController::from_camera(&recipe.camera, scale_of(&self.scene));
         self.dirty = true;
         Ok(format!("restored {}", path.display()))
