@@ -178,6 +178,7 @@ impl Running {
             }
             Action::TraceReference => self.viewer.start_reference(self.ui.reference_kind, self.ui.reference_spp),
             Action::CycleReference => self.viewer.cycle_reference(),
+            Action::Measure => self.viewer.start_measure(),
             Action::ShowView(view) => {
                 self.viewer.show_view(view);
                 return false;

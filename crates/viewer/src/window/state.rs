@@ -15,6 +15,8 @@ pub enum Action {
     TraceReference,
     /// Live, the reference, its error, in turn (those the reference allows).
     CycleReference,
+    /// Start the Measure panel's sweep against the current reference.
+    Measure,
     /// Show this view (the View menu's left view), and leave the reference and compare displays.
     ShowView(crate::model::view::View),
     Quit,

@@ -219,7 +219,7 @@ fn help_section(ui: &mut egui::Ui) {
 }
 
 /// Every keyboard shortcut, as (keys, what they do): listed in the panel's help and the README.
-pub const SHORTCUTS: [(&str, &str); 13] = [
+pub const SHORTCUTS: [(&str, &str); 14] = [
     ("Tab", "hide or show the side panel"),
     ("F", "frame all: the whole scene in view"),
     ("1 … 8", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health"),
@@ -227,6 +227,7 @@ pub const SHORTCUTS: [(&str, &str); 13] = [
     ("X", "flick between A and the live view"),
     ("T", "trace a reference for this view"),
     ("R", "show the live view, the reference, its error, in turn"),
+    ("M", "measure speed against accuracy (needs a current reference)"),
     ("O", "hide or show the timing overlay"),
     ("F12", "save a screenshot of what the view shows, with its recipe"),
     ("Shift + drag on a slider", "fine adjustment"),
@@ -264,6 +265,9 @@ pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
         }
         if pressed(egui::Key::R) {
             actions.push(Action::CycleReference);
+        }
+        if pressed(egui::Key::M) {
+            actions.push(Action::Measure);
         }
         if pressed(egui::Key::O) {
             state.show_overlay = !state.show_overlay;
