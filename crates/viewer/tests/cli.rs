@@ -253,6 +253,14 @@ fn truth_writes_a_reference_and_measures_the_estimate() {
         assert!(rmse > 0.0 && rmse < 1.0, "{key}: {rmse}");
     }
     assert!(json["error"]["variance_rmse"].as_f64().unwrap() > 0.0);
+    // The bias split in two: the signed parts add up to the whole, pixel by pixel, so their means do too.
+    let e = &json["error"];
+    let f = |k: &str| e[k].as_f64().unwrap_or_else(|| panic!("no {k} in {e}"));
+    assert!((f("sampling_mean_signed") + f("hidden_mean_signed") - f("screen_space_bias_mean_signed")).abs() < 1e-9, "{e}");
+    assert!(f("sampling_rmse") > 0.0 && f("hidden_rmse") >= 0.0);
+    assert!(f("reference_noise_rmse") > 0.0 && f("seen_reference_noise_rmse") > 0.0);
+    assert!((0.0..1.0).contains(&e["filtered"]["flip"].as_f64().unwrap()) && e["filtered"]["flip"].as_f64().unwrap() > 0.0, "{e}");
+    assert_eq!(json["masks"], "no alpha-masked materials");
     // What the filter buys against the 128-sample estimate: closer, and the mean kept.
     let filter = &json["filter"];
     let (gain, raw, filtered) = (filter["gain"].as_f64().unwrap(), filter["raw_rmse"].as_f64().unwrap(), filter["filtered_rmse"].as_f64().unwrap());

@@ -285,3 +285,65 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     let seen = centre_from_below(true);
     assert!((seen.abs() - 2.0).abs() < 1e-3, "with back faces drawn the floor is at {seen}, not 2 m");
 }
+
+/// A floor and, 0.5 above it, a quad of an alpha-masked material (cut-off 0.5) without texture: at alpha
+/// 0.3 the G-buffer cuts all of it away, and so must the reference; at alpha 0.9 it is solid for both.
+#[test]
+fn the_reference_cuts_masked_materials_as_the_g_buffer_does() {
+    let dir = tempdir();
+    let mut bin: Vec<u8> = Vec::new();
+    for (y, h) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
+        for (x, z) in [(-h, -h), (h, -h), (h, h), (-h, h)] {
+            for v in [x, y, z] {
+                bin.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    for i in [0u16, 2, 1, 0, 3, 2] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    std::fs::write(dir.join("leaf.bin"), &bin).unwrap();
+    let ao_under = |alpha: f32| {
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1]}}],
+            "nodes":[{{"mesh":0}},{{"mesh":1}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":2,"material":0}}]}},
+                      {{"primitives":[{{"attributes":{{"POSITION":1}},"indices":2,"material":1}}]}}],
+            "materials":[{{"name":"floor"}},{{"name":"leaf","alphaMode":"MASK","alphaCutoff":0.5,"doubleSided":true,
+                "pbrMetallicRoughness":{{"baseColorFactor":[1,1,1,{alpha}]}}}}],
+            "buffers":[{{"uri":"leaf.bin","byteLength":108}}],
+            "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":48}},{{"buffer":0,"byteOffset":96,"byteLength":12}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,0,-1],"max":[1,0,1]}},
+                         {{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3","min":[-0.5,0.5,-0.5],"max":[0.5,0.5,0.5]}},
+                         {{"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}}]}}"#
+        );
+        let path = dir.join("leaf.gltf");
+        std::fs::write(&path, json).unwrap();
+        let scene = gltf_io::load(&path).unwrap();
+        let geometry = ao_viewer::measure::truth::TraceGeometry::of(&scene);
+        assert_eq!((geometry.triangles.len(), geometry.cut_out_count()), (4, 2), "the leaf's two triangles are cut-outs");
+        let tracer = geometry.tracer();
+        let below = ao_truth::Sample { position: [0.0, 0.0, 0.0], normal: [0.0, 1.0, 0.0], depth: 2.0 };
+        let params = ao_truth::TruthParams {
+            kind: ao_truth::Kind::Ao,
+            radius: 2.0,
+            sigma: 1.0,
+            contrast: 1.0,
+            bias: 0.0,
+            epsilon: 1e-4,
+            spp: 4096,
+            spp_per_pass: 64,
+            time_budget: None,
+            seed: 1,
+        };
+        ao_truth::integrate(&tracer, &[Some(below)], &params, |_, _| {}).values[0]
+    };
+    assert_eq!(ao_under(0.3), 1.0, "a leaf cut away everywhere still occludes");
+    // Solid: the quad's form factor from the point below its centre, four times that of a rectangle
+    // with a corner above the point, F = [X/√(1+X²) atan(Y/√(1+X²)) + Y/√(1+Y²) atan(X/√(1+Y²))] / 2π
+    // with X = Y = half side / height = 1, all of it within the radius.
+    let c = 1.0 / 2f64.sqrt();
+    let expected = 1.0 - 4.0 * (2.0 * c * c.atan()) / std::f64::consts::TAU;
+    let solid = ao_under(0.9);
+    assert!((solid - expected).abs() < 0.03, "under the solid leaf AO is {solid}, expected {expected}");
+}

@@ -44,7 +44,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let kind = args.kind;
-    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let tracer = t::tracer(&job.scene);
     let progress = super::show_progress();
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress);
     let reference = t::reference_image(&traced, w, h);
@@ -88,11 +88,14 @@ pub fn run(args: &FitArgs) -> Result<()> {
     if let Some(path) = &args.save_preset {
         crate::files::output::write_atomic(path, params.to_toml()?.as_bytes())?;
     }
+    let noise = traced.noise_rmse(Some(&mask));
     println!(
         "{}",
         serde_json::json!({
             "adapter": adapter, "scene": job.scene.name, "size": [w, h], "budget_ms": args.budget_ms,
-            "kind": kind.name(), "reference_spp": traced.spp,
+            "kind": kind.name(), "reference_spp": traced.spp, "reference_noise_rmse": noise,
+            // Whether the fit's improvement is larger than the reference's noise (otherwise it is not real).
+            "improvement_beyond_noise": t::distinct(start.rmse, err, noise),
             "start": {"params": params_json(&start.params), "rmse": start.rmse, "ms": start.ms},
             "best": {"params": params_json(&params), "rmse": err, "ms": ms},
             "tried": tried, "renders": fitter.renders,

@@ -221,9 +221,11 @@ pub fn run(command: Command) -> Result<i32> {
     }
 }
 
-/// `truth`: the reference for the view, and the estimate's error against it, split into variance (the
-/// estimate at s samples against the same estimator at 128) and screen-space bias (128 samples against the
-/// reference), and what the filter buys against the 128-sample estimate (`FilterGain`).
+/// `truth`: the reference for the view, and the estimate's error against it split three ways: variance
+/// (the estimate at s samples against the same estimator at 128), the estimator's own sampling (128 samples
+/// against the integral over what the depth buffer holds) and hidden geometry (that integral against the
+/// full scene's); with the reference's own noise beside them, and what the filter buys against the
+/// 128-sample estimate (`FilterGain`).
 fn truth(args: &TruthArgs) -> Result<()> {
     use crate::measure::truth as t;
     let kind = output::file_kind(&args.out)?;
@@ -231,18 +233,28 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let (w, h) = args.size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
-    let samples = t::gbuffer_samples(&renderer, &targets, &job.camera)?;
+    let view = t::gbuffer_view(&renderer, &targets, &job.camera)?;
+    let samples = &view.samples;
     let filtered = t::read_ao(&renderer, &targets, &job.params, true)?;
     let raw = t::read_ao(&renderer, &targets, &job.params, false)?;
     let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &targets)?;
-    let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let mask = view.mask();
     let filter = t::filter_gain(&raw, &filtered, &converged, &mask);
 
     let build = std::time::Instant::now();
-    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let geometry = t::TraceGeometry::of(&job.scene);
+    let tracer = geometry.tracer();
     let build_s = build.elapsed().as_secs_f64();
     let params = t::truth_params(&job.params, args.kind, args.spp, args.seed, args.seconds.map(std::time::Duration::from_secs_f64));
-    let reference = t::trace(&tracer, &samples, &params, show_progress());
+    let reference = t::trace(&tracer, samples, &params, show_progress());
+    let seen = t::trace_seen(&tracer, &view, &params, |done, total| {
+        if show_progress() {
+            eprint!("\rtruth, depth buffer only: {done}/{total} rays per pixel");
+        }
+    });
+    if show_progress() {
+        eprintln!();
+    }
 
     let image = t::reference_image(&reference, w, h);
     let bytes = match kind {
@@ -260,11 +272,9 @@ fn truth(args: &TruthArgs) -> Result<()> {
         }
     };
     output::write_atomic(&args.out, &bytes)?;
-    let e_filtered = t::error(&filtered, &reference.values, &samples, w, h)?;
-    let e_raw = t::error(&raw, &reference.values, &samples, w, h)?;
-    let converged_f64: Vec<f64> = converged.iter().map(|v| f64::from(*v)).collect();
-    let variance = t::error(&raw, &converged_f64, &samples, w, h)?;
-    let bias = t::error(&converged, &reference.values, &samples, w, h)?;
+    let split = t::ErrorSplit::measure(&raw, &converged, &seen, &reference, &mask);
+    let e_filtered = t::error(&filtered, &reference.values, samples, w, h)?;
+    let e_raw = t::error(&raw, &reference.values, samples, w, h)?;
     println!(
         "{}",
         json!({
@@ -273,22 +283,38 @@ fn truth(args: &TruthArgs) -> Result<()> {
             "height": h,
             "adapter": adapter,
             "scene": job.scene.name,
+            "loaded": job.scene.summary(),
+            "skipped": job.scene.skipped,
             "triangles": tracer.triangle_count(),
+            "cut_out_triangles": tracer.cut_out_count(),
+            "masks": if tracer.cut_out_count() > 0 {
+                format!("{} triangles of alpha-masked materials traced with their masks ({} masks)", tracer.cut_out_count(), geometry.masks.len())
+            } else {
+                "no alpha-masked materials".to_string()
+            },
             "bvh_build_s": build_s + reference.bvh_seconds,
             "bvh": format!("{:?}", tracer.bvh()).to_lowercase(),
             "spp": reference.spp,
             "rays": reference.rays,
             "seconds": reference.seconds,
             "rays_per_second": reference.rays_per_second(),
+            "seen_seconds": seen.seconds,
             "threads": rayon::current_num_threads(),
             "geometry_pixels": samples.iter().filter(|s| s.is_some()).count(),
             "params": params_json(&job.params),
             "error": {
                 "filtered": e_filtered,
                 "raw": e_raw,
-                "variance_rmse": variance.rmse,
-                "screen_space_bias_rmse": bias.rmse,
-                "screen_space_bias_mean_signed": bias.mean_signed,
+                "variance_rmse": split.variance.rmse,
+                "sampling_rmse": split.sampling.rmse,
+                "sampling_mean_signed": split.sampling.mean_signed,
+                "hidden_rmse": split.hidden.rmse,
+                "hidden_mean_signed": split.hidden.mean_signed,
+                "screen_space_bias_rmse": split.bias.rmse,
+                "screen_space_bias_mean_signed": split.bias.mean_signed,
+                "reference_noise_rmse": split.noise,
+                "seen_reference_noise_rmse": split.seen_noise,
+                "filtered_rmse_significant": split.significant(e_filtered.rmse),
             },
             "filter": filter,
             "output": args.out.display().to_string(),

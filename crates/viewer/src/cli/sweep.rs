@@ -40,15 +40,15 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Depth), &full, Present::None)?;
     let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
-    let tracer = ao_truth::Tracer::new(&t::world_triangles(&job.scene));
+    let tracer = t::tracer(&job.scene);
     let progress = super::show_progress();
     if progress {
         eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
     }
-    let refs: Vec<FloatImage> = ao_truth::Kind::ALL
-        .into_iter()
-        .map(|kind| t::reference_image(&t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress), w, h))
-        .collect();
+    let traced: Vec<ao_truth::Reference> =
+        ao_truth::Kind::ALL.into_iter().map(|kind| t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress)).collect();
+    let noise = [traced[0].noise_rmse(Some(&mask)), traced[1].noise_rmse(Some(&mask))];
+    let refs: Vec<FloatImage> = traced.iter().map(|r| t::reference_image(r, w, h)).collect();
 
     let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
     let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
@@ -74,16 +74,19 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             mean_signed_ao: e_ao.mean_signed,
             pareto_obscurance: false,
             pareto_ao: false,
+            within_noise_obscurance: false,
+            within_noise_ao: false,
         });
     }
     if progress {
         eprintln!();
     }
-    mark_pareto(&mut rows);
-    write_reports(&args.out, &rows, &adapter, &job.scene.name, &Conditions { size: args.size, frames: args.frames, spp: args.spp })?;
+    mark_pareto(&mut rows, noise);
+    write_reports(&args.out, &rows, &adapter, &job.scene.name, &Conditions { size: args.size, frames: args.frames, spp: args.spp, noise })?;
     println!(
         "{}",
         serde_json::json!({"rows": rows.len(), "adapter": adapter, "scene": job.scene.name, "size": [w, h], "out": args.out.display().to_string(),
+            "reference_noise_rmse": {"obscurance": noise[0], "ao": noise[1]},
             "pareto_obscurance": rows.iter().filter(|r| r.pareto_obscurance).count(), "pareto_ao": rows.iter().filter(|r| r.pareto_ao).count()})
     );
     Ok(())

@@ -97,10 +97,29 @@ pub struct Metrics {
     pub ssim: f64,
     /// Share of compared pixels whose largest channel difference exceeds one 8-bit step (1/255).
     pub differing_pixel_fraction: f64,
+    /// Mean LDR-FLIP error over the compared pixels (0 identical, 1 the largest perceived difference): the
+    /// values taken as displayed (8-bit, sRGB-encoded, as in a PNG), at `FLIP_PIXELS_PER_DEGREE`.
+    pub flip: f64,
     pub width: u32,
     pub height: u32,
     /// Pixels compared (all, or those the mask selects).
     pub pixels: usize,
+}
+
+/// The viewing condition FLIP is evaluated at: its authors' default, a 0.7 m wide 4K monitor seen from
+/// 0.7 m (about 67 pixels per degree of visual angle).
+pub const FLIP_PIXELS_PER_DEGREE: f32 = nv_flip::DEFAULT_PIXELS_PER_DEGREE;
+
+/// The per-pixel LDR-FLIP error map of `test` against `reference` (both as displayed: values in [0, 1] are
+/// 8-bit display levels; grey is repeated into red, green and blue).
+pub fn flip_map(reference: &FloatImage, test: &FloatImage) -> Vec<f32> {
+    let to8 = |image: &FloatImage| -> Vec<u8> {
+        image.to_rgb().data.iter().map(|v| if v.is_finite() { (v.clamp(0.0, 1.0) * 255.0).round() as u8 } else { 0 }).collect()
+    };
+    let (w, h) = (reference.width, reference.height);
+    let a = nv_flip::FlipImageRgb8::with_data(w, h, &to8(reference));
+    let b = nv_flip::FlipImageRgb8::with_data(w, h, &to8(test));
+    nv_flip::flip(a, b, FLIP_PIXELS_PER_DEGREE).to_vec()
 }
 
 fn gaussian_blur(values: &[f64], width: usize, height: usize) -> Vec<f64> {
@@ -155,6 +174,8 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
     let ch = a3.channels;
     let selected = |i: usize| mask.map(|m| m.get(i).copied().unwrap_or(false)).unwrap_or(true);
     let ssim = ssim_map(&a3, &b3);
+    let flip = if a3.pixels() > 0 { flip_map(&a3, &b3) } else { Vec::new() };
+    let mut flip_sum = 0.0f64;
     let (mut sq, mut signed, mut max, mut n, mut differing, mut ssim_sum) = (0.0f64, 0.0f64, 0.0f64, 0usize, 0usize, 0.0f64);
     for (i, pixel_ssim) in ssim.iter().enumerate().take(a3.pixels()) {
         if !selected(i) {
@@ -171,6 +192,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
         max = max.max(pixel_max);
         differing += usize::from(pixel_max > 1.0 / 255.0 + 1e-9);
         ssim_sum += pixel_ssim;
+        flip_sum += f64::from(flip.get(i).copied().unwrap_or(0.0));
         n += 1;
     }
     let samples = (n * ch).max(1) as f64;
@@ -182,6 +204,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
         psnr: (mse > 0.0).then(|| 10.0 * (1.0 / mse).log10()),
         ssim: if n > 0 { ssim_sum / n as f64 } else { 1.0 },
         differing_pixel_fraction: differing as f64 / n.max(1) as f64,
+        flip: flip_sum / n.max(1) as f64,
         width: a.width,
         height: a.height,
         pixels: n,
@@ -254,6 +277,22 @@ mod tests {
         assert_eq!((m.rmse, m.max_abs, m.mean_signed, m.differing_pixel_fraction), (0.0, 0.0, 0.0, 0.0));
         assert_eq!(m.psnr, None);
         assert!((m.ssim - 1.0).abs() < 1e-12);
+        assert_eq!(m.flip, 0.0);
+    }
+
+    #[test]
+    fn flip_grows_with_the_difference_and_forgives_what_the_eye_blurs() {
+        let a = grey(64, 64, |_, _| 0.5);
+        let flip = |b: &FloatImage| compare(&a, b, None).unwrap().flip;
+        let (small, large) = (flip(&grey(64, 64, |_, _| 0.55)), flip(&grey(64, 64, |_, _| 0.7)));
+        assert!(0.0 < small && small < large && large < 1.0, "{small} {large}");
+        // A pixel checkerboard of ±0.1 has the RMSE of a uniform +0.1, but at 67 pixels per degree it is
+        // finer than the eye resolves well: FLIP (unlike RMSE) calls it the smaller difference.
+        let checker = grey(64, 64, |x, y| if (x + y) % 2 == 0 { 0.6 } else { 0.4 });
+        let uniform = grey(64, 64, |_, _| 0.6);
+        let (mc, mu) = (compare(&a, &checker, None).unwrap(), compare(&a, &uniform, None).unwrap());
+        assert!((mc.rmse - mu.rmse).abs() < 1e-6);
+        assert!(mc.flip < mu.flip, "checker {} against uniform {}", mc.flip, mu.flip);
     }
 
     #[test]

@@ -110,10 +110,16 @@ pub struct Row {
     pub mean_signed_ao: f64,
     pub pareto_obscurance: bool,
     pub pareto_ao: bool,
+    /// On the front, but closer than the faster front point before it by less than that reference's own
+    /// noise: the accuracy it buys is not measurable against this reference.
+    pub within_noise_obscurance: bool,
+    pub within_noise_ao: bool,
 }
 
-/// Marks the rows no other row beats in both time and error.
-pub fn mark_pareto(rows: &mut [Row]) {
+/// Marks the rows no other row beats in both time and error, and among them those whose gain over the next
+/// faster front row is within the reference's noise (`noise`: the obscurance and the classic-AO
+/// reference's `noise_rmse`).
+pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     let front = |rows: &[Row], err: fn(&Row) -> f64| -> Vec<bool> {
         rows.iter().map(|r| !rows.iter().any(|o| (o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r)))).collect()
     };
@@ -122,6 +128,21 @@ pub fn mark_pareto(rows: &mut [Row]) {
     for (i, r) in rows.iter_mut().enumerate() {
         r.pareto_obscurance = obs[i];
         r.pareto_ao = ao[i];
+    }
+    let within = |rows: &[Row], on: &[bool], err: fn(&Row) -> f64, noise: f64| -> Vec<bool> {
+        let mut front: Vec<usize> = (0..rows.len()).filter(|i| on[*i]).collect();
+        front.sort_by(|a, b| rows[*a].ms.total_cmp(&rows[*b].ms));
+        let mut out = vec![false; rows.len()];
+        for pair in front.windows(2) {
+            out[pair[1]] = !crate::measure::truth::distinct(err(&rows[pair[0]]), err(&rows[pair[1]]), noise);
+        }
+        out
+    };
+    let obs_noise = within(rows, &obs, |r| r.rmse_obscurance, noise[0]);
+    let ao_noise = within(rows, &ao, |r| r.rmse_ao, noise[1]);
+    for (i, r) in rows.iter_mut().enumerate() {
+        r.within_noise_obscurance = obs_noise[i];
+        r.within_noise_ao = ao_noise[i];
     }
 }
 
@@ -188,15 +209,17 @@ pub struct Conditions {
     pub size: (u32, u32),
     pub frames: usize,
     pub spp: u32,
+    /// Each reference's own noise (obscurance, classic AO): `Reference::noise_rmse`.
+    pub noise: [f64; 2],
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut text = String::from(
-        "scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao\n",
+        "scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
     );
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{}\n",
+            "{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
             r.scale,
             r.samples,
             r.filter_width,
@@ -208,7 +231,9 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             r.mean_signed_obscurance,
             r.mean_signed_ao,
             r.pareto_obscurance,
-            r.pareto_ao
+            r.pareto_ao,
+            r.within_noise_obscurance,
+            r.within_noise_ao
         ));
     }
     output::write_atomic(path, text.as_bytes())
@@ -216,13 +241,17 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference. Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
-        args.size.0, args.size.1, args.frames, args.spp
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the faster front row before it by less than the reference's noise, so its extra time buys nothing measurable. Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
     );
     let mut sorted = rows.to_vec();
     sorted.sort_by(|a, b| a.ms.total_cmp(&b.ms));
     for r in &sorted {
-        let mark = |b: bool| if b { " ◆" } else { "" };
+        let mark = |front: bool, within: bool| match (front, within) {
+            (true, true) => " ◇",
+            (true, false) => " ◆",
+            _ => "",
+        };
         let gain = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod }.gain_text(r.filter_gain);
         text.push_str(&format!(
             "| {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
@@ -232,9 +261,9 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
             if r.lod { "on" } else { "off" },
             r.ms,
             r.rmse_obscurance,
-            mark(r.pareto_obscurance),
+            mark(r.pareto_obscurance, r.within_noise_obscurance),
             r.rmse_ao,
-            mark(r.pareto_ao),
+            mark(r.pareto_ao, r.within_noise_ao),
             r.mean_signed_obscurance,
             r.mean_signed_ao
         ));
@@ -318,15 +347,28 @@ mod tests {
             mean_signed_ao: 0.0,
             pareto_obscurance: false,
             pareto_ao: false,
+            within_noise_obscurance: false,
+            within_noise_ao: false,
         }
     }
 
     #[test]
     fn the_pareto_front_keeps_only_unbeaten_rows() {
         let mut rows = vec![row(1.0, 0.5, 0.5), row(2.0, 0.3, 0.6), row(3.0, 0.4, 0.2), row(4.0, 0.1, 0.3)];
-        mark_pareto(&mut rows);
+        mark_pareto(&mut rows, [0.0, 0.0]);
         assert_eq!(rows.iter().map(|r| r.pareto_obscurance).collect::<Vec<_>>(), vec![true, true, false, true]);
         assert_eq!(rows.iter().map(|r| r.pareto_ao).collect::<Vec<_>>(), vec![true, false, true, false]);
+        assert!(rows.iter().all(|r| !r.within_noise_obscurance && !r.within_noise_ao));
+    }
+
+    #[test]
+    fn a_front_step_inside_the_reference_noise_is_marked() {
+        // Obscurance front: 0.5 → 0.3 (a real step at noise 0.05) → 0.28 (inside it).
+        let mut rows = vec![row(1.0, 0.5, 0.5), row(2.0, 0.3, 0.4), row(3.0, 0.28, 0.1)];
+        mark_pareto(&mut rows, [0.05, 0.05]);
+        assert!(rows.iter().all(|r| r.pareto_obscurance && r.pareto_ao));
+        assert_eq!(rows.iter().map(|r| r.within_noise_obscurance).collect::<Vec<_>>(), vec![false, false, true]);
+        assert_eq!(rows.iter().map(|r| r.within_noise_ao).collect::<Vec<_>>(), vec![false, false, false]);
     }
 
     #[test]

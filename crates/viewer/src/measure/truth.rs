@@ -4,29 +4,118 @@
 use anyhow::{Context, Result};
 use ao_core::gpu::read_texture_f32;
 use ao_core::AoParams;
-use ao_truth::{Kind, Reference, Sample, Tracer, TruthParams};
-use glam::{Vec3, Vec4};
+use ao_truth::{AlphaMask, CutOut, DepthView, Kind, Reference, Sample, Tracer, TruthParams};
+use glam::{Mat4, Vec3, Vec4};
 
 use crate::files::compare::{self, FloatImage, Metrics};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::model::camera::Camera;
 use crate::model::scene::Scene;
 
-/// The scene's triangles in world space, for the tracer.
-pub fn world_triangles(scene: &Scene) -> Vec<[[f32; 3]; 3]> {
-    let g = scene.world_geometry();
-    g.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| g.vertices[t[k] as usize].position)).collect()
+/// What the tracer needs of a scene: its triangles in world space and, for those of alpha-masked
+/// materials, their texture coordinates and masks (the base-colour texture's alpha times the factor, cut
+/// at the material's cut-off, as the G-buffer's masked pass cuts them). BLEND materials are left out at
+/// load, so neither the G-buffer nor the tracer has them.
+#[derive(Clone, Debug, Default)]
+pub struct TraceGeometry {
+    pub triangles: Vec<[[f32; 3]; 3]>,
+    pub cut: Vec<Option<CutOut>>,
+    pub masks: Vec<AlphaMask>,
+}
+
+impl TraceGeometry {
+    pub fn of(scene: &Scene) -> Self {
+        let g = scene.world_geometry();
+        let mut mask_of = vec![None; scene.materials.len()];
+        let mut masks = Vec::new();
+        for (m, material) in scene.materials.iter().enumerate() {
+            let Some(cutoff) = material.alpha_cutoff else { continue };
+            let mask = match material.base_color_texture.and_then(|t| scene.textures.get(t)) {
+                Some(t) => AlphaMask {
+                    width: t.width,
+                    height: t.height,
+                    alpha: t.rgba8.chunks_exact(4).map(|p| p[3]).collect(),
+                    factor: material.base_color[3],
+                    cutoff,
+                },
+                None => AlphaMask::constant(material.base_color[3], cutoff),
+            };
+            mask_of[m] = Some(masks.len() as u32);
+            masks.push(mask);
+        }
+        let mut triangles = Vec::with_capacity(g.indices.len() / 3);
+        let mut cut = Vec::with_capacity(g.indices.len() / 3);
+        for draw in &g.draws {
+            let mask = mask_of.get(draw.material).copied().flatten();
+            let range = draw.first_index as usize..(draw.first_index + draw.index_count) as usize;
+            for t in g.indices[range].chunks_exact(3) {
+                let v = [0, 1, 2].map(|k| &g.vertices[t[k] as usize]);
+                triangles.push(v.map(|v| v.position));
+                cut.push(mask.map(|mask| CutOut { uvs: v.map(|v| v.uv), mask }));
+            }
+        }
+        Self { triangles, cut, masks }
+    }
+
+    pub fn tracer(&self) -> Tracer {
+        Tracer::with_cut_outs(&self.triangles, &self.cut, self.masks.clone(), ao_truth::Bvh::from_env())
+    }
+
+    /// Triangles of alpha-masked materials, traced with their masks.
+    pub fn cut_out_count(&self) -> usize {
+        self.cut.iter().flatten().count()
+    }
+}
+
+/// The scene's tracer, masks honoured.
+pub fn tracer(scene: &Scene) -> Tracer {
+    TraceGeometry::of(scene).tracer()
+}
+
+/// The last G-buffer as the references read it: each pixel's sample, and the whole linear depth buffer
+/// (guard band included) with the camera that made it, for the depth-buffer-only integral.
+pub struct GBufferView {
+    /// Per pixel of the view (without the guard band): world position, normal, depth; `None`: no geometry.
+    pub samples: Vec<Option<Sample>>,
+    /// Linear depth of the full, guard-banded buffer, 0 where there is no geometry.
+    pub depth: Vec<f32>,
+    pub full_width: u32,
+    pub full_height: u32,
+    projection: ao_core::Projection,
+    view_from_world: Mat4,
+}
+
+impl GBufferView {
+    /// A world point's (pixel x, pixel y, linear depth) in the full buffer; `None` behind the camera.
+    pub fn project(&self, p: [f32; 3]) -> Option<[f32; 3]> {
+        let v = self.view_from_world.transform_point3(Vec3::from(p));
+        if v.z >= 0.0 {
+            return None;
+        }
+        let [x, y] = self.projection.project([f64::from(v.x), f64::from(v.y), f64::from(v.z)]);
+        Some([x as f32, y as f32, -v.z])
+    }
+
+    pub fn mask(&self) -> Vec<bool> {
+        self.samples.iter().map(Option::is_some).collect()
+    }
 }
 
 /// World-space position, normal and depth of every pixel of the last G-buffer (`None`: no geometry).
 pub fn gbuffer_samples(renderer: &Renderer, targets: &FrameTargets, camera: &Camera) -> Result<Vec<Option<Sample>>> {
+    Ok(gbuffer_view(renderer, targets, camera)?.samples)
+}
+
+/// The last G-buffer's samples and depth buffer.
+pub fn gbuffer_view(renderer: &Renderer, targets: &FrameTargets, camera: &Camera) -> Result<GBufferView> {
     let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
     let depth = read_texture_f32(device, queue, &targets.linear_depth)?;
     let normals = ao_core::gpu::read_texture_rgba(device, queue, &targets.normal)?;
     let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
     let full_w = w + 2 * g;
     let projection = camera.projection(w, h, g);
-    let world_from_view = camera.view_from_world().inverse();
+    let view_from_world = camera.view_from_world();
+    let world_from_view = view_from_world.inverse();
     let mut out = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
         for x in 0..w {
@@ -44,7 +133,16 @@ pub fn gbuffer_samples(renderer: &Renderer, targets: &FrameTargets, camera: &Cam
             out.push(Some(Sample { position: world.truncate().to_array(), normal: normal.to_array(), depth: d }));
         }
     }
-    Ok(out)
+    let depth = depth.into_iter().map(|d| if ao_core::is_geometry(d) { d } else { 0.0 }).collect();
+    Ok(GBufferView { samples: out, depth, full_width: full_w, full_height: h + 2 * g, projection, view_from_world })
+}
+
+/// The reference against what the depth buffer holds (`ao_truth::integrate_seen`): the same rays as the
+/// full reference for the same seed, with hits the camera cannot see passed through.
+pub fn trace_seen(tracer: &Tracer, view: &GBufferView, params: &TruthParams, progress: impl FnMut(u32, u32)) -> Reference {
+    let project = |p: [f32; 3]| view.project(p);
+    let depth = DepthView { width: view.full_width, height: view.full_height, depth: &view.depth, project: &project, tolerance: DepthView::TOLERANCE };
+    ao_truth::integrate_seen(tracer, &view.samples, params, Some(&depth), progress)
 }
 
 /// The reference's parameters from the AO parameters.
@@ -99,6 +197,76 @@ pub fn error(estimate: &[f32], reference: &[f64], samples: &[Option<Sample>], wi
     let b = FloatImage { width, height, channels: 1, data: estimate.to_vec() };
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     compare::compare(&a, &b, Some(&mask)).context("comparing with the reference")
+}
+
+/// One term of the error split: the RMSE and the mean of (the later quantity − the earlier) over the
+/// pixels with geometry.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Term {
+    pub rmse: f64,
+    pub mean_signed: f64,
+}
+
+impl Term {
+    fn between(earlier: impl Fn(usize) -> f64, later: impl Fn(usize) -> f64, mask: &[bool]) -> Self {
+        let (mut sq, mut signed, mut n) = (0.0, 0.0, 0usize);
+        for i in (0..mask.len()).filter(|i| mask[*i]) {
+            let d = later(i) - earlier(i);
+            sq += d * d;
+            signed += d;
+            n += 1;
+        }
+        let n = n.max(1) as f64;
+        Self { rmse: (sq / n).sqrt(), mean_signed: signed / n }
+    }
+}
+
+/// Where the estimate's error against the full reference comes from, each part measured against an
+/// independent quantity:
+/// - `variance`: the estimate at s samples against the same estimator at 128 (`converged`);
+/// - `sampling`: the estimator's own sampling (a disk in screen space, not the hemisphere by solid angle):
+///   the 128-sample estimate against the hemisphere integral over the surfaces in the depth buffer;
+/// - `hidden`: geometry the camera cannot see: that integral against the full scene's;
+/// - `bias`: the 128-sample estimate against the full reference (what `sampling` and `hidden` add up to).
+///
+/// The signed terms add up (the estimate − reference = variance + sampling + hidden, pixel by pixel); their
+/// RMSEs do not, but show which dominates. `noise` is the full reference's own noise (`noise_rmse`),
+/// `seen_noise` that of the depth-buffer integral.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ErrorSplit {
+    pub variance: Term,
+    pub sampling: Term,
+    pub hidden: Term,
+    pub bias: Term,
+    pub noise: f64,
+    pub seen_noise: f64,
+}
+
+impl ErrorSplit {
+    /// `estimate`: the view's AO as measured (raw or filtered); the split is over `mask`'s pixels.
+    pub fn measure(estimate: &[f32], converged: &[f32], seen: &Reference, full: &Reference, mask: &[bool]) -> Self {
+        let est = |i: usize| f64::from(estimate[i]);
+        let conv = |i: usize| f64::from(converged[i]);
+        Self {
+            variance: Term::between(conv, est, mask),
+            sampling: Term::between(|i| seen.values[i], conv, mask),
+            hidden: Term::between(|i| full.values[i], |i| seen.values[i], mask),
+            bias: Term::between(|i| full.values[i], conv, mask),
+            noise: full.noise_rmse(Some(mask)),
+            seen_noise: seen.noise_rmse(Some(mask)),
+        }
+    }
+
+    /// Whether an RMSE against the reference is above what its noise alone would give (twice the noise).
+    pub fn significant(&self, rmse: f64) -> bool {
+        rmse > 2.0 * self.noise
+    }
+}
+
+/// Whether two error figures measured against the same reference differ by more than its noise: a
+/// smaller difference is not called real.
+pub fn distinct(a: f64, b: f64, noise: f64) -> bool {
+    (a - b).abs() > noise
 }
 
 /// What the reconstruction filter buys: the raw and the filtered estimate's RMSE against the converged

@@ -105,12 +105,15 @@ impl Measure {
     }
 }
 
-/// What the reference's thread reports.
+/// What the reference's thread reports: the full scene's reference first, then the integral over what the
+/// depth buffer holds (for the error split).
 #[derive(Default)]
 pub struct ReferenceProgress {
-    /// Rays per pixel traced so far.
+    /// Rays per pixel traced so far, of the full reference and of the depth-buffer one.
     done: AtomicU32,
+    seen_done: AtomicU32,
     result: Mutex<Option<ao_truth::Reference>>,
+    seen: Mutex<Option<ao_truth::Reference>>,
 }
 
 /// A ray-traced reference for the view, traced in the background on the same mechanism as the Measure
@@ -129,16 +132,22 @@ pub struct ReferenceJob {
 }
 
 impl ReferenceJob {
-    /// Traces `samples` with `params` on a thread of its own.
+    /// Traces the view's pixels with `params` on a thread of its own: against the whole scene, then
+    /// against what its depth buffer holds.
     pub(crate) fn spawn(
-        triangles: Vec<[[f32; 3]; 3]>,
-        samples: Vec<Option<ao_truth::Sample>>,
+        geometry: crate::measure::truth::TraceGeometry,
+        view: crate::measure::truth::GBufferView,
         params: ao_truth::TruthParams,
     ) -> Result<Background<ReferenceProgress>> {
-        Background::spawn("ao-reference", "tracing", move |progress: &ReferenceProgress, _stop| {
-            let tracer = ao_truth::Tracer::new(&triangles);
-            let reference = ao_truth::integrate(&tracer, &samples, &params, |d, _| progress.done.store(d, Ordering::Relaxed));
+        Background::spawn("ao-reference", "tracing", move |progress: &ReferenceProgress, stop| {
+            let tracer = geometry.tracer();
+            let reference = ao_truth::integrate(&tracer, &view.samples, &params, |d, _| progress.done.store(d, Ordering::Relaxed));
             *lock(&progress.result) = Some(reference);
+            if stop() {
+                return Ok(());
+            }
+            let seen = crate::measure::truth::trace_seen(&tracer, &view, &params, |d, _| progress.seen_done.store(d, Ordering::Relaxed));
+            *lock(&progress.seen) = Some(seen);
             Ok(())
         })
     }
@@ -146,6 +155,16 @@ impl ReferenceJob {
     /// Rays per pixel traced so far.
     pub fn rays_done(&self) -> u32 {
         self.work.progress().done.load(Ordering::Relaxed)
+    }
+
+    /// Rays per pixel of the depth-buffer integral traced so far.
+    pub fn seen_rays_done(&self) -> u32 {
+        self.work.progress().seen_done.load(Ordering::Relaxed)
+    }
+
+    /// The integral over what the depth buffer holds, once traced.
+    pub fn seen(&self) -> Option<ao_truth::Reference> {
+        lock(&self.work.progress().seen).clone()
     }
 
     /// Whether the reference is traced.

@@ -63,15 +63,61 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             });
             ui.label("R: live, reference, error in turn");
             viewer.reference_view = view;
+            let noise = reference.noise_rmse(Some(&job.mask));
             if let Some(m) = &state.reference_metrics {
                 if !stale {
                     ui.monospace(format!(
-                        "filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}",
-                        m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim
+                        "filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}\nFLIP {:.4}",
+                        m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim, m.flip
                     ));
                     ui.label("Error colours: red, live lighter than the reference; blue, darker; full colour at ±0.5.");
                 }
             }
+            ui.monospace(format!("reference noise {noise:.4} (RMSE it has against its own converged value)"));
+            if !stale {
+                error_split(ui, viewer);
+            }
+        }
+    }
+}
+
+/// Where the error comes from: variance, the estimator's sampling, hidden geometry, with the noise.
+fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
+    let Some(job) = &viewer.reference else { return };
+    if job.seen().is_none() {
+        let done = job.seen_rays_done();
+        ui.add(egui::ProgressBar::new(done as f32 / job.spp.max(1) as f32).text(format!("depth-buffer integral for the split: {done}/{}", job.spp)));
+        ui.ctx().request_repaint_after(std::time::Duration::from_millis(200));
+        return;
+    }
+    match viewer.error_split() {
+        Ok(Some(split)) => {
+            // The sampling term is measured against the depth-buffer integral, so its noise is that one's; the
+            // variance term involves no reference; the hidden term is a difference along the same rays,
+            // whose noise mostly cancels.
+            let real = |rmse: f64, noise: Option<f64>| if noise.is_some_and(|n| rmse <= n) { "  (inside the noise)" } else { "" };
+            ui.label("Where the raw estimate's error comes from (RMSE, mean signed):");
+            ui.monospace(format!(
+                "variance          {:.4} {:+.4}{}\nestimator sampling {:.4} {:+.4}{}\nhidden geometry   {:.4} {:+.4}{}",
+                split.variance.rmse,
+                split.variance.mean_signed,
+                real(split.variance.rmse, None),
+                split.sampling.rmse,
+                split.sampling.mean_signed,
+                real(split.sampling.rmse, Some(split.seen_noise)),
+                split.hidden.rmse,
+                split.hidden.mean_signed,
+                real(split.hidden.rmse, None),
+            ))
+            .on_hover_text(
+                "variance: this sample count against 128 samples; estimator sampling: 128 samples against the hemisphere integral over \
+                 the surfaces the depth buffer holds (the screen-space disk is not the hemisphere); hidden geometry: that integral against \
+                 the full scene's (surfaces the camera cannot see)",
+            );
+        }
+        Ok(None) => {}
+        Err(e) => {
+            ui.colored_label(Color32::from_rgb(230, 90, 70), format!("error split: {e:#}"));
         }
     }
 }
@@ -310,13 +356,15 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
             let m = c.metrics;
             ui.label(format!("over {} geometry pixels:", m.pixels));
             ui.monospace(format!(
-                "RMSE {:.5}  max {:.4}\nmean signed {:+.5}\nSSIM {:.5}  PSNR {}",
+                "RMSE {:.5}  max {:.4}\nmean signed {:+.5}\nSSIM {:.5}  PSNR {}\nFLIP {:.5}",
                 m.rmse,
                 m.max_abs,
                 m.mean_signed,
                 m.ssim,
-                m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into())
-            ));
+                m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into()),
+                m.flip
+            ))
+            .on_hover_text("FLIP: the perceived difference (LDR-FLIP at 67 pixels per degree), 0 to 1, averaged over the pixels");
             if c.differences.is_empty() {
                 ui.label("same parameters");
             } else {

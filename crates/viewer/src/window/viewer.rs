@@ -113,6 +113,8 @@ pub struct Viewer {
     pub pin_generation: u64,
     pub reference: Option<ReferenceJob>,
     pub reference_view: ReferenceView,
+    /// The last error split: for which reference (its generation) and parameters.
+    error_split: Option<(u64, AoParams, crate::measure::truth::ErrorSplit)>,
     /// Counts rendered frames, so views derived from the live image know when to update.
     pub frame_generation: u64,
     pub measure: Option<Measure>,
@@ -170,6 +172,7 @@ impl Viewer {
             comparison: None,
             pin_generation: 0,
             reference: None,
+            error_split: None,
             reference_view: ReferenceView::Off,
             frame_generation: 0,
             measure: None,
@@ -534,11 +537,11 @@ impl Viewer {
     /// across cores); the UI stays responsive and shows the progress.
     pub fn start_reference(&mut self, kind: ao_truth::Kind, spp: u32) -> Result<String> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let samples = crate::measure::truth::gbuffer_samples(&self.renderer, t, &self.camera())?;
-        let mask = samples.iter().map(Option::is_some).collect();
-        let triangles = crate::measure::truth::world_triangles(&self.scene);
+        let view = crate::measure::truth::gbuffer_view(&self.renderer, t, &self.camera())?;
+        let mask = view.mask();
+        let geometry = crate::measure::truth::TraceGeometry::of(&self.scene);
         let params = crate::measure::truth::truth_params(&self.params, kind, spp, 1, None);
-        let work = ReferenceJob::spawn(triangles, samples, params)?;
+        let work = ReferenceJob::spawn(geometry, view, params)?;
         let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
         self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
         Ok(format!("tracing a {} reference, {spp} rays per pixel", kind.label().to_lowercase()))
@@ -560,6 +563,30 @@ impl Viewer {
         let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
         let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
         Ok(Some((metrics, crate::files::compare::heatmap(&a, &b, true, 2.0)?)))
+    }
+}
+
+impl Viewer {
+    /// Where the live AO's error against the current reference comes from (`ErrorSplit`), once the
+    /// depth-buffer integral is traced too. It renders the view's 128-sample estimate (into targets of its
+    /// own), so it is computed once per reference and parameter set and kept.
+    pub fn error_split(&mut self) -> Result<Option<crate::measure::truth::ErrorSplit>> {
+        let (Some(job), Some((full, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
+        let Some(seen) = job.seen() else { return Ok(None) };
+        if let Some((generation, params, split)) = &self.error_split {
+            if *generation == job.generation && *params == self.params {
+                return Ok(Some(*split));
+            }
+        }
+        let (generation, mask) = (job.generation, job.mask.clone());
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        let raw = crate::measure::truth::read_ao(&self.renderer, t, &self.params, false)?;
+        let scratch = FrameTargets::new(&self.renderer.ctx.device, t.width, t.height, self.params.guard_band_px);
+        let camera = self.camera();
+        let converged = crate::measure::truth::converged(&mut self.renderer, &self.gpu_scene, &camera, &self.params, &scratch)?;
+        let split = crate::measure::truth::ErrorSplit::measure(&raw, &converged, &seen, &full, &mask);
+        self.error_split = Some((generation, self.params, split));
+        Ok(Some(split))
     }
 }
 
