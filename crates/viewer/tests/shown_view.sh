@@ -24,6 +24,7 @@ step() { # keys..., then capture N
     echo "step $n: $*"
 }
 xdotool key Tab o t
+wait_busy
 sleep 1
 wait_idle || { echo "the reference did not finish"; kill "$pid"; exit 1; }
 step 1 r

@@ -16,6 +16,19 @@ wait_idle() {
     return 1
 }
 
+# Busy: CPU time used over a tenth of a second, within 10 s (work that was asked for has started).
+wait_busy() {
+    local last now
+    last="$(cpu)"
+    for _ in $(seq 100); do
+        sleep 0.1
+        kill -0 "$pid" 2>/dev/null || return 1
+        now="$(cpu)"
+        [ "$now" != "$last" ] && return 0
+    done
+    return 1
+}
+
 # Sets $wid to the viewer's window, waiting up to 30 s for it; fails when it never appears.
 find_window() {
     wid=""

@@ -273,6 +273,11 @@ fn truth(args: &TruthArgs) -> Result<()> {
     };
     output::write_atomic(&args.out, &bytes)?;
     let split = t::ErrorSplit::measure(&raw, &converged, &seen, &reference, &mask);
+    let masks = if tracer.cut_out_count() > 0 {
+        format!("{} triangles of alpha-masked materials traced with their masks ({} masks)", tracer.cut_out_count(), geometry.masks.len())
+    } else {
+        "no alpha-masked materials".to_string()
+    };
     let e_filtered = t::error(&filtered, &reference.values, samples, w, h)?;
     let e_raw = t::error(&raw, &reference.values, samples, w, h)?;
     println!(
@@ -283,15 +288,11 @@ fn truth(args: &TruthArgs) -> Result<()> {
             "height": h,
             "adapter": adapter,
             "scene": job.scene.name,
-            "loaded": job.scene.summary(),
+            "loaded": format!("{}; tracer: {masks}", job.scene.summary()),
             "skipped": job.scene.skipped,
             "triangles": tracer.triangle_count(),
             "cut_out_triangles": tracer.cut_out_count(),
-            "masks": if tracer.cut_out_count() > 0 {
-                format!("{} triangles of alpha-masked materials traced with their masks ({} masks)", tracer.cut_out_count(), geometry.masks.len())
-            } else {
-                "no alpha-masked materials".to_string()
-            },
+            "masks": masks,
             "bvh_build_s": build_s + reference.bvh_seconds,
             "bvh": format!("{:?}", tracer.bvh()).to_lowercase(),
             "spp": reference.spp,

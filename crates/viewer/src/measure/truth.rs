@@ -57,7 +57,12 @@ impl TraceGeometry {
         Self { triangles, cut, masks }
     }
 
+    /// The tracer; `AO_TRUTH_MASKS=off` traces the cut-outs as solid instead (to measure what honouring
+    /// them changes; docs/accuracy.md).
     pub fn tracer(&self) -> Tracer {
+        if std::env::var("AO_TRUTH_MASKS").as_deref() == Ok("off") {
+            return Tracer::with_bvh(&self.triangles, ao_truth::Bvh::from_env());
+        }
         Tracer::with_cut_outs(&self.triangles, &self.cut, self.masks.clone(), ao_truth::Bvh::from_env())
     }
 
