@@ -56,7 +56,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
     if s == 0u {
         return 1.0;
     }
-    let radius_px = min(u.radius_focal * (1.0 / depth), u.max_radius_px);
+    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
     let c = view_position(u, g, depth);
     // The rotation follows the pixel's place in the AO image, so the pattern does not move with the guard band.
     let rot = pattern[rotation_index(out_px)];

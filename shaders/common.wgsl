@@ -7,7 +7,7 @@
 struct AoUniform {
     inv_focal_px: vec2<f32>,     // 1 / focal length in pixels (x, y)
     center_px: vec2<f32>,        // principal point in G-buffer pixels
-    radius_focal: f32,           // r * focal_y: r_px = radius_focal / depth
+    radius_focal: f32,           // r * focal_y: r_px = radius_focal / depth (orthographic: radius_focal)
     radius: f32,                 // r, scene units
     bias: f32,                   // beta
     two_sigma: f32,              // 2 sigma
@@ -28,8 +28,8 @@ struct AoUniform {
     normal_sharpness: f32,       // `surface` edges: weight max(0, 1 - sharpness (1 - n0 . nj))
     inv_reach: f32,              // `surface` edges: 1 / (filter_reach * r), 0 when the reach is off
     filter_surface: u32,         // 1: `surface` edges, 0: `depth` (the filter itself is compiled for one)
+    orthographic: u32,           // 1: parallel camera rays (inv_focal_px: scene units per pixel at any depth)
     _pad0: u32,
-    _pad1: u32,
     filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 
@@ -72,7 +72,18 @@ fn load_depth(tex: texture_2d<f32>, coord: vec2<i32>, depth_f16: u32) -> f32 {
 // View-space position of the centre of G-buffer pixel `coord` at linear depth `depth`.
 fn view_position(u: AoUniform, coord: vec2<i32>, depth: f32) -> vec3<f32> {
     let p = (vec2<f32>(coord) + vec2<f32>(0.5) - u.center_px) * u.inv_focal_px;
+    if u.orthographic != 0u {
+        return vec3<f32>(p.x, -p.y, -depth);
+    }
     return vec3<f32>(p.x * depth, -p.y * depth, -depth);
+}
+
+// The AO radius in pixels at linear depth `depth`, before the clamp.
+fn radius_px_at(u: AoUniform, depth: f32) -> f32 {
+    if u.orthographic != 0u {
+        return u.radius_focal;
+    }
+    return u.radius_focal * (1.0 / depth);
 }
 
 // Samples a pixel at linear depth `depth` evaluates (shader LOD): all of them without LOD, otherwise
@@ -109,8 +120,12 @@ struct FilterCentre {
 }
 
 fn filter_centre(u: AoUniform, p: vec2<i32>, centre: vec4<f32>, axis: vec2<i32>) -> FilterCentre {
-    // Rows grow downwards, view y upwards.
-    let step = vec3<f32>(vec2<f32>(axis) * u.inv_focal_px * vec2<f32>(1.0, -1.0), 0.0);
+    // Rows grow downwards, view y upwards. Orthographic: the step is a fixed length in the scene, so over
+    // the centre's depth it is the same relative step the perspective one is at depth 1.
+    var step = vec3<f32>(vec2<f32>(axis) * u.inv_focal_px * vec2<f32>(1.0, -1.0), 0.0);
+    if u.orthographic != 0u {
+        step = step * (1.0 / centre.y);
+    }
     return FilterCentre(
         centre.y,
         1.0 / centre.y,
@@ -129,8 +144,12 @@ fn filter_edge(u: AoUniform, surface: bool, c: FilterCentre, tap: vec4<f32>, j: 
         return max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - c.depth) * c.inv_depth);
     }
     let rho = tap.y * c.inv_depth;
-    // Formed as a vector, so an overflow is an infinity the guards below catch, never inf - inf.
-    let offset = (rho - 1.0) * c.ray0 + (rho * f32(j)) * c.step;
+    // The tap's offset from the centre over the centre's depth. Formed as a vector, so an overflow is an
+    // infinity the guards below catch, never inf - inf.
+    var offset = (rho - 1.0) * c.ray0 + (rho * f32(j)) * c.step;
+    if u.orthographic != 0u {
+        offset = f32(j) * c.step - vec3<f32>(0.0, 0.0, rho - 1.0);
+    }
     let plane_ratio = abs(dot(c.n0, offset)) * (c.plane_scale / f32(max(abs(j), 1)));
     let plane = select(0.0, max(0.0, 1.0 - plane_ratio), plane_ratio <= 1.0e30);
     let normal = max(0.0, 1.0 - u.normal_sharpness * (1.0 - dot(c.n0, stored_normal(tap.zw))));

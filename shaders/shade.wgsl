@@ -17,7 +17,7 @@ struct Shade {
     split_x: f32,                // pixels; the right view starts here (the views are LEFT_VIEW, RIGHT_VIEW)
     exposure: f32,
     depth_scale: f32,            // 1 / the depth shown as white
-    _pad0: u32,
+    orthographic: u32,           // 1: parallel camera rays
     _pad1: u32,
     _pad2: u32,
     _pad3: u32,
@@ -113,7 +113,10 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     switch view {
         case VIEW_LIT, VIEW_ENV_ONLY: {
             if !geometry {
-                let v = (vec2<f32>(g) + vec2<f32>(0.5) - shade.center_px) * shade.inv_focal_px;
+                var v = (vec2<f32>(g) + vec2<f32>(0.5) - shade.center_px) * shade.inv_focal_px;
+                if shade.orthographic != 0u {
+                    v = vec2<f32>(0.0);
+                }
                 let dir_world = (shade.world_from_view * vec4<f32>(normalize(vec3<f32>(v.x, -v.y, -1.0)), 0.0)).xyz;
                 return Evaluated(environment(dir_world), true);
             }
@@ -172,10 +175,13 @@ fn health(depth: f32, n: vec3<f32>, p: vec2<i32>) -> vec3<f32> {
     if !is_geometry(depth) {
         return vec3<f32>(0.0);
     }
-    if u.radius_focal * (1.0 / depth) > u.max_radius_px {
+    if radius_px_at(u, depth) > u.max_radius_px {
         return vec3<f32>(1.0, 0.15, 0.1);
     }
-    let pixel_size = depth * u.inv_focal_px.y;
+    var pixel_size = depth * u.inv_focal_px.y;
+    if u.orthographic != 0u {
+        pixel_size = u.inv_focal_px.y;
+    }
     if u.epsilon > pixel_size * pixel_size {
         return vec3<f32>(0.15, 0.3, 1.0);
     }

@@ -92,7 +92,7 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
                 continue;
             }
             let n = n.map(|c| c / n_len_sq.sqrt());
-            let radius_px = (radius_focal * (1.0 / depth)).min(params.max_radius_px);
+            let radius_px = if projection.orthographic { radius_focal } else { radius_focal * (1.0 / depth) }.min(params.max_radius_px);
             let c = view_position(projection, gx as i32, gy as i32, f64::from(depth));
             let bias_depth = f64::from(params.bias) * f64::from(depth);
             let mut sum = 0.0;
@@ -157,13 +157,15 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
     let precision = params.depth_precision;
     let depth_at = |x: i32, y: i32| precision.quantize(gbuffer.depth[gbuffer.index(x as u32 + guard, y as u32 + guard)]);
     let normal_at = |x: i32, y: i32| filter_normal(gbuffer, x as u32 + guard, y as u32 + guard);
-    // The view ray through an AO pixel's centre, scaled to depth 1.
-    let ray = |x: i32, y: i32| view_position(projection, x + guard as i32, y + guard as i32, 1.0);
+    // The view-space point of an AO pixel at a depth.
+    let point = |x: i32, y: i32, depth: f64| view_position(projection, x + guard as i32, y + guard as i32, depth);
     let (dx, dy, focal) = match axis {
         Axis::Horizontal => (1, 0, projection.focal_px[0]),
         Axis::Vertical => (0, 1, projection.focal_px[1]),
     };
-    let pixel_over_depth = 1.0 / f64::from(focal);
+    // A pixel's size in the scene over the centre's depth: 1 / focal in perspective (at any depth), and in an
+    // orthographic view 1 / (focal · depth).
+    let pixel_over_depth = |centre: f64| if projection.orthographic { 1.0 / (f64::from(focal) * centre) } else { 1.0 / f64::from(focal) };
     let inv_reach = f64::from(params.inv_filter_reach());
     let mut values = Vec::with_capacity(ao.values.len());
     for y in 0..ao.height as i32 {
@@ -174,7 +176,7 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
                 continue;
             }
             let centre = f64::from(centre);
-            let (n0, ray0) = (normal_at(x, y), ray(x, y));
+            let (n0, c0) = (normal_at(x, y), point(x, y, centre));
             let (mut sum, mut weight_sum) = (0.0, 0.0);
             for j in -radius..=radius {
                 let (tx, ty) = (x + dx * j, y + dy * j);
@@ -188,11 +190,12 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
                 let tap = f64::from(tap);
                 let edge = match params.filter_edges {
                     FilterEdges::Surface => {
-                        let rho = tap / centre;
-                        let t = ray(tx, ty);
-                        let offset = [0, 1, 2].map(|k| t[k] * rho - ray0[k]);
+                        // The tap's offset from the centre over the centre's depth.
+                        let t = point(tx, ty, tap);
+                        let offset = [0, 1, 2].map(|k| (t[k] - c0[k]) / centre);
                         // As the shader: a ratio that overflowed (or is 0 · inf) gives weight 0.
-                        let plane_ratio = f64::from(params.filter_plane_sharpness) * dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth);
+                        let plane_ratio =
+                            f64::from(params.filter_plane_sharpness) * dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth(centre));
                         let plane = if plane_ratio <= 1e30 { (1.0 - plane_ratio).max(0.0) } else { 0.0 };
                         let normal = (1.0 - f64::from(params.filter_normal_sharpness) * (1.0 - dot(n0, normal_at(tx, ty)))).max(0.0);
                         let reach = dot(offset, offset).sqrt() * (centre * inv_reach);
@@ -230,14 +233,23 @@ pub mod synthetic {
     pub type Hit = Option<(f64, [f64; 3])>;
 
     /// Casts a ray through every pixel centre; `hit(origin-free direction)` returns the distance along the
-    /// ray's -z component (the linear depth) and the normal.
+    /// ray's -z component (the linear depth) and the normal. For perspective projections (rays from the eye).
     pub fn raycast(width: u32, height: u32, projection: &Projection, hit: impl Fn([f64; 3]) -> Hit) -> Result<GBuffer, AoError> {
+        raycast_from(width, height, projection, |_, dir| hit(dir))
+    }
+
+    /// Casts the camera ray of every pixel centre, for either projection: `hit(origin, direction)` with the
+    /// direction's z = -1 (from the eye in perspective; from the pixel's point on the plane z = 0, along -z,
+    /// in an orthographic view), returning the linear depth of the hit and the normal.
+    pub fn raycast_from(width: u32, height: u32, projection: &Projection, hit: impl Fn([f64; 3], [f64; 3]) -> Hit) -> Result<GBuffer, AoError> {
         let mut depth = Vec::with_capacity((width * height) as usize);
         let mut normal = Vec::with_capacity((width * height) as usize);
         for y in 0..height {
             for x in 0..width {
-                let dir = projection.unproject([f64::from(x) + 0.5, f64::from(y) + 0.5], 1.0);
-                match hit(dir) {
+                let pixel = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+                let (origin, dir) =
+                    if projection.orthographic { (projection.unproject(pixel, 0.0), [0.0, 0.0, -1.0]) } else { ([0.0; 3], projection.unproject(pixel, 1.0)) };
+                match hit(origin, dir) {
                     Some((d, n)) => {
                         depth.push(d as f32);
                         normal.push(n.map(|c| c as f32));
@@ -255,11 +267,16 @@ pub mod synthetic {
     /// Nearest positive hit of a ray from the origin with direction `dir` (z = -1) on the plane
     /// `dot(n, p) = offset`, as a linear depth.
     pub fn plane_hit(dir: [f64; 3], n: [f64; 3], offset: f64) -> Option<f64> {
+        plane_hit_from([0.0; 3], dir, n, offset)
+    }
+
+    /// The same from `origin` (on the plane z = 0): the ray parameter is the linear depth.
+    pub fn plane_hit_from(origin: [f64; 3], dir: [f64; 3], n: [f64; 3], offset: f64) -> Option<f64> {
         let denom = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
         if denom.abs() < 1e-12 {
             return None;
         }
-        let t = offset / denom;
+        let t = (offset - (n[0] * origin[0] + n[1] * origin[1] + n[2] * origin[2])) / denom;
         (t > 0.0).then_some(t)
     }
 
@@ -291,7 +308,7 @@ pub mod synthetic {
     /// An open floor seen from above at an angle.
     pub fn plane(width: u32, height: u32, projection: &Projection) -> Result<GBuffer, AoError> {
         let (n, offset) = ground(0.6, 2.0);
-        raycast(width, height, projection, |dir| plane_hit(dir, n, offset).map(|t| (t, n)))
+        raycast_from(width, height, projection, |o, dir| plane_hit_from(o, dir, n, offset).map(|t| (t, n)))
     }
 
     /// The inside of a corner where the floor meets a wall facing the camera: the wall's normal points at the
@@ -301,9 +318,9 @@ pub mod synthetic {
         // A wall perpendicular to the floor, facing the camera: normal = horizontal component towards the eye.
         let wall_n = [0.0, -floor_n[2], floor_n[1]];
         let wall_offset = -wall_depth * floor_n[1];
-        raycast(width, height, projection, |dir| {
-            let floor = plane_hit(dir, floor_n, floor_offset).map(|t| (t, floor_n));
-            let wall = plane_hit(dir, wall_n, wall_offset).map(|t| (t, wall_n));
+        raycast_from(width, height, projection, |o, dir| {
+            let floor = plane_hit_from(o, dir, floor_n, floor_offset).map(|t| (t, floor_n));
+            let wall = plane_hit_from(o, dir, wall_n, wall_offset).map(|t| (t, wall_n));
             nearest(floor, wall)
         })
     }
@@ -315,9 +332,9 @@ pub mod synthetic {
         // Centre: 4 units ahead along the floor direction, `radius` above the floor.
         let forward = [0.0, n[2], -n[1]];
         let c: [f64; 3] = std::array::from_fn(|k| forward[k] * 4.0 + n[k] * (offset + radius));
-        raycast(width, height, projection, |dir| {
-            let floor = plane_hit(dir, n, offset).map(|t| (t, n));
-            nearest(floor, sphere_hit(dir, c, radius))
+        raycast_from(width, height, projection, |o, dir| {
+            let floor = plane_hit_from(o, dir, n, offset).map(|t| (t, n));
+            nearest(floor, sphere_hit(dir, std::array::from_fn(|k| c[k] - o[k]), radius))
         })
     }
 

@@ -20,14 +20,24 @@ fn params() -> AoParams {
 
 #[test]
 fn an_open_plane_stays_open_with_bias() {
-    let p = projection(W, H, G);
-    let plane = synthetic::plane(W + 2 * G, H + 2 * G, &p).unwrap();
-    for bias in [1e-4, 1e-3] {
-        for radius in [0.1, 0.5, 2.0] {
-            let params = AoParams { bias, radius, ..params() };
-            let (raw, filtered) = run_cpu(&plane, p, &params);
-            let min = raw.values.iter().chain(&filtered.values).cloned().fold(f64::INFINITY, f64::min);
-            assert!(min >= 0.999, "bias {bias} radius {radius}: min A = {min}");
+    // In perspective and in an orthographic view, on the CPU and on the GPU.
+    let ctx = gpu();
+    let passes = ctx.as_ref().map(|c| AoPasses::new(&c.device).unwrap());
+    for p in [projection(W, H, G), orthographic(W, H, G)] {
+        let plane = synthetic::plane(W + 2 * G, H + 2 * G, &p).unwrap();
+        assert!(plane.depth.iter().filter(|d| **d > 0.0).count() * 2 > plane.depth.len(), "the plane should fill most of the view");
+        for bias in [1e-4, 1e-3] {
+            for radius in [0.1, 0.5, 2.0] {
+                let params = AoParams { bias, radius, ..params() };
+                let mut runs = vec![("cpu", run_cpu(&plane, p, &params))];
+                if let (Some(ctx), Some(passes)) = (&ctx, &passes) {
+                    runs.push(("gpu", run_gpu(ctx, passes, &plane, p, &params)));
+                }
+                for (device, (raw, filtered)) in runs {
+                    let min = raw.values.iter().chain(&filtered.values).cloned().fold(f64::INFINITY, f64::min);
+                    assert!(min >= 0.999, "{device}, orthographic {}: bias {bias} radius {radius}: min A = {min}", p.orthographic);
+                }
+            }
         }
     }
 }

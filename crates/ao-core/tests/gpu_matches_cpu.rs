@@ -85,7 +85,7 @@ fn the_reference_is_not_trivially_open() {
     for (name, gbuffer, projection) in scenes(96, 64, 8) {
         let (raw, _) = run_cpu(&gbuffer, projection, &params);
         let dark = raw.values.iter().filter(|a| **a < 0.8).count();
-        if name != "plane" {
+        if !name.starts_with("plane") {
             assert!(dark > 50, "{name}: only {dark} pixels below 0.8");
         }
     }

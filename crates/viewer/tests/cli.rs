@@ -376,3 +376,38 @@ fn headless_commands_are_quiet_without_a_desktop_session() {
         assert_eq!(String::from_utf8_lossy(&output.stderr), "", "stderr of a successful {}", args[0]);
     }
 }
+
+#[test]
+fn an_orthographic_camera_file_renders_and_traces() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("ortho");
+    let camera = dir.join("ortho.toml");
+    std::fs::write(&camera, "eye = [6.0, 5.0, 8.0]\ntarget = [0.0, 0.5, 0.0]\nprojection = \"orthographic\"\northo_height = 7.0\n").unwrap();
+    let png = dir.join("ortho.png");
+    let json = json_line(&ao_viewer(&["render", "--camera", camera.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", "96x54", "--view", "ao"]));
+    assert_eq!((json["camera"]["projection"].as_str(), json["camera"]["ortho_height"].as_f64()), (Some("orthographic"), Some(7.0)), "{json}");
+    let reference = dir.join("ortho-ref.png");
+    let json = json_line(&ao_viewer(&[
+        "truth",
+        "--camera",
+        camera.to_str().unwrap(),
+        "-o",
+        reference.to_str().unwrap(),
+        "--size",
+        "96x54",
+        "--spp",
+        "16",
+        "--kind",
+        "ao",
+    ]));
+    let rmse = json["error"]["filtered"]["rmse"].as_f64().unwrap();
+    assert!(rmse > 0.0 && rmse < 0.3, "{json}");
+    // A camera file with a wrong projection is refused with the key named.
+    std::fs::write(&camera, "eye = [6.0, 5.0, 8.0]\ntarget = [0.0, 0.5, 0.0]\nprojection = \"fisheye\"\n").unwrap();
+    let out = ao_viewer(&["render", "--camera", camera.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", "96x54"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr.contains("fisheye") && stderr.contains("ortho.toml"), "{stderr}");
+}

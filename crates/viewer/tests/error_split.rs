@@ -48,7 +48,7 @@ fn split_at(renderer: &mut Renderer, gpu: &GpuScene, scene: &Scene, elevation_de
     let target = [0.25f32, 0.0, 0.0];
     let e = elevation_deg.to_radians();
     let d = 3.0;
-    let camera = Camera { eye: [target[0] + d * e.cos(), d * e.sin(), 0.0], target, up: [0.0, 1.0, 0.0], fov_y_deg: 60.0, near: Some(0.05), far: Some(100.0) };
+    let camera = Camera { near: Some(0.05), far: Some(100.0), ..Camera::look_at([target[0] + d * e.cos(), d * e.sin(), 0.0], target, 60.0) };
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
     renderer.render(gpu, &camera, &params, &ViewSpec::single(View::AoRaw), &targets, Present::None).unwrap();
     let mut view = t::gbuffer_view(renderer, &targets, &camera).unwrap();

@@ -49,16 +49,22 @@ fn frame_all_shows_the_whole_model_with_a_margin_at_any_aspect() {
             let framed = Camera::frame(&job.scene.bounds(), aspect);
             assert_eq!(job.camera, framed, "{source}: the headless default view is not the framing");
             let gpu_scene = GpuScene::new(&renderer, &job.scene);
-            let (x0, y0, x1, y1) =
-                silhouette(&mut renderer, &gpu_scene, &framed, &job.params, size).unwrap_or_else(|| panic!("{source} {size:?}: nothing in view"));
-            let (w, h) = size;
-            // Nothing within 2% of an edge (the framing keeps 6% of the half-size spare around the bounding box) ...
-            let (mx, my) = ((w as f32 * 0.02).ceil() as u32, (h as f32 * 0.02).ceil() as u32);
-            assert!(x0 >= mx && y0 >= my && x1 + mx < w && y1 + my < h, "{source} {w}x{h}: the model reaches the edge: x {x0}..{x1}, y {y0}..{y1}");
-            // ... and the model is not lost in the middle: it spans most of the image one way or the other.
-            let fill = ((x1 - x0 + 1) as f32 / w as f32).max((y1 - y0 + 1) as f32 / h as f32);
-            assert!(fill > 0.5, "{source} {w}x{h}: the model spans only {fill:.2} of the image");
-            eprintln!("{source} {w}x{h}: x {x0}..{x1}, y {y0}..{y1}, fill {fill:.2}");
+            // Frame all keeps the projection: an orthographic view is framed by its height.
+            let orthographic = framed.orthographic(1.0).framed_like(&job.scene.bounds(), aspect);
+            assert!(orthographic.is_orthographic());
+            for camera in [framed, orthographic] {
+                let kind = camera.projection.name();
+                let (x0, y0, x1, y1) =
+                    silhouette(&mut renderer, &gpu_scene, &camera, &job.params, size).unwrap_or_else(|| panic!("{source} {size:?} {kind}: nothing in view"));
+                let (w, h) = size;
+                // Nothing within 2% of an edge (the framing keeps 6% of the half-size spare around the bounding box) ...
+                let (mx, my) = ((w as f32 * 0.02).ceil() as u32, (h as f32 * 0.02).ceil() as u32);
+                assert!(x0 >= mx && y0 >= my && x1 + mx < w && y1 + my < h, "{source} {w}x{h} {kind}: the model reaches the edge: x {x0}..{x1}, y {y0}..{y1}");
+                // ... and the model is not lost in the middle: it spans most of the image one way or the other.
+                let fill = ((x1 - x0 + 1) as f32 / w as f32).max((y1 - y0 + 1) as f32 / h as f32);
+                assert!(fill > 0.5, "{source} {w}x{h} {kind}: the model spans only {fill:.2} of the image");
+                eprintln!("{source} {w}x{h} {kind}: x {x0}..{x1}, y {y0}..{y1}, fill {fill:.2}");
+            }
         }
     }
 }

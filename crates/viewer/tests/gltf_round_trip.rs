@@ -258,12 +258,10 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     let mut renderer = Renderer::new(ctx).unwrap();
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let camera = ao_viewer::model::camera::Camera {
-        eye: [0.0, 2.0, 0.0],
-        target: [0.0, 0.0, 0.0],
         up: [0.0, 0.0, -1.0],
-        fov_y_deg: 40.0,
         near: Some(0.1),
         far: Some(10.0),
+        ..ao_viewer::model::camera::Camera::look_at([0.0, 2.0, 0.0], [0.0, 0.0, 0.0], 40.0)
     };
     let params = scene.default_params();
     let targets = FrameTargets::new(&renderer.ctx.device, 64, 64, params.guard_band_px);

@@ -417,3 +417,44 @@ fn the_view_shown_follows_the_menus() {
     let recipe = ao_viewer::files::recipe::Recipe::load(&path).unwrap();
     assert!(recipe.shows.unwrap().starts_with("pin A left of 0.25"));
 }
+
+#[test]
+fn the_projection_toggles_keeping_the_view_and_survives_a_screenshot() {
+    use ao_viewer::model::camera::ProjectionKind;
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("ortho");
+    let before = v.camera();
+    let height = before.view_height_at_target();
+    let radius_px = v.radius_px_at_target();
+    v.toggle_projection();
+    let ortho = v.camera();
+    assert_eq!(ortho.projection, ProjectionKind::Orthographic);
+    // Same eye and target; the view's height at the target kept, so the radius in pixels there too.
+    assert_eq!((ortho.eye, ortho.target), (before.eye, before.target));
+    assert!((ortho.view_height_at_target() - height).abs() < 1e-4 * height, "{} against {height}", ortho.view_height_at_target());
+    assert!((v.radius_px_at_target() - radius_px).abs() < 1e-3 * radius_px);
+    // The wheel zooms the orthographic height, not the eye.
+    let distance = v.controller.distance;
+    v.controller.zoom(3.0);
+    assert_eq!(v.controller.distance, distance);
+    assert!((v.camera().view_height_at_target() - height * 0.9f32.powi(3)).abs() < 1e-4 * height);
+    // Frame all keeps the projection.
+    v.frame_all();
+    assert!(v.camera().is_orthographic());
+    // The screenshot's recipe carries it, and opening the screenshot restores it.
+    v.dirty = true;
+    v.render().unwrap();
+    let shot = dir.join("ortho.png");
+    v.screenshot(Some(&shot)).unwrap();
+    let saved = v.camera();
+    let sidecar = std::fs::read_to_string(shot.with_extension("toml")).unwrap();
+    assert!(sidecar.contains("projection = \"orthographic\"") && sidecar.contains("ortho_height"), "{sidecar}");
+    v.toggle_projection();
+    assert_eq!(v.camera().projection, ProjectionKind::Perspective);
+    v.open_path(&shot).unwrap();
+    assert_eq!((v.camera().projection, v.camera().ortho_height), (saved.projection, saved.ortho_height));
+    // Back to perspective: the eye moves to where the perspective view shows the same height.
+    let h = v.camera().view_height_at_target();
+    v.toggle_projection();
+    assert!((v.camera().view_height_at_target() - h).abs() < 1e-3 * h);
+}

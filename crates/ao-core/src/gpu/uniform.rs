@@ -31,7 +31,8 @@ pub(crate) struct AoUniform {
     pub normal_sharpness: f32,
     pub inv_reach: f32,
     pub filter_surface: u32,
-    pub _pad: [u32; 2],
+    pub orthographic: u32,
+    pub _pad: u32,
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -68,7 +69,8 @@ impl AoUniform {
             normal_sharpness: params.filter_normal_sharpness,
             inv_reach: params.inv_filter_reach(),
             filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
-            _pad: [0; 2],
+            orthographic: u32::from(projection.orthographic),
+            _pad: 0,
             filter_weights,
         }
     }
@@ -100,6 +102,7 @@ impl AoUniform {
             ("normal_sharpness", offset_of!(Self, normal_sharpness)),
             ("inv_reach", offset_of!(Self, inv_reach)),
             ("filter_surface", offset_of!(Self, filter_surface)),
+            ("orthographic", offset_of!(Self, orthographic)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

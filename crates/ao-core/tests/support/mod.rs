@@ -15,6 +15,12 @@ pub fn projection(w: u32, h: u32, guard: u32) -> Projection {
     Projection::symmetric(w, h, 60f32.to_radians()).with_guard_band(guard)
 }
 
+/// An orthographic view of the same size, 2 scene units tall (the synthetic scenes sit in front of the plane
+/// z = 0 that its rays start from).
+pub fn orthographic(w: u32, h: u32, guard: u32) -> Projection {
+    Projection::orthographic(w, h, 2.0).with_guard_band(guard)
+}
+
 /// Runs both GPU passes; returns (raw, filtered) as f64 images.
 pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projection: Projection, params: &AoParams) -> (AoImage, AoImage) {
     let [w, h] = gbuffer.out_size(params.guard_band_px).unwrap();
@@ -59,6 +65,7 @@ pub fn difference(a: &AoImage, b: &AoImage) -> (f64, f64, usize) {
 /// The named synthetic G-buffers of the ao-core tests, each `w` x `h` plus the guard band.
 pub fn scenes(w: u32, h: u32, guard: u32) -> Vec<(&'static str, GBuffer, Projection)> {
     let p = projection(w, h, guard);
+    let o = orthographic(w, h, guard);
     let (gw, gh) = (w + 2 * guard, h + 2 * guard);
     // One- to three-pixel grooves across the floor.
     let grooves: Vec<(f64, f64)> = (0..12).map(|k| (-2.5 - 0.8 * f64::from(k), 0.02 + 0.02 * f64::from(k % 3))).collect();
@@ -68,5 +75,8 @@ pub fn scenes(w: u32, h: u32, guard: u32) -> Vec<(&'static str, GBuffer, Project
         ("sphere_on_plane", cpu::synthetic::sphere_on_plane(gw, gh, &p).unwrap(), p),
         ("height_field", cpu::synthetic::height_field(gw, gh, &p).unwrap(), p),
         ("grooved_floor", cpu::synthetic::grooved_floor(gw, gh, &p, 0.45, &grooves, 0.15).unwrap(), p),
+        ("plane (orthographic)", cpu::synthetic::plane(gw, gh, &o).unwrap(), o),
+        ("inner_corner (orthographic)", cpu::synthetic::inner_corner(gw, gh, &o, 4.0).unwrap(), o),
+        ("sphere_on_plane (orthographic)", cpu::synthetic::sphere_on_plane(gw, gh, &o).unwrap(), o),
     ]
 }

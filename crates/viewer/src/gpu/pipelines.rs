@@ -45,7 +45,9 @@ pub struct ShadeUniform {
     pub split_x: f32,
     pub exposure: f32,
     pub depth_scale: f32,
-    pub _pad: [u32; 4],
+    /// 1: parallel camera rays (the sky behind the scene is the one direction the camera looks in).
+    pub orthographic: u32,
+    pub _pad: [u32; 3],
 }
 
 pub(crate) fn view(texture: &wgpu::Texture) -> wgpu::TextureView {

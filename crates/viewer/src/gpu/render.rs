@@ -307,7 +307,8 @@ impl Renderer {
                 split_x: spec.split.map(|f| f.clamp(0.0, 1.0) * targets.width as f32).unwrap_or(f32::INFINITY),
                 exposure: l.exposure,
                 depth_scale: 1.0 / frame.far,
-                _pad: [0; 4],
+                orthographic: u32::from(p.orthographic),
+                _pad: [0; 3],
             }),
         );
         let texture = |t: &wgpu::Texture| view(t);

@@ -116,8 +116,8 @@ pub struct Row {
     pub within_noise_ao: bool,
 }
 
-/// Marks the rows no other row beats in both time and error, and among them those whose gain over the next
-/// faster front row is within the reference's noise (`noise`: the obscurance and the classic-AO
+/// Marks the rows no other row beats in both time and error, and among them those whose gain over the last
+/// faster front row that was a real step is within the reference's noise (`noise`: the obscurance and the classic-AO
 /// reference's `noise_rmse`).
 pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     let front = |rows: &[Row], err: fn(&Row) -> f64| -> Vec<bool> {
@@ -129,12 +129,19 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
         r.pareto_obscurance = obs[i];
         r.pareto_ao = ao[i];
     }
+    // Along the front from the fastest row, a row counts as a real step when it is closer than the last
+    // real step by more than the noise; the rows between are marked.
     let within = |rows: &[Row], on: &[bool], err: fn(&Row) -> f64, noise: f64| -> Vec<bool> {
         let mut front: Vec<usize> = (0..rows.len()).filter(|i| on[*i]).collect();
         front.sort_by(|a, b| rows[*a].ms.total_cmp(&rows[*b].ms));
         let mut out = vec![false; rows.len()];
-        for pair in front.windows(2) {
-            out[pair[1]] = !crate::measure::truth::distinct(err(&rows[pair[0]]), err(&rows[pair[1]]), noise);
+        let mut anchor = f64::INFINITY;
+        for i in front {
+            if anchor.is_finite() && !crate::measure::truth::distinct(anchor, err(&rows[i]), noise) {
+                out[i] = true;
+            } else {
+                anchor = err(&rows[i]);
+            }
         }
         out
     };
@@ -241,7 +248,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the faster front row before it by less than the reference's noise, so its extra time buys nothing measurable. Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
     );
     let mut sorted = rows.to_vec();
@@ -363,12 +370,13 @@ mod tests {
 
     #[test]
     fn a_front_step_inside_the_reference_noise_is_marked() {
-        // Obscurance front: 0.5 → 0.3 (a real step at noise 0.05) → 0.28 (inside it).
-        let mut rows = vec![row(1.0, 0.5, 0.5), row(2.0, 0.3, 0.4), row(3.0, 0.28, 0.1)];
+        // Obscurance front: 0.5 → 0.3 (a real step at noise 0.05) → 0.28 (inside it) → 0.26 (inside it from
+        // 0.3, the last real step, though each small step alone is too) → 0.2 (real again).
+        let mut rows = vec![row(1.0, 0.5, 0.5), row(2.0, 0.3, 0.4), row(3.0, 0.28, 0.1), row(4.0, 0.26, 0.09), row(5.0, 0.2, 0.08)];
         mark_pareto(&mut rows, [0.05, 0.05]);
         assert!(rows.iter().all(|r| r.pareto_obscurance && r.pareto_ao));
-        assert_eq!(rows.iter().map(|r| r.within_noise_obscurance).collect::<Vec<_>>(), vec![false, false, true]);
-        assert_eq!(rows.iter().map(|r| r.within_noise_ao).collect::<Vec<_>>(), vec![false, false, false]);
+        assert_eq!(rows.iter().map(|r| r.within_noise_obscurance).collect::<Vec<_>>(), vec![false, false, true, true, false]);
+        assert_eq!(rows.iter().map(|r| r.within_noise_ao).collect::<Vec<_>>(), vec![false, false, false, true, true]);
     }
 
     #[test]

@@ -20,8 +20,34 @@ fn default_fov() -> f32 {
 /// box and the image's edge.
 pub const FRAME_MARGIN: f32 = 0.06;
 
-/// A perspective camera. In TOML: `eye`, `target`, optional `up` (default +y), `fov_y_deg` (default 50),
-/// optional `near` and `far` (default: from the scene's bounds).
+/// How a camera projects the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ProjectionKind {
+    /// A pinhole: rays from the eye, `fov_y_deg` wide.
+    #[default]
+    Perspective,
+    /// Parallel rays along the view direction, `ortho_height` scene units tall.
+    Orthographic,
+}
+
+impl ProjectionKind {
+    pub fn is_perspective(&self) -> bool {
+        *self == ProjectionKind::Perspective
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ProjectionKind::Perspective => "perspective",
+            ProjectionKind::Orthographic => "orthographic",
+        }
+    }
+}
+
+/// A camera. In TOML: `eye`, `target`, optional `up` (default +y), `fov_y_deg` (default 50), optional `near`
+/// and `far` (default: from the scene's bounds), optional `projection` ("perspective", the default, or
+/// "orthographic") and, for orthographic, `ortho_height` (the view's height in scene units; default: the
+/// height the perspective view shows at the target, 2 |target - eye| tan(fov_y / 2)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Camera {
@@ -35,9 +61,37 @@ pub struct Camera {
     pub near: Option<f32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far: Option<f32>,
+    #[serde(default, skip_serializing_if = "ProjectionKind::is_perspective")]
+    pub projection: ProjectionKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ortho_height: Option<f32>,
 }
 
 impl Camera {
+    /// A perspective camera from `eye` to `target`, +y up, with the planes taken from the scene.
+    pub fn look_at(eye: [f32; 3], target: [f32; 3], fov_y_deg: f32) -> Self {
+        Self { eye, target, up: default_up(), fov_y_deg, near: None, far: None, projection: ProjectionKind::Perspective, ortho_height: None }
+    }
+
+    /// The same view, orthographic, `height` scene units tall.
+    pub fn orthographic(self, height: f32) -> Self {
+        Self { projection: ProjectionKind::Orthographic, ortho_height: Some(height), ..self }
+    }
+
+    pub fn is_orthographic(&self) -> bool {
+        self.projection == ProjectionKind::Orthographic
+    }
+
+    /// The view's height in scene units at the target: `ortho_height` (or its default) for an orthographic
+    /// camera, 2 |target - eye| tan(fov_y / 2) for a perspective one.
+    pub fn view_height_at_target(&self) -> f32 {
+        let perspective = 2.0 * (Vec3::from(self.target) - Vec3::from(self.eye)).length() * (0.5 * self.fov_y_deg.to_radians()).tan();
+        match self.projection {
+            ProjectionKind::Orthographic => self.ortho_height.unwrap_or(perspective),
+            ProjectionKind::Perspective => perspective,
+        }
+    }
+
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read camera file", path.display()))?;
         let camera: Camera = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
@@ -69,6 +123,14 @@ impl Camera {
                 bail!("far = {f} must be greater than near = {n}");
             }
         }
+        if let Some(h) = self.ortho_height {
+            if !(h.is_finite() && h > 0.0) {
+                bail!("ortho_height = {h} must be positive");
+            }
+        }
+        if self.is_orthographic() && !(self.view_height_at_target().is_finite() && self.view_height_at_target() > 0.0) {
+            bail!("an orthographic camera needs a positive ortho_height");
+        }
         Ok(())
     }
 
@@ -99,7 +161,30 @@ impl Camera {
             distance = distance.max(o.dot(right).abs() / tan_x + o.dot(dir)).max(o.dot(up).abs() / tan_y + o.dot(dir));
         }
         let distance = distance.max(1e-6);
-        Self { eye: (center + dir * distance).to_array(), target: center.to_array(), up: default_up(), fov_y_deg, near: None, far: None }
+        Self::look_at((center + dir * distance).to_array(), center.to_array(), fov_y_deg)
+    }
+
+    /// Frame all for this camera's projection: perspective as `frame_with` at its field of view; an
+    /// orthographic camera from the same direction and distance, its height just fitting the box's corners
+    /// with the same margin.
+    pub fn framed_like(&self, bounds: &Bounds, aspect: f32) -> Self {
+        let framed = Self::frame_with(bounds, aspect, self.fov_y_deg);
+        if !self.is_orthographic() {
+            return framed;
+        }
+        let (min, max) = if bounds.is_valid() { (bounds.min, bounds.max) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
+        let center = 0.5 * (min + max);
+        let dir = (Vec3::from(framed.eye) - center).normalize();
+        let right = Vec3::from(default_up()).cross(dir).normalize();
+        let up = dir.cross(right);
+        let aspect = if aspect.is_finite() { aspect.clamp(0.05, 20.0) } else { 1.0 };
+        let mut half = 0.0f32;
+        for i in 0..8 {
+            let corner = Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
+            let o = corner - center;
+            half = half.max(o.dot(up).abs()).max(o.dot(right).abs() / aspect);
+        }
+        framed.orthographic((2.0 * half / (1.0 - FRAME_MARGIN)).max(1e-6))
     }
 
     /// Near and far planes: as given, or just enclosing `bounds`.
@@ -124,6 +209,12 @@ impl Camera {
     /// Clip from view for an image of `width` x `height` plus `guard` pixels on every side, with reversed
     /// depth (1 at the near plane, 0 at the far plane).
     pub fn clip_from_view(&self, width: u32, height: u32, guard: u32, near: f32, far: f32) -> Mat4 {
+        if self.is_orthographic() {
+            let half_h = 0.5 * self.view_height_at_target() * (height + 2 * guard) as f32 / height as f32;
+            let half_w = 0.5 * self.view_height_at_target() * (width + 2 * guard) as f32 / height as f32;
+            // Depth is affine in z here, so swapping the planes maps the near one to 1 and the far one to 0.
+            return Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, far, near);
+        }
         let tan_half = (0.5 * self.fov_y_deg.to_radians()).tan();
         let half_h = near * tan_half * (height + 2 * guard) as f32 / height as f32;
         let half_w = near * tan_half * (width + 2 * guard) as f32 / height as f32;
@@ -133,7 +224,11 @@ impl Camera {
 
     /// The pixel projection of the guard-banded G-buffer.
     pub fn projection(&self, width: u32, height: u32, guard: u32) -> ao_core::Projection {
-        ao_core::Projection::symmetric(width, height, self.fov_y_deg.to_radians()).with_guard_band(guard)
+        let p = match self.projection {
+            ProjectionKind::Perspective => ao_core::Projection::symmetric(width, height, self.fov_y_deg.to_radians()),
+            ProjectionKind::Orthographic => ao_core::Projection::orthographic(width, height, self.view_height_at_target()),
+        };
+        p.with_guard_band(guard)
     }
 }
 
@@ -149,6 +244,9 @@ pub struct OrbitController {
     pub fov_y_deg: f32,
     pub near: Option<f32>,
     pub far: Option<f32>,
+    pub projection: ProjectionKind,
+    /// The orthographic view's height in scene units (kept while in perspective, for the way back).
+    pub ortho_height: f32,
     /// Scene size, for movement speeds.
     pub scale: f32,
 }
@@ -167,8 +265,36 @@ impl OrbitController {
             fov_y_deg: camera.fov_y_deg,
             near: camera.near,
             far: camera.far,
+            projection: camera.projection,
+            ortho_height: camera.view_height_at_target(),
             scale: scale.max(1e-6),
         }
+    }
+
+    /// Perspective to orthographic and back (numpad 5). The view at the target keeps its height: going
+    /// orthographic takes the height the perspective view shows there; going back moves the eye to where
+    /// the perspective view shows the orthographic height.
+    pub fn toggle_projection(&mut self) {
+        let tan = (0.5 * self.fov_y_deg.to_radians()).tan();
+        match self.projection {
+            ProjectionKind::Perspective => {
+                self.ortho_height = 2.0 * self.distance * tan;
+                self.projection = ProjectionKind::Orthographic;
+            }
+            ProjectionKind::Orthographic => {
+                self.distance = (self.ortho_height / (2.0 * tan)).clamp(self.scale * 1e-4, self.scale * 100.0);
+                self.projection = ProjectionKind::Perspective;
+            }
+        }
+    }
+
+    /// Scene units per pixel at the target, for a viewport `viewport_height_px` tall.
+    pub fn units_per_px_at_target(&self, viewport_height_px: f32) -> f32 {
+        let height = match self.projection {
+            ProjectionKind::Orthographic => self.ortho_height,
+            ProjectionKind::Perspective => 2.0 * self.distance * (0.5 * self.fov_y_deg.to_radians()).tan(),
+        };
+        height / viewport_height_px.max(1.0)
     }
 
     fn offset_dir(&self) -> Vec3 {
@@ -180,7 +306,13 @@ impl OrbitController {
     }
 
     pub fn camera(&self) -> Camera {
-        Camera { eye: self.eye().to_array(), target: self.target.to_array(), up: default_up(), fov_y_deg: self.fov_y_deg, near: self.near, far: self.far }
+        Camera {
+            near: self.near,
+            far: self.far,
+            projection: self.projection,
+            ortho_height: (self.projection == ProjectionKind::Orthographic).then_some(self.ortho_height),
+            ..Camera::look_at(self.eye().to_array(), self.target.to_array(), self.fov_y_deg)
+        }
     }
 
     const LIMIT: f32 = 1.55;
@@ -193,16 +325,21 @@ impl OrbitController {
 
     /// Moves eye and target in the view plane, so the point under the cursor follows it.
     pub fn pan(&mut self, dx: f32, dy: f32, viewport_height_px: f32) {
-        let world_per_px = 2.0 * self.distance * (0.5 * self.fov_y_deg.to_radians()).tan() / viewport_height_px.max(1.0);
+        let world_per_px = self.units_per_px_at_target(viewport_height_px);
         let forward = -self.offset_dir();
         let right = forward.cross(Vec3::Y).normalize_or_zero();
         let up = right.cross(forward);
         self.target += (-right * dx + up * dy) * world_per_px;
     }
 
-    /// Wheel zoom: each step changes the distance by 10%.
+    /// Wheel zoom: each step changes the distance by 10%; in an orthographic view the view's height (moving
+    /// the eye would change nothing but the clipping).
     pub fn zoom(&mut self, steps: f32) {
-        self.distance = (self.distance * 0.9f32.powf(steps)).clamp(self.scale * 1e-4, self.scale * 100.0);
+        let factor = 0.9f32.powf(steps);
+        match self.projection {
+            ProjectionKind::Perspective => self.distance = (self.distance * factor).clamp(self.scale * 1e-4, self.scale * 100.0),
+            ProjectionKind::Orthographic => self.ortho_height = (self.ortho_height * factor).clamp(self.scale * 1e-4, self.scale * 100.0),
+        }
     }
 
     /// Fly mode: turns the view direction around the eye.

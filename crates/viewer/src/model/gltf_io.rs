@@ -331,27 +331,24 @@ fn visit(
         }
     }
     if let Some(cam) = node.camera() {
-        match cam.projection() {
+        let eye = world.transform_point3(Vec3::ZERO);
+        let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+        let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+        let base = Camera { up: up.to_array(), ..Camera::look_at(eye.to_array(), (eye + forward).to_array(), 50.0) };
+        let camera = match cam.projection() {
             gltf::camera::Projection::Perspective(p) => {
-                let eye = world.transform_point3(Vec3::ZERO);
-                let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-                let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
-                let camera = Camera {
-                    eye: eye.to_array(),
-                    target: (eye + forward).to_array(),
-                    up: up.to_array(),
-                    fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0),
-                    near: Some(p.znear()),
-                    far: p.zfar(),
-                };
-                if camera.validate().is_ok() {
-                    let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
-                    cameras.push(NamedCamera { name, camera });
-                } else {
-                    *skipped.entry("degenerate cameras".into()).or_default() += 1;
-                }
+                Camera { fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0), near: Some(p.znear()), far: p.zfar(), ..base }
             }
-            gltf::camera::Projection::Orthographic(_) => *skipped.entry("orthographic cameras".into()).or_default() += 1,
+            // ymag is half the view's height; the width follows the image's aspect, as the viewport's does.
+            gltf::camera::Projection::Orthographic(o) => {
+                Camera { near: Some(o.znear().max(0.0)).filter(|n| *n > 0.0), far: Some(o.zfar()), ..base.orthographic(2.0 * o.ymag().abs()) }
+            }
+        };
+        if camera.validate().is_ok() {
+            let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
+            cameras.push(NamedCamera { name, camera });
+        } else {
+            *skipped.entry("degenerate cameras".into()).or_default() += 1;
         }
     }
     for child in node.children() {

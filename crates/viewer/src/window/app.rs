@@ -373,6 +373,16 @@ impl ApplicationHandler for App {
                 }
                 return;
             }
+            // Numpad 5 switches perspective and orthographic, as in Blender; egui would read it as the 5
+            // above the letters (the normals view), so it never sees it either.
+            if key.physical_key == winit::keyboard::PhysicalKey::Code(winit::keyboard::KeyCode::Numpad5) && !running.egui_ctx.text_edit_focused() {
+                if key.state.is_pressed() && !key.repeat {
+                    let message = running.viewer.toggle_projection();
+                    running.viewer.report(Ok(message));
+                    running.window.request_redraw();
+                }
+                return;
+            }
         }
         let response = running.egui_state.on_window_event(&running.window, &event);
         // egui-winit asks for a repaint after every event, RedrawRequested included; honouring it there

@@ -141,10 +141,26 @@ fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Acti
             }
         });
     });
-    let mut fov = viewer.controller.fov_y_deg;
-    if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)")).changed() {
-        viewer.controller.fov_y_deg = fov;
+    let mut orthographic = viewer.controller.projection == crate::model::camera::ProjectionKind::Orthographic;
+    if ui.checkbox(&mut orthographic, "orthographic (numpad 5)").on_hover_text("Parallel camera rays; the view keeps its height at the target").changed() {
+        let message = viewer.toggle_projection();
+        viewer.report(Ok(message));
         changed = true;
+    }
+    if orthographic {
+        let scale = viewer.controller.scale;
+        let mut height = viewer.controller.ortho_height;
+        let range = (scale * 1e-4)..=(scale * 100.0);
+        if ui.add(egui::Slider::new(&mut height, range).logarithmic(true).text("view height (m)")).on_hover_text("The wheel zooms it").changed() {
+            viewer.controller.ortho_height = height;
+            changed = true;
+        }
+    } else {
+        let mut fov = viewer.controller.fov_y_deg;
+        if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)")).changed() {
+            viewer.controller.fov_y_deg = fov;
+            changed = true;
+        }
     }
     ui.label("Orbit: left drag. Pan: middle drag or shift + left drag. Zoom: wheel. Fly: right drag + W A S D (Q/E down/up).");
     changed
@@ -219,7 +235,7 @@ fn help_section(ui: &mut egui::Ui) {
 }
 
 /// Every keyboard shortcut, as (keys, what they do): listed in the panel's help and the README.
-pub const SHORTCUTS: [(&str, &str); 14] = [
+pub const SHORTCUTS: [(&str, &str); 15] = [
     ("Tab", "hide or show the side panel"),
     ("F", "frame all: the whole scene in view"),
     ("1 … 8", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health"),
@@ -229,6 +245,7 @@ pub const SHORTCUTS: [(&str, &str); 14] = [
     ("R", "show the live view, the reference, its error, in turn"),
     ("M", "measure speed against accuracy (needs a current reference)"),
     ("O", "hide or show the timing overlay"),
+    ("numpad 5", "perspective or orthographic"),
     ("F12", "save a screenshot of what the view shows, with its recipe"),
     ("Shift + drag on a slider", "fine adjustment"),
     ("left drag / shift + left or middle drag", "orbit / pan"),

@@ -247,9 +247,18 @@ impl Viewer {
         self.targets.as_ref().map(|t| t.width as f32 / t.height.max(1) as f32).unwrap_or(16.0 / 9.0)
     }
 
+    /// Perspective to orthographic and back, the view's height at the target kept (numpad 5).
+    pub fn toggle_projection(&mut self) -> String {
+        self.controller.toggle_projection();
+        match self.controller.projection {
+            crate::model::camera::ProjectionKind::Orthographic => format!("orthographic, {} tall", format_length(self.controller.ortho_height)),
+            crate::model::camera::ProjectionKind::Perspective => format!("perspective, {:.0}° field of view", self.controller.fov_y_deg),
+        }
+    }
+
     /// The whole scene in view with a margin, at the current field of view and the view's aspect.
     pub fn frame_all(&mut self) {
-        let camera = Camera::frame_with(&self.scene.bounds(), self.aspect(), self.controller.fov_y_deg);
+        let camera = self.controller.camera().framed_like(&self.scene.bounds(), self.aspect());
         self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
         self.dirty = true;
     }
@@ -526,10 +535,13 @@ impl Viewer {
     /// The AO radius in pixels at the orbit target, where an artist's attention usually is.
     pub fn radius_px_at_target(&self) -> f32 {
         let Some(t) = self.targets.as_ref() else { return 0.0 };
-        let focal = 0.5 * t.height as f32 / (0.5 * self.controller.fov_y_deg.to_radians()).tan();
-        let depth = self.controller.distance.max(1e-9);
-        (self.params.radius * focal / depth).min(self.params.max_radius_px)
+        (self.params.radius / self.controller.units_per_px_at_target(t.height as f32).max(1e-12)).min(self.params.max_radius_px)
     }
+}
+
+/// A length as the panel shows it: three significant digits.
+fn format_length(v: f32) -> String {
+    format!("{:.3}", v).trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 impl Viewer {
