@@ -282,3 +282,39 @@ fn dividers_move_from_their_handle_and_leave_the_camera() {
         shows.strip_prefix("pin A left of ").and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("not a wipe: {shows}"));
     assert!((at - 250.0 / 900.0).abs() < 0.02, "the wipe divider went to {at}");
 }
+
+/// The file dialogs, driven by keys alone under Xvfb: a broken file chosen in Open is refused and the
+/// scene kept; Open then loads a scene, which joins the recent files (saved in the configuration folder);
+/// Save preset and Save screenshot as write where the names typed say.
+#[test]
+fn the_file_dialogs_open_and_save_from_the_keyboard() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-dialogs", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let export = Command::new(env!("CARGO_BIN_EXE_ao-viewer")).arg("export-builtin").arg(dir.join("scene.glb")).output().unwrap();
+    assert!(export.status.success(), "{}", String::from_utf8_lossy(&export.stderr));
+    std::fs::write(dir.join("broken.glb"), b"glTF not really").unwrap();
+    let config = dir.join("config");
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/file_dialogs.sh");
+    let _server = one_server();
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer")])
+        .current_dir(&dir)
+        .env("AO_VIEWER_CONFIG_DIR", &config)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success() && stdout.contains("dialog ctrl+shift+s"), "{stdout}{stderr}");
+    // The preset and the screenshot were saved where the dialogs started (the working folder), the
+    // preset with its extension added.
+    let preset = dir.join("mine.toml");
+    assert!(preset.is_file(), "no preset: {stdout}{stderr}");
+    let recipe = Recipe::load(&dir.join("view-after.toml")).unwrap_or_else(|e| panic!("no screenshot recipe: {e:#}\n{stdout}{stderr}"));
+    // The broken file was refused; the scene that opened afterwards is the exported one.
+    assert!(recipe.scene.ends_with("scene.glb"), "the screenshot shows {}", recipe.scene);
+    let recent = std::fs::read_to_string(config.join("recent.toml")).unwrap();
+    assert!(recent.contains("scene.glb") && !recent.contains("broken.glb"), "{recent}");
+}

@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod output;
+pub mod recent;
 pub mod recipe;
 pub mod sheet;
 pub mod shipped;

@@ -71,6 +71,9 @@ struct Running {
 fn egui_context(window: &Window, max_texture_side: usize) -> (egui::Context, egui_winit::State) {
     let ctx = egui::Context::default();
     ctx.set_fonts(fonts());
+    // A steady text cursor: a blinking one repaints the whole UI twice a second while a field has the
+    // focus, which on a software adapter is a busy CPU for nothing.
+    ctx.all_styles_mut(|style| style.visuals.text_cursor.blink = false);
     let state = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, window, Some(window.scale_factor() as f32), None, Some(max_texture_side));
     (ctx, state)
 }
@@ -103,8 +106,12 @@ impl Running {
         let (egui_ctx, egui_state) = egui_context(&window, ctx.device.limits().max_texture_dimension_2d as usize);
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
         let renderer = Renderer::new(ctx)?;
-        let viewer = Viewer::new(renderer, args)?;
+        let mut viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
+        let (recent, note) = crate::files::recent::Recent::load();
+        if let Some(note) = note {
+            viewer.report(Err(anyhow::anyhow!(note)));
+        }
         let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
         let log_frames = std::env::var_os("AO_VIEWER_LOG_FRAMES").is_some();
         Ok(Self {
@@ -117,7 +124,7 @@ impl Running {
             egui_renderer,
             texture: None,
             viewer,
-            ui: UiState::default(),
+            ui: UiState { recent, ..UiState::default() },
             frames: 0,
             last_error: None,
             repaint_at: None,
@@ -161,9 +168,32 @@ impl Running {
     fn apply(&mut self, action: Action) -> bool {
         let result = match action {
             Action::OpenPath(path) if path.as_os_str() == "builtin" => self.viewer.open_scene("builtin"),
-            Action::OpenPath(path) => self.viewer.open_path(&path),
+            Action::OpenPath(path) => {
+                let opened = self.viewer.open_path(&path);
+                if opened.is_ok() {
+                    self.remember(&path);
+                }
+                opened
+            }
             Action::SavePreset(path) => self.viewer.save_preset(&path),
             Action::Screenshot => self.viewer.screenshot(None),
+            Action::ScreenshotTo(path) => self.viewer.screenshot(Some(&path)),
+            Action::OpenDialog(purpose) => {
+                use crate::window::dialog::{FileDialog, Purpose};
+                // Open starts where the last opened file was; saving starts in the screenshot folder (for
+                // screenshots) or the working folder, with the name the panel shows.
+                let last = self.ui.recent.files.first().and_then(|f| f.parent().map(std::path::Path::to_path_buf));
+                let (dir, name) = match purpose {
+                    Purpose::Open => (last.unwrap_or_else(|| PathBuf::from(".")), String::new()),
+                    Purpose::SavePreset => (PathBuf::from("."), self.ui.preset_text.clone()),
+                    Purpose::SaveScreenshot => {
+                        let dir = if self.viewer.screenshot_dir.is_dir() { self.viewer.screenshot_dir.clone() } else { PathBuf::from(".") };
+                        (dir, "view.png".into())
+                    }
+                };
+                self.ui.dialog = Some(FileDialog::new(purpose, &dir, &name, self.ui.recent.existing()));
+                return false;
+            }
             Action::FrameAll => {
                 self.viewer.frame_all();
                 return false;
@@ -189,6 +219,16 @@ impl Running {
         false
     }
 
+    /// Puts an opened file on the recent list; a list that cannot be saved is said once and kept for the run.
+    fn remember(&mut self, path: &std::path::Path) {
+        if path.as_os_str() == "builtin" {
+            return;
+        }
+        if let Err(e) = self.ui.recent.add(path) {
+            self.viewer.report(Err(e));
+        }
+    }
+
     /// One frame: UI, the 3-D view if anything changed, egui on top. Returns true to quit.
     fn redraw(&mut self, screenshot: Option<&PathBuf>, frames_before_screenshot: u32) -> Result<bool> {
         if self.lose_device_at == Some(self.frames) {
@@ -211,6 +251,7 @@ impl Running {
             egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
                 viewport::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
             });
+            actions.extend(ui::file_dialog(ui.ctx(), &mut self.ui));
         });
         // The size the UI just gave the 3-D view, so a frame after a resize renders at the new size instead
         // of showing the old image stretched until the next input.

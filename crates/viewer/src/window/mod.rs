@@ -3,6 +3,7 @@
 pub mod app;
 pub mod background;
 pub mod compare;
+pub mod dialog;
 pub mod panels;
 pub mod state;
 pub mod ui;

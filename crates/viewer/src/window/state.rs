@@ -17,6 +17,10 @@ pub enum Action {
     CycleReference,
     /// Start the Measure panel's sweep against the current reference.
     Measure,
+    /// Open a file dialog for this purpose.
+    OpenDialog(crate::window::dialog::Purpose),
+    /// Save a screenshot to this file.
+    ScreenshotTo(std::path::PathBuf),
     /// Show this view (the View menu's left view), and leave the reference and compare displays.
     ShowView(crate::model::view::View),
     Quit,
@@ -41,6 +45,10 @@ pub struct UiState {
     pub reference_kind: ao_truth::Kind,
     pub reference_spp: u32,
     pub fit_budget_ms: f64,
+    /// The open file dialog, if any.
+    pub dialog: Option<crate::window::dialog::FileDialog>,
+    /// Files opened recently (remembered between runs).
+    pub recent: crate::files::recent::Recent,
 }
 
 impl Default for UiState {
@@ -58,6 +66,8 @@ impl Default for UiState {
             reference_kind: ao_truth::Kind::Obscurance,
             reference_spp: 128,
             fit_budget_ms: 30.0,
+            dialog: None,
+            recent: crate::files::recent::Recent::load_from(None).0,
         }
     }
 }

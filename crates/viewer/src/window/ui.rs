@@ -8,6 +8,28 @@ use crate::window::panels::{compare_controls, fit_controls, measure_controls, pa
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::Viewer;
 
+/// The open file dialog, drawn over everything; its choice becomes an action.
+pub fn file_dialog(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
+    use crate::window::dialog::{Outcome, Purpose};
+    let Some(dialog) = state.dialog.as_mut() else { return Vec::new() };
+    match dialog.show(ctx) {
+        Outcome::StillOpen => Vec::new(),
+        Outcome::Cancelled => {
+            state.dialog = None;
+            Vec::new()
+        }
+        Outcome::Chosen(path) => {
+            let purpose = dialog.purpose;
+            state.dialog = None;
+            vec![match purpose {
+                Purpose::Open => Action::OpenPath(path),
+                Purpose::SavePreset => Action::SavePreset(path),
+                Purpose::SaveScreenshot => Action::ScreenshotTo(path),
+            }]
+        }
+    }
+}
+
 /// The side panel. Returns actions for the app.
 pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -> Vec<Action> {
     let mut actions = Vec::new();
@@ -169,6 +191,28 @@ fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Acti
 /// Opening files, saving presets, the shipped presets and screenshots.
 fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, actions: &mut Vec<Action>) {
     ui.heading("Files");
+    ui.horizontal(|ui| {
+        use crate::window::dialog::Purpose;
+        if ui.button("Open… (Ctrl+O)").clicked() {
+            actions.push(Action::OpenDialog(Purpose::Open));
+        }
+        if ui.button("Save preset… (Ctrl+S)").clicked() {
+            actions.push(Action::OpenDialog(Purpose::SavePreset));
+        }
+        if ui.button("Save screenshot as…").on_hover_text("Ctrl+Shift+S").clicked() {
+            actions.push(Action::OpenDialog(Purpose::SaveScreenshot));
+        }
+    });
+    let recent = state.recent.existing();
+    if !recent.is_empty() {
+        egui::ComboBox::from_id_salt("recent_files").selected_text("Recent files").show_ui(ui, |ui| {
+            for file in recent {
+                if ui.selectable_label(false, file.display().to_string()).clicked() {
+                    actions.push(Action::OpenPath(file));
+                }
+            }
+        });
+    }
     ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), camera (.toml), screenshot (.png) or environment (.hdr); Enter opens it. Files can also be dropped on the window.");
     let path = ui.text_edit_singleline(&mut state.path_text);
     let entered = path.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
@@ -235,7 +279,7 @@ fn help_section(ui: &mut egui::Ui) {
 }
 
 /// Every keyboard shortcut, as (keys, what they do): listed in the panel's help and the README.
-pub const SHORTCUTS: [(&str, &str); 15] = [
+pub const SHORTCUTS: [(&str, &str); 18] = [
     ("Tab", "hide or show the side panel"),
     ("F", "frame all: the whole scene in view"),
     ("1 … 8", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health"),
@@ -247,6 +291,9 @@ pub const SHORTCUTS: [(&str, &str); 15] = [
     ("O", "hide or show the timing overlay"),
     ("numpad 5", "perspective or orthographic"),
     ("F12", "save a screenshot of what the view shows, with its recipe"),
+    ("Ctrl+O", "open a file (dialog)"),
+    ("Ctrl+S", "save the parameters as a preset (dialog)"),
+    ("Ctrl+Shift+S", "save a screenshot as (dialog)"),
     ("Shift + drag on a slider", "fine adjustment"),
     ("left drag / shift + left or middle drag", "orbit / pan"),
     ("wheel", "zoom"),
@@ -257,7 +304,23 @@ pub const SHORTCUTS: [(&str, &str); 15] = [
 /// (Tab is taken before egui sees it, in the app, so that it never moves the focus instead).
 pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
     let mut actions = Vec::new();
-    if ctx.text_edit_focused() {
+    if ctx.text_edit_focused() || state.dialog.is_some() {
+        return actions;
+    }
+    // The dialogs' shortcuts, by the modifiers each key event carried (a frame can hold the whole press
+    // and release of Ctrl, so the frame's final modifiers may be none). Ctrl+Shift+S before Ctrl+S.
+    ctx.input_mut(|i| {
+        use crate::window::dialog::Purpose;
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        if i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::S)) {
+            actions.push(Action::OpenDialog(Purpose::SaveScreenshot));
+        } else if i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)) {
+            actions.push(Action::OpenDialog(Purpose::SavePreset));
+        } else if i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)) {
+            actions.push(Action::OpenDialog(Purpose::Open));
+        }
+    });
+    if !actions.is_empty() {
         return actions;
     }
     ctx.input(|i| {
