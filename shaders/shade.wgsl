@@ -50,22 +50,62 @@ override SPLIT: bool = false;
 @group(0) @binding(7) var env_tex: texture_2d<f32>;
 @group(0) @binding(8) var env_sampler: sampler;
 
+// What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
+// varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
+// read does, and the lit view read fifteen of them: as varyings, the lit view's shading of the built-in
+// scene at 640x360 went from 40 to 5 ms (docs/performance.md). The sky's rarer reads stay in the block.
+struct Constants {
+    @builtin(position) position: vec4<f32>,
+    // world_from_view's rotation columns.
+    @location(0) @interpolate(flat) view_x: vec4<f32>,
+    @location(1) @interpolate(flat) view_y: vec4<f32>,
+    @location(2) @interpolate(flat) view_z: vec4<f32>,
+    @location(3) @interpolate(flat) sun_direction: vec4<f32>,
+    @location(4) @interpolate(flat) sun_color: vec4<f32>,
+    // The guard band in pixels, the exposure, the split's x, the depth scale.
+    @location(5) @interpolate(flat) misc: vec4<f32>,
+    @location(6) @interpolate(flat) sh0: vec4<f32>,
+    @location(7) @interpolate(flat) sh1: vec4<f32>,
+    @location(8) @interpolate(flat) sh2: vec4<f32>,
+    @location(9) @interpolate(flat) sh3: vec4<f32>,
+    @location(10) @interpolate(flat) sh4: vec4<f32>,
+    @location(11) @interpolate(flat) sh5: vec4<f32>,
+    @location(12) @interpolate(flat) sh6: vec4<f32>,
+    @location(13) @interpolate(flat) sh7: vec4<f32>,
+    @location(14) @interpolate(flat) sh8: vec4<f32>,
+}
+
+// The fragment's copy of the constants, set first thing by each fragment entry point.
+var<private> k: Constants;
+
 @vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+fn vs_main(@builtin(vertex_index) i: u32) -> Constants {
     let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+    let m = shade.world_from_view;
+    return Constants(
+        vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0),
+        m[0], m[1], m[2],
+        shade.sun_direction,
+        shade.sun_color,
+        vec4<f32>(f32(shade.guard_band_px), shade.exposure, shade.split_x, shade.depth_scale),
+        shade.sh[0], shade.sh[1], shade.sh[2], shade.sh[3], shade.sh[4], shade.sh[5], shade.sh[6], shade.sh[7], shade.sh[8],
+    );
+}
+
+fn view_to_world(v: vec3<f32>) -> vec3<f32> {
+    return k.view_x.xyz * v.x + k.view_y.xyz * v.y + k.view_z.xyz * v.z;
 }
 
 fn irradiance(n: vec3<f32>) -> vec3<f32> {
-    let e = shade.sh[0].xyz * 0.282095
-        + shade.sh[1].xyz * (0.488603 * n.y)
-        + shade.sh[2].xyz * (0.488603 * n.z)
-        + shade.sh[3].xyz * (0.488603 * n.x)
-        + shade.sh[4].xyz * (1.092548 * n.x * n.y)
-        + shade.sh[5].xyz * (1.092548 * n.y * n.z)
-        + shade.sh[6].xyz * (0.315392 * (3.0 * n.z * n.z - 1.0))
-        + shade.sh[7].xyz * (1.092548 * n.x * n.z)
-        + shade.sh[8].xyz * (0.546274 * (n.x * n.x - n.y * n.y));
+    let e = k.sh0.xyz * 0.282095
+        + k.sh1.xyz * (0.488603 * n.y)
+        + k.sh2.xyz * (0.488603 * n.z)
+        + k.sh3.xyz * (0.488603 * n.x)
+        + k.sh4.xyz * (1.092548 * n.x * n.y)
+        + k.sh5.xyz * (1.092548 * n.y * n.z)
+        + k.sh6.xyz * (0.315392 * (3.0 * n.z * n.z - 1.0))
+        + k.sh7.xyz * (1.092548 * n.x * n.z)
+        + k.sh8.xyz * (0.546274 * (n.x * n.x - n.y * n.y));
     return max(e, vec3<f32>(0.0));
 }
 
@@ -106,7 +146,7 @@ struct Evaluated {
 
 // The value of `view` at output pixel `p`: radiance for lit views, the raw quantity for the others.
 fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
-    let g = p + vec2<i32>(i32(shade.guard_band_px));
+    let g = p + vec2<i32>(i32(k.misc.x));
     let depth = textureLoad(depth_tex, g, 0).r;
     let geometry = is_geometry(depth);
     let n_view = textureLoad(normal_tex, g, 0).xyz;
@@ -117,18 +157,18 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
                 if shade.orthographic != 0u {
                     v = vec2<f32>(0.0);
                 }
-                let dir_world = (shade.world_from_view * vec4<f32>(normalize(vec3<f32>(v.x, -v.y, -1.0)), 0.0)).xyz;
+                let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
                 return Evaluated(environment(dir_world), true);
             }
-            let n = normalize((shade.world_from_view * vec4<f32>(n_view, 0.0)).xyz);
+            let n = normalize(view_to_world(n_view));
             let albedo = textureLoad(albedo_tex, g, 0).rgb;
             var ao = 1.0;
             if view == VIEW_LIT {
                 ao = textureLoad(ao_filtered_tex, p, 0).r;
             }
             var radiance = albedo * irradiance(n) * (ao / 3.1415927);
-            if shade.sun_direction.w > 0.0 {
-                radiance += albedo * (max(dot(n, shade.sun_direction.xyz), 0.0) / 3.1415927) * shade.sun_color.rgb;
+            if k.sun_direction.w > 0.0 {
+                radiance += albedo * (max(dot(n, k.sun_direction.xyz), 0.0) / 3.1415927) * k.sun_color.rgb;
             }
             return Evaluated(radiance, true);
         }
@@ -217,23 +257,25 @@ fn filter_isolated(p: vec2<i32>) -> bool {
 }
 
 fn view_at(p: vec2<i32>) -> u32 {
-    if SPLIT && f32(p.x) + 0.5 >= shade.split_x {
+    if SPLIT && f32(p.x) + 0.5 >= k.misc.z {
         return RIGHT_VIEW;
     }
     return LEFT_VIEW;
 }
 
 @fragment
-fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+fn fs_display(input: Constants) -> @location(0) vec4<f32> {
+    k = input;
+    let frag = input.position;
     let p = vec2<i32>(frag.xy);
     // A one-pixel divider where the split view changes sides.
-    if SPLIT && abs(frag.x - shade.split_x) < 0.5 {
+    if SPLIT && abs(frag.x - k.misc.z) < 0.5 {
         return vec4<f32>(1.0, 0.85, 0.2, 1.0);
     }
     let view = view_at(p);
     let e = evaluate(view, p);
     if e.is_radiance {
-        return vec4<f32>(tone_map(e.value * shade.exposure), 1.0);
+        return vec4<f32>(tone_map(e.value * k.misc.y), 1.0);
     }
     // The target is sRGB: decode first so the stored 8-bit value is the quantity itself.
     var shown = e.value;
@@ -242,13 +284,14 @@ fn fs_display(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     } else if view == VIEW_HEALTH {
         shown = e.value;
     } else if view == VIEW_DEPTH {
-        shown = e.value * shade.depth_scale;
+        shown = e.value * k.misc.w;
     }
     return vec4<f32>(srgb_to_linear(clamp(shown, vec3<f32>(0.0), vec3<f32>(1.0))), 1.0);
 }
 
 @fragment
-fn fs_linear(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    let p = vec2<i32>(frag.xy);
+fn fs_linear(input: Constants) -> @location(0) vec4<f32> {
+    k = input;
+    let p = vec2<i32>(input.position.xy);
     return vec4<f32>(evaluate(view_at(p), p).value, 1.0);
 }

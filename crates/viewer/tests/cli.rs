@@ -411,3 +411,30 @@ fn an_orthographic_camera_file_renders_and_traces() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr.contains("fisheye") && stderr.contains("ortho.toml"), "{stderr}");
 }
+
+#[test]
+fn bench_times_each_configuration_against_the_floor() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let out = ao_viewer(&["bench", "builtin", "--json", "--size", "64x36", "--frames", "1", "--rounds", "2", "--set", "samples=4,8", "--set", "lod=true"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // Two configurations, two rounds, alternating.
+    let settings: Vec<&str> = lines.iter().map(|l| l["settings"].as_str().unwrap()).collect();
+    assert_eq!(settings, ["samples=4 lod=true", "samples=8 lod=true", "samples=4 lod=true", "samples=8 lod=true"]);
+    for l in &lines {
+        assert_eq!(l["params"]["lod"], true, "{l}");
+        assert_eq!((l["scene"].as_str(), l["size"][0].as_u64(), l["view"].as_str()), (Some("builtin"), Some(64), Some("lit")));
+        let floor = l["floor_ms"].as_f64().unwrap();
+        let estimate = l["ms"]["ao_estimate"].as_f64().unwrap();
+        assert!(floor > 0.0 && l["frame_ms"].as_f64().unwrap() > 0.0 && l["tuning_frame_ms"].as_f64().unwrap() > 0.0, "{l}");
+        assert!((l["x_floor"]["ao_estimate"].as_f64().unwrap() - estimate / floor).abs() < 1e-9 * (1.0 + estimate / floor), "{l}");
+        assert!(l["adapter"].as_str().is_some_and(|a| !a.is_empty()) && l["timing"].as_str().is_some(), "{l}");
+    }
+    assert_eq!(lines[0]["params"]["samples"], 4);
+    // A key without values is refused.
+    let out = ao_viewer(&["bench", "builtin", "--json", "--set", "samples="]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no value"));
+}

@@ -2,12 +2,14 @@
 //! textures back.
 
 mod context;
+mod floor;
 mod passes;
 mod readback;
 mod timer;
 pub(crate) mod uniform;
 
 pub use context::{adapter_description, validated, GpuContext};
+pub use floor::FloorPass;
 pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoTargets, GpuGBuffer, PipelineCache, WORKGROUP_SIZE};
 pub use readback::{read_texture_f32, read_texture_rgba};
 pub use timer::{GpuTimer, Pass, PassTime};
@@ -17,6 +19,7 @@ pub mod shaders {
     pub const COMMON: &str = include_str!("../../../../shaders/common.wgsl");
     pub const AO_ESTIMATE: &str = include_str!("../../../../shaders/ao_estimate.wgsl");
     pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
+    pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {

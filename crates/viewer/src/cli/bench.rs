@@ -168,3 +168,129 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
     }
     Ok(())
 }
+
+/// Every combination of the values in `sets` (`key=v1,v2,...`), as lists of `key=value`, in the order
+/// given (the last key varies fastest).
+pub fn grid(sets: &[String]) -> Result<Vec<Vec<String>>> {
+    let mut combos: Vec<Vec<String>> = vec![Vec::new()];
+    for set in sets {
+        let (key, values) = set.split_once('=').ok_or_else(|| anyhow::anyhow!("--set '{set}' must look like key=value or key=v1,v2"))?;
+        let values: Vec<&str> = values.split(',').map(str::trim).filter(|v| !v.is_empty()).collect();
+        if values.is_empty() {
+            anyhow::bail!("--set '{set}' names no value");
+        }
+        combos = combos.into_iter().flat_map(|c| values.iter().map(move |v| [c.clone(), vec![format!("{}={v}", key.trim())]].concat())).collect();
+    }
+    Ok(combos)
+}
+
+/// What `configurations` times.
+pub struct Configurations<'a> {
+    pub scene: &'a str,
+    pub camera: Option<&'a std::path::Path>,
+    pub size: (u32, u32),
+    pub sets: &'a [String],
+    pub frames: usize,
+    pub rounds: usize,
+    pub json: bool,
+    pub view: View,
+}
+
+/// One line per configuration (each combination of the `--set` values) and round: the median time of each
+/// pass of a whole lit frame, the frame's wall time, a tuning frame's (camera still, an AO parameter
+/// changed, the G-buffer kept) and the floor pass measured just before it, with each pass as a multiple of
+/// the floor. Rounds alternate the configurations, so a drift in the machine's speed shows between rounds.
+pub fn configurations(c: &Configurations) -> Result<()> {
+    let (w, h) = c.size;
+    let scene = load_scene(c.scene)?;
+    let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
+    let gpu_scene = GpuScene::new(&renderer, &scene);
+    let camera = match c.camera {
+        Some(path) => Camera::load(path)?,
+        None => scene.default_camera(w as f32 / h as f32),
+    };
+    let combos = grid(c.sets)?;
+    let mut configs = Vec::with_capacity(combos.len());
+    for combo in &combos {
+        let mut params = scene.default_params();
+        apply_sets(&mut params, combo)?;
+        check_size(&renderer.ctx, (w, h), &params)?;
+        configs.push((combo.join(" "), params));
+    }
+    let floor = ao_core::gpu::FloorPass::new(&renderer.ctx.device);
+    let adapter = renderer.ctx.adapter_description();
+    let timing = if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" };
+    if !c.json {
+        header(&renderer);
+        println!(
+            "scene: {} ({} triangles), {w}x{h}, {} camera, {} view, median of {} frames; floor: one texel read and written per pixel",
+            scene.name,
+            gpu_scene.triangles,
+            camera.projection.name(),
+            c.view.name(),
+            c.frames
+        );
+        println!();
+        println!("| round | settings | G-buffer ms | estimate ms | filter ms | shade ms | AO ms | frame ms | tuning frame ms | floor ms | estimate / floor | filter / floor |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    }
+    for round in 1..=c.rounds.max(1) {
+        for (label, params) in &configs {
+            let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
+            let floor_ms = floor.time(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth, w, h, c.frames)?;
+            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
+            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
+            let (estimate, filter) = (t.ms(|p| p == Pass::AoEstimate), t.ms(Pass::is_filter));
+            if c.json {
+                let ms: serde_json::Map<String, serde_json::Value> = t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect();
+                let ratio: serde_json::Map<String, serde_json::Value> =
+                    t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms / floor_ms.max(1e-9)))).collect();
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "scene": scene.name, "size": [w, h], "round": round, "settings": label, "view": c.view.name(),
+                        "camera": {"eye": camera.eye, "target": camera.target, "projection": camera.projection.name()},
+                        "params": crate::measure::session::params_json(params),
+                        "ms": ms, "ao_ms": t.ms(Pass::is_ao), "frame_ms": t.frame_ms, "tuning_frame_ms": tuning,
+                        "floor_ms": floor_ms, "x_floor": ratio, "adapter": adapter, "timing": timing,
+                    })
+                );
+            } else {
+                println!(
+                    "| {round} | {} | {:.1} | {estimate:.1} | {filter:.1} | {:.1} | {:.1} | {:.1} | {tuning:.1} | {floor_ms:.2} | {:.1} | {:.1} |",
+                    if label.is_empty() { "defaults" } else { label },
+                    t.ms(|p| p == Pass::GBuffer),
+                    t.ms(|p| p == Pass::Shade),
+                    t.ms(Pass::is_ao),
+                    t.frame_ms,
+                    estimate / floor_ms.max(1e-9),
+                    filter / floor_ms.max(1e-9),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grid;
+
+    #[test]
+    fn the_grid_is_every_combination_in_order() {
+        let g = grid(&["samples=4,12".into(), "lod=true".into(), "filter_width=1, 7".into()]).unwrap();
+        let lines: Vec<String> = g.iter().map(|c| c.join(" ")).collect();
+        assert_eq!(
+            lines,
+            [
+                "samples=4 lod=true filter_width=1",
+                "samples=4 lod=true filter_width=7",
+                "samples=12 lod=true filter_width=1",
+                "samples=12 lod=true filter_width=7"
+            ]
+        );
+        assert_eq!(grid(&[]).unwrap(), vec![Vec::<String>::new()]);
+        assert!(grid(&["samples".into()]).unwrap_err().to_string().contains("key=value"));
+        assert!(grid(&["samples=".into()]).unwrap_err().to_string().contains("no value"));
+    }
+}

@@ -168,6 +168,23 @@ pub struct RenderArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
+    /// Time this scene (a .gltf, .glb or `builtin`) with its default parameters and `--set` (whose values
+    /// may be lists, `--set samples=4,12`: every combination is timed), one line per configuration and
+    /// round, instead of the built-in AO-pass table.
+    pub scene: Option<String>,
+    /// Camera file for SCENE (default: the scene's own camera, or its bounds framed).
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
+    /// One JSON line per configuration: scene, size, params, median ms per pass, frame_ms, tuning_frame_ms,
+    /// floor_ms and each pass as a multiple of it (x_floor), adapter, timing.
+    #[arg(long)]
+    pub json: bool,
+    /// Rounds over the configurations (alternating them), with SCENE.
+    #[arg(long, default_value_t = 2)]
+    pub rounds: usize,
+    /// The view the timed frames show, with SCENE.
+    #[arg(long, default_value = "lit", value_parser = view_parser())]
+    pub view: View,
     /// Frames timed per configuration (after 3 warm-up frames); the median is reported.
     #[arg(long, default_value_t = 15)]
     pub frames: usize,
@@ -474,6 +491,19 @@ fn export_builtin(out: &Path) -> Result<()> {
 }
 
 fn bench(args: &BenchArgs) -> Result<()> {
+    if args.scene.is_some() || args.camera.is_some() || args.json {
+        let scene = args.scene.as_deref().unwrap_or("builtin");
+        return bench::configurations(&bench::Configurations {
+            scene,
+            camera: args.camera.as_deref(),
+            size: args.size.unwrap_or((1280, 720)),
+            sets: &args.sets,
+            frames: args.frames,
+            rounds: args.rounds,
+            json: args.json,
+            view: args.view,
+        });
+    }
     match &args.frame {
         Some(scenes) => {
             let sizes = args.size.map_or_else(|| vec![(1280, 720), (640, 360)], |size| vec![size]);

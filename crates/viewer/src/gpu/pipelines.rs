@@ -91,9 +91,14 @@ pub(crate) fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgp
 /// uniform-buffer values that steer its control flow and leaks memory each time, 1.6 MB per frame in the
 /// shading pass alone (see `ao_core::gpu::passes`). The shading pass also measured faster this way.
 pub(crate) fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    storage_entry_in(binding, wgpu::ShaderStages::FRAGMENT)
+}
+
+/// A read-only storage buffer seen by the given stages.
+pub(crate) fn storage_entry_in(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
+        visibility,
         ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     }
@@ -207,7 +212,8 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
         entries: &[
-            storage_entry(0),
+            // The vertex shader hands the block's per-pixel constants to the fragments (shaders/shade.wgsl).
+            storage_entry_in(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
             storage_entry(1),
             texture_entry(2, false),
             texture_entry(3, false),
