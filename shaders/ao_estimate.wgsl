@@ -11,6 +11,8 @@
 @group(0) @binding(2) var normal_tex: texture_2d<f32>;
 @group(0) @binding(3) var<storage, read> pattern: array<vec2<f32>>;
 @group(0) @binding(4) var ao_out: texture_storage_2d<rgba32float, write>;
+// Levels 1 and up of the depth pyramid (shaders/depth_mips.wgsl), read with `DEPTH_MIPS`.
+@group(0) @binding(5) var depth_mips: texture_2d<f32>;
 
 // Set per pipeline (see `AoPasses`): the sample count s (the maximum under LOD), 16-bit depth, shader LOD.
 // They equal the parameter buffer's `samples`, `depth_f16` and `lod_enabled`; as constants, the compiler can
@@ -21,6 +23,45 @@ override LOD: bool = false;
 // `border_renormalize`: samples that land outside the G-buffer are left out of the average instead of
 // counting as unoccluded.
 override RENORMALIZE: bool = false;
+// `depth_mips`: a sample `d` pixels away (along its larger axis) reads the pyramid level floor(log2(d)) - 3,
+// so that samples spread over a large radius read nearby memory (SAO's choice of level).
+override DEPTH_MIPS: bool = false;
+
+// The pyramid level for a sample `d` pixels away: 0 below 16 px, then one more per doubling, at most the
+// levels there are. Comparisons against powers of two, exact in f32 on every adapter (a log2 is not).
+fn mip_level(d: f32, levels: u32) -> u32 {
+    var level = 0u;
+    var reach = 16.0;
+    loop {
+        if level >= levels || d < reach {
+            break;
+        }
+        level += 1u;
+        reach *= 2.0;
+    }
+    return level;
+}
+
+// The depth a sample at G-buffer pixel `q`, `offset` pixels from the centre, reads.
+// `mips`: the pixel's radius reaches 16 px, so some of its samples may read the pyramid (an offset is at
+// most the radius, so below it every sample reads level 0, and the per-sample choice is skipped).
+fn sample_depth(q: vec2<i32>, offset: vec2<f32>, mips: bool) -> f32 {
+    if DEPTH_MIPS && mips {
+        let level = mip_level(max(abs(offset.x), abs(offset.y)), textureNumLevels(depth_mips));
+        if level > 0u {
+            // The level's size from the base's, by the mip chain's own rule: on lavapipe textureDimensions with
+            // a level computed at run time came back wrong, and the clamp then read zeros.
+            let size = max(vec2<i32>(textureDimensions(depth_mips)) >> vec2<u32>(level - 1u), vec2<i32>(1));
+            let t = min(q >> vec2<u32>(level), size - vec2<i32>(1));
+            let d = textureLoad(depth_mips, t, level - 1u).r;
+            if DEPTH_F16 {
+                return round_to_f16(d);
+            }
+            return d;
+        }
+    }
+    return load_depth(depth_tex, q, u32(DEPTH_F16));
+}
 
 const ROTATION_STEPS: u32 = 1024u;
 const TURNS_PER_RADIAN_FIXED: u32 = 683565276u;
@@ -65,6 +106,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
     let centre = vec2<f32>(g) + vec2<f32>(0.5);
     let bias_depth = u.bias * depth;
     let radius_sq = u.radius * u.radius;
+    let mips = DEPTH_MIPS && radius_px >= 16.0;
     var sum = 0.0;
     var outside = 0u;
     for (var i = 0u; i < SAMPLES; i++) {
@@ -74,12 +116,13 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         let unit = pattern[base + i];
         let ox = unit.x * rot.x - unit.y * rot.y;
         let oy = unit.x * rot.y + unit.y * rot.x;
-        let q = vec2<i32>(floor(centre + vec2<f32>(ox, oy) * radius_px));
+        let offset = vec2<f32>(ox, oy) * radius_px;
+        let q = vec2<i32>(floor(centre + offset));
         if any(q < vec2<i32>(0)) || any(q >= size) {
             outside += 1u;
             continue;
         }
-        let q_depth = load_depth(depth_tex, q, u32(DEPTH_F16));
+        let q_depth = sample_depth(q, offset, mips);
         if !is_geometry(q_depth) {
             continue;
         }

@@ -6,7 +6,7 @@
 //! f32, in the shader's order of operations, so that GPU and CPU read the same pixels and can be compared
 //! pixel for pixel; everything summed is f64.
 
-use crate::pattern::{pattern_table, sample_pixel};
+use crate::pattern::pattern_table;
 use crate::{is_geometry, AoError, AoParams, FilterEdges, Projection};
 
 /// A G-buffer on the CPU: linear depth (positive distance along -z; <= 0 or non-finite: no geometry) and
@@ -69,6 +69,32 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// The depth pyramid `depth_mips` reads: levels 1 to `pattern::mip_levels` of the G-buffer's depth, each
+/// texel one texel of the level below on SAO's rotated grid (clamped to the level below where a side is 1),
+/// as `shaders/depth_mips.wgsl` builds them.
+/// Returns (width, height, depths) per level, level 1 first.
+pub fn depth_pyramid(gbuffer: &GBuffer) -> Vec<(u32, u32, Vec<f32>)> {
+    let mut levels: Vec<(u32, u32, Vec<f32>)> = Vec::new();
+    for _ in 0..crate::pattern::mip_levels(gbuffer.width, gbuffer.height) {
+        let (sw, src): (u32, &[f32]) = match levels.last() {
+            Some((w, _, d)) => (*w, d),
+            None => (gbuffer.width, &gbuffer.depth),
+        };
+        let sh = src.len() as u32 / sw.max(1);
+        let (w, h) = ((sw / 2).max(1), (sh / 2).max(1));
+        let mut out = Vec::with_capacity((w * h) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                // Clamped where a side of 1 stays 1.
+                let (px, py) = ((2 * x + ((y & 1) ^ 1)).min(sw - 1), (2 * y + ((x & 1) ^ 1)).min(sh - 1));
+                out.push(src[(py * sw + px) as usize]);
+            }
+        }
+        levels.push((w, h, out));
+    }
+    levels
+}
+
 /// The raw obscurance estimate for every pixel inside the guard band.
 pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> Result<AoImage, AoError> {
     params.validate()?;
@@ -78,6 +104,17 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
     let guard = params.guard_band_px;
     let radius_focal = params.radius * projection.focal_px[1];
     let radius_sq = f64::from(params.radius) * f64::from(params.radius);
+    let pyramid = if params.depth_mips { depth_pyramid(gbuffer) } else { Vec::new() };
+    // The depth a sample at `q`, `offset` pixels from the centre, reads (the shader's `sample_depth`).
+    let sample_depth = |q: [i32; 2], offset: [f32; 2]| -> f32 {
+        let level = crate::pattern::mip_level(offset[0].abs().max(offset[1].abs()), pyramid.len() as u32);
+        if level == 0 {
+            return precision.quantize(gbuffer.depth[gbuffer.index(q[0] as u32, q[1] as u32)]);
+        }
+        let (w, h, depth) = &pyramid[level as usize - 1];
+        let (tx, ty) = (((q[0] >> level) as u32).min(w - 1), ((q[1] >> level) as u32).min(h - 1));
+        precision.quantize(depth[(ty * w + tx) as usize])
+    };
     let mut values = Vec::with_capacity(out_w as usize * out_h as usize);
     for oy in 0..out_h {
         for ox in 0..out_w {
@@ -98,12 +135,12 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
             let mut sum = 0.0;
             let mut outside = 0;
             for s in 0..samples {
-                let [qx, qy] = sample_pixel(&table, [ox, oy], [gx, gy], radius_px, samples, s);
+                let ([qx, qy], offset) = crate::pattern::sample(&table, [ox, oy], [gx, gy], radius_px, samples, s);
                 if qx < 0 || qy < 0 || qx >= gbuffer.width as i32 || qy >= gbuffer.height as i32 {
                     outside += 1;
                     continue;
                 }
-                let q_depth = precision.quantize(gbuffer.depth[gbuffer.index(qx as u32, qy as u32)]);
+                let q_depth = sample_depth([qx, qy], offset);
                 if !is_geometry(q_depth) {
                     continue;
                 }

@@ -170,6 +170,11 @@ pub struct AoParams {
     /// strip along the border as wide as the radius in pixels beyond the band comes out too light. Default
     /// on.
     pub border_renormalize: bool,
+    /// Depth mips (SAO): samples far from the pixel read a level of a depth pyramid chosen by their distance
+    /// in pixels (level floor(log2 d) - 3 for d pixels along the sample's larger axis, up to 5), so that the
+    /// estimate's cost stops growing with the radius; off reads every sample at full resolution, the paper's
+    /// estimator exactly. Default off.
+    pub depth_mips: bool,
     /// Clamp on the screen-space sampling radius, pixels (the slides' near-plane limitation). Default 256.
     /// Range 1 to 4096.
     pub max_radius_px: f32,
@@ -198,6 +203,7 @@ impl Default for AoParams {
             lod_band_distance: 10.0,
             guard_band_px: 16,
             border_renormalize: true,
+            depth_mips: false,
             max_radius_px: 256.0,
             depth_precision: DepthPrecision::F32,
         }

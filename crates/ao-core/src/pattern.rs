@@ -56,13 +56,46 @@ pub fn pattern_table() -> Vec<[f32; 2]> {
 /// the pixel's coordinates in the AO image (`view_pixel`), so the pattern stays put on screen whatever the
 /// guard band; the disk is centred on the same pixel in the G-buffer (`pixel`).
 pub fn sample_pixel(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> [i32; 2] {
+    sample(table, view_pixel, pixel, radius_px, samples, i).0
+}
+
+/// The sample's pixel, as `sample_pixel`, and its offset from the pixel's centre in pixels (what the shader
+/// chooses a depth-pyramid level by).
+pub fn sample(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> ([i32; 2], [f32; 2]) {
     let rot = table[rotation_index(view_pixel[0], view_pixel[1]) as usize];
     let unit = table[(pattern_base(samples) + i) as usize];
     let ox = unit[0] * rot[0] - unit[1] * rot[1];
     let oy = unit[0] * rot[1] + unit[1] * rot[0];
-    let qx = (pixel[0] as f32 + 0.5) + ox * radius_px;
-    let qy = (pixel[1] as f32 + 0.5) + oy * radius_px;
-    [qx.floor() as i32, qy.floor() as i32]
+    let offset = [ox * radius_px, oy * radius_px];
+    let qx = (pixel[0] as f32 + 0.5) + offset[0];
+    let qy = (pixel[1] as f32 + 0.5) + offset[1];
+    ([qx.floor() as i32, qy.floor() as i32], offset)
+}
+
+/// The most depth-pyramid levels above full resolution the estimate reads (`AoParams::depth_mips`).
+pub const MAX_DEPTH_MIPS: u32 = 5;
+
+/// The pyramid level for a sample `d` pixels away along its larger axis, with `levels` levels above full
+/// resolution: 0 below 16 px, one more per doubling (SAO's floor(log2 d) - 3), as the shader's comparisons.
+pub fn mip_level(d: f32, levels: u32) -> u32 {
+    let (mut level, mut reach) = (0u32, 16.0f32);
+    while level < levels && d >= reach {
+        level += 1;
+        reach *= 2.0;
+    }
+    level
+}
+
+/// How many levels above full resolution a pyramid over a `width` x `height` depth buffer has: halving
+/// (a side of 1 stays 1) until both sides are 1, at most `MAX_DEPTH_MIPS`, as a GPU mip chain does.
+pub fn mip_levels(width: u32, height: u32) -> u32 {
+    let (mut levels, mut w, mut h) = (0u32, width, height);
+    while levels < MAX_DEPTH_MIPS && (w > 1 || h > 1) {
+        levels += 1;
+        w = (w / 2).max(1);
+        h = (h / 2).max(1);
+    }
+    levels
 }
 
 #[cfg(test)]

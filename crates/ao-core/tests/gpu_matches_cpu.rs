@@ -42,6 +42,11 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("guard0".into(), AoParams { guard_band_px: 0, ..base }));
     cases.push(("guard0,no renormalize".into(), AoParams { guard_band_px: 0, border_renormalize: false, ..base }));
     cases.push(("no renormalize".into(), AoParams { border_renormalize: false, ..base }));
+    for radius in [0.5, 3.0, 20.0] {
+        cases.push((format!("depth_mips,radius={radius}"), AoParams { depth_mips: true, radius, max_radius_px: 4096.0, ..base }));
+    }
+    cases.push(("depth_mips,depth16".into(), AoParams { depth_mips: true, radius: 3.0, depth_precision: DepthPrecision::F16, ..base }));
+    cases.push(("depth_mips,guard0".into(), AoParams { depth_mips: true, radius: 3.0, guard_band_px: 0, ..base }));
     cases
 }
 
@@ -87,6 +92,24 @@ fn the_reference_is_not_trivially_open() {
         let dark = raw.values.iter().filter(|a| **a < 0.8).count();
         if !name.starts_with("plane") {
             assert!(dark > 50, "{name}: only {dark} pixels below 0.8");
+        }
+    }
+}
+
+#[test]
+fn the_depth_pyramid_is_the_cpu_one() {
+    let Some(ctx) = gpu() else { return };
+    let passes = AoPasses::new(&ctx.device).unwrap();
+    let params = AoParams { guard_band_px: 8, depth_mips: true, radius: 3.0, ..AoParams::default() };
+    for (name, gbuffer, projection) in scenes(96, 64, 8) {
+        run_gpu(&ctx, &passes, &gbuffer, projection, &params);
+        let gpu_levels = passes.read_depth_pyramid(&ctx.device, &ctx.queue).unwrap();
+        let cpu_levels = ao_core::cpu::depth_pyramid(&gbuffer);
+        assert_eq!(gpu_levels.len(), cpu_levels.len(), "{name}");
+        assert_eq!(cpu_levels.len(), 5, "{name}: a 112 x 80 buffer has five levels above full resolution");
+        for (m, (g, c)) in gpu_levels.iter().zip(&cpu_levels).enumerate() {
+            assert_eq!((g.0, g.1), (c.0, c.1), "{name} level {}", m + 1);
+            assert_eq!(g.2, c.2, "{name} level {}: the texels differ", m + 1);
         }
     }
 }

@@ -123,6 +123,10 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
         add(&format!("max_radius_px={max_radius_px}"), AoParams { max_radius_px, ..base });
     }
     add("border_renormalize=false", AoParams { border_renormalize: false, ..base });
+    // The depth pyramid at the radius extremes: every sample at full resolution, and every one far out.
+    for max_radius_px in [1.0, 4096.0] {
+        add(&format!("depth_mips,max_radius_px={max_radius_px}"), AoParams { depth_mips: true, max_radius_px, samples: 128, ..base });
+    }
     cases
 }
 

@@ -23,7 +23,12 @@ step() { # keys..., then capture N
     wait_idle || { echo "not idle after F12"; kill "$pid"; exit 1; }
     echo "step $n: $*"
 }
-xdotool key Tab o t
+# Tab first, and the view re-laid out at its new size, before T: a reference traced for the old size would
+# be stale at once.
+xdotool key Tab o
+sleep 0.5
+wait_idle || { echo "not idle after Tab"; kill "$pid"; exit 1; }
+xdotool key t
 wait_busy
 sleep 1
 wait_idle || { echo "the reference did not finish"; kill "$pid"; exit 1; }

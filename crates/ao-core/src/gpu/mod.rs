@@ -11,7 +11,7 @@ pub(crate) mod uniform;
 pub use context::{adapter_description, validated, GpuContext};
 pub use floor::FloorPass;
 pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoTargets, GpuGBuffer, PipelineCache, WORKGROUP_SIZE};
-pub use readback::{read_texture_f32, read_texture_rgba};
+pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
 pub use timer::{GpuTimer, Pass, PassTime};
 
 /// The composed WGSL source of each pass: `common.wgsl` followed by the pass's own file.
@@ -20,6 +20,7 @@ pub mod shaders {
     pub const AO_ESTIMATE: &str = include_str!("../../../../shaders/ao_estimate.wgsl");
     pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
     pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
+    pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {

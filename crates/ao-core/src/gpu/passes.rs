@@ -131,6 +131,14 @@ struct EstimateVariant {
     depth_f16: bool,
     lod: bool,
     renormalize: bool,
+    depth_mips: bool,
+}
+
+/// Levels 1 and up of the depth pyramid, for a depth buffer of `size`.
+struct Pyramid {
+    size: (u32, u32),
+    texture: wgpu::Texture,
+    levels: u32,
 }
 
 /// What a pair of filter pipelines is specialised on.
@@ -159,6 +167,10 @@ pub struct AoPasses {
     filters: PipelineCache<FilterVariant, (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
     uniform: wgpu::Buffer,
     pattern: wgpu::Buffer,
+    mip_layout: wgpu::BindGroupLayout,
+    mip_pipeline: wgpu::ComputePipeline,
+    /// The depth pyramid, made again when the depth buffer's size changes.
+    pyramid: Mutex<Option<Pyramid>>,
 }
 
 fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -292,7 +304,36 @@ impl AoPasses {
                     count: None,
                 },
                 storage_texture_entry(4),
+                texture_entry(5),
             ],
+        });
+        let mip_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("depth_mips_bind_group_layout"),
+            entries: &[
+                texture_entry(0),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: wgpu::TextureFormat::R32Float,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let mip_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("depth_mips_shader"),
+            source: wgpu::ShaderSource::Wgsl(shaders::DEPTH_MIPS.into()),
+        });
+        let mip_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("depth_mips_pipeline"),
+            layout: Some(&pipeline_layout(device, "depth_mips_pipeline_layout", &mip_layout)),
+            module: &mip_module,
+            entry_point: Some("downsample"),
+            compilation_options: Default::default(),
+            cache: None,
         });
         let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_filter_bind_group_layout"),
@@ -322,6 +363,66 @@ impl AoPasses {
             filters: PipelineCache::default(),
             uniform,
             pattern,
+            mip_layout,
+            mip_pipeline,
+            pyramid: Mutex::new(None),
+        }
+    }
+
+    /// The pyramid texture for a depth buffer of `size` (levels 1 and up, at least one texel, so it can be
+    /// bound when `depth_mips` is off).
+    fn pyramid(&self, device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Texture, u32) {
+        let mut slot = self.pyramid.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(p) = slot.as_ref().filter(|p| p.size == size) {
+            return (p.texture.clone(), p.levels);
+        }
+        let levels = pattern::mip_levels(size.0, size.1);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth_mips"),
+            size: wgpu::Extent3d { width: (size.0 / 2).max(1), height: (size.1 / 2).max(1), depth_or_array_layers: 1 },
+            mip_level_count: levels.max(1),
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        *slot = Some(Pyramid { size, texture: texture.clone(), levels });
+        (texture, levels)
+    }
+
+    /// The depth pyramid the last estimate with `depth_mips` read, level 1 first: (width, height, depths), as
+    /// `cpu::depth_pyramid` gives them (for tests).
+    pub fn read_depth_pyramid(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<(u32, u32, Vec<f32>)>, AoError> {
+        let slot = self.pyramid.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let Some(p) = slot.as_ref() else { return Ok(Vec::new()) };
+        (0..p.levels)
+            .map(|m| {
+                let (w, h) = ((p.texture.width() >> m).max(1), (p.texture.height() >> m).max(1));
+                Ok((w, h, super::readback::read_texture_level_f32(device, queue, &p.texture, m)?))
+            })
+            .collect()
+    }
+
+    /// Records the pyramid's levels from `depth`, each from the one below.
+    fn record_pyramid(&self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder, depth: &wgpu::TextureView, pyramid: &wgpu::Texture, levels: u32) {
+        let level_view = |m: u32| pyramid.create_view(&wgpu::TextureViewDescriptor { base_mip_level: m, mip_level_count: Some(1), ..Default::default() });
+        for m in 0..levels {
+            let src = if m == 0 { depth.clone() } else { level_view(m - 1) };
+            let dst = level_view(m);
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("depth_mips_bind_group"),
+                layout: &self.mip_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&src) },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&dst) },
+                ],
+            });
+            let (w, h) = ((pyramid.width() >> m).max(1), (pyramid.height() >> m).max(1));
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("depth_mips_pass"), timestamp_writes: None });
+            pass.set_pipeline(&self.mip_pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE), 1);
         }
     }
 
@@ -332,14 +433,17 @@ impl AoPasses {
             depth_f16: params.depth_precision == DepthPrecision::F16,
             lod: params.lod,
             renormalize: params.border_renormalize,
+            depth_mips: params.depth_mips,
         };
         self.estimates.get_or_build(key, || {
-            let label = format!("ao_estimate_pipeline s={} f16={} lod={} renormalize={}", key.samples, key.depth_f16, key.lod, key.renormalize);
+            let label =
+                format!("ao_estimate_pipeline s={} f16={} lod={} renormalize={} mips={}", key.samples, key.depth_f16, key.lod, key.renormalize, key.depth_mips);
             let constants = [
                 ("SAMPLES", f64::from(key.samples)),
                 ("DEPTH_F16", f64::from(u8::from(key.depth_f16))),
                 ("LOD", f64::from(u8::from(key.lod))),
                 ("RENORMALIZE", f64::from(u8::from(key.renormalize))),
+                ("DEPTH_MIPS", f64::from(u8::from(key.depth_mips))),
             ];
             compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_module, "main", &constants)
         })
@@ -447,6 +551,11 @@ impl AoPasses {
         };
 
         encoder.push_debug_group("ao_estimate");
+        // The pyramid is built in the same submission, so its cost counts in the estimate's time.
+        let (pyramid, levels) = self.pyramid(device, (gw, gh));
+        if params.depth_mips {
+            self.record_pyramid(device, encoder, &depth_view, &pyramid, levels);
+        }
         {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_estimate_bind_group"),
@@ -457,6 +566,7 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
                     wgpu::BindGroupEntry { binding: 3, resource: self.pattern.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.raw)) },
+                    wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&pyramid)) },
                 ],
             });
             let mut pass = encoder

@@ -3,7 +3,11 @@
 use crate::AoError;
 
 fn read_raw(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>, AoError> {
-    let (width, height) = (texture.width(), texture.height());
+    read_raw_level(device, queue, texture, bytes_per_pixel, 0)
+}
+
+fn read_raw_level(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, bytes_per_pixel: u32, level: u32) -> Result<Vec<u8>, AoError> {
+    let (width, height) = ((texture.width() >> level).max(1), (texture.height() >> level).max(1));
     let unpadded = width * bytes_per_pixel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -14,7 +18,7 @@ fn read_raw(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture,
     });
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ao_readback") });
     encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
+        wgpu::TexelCopyTextureInfo { texture, mip_level: level, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
             layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(height) },
@@ -50,6 +54,14 @@ pub fn read_texture_f32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wg
     };
     let values: Vec<f32> = bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 4 * channels)?);
     Ok(values.into_iter().step_by(channels as usize).collect())
+}
+
+/// Reads mip `level` of an `R32Float` texture, one f32 per pixel, row-major.
+pub fn read_texture_level_f32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, level: u32) -> Result<Vec<f32>, AoError> {
+    if texture.format() != wgpu::TextureFormat::R32Float {
+        return Err(AoError::Readback(format!("expected an R32Float texture, got {:?}", texture.format())));
+    }
+    Ok(bytemuck::pod_collect_to_vec(&read_raw_level(device, queue, texture, 4, level)?))
 }
 
 /// Reads a four-channel texture (`Rgba32Float`, `Rgba16Float` or an 8-bit RGBA format) as f32 RGBA per pixel.

@@ -481,6 +481,10 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     );
     changed |= slider_u32(ui, &mut p.guard_band_px, "guard_band_px", "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
     changed |= ui
+        .checkbox(&mut p.depth_mips, "depth mips (distant samples read a coarser depth)")
+        .on_hover_text("SAO's depth pyramid: the estimate's cost stops growing with the radius, at a small error")
+        .changed();
+    changed |= ui
         .checkbox(&mut p.border_renormalize, "average over samples inside")
         .on_hover_text("Samples past the guard band are left out of the average; off, they count as unoccluded (the paper) and the border comes out too light")
         .changed();
