@@ -9,10 +9,8 @@ viewer="$1"
 "$viewer" --size 900x560 --split ao-raw &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
-find_window || { echo "no window"; kill "$pid"; exit 1; }
-wait_idle || { echo "not idle after start"; kill "$pid"; exit 1; }
-xdotool mousemove --window "$wid" 700 100
-xdotool windowfocus --sync "$wid"
+ready
+focus_at 700 100
 xdotool key Tab o
 sleep 0.5
 wait_idle

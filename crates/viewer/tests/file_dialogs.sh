@@ -8,10 +8,8 @@ viewer="$1"
 "$viewer" --size 1100x700 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
-find_window || { echo "no window"; kill "$pid"; exit 1; }
-wait_idle || { echo "not idle after start"; kill "$pid"; exit 1; }
-xdotool mousemove --window "$wid" 300 300
-xdotool windowfocus --sync "$wid"
+ready
+focus_at 300 300
 dialog() { # keys to open it, then the name to type
     xdotool key "$1"; sleep 0.5
     wait_idle || { echo "not idle after $1"; kill "$pid"; exit 1; }

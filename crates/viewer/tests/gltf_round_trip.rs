@@ -215,14 +215,9 @@ fn a_glb_header_shorter_than_itself_is_an_error() {
     assert!(err.contains("declares 4 bytes"), "{err}");
 }
 
-/// A floor, and a quad above it whose material is BLEND (alpha 0.9, which a mask at 0.5 would draw as
-/// solid): the quad is left out of the scene, noted, and the depth seen through it from above is the
-/// floor's, so it neither occludes nor shows as a flat patch in the AO and depth views. From below, the
-/// single-sided floor is culled unless back faces are drawn.
-#[test]
-fn see_through_materials_are_left_out_of_the_g_buffer() {
-    let dir = tempdir();
-    // Two quads in the xz plane: the floor (2 x 2 at y = 0) and the glass (1 x 1 at y = 0.5).
+/// The buffer of two quads in the xz plane, a 2 x 2 floor at y = 0 and a 1 x 1 quad at y = 0.5 (4 VEC3
+/// positions each, 48 bytes apiece), and their six u16 indices: 108 bytes.
+fn floor_and_quad_bin() -> Vec<u8> {
     let mut bin: Vec<u8> = Vec::new();
     for (y, h) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
         for (x, z) in [(-h, -h), (h, -h), (h, h), (-h, h)] {
@@ -234,7 +229,18 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     for i in [0u16, 2, 1, 0, 3, 2] {
         bin.extend_from_slice(&i.to_le_bytes());
     }
-    std::fs::write(dir.join("glass.bin"), &bin).unwrap();
+    bin
+}
+
+/// A floor, and a quad above it whose material is BLEND (alpha 0.9, which a mask at 0.5 would draw as
+/// solid): the quad is left out of the scene, noted, and the depth seen through it from above is the
+/// floor's, so it neither occludes nor shows as a flat patch in the AO and depth views. From below, the
+/// single-sided floor is culled unless back faces are drawn.
+#[test]
+fn see_through_materials_are_left_out_of_the_g_buffer() {
+    let dir = tempdir();
+    // Two quads in the xz plane: the floor (2 x 2 at y = 0) and the glass (1 x 1 at y = 0.5).
+    std::fs::write(dir.join("glass.bin"), floor_and_quad_bin()).unwrap();
     let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
         "nodes":[{"mesh":0},{"mesh":1}],
         "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":2,"material":0}]},
@@ -289,18 +295,7 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
 #[test]
 fn the_reference_cuts_masked_materials_as_the_g_buffer_does() {
     let dir = tempdir();
-    let mut bin: Vec<u8> = Vec::new();
-    for (y, h) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
-        for (x, z) in [(-h, -h), (h, -h), (h, h), (-h, h)] {
-            for v in [x, y, z] {
-                bin.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-    }
-    for i in [0u16, 2, 1, 0, 3, 2] {
-        bin.extend_from_slice(&i.to_le_bytes());
-    }
-    std::fs::write(dir.join("leaf.bin"), &bin).unwrap();
+    std::fs::write(dir.join("leaf.bin"), floor_and_quad_bin()).unwrap();
     let ao_under = |alpha: f32| {
         let json = format!(
             r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0,1]}}],

@@ -8,8 +8,7 @@ viewer="$1"
 AO_VIEWER_LOG_FRAMES=1 "$viewer" --size 800x500 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
-find_window || { echo "no window"; kill "$pid"; exit 1; }
-wait_idle || { echo "not idle after start"; kill "$pid"; exit 1; }
+ready
 xdotool windowsize "$wid" 1100 700
 echo "resized" >&2
 wait_idle || { echo "not idle after the resize"; kill "$pid"; exit 1; }

@@ -9,10 +9,8 @@ viewer="$1"
 "$viewer" --size 900x560 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
-find_window || { echo "no window"; kill "$pid"; exit 1; }
-wait_idle || { echo "not idle after start"; kill "$pid"; exit 1; }
-xdotool mousemove --window "$wid" 450 280
-xdotool windowfocus --sync "$wid"
+ready
+focus_at 450 280
 step() { # keys..., then capture N
     local n="$1"; shift
     for k in "$@"; do xdotool key "$k"; sleep 0.3; done

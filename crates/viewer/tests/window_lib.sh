@@ -39,3 +39,16 @@ find_window() {
     done
     return 1
 }
+
+# After starting the viewer as $pid: its window found ($wid) and idle, or the script ends with the reason.
+ready() {
+    find_window || { echo "no window"; kill "$pid"; exit 1; }
+    wait_idle || { echo "not idle after start"; kill "$pid"; exit 1; }
+}
+
+# Puts the pointer at (x, y) in the window and gives it the keyboard (plain `xdotool key` then reaches it;
+# winit ignores events sent to a window with --window).
+focus_at() {
+    xdotool mousemove --window "$wid" "$1" "$2"
+    xdotool windowfocus --sync "$wid"
+}
