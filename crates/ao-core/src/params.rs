@@ -175,6 +175,10 @@ pub struct AoParams {
     /// estimate's cost stops growing with the radius; off reads every sample at full resolution, the paper's
     /// estimator exactly. Default off.
     pub depth_mips: bool,
+    /// Estimate and filter at half resolution (the G-buffer point-sampled to half size), then bring the AO
+    /// to full size with an upsample weighted by depth and normal. About a quarter of the pixels to
+    /// estimate; detail finer than two pixels is lost. Default off.
+    pub half_resolution: bool,
     /// Clamp on the screen-space sampling radius, pixels (the slides' near-plane limitation). Default 256.
     /// Range 1 to 4096.
     pub max_radius_px: f32,
@@ -204,6 +208,7 @@ impl Default for AoParams {
             guard_band_px: 16,
             border_renormalize: true,
             depth_mips: false,
+            half_resolution: false,
             max_radius_px: 256.0,
             depth_precision: DepthPrecision::F32,
         }

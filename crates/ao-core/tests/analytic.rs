@@ -132,3 +132,49 @@ fn the_inner_corner_is_darker_than_the_open_floor() {
     let open_floor = filtered.get(x, H - 1);
     assert!(at_corner + 0.2 < open_floor, "corner {at_corner} vs open floor {open_floor}");
 }
+
+/// Half resolution at a silhouette: an open panel (depth 0.3, facing the camera, nearer than anything behind it) covers the left half of the
+/// view in front of the floor-wall crease. Full resolution leaves the panel open (A > 0.99) to its edge. The
+/// upsample, which weighs half texels by depth and normal, keeps it so; a plain bilinear upsample of
+/// the same half-size image would darken the panel's edge with the crease behind it (a halo).
+#[test]
+fn half_resolution_keeps_silhouettes_without_halos() {
+    let p = projection(W, H, G);
+    let (gw, gh) = (W + 2 * G, H + 2 * G);
+    let mut g = synthetic::inner_corner(gw, gh, &p, 4.0).unwrap();
+    let edge = gw / 2;
+    for y in 0..gh {
+        for x in 0..edge {
+            let i = (y * gw + x) as usize;
+            g.depth[i] = 0.3;
+            g.normal[i] = [0.0, 0.0, 1.0];
+        }
+    }
+    let params = AoParams { radius: 1.5, ..params() };
+    let (_, full) = run_cpu(&g, p, &params);
+    let (_, half) = run_cpu(&g, p, &AoParams { half_resolution: true, ..params });
+    // The half-size image the upsample started from, and a bilinear upsample of it that ignores depth.
+    let hg = cpu::half_gbuffer(&g, G).unwrap();
+    let hp = cpu::half_projection(&p, G);
+    let hparams = cpu::half_params(&params);
+    let small = cpu::filter(&cpu::estimate(&hg, &hp, &hparams).unwrap(), &hg, &hp, &hparams);
+    let bilinear = |x: u32, y: u32| {
+        let (bx, by, fx, fy) = (x / 2, y / 2, f64::from(x % 2) * 0.5, f64::from(y % 2) * 0.5);
+        let at = |dx: u32, dy: u32| small.get((bx + dx).min(small.width - 1), (by + dy).min(small.height - 1));
+        (1.0 - fy) * ((1.0 - fx) * at(0, 0) + fx * at(1, 0)) + fy * ((1.0 - fx) * at(0, 1) + fx * at(1, 1))
+    };
+    let out_edge = edge - G;
+    let (mut worst_up, mut worst_bilinear) = (0.0f64, 0.0f64);
+    for y in 0..H {
+        for x in out_edge - 3..out_edge {
+            assert!(full.get(x, y) > 0.99, "the open panel at ({x}, {y}) is not open at full resolution: {}", full.get(x, y));
+            worst_up = worst_up.max((half.get(x, y) - full.get(x, y)).abs());
+            worst_bilinear = worst_bilinear.max((bilinear(x, y) - full.get(x, y)).abs());
+        }
+    }
+    assert!(worst_up < 0.01, "the upsample darkened the panel's edge by {worst_up}");
+    assert!(worst_bilinear > 0.05, "a plain bilinear upsample should show the halo the test guards against ({worst_bilinear})");
+    // Across the whole view the half-size AO stays close to the full-size one.
+    let (_, mean, _) = difference(&half, &full);
+    assert!(mean < 0.05, "mean difference from full resolution {mean}");
+}

@@ -46,6 +46,10 @@ fn matrix() -> Vec<(String, AoParams)> {
         cases.push((format!("depth_mips,radius={radius}"), AoParams { depth_mips: true, radius, max_radius_px: 4096.0, ..base }));
     }
     cases.push(("depth_mips,depth16".into(), AoParams { depth_mips: true, radius: 3.0, depth_precision: DepthPrecision::F16, ..base }));
+    cases.push(("half_resolution".into(), AoParams { half_resolution: true, ..base }));
+    cases.push(("half_resolution,radius=3".into(), AoParams { half_resolution: true, radius: 3.0, ..base }));
+    cases.push(("half_resolution,guard0,width=1".into(), AoParams { half_resolution: true, guard_band_px: 0, filter_width: 1, ..base }));
+    cases.push(("half_resolution,guard=7".into(), AoParams { half_resolution: true, guard_band_px: 7, ..base }));
     cases.push(("depth_mips,guard0".into(), AoParams { depth_mips: true, radius: 3.0, guard_band_px: 0, ..base }));
     cases
 }

@@ -21,6 +21,7 @@ pub mod shaders {
     pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
     pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
     pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
+    pub const HALF_RES: &str = include_str!("../../../../shaders/half_res.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {

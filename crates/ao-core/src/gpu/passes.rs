@@ -68,6 +68,7 @@ impl GpuGBuffer {
 /// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
 /// `Rgba32Float` (A, linear depth, n.x, n.y) at the AO size (the G-buffer minus its guard band).
 /// Channel r is the AO.
+#[derive(Clone)]
 pub struct AoTargets {
     pub width: u32,
     pub height: u32,
@@ -134,6 +135,14 @@ struct EstimateVariant {
     depth_mips: bool,
 }
 
+/// The half-resolution G-buffer and AO targets for a full G-buffer of `size` with a guard band of `guard`.
+struct Half {
+    size: (u32, u32, u32),
+    depth: wgpu::Texture,
+    normal: wgpu::Texture,
+    targets: AoTargets,
+}
+
 /// Levels 1 and up of the depth pyramid, for a depth buffer of `size`.
 struct Pyramid {
     size: (u32, u32),
@@ -171,6 +180,14 @@ pub struct AoPasses {
     mip_pipeline: wgpu::ComputePipeline,
     /// The depth pyramid, made again when the depth buffer's size changes.
     pyramid: Mutex<Option<Pyramid>>,
+    half_module: wgpu::ShaderModule,
+    down_layout: wgpu::BindGroupLayout,
+    down_pipeline_layout: wgpu::PipelineLayout,
+    up_layout: wgpu::BindGroupLayout,
+    up_pipeline_layout: wgpu::PipelineLayout,
+    /// (downsample, upsample) per (full guard, half guard).
+    half_pipelines: PipelineCache<(u32, u32), (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
+    half: Mutex<Option<Half>>,
 }
 
 pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -335,6 +352,24 @@ impl AoPasses {
             compilation_options: Default::default(),
             cache: None,
         });
+        let storage = |binding, format| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 },
+            count: None,
+        };
+        let down_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("half_down_bind_group_layout"),
+            entries: &[texture_entry(0), texture_entry(1), storage(2, wgpu::TextureFormat::R32Float), storage(3, wgpu::TextureFormat::Rgba16Float)],
+        });
+        let up_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("half_up_bind_group_layout"),
+            entries: &[texture_entry(4), texture_entry(5), texture_entry(6), storage_texture_entry(7)],
+        });
+        let half_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("half_res_shader"),
+            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::HALF_RES).into()),
+        });
         let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_filter_bind_group_layout"),
             entries: &[params_entry(0), texture_entry(1), storage_texture_entry(2)],
@@ -366,7 +401,121 @@ impl AoPasses {
             mip_layout,
             mip_pipeline,
             pyramid: Mutex::new(None),
+            down_pipeline_layout: pipeline_layout(device, "half_down_pipeline_layout", &down_layout),
+            up_pipeline_layout: pipeline_layout(device, "half_up_pipeline_layout", &up_layout),
+            half_module,
+            down_layout,
+            up_layout,
+            half_pipelines: PipelineCache::default(),
+            half: Mutex::new(None),
         }
+    }
+
+    /// The half-resolution resources for a full G-buffer of `gw` x `gh` with `guard` px of guard band.
+    fn half_resources(&self, device: &wgpu::Device, gw: u32, gh: u32, guard: u32) -> (wgpu::Texture, wgpu::Texture, AoTargets) {
+        let mut slot = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(h) = slot.as_ref().filter(|h| h.size == (gw, gh, guard)) {
+            return (h.depth.clone(), h.normal.clone(), h.targets.clone());
+        }
+        let (w, h) = ((gw - 2 * guard).div_ceil(2), (gh - 2 * guard).div_ceil(2));
+        let half_guard = guard / 2;
+        let make = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: w + 2 * half_guard, height: h + 2 * half_guard, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let half = Half {
+            size: (gw, gh, guard),
+            depth: make("half_depth", wgpu::TextureFormat::R32Float),
+            normal: make("half_normal", wgpu::TextureFormat::Rgba16Float),
+            targets: AoTargets::new(device, w, h),
+        };
+        let out = (half.depth.clone(), half.normal.clone(), half.targets.clone());
+        *slot = Some(half);
+        out
+    }
+
+    fn half_pipelines(&self, device: &wgpu::Device, guard: u32) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
+        let key = (guard, guard / 2);
+        self.half_pipelines.get_or_build(key, || {
+            let constants = [("FULL_GUARD", f64::from(key.0)), ("HALF_GUARD", f64::from(key.1))];
+            let down = compute_pipeline(device, "half_downsample_pipeline", &self.down_pipeline_layout, &self.half_module, "downsample", &constants)?;
+            let up = compute_pipeline(device, "half_upsample_pipeline", &self.up_pipeline_layout, &self.half_module, "upsample", &constants)?;
+            Ok((down, up))
+        })
+    }
+
+    /// The estimate at half resolution: the G-buffer point-sampled to half size, the estimate there, and its
+    /// raw AO brought to full size (the filter, when it runs, does the same with its output).
+    #[allow(clippy::too_many_arguments)]
+    fn record_half_estimate(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        timer: &mut GpuTimer,
+    ) -> Result<(), AoError> {
+        let guard = params.guard_band_px;
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        let (depth, normal, half) = self.half_resources(device, gw, gh, guard);
+        let (down, _) = self.half_pipelines(device, guard)?;
+        {
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("half_down_bind_group"),
+                layout: &self.down_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view(inputs.depth)) },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&depth)) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&normal)) },
+                ],
+            });
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("half_downsample_pass"), timestamp_writes: None });
+            pass.set_pipeline(&down);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(depth.width().div_ceil(WORKGROUP_SIZE), depth.height().div_ceil(WORKGROUP_SIZE), 1);
+        }
+        let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: cpu::half_projection(&inputs.projection, guard) };
+        self.record_estimate(device, queue, encoder, &half_inputs, &half, &cpu::half_params(params), timer)?;
+        self.record_upsample(device, encoder, inputs, &half.raw, &targets.raw, guard)
+    }
+
+    /// Brings the half-size AO texture `half` to `out` (full AO size), reading the full G-buffer.
+    fn record_upsample(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        half: &wgpu::Texture,
+        out: &wgpu::Texture,
+        guard: u32,
+    ) -> Result<(), AoError> {
+        let (_, up) = self.half_pipelines(device, guard)?;
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("half_up_bind_group"),
+            layout: &self.up_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(inputs.depth)) },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(half)) },
+                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&view(out)) },
+            ],
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("half_upsample_pass"), timestamp_writes: None });
+        pass.set_pipeline(&up);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(out.width().div_ceil(WORKGROUP_SIZE), out.height().div_ceil(WORKGROUP_SIZE), 1);
+        Ok(())
     }
 
     /// The pyramid texture for a depth buffer of `size` (levels 1 and up, at least one texel, so it can be
@@ -466,7 +615,12 @@ impl AoPasses {
     /// Writes the uniform for `params` (the estimate does this itself; views that only need the parameters,
     /// such as a shader-LOD map, call it directly).
     pub fn write_uniform(&self, queue: &wgpu::Queue, params: &AoParams, projection: &Projection, out_size: [u32; 2]) {
-        let uniform = AoUniform::new(params, projection, out_size);
+        // At half resolution the passes that read it run on the half-size image.
+        let uniform = if params.half_resolution {
+            AoUniform::new(&cpu::half_params(params), &cpu::half_projection(projection, params.guard_band_px), out_size.map(|v| v.div_ceil(2)))
+        } else {
+            AoUniform::new(params, projection, out_size)
+        };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
     }
 
@@ -493,7 +647,7 @@ impl AoPasses {
     ) -> Result<(), AoError> {
         self.record_estimate(device, queue, encoder, inputs, targets, params, timer)?;
         if filter {
-            self.record_filter(device, encoder, targets, params, timer)?;
+            self.record_filter(device, encoder, inputs, targets, params, timer)?;
         }
         Ok(())
     }
@@ -525,6 +679,9 @@ impl AoPasses {
         }
         if inputs.normal.width() != gw || inputs.normal.height() != gh {
             return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
+        }
+        if params.half_resolution && params.samples > 0 {
+            return self.record_half_estimate(device, queue, encoder, inputs, targets, params, timer);
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
@@ -585,12 +742,20 @@ impl AoPasses {
         &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
         targets: &AoTargets,
         params: &AoParams,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
         if !filter_runs(params) {
             return Ok(());
+        }
+        if params.half_resolution {
+            // The half-size image, then its filtered AO brought to full size.
+            let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+            let (_, _, half) = self.half_resources(device, gw, gh, params.guard_band_px);
+            self.record_filter(device, encoder, inputs, &half, &cpu::half_params(params), timer)?;
+            return self.record_upsample(device, encoder, inputs, &half.filtered, &targets.filtered, params.guard_band_px);
         }
         let (filter_h, filter_v) = self.filter_pipelines(device, params)?;
         encoder.push_debug_group("ao_filter");

@@ -39,9 +39,7 @@ pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projectio
 
 /// Runs the CPU reference; returns (raw, filtered).
 pub fn run_cpu(gbuffer: &GBuffer, projection: Projection, params: &AoParams) -> (AoImage, AoImage) {
-    let raw = cpu::estimate(gbuffer, &projection, params).unwrap();
-    let filtered = cpu::filter(&raw, gbuffer, &projection, params);
-    (raw, filtered)
+    cpu::estimate_and_filter(gbuffer, &projection, params).unwrap()
 }
 
 /// (max |a - b|, mean |a - b|, index of the max).

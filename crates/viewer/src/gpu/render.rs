@@ -268,7 +268,8 @@ impl Renderer {
             if estimate_kept && self.last_filter == Some((key, *params)) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
             } else {
-                self.ao.record_filter(device, &mut encoder, &targets.ao, params, &mut self.timer)?;
+                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+                self.ao.record_filter(device, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
                 }

@@ -481,6 +481,10 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     );
     changed |= slider_u32(ui, &mut p.guard_band_px, "guard_band_px", "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
     changed |= ui
+        .checkbox(&mut p.half_resolution, "half resolution (upsampled by depth and normal)")
+        .on_hover_text("Estimate and filter a quarter of the pixels, then bring the AO to full size without bleeding across silhouettes")
+        .changed();
+    changed |= ui
         .checkbox(&mut p.depth_mips, "depth mips (distant samples read a coarser depth)")
         .on_hover_text("SAO's depth pyramid: the estimate's cost stops growing with the radius, at a small error")
         .changed();
