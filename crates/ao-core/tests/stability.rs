@@ -126,7 +126,9 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     // The depth pyramid at the radius extremes: every sample at full resolution, and every one far out.
     for max_radius_px in [1.0, 4096.0] {
         add(&format!("depth_mips,max_radius_px={max_radius_px}"), AoParams { depth_mips: true, max_radius_px, samples: 128, ..base });
+        add(&format!("half_resolution,max_radius_px={max_radius_px}"), AoParams { half_resolution: true, max_radius_px, samples: 128, ..base });
     }
+    add("half_resolution,width=31", AoParams { half_resolution: true, filter_width: 31, ..base });
     cases
 }
 
