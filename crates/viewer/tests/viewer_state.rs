@@ -458,3 +458,35 @@ fn the_projection_toggles_keeping_the_view_and_survives_a_screenshot() {
     v.toggle_projection();
     assert!((v.camera().view_height_at_target() - h).abs() < 1e-3 * h);
 }
+
+#[test]
+fn at_half_resolution_a_kept_estimate_filters_as_a_fresh_one() {
+    // The filter alone reruns on a kept half-size estimate: it must read the half image's parameters, as a
+    // frame made from scratch does.
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("half");
+    v.view.left = View::Ao;
+    v.params.half_resolution = true;
+    v.dirty = true;
+    v.render().unwrap();
+    v.params.filter_width = 9;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
+    let kept = dir.join("kept.png");
+    v.screenshot(Some(&kept)).unwrap();
+    v.renderer.reuse = false;
+    v.dirty = true;
+    v.render().unwrap();
+    let fresh = dir.join("fresh.png");
+    v.screenshot(Some(&fresh)).unwrap();
+    let (a, b) = (image::open(&kept).unwrap().to_luma8(), image::open(&fresh).unwrap().to_luma8());
+    assert!(a == b, "a kept half-resolution estimate filtered differently from a fresh one");
+    // And the half-size AO is not the full-size one (the switch does something).
+    v.params.half_resolution = false;
+    v.dirty = true;
+    v.render().unwrap();
+    let full = dir.join("full.png");
+    v.screenshot(Some(&full)).unwrap();
+    assert!(image::open(&full).unwrap().to_luma8() != b, "half and full resolution gave the same image");
+}
