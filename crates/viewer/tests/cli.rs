@@ -294,9 +294,9 @@ fn sweep_writes_the_trade_table_and_plot() {
     }
     let dir = tempdir("sweep");
     let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4"]));
-    assert_eq!(json["rows"], 140);
+    assert_eq!(json["rows"], 210);
     let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 141, "a header and 140 rows");
+    assert_eq!(csv.lines().count(), 211, "a header and 210 rows");
     // The filter gain column: 1 where the filter does not run, below 1 for 12 samples and the default filter.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();

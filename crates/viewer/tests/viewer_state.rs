@@ -193,7 +193,7 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     let m = v.measure.as_ref().unwrap();
     assert_eq!(m.error(), None);
     let rows = m.rows();
-    assert_eq!((m.measured(), rows.len()), (140, 140));
+    assert_eq!((m.measured(), rows.len()), (210, 210));
     assert!(frames_meanwhile > 0);
     v.params.samples = 12;
     assert!(rows.iter().all(|r| r.ms.is_finite() && r.rmse > 0.0 && r.rmse < 1.0), "{rows:?}");

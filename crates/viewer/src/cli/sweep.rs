@@ -66,6 +66,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             samples: setting.samples,
             filter_width: setting.filter_width,
             lod: setting.lod,
+            half_resolution: setting.half,
             ms: m.ms,
             filter_gain: m.filter.gain,
             rmse_obscurance: e_obs.rmse,

@@ -1,5 +1,6 @@
 //! The speed/accuracy trade: for samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader
-//! LOD off and on, and resolution scales {1, 0.5}, the median time of the AO passes, the RMSE of the
+//! LOD off and on, and three resolutions (the whole frame at scales 1 and 0.5, and the AO alone at half
+//! resolution on the full G-buffer, `half_resolution`), the median time of the AO passes, the RMSE of the
 //! filtered AO against both ray-traced references and the filter gain against the view's converged
 //! estimate, at the display resolution (a half-resolution AO image is compared pixel for pixel after
 //! nearest upsampling). Writes `trade.csv`, `trade.md` (Pareto-optimal rows marked) and `trade.png` (time
@@ -20,17 +21,33 @@ use crate::measure::truth as t;
 /// One point of the sweep: what it changes from the view's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Setting {
-    /// Resolution scale of the AO passes (1 or 0.5).
+    /// Render scale of the whole frame (1 or 0.5).
     pub scale: f32,
     pub samples: u32,
     pub filter_width: u32,
     pub lod: bool,
+    /// The AO passes at half resolution on the full-size G-buffer (`AoParams::half_resolution`).
+    pub half: bool,
 }
 
 impl Setting {
-    /// `base` with this setting's samples, filter width and LOD.
+    /// `base` with this setting's samples, filter width, LOD and AO resolution.
     pub fn params(&self, base: &AoParams) -> AoParams {
-        AoParams { samples: self.samples, filter_width: self.filter_width, lod: self.lod, ..*base }
+        AoParams { samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base }
+    }
+
+    /// The live setting of `params` at render scale `scale`.
+    pub fn of(params: &AoParams, scale: f32) -> Self {
+        Setting { scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod, half: params.half_resolution }
+    }
+
+    /// How the resolution reads in tables: "1", "0.5" (the frame's scale), or "1, AO ½".
+    pub fn resolution_text(&self) -> String {
+        if self.half {
+            format!("{}, AO ½", self.scale)
+        } else {
+            self.scale.to_string()
+        }
     }
 
     /// The filter gain as a table shows it: "-" where the filter does not run (one tap, or no samples) or the
@@ -45,7 +62,7 @@ impl Setting {
 
     /// Whether `params` at `scale` is this setting.
     pub fn is(&self, params: &AoParams, scale: f32) -> bool {
-        *self == Setting { scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod }
+        *self == Setting::of(params, scale)
     }
 }
 
@@ -101,6 +118,7 @@ pub struct Row {
     pub samples: u32,
     pub filter_width: u32,
     pub lod: bool,
+    pub half_resolution: bool,
     pub ms: f64,
     /// RMSE(filtered, converged) / RMSE(raw, converged): below 1 where the filter helps.
     pub filter_gain: f64,
@@ -153,14 +171,14 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     }
 }
 
-/// Every setting of the sweep: resolution scales {1, 0.5}, samples {0, 4, 8, 12, 16, 24, 32}, filter
-/// widths {1, 5, 7, 9, 13}, shader LOD off and on.
+/// Every setting of the sweep: the frame at scales 1 and 0.5 and the AO alone at half resolution, samples
+/// {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all).
 pub fn configurations() -> Vec<Setting> {
-    [1.0f32, 0.5]
+    [(1.0f32, false), (1.0, true), (0.5, false)]
         .into_iter()
-        .flat_map(|scale| {
+        .flat_map(|(scale, half)| {
             [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
-                [1u32, 5, 7, 9, 13].into_iter().flat_map(move |filter_width| [false, true].map(|lod| Setting { scale, samples, filter_width, lod }))
+                [1u32, 5, 7, 9, 13].into_iter().flat_map(move |filter_width| [false, true].map(|lod| Setting { scale, samples, filter_width, lod, half }))
             })
         })
         .collect()
@@ -222,12 +240,13 @@ pub struct Conditions {
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut text = String::from(
-        "scale,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
+        "scale,half_resolution,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
     );
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
+            "{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
             r.scale,
+            r.half_resolution,
             r.samples,
             r.filter_width,
             r.lod,
@@ -248,7 +267,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| scale | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| resolution | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
     );
     let mut sorted = rows.to_vec();
@@ -259,10 +278,11 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
             (true, false) => " ◆",
             _ => "",
         };
-        let gain = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod }.gain_text(r.filter_gain);
+        let setting = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod, half: r.half_resolution };
+        let gain = setting.gain_text(r.filter_gain);
         text.push_str(&format!(
             "| {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
-            r.scale,
+            setting.resolution_text(),
             r.samples,
             r.filter_width,
             if r.lod { "on" } else { "off" },
@@ -352,6 +372,7 @@ mod tests {
             rmse_ao: ao,
             mean_signed_obscurance: 0.0,
             mean_signed_ao: 0.0,
+            half_resolution: false,
             pareto_obscurance: false,
             pareto_ao: false,
             within_noise_obscurance: false,

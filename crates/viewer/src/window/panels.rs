@@ -154,7 +154,7 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         return;
     }
     trade_plot(ui, viewer, &rows);
-    ui.label("Blue: full resolution; orange: half. Yellow: the Pareto front. Ringed: the live setting.");
+    ui.label("Blue: full resolution; green: AO at half resolution; orange: the whole frame at half scale. Yellow: the Pareto front. Ringed: the live setting.");
     if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
         ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
             .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
@@ -204,7 +204,13 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
     let pointer = response.hover_pos();
     for (i, r) in rows.iter().enumerate() {
         let p = to_screen(r.ms, r.rmse);
-        let colour = if r.setting.scale < 1.0 { Color32::from_rgb(240, 140, 60) } else { Color32::from_rgb(90, 150, 240) };
+        let colour = if r.setting.half {
+            Color32::from_rgb(90, 200, 110)
+        } else if r.setting.scale < 1.0 {
+            Color32::from_rgb(240, 140, 60)
+        } else {
+            Color32::from_rgb(90, 150, 240)
+        };
         painter.circle_filled(p, 2.5, colour);
         if r.setting.is(&viewer.params, viewer.render_scale) {
             painter.circle_stroke(p, 6.0, egui::Stroke::new(2.0, Color32::WHITE));
@@ -221,8 +227,8 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
         let r = rows[i];
         let s = r.setting;
         response.clone().on_hover_text(format!(
-            "scale {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
-            s.scale,
+            "resolution {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
+            s.resolution_text(),
             s.samples,
             s.filter_width,
             if s.lod { "on" } else { "off" },

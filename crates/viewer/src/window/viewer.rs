@@ -617,12 +617,7 @@ impl Viewer {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
         let mut configs = crate::measure::sweep::configurations();
         // The live setting is always measured, so the plot can ring it.
-        let live = crate::measure::sweep::Setting {
-            scale: self.render_scale,
-            samples: self.params.samples,
-            filter_width: self.params.filter_width,
-            lod: self.params.lod,
-        };
+        let live = crate::measure::sweep::Setting::of(&self.params, self.render_scale);
         if !configs.contains(&live) {
             configs.insert(0, live);
         }
