@@ -98,8 +98,9 @@ pub struct Metrics {
     /// Share of compared pixels whose largest channel difference exceeds one 8-bit step (1/255).
     pub differing_pixel_fraction: f64,
     /// Mean LDR-FLIP error over the compared pixels (0 identical, 1 the largest perceived difference): the
-    /// values taken as displayed (8-bit, sRGB-encoded, as in a PNG), at `FLIP_PIXELS_PER_DEGREE`.
-    pub flip: f64,
+    /// values taken as displayed (8-bit, sRGB-encoded, as in a PNG), at `FLIP_PIXELS_PER_DEGREE`. `None` from
+    /// `compare_without_flip`.
+    pub flip: Option<f64>,
     pub width: u32,
     pub height: u32,
     /// Pixels compared (all, or those the mask selects).
@@ -167,6 +168,16 @@ pub fn ssim_map(a: &FloatImage, b: &FloatImage) -> Vec<f64> {
 
 /// Compares `b` against `a` over every pixel, or over the pixels where `mask` is true.
 pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<Metrics> {
+    metrics(a, b, mask, true)
+}
+
+/// `compare` without FLIP, for loops that read only the error's size (the sweep's and the fit's): FLIP is
+/// most of a comparison's time (about 110 of 130 ms at 640x360 on the development machine).
+pub fn compare_without_flip(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<Metrics> {
+    metrics(a, b, mask, false)
+}
+
+fn metrics(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>, with_flip: bool) -> Result<Metrics> {
     if (a.width, a.height) != (b.width, b.height) {
         bail!("the images differ in size: {}x{} and {}x{}", a.width, a.height, b.width, b.height);
     }
@@ -174,7 +185,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
     let ch = a3.channels;
     let selected = |i: usize| mask.map(|m| m.get(i).copied().unwrap_or(false)).unwrap_or(true);
     let ssim = ssim_map(&a3, &b3);
-    let flip = if a3.pixels() > 0 { flip_map(&a3, &b3) } else { Vec::new() };
+    let flip = if with_flip && a3.pixels() > 0 { flip_map(&a3, &b3) } else { Vec::new() };
     let mut flip_sum = 0.0f64;
     let (mut sq, mut signed, mut max, mut n, mut differing, mut ssim_sum) = (0.0f64, 0.0f64, 0.0f64, 0usize, 0usize, 0.0f64);
     for (i, pixel_ssim) in ssim.iter().enumerate().take(a3.pixels()) {
@@ -204,7 +215,7 @@ pub fn compare(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>) -> Result<
         psnr: (mse > 0.0).then(|| 10.0 * (1.0 / mse).log10()),
         ssim: if n > 0 { ssim_sum / n as f64 } else { 1.0 },
         differing_pixel_fraction: differing as f64 / n.max(1) as f64,
-        flip: flip_sum / n.max(1) as f64,
+        flip: with_flip.then(|| flip_sum / n.max(1) as f64),
         width: a.width,
         height: a.height,
         pixels: n,
@@ -277,13 +288,13 @@ mod tests {
         assert_eq!((m.rmse, m.max_abs, m.mean_signed, m.differing_pixel_fraction), (0.0, 0.0, 0.0, 0.0));
         assert_eq!(m.psnr, None);
         assert!((m.ssim - 1.0).abs() < 1e-12);
-        assert_eq!(m.flip, 0.0);
+        assert_eq!(m.flip, Some(0.0));
     }
 
     #[test]
     fn flip_grows_with_the_difference_and_forgives_what_the_eye_blurs() {
         let a = grey(64, 64, |_, _| 0.5);
-        let flip = |b: &FloatImage| compare(&a, b, None).unwrap().flip;
+        let flip = |b: &FloatImage| compare(&a, b, None).unwrap().flip.unwrap();
         let (small, large) = (flip(&grey(64, 64, |_, _| 0.55)), flip(&grey(64, 64, |_, _| 0.7)));
         assert!(0.0 < small && small < large && large < 1.0, "{small} {large}");
         // A pixel checkerboard of ±0.1 has the RMSE of a uniform +0.1, but at 67 pixels per degree it is
@@ -292,7 +303,10 @@ mod tests {
         let uniform = grey(64, 64, |_, _| 0.6);
         let (mc, mu) = (compare(&a, &checker, None).unwrap(), compare(&a, &uniform, None).unwrap());
         assert!((mc.rmse - mu.rmse).abs() < 1e-6);
-        assert!(mc.flip < mu.flip, "checker {} against uniform {}", mc.flip, mu.flip);
+        assert!(mc.flip < mu.flip, "checker {:?} against uniform {:?}", mc.flip, mu.flip);
+        // Without FLIP, the other numbers are the same.
+        let without = compare_without_flip(&a, &checker, None).unwrap();
+        assert_eq!((without.flip, without.rmse, without.ssim), (None, mc.rmse, mc.ssim));
     }
 
     #[test]

@@ -7,7 +7,7 @@
 use anyhow::Result;
 use ao_core::{AoParams, FieldRange};
 
-use crate::files::compare::{compare, FloatImage};
+use crate::files::compare::{compare_without_flip, FloatImage};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::measure::truth as t;
 
@@ -85,7 +85,7 @@ impl Fitter<'_> {
         self.renders += 1;
         let ao = t::read_ao(self.renderer, self.targets, params, true)?;
         let image = FloatImage { width: self.targets.width, height: self.targets.height, channels: 1, data: ao };
-        Ok(compare(self.reference, &image, Some(self.mask))?.rmse)
+        Ok(compare_without_flip(self.reference, &image, Some(self.mask))?.rmse)
     }
 
     pub fn ms(&mut self, params: &AoParams) -> Result<f64> {

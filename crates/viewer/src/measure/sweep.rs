@@ -13,7 +13,7 @@ use anyhow::Result;
 use ao_core::AoParams;
 use plotters::prelude::*;
 
-use crate::files::compare::{compare, FloatImage};
+use crate::files::compare::{compare_without_flip, FloatImage};
 use crate::files::output;
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::measure::truth as t;
@@ -106,7 +106,7 @@ pub fn measure(
     let shown = |filtered| -> Result<Vec<f32>> { Ok(upsample(&t::read_ao(renderer, &targets, &params, filtered)?, sw, sh, w, h)) };
     let (filtered, raw) = (shown(true)?, shown(false)?);
     let image = FloatImage { width: w, height: h, channels: 1, data: filtered };
-    let errors = truths.references.iter().map(|r| compare(r, &image, Some(truths.mask))).collect::<Result<Vec<_>>>()?;
+    let errors = truths.references.iter().map(|r| compare_without_flip(r, &image, Some(truths.mask))).collect::<Result<Vec<_>>>()?;
     let filter = t::filter_gain(&raw, &image.data, truths.converged, truths.mask);
     Ok(Measured { ms, errors, filter })
 }

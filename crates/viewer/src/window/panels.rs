@@ -68,7 +68,12 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
                 if !stale {
                     ui.monospace(format!(
                         "filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}\nFLIP {:.4}",
-                        m.pixels, m.rmse, m.max_abs, m.mean_signed, m.ssim, m.flip
+                        m.pixels,
+                        m.rmse,
+                        m.max_abs,
+                        m.mean_signed,
+                        m.ssim,
+                        m.flip.unwrap_or(f64::NAN)
                     ));
                     ui.label("Error colours: red, live lighter than the reference; blue, darker; full colour at ±0.5.");
                 }
@@ -368,7 +373,7 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
                 m.mean_signed,
                 m.ssim,
                 m.psnr.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "inf".into()),
-                m.flip
+                m.flip.unwrap_or(f64::NAN)
             ))
             .on_hover_text("FLIP: the perceived difference (LDR-FLIP at 67 pixels per degree), 0 to 1, averaged over the pixels");
             if c.differences.is_empty() {
