@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::passes::{storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
+use super::passes::{compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
 use crate::AoError;
 
 pub struct FloorPass {
@@ -12,25 +12,13 @@ pub struct FloorPass {
 }
 
 impl FloorPass {
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
         let module =
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("floor"), source: wgpu::ShaderSource::Wgsl(super::shaders::FLOOR.into()) });
         let layout = device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("floor_layout"), entries: &[texture_entry(0), storage_texture_entry(1)] });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("floor_pipeline_layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("floor"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("floor_pass"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        Self { pipeline, layout }
+        let pipeline = compute_pipeline(device, "floor", &pipeline_layout(device, "floor_pipeline_layout", &layout), &module, "floor_pass", &[])?;
+        Ok(Self { pipeline, layout })
     }
 
     /// The median wall time, ms, of `frames` lone submissions of the pass (after 3 unmeasured ones),

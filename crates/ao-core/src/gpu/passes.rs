@@ -222,19 +222,20 @@ fn params_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 pub(super) fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    storage_texture_entry_as(binding, AO_FORMAT)
+}
+
+/// A write-only storage texture of `format` for a compute pass.
+fn storage_texture_entry_as(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format: AO_FORMAT,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        },
+        ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 },
         count: None,
     }
 }
 
-fn compute_pipeline(
+pub(super) fn compute_pipeline(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::PipelineLayout,
@@ -254,7 +255,7 @@ fn compute_pipeline(
     })
 }
 
-fn pipeline_layout(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout) -> wgpu::PipelineLayout {
+pub(super) fn pipeline_layout(device: &wgpu::Device, label: &str, layout: &wgpu::BindGroupLayout) -> wgpu::PipelineLayout {
     device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 })
 }
 
@@ -326,19 +327,7 @@ impl AoPasses {
         });
         let mip_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("depth_mips_bind_group_layout"),
-            entries: &[
-                texture_entry(0),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: wgpu::TextureFormat::R32Float,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-            ],
+            entries: &[texture_entry(0), storage_texture_entry_as(1, wgpu::TextureFormat::R32Float)],
         });
         let mip_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("depth_mips_shader"),
@@ -352,15 +341,14 @@ impl AoPasses {
             compilation_options: Default::default(),
             cache: None,
         });
-        let storage = |binding, format| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 },
-            count: None,
-        };
         let down_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("half_down_bind_group_layout"),
-            entries: &[texture_entry(0), texture_entry(1), storage(2, wgpu::TextureFormat::R32Float), storage(3, wgpu::TextureFormat::Rgba16Float)],
+            entries: &[
+                texture_entry(0),
+                texture_entry(1),
+                storage_texture_entry_as(2, wgpu::TextureFormat::R32Float),
+                storage_texture_entry_as(3, wgpu::TextureFormat::Rgba16Float),
+            ],
         });
         let up_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("half_up_bind_group_layout"),

@@ -217,7 +217,7 @@ pub fn configurations(c: &Configurations) -> Result<()> {
         check_size(&renderer.ctx, (w, h), &params)?;
         configs.push((combo.join(" "), params));
     }
-    let floor = ao_core::gpu::FloorPass::new(&renderer.ctx.device);
+    let floor = ao_core::gpu::FloorPass::new(&renderer.ctx.device)?;
     let adapter = renderer.ctx.adapter_description();
     let timing = if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" };
     if !c.json {
