@@ -97,22 +97,14 @@ fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
     }
     match viewer.error_split() {
         Ok(Some(split)) => {
-            // The sampling term is measured against the depth-buffer integral, so its noise is that one's; the
-            // variance term involves no reference; the hidden term is a difference along the same rays,
-            // whose noise mostly cancels.
-            let real = |rmse: f64, noise: Option<f64>| if noise.is_some_and(|n| rmse <= n) { "  (inside the noise)" } else { "" };
+            // Only the sampling term is measured against a traced integral (the depth-buffer one), so only it
+            // can sit inside a reference's noise: the variance term involves no reference, and the hidden
+            // term is a difference along the same rays, whose noise mostly cancels.
+            let sampling_note = if split.sampling.rmse <= split.seen_noise { "  (inside the noise)" } else { "" };
             ui.label("Where the raw estimate's error comes from (RMSE, mean signed):");
             ui.monospace(format!(
-                "variance          {:.4} {:+.4}{}\nestimator sampling {:.4} {:+.4}{}\nhidden geometry   {:.4} {:+.4}{}",
-                split.variance.rmse,
-                split.variance.mean_signed,
-                real(split.variance.rmse, None),
-                split.sampling.rmse,
-                split.sampling.mean_signed,
-                real(split.sampling.rmse, Some(split.seen_noise)),
-                split.hidden.rmse,
-                split.hidden.mean_signed,
-                real(split.hidden.rmse, None),
+                "variance          {:.4} {:+.4}\nestimator sampling {:.4} {:+.4}{sampling_note}\nhidden geometry   {:.4} {:+.4}",
+                split.variance.rmse, split.variance.mean_signed, split.sampling.rmse, split.sampling.mean_signed, split.hidden.rmse, split.hidden.mean_signed,
             ))
             .on_hover_text(
                 "variance: this sample count against 128 samples; estimator sampling: 128 samples against the hemisphere integral over \
