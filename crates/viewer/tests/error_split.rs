@@ -16,26 +16,9 @@ use ao_core::gpu::GpuContext;
 use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use ao_viewer::measure::truth as t;
 use ao_viewer::model::camera::Camera;
-use ao_viewer::model::scene::{Instance, Material, Mesh, Scene};
-use glam::Mat4;
+use ao_viewer::model::scene::Scene;
 
-/// A quad from four corners (counter-clockwise seen from the side `normal` points to).
-fn quad(name: &str, corners: [[f32; 3]; 4], normal: [f32; 3]) -> Mesh {
-    Mesh { name: name.into(), positions: corners.to_vec(), normals: vec![normal; 4], uvs: vec![[0.0, 0.0]; 4], indices: vec![0, 1, 2, 0, 2, 3], material: 0 }
-}
-
-fn crease() -> Scene {
-    let s = 20.0;
-    let floor = quad("floor", [[-s, 0.0, s], [s, 0.0, s], [s, 0.0, -s], [-s, 0.0, -s]], [0.0, 1.0, 0.0]);
-    let wall = quad("wall", [[0.0, 0.0, s], [0.0, 0.0, -s], [0.0, s, -s], [0.0, s, s]], [1.0, 0.0, 0.0]);
-    Scene {
-        name: "crease".into(),
-        meshes: vec![floor, wall],
-        instances: (0..2).map(|mesh| Instance { mesh, world_from_local: Mat4::IDENTITY }).collect(),
-        materials: vec![Material::plain("grey", [0.5, 0.5, 0.5, 1.0])],
-        ..Default::default()
-    }
-}
+mod support;
 
 /// Per elevation: (mean of the sampling term, its RMSE, the seen integral's noise, RMSE of seen − full)
 /// over the floor pixels within r of the crease near the view's middle.
@@ -77,7 +60,7 @@ fn split_at(renderer: &mut Renderer, gpu: &GpuScene, scene: &Scene, elevation_de
 fn on_a_crease_in_full_view_only_the_estimators_sampling_is_left_and_it_follows_the_view() {
     let Some(ctx) = GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
-    let scene = crease();
+    let scene = support::corner(1, 20.0);
     let gpu = GpuScene::new(&renderer, &scene);
     let mut means = Vec::new();
     for elevation in [15.0f32, 40.0, 75.0] {

@@ -10,8 +10,8 @@ use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, Vi
 use ao_viewer::measure::session::{self, SceneSpec};
 use ao_viewer::measure::truth as t;
 use ao_viewer::model::camera::{Camera, ProjectionKind};
-use ao_viewer::model::scene::{Instance, Material, Mesh, Scene};
-use glam::Mat4;
+
+mod support;
 
 fn tempdir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("ao-ortho-{name}-{}", std::process::id()));
@@ -78,30 +78,6 @@ fn a_gltf_orthographic_camera_renders_from_where_the_file_puts_it() {
     }
 }
 
-fn quad(name: &str, corners: [[f32; 3]; 4], normal: [f32; 3]) -> Mesh {
-    Mesh { name: name.into(), positions: corners.to_vec(), normals: vec![normal; 4], uvs: vec![[0.0, 0.0]; 4], indices: vec![0, 1, 2, 0, 2, 3], material: 0 }
-}
-
-/// A floor and one wall at x = 0, or two walls (x = 0 and z = 0) meeting in a corner at the origin, 200
-/// units across.
-fn corner(walls: usize) -> Scene {
-    let s = 100.0;
-    let mut meshes = vec![
-        quad("floor", [[-s, 0.0, s], [s, 0.0, s], [s, 0.0, -s], [-s, 0.0, -s]], [0.0, 1.0, 0.0]),
-        quad("wall x", [[0.0, 0.0, s], [0.0, 0.0, -s], [0.0, s, -s], [0.0, s, s]], [1.0, 0.0, 0.0]),
-    ];
-    if walls == 2 {
-        meshes.push(quad("wall z", [[-s, 0.0, 0.0], [s, 0.0, 0.0], [s, s, 0.0], [-s, s, 0.0]], [0.0, 0.0, 1.0]));
-    }
-    Scene {
-        name: "corner".into(),
-        instances: (0..meshes.len()).map(|mesh| Instance { mesh, world_from_local: Mat4::IDENTITY }).collect(),
-        meshes,
-        materials: vec![Material::plain("grey", [0.5, 0.5, 0.5, 1.0])],
-        ..Default::default()
-    }
-}
-
 #[test]
 fn classic_ao_in_a_corner_seen_orthographically_matches_its_closed_form() {
     // Classic AO at the foot of one wall is 1/2, in the corner of two walls and the floor 1/4 (the
@@ -113,7 +89,7 @@ fn classic_ao_in_a_corner_seen_orthographically_matches_its_closed_form() {
     let orthographic = perspective.orthographic(2.5);
     let (w, h) = (128u32, 128u32);
     for (walls, expected) in [(1usize, 0.5f64), (2, 0.25)] {
-        let scene = corner(walls);
+        let scene = support::corner(walls, 100.0);
         let gpu = GpuScene::new(&renderer, &scene);
         let mut params = scene.default_params();
         params.radius = 50.0;
