@@ -1,4 +1,4 @@
-// Shared by the Alchemy passes (McGuire, Osman, Bukowski, Hennessy, HPG 2011): the uniform every pass reads,
+// Shared by the AO passes (McGuire, Osman, Bukowski, Hennessy, HPG 2011): the uniform every pass reads,
 // depth loading with the optional 16-bit rounding, and view-space reconstruction from linear depth.
 // Conventions: view space is right-handed, the camera looks down -z; "depth" is the positive distance -z_view;
 // depth <= 0 or non-finite marks a pixel with no geometry. No bindings live here, so any shader may include it.
@@ -29,7 +29,7 @@ struct AoUniform {
     inv_reach: f32,              // `surface` edges: 1 / (filter_reach * r), 0 when the reach is off
     filter_surface: u32,         // 1: `surface` edges, 0: `depth` (the filter itself is compiled for one)
     orthographic: u32,           // 1: parallel camera rays (inv_focal_px: scene units per pixel at any depth)
-    _pad0: u32,
+    angle_bias_sin: f32,         // HBAO: sin of the angle bias
     filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 

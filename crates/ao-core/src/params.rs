@@ -112,12 +112,91 @@ impl fmt::Display for FilterEdges {
     }
 }
 
+/// Which obscurance estimator the estimate pass runs. Every one reads the same G-buffer (guard band included),
+/// writes the same texel, and is reconstructed by the same filter and upsample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Alchemy AO (McGuire, Osman, Bukowski, Hennessy 2011), the project's estimator: `samples` points in a
+    /// disk of radius r, each adding `max(0, v·n - β|z|) / (v·v + ε)`, scaled by 2σ/s.
+    #[default]
+    Alchemy,
+    /// Volumetric Obscurance (Loos and Sloan 2010): `samples` lines through the sphere of radius r around the
+    /// point, in mirrored pairs; each line is occupied from the depth buffer's surface back (a height field),
+    /// and A = min(1, 2·free volume / sphere volume)^k, so that an open plane gives 1. β pushes the surfaces
+    /// back by β|z|.
+    Vo,
+    /// Horizon-based AO (Bavoil and Sainz 2008): `hbao_directions` screen directions, `samples / directions`
+    /// steps along each out to r; per direction the sum of `W·(sin h_i - sin h_(i-1))` over the steps where
+    /// the horizon rises above the tangent (plus `hbao_angle_bias`), angles measured from the view plane,
+    /// `W = 1 - d²/r²`; A = max(0, 1 - mean)^k.
+    Hbao,
+    /// Ground-truth AO (Jimenez, Wu, Pesce, Jarabo 2016): `gtao_slices` slices through the view vector, two
+    /// horizons per slice found by `samples / (2·slices)` steps on each side out to r, and the exact
+    /// cosine-weighted visible arc about the normal projected into the slice; A = visibility^k.
+    Gtao,
+}
+
+impl Method {
+    /// Every method, in the order menus and reports list them.
+    pub const ALL: [Method; 4] = [Method::Alchemy, Method::Vo, Method::Hbao, Method::Gtao];
+
+    /// The spelling used in presets, `--set` and JSON output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Alchemy => "alchemy",
+            Method::Vo => "vo",
+            Method::Hbao => "hbao",
+            Method::Gtao => "gtao",
+        }
+    }
+
+    /// The name a report or a menu shows.
+    pub fn title(self) -> &'static str {
+        match self {
+            Method::Alchemy => "Alchemy",
+            Method::Vo => "Volumetric Obscurance",
+            Method::Hbao => "HBAO",
+            Method::Gtao => "GTAO",
+        }
+    }
+
+    /// The parameters this method reads besides those every method shares (radius, samples, contrast k,
+    /// guard band, border renormalisation, depth mips, resolution, depth precision, max radius, the filter).
+    pub fn own_fields(self) -> &'static [&'static str] {
+        match self {
+            Method::Alchemy => &["bias", "sigma", "epsilon", "lod", "lod_samples_per_band", "lod_max_bands", "lod_band_distance"],
+            Method::Vo => &["bias"],
+            Method::Hbao => &["hbao_directions", "hbao_angle_bias"],
+            Method::Gtao => &["gtao_slices"],
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = AoError;
+    fn from_str(text: &str) -> Result<Self, AoError> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.as_str().eq_ignore_ascii_case(text.trim()))
+            .ok_or_else(|| AoError::BadValue { key: "method".into(), message: format!("unknown method {text:?}; the methods are alchemy, vo, hbao, gtao") })
+    }
+}
+
 /// Every parameter of the obscurance estimate and the reconstruction filter.
 ///
 /// Distances are in scene units (metres for glTF). `Default` gives the slides' typical values.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AoParams {
+    /// The estimator: `alchemy` (the default), `vo`, `hbao` or `gtao` (see [`Method`]).
+    pub method: Method,
     /// r: world-space sampling radius, scene units. Default 0.5. Range 1e-5 to 1e5.
     pub radius: f32,
     /// β: shadow bias in scene units per unit of depth, subtracted as `β·|z_C|`. Default 1e-4. Range 0 to 1.
@@ -153,7 +232,7 @@ pub struct AoParams {
     /// grazing angle, where each pixel spans a large share of r, keeps only its nearest taps. 0 turns it
     /// off. Default 0.3. Range 0 to 100.
     pub filter_reach: f32,
-    /// Shader LOD: evaluate fewer bands of samples on distant pixels. Default off.
+    /// Shader LOD: evaluate fewer bands of samples on distant pixels (Alchemy only). Default off.
     pub lod: bool,
     /// Samples in one LOD band. Default 4. Range 1 to 32.
     pub lod_samples_per_band: u32,
@@ -179,6 +258,15 @@ pub struct AoParams {
     /// to full size with an upsample weighted by depth and normal. About a quarter of the pixels to
     /// estimate; detail finer than two pixels is lost. Default off.
     pub half_resolution: bool,
+    /// HBAO: screen directions marched per pixel; the steps along each are `samples / hbao_directions`
+    /// (at least 1). Default 4. Range 1 to 16.
+    pub hbao_directions: u32,
+    /// HBAO: angle bias, degrees, added to the tangent angle before a horizon counts (hides the facets of
+    /// coarse meshes). Default 10. Range 0 to 60.
+    pub hbao_angle_bias: f32,
+    /// GTAO: slices per pixel, each with two horizons; the steps on each side are `samples / (2·slices)`
+    /// (at least 1). Default 2. Range 1 to 16.
+    pub gtao_slices: u32,
     /// Clamp on the screen-space sampling radius, pixels (the slides' near-plane limitation). Default 256.
     /// Range 1 to 4096.
     pub max_radius_px: f32,
@@ -189,6 +277,7 @@ pub struct AoParams {
 impl Default for AoParams {
     fn default() -> Self {
         Self {
+            method: Method::Alchemy,
             radius: 0.5,
             bias: 1e-4,
             sigma: 1.0,
@@ -209,6 +298,9 @@ impl Default for AoParams {
             border_renormalize: true,
             depth_mips: false,
             half_resolution: false,
+            hbao_directions: 4,
+            hbao_angle_bias: 10.0,
+            gtao_slices: 2,
             max_radius_px: 256.0,
             depth_precision: DepthPrecision::F32,
         }
@@ -233,7 +325,7 @@ const fn range(field: &'static str, min: f64, max: f64, unit: &'static str, loga
 }
 
 /// Every numeric field of `AoParams` with its range.
-pub const FIELD_RANGES: [FieldRange; 16] = [
+pub const FIELD_RANGES: [FieldRange; 19] = [
     range("radius", 1e-5, 1e5, "m", true),
     range("bias", 0.0, 1.0, "m/m", true),
     range("sigma", 0.0, 100.0, "m", true),
@@ -249,6 +341,9 @@ pub const FIELD_RANGES: [FieldRange; 16] = [
     range("lod_max_bands", 1.0, 16.0, "", false),
     range("lod_band_distance", 1e-6, 1e9, "m", true),
     range("guard_band_px", 0.0, 512.0, "px", false),
+    range("hbao_directions", 1.0, 16.0, "", false),
+    range("hbao_angle_bias", 0.0, 60.0, "°", false),
+    range("gtao_slices", 1.0, 16.0, "", false),
     range("max_radius_px", 1.0, 4096.0, "px", true),
 ];
 
@@ -317,6 +412,9 @@ impl AoParams {
         check_u32("lod_max_bands", self.lod_max_bands)?;
         check_f32("lod_band_distance", self.lod_band_distance)?;
         check_u32("guard_band_px", self.guard_band_px)?;
+        check_u32("hbao_directions", self.hbao_directions)?;
+        check_f32("hbao_angle_bias", self.hbao_angle_bias)?;
+        check_u32("gtao_slices", self.gtao_slices)?;
         check_f32("max_radius_px", self.max_radius_px)?;
         Ok(())
     }
@@ -365,10 +463,11 @@ impl AoParams {
         toml::to_string(self).map_err(|e| AoError::Params(format!("cannot write the parameters as TOML: {e}")))
     }
 
-    /// Samples a pixel at linear depth `depth` evaluates: `samples` without LOD, otherwise
+    /// Samples a pixel at linear depth `depth` evaluates: `samples` without LOD (or with another method than
+    /// Alchemy, which alone has it), otherwise
     /// `min(samples, lod_samples_per_band · bands(depth))`.
     pub fn samples_at_depth(&self, depth: f32) -> u32 {
-        if !self.lod {
+        if !self.lod || self.method != Method::Alchemy {
             return self.samples;
         }
         // The shader multiplies by the reciprocal the uniform carries; doing the same here keeps band edges on
@@ -390,6 +489,33 @@ impl AoParams {
     /// The same parameters with another LOD band distance.
     pub fn with_lod_band_distance(self, distance: f32) -> Self {
         Self { lod_band_distance: distance, ..self }
+    }
+
+    /// (directions, steps along each) the horizon methods march: HBAO's directions, GTAO's two per slice.
+    /// (1, samples) for the others, which read `samples` depths each their own way.
+    pub fn directions_and_steps(&self) -> (u32, u32) {
+        let directions = match self.method {
+            Method::Hbao => self.hbao_directions,
+            Method::Gtao => 2 * self.gtao_slices,
+            Method::Alchemy | Method::Vo => return (1, self.samples),
+        };
+        (directions, (self.samples / directions).max(1))
+    }
+
+    /// Depths one pixel reads: `samples` for Alchemy, the pairs' `2·ceil(samples/2)` for VO, directions
+    /// times steps for the horizon methods; 0 when `samples` is 0.
+    pub fn reads_per_pixel(&self) -> u32 {
+        if self.samples == 0 {
+            return 0;
+        }
+        match self.method {
+            Method::Alchemy => self.samples,
+            Method::Vo => 2 * self.samples.div_ceil(2),
+            Method::Hbao | Method::Gtao => {
+                let (d, s) = self.directions_and_steps();
+                d * s
+            }
+        }
     }
 
     /// Half-width of the filter kernel in taps.

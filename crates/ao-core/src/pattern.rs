@@ -33,10 +33,19 @@ pub fn pattern_base(samples: u32) -> u32 {
     ROTATION_STEPS + samples * samples.saturating_sub(1) / 2
 }
 
+/// Most directions in one circle of the direction tables (GTAO's 16 slices take the first half of 32).
+pub const MAX_DIRECTIONS: u32 = 32;
+
+/// Where the `n` evenly spaced unit directions of [`pattern_table`] start, after the disk patterns.
+pub fn circle_base(n: u32) -> u32 {
+    pattern_base(MAX_SAMPLES + 1) + n * n.saturating_sub(1) / 2
+}
+
 /// The table both sides read: `ROTATION_STEPS` (cos, sin) pairs, then for s = 1..=MAX_SAMPLES the s points
-/// of that count's unit-disk spiral.
+/// of that count's unit-disk spiral, then for n = 1..=MAX_DIRECTIONS the n unit directions at angles
+/// 2π(i + ½)/n (the horizon methods' directions, turned by the pixel's rotation as the disk is).
 pub fn pattern_table() -> Vec<[f32; 2]> {
-    let mut table = Vec::with_capacity(pattern_base(MAX_SAMPLES + 1) as usize);
+    let mut table = Vec::with_capacity(circle_base(MAX_DIRECTIONS + 1) as usize);
     for k in 0..ROTATION_STEPS {
         let angle = std::f64::consts::TAU * f64::from(k) / f64::from(ROTATION_STEPS);
         table.push([angle.cos() as f32, angle.sin() as f32]);
@@ -48,7 +57,34 @@ pub fn pattern_table() -> Vec<[f32; 2]> {
             table.push([(radius * angle.cos()) as f32, (radius * angle.sin()) as f32]);
         }
     }
+    for n in 1..=MAX_DIRECTIONS {
+        for i in 0..n {
+            let angle = std::f64::consts::TAU * (f64::from(i) + 0.5) / f64::from(n);
+            table.push([angle.cos() as f32, angle.sin() as f32]);
+        }
+    }
     table
+}
+
+/// `unit` turned by the rotation `rot` (cos, sin), in f32 in the shader's order of operations.
+pub fn rotate(unit: [f32; 2], rot: [f32; 2]) -> [f32; 2] {
+    [unit[0] * rot[0] - unit[1] * rot[1], unit[0] * rot[1] + unit[1] * rot[0]]
+}
+
+/// A second per-pixel number, independent of the rotation: the offset in (0, 1) of the horizon methods'
+/// first step, as a multiple of 1/1024 plus a half (exact in f32 on both sides).
+pub fn step_jitter(x: u32, y: u32) -> f32 {
+    let h = (x.wrapping_mul(0x9E37_79B1) ^ y.wrapping_mul(0x85EB_CA77)).wrapping_mul(0xC2B2_AE3D);
+    ((h >> 22) as f32 + 0.5) * (1.0 / 1024.0)
+}
+
+/// The pixel a horizon method's sample reads: `t` (a fraction of the radius) along the unit direction
+/// `dir`, from the centre of G-buffer pixel `pixel`, in f32 in the shader's order of operations.
+pub fn march_pixel(pixel: [u32; 2], dir: [f32; 2], radius_px: f32, t: f32) -> [i32; 2] {
+    let d = t * radius_px;
+    let qx = (pixel[0] as f32 + 0.5) + dir[0] * d;
+    let qy = (pixel[1] as f32 + 0.5) + dir[1] * d;
+    [qx.floor() as i32, qy.floor() as i32]
 }
 
 /// The integer pixel the i-th sample of a pixel reads, in G-buffer coordinates, computed in f32 in the same
@@ -64,8 +100,7 @@ pub fn sample_pixel(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], r
 pub fn sample(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> ([i32; 2], [f32; 2]) {
     let rot = table[rotation_index(view_pixel[0], view_pixel[1]) as usize];
     let unit = table[(pattern_base(samples) + i) as usize];
-    let ox = unit[0] * rot[0] - unit[1] * rot[1];
-    let oy = unit[0] * rot[1] + unit[1] * rot[0];
+    let [ox, oy] = rotate(unit, rot);
     let offset = [ox * radius_px, oy * radius_px];
     let qx = (pixel[0] as f32 + 0.5) + offset[0];
     let qy = (pixel[1] as f32 + 0.5) + offset[1];
@@ -103,6 +138,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn direction_circles_are_unit_and_evenly_spaced() {
+        let table = pattern_table();
+        for n in 1..=MAX_DIRECTIONS {
+            let dirs = &table[circle_base(n) as usize..(circle_base(n) + n) as usize];
+            let mut sum = [0.0f64; 2];
+            for d in dirs {
+                assert!((f64::from(d[0]).hypot(f64::from(d[1])) - 1.0).abs() < 1e-6);
+                sum[0] += f64::from(d[0]);
+                sum[1] += f64::from(d[1]);
+            }
+            if n >= 2 {
+                assert!(sum[0].hypot(sum[1]) < 1e-5, "circle {n} does not sum to zero: {sum:?}");
+            }
+        }
+        // GTAO's slices of n are the first half of the circle of 2n: directions and their opposites cover it.
+        let c = &table[circle_base(8) as usize..];
+        assert!((c[0][0] + c[4][0]).abs() < 1e-6 && (c[0][1] + c[4][1]).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_step_jitter_spreads_over_the_unit_interval() {
+        let values: Vec<f32> = (0..64u32).flat_map(|y| (0..64u32).map(move |x| step_jitter(x, y))).collect();
+        assert!(values.iter().all(|v| *v > 0.0 && *v < 1.0));
+        let mean = values.iter().map(|v| f64::from(*v)).sum::<f64>() / values.len() as f64;
+        assert!((mean - 0.5).abs() < 0.02, "mean jitter {mean}");
+        let below = values.iter().filter(|v| **v < 0.25).count() as f64 / values.len() as f64;
+        assert!((below - 0.25).abs() < 0.03, "a quarter should lie below 0.25: {below}");
+    }
+
+    #[test]
     fn hash_follows_c_precedence() {
         // (3x) ^ (y + x*y), times 10.
         assert_eq!(pixel_hash(5, 7), ((15 ^ (7 + 35)) * 10) as u32);
@@ -123,7 +188,7 @@ mod tests {
     #[test]
     fn patterns_stay_in_the_unit_disk_and_spread_out() {
         let table = pattern_table();
-        assert_eq!(table.len() as u32, pattern_base(MAX_SAMPLES + 1));
+        assert_eq!(table.len() as u32, circle_base(MAX_DIRECTIONS + 1));
         for s in 1..=MAX_SAMPLES {
             let base = pattern_base(s) as usize;
             let points = &table[base..base + s as usize];

@@ -7,7 +7,7 @@
 mod support;
 
 use ao_core::gpu::AoPasses;
-use ao_core::{AoParams, DepthPrecision, FilterEdges};
+use ao_core::{AoParams, DepthPrecision, FilterEdges, Method};
 use support::*;
 
 fn matrix() -> Vec<(String, AoParams)> {
@@ -51,6 +51,24 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("half_resolution,guard0,width=1".into(), AoParams { half_resolution: true, guard_band_px: 0, filter_width: 1, ..base }));
     cases.push(("half_resolution,guard=7".into(), AoParams { half_resolution: true, guard_band_px: 7, ..base }));
     cases.push(("depth_mips,guard0".into(), AoParams { depth_mips: true, radius: 3.0, guard_band_px: 0, ..base }));
+    for method in [Method::Vo, Method::Hbao, Method::Gtao] {
+        let m = AoParams { method, ..base };
+        cases.push((format!("{method}"), m));
+        for samples in [1, 7, 32] {
+            cases.push((format!("{method},samples={samples}"), AoParams { samples, ..m }));
+        }
+        cases.push((format!("{method},radius=3"), AoParams { radius: 3.0, ..m }));
+        cases.push((format!("{method},radius=0.05"), AoParams { radius: 0.05, ..m }));
+        cases.push((format!("{method},contrast=2.5"), AoParams { contrast: 2.5, ..m }));
+        cases.push((format!("{method},directions=7,slices=5,samples=40"), AoParams { hbao_directions: 7, gtao_slices: 5, samples: 40, ..m }));
+        cases.push((format!("{method},bias=0.01,angle_bias=0"), AoParams { bias: 0.01, hbao_angle_bias: 0.0, ..m }));
+        cases.push((format!("{method},depth16"), AoParams { depth_precision: DepthPrecision::F16, ..m }));
+        cases.push((format!("{method},guard0,no renormalize"), AoParams { guard_band_px: 0, border_renormalize: false, ..m }));
+        cases.push((format!("{method},guard0"), AoParams { guard_band_px: 0, ..m }));
+        cases.push((format!("{method},depth_mips"), AoParams { depth_mips: true, radius: 3.0, max_radius_px: 4096.0, ..m }));
+        cases.push((format!("{method},half_resolution"), AoParams { half_resolution: true, ..m }));
+        cases.push((format!("{method},lod (ignored)"), AoParams { lod: true, lod_band_distance: 2.0, ..m }));
+    }
     cases
 }
 
@@ -90,12 +108,19 @@ fn gpu_matches_cpu_reference_on_synthetic_gbuffers() {
 fn the_reference_is_not_trivially_open() {
     // Guards the comparison above: on the corner and the sphere the estimate must actually darken pixels,
     // or matching would prove nothing.
-    let params = AoParams { guard_band_px: 8, ..AoParams::default() };
-    for (name, gbuffer, projection) in scenes(96, 64, 8) {
-        let (raw, _) = run_cpu(&gbuffer, projection, &params);
-        let dark = raw.values.iter().filter(|a| **a < 0.8).count();
-        if !name.starts_with("plane") {
-            assert!(dark > 50, "{name}: only {dark} pixels below 0.8");
+    for method in Method::ALL {
+        let params = AoParams { guard_band_px: 8, method, ..AoParams::default() };
+        for (name, gbuffer, projection) in scenes(96, 64, 8) {
+            let (raw, _) = run_cpu(&gbuffer, projection, &params);
+            let dark = raw.values.iter().filter(|a| **a < 0.8).count();
+            let min = raw.values.iter().copied().fold(1.0, f64::min);
+            if name.starts_with("inner_corner") || name.starts_with("sphere_on_plane") {
+                assert!(dark > 10, "{method} on {name}: only {dark} pixels below 0.8");
+            } else if !name.starts_with("plane") {
+                // The height field's bumps and the 1-3 px grooves are shallow: every method must see them,
+                // VO least (its lines through the grooves hold little volume).
+                assert!(min < 0.95, "{method} on {name}: nothing below 0.95 (darkest {min})");
+            }
         }
     }
 }

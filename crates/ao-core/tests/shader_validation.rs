@@ -29,7 +29,14 @@ fn every_wgsl_file_validates() {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let source = std::fs::read_to_string(&path).unwrap();
         // Pass shaders are compiled after common.wgsl, which declares no bindings; validate them the same way.
-        let composed = if name == "common.wgsl" { source } else { shaders::compose(&source) };
+        // Estimators follow the estimate frame, which calls their `obscurance`; the frame alone is checked
+        // with each of them.
+        let composed = match name.as_str() {
+            "common.wgsl" => source,
+            "estimate.wgsl" => shaders::compose_estimate(ao_core::Method::Alchemy),
+            n if n.starts_with("estimate_") => shaders::compose_estimator(&source),
+            _ => shaders::compose(&source),
+        };
         validate(&name, &composed);
         count += 1;
     }
@@ -38,7 +45,7 @@ fn every_wgsl_file_validates() {
 
 #[test]
 fn uniform_layout_matches_wgsl() {
-    let module = validate("ao_estimate.wgsl", &shaders::compose(shaders::AO_ESTIMATE));
+    let module = validate("estimate_alchemy.wgsl", &shaders::compose_estimate(ao_core::Method::Alchemy));
     let (ty, size) = module
         .types
         .iter()
@@ -70,12 +77,14 @@ fn wgsl_const_u32(module: &naga::Module, name: &str) -> u32 {
 /// size the dispatches divide by, and room for the widest filter's weights.
 #[test]
 fn constants_shared_with_rust_agree() {
-    let estimate = validate("ao_estimate.wgsl", &shaders::compose(shaders::AO_ESTIMATE));
+    let estimate = validate("estimate_alchemy.wgsl", &shaders::compose_estimate(ao_core::Method::Alchemy));
     assert_eq!(wgsl_const_u32(&estimate, "ROTATION_STEPS"), ao_core::pattern::ROTATION_STEPS);
+    assert_eq!(wgsl_const_u32(&estimate, "MAX_SAMPLES"), ao_core::MAX_SAMPLES, "the direction tables start after the last disk pattern");
     assert_eq!(wgsl_const_u32(&estimate, "TURNS_PER_RADIAN_FIXED"), ao_core::pattern::TURNS_PER_RADIAN_FIXED);
     let filter = validate("ao_filter.wgsl", &shaders::compose(shaders::AO_FILTER));
     let size = ao_core::gpu::WORKGROUP_SIZE;
-    for module in [&estimate, &filter] {
+    let methods: Vec<naga::Module> = ao_core::Method::ALL.iter().map(|m| validate(m.as_str(), &shaders::compose_estimate(*m))).collect();
+    for module in methods.iter().chain([&estimate, &filter]) {
         for entry in &module.entry_points {
             assert_eq!(entry.workgroup_size, [size, size, 1], "{}: workgroup size", entry.name);
         }

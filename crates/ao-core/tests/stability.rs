@@ -12,7 +12,7 @@ mod support;
 
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
 use ao_core::gpu::AoPasses;
-use ao_core::{AoParams, DepthPrecision, FilterEdges, Projection};
+use ao_core::{AoParams, DepthPrecision, FilterEdges, Method, Projection};
 use support::*;
 
 const W: u32 = 48;
@@ -129,6 +129,43 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
         add(&format!("half_resolution,max_radius_px={max_radius_px}"), AoParams { half_resolution: true, max_radius_px, samples: 128, ..base });
     }
     add("half_resolution,width=31", AoParams { half_resolution: true, filter_width: 31, ..base });
+    // The comparison methods at the ends of what they read.
+    for method in [Method::Vo, Method::Hbao, Method::Gtao] {
+        let m = AoParams { method, ..base };
+        for radius in [1e-5, 1e5] {
+            add(&format!("{method},radius={radius}"), AoParams { radius, ..m });
+        }
+        for samples in [0, 1, 128] {
+            add(&format!("{method},samples={samples}"), AoParams { samples, ..m });
+        }
+        for contrast in [0.05, 20.0] {
+            add(&format!("{method},contrast={contrast}"), AoParams { contrast, ..m });
+        }
+        for max_radius_px in [1.0, 4096.0] {
+            add(&format!("{method},max_radius_px={max_radius_px}"), AoParams { max_radius_px, samples: 128, ..m });
+        }
+        add(&format!("{method},depth_mips"), AoParams { depth_mips: true, max_radius_px: 4096.0, samples: 128, ..m });
+        match method {
+            Method::Vo => {
+                for bias in [0.0, 1.0] {
+                    add(&format!("vo,bias={bias}"), AoParams { bias, ..m });
+                }
+            }
+            Method::Hbao => {
+                for (hbao_directions, hbao_angle_bias) in [(1, 0.0), (16, 60.0), (16, 0.0)] {
+                    add(
+                        &format!("hbao,directions={hbao_directions},angle_bias={hbao_angle_bias}"),
+                        AoParams { hbao_directions, hbao_angle_bias, samples: 128, ..m },
+                    );
+                }
+            }
+            _ => {
+                for gtao_slices in [1, 16] {
+                    add(&format!("gtao,slices={gtao_slices}"), AoParams { gtao_slices, samples: 128, ..m });
+                }
+            }
+        }
+    }
     cases
 }
 
@@ -153,7 +190,7 @@ fn run_case(ctx: &ao_core::gpu::GpuContext, passes: &AoPasses, name: &str, label
     for (which, img) in [("gpu raw", &gpu_raw), ("gpu filtered", &gpu_filtered), ("cpu raw", &cpu_raw), ("cpu filtered", &cpu_filtered)] {
         check_image(&format!("{full} {which}"), img, &mut out.failures);
     }
-    if params.samples == 0 || params.sigma == 0.0 {
+    if params.samples == 0 || (params.sigma == 0.0 && params.method == Method::Alchemy) {
         for (which, img) in [("gpu", &gpu_filtered), ("cpu", &cpu_filtered), ("gpu raw", &gpu_raw)] {
             if img.values.iter().any(|a| *a != 1.0) {
                 out.failures.push(format!("{full} {which}: s = 0 or σ = 0 but A ≠ 1"));

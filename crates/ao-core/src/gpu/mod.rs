@@ -17,7 +17,11 @@ pub use timer::{GpuTimer, Pass, PassTime};
 /// The composed WGSL source of each pass: `common.wgsl` followed by the pass's own file.
 pub mod shaders {
     pub const COMMON: &str = include_str!("../../../../shaders/common.wgsl");
-    pub const AO_ESTIMATE: &str = include_str!("../../../../shaders/ao_estimate.wgsl");
+    pub const ESTIMATE: &str = include_str!("../../../../shaders/estimate.wgsl");
+    pub const ESTIMATE_ALCHEMY: &str = include_str!("../../../../shaders/estimate_alchemy.wgsl");
+    pub const ESTIMATE_VO: &str = include_str!("../../../../shaders/estimate_vo.wgsl");
+    pub const ESTIMATE_HBAO: &str = include_str!("../../../../shaders/estimate_hbao.wgsl");
+    pub const ESTIMATE_GTAO: &str = include_str!("../../../../shaders/estimate_gtao.wgsl");
     pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
     pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
     pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
@@ -26,6 +30,27 @@ pub mod shaders {
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {
         format!("{COMMON}\n{pass}")
+    }
+
+    /// The estimator file of `method`.
+    pub fn estimator(method: crate::Method) -> &'static str {
+        match method {
+            crate::Method::Alchemy => ESTIMATE_ALCHEMY,
+            crate::Method::Vo => ESTIMATE_VO,
+            crate::Method::Hbao => ESTIMATE_HBAO,
+            crate::Method::Gtao => ESTIMATE_GTAO,
+        }
+    }
+
+    /// The estimate pass of `method` as its pipeline compiles it: `common.wgsl`, the frame (`estimate.wgsl`),
+    /// then the method's `obscurance`.
+    pub fn compose_estimate(method: crate::Method) -> String {
+        compose_estimator(estimator(method))
+    }
+
+    /// `common.wgsl`, the estimate frame, then `obscurance` from `source` (an `estimate_*.wgsl` file).
+    pub fn compose_estimator(source: &str) -> String {
+        format!("{COMMON}\n{ESTIMATE}\n{source}")
     }
 }
 

@@ -1,4 +1,5 @@
-//! The two Alchemy passes on wgpu: the obscurance estimate (`shaders/ao_estimate.wgsl`) and the separable
+//! The AO passes on wgpu: the obscurance estimate (`shaders/estimate.wgsl` with one of the estimators
+//! `shaders/estimate_{alchemy,vo,hbao,gtao}.wgsl`) and the separable
 //! cross-bilateral reconstruction (`shaders/ao_filter.wgsl`, a horizontal and a vertical entry point).
 //!
 //! `AoPasses` owns pipelines, layouts and the constant pattern table; `AoTargets` owns the size-dependent AO
@@ -13,7 +14,7 @@ use wgpu::util::DeviceExt;
 use super::shaders;
 use super::timer::{GpuTimer, Pass};
 use super::uniform::AoUniform;
-use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, FilterEdges, Projection};
+use crate::{cpu, pattern, AoError, AoParams, DepthPrecision, FilterEdges, Method, Projection};
 
 /// The G-buffer textures the passes read and the projection that made them.
 pub struct AoInputs<'a> {
@@ -128,7 +129,10 @@ pub fn filter_runs(params: &AoParams) -> bool {
 /// What an estimate pipeline is specialised on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct EstimateVariant {
+    method: Method,
     samples: u32,
+    directions: u32,
+    steps: u32,
     depth_f16: bool,
     lod: bool,
     renormalize: bool,
@@ -167,7 +171,8 @@ struct FilterVariant {
 pub struct AoPasses {
     estimate_layout: wgpu::BindGroupLayout,
     estimate_pipeline_layout: wgpu::PipelineLayout,
-    estimate_module: wgpu::ShaderModule,
+    /// One module per method, in `Method::ALL` order.
+    estimate_modules: Vec<wgpu::ShaderModule>,
     estimates: PipelineCache<EstimateVariant, wgpu::ComputePipeline>,
     filter_layout: wgpu::BindGroupLayout,
     filter_pipeline_layout: wgpu::PipelineLayout,
@@ -297,10 +302,15 @@ impl AoPasses {
     }
 
     fn build(device: &wgpu::Device) -> Self {
-        let estimate_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ao_estimate_shader"),
-            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_ESTIMATE).into()),
-        });
+        let estimate_modules = Method::ALL
+            .iter()
+            .map(|method| {
+                device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(&format!("ao_estimate_{method}_shader")),
+                    source: wgpu::ShaderSource::Wgsl(shaders::compose_estimate(*method).into()),
+                })
+            })
+            .collect();
         let filter_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ao_filter_shader"),
             source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_FILTER).into()),
@@ -378,7 +388,7 @@ impl AoPasses {
         Self {
             estimate_layout,
             estimate_pipeline_layout,
-            estimate_module,
+            estimate_modules,
             estimates: PipelineCache::default(),
             filter_layout,
             filter_pipeline_layout,
@@ -565,24 +575,33 @@ impl AoPasses {
 
     /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
     fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
+        let (directions, steps) = params.directions_and_steps();
         let key = EstimateVariant {
+            method: params.method,
             samples: params.samples,
+            directions,
+            steps,
             depth_f16: params.depth_precision == DepthPrecision::F16,
-            lod: params.lod,
+            lod: params.lod && params.method == Method::Alchemy,
             renormalize: params.border_renormalize,
             depth_mips: params.depth_mips,
         };
         self.estimates.get_or_build(key, || {
-            let label =
-                format!("ao_estimate_pipeline s={} f16={} lod={} renormalize={} mips={}", key.samples, key.depth_f16, key.lod, key.renormalize, key.depth_mips);
+            let label = format!(
+                "ao_estimate_pipeline method={} s={} directions={} steps={} f16={} lod={} renormalize={} mips={}",
+                key.method, key.samples, key.directions, key.steps, key.depth_f16, key.lod, key.renormalize, key.depth_mips
+            );
             let constants = [
                 ("SAMPLES", f64::from(key.samples)),
+                ("DIRECTIONS", f64::from(key.directions)),
+                ("STEPS", f64::from(key.steps)),
                 ("DEPTH_F16", f64::from(u8::from(key.depth_f16))),
                 ("LOD", f64::from(u8::from(key.lod))),
                 ("RENORMALIZE", f64::from(u8::from(key.renormalize))),
                 ("DEPTH_MIPS", f64::from(u8::from(key.depth_mips))),
             ];
-            compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_module, "main", &constants)
+            let index = Method::ALL.iter().position(|m| *m == key.method).unwrap_or(0);
+            compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_modules[index], "main", &constants)
         })
     }
 

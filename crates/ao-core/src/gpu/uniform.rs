@@ -32,7 +32,7 @@ pub(crate) struct AoUniform {
     pub inv_reach: f32,
     pub filter_surface: u32,
     pub orthographic: u32,
-    pub _pad: u32,
+    pub angle_bias_sin: f32,
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -70,7 +70,7 @@ impl AoUniform {
             inv_reach: params.inv_filter_reach(),
             filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
             orthographic: u32::from(projection.orthographic),
-            _pad: 0,
+            angle_bias_sin: params.hbao_angle_bias.to_radians().sin(),
             filter_weights,
         }
     }
@@ -103,6 +103,7 @@ impl AoUniform {
             ("inv_reach", offset_of!(Self, inv_reach)),
             ("filter_surface", offset_of!(Self, filter_surface)),
             ("orthographic", offset_of!(Self, orthographic)),
+            ("angle_bias_sin", offset_of!(Self, angle_bias_sin)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

@@ -28,6 +28,13 @@ pub struct SweepArgs {
     /// Rays per pixel of each reference.
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
+    /// The methods swept, each over its own settings (comma-separated: alchemy, vo, hbao, gtao).
+    #[arg(long, value_delimiter = ',', default_value = "alchemy,vo,hbao,gtao", value_parser = parse_method)]
+    pub methods: Vec<ao_core::Method>,
+}
+
+fn parse_method(text: &str) -> Result<ao_core::Method, String> {
+    text.parse().map_err(|e: ao_core::AoError| e.to_string())
 }
 
 pub fn run(args: &SweepArgs) -> Result<()> {
@@ -50,34 +57,19 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let noise = [traced[0].noise_rmse(Some(&mask)), traced[1].noise_rmse(Some(&mask))];
     let refs: Vec<FloatImage> = traced.iter().map(|r| t::reference_image(r, w, h)).collect();
 
-    let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &full)?;
-    let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
-
     let mut rows = Vec::new();
-    let configs = configurations();
-    for (k, setting) in configs.iter().copied().enumerate() {
-        if progress {
-            eprint!("\rsweep: {:3}/{} configurations", k + 1, configs.len());
+    let total: usize = args.methods.iter().map(|m| configurations(*m).len()).sum();
+    for &method in &args.methods {
+        // Each method's filter gain is against its own converged estimate.
+        let base = ao_core::AoParams { method, ..job.params };
+        let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &base, &full)?;
+        let truths = Truths { width: w, height: h, references: &refs, converged: &converged, mask: &mask };
+        for setting in configurations(method) {
+            if progress {
+                eprint!("\rsweep: {:3}/{total} configurations", rows.len() + 1);
+            }
+            rows.push(row(setting, &measure(&mut renderer, &gpu_scene, &job.camera, &base, setting, &truths, 2, args.frames)?));
         }
-        let m = measure(&mut renderer, &gpu_scene, &job.camera, &job.params, setting, &truths, 2, args.frames)?;
-        let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
-        rows.push(Row {
-            scale: setting.scale,
-            samples: setting.samples,
-            filter_width: setting.filter_width,
-            lod: setting.lod,
-            half_resolution: setting.half,
-            ms: m.ms,
-            filter_gain: m.filter.gain,
-            rmse_obscurance: e_obs.rmse,
-            rmse_ao: e_ao.rmse,
-            mean_signed_obscurance: e_obs.mean_signed,
-            mean_signed_ao: e_ao.mean_signed,
-            pareto_obscurance: false,
-            pareto_ao: false,
-            within_noise_obscurance: false,
-            within_noise_ao: false,
-        });
     }
     if progress {
         eprintln!();
@@ -87,8 +79,32 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     println!(
         "{}",
         serde_json::json!({"rows": rows.len(), "adapter": adapter, "scene": job.scene.name, "size": [w, h], "out": args.out.display().to_string(),
+            "methods": args.methods.iter().map(|m| m.as_str()).collect::<Vec<_>>(),
             "reference_noise_rmse": {"obscurance": noise[0], "ao": noise[1]},
             "pareto_obscurance": rows.iter().filter(|r| r.pareto_obscurance).count(), "pareto_ao": rows.iter().filter(|r| r.pareto_ao).count()})
     );
     Ok(())
+}
+
+/// One measured setting as a row of the trade (its front marks set later by `mark_pareto`).
+fn row(setting: crate::measure::sweep::Setting, m: &crate::measure::sweep::Measured) -> Row {
+    let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
+    Row {
+        method: setting.method,
+        scale: setting.scale,
+        samples: setting.samples,
+        filter_width: setting.filter_width,
+        lod: setting.lod,
+        half_resolution: setting.half,
+        ms: m.ms,
+        filter_gain: m.filter.gain,
+        rmse_obscurance: e_obs.rmse,
+        rmse_ao: e_ao.rmse,
+        mean_signed_obscurance: e_obs.mean_signed,
+        mean_signed_ao: e_ao.mean_signed,
+        pareto_obscurance: false,
+        pareto_ao: false,
+        within_noise_obscurance: false,
+        within_noise_ao: false,
+    }
 }

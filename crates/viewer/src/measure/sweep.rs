@@ -1,16 +1,19 @@
-//! The speed/accuracy trade: for samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader
-//! LOD off and on, and three resolutions (the whole frame at scales 1 and 0.5, and the AO alone at half
-//! resolution on the full G-buffer, `half_resolution`), the median time of the AO passes, the RMSE of the
-//! filtered AO against both ray-traced references and the filter gain against the view's converged
-//! estimate, at the display resolution (a half-resolution AO image is compared pixel for pixel after
-//! nearest upsampling). Writes `trade.csv`, `trade.md` (Pareto-optimal rows marked) and `trade.png` (time
-//! against RMSE with the Pareto fronts). `measure` is the per-setting step the viewer's Measure panel runs
-//! too.
+//! The speed/accuracy trade, per method. Alchemy: samples {0, 4, 8, 12, 16, 24, 32}, filter widths
+//! {1, 5, 7, 9, 13}, shader LOD off and on, and three resolutions (the whole frame at scales 1 and 0.5, and
+//! the AO alone at half resolution on the full G-buffer, `half_resolution`). VO, HBAO and GTAO: their own
+//! sample budgets {4, 8, 12, 16, 24, 32} (depth reads: VO's line pairs, HBAO's directions times steps,
+//! GTAO's slices times two sides times steps), filter widths {1, 7, 13}, full and half AO resolution. For
+//! each setting, the median time of the AO passes, the RMSE of the filtered AO against both ray-traced
+//! references and the filter gain against the view's converged estimate (of the same method), at the
+//! display resolution (a half-resolution AO image is compared pixel for pixel after nearest upsampling).
+//! Writes `trade.csv`, `trade.md` (each method's Pareto-optimal rows marked) and `trade.png` (time against
+//! RMSE with one Pareto front per method and reference). `measure` is the per-setting step the viewer's
+//! Measure panel runs too.
 
 use std::path::Path;
 
 use anyhow::Result;
-use ao_core::AoParams;
+use ao_core::{AoParams, Method};
 use plotters::prelude::*;
 
 use crate::files::compare::{compare_without_flip, FloatImage};
@@ -21,6 +24,7 @@ use crate::measure::truth as t;
 /// One point of the sweep: what it changes from the view's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Setting {
+    pub method: Method,
     /// Render scale of the whole frame (1 or 0.5).
     pub scale: f32,
     pub samples: u32,
@@ -33,12 +37,12 @@ pub struct Setting {
 impl Setting {
     /// `base` with this setting's samples, filter width, LOD and AO resolution.
     pub fn params(&self, base: &AoParams) -> AoParams {
-        AoParams { samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base }
+        AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base }
     }
 
     /// The live setting of `params` at render scale `scale`.
     pub fn of(params: &AoParams, scale: f32) -> Self {
-        Setting { scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod, half: params.half_resolution }
+        Setting { method: params.method, scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod, half: params.half_resolution }
     }
 
     /// How the resolution reads in tables: "1", "0.5" (the frame's scale), or "1, AO ½".
@@ -114,6 +118,7 @@ pub fn measure(
 /// One configuration's cost and error.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Row {
+    pub method: Method,
     pub scale: f32,
     pub samples: u32,
     pub filter_width: u32,
@@ -134,12 +139,12 @@ pub struct Row {
     pub within_noise_ao: bool,
 }
 
-/// Marks the rows no other row beats in both time and error, and among them those whose gain over the last
-/// faster front row that was a real step is within the reference's noise (`noise`: the obscurance and the classic-AO
-/// reference's `noise_rmse`).
+/// Marks, within each method, the rows no other row of that method beats in both time and error, and among
+/// them those whose gain over the last faster front row that was a real step is within the reference's noise
+/// (`noise`: the obscurance and the classic-AO reference's `noise_rmse`).
 pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     let front = |rows: &[Row], err: fn(&Row) -> f64| -> Vec<bool> {
-        rows.iter().map(|r| !rows.iter().any(|o| (o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r)))).collect()
+        rows.iter().map(|r| !rows.iter().any(|o| o.method == r.method && ((o.ms <= r.ms && err(o) < err(r)) || (o.ms < r.ms && err(o) <= err(r))))).collect()
     };
     let obs = front(rows, |r| r.rmse_obscurance);
     let ao = front(rows, |r| r.rmse_ao);
@@ -150,15 +155,17 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     // Along the front from the fastest row, a row counts as a real step when it is closer than the last
     // real step by more than the noise; the rows between are marked.
     let within = |rows: &[Row], on: &[bool], err: fn(&Row) -> f64, noise: f64| -> Vec<bool> {
-        let mut front: Vec<usize> = (0..rows.len()).filter(|i| on[*i]).collect();
-        front.sort_by(|a, b| rows[*a].ms.total_cmp(&rows[*b].ms));
         let mut out = vec![false; rows.len()];
-        let mut anchor = f64::INFINITY;
-        for i in front {
-            if anchor.is_finite() && !crate::measure::truth::distinct(anchor, err(&rows[i]), noise) {
-                out[i] = true;
-            } else {
-                anchor = err(&rows[i]);
+        for method in Method::ALL {
+            let mut front: Vec<usize> = (0..rows.len()).filter(|i| on[*i] && rows[*i].method == method).collect();
+            front.sort_by(|a, b| rows[*a].ms.total_cmp(&rows[*b].ms));
+            let mut anchor = f64::INFINITY;
+            for i in front {
+                if anchor.is_finite() && !crate::measure::truth::distinct(anchor, err(&rows[i]), noise) {
+                    out[i] = true;
+                } else {
+                    anchor = err(&rows[i]);
+                }
             }
         }
         out
@@ -171,14 +178,28 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     }
 }
 
-/// Every setting of the sweep: the frame at scales 1 and 0.5 and the AO alone at half resolution, samples
-/// {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all).
-pub fn configurations() -> Vec<Setting> {
+/// Every setting of the sweep for `method`. Alchemy: the frame at scales 1 and 0.5 and the AO alone at half
+/// resolution, samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on
+/// (210 in all). The others (which have no shader LOD): full and half AO resolution, samples {4, 8, 12, 16,
+/// 24, 32}, filter widths {1, 7, 13} (36).
+pub fn configurations(method: Method) -> Vec<Setting> {
+    if method != Method::Alchemy {
+        return [false, true]
+            .into_iter()
+            .flat_map(|half| {
+                [4u32, 8, 12, 16, 24, 32]
+                    .into_iter()
+                    .flat_map(move |samples| [1u32, 7, 13].map(|filter_width| Setting { method, scale: 1.0, samples, filter_width, lod: false, half }))
+            })
+            .collect();
+    }
     [(1.0f32, false), (1.0, true), (0.5, false)]
         .into_iter()
         .flat_map(|(scale, half)| {
             [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
-                [1u32, 5, 7, 9, 13].into_iter().flat_map(move |filter_width| [false, true].map(|lod| Setting { scale, samples, filter_width, lod, half }))
+                [1u32, 5, 7, 9, 13]
+                    .into_iter()
+                    .flat_map(move |filter_width| [false, true].map(|lod| Setting { method, scale, samples, filter_width, lod, half }))
             })
         })
         .collect()
@@ -240,11 +261,12 @@ pub struct Conditions {
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut text = String::from(
-        "scale,half_resolution,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
+        "method,scale,half_resolution,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
     );
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
+            r.method,
             r.scale,
             r.half_resolution,
             r.samples,
@@ -267,7 +289,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run).\n\n| resolution | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`).\n\n| method | resolution | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
     );
     let mut sorted = rows.to_vec();
@@ -278,10 +300,11 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
             (true, false) => " ◆",
             _ => "",
         };
-        let setting = Setting { scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod, half: r.half_resolution };
+        let setting = Setting { method: r.method, scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod, half: r.half_resolution };
         let gain = setting.gain_text(r.filter_gain);
         text.push_str(&format!(
-            "| {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
+            "| {} | {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
+            r.method.title(),
             setting.resolution_text(),
             r.samples,
             r.filter_width,
@@ -296,6 +319,16 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
         ));
     }
     output::write_atomic(path, text.as_bytes())
+}
+
+/// The colour a method is drawn in, in every plot.
+pub fn method_colour(method: Method) -> RGBColor {
+    match method {
+        Method::Alchemy => RGBColor(40, 90, 200),
+        Method::Vo => RGBColor(40, 150, 70),
+        Method::Hbao => RGBColor(200, 60, 40),
+        Method::Gtao => RGBColor(150, 60, 170),
+    }
 }
 
 fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
@@ -325,23 +358,30 @@ fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-        for (label, colour, err, on_front) in [
-            (
-                "obscurance reference",
-                RGBColor(200, 60, 40),
-                (|r: &Row| r.rmse_obscurance) as fn(&Row) -> f64,
-                (|r: &Row| r.pareto_obscurance) as fn(&Row) -> bool,
-            ),
-            ("classic AO reference", RGBColor(40, 90, 200), |r: &Row| r.rmse_ao, |r: &Row| r.pareto_ao),
-        ] {
-            chart
-                .draw_series(rows.iter().map(|r| Circle::new((r.ms, err(r)), 3, colour.mix(0.6).filled())))
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?
-                .label(label)
-                .legend(move |(x, y)| Circle::new((x, y), 4, colour.filled()));
-            let mut front: Vec<(f64, f64)> = rows.iter().filter(|r| on_front(r)).map(|r| (r.ms, err(r))).collect();
-            front.sort_by(|a, b| a.0.total_cmp(&b.0));
-            chart.draw_series(LineSeries::new(front, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        let methods: Vec<Method> = Method::ALL.into_iter().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
+        for method in methods {
+            let colour = method_colour(method);
+            let of_method: Vec<&Row> = rows.iter().filter(|r| r.method == method).collect();
+            // Classic AO: filled dots and a solid front; obscurance: rings and a dashed front.
+            for (reference, err, on_front) in [
+                ("classic AO", (|r: &Row| r.rmse_ao) as fn(&Row) -> f64, (|r: &Row| r.pareto_ao) as fn(&Row) -> bool),
+                ("obscurance", |r: &Row| r.rmse_obscurance, |r: &Row| r.pareto_obscurance),
+            ] {
+                let filled = reference == "classic AO";
+                let style = if filled { colour.mix(0.55).filled() } else { colour.mix(0.8).stroke_width(1) };
+                chart
+                    .draw_series(of_method.iter().map(|r| Circle::new((r.ms, err(r)), 3, style)))
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                    .label(format!("{} vs {reference}", method.title()))
+                    .legend(move |(x, y)| Circle::new((x, y), 4, if filled { colour.filled() } else { colour.stroke_width(2) }));
+                let mut front: Vec<(f64, f64)> = of_method.iter().filter(|r| on_front(r)).map(|r| (r.ms, err(r))).collect();
+                front.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if filled {
+                    chart.draw_series(LineSeries::new(front, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                } else {
+                    chart.draw_series(DashedLineSeries::new(front, 6, 4, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                }
+            }
         }
         chart
             .configure_series_labels()
@@ -362,6 +402,7 @@ mod tests {
 
     fn row(ms: f64, obs: f64, ao: f64) -> Row {
         Row {
+            method: Method::Alchemy,
             scale: 1.0,
             samples: 4,
             filter_width: 1,

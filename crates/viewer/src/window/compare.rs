@@ -12,6 +12,8 @@ pub struct Pin {
     pub recipe: Recipe,
     /// Pixels that showed geometry (the numbers are computed over these, or the live view's).
     pub geometry: Vec<bool>,
+    /// The AO passes' time when it was pinned, with the method (the overlay shows it beside the live one).
+    pub ao_ms: Option<(ao_core::Method, f64)>,
 }
 
 /// How the pinned image and the live view are shown together.

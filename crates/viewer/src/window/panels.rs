@@ -1,7 +1,7 @@
 //! The side panel's sections: the reference and its error, the Measure panel's sweep, the fit, the pin and
 //! comparison, and a control for every AO parameter.
 
-use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, MAX_FILTER_WIDTH};
+use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, Method, MAX_FILTER_WIDTH};
 use egui::Color32;
 
 use crate::gpu::render::View;
@@ -455,6 +455,9 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     let mut changed = false;
     ui.heading("Obscurance");
     ui.spacing_mut().slider_width = 170.0;
+    changed |= method_selector(ui, &mut p.method);
+    let own = p.method.own_fields();
+    let uses = |field: &str| own.contains(&field);
     let mut radius = p.radius;
     if slider_f32(ui, &mut radius, "radius", defaults.radius, "radius r (m)", "World-space sampling radius") {
         set_radius(p, radius, *sigma_follows);
@@ -469,11 +472,57 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
             defaults.sigma / defaults.radius
         ));
     }
-    changed |= slider_f32(ui, &mut p.sigma, "sigma", defaults.sigma * p.radius / defaults.radius, "sigma σ", "Strength: higher is darker");
+    ui.add_enabled_ui(uses("sigma"), |ui| {
+        changed |= slider_f32(ui, &mut p.sigma, "sigma", defaults.sigma * p.radius / defaults.radius, "sigma σ", "Strength: higher is darker (Alchemy)");
+    });
     changed |= slider_f32(ui, &mut p.contrast, "contrast", defaults.contrast, "contrast k", "Exponent: higher is a sharper transition");
-    changed |= slider_u32(ui, &mut p.samples, "samples", "samples s", "Samples per pixel; 0 turns AO off");
-    changed |= slider_f32(ui, &mut p.bias, "bias", defaults.bias, "bias β (m/m)", "Subtracted as β·|z|: too high offsets obscurance, too low self-shadows");
-    changed |= slider_f32(ui, &mut p.epsilon, "epsilon", defaults.epsilon * (p.radius / defaults.radius).powi(2), "epsilon ε (m²)", "Keeps the divide finite");
+    changed |=
+        slider_u32(ui, &mut p.samples, "samples", "samples s", "Depth reads per pixel (VO: lines in pairs; HBAO, GTAO: directions × steps); 0 turns AO off");
+    ui.add_enabled_ui(uses("bias"), |ui| {
+        changed |= slider_f32(
+            ui,
+            &mut p.bias,
+            "bias",
+            defaults.bias,
+            "bias β (m/m)",
+            "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows",
+        );
+    });
+    ui.add_enabled_ui(uses("epsilon"), |ui| {
+        changed |= slider_f32(
+            ui,
+            &mut p.epsilon,
+            "epsilon",
+            defaults.epsilon * (p.radius / defaults.radius).powi(2),
+            "epsilon ε (m²)",
+            "Keeps the divide finite (Alchemy)",
+        );
+    });
+    if p.method == Method::Hbao {
+        changed |=
+            slider_u32(ui, &mut p.hbao_directions, "hbao_directions", "directions", "Screen directions marched; steps per direction = samples / directions");
+        changed |= slider_f32(
+            ui,
+            &mut p.hbao_angle_bias,
+            "hbao_angle_bias",
+            defaults.hbao_angle_bias,
+            "angle bias (°)",
+            "Added to the tangent angle before a horizon counts",
+        );
+    }
+    if p.method == Method::Gtao {
+        changed |= slider_u32(
+            ui,
+            &mut p.gtao_slices,
+            "gtao_slices",
+            "slices",
+            "Slices through the view vector, two horizons each; steps per side = samples / (2 slices)",
+        );
+    }
+    if matches!(p.method, Method::Hbao | Method::Gtao) {
+        let (d, s) = p.directions_and_steps();
+        ui.label(format!("{d} directions × {s} steps = {} depth reads", p.reads_per_pixel()));
+    }
     changed |= slider_f32(
         ui,
         &mut p.max_radius_px,
@@ -505,8 +554,10 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     });
 
     ui.heading("Shader LOD");
-    changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").changed();
-    ui.add_enabled_ui(p.lod, |ui| {
+    ui.add_enabled_ui(uses("lod"), |ui| {
+        changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").on_hover_text("Alchemy only").changed();
+    });
+    ui.add_enabled_ui(p.lod && uses("lod"), |ui| {
         changed |= slider_u32(ui, &mut p.lod_samples_per_band, "lod_samples_per_band", "samples per band", "");
         changed |= slider_u32(ui, &mut p.lod_max_bands, "lod_max_bands", "maximum bands", "");
         changed |= slider_f32(
@@ -525,6 +576,25 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
         *p = *defaults;
         changed = true;
     }
+    changed
+}
+
+/// The estimator: one button per method.
+pub(crate) fn method_selector(ui: &mut egui::Ui, method: &mut Method) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label("method");
+        for m in Method::ALL {
+            let hint = match m {
+                Method::Alchemy => "Alchemy AO (McGuire et al. 2011): the estimator this tool is about",
+                Method::Vo => "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples",
+                Method::Hbao => "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the view plane, attenuated with distance",
+                Method::Gtao => "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc",
+            };
+            let label = if m == Method::Vo { "VO" } else { m.title() };
+            changed |= ui.selectable_value(method, m, label).on_hover_text(hint).changed();
+        }
+    });
     changed
 }
 

@@ -95,6 +95,8 @@ pub struct Viewer {
     pub environment_path: Option<PathBuf>,
     targets: Option<FrameTargets>,
     pub last_times: PassTimes,
+    /// The AO passes' time (estimate and filter) the last time the estimate ran, with the method it ran.
+    pub last_ao_ms: Option<(ao_core::Method, f64)>,
     pub frame_ms: f64,
     pub notice: Option<Notice>,
     /// Set when anything that changes the image changed.
@@ -160,6 +162,7 @@ impl Viewer {
             environment_path: args.scene.env.clone(),
             targets: None,
             last_times: Vec::new(),
+            last_ao_ms: None,
             frame_ms: 0.0,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
@@ -417,6 +420,10 @@ impl Viewer {
         let result = self.renderer.render(&self.gpu_scene, &camera, &self.params, &self.view, targets, Present::Display);
         self.dirty = false;
         self.last_times = result?;
+        if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
+            let ms = self.last_times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
+            self.last_ao_ms = Some((self.params.method, ms));
+        }
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         self.comparison = None;
         self.frame_generation += 1;
@@ -436,7 +443,8 @@ impl Viewer {
     pub fn pin_current(&mut self) -> Result<String> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let image = crate::gpu::readback::read_display(&self.renderer, t)?;
-        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()? });
+        let ao_ms = self.last_ao_ms.filter(|(method, _)| *method == self.params.method);
+        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()?, ao_ms });
         self.pin_generation += 1;
         self.comparison = None;
         if self.compare_mode == CompareMode::Off {
@@ -615,7 +623,7 @@ impl Viewer {
     /// Starts measuring every sweep configuration against the finished, current reference.
     pub fn start_measure(&mut self) -> Result<String> {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
-        let mut configs = crate::measure::sweep::configurations();
+        let mut configs = crate::measure::sweep::configurations(self.params.method);
         // The live setting is always measured, so the plot can ring it.
         let live = crate::measure::sweep::Setting::of(&self.params, self.render_scale);
         if !configs.contains(&live) {

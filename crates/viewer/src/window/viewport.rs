@@ -303,6 +303,14 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
             lines.push(format!("{}: {:.2} ms", t.pass.label(), t.ms));
         }
     }
+    let reads = viewer.params.reads_per_pixel();
+    match viewer.last_ao_ms {
+        Some((method, ms)) if method == viewer.params.method => lines.push(format!("AO {}: {ms:.2} ms, {reads} reads/px", method.title())),
+        _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
+    }
+    if let Some((method, ms)) = viewer.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.compare_mode != crate::window::compare::CompareMode::Off) {
+        lines.push(format!("pin AO {}: {ms:.2} ms", method.title()));
+    }
     lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
     if let Some(t) = viewer.targets() {
         lines.push(format!("render {}x{}", t.width, t.height));

@@ -1,10 +1,8 @@
-// Alchemy obscurance estimate, the "Equation" slide of McGuire et al. 2011:
-//   A = max(0, 1 - (2 sigma / s) * sum_i max(0, v_i . n - beta |z_C|) / (v_i . v_i + epsilon))^k
-// with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
-// per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
-// H(r - |v_i|). Mirrors `ao_core::cpu::estimate` line by line; the sample pixel is computed in f32 in the same
-// order of operations as `ao_core::pattern::sample_pixel`. The output texel is (A, depth, n.x, n.y),
-// everything the filter's taps read, in one fetch.
+// The estimate pass's frame, shared by every obscurance estimator: bindings, the pipeline constants, the
+// per-pixel rotation and step jitter, sample-depth reads (depth mips included) and the entry point. Each method
+// (shaders/estimate_alchemy.wgsl, estimate_vo.wgsl, estimate_hbao.wgsl, estimate_gtao.wgsl) follows this file
+// and defines `obscurance(out_px, g, depth, n)`, called only for pixels with geometry and a normal. The output
+// texel is (A, depth, n.x, n.y), everything the filter's taps read, in one fetch, whatever the method.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
@@ -15,6 +13,7 @@
 @group(0) @binding(5) var depth_mips: texture_2d<f32>;
 
 // Set per pipeline (see `AoPasses`): the sample count s (the maximum under LOD), 16-bit depth, shader LOD.
+// DIRECTIONS and STEPS: the horizon methods' directions (GTAO: two per slice) and steps along each.
 // They equal the parameter buffer's `samples`, `depth_f16` and `lod_enabled`; as constants, the compiler can
 // unroll the sample loop and drop the branches that do not apply.
 override SAMPLES: u32 = 1u;
@@ -26,6 +25,8 @@ override RENORMALIZE: bool = false;
 // `depth_mips`: a sample `d` pixels away (along its larger axis) reads the pyramid level floor(log2(d)) - 3,
 // so that samples spread over a large radius read nearby memory (SAO's choice of level).
 override DEPTH_MIPS: bool = false;
+override DIRECTIONS: u32 = 1u;
+override STEPS: u32 = 1u;
 
 // The pyramid level for a sample `d` pixels away: 0 below 16 px, then one more per doubling, at most the
 // levels there are. Comparisons against powers of two, exact in f32 on every adapter (a log2 is not).
@@ -75,6 +76,35 @@ fn pattern_base(samples: u32) -> u32 {
     return ROTATION_STEPS + samples * (samples - 1u) / 2u;
 }
 
+// Where the `count` evenly spaced unit directions start (`ao_core::pattern::circle_base`).
+fn circle_base(count: u32) -> u32 {
+    return pattern_base(MAX_SAMPLES + 1u) + count * (count - 1u) / 2u;
+}
+
+const MAX_SAMPLES: u32 = 128u;
+
+// `unit` turned by the rotation `rot` (cos, sin), as `ao_core::pattern::rotate`.
+fn rotate(unit: vec2<f32>, rot: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(unit.x * rot.x - unit.y * rot.y, unit.x * rot.y + unit.y * rot.x);
+}
+
+// The horizon methods' first-step offset in (0, 1) (`ao_core::pattern::step_jitter`).
+fn step_jitter(p: vec2<u32>) -> f32 {
+    let h = ((p.x * 0x9E3779B1u) ^ (p.y * 0x85EBCA77u)) * 0xC2B2AE3Du;
+    return (f32(h >> 22u) + 0.5) * (1.0 / 1024.0);
+}
+
+// The pixel `t` radii along unit direction `dir` from the centre of G-buffer pixel `g`
+// (`ao_core::pattern::march_pixel`).
+fn march_pixel(g: vec2<i32>, dir: vec2<f32>, radius_px: f32, t: f32) -> vec2<i32> {
+    let d = t * radius_px;
+    return vec2<i32>(floor(vec2<f32>(g) + vec2<f32>(0.5) + dir * d));
+}
+
+fn inside(q: vec2<i32>) -> bool {
+    return all(q >= vec2<i32>(0)) && all(q < vec2<i32>(textureDimensions(depth_tex)));
+}
+
 // The unit normal at a G-buffer pixel; zero, NaN and infinite normals give no direction to integrate around
 // and come back as 0 (the pixel is open).
 fn unit_normal(g: vec2<i32>) -> vec3<f32> {
@@ -84,64 +114,6 @@ fn unit_normal(g: vec2<i32>) -> vec3<f32> {
         return vec3<f32>(0.0);
     }
     return n_raw * inverseSqrt(n_len_sq);
-}
-
-fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
-    if !is_geometry(depth) || all(n == vec3<f32>(0.0)) {
-        return 1.0;
-    }
-    var s = SAMPLES;
-    if LOD {
-        s = samples_at_depth(u, depth);
-    }
-    if s == 0u {
-        return 1.0;
-    }
-    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-    let c = view_position(u, g, depth);
-    // The rotation follows the pixel's place in the AO image, so the pattern does not move with the guard band.
-    let rot = pattern[rotation_index(out_px)];
-    let base = pattern_base(s);
-    let size = vec2<i32>(textureDimensions(depth_tex));
-    let centre = vec2<f32>(g) + vec2<f32>(0.5);
-    let bias_depth = u.bias * depth;
-    let radius_sq = u.radius * u.radius;
-    let mips = DEPTH_MIPS && radius_px >= 16.0;
-    var sum = 0.0;
-    var outside = 0u;
-    for (var i = 0u; i < SAMPLES; i++) {
-        if i >= s {
-            break;
-        }
-        let unit = pattern[base + i];
-        let ox = unit.x * rot.x - unit.y * rot.y;
-        let oy = unit.x * rot.y + unit.y * rot.x;
-        let offset = vec2<f32>(ox, oy) * radius_px;
-        let q = vec2<i32>(floor(centre + offset));
-        if any(q < vec2<i32>(0)) || any(q >= size) {
-            outside += 1u;
-            continue;
-        }
-        let q_depth = sample_depth(q, offset, mips);
-        if !is_geometry(q_depth) {
-            continue;
-        }
-        let v = view_position(u, q, q_depth) - c;
-        let vv = dot(v, v);
-        if vv > radius_sq {
-            continue;
-        }
-        sum += max(0.0, dot(v, n) - bias_depth) / (vv + u.epsilon);
-    }
-    var counted = s;
-    if RENORMALIZE {
-        counted = s - outside;
-        if counted == 0u {
-            return 1.0;
-        }
-    }
-    let open = max(0.0, 1.0 - u.two_sigma / f32(counted) * sum);
-    return pow(open, u.contrast);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -155,5 +127,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = unit_normal(g);
     // The filter reads (A, depth, n.x, n.y) as one texel (a pixel without a normal stores 0, 0: the normal
     // facing the camera).
-    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(obscurance(id.xy, g, depth, n), depth, n.xy));
+    var a = 1.0;
+    if is_geometry(depth) && any(n != vec3<f32>(0.0)) {
+        a = obscurance(id.xy, g, depth, n);
+    }
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(a, depth, n.xy));
 }

@@ -1,13 +1,16 @@
-//! CPU reference of the Alchemy estimator and the cross-bilateral filter (both edge weights), in f64.
+//! CPU reference of the estimators (Alchemy here, VO, HBAO and GTAO in `methods`) and the cross-bilateral
+//! filter (both edge weights), in f64.
 //!
-//! The maths is `shaders/ao_estimate.wgsl` and `shaders/ao_filter.wgsl` restated: the same estimator
-//! (McGuire et al. 2011, "Equation" slide), the same sample pattern ([`crate::pattern`]) and the same choice of
+//! The maths is `shaders/estimate*.wgsl` and `shaders/ao_filter.wgsl` restated: the same estimators
+//! (Alchemy: McGuire et al. 2011, "Equation" slide), the same sample pattern ([`crate::pattern`]) and the same choice of
 //! sample pixel. Only the pixel choice and the quantities it depends on (r_px, the LOD band) are computed in
 //! f32, in the shader's order of operations, so that GPU and CPU read the same pixels and can be compared
 //! pixel for pixel; everything summed is f64.
 
+mod methods;
+
 use crate::pattern::pattern_table;
-use crate::{is_geometry, AoError, AoParams, FilterEdges, Projection};
+use crate::{is_geometry, AoError, AoParams, FilterEdges, Method, Projection};
 
 /// A G-buffer on the CPU: linear depth (positive distance along -z; <= 0 or non-finite: no geometry) and
 /// view-space normals, row-major, at the full (guard-banded) size.
@@ -177,26 +180,73 @@ pub fn upsample(half: &AoImage, half_gbuffer: &GBuffer, gbuffer: &GBuffer, param
     Ok(AoImage { width: w, height: h, values })
 }
 
-/// The raw obscurance estimate for every pixel inside the guard band.
+/// What every estimator reads: the G-buffer, the projection, the parameters, the pattern table and (with
+/// `depth_mips`) the depth pyramid. The shader's frame (`shaders/estimate.wgsl`) restated.
+pub(crate) struct Frame<'a> {
+    pub gbuffer: &'a GBuffer,
+    pub projection: &'a Projection,
+    pub params: &'a AoParams,
+    pub table: Vec<[f32; 2]>,
+    pyramid: Vec<(u32, u32, Vec<f32>)>,
+}
+
+/// One pixel an estimator works on: its place in the AO image and the G-buffer, its depth (as read), unit
+/// normal, radius in pixels (clamped) and view-space position.
+pub(crate) struct Pixel {
+    pub out: [u32; 2],
+    pub g: [u32; 2],
+    pub depth: f32,
+    pub n: [f64; 3],
+    pub radius_px: f32,
+    pub c: [f64; 3],
+}
+
+impl Frame<'_> {
+    /// Whether G-buffer pixel `q` exists.
+    pub fn inside(&self, q: [i32; 2]) -> bool {
+        q[0] >= 0 && q[1] >= 0 && q[0] < self.gbuffer.width as i32 && q[1] < self.gbuffer.height as i32
+    }
+
+    /// The depth a sample at `q` (inside), `offset` pixels from the centre, reads (the shader's
+    /// `sample_depth`: a pyramid level with `depth_mips` and a radius of 16 px or more).
+    pub fn sample_depth(&self, q: [i32; 2], offset: [f32; 2], radius_px: f32) -> f32 {
+        let precision = self.params.depth_precision;
+        let levels = if radius_px >= 16.0 { self.pyramid.len() as u32 } else { 0 };
+        let level = crate::pattern::mip_level(offset[0].abs().max(offset[1].abs()), levels);
+        if level == 0 {
+            return precision.quantize(self.gbuffer.depth[self.gbuffer.index(q[0] as u32, q[1] as u32)]);
+        }
+        let (w, h, depth) = &self.pyramid[level as usize - 1];
+        let (tx, ty) = (((q[0] >> level) as u32).min(w - 1), ((q[1] >> level) as u32).min(h - 1));
+        precision.quantize(depth[(ty * w + tx) as usize])
+    }
+
+    /// The view-space position of G-buffer pixel `q` at `depth`.
+    pub fn view(&self, q: [i32; 2], depth: f32) -> [f64; 3] {
+        view_position(self.projection, q[0], q[1], f64::from(depth))
+    }
+
+    /// The rotation (cos, sin) of the pixel at `out` in the AO image.
+    pub fn rotation(&self, out: [u32; 2]) -> [f32; 2] {
+        self.table[crate::pattern::rotation_index(out[0], out[1]) as usize]
+    }
+}
+
+/// The raw obscurance estimate for every pixel inside the guard band, by `params.method`.
 pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> Result<AoImage, AoError> {
     params.validate()?;
     let [out_w, out_h] = gbuffer.out_size(params.guard_band_px)?;
-    let table = pattern_table();
+    let pyramid = if params.depth_mips { depth_pyramid(gbuffer) } else { Vec::new() };
+    let frame = Frame { gbuffer, projection, params, table: pattern_table(), pyramid };
+    let estimator: fn(&Frame, &Pixel) -> f64 = match params.method {
+        Method::Alchemy => alchemy,
+        Method::Vo => methods::vo,
+        Method::Hbao => methods::hbao,
+        Method::Gtao => methods::gtao,
+    };
     let precision = params.depth_precision;
     let guard = params.guard_band_px;
     let radius_focal = params.radius * projection.focal_px[1];
-    let radius_sq = f64::from(params.radius) * f64::from(params.radius);
-    let pyramid = if params.depth_mips { depth_pyramid(gbuffer) } else { Vec::new() };
-    // The depth a sample at `q`, `offset` pixels from the centre, reads (the shader's `sample_depth`).
-    let sample_depth = |q: [i32; 2], offset: [f32; 2]| -> f32 {
-        let level = crate::pattern::mip_level(offset[0].abs().max(offset[1].abs()), pyramid.len() as u32);
-        if level == 0 {
-            return precision.quantize(gbuffer.depth[gbuffer.index(q[0] as u32, q[1] as u32)]);
-        }
-        let (w, h, depth) = &pyramid[level as usize - 1];
-        let (tx, ty) = (((q[0] >> level) as u32).min(w - 1), ((q[1] >> level) as u32).min(h - 1));
-        precision.quantize(depth[(ty * w + tx) as usize])
-    };
     let mut values = Vec::with_capacity(out_w as usize * out_h as usize);
     for oy in 0..out_h {
         for ox in 0..out_w {
@@ -205,45 +255,60 @@ pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -
             let depth = precision.quantize(gbuffer.depth[i]);
             let n = gbuffer.normal[i].map(f64::from);
             let n_len_sq = dot(n, n);
-            let samples = params.samples_at_depth(depth);
-            if !(is_geometry(depth) && n_len_sq > 1e-12 && n_len_sq < 1e30) || samples == 0 {
+            if !(is_geometry(depth) && n_len_sq > 1e-12 && n_len_sq < 1e30) {
                 values.push(1.0);
                 continue;
             }
-            let n = n.map(|c| c / n_len_sq.sqrt());
             let radius_px = if projection.orthographic { radius_focal } else { radius_focal * (1.0 / depth) }.min(params.max_radius_px);
-            let c = view_position(projection, gx as i32, gy as i32, f64::from(depth));
-            let bias_depth = f64::from(params.bias) * f64::from(depth);
-            let mut sum = 0.0;
-            let mut outside = 0;
-            for s in 0..samples {
-                let ([qx, qy], offset) = crate::pattern::sample(&table, [ox, oy], [gx, gy], radius_px, samples, s);
-                if qx < 0 || qy < 0 || qx >= gbuffer.width as i32 || qy >= gbuffer.height as i32 {
-                    outside += 1;
-                    continue;
-                }
-                let q_depth = sample_depth([qx, qy], offset);
-                if !is_geometry(q_depth) {
-                    continue;
-                }
-                let q = view_position(projection, qx, qy, f64::from(q_depth));
-                let v = [q[0] - c[0], q[1] - c[1], q[2] - c[2]];
-                let vv = dot(v, v);
-                if vv > radius_sq {
-                    continue;
-                }
-                sum += (dot(v, n) - bias_depth).max(0.0) / (vv + f64::from(params.epsilon));
-            }
-            let counted = if params.border_renormalize { samples - outside } else { samples };
-            if counted == 0 {
-                values.push(1.0);
-                continue;
-            }
-            let open = (1.0 - 2.0 * f64::from(params.sigma) / f64::from(counted) * sum).max(0.0);
-            values.push(open.powf(f64::from(params.contrast)));
+            let pixel = Pixel {
+                out: [ox, oy],
+                g: [gx, gy],
+                depth,
+                n: n.map(|c| c / n_len_sq.sqrt()),
+                radius_px,
+                c: view_position(projection, gx as i32, gy as i32, f64::from(depth)),
+            };
+            values.push(estimator(&frame, &pixel));
         }
     }
     Ok(AoImage { width: out_w, height: out_h, values })
+}
+
+/// Alchemy AO at one pixel (`shaders/estimate_alchemy.wgsl`).
+fn alchemy(frame: &Frame, p: &Pixel) -> f64 {
+    let params = frame.params;
+    let samples = params.samples_at_depth(p.depth);
+    if samples == 0 {
+        return 1.0;
+    }
+    let radius_sq = f64::from(params.radius) * f64::from(params.radius);
+    let bias_depth = f64::from(params.bias) * f64::from(p.depth);
+    let mut sum = 0.0;
+    let mut outside = 0;
+    for s in 0..samples {
+        let (q, offset) = crate::pattern::sample(&frame.table, p.out, p.g, p.radius_px, samples, s);
+        if !frame.inside(q) {
+            outside += 1;
+            continue;
+        }
+        let q_depth = frame.sample_depth(q, offset, p.radius_px);
+        if !is_geometry(q_depth) {
+            continue;
+        }
+        let q = frame.view(q, q_depth);
+        let v = [q[0] - p.c[0], q[1] - p.c[1], q[2] - p.c[2]];
+        let vv = dot(v, v);
+        if vv > radius_sq {
+            continue;
+        }
+        sum += (dot(v, p.n) - bias_depth).max(0.0) / (vv + f64::from(params.epsilon));
+    }
+    let counted = if params.border_renormalize { samples - outside } else { samples };
+    if counted == 0 {
+        return 1.0;
+    }
+    let open = (1.0 - 2.0 * f64::from(params.sigma) / f64::from(counted) * sum).max(0.0);
+    open.powf(f64::from(params.contrast))
 }
 
 /// Which way a 1-D filter pass runs.

@@ -1,0 +1,60 @@
+// Alchemy obscurance estimate, the "Equation" slide of McGuire et al. 2011:
+//   A = max(0, 1 - (2 sigma / s) * sum_i max(0, v_i . n - beta |z_C|) / (v_i . v_i + epsilon))^k
+// with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
+// per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
+// H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::cpu::alchemy` line by line; the sample
+// pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
+
+fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+    var s = SAMPLES;
+    if LOD {
+        s = samples_at_depth(u, depth);
+    }
+    if s == 0u {
+        return 1.0;
+    }
+    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
+    let c = view_position(u, g, depth);
+    // The rotation follows the pixel's place in the AO image, so the pattern does not move with the guard band.
+    let rot = pattern[rotation_index(out_px)];
+    let base = pattern_base(s);
+    let size = vec2<i32>(textureDimensions(depth_tex));
+    let centre = vec2<f32>(g) + vec2<f32>(0.5);
+    let bias_depth = u.bias * depth;
+    let radius_sq = u.radius * u.radius;
+    let mips = DEPTH_MIPS && radius_px >= 16.0;
+    var sum = 0.0;
+    var outside = 0u;
+    for (var i = 0u; i < SAMPLES; i++) {
+        if i >= s {
+            break;
+        }
+        let unit = pattern[base + i];
+        let offset = rotate(unit, rot) * radius_px;
+        let q = vec2<i32>(floor(centre + offset));
+        if any(q < vec2<i32>(0)) || any(q >= size) {
+            outside += 1u;
+            continue;
+        }
+        let q_depth = sample_depth(q, offset, mips);
+        if !is_geometry(q_depth) {
+            continue;
+        }
+        let v = view_position(u, q, q_depth) - c;
+        let vv = dot(v, v);
+        if vv > radius_sq {
+            continue;
+        }
+        sum += max(0.0, dot(v, n) - bias_depth) / (vv + u.epsilon);
+    }
+    var counted = s;
+    if RENORMALIZE {
+        counted = s - outside;
+        if counted == 0u {
+            return 1.0;
+        }
+    }
+    let open = max(0.0, 1.0 - u.two_sigma / f32(counted) * sum);
+    return pow(open, u.contrast);
+}
+
