@@ -2,6 +2,7 @@
 //! viewer window; every command works headless.
 
 pub mod bench;
+pub mod compare_methods;
 pub mod fit;
 pub mod sweep;
 
@@ -74,6 +75,10 @@ pub enum Command {
     /// Compare two images (PNG or EXR): print the numbers as one JSON line, optionally write a difference
     /// heat map. Exit 0 when the RMSE is within the threshold, 1 when it is not, 2 on bad input.
     Compare(CompareArgs),
+    /// The talk's comparison of methods on scenes the tool generates: contact shadows (AO profiles beside
+    /// resting and hovering objects) and viewing angle (fixed points from grazing to overhead), for Alchemy,
+    /// VO, HBAO and GTAO against ray-traced references; plots, images, CSV and comparison.md in --out.
+    CompareMethods(compare_methods::CompareMethodsArgs),
 }
 
 /// Parses a reference kind by name (`obscurance`, `ao`), offering the names in `--help` and in the error.
@@ -235,6 +240,7 @@ pub fn run(command: Command) -> Result<i32> {
         Command::Truth(args) => truth(&args).context("truth").map(|_| 0),
         Command::Sweep(args) => sweep::run(&args).context("sweep").map(|_| 0),
         Command::Fit(args) => fit::run(&args).context("fit").map(|_| 0),
+        Command::CompareMethods(args) => compare_methods::run(&args).context("compare-methods").map(|_| 0),
     }
 }
 

@@ -33,7 +33,7 @@ pub struct SweepArgs {
     pub methods: Vec<ao_core::Method>,
 }
 
-fn parse_method(text: &str) -> Result<ao_core::Method, String> {
+pub(crate) fn parse_method(text: &str) -> Result<ao_core::Method, String> {
     text.parse().map_err(|e: ao_core::AoError| e.to_string())
 }
 

@@ -2,6 +2,7 @@
 //! them, the speed/accuracy sweep, and the fit to a reference.
 
 pub mod fit;
+pub mod methods;
 pub mod session;
 pub mod sweep;
 pub mod truth;

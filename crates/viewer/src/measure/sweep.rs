@@ -331,12 +331,16 @@ pub fn method_colour(method: Method) -> RGBColor {
     }
 }
 
-fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
-    // Once per process: plotters draws text with the UI's own font.
+/// Once per process: plotters draws text with the UI's own font.
+pub fn register_plot_font() {
     static FONT: std::sync::Once = std::sync::Once::new();
     FONT.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::HACK_REGULAR);
     });
+}
+
+fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
+    register_plot_font();
     let (w, h) = (1000u32, 650u32);
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     {

@@ -138,3 +138,77 @@ pub fn scene() -> Scene {
     add(red, place(Vec3::new(-3.15, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
     Scene { name: "builtin".into(), meshes, instances, materials, ..Default::default() }
 }
+
+/// Where an object of the contact scene stands: its kind, its footprint's centre on the floor, the footprint's
+/// half extent (0 for the sphere, whose footprint is a point) and its gap above the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactObject {
+    pub name: &'static str,
+    pub centre: [f32; 2],
+    pub half_extent: f32,
+    pub gap: f32,
+}
+
+/// The gap under the hovering objects of the contact scene, metres.
+pub const HOVER_GAP: f32 = 0.05;
+
+/// The objects of [`contact_scene`], in a row along x (so that none stands between the camera and another's
+/// floor): a unit box, a sphere of radius 0.5 and a slab 1.2 m square and 6 cm thick resting on the floor,
+/// then the same three hovering `HOVER_GAP` above it.
+pub fn contact_objects() -> Vec<ContactObject> {
+    let kinds = [
+        ("box resting", 0.5, 0.0),
+        ("sphere resting", 0.0, 0.0),
+        ("slab resting", 0.6, 0.0),
+        ("box hovering", 0.5, HOVER_GAP),
+        ("sphere hovering", 0.0, HOVER_GAP),
+        ("slab hovering", 0.6, HOVER_GAP),
+    ];
+    kinds
+        .iter()
+        .enumerate()
+        .map(|(i, (name, half_extent, gap))| ContactObject { name, centre: [-4.5 + 1.8 * i as f32, 0.0], half_extent: *half_extent, gap: *gap })
+        .collect()
+}
+
+/// The contact-shadow case of the talk's comparison: a floor (top at y = 0, 14 m by 8 m) with a box, a sphere
+/// and a thin slab resting on it, and the same three hovering just above it (`contact_objects`).
+pub fn contact_scene() -> Scene {
+    let materials = vec![Material::plain("floor", FLOOR), Material::plain("red", RED), Material::plain("blue", BLUE), Material::plain("sand", SAND)];
+    let meshes = vec![unit_box("floor_box", 0), unit_box("box", 1), unit_sphere("sphere", 2, 32, 64), unit_box("slab", 3)];
+    let mut instances = Vec::new();
+    instances.push(Instance { mesh: 0, world_from_local: place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(14.0, 0.2, 8.0), 0.0) });
+    for o in contact_objects() {
+        let [x, z] = o.centre;
+        let (mesh, size) = match o.name.split(' ').next() {
+            Some("box") => (1, Vec3::splat(1.0)),
+            Some("sphere") => (2, Vec3::splat(0.5)),
+            _ => (3, Vec3::new(1.2, 0.06, 1.2)),
+        };
+        // The sphere's mesh has radius 1 (so its scale is the radius); the boxes are unit cubes.
+        let half_height = if mesh == 2 { size.y } else { 0.5 * size.y };
+        instances.push(Instance { mesh, world_from_local: place(Vec3::new(x, o.gap + half_height, z), size, 0.0) });
+    }
+    Scene { name: "contact".into(), meshes, instances, materials, ..Default::default() }
+}
+
+/// The world points of [`angle_scene`] whose AO is compared across camera poses: (name, position); each lies
+/// on the floor (normal +y).
+pub fn angle_points() -> Vec<(&'static str, [f32; 3])> {
+    vec![("crease", [-0.6, 0.0, -1.9]), ("corner", [-1.9, 0.0, -1.9]), ("contact", [1.0, 0.0, 0.0]), ("open floor", [0.3, 0.0, 1.4])]
+}
+
+/// The viewing-angle case: a floor, a back wall (z = -2) and a left wall (x = -2) meeting it in an inner
+/// corner, and a 0.8 m box resting on the floor at (1, -0.5); `angle_points` lie 10 cm from the back wall
+/// (crease), 10 cm from both walls (corner), 10 cm in front of the box (contact) and on open floor.
+pub fn angle_scene() -> Scene {
+    let materials = vec![Material::plain("floor", FLOOR), Material::plain("wall", WALL), Material::plain("red", RED)];
+    let meshes = vec![unit_box("floor_box", 0), unit_box("wall_box", 1), unit_box("box", 2)];
+    let instances = vec![
+        Instance { mesh: 0, world_from_local: place(Vec3::new(1.0, -0.1, 1.0), Vec3::new(6.0, 0.2, 6.0), 0.0) },
+        Instance { mesh: 1, world_from_local: place(Vec3::new(1.0, 1.5, -2.1), Vec3::new(6.0, 3.0, 0.2), 0.0) },
+        Instance { mesh: 1, world_from_local: place(Vec3::new(-2.1, 1.5, 1.0), Vec3::new(0.2, 3.0, 6.0), 0.0) },
+        Instance { mesh: 2, world_from_local: place(Vec3::new(1.0, 0.4, -0.5), Vec3::splat(0.8), 0.0) },
+    ];
+    Scene { name: "viewing angle".into(), meshes, instances, materials, ..Default::default() }
+}
