@@ -294,23 +294,31 @@ fn sweep_writes_the_trade_table_and_plot() {
     }
     let dir = tempdir("sweep");
     let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4"]));
-    assert_eq!(json["rows"], 210);
+    // Alchemy's 210 settings and 36 for each of VO, HBAO and GTAO.
+    assert_eq!(json["rows"], 318);
     let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 211, "a header and 210 rows");
+    assert_eq!(csv.lines().count(), 319, "a header and 318 rows");
     // The filter gain column: 1 where the filter does not run, below 1 for 12 samples and the default filter.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (samples, width, scale, gain) = (column("samples"), column("filter_width"), column("scale"), column("filter_gain"));
-    let gain_of = |s: &str, f: &str| -> f64 {
-        let row: Vec<&str> =
-            csv.lines().skip(1).map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
-        row[gain].parse().unwrap()
-    };
-    assert_eq!(gain_of("12", "1"), 1.0);
-    assert!(gain_of("12", "7") < 1.0, "{csv}");
-    assert!(csv.lines().skip(1).any(|l| l.ends_with("true,true") || l.contains(",true,")), "no Pareto row marked");
+    let (method, samples, width, scale, gain) = (column("method"), column("samples"), column("filter_width"), column("scale"), column("filter_gain"));
+    let (front_obs, front_ao) = (column("pareto_obscurance"), column("pareto_ao"));
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for m in ["alchemy", "vo", "hbao", "gtao"] {
+        let gain_of = |s: &str, f: &str| -> f64 {
+            let row = rows.iter().find(|r| r[method] == m && r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
+            row[gain].parse().unwrap()
+        };
+        assert_eq!(gain_of("12", "1"), 1.0, "{m}");
+        assert!(gain_of("12", "7") < 1.0, "{m}: {csv}");
+        // Each method has its own front.
+        assert!(rows.iter().any(|r| r[method] == m && r[front_obs] == "true") && rows.iter().any(|r| r[method] == m && r[front_ao] == "true"), "{m}: no front");
+    }
     let md = std::fs::read_to_string(dir.join("trade.md")).unwrap();
-    assert!(md.contains("◆") && md.contains("Adapter:"), "{md}");
+    assert!(md.contains("◆") && md.contains("Adapter:") && md.contains("| GTAO |"), "{md}");
+    let only = tempdir("sweep-gtao");
+    let json = json_line(&ao_viewer(&["sweep", "--out", only.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4", "--methods", "gtao"]));
+    assert_eq!((json["rows"].as_u64(), json["methods"][0].as_str()), (Some(36), Some("gtao")));
     let plot = image::open(dir.join("trade.png")).unwrap();
     assert_eq!((plot.width(), plot.height()), (1000, 650));
 }
@@ -437,4 +445,41 @@ fn bench_times_each_configuration_against_the_floor() {
     let out = ao_viewer(&["bench", "builtin", "--json", "--set", "samples="]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no value"));
+}
+
+/// The method is a parameter like any other: `--set`, presets and a screenshot's recipe carry it, and a
+/// wrong name is refused with the names that exist.
+#[test]
+fn the_method_travels_through_set_presets_and_screenshots() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempdir("method");
+    let (hbao, again, alchemy) = (dir.join("hbao.png"), dir.join("again.png"), dir.join("alchemy.png"));
+    let json = json_line(&ao_viewer(&[
+        "render",
+        "-o",
+        hbao.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--view",
+        "ao",
+        "--set",
+        "method=hbao",
+        "--set",
+        "hbao_directions=6",
+    ]));
+    assert_eq!((json["params"]["method"].as_str(), json["params"]["hbao_directions"].as_u64()), (Some("hbao"), Some(6)));
+    let json = json_line(&ao_viewer(&["render", "--from", hbao.to_str().unwrap(), "-o", again.to_str().unwrap()]));
+    assert_eq!(json["params"]["method"].as_str(), Some("hbao"), "the recipe lost the method");
+    assert_eq!(ao_viewer(&["compare", hbao.to_str().unwrap(), again.to_str().unwrap()]).status.code(), Some(0));
+    json_line(&ao_viewer(&["render", "-o", alchemy.to_str().unwrap(), "--size", "160x90", "--view", "ao"]));
+    assert_eq!(ao_viewer(&["compare", hbao.to_str().unwrap(), alchemy.to_str().unwrap()]).status.code(), Some(1), "HBAO rendered like Alchemy");
+    let preset = dir.join("gtao.toml");
+    std::fs::write(&preset, "method = \"gtao\"\ngtao_slices = 3\n").unwrap();
+    let json = json_line(&ao_viewer(&["render", "-o", dir.join("p.png").to_str().unwrap(), "--size", "160x90", "--preset", preset.to_str().unwrap()]));
+    assert_eq!((json["params"]["method"].as_str(), json["params"]["gtao_slices"].as_u64()), (Some("gtao"), Some(3)));
+    let out = ao_viewer(&["render", "-o", dir.join("bad.png").to_str().unwrap(), "--size", "160x90", "--set", "method=ssao"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("method") && stderr.contains("gtao"), "{stderr}");
 }

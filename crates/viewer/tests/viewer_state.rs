@@ -490,3 +490,50 @@ fn at_half_resolution_a_kept_estimate_filters_as_a_fresh_one() {
     v.screenshot(Some(&full)).unwrap();
     assert!(image::open(&full).unwrap().to_luma8() != b, "half and full resolution gave the same image");
 }
+
+/// Two methods on one frame: with the view split and another method chosen for the right side, the left of
+/// the divider is the live method's image and the right the other's, pixel for pixel; the pin keeps its
+/// method's AO time, and the differing keys name the method.
+#[test]
+fn a_split_and_a_pin_compare_two_methods_on_one_frame() {
+    use ao_core::Method;
+    let Some(mut v) = viewer() else { return };
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    let display = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+        ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap()
+    };
+    let alchemy = display(&mut v);
+    v.params.method = Method::Hbao;
+    let hbao = display(&mut v);
+    assert_ne!(alchemy.rgba, hbao.rgba, "HBAO rendered like Alchemy");
+    v.params.method = Method::Alchemy;
+    v.view.split = Some(0.5);
+    v.right_method = Some(Method::Hbao);
+    let split = display(&mut v);
+    let (w, h) = (split.width as usize, split.height as usize);
+    let x0 = w.div_ceil(2);
+    for y in 0..h {
+        for x in (0..x0 - 2).chain(x0 + 2..w) {
+            let i = 4 * (y * w + x);
+            let expected = if x < x0 { &alchemy.rgba[i..i + 3] } else { &hbao.rgba[i..i + 3] };
+            assert_eq!(&split.rgba[i..i + 3], expected, "pixel ({x}, {y})");
+        }
+    }
+    assert_eq!(v.right_ao_ms.map(|(m, _)| m), Some(Method::Hbao));
+    assert_eq!(v.last_ao_ms.map(|(m, _)| m), Some(Method::Alchemy));
+
+    // The pin: Alchemy pinned, HBAO live.
+    v.view.split = None;
+    v.right_method = None;
+    display(&mut v);
+    v.pin_current().unwrap();
+    assert_eq!(v.pin.as_ref().and_then(|p| p.ao_ms).map(|(m, _)| m), Some(Method::Alchemy));
+    v.params.method = Method::Hbao;
+    display(&mut v);
+    let c = v.compare_with_pin().unwrap().unwrap().clone();
+    assert!(c.metrics.rmse > 0.0);
+    let bare = |s: &str| s.trim_matches('"').to_string();
+    assert!(c.differences.iter().any(|(k, a, b)| k == "method" && bare(a) == "alchemy" && bare(b) == "hbao"), "{:?}", c.differences);
+}

@@ -68,7 +68,8 @@ impl FrameTargets {
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
             ao: AoTargets::new(device, width, height),
-            display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach),
+            // Copied into, too: a split between two methods puts the second one's half over the first.
+            display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach | wgpu::TextureUsages::COPY_DST),
             linear: target(device, "shade_linear", width, height, LINEAR_FORMAT, attach),
         }
     }

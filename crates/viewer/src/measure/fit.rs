@@ -1,5 +1,6 @@
 //! Fit to reference: under a time budget for the AO passes, the settings (samples, filter width, σ, k,
-//! radius) whose filtered AO is closest (RMSE over pixels with geometry) to a ray-traced reference of the
+//! radius; σ only for Alchemy, the one method with a strength) of the starting parameters' method whose
+//! filtered AO is closest (RMSE over pixels with geometry) to a ray-traced reference of the
 //! view. The reference is traced once, with the starting parameters, and then held fixed: the fit tunes the
 //! estimator to match that image. Samples and filter width are tried on a grid and kept when their median
 //! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
@@ -92,13 +93,14 @@ impl Fitter<'_> {
         crate::measure::sweep::median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, 2, 3)
     }
 
-    /// Coordinate search over σ, k and r in log space, from `start`.
+    /// Coordinate search over σ (for the methods that have it: Alchemy), k and r in log space, from `start`.
     pub fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
         let mut best = start;
         let mut best_err = self.rmse(&best)?;
         let mut step = 2.0f32;
+        let first = if start.method.own_fields().contains(&"sigma") { 0 } else { 1 };
         for _ in 0..4 {
-            for field in 0..3 {
+            for field in first..3 {
                 for factor in [step, 1.0 / step] {
                     let mut p = best;
                     match field {

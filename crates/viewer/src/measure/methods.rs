@@ -105,6 +105,8 @@ pub struct ContactCase {
     pub references: [Vec<f64>; 2],
     pub reference_noise: [f64; 2],
     pub mask: Vec<bool>,
+    /// The rows the objects take in the view (first, last), with a margin: what `contact-strips.png` crops.
+    pub band: (u32, u32),
     /// Per method: the converged and the default AO of every pixel, and the default settings' AO time, ms.
     pub runs: Vec<MethodRun>,
 }
@@ -120,7 +122,7 @@ pub struct MethodRun {
 /// The camera of the contact case: from the front, 30 degrees above the floor, the row of objects across
 /// the view.
 pub fn contact_camera() -> Camera {
-    Camera::look_at([0.0, 3.9, 6.8], [0.0, 0.0, 0.3], 50.0)
+    Camera::look_at([0.0, 3.0, 5.2], [0.0, 0.0, 0.4], 50.0)
 }
 
 /// Renders the contact scene with every method in `methods` and traces both references.
@@ -136,6 +138,10 @@ pub fn contact_case(renderer: &mut Renderer, settings: CaseSettings, methods: &[
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let objects = builtin::contact_objects();
     let pixels = profile_pixels(&samples, &objects, 2.0 * settings.radius);
+    let above_floor = |row: u32| (0..w).any(|x| samples[(row * w + x) as usize].is_some_and(|s| s.position[1] > 1e-3));
+    let (first, last) = ((0..h).find(|r| above_floor(*r)).unwrap_or(0), (0..h).rev().find(|r| above_floor(*r)).unwrap_or(h - 1));
+    let margin = h / 12;
+    let band = (first.saturating_sub(margin), (last + margin).min(h - 1));
     let tracer = t::tracer(&scene);
     if progress {
         eprintln!("compare-methods: contact case, tracing both references ({} rays per pixel)", settings.spp);
@@ -152,7 +158,7 @@ pub fn contact_case(renderer: &mut Renderer, settings: CaseSettings, methods: &[
         runs.push(MethodRun { method, converged, default: shipped, ms });
     }
     let [obscurance, ao]: [ao_truth::Reference; 2] = traced.try_into().map_err(|_| anyhow::anyhow!("two references"))?;
-    Ok(ContactCase { settings, objects, camera, pixels, references: [obscurance.values, ao.values], reference_noise, mask, runs })
+    Ok(ContactCase { settings, objects, camera, pixels, references: [obscurance.values, ao.values], reference_noise, mask, band, runs })
 }
 
 /// Root mean square of `a - b` over `indices`; NaN when there are none.
@@ -344,8 +350,9 @@ fn spread(values: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Writes the comparison's files into `dir`: `contact.png` (profiles), `contact.csv`, `contact-<method>.png`
-/// (each method's default AO), `contact-reference.png`, `angle.png`, `angle.csv` and `comparison.md` (the
-/// tables), and returns the tables' figures as JSON.
+/// (each method's default AO), `contact-reference.png`, `contact-strips.png` (the objects' rows of the
+/// classic-AO reference, then of each method's converged AO, stacked), `angle.png`, `angle.csv` and
+/// `comparison.md` (the tables), and returns the tables' figures as JSON.
 pub fn write_reports(dir: &std::path::Path, contact: &ContactCase, angle: &AngleCase, adapter: &str) -> Result<serde_json::Value> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let (w, h) = contact.settings.size;
@@ -354,6 +361,14 @@ pub fn write_reports(dir: &std::path::Path, contact: &ContactCase, angle: &Angle
     }
     let reference: Vec<f32> = contact.references[1].iter().map(|v| *v as f32).collect();
     write_grey(&dir.join("contact-reference.png"), w, h, &reference)?;
+    let (top, bottom) = contact.band;
+    let rows = |image: &[f32]| image[(top * w) as usize..((bottom + 1) * w) as usize].to_vec();
+    let mut strips = rows(&reference);
+    for run in &contact.runs {
+        strips.extend(std::iter::repeat_n(1.0, 4 * w as usize));
+        strips.extend(rows(&run.converged));
+    }
+    write_grey(&dir.join("contact-strips.png"), w, strips.len() as u32 / w, &strips)?;
     plots::contact(&dir.join("contact.png"), contact, adapter)?;
     plots::angle(&dir.join("angle.png"), angle, adapter)?;
     let summary = tables::write(dir, contact, angle, adapter)?;

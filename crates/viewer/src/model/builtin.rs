@@ -167,17 +167,17 @@ pub fn contact_objects() -> Vec<ContactObject> {
     kinds
         .iter()
         .enumerate()
-        .map(|(i, (name, half_extent, gap))| ContactObject { name, centre: [-4.5 + 1.8 * i as f32, 0.0], half_extent: *half_extent, gap: *gap })
+        .map(|(i, (name, half_extent, gap))| ContactObject { name, centre: [-4.0 + 1.6 * i as f32, 0.0], half_extent: *half_extent, gap: *gap })
         .collect()
 }
 
-/// The contact-shadow case of the talk's comparison: a floor (top at y = 0, 14 m by 8 m) with a box, a sphere
+/// The contact-shadow case of the talk's comparison: a floor (top at y = 0, 12 m by 8 m) with a box, a sphere
 /// and a thin slab resting on it, and the same three hovering just above it (`contact_objects`).
 pub fn contact_scene() -> Scene {
     let materials = vec![Material::plain("floor", FLOOR), Material::plain("red", RED), Material::plain("blue", BLUE), Material::plain("sand", SAND)];
     let meshes = vec![unit_box("floor_box", 0), unit_box("box", 1), unit_sphere("sphere", 2, 32, 64), unit_box("slab", 3)];
     let mut instances = Vec::new();
-    instances.push(Instance { mesh: 0, world_from_local: place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(14.0, 0.2, 8.0), 0.0) });
+    instances.push(Instance { mesh: 0, world_from_local: place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(12.0, 0.2, 8.0), 0.0) });
     for o in contact_objects() {
         let [x, z] = o.centre;
         let (mesh, size) = match o.name.split(' ').next() {

@@ -82,6 +82,20 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
             ui.label("right:");
             changed |= view_combo(ui, "view_right", &mut viewer.view.right);
         });
+        ui.horizontal(|ui| {
+            ui.label("right method:");
+            let current = viewer.right_method;
+            let name = |m: Option<ao_core::Method>| m.map_or("the same", |m| m.title());
+            egui::ComboBox::from_id_salt("right_method").selected_text(name(current)).show_ui(ui, |ui| {
+                for choice in std::iter::once(None).chain(ao_core::Method::ALL.map(Some)) {
+                    if ui.selectable_value(&mut viewer.right_method, choice, name(choice)).changed() {
+                        changed = true;
+                    }
+                }
+            });
+        })
+        .response
+        .on_hover_text("Right of the divider, the same views with another method and the parameters they share: two methods on one frame");
         if ui.add(egui::Slider::new(&mut at, 0.0..=1.0).text("divider")).changed() {
             viewer.view.split = Some(at);
             changed = true;

@@ -97,6 +97,10 @@ pub struct Viewer {
     pub last_times: PassTimes,
     /// The AO passes' time (estimate and filter) the last time the estimate ran, with the method it ran.
     pub last_ao_ms: Option<(ao_core::Method, f64)>,
+    /// With the view split: the method right of the divider (`None`: the live method on both sides).
+    pub right_method: Option<ao_core::Method>,
+    /// The right method's AO time in the last split frame.
+    pub right_ao_ms: Option<(ao_core::Method, f64)>,
     pub frame_ms: f64,
     pub notice: Option<Notice>,
     /// Set when anything that changes the image changed.
@@ -163,6 +167,8 @@ impl Viewer {
             targets: None,
             last_times: Vec::new(),
             last_ao_ms: None,
+            right_method: None,
+            right_ao_ms: None,
             frame_ms: 0.0,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
@@ -414,10 +420,21 @@ impl Viewer {
             let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
             self.ensure_targets(w, h);
         }
-        let Some(targets) = self.targets.as_ref() else { return Ok(()) };
+        if self.targets.is_none() {
+            return Ok(());
+        }
         let start = std::time::Instant::now();
         let camera = self.controller.camera();
+        let right = self.right_method.filter(|m| *m != self.params.method).zip(self.view.split);
+        let right_half = match right {
+            Some((method, at)) => Some(self.render_right_method(&camera, method, at)?),
+            None => None,
+        };
+        let Some(targets) = self.targets.as_ref() else { return Ok(()) };
         let result = self.renderer.render(&self.gpu_scene, &camera, &self.params, &self.view, targets, Present::Display);
+        if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
+            copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
+        }
         self.dirty = false;
         self.last_times = result?;
         if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
@@ -428,6 +445,30 @@ impl Viewer {
         self.comparison = None;
         self.frame_generation += 1;
         Ok(())
+    }
+
+    /// Renders the frame with `method` (and the live parameters otherwise) and keeps its display image in a
+    /// texture of its own; returns it and the first column right of the divider at `at`.
+    fn render_right_method(&mut self, camera: &Camera, method: ao_core::Method, at: f32) -> Result<(wgpu::Texture, u32)> {
+        let targets = self.targets.as_ref().context("no targets")?;
+        let params = AoParams { method, ..self.params };
+        let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
+        let ms = times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
+        self.right_ao_ms = Some((method, ms));
+        let (w, h) = (targets.width, targets.height);
+        let scratch = self.renderer.ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("right_method_display"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: crate::gpu::targets::DISPLAY_FORMAT,
+            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        copy_columns(&self.renderer.ctx, &targets.display, &scratch, 0, w, h);
+        let x0 = ((at.clamp(0.0, 1.0) * w as f32).ceil() as u32).min(w);
+        Ok((scratch, x0))
     }
 
     /// Pixels of the last frame that show geometry.
@@ -652,6 +693,21 @@ impl Viewer {
             self.dirty = true;
         }
     }
+}
+
+/// Copies columns `x0..w` (all `h` rows) of `from` into the same place in `to`.
+fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu::Texture, x0: u32, w: u32, h: u32) {
+    if x0 >= w {
+        return;
+    }
+    let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("copy_columns") });
+    let origin = wgpu::Origin3d { x: x0, y: 0, z: 0 };
+    encoder.copy_texture_to_texture(
+        wgpu::TexelCopyTextureInfo { texture: from, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo { texture: to, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
+        wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
+    );
+    ctx.queue.submit([encoder.finish()]);
 }
 
 /// What the Measure panel's thread needs: the device (shared), the scene's GPU buffers (shared), and

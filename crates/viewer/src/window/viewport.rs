@@ -308,6 +308,10 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
         Some((method, ms)) if method == viewer.params.method => lines.push(format!("AO {}: {ms:.2} ms, {reads} reads/px", method.title())),
         _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
     }
+    if let Some((method, ms)) = viewer.right_ao_ms.filter(|(m, _)| viewer.view.split.is_some() && viewer.right_method == Some(*m) && *m != viewer.params.method)
+    {
+        lines.push(format!("AO {} (right of the divider): {ms:.2} ms", method.title()));
+    }
     if let Some((method, ms)) = viewer.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.compare_mode != crate::window::compare::CompareMode::Off) {
         lines.push(format!("pin AO {}: {ms:.2} ms", method.title()));
     }

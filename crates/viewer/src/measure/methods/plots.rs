@@ -98,7 +98,7 @@ pub fn contact(path: &Path, c: &ContactCase, adapter: &str) -> Result<()> {
 pub fn angle(path: &Path, a: &AngleCase, adapter: &str) -> Result<()> {
     draw(path, (1200, 760), |root| {
         let (title, body) = root.split_vertically(30);
-        title.titled(&format!("Viewing angle: converged AO at fixed points against the camera's elevation ({adapter})"), ("sans-serif", 15)).map_err(err)?;
+        title.titled(&format!("Converged AO at fixed points against the camera's elevation. {adapter}"), ("sans-serif", 13)).map_err(err)?;
         let x = f64::from(a.elevations.first().copied().unwrap_or(0.0))..f64::from(a.elevations.last().copied().unwrap_or(90.0));
         for (k, area) in body.split_evenly((2, 2)).iter().enumerate() {
             let Some((name, _)) = a.points.get(k) else { continue };
