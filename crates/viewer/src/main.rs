@@ -22,11 +22,19 @@ fn main() {
         }
         None => {
             let open = args.open;
-            let view = match open.split {
-                Some(right) => ViewSpec { left: open.view, right, split: Some(0.5) },
-                None => ViewSpec::single(open.view),
+            let view = match (open.split, open.split_method) {
+                (Some(right), _) => ViewSpec { left: open.view, right, split: Some(0.5) },
+                (None, Some(_)) => ViewSpec { left: open.view, right: open.view, split: Some(0.5) },
+                (None, None) => ViewSpec::single(open.view),
             };
-            let options = WindowOptions { scene: open.scene.spec(), size: open.size, view, screenshot: open.screenshot, frames: open.frames };
+            let options = WindowOptions {
+                scene: open.scene.spec(),
+                size: open.size,
+                view,
+                right_method: open.split_method,
+                screenshot: open.screenshot,
+                frames: open.frames,
+            };
             app::run(options).map(|_| 0)
         }
     };

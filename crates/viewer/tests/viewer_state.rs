@@ -11,8 +11,14 @@ use ao_viewer::window::viewer::{Viewer, WindowOptions};
 
 fn viewer() -> Option<Viewer> {
     let ctx = GpuContext::for_tests()?;
-    let args =
-        WindowOptions { scene: SceneSpec::builtin(), size: (320, 180), view: ao_viewer::model::view::ViewSpec::single(View::Lit), screenshot: None, frames: 1 };
+    let args = WindowOptions {
+        scene: SceneSpec::builtin(),
+        size: (320, 180),
+        view: ao_viewer::model::view::ViewSpec::single(View::Lit),
+        right_method: None,
+        screenshot: None,
+        frames: 1,
+    };
     let mut v = Viewer::new(Renderer::new(ctx).unwrap(), &args).unwrap();
     v.ensure_targets(320, 180);
     v.render().unwrap();

@@ -44,6 +44,10 @@ pub struct OpenArgs {
     /// Open with the view split: `--view` left of the divider, this view right of it.
     #[arg(long, value_name = "VIEW", value_parser = view_parser())]
     pub split: Option<View>,
+    /// With the view split, render the right of the divider with this method (alchemy, vo, hbao, gtao) and
+    /// the parameters it shares with the live one. Without `--split`, splits `--view` with itself.
+    #[arg(long, value_name = "METHOD", value_parser = sweep::parse_method)]
+    pub split_method: Option<ao_core::Method>,
     /// Save a screenshot of the 3-D view after `--frames` frames, then exit.
     #[arg(long, value_name = "OUT.png")]
     pub screenshot: Option<PathBuf>,

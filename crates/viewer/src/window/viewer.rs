@@ -27,6 +27,8 @@ pub struct WindowOptions {
     /// Window size (the 3-D view gets what the side panel leaves).
     pub size: (u32, u32),
     pub view: ViewSpec,
+    /// The method right of the divider when the view is split (`None`: the live one).
+    pub right_method: Option<ao_core::Method>,
     /// Save a screenshot of the 3-D view after `frames` frames, then exit.
     pub screenshot: Option<std::path::PathBuf>,
     pub frames: u32,
@@ -167,7 +169,7 @@ impl Viewer {
             targets: None,
             last_times: Vec::new(),
             last_ao_ms: None,
-            right_method: None,
+            right_method: args.right_method,
             right_ao_ms: None,
             frame_ms: 0.0,
             notice: Some(Notice::info(job.scene.summary())),
