@@ -543,3 +543,39 @@ fn a_split_and_a_pin_compare_two_methods_on_one_frame() {
     let bare = |s: &str| s.trim_matches('"').to_string();
     assert!(c.differences.iter().any(|(k, a, b)| k == "method" && bare(a) == "alchemy" && bare(b) == "hbao"), "{:?}", c.differences);
 }
+
+/// At half resolution a frame that shows only the filtered AO leaves the raw estimate at half size (a
+/// full-resolution pass saved); reading it brings it up, equal to the raw of a frame that shows it, and
+/// switching to the raw view on the kept estimate shows it without estimating again.
+#[test]
+fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
+    use ao_viewer::measure::truth as t;
+    let Some(mut v) = viewer() else { return };
+    v.params.half_resolution = true;
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    v.dirty = true;
+    v.render().unwrap();
+    let targets = v.targets().unwrap();
+    assert!(v.renderer.raw_is_stale(targets), "the filtered view should leave the raw estimate at half size");
+    assert!(t::read_ao(&v.renderer, targets, &v.params, false).is_err(), "a stale raw image was read");
+    let filtered = t::read_ao(&v.renderer, targets, &v.params, true).unwrap();
+    let brought_up = v.raw_estimate().unwrap();
+    v.renderer.reuse = false;
+    v.view = ao_viewer::model::view::ViewSpec::single(View::AoRaw);
+    v.dirty = true;
+    v.render().unwrap();
+    let shown = t::read_ao(&v.renderer, v.targets().unwrap(), &v.params, false).unwrap();
+    assert_eq!(brought_up, shown, "the raw estimate brought up later differs from one a frame showed");
+    assert_ne!(brought_up, filtered);
+    // Kept estimate, raw view: the upsample runs, the estimate does not.
+    v.renderer.reuse = true;
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    v.dirty = true;
+    v.render().unwrap();
+    v.view = ao_viewer::model::view::ViewSpec::single(View::AoRaw);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
+    assert!(!v.renderer.raw_is_stale(v.targets().unwrap()));
+    assert_eq!(t::read_ao(&v.renderer, v.targets().unwrap(), &v.params, false).unwrap(), shown);
+}

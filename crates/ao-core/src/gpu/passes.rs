@@ -451,7 +451,8 @@ impl AoPasses {
     }
 
     /// The estimate at half resolution: the G-buffer point-sampled to half size, the estimate there, and its
-    /// raw AO brought to full size (the filter, when it runs, does the same with its output).
+    /// raw AO brought to full size when `raw_full_size` (the filter, when it runs, does the same with its
+    /// output).
     #[allow(clippy::too_many_arguments)]
     fn record_half_estimate(
         &self,
@@ -462,6 +463,7 @@ impl AoPasses {
         targets: &AoTargets,
         params: &AoParams,
         timer: &mut GpuTimer,
+        raw_full_size: bool,
     ) -> Result<(), AoError> {
         let guard = params.guard_band_px;
         let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
@@ -485,7 +487,28 @@ impl AoPasses {
         }
         let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: cpu::half_projection(&inputs.projection, guard) };
         self.record_estimate(device, queue, encoder, &half_inputs, &half, &cpu::half_params(params), timer)?;
+        if !raw_full_size {
+            return Ok(());
+        }
         self.record_upsample(device, encoder, inputs, &half.raw, &targets.raw, guard)
+    }
+
+    /// Brings the last half-resolution raw estimate (recorded by `record_estimate_with` for these `inputs`
+    /// and `params` without `raw_full_size`) to full size in `targets`. Errors when the half-size image
+    /// held is for another G-buffer size.
+    pub fn record_raw_upsample(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+    ) -> Result<(), AoError> {
+        let guard = params.guard_band_px;
+        let size = (inputs.depth.width(), inputs.depth.height(), guard);
+        let half = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner).as_ref().filter(|h| h.size == size).map(|h| h.targets.raw.clone());
+        let half = half.ok_or_else(|| AoError::Size(format!("no half-resolution estimate held for a {}x{} G-buffer", size.0, size.1)))?;
+        self.record_upsample(device, encoder, inputs, &half, &targets.raw, guard)
     }
 
     /// Brings the half-size AO texture `half` to `out` (full AO size), reading the full G-buffer.
@@ -671,6 +694,25 @@ impl AoPasses {
         params: &AoParams,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
+        self.record_estimate_with(device, queue, encoder, inputs, targets, params, timer, true)
+    }
+
+    /// `record_estimate`, where at half resolution the raw estimate is brought to full size only when
+    /// `raw_full_size` (it costs a full-resolution pass; the filter's output is brought up either way, and
+    /// where the filter does not run that is the raw estimate, so the caller asks for it then).
+    /// `record_raw_upsample` brings it up later.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_estimate_with(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        timer: &mut GpuTimer,
+        raw_full_size: bool,
+    ) -> Result<(), AoError> {
         params.validate()?;
         let guard = 2 * params.guard_band_px;
         let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
@@ -688,7 +730,7 @@ impl AoPasses {
             return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
         }
         if params.half_resolution && params.samples > 0 {
-            return self.record_half_estimate(device, queue, encoder, inputs, targets, params, timer);
+            return self.record_half_estimate(device, queue, encoder, inputs, targets, params, timer, raw_full_size);
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };

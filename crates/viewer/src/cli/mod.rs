@@ -263,7 +263,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let view = t::gbuffer_view(&renderer, &targets, &job.camera)?;
     let samples = &view.samples;
     let filtered = t::read_ao(&renderer, &targets, &job.params, true)?;
-    let raw = t::read_ao(&renderer, &targets, &job.params, false)?;
+    let raw = t::read_raw(&mut renderer, &targets, &job.params)?;
     let converged = t::converged(&mut renderer, &gpu_scene, &job.camera, &job.params, &targets)?;
     let mask = view.mask();
     let filter = t::filter_gain(&raw, &filtered, &converged, &mask);

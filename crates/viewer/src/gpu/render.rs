@@ -54,6 +54,9 @@ pub struct Renderer {
     last_estimate: Option<(GBufferKey, AoParams)>,
     /// The G-buffer and parameters the filtered AO target holds.
     last_filter: Option<(GBufferKey, AoParams)>,
+    /// The targets whose raw AO texture is stale because the last frame estimated at half resolution and
+    /// no view read the raw estimate (`ensure_raw` brings it up).
+    raw_stale: Option<(u64, ao_core::Projection)>,
 }
 
 /// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
@@ -140,7 +143,25 @@ impl Renderer {
             last_gbuffer: None,
             last_estimate: None,
             last_filter: None,
+            raw_stale: None,
         })
+    }
+
+    /// Whether the raw AO texture of `targets` is at half size only (see `raw_stale`).
+    pub fn raw_is_stale(&self, targets: &FrameTargets) -> bool {
+        self.raw_stale.is_some_and(|(id, _)| id == targets.id)
+    }
+
+    /// Makes the raw AO texture of `targets` current after a frame that left it at half size (see
+    /// `raw_stale`); the frame must be the last one rendered into `targets`.
+    pub fn ensure_raw(&mut self, targets: &FrameTargets, params: &AoParams) -> Result<()> {
+        let Some((_, projection)) = self.raw_stale.filter(|(id, _)| *id == targets.id) else { return Ok(()) };
+        let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
+        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("raw_upsample") });
+        self.ao.record_raw_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params)?;
+        self.ctx.queue.submit([encoder.finish()]);
+        self.raw_stale = None;
+        Ok(())
     }
 
     /// Replaces the environment map and its irradiance.
@@ -249,20 +270,30 @@ impl Renderer {
             return Ok(encoder);
         }
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
+        // At half resolution the raw estimate is brought to full size only for a view that shows it (or
+        // where it is the output, the filter not running); `ensure_raw` brings it up for a reader.
+        let raw_full_size = !filter || spec.views().any(|v| matches!(v, View::AoRaw | View::Health));
         let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
         if estimate_kept {
             // The filter and the shading read the parameters too, and they may have changed.
             self.ao.write_uniform(queue, params, &frame.projection, size);
             cpu_times.push(PassTime::kept(Pass::AoEstimate));
+            if raw_full_size && self.raw_stale.is_some_and(|(id, _)| id == targets.id) {
+                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+                self.ao.record_raw_upsample(device, &mut encoder, &inputs, &targets.ao, params)?;
+                self.raw_stale = None;
+            }
         } else {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
-            self.ao.record_estimate(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
+            self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, raw_full_size)?;
             if !timed {
                 let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
             }
             self.last_estimate = Some((key, estimate_inputs(params)));
             self.last_filter = None;
+            let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
+            self.raw_stale = stale.then_some((targets.id, frame.projection));
         }
         if filter {
             if estimate_kept && self.last_filter == Some((key, *params)) {

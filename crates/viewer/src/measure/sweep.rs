@@ -107,8 +107,8 @@ pub fn measure(
     let (sw, sh) = (((w as f32 * setting.scale).round() as u32).max(1), ((h as f32 * setting.scale).round() as u32).max(1));
     let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
     let ms = median_ao_ms(renderer, scene, camera, &params, &targets, warm_up, frames)?;
-    let shown = |filtered| -> Result<Vec<f32>> { Ok(upsample(&t::read_ao(renderer, &targets, &params, filtered)?, sw, sh, w, h)) };
-    let (filtered, raw) = (shown(true)?, shown(false)?);
+    let filtered = upsample(&t::read_ao(renderer, &targets, &params, true)?, sw, sh, w, h);
+    let raw = upsample(&t::read_raw(renderer, &targets, &params)?, sw, sh, w, h);
     let image = FloatImage { width: w, height: h, channels: 1, data: filtered };
     let errors = truths.references.iter().map(|r| compare_without_flip(r, &image, Some(truths.mask))).collect::<Result<Vec<_>>>()?;
     let filter = t::filter_gain(&raw, &image.data, truths.converged, truths.mask);

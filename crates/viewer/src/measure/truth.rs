@@ -196,6 +196,12 @@ pub fn reference_image(reference: &Reference, width: u32, height: u32) -> FloatI
     FloatImage { width, height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() }
 }
 
+/// The raw estimate of the last frame rendered into `targets`, at full size.
+pub fn read_raw(renderer: &mut Renderer, targets: &FrameTargets, params: &AoParams) -> Result<Vec<f32>> {
+    renderer.ensure_raw(targets, params)?;
+    read_ao(renderer, targets, params, false)
+}
+
 /// The error of `estimate` against `reference` over the pixels with geometry.
 pub fn error(estimate: &[f32], reference: &[f64], samples: &[Option<Sample>], width: u32, height: u32) -> Result<Metrics> {
     let a = FloatImage { width, height, channels: 1, data: reference.iter().map(|v| *v as f32).collect() };
@@ -307,11 +313,14 @@ pub fn filter_gain(raw: &[f32], filtered: &[f32], converged: &[f32], mask: &[boo
 pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, targets: &FrameTargets) -> Result<Vec<f32>> {
     let converged_params = AoParams { samples: ao_core::MAX_SAMPLES, ..*params };
     renderer.render(scene, camera, &converged_params, &ViewSpec::single(View::AoRaw), targets, Present::None)?;
-    read_ao(renderer, targets, &converged_params, false)
+    read_raw(renderer, targets, &converged_params)
 }
 
-/// The AO values (filtered, or raw) of the last frame.
+/// The AO values (filtered, or raw) of the last frame rendered into `targets`. A half-resolution raw
+/// estimate that no view showed is at half size until `read_raw` (or `Renderer::ensure_raw`) brings it up;
+/// reading it before is an error.
 pub fn read_ao(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, filtered: bool) -> Result<Vec<f32>> {
+    anyhow::ensure!(filtered || !renderer.raw_is_stale(targets), "the raw estimate of this frame is at half size: read it with read_raw");
     let texture = if filtered { targets.ao.filtered(params) } else { targets.ao.raw() };
     Ok(read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, texture)?)
 }

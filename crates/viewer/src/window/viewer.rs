@@ -413,6 +413,13 @@ impl Viewer {
         self.targets.as_ref()
     }
 
+    /// The last frame's raw estimate at full size (brought up first where a half-resolution frame left it
+    /// at half size).
+    pub fn raw_estimate(&mut self) -> Result<Vec<f32>> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)
+    }
+
     /// Renders the 3-D view into the display texture when anything changed.
     pub fn render(&mut self) -> Result<()> {
         if !self.dirty {
@@ -643,7 +650,7 @@ impl Viewer {
         }
         let (generation, mask) = (job.generation, job.mask.clone());
         let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let raw = crate::measure::truth::read_ao(&self.renderer, t, &self.params, false)?;
+        let raw = crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)?;
         let scratch = FrameTargets::new(&self.renderer.ctx.device, t.width, t.height, self.params.guard_band_px);
         let camera = self.camera();
         let converged = crate::measure::truth::converged(&mut self.renderer, &self.gpu_scene, &camera, &self.params, &scratch)?;
