@@ -73,6 +73,9 @@ struct Constants {
     @location(12) @interpolate(flat) sh6: vec4<f32>,
     @location(13) @interpolate(flat) sh7: vec4<f32>,
     @location(14) @interpolate(flat) sh8: vec4<f32>,
+    // The principal point and 1 / focal length in pixels, for the sky's view rays; 1 / focal is 0 in an
+    // orthographic view, whose rays all run along the view axis.
+    @location(15) @interpolate(flat) camera: vec4<f32>,
 }
 
 // The fragment's copy of the constants, set first thing by each fragment entry point.
@@ -89,6 +92,7 @@ fn vs_main(@builtin(vertex_index) i: u32) -> Constants {
         shade.sun_color,
         vec4<f32>(f32(shade.guard_band_px), shade.exposure, shade.split_x, shade.depth_scale),
         shade.sh[0], shade.sh[1], shade.sh[2], shade.sh[3], shade.sh[4], shade.sh[5], shade.sh[6], shade.sh[7], shade.sh[8],
+        vec4<f32>(shade.center_px, select(shade.inv_focal_px, vec2<f32>(0.0), shade.orthographic != 0u)),
     );
 }
 
@@ -153,10 +157,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     switch view {
         case VIEW_LIT, VIEW_ENV_ONLY: {
             if !geometry {
-                var v = (vec2<f32>(g) + vec2<f32>(0.5) - shade.center_px) * shade.inv_focal_px;
-                if shade.orthographic != 0u {
-                    v = vec2<f32>(0.0);
-                }
+                let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
                 let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
                 return Evaluated(environment(dir_world), true);
             }
