@@ -478,51 +478,7 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     changed |= slider_f32(ui, &mut p.contrast, "contrast", defaults.contrast, "contrast k", "Exponent: higher is a sharper transition");
     changed |=
         slider_u32(ui, &mut p.samples, "samples", "samples s", "Depth reads per pixel (VO: lines in pairs; HBAO, GTAO: directions × steps); 0 turns AO off");
-    ui.add_enabled_ui(uses("bias"), |ui| {
-        changed |= slider_f32(
-            ui,
-            &mut p.bias,
-            "bias",
-            defaults.bias,
-            "bias β (m/m)",
-            "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows",
-        );
-    });
-    ui.add_enabled_ui(uses("epsilon"), |ui| {
-        changed |= slider_f32(
-            ui,
-            &mut p.epsilon,
-            "epsilon",
-            defaults.epsilon * (p.radius / defaults.radius).powi(2),
-            "epsilon ε (m²)",
-            "Keeps the divide finite (Alchemy)",
-        );
-    });
-    if p.method == Method::Hbao {
-        changed |=
-            slider_u32(ui, &mut p.hbao_directions, "hbao_directions", "directions", "Screen directions marched; steps per direction = samples / directions");
-        changed |= slider_f32(
-            ui,
-            &mut p.hbao_angle_bias,
-            "hbao_angle_bias",
-            defaults.hbao_angle_bias,
-            "angle bias (°)",
-            "Added to the tangent angle before a horizon counts",
-        );
-    }
-    if p.method == Method::Gtao {
-        changed |= slider_u32(
-            ui,
-            &mut p.gtao_slices,
-            "gtao_slices",
-            "slices",
-            "Slices through the view vector, two horizons each; steps per side = samples / (2 slices)",
-        );
-    }
-    if matches!(p.method, Method::Hbao | Method::Gtao) {
-        let (d, s) = p.directions_and_steps();
-        ui.label(format!("{d} directions × {s} steps = {} depth reads", p.reads_per_pixel()));
-    }
+    changed |= method_controls(ui, p, defaults);
     changed |= slider_f32(
         ui,
         &mut p.max_radius_px,
@@ -575,6 +531,60 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     if ui.button("Reset to defaults").clicked() {
         *p = *defaults;
         changed = true;
+    }
+    changed
+}
+
+/// The controls of the parameters only some methods read: β and ε (greyed where the method does not read
+/// them), HBAO's directions and angle bias, GTAO's slices, and the horizon methods' reads per pixel.
+fn method_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
+    let mut changed = false;
+    let own = p.method.own_fields();
+    let uses = |field: &str| own.contains(&field);
+    ui.add_enabled_ui(uses("bias"), |ui| {
+        changed |= slider_f32(
+            ui,
+            &mut p.bias,
+            "bias",
+            defaults.bias,
+            "bias β (m/m)",
+            "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows",
+        );
+    });
+    ui.add_enabled_ui(uses("epsilon"), |ui| {
+        changed |= slider_f32(
+            ui,
+            &mut p.epsilon,
+            "epsilon",
+            defaults.epsilon * (p.radius / defaults.radius).powi(2),
+            "epsilon ε (m²)",
+            "Keeps the divide finite (Alchemy)",
+        );
+    });
+    if p.method == Method::Hbao {
+        changed |=
+            slider_u32(ui, &mut p.hbao_directions, "hbao_directions", "directions", "Screen directions marched; steps per direction = samples / directions");
+        changed |= slider_f32(
+            ui,
+            &mut p.hbao_angle_bias,
+            "hbao_angle_bias",
+            defaults.hbao_angle_bias,
+            "angle bias (°)",
+            "Added to the tangent angle before a horizon counts",
+        );
+    }
+    if p.method == Method::Gtao {
+        changed |= slider_u32(
+            ui,
+            &mut p.gtao_slices,
+            "gtao_slices",
+            "slices",
+            "Slices through the view vector, two horizons each; steps per side = samples / (2 slices)",
+        );
+    }
+    if matches!(p.method, Method::Hbao | Method::Gtao) {
+        let (d, s) = p.directions_and_steps();
+        ui.label(format!("{d} directions × {s} steps = {} depth reads", p.reads_per_pixel()));
     }
     changed
 }

@@ -118,9 +118,17 @@ fn report(c: &ContactCase, a: &AngleCase, adapter: &str) -> (String, serde_json:
         let _ = write!(md, " {:.1} |", run.ms);
     }
     md.push('\n');
-    // Viewing angle.
+    let angle_json = angle_tables(&mut md, a, &methods, &header);
+    let corner_view: Vec<serde_json::Value> = a.view_rmse.iter().map(|(m, e)| json!({"method": m.as_str(), "rmse_ao_converged": e})).collect();
+    let summary = json!({"contact_region": contact_json, "contact_view": view_json, "viewing_angle": angle_json, "corner_view": corner_view,
+        "ms": c.runs.iter().map(|r| json!({"method": r.method.as_str(), "ms": r.ms})).collect::<Vec<_>>()});
+    (md, summary)
+}
+
+/// The viewing-angle tables, appended to `md`; returns their figures as JSON.
+fn angle_tables(md: &mut String, a: &AngleCase, methods: &[Method], header: &dyn Fn(&str) -> String) -> Vec<serde_json::Value> {
     let _ = write!(
-        md,
+        *md,
         "\n## Viewing angle: converged value across {} poses from {}° to {}° (mean; spread = max - min; RMSE against classic AO traced at each pose's pixel)\n\nThe first column gives classic AO at the point itself and, in brackets, the spread of the reference at the pixels standing for it (their footprints differ by pose): a method's spread beyond that is view dependence.\n\n",
         a.elevations.len(),
         a.elevations.first().copied().unwrap_or_default(),
@@ -130,11 +138,11 @@ fn report(c: &ContactCase, a: &AngleCase, adapter: &str) -> (String, serde_json:
     let mut angle_json = Vec::new();
     for (k, (name, _)) in a.points.iter().enumerate() {
         let (r, se) = a.reference[k];
-        let _ = write!(md, "| {name}: {r:.3} ± {se:.3} (spread {:.3}) |", a.reference_spread(k));
-        for m in &methods {
+        let _ = write!(*md, "| {name}: {r:.3} ± {se:.3} (spread {:.3}) |", a.reference_spread(k));
+        for m in methods {
             match a.stats(*m, k) {
                 Some(s) => {
-                    let _ = write!(md, " {:.3}; {:.3}; {:.3} |", s.mean, s.spread, s.rmse);
+                    let _ = write!(*md, " {:.3}; {:.3}; {:.3} |", s.mean, s.spread, s.rmse);
                     angle_json.push(json!({"point": name, "method": m.as_str(), "reference": r, "stats": s}));
                 }
                 None => md.push_str(" - |"),
@@ -143,18 +151,15 @@ fn report(c: &ContactCase, a: &AngleCase, adapter: &str) -> (String, serde_json:
         md.push('\n');
     }
     let _ = write!(
-        md,
+        *md,
         "\nThe whole view of this scene from {}° (RMSE of the converged AO against classic AO; reference noise {:.4}):\n\n{}| RMSE |",
         super::VIEW_ELEVATION,
         a.view_noise,
         header("")
     );
     for (_, e) in &a.view_rmse {
-        let _ = write!(md, " {e:.3} |");
+        let _ = write!(*md, " {e:.3} |");
     }
     md.push('\n');
-    let corner_view: Vec<serde_json::Value> = a.view_rmse.iter().map(|(m, e)| json!({"method": m.as_str(), "rmse_ao_converged": e})).collect();
-    let summary = json!({"contact_region": contact_json, "contact_view": view_json, "viewing_angle": angle_json, "corner_view": corner_view,
-        "ms": c.runs.iter().map(|r| json!({"method": r.method.as_str(), "ms": r.ms})).collect::<Vec<_>>()});
-    (md, summary)
+    angle_json
 }
