@@ -157,3 +157,54 @@ fn filter_edge(u: AoUniform, surface: bool, c: FilterCentre, tap: vec4<f32>, j: 
     let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
     return plane * normal * near;
 }
+
+// A depth step of a tenth of the depth gives weight 0; normals weigh by the fourth power of their cosine.
+const UP_DEPTH_SHARPNESS: f32 = 10.0;
+
+// The half-resolution AO at full-size AO pixel `p` (depth `d` > 0, unit normal `n` or 0): the four nearest
+// texels of `half` weighted by distance (a tent 1.5 texels wide), depth and normal, or the texel nearest in
+// depth where none weighs anything. Shared by the upsample pass (shaders/half_res.wgsl) and the shading,
+// which applies it to the filtered half-size image directly. Mirrors `ao_core::cpu::upsample`.
+fn upsampled_ao(half: texture_2d<f32>, p: vec2<i32>, d: f32, n: vec3<f32>) -> f32 {
+    // Full pixel x sits at x / 2 in half texels: on a texel when x is even, halfway between two when odd.
+    let base = p >> vec2<u32>(1u);
+    let centre = vec2<f32>(p) * 0.5;
+    let last = vec2<i32>(textureDimensions(half)) - vec2<i32>(1);
+    var sum = 0.0;
+    var weight_sum = 0.0;
+    var nearest_a = 1.0;
+    var nearest_step = 3.0e38;
+    for (var k = 0; k < 4; k++) {
+        let t = min(base + vec2<i32>(k & 1, k >> 1u), last);
+        let tap = textureLoad(half, t, 0);
+        if !is_geometry(tap.y) {
+            continue;
+        }
+        let off = abs(vec2<f32>(t) - centre);
+        let spatial = (1.5 - off.x) * (1.5 - off.y);
+        let step = abs(tap.y - d) / d;
+        let n_t = stored_normal(tap.zw);
+        let facing = max(0.0, dot(n_t, stored_normal(n.xy)));
+        let w = spatial * max(0.0, 1.0 - UP_DEPTH_SHARPNESS * step) * (facing * facing) * (facing * facing);
+        sum += w * tap.x;
+        weight_sum += w;
+        if step < nearest_step {
+            nearest_step = step;
+            nearest_a = tap.x;
+        }
+    }
+    // No texel on this surface (a sliver thinner than a half pixel): the nearest in depth.
+    if weight_sum > 1.0e-4 {
+        return sum / weight_sum;
+    }
+    return nearest_a;
+}
+
+// The unit normal of a G-buffer normal as the upsample takes it: 0 where it is zero or not finite.
+fn upsample_normal(n_raw: vec3<f32>) -> vec3<f32> {
+    let n_len_sq = dot(n_raw, n_raw);
+    if n_len_sq > 1.0e-12 && n_len_sq < 1.0e30 {
+        return n_raw * inverseSqrt(n_len_sq);
+    }
+    return vec3<f32>(0.0);
+}

@@ -39,6 +39,9 @@ const VIEW_HEALTH: u32 = 7u;
 override LEFT_VIEW: u32 = 0u;
 override RIGHT_VIEW: u32 = 0u;
 override SPLIT: bool = false;
+// `ao_filtered_tex` holds the half-resolution filtered AO (`half_resolution`), brought to full size here
+// with the upsample's own weights instead of by a pass of its own.
+override HALF_AO: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -143,6 +146,14 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(hi, lo, c <= vec3<f32>(0.04045));
 }
 
+// The filtered AO at AO pixel `p` with geometry (depth `depth`, G-buffer normal `n_view`).
+fn filtered_ao(p: vec2<i32>, depth: f32, n_view: vec3<f32>) -> f32 {
+    if HALF_AO {
+        return upsampled_ao(ao_filtered_tex, p, depth, upsample_normal(n_view));
+    }
+    return textureLoad(ao_filtered_tex, p, 0).r;
+}
+
 struct Evaluated {
     value: vec3<f32>,
     is_radiance: bool,
@@ -165,7 +176,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             let albedo = textureLoad(albedo_tex, g, 0).rgb;
             var ao = 1.0;
             if view == VIEW_LIT {
-                ao = textureLoad(ao_filtered_tex, p, 0).r;
+                ao = filtered_ao(p, depth, n_view);
             }
             var radiance = albedo * irradiance(n) * (ao / 3.1415927);
             if k.sun_direction.w > 0.0 {
@@ -174,7 +185,11 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             return Evaluated(radiance, true);
         }
         case VIEW_AO: {
-            return Evaluated(vec3<f32>(textureLoad(ao_filtered_tex, p, 0).r), false);
+            var ao = 1.0;
+            if geometry {
+                ao = filtered_ao(p, depth, n_view);
+            }
+            return Evaluated(vec3<f32>(ao), false);
         }
         case VIEW_AO_RAW: {
             return Evaluated(vec3<f32>(textureLoad(ao_raw_tex, p, 0).r), false);

@@ -558,7 +558,7 @@ fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
     let targets = v.targets().unwrap();
     assert!(v.renderer.raw_is_stale(targets), "the filtered view should leave the raw estimate at half size");
     assert!(t::read_ao(&v.renderer, targets, &v.params, false).is_err(), "a stale raw image was read");
-    let filtered = t::read_ao(&v.renderer, targets, &v.params, true).unwrap();
+    let filtered = v.filtered_ao().unwrap();
     let brought_up = v.raw_estimate().unwrap();
     v.renderer.reuse = false;
     v.view = ao_viewer::model::view::ViewSpec::single(View::AoRaw);
@@ -578,4 +578,36 @@ fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
     assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
     assert!(!v.renderer.raw_is_stale(v.targets().unwrap()));
     assert_eq!(t::read_ao(&v.renderer, v.targets().unwrap(), &v.params, false).unwrap(), shown);
+}
+
+/// At half resolution the shading upsamples the filtered AO as it reads it: the lit and AO images are those
+/// of a frame whose upsample pass wrote the full-size filtered AO, the full-size image cannot be read until
+/// it is brought up, and brought up it equals the pass's.
+#[test]
+fn the_shading_upsamples_half_resolution_ao_as_the_upsample_pass_does() {
+    use ao_viewer::measure::truth as t;
+    let Some(mut v) = viewer() else { return };
+    v.params.half_resolution = true;
+    let mut frames = Vec::new();
+    for fused in [true, false] {
+        v.renderer.fuse_upsample = fused;
+        let mut images = Vec::new();
+        for view in [View::Lit, View::Ao] {
+            v.view = ao_viewer::model::view::ViewSpec::single(view);
+            v.dirty = true;
+            v.render().unwrap();
+            images.push(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba);
+        }
+        let targets = v.targets().unwrap();
+        assert_eq!(v.renderer.filtered_is_stale(targets), fused);
+        assert_eq!(t::read_ao(&v.renderer, targets, &v.params, true).is_err(), fused, "a stale filtered image was read (or a current one refused)");
+        let filtered = v.filtered_ao().unwrap();
+        frames.push((images, filtered));
+    }
+    let ((fused_images, fused_filtered), (pass_images, pass_filtered)) = (&frames[0], &frames[1]);
+    for (k, (a, b)) in fused_images.iter().zip(pass_images).enumerate() {
+        let worst = a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap();
+        assert!(worst <= 1, "view {k}: the shading's upsample differs from the pass's by {worst}/255");
+    }
+    assert_eq!(fused_filtered, pass_filtered, "the filtered AO brought up later differs from the pass's");
 }

@@ -493,6 +493,28 @@ impl AoPasses {
         self.record_upsample(device, encoder, inputs, &half.raw, &targets.raw, guard)
     }
 
+    /// The half-resolution filtered image held for a full G-buffer of `gw` x `gh` with `guard` px of guard
+    /// band (what `record_filter_with` leaves at half size), if one is held.
+    pub fn half_filtered(&self, gw: u32, gh: u32, guard: u32) -> Option<wgpu::Texture> {
+        self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner).as_ref().filter(|h| h.size == (gw, gh, guard)).map(|h| h.targets.filtered.clone())
+    }
+
+    /// Brings the last half-resolution filtered image (left at half size by `record_filter_with`) to full
+    /// size in `targets`.
+    pub fn record_filtered_upsample(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+    ) -> Result<(), AoError> {
+        let (gw, gh, guard) = (inputs.depth.width(), inputs.depth.height(), params.guard_band_px);
+        let half =
+            self.half_filtered(gw, gh, guard).ok_or_else(|| AoError::Size(format!("no half-resolution filtered image held for a {gw}x{gh} G-buffer")))?;
+        self.record_upsample(device, encoder, inputs, &half, &targets.filtered, guard)
+    }
+
     /// Brings the last half-resolution raw estimate (recorded by `record_estimate_with` for these `inputs`
     /// and `params` without `raw_full_size`) to full size in `targets`. Errors when the half-size image
     /// held is for another G-buffer size.
@@ -796,6 +818,23 @@ impl AoPasses {
         params: &AoParams,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
+        self.record_filter_with(device, encoder, inputs, targets, params, timer, true)
+    }
+
+    /// `record_filter`, where at half resolution the filtered image is brought to full size only when
+    /// `filtered_full_size`; otherwise it stays at half size (`half_filtered`) for a pass that upsamples it
+    /// as it reads it (the shading does), and `record_filtered_upsample` brings it up later.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_filter_with(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        timer: &mut GpuTimer,
+        filtered_full_size: bool,
+    ) -> Result<(), AoError> {
         if !filter_runs(params) {
             return Ok(());
         }
@@ -804,6 +843,9 @@ impl AoPasses {
             let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
             let (_, _, half) = self.half_resources(device, gw, gh, params.guard_band_px);
             self.record_filter(device, encoder, inputs, &half, &cpu::half_params(params), timer)?;
+            if !filtered_full_size {
+                return Ok(());
+            }
             return self.record_upsample(device, encoder, inputs, &half.filtered, &targets.filtered, params.guard_band_px);
         }
         let (filter_h, filter_v) = self.filter_pipelines(device, params)?;

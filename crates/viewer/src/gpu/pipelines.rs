@@ -153,14 +153,16 @@ pub(crate) fn fullscreen_pipeline(
     })
 }
 
-/// What a shading pipeline is specialised on: linear (EXR) or display output, the view on each side and
-/// whether the frame is split.
+/// What a shading pipeline is specialised on: linear (EXR) or display output, the view on each side,
+/// whether the frame is split, and whether the filtered AO it reads is the half-resolution image (which it
+/// then upsamples itself).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) struct ShadeVariant {
     pub(crate) linear: bool,
     pub(crate) left: View,
     pub(crate) right: View,
     pub(crate) split: bool,
+    pub(crate) half_ao: bool,
 }
 
 /// Everything of the G-buffer and shading passes that does not change with the scene or the frame.

@@ -57,6 +57,12 @@ pub struct Renderer {
     /// The targets whose raw AO texture is stale because the last frame estimated at half resolution and
     /// no view read the raw estimate (`ensure_raw` brings it up).
     raw_stale: Option<(u64, ao_core::Projection)>,
+    /// The targets whose filtered AO texture is stale because the last frame left the half-resolution
+    /// filtered image at half size for the shading to upsample as it read it (`ensure_filtered`).
+    filtered_stale: Option<(u64, ao_core::Projection)>,
+    /// At half resolution, let the shading upsample the filtered AO as it reads it instead of a pass of its
+    /// own writing it at full size (the same weights, one full-size pass less). On by default.
+    pub fuse_upsample: bool,
 }
 
 /// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
@@ -144,7 +150,26 @@ impl Renderer {
             last_estimate: None,
             last_filter: None,
             raw_stale: None,
+            filtered_stale: None,
+            fuse_upsample: true,
         })
+    }
+
+    /// Whether the filtered AO texture of `targets` is at half size only (see `filtered_stale`).
+    pub fn filtered_is_stale(&self, targets: &FrameTargets) -> bool {
+        self.filtered_stale.is_some_and(|(id, _)| id == targets.id)
+    }
+
+    /// Makes the filtered AO texture of `targets` current after a frame whose shading upsampled it as it
+    /// read it; the frame must be the last one rendered into `targets`.
+    pub fn ensure_filtered(&mut self, targets: &FrameTargets, params: &AoParams) -> Result<()> {
+        let Some((_, projection)) = self.filtered_stale.filter(|(id, _)| *id == targets.id) else { return Ok(()) };
+        let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
+        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("filtered_upsample") });
+        self.ao.record_filtered_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params)?;
+        self.ctx.queue.submit([encoder.finish()]);
+        self.filtered_stale = None;
+        Ok(())
     }
 
     /// Whether the raw AO texture of `targets` is at half size only (see `raw_stale`).
@@ -231,7 +256,9 @@ impl Renderer {
             }
         }
         self.last_gbuffer = Some(frame.key);
-        encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, &mut cpu_times)?;
+        // At half resolution a frame that is shown lets its shading upsample the filtered AO as it reads it.
+        let fuse = self.fuse_upsample && present != Present::None && params.half_resolution && params.samples > 0;
+        encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, fuse, &mut cpu_times)?;
         if present != Present::None {
             self.record_shade(&mut encoder, &frame, targets, params, spec, present)?;
         }
@@ -261,6 +288,7 @@ impl Renderer {
         params: &AoParams,
         spec: &ViewSpec,
         gbuffer_kept: bool,
+        fuse: bool,
         cpu_times: &mut PassTimes,
     ) -> Result<wgpu::CommandEncoder> {
         let (device, queue) = (&self.ctx.device, &self.ctx.queue);
@@ -296,15 +324,20 @@ impl Renderer {
             self.raw_stale = stale.then_some((targets.id, frame.projection));
         }
         if filter {
+            let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
             if estimate_kept && self.last_filter == Some((key, *params)) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
+                if !fuse && self.filtered_is_stale(targets) {
+                    self.ao.record_filtered_upsample(device, &mut encoder, &inputs, &targets.ao, params)?;
+                    self.filtered_stale = None;
+                }
             } else {
-                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
-                self.ao.record_filter(device, &mut encoder, &inputs, &targets.ao, params, &mut self.timer)?;
+                self.ao.record_filter_with(device, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, !fuse)?;
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
                 }
                 self.last_filter = Some((key, *params));
+                self.filtered_stale = fuse.then_some((targets.id, frame.projection));
             }
         }
         Ok(encoder)
@@ -344,12 +377,21 @@ impl Renderer {
             }),
         );
         let texture = |t: &wgpu::Texture| view(t);
+        // The filtered AO at half size where the filter left it so (the shading upsamples it as it reads it).
+        let filter = spec.views().any(View::needs_filter) && filter_runs(params);
+        let half_filtered = if filter && self.filtered_is_stale(targets) {
+            let (gw, gh) = (targets.width + 2 * targets.guard_band_px, targets.height + 2 * targets.guard_band_px);
+            self.ao.half_filtered(gw, gh, targets.guard_band_px)
+        } else {
+            None
+        };
+        let half_ao = half_filtered.is_some();
         let (depth, normal, albedo, raw, filtered) = (
             texture(&targets.linear_depth),
             texture(&targets.normal),
             texture(&targets.albedo),
             texture(targets.ao.raw()),
-            texture(targets.ao.filtered(params)),
+            texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade_bind_group"),
@@ -369,12 +411,17 @@ impl Renderer {
         let linear = present == Present::Linear;
         let output = if linear { view(&targets.linear) } else { view(&targets.display) };
         let split = spec.split.is_some();
-        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split };
+        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split, half_ao };
         let pipes = &self.pipes;
         let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
             let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
-            let constants = [("LEFT_VIEW", f64::from(key.left.code())), ("RIGHT_VIEW", f64::from(key.right.code())), ("SPLIT", f64::from(u8::from(key.split)))];
-            let label = format!("shade_pipeline {entry} {}|{} split={split}", key.left.name(), key.right.name());
+            let constants = [
+                ("LEFT_VIEW", f64::from(key.left.code())),
+                ("RIGHT_VIEW", f64::from(key.right.code())),
+                ("SPLIT", f64::from(u8::from(key.split))),
+                ("HALF_AO", f64::from(u8::from(key.half_ao))),
+            ];
+            let label = format!("shade_pipeline {entry} {}|{} split={split} half_ao={half_ao}", key.left.name(), key.right.name());
             Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
         })?;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

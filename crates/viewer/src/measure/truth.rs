@@ -196,6 +196,12 @@ pub fn reference_image(reference: &Reference, width: u32, height: u32) -> FloatI
     FloatImage { width, height, channels: 1, data: reference.values.iter().map(|v| *v as f32).collect() }
 }
 
+/// The filtered AO of the last frame rendered into `targets`, at full size.
+pub fn read_filtered(renderer: &mut Renderer, targets: &FrameTargets, params: &AoParams) -> Result<Vec<f32>> {
+    renderer.ensure_filtered(targets, params)?;
+    read_ao(renderer, targets, params, true)
+}
+
 /// The raw estimate of the last frame rendered into `targets`, at full size.
 pub fn read_raw(renderer: &mut Renderer, targets: &FrameTargets, params: &AoParams) -> Result<Vec<f32>> {
     renderer.ensure_raw(targets, params)?;
@@ -317,10 +323,14 @@ pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, par
 }
 
 /// The AO values (filtered, or raw) of the last frame rendered into `targets`. A half-resolution raw
-/// estimate that no view showed is at half size until `read_raw` (or `Renderer::ensure_raw`) brings it up;
-/// reading it before is an error.
+/// estimate that no view showed, or a filtered image the shading upsampled as it read it, is at half size
+/// until `read_raw` or `read_filtered` brings it up; reading it before is an error.
 pub fn read_ao(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, filtered: bool) -> Result<Vec<f32>> {
     anyhow::ensure!(filtered || !renderer.raw_is_stale(targets), "the raw estimate of this frame is at half size: read it with read_raw");
+    anyhow::ensure!(
+        !(filtered && renderer.filtered_is_stale(targets)),
+        "the filtered AO of this frame is at half size (its shading upsampled it): read it with read_filtered"
+    );
     let texture = if filtered { targets.ao.filtered(params) } else { targets.ao.raw() };
     Ok(read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, texture)?)
 }

@@ -413,6 +413,13 @@ impl Viewer {
         self.targets.as_ref()
     }
 
+    /// The last frame's filtered AO at full size (brought up first where the shading upsampled a
+    /// half-resolution one as it read it).
+    pub fn filtered_ao(&mut self) -> Result<Vec<f32>> {
+        let t = self.targets.as_ref().context("nothing rendered yet")?;
+        crate::measure::truth::read_filtered(&mut self.renderer, t, &self.params)
+    }
+
     /// The last frame's raw estimate at full size (brought up first where a half-resolution frame left it
     /// at half size).
     pub fn raw_estimate(&mut self) -> Result<Vec<f32>> {
@@ -446,6 +453,11 @@ impl Viewer {
         }
         self.dirty = false;
         self.last_times = result?;
+        // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
+        if self.reference.is_some() {
+            let Some(targets) = self.targets.as_ref() else { return Ok(()) };
+            self.renderer.ensure_filtered(targets, &self.params)?;
+        }
         if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
             let ms = self.last_times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
             self.last_ao_ms = Some((self.params.method, ms));
