@@ -611,3 +611,31 @@ fn the_shading_upsamples_half_resolution_ao_as_the_upsample_pass_does() {
     }
     assert_eq!(fused_filtered, pass_filtered, "the filtered AO brought up later differs from the pass's");
 }
+
+/// At half resolution a tuning frame (G-buffer kept, an AO parameter changed) keeps the downsampled
+/// G-buffer too; its image equals a frame made from scratch, and after the camera moves the downsample
+/// follows the new G-buffer.
+#[test]
+fn a_kept_g_buffer_keeps_its_half_resolution_copy_and_matches_a_fresh_frame() {
+    let Some(mut v) = viewer() else { return };
+    v.params.half_resolution = true;
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    let frame = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+        v.filtered_ao().unwrap()
+    };
+    for step in 0..2 {
+        v.renderer.reuse = true;
+        frame(&mut v);
+        v.params.sigma *= 1.5;
+        frame(&mut v);
+        v.params.contrast = 1.3 + 0.2 * step as f32;
+        let tuned = frame(&mut v);
+        assert!(v.last_times.iter().any(|t| t.pass == Pass::GBuffer && t.kept), "{:?}", v.last_times);
+        v.renderer.reuse = false;
+        let fresh = frame(&mut v);
+        assert_eq!(tuned, fresh, "step {step}: a tuning frame on the kept half-size G-buffer differs from a fresh one");
+        v.controller.orbit(35.0, -8.0);
+    }
+}

@@ -121,6 +121,24 @@ pub const WORKGROUP_SIZE: u32 = 8;
 /// The format of every AO target: (A, depth, n.x, n.y) per texel, everything a filter tap reads.
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
+/// What a caller knows about a frame that lets the estimate skip work (`AoPasses::record_estimate_with`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EstimateHints {
+    /// At half resolution, bring the raw estimate to full size (it costs a full-resolution pass; the
+    /// filter's output is brought up either way, and where the filter does not run that is the raw
+    /// estimate, so ask for it then). `record_raw_upsample` brings it up later.
+    pub raw_full_size: bool,
+    /// A key for the G-buffer's content: at half resolution, the downsampled G-buffer is kept while the
+    /// key stays the same (a tuning frame on a kept G-buffer). `None`: always downsample.
+    pub gbuffer_key: Option<u64>,
+}
+
+impl Default for EstimateHints {
+    fn default() -> Self {
+        Self { raw_full_size: true, gbuffer_key: None }
+    }
+}
+
 /// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
 pub fn filter_runs(params: &AoParams) -> bool {
     params.filter_radius() > 0 && params.samples > 0
@@ -193,6 +211,9 @@ pub struct AoPasses {
     /// (downsample, upsample) per (full guard, half guard).
     half_pipelines: PipelineCache<(u32, u32), (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
     half: Mutex<Option<Half>>,
+    /// The G-buffer key (`EstimateHints::gbuffer_key`) and size the half-size G-buffer was last
+    /// downsampled from.
+    half_source: Mutex<Option<(u64, u32, u32, u32)>>,
 }
 
 pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -406,6 +427,7 @@ impl AoPasses {
             up_layout,
             half_pipelines: PipelineCache::default(),
             half: Mutex::new(None),
+            half_source: Mutex::new(None),
         }
     }
 
@@ -450,9 +472,9 @@ impl AoPasses {
         })
     }
 
-    /// The estimate at half resolution: the G-buffer point-sampled to half size, the estimate there, and its
-    /// raw AO brought to full size when `raw_full_size` (the filter, when it runs, does the same with its
-    /// output).
+    /// The estimate at half resolution: the G-buffer point-sampled to half size (kept while `hints`'
+    /// G-buffer key stays the same), the estimate there, and its raw AO brought to full size when
+    /// `hints.raw_full_size` (the filter, when it runs, does the same with its output).
     #[allow(clippy::too_many_arguments)]
     fn record_half_estimate(
         &self,
@@ -463,13 +485,20 @@ impl AoPasses {
         targets: &AoTargets,
         params: &AoParams,
         timer: &mut GpuTimer,
-        raw_full_size: bool,
+        hints: EstimateHints,
     ) -> Result<(), AoError> {
         let guard = params.guard_band_px;
         let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
         let (depth, normal, half) = self.half_resources(device, gw, gh, guard);
         let (down, _) = self.half_pipelines(device, guard)?;
-        {
+        let kept = {
+            let mut slot = self.half_source.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let source = hints.gbuffer_key.map(|key| (key, gw, gh, guard));
+            let kept = source.is_some() && *slot == source;
+            *slot = source;
+            kept
+        };
+        if !kept {
             let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("half_down_bind_group"),
                 layout: &self.down_layout,
@@ -487,7 +516,7 @@ impl AoPasses {
         }
         let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: cpu::half_projection(&inputs.projection, guard) };
         self.record_estimate(device, queue, encoder, &half_inputs, &half, &cpu::half_params(params), timer)?;
-        if !raw_full_size {
+        if !hints.raw_full_size {
             return Ok(());
         }
         self.record_upsample(device, encoder, inputs, &half.raw, &targets.raw, guard)
@@ -716,13 +745,10 @@ impl AoPasses {
         params: &AoParams,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
-        self.record_estimate_with(device, queue, encoder, inputs, targets, params, timer, true)
+        self.record_estimate_with(device, queue, encoder, inputs, targets, params, timer, EstimateHints::default())
     }
 
-    /// `record_estimate`, where at half resolution the raw estimate is brought to full size only when
-    /// `raw_full_size` (it costs a full-resolution pass; the filter's output is brought up either way, and
-    /// where the filter does not run that is the raw estimate, so the caller asks for it then).
-    /// `record_raw_upsample` brings it up later.
+    /// `record_estimate` with what the caller knows of the frame (`EstimateHints`).
     #[allow(clippy::too_many_arguments)]
     pub fn record_estimate_with(
         &self,
@@ -733,7 +759,7 @@ impl AoPasses {
         targets: &AoTargets,
         params: &AoParams,
         timer: &mut GpuTimer,
-        raw_full_size: bool,
+        hints: EstimateHints,
     ) -> Result<(), AoError> {
         params.validate()?;
         let guard = 2 * params.guard_band_px;
@@ -752,7 +778,7 @@ impl AoPasses {
             return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
         }
         if params.half_resolution && params.samples > 0 {
-            return self.record_half_estimate(device, queue, encoder, inputs, targets, params, timer, raw_full_size);
+            return self.record_half_estimate(device, queue, encoder, inputs, targets, params, timer, hints);
         }
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };

@@ -313,7 +313,17 @@ impl Renderer {
             }
         } else {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
-            self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, raw_full_size)?;
+            // The G-buffer's content: the downsampled one is kept while it is the same.
+            let gbuffer_key = {
+                use std::hash::{Hash, Hasher};
+                let mut h = std::collections::hash_map::DefaultHasher::new();
+                (key.scene, key.targets, key.back_faces, bytemuck::cast_slice::<[[f32; 4]; 4], u32>(&[key.clip_from_world, key.view_from_world])).hash(&mut h);
+                h.finish()
+            };
+            // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
+            // moving, or no reuse) downsamples it again.
+            let hints = ao_core::gpu::EstimateHints { raw_full_size, gbuffer_key: gbuffer_kept.then_some(gbuffer_key) };
+            self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, hints)?;
             if !timed {
                 let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
