@@ -216,6 +216,25 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     let pick = rows.iter().position(|r| r.setting.scale == 0.5 && r.setting.samples == 8 && r.setting.filter_width == 5 && !r.setting.lod).unwrap();
     v.apply_measured(pick);
     assert_eq!((v.params.samples, v.params.filter_width, v.params.lod, v.render_scale), (8, 5, false, 0.5));
+
+    // Every method: each over its own settings, the live one among them; a point of another method applies
+    // that method.
+    v.measure_all_methods = true;
+    v.start_measure().unwrap();
+    while !v.measure.as_ref().unwrap().done() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let rows = v.measure.as_ref().unwrap().rows();
+    assert_eq!(v.measure.as_ref().unwrap().error(), None);
+    for method in ao_core::Method::ALL {
+        assert!(rows.iter().filter(|r| r.setting.method == method).count() >= 36, "{method}: too few rows");
+    }
+    let gtao = rows
+        .iter()
+        .position(|r| r.setting.method == ao_core::Method::Gtao && r.setting.samples == 16 && r.setting.filter_width == 7 && !r.setting.half)
+        .unwrap();
+    v.apply_measured(gtao);
+    assert_eq!((v.params.method, v.params.samples, v.params.filter_width), (ao_core::Method::Gtao, 16, 7));
 }
 
 #[test]

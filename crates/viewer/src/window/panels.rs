@@ -126,6 +126,10 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     ui.heading("Measure");
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
+    ui.add_enabled_ui(!running, |ui| {
+        ui.checkbox(&mut viewer.measure_all_methods, "every method (Alchemy, VO, HBAO, GTAO)")
+            .on_hover_text("Each method over its own settings, 318 in all; off, the live method's only");
+    });
     if ui
         .add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy"))
         .on_hover_text("The sweep's settings, and the live one, against the reference; needs a current reference")
@@ -151,11 +155,22 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         return;
     }
     trade_plot(ui, viewer, &rows);
-    ui.label("Blue: full resolution; green: AO at half resolution; orange: the whole frame at half scale. Yellow: the Pareto front. Ringed: the live setting.");
+    if several_methods(&rows) {
+        ui.label("Colours: Alchemy blue, VO green, HBAO red, GTAO purple. Yellow: the Pareto front over every method. Ringed: the live setting.");
+    } else {
+        ui.label(
+            "Blue: full resolution; green: AO at half resolution; orange: the whole frame at half scale. Yellow: the Pareto front. Ringed: the live setting.",
+        );
+    }
     if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
         ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
             .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
     }
+}
+
+/// Whether the measured rows hold more than one method.
+fn several_methods(rows: &[MeasuredRow]) -> bool {
+    rows.iter().any(|r| r.setting.method != rows[0].setting.method)
 }
 
 /// Time against RMSE for the measured rows, with the Pareto front and the live setting ringed; hovering a
@@ -199,9 +214,13 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
 
     let mut nearest: Option<(usize, f32)> = None;
     let pointer = response.hover_pos();
+    let by_method = several_methods(rows);
     for (i, r) in rows.iter().enumerate() {
         let p = to_screen(r.ms, r.rmse);
-        let colour = if r.setting.half {
+        let colour = if by_method {
+            let c = crate::measure::sweep::method_colour(r.setting.method);
+            Color32::from_rgb(c.0, c.1, c.2)
+        } else if r.setting.half {
             Color32::from_rgb(90, 200, 110)
         } else if r.setting.scale < 1.0 {
             Color32::from_rgb(240, 140, 60)
@@ -224,7 +243,8 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
         let r = rows[i];
         let s = r.setting;
         response.clone().on_hover_text(format!(
-            "resolution {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
+            "{} · resolution {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
+            s.method.title(),
             s.resolution_text(),
             s.samples,
             s.filter_width,

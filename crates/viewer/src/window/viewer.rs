@@ -99,6 +99,8 @@ pub struct Viewer {
     pub last_times: PassTimes,
     /// The AO passes' time (estimate and filter) the last time the estimate ran, with the method it ran.
     pub last_ao_ms: Option<(ao_core::Method, f64)>,
+    /// The Measure panel sweeps every method (each over its own settings) instead of the live one only.
+    pub measure_all_methods: bool,
     /// With the view split: the method right of the divider (`None`: the live method on both sides).
     pub right_method: Option<ao_core::Method>,
     /// The right method's AO time in the last split frame.
@@ -169,6 +171,7 @@ impl Viewer {
             targets: None,
             last_times: Vec::new(),
             last_ao_ms: None,
+            measure_all_methods: false,
             right_method: args.right_method,
             right_ao_ms: None,
             frame_ms: 0.0,
@@ -685,7 +688,8 @@ impl Viewer {
     /// Starts measuring every sweep configuration against the finished, current reference.
     pub fn start_measure(&mut self) -> Result<String> {
         let (reference, mask) = self.current_reference("the sweep measures against it")?;
-        let mut configs = crate::measure::sweep::configurations(self.params.method);
+        let methods = if self.measure_all_methods { ao_core::Method::ALL.to_vec() } else { vec![self.params.method] };
+        let mut configs: Vec<_> = methods.into_iter().flat_map(crate::measure::sweep::configurations).collect();
         // The live setting is always measured, so the plot can ring it.
         let live = crate::measure::sweep::Setting::of(&self.params, self.render_scale);
         if !configs.contains(&live) {
