@@ -105,6 +105,30 @@ fn inside(q: vec2<i32>) -> bool {
     return all(q >= vec2<i32>(0)) && all(q < vec2<i32>(textureDimensions(depth_tex)));
 }
 
+// A horizon method's sample `t` radii along `dir` from G-buffer pixel `g` (view-space position `c`): the
+// view-space vector to it and its squared length, (v, v . v). The length is -1 where the march left the
+// G-buffer (it stops there) and 0 where the sample does not count: the pixel itself, no geometry, or
+// farther than r (`ao_core::cpu::methods::march_sample`).
+fn march_sample(g: vec2<i32>, c: vec3<f32>, dir: vec2<f32>, radius_px: f32, t: f32, mips: bool) -> vec4<f32> {
+    let q = march_pixel(g, dir, radius_px, t);
+    if !inside(q) {
+        return vec4<f32>(0.0, 0.0, 0.0, -1.0);
+    }
+    if all(q == g) {
+        return vec4<f32>(0.0);
+    }
+    let z = sample_depth(q, dir * (t * radius_px), mips);
+    if !is_geometry(z) {
+        return vec4<f32>(0.0);
+    }
+    let v = view_position(u, q, z) - c;
+    let vv = dot(v, v);
+    if vv > u.radius * u.radius || !(vv > 0.0) {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(v, vv);
+}
+
 // The unit normal at a G-buffer pixel; zero, NaN and infinite normals give no direction to integrate around
 // and come back as 0 (the pixel is open).
 fn unit_normal(g: vec2<i32>) -> vec3<f32> {

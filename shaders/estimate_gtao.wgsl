@@ -21,28 +21,17 @@ fn visible_arc(h: f32, g: f32) -> f32 {
 // The sine of the highest elevation above the tangent plane of the samples along `dir` within the radius, over
 // the slice's share of the normal `np_len` (0: none above it).
 fn horizon_sin(g: vec2<i32>, c: vec3<f32>, n: vec3<f32>, np_len: f32, dir: vec2<f32>, radius_px: f32, jitter: f32, mips: bool) -> f32 {
-    let radius_sq = u.radius * u.radius;
     var best = 0.0;
     for (var j = 0u; j < STEPS; j++) {
         let f = (f32(j) + jitter) * (1.0 / f32(STEPS));
-        let t = f * f;
-        let q = march_pixel(g, dir, radius_px, t);
-        if !inside(q) {
+        let m = march_sample(g, c, dir, radius_px, f * f, mips);
+        if m.w < 0.0 {
             break;
         }
-        if all(q == g) {
+        if m.w == 0.0 {
             continue;
         }
-        let z = sample_depth(q, dir * (t * radius_px), mips);
-        if !is_geometry(z) {
-            continue;
-        }
-        let v = view_position(u, q, z) - c;
-        let vv = dot(v, v);
-        if vv > radius_sq || !(vv > 0.0) {
-            continue;
-        }
-        best = max(best, dot(v, n) / (np_len * sqrt(vv)));
+        best = max(best, dot(m.xyz, n) / (np_len * sqrt(m.w)));
     }
     return min(best, 1.0);
 }

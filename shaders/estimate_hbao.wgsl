@@ -61,28 +61,18 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         var sin_h = elevated(sin_t, cos_t, sin_b, cos_b);
         var sum = 0.0;
         for (var j = 0u; j < STEPS; j++) {
-            let t = (f32(j) + jitter) * (1.0 / f32(STEPS));
-            let q = march_pixel(g, dir, radius_px, t);
-            if !inside(q) {
+            let m = march_sample(g, c, dir, radius_px, (f32(j) + jitter) * (1.0 / f32(STEPS)), mips);
+            if m.w < 0.0 {
                 break;
             }
-            if all(q == g) {
+            if m.w == 0.0 {
                 continue;
             }
-            let z = sample_depth(q, dir * (t * radius_px), mips);
-            if !is_geometry(z) {
-                continue;
-            }
-            let v = view_position(u, q, z) - c;
-            let vv = dot(v, v);
-            if vv > radius_sq || !(vv > 0.0) {
-                continue;
-            }
-            let s = min(dot(v, n) / (ns_len * sqrt(vv)), 1.0);
+            let s = min(dot(m.xyz, n) / (ns_len * sqrt(m.w)), 1.0);
             if s > sin_e {
                 sin_e = s;
                 let h = elevated(sin_t, cos_t, s, sqrt(max(0.0, 1.0 - s * s)));
-                sum += (1.0 - vv * inv_radius_sq) * (h - sin_h);
+                sum += (1.0 - m.w * inv_radius_sq) * (h - sin_h);
                 sin_h = h;
             }
         }

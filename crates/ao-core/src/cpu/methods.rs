@@ -68,27 +68,68 @@ pub(super) fn vo(frame: &Frame, p: &Pixel) -> f64 {
     (2.0 * free / total).min(1.0).powf(f64::from(params.contrast))
 }
 
-/// The view-space vector from the pixel to the sample `t` radii along `dir`, when it has geometry within r.
-fn march_sample(frame: &Frame, p: &Pixel, dir: [f32; 2], t: f32) -> Option<Result<([f64; 3], f64), ()>> {
+/// What one march step found (the shader's `march_sample`).
+enum Step {
+    /// The march left the G-buffer: it stops.
+    Left,
+    /// Nothing that counts: the pixel itself, no geometry, or farther than r.
+    Skip,
+    /// The view-space vector from the pixel to the sample and its squared length.
+    Hit([f64; 3], f64),
+}
+
+/// The sample `t` radii along `dir` from the pixel.
+fn march_sample(frame: &Frame, p: &Pixel, dir: [f32; 2], t: f32) -> Step {
     let q = march_pixel(p.g, dir, p.radius_px, t);
     if !frame.inside(q) {
-        return Some(Err(()));
+        return Step::Left;
     }
     if q[0] == p.g[0] as i32 && q[1] == p.g[1] as i32 {
-        return None;
+        return Step::Skip;
     }
     let d = t * p.radius_px;
     let z = frame.sample_depth(q, [dir[0] * d, dir[1] * d], p.radius_px);
     if !is_geometry(z) {
-        return None;
+        return Step::Skip;
     }
     let v = sub(frame.view(q, z), p.c);
     let vv = dot(v, v);
     let radius = f64::from(frame.params.radius);
     if vv > radius * radius || vv <= 0.0 {
-        return None;
+        return Step::Skip;
     }
-    Some(Ok((v, vv)))
+    Step::Hit(v, vv)
+}
+
+/// What the horizon methods march with at one pixel: their directions and steps, the pixel's rotation and
+/// first-step offset, and where the directions start in the pattern table.
+struct March {
+    directions: u32,
+    steps: u32,
+    rot: [f32; 2],
+    jitter: f32,
+    base: usize,
+}
+
+impl March {
+    /// `None` where there are no samples (A = 1).
+    fn of(frame: &Frame, p: &Pixel) -> Option<Self> {
+        if frame.params.samples == 0 {
+            return None;
+        }
+        let (directions, steps) = frame.params.directions_and_steps();
+        Some(Self { directions, steps, rot: frame.rotation(p.out), jitter: step_jitter(p.out[0], p.out[1]), base: circle_base(directions) as usize })
+    }
+
+    /// The `i`-th direction, turned by the pixel's rotation.
+    fn dir(&self, frame: &Frame, i: usize) -> [f32; 2] {
+        rotate(frame.table[self.base + i], self.rot)
+    }
+
+    /// Step `j`'s fraction of the radius before any spacing: (j + jitter) / steps, in the shader's f32.
+    fn fraction(&self, j: u32) -> f32 {
+        (j as f32 + self.jitter) * (1.0 / self.steps as f32)
+    }
 }
 
 /// sin(t + e) from the sines and cosines of t and e; 1 where t + e passes the vertical.
@@ -103,21 +144,15 @@ fn elevated(sin_t: f64, cos_t: f64, sin_e: f64, cos_e: f64) -> f64 {
 /// HBAO at one pixel: horizons marched along screen directions, elevations from the view plane.
 pub(super) fn hbao(frame: &Frame, p: &Pixel) -> f64 {
     let params = frame.params;
-    if params.samples == 0 {
-        return 1.0;
-    }
-    let (directions, steps) = params.directions_and_steps();
-    let rot = frame.rotation(p.out);
-    let jitter = step_jitter(p.out[0], p.out[1]);
-    let base = circle_base(directions) as usize;
+    let Some(march) = March::of(frame, p) else { return 1.0 };
     let radius_sq = f64::from(params.radius) * f64::from(params.radius);
     // The uniform carries it as f32.
     let sin_b = f64::from(params.hbao_angle_bias.to_radians().sin());
     let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
     let ray = if frame.projection.orthographic { [0.0, 0.0, -1.0] } else { p.c };
     let mut total = 0.0;
-    for d in 0..directions as usize {
-        let dir = rotate(frame.table[base + d], rot);
+    for d in 0..march.directions as usize {
+        let dir = march.dir(frame, d);
         let dir3 = [f64::from(dir[0]), -f64::from(dir[1]), 0.0];
         let tangent = sub(scale(ray, dot(p.n, dir3)), scale(dir3, dot(p.n, ray)));
         let len_t = dot(tangent, tangent).sqrt();
@@ -131,12 +166,11 @@ pub(super) fn hbao(frame: &Frame, p: &Pixel) -> f64 {
         let mut sin_e = sin_b;
         let mut sin_h = elevated(sin_t, cos_t, sin_b, cos_b);
         let mut sum = 0.0;
-        for j in 0..steps {
-            let t = (j as f32 + jitter) * (1.0 / steps as f32);
-            let (v, vv) = match march_sample(frame, p, dir, t) {
-                Some(Ok(found)) => found,
-                Some(Err(())) => break,
-                None => continue,
+        for j in 0..march.steps {
+            let (v, vv) = match march_sample(frame, p, dir, march.fraction(j)) {
+                Step::Hit(v, vv) => (v, vv),
+                Step::Left => break,
+                Step::Skip => continue,
             };
             let s = (dot(v, p.n) / (ns_len * vv.sqrt())).min(1.0);
             if s > sin_e {
@@ -148,7 +182,7 @@ pub(super) fn hbao(frame: &Frame, p: &Pixel) -> f64 {
         }
         total += sum;
     }
-    (1.0 - total / f64::from(directions)).max(0.0).powf(f64::from(params.contrast))
+    (1.0 - total / f64::from(march.directions)).max(0.0).powf(f64::from(params.contrast))
 }
 
 /// The cosine-weighted visible arc from the view vector to horizon angle `h` about a normal at angle `g`.
@@ -159,31 +193,25 @@ fn visible_arc(h: f64, g: f64) -> f64 {
 /// GTAO at one pixel: two horizons per slice and the analytic visible arc, over the open arc.
 pub(super) fn gtao(frame: &Frame, p: &Pixel) -> f64 {
     let params = frame.params;
-    if params.samples == 0 {
-        return 1.0;
-    }
-    let (directions, steps) = params.directions_and_steps();
-    let rot = frame.rotation(p.out);
-    let jitter = step_jitter(p.out[0], p.out[1]);
-    let base = circle_base(directions) as usize;
+    let Some(march) = March::of(frame, p) else { return 1.0 };
     let view_dir = if frame.projection.orthographic { [0.0, 0.0, 1.0] } else { normalize(scale(p.c, -1.0)) };
     // The sine of the highest elevation above the tangent plane, within the slice's share of the normal
     // (0: none above it).
     let horizon_sin = |dir: [f32; 2], np_len: f64| -> f64 {
         let mut best = 0.0f64;
-        for j in 0..steps {
-            let f = (j as f32 + jitter) * (1.0 / steps as f32);
+        for j in 0..march.steps {
+            let f = march.fraction(j);
             match march_sample(frame, p, dir, f * f) {
-                Some(Ok((v, vv))) => best = best.max(dot(v, p.n) / (np_len * vv.sqrt())),
-                Some(Err(())) => break,
-                None => {}
+                Step::Hit(v, vv) => best = best.max(dot(v, p.n) / (np_len * vv.sqrt())),
+                Step::Left => break,
+                Step::Skip => {}
             }
         }
         best.min(1.0)
     };
     let (mut seen, mut open) = (0.0, 0.0);
-    for i in 0..(directions / 2) as usize {
-        let dir = rotate(frame.table[base + i], rot);
+    for i in 0..(march.directions / 2) as usize {
+        let dir = march.dir(frame, i);
         let dir3 = [f64::from(dir[0]), -f64::from(dir[1]), 0.0];
         let ortho = normalize(sub(dir3, scale(view_dir, dot(dir3, view_dir))));
         let axis = cross(ortho, view_dir);
