@@ -575,7 +575,7 @@ fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
     v.dirty = true;
     v.render().unwrap();
     let targets = v.targets().unwrap();
-    assert!(v.renderer.raw_is_stale(targets), "the filtered view should leave the raw estimate at half size");
+    assert!(v.renderer.is_stale(ao_core::gpu::AoStage::Raw, targets), "the filtered view should leave the raw estimate at half size");
     assert!(t::read_ao(&v.renderer, targets, &v.params, false).is_err(), "a stale raw image was read");
     let filtered = v.filtered_ao().unwrap();
     let brought_up = v.raw_estimate().unwrap();
@@ -595,7 +595,7 @@ fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
     v.dirty = true;
     v.render().unwrap();
     assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
-    assert!(!v.renderer.raw_is_stale(v.targets().unwrap()));
+    assert!(!v.renderer.is_stale(ao_core::gpu::AoStage::Raw, v.targets().unwrap()));
     assert_eq!(t::read_ao(&v.renderer, v.targets().unwrap(), &v.params, false).unwrap(), shown);
 }
 
@@ -618,7 +618,7 @@ fn the_shading_upsamples_half_resolution_ao_as_the_upsample_pass_does() {
             images.push(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba);
         }
         let targets = v.targets().unwrap();
-        assert_eq!(v.renderer.filtered_is_stale(targets), fused);
+        assert_eq!(v.renderer.is_stale(ao_core::gpu::AoStage::Filtered, targets), fused);
         assert_eq!(t::read_ao(&v.renderer, targets, &v.params, true).is_err(), fused, "a stale filtered image was read (or a current one refused)");
         let filtered = v.filtered_ao().unwrap();
         frames.push((images, filtered));

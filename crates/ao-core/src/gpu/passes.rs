@@ -103,6 +103,14 @@ impl AoTargets {
         &self.raw
     }
 
+    /// The raw estimate or the filter's output (whether or not the filter ran).
+    fn image(&self, stage: AoStage) -> &wgpu::Texture {
+        match stage {
+            AoStage::Raw => &self.raw,
+            AoStage::Filtered => &self.filtered,
+        }
+    }
+
     /// The reconstructed AO for `params`: the filter's output, or the raw estimate where the filter did not
     /// run (width 1 or s = 0).
     pub fn filtered(&self, params: &AoParams) -> &wgpu::Texture {
@@ -121,12 +129,19 @@ pub const WORKGROUP_SIZE: u32 = 8;
 /// The format of every AO target: (A, depth, n.x, n.y) per texel, everything a filter tap reads.
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
+/// One of the two AO images a frame makes: the raw estimate or the filtered one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AoStage {
+    Raw,
+    Filtered,
+}
+
 /// What a caller knows about a frame that lets the estimate skip work (`AoPasses::record_estimate_with`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EstimateHints {
     /// At half resolution, bring the raw estimate to full size (it costs a full-resolution pass; the
     /// filter's output is brought up either way, and where the filter does not run that is the raw
-    /// estimate, so ask for it then). `record_raw_upsample` brings it up later.
+    /// estimate, so ask for it then). `record_half_upsample` brings it up later.
     pub raw_full_size: bool,
     /// A key for the G-buffer's content: at half resolution, the downsampled G-buffer is kept while the
     /// key stays the same (a tuning frame on a kept G-buffer). `None`: always downsample.
@@ -522,44 +537,30 @@ impl AoPasses {
         self.record_upsample(device, encoder, inputs, &half.raw, &targets.raw, guard)
     }
 
-    /// The half-resolution filtered image held for a full G-buffer of `gw` x `gh` with `guard` px of guard
-    /// band (what `record_filter_with` leaves at half size), if one is held.
-    pub fn half_filtered(&self, gw: u32, gh: u32, guard: u32) -> Option<wgpu::Texture> {
-        self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner).as_ref().filter(|h| h.size == (gw, gh, guard)).map(|h| h.targets.filtered.clone())
+    /// The half-resolution image of `stage` held for a full G-buffer of `gw` x `gh` with `guard` px of
+    /// guard band (what `record_estimate_with` or `record_filter_with` left at half size), if one is held.
+    pub fn half_image(&self, gw: u32, gh: u32, guard: u32, stage: AoStage) -> Option<wgpu::Texture> {
+        let slot = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        slot.as_ref().filter(|h| h.size == (gw, gh, guard)).map(|h| h.targets.image(stage).clone())
     }
 
-    /// Brings the last half-resolution filtered image (left at half size by `record_filter_with`) to full
-    /// size in `targets`.
-    pub fn record_filtered_upsample(
+    /// Brings the last half-resolution image of `stage` (left at half size by `record_estimate_with`
+    /// without `raw_full_size`, or by `record_filter_with` without `filtered_full_size`, for these `inputs`
+    /// and `params`) to full size in `targets`. Errors when the half-size image held is for another
+    /// G-buffer size.
+    pub fn record_half_upsample(
         &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &AoInputs<'_>,
         targets: &AoTargets,
         params: &AoParams,
+        stage: AoStage,
     ) -> Result<(), AoError> {
         let (gw, gh, guard) = (inputs.depth.width(), inputs.depth.height(), params.guard_band_px);
         let half =
-            self.half_filtered(gw, gh, guard).ok_or_else(|| AoError::Size(format!("no half-resolution filtered image held for a {gw}x{gh} G-buffer")))?;
-        self.record_upsample(device, encoder, inputs, &half, &targets.filtered, guard)
-    }
-
-    /// Brings the last half-resolution raw estimate (recorded by `record_estimate_with` for these `inputs`
-    /// and `params` without `raw_full_size`) to full size in `targets`. Errors when the half-size image
-    /// held is for another G-buffer size.
-    pub fn record_raw_upsample(
-        &self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        inputs: &AoInputs<'_>,
-        targets: &AoTargets,
-        params: &AoParams,
-    ) -> Result<(), AoError> {
-        let guard = params.guard_band_px;
-        let size = (inputs.depth.width(), inputs.depth.height(), guard);
-        let half = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner).as_ref().filter(|h| h.size == size).map(|h| h.targets.raw.clone());
-        let half = half.ok_or_else(|| AoError::Size(format!("no half-resolution estimate held for a {}x{} G-buffer", size.0, size.1)))?;
-        self.record_upsample(device, encoder, inputs, &half, &targets.raw, guard)
+            self.half_image(gw, gh, guard, stage).ok_or_else(|| AoError::Size(format!("no half-resolution {stage:?} image held for a {gw}x{gh} G-buffer")))?;
+        self.record_upsample(device, encoder, inputs, &half, targets.image(stage), guard)
     }
 
     /// Brings the half-size AO texture `half` to `out` (full AO size), reading the full G-buffer.
@@ -849,7 +850,7 @@ impl AoPasses {
 
     /// `record_filter`, where at half resolution the filtered image is brought to full size only when
     /// `filtered_full_size`; otherwise it stays at half size (`half_filtered`) for a pass that upsamples it
-    /// as it reads it (the shading does), and `record_filtered_upsample` brings it up later.
+    /// as it reads it (the shading does), and `record_half_upsample` brings it up later.
     #[allow(clippy::too_many_arguments)]
     pub fn record_filter_with(
         &self,

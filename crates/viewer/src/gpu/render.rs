@@ -4,7 +4,7 @@
 //! pixels, and no display pass at all when the caller reads raw textures (EXR of AO, depth, normals).
 
 use anyhow::{Context, Result};
-use ao_core::gpu::{filter_runs, AoInputs, AoPasses, GpuContext, GpuTimer};
+use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoStage, GpuContext, GpuTimer};
 use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 
@@ -54,12 +54,10 @@ pub struct Renderer {
     last_estimate: Option<(GBufferKey, AoParams)>,
     /// The G-buffer and parameters the filtered AO target holds.
     last_filter: Option<(GBufferKey, AoParams)>,
-    /// The targets whose raw AO texture is stale because the last frame estimated at half resolution and
-    /// no view read the raw estimate (`ensure_raw` brings it up).
-    raw_stale: Option<(u64, ao_core::Projection)>,
-    /// The targets whose filtered AO texture is stale because the last frame left the half-resolution
-    /// filtered image at half size for the shading to upsample as it read it (`ensure_filtered`).
-    filtered_stale: Option<(u64, ao_core::Projection)>,
+    /// Per `AoStage` (raw, filtered): the targets (and the projection of their frame) whose full-size image
+    /// of that stage is stale because the last frame left it at half size: the raw estimate when no view
+    /// read it, the filtered AO when the shading upsampled it as it read it (`ensure` brings it up).
+    stale: [Option<(u64, ao_core::Projection)>; 2],
     /// At half resolution, let the shading upsample the filtered AO as it reads it instead of a pass of its
     /// own writing it at full size (the same weights, one full-size pass less). On by default.
     pub fuse_upsample: bool,
@@ -149,43 +147,25 @@ impl Renderer {
             last_gbuffer: None,
             last_estimate: None,
             last_filter: None,
-            raw_stale: None,
-            filtered_stale: None,
+            stale: [None, None],
             fuse_upsample: true,
         })
     }
 
-    /// Whether the filtered AO texture of `targets` is at half size only (see `filtered_stale`).
-    pub fn filtered_is_stale(&self, targets: &FrameTargets) -> bool {
-        self.filtered_stale.is_some_and(|(id, _)| id == targets.id)
+    /// Whether the full-size `stage` image of `targets` is stale, left at half size (see `stale`).
+    pub fn is_stale(&self, stage: AoStage, targets: &FrameTargets) -> bool {
+        self.stale[stage as usize].is_some_and(|(id, _)| id == targets.id)
     }
 
-    /// Makes the filtered AO texture of `targets` current after a frame whose shading upsampled it as it
-    /// read it; the frame must be the last one rendered into `targets`.
-    pub fn ensure_filtered(&mut self, targets: &FrameTargets, params: &AoParams) -> Result<()> {
-        let Some((_, projection)) = self.filtered_stale.filter(|(id, _)| *id == targets.id) else { return Ok(()) };
+    /// Makes the full-size `stage` image of `targets` current after a frame that left it at half size
+    /// (see `stale`); the frame must be the last one rendered into `targets`.
+    pub fn ensure(&mut self, stage: AoStage, targets: &FrameTargets, params: &AoParams) -> Result<()> {
+        let Some((_, projection)) = self.stale[stage as usize].filter(|(id, _)| *id == targets.id) else { return Ok(()) };
         let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
-        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("filtered_upsample") });
-        self.ao.record_filtered_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params)?;
+        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("half_upsample") });
+        self.ao.record_half_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params, stage)?;
         self.ctx.queue.submit([encoder.finish()]);
-        self.filtered_stale = None;
-        Ok(())
-    }
-
-    /// Whether the raw AO texture of `targets` is at half size only (see `raw_stale`).
-    pub fn raw_is_stale(&self, targets: &FrameTargets) -> bool {
-        self.raw_stale.is_some_and(|(id, _)| id == targets.id)
-    }
-
-    /// Makes the raw AO texture of `targets` current after a frame that left it at half size (see
-    /// `raw_stale`); the frame must be the last one rendered into `targets`.
-    pub fn ensure_raw(&mut self, targets: &FrameTargets, params: &AoParams) -> Result<()> {
-        let Some((_, projection)) = self.raw_stale.filter(|(id, _)| *id == targets.id) else { return Ok(()) };
-        let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
-        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("raw_upsample") });
-        self.ao.record_raw_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params)?;
-        self.ctx.queue.submit([encoder.finish()]);
-        self.raw_stale = None;
+        self.stale[stage as usize] = None;
         Ok(())
     }
 
@@ -299,17 +279,17 @@ impl Renderer {
         }
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
         // At half resolution the raw estimate is brought to full size only for a view that shows it (or
-        // where it is the output, the filter not running); `ensure_raw` brings it up for a reader.
+        // where it is the output, the filter not running); `ensure` brings it up for a reader.
         let raw_full_size = !filter || spec.views().any(|v| matches!(v, View::AoRaw | View::Health));
         let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
         if estimate_kept {
             // The filter and the shading read the parameters too, and they may have changed.
             self.ao.write_uniform(queue, params, &frame.projection, size);
             cpu_times.push(PassTime::kept(Pass::AoEstimate));
-            if raw_full_size && self.raw_stale.is_some_and(|(id, _)| id == targets.id) {
+            if raw_full_size && self.is_stale(AoStage::Raw, targets) {
                 let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
-                self.ao.record_raw_upsample(device, &mut encoder, &inputs, &targets.ao, params)?;
-                self.raw_stale = None;
+                self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Raw)?;
+                self.stale[AoStage::Raw as usize] = None;
             }
         } else {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
@@ -331,15 +311,15 @@ impl Renderer {
             self.last_estimate = Some((key, estimate_inputs(params)));
             self.last_filter = None;
             let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
-            self.raw_stale = stale.then_some((targets.id, frame.projection));
+            self.stale[AoStage::Raw as usize] = stale.then_some((targets.id, frame.projection));
         }
         if filter {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
             if estimate_kept && self.last_filter == Some((key, *params)) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
-                if !fuse && self.filtered_is_stale(targets) {
-                    self.ao.record_filtered_upsample(device, &mut encoder, &inputs, &targets.ao, params)?;
-                    self.filtered_stale = None;
+                if !fuse && self.is_stale(AoStage::Filtered, targets) {
+                    self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Filtered)?;
+                    self.stale[AoStage::Filtered as usize] = None;
                 }
             } else {
                 self.ao.record_filter_with(device, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, !fuse)?;
@@ -347,7 +327,7 @@ impl Renderer {
                     encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
                 }
                 self.last_filter = Some((key, *params));
-                self.filtered_stale = fuse.then_some((targets.id, frame.projection));
+                self.stale[AoStage::Filtered as usize] = fuse.then_some((targets.id, frame.projection));
             }
         }
         Ok(encoder)
@@ -389,9 +369,9 @@ impl Renderer {
         let texture = |t: &wgpu::Texture| view(t);
         // The filtered AO at half size where the filter left it so (the shading upsamples it as it reads it).
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
-        let half_filtered = if filter && self.filtered_is_stale(targets) {
+        let half_filtered = if filter && self.is_stale(AoStage::Filtered, targets) {
             let (gw, gh) = (targets.width + 2 * targets.guard_band_px, targets.height + 2 * targets.guard_band_px);
-            self.ao.half_filtered(gw, gh, targets.guard_band_px)
+            self.ao.half_image(gw, gh, targets.guard_band_px, AoStage::Filtered)
         } else {
             None
         };

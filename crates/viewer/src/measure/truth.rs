@@ -2,7 +2,7 @@
 //! screen-space passes read, and the error of the estimate against it.
 
 use anyhow::{Context, Result};
-use ao_core::gpu::read_texture_f32;
+use ao_core::gpu::{read_texture_f32, AoStage};
 use ao_core::AoParams;
 use ao_truth::{AlphaMask, CutOut, DepthView, Kind, Reference, Sample, Tracer, TruthParams};
 use glam::{Mat4, Vec3, Vec4};
@@ -198,13 +198,13 @@ pub fn reference_image(reference: &Reference, width: u32, height: u32) -> FloatI
 
 /// The filtered AO of the last frame rendered into `targets`, at full size.
 pub fn read_filtered(renderer: &mut Renderer, targets: &FrameTargets, params: &AoParams) -> Result<Vec<f32>> {
-    renderer.ensure_filtered(targets, params)?;
+    renderer.ensure(AoStage::Filtered, targets, params)?;
     read_ao(renderer, targets, params, true)
 }
 
 /// The raw estimate of the last frame rendered into `targets`, at full size.
 pub fn read_raw(renderer: &mut Renderer, targets: &FrameTargets, params: &AoParams) -> Result<Vec<f32>> {
-    renderer.ensure_raw(targets, params)?;
+    renderer.ensure(AoStage::Raw, targets, params)?;
     read_ao(renderer, targets, params, false)
 }
 
@@ -326,9 +326,9 @@ pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, par
 /// estimate that no view showed, or a filtered image the shading upsampled as it read it, is at half size
 /// until `read_raw` or `read_filtered` brings it up; reading it before is an error.
 pub fn read_ao(renderer: &Renderer, targets: &FrameTargets, params: &AoParams, filtered: bool) -> Result<Vec<f32>> {
-    anyhow::ensure!(filtered || !renderer.raw_is_stale(targets), "the raw estimate of this frame is at half size: read it with read_raw");
+    anyhow::ensure!(filtered || !renderer.is_stale(AoStage::Raw, targets), "the raw estimate of this frame is at half size: read it with read_raw");
     anyhow::ensure!(
-        !(filtered && renderer.filtered_is_stale(targets)),
+        !(filtered && renderer.is_stale(AoStage::Filtered, targets)),
         "the filtered AO of this frame is at half size (its shading upsampled it): read it with read_filtered"
     );
     let texture = if filtered { targets.ao.filtered(params) } else { targets.ao.raw() };

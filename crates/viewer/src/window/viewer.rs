@@ -105,6 +105,8 @@ pub struct Viewer {
     pub right_method: Option<ao_core::Method>,
     /// The right method's AO time in the last split frame.
     pub right_ao_ms: Option<(ao_core::Method, f64)>,
+    /// Where the right method's image waits while the live method renders (see `render_right_method`).
+    split_scratch: Option<wgpu::Texture>,
     pub frame_ms: f64,
     pub notice: Option<Notice>,
     /// Set when anything that changes the image changed.
@@ -174,6 +176,7 @@ impl Viewer {
             measure_all_methods: false,
             right_method: args.right_method,
             right_ao_ms: None,
+            split_scratch: None,
             frame_ms: 0.0,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
@@ -238,6 +241,9 @@ impl Viewer {
         renderer.lighting = self.renderer.lighting;
         renderer.reuse = self.renderer.reuse;
         renderer.back_faces = self.renderer.back_faces;
+        renderer.fuse_upsample = self.renderer.fuse_upsample;
+        // The split's scratch texture belonged to the lost device.
+        self.split_scratch = None;
         let mut note = String::new();
         if let Some(path) = &self.environment_path {
             match Environment::load(path) {
@@ -459,7 +465,7 @@ impl Viewer {
         // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
         if self.reference.is_some() {
             let Some(targets) = self.targets.as_ref() else { return Ok(()) };
-            self.renderer.ensure_filtered(targets, &self.params)?;
+            self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &self.params)?;
         }
         if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
             let ms = self.last_times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
@@ -480,16 +486,24 @@ impl Viewer {
         let ms = times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
         self.right_ao_ms = Some((method, ms));
         let (w, h) = (targets.width, targets.height);
-        let scratch = self.renderer.ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("right_method_display"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: crate::gpu::targets::DISPLAY_FORMAT,
-            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        // Kept between frames; made again when the view's size changes.
+        let scratch = match self.split_scratch.as_ref().filter(|t| (t.width(), t.height()) == (w, h)) {
+            Some(t) => t.clone(),
+            None => {
+                let t = self.renderer.ctx.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("right_method_display"),
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: crate::gpu::targets::DISPLAY_FORMAT,
+                    usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                });
+                self.split_scratch = Some(t.clone());
+                t
+            }
+        };
         copy_columns(&self.renderer.ctx, &targets.display, &scratch, 0, w, h);
         let x0 = ((at.clamp(0.0, 1.0) * w as f32).ceil() as u32).min(w);
         Ok((scratch, x0))
