@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run inside an X server (xvfb-run) in an empty folder: opens the viewer split (lit | raw AO), hides the
+# Run inside an X server (Xvfb) in an empty folder: opens the viewer split (lit | raw AO), hides the
 # panel (Tab) and the overlay (O), saves a screenshot (F12), then drags the split's divider from its handle
 # to the right at once (no pause before moving), saves again; pins (P, the wipe), drags the wipe's
 # divider to the left the same way and saves again. The screenshots' recipes tell where the dividers went

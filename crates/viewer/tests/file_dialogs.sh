@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run inside an X server (xvfb-run) in an empty folder holding scene.glb and a broken.glb, with
+# Run inside an X server (Xvfb) in an empty folder holding scene.glb and a broken.glb, with
 # AO_VIEWER_CONFIG_DIR set: opens the viewer, then only keys. Ctrl+O, type the broken file's name, Enter
 # (refused: the built-in scene stays); Ctrl+O, Escape (cancelled); Ctrl+O, type scene.glb, Enter (opened);
 # Ctrl+S, type a preset name, Enter (saved); Ctrl+Shift+S, type a screenshot name, Enter (saved).

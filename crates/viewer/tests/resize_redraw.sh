@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run inside an X server (xvfb-run): opens the viewer with AO_VIEWER_LOG_FRAMES (a line per frame on
+# Run inside an X server (Xvfb): opens the viewer with AO_VIEWER_LOG_FRAMES (a line per frame on
 # stderr), waits for it to go idle, resizes its window once with xdotool and touches nothing else, waits
 # for it to go idle again, and quits it. Prints "resized" after the resize; the frame lines tell what was
 # rendered.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run inside an X server (xvfb-run): opens the viewer, resizes its window ROUNDS x 1000 times with xdotool
+# Run inside an X server (Xvfb): opens the viewer, resizes its window ROUNDS x 1000 times with xdotool
 # (down to 1x1 and back), waits for it to go idle after each thousand, and prints its resident memory.
 # Output, one line each: "rss_kb before <kb>", "rss_kb round <n> <kb>", and "alive" if it survived.
 set -u

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run inside an X server (xvfb-run) in an empty folder (screenshots go to ./screenshots): opens the viewer,
+# Run inside an X server (Xvfb) in an empty folder (screenshots go to ./screenshots): opens the viewer,
 # then only keys and the mouse: Tab hides the panel, O the overlay, T traces a reference, R shows it; 3 the
 # filtered AO, R the reference again, a drag orbits (the reference goes stale); 1 the lit view; F frames all.
 # After each step it captures the window (xwd, cap-N.xwd) and presses F12 (ao-000N.png), so the test can

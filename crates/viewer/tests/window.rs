@@ -3,7 +3,7 @@
 //! after its device is destroyed mid-run; a storm of resizes neither crashes it nor grows its memory; a
 //! resize redraws by itself; what is on screen (captured with xwd) is the view chosen and what F12 saves;
 //! the keyboard works after Tab; the dividers move from their handles without moving the camera. Needs
-//! `xvfb-run`, `xdotool` and `xwd` (`.ci/run` installs them); without them the tests say so, and fail under
+//! `Xvfb`, `xdotool` and `xwd` (`.ci/run` installs them); without them the tests say so, and fail under
 //! CI=true.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
@@ -19,13 +19,55 @@ use ao_viewer::model::camera::Camera;
 use ao_viewer::model::view::View;
 use glam::Vec3;
 
-/// One virtual X server at a time: `xvfb-run -a` picks a free display number by looking for lock files, so
-/// servers started at the same moment by parallel tests can pick the same one and one viewer finds no
-/// server. Each test holds this while its server runs.
+/// One virtual X server at a time, so that the viewers under test do not share two cores with each other.
 static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn one_server() -> std::sync::MutexGuard<'static, ()> {
-    ONE_SERVER.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+/// A virtual X server of its own for one test, started with `-displayfd` (the server picks a free display
+/// number itself and writes it once it accepts connections) and stopped and waited for when dropped, so that
+/// no test starts while an old server is still tearing down its socket. `xvfb-run -a` did neither: it picks
+/// the number from lock files before starting the server and kills the server without waiting, and a viewer
+/// started right after a server had gone could find no server at its display.
+struct Screen {
+    server: std::process::Child,
+    display: String,
+    _one: std::sync::MutexGuard<'static, ()>,
+}
+
+impl Screen {
+    /// A server with one screen of `size` ("WxHxD").
+    fn start(size: &str) -> Self {
+        use std::io::BufRead;
+        let one = ONE_SERVER.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut server = Command::new("Xvfb")
+            .args(["-displayfd", "1", "-screen", "0", size, "-nolisten", "tcp"])
+            .stdin(std::process::Stdio::null())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("cannot start Xvfb");
+        let mut number = String::new();
+        let _ = std::io::BufReader::new(server.stdout.take().unwrap()).read_line(&mut number);
+        if number.trim().parse::<u32>().is_err() {
+            let _ = server.kill();
+            let out = server.wait_with_output().unwrap();
+            panic!("Xvfb did not start: {}", String::from_utf8_lossy(&out.stderr));
+        }
+        Self { server, display: format!(":{}", number.trim()), _one: one }
+    }
+
+    /// `program` to be run on this server's display.
+    fn command(&self, program: &str) -> Command {
+        let mut command = Command::new(program);
+        command.env("DISPLAY", &self.display).env_remove("XAUTHORITY").env_remove("WAYLAND_DISPLAY");
+        command
+    }
+}
+
+impl Drop for Screen {
+    fn drop(&mut self) {
+        let _ = self.server.kill();
+        let _ = self.server.wait();
+    }
 }
 
 /// Whether `command` is on the PATH; without it the test says so, and under CI=true fails.
@@ -40,7 +82,7 @@ fn have(command: &str, package: &str) -> bool {
 }
 
 fn have_xvfb() -> bool {
-    have("xvfb-run", "xvfb")
+    have("Xvfb", "xvfb")
 }
 
 fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
@@ -56,9 +98,10 @@ fn screenshot_through_the_window(name: &str, frames: u32, env: &[(&str, &str)]) 
     let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let shot: PathBuf = dir.join("shot.png");
-    let _server = one_server();
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x800x24", env!("CARGO_BIN_EXE_ao-viewer"), "--size", "1200x700", "--screenshot"])
+    let screen = Screen::start("1400x800x24");
+    let out = screen
+        .command(env!("CARGO_BIN_EXE_ao-viewer"))
+        .args(["--size", "1200x700", "--screenshot"])
         .arg(&shot)
         .args(["--frames", &frames.to_string()])
         .envs(env.iter().copied())
@@ -123,8 +166,7 @@ fn a_resize_storm_neither_crashes_nor_grows_memory() {
         return;
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
-    let _server = one_server();
-    let out = Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer"), "2"]).output().unwrap();
+    let out = Screen::start("1400x900x24").command("bash").args([script, env!("CARGO_BIN_EXE_ao-viewer"), "2"]).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("{stdout}");
     let kb = |prefix: &str| stdout.lines().find_map(|l| l.strip_prefix(prefix)).and_then(|v| v.trim().parse::<f64>().ok());
@@ -144,8 +186,7 @@ fn a_resize_redraws_the_view_without_other_input() {
         return;
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_redraw.sh");
-    let _server = one_server();
-    let out = Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer")]).output().unwrap();
+    let out = Screen::start("1400x900x24").command("bash").args([script, env!("CARGO_BIN_EXE_ao-viewer")]).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{}{stderr}", String::from_utf8_lossy(&out.stdout));
     // "frame N: window WxH, rendered WxH"
@@ -217,12 +258,8 @@ fn run_window_script(script: &str, name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let script = format!("{}/tests/{script}", env!("CARGO_MANIFEST_DIR"));
-    let _server = one_server();
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1200x800x24", "bash", &script, env!("CARGO_BIN_EXE_ao-viewer")])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let screen = Screen::start("1200x800x24");
+    let out = screen.command("bash").args([&script, env!("CARGO_BIN_EXE_ao-viewer")]).current_dir(&dir).output().unwrap();
     assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     dir
 }
@@ -299,13 +336,8 @@ fn the_file_dialogs_open_and_save_from_the_keyboard() {
     std::fs::write(dir.join("broken.glb"), b"glTF not really").unwrap();
     let config = dir.join("config");
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/file_dialogs.sh");
-    let _server = one_server();
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x900x24", "bash", script, env!("CARGO_BIN_EXE_ao-viewer")])
-        .current_dir(&dir)
-        .env("AO_VIEWER_CONFIG_DIR", &config)
-        .output()
-        .unwrap();
+    let screen = Screen::start("1400x900x24");
+    let out = screen.command("bash").args([script, env!("CARGO_BIN_EXE_ao-viewer")]).current_dir(&dir).env("AO_VIEWER_CONFIG_DIR", &config).output().unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success() && stdout.contains("dialog ctrl+shift+s"), "{stdout}{stderr}");
     // The preset and the screenshot were saved where the dialogs started (the working folder), the
