@@ -6,19 +6,18 @@
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use ao_core::gpu::GpuContext;
+use ao_viewer::files::scratch::Scratch;
 
 fn ao_viewer(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ao-viewer")).args(args).output().unwrap()
 }
 
-fn corpus_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-broken-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn corpus_dir(name: &str) -> Scratch {
+    Scratch::new(&format!("broken-{name}"))
 }
 
 /// The built-in scene as GLB bytes, and its JSON and BIN chunks.
@@ -79,7 +78,7 @@ fn refused(dir: &Path) -> Vec<(String, Vec<u8>, Vec<&'static str>)> {
 
 #[test]
 fn broken_files_are_refused_with_the_file_and_problem_named() {
-    let dir = corpus_dir();
+    let dir = corpus_dir("1");
     let out = dir.join("out.png");
     for (name, bytes, expect) in refused(&dir) {
         let path = dir.join(&name);
@@ -100,7 +99,7 @@ fn flaws_that_can_be_worked_around_render_with_a_note() {
     if GpuContext::for_tests().is_none() {
         return;
     }
-    let dir = corpus_dir();
+    let dir = corpus_dir("2");
     let (_, json, bin) = builtin_glb(&dir);
     // Non-finite and degenerate triangles: the first mesh's first vertex at NaN, its second equal to its third.
     let mut nan_bin = bin.clone();
@@ -168,7 +167,7 @@ fn ten_million_triangles_load_and_render() {
         return;
     }
     // A strip of 10,000,002 indices over a 1001 x 2 grid of vertices: 10 million triangles in a 40 MB file.
-    let dir = corpus_dir();
+    let dir = corpus_dir("3");
     let mut positions = Vec::new();
     for x in 0..1001u32 {
         for y in 0..2u32 {

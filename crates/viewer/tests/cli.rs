@@ -8,15 +8,14 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 use ao_core::gpu::GpuContext;
+use ao_viewer::files::scratch::Scratch;
 
 fn ao_viewer(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ao-viewer")).args(args).output().unwrap()
 }
 
-fn tempdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn tempdir(name: &str) -> Scratch {
+    Scratch::new(&format!("cli-{name}"))
 }
 
 /// Our own error line: the one starting with "error: " (drivers may print their own lines on stderr).
@@ -279,7 +278,8 @@ fn render_creates_the_output_folder_and_writes_nothing_on_refusal() {
     if GpuContext::for_tests().is_none() {
         return;
     }
-    let dir = tempdir("folders").join("new").join("deeper");
+    let root = tempdir("folders");
+    let dir = root.join("new").join("deeper");
     let out = dir.join("x.png");
     json_line(&ao_viewer(&["render", "-o", out.to_str().unwrap(), "--size", "32x18"]));
     assert!(out.exists());

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use ao_viewer::files::scratch::Scratch;
 use ao_viewer::{model::builtin, model::gltf_io};
 
 #[test]
@@ -70,10 +71,8 @@ fn base64(data: &[u8]) -> String {
     out
 }
 
-fn tempdir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-test-{}-{:?}", std::process::id(), std::thread::current().id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn tempdir() -> Scratch {
+    Scratch::new(&format!("gltf-{:?}", std::thread::current().id()))
 }
 
 /// The shared scenes must be present (they are in CI); when they are not, the test fails and says where it

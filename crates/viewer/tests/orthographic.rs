@@ -6,6 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use ao_core::gpu::{read_texture_f32, GpuContext};
+use ao_viewer::files::scratch::Scratch;
 use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use ao_viewer::measure::session::{self, SceneSpec};
 use ao_viewer::measure::truth as t;
@@ -13,10 +14,8 @@ use ao_viewer::model::camera::{Camera, ProjectionKind};
 
 mod support;
 
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-ortho-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn tempdir(name: &str) -> Scratch {
+    Scratch::new(&format!("ortho-{name}"))
 }
 
 /// A 2 x 2 floor at y = 0 and a 0.2 x 0.2 tile at y = 0.5 over x = 0.5, z = 0, with an orthographic camera 3

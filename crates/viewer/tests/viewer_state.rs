@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use ao_core::gpu::{GpuContext, Pass};
+use ao_viewer::files::scratch::Scratch;
 use ao_viewer::gpu::render::{Renderer, View};
 use ao_viewer::measure::session::SceneSpec;
 use ao_viewer::window::viewer::{Viewer, WindowOptions};
@@ -25,10 +26,8 @@ fn viewer() -> Option<Viewer> {
     Some(v)
 }
 
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-state-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn tempdir(name: &str) -> Scratch {
+    Scratch::new(&format!("state-{name}"))
 }
 
 #[test]

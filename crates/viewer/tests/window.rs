@@ -14,6 +14,7 @@ use std::process::Command;
 
 use ao_core::gpu::GpuContext;
 use ao_viewer::files::recipe::Recipe;
+use ao_viewer::files::scratch::Scratch;
 use ao_viewer::model::builtin;
 use ao_viewer::model::camera::Camera;
 use ao_viewer::model::view::View;
@@ -95,8 +96,7 @@ fn pixel_of(recipe: &Recipe, p: Vec3) -> (u32, u32) {
 /// Runs the viewer under Xvfb with `--screenshot` after `frames` frames and returns its stderr, after
 /// checking that it exited cleanly and that the screenshot shows the built-in scene with AO in the corner.
 fn screenshot_through_the_window(name: &str, frames: u32, env: &[(&str, &str)]) -> String {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new(&format!("window-{name}"));
     let shot: PathBuf = dir.join("shot.png");
     let screen = Screen::start("1400x800x24");
     let out = screen
@@ -253,10 +253,8 @@ fn colourfulness(image: &image::RgbImage) -> f64 {
 }
 
 /// Runs `script` (one of this folder's) under Xvfb in a fresh folder and returns the folder.
-fn run_window_script(script: &str, name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+fn run_window_script(script: &str, name: &str) -> Scratch {
+    let dir = Scratch::new(&format!("window-{name}"));
     let script = format!("{}/tests/{script}", env!("CARGO_MANIFEST_DIR"));
     let screen = Screen::start("1200x800x24");
     let out = screen.command("bash").args([&script, env!("CARGO_BIN_EXE_ao-viewer")]).current_dir(&dir).output().unwrap();
@@ -328,9 +326,7 @@ fn the_file_dialogs_open_and_save_from_the_keyboard() {
     if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("ao-viewer-window-{}-dialogs", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("window-dialogs");
     let export = Command::new(env!("CARGO_BIN_EXE_ao-viewer")).arg("export-builtin").arg(dir.join("scene.glb")).output().unwrap();
     assert!(export.status.success(), "{}", String::from_utf8_lossy(&export.stderr));
     std::fs::write(dir.join("broken.glb"), b"glTF not really").unwrap();

@@ -5,5 +5,6 @@ pub mod compare;
 pub mod output;
 pub mod recent;
 pub mod recipe;
+pub mod scratch;
 pub mod sheet;
 pub mod shipped;

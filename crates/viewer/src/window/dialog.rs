@@ -257,10 +257,10 @@ impl FileDialog {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::files::scratch::Scratch;
 
-    fn folder(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("ao-dialog-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
+    fn folder(name: &str) -> Scratch {
+        let d = Scratch::new(&format!("dialog-{name}"));
         std::fs::create_dir_all(d.join("scenes")).unwrap();
         for f in ["b.glb", "a.toml", "notes.txt", ".hidden.glb", "shot.PNG", "sky.hdr"] {
             std::fs::write(d.join(f), b"x").unwrap();
@@ -286,10 +286,10 @@ mod tests {
         dialog.enter("scenes");
         assert_eq!((dialog.dir.clone(), dialog.entries.len()), (d.join("scenes"), 0));
         dialog.up();
-        assert_eq!(dialog.dir, d);
+        assert_eq!(dialog.dir, d.path());
         dialog.go_to(&d.join("missing"));
         assert!(dialog.error.as_deref().unwrap().contains("not a folder"));
-        assert_eq!((dialog.dir.clone(), dialog.entries.len()), (d.clone(), 5));
+        assert_eq!((dialog.dir.clone(), dialog.entries.len()), (d.path().to_path_buf(), 5));
     }
 
     #[test]
