@@ -18,7 +18,7 @@ struct Shade {
     exposure: f32,
     depth_scale: f32,            // 1 / the depth shown as white
     orthographic: u32,           // 1: parallel camera rays
-    _pad1: u32,
+    half_raw: u32,               // 1: ao_raw_half_tex is the half-size raw estimate the filter ran on
     _pad2: u32,
     _pad3: u32,
 }
@@ -52,6 +52,9 @@ override HALF_AO: bool = false;
 @group(0) @binding(6) var ao_filtered_tex: texture_2d<f32>;
 @group(0) @binding(7) var env_tex: texture_2d<f32>;
 @group(0) @binding(8) var env_sampler: sampler;
+// The raw estimate where the filter read it: at half resolution the half-size image (`shade.half_raw`),
+// else the same texture as `ao_raw_tex`. Only the health view's filter mark reads it.
+@group(0) @binding(9) var ao_raw_half_tex: texture_2d<f32>;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -247,16 +250,25 @@ fn health(depth: f32, n: vec3<f32>, p: vec2<i32>) -> vec3<f32> {
     if samples_at_depth(u, depth) < u.samples {
         return vec3<f32>(0.1, 0.9, 0.2);
     }
-    if u.filter_radius > 0 && u.samples > 0u && filter_isolated(p) {
+    // At half resolution the filter ran on the half-size image, with the parameters in `u`: the pixel is
+    // marked where its half texel is.
+    let q = select(p, p >> vec2<u32>(1u), shade.half_raw != 0u);
+    if u.filter_radius > 0 && u.samples > 0u && filter_isolated(q) {
         return vec3<f32>(1.0, 0.55, 0.1);
     }
     return vec3<f32>(0.25);
 }
 
-// Whether the filter's edge weight stops all four nearest neighbours of AO pixel `p` (see `health`).
+// Whether the filter's edge weight stops all four nearest neighbours of pixel `p` of the image the filter
+// read (see `health`; `ao_core::cpu::filter_isolated` on the CPU).
 fn filter_isolated(p: vec2<i32>) -> bool {
-    let size = vec2<i32>(textureDimensions(ao_raw_tex));
-    let centre = textureLoad(ao_raw_tex, p, 0);
+    let size = vec2<i32>(textureDimensions(ao_raw_half_tex));
+    let centre = textureLoad(ao_raw_half_tex, p, 0);
+    // A half texel on no surface (the full pixel is a sliver the half image missed): the filter leaves it
+    // at 1 and the upsample takes its neighbours instead, so its neighbours do not count.
+    if !is_geometry(centre.y) {
+        return false;
+    }
     for (var k = 0; k < 4; k++) {
         let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), k < 2);
         let j = select(1, -1, k % 2 == 1);
@@ -264,7 +276,7 @@ fn filter_isolated(p: vec2<i32>) -> bool {
         if any(t < vec2<i32>(0)) || any(t >= size) {
             continue;
         }
-        let tap = textureLoad(ao_raw_tex, t, 0);
+        let tap = textureLoad(ao_raw_half_tex, t, 0);
         if is_geometry(tap.y) && filter_edge(u, u.filter_surface != 0u, filter_centre(u, p, centre, axis), tap, j) > 0.0 {
             return false;
         }

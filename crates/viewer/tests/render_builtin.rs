@@ -159,3 +159,53 @@ fn the_health_view_flags_each_limit() {
     let isolated = colour(ao_core::AoParams { filter_reach: 1e-3, ..base });
     assert!(isolated[0] > 0.9 && (isolated[1] - 0.55).abs() < 0.05 && isolated[2] < 0.3, "a filter with no neighbour should be orange: {isolated:?}");
 }
+
+/// The health view's orange mark is where the CPU reference's filter keeps none of the four nearest
+/// neighbours, at full resolution and at half, where the filter runs on the half-size image and a full
+/// pixel takes the mark of its half texel. A short reach stops the filter from a depth on, so that the
+/// mark covers part of the view.
+#[test]
+fn the_health_views_filter_mark_is_where_the_filter_keeps_no_neighbour() {
+    use ao_core::cpu;
+    let Some(Setup { mut renderer, gpu_scene, camera, params: base, targets }) = setup() else { return };
+    // Only the filter's mark: no clamp, no dominant epsilon, no LOD, 32-bit depth.
+    let params = ao_core::AoParams { max_radius_px: 4096.0, epsilon: 1e-9, lod: false, depth_precision: ao_core::DepthPrecision::F32, ..base };
+    // Half-size pixels are twice as far apart: twice the reach stops the filter on about as much.
+    for (half, filter_reach) in [(false, 0.1), (true, 0.2)] {
+        let params = ao_core::AoParams { half_resolution: half, filter_reach, ..params };
+        renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Health), &targets, Present::Linear).unwrap();
+        let image = read_linear(&renderer, &targets, View::Health).unwrap();
+        let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
+        let depth = ao_core::gpu::read_texture_f32(device, queue, &targets.linear_depth).unwrap();
+        let normal: Vec<[f32; 3]> = ao_core::gpu::read_texture_rgba(device, queue, &targets.normal).unwrap().into_iter().map(|n| [n[0], n[1], n[2]]).collect();
+        let g = targets.guard_band_px;
+        let gbuffer = cpu::GBuffer::new(W + 2 * g, H + 2 * g, depth, normal).unwrap();
+        let projection = camera.projection(W, H, g);
+        let (isolated, half_w) = if half {
+            let hb = cpu::half_gbuffer(&gbuffer, g).unwrap();
+            (cpu::filter_isolated(&hb, &cpu::half_projection(&projection, g), &cpu::half_params(&params), W.div_ceil(2), H.div_ceil(2)), W.div_ceil(2))
+        } else {
+            (cpu::filter_isolated(&gbuffer, &projection, &params, W, H), W)
+        };
+        let (mut geometry, mut marked, mut agree) = (0usize, 0usize, 0usize);
+        for y in 0..H {
+            for x in 0..W {
+                if !ao_core::is_geometry(gbuffer.depth[((y + g) * (W + 2 * g) + x + g) as usize]) {
+                    continue;
+                }
+                let (qx, qy) = if half { (x / 2, y / 2) } else { (x, y) };
+                let expected = isolated[(qy * half_w + qx) as usize];
+                let p = image.pixel(x, y);
+                let orange = (p[0] - 1.0).abs() < 0.01 && (p[1] - 0.55).abs() < 0.01 && (p[2] - 0.1).abs() < 0.01;
+                geometry += 1;
+                marked += usize::from(expected);
+                agree += usize::from(orange == expected);
+            }
+        }
+        let share = marked as f64 / geometry as f64;
+        let disagree = 1.0 - agree as f64 / geometry as f64;
+        eprintln!("half_resolution {half}: the CPU isolates {:.1}% of geometry pixels; the health view differs at {:.3}%", 100.0 * share, 100.0 * disagree);
+        assert!(share > 0.05 && share < 0.95, "the reach should stop the filter on part of the view, not {:.1}%", 100.0 * share);
+        assert!(disagree < 0.002, "half_resolution {half}: the health view's filter mark differs from the CPU's at {:.2}% of pixels", 100.0 * disagree);
+    }
+}

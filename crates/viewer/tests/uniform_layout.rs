@@ -46,6 +46,8 @@ fn shade_uniform_matches() {
     assert_eq!(offset("inv_focal_px"), offset_of!(ShadeUniform, inv_focal_px));
     assert_eq!(offset("center_px"), offset_of!(ShadeUniform, center_px));
     assert_eq!(offset("guard_band_px"), offset_of!(ShadeUniform, guard_band_px));
+    assert_eq!(offset("orthographic"), offset_of!(ShadeUniform, orthographic));
+    assert_eq!(offset("half_raw"), offset_of!(ShadeUniform, half_raw));
 }
 
 #[test]

@@ -333,61 +333,111 @@ fn filter_normal(gbuffer: &GBuffer, x: u32, y: u32) -> [f64; 3] {
     [x, y, (1.0 - x * x - y * y).max(0.0).sqrt()]
 }
 
+/// What the filter's edge weight reads of a G-buffer (`filter_edge` in `shaders/common.wgsl`): each AO
+/// pixel's depth at the depth precision, its normal and its view-space point, and the weight between a
+/// centre and a tap under `params.filter_edges`. Shared by the filter and `filter_isolated`.
+struct EdgeFrame<'a> {
+    gbuffer: &'a GBuffer,
+    projection: &'a Projection,
+    params: &'a AoParams,
+    inv_reach: f64,
+}
+
+/// A filter centre: its depth, normal and point, and one pixel's size across the view over its depth along
+/// the pass's axis.
+struct EdgeCentre {
+    depth: f64,
+    normal: [f64; 3],
+    point: [f64; 3],
+    pixel_over_depth: f64,
+}
+
+impl<'a> EdgeFrame<'a> {
+    fn new(gbuffer: &'a GBuffer, projection: &'a Projection, params: &'a AoParams) -> Self {
+        Self { gbuffer, projection, params, inv_reach: f64::from(params.inv_filter_reach()) }
+    }
+
+    fn depth(&self, x: i32, y: i32) -> f32 {
+        let guard = self.params.guard_band_px;
+        self.params.depth_precision.quantize(self.gbuffer.depth[self.gbuffer.index(x as u32 + guard, y as u32 + guard)])
+    }
+
+    fn normal(&self, x: i32, y: i32) -> [f64; 3] {
+        let guard = self.params.guard_band_px;
+        filter_normal(self.gbuffer, x as u32 + guard, y as u32 + guard)
+    }
+
+    fn point(&self, x: i32, y: i32, depth: f64) -> [f64; 3] {
+        let guard = self.params.guard_band_px as i32;
+        view_position(self.projection, x + guard, y + guard, depth)
+    }
+
+    /// The centre at AO pixel (x, y) for a pass along `axis`; `None` where it shows no geometry.
+    fn centre(&self, x: i32, y: i32, axis: Axis) -> Option<EdgeCentre> {
+        let depth = self.depth(x, y);
+        if !is_geometry(depth) {
+            return None;
+        }
+        let depth = f64::from(depth);
+        let focal = f64::from(match axis {
+            Axis::Horizontal => self.projection.focal_px[0],
+            Axis::Vertical => self.projection.focal_px[1],
+        });
+        // In perspective 1 / focal at any depth; in an orthographic view 1 / (focal · depth).
+        let pixel_over_depth = if self.projection.orthographic { 1.0 / (focal * depth) } else { 1.0 / focal };
+        Some(EdgeCentre { depth, normal: self.normal(x, y), point: self.point(x, y, depth), pixel_over_depth })
+    }
+
+    /// The edge weight of the tap at AO pixel (tx, ty), `j` pixels from centre `c`; `None` where the tap
+    /// shows no geometry.
+    fn weight(&self, c: &EdgeCentre, tx: i32, ty: i32, j: i32) -> Option<f64> {
+        let tap = self.depth(tx, ty);
+        if !is_geometry(tap) {
+            return None;
+        }
+        let tap = f64::from(tap);
+        let params = self.params;
+        Some(match params.filter_edges {
+            FilterEdges::Surface => {
+                // The tap's offset from the centre over the centre's depth.
+                let t = self.point(tx, ty, tap);
+                let offset = [0, 1, 2].map(|k| (t[k] - c.point[k]) / c.depth);
+                // As the shader: a ratio that overflowed (or is 0 · inf) gives weight 0.
+                let plane_ratio = f64::from(params.filter_plane_sharpness) * dot(c.normal, offset).abs() / (f64::from(j.abs().max(1)) * c.pixel_over_depth);
+                let plane = if plane_ratio <= 1e30 { (1.0 - plane_ratio).max(0.0) } else { 0.0 };
+                let normal = (1.0 - f64::from(params.filter_normal_sharpness) * (1.0 - dot(c.normal, self.normal(tx, ty)))).max(0.0);
+                let reach = dot(offset, offset).sqrt() * (c.depth * self.inv_reach);
+                let near = if reach <= 1e30 { (1.0 - reach).max(0.0) } else { 0.0 };
+                plane * normal * near
+            }
+            FilterEdges::Depth => (1.0 - f64::from(params.filter_depth_sharpness) * (tap - c.depth).abs() / c.depth).max(0.0),
+        })
+    }
+}
+
 /// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band), with the edge
 /// weight `params.filter_edges` names.
 pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, axis: Axis) -> AoImage {
     let radius = params.filter_radius() as i32;
-    let guard = params.guard_band_px;
-    let precision = params.depth_precision;
-    let depth_at = |x: i32, y: i32| precision.quantize(gbuffer.depth[gbuffer.index(x as u32 + guard, y as u32 + guard)]);
-    let normal_at = |x: i32, y: i32| filter_normal(gbuffer, x as u32 + guard, y as u32 + guard);
-    // The view-space point of an AO pixel at a depth.
-    let point = |x: i32, y: i32, depth: f64| view_position(projection, x + guard as i32, y + guard as i32, depth);
-    let (dx, dy, focal) = match axis {
-        Axis::Horizontal => (1, 0, projection.focal_px[0]),
-        Axis::Vertical => (0, 1, projection.focal_px[1]),
+    let edges = EdgeFrame::new(gbuffer, projection, params);
+    let (dx, dy) = match axis {
+        Axis::Horizontal => (1, 0),
+        Axis::Vertical => (0, 1),
     };
-    // A pixel's size in the scene over the centre's depth: 1 / focal in perspective (at any depth), and in an
-    // orthographic view 1 / (focal · depth).
-    let pixel_over_depth = |centre: f64| if projection.orthographic { 1.0 / (f64::from(focal) * centre) } else { 1.0 / f64::from(focal) };
-    let inv_reach = f64::from(params.inv_filter_reach());
     let mut values = Vec::with_capacity(ao.values.len());
     for y in 0..ao.height as i32 {
         for x in 0..ao.width as i32 {
-            let centre = depth_at(x, y);
-            if !is_geometry(centre) {
+            let Some(centre) = edges.centre(x, y, axis) else {
                 values.push(1.0);
                 continue;
-            }
-            let centre = f64::from(centre);
-            let (n0, c0) = (normal_at(x, y), point(x, y, centre));
+            };
             let (mut sum, mut weight_sum) = (0.0, 0.0);
             for j in -radius..=radius {
                 let (tx, ty) = (x + dx * j, y + dy * j);
                 if tx < 0 || ty < 0 || tx >= ao.width as i32 || ty >= ao.height as i32 {
                     continue;
                 }
-                let tap = depth_at(tx, ty);
-                if !is_geometry(tap) {
-                    continue;
-                }
-                let tap = f64::from(tap);
-                let edge = match params.filter_edges {
-                    FilterEdges::Surface => {
-                        // The tap's offset from the centre over the centre's depth.
-                        let t = point(tx, ty, tap);
-                        let offset = [0, 1, 2].map(|k| (t[k] - c0[k]) / centre);
-                        // As the shader: a ratio that overflowed (or is 0 · inf) gives weight 0.
-                        let plane_ratio =
-                            f64::from(params.filter_plane_sharpness) * dot(n0, offset).abs() / (f64::from(j.abs().max(1)) * pixel_over_depth(centre));
-                        let plane = if plane_ratio <= 1e30 { (1.0 - plane_ratio).max(0.0) } else { 0.0 };
-                        let normal = (1.0 - f64::from(params.filter_normal_sharpness) * (1.0 - dot(n0, normal_at(tx, ty)))).max(0.0);
-                        let reach = dot(offset, offset).sqrt() * (centre * inv_reach);
-                        let near = if reach <= 1e30 { (1.0 - reach).max(0.0) } else { 0.0 };
-                        plane * normal * near
-                    }
-                    FilterEdges::Depth => (1.0 - f64::from(params.filter_depth_sharpness) * (tap - centre).abs() / centre).max(0.0),
-                };
+                let Some(edge) = edges.weight(&centre, tx, ty, j) else { continue };
                 let w = if j == 0 { 1.0 } else { filter_tap_weight(j, params) * edge };
                 sum += w * ao.get(tx as u32, ty as u32);
                 weight_sum += w;
@@ -396,6 +446,28 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
         }
     }
     AoImage { width: ao.width, height: ao.height, values }
+}
+
+/// Where the filter keeps none of a pixel's four nearest neighbours (each one's edge weight is 0, or it
+/// shows no geometry), so it cannot lower that pixel's noise: the health view's orange mark. Row-major over
+/// the AO image of `width` x `height`; false where the pixel itself shows no geometry. With
+/// `half_resolution`, pass the half-size G-buffer, projection and parameters, where the filter runs.
+pub fn filter_isolated(gbuffer: &GBuffer, projection: &Projection, params: &AoParams, width: u32, height: u32) -> Vec<bool> {
+    let edges = EdgeFrame::new(gbuffer, projection, params);
+    let (w, h) = (width as i32, height as i32);
+    let mut out = Vec::with_capacity((width * height) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let kept =
+                [(Axis::Horizontal, 1, 0), (Axis::Horizontal, -1, 0), (Axis::Vertical, 0, 1), (Axis::Vertical, 0, -1)].into_iter().any(|(axis, dx, dy)| {
+                    let (tx, ty) = (x + dx, y + dy);
+                    let inside = tx >= 0 && ty >= 0 && tx < w && ty < h;
+                    inside && edges.centre(x, y, axis).is_some_and(|c| edges.weight(&c, tx, ty, dx + dy).is_some_and(|e| e > 0.0))
+                });
+            out.push(!kept && is_geometry(edges.depth(x, y)));
+        }
+    }
+    out
 }
 
 /// Both passes as the GPU records them: (raw, filtered) at the AO size. With `half_resolution` they run on

@@ -47,7 +47,9 @@ pub struct ShadeUniform {
     pub depth_scale: f32,
     /// 1: parallel camera rays (the sky behind the scene is the one direction the camera looks in).
     pub orthographic: u32,
-    pub _pad: [u32; 3],
+    /// 1: binding 9 holds the half-size raw estimate the filter ran on (the health view's filter mark).
+    pub half_raw: u32,
+    pub _pad: [u32; 2],
 }
 
 pub(crate) fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
@@ -223,6 +225,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(5, false),
             texture_entry(6, false),
             texture_entry(7, true),
+            texture_entry(9, false),
             sampler_entry(8),
         ],
     });

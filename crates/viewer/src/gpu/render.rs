@@ -279,8 +279,9 @@ impl Renderer {
         }
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
         // At half resolution the raw estimate is brought to full size only for a view that shows it (or
-        // where it is the output, the filter not running); `ensure` brings it up for a reader.
-        let raw_full_size = !filter || spec.views().any(|v| matches!(v, View::AoRaw | View::Health));
+        // where it is the output, the filter not running); `ensure` brings it up for a reader. The health
+        // view reads the half-size image itself, where the filter ran.
+        let raw_full_size = !filter || spec.views().any(|v| v == View::AoRaw);
         let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
         if estimate_kept {
             // The filter and the shading read the parameters too, and they may have changed.
@@ -347,6 +348,13 @@ impl Renderer {
         let device = &self.ctx.device;
         let l = self.lighting;
         let sun = glam::Vec3::from(l.sun_direction).normalize_or_zero();
+        let (gw, gh, guard) = (targets.width + 2 * targets.guard_band_px, targets.height + 2 * targets.guard_band_px, targets.guard_band_px);
+        // The raw image the filter read, for the health view's filter mark.
+        let half_raw = if params.half_resolution && params.samples > 0 && spec.views().any(|v| v == View::Health) {
+            self.ao.half_image(gw, gh, guard, AoStage::Raw)
+        } else {
+            None
+        };
         let p = frame.projection;
         self.ctx.queue.write_buffer(
             &self.pipes.shade_buffer,
@@ -363,18 +371,14 @@ impl Renderer {
                 exposure: l.exposure,
                 depth_scale: 1.0 / frame.far,
                 orthographic: u32::from(p.orthographic),
-                _pad: [0; 3],
+                half_raw: u32::from(half_raw.is_some()),
+                _pad: [0; 2],
             }),
         );
         let texture = |t: &wgpu::Texture| view(t);
         // The filtered AO at half size where the filter left it so (the shading upsamples it as it reads it).
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
-        let half_filtered = if filter && self.is_stale(AoStage::Filtered, targets) {
-            let (gw, gh) = (targets.width + 2 * targets.guard_band_px, targets.height + 2 * targets.guard_band_px);
-            self.ao.half_image(gw, gh, targets.guard_band_px, AoStage::Filtered)
-        } else {
-            None
-        };
+        let half_filtered = if filter && self.is_stale(AoStage::Filtered, targets) { self.ao.half_image(gw, gh, guard, AoStage::Filtered) } else { None };
         let half_ao = half_filtered.is_some();
         let (depth, normal, albedo, raw, filtered) = (
             texture(&targets.linear_depth),
@@ -383,6 +387,7 @@ impl Renderer {
             texture(targets.ao.raw()),
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
+        let raw_for_filter = texture(half_raw.as_ref().unwrap_or(targets.ao.raw()));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade_bind_group"),
             layout: &self.pipes.shade_layout,
@@ -396,6 +401,7 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&filtered) },
                 wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
                 wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
+                wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&raw_for_filter) },
             ],
         });
         let linear = present == Present::Linear;
