@@ -68,6 +68,10 @@ impl Kind {
     }
 }
 
+/// The fewest rays per pixel a reference is traced with: the spread of a single ray's term says nothing of
+/// the mean's standard error, which one ray would report as 0 (a noiseless reference).
+pub const MIN_SPP: u32 = 2;
+
 /// The parameters the references share with the estimator (same units and conventions as `AoParams`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthParams {
@@ -77,9 +81,10 @@ pub struct TruthParams {
     pub contrast: f32,
     pub bias: f32,
     pub epsilon: f32,
-    /// Rays per pixel to stop at.
+    /// Rays per pixel to stop at; at least `MIN_SPP` are traced.
     pub spp: u32,
-    /// Rays per pixel per pass (progress is reported after each pass).
+    /// Rays per pixel per pass (progress is reported after each pass); at least `MIN_SPP`, so that a time
+    /// budget never stops a reference before it can tell its own noise.
     pub spp_per_pass: u32,
     /// Stop after the pass that exceeds this, if given.
     pub time_budget: Option<Duration>,
@@ -532,8 +537,8 @@ fn integrate_with(scene: &Scene, pixels: &[Option<Sample>], params: &TruthParams
     // Per pixel: the sum of the per-ray terms (the estimator's term, or 1 for an escaped ray) and of their
     // squares.
     let mut sums = vec![[0.0f64; 2]; pixels.len()];
-    let per_pass = params.spp_per_pass.max(1);
-    let total = params.spp.max(1);
+    let per_pass = params.spp_per_pass.max(MIN_SPP);
+    let total = params.spp.max(MIN_SPP);
     let mut done = 0u32;
     let mut pass = 0u64;
     while done < total {
@@ -658,6 +663,23 @@ mod tests {
                 let r = integrate(&t, &[at(0.3, -0.2)], &params(kind, 4096), |_, _| {});
                 assert_eq!(r.values[0], 1.0, "{kind:?} with {:?}", t.bvh());
             }
+        }
+    }
+
+    #[test]
+    fn a_reference_never_claims_to_be_noiseless_from_one_ray() {
+        // At the foot of a wall half the rays hit: any two or more rays with both outcomes have a spread.
+        let pixels: Vec<_> = (0..64).map(|i| at(1e-2, 0.1 + i as f32 * 0.05)).collect();
+        let t = &corners(1)[0];
+        for (spp, per_pass) in [(0, 1), (1, 1), (1, 1024)] {
+            let r = integrate(
+                t,
+                &pixels,
+                &TruthParams { spp, spp_per_pass: per_pass, time_budget: Some(std::time::Duration::ZERO), ..params(Kind::Ao, spp) },
+                |_, _| {},
+            );
+            assert_eq!(r.spp, MIN_SPP, "spp {spp}, {per_pass} per pass");
+            assert!(r.std_error.iter().any(|&e| e > 0.1), "spp {spp}: every pixel reports no noise");
         }
     }
 

@@ -483,3 +483,23 @@ fn the_method_travels_through_set_presets_and_screenshots() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("method") && stderr.contains("gtao"), "{stderr}");
 }
+
+/// A reference of one ray would report no noise of its own (the spread of one term is 0), so every command
+/// that traces one refuses fewer than two rays per pixel, naming the option, before it does any work.
+#[test]
+fn references_of_fewer_than_two_rays_are_refused() {
+    let dir = tempdir("spp");
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    for args in [vec!["truth", "-o", out], vec!["sweep", "--out", out], vec!["fit", "--budget-ms", "5"], vec!["compare-methods", "--out", out]] {
+        for spp in ["0", "1"] {
+            let mut all = args.clone();
+            all.extend(["--spp", spp]);
+            let o = ao_viewer(&all);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{all:?} was not refused: {stderr}");
+            assert!(stderr.contains("--spp") && stderr.contains("2.."), "{all:?}: the error does not name the option and its range: {stderr}");
+        }
+    }
+    assert!(!dir.join("out").exists(), "a refused command wrote its output");
+}

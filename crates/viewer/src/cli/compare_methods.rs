@@ -7,6 +7,7 @@ use anyhow::Result;
 use ao_core::gpu::GpuContext;
 use ao_core::Method;
 
+use super::spp_range;
 use crate::gpu::render::Renderer;
 use crate::measure::methods::{self, CaseSettings};
 
@@ -18,8 +19,9 @@ pub struct CompareMethodsArgs {
     /// Size of every view.
     #[arg(long, default_value = "640x360", value_parser = super::parse_size)]
     pub size: (u32, u32),
-    /// Rays per pixel of the contact case's references (the viewing-angle points take 64 times as many).
-    #[arg(long, default_value_t = 256)]
+    /// Rays per pixel of the contact case's references, at least 2 (the viewing-angle points take 64 times
+    /// as many).
+    #[arg(long, default_value_t = 256, value_parser = spp_range())]
     pub spp: u32,
     /// The AO radius every method uses, metres.
     #[arg(long, default_value_t = 0.5)]
@@ -30,7 +32,7 @@ pub struct CompareMethodsArgs {
 }
 
 pub fn run(args: &CompareMethodsArgs) -> Result<()> {
-    let settings = CaseSettings { size: args.size, spp: args.spp.max(1), radius: args.radius };
+    let settings = CaseSettings { size: args.size, spp: args.spp, radius: args.radius };
     ao_core::AoParams::scaled_to(args.radius).validate()?;
     let ctx = GpuContext::new_headless()?;
     crate::measure::session::check_size(&ctx, args.size, &ao_core::AoParams::default())?;

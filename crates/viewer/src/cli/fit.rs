@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::SceneArgs;
+use super::{spp_range, SceneArgs};
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::fit::{grid, Best, Fitted, Fitter};
 use crate::measure::session::{headless, params_json, Headless};
@@ -22,8 +22,8 @@ pub struct FitArgs {
     pub kind: ao_truth::Kind,
     #[arg(long, default_value = "320x180", value_parser = super::parse_size)]
     pub size: (u32, u32),
-    /// Rays per pixel of the reference.
-    #[arg(long, default_value_t = 64)]
+    /// Rays per pixel of the reference (at least 2, the fewest that tell the reference's noise).
+    #[arg(long, default_value_t = 64, value_parser = spp_range())]
     pub spp: u32,
     /// Write the best parameters as a preset here.
     #[arg(long, value_name = "FILE.toml")]

@@ -86,6 +86,12 @@ pub enum Command {
 }
 
 /// Parses a reference kind by name (`obscurance`, `ao`), offering the names in `--help` and in the error.
+/// Rays per pixel of a reference: at least `ao_truth::MIN_SPP`, the fewest that tell the reference's own
+/// noise (one ray would report none).
+pub(crate) fn spp_range() -> clap::builder::RangedI64ValueParser<u32> {
+    clap::value_parser!(u32).range(i64::from(ao_truth::MIN_SPP)..)
+}
+
 fn kind_parser() -> impl clap::builder::TypedValueParser<Value = ao_truth::Kind> {
     use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(ao_truth::Kind::ALL.map(ao_truth::Kind::name))
@@ -101,8 +107,8 @@ pub struct TruthArgs {
     pub out: PathBuf,
     #[arg(long, default_value = "obscurance", value_parser = kind_parser())]
     pub kind: ao_truth::Kind,
-    /// Rays per pixel.
-    #[arg(long, default_value_t = 256)]
+    /// Rays per pixel (at least 2, the fewest that tell the reference's noise).
+    #[arg(long, default_value_t = 256, value_parser = spp_range())]
     pub spp: u32,
     /// Stop after this many seconds even if fewer rays were traced.
     #[arg(long)]

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
-use super::SceneArgs;
+use super::{spp_range, SceneArgs};
 use crate::files::compare::FloatImage;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::session::{headless, Headless};
@@ -25,8 +25,8 @@ pub struct SweepArgs {
     /// Timed frames per configuration (after 2 warm-up frames); the median is kept.
     #[arg(long, default_value_t = 5)]
     pub frames: usize,
-    /// Rays per pixel of each reference.
-    #[arg(long, default_value_t = 64)]
+    /// Rays per pixel of each reference (at least 2, the fewest that tell the reference's noise).
+    #[arg(long, default_value_t = 64, value_parser = spp_range())]
     pub spp: u32,
     /// The methods swept, each over its own settings (comma-separated: alchemy, vo, hbao, gtao).
     #[arg(long, value_delimiter = ',', default_value = "alchemy,vo,hbao,gtao", value_parser = parse_method)]
