@@ -294,31 +294,43 @@ fn sweep_writes_the_trade_table_and_plot() {
     }
     let dir = tempdir("sweep");
     let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4"]));
-    // Alchemy's 210 settings and 36 for each of VO, HBAO and GTAO.
-    assert_eq!(json["rows"], 318);
+    // Alchemy's 210 settings, VO's 36 and 102 for each of HBAO and GTAO (three splits of each budget).
+    assert_eq!(json["rows"], 450);
     let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 319, "a header and 318 rows");
+    assert_eq!(csv.lines().count(), 451, "a header and 450 rows");
     // The filter gain column: 1 where the filter does not run, below 1 for 12 samples and the default filter.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (method, samples, width, scale, gain) = (column("method"), column("samples"), column("filter_width"), column("scale"), column("filter_gain"));
+    let (method, samples, width, scale, gain, split) =
+        (column("method"), column("samples"), column("filter_width"), column("scale"), column("filter_gain"), column("split"));
     let (front_obs, front_ao) = (column("pareto_obscurance"), column("pareto_ao"));
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     for m in ["alchemy", "vo", "hbao", "gtao"] {
         let gain_of = |s: &str, f: &str| -> f64 {
-            let row = rows.iter().find(|r| r[method] == m && r[samples] == s && r[width] == f && r[scale] == "1").unwrap();
+            let row =
+                rows.iter().find(|r| r[method] == m && r[samples] == s && r[width] == f && r[scale] == "1" && matches!(r[split], "0" | "4" | "2")).unwrap();
             row[gain].parse().unwrap()
         };
         assert_eq!(gain_of("12", "1"), 1.0, "{m}");
         assert!(gain_of("12", "7") < 1.0, "{m}: {csv}");
         // Each method has its own front.
         assert!(rows.iter().any(|r| r[method] == m && r[front_obs] == "true") && rows.iter().any(|r| r[method] == m && r[front_ao] == "true"), "{m}: no front");
+        // HBAO over 2, 4 and 8 directions, GTAO over 1, 2 and 4 slices; no split for the others.
+        let mut splits: Vec<&str> = rows.iter().filter(|r| r[method] == m).map(|r| r[split]).collect();
+        splits.sort_unstable();
+        splits.dedup();
+        let expected: &[&str] = match m {
+            "hbao" => &["2", "4", "8"],
+            "gtao" => &["1", "2", "4"],
+            _ => &["0"],
+        };
+        assert_eq!(splits, expected, "{m}");
     }
     let md = std::fs::read_to_string(dir.join("trade.md")).unwrap();
     assert!(md.contains("◆") && md.contains("Adapter:") && md.contains("| GTAO |"), "{md}");
     let only = tempdir("sweep-gtao");
     let json = json_line(&ao_viewer(&["sweep", "--out", only.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4", "--methods", "gtao"]));
-    assert_eq!((json["rows"].as_u64(), json["methods"][0].as_str()), (Some(36), Some("gtao")));
+    assert_eq!((json["rows"].as_u64(), json["methods"][0].as_str()), (Some(102), Some("gtao")));
     let plot = image::open(dir.join("trade.png")).unwrap();
     assert_eq!((plot.width(), plot.height()), (1000, 650));
 }
@@ -341,6 +353,37 @@ fn fit_finds_settings_no_worse_than_the_start_within_the_budget() {
     let out = ao_viewer(&["fit", "--budget-ms", "0", "--size", "64x36", "--spp", "4"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(error_line(&out).contains("budget"));
+}
+
+/// For a horizon method the fit also tries other splits of the reads: GTAO with 8 reads over 4 slices
+/// marches one step per direction, and the fit leaves it for fewer slices and more steps.
+#[test]
+fn fit_moves_a_horizon_methods_reads_between_directions_and_steps() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let json = json_line(&ao_viewer(&[
+        "fit",
+        "--budget-ms",
+        "10000",
+        "--size",
+        "160x90",
+        "--spp",
+        "32",
+        "--samples",
+        "8",
+        "--filter-width",
+        "7",
+        "--set",
+        "method=gtao",
+        "--set",
+        "gtao_slices=4",
+    ]));
+    let slices = |which: &str| json[which]["params"]["gtao_slices"].as_u64().unwrap();
+    let rmse = |which: &str| json[which]["rmse"].as_f64().unwrap();
+    assert_eq!((json["best"]["params"]["method"].as_str(), slices("start")), (Some("gtao"), 4));
+    assert!(slices("best") < 4, "the fit kept 4 slices of one step each: {json}");
+    assert!(rmse("best") < rmse("start"), "{json}");
 }
 
 /// With no Vulkan driver to load (the loader pointed at a driver list that does not exist), the program

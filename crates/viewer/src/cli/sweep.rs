@@ -88,23 +88,5 @@ pub fn run(args: &SweepArgs) -> Result<()> {
 
 /// One measured setting as a row of the trade (its front marks set later by `mark_pareto`).
 fn row(setting: crate::measure::sweep::Setting, m: &crate::measure::sweep::Measured) -> Row {
-    let (e_obs, e_ao) = (&m.errors[0], &m.errors[1]);
-    Row {
-        method: setting.method,
-        scale: setting.scale,
-        samples: setting.samples,
-        filter_width: setting.filter_width,
-        lod: setting.lod,
-        half_resolution: setting.half,
-        ms: m.ms,
-        filter_gain: m.filter.gain,
-        rmse_obscurance: e_obs.rmse,
-        rmse_ao: e_ao.rmse,
-        mean_signed_obscurance: e_obs.mean_signed,
-        mean_signed_ao: e_ao.mean_signed,
-        pareto_obscurance: false,
-        pareto_ao: false,
-        within_noise_obscurance: false,
-        within_noise_ao: false,
-    }
+    Row::new(setting, m.ms, m.filter.gain, [&m.errors[0], &m.errors[1]])
 }

@@ -93,22 +93,34 @@ impl Fitter<'_> {
         crate::measure::sweep::median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, 2, 3)
     }
 
-    /// Coordinate search over σ (for the methods that have it: Alchemy), k and r in log space, from `start`.
+    /// Coordinate search from `start` in log space over σ (for the methods that have it: Alchemy), k, r and,
+    /// for HBAO and GTAO, how the reads split into directions (HBAO's directions, GTAO's slices, as whole
+    /// numbers no more directions than reads).
     pub fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
         let mut best = start;
         let mut best_err = self.rmse(&best)?;
         let mut step = 2.0f32;
         let first = if start.method.own_fields().contains(&"sigma") { 0 } else { 1 };
+        let last = if crate::measure::sweep::split_of(&start) > 0 { 4 } else { 3 };
         for _ in 0..4 {
-            for field in first..3 {
+            for field in first..last {
                 for factor in [step, 1.0 / step] {
                     let mut p = best;
                     match field {
                         0 => p.sigma = FieldRange::of("sigma").clamp_f32(p.sigma * factor),
                         1 => p.contrast = FieldRange::of("contrast").clamp_f32(p.contrast * factor),
-                        _ => p.radius = FieldRange::of("radius").clamp_f32(p.radius * factor),
+                        2 => p.radius = FieldRange::of("radius").clamp_f32(p.radius * factor),
+                        _ => {
+                            let (field, directions, per_direction) = if p.method == ao_core::Method::Gtao {
+                                ("gtao_slices", &mut p.gtao_slices, 2)
+                            } else {
+                                ("hbao_directions", &mut p.hbao_directions, 1)
+                            };
+                            let most = (p.samples / per_direction).clamp(1, FieldRange::of(field).max as u32);
+                            *directions = ((*directions as f32 * factor).round() as u32).clamp(1, most);
+                        }
                     }
-                    if p.validate().is_err() {
+                    if p == best || p.validate().is_err() {
                         continue;
                     }
                     let err = self.rmse(&p)?;

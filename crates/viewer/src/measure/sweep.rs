@@ -32,17 +32,44 @@ pub struct Setting {
     pub lod: bool,
     /// The AO passes at half resolution on the full-size G-buffer (`AoParams::half_resolution`).
     pub half: bool,
+    /// How a horizon method splits its reads: HBAO's directions, GTAO's slices; 0 for the others.
+    pub split: u32,
 }
 
 impl Setting {
-    /// `base` with this setting's samples, filter width, LOD and AO resolution.
+    /// `base` with this setting's samples, filter width, LOD, AO resolution and split.
     pub fn params(&self, base: &AoParams) -> AoParams {
-        AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base }
+        let mut p =
+            AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base };
+        match self.method {
+            Method::Hbao if self.split > 0 => p.hbao_directions = self.split,
+            Method::Gtao if self.split > 0 => p.gtao_slices = self.split,
+            _ => {}
+        }
+        p
     }
 
     /// The live setting of `params` at render scale `scale`.
     pub fn of(params: &AoParams, scale: f32) -> Self {
-        Setting { method: params.method, scale, samples: params.samples, filter_width: params.filter_width, lod: params.lod, half: params.half_resolution }
+        Setting {
+            method: params.method,
+            scale,
+            samples: params.samples,
+            filter_width: params.filter_width,
+            lod: params.lod,
+            half: params.half_resolution,
+            split: split_of(params),
+        }
+    }
+
+    /// The split as tables show it: "4 × 3" (directions × steps) for HBAO and GTAO (whose slices each
+    /// march two directions), "-" for the methods without one.
+    pub fn split_text(&self) -> String {
+        if self.split == 0 {
+            return "-".to_string();
+        }
+        let (directions, steps) = self.params(&AoParams { method: self.method, samples: self.samples, ..AoParams::default() }).directions_and_steps();
+        format!("{directions} × {steps}")
     }
 
     /// How the resolution reads in tables: "1", "0.5" (the frame's scale), or "1, AO ½".
@@ -67,6 +94,15 @@ impl Setting {
     /// Whether `params` at `scale` is this setting.
     pub fn is(&self, params: &AoParams, scale: f32) -> bool {
         *self == Setting::of(params, scale)
+    }
+}
+
+/// HBAO's directions or GTAO's slices in `params`; 0 for the methods without a split.
+pub fn split_of(params: &AoParams) -> u32 {
+    match params.method {
+        Method::Hbao => params.hbao_directions,
+        Method::Gtao => params.gtao_slices,
+        Method::Alchemy | Method::Vo => 0,
     }
 }
 
@@ -124,6 +160,8 @@ pub struct Row {
     pub filter_width: u32,
     pub lod: bool,
     pub half_resolution: bool,
+    /// HBAO's directions, GTAO's slices; 0 for the others (`Setting::split`).
+    pub split: u32,
     pub ms: f64,
     /// RMSE(filtered, converged) / RMSE(raw, converged): below 1 where the filter helps.
     pub filter_gain: f64,
@@ -137,6 +175,45 @@ pub struct Row {
     /// noise: the accuracy it buys is not measurable against this reference.
     pub within_noise_obscurance: bool,
     pub within_noise_ao: bool,
+}
+
+impl Row {
+    /// The setting this row measured.
+    pub fn setting(&self) -> Setting {
+        Setting {
+            method: self.method,
+            scale: self.scale,
+            samples: self.samples,
+            filter_width: self.filter_width,
+            lod: self.lod,
+            half: self.half_resolution,
+            split: self.split,
+        }
+    }
+
+    /// A row for `setting` with `ms` and the errors against the obscurance and the classic-AO reference;
+    /// its front marks are set by `mark_pareto`.
+    pub fn new(setting: Setting, ms: f64, filter_gain: f64, errors: [&crate::files::compare::Metrics; 2]) -> Self {
+        Row {
+            method: setting.method,
+            scale: setting.scale,
+            samples: setting.samples,
+            filter_width: setting.filter_width,
+            lod: setting.lod,
+            half_resolution: setting.half,
+            split: setting.split,
+            ms,
+            filter_gain,
+            rmse_obscurance: errors[0].rmse,
+            rmse_ao: errors[1].rmse,
+            mean_signed_obscurance: errors[0].mean_signed,
+            mean_signed_ao: errors[1].mean_signed,
+            pareto_obscurance: false,
+            pareto_ao: false,
+            within_noise_obscurance: false,
+            within_noise_ao: false,
+        }
+    }
 }
 
 /// Marks, within each method, the rows no other row of that method beats in both time and error, and among
@@ -178,31 +255,44 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     }
 }
 
-/// Every setting of the sweep for `method`. Alchemy: the frame at scales 1 and 0.5 and the AO alone at half
-/// resolution, samples {0, 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on
-/// (210 in all). The others (which have no shader LOD): full and half AO resolution, samples {4, 8, 12, 16,
-/// 24, 32}, filter widths {1, 7, 13} (36).
+/// The sweep's settings for `method`. Alchemy: full, half render scale and half AO resolution, samples {0,
+/// 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all). VO (which has
+/// no shader LOD): full and half AO resolution, samples {4, 8, 12, 16, 24, 32}, filter widths {1, 7, 13}
+/// (36). HBAO and GTAO as VO, and each budget split three ways: HBAO over 2, 4 or 8 directions, GTAO over
+/// 1, 2 or 4 slices (2, 4 or 8 directions), where the directions do not outnumber the reads (102 each).
 pub fn configurations(method: Method) -> Vec<Setting> {
-    if method != Method::Alchemy {
-        return [false, true]
-            .into_iter()
-            .flat_map(|half| {
-                [4u32, 8, 12, 16, 24, 32]
-                    .into_iter()
-                    .flat_map(move |samples| [1u32, 7, 13].map(|filter_width| Setting { method, scale: 1.0, samples, filter_width, lod: false, half }))
-            })
-            .collect();
+    let splits: &[u32] = match method {
+        Method::Alchemy => {
+            return [(1.0f32, false), (1.0, true), (0.5, false)]
+                .into_iter()
+                .flat_map(|(scale, half)| {
+                    [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
+                        [1u32, 5, 7, 9, 13]
+                            .into_iter()
+                            .flat_map(move |filter_width| [false, true].map(|lod| Setting { method, scale, samples, filter_width, lod, half, split: 0 }))
+                    })
+                })
+                .collect();
+        }
+        Method::Vo => &[0],
+        Method::Hbao | Method::Gtao => &[2, 4, 8],
+    };
+    let mut out = Vec::new();
+    for half in [false, true] {
+        for samples in [4u32, 8, 12, 16, 24, 32] {
+            for &directions in splits {
+                if directions > samples {
+                    continue;
+                }
+                // GTAO's slices each march two directions.
+                let split = if method == Method::Gtao { directions / 2 } else { directions };
+                for filter_width in [1u32, 7, 13] {
+                    out.push(Setting { method, scale: 1.0, samples, filter_width, lod: false, half, split });
+                }
+            }
+        }
     }
-    [(1.0f32, false), (1.0, true), (0.5, false)]
-        .into_iter()
-        .flat_map(|(scale, half)| {
-            [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
-                [1u32, 5, 7, 9, 13]
-                    .into_iter()
-                    .flat_map(move |filter_width| [false, true].map(|lod| Setting { method, scale, samples, filter_width, lod, half }))
-            })
-        })
-        .collect()
+    out
 }
 
 /// Renders the AO view `warm_up + frames` times and returns the median time of the AO passes over the last
@@ -261,15 +351,16 @@ pub struct Conditions {
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut text = String::from(
-        "method,scale,half_resolution,samples,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
+        "method,scale,half_resolution,samples,split,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
     );
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
             r.method,
             r.scale,
             r.half_resolution,
             r.samples,
+            r.split,
             r.filter_width,
             r.lod,
             r.ms,
@@ -289,7 +380,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`).\n\n| method | resolution | samples | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`); HBAO and GTAO split them into directions × steps (GTAO's slices each march two directions).\n\n| method | resolution | samples | directions × steps | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
     );
     let mut sorted = rows.to_vec();
@@ -300,13 +391,14 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
             (true, false) => " ◆",
             _ => "",
         };
-        let setting = Setting { method: r.method, scale: r.scale, samples: r.samples, filter_width: r.filter_width, lod: r.lod, half: r.half_resolution };
+        let setting = r.setting();
         let gain = setting.gain_text(r.filter_gain);
         text.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {gain} | {:.4}{} | {:.4}{} | {:+.4} | {:+.4} |\n",
             r.method.title(),
             setting.resolution_text(),
             r.samples,
+            setting.split_text(),
             r.filter_width,
             if r.lod { "on" } else { "off" },
             r.ms,
@@ -411,6 +503,7 @@ mod tests {
             samples: 4,
             filter_width: 1,
             lod: false,
+            split: 0,
             ms,
             filter_gain: 1.0,
             rmse_obscurance: obs,
@@ -443,6 +536,21 @@ mod tests {
         assert!(rows.iter().all(|r| r.pareto_obscurance && r.pareto_ao));
         assert_eq!(rows.iter().map(|r| r.within_noise_obscurance).collect::<Vec<_>>(), vec![false, false, true, true, false]);
         assert_eq!(rows.iter().map(|r| r.within_noise_ao).collect::<Vec<_>>(), vec![false, false, false, true, true]);
+    }
+
+    #[test]
+    fn the_horizon_methods_split_each_budget_without_more_directions_than_reads() {
+        let counts: Vec<usize> = Method::ALL.map(|m| configurations(m).len()).to_vec();
+        assert_eq!(counts, vec![210, 36, 102, 102]);
+        for method in [Method::Hbao, Method::Gtao] {
+            for s in configurations(method) {
+                let params = s.params(&AoParams::default());
+                let (directions, steps) = params.directions_and_steps();
+                assert!(directions <= s.samples && directions * steps <= s.samples, "{s:?}: {directions} x {steps}");
+                assert_eq!((Setting::of(&params, s.scale), s.split_text()), (s, format!("{directions} × {steps}")));
+            }
+        }
+        assert!(configurations(Method::Vo).iter().all(|s| s.split == 0 && s.split_text() == "-"));
     }
 
     #[test]

@@ -243,10 +243,11 @@ fn trade_plot(ui: &mut egui::Ui, viewer: &mut Viewer, rows: &[MeasuredRow]) {
         let r = rows[i];
         let s = r.setting;
         response.clone().on_hover_text(format!(
-            "{} · resolution {} · {} samples · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
+            "{} · resolution {} · {} samples{} · filter {} · LOD {}\n{:.1} ms · RMSE {:.4} · filter gain {}\nclick to apply",
             s.method.title(),
             s.resolution_text(),
             s.samples,
+            if s.split > 0 { format!(" ({} directions × steps)", s.split_text()) } else { String::new() },
             s.filter_width,
             if s.lod { "on" } else { "off" },
             r.ms,
