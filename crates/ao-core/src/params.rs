@@ -259,7 +259,10 @@ pub struct AoParams {
     /// estimate; detail finer than two pixels is lost. Default off.
     pub half_resolution: bool,
     /// HBAO: screen directions marched per pixel; the steps along each are `samples / hbao_directions`
-    /// (at least 1). Default 4. Range 1 to 16.
+    /// (at least 1). Default 3 (4 steps each at the default 12 reads): at 12 reads and the default filter,
+    /// 3 directions measured closer to classic AO than 4 on every scene and camera tried, and stay as
+    /// smooth; 2 measure closer still but leave a mottle the filter does not remove (docs/comparison.md).
+    /// Range 1 to 16.
     pub hbao_directions: u32,
     /// HBAO: angle bias, degrees, added to the tangent angle before a horizon counts (hides the facets of
     /// coarse meshes). Default 10. Range 0 to 60.
@@ -298,7 +301,7 @@ impl Default for AoParams {
             border_renormalize: true,
             depth_mips: false,
             half_resolution: false,
-            hbao_directions: 4,
+            hbao_directions: 3,
             hbao_angle_bias: 10.0,
             gtao_slices: 2,
             max_radius_px: 256.0,

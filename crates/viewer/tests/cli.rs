@@ -294,10 +294,10 @@ fn sweep_writes_the_trade_table_and_plot() {
     }
     let dir = tempdir("sweep");
     let json = json_line(&ao_viewer(&["sweep", "--out", dir.to_str().unwrap(), "--size", "160x90", "--frames", "1", "--spp", "4"]));
-    // Alchemy's 210 settings, VO's 36 and 102 for each of HBAO and GTAO (three splits of each budget).
-    assert_eq!(json["rows"], 450);
+    // Alchemy's 210 settings, VO's 36, HBAO's 138 (four splits of each budget) and GTAO's 102 (three).
+    assert_eq!(json["rows"], 486);
     let csv = std::fs::read_to_string(dir.join("trade.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 451, "a header and 450 rows");
+    assert_eq!(csv.lines().count(), 487, "a header and 486 rows");
     // The filter gain column: 1 where the filter does not run, below 1 for 12 samples and the default filter.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -308,19 +308,19 @@ fn sweep_writes_the_trade_table_and_plot() {
     for m in ["alchemy", "vo", "hbao", "gtao"] {
         let gain_of = |s: &str, f: &str| -> f64 {
             let row =
-                rows.iter().find(|r| r[method] == m && r[samples] == s && r[width] == f && r[scale] == "1" && matches!(r[split], "0" | "4" | "2")).unwrap();
+                rows.iter().find(|r| r[method] == m && r[samples] == s && r[width] == f && r[scale] == "1" && matches!(r[split], "0" | "3" | "2")).unwrap();
             row[gain].parse().unwrap()
         };
         assert_eq!(gain_of("12", "1"), 1.0, "{m}");
         assert!(gain_of("12", "7") < 1.0, "{m}: {csv}");
         // Each method has its own front.
         assert!(rows.iter().any(|r| r[method] == m && r[front_obs] == "true") && rows.iter().any(|r| r[method] == m && r[front_ao] == "true"), "{m}: no front");
-        // HBAO over 2, 4 and 8 directions, GTAO over 1, 2 and 4 slices; no split for the others.
+        // HBAO over 2, 3, 4 and 8 directions, GTAO over 1, 2 and 4 slices; no split for the others.
         let mut splits: Vec<&str> = rows.iter().filter(|r| r[method] == m).map(|r| r[split]).collect();
         splits.sort_unstable();
         splits.dedup();
         let expected: &[&str] = match m {
-            "hbao" => &["2", "4", "8"],
+            "hbao" => &["2", "3", "4", "8"],
             "gtao" => &["1", "2", "4"],
             _ => &["0"],
         };

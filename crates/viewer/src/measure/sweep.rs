@@ -258,8 +258,9 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
 /// The sweep's settings for `method`. Alchemy: full, half render scale and half AO resolution, samples {0,
 /// 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all). VO (which has
 /// no shader LOD): full and half AO resolution, samples {4, 8, 12, 16, 24, 32}, filter widths {1, 7, 13}
-/// (36). HBAO and GTAO as VO, and each budget split three ways: HBAO over 2, 4 or 8 directions, GTAO over
-/// 1, 2 or 4 slices (2, 4 or 8 directions), where the directions do not outnumber the reads (102 each).
+/// (36). HBAO and GTAO as VO, and each budget split between directions and steps: HBAO over 2, 3, 4 or 8
+/// directions (138), GTAO over 1, 2 or 4 slices (2, 4 or 8 directions; 102), where the directions do not
+/// outnumber the reads.
 pub fn configurations(method: Method) -> Vec<Setting> {
     let splits: &[u32] = match method {
         Method::Alchemy => {
@@ -275,7 +276,8 @@ pub fn configurations(method: Method) -> Vec<Setting> {
                 .collect();
         }
         Method::Vo => &[0],
-        Method::Hbao | Method::Gtao => &[2, 4, 8],
+        Method::Hbao => &[2, 3, 4, 8],
+        Method::Gtao => &[2, 4, 8],
     };
     let mut out = Vec::new();
     for half in [false, true] {
@@ -541,12 +543,13 @@ mod tests {
     #[test]
     fn the_horizon_methods_split_each_budget_without_more_directions_than_reads() {
         let counts: Vec<usize> = Method::ALL.map(|m| configurations(m).len()).to_vec();
-        assert_eq!(counts, vec![210, 36, 102, 102]);
+        assert_eq!(counts, vec![210, 36, 138, 102]);
         for method in [Method::Hbao, Method::Gtao] {
             for s in configurations(method) {
                 let params = s.params(&AoParams::default());
                 let (directions, steps) = params.directions_and_steps();
                 assert!(directions <= s.samples && directions * steps <= s.samples, "{s:?}: {directions} x {steps}");
+                assert!(s.samples - directions * steps < directions, "{s:?}: {directions} x {steps} leaves a whole direction's reads unused");
                 assert_eq!((Setting::of(&params, s.scale), s.split_text()), (s, format!("{directions} × {steps}")));
             }
         }
