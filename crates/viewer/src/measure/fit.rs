@@ -101,7 +101,8 @@ impl Fitter<'_> {
         let mut best_err = self.rmse(&best)?;
         let mut step = 2.0f32;
         let first = if start.method.own_fields().contains(&"sigma") { 0 } else { 1 };
-        let last = if crate::measure::sweep::split_of(&start) > 0 { 4 } else { 3 };
+        let split = crate::measure::sweep::split_field(start.method);
+        let last = if split.is_some() { 4 } else { 3 };
         for _ in 0..4 {
             for field in first..last {
                 for factor in [step, 1.0 / step] {
@@ -111,13 +112,10 @@ impl Fitter<'_> {
                         1 => p.contrast = FieldRange::of("contrast").clamp_f32(p.contrast * factor),
                         2 => p.radius = FieldRange::of("radius").clamp_f32(p.radius * factor),
                         _ => {
-                            let (field, directions, per_direction) = if p.method == ao_core::Method::Gtao {
-                                ("gtao_slices", &mut p.gtao_slices, 2)
-                            } else {
-                                ("hbao_directions", &mut p.hbao_directions, 1)
-                            };
-                            let most = (p.samples / per_direction).clamp(1, FieldRange::of(field).max as u32);
-                            *directions = ((*directions as f32 * factor).round() as u32).clamp(1, most);
+                            let Some((name, per_unit)) = split else { continue };
+                            let most = (p.samples / per_unit).clamp(1, FieldRange::of(name).max as u32);
+                            let n = ((crate::measure::sweep::split_of(&p) as f32 * factor).round() as u32).clamp(1, most);
+                            p = crate::measure::sweep::with_split(&p, n);
                         }
                     }
                     if p == best || p.validate().is_err() {

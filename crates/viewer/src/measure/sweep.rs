@@ -39,14 +39,12 @@ pub struct Setting {
 impl Setting {
     /// `base` with this setting's samples, filter width, LOD, AO resolution and split.
     pub fn params(&self, base: &AoParams) -> AoParams {
-        let mut p =
-            AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base };
-        match self.method {
-            Method::Hbao if self.split > 0 => p.hbao_directions = self.split,
-            Method::Gtao if self.split > 0 => p.gtao_slices = self.split,
-            _ => {}
+        let p = AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base };
+        if self.split > 0 {
+            with_split(&p, self.split)
+        } else {
+            p
         }
-        p
     }
 
     /// The live setting of `params` at render scale `scale`.
@@ -97,12 +95,31 @@ impl Setting {
     }
 }
 
-/// HBAO's directions or GTAO's slices in `params`; 0 for the methods without a split.
+/// The field that splits a method's reads between directions and steps, and how many directions one unit
+/// of it marches: HBAO's directions (1), GTAO's slices (2, a side each); `None` for the methods without.
+pub fn split_field(method: Method) -> Option<(&'static str, u32)> {
+    match method {
+        Method::Hbao => Some(("hbao_directions", 1)),
+        Method::Gtao => Some(("gtao_slices", 2)),
+        Method::Alchemy | Method::Vo => None,
+    }
+}
+
+/// The split in `params` (`split_field`); 0 for the methods without one.
 pub fn split_of(params: &AoParams) -> u32 {
     match params.method {
         Method::Hbao => params.hbao_directions,
         Method::Gtao => params.gtao_slices,
         Method::Alchemy | Method::Vo => 0,
+    }
+}
+
+/// `params` with the split `split` (`split_field`); unchanged for the methods without one.
+pub fn with_split(params: &AoParams, split: u32) -> AoParams {
+    match params.method {
+        Method::Hbao => AoParams { hbao_directions: split, ..*params },
+        Method::Gtao => AoParams { gtao_slices: split, ..*params },
+        Method::Alchemy | Method::Vo => *params,
     }
 }
 
@@ -286,8 +303,7 @@ pub fn configurations(method: Method) -> Vec<Setting> {
                 if directions > samples {
                     continue;
                 }
-                // GTAO's slices each march two directions.
-                let split = if method == Method::Gtao { directions / 2 } else { directions };
+                let split = split_field(method).map_or(0, |(_, per_unit)| directions / per_unit);
                 for filter_width in [1u32, 7, 13] {
                     out.push(Setting { method, scale: 1.0, samples, filter_width, lod: false, half, split });
                 }
