@@ -1,7 +1,7 @@
 // The estimate pass's frame, shared by every obscurance estimator: bindings, the pipeline constants, the
 // per-pixel rotation and step jitter, sample-depth reads (depth mips included) and the entry point. Each method
 // (shaders/estimate_alchemy.wgsl, estimate_vo.wgsl, estimate_hbao.wgsl, estimate_gtao.wgsl) follows this file
-// and defines `obscurance(out_px, g, depth, n)`, called only for pixels with geometry and a normal. The output
+// and defines `obscurance(p: Pixel)`, called only for pixels with geometry and a normal. The output
 // texel is (A, depth, n.x, n.y), everything the filter's taps read, in one fetch, whatever the method.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
@@ -140,6 +140,21 @@ fn unit_normal(g: vec2<i32>) -> vec3<f32> {
     return n_raw * inverseSqrt(n_len_sq);
 }
 
+// One pixel an estimator works on (`ao_core::cpu::Pixel`): its place in the AO image (which the rotation
+// follows, so the pattern does not move with the guard band) and in the G-buffer, its depth and unit normal,
+// its radius in pixels (clamped) and view-space position, its rotation (cos, sin), and whether its radius
+// reaches the depth pyramid (`sample_depth`).
+struct Pixel {
+    out_px: vec2<u32>,
+    g: vec2<i32>,
+    depth: f32,
+    n: vec3<f32>,
+    radius_px: f32,
+    c: vec3<f32>,
+    rot: vec2<f32>,
+    mips: bool,
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // The size comes from the texture, not from `u`: see `AoPasses` on branching on uniform values.
@@ -153,7 +168,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // facing the camera).
     var a = 1.0;
     if is_geometry(depth) && any(n != vec3<f32>(0.0)) {
-        a = obscurance(id.xy, g, depth, n);
+        let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
+        let rot = pattern[rotation_index(id.xy)];
+        a = obscurance(Pixel(id.xy, g, depth, n, radius_px, view_position(u, g, depth), rot, DEPTH_MIPS && radius_px >= 16.0));
     }
     textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(a, depth, n.xy));
 }

@@ -5,24 +5,19 @@
 // H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::cpu::alchemy` line by line; the sample
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
 
-fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+fn obscurance(p: Pixel) -> f32 {
     var s = SAMPLES;
     if LOD {
-        s = samples_at_depth(u, depth);
+        s = samples_at_depth(u, p.depth);
     }
     if s == 0u {
         return 1.0;
     }
-    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-    let c = view_position(u, g, depth);
-    // The rotation follows the pixel's place in the AO image, so the pattern does not move with the guard band.
-    let rot = pattern[rotation_index(out_px)];
     let base = pattern_base(s);
     let size = vec2<i32>(textureDimensions(depth_tex));
-    let centre = vec2<f32>(g) + vec2<f32>(0.5);
-    let bias_depth = u.bias * depth;
+    let centre = vec2<f32>(p.g) + vec2<f32>(0.5);
+    let bias_depth = u.bias * p.depth;
     let radius_sq = u.radius * u.radius;
-    let mips = DEPTH_MIPS && radius_px >= 16.0;
     var sum = 0.0;
     var outside = 0u;
     for (var i = 0u; i < SAMPLES; i++) {
@@ -30,22 +25,22 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
             break;
         }
         let unit = pattern[base + i];
-        let offset = rotate(unit, rot) * radius_px;
+        let offset = rotate(unit, p.rot) * p.radius_px;
         let q = vec2<i32>(floor(centre + offset));
         if any(q < vec2<i32>(0)) || any(q >= size) {
             outside += 1u;
             continue;
         }
-        let q_depth = sample_depth(q, offset, mips);
+        let q_depth = sample_depth(q, offset, p.mips);
         if !is_geometry(q_depth) {
             continue;
         }
-        let v = view_position(u, q, q_depth) - c;
+        let v = view_position(u, q, q_depth) - p.c;
         let vv = dot(v, v);
         if vv > radius_sq {
             continue;
         }
-        sum += max(0.0, dot(v, n) - bias_depth) / (vv + u.epsilon);
+        sum += max(0.0, dot(v, p.n) - bias_depth) / (vv + u.epsilon);
     }
     var counted = s;
     if RENORMALIZE {

@@ -36,35 +36,31 @@ fn horizon_sin(g: vec2<i32>, c: vec3<f32>, n: vec3<f32>, np_len: f32, dir: vec2<
     return min(best, 1.0);
 }
 
-fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+fn obscurance(p: Pixel) -> f32 {
     if SAMPLES == 0u {
         return 1.0;
     }
-    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-    let c = view_position(u, g, depth);
-    let rot = pattern[rotation_index(out_px)];
-    let jitter = step_jitter(out_px);
+    let jitter = step_jitter(p.out_px);
     let base = circle_base(DIRECTIONS);
-    let mips = DEPTH_MIPS && radius_px >= 16.0;
     var view_dir = vec3<f32>(0.0, 0.0, 1.0);
     if u.orthographic == 0u {
-        view_dir = normalize(-c);
+        view_dir = normalize(-p.c);
     }
     var seen = 0.0;
     var open = 0.0;
     for (var i = 0u; i < DIRECTIONS / 2u; i++) {
-        let dir = rotate(pattern[base + i], rot);
+        let dir = rotate(pattern[base + i], p.rot);
         let dir3 = vec3<f32>(dir.x, -dir.y, 0.0);
         let ortho = normalize(dir3 - view_dir * dot(dir3, view_dir));
         let axis = cross(ortho, view_dir);
-        let np = n - axis * dot(n, axis);
+        let np = p.n - axis * dot(p.n, axis);
         let np_len = length(np);
         if !(np_len > 1.0e-6) {
             continue;
         }
         let gamma = atan2(dot(np, ortho), dot(np, view_dir));
-        let h2 = max(gamma + HALF_PI - asin(horizon_sin(g, c, n, np_len, dir, radius_px, jitter, mips)), 0.0);
-        let h1 = min(gamma - HALF_PI + asin(horizon_sin(g, c, n, np_len, -dir, radius_px, jitter, mips)), 0.0);
+        let h2 = max(gamma + HALF_PI - asin(horizon_sin(p.g, p.c, p.n, np_len, dir, p.radius_px, jitter, p.mips)), 0.0);
+        let h1 = min(gamma - HALF_PI + asin(horizon_sin(p.g, p.c, p.n, np_len, -dir, p.radius_px, jitter, p.mips)), 0.0);
         seen += np_len * (visible_arc(h1, gamma) + visible_arc(h2, gamma));
         open += np_len * (cos(gamma) + gamma * sin(gamma));
     }

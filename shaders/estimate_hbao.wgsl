@@ -15,32 +15,28 @@ fn elevated(sin_t: f32, cos_t: f32, sin_e: f32, cos_e: f32) -> f32 {
     return sin_t * cos_e + cos_t * sin_e;
 }
 
-fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+fn obscurance(p: Pixel) -> f32 {
     if SAMPLES == 0u {
         return 1.0;
     }
-    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-    let c = view_position(u, g, depth);
-    let rot = pattern[rotation_index(out_px)];
-    let jitter = step_jitter(out_px);
+    let jitter = step_jitter(p.out_px);
     let base = circle_base(DIRECTIONS);
     let radius_sq = u.radius * u.radius;
     let inv_radius_sq = 1.0 / radius_sq;
-    let mips = DEPTH_MIPS && radius_px >= 16.0;
     let sin_b = u.angle_bias_sin;
     let cos_b = sqrt(max(0.0, 1.0 - sin_b * sin_b));
-    var ray = c;
+    var ray = p.c;
     if u.orthographic != 0u {
         ray = vec3<f32>(0.0, 0.0, -1.0);
     }
     var total = 0.0;
     for (var d = 0u; d < DIRECTIONS; d++) {
-        let dir = rotate(pattern[base + d], rot);
+        let dir = rotate(pattern[base + d], p.rot);
         // Rows grow downwards, view y upwards. The samples along the direction lie in the plane through the
         // eye, the point and the direction (perspective) or along the view axis (orthographic); the tangent
         // is where the tangent plane cuts that plane, pointing along the direction.
         let dir3 = vec3<f32>(dir.x, -dir.y, 0.0);
-        let tangent = ray * dot(n, dir3) - dir3 * dot(n, ray);
+        let tangent = ray * dot(p.n, dir3) - dir3 * dot(p.n, ray);
         let len_t = length(tangent);
         var sin_t = 0.0;
         var cos_t = 1.0;
@@ -53,7 +49,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         // paper's elevation above the view plane; for one that pixel snapping moved off it but that lies on a
         // plane through the point, exactly t.
         let axis = normalize(cross(dir3, ray));
-        let ns_len = length(n - axis * dot(n, axis));
+        let ns_len = length(p.n - axis * dot(p.n, axis));
         if !(ns_len > 1.0e-6) {
             continue;
         }
@@ -61,14 +57,14 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
         var sin_h = elevated(sin_t, cos_t, sin_b, cos_b);
         var sum = 0.0;
         for (var j = 0u; j < STEPS; j++) {
-            let m = march_sample(g, c, dir, radius_px, (f32(j) + jitter) * (1.0 / f32(STEPS)), mips);
+            let m = march_sample(p.g, p.c, dir, p.radius_px, (f32(j) + jitter) * (1.0 / f32(STEPS)), p.mips);
             if m.w < 0.0 {
                 break;
             }
             if m.w == 0.0 {
                 continue;
             }
-            let s = min(dot(m.xyz, n) / (ns_len * sqrt(m.w)), 1.0);
+            let s = min(dot(m.xyz, p.n) / (ns_len * sqrt(m.w)), 1.0);
             if s > sin_e {
                 sin_e = s;
                 let h = elevated(sin_t, cos_t, s, sqrt(max(0.0, 1.0 - s * s)));

@@ -19,27 +19,23 @@ fn line_free(q: vec2<i32>, offset: vec2<f32>, depth: f32, h: f32, bias_depth: f3
     return clamp(z + bias_depth - (depth - h), 0.0, 2.0 * h);
 }
 
-fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 {
+fn obscurance(p: Pixel) -> f32 {
     if SAMPLES == 0u {
         return 1.0;
     }
     let pairs = (SAMPLES + 1u) / 2u;
-    let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-    let c = view_position(u, g, depth);
-    let rot = pattern[rotation_index(out_px)];
     let base = pattern_base(pairs);
-    let centre = vec2<f32>(g) + vec2<f32>(0.5);
+    let centre = vec2<f32>(p.g) + vec2<f32>(0.5);
     let radius_sq = u.radius * u.radius;
-    let bias_depth = u.bias * depth;
-    let mips = DEPTH_MIPS && radius_px >= 16.0;
+    let bias_depth = u.bias * p.depth;
     var free = 0.0;
     var total = 0.0;
     for (var i = 0u; i < pairs; i++) {
-        let offset = rotate(pattern[base + i], rot) * radius_px;
+        let offset = rotate(pattern[base + i], p.rot) * p.radius_px;
         let q = vec2<i32>(floor(centre + offset));
-        let mirror = 2 * g - q;
+        let mirror = 2 * p.g - q;
         // Both lines of the pair lie at the same lateral distance, measured in the point's depth plane.
-        let lateral = view_position(u, q, depth).xy - c.xy;
+        let lateral = view_position(u, q, p.depth).xy - p.c.xy;
         let dd = dot(lateral, lateral);
         if dd >= radius_sq {
             continue;
@@ -48,7 +44,7 @@ fn obscurance(out_px: vec2<u32>, g: vec2<i32>, depth: f32, n: vec3<f32>) -> f32 
             continue;
         }
         let h = sqrt(radius_sq - dd);
-        free += line_free(q, offset, depth, h, bias_depth, mips) + line_free(mirror, -offset, depth, h, bias_depth, mips);
+        free += line_free(q, offset, p.depth, h, bias_depth, p.mips) + line_free(mirror, -offset, p.depth, h, bias_depth, p.mips);
         total += 4.0 * h;
     }
     if !(total > 0.0) {
