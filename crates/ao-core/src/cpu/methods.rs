@@ -5,25 +5,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{dot, Frame, Pixel};
+use super::{cross, dot, normalize, scale, sub, Frame, Pixel};
 use crate::is_geometry;
 use crate::pattern::{circle_base, march_pixel, rotate, sample, step_jitter};
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn scale(a: [f64; 3], k: f64) -> [f64; 3] {
-    a.map(|c| c * k)
-}
-
-fn normalize(a: [f64; 3]) -> [f64; 3] {
-    scale(a, 1.0 / dot(a, a).sqrt())
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
 
 /// Volumetric Obscurance at one pixel: mirrored pairs of lines through the sphere of radius r.
 pub(super) fn vo(frame: &Frame, p: &Pixel) -> f64 {

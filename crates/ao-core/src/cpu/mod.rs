@@ -72,6 +72,22 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn scale(a: [f64; 3], k: f64) -> [f64; 3] {
+    a.map(|c| c * k)
+}
+
+fn normalize(a: [f64; 3]) -> [f64; 3] {
+    scale(a, 1.0 / dot(a, a).sqrt())
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
 /// The depth pyramid `depth_mips` reads: levels 1 to `pattern::mip_levels` of the G-buffer's depth, each
 /// texel one texel of the level below on SAO's rotated grid (clamped to the level below where a side is 1),
 /// as `shaders/depth_mips.wgsl` builds them.
@@ -296,7 +312,7 @@ fn alchemy(frame: &Frame, p: &Pixel) -> f64 {
             continue;
         }
         let q = frame.view(q, q_depth);
-        let v = [q[0] - p.c[0], q[1] - p.c[1], q[2] - p.c[2]];
+        let v = sub(q, p.c);
         let vv = dot(v, v);
         if vv > radius_sq {
             continue;
@@ -401,7 +417,7 @@ impl<'a> EdgeFrame<'a> {
             FilterEdges::Surface => {
                 // The tap's offset from the centre over the centre's depth.
                 let t = self.point(tx, ty, tap);
-                let offset = [0, 1, 2].map(|k| (t[k] - c.point[k]) / c.depth);
+                let offset = sub(t, c.point).map(|d| d / c.depth);
                 // As the shader: a ratio that overflowed (or is 0 · inf) gives weight 0.
                 let plane_ratio = f64::from(params.filter_plane_sharpness) * dot(c.normal, offset).abs() / (f64::from(j.abs().max(1)) * c.pixel_over_depth);
                 let plane = if plane_ratio <= 1e30 { (1.0 - plane_ratio).max(0.0) } else { 0.0 };
