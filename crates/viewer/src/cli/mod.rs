@@ -292,17 +292,7 @@ fn truth(args: &TruthArgs) -> Result<()> {
     let image = t::reference_image(&reference, w, h);
     let bytes = match kind {
         FileKind::Exr => output::exr_bytes(&output::ViewImage { view: View::Ao, width: w, height: h, channels: 1, data: image.data.clone() })?,
-        FileKind::Png => {
-            let rgba: Vec<u8> = image
-                .data
-                .iter()
-                .flat_map(|v| {
-                    let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-                    [b, b, b, 255]
-                })
-                .collect();
-            output::png_bytes(&output::DisplayImage { width: w, height: h, rgba }, true, &[])?
-        }
+        FileKind::Png => output::png_bytes(&output::DisplayImage::grey(w, h, &image.data), true, &[])?,
     };
     output::write_atomic(&args.out, &bytes)?;
     let split = t::ErrorSplit::measure(&raw, &converged, &seen, &reference, &mask);

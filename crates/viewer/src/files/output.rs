@@ -35,6 +35,34 @@ pub struct DisplayImage {
     pub rgba: Vec<u8>,
 }
 
+/// A value in [0, 1] shown as one 8-bit grey level (clamped, rounded in its own precision).
+pub trait GreyLevel: Copy {
+    fn level(self) -> u8;
+}
+
+impl GreyLevel for f32 {
+    fn level(self) -> u8 {
+        (self.clamp(0.0, 1.0) * 255.0).round() as u8
+    }
+}
+
+impl GreyLevel for f64 {
+    fn level(self) -> u8 {
+        (self.clamp(0.0, 1.0) * 255.0).round() as u8
+    }
+}
+
+impl DisplayImage {
+    /// One value per pixel (AO, a reference), row-major, as opaque grey.
+    pub fn grey<T: GreyLevel>(width: u32, height: u32, values: &[T]) -> Self {
+        let rgba = values.iter().flat_map(|v| {
+            let b = v.level();
+            [b, b, b, 255]
+        });
+        Self { width, height, rgba: rgba.collect() }
+    }
+}
+
 /// Views whose display is one grey value per pixel.
 pub fn is_grey(spec: &ViewSpec) -> bool {
     let grey = |v: View| matches!(v, View::Ao | View::AoRaw | View::Depth | View::Lod);

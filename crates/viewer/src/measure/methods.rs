@@ -376,11 +376,7 @@ pub fn write_reports(dir: &std::path::Path, contact: &ContactCase, angle: &Angle
 }
 
 fn write_grey(path: &std::path::Path, w: u32, h: u32, values: &[f32]) -> Result<()> {
-    let rgba = values.iter().flat_map(|v| {
-        let g = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-        [g, g, g, 255]
-    });
-    let image = crate::files::output::DisplayImage { width: w, height: h, rgba: rgba.collect() };
+    let image = crate::files::output::DisplayImage::grey(w, h, values);
     crate::files::output::write_atomic(path, &crate::files::output::png_bytes(&image, false, &[])?)
 }
 

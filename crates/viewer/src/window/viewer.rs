@@ -871,16 +871,8 @@ impl Viewer {
             Shown::Reference => {
                 let job = self.reference.as_ref().context("no reference")?;
                 let reference = job.result().context("the reference is not finished")?;
-                let rgba = reference
-                    .values
-                    .iter()
-                    .flat_map(|v| {
-                        let b = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-                        [b, b, b, 255]
-                    })
-                    .collect();
                 let what = format!("the ray-traced {} reference, {} rays per pixel", job.kind.label().to_lowercase(), reference.spp);
-                Ok((DisplayImage { width: job.width, height: job.height, rgba }, true, Some(what)))
+                Ok((DisplayImage::grey(job.width, job.height, &reference.values), true, Some(what)))
             }
             Shown::ReferenceError => {
                 let (_, map) = self.reference_error()?.context("the reference is not current")?;
