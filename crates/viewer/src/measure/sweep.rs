@@ -14,6 +14,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use ao_core::{AoParams, Method};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::files::compare::{compare_without_flip, FloatImage};
@@ -449,29 +450,44 @@ pub fn register_plot_font() {
     });
 }
 
-fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
+/// A plotting error as the project's error.
+pub fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("plot: {e}")
+}
+
+/// Draws `body` on a white RGB canvas of `w` x `h` with the plot font registered, and writes it to `path` as
+/// a PNG. Every plot the tool writes goes through it.
+pub fn draw_png(path: &Path, (w, h): (u32, u32), body: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<()>) -> Result<()> {
     register_plot_font();
-    let (w, h) = (1000u32, 650u32);
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(plot_error)?;
+        body(&root)?;
+        root.present().map_err(plot_error)?;
+    }
+    let image = output::DisplayImage { width: w, height: h, rgba: buffer.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
+    output::write_atomic(path, &output::png_bytes(&image, false, &[])?)
+}
+
+fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
+    draw_png(path, (1000, 650), |root| {
         let max_ms = rows.iter().map(|r| r.ms).fold(1.0f64, f64::max) * 1.05;
         let max_err = rows.iter().map(|r| r.rmse_obscurance.max(r.rmse_ao)).fold(0.01f64, f64::max) * 1.05;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(format!("{scene}: AO time against error ({adapter})"), ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(0.0..max_ms, 0.0..max_err)
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            .map_err(plot_error)?;
         chart
             .configure_mesh()
             .x_desc("AO passes, ms (median)")
             .y_desc("RMSE against the reference (geometry pixels)")
             .label_style(("sans-serif", 13))
             .draw()
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            .map_err(plot_error)?;
         let methods: Vec<Method> = Method::ALL.into_iter().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
         for method in methods {
             let colour = method_colour(method);
@@ -485,29 +501,21 @@ fn plot(path: &Path, rows: &[Row], adapter: &str, scene: &str) -> Result<()> {
                 let style = if filled { colour.mix(0.55).filled() } else { colour.mix(0.8).stroke_width(1) };
                 chart
                     .draw_series(of_method.iter().map(|r| Circle::new((r.ms, err(r)), 3, style)))
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
+                    .map_err(plot_error)?
                     .label(format!("{} vs {reference}", method.title()))
                     .legend(move |(x, y)| Circle::new((x, y), 4, if filled { colour.filled() } else { colour.stroke_width(2) }));
                 let mut front: Vec<(f64, f64)> = of_method.iter().filter(|r| on_front(r)).map(|r| (r.ms, err(r))).collect();
                 front.sort_by(|a, b| a.0.total_cmp(&b.0));
                 if filled {
-                    chart.draw_series(LineSeries::new(front, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                    chart.draw_series(LineSeries::new(front, colour.stroke_width(2))).map_err(plot_error)?;
                 } else {
-                    chart.draw_series(DashedLineSeries::new(front, 6, 4, colour.stroke_width(2))).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                    chart.draw_series(DashedLineSeries::new(front, 6, 4, colour.stroke_width(2))).map_err(plot_error)?;
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-        root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-    }
-    let image = output::DisplayImage { width: w, height: h, rgba: buffer.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
-    output::write_atomic(path, &output::png_bytes(&image, false, &[])?)
+        chart.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(plot_error)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]

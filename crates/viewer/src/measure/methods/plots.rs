@@ -3,31 +3,13 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::tables::BIN;
 use super::{method_colour, AngleCase, ContactCase};
-use crate::files::output;
-
-fn err(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow!("plot: {e}")
-}
-
-/// Draws into an RGB buffer of `w` x `h` and writes it as a PNG.
-fn draw(path: &Path, (w, h): (u32, u32), body: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<()>) -> Result<()> {
-    crate::measure::sweep::register_plot_font();
-    let mut buffer = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        body(&root)?;
-        root.present().map_err(err)?;
-    }
-    let image = output::DisplayImage { width: w, height: h, rgba: buffer.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect() };
-    output::write_atomic(path, &output::png_bytes(&image, false, &[])?)
-}
+use crate::measure::sweep::{draw_png, plot_error};
 
 type Curve = (String, RGBColor, bool, Vec<(f64, f64)>);
 
@@ -39,14 +21,14 @@ fn panel(area: &DrawingArea<BitMapBackend, Shift>, title: &str, x: std::ops::Ran
         .x_label_area_size(30)
         .y_label_area_size(40)
         .build_cartesian_2d(x, 0.0..1.02)
-        .map_err(err)?;
-    chart.configure_mesh().x_desc(x_desc).y_desc("AO").label_style(("sans-serif", 11)).draw().map_err(err)?;
+        .map_err(plot_error)?;
+    chart.configure_mesh().x_desc(x_desc).y_desc("AO").label_style(("sans-serif", 11)).draw().map_err(plot_error)?;
     for (label, colour, dashed, points) in curves {
         let style = colour.stroke_width(2);
         let series = if *dashed {
-            chart.draw_series(DashedLineSeries::new(points.clone(), 5, 4, style)).map_err(err)?
+            chart.draw_series(DashedLineSeries::new(points.clone(), 5, 4, style)).map_err(plot_error)?
         } else {
-            chart.draw_series(LineSeries::new(points.clone(), style)).map_err(err)?
+            chart.draw_series(LineSeries::new(points.clone(), style)).map_err(plot_error)?
         };
         let colour = *colour;
         series.label(label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2)));
@@ -59,7 +41,7 @@ fn panel(area: &DrawingArea<BitMapBackend, Shift>, title: &str, x: std::ops::Ran
             .border_style(BLACK)
             .label_font(("sans-serif", 11))
             .draw()
-            .map_err(err)?;
+            .map_err(plot_error)?;
     }
     Ok(())
 }
@@ -67,14 +49,14 @@ fn panel(area: &DrawingArea<BitMapBackend, Shift>, title: &str, x: std::ops::Ran
 /// `contact.png`: per object, the mean AO of the floor against the distance from the contact.
 pub fn contact(path: &Path, c: &ContactCase, adapter: &str) -> Result<()> {
     let bins = (2.0 * c.settings.radius / BIN).ceil() as usize;
-    draw(path, (1200, 760), |root| {
+    draw_png(path, (1200, 760), |root| {
         let (title, body) = root.split_vertically(30);
         title
             .titled(
                 &format!("Contact shadows: floor AO against distance from the contact, converged (r = {} m; {adapter})", c.settings.radius),
                 ("sans-serif", 15),
             )
-            .map_err(err)?;
+            .map_err(plot_error)?;
         for (k, area) in body.split_evenly((2, 3)).iter().enumerate() {
             let Some(object) = c.objects.get(k) else { continue };
             let line = |values: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
@@ -96,9 +78,9 @@ pub fn contact(path: &Path, c: &ContactCase, adapter: &str) -> Result<()> {
 /// `angle.png`: per point, each method's converged value against the camera's elevation, with the point's
 /// reference.
 pub fn angle(path: &Path, a: &AngleCase, adapter: &str) -> Result<()> {
-    draw(path, (1200, 760), |root| {
+    draw_png(path, (1200, 760), |root| {
         let (title, body) = root.split_vertically(30);
-        title.titled(&format!("Converged AO at fixed points against the camera's elevation. {adapter}"), ("sans-serif", 13)).map_err(err)?;
+        title.titled(&format!("Converged AO at fixed points against the camera's elevation. {adapter}"), ("sans-serif", 13)).map_err(plot_error)?;
         let x = f64::from(a.elevations.first().copied().unwrap_or(0.0))..f64::from(a.elevations.last().copied().unwrap_or(90.0));
         for (k, area) in body.split_evenly((2, 2)).iter().enumerate() {
             let Some((name, _)) = a.points.get(k) else { continue };
