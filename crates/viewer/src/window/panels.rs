@@ -127,8 +127,10 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
     ui.add_enabled_ui(!running, |ui| {
-        ui.checkbox(&mut viewer.measure_all_methods, "every method (Alchemy, VO, HBAO, GTAO)")
-            .on_hover_text("Each method over its own settings, 318 in all; off, the live method's only");
+        ui.checkbox(&mut viewer.measure_all_methods, "every method (Alchemy, VO, HBAO, GTAO)").on_hover_ui(|ui| {
+            let all: usize = Method::ALL.into_iter().map(|m| crate::measure::sweep::configurations(m).len()).sum();
+            ui.label(format!("Each method over its own settings, {all} in all; off, the live method's only"));
+        });
     });
     if ui
         .add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy"))
