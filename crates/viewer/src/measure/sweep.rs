@@ -336,7 +336,7 @@ pub fn median_ao_ms(
     Ok(median(times))
 }
 
-/// The AO passes' share of a frame's pass times, ms.
+/// The AO passes' share of a frame's pass times, ms (a kept pass counts 0).
 pub fn ao_ms(passes: &crate::gpu::render::PassTimes) -> f64 {
     passes.iter().filter(|t| t.pass.is_ao()).map(|t| t.ms).sum()
 }

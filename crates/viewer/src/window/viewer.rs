@@ -468,8 +468,7 @@ impl Viewer {
             self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &self.params)?;
         }
         if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
-            let ms = self.last_times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
-            self.last_ao_ms = Some((self.params.method, ms));
+            self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
         }
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         self.comparison = None;
@@ -483,8 +482,7 @@ impl Viewer {
         let targets = self.targets.as_ref().context("no targets")?;
         let params = AoParams { method, ..self.params };
         let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
-        let ms = times.iter().filter(|t| t.pass.is_ao() && !t.kept).map(|t| t.ms).sum();
-        self.right_ao_ms = Some((method, ms));
+        self.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
         let (w, h) = (targets.width, targets.height);
         // Kept between frames; made again when the view's size changes.
         let scratch = match self.split_scratch.as_ref().filter(|t| (t.width(), t.height()) == (w, h)) {
@@ -504,8 +502,9 @@ impl Viewer {
                 t
             }
         };
-        copy_columns(&self.renderer.ctx, &targets.display, &scratch, 0, w, h);
+        // Only the columns right of the divider are shown from it.
         let x0 = ((at.clamp(0.0, 1.0) * w as f32).ceil() as u32).min(w);
+        copy_columns(&self.renderer.ctx, &targets.display, &scratch, x0, w, h);
         Ok((scratch, x0))
     }
 
