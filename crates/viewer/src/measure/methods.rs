@@ -177,6 +177,12 @@ pub fn rmse_over(a: &[f32], b: &[f64], indices: impl Iterator<Item = usize>) -> 
 }
 
 impl ContactCase {
+    /// How many `tables::BIN`-wide distance bins the profiles have: out to twice the radius, as far as
+    /// `profile_pixels` reaches.
+    pub fn bins(&self) -> usize {
+        (2.0 * self.settings.radius / tables::BIN).ceil() as usize
+    }
+
     /// The profile pixels of object `object` nearer its contact than the AO radius: the contact region.
     pub fn contact_region(&self, object: usize) -> impl Iterator<Item = usize> + '_ {
         let radius = self.settings.radius;

@@ -48,7 +48,7 @@ fn panel(area: &DrawingArea<BitMapBackend, Shift>, title: &str, x: std::ops::Ran
 
 /// `contact.png`: per object, the mean AO of the floor against the distance from the contact.
 pub fn contact(path: &Path, c: &ContactCase, adapter: &str) -> Result<()> {
-    let bins = (2.0 * c.settings.radius / BIN).ceil() as usize;
+    let bins = c.bins();
     draw_png(path, (1200, 760), |root| {
         let (title, body) = root.split_vertically(30);
         title

@@ -26,7 +26,7 @@ pub fn write(dir: &Path, contact: &ContactCase, angle: &AngleCase, adapter: &str
 }
 
 fn contact_csv(c: &ContactCase) -> String {
-    let bins = (2.0 * c.settings.radius / BIN).ceil() as usize;
+    let bins = c.bins();
     let mut text = String::from("object,distance_m,reference_obscurance,reference_ao");
     for run in &c.runs {
         let _ = write!(text, ",{}_converged,{}_default", run.method, run.method);
