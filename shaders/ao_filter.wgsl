@@ -12,7 +12,7 @@
 // Taps outside the image or on pixels without geometry are skipped; the centre tap always counts, so the
 // weight sum is never zero. Mirrors `ao_core::cpu::filter_pass`.
 //
-// Each texel is (A, depth, n.x, n.y), written by the estimate, so a tap is one fetch; both passes write the
+// Each texel is (A, depth, octahedral normal), written by the estimate, so a tap is one fetch; both passes write the
 // same layout. (A variant that staged a row of texels in workgroup memory measured no faster on lavapipe, so
 // the simple form stays.)
 //

@@ -98,14 +98,32 @@ fn samples_at_depth(u: AoUniform, depth: f32) -> u32 {
     return min(u.samples, bands * u.lod_samples_per_band);
 }
 
-// The unit normal from the two components the estimate stores beside A; z is the one facing the camera (a
-// normal the G-buffer turned away, by a fraction of a degree at most at a silhouette, comes back in the
-// image plane).
-fn stored_normal(xy: vec2<f32>) -> vec3<f32> {
-    return vec3<f32>(xy, sqrt(max(0.0, 1.0 - dot(xy, xy))));
+// The estimate stores the unit normal beside A in two components, octahedrally (the unit sphere unfolded onto
+// the square [-1, 1]^2, the lower half folded out to the corners), so the sign of z is kept: a surface that
+// faces the eye can still have a view-space normal turned away from the view axis (a wall beside a camera
+// turned away from it), and its plane weight needs the true normal. f32 components keep it to ~1e-7.
+// A pixel with no normal stores (0, 0), which decodes to the normal facing the camera.
+fn encode_normal(n: vec3<f32>) -> vec2<f32> {
+    let l1 = abs(n.x) + abs(n.y) + abs(n.z);
+    if !(l1 > 0.0) {
+        return vec2<f32>(0.0);
+    }
+    let p = n.xy * (1.0 / l1);
+    if n.z >= 0.0 {
+        return p;
+    }
+    let s = select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+    return (vec2<f32>(1.0) - abs(p.yx)) * s;
 }
 
-// What the reconstruction filter's edge weight needs of a centre texel (A, depth, n.x, n.y) at AO pixel `p`
+fn stored_normal(e: vec2<f32>) -> vec3<f32> {
+    let z = 1.0 - abs(e.x) - abs(e.y);
+    let fold = max(-z, 0.0);
+    let s = select(vec2<f32>(-1.0), vec2<f32>(1.0), e >= vec2<f32>(0.0));
+    return normalize(vec3<f32>(e - s * fold, z));
+}
+
+// What the reconstruction filter's edge weight needs of a centre texel (A, depth, encoded normal) at AO pixel `p`
 // for taps along `axis`, worked out once per pixel (see shaders/ao_filter.wgsl for the weights).
 struct FilterCentre {
     depth: f32,
@@ -174,6 +192,8 @@ fn upsampled_ao(half: texture_2d<f32>, p: vec2<i32>, d: f32, n: vec3<f32>) -> f3
     var weight_sum = 0.0;
     var nearest_a = 1.0;
     var nearest_step = 3.0e38;
+    // A pixel without a normal weighs its texels as facing the camera, as the filter decodes it.
+    let n0 = select(n, vec3<f32>(0.0, 0.0, 1.0), all(n == vec3<f32>(0.0)));
     for (var k = 0; k < 4; k++) {
         let t = min(base + vec2<i32>(k & 1, k >> 1u), last);
         let tap = textureLoad(half, t, 0);
@@ -184,7 +204,7 @@ fn upsampled_ao(half: texture_2d<f32>, p: vec2<i32>, d: f32, n: vec3<f32>) -> f3
         let spatial = (1.5 - off.x) * (1.5 - off.y);
         let step = abs(tap.y - d) / d;
         let n_t = stored_normal(tap.zw);
-        let facing = max(0.0, dot(n_t, stored_normal(n.xy)));
+        let facing = max(0.0, dot(n_t, n0));
         let w = spatial * max(0.0, 1.0 - UP_DEPTH_SHARPNESS * step) * (facing * facing) * (facing * facing);
         sum += w * tap.x;
         weight_sum += w;

@@ -2,7 +2,7 @@
 // per-pixel rotation and step jitter, sample-depth reads (depth mips included) and the entry point. Each method
 // (shaders/estimate_alchemy.wgsl, estimate_vo.wgsl, estimate_hbao.wgsl, estimate_gtao.wgsl) follows this file
 // and defines `obscurance(p: Pixel)`, called only for pixels with geometry and a normal. The output
-// texel is (A, depth, n.x, n.y), everything the filter's taps read, in one fetch, whatever the method.
+// texel is (A, depth, the normal in two components: `encode_normal`), everything the filter's taps read, in one fetch, whatever the method.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var depth_tex: texture_2d<f32>;
@@ -81,7 +81,7 @@ fn circle_base(count: u32) -> u32 {
     return pattern_base(MAX_SAMPLES + 1u) + count * (count - 1u) / 2u;
 }
 
-const MAX_SAMPLES: u32 = 128u;
+const MAX_SAMPLES: u32 = 512u;
 
 // `unit` turned by the rotation `rot` (cos, sin), as `ao_core::pattern::rotate`.
 fn rotate(unit: vec2<f32>, rot: vec2<f32>) -> vec2<f32> {
@@ -94,10 +94,21 @@ fn step_jitter(p: vec2<u32>) -> f32 {
     return (f32(h >> 22u) + 0.5) * (1.0 / 1024.0);
 }
 
-// The pixel `t` radii along unit direction `dir` from the centre of G-buffer pixel `g`
-// (`ao_core::pattern::march_pixel`).
+// A horizon method's steps start MIN_STEP_PX out (`ao_core::pattern::MIN_STEP_PX`): at any direction a
+// step that far leaves the centre pixel, which an unshifted first step often read and threw away.
+const MIN_STEP_PX: f32 = 1.3;
+
+// The distance in pixels of a step at fraction `t` in [0, 1] of the march: from MIN_STEP_PX (or the radius,
+// when it is shorter) out to the radius (`ao_core::pattern::step_px`).
+fn step_px(radius_px: f32, t: f32) -> f32 {
+    let m = min(MIN_STEP_PX, radius_px);
+    return m + (radius_px - m) * t;
+}
+
+// The pixel of the step at fraction `t` of the march along unit direction `dir` from the centre of G-buffer
+// pixel `g` (`ao_core::pattern::march_pixel`).
 fn march_pixel(g: vec2<i32>, dir: vec2<f32>, radius_px: f32, t: f32) -> vec2<i32> {
-    let d = t * radius_px;
+    let d = step_px(radius_px, t);
     return vec2<i32>(floor(vec2<f32>(g) + vec2<f32>(0.5) + dir * d));
 }
 
@@ -105,7 +116,7 @@ fn inside(q: vec2<i32>) -> bool {
     return all(q >= vec2<i32>(0)) && all(q < vec2<i32>(textureDimensions(depth_tex)));
 }
 
-// A horizon method's sample `t` radii along `dir` from G-buffer pixel `g` (view-space position `c`): the
+// A horizon method's step at fraction `t` of the march along `dir` from G-buffer pixel `g` (view-space position `c`): the
 // view-space vector to it and its squared length, (v, v . v). The length is -1 where the march left the
 // G-buffer (it stops there) and 0 where the sample does not count: the pixel itself, no geometry, or
 // farther than r (`ao_core::cpu::methods::march_sample`).
@@ -117,7 +128,7 @@ fn march_sample(g: vec2<i32>, c: vec3<f32>, dir: vec2<f32>, radius_px: f32, t: f
     if all(q == g) {
         return vec4<f32>(0.0);
     }
-    let z = sample_depth(q, dir * (t * radius_px), mips);
+    let z = sample_depth(q, dir * step_px(radius_px, t), mips);
     if !is_geometry(z) {
         return vec4<f32>(0.0);
     }
@@ -164,13 +175,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = vec2<i32>(id.xy) + vec2<i32>(i32(u.guard_band_px));
     let depth = load_depth(depth_tex, g, u32(DEPTH_F16));
     let n = unit_normal(g);
-    // The filter reads (A, depth, n.x, n.y) as one texel (a pixel without a normal stores 0, 0: the normal
-    // facing the camera).
+    // The filter reads (A, depth, encoded normal) as one texel (a pixel without a normal stores 0, 0: the
+    // normal facing the camera).
     var a = 1.0;
     if is_geometry(depth) && any(n != vec3<f32>(0.0)) {
         let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
         let rot = pattern[rotation_index(id.xy)];
         a = obscurance(Pixel(id.xy, g, depth, n, radius_px, view_position(u, g, depth), rot, DEPTH_MIPS && radius_px >= 16.0));
     }
-    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(a, depth, n.xy));
+    textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(a, depth, encode_normal(n)));
 }

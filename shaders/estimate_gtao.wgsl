@@ -2,7 +2,7 @@
 // Occlusion", 2016). Follows shaders/estimate.wgsl; mirrors `ao_core::cpu::gtao`.
 // DIRECTIONS / 2 slices, each the plane through the view vector V and one screen direction (the first half of
 // the circle of DIRECTIONS, turned by the pixel's rotation). On each side STEPS samples at ((j + jitter) /
-// STEPS)^2 of the radius find the horizon. The normal projected into the slice has angle g from V and length
+// STEPS)^2 of the march from MIN_STEP_PX out to the radius (`step_px`) find the horizon. The normal projected into the slice has angle g from V and length
 // |n_p|; a sample v within r rises above the tangent by e, sin e = (n . v) / (|n_p| |v|), and the horizon on
 // that side is g +- (pi/2 - e) for the highest (e >= 0: the hemisphere clamp). For samples on the slice this is
 // the paper's horizon from the largest cosine to V; measured from the surface, a sample that pixel snapping

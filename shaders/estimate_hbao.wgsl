@@ -1,8 +1,9 @@
 // Horizon-based AO (Bavoil and Sainz, "Image-Space Horizon-Based Ambient Occlusion", 2008). Follows
 // shaders/estimate.wgsl; mirrors `ao_core::cpu::hbao`.
 // DIRECTIONS screen directions (evenly spaced, turned by the pixel's rotation), STEPS samples along each at
-// (j + jitter) / STEPS of the radius. Angles are elevations above the view plane (z toward the camera), as the
-// paper measures them: the tangent angle t where the tangent plane cuts the plane the samples lie in,
+// a minimum offset plus (j + jitter) / STEPS of the rest of the radius (`step_fraction`). Angles are elevations
+// above the plane perpendicular to the view vector V = -P/|P| (the paper's view plane on the axis, and at any
+// pixel the plane the slice turns about): the tangent angle t where the tangent plane cuts the plane the samples lie in,
 // the horizon h_i the largest elevation found so far, starting at t + angle bias (a sample's elevation is
 // taken as t plus its rise above the tangent, below). Each step that raises the horizon adds W(d) (sin h_i - sin h_(i-1)) with W(d) = 1 - d^2 / r^2; samples farther than r add nothing, a
 // march leaving the G-buffer stops. A = max(0, 1 - sum / DIRECTIONS)^k.
@@ -29,6 +30,9 @@ fn obscurance(p: Pixel) -> f32 {
     if u.orthographic != 0u {
         ray = vec3<f32>(0.0, 0.0, -1.0);
     }
+    // Elevations are taken from the plane perpendicular to the view vector V (towards the eye), about which
+    // the slices turn; the eye-space xy plane would add a dependence on where the pixel is in the frame.
+    let view_dir = -normalize(ray);
     var total = 0.0;
     for (var d = 0u; d < DIRECTIONS; d++) {
         let dir = rotate(pattern[base + d], p.rot);
@@ -39,11 +43,10 @@ fn obscurance(p: Pixel) -> f32 {
         let tangent = ray * dot(p.n, dir3) - dir3 * dot(p.n, ray);
         let len_t = length(tangent);
         var sin_t = 0.0;
-        var cos_t = 1.0;
         if len_t > 1.0e-12 {
-            sin_t = tangent.z / len_t;
-            cos_t = length(tangent.xy) / len_t;
+            sin_t = clamp(dot(tangent, view_dir) / len_t, -1.0, 1.0);
         }
+        let cos_t = sqrt(max(0.0, 1.0 - sin_t * sin_t));
         // A sample's elevation e above the tangent, measured from the normal's share in the plane
         // (sin e = n . v / (|n_s| |v|)), and its horizon angle h = t + e: for samples on the plane the
         // paper's elevation above the view plane; for one that pixel snapping moved off it but that lies on a

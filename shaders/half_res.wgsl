@@ -40,9 +40,9 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let d = textureLoad(up_depth, g, 0).r;
     let n = upsample_normal(textureLoad(up_normal, g, 0).xyz);
     if !is_geometry(d) {
-        textureStore(up_out, p, vec4<f32>(1.0, d, n.xy));
+        textureStore(up_out, p, vec4<f32>(1.0, d, encode_normal(n)));
         return;
     }
     let a = upsampled_ao(up_half, p, d, n);
-    textureStore(up_out, p, vec4<f32>(a, d, n.xy));
+    textureStore(up_out, p, vec4<f32>(a, d, encode_normal(n)));
 }

@@ -9,8 +9,12 @@ use std::fmt;
 
 use crate::AoError;
 
-/// Largest sample count the sample-pattern table holds.
-pub const MAX_SAMPLES: u32 = 128;
+/// Largest sample count the sample-pattern table holds. Above `CONVERGED_SAMPLES` so that the horizon
+/// methods can march 32 steps along each of 16 directions.
+pub const MAX_SAMPLES: u32 = 512;
+/// The sample count whose unfiltered estimate the tool calls converged: the variance split and the filter
+/// gain measure against it.
+pub const CONVERGED_SAMPLES: u32 = 128;
 /// Widest reconstruction filter, in taps.
 pub const MAX_FILTER_WIDTH: u32 = 31;
 /// σ over r in the scene defaults (`AoParams::scaled_to`). Fitted against classic-AO references of the

@@ -78,10 +78,21 @@ pub fn step_jitter(x: u32, y: u32) -> f32 {
     ((h >> 22) as f32 + 0.5) * (1.0 / 1024.0)
 }
 
-/// The pixel a horizon method's sample reads: `t` (a fraction of the radius) along the unit direction
+/// Where a horizon method's march starts, pixels from the centre: at any direction a step this far leaves
+/// the centre pixel (its offset's larger component is at least 1.3 / √2 > 0.5), as XeGTAO's 1.3 px threshold.
+pub const MIN_STEP_PX: f32 = 1.3;
+
+/// The distance in pixels of a horizon method's step at fraction `t` in [0, 1] of its march: from
+/// `MIN_STEP_PX` (or the radius, when that is shorter) out to the radius, in the shader's f32 operations.
+pub fn step_px(radius_px: f32, t: f32) -> f32 {
+    let m = MIN_STEP_PX.min(radius_px);
+    m + (radius_px - m) * t
+}
+
+/// The pixel a horizon method's step at fraction `t` of the march (`step_px`) reads along the unit direction
 /// `dir`, from the centre of G-buffer pixel `pixel`, in f32 in the shader's order of operations.
 pub fn march_pixel(pixel: [u32; 2], dir: [f32; 2], radius_px: f32, t: f32) -> [i32; 2] {
-    let d = t * radius_px;
+    let d = step_px(radius_px, t);
     let qx = (pixel[0] as f32 + 0.5) + dir[0] * d;
     let qy = (pixel[1] as f32 + 0.5) + dir[1] * d;
     [qx.floor() as i32, qy.floor() as i32]
@@ -155,6 +166,37 @@ mod tests {
         // GTAO's slices of n are the first half of the circle of 2n: directions and their opposites cover it.
         let c = &table[circle_base(8) as usize..];
         assert!((c[0][0] + c[4][0]).abs() < 1e-6 && (c[0][1] + c[4][1]).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_horizon_march_never_steps_on_its_own_pixel() {
+        // The first step of either spacing (HBAO's linear, GTAO's squared) at every budget, along every
+        // direction of every pixel's rotated circle, for radii from the minimum offset up.
+        let table = pattern_table();
+        let mut on_centre = 0;
+        for radius_px in [MIN_STEP_PX, 1.5, 2.0, 3.0, 8.0, 32.0, 100.0] {
+            for steps in 1..=8u32 {
+                for directions in [2u32, 3, 4, 8] {
+                    for y in 0..24u32 {
+                        for x in 0..24u32 {
+                            let f = step_jitter(x, y) * (1.0 / steps as f32);
+                            let rot = table[rotation_index(x, y) as usize];
+                            for d in 0..directions {
+                                let dir = rotate(table[(circle_base(directions) + d) as usize], rot);
+                                for t in [f, f * f] {
+                                    if march_pixel([x + 40, y + 40], dir, radius_px, t) == [x as i32 + 40, y as i32 + 40] {
+                                        on_centre += 1;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(on_centre, 0, "first steps that read the centre pixel");
+        // And the last step still reaches the radius.
+        assert_eq!(step_px(32.0, 1.0), 32.0);
     }
 
     #[test]

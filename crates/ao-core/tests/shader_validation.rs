@@ -73,6 +73,15 @@ fn wgsl_const_u32(module: &naga::Module, name: &str) -> u32 {
     }
 }
 
+/// The value of the WGSL `const` called `name` (an f32 literal).
+fn wgsl_const_f32(module: &naga::Module, name: &str) -> f32 {
+    let (_, constant) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("no const {name}"));
+    match module.global_expressions[constant.init] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => v,
+        ref other => panic!("{name} is not an f32 literal: {other:?}"),
+    }
+}
+
 /// What Rust and WGSL must agree on besides the uniform: the sample pattern's constants, the workgroup
 /// size the dispatches divide by, and room for the widest filter's weights.
 #[test]
@@ -81,6 +90,7 @@ fn constants_shared_with_rust_agree() {
     assert_eq!(wgsl_const_u32(&estimate, "ROTATION_STEPS"), ao_core::pattern::ROTATION_STEPS);
     assert_eq!(wgsl_const_u32(&estimate, "MAX_SAMPLES"), ao_core::MAX_SAMPLES, "the direction tables start after the last disk pattern");
     assert_eq!(wgsl_const_u32(&estimate, "TURNS_PER_RADIAN_FIXED"), ao_core::pattern::TURNS_PER_RADIAN_FIXED);
+    assert_eq!(wgsl_const_f32(&estimate, "MIN_STEP_PX"), ao_core::pattern::MIN_STEP_PX, "where the horizon methods' marches start");
     let filter = validate("ao_filter.wgsl", &shaders::compose(shaders::AO_FILTER));
     let size = ao_core::gpu::WORKGROUP_SIZE;
     let methods: Vec<naga::Module> = ao_core::Method::ALL.iter().map(|m| validate(m.as_str(), &shaders::compose_estimate(*m))).collect();

@@ -92,7 +92,7 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     for contrast in [0.05, 0.1, 10.0, 20.0] {
         add(&format!("contrast={contrast}"), AoParams { contrast, ..base });
     }
-    for samples in [0, 1, 2, 127, 128] {
+    for samples in [0, 1, 2, 127, 128, ao_core::MAX_SAMPLES - 1, ao_core::MAX_SAMPLES] {
         add(&format!("samples={samples}"), AoParams { samples, ..base });
     }
     for epsilon in [1e-12, 1e-11, 1e5, 1e6] {
@@ -135,7 +135,7 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
         for radius in [1e-5, 1e5] {
             add(&format!("{method},radius={radius}"), AoParams { radius, ..m });
         }
-        for samples in [0, 1, 128] {
+        for samples in [0, 1, 128, ao_core::MAX_SAMPLES] {
             add(&format!("{method},samples={samples}"), AoParams { samples, ..m });
         }
         for contrast in [0.05, 20.0] {

@@ -62,7 +62,7 @@ enum Step {
     Hit([f64; 3], f64),
 }
 
-/// The sample `t` radii along `dir` from the pixel.
+/// The step at fraction `t` of the march along `dir` from the pixel (`pattern::step_px`).
 fn march_sample(frame: &Frame, p: &Pixel, dir: [f32; 2], t: f32) -> Step {
     let q = march_pixel(p.g, dir, p.radius_px, t);
     if !frame.inside(q) {
@@ -71,7 +71,7 @@ fn march_sample(frame: &Frame, p: &Pixel, dir: [f32; 2], t: f32) -> Step {
     if q[0] == p.g[0] as i32 && q[1] == p.g[1] as i32 {
         return Step::Skip;
     }
-    let d = t * p.radius_px;
+    let d = crate::pattern::step_px(p.radius_px, t);
     let z = frame.sample_depth(q, [dir[0] * d, dir[1] * d], p.radius_px);
     if !is_geometry(z) {
         return Step::Skip;
@@ -125,7 +125,8 @@ fn elevated(sin_t: f64, cos_t: f64, sin_e: f64, cos_e: f64) -> f64 {
     }
 }
 
-/// HBAO at one pixel: horizons marched along screen directions, elevations from the view plane.
+/// HBAO at one pixel: horizons marched along screen directions, elevations from the plane perpendicular to
+/// the view vector.
 pub(super) fn hbao(frame: &Frame, p: &Pixel) -> f64 {
     let params = frame.params;
     let Some(march) = March::of(frame, p) else { return 1.0 };
@@ -134,13 +135,16 @@ pub(super) fn hbao(frame: &Frame, p: &Pixel) -> f64 {
     let sin_b = f64::from(params.hbao_angle_bias.to_radians().sin());
     let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
     let ray = if frame.projection.orthographic { [0.0, 0.0, -1.0] } else { p.c };
+    // Elevations from the plane perpendicular to the view vector, as the shader.
+    let view_dir = normalize(scale(ray, -1.0));
     let mut total = 0.0;
     for d in 0..march.directions as usize {
         let dir = march.dir(frame, d);
         let dir3 = [f64::from(dir[0]), -f64::from(dir[1]), 0.0];
         let tangent = sub(scale(ray, dot(p.n, dir3)), scale(dir3, dot(p.n, ray)));
         let len_t = dot(tangent, tangent).sqrt();
-        let (sin_t, cos_t) = if len_t > 1e-12 { (tangent[2] / len_t, tangent[0].hypot(tangent[1]) / len_t) } else { (0.0, 1.0) };
+        let sin_t = if len_t > 1e-12 { (dot(tangent, view_dir) / len_t).clamp(-1.0, 1.0) } else { 0.0 };
+        let cos_t = (1.0 - sin_t * sin_t).max(0.0).sqrt();
         let axis = normalize(cross(dir3, ray));
         let ns = sub(p.n, scale(axis, dot(p.n, axis)));
         let ns_len = dot(ns, ns).sqrt();

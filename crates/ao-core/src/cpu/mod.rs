@@ -340,13 +340,17 @@ pub fn filter_tap_weight(j: i32, params: &AoParams) -> f64 {
     (-f64::from(j * j) / (2.0 * sigma * sigma)).exp()
 }
 
-/// The unit normal the filter uses at a G-buffer pixel, as the estimate packs it for the GPU filter: x and y
-/// of the normalised normal (0, 0 where it is zero or not finite), z rebuilt facing the camera.
+/// The unit normal the filter uses at a G-buffer pixel: the normalised normal, sign of z included (the GPU
+/// stores it octahedrally, `encode_normal` in `shaders/common.wgsl`), or the normal facing the camera where it is
+/// zero or not finite.
 fn filter_normal(gbuffer: &GBuffer, x: u32, y: u32) -> [f64; 3] {
     let n = gbuffer.normal[gbuffer.index(x, y)].map(f64::from);
     let len_sq = dot(n, n);
-    let [x, y] = if len_sq > 1e-12 && len_sq < 1e30 { [n[0] / len_sq.sqrt(), n[1] / len_sq.sqrt()] } else { [0.0, 0.0] };
-    [x, y, (1.0 - x * x - y * y).max(0.0).sqrt()]
+    if len_sq > 1e-12 && len_sq < 1e30 {
+        n.map(|c| c / len_sq.sqrt())
+    } else {
+        [0.0, 0.0, 1.0]
+    }
 }
 
 /// What the filter's edge weight reads of a G-buffer (`filter_edge` in `shaders/common.wgsl`): each AO

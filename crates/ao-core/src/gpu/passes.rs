@@ -67,7 +67,7 @@ impl GpuGBuffer {
 }
 
 /// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
-/// `Rgba32Float` (A, linear depth, n.x, n.y) at the AO size (the G-buffer minus its guard band).
+/// `Rgba32Float` (A, linear depth, the normal in two octahedral components) at the AO size (the G-buffer minus its guard band).
 /// Channel r is the AO.
 #[derive(Clone)]
 pub struct AoTargets {

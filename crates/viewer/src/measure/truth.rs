@@ -287,7 +287,7 @@ pub fn distinct(a: f64, b: f64, noise: f64) -> bool {
 }
 
 /// What the reconstruction filter buys: the raw and the filtered estimate's RMSE against the converged
-/// estimate (the same view's unfiltered estimate at `ao_core::MAX_SAMPLES` samples) over pixels with
+/// estimate (the same view's unfiltered estimate at `ao_core::CONVERGED_SAMPLES` samples) over pixels with
 /// geometry, their ratio (below 1: the filter brings the image closer), and the filter's mean shift
 /// (filtered minus raw).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -314,10 +314,10 @@ pub fn filter_gain(raw: &[f32], filtered: &[f32], converged: &[f32], mask: &[boo
     FilterGain { gain: if raw_rmse > 0.0 { filtered_rmse / raw_rmse } else { f64::NAN }, raw_rmse, filtered_rmse, mean_shift: shift / n }
 }
 
-/// The converged estimate of the view `targets` hold: `params` at `ao_core::MAX_SAMPLES` samples,
+/// The converged estimate of the view `targets` hold: `params` at `ao_core::CONVERGED_SAMPLES` samples,
 /// unfiltered, rendered into `targets`.
 pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, targets: &FrameTargets) -> Result<Vec<f32>> {
-    let converged_params = AoParams { samples: ao_core::MAX_SAMPLES, ..*params };
+    let converged_params = AoParams { samples: ao_core::CONVERGED_SAMPLES, ..*params };
     renderer.render(scene, camera, &converged_params, &ViewSpec::single(View::AoRaw), targets, Present::None)?;
     read_raw(renderer, targets, &converged_params)
 }
