@@ -210,7 +210,7 @@ pub struct AoParams {
     /// k: contrast exponent applied to the clamped sum. Default 1.0. Range 0.05 to 20.
     pub contrast: f32,
     /// s: samples per pixel (the maximum when shader LOD is on). 0 turns AO off (A = 1). Default 12.
-    /// Range 0 to 128.
+    /// Range 0 to 512 (512 lets a horizon method march 16 directions of 32 steps).
     pub samples: u32,
     /// ε: added to `v·v` so the divide stays finite, scene units squared. Default 1e-5. Range 1e-12 to 1e6.
     pub epsilon: f32,

@@ -89,7 +89,7 @@ fn bad_parameters_are_refused_with_the_key_named() {
     let out = out_path.to_str().unwrap();
     for (args, expect) in [
         (vec!["render", "-o", out, "--set", "radiuss=1"], vec!["radiuss", "radius"]),
-        (vec!["render", "-o", out, "--set", "samples=500"], vec!["samples", "128"]),
+        (vec!["render", "-o", out, "--set", "samples=600"], vec!["samples", "512"]),
         (vec!["render", "-o", out, "--set", "filter_width=4"], vec!["filter_width", "odd"]),
         (vec!["render", "-o", out, "--set", "bias"], vec!["bias", "key=value"]),
         (vec!["render", "-o", out, "--set", "depth_precision=8"], vec!["depth_precision"]),
@@ -355,8 +355,8 @@ fn fit_finds_settings_no_worse_than_the_start_within_the_budget() {
     assert!(error_line(&out).contains("budget"));
 }
 
-/// For a horizon method the fit also tries other splits of the reads: GTAO with 8 reads over 4 slices
-/// marches one step per direction, and the fit leaves it for fewer slices and more steps.
+/// For a horizon method the fit also tries other splits of the reads: HBAO with 8 reads over 8 directions
+/// marches one step per direction, and the fit leaves it for fewer directions and more steps.
 #[test]
 fn fit_moves_a_horizon_methods_reads_between_directions_and_steps() {
     if GpuContext::for_tests().is_none() {
@@ -375,14 +375,14 @@ fn fit_moves_a_horizon_methods_reads_between_directions_and_steps() {
         "--filter-width",
         "7",
         "--set",
-        "method=gtao",
+        "method=hbao",
         "--set",
-        "gtao_slices=4",
+        "hbao_directions=8",
     ]));
-    let slices = |which: &str| json[which]["params"]["gtao_slices"].as_u64().unwrap();
+    let directions = |which: &str| json[which]["params"]["hbao_directions"].as_u64().unwrap();
     let rmse = |which: &str| json[which]["rmse"].as_f64().unwrap();
-    assert_eq!((json["best"]["params"]["method"].as_str(), slices("start")), (Some("gtao"), 4));
-    assert!(slices("best") < 4, "the fit kept 4 slices of one step each: {json}");
+    assert_eq!((json["best"]["params"]["method"].as_str(), directions("start")), (Some("hbao"), 8));
+    assert!(directions("best") < 8, "the fit kept 8 directions of one step each: {json}");
     assert!(rmse("best") < rmse("start"), "{json}");
 }
 

@@ -6,8 +6,10 @@
 //!   orbiting from grazing to overhead; the reference at a point does not depend on the view, so any spread of
 //!   a method's value across the poses is view dependence.
 //!
-//! Every method runs with the same radius and contrast. "Converged" is each method with 128 depth reads
-//! (HBAO 16 directions, GTAO 8 slices), unfiltered: what the method estimates, without its sampling noise.
+//! Every method runs with the same radius and contrast. "Converged" is each method with 512 depth reads
+//! (HBAO 16 directions of 32 steps, GTAO 8 slices of 32 steps a side), unfiltered: what the method estimates,
+//! without its sampling noise; the viewing-angle case also renders half that and reports how far the values
+//! moved.
 //! "Default" is each method's default budget (12 reads) with the default reconstruction filter: what an artist
 //! ships.
 
@@ -38,9 +40,19 @@ impl Default for CaseSettings {
     }
 }
 
-/// `method` with 128 depth reads and no filter, at radius `radius` (the scene-scaled defaults otherwise).
+/// Depth reads of a converged run: 16 directions of 32 steps for the horizon methods (HBAO 16 directions,
+/// GTAO 8 slices), as many disk or line samples for the others.
+pub const CONVERGED_READS: u32 = 512;
+
+/// `method` with `reads` depth reads (HBAO 16 directions, GTAO 8 slices) and no filter, at radius `radius`
+/// (the scene-scaled defaults otherwise).
+pub fn params_with_reads(method: Method, radius: f32, reads: u32) -> AoParams {
+    AoParams { method, samples: reads, hbao_directions: 16, gtao_slices: 8, filter_width: 1, ..AoParams::scaled_to(radius) }
+}
+
+/// `method` converged: `CONVERGED_READS` depth reads and no filter, at radius `radius`.
 pub fn converged_params(method: Method, radius: f32) -> AoParams {
-    AoParams { method, samples: 128, hbao_directions: 16, gtao_slices: 8, filter_width: 1, ..AoParams::scaled_to(radius) }
+    params_with_reads(method, radius, CONVERGED_READS)
 }
 
 /// `method` at its defaults (12 reads, the default filter), at radius `radius`.
@@ -220,6 +232,9 @@ pub struct AngleCase {
     /// Per pose, per point: classic AO traced at that pixel's own surface point (what the pixel estimates;
     /// it differs from the point's by the pixel's footprint), or `None` as above.
     pub at_pixel: Vec<Vec<Option<f64>>>,
+    /// Per method: the RMS and the largest change of a point's value from half the converged reads to all
+    /// of them, over the points and poses (how far from converged the converged values still are).
+    pub convergence: Vec<(Method, f64, f64)>,
 }
 
 /// How far from a point of the viewing-angle case the surface a pixel shows may lie for the pixel to stand
@@ -281,6 +296,7 @@ pub fn angle_case(renderer: &mut Renderer, settings: CaseSettings, methods: &[Me
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, base.guard_band_px);
     let mut values: Vec<(Method, Vec<Vec<Option<f32>>>)> = methods.iter().map(|m| (*m, Vec::new())).collect();
     let mut at_pixel = Vec::new();
+    let mut moved: Vec<(f64, f64, usize)> = vec![(0.0, 0.0, 0); methods.len()];
     for &elevation in elevations {
         let camera = angle_camera(elevation);
         renderer.render(&gpu_scene, &camera, &base, &ViewSpec::single(View::Depth), &targets, Present::None)?;
@@ -304,13 +320,19 @@ pub fn angle_case(renderer: &mut Renderer, settings: CaseSettings, methods: &[Me
         let pixel_samples: Vec<Option<Sample>> = shown.iter().map(|i| i.and_then(|i| view.samples[i])).collect();
         let traced = t::trace(&tracer, &pixel_samples, &t::truth_params(&base, Kind::Ao, 16 * settings.spp, 2, None), false);
         at_pixel.push(shown.iter().zip(&traced.values).map(|(i, v)| i.map(|_| *v)).collect());
-        for (method, per_pose) in values.iter_mut() {
+        for ((method, per_pose), moved) in values.iter_mut().zip(moved.iter_mut()) {
             let image = ao_image(renderer, &gpu_scene, &camera, &converged_params(*method, settings.radius), &targets)?;
+            let half = ao_image(renderer, &gpu_scene, &camera, &params_with_reads(*method, settings.radius, CONVERGED_READS / 2), &targets)?;
+            for i in shown.iter().flatten() {
+                let change = f64::from((image[*i] - half[*i]).abs());
+                *moved = (moved.0 + change * change, moved.1.max(change), moved.2 + 1);
+            }
             per_pose.push(shown.iter().map(|i| i.map(|i| image[i])).collect());
         }
     }
     let (view_rmse, view_noise) = self::view_rmse(renderer, &scene, &angle_camera(VIEW_ELEVATION), settings, methods)?;
-    Ok(AngleCase { settings, points, elevations: elevations.to_vec(), reference, values, view_rmse, view_noise, at_pixel })
+    let convergence = methods.iter().zip(&moved).map(|(m, (sq, largest, n))| (*m, (sq / (*n).max(1) as f64).sqrt(), *largest)).collect();
+    Ok(AngleCase { settings, points, elevations: elevations.to_vec(), reference, values, view_rmse, view_noise, at_pixel, convergence })
 }
 
 /// One method's figures at one point of the viewing-angle case.

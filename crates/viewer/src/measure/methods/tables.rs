@@ -78,8 +78,12 @@ fn report(c: &ContactCase, a: &AngleCase, adapter: &str) -> (String, serde_json:
     };
     let (w, h) = c.settings.size;
     let mut md = format!(
-        "# Methods compared\n\nAdapter: {adapter}. Views {w}x{h}; radius {} m and contrast 1 for every method. Converged: 128 depth reads (HBAO 16 directions, GTAO 8 slices), unfiltered. Default: 12 reads with the default filter. References: {} rays per pixel (noise RMSE {:.4} obscurance, {:.4} classic AO).\n\n",
-        c.settings.radius, c.settings.spp, c.reference_noise[0], c.reference_noise[1]
+        "# Methods compared\n\nAdapter: {adapter}. Views {w}x{h}; radius {} m and contrast 1 for every method. Converged: {} depth reads (HBAO 16 directions, GTAO 8 slices: 32 steps a direction), unfiltered. Default: 12 reads with the default filter. References: {} rays per pixel (noise RMSE {:.4} obscurance, {:.4} classic AO).\n\n",
+        c.settings.radius,
+        super::CONVERGED_READS,
+        c.settings.spp,
+        c.reference_noise[0],
+        c.reference_noise[1]
     );
     // Contact region.
     md.push_str(&format!("## Contact shadows: RMSE against classic AO within r of the contact (converged / default)\n\n{}", header("object")));
@@ -159,6 +163,10 @@ fn angle_tables(md: &mut String, a: &AngleCase, methods: &[Method], header: &dyn
     );
     for (_, e) in &a.view_rmse {
         let _ = write!(*md, " {e:.3} |");
+    }
+    let _ = write!(*md, "\n\nHow converged the converged values are: the change of the points' values from {} to {} reads over the points and poses, RMS and largest:\n\n{}| RMS; largest change |", super::CONVERGED_READS / 2, super::CONVERGED_READS, header(""));
+    for (_, rms, largest) in &a.convergence {
+        let _ = write!(*md, " {rms:.4}; {largest:.4} |");
     }
     md.push('\n');
     angle_json
