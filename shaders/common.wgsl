@@ -30,6 +30,10 @@ struct AoUniform {
     filter_surface: u32,         // 1: `surface` edges, 0: `depth` (the filter itself is compiled for one)
     orthographic: u32,           // 1: parallel camera rays (inv_focal_px: scene units per pixel at any depth)
     angle_bias_sin: f32,         // HBAO: sin of the angle bias
+    frame_rotation: u32,         // accumulation: this frame's turn of every rotation, of 1024 steps
+    frame_jitter: u32,           // accumulation: this frame's shift of the first step, of 1024 steps
+    _pad0: u32,
+    _pad1: u32,
     filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 

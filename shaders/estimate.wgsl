@@ -72,6 +72,11 @@ fn rotation_index(p: vec2<u32>) -> u32 {
     return ((h * TURNS_PER_RADIAN_FIXED + (1u << 21u)) >> 22u) & (ROTATION_STEPS - 1u);
 }
 
+// The pixel's rotation index turned by this frame's offset (0 outside an accumulation).
+fn frame_rotation_index(p: vec2<u32>) -> u32 {
+    return (rotation_index(p) + u.frame_rotation) & (ROTATION_STEPS - 1u);
+}
+
 fn pattern_base(samples: u32) -> u32 {
     return ROTATION_STEPS + samples * (samples - 1u) / 2u;
 }
@@ -88,10 +93,11 @@ fn rotate(unit: vec2<f32>, rot: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(unit.x * rot.x - unit.y * rot.y, unit.x * rot.y + unit.y * rot.x);
 }
 
-// The horizon methods' first-step offset in (0, 1) (`ao_core::pattern::step_jitter`).
+// The horizon methods' first-step offset in (0, 1), shifted by this frame's offset
+// (`ao_core::pattern::step_jitter_shifted`).
 fn step_jitter(p: vec2<u32>) -> f32 {
     let h = ((p.x * 0x9E3779B1u) ^ (p.y * 0x85EBCA77u)) * 0xC2B2AE3Du;
-    return (f32(h >> 22u) + 0.5) * (1.0 / 1024.0);
+    return (f32(((h >> 22u) + u.frame_jitter) & 1023u) + 0.5) * (1.0 / 1024.0);
 }
 
 // A horizon method's steps start MIN_STEP_PX out (`ao_core::pattern::MIN_STEP_PX`): at any direction a
@@ -180,7 +186,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var a = 1.0;
     if is_geometry(depth) && any(n != vec3<f32>(0.0)) {
         let radius_px = min(radius_px_at(u, depth), u.max_radius_px);
-        let rot = pattern[rotation_index(id.xy)];
+        let rot = pattern[frame_rotation_index(id.xy)];
         a = obscurance(Pixel(id.xy, g, depth, n, radius_px, view_position(u, g, depth), rot, DEPTH_MIPS && radius_px >= 16.0));
     }
     textureStore(ao_out, vec2<i32>(id.xy), vec4<f32>(a, depth, encode_normal(n)));

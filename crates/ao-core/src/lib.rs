@@ -10,7 +10,7 @@ pub mod gpu;
 pub mod params;
 pub mod pattern;
 
-pub use params::{AoParams, DepthPrecision, FieldRange, FilterEdges, Method, CONVERGED_SAMPLES, FIELD_RANGES, MAX_FILTER_WIDTH, MAX_SAMPLES};
+pub use params::{AoParams, DepthPrecision, FieldRange, FilterEdges, Method, Temporal, CONVERGED_SAMPLES, FIELD_RANGES, MAX_FILTER_WIDTH, MAX_SAMPLES};
 
 /// What can go wrong in this crate. Every message names the field, size or feature involved.
 #[derive(Debug, thiserror::Error)]

@@ -193,6 +193,36 @@ impl std::str::FromStr for Method {
     }
 }
 
+/// Whether the AO is accumulated over frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Temporal {
+    /// Every frame stands alone: the images are exactly those of a still frame.
+    #[default]
+    Off,
+    /// Each frame turns the sample pattern (an R2 sequence over the per-pixel rotation and the horizon
+    /// methods' first step), reprojects last frame's accumulated estimate by depth and both cameras, rejects
+    /// it where the surface was not seen, and blends: a running mean over the first `temporal_frames`
+    /// frames, then an exponential one with weight 1 / `temporal_frames`. The filter runs on the result.
+    Accumulate,
+}
+
+impl Temporal {
+    /// The spelling used in presets, `--set` and JSON output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Temporal::Off => "off",
+            Temporal::Accumulate => "accumulate",
+        }
+    }
+}
+
+impl fmt::Display for Temporal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Every parameter of the obscurance estimate and the reconstruction filter.
 ///
 /// Distances are in scene units (metres for glTF). `Default` gives the slides' typical values.
@@ -279,6 +309,21 @@ pub struct AoParams {
     pub max_radius_px: f32,
     /// Precision of the depth the passes read. Default `f32`.
     pub depth_precision: DepthPrecision,
+    /// Accumulation over frames: `off` (the default) or `accumulate` (see [`Temporal`]). Every method;
+    /// full resolution only.
+    pub temporal: Temporal,
+    /// Accumulation: the history length, frames. A pixel's history is the running mean of its first
+    /// `temporal_frames` frames, then an exponential mean with weight 1 / `temporal_frames`, so a still
+    /// view converges to about that many frames' samples and a change shows within a few times that.
+    /// Default 16. Range 1 to 256.
+    pub temporal_frames: u32,
+    /// Accumulation: last frame's value is kept where its surface lies within this fraction of the depth
+    /// of the pixel's tangent plane (and within `temporal_normal_deg`); elsewhere the pixel starts a new
+    /// history. Default 0.02. Range 0 to 1.
+    pub temporal_tolerance: f32,
+    /// Accumulation: the largest angle, degrees, between a pixel's normal and last frame's normal at the
+    /// same surface point for the history to be kept. Default 30. Range 0 to 180.
+    pub temporal_normal_deg: f32,
 }
 
 impl Default for AoParams {
@@ -310,6 +355,10 @@ impl Default for AoParams {
             gtao_slices: 2,
             max_radius_px: 256.0,
             depth_precision: DepthPrecision::F32,
+            temporal: Temporal::Off,
+            temporal_frames: 16,
+            temporal_tolerance: 0.02,
+            temporal_normal_deg: 30.0,
         }
     }
 }
@@ -332,7 +381,7 @@ const fn range(field: &'static str, min: f64, max: f64, unit: &'static str, loga
 }
 
 /// Every numeric field of `AoParams` with its range.
-pub const FIELD_RANGES: [FieldRange; 19] = [
+pub const FIELD_RANGES: [FieldRange; 22] = [
     range("radius", 1e-5, 1e5, "m", true),
     range("bias", 0.0, 1.0, "m/m", true),
     range("sigma", 0.0, 100.0, "m", true),
@@ -352,6 +401,9 @@ pub const FIELD_RANGES: [FieldRange; 19] = [
     range("hbao_angle_bias", 0.0, 60.0, "°", false),
     range("gtao_slices", 1.0, 16.0, "", false),
     range("max_radius_px", 1.0, 4096.0, "px", true),
+    range("temporal_frames", 1.0, 256.0, "frames", true),
+    range("temporal_tolerance", 0.0, 1.0, "× depth", false),
+    range("temporal_normal_deg", 0.0, 180.0, "°", false),
 ];
 
 impl FieldRange {
@@ -423,6 +475,15 @@ impl AoParams {
         check_f32("hbao_angle_bias", self.hbao_angle_bias)?;
         check_u32("gtao_slices", self.gtao_slices)?;
         check_f32("max_radius_px", self.max_radius_px)?;
+        check_u32("temporal_frames", self.temporal_frames)?;
+        check_f32("temporal_tolerance", self.temporal_tolerance)?;
+        check_f32("temporal_normal_deg", self.temporal_normal_deg)?;
+        if self.temporal == Temporal::Accumulate && self.half_resolution {
+            return Err(AoError::BadValue {
+                key: "temporal".into(),
+                message: "accumulation runs at full resolution only; turn half_resolution off to accumulate".into(),
+            });
+        }
         Ok(())
     }
 
@@ -507,6 +568,17 @@ impl AoParams {
             Method::Alchemy | Method::Vo => return (1, self.samples),
         };
         (directions, (self.samples / directions).max(1))
+    }
+
+    /// The sample pattern looks the same turned by 1/this of a turn: 1 for Alchemy's spiral, 2 for VO's
+    /// mirrored pairs, the number of evenly spaced directions for HBAO and GTAO (what an accumulation's
+    /// per-frame turn is spread over, `pattern::frame_offsets`).
+    pub fn pattern_symmetry(&self) -> u32 {
+        match self.method {
+            Method::Alchemy => 1,
+            Method::Vo => 2,
+            Method::Hbao | Method::Gtao => self.directions_and_steps().0,
+        }
     }
 
     /// Depths one pixel reads: `samples` for Alchemy, the pairs' `2·ceil(samples/2)` for VO, directions

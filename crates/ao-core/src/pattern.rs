@@ -28,6 +28,22 @@ pub fn rotation_index(x: u32, y: u32) -> u32 {
     (turn_fixed.wrapping_add(1 << 21) >> 22) & (ROTATION_STEPS - 1)
 }
 
+/// The R2 sequence's two steps (Roberts 2018: the fractional parts of k/g and k/g², g the plastic
+/// number), which spread the frames' (rotation, first-step offset) pairs evenly over the unit square: each
+/// frame of an accumulation turns every pixel's pattern and shifts its first step by the next point.
+const R2: [f64; 2] = [0.754_877_666_246_692_7, 0.569_840_290_998_053_3];
+
+/// Frame `frame`'s turn of every pixel's rotation and shift of the horizon methods' first step, both in
+/// 1/1024 steps (the rotation table's and the step offset's resolution, so both stay exact in f32); frame
+/// 0 gives (0, 0): the still frame's pattern. `symmetry`: the pattern looks the same turned by 1/symmetry
+/// of a turn (HBAO's evenly spaced directions, GTAO's slices, VO's mirrored pairs), so the turn spreads the
+/// frames over that fraction: without it, a step near a multiple of the symmetry (R2's 0.755 is near 3/4)
+/// would give GTAO's four directions almost the same pattern frame after frame.
+pub fn frame_offsets(frame: u32, symmetry: u32) -> (u32, u32) {
+    let at = |alpha: f64, share: f64| ((f64::from(frame) * alpha).fract() * share * 1024.0).round() as u32 & (ROTATION_STEPS - 1);
+    (at(R2[0], 1.0 / f64::from(symmetry.max(1))), at(R2[1], 1.0))
+}
+
 /// Where the unit-disk pattern for `samples` samples starts in [`pattern_table`], after the rotations.
 pub fn pattern_base(samples: u32) -> u32 {
     ROTATION_STEPS + samples * samples.saturating_sub(1) / 2
@@ -74,8 +90,13 @@ pub fn rotate(unit: [f32; 2], rot: [f32; 2]) -> [f32; 2] {
 /// A second per-pixel number, independent of the rotation: the offset in (0, 1) of the horizon methods'
 /// first step, as a multiple of 1/1024 plus a half (exact in f32 on both sides).
 pub fn step_jitter(x: u32, y: u32) -> f32 {
+    step_jitter_shifted(x, y, 0)
+}
+
+/// `step_jitter` shifted by `shift` of 1024 steps (wrapping), as a frame of an accumulation takes it.
+pub fn step_jitter_shifted(x: u32, y: u32, shift: u32) -> f32 {
     let h = (x.wrapping_mul(0x9E37_79B1) ^ y.wrapping_mul(0x85EB_CA77)).wrapping_mul(0xC2B2_AE3D);
-    ((h >> 22) as f32 + 0.5) * (1.0 / 1024.0)
+    (((h >> 22).wrapping_add(shift) & 1023) as f32 + 0.5) * (1.0 / 1024.0)
 }
 
 /// Where a horizon method's march starts, pixels from the centre: at any direction a step this far leaves
@@ -109,7 +130,12 @@ pub fn sample_pixel(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], r
 /// The sample's pixel, as `sample_pixel`, and its offset from the pixel's centre in pixels (what the shader
 /// chooses a depth-pyramid level by).
 pub fn sample(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> ([i32; 2], [f32; 2]) {
-    let rot = table[rotation_index(view_pixel[0], view_pixel[1]) as usize];
+    sample_turned(table, rotation_index(view_pixel[0], view_pixel[1]), pixel, radius_px, samples, i)
+}
+
+/// `sample` with the rotation given by its index in the table (a frame of an accumulation turns it).
+pub fn sample_turned(table: &[[f32; 2]], rotation: u32, pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> ([i32; 2], [f32; 2]) {
+    let rot = table[(rotation & (ROTATION_STEPS - 1)) as usize];
     let unit = table[(pattern_base(samples) + i) as usize];
     let [ox, oy] = rotate(unit, rot);
     let offset = [ox * radius_px, oy * radius_px];

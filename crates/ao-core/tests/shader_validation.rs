@@ -43,25 +43,32 @@ fn every_wgsl_file_validates() {
     assert!(count >= 3, "found only {count} shaders in {:?}", shader_dir());
 }
 
-#[test]
-fn uniform_layout_matches_wgsl() {
-    let module = validate("estimate_alchemy.wgsl", &shaders::compose_estimate(ao_core::Method::Alchemy));
+/// The WGSL struct `name` of `module` against the Rust layout (field offsets, size).
+fn assert_layout(module: &naga::Module, name: &str, (rust_fields, rust_size): (Vec<(&'static str, usize)>, usize)) {
     let (ty, size) = module
         .types
         .iter()
         .find_map(|(_, t)| match (&t.name, &t.inner) {
-            (Some(n), naga::TypeInner::Struct { members, span }) if n == "AoUniform" => Some((members.clone(), *span)),
+            (Some(n), naga::TypeInner::Struct { members, span }) if n == name => Some((members.clone(), *span)),
             _ => None,
         })
-        .expect("AoUniform in WGSL");
-    let (rust_fields, rust_size) = uniform_layout();
-    assert_eq!(size as usize, rust_size, "AoUniform size: WGSL {size}, Rust {rust_size}");
-    for (name, offset) in &rust_fields {
-        let member = ty.iter().find(|m| m.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("WGSL lacks {name}"));
-        assert_eq!(member.offset as usize, *offset, "offset of {name}");
+        .unwrap_or_else(|| panic!("{name} in WGSL"));
+    assert_eq!(size as usize, rust_size, "{name} size: WGSL {size}, Rust {rust_size}");
+    for (field, offset) in &rust_fields {
+        let member = ty.iter().find(|m| m.name.as_deref() == Some(field)).unwrap_or_else(|| panic!("WGSL {name} lacks {field}"));
+        assert_eq!(member.offset as usize, *offset, "offset of {name}.{field}");
     }
     let named_in_wgsl = ty.iter().filter(|m| !m.name.as_deref().unwrap_or("_").starts_with('_')).count();
-    assert_eq!(named_in_wgsl, rust_fields.len(), "WGSL and Rust name different sets of fields");
+    assert_eq!(named_in_wgsl, rust_fields.len(), "WGSL and Rust name different sets of {name} fields");
+}
+
+#[test]
+fn uniform_layout_matches_wgsl() {
+    let module = validate("estimate_alchemy.wgsl", &shaders::compose_estimate(ao_core::Method::Alchemy));
+    assert_layout(&module, "AoUniform", uniform_layout());
+    let temporal = validate("temporal.wgsl", &shaders::compose(shaders::TEMPORAL));
+    assert_layout(&temporal, "AoUniform", uniform_layout());
+    assert_layout(&temporal, "TemporalUniform", ao_core::gpu::temporal_uniform_layout());
 }
 
 /// The value of the WGSL `const` called `name` (a u32 literal).

@@ -7,7 +7,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::{cross, dot, normalize, scale, sub, Frame, Pixel};
 use crate::is_geometry;
-use crate::pattern::{circle_base, march_pixel, rotate, sample, step_jitter};
+use crate::pattern::{circle_base, march_pixel, rotate, sample_turned};
 
 /// Volumetric Obscurance at one pixel: mirrored pairs of lines through the sphere of radius r.
 pub(super) fn vo(frame: &Frame, p: &Pixel) -> f64 {
@@ -31,7 +31,7 @@ pub(super) fn vo(frame: &Frame, p: &Pixel) -> f64 {
     };
     let (mut free, mut total) = (0.0, 0.0);
     for i in 0..pairs {
-        let (q, offset) = sample(&frame.table, p.out, p.g, p.radius_px, pairs, i);
+        let (q, offset) = sample_turned(&frame.table, frame.rotation_index(p.out), p.g, p.radius_px, pairs, i);
         let mirror = [2 * p.g[0] as i32 - q[0], 2 * p.g[1] as i32 - q[1]];
         let lateral = frame.view(q, p.depth);
         let (dx, dy) = (lateral[0] - p.c[0], lateral[1] - p.c[1]);
@@ -102,7 +102,7 @@ impl March {
             return None;
         }
         let (directions, steps) = frame.params.directions_and_steps();
-        Some(Self { directions, steps, rot: frame.rotation(p.out), jitter: step_jitter(p.out[0], p.out[1]), base: circle_base(directions) as usize })
+        Some(Self { directions, steps, rot: frame.rotation(p.out), jitter: frame.step_jitter(p.out), base: circle_base(directions) as usize })
     }
 
     /// The `i`-th direction, turned by the pixel's rotation.

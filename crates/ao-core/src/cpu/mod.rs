@@ -8,6 +8,7 @@
 //! pixel for pixel; everything summed is f64.
 
 mod methods;
+pub mod temporal;
 
 use crate::pattern::pattern_table;
 use crate::{is_geometry, AoError, AoParams, FilterEdges, Method, Projection};
@@ -204,6 +205,8 @@ pub(crate) struct Frame<'a> {
     pub params: &'a AoParams,
     pub table: Vec<[f32; 2]>,
     pyramid: Vec<(u32, u32, Vec<f32>)>,
+    /// This frame's turn of the rotations and shift of the first steps (`pattern::frame_offsets`).
+    pub offsets: (u32, u32),
 }
 
 /// One pixel an estimator works on: its place in the AO image and the G-buffer, its depth (as read), unit
@@ -242,18 +245,35 @@ impl Frame<'_> {
         view_position(self.projection, q[0], q[1], f64::from(depth))
     }
 
+    /// The rotation table index of the pixel at `out` in the AO image, turned for this frame.
+    pub fn rotation_index(&self, out: [u32; 2]) -> u32 {
+        crate::pattern::rotation_index(out[0], out[1]).wrapping_add(self.offsets.0) & (crate::pattern::ROTATION_STEPS - 1)
+    }
+
     /// The rotation (cos, sin) of the pixel at `out` in the AO image.
     pub fn rotation(&self, out: [u32; 2]) -> [f32; 2] {
-        self.table[crate::pattern::rotation_index(out[0], out[1]) as usize]
+        self.table[self.rotation_index(out) as usize]
+    }
+
+    /// The horizon methods' first-step offset of the pixel at `out`, shifted for this frame.
+    pub fn step_jitter(&self, out: [u32; 2]) -> f32 {
+        crate::pattern::step_jitter_shifted(out[0], out[1], self.offsets.1)
     }
 }
 
 /// The raw obscurance estimate for every pixel inside the guard band, by `params.method`.
 pub fn estimate(gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> Result<AoImage, AoError> {
+    estimate_frame(gbuffer, projection, params, 0)
+}
+
+/// `estimate` for frame `frame` of an accumulation: with `temporal = accumulate` the pattern is turned by
+/// `pattern::frame_offsets(frame)`; otherwise, and at frame 0, it is the still frame's.
+pub fn estimate_frame(gbuffer: &GBuffer, projection: &Projection, params: &AoParams, frame: u32) -> Result<AoImage, AoError> {
     params.validate()?;
     let [out_w, out_h] = gbuffer.out_size(params.guard_band_px)?;
     let pyramid = if params.depth_mips { depth_pyramid(gbuffer) } else { Vec::new() };
-    let frame = Frame { gbuffer, projection, params, table: pattern_table(), pyramid };
+    let offsets = if params.temporal == crate::Temporal::Accumulate { crate::pattern::frame_offsets(frame, params.pattern_symmetry()) } else { (0, 0) };
+    let frame = Frame { gbuffer, projection, params, table: pattern_table(), pyramid, offsets };
     let estimator: fn(&Frame, &Pixel) -> f64 = match params.method {
         Method::Alchemy => alchemy,
         Method::Vo => methods::vo,
@@ -302,7 +322,7 @@ fn alchemy(frame: &Frame, p: &Pixel) -> f64 {
     let mut sum = 0.0;
     let mut outside = 0;
     for s in 0..samples {
-        let (q, offset) = crate::pattern::sample(&frame.table, p.out, p.g, p.radius_px, samples, s);
+        let (q, offset) = crate::pattern::sample_turned(&frame.table, frame.rotation_index(p.out), p.g, p.radius_px, samples, s);
         if !frame.inside(q) {
             outside += 1;
             continue;

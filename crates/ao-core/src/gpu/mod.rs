@@ -5,6 +5,7 @@ mod context;
 mod floor;
 mod passes;
 mod readback;
+mod temporal;
 mod timer;
 pub(crate) mod uniform;
 
@@ -12,6 +13,7 @@ pub use context::{adapter_description, validated, GpuContext};
 pub use floor::FloorPass;
 pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, GpuGBuffer, PipelineCache, WORKGROUP_SIZE};
 pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
+pub use temporal::{History, TemporalPass};
 pub use timer::{GpuTimer, Pass, PassTime};
 
 /// The composed WGSL source of each pass: `common.wgsl` followed by the pass's own file.
@@ -26,6 +28,7 @@ pub mod shaders {
     pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
     pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
     pub const HALF_RES: &str = include_str!("../../../../shaders/half_res.wgsl");
+    pub const TEMPORAL: &str = include_str!("../../../../shaders/temporal.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {
@@ -57,4 +60,9 @@ pub mod shaders {
 /// Field names and byte offsets of the private uniform, and its size, for the layout test.
 pub fn uniform_layout() -> (Vec<(&'static str, usize)>, usize) {
     (uniform::AoUniform::field_offsets(), std::mem::size_of::<uniform::AoUniform>())
+}
+
+/// The same for the accumulation's uniform (`TemporalUniform` in `shaders/temporal.wgsl`).
+pub fn temporal_uniform_layout() -> (Vec<(&'static str, usize)>, usize) {
+    (temporal::TemporalUniform::field_offsets(), std::mem::size_of::<temporal::TemporalUniform>())
 }

@@ -91,6 +91,7 @@ impl AoTargets {
                 usage: wgpu::TextureUsages::STORAGE_BINDING
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST
                     | wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             })
@@ -229,6 +230,8 @@ pub struct AoPasses {
     /// The G-buffer key (`EstimateHints::gbuffer_key`) and size the half-size G-buffer was last
     /// downsampled from.
     half_source: Mutex<Option<(u64, u32, u32, u32)>>,
+    /// The frame of an accumulation the next uniform is written for (`set_frame`).
+    frame: std::sync::atomic::AtomicU32,
 }
 
 pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -443,6 +446,7 @@ impl AoPasses {
             half_pipelines: PipelineCache::default(),
             half: Mutex::new(None),
             half_source: Mutex::new(None),
+            frame: std::sync::atomic::AtomicU32::new(0),
         }
     }
 
@@ -694,14 +698,26 @@ impl AoPasses {
         })
     }
 
+    /// Sets the frame of an accumulation the next estimates are for: with `temporal = accumulate` the
+    /// pattern turns by `pattern::frame_offsets(frame)` (frame 0 is the still frame's pattern); without, it
+    /// is ignored.
+    pub fn set_frame(&self, frame: u32) {
+        self.frame.store(frame, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The frame `set_frame` last set.
+    pub fn frame(&self) -> u32 {
+        self.frame.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
     /// Writes the uniform for `params` (the estimate does this itself; views that only need the parameters,
     /// such as a shader-LOD map, call it directly).
     pub fn write_uniform(&self, queue: &wgpu::Queue, params: &AoParams, projection: &Projection, out_size: [u32; 2]) {
         // At half resolution the passes that read it run on the half-size image.
         let uniform = if params.half_resolution {
-            AoUniform::new(&cpu::half_params(params), &cpu::half_projection(projection, params.guard_band_px), out_size.map(|v| v.div_ceil(2)))
+            AoUniform::new(&cpu::half_params(params), &cpu::half_projection(projection, params.guard_band_px), out_size.map(|v| v.div_ceil(2)), self.frame())
         } else {
-            AoUniform::new(params, projection, out_size)
+            AoUniform::new(params, projection, out_size, self.frame())
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
     }

@@ -13,6 +13,9 @@ pub enum Pass {
     /// s = 0: the raw target cleared to A = 1 instead of estimated.
     AoClear,
     AoEstimate,
+    /// Accumulation over frames (`temporal = accumulate`): the reprojection and blend, and the copy of
+    /// its result into the raw target.
+    AoTemporal,
     /// Both filter passes, where they are timed together (on the CPU, one submission).
     AoFilter,
     AoFilterH,
@@ -27,6 +30,7 @@ impl Pass {
             Pass::GBuffer => "gbuffer",
             Pass::AoClear => "ao_clear",
             Pass::AoEstimate => "ao_estimate",
+            Pass::AoTemporal => "ao_temporal",
             Pass::AoFilter => "ao_filter",
             Pass::AoFilterH => "ao_filter_h",
             Pass::AoFilterV => "ao_filter_v",
@@ -36,7 +40,7 @@ impl Pass {
 
     /// Whether the pass belongs to AO (what the AO time of a frame sums).
     pub fn is_ao(self) -> bool {
-        matches!(self, Pass::AoClear | Pass::AoEstimate | Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
+        matches!(self, Pass::AoClear | Pass::AoEstimate | Pass::AoTemporal | Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
     }
 
     /// Whether the pass is (part of) the reconstruction filter.

@@ -33,6 +33,9 @@ pub(crate) struct AoUniform {
     pub filter_surface: u32,
     pub orthographic: u32,
     pub angle_bias_sin: f32,
+    pub frame_rotation: u32,
+    pub frame_jitter: u32,
+    pub _pad: [u32; 2],
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -40,7 +43,11 @@ pub(crate) struct AoUniform {
 const _: () = assert!(crate::MAX_FILTER_WIDTH / 2 < 4 * 4, "filter_weights holds too few weights for MAX_FILTER_WIDTH");
 
 impl AoUniform {
-    pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2]) -> Self {
+    /// The uniform of frame `frame` (of an accumulation; the pattern is the still frame's unless
+    /// `params.temporal` accumulates).
+    pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2], frame: u32) -> Self {
+        let (frame_rotation, frame_jitter) =
+            if params.temporal == crate::Temporal::Accumulate { crate::pattern::frame_offsets(frame, params.pattern_symmetry()) } else { (0, 0) };
         let mut filter_weights = [[0.0f32; 4]; 4];
         for j in 0..=params.filter_radius() as usize {
             filter_weights[j / 4][j % 4] = crate::cpu::filter_tap_weight(j as i32, params) as f32;
@@ -71,6 +78,9 @@ impl AoUniform {
             filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
             orthographic: u32::from(projection.orthographic),
             angle_bias_sin: params.hbao_angle_bias.to_radians().sin(),
+            frame_rotation,
+            frame_jitter,
+            _pad: [0; 2],
             filter_weights,
         }
     }
@@ -104,6 +114,8 @@ impl AoUniform {
             ("filter_surface", offset_of!(Self, filter_surface)),
             ("orthographic", offset_of!(Self, orthographic)),
             ("angle_bias_sin", offset_of!(Self, angle_bias_sin)),
+            ("frame_rotation", offset_of!(Self, frame_rotation)),
+            ("frame_jitter", offset_of!(Self, frame_jitter)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

@@ -13,7 +13,7 @@ fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 fn default_fov() -> f32 {
-    50.0
+    Camera::DEFAULT_FOV_Y_DEG
 }
 
 /// The share of the image's half-width and half-height that frame-all leaves between the scene's bounding
@@ -68,6 +68,9 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// The field of view of a camera file that gives none, degrees.
+    pub const DEFAULT_FOV_Y_DEG: f32 = 50.0;
+
     /// A perspective camera from `eye` to `target`, +y up, with the planes taken from the scene.
     pub fn look_at(eye: [f32; 3], target: [f32; 3], fov_y_deg: f32) -> Self {
         Self { eye, target, up: default_up(), fov_y_deg, near: None, far: None, projection: ProjectionKind::Perspective, ortho_height: None }

@@ -1,4 +1,4 @@
-//! The scene model: scenes and their bounds, cameras, environments, the built-in scene, glTF reading and
+//! The scene model: scenes and their bounds, cameras and camera paths, environments, the built-in scene, glTF reading and
 //! writing, and which views exist. No GPU, window or command-line code.
 
 pub mod bounds;
@@ -7,5 +7,6 @@ pub mod camera;
 pub mod environment;
 pub mod gltf_io;
 pub mod io;
+pub mod path;
 pub mod scene;
 pub mod view;

@@ -1,0 +1,249 @@
+//! Accumulation over frames (`temporal = accumulate`, `shaders/temporal.wgsl`): after the estimate, last
+//! frame's accumulated AO is reprojected by depth and both cameras, kept where it shows the same surface, and
+//! blended with the new estimate; the result replaces the raw estimate, so the filter, the views and the
+//! shading read it as they read a still frame's. `TemporalPass` owns the pipelines; `History` the two
+//! ping-pong textures of accumulated AO (the AO texel's layout) and of history lengths, rebuilt on resize.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::passes::{compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AoPasses, AoTargets, PipelineCache, AO_FORMAT, WORKGROUP_SIZE};
+use super::shaders;
+use super::timer::{GpuTimer, Pass};
+use super::uniform::AoUniform;
+use crate::cpu::temporal::Motion;
+use crate::{AoError, AoParams};
+
+/// Mirrors `TemporalUniform` in `shaders/temporal.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct TemporalUniform {
+    pub previous_from_current: [[f32; 4]; 4],
+    pub previous_inv_focal_px: [f32; 2],
+    pub previous_center_px: [f32; 2],
+    pub previous_focal_px: [f32; 2],
+    pub max_frames: f32,
+    pub tolerance: f32,
+    pub normal_cos: f32,
+    pub _pad: [u32; 3],
+}
+
+impl TemporalUniform {
+    pub fn new(params: &AoParams, motion: &Motion) -> Self {
+        let p = &motion.previous_projection;
+        Self {
+            previous_from_current: motion.previous_from_current,
+            previous_inv_focal_px: [1.0 / p.focal_px[0], 1.0 / p.focal_px[1]],
+            previous_center_px: p.center_px,
+            previous_focal_px: p.focal_px,
+            max_frames: params.temporal_frames.max(1) as f32,
+            tolerance: params.temporal_tolerance,
+            normal_cos: params.temporal_normal_deg.to_radians().cos(),
+            _pad: [0; 3],
+        }
+    }
+
+    /// (field name, byte offset) for every field, for the layout test.
+    pub fn field_offsets() -> Vec<(&'static str, usize)> {
+        use std::mem::offset_of;
+        vec![
+            ("previous_from_current", offset_of!(Self, previous_from_current)),
+            ("previous_inv_focal_px", offset_of!(Self, previous_inv_focal_px)),
+            ("previous_center_px", offset_of!(Self, previous_center_px)),
+            ("previous_focal_px", offset_of!(Self, previous_focal_px)),
+            ("max_frames", offset_of!(Self, max_frames)),
+            ("tolerance", offset_of!(Self, tolerance)),
+            ("normal_cos", offset_of!(Self, normal_cos)),
+        ]
+    }
+}
+
+/// Two frames of accumulated AO and history lengths at one AO size, read and written in turn.
+pub struct History {
+    pub width: u32,
+    pub height: u32,
+    ao: [wgpu::Texture; 2],
+    count: [wgpu::Texture; 2],
+    /// Which of the two the last frame wrote.
+    latest: usize,
+    /// Whether `latest` holds a frame (false after `new` and `reset`).
+    valid: bool,
+}
+
+impl History {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        let make = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let count = wgpu::TextureFormat::R32Float;
+        Self {
+            width,
+            height,
+            ao: [make("ao_temporal_history_a", AO_FORMAT), make("ao_temporal_history_b", AO_FORMAT)],
+            count: [make("ao_temporal_count_a", count), make("ao_temporal_count_b", count)],
+            latest: 0,
+            valid: false,
+        }
+    }
+
+    /// Forgets the history: the next frame starts every pixel again (a new scene, a resize, a jump).
+    pub fn reset(&mut self) {
+        self.valid = false;
+    }
+
+    /// Whether the last frame left a history for the next to read.
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// The last frame's history lengths (`R32Float`, 0 where there is no geometry).
+    pub fn count(&self) -> &wgpu::Texture {
+        &self.count[self.latest]
+    }
+
+    /// The last frame's accumulated AO (the AO texel's layout).
+    pub fn accumulated(&self) -> &wgpu::Texture {
+        &self.ao[self.latest]
+    }
+}
+
+/// The accumulation pipelines.
+pub struct TemporalPass {
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// Per (has history, previous camera orthographic).
+    pipelines: PipelineCache<(bool, bool), wgpu::ComputePipeline>,
+    uniform: wgpu::Buffer,
+}
+
+impl TemporalPass {
+    pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
+        super::validated(device, "building the accumulation pipeline", || {
+            let uniform_entry = |binding, size: usize| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size as u64),
+                },
+                count: None,
+            };
+            let count_entry = wgpu::BindGroupLayoutEntry {
+                binding: 6,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: wgpu::TextureFormat::R32Float,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            };
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("ao_temporal_layout"),
+                entries: &[
+                    uniform_entry(0, std::mem::size_of::<AoUniform>()),
+                    uniform_entry(1, std::mem::size_of::<TemporalUniform>()),
+                    texture_entry(2),
+                    texture_entry(3),
+                    texture_entry(4),
+                    storage_texture_entry(5),
+                    count_entry,
+                ],
+            });
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("ao_temporal_shader"),
+                source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::TEMPORAL).into()),
+            });
+            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ao_temporal_uniform"),
+                size: std::mem::size_of::<TemporalUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let pipeline_layout = pipeline_layout(device, "ao_temporal_pipeline_layout", &layout);
+            Ok(Self { layout, pipeline_layout, module, pipelines: PipelineCache::default(), uniform })
+        })?
+    }
+
+    /// Records the accumulation of `targets`' raw estimate (the one `passes` just recorded, with the uniform
+    /// it wrote) into `history`, and copies the result over the raw estimate. `motion`: how the camera
+    /// moved since the frame `history` holds; `None`, or a history that holds no frame, starts every pixel
+    /// again.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        passes: &AoPasses,
+        targets: &AoTargets,
+        history: &mut History,
+        params: &AoParams,
+        motion: Option<&Motion>,
+        timer: &mut GpuTimer,
+    ) -> Result<(), AoError> {
+        if (history.width, history.height) != (targets.width, targets.height) {
+            return Err(AoError::Size(format!(
+                "accumulation history is {}x{}, the AO targets {}x{}",
+                history.width, history.height, targets.width, targets.height
+            )));
+        }
+        let motion = motion.filter(|_| history.valid);
+        let still = Motion::still(crate::Projection::symmetric(targets.width, targets.height, 1.0));
+        let m = motion.unwrap_or(&still);
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&TemporalUniform::new(params, m)));
+        let key = (motion.is_some(), m.previous_projection.orthographic);
+        let pipeline = self.pipelines.get_or_build(key, || {
+            compute_pipeline(
+                device,
+                "ao_temporal_pipeline",
+                &self.pipeline_layout,
+                &self.module,
+                "main",
+                &[("HAS_HISTORY", f64::from(u8::from(key.0))), ("PREVIOUS_ORTHOGRAPHIC", f64::from(u8::from(key.1)))],
+            )
+        })?;
+        let (read, write) = (history.latest, 1 - history.latest);
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ao_temporal_bind_group"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: passes.uniform_buffer().as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: self.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.raw())) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&history.ao[read])) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&history.count[read])) },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&history.ao[write])) },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(&history.count[write])) },
+            ],
+        });
+        encoder.push_debug_group("ao_temporal");
+        {
+            let mut pass = encoder
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_temporal_pass"), timestamp_writes: timer.compute_pass(Pass::AoTemporal) });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE), 1);
+        }
+        encoder.copy_texture_to_texture(
+            history.ao[write].as_image_copy(),
+            targets.raw().as_image_copy(),
+            wgpu::Extent3d { width: targets.width, height: targets.height, depth_or_array_layers: 1 },
+        );
+        encoder.pop_debug_group();
+        history.latest = write;
+        history.valid = true;
+        Ok(())
+    }
+}

@@ -1,0 +1,203 @@
+//! Accumulation over frames: the GPU pass does what its f64 CPU twin does, frame after frame, for a still
+//! camera and a moving one; a still camera converges towards the 128-sample estimate; pixels the camera
+//! has not seen before start again from the frame's own estimate; and `temporal = off` leaves every frame
+//! as it was.
+
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod support;
+
+use ao_core::cpu::temporal::{accumulate, Accumulated, Motion};
+use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
+use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, TemporalPass};
+use ao_core::{AoParams, Method, Projection, Temporal};
+use support::*;
+
+const W: u32 = 96;
+const H: u32 = 64;
+const G: u32 = 8;
+
+/// Frames of a sequence: each one's G-buffer and the camera's motion since the one before.
+type Frames = Vec<(GBuffer, Option<Motion>)>;
+
+fn params(method: Method) -> AoParams {
+    AoParams { method, temporal: Temporal::Accumulate, guard_band_px: G, ..AoParams::scaled_to(0.5) }
+}
+
+/// An inner corner seen by an orthographic camera moved `shift` pixels to the right (the scene moves left
+/// on screen by as much), so consecutive frames reproject exactly.
+fn panned_corner(p: &Projection, shift: f64) -> GBuffer {
+    let dx = shift / f64::from(p.focal_px[0]);
+    let (floor_n, floor_offset) = ([0.0, 0.87758, 0.47943], -1.0);
+    let wall_n = [0.0, -floor_n[2], floor_n[1]];
+    synthetic::raycast_from(W + 2 * G, H + 2 * G, p, |o, dir| {
+        let o = [o[0] + dx, o[1], o[2]];
+        let floor = synthetic::plane_hit_from(o, dir, floor_n, floor_offset).map(|t| (t, floor_n));
+        let wall = synthetic::plane_hit_from(o, dir, wall_n, -4.0 * floor_n[1]).map(|t| (t, wall_n));
+        match (floor, wall) {
+            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        }
+    })
+    .unwrap()
+}
+
+/// The view-to-view matrix of an orthographic camera moved `pixels` to the right: a point keeps its place in
+/// the world, so in the previous view it sits `pixels` further right.
+fn pan_motion(p: &Projection, pixels: f64) -> Motion {
+    let mut m = Motion::still(*p);
+    m.previous_from_current[3][0] = (pixels / f64::from(p.focal_px[0])) as f32;
+    m
+}
+
+/// Accumulates `frames` frames on the CPU: frame k's G-buffer and the motion since frame k - 1.
+fn cpu_frames(frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<Accumulated> {
+    let mut out: Vec<Accumulated> = Vec::new();
+    for (k, (gbuffer, motion)) in frames.iter().enumerate() {
+        let raw = cpu::estimate_frame(gbuffer, p, params, k as u32).unwrap();
+        let previous = out.last().zip(motion.as_ref());
+        out.push(accumulate(&raw, gbuffer, p, params, previous));
+    }
+    out
+}
+
+/// The same on the GPU: per frame the accumulated AO and the history lengths.
+fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>)> {
+    let passes = AoPasses::new(&ctx.device).unwrap();
+    let temporal = TemporalPass::new(&ctx.device).unwrap();
+    let targets = AoTargets::new(&ctx.device, W, H);
+    let mut history = History::new(&ctx.device, W, H);
+    let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
+    let mut out = Vec::new();
+    for (k, (gbuffer, motion)) in frames.iter().enumerate() {
+        let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
+        passes.set_frame(k as u32);
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        passes.record_estimate(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
+        temporal.record(&ctx.device, &ctx.queue, &mut encoder, &passes, &targets, &mut history, params, motion.as_ref(), &mut timer).unwrap();
+        ctx.queue.submit([encoder.finish()]);
+        let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
+        let count = read_texture_f32(&ctx.device, &ctx.queue, history.count()).unwrap();
+        out.push((raw, count));
+    }
+    out
+}
+
+fn still_frames(gbuffer: &GBuffer, p: &Projection, n: usize) -> Frames {
+    (0..n).map(|k| (gbuffer.clone(), (k > 0).then(|| Motion::still(*p)))).collect()
+}
+
+fn pan_frames(p: &Projection, n: usize) -> Frames {
+    (0..n).map(|k| (panned_corner(p, k as f64), (k > 0).then(|| pan_motion(p, 1.0)))).collect()
+}
+
+#[test]
+fn the_gpu_accumulates_as_the_cpu_does() {
+    let Some(ctx) = gpu() else { return };
+    let p = projection(W, H, G);
+    let o = orthographic(W, H, G);
+    let corner = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
+    let cases: Vec<(&str, Frames, Projection)> = vec![("still corner", still_frames(&corner, &p, 6), p), ("orthographic pan", pan_frames(&o, 6), o)];
+    let mut worst = 0.0f64;
+    for (name, frames, proj) in &cases {
+        for method in Method::ALL {
+            let params = AoParams { temporal_frames: 4, ..params(method) };
+            let cpu = cpu_frames(frames, proj, &params);
+            let gpu = gpu_frames(&ctx, frames, proj, &params);
+            for (k, (c, (g, count))) in cpu.iter().zip(&gpu).enumerate() {
+                let mut counts_differ = 0;
+                for i in 0..c.values.len() {
+                    let d = (c.values[i] - f64::from(g[i])).abs();
+                    assert!(d.is_finite(), "{name}, {method}, frame {k}: non-finite at {i}");
+                    worst = worst.max(d);
+                    assert!(d < 2e-3, "{name}, {method}, frame {k}: pixel {i} GPU {} CPU {} (counts {} / {})", g[i], c.values[i], count[i], c.count[i]);
+                    counts_differ += usize::from(count[i] != c.count[i]);
+                }
+                assert_eq!(counts_differ, 0, "{name}, {method}, frame {k}: history lengths differ at {counts_differ} pixels");
+            }
+            // The pan keeps the history of all but the column that came into view.
+            if *name == "orthographic pan" {
+                let last = cpu.last().unwrap();
+                let full = last.count.iter().filter(|c| **c == 4.0).count();
+                assert!(full as f64 > 0.8 * f64::from(W * H), "{method}: only {full} pixels kept their history through the pan");
+            }
+        }
+    }
+    eprintln!("accumulation, GPU against CPU: worst {worst:.2e}");
+}
+
+fn rmse(a: &AoImage, b: &AoImage) -> f64 {
+    (a.values.iter().zip(&b.values).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.values.len() as f64).sqrt()
+}
+
+#[test]
+fn a_still_camera_converges_towards_the_converged_estimate() {
+    // Converged: for Alchemy and VO the 128-sample estimate; for the horizon methods, whose limit depends on
+    // how many steps a direction has, the mean of their own estimate over 128 frames of the sequence.
+    let p = projection(W, H, G);
+    for (name, gbuffer) in [
+        ("corner", synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap()),
+        ("height field", synthetic::height_field(W + 2 * G, H + 2 * G, &p).unwrap()),
+    ] {
+        for method in Method::ALL {
+            let params = params(method);
+            let converged = match method {
+                Method::Alchemy | Method::Vo => cpu::estimate(&gbuffer, &p, &AoParams { samples: 128, temporal: Temporal::Off, ..params }).unwrap(),
+                Method::Hbao | Method::Gtao => {
+                    let mut sum = vec![0.0; (W * H) as usize];
+                    for k in 0..128 {
+                        for (s, v) in sum.iter_mut().zip(cpu::estimate_frame(&gbuffer, &p, &params, k).unwrap().values) {
+                            *s += v / 128.0;
+                        }
+                    }
+                    AoImage { width: W, height: H, values: sum }
+                }
+            };
+            let frames = cpu_frames(&still_frames(&gbuffer, &p, 16), &p, &params);
+            let first = rmse(&frames[0].image(), &converged);
+            let last = rmse(&frames[15].image(), &converged);
+            eprintln!("{name}, {method}: error to the converged estimate {first:.4} after 1 frame, {last:.4} after 16 ({:.2}x)", last / first);
+            assert!(last < 0.5 * first, "{name}, {method}: 16 still frames brought the error only from {first:.4} to {last:.4}");
+        }
+    }
+}
+
+#[test]
+fn pixels_seen_for_the_first_time_start_from_their_own_estimate() {
+    // An orthographic pan: the column that enters on the right has no history.
+    let o = orthographic(W, H, G);
+    let params = params(Method::Alchemy);
+    let frames = pan_frames(&o, 3);
+    let acc = cpu_frames(&frames, &o, &params);
+    let raw = cpu::estimate_frame(&frames[2].0, &o, &params, 2).unwrap();
+    for y in 0..H {
+        let i = (y * W + W - 1) as usize;
+        if acc[2].count[i] > 0.0 {
+            assert_eq!(acc[2].count[i], 1.0, "row {y}: the entering column kept a history");
+            assert_eq!(acc[2].values[i], raw.values[i], "row {y}: a new pixel's value is not the frame's own");
+        }
+    }
+    // A camera that moves along its axis by a quarter of the scene's depth: every surface is farther
+    // from where the history saw it than the tolerance, so every pixel starts again.
+    let mut jump = Motion::still(o);
+    jump.previous_from_current[3][2] = 1.0;
+    let moved = accumulate(&raw, &frames[2].0, &o, &params, Some((&acc[1], &jump)));
+    let kept = moved.count.iter().filter(|c| **c > 1.0).count();
+    assert_eq!(kept, 0, "{kept} pixels kept a history across a jump along the view axis");
+}
+
+#[test]
+fn without_accumulation_every_frame_is_the_still_frame() {
+    let p = projection(W, H, G);
+    let gbuffer = synthetic::sphere_on_plane(W + 2 * G, H + 2 * G, &p).unwrap();
+    for method in Method::ALL {
+        let off = AoParams { temporal: Temporal::Off, ..params(method) };
+        let still = cpu::estimate(&gbuffer, &p, &off).unwrap();
+        assert_eq!(cpu::estimate_frame(&gbuffer, &p, &off, 7).unwrap(), still, "{method}: frame 7 without accumulation");
+        // With it, frame 0 is the still frame's pattern and later frames turn it.
+        let on = params(method);
+        assert_eq!(cpu::estimate_frame(&gbuffer, &p, &on, 0).unwrap().values, still.values, "{method}: frame 0");
+        assert_ne!(cpu::estimate_frame(&gbuffer, &p, &on, 1).unwrap().values, still.values, "{method}: frame 1 did not turn the pattern");
+    }
+}

@@ -1,0 +1,314 @@
+//! Camera paths: keys in time, each a camera, read from TOML, and the frames a path gives at its frame
+//! rate. Between two keys the eye and the target move linearly by default (a two-key path is an exact
+//! constant-speed move); `interpolation = "spline"` passes them through a Catmull-Rom spline over the keys
+//! instead (uniform in the keys' order, the end keys repeated). The field of view, the orthographic height
+//! and the planes move linearly in both cases; the projection and `up` are the earlier key's.
+//!
+//! ```toml
+//! fps = 30                      # frames per second of path time
+//! interpolation = "linear"      # or "spline"; optional
+//! [[key]]
+//! t = 0.0                       # seconds, strictly increasing
+//! eye = [0.0, 1.0, 5.0]
+//! target = [0.0, 0.0, 0.0]
+//! # optional: up, fov_y_deg, near, far, projection = "perspective" | "orthographic", ortho_height
+//! [[key]]
+//! t = 2.0
+//! eye = [5.0, 1.0, 0.0]
+//! target = [0.0, 0.0, 0.0]
+//! ```
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+use crate::model::camera::Camera;
+
+/// How the eye and the target move between keys.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// Straight lines at constant speed between consecutive keys (the default).
+    #[default]
+    Linear,
+    /// A Catmull-Rom spline through the keys: smooth turns, the same positions at the keys.
+    Spline,
+}
+
+impl Interpolation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "linear",
+            Interpolation::Spline => "spline",
+        }
+    }
+}
+
+/// One key: its time and its camera, with a camera file's fields beside `t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Key {
+    pub t: f64,
+    pub camera: Camera,
+}
+
+/// A key as written: `t` and a camera file's fields.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KeyFile {
+    t: f64,
+    eye: [f32; 3],
+    target: [f32; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    up: Option<[f32; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fov_y_deg: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    near: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    far: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    projection: Option<crate::model::camera::ProjectionKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ortho_height: Option<f32>,
+}
+
+impl Serialize for Key {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let c = &self.camera;
+        KeyFile {
+            t: self.t,
+            eye: c.eye,
+            target: c.target,
+            up: Some(c.up),
+            fov_y_deg: Some(c.fov_y_deg),
+            near: c.near,
+            far: c.far,
+            projection: Some(c.projection),
+            ortho_height: c.ortho_height,
+        }
+        .serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Key {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let k = KeyFile::deserialize(deserializer)?;
+        let base = Camera::look_at(k.eye, k.target, k.fov_y_deg.unwrap_or(Camera::DEFAULT_FOV_Y_DEG));
+        let camera = Camera {
+            up: k.up.unwrap_or(base.up),
+            near: k.near,
+            far: k.far,
+            projection: k.projection.unwrap_or_default(),
+            ortho_height: k.ortho_height,
+            ..base
+        };
+        Ok(Key { t: k.t, camera })
+    }
+}
+
+/// A camera path.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraPath {
+    /// Frames per second of path time.
+    pub fps: f64,
+    #[serde(default)]
+    pub interpolation: Interpolation,
+    #[serde(rename = "key", default)]
+    pub keys: Vec<Key>,
+}
+
+fn default_fps() -> f64 {
+    30.0
+}
+
+impl CameraPath {
+    /// A path through `cameras`, one key a second apart, at `fps`.
+    pub fn through(cameras: &[Camera], fps: f64) -> Self {
+        Self { fps, interpolation: Interpolation::Linear, keys: cameras.iter().enumerate().map(|(i, c)| Key { t: i as f64, camera: *c }).collect() }
+    }
+
+    /// Reads and checks a path file; errors name the file, the key and the field.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read camera path", path.display()))?;
+        Self::parse(&text).with_context(|| path.display().to_string())
+    }
+
+    /// Parses and checks a path from TOML text.
+    pub fn parse(text: &str) -> Result<Self> {
+        let path: CameraPath = toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", e.message()))?;
+        path.validate()?;
+        Ok(path)
+    }
+
+    /// The path as TOML, as `parse` reads it.
+    pub fn to_toml(&self) -> Result<String> {
+        Ok(toml::to_string(self)?)
+    }
+
+    /// Refuses a path with fewer than two keys, times that do not increase, a non-finite value or a key
+    /// whose camera is not valid, naming the key (counted from 1) and the field.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 10_000.0) {
+            bail!("fps = {} must be a positive number of frames per second (at most 10000)", self.fps);
+        }
+        if self.keys.len() < 2 {
+            bail!("a camera path needs at least two [[key]] entries, this one has {}", self.keys.len());
+        }
+        for (i, key) in self.keys.iter().enumerate() {
+            let n = i + 1;
+            if !key.t.is_finite() {
+                bail!("key {n}: t = {} is not a finite time", key.t);
+            }
+            for (field, v) in [("eye", key.camera.eye), ("target", key.camera.target), ("up", key.camera.up)] {
+                if let Some(c) = v.iter().find(|c| !c.is_finite()) {
+                    bail!("key {n}: {field} has a non-finite value ({c})");
+                }
+            }
+            for (field, v) in
+                [("fov_y_deg", Some(key.camera.fov_y_deg)), ("near", key.camera.near), ("far", key.camera.far), ("ortho_height", key.camera.ortho_height)]
+            {
+                if let Some(v) = v.filter(|v| !v.is_finite()) {
+                    bail!("key {n}: {field} = {v} is not finite");
+                }
+            }
+            key.camera.validate().with_context(|| format!("key {n}"))?;
+            if i > 0 && key.t <= self.keys[i - 1].t {
+                bail!("key {n}: t = {} is not after key {}'s t = {} (times must increase)", key.t, i, self.keys[i - 1].t);
+            }
+        }
+        Ok(())
+    }
+
+    /// The first and the last key's times.
+    pub fn span(&self) -> (f64, f64) {
+        (self.keys.first().map_or(0.0, |k| k.t), self.keys.last().map_or(0.0, |k| k.t))
+    }
+
+    /// How many frames the path gives: t = t0 + k / fps for k = 0, 1, ... while t <= t_last (a time within
+    /// a millionth of a frame of t_last counts as on it).
+    pub fn frame_count(&self) -> usize {
+        let (t0, t1) = self.span();
+        ((t1 - t0) * self.fps + 1e-6).floor() as usize + 1
+    }
+
+    /// The time of frame `k`.
+    pub fn frame_time(&self, k: usize) -> f64 {
+        self.span().0 + k as f64 / self.fps
+    }
+
+    /// The camera at time `t` (clamped to the keys' span).
+    pub fn camera_at(&self, t: f64) -> Camera {
+        let (t0, t1) = self.span();
+        let t = t.clamp(t0, t1);
+        // The segment [i, i + 1] that holds t.
+        let i = self.keys.windows(2).position(|w| t <= w[1].t).unwrap_or(self.keys.len() - 2);
+        let (a, b) = (&self.keys[i], &self.keys[i + 1]);
+        let s = ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0);
+        let lerp = |x: f32, y: f32| x + (y - x) * s as f32;
+        let point = |pick: fn(&Camera) -> [f32; 3]| -> [f32; 3] {
+            let (pa, pb) = (Vec3::from(pick(&a.camera)), Vec3::from(pick(&b.camera)));
+            match self.interpolation {
+                Interpolation::Linear => pa.lerp(pb, s as f32).to_array(),
+                Interpolation::Spline => {
+                    let before = Vec3::from(pick(&self.keys[i.saturating_sub(1)].camera));
+                    let after = Vec3::from(pick(&self.keys[(i + 2).min(self.keys.len() - 1)].camera));
+                    catmull_rom(before, pa, pb, after, s as f32).to_array()
+                }
+            }
+        };
+        let optional = |x: Option<f32>, y: Option<f32>| match (x, y) {
+            (Some(x), Some(y)) => Some(lerp(x, y)),
+            (x, y) => x.or(y),
+        };
+        Camera {
+            eye: point(|c| c.eye),
+            target: point(|c| c.target),
+            up: a.camera.up,
+            fov_y_deg: lerp(a.camera.fov_y_deg, b.camera.fov_y_deg),
+            near: optional(a.camera.near, b.camera.near),
+            far: optional(a.camera.far, b.camera.far),
+            projection: a.camera.projection,
+            ortho_height: optional(a.camera.ortho_height, b.camera.ortho_height),
+        }
+    }
+
+    /// The camera of frame `k`.
+    pub fn frame_camera(&self, k: usize) -> Camera {
+        self.camera_at(self.frame_time(k))
+    }
+}
+
+impl Default for CameraPath {
+    fn default() -> Self {
+        Self { fps: default_fps(), interpolation: Interpolation::Linear, keys: Vec::new() }
+    }
+}
+
+/// The uniform Catmull-Rom spline through p1 (s = 0) and p2 (s = 1) with neighbours p0 and p3.
+fn catmull_rom(p0: Vec3, p1: Vec3, p2: Vec3, p3: Vec3, s: f32) -> Vec3 {
+    let (s2, s3) = (s * s, s * s * s);
+    0.5 * ((2.0 * p1) + (p2 - p0) * s + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * s2 + (3.0 * p1 - p0 - 3.0 * p2 + p3) * s3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TWO_KEYS: &str =
+        "fps = 1\n[[key]]\nt = 0.0\neye = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[key]]\nt = 15.0\neye = [15.0, 1.0, 5.0]\ntarget = [15.0, 0.0, 0.0]\n";
+
+    #[test]
+    fn frames_fall_on_whole_steps_of_one_over_fps_up_to_the_last_key() {
+        let path = CameraPath::parse(TWO_KEYS).unwrap();
+        assert_eq!(path.frame_count(), 16);
+        // A two-key path is an exact constant-speed move: frame k is k along x.
+        for k in 0..16 {
+            let c = path.frame_camera(k);
+            assert!((c.eye[0] - k as f32).abs() < 1e-5 && (c.target[0] - k as f32).abs() < 1e-5, "frame {k}: {c:?}");
+        }
+        let thirty = CameraPath { fps: 30.0, ..path.clone() };
+        assert_eq!(thirty.frame_count(), 451);
+    }
+
+    #[test]
+    fn the_spline_passes_through_every_key_and_the_line_through_two() {
+        let text = format!("interpolation = \"spline\"\n{TWO_KEYS}[[key]]\nt = 20.0\neye = [15.0, 1.0, 10.0]\ntarget = [15.0, 0.0, 5.0]\n");
+        let path = CameraPath::parse(&text).unwrap();
+        for key in &path.keys {
+            let c = path.camera_at(key.t);
+            assert!((Vec3::from(c.eye) - Vec3::from(key.camera.eye)).length() < 1e-4);
+        }
+        // Between keys it leaves the straight line (it turns smoothly into the third key).
+        let mid = path.camera_at(10.0);
+        assert!(mid.eye[2] < 5.0 - 1e-3 || mid.eye[2] > 5.0 + 1e-3, "{mid:?}");
+        let linear = CameraPath { interpolation: Interpolation::Linear, ..path };
+        assert!((linear.camera_at(10.0).eye[2] - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_paths_are_refused_naming_the_key_and_the_field() {
+        let cases = [
+            ("fps = 30\n[[key]]\nt = 0.0\neye = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n", "at least two"),
+            (&TWO_KEYS.replace("t = 15.0", "t = 0.0"), "key 2: t = 0"),
+            (&TWO_KEYS.replace("t = 15.0", "t = nan"), "key 2: t"),
+            (&TWO_KEYS.replace("eye = [15.0, 1.0, 5.0]", "eye = [15.0, inf, 5.0]"), "key 2: eye"),
+            (&TWO_KEYS.replace("eye = [0.0, 1.0, 5.0]", "eye = [0.0, 0.0, 0.0]"), "key 1"),
+            (&TWO_KEYS.replace("fps = 1", "fps = 0"), "fps"),
+            (&TWO_KEYS.replace("fps = 1", "fps = 1\nspeed = 2"), "speed"),
+            (&format!("{TWO_KEYS}fov_y_deg = 400\n"), "key 2"),
+        ];
+        for (text, expect) in cases {
+            let err = format!("{:#}", CameraPath::parse(text).unwrap_err());
+            assert!(err.contains(expect), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn a_path_round_trips_through_toml() {
+        let path = CameraPath::parse(TWO_KEYS).unwrap();
+        assert_eq!(CameraPath::parse(&path.to_toml().unwrap()).unwrap(), path);
+    }
+}

@@ -1,0 +1,94 @@
+// Accumulation over frames (`temporal = accumulate`), after the estimate and before the filter. Each pixel's
+// view-space point (its depth through this frame's projection) is carried into the previous view by
+// `previous_from_current` and projected with the previous projection; the previous accumulated texel at the
+// pixel it lands on is kept when that texel's surface point lies within `tolerance` x depth of the pixel's
+// tangent plane (carried into the previous view too) and its normal within `normal_cos`. Kept: the history
+// length grows by one, capped at `max_frames`, and A = history + (current - history) / length (a running
+// mean, then an exponential one). Otherwise the pixel starts again from the current estimate. Nearest texel,
+// no resampling: detail is not blurred over frames. Mirrors `ao_core::cpu::temporal`.
+
+// Mirrors `TemporalUniform` in crates/ao-core/src/gpu/temporal.rs; a test checks every offset against naga.
+struct TemporalUniform {
+    previous_from_current: mat4x4<f32>,
+    previous_inv_focal_px: vec2<f32>,
+    previous_center_px: vec2<f32>,
+    previous_focal_px: vec2<f32>,
+    max_frames: f32,
+    tolerance: f32,
+    normal_cos: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Set per pipeline, not read from the uniform (see `AoPasses` on branching on uniform values):
+// HAS_HISTORY false after a reset (every pixel starts again); PREVIOUS_ORTHOGRAPHIC for the previous camera.
+override HAS_HISTORY: bool = false;
+override PREVIOUS_ORTHOGRAPHIC: bool = false;
+
+@group(0) @binding(0) var<uniform> u: AoUniform;
+@group(0) @binding(1) var<uniform> t: TemporalUniform;
+// This frame's raw estimate (A, depth, encoded normal).
+@group(0) @binding(2) var current: texture_2d<f32>;
+// The previous frame's accumulation, same layout, and its history lengths.
+@group(0) @binding(3) var history: texture_2d<f32>;
+@group(0) @binding(4) var history_count: texture_2d<f32>;
+@group(0) @binding(5) var out_ao: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(6) var out_count: texture_storage_2d<r32float, write>;
+
+// The previous view's position of G-buffer pixel `coord` at linear depth `depth`.
+fn previous_position(coord: vec2<i32>, depth: f32) -> vec3<f32> {
+    let p = (vec2<f32>(coord) + vec2<f32>(0.5) - t.previous_center_px) * t.previous_inv_focal_px;
+    if PREVIOUS_ORTHOGRAPHIC {
+        return vec3<f32>(p.x, -p.y, -depth);
+    }
+    return vec3<f32>(p.x * depth, -p.y * depth, -depth);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = textureDimensions(out_ao);
+    if any(id.xy >= size) {
+        return;
+    }
+    let p = vec2<i32>(id.xy);
+    let c = textureLoad(current, p, 0);
+    if !is_geometry(c.y) {
+        textureStore(out_ao, p, c);
+        textureStore(out_count, p, vec4<f32>(0.0));
+        return;
+    }
+    var a = c.x;
+    var count = 1.0;
+    if HAS_HISTORY {
+        let guard = vec2<i32>(i32(u.guard_band_px));
+        let point = view_position(u, p + guard, c.y);
+        let seen = (t.previous_from_current * vec4<f32>(point, 1.0)).xyz;
+        let n = (t.previous_from_current * vec4<f32>(stored_normal(c.zw), 0.0)).xyz;
+        var in_front = seen.z < 0.0;
+        var w = -seen.z;
+        if PREVIOUS_ORTHOGRAPHIC {
+            in_front = true;
+            w = 1.0;
+        }
+        if in_front {
+            let pixel = t.previous_center_px + t.previous_focal_px * vec2<f32>(seen.x, -seen.y) / w;
+            let q = vec2<i32>(floor(pixel - vec2<f32>(guard)));
+            if all(q >= vec2<i32>(0)) && all(q < vec2<i32>(size)) {
+                let h = textureLoad(history, q, 0);
+                let h_count = textureLoad(history_count, q, 0).x;
+                if is_geometry(h.y) && h_count > 0.0 {
+                    let there = previous_position(q + guard, h.y);
+                    let off_plane = abs(dot(n, there - seen));
+                    let facing = dot(n, stored_normal(h.zw));
+                    if off_plane <= t.tolerance * -seen.z && facing >= t.normal_cos {
+                        count = min(h_count + 1.0, t.max_frames);
+                        a = h.x + (c.x - h.x) * (1.0 / count);
+                    }
+                }
+            }
+        }
+    }
+    textureStore(out_ao, p, vec4<f32>(a, c.y, c.zw));
+    textureStore(out_count, p, vec4<f32>(count, 0.0, 0.0, 0.0));
+}
