@@ -5,6 +5,7 @@ pub mod bench;
 pub mod compare_methods;
 pub mod fit;
 pub mod sweep;
+pub mod video;
 
 use std::path::{Path, PathBuf};
 
@@ -83,6 +84,9 @@ pub enum Command {
     /// resting and hovering objects) and viewing angle (fixed points from grazing to overhead), for Alchemy,
     /// VO, HBAO and GTAO against ray-traced references; plots, images, CSV and comparison.md in --out.
     CompareMethods(compare_methods::CompareMethodsArgs),
+    /// Render every frame of a camera path (frame files in --out, a JSON line per frame, a summary with the
+    /// flicker between frames), with or without accumulation over frames.
+    Video(video::VideoArgs),
 }
 
 /// Parses a reference kind by name (`obscurance`, `ao`), offering the names in `--help` and in the error.
@@ -251,6 +255,7 @@ pub fn run(command: Command) -> Result<i32> {
         Command::Sweep(args) => sweep::run(&args).context("sweep").map(|_| 0),
         Command::Fit(args) => fit::run(&args).context("fit").map(|_| 0),
         Command::CompareMethods(args) => compare_methods::run(&args).context("compare-methods").map(|_| 0),
+        Command::Video(args) => video::run(&args).context("video").map(|_| 0),
     }
 }
 

@@ -1,6 +1,7 @@
-//! Files the program reads and writes: images (PNG with text chunks, EXR), screenshot recipes, contact
+//! Files the program reads and writes: images (PNG with text chunks, EXR, animated PNG previews), screenshot recipes, contact
 //! sheets, and the comparison of two images.
 
+pub mod animation;
 pub mod compare;
 pub mod output;
 pub mod recent;

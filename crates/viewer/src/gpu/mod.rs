@@ -1,6 +1,7 @@
 //! The GPU frame: frame targets, the G-buffer and shading passes, and the renderer that runs them with
 //! ao-core's passes in between.
 
+pub mod accumulation;
 pub mod pipelines;
 pub mod readback;
 pub mod render;

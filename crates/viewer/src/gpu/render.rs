@@ -8,6 +8,7 @@ use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoStage, GpuContext, GpuTime
 use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 
+use crate::gpu::accumulation::Accumulation;
 use crate::gpu::pipelines::{attachment, build, environment_texture, fullscreen_pipeline, view, Pipelines, ShadeVariant};
 pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
 pub use crate::gpu::scene::GpuScene;
@@ -61,10 +62,12 @@ pub struct Renderer {
     /// At half resolution, let the shading upsample the filtered AO as it reads it instead of a pass of its
     /// own writing it at full size (the same weights, one full-size pass less). On by default.
     pub fuse_upsample: bool,
+    /// Accumulation over frames, made the first time a frame accumulates.
+    pub accumulation: Option<Accumulation>,
 }
 
 /// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
-fn estimate_inputs(p: &AoParams) -> AoParams {
+pub(crate) fn estimate_inputs(p: &AoParams) -> AoParams {
     let d = AoParams::default();
     AoParams {
         filter_width: d.filter_width,
@@ -149,6 +152,7 @@ impl Renderer {
             last_filter: None,
             stale: [None, None],
             fuse_upsample: true,
+            accumulation: None,
         })
     }
 
@@ -282,7 +286,9 @@ impl Renderer {
         // where it is the output, the filter not running); `ensure` brings it up for a reader. The health
         // view reads the half-size image itself, where the filter ran.
         let raw_full_size = !filter || spec.views().any(|v| v == View::AoRaw);
-        let estimate_kept = gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
+        // Accumulating, every frame estimates again with the next turn of the pattern.
+        let accumulate = params.temporal == ao_core::Temporal::Accumulate && params.samples > 0;
+        let estimate_kept = !accumulate && gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
         if estimate_kept {
             // The filter and the shading read the parameters too, and they may have changed.
             self.ao.write_uniform(queue, params, &frame.projection, size);
@@ -304,10 +310,37 @@ impl Renderer {
             // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
             // moving, or no reuse) downsamples it again.
             let hints = ao_core::gpu::EstimateHints { raw_full_size, gbuffer_key: gbuffer_kept.then_some(gbuffer_key) };
+            if accumulate {
+                let accumulation = match &mut self.accumulation {
+                    Some(a) => a,
+                    slot => slot.insert(Accumulation::new(device)?),
+                };
+                self.ao.set_frame(accumulation.begin(key.scene, key.targets, params));
+            } else {
+                self.ao.set_frame(0);
+            }
             self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, hints)?;
             if !timed {
                 let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
+            }
+            if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
+                let ids = (key.scene, key.targets);
+                accumulation.record(
+                    device,
+                    queue,
+                    &mut encoder,
+                    &self.ao,
+                    &targets.ao,
+                    ids,
+                    params,
+                    frame.view_from_world,
+                    frame.projection,
+                    &mut self.timer,
+                )?;
+                if !timed {
+                    encoder = submit_timed(device, queue, encoder, Pass::AoTemporal, cpu_times)?;
+                }
             }
             self.last_estimate = Some((key, estimate_inputs(params)));
             self.last_filter = None;

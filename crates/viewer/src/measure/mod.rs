@@ -3,6 +3,7 @@
 
 pub mod fit;
 pub mod methods;
+pub mod motion;
 pub mod session;
 pub mod sweep;
 pub mod truth;

@@ -1,0 +1,97 @@
+//! The frame's side of accumulation over frames (`temporal = accumulate`): ao-core's pass and history for
+//! one set of frame targets, the count of frames accumulated (the pattern's frame index), and the camera
+//! of the last one, from which the next frame's motion follows. The history starts again when the targets,
+//! the scene or a parameter the estimate reads change, so a slider never drags the old setting's AO along.
+
+use ao_core::cpu::temporal::Motion;
+use ao_core::gpu::{AoPasses, AoTargets, GpuTimer, History, TemporalPass};
+use ao_core::{AoParams, Projection};
+
+use crate::gpu::render::estimate_inputs;
+
+/// What the last accumulated frame was made from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Made {
+    scene: u64,
+    targets: u64,
+    params: AoParams,
+    view_from_world: glam::Mat4,
+    projection: Projection,
+}
+
+pub struct Accumulation {
+    pass: TemporalPass,
+    history: Option<History>,
+    last: Option<Made>,
+    frames: u32,
+}
+
+impl Accumulation {
+    pub fn new(device: &wgpu::Device) -> anyhow::Result<Self> {
+        Ok(Self { pass: TemporalPass::new(device)?, history: None, last: None, frames: 0 })
+    }
+
+    /// Frames accumulated since the history last started again.
+    pub fn frames(&self) -> u32 {
+        self.frames
+    }
+
+    /// The longest history any pixel can have now: the frames accumulated, capped by `temporal_frames`.
+    pub fn history_length(&self, params: &AoParams) -> u32 {
+        self.frames.min(params.temporal_frames)
+    }
+
+    /// The last frame's history lengths, for the view that shows them.
+    pub fn count_texture(&self) -> Option<&wgpu::Texture> {
+        self.history.as_ref().filter(|h| h.is_valid()).map(History::count)
+    }
+
+    /// Starts the history again at the next frame.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.frames = 0;
+        if let Some(h) = &mut self.history {
+            h.reset();
+        }
+    }
+
+    /// The frame index the next estimate is for (set it on `AoPasses` before recording the estimate),
+    /// starting the history again first when what the frame is made from changed.
+    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams) -> u32 {
+        let same = self.last.is_some_and(|m| m.scene == scene && m.targets == targets && m.params == estimate_inputs(params));
+        if !same {
+            self.reset();
+        }
+        self.frames
+    }
+
+    /// Records the accumulation of the raw estimate just recorded into `targets`, which it then replaces.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        passes: &AoPasses,
+        targets: &AoTargets,
+        ids: (u64, u64),
+        params: &AoParams,
+        view_from_world: glam::Mat4,
+        projection: Projection,
+        timer: &mut GpuTimer,
+    ) -> anyhow::Result<()> {
+        let history = match &mut self.history {
+            Some(h) if (h.width, h.height) == (targets.width, targets.height) => h,
+            slot => slot.insert(History::new(device, targets.width, targets.height)),
+        };
+        let motion = self
+            .last
+            .map(|m| Motion { previous_projection: m.projection, previous_from_current: (m.view_from_world * view_from_world.inverse()).to_cols_array_2d() });
+        self.pass.record(device, queue, encoder, passes, targets, history, params, motion.as_ref(), timer)?;
+        // A change of any parameter but the filter's starts the history again (the filter runs after the
+        // accumulation, so it may change freely).
+        self.last = Some(Made { scene: ids.0, targets: ids.1, params: estimate_inputs(params), view_from_world, projection });
+        self.frames = self.frames.saturating_add(1);
+        Ok(())
+    }
+}

@@ -1,0 +1,112 @@
+//! AO in motion, measured: the flicker between two frames (the change of the AO at the same surface
+//! points: each pixel of the later frame carried into the earlier one by its depth and both cameras, with
+//! ao-core's reprojection, pixels newly seen or showing another surface skipped, RMSE over the rest), and
+//! what a frame needs for it.
+
+use anyhow::Result;
+use ao_core::cpu::temporal::{reproject, Accumulated, Motion};
+use ao_core::gpu::{read_texture_f32, read_texture_rgba};
+use ao_core::{AoParams, Projection};
+
+use crate::gpu::render::{FrameTargets, Renderer};
+use crate::measure::truth as t;
+use crate::model::camera::Camera;
+
+/// One frame as the flicker measure reads it: the AO shown (filtered), each pixel's depth and unit
+/// normal, and the camera.
+#[derive(Clone, Debug)]
+pub struct MotionFrame {
+    pub ao: Vec<f32>,
+    surface: Accumulated,
+    projection: Projection,
+    guard: u32,
+    view_from_world: glam::Mat4,
+}
+
+impl MotionFrame {
+    /// Reads the frame last rendered into `targets` with `camera` and `params`.
+    pub fn read(renderer: &mut Renderer, targets: &FrameTargets, camera: &Camera, params: &AoParams) -> Result<Self> {
+        let ao = t::read_filtered(renderer, targets, params)?;
+        let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
+        let depth = read_texture_f32(device, queue, &targets.linear_depth)?;
+        let normals = read_texture_rgba(device, queue, &targets.normal)?;
+        let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
+        let full_w = w + 2 * g;
+        let n = (w * h) as usize;
+        let mut surface = Accumulated {
+            width: w,
+            height: h,
+            values: Vec::with_capacity(n),
+            depth: Vec::with_capacity(n),
+            normal: Vec::with_capacity(n),
+            count: Vec::with_capacity(n),
+        };
+        for y in 0..h {
+            for x in 0..w {
+                let i = ((y + g) * full_w + x + g) as usize;
+                let d = params.depth_precision.quantize(depth[i]);
+                let v = glam::Vec3::from_slice(&normals[i][..3]).as_dvec3();
+                let len = v.length();
+                let normal = if len > 1e-6 && len.is_finite() { (v / len).to_array() } else { [0.0, 0.0, 1.0] };
+                let geometry = ao_core::is_geometry(d) && len > 1e-6;
+                surface.values.push(f64::from(ao[(y * w + x) as usize]));
+                surface.depth.push(if geometry { d } else { 0.0 });
+                surface.normal.push(normal);
+                surface.count.push(if geometry { 1.0 } else { 0.0 });
+            }
+        }
+        Ok(Self { ao, surface, projection: camera.projection(w, h, g), guard: g, view_from_world: camera.view_from_world() })
+    }
+
+    /// For every pixel of this frame, the pixel of `earlier` that shows the same surface point (`None`
+    /// where none does: no geometry, newly seen, off the earlier image).
+    pub fn matches(&self, earlier: &MotionFrame, params: &AoParams) -> Vec<Option<usize>> {
+        let motion = Motion {
+            previous_projection: earlier.projection,
+            previous_from_current: (earlier.view_from_world * self.view_from_world.inverse()).to_cols_array_2d(),
+        };
+        let s = &self.surface;
+        (0..s.height)
+            .flat_map(|y| (0..s.width).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let i = (y * s.width + x) as usize;
+                if s.count[i] <= 0.0 {
+                    return None;
+                }
+                reproject(&self.projection, self.guard, x, y, s.depth[i], s.normal[i], &motion, &earlier.surface, params)
+            })
+            .collect()
+    }
+}
+
+/// The flicker from `earlier` to `later`: RMSE of the change of the shown AO at the same surface points,
+/// and how many pixels it is taken over. `params` gives the tolerances that decide "the same surface"
+/// (`temporal_tolerance`, `temporal_normal_deg`), whatever `temporal` is.
+pub fn flicker(earlier: &MotionFrame, later: &MotionFrame, params: &AoParams) -> (f64, usize) {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (i, k) in later.matches(earlier, params).into_iter().enumerate() {
+        if let Some(k) = k {
+            let d = f64::from(later.ao[i]) - f64::from(earlier.ao[k]);
+            sum += d * d;
+            n += 1;
+        }
+    }
+    (if n > 0 { (sum / n as f64).sqrt() } else { f64::NAN }, n)
+}
+
+/// RMSE of `a` against `b` over the pixels `frame` shows geometry at.
+pub fn rmse_over_geometry(frame: &MotionFrame, a: &[f32], b: &[f32]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (i, c) in frame.surface.count.iter().enumerate() {
+        if *c > 0.0 {
+            let d = f64::from(a[i]) - f64::from(b[i]);
+            sum += d * d;
+            n += 1;
+        }
+    }
+    if n > 0 {
+        (sum / n as f64).sqrt()
+    } else {
+        f64::NAN
+    }
+}
