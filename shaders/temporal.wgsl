@@ -1,11 +1,12 @@
 // Accumulation over frames (`temporal = accumulate`), after the estimate and before the filter. Each pixel's
 // view-space point (its depth through this frame's projection) is carried into the previous view by
-// `previous_from_current` and projected with the previous projection; the previous accumulated texel at the
-// pixel it lands on is kept when that texel's surface point lies within `tolerance` x depth of the pixel's
-// tangent plane (carried into the previous view too) and its normal within `normal_cos`. Kept: the history
-// length grows by one, capped at `max_frames`, and A = history + (current - history) / length (a running
-// mean, then an exponential one). Otherwise the pixel starts again from the current estimate. Nearest texel,
-// no resampling: detail is not blurred over frames. Mirrors `ao_core::cpu::temporal`.
+// `previous_from_current` and projected with the previous projection; the previous accumulation is read
+// there bilinearly from the four texels around it that show the same surface (each texel's point within
+// `tolerance` x depth of the pixel's tangent plane, carried into the previous view too, and its normal within
+// `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way) grows by
+// one, capped at `max_frames`, and A = history + (current - history) / length (a running mean, then an
+// exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
+// `ao_core::cpu::temporal`.
 
 // Mirrors `TemporalUniform` in crates/ao-core/src/gpu/temporal.rs; a test checks every offset against naga.
 struct TemporalUniform {
@@ -16,15 +17,19 @@ struct TemporalUniform {
     max_frames: f32,
     tolerance: f32,
     normal_cos: f32,
+    view_deg: f32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 // Set per pipeline, not read from the uniform (see `AoPasses` on branching on uniform values):
 // HAS_HISTORY false after a reset (every pixel starts again); PREVIOUS_ORTHOGRAPHIC for the previous camera.
 override HAS_HISTORY: bool = false;
 override PREVIOUS_ORTHOGRAPHIC: bool = false;
+
+// Below this share of the bilinear weight on the same surface the history is not kept
+// (`ao_core::cpu::temporal::MIN_WEIGHT`).
+const MIN_WEIGHT: f32 = 0.05;
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var<uniform> t: TemporalUniform;
@@ -72,20 +77,51 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             w = 1.0;
         }
         if in_front {
+            // The four texels around the point's place, bilinearly, each kept only where it shows the same
+            // surface; their weights renormalised (a nearest texel would fetch from the same side every
+            // frame of a sub-pixel move, and the history would drift).
             let pixel = t.previous_center_px + t.previous_focal_px * vec2<f32>(seen.x, -seen.y) / w;
-            let q = vec2<i32>(floor(pixel - vec2<f32>(guard)));
-            if all(q >= vec2<i32>(0)) && all(q < vec2<i32>(size)) {
-                let h = textureLoad(history, q, 0);
-                let h_count = textureLoad(history_count, q, 0).x;
-                if is_geometry(h.y) && h_count > 0.0 {
-                    let there = previous_position(q + guard, h.y);
-                    let off_plane = abs(dot(n, there - seen));
-                    let facing = dot(n, stored_normal(h.zw));
-                    if off_plane <= t.tolerance * -seen.z && facing >= t.normal_cos {
-                        count = min(h_count + 1.0, t.max_frames);
-                        a = h.x + (c.x - h.x) * (1.0 / count);
-                    }
+            let f = pixel - vec2<f32>(guard) - vec2<f32>(0.5);
+            let base = floor(f);
+            let frac = f - base;
+            let tolerance = t.tolerance * -seen.z;
+            var total = 0.0;
+            var h_a = 0.0;
+            var h_count = 0.0;
+            for (var k = 0u; k < 4u; k++) {
+                let o = vec2<f32>(f32(k & 1u), f32(k >> 1u));
+                let wk = mix(1.0 - frac.x, frac.x, o.x) * mix(1.0 - frac.y, frac.y, o.y);
+                let q = vec2<i32>(base + o);
+                if !(wk > 0.0) || any(q < vec2<i32>(0)) || any(q >= vec2<i32>(size)) {
+                    continue;
                 }
+                let h = textureLoad(history, q, 0);
+                let n_k = textureLoad(history_count, q, 0).x;
+                if !is_geometry(h.y) || !(n_k > 0.0) {
+                    continue;
+                }
+                let there = previous_position(q + guard, h.y);
+                if abs(dot(n, there - seen)) <= tolerance && dot(n, stored_normal(h.zw)) >= t.normal_cos {
+                    total += wk;
+                    h_a += wk * h.x;
+                    h_count += wk * n_k;
+                }
+            }
+            if total >= MIN_WEIGHT {
+                // How far the view of the point turned since the last frame caps the history's length.
+                var ray = normalize((t.previous_from_current * vec4<f32>(point, 0.0)).xyz);
+                var ray_before = normalize(seen);
+                if u.orthographic != 0u {
+                    ray = (t.previous_from_current * vec4<f32>(0.0, 0.0, -1.0, 0.0)).xyz;
+                }
+                if PREVIOUS_ORTHOGRAPHIC {
+                    ray_before = vec3<f32>(0.0, 0.0, -1.0);
+                }
+                let turned = degrees(acos(clamp(dot(ray, ray_before), -1.0, 1.0)));
+                let longest = clamp(t.view_deg / max(turned, 1.0e-6), 1.0, t.max_frames);
+                count = min(h_count / total + 1.0, longest);
+                let history_a = h_a / total;
+                a = history_a + (c.x - history_a) * (1.0 / count);
             }
         }
     }

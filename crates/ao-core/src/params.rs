@@ -324,6 +324,12 @@ pub struct AoParams {
     /// Accumulation: the largest angle, degrees, between a pixel's normal and last frame's normal at the
     /// same surface point for the history to be kept. Default 30. Range 0 to 180.
     pub temporal_normal_deg: f32,
+    /// Accumulation: how far the view of a surface point may turn, degrees, over the frames its history
+    /// spans. Screen-space AO depends on the view, so a history taken from views far from this one is out
+    /// of date: where the view turned by a degrees since the last frame, the history is at most
+    /// `temporal_view_deg / a` frames long (never more than `temporal_frames`). 180 turns it off. Default 10.
+    /// Range 0.1 to 180.
+    pub temporal_view_deg: f32,
 }
 
 impl Default for AoParams {
@@ -359,6 +365,7 @@ impl Default for AoParams {
             temporal_frames: 16,
             temporal_tolerance: 0.02,
             temporal_normal_deg: 30.0,
+            temporal_view_deg: 10.0,
         }
     }
 }
@@ -381,7 +388,7 @@ const fn range(field: &'static str, min: f64, max: f64, unit: &'static str, loga
 }
 
 /// Every numeric field of `AoParams` with its range.
-pub const FIELD_RANGES: [FieldRange; 22] = [
+pub const FIELD_RANGES: [FieldRange; 23] = [
     range("radius", 1e-5, 1e5, "m", true),
     range("bias", 0.0, 1.0, "m/m", true),
     range("sigma", 0.0, 100.0, "m", true),
@@ -404,6 +411,7 @@ pub const FIELD_RANGES: [FieldRange; 22] = [
     range("temporal_frames", 1.0, 256.0, "frames", true),
     range("temporal_tolerance", 0.0, 1.0, "× depth", false),
     range("temporal_normal_deg", 0.0, 180.0, "°", false),
+    range("temporal_view_deg", 0.1, 180.0, "°", true),
 ];
 
 impl FieldRange {
@@ -478,6 +486,7 @@ impl AoParams {
         check_u32("temporal_frames", self.temporal_frames)?;
         check_f32("temporal_tolerance", self.temporal_tolerance)?;
         check_f32("temporal_normal_deg", self.temporal_normal_deg)?;
+        check_f32("temporal_view_deg", self.temporal_view_deg)?;
         if self.temporal == Temporal::Accumulate && self.half_resolution {
             return Err(AoError::BadValue {
                 key: "temporal".into(),

@@ -51,6 +51,38 @@ fn pan_motion(p: &Projection, pixels: f64) -> Motion {
     m
 }
 
+/// Turns `v` about +y by `a` radians.
+fn turn(v: [f64; 3], a: f64) -> [f64; 3] {
+    let (s, c) = a.sin_cos();
+    [c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2]]
+}
+
+/// A camera at the origin turning about +y by `step_rad` a frame, looking at a floor (y = -1) and a wall
+/// (z = -4): frame k's G-buffer and the motion from frame k - 1. In perspective the eye stays put, so every
+/// point is seen along the same ray; an orthographic camera's rays turn with it.
+fn turning_frames(p: &Projection, n: usize, step_rad: f64) -> Frames {
+    (0..n)
+        .map(|k| {
+            let yaw = k as f64 * step_rad;
+            let gbuffer = synthetic::raycast_from(W + 2 * G, H + 2 * G, p, |o, dir| {
+                let (o, w) = (turn(o, yaw), turn(dir, yaw));
+                let floor = (w[1] < 0.0).then(|| (-1.0 - o[1]) / w[1]).map(|t| (t, turn([0.0, 1.0, 0.0], -yaw)));
+                let wall = (w[2] < 0.0).then(|| (-4.0 - o[2]) / w[2]).filter(|t| o[1] + w[1] * t >= -1.0).map(|t| (t, turn([0.0, 0.0, 1.0], -yaw)));
+                match (floor, wall) {
+                    (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+                    (a, b) => a.or(b),
+                }
+            })
+            .unwrap();
+            // previous_from_current = view_prev * view_current^-1: a turn by step_rad about +y, column-major.
+            let (sn, c) = (step_rad.sin() as f32, step_rad.cos() as f32);
+            let mut m = Motion::still(*p);
+            m.previous_from_current = [[c, 0.0, -sn, 0.0], [0.0, 1.0, 0.0, 0.0], [sn, 0.0, c, 0.0], [0.0, 0.0, 0.0, 1.0]];
+            (gbuffer, (k > 0).then_some(m))
+        })
+        .collect()
+}
+
 /// Accumulates `frames` frames on the CPU: frame k's G-buffer and the motion since frame k - 1.
 fn cpu_frames(frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<Accumulated> {
     let mut out: Vec<Accumulated> = Vec::new();
@@ -98,7 +130,12 @@ fn the_gpu_accumulates_as_the_cpu_does() {
     let p = projection(W, H, G);
     let o = orthographic(W, H, G);
     let corner = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
-    let cases: Vec<(&str, Frames, Projection)> = vec![("still corner", still_frames(&corner, &p, 6), p), ("orthographic pan", pan_frames(&o, 6), o)];
+    let cases: Vec<(&str, Frames, Projection)> = vec![
+        ("still corner", still_frames(&corner, &p, 6), p),
+        ("orthographic pan", pan_frames(&o, 6), o),
+        ("turning camera", turning_frames(&p, 6, 0.01), p),
+        ("turning orthographic camera", turning_frames(&o, 6, 0.01), o),
+    ];
     let mut worst = 0.0f64;
     for (name, frames, proj) in &cases {
         for method in Method::ALL {
@@ -112,14 +149,19 @@ fn the_gpu_accumulates_as_the_cpu_does() {
                     assert!(d.is_finite(), "{name}, {method}, frame {k}: non-finite at {i}");
                     worst = worst.max(d);
                     assert!(d < 2e-3, "{name}, {method}, frame {k}: pixel {i} GPU {} CPU {} (counts {} / {})", g[i], c.values[i], count[i], c.count[i]);
-                    counts_differ += usize::from(count[i] != c.count[i]);
+                    counts_differ += usize::from((count[i] - c.count[i]).abs() > 1e-3);
                 }
                 assert_eq!(counts_differ, 0, "{name}, {method}, frame {k}: history lengths differ at {counts_differ} pixels");
+            }
+            // A turn of 0.57 degrees a frame caps the history at 10 / 0.57 frames, more than 4: it is kept.
+            if name.starts_with("turning") {
+                let kept = cpu.last().unwrap().count.iter().filter(|c| **c > 3.0).count();
+                assert!(kept as f64 > 0.7 * f64::from(W * H), "{method}: only {kept} pixels kept their history through a slow turn");
             }
             // The pan keeps the history of all but the column that came into view.
             if *name == "orthographic pan" {
                 let last = cpu.last().unwrap();
-                let full = last.count.iter().filter(|c| **c == 4.0).count();
+                let full = last.count.iter().filter(|c| **c > 3.99).count();
                 assert!(full as f64 > 0.8 * f64::from(W * H), "{method}: only {full} pixels kept their history through the pan");
             }
         }
@@ -185,6 +227,20 @@ fn pixels_seen_for_the_first_time_start_from_their_own_estimate() {
     let moved = accumulate(&raw, &frames[2].0, &o, &params, Some((&acc[1], &jump)));
     let kept = moved.count.iter().filter(|c| **c > 1.0).count();
     assert_eq!(kept, 0, "{kept} pixels kept a history across a jump along the view axis");
+}
+
+#[test]
+fn a_fast_turn_shortens_the_history() {
+    // An orthographic camera turning 3 degrees a frame against temporal_view_deg 10: the history is at
+    // most 3.3 frames long, whatever temporal_frames allows.
+    let p = orthographic(W, H, G);
+    let params = AoParams { temporal_frames: 16, ..params(Method::Alchemy) };
+    let acc = cpu_frames(&turning_frames(&p, 8, 3f64.to_radians()), &p, &params);
+    let longest = acc.last().unwrap().count.iter().copied().fold(0.0f32, f32::max);
+    assert!(longest > 2.0 && longest <= 10.0 / 3.0 + 1e-3, "history length {longest} on a turn of 3 degrees a frame");
+    let slow = cpu_frames(&turning_frames(&p, 8, 0.1f64.to_radians()), &p, &params);
+    let longest_slow = slow.last().unwrap().count.iter().copied().fold(0.0f32, f32::max);
+    assert!(longest_slow > 7.99, "a turn of 0.1 degrees a frame should keep every frame: {longest_slow}");
 }
 
 #[test]

@@ -1,9 +1,9 @@
 //! Accumulation over frames (`AoParams::temporal`), the f64 reference of `shaders/temporal.wgsl`: each pixel
 //! of the current frame is carried into the previous frame by its depth and the two cameras, the previous
-//! accumulated value at the pixel it lands on is kept where that pixel shows the same surface (its point
-//! within `temporal_tolerance` of the depth from the pixel's tangent plane, its normal within
-//! `temporal_normal_deg`), and the current estimate is blended in with weight 1 / n, n the history length
-//! capped at `temporal_frames`. Elsewhere (newly seen, off the previous image, no history) the pixel starts
+//! accumulated value is read where it lands, bilinearly from the four pixels around it that show the same
+//! surface (their points within `temporal_tolerance` of the depth from the pixel's tangent plane, their
+//! normals within `temporal_normal_deg`), and the current estimate is blended in with weight 1 / n, n the
+//! history length (read the same way) plus one, capped at `temporal_frames`. Elsewhere (newly seen, off the previous image, no history) the pixel starts
 //! again with the current value.
 
 use crate::{is_geometry, AoParams, Projection};
@@ -56,8 +56,11 @@ impl Motion {
 }
 
 /// Where the surface at AO pixel (x, y) of the current frame (depth `depth`, unit normal `normal`) was in
-/// the previous frame: the index of the previous AO pixel that shows the same surface, or `None` where it
-/// was off the image, hidden, or another surface. Shared by the accumulation and the flicker measure.
+/// the previous frame: the previous AO pixels around the point's place there that show the same surface,
+/// with bilinear weights renormalised over them (summing to 1), or `None` where none does (off the image,
+/// hidden, another surface). Bilinear, not the nearest pixel: a camera that moves by a fraction of a pixel a
+/// frame would otherwise fetch the history from the same side every frame, and the history would drift
+/// across the surface. Shared by the accumulation and the flicker measure.
 #[allow(clippy::too_many_arguments)]
 pub fn reproject(
     projection: &Projection,
@@ -69,7 +72,7 @@ pub fn reproject(
     motion: &Motion,
     previous: &Accumulated,
     params: &AoParams,
-) -> Option<usize> {
+) -> Option<Vec<(usize, f64)>> {
     let g = guard as i32;
     let point = super::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
     let seen = motion.to_previous(point, 1.0);
@@ -79,20 +82,54 @@ pub fn reproject(
         return None;
     }
     let [px, py] = prev.project(seen);
-    let (qx, qy) = ((px - f64::from(g)).floor(), (py - f64::from(g)).floor());
-    if !(qx >= 0.0 && qy >= 0.0 && qx < f64::from(previous.width) && qy < f64::from(previous.height)) {
-        return None;
-    }
-    let k = qy as usize * previous.width as usize + qx as usize;
-    let d = previous.depth[k];
-    if !is_geometry(d) || previous.count[k] <= 0.0 {
-        return None;
-    }
-    let there = super::view_position(prev, qx as i32 + g, qy as i32 + g, f64::from(d));
-    let off_plane = dot(n, sub(there, seen)).abs();
+    // Texel centres sit at integer + 0.5: the four around the point and its place between them.
+    let (fx, fy) = (px - f64::from(g) - 0.5, py - f64::from(g) - 0.5);
+    let (x0, y0) = (fx.floor(), fy.floor());
+    let (tx, ty) = (fx - x0, fy - y0);
     let tolerance = f64::from(params.temporal_tolerance) * -seen[2];
-    let facing = dot(n, previous.normal[k]);
-    (off_plane <= tolerance && facing >= f64::from(params.temporal_normal_deg.to_radians().cos())).then_some(k)
+    let min_facing = f64::from(params.temporal_normal_deg.to_radians().cos());
+    let mut taps = Vec::with_capacity(4);
+    let mut total = 0.0;
+    for (dx, dy, w) in [(0.0, 0.0, (1.0 - tx) * (1.0 - ty)), (1.0, 0.0, tx * (1.0 - ty)), (0.0, 1.0, (1.0 - tx) * ty), (1.0, 1.0, tx * ty)] {
+        let (qx, qy) = (x0 + dx, y0 + dy);
+        if !(w > 0.0 && qx >= 0.0 && qy >= 0.0 && qx < f64::from(previous.width) && qy < f64::from(previous.height)) {
+            continue;
+        }
+        let k = qy as usize * previous.width as usize + qx as usize;
+        let d = previous.depth[k];
+        if !is_geometry(d) || previous.count[k] <= 0.0 {
+            continue;
+        }
+        let there = super::view_position(prev, qx as i32 + g, qy as i32 + g, f64::from(d));
+        if dot(n, sub(there, seen)).abs() <= tolerance && dot(n, previous.normal[k]) >= min_facing {
+            taps.push((k, w));
+            total += w;
+        }
+    }
+    if total < MIN_WEIGHT {
+        return None;
+    }
+    Some(taps.into_iter().map(|(k, w)| (k, w / total)).collect())
+}
+
+/// The angle, degrees, between the view rays to the surface at AO pixel (x, y) in this frame and in the
+/// previous one: how far the view of that point turned.
+pub fn view_turn_deg(projection: &Projection, guard: u32, x: u32, y: u32, depth: f32, motion: &Motion) -> f64 {
+    let g = guard as i32;
+    let point = super::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
+    let ray = if projection.orthographic { motion.to_previous([0.0, 0.0, -1.0], 0.0) } else { motion.to_previous(point, 0.0) };
+    let before = if motion.previous_projection.orthographic { [0.0, 0.0, -1.0] } else { motion.to_previous(point, 1.0) };
+    let cos = dot(ray, before) / (dot(ray, ray) * dot(before, before)).sqrt();
+    cos.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Below this share of the bilinear weight on the same surface, the history is not kept (a sliver of
+/// surface at the edge of what the previous frame saw).
+pub const MIN_WEIGHT: f64 = 0.05;
+
+/// `values` read at `taps` (weights summing to 1).
+pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
+    taps.iter().map(|(k, w)| w * values(*k)).sum()
 }
 
 /// This frame's accumulated AO from its raw estimate `current` (of `gbuffer`, seen through `projection`)
@@ -109,6 +146,7 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
         count: Vec::with_capacity(n),
     };
     let frames = params.temporal_frames.max(1) as f32;
+    let still = Motion::still(*projection);
     for y in 0..h {
         for x in 0..w {
             let a = current.get(x, y);
@@ -121,11 +159,15 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                 out.count.push(0.0);
                 continue;
             }
-            let kept = previous.and_then(|(prev, motion)| reproject(projection, guard, x, y, depth, normal, motion, prev, params).map(|k| (prev, k)));
+            let kept = previous.and_then(|(prev, motion)| reproject(projection, guard, x, y, depth, normal, motion, prev, params).map(|taps| (prev, taps)));
             match kept {
-                Some((prev, k)) => {
-                    let count = (prev.count[k] + 1.0).min(frames);
-                    let history = prev.values[k];
+                Some((prev, taps)) => {
+                    let motion = previous.map(|(_, m)| m).unwrap_or(&still);
+                    let longest = (f64::from(params.temporal_view_deg) / view_turn_deg(projection, guard, x, y, depth, motion).max(1e-6))
+                        .clamp(1.0, f64::from(frames)) as f32;
+                    // The shader's f32 history length.
+                    let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32) + 1.0).min(longest);
+                    let history = sample(&taps, |k| prev.values[k]);
                     out.values.push(history + (a - history) * f64::from(1.0 / count));
                     out.count.push(count);
                 }

@@ -24,7 +24,8 @@ pub(crate) struct TemporalUniform {
     pub max_frames: f32,
     pub tolerance: f32,
     pub normal_cos: f32,
-    pub _pad: [u32; 3],
+    pub view_deg: f32,
+    pub _pad: [u32; 2],
 }
 
 impl TemporalUniform {
@@ -38,7 +39,8 @@ impl TemporalUniform {
             max_frames: params.temporal_frames.max(1) as f32,
             tolerance: params.temporal_tolerance,
             normal_cos: params.temporal_normal_deg.to_radians().cos(),
-            _pad: [0; 3],
+            view_deg: params.temporal_view_deg,
+            _pad: [0; 2],
         }
     }
 
@@ -53,6 +55,7 @@ impl TemporalUniform {
             ("max_frames", offset_of!(Self, max_frames)),
             ("tolerance", offset_of!(Self, tolerance)),
             ("normal_cos", offset_of!(Self, normal_cos)),
+            ("view_deg", offset_of!(Self, view_deg)),
         ]
     }
 }

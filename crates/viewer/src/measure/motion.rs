@@ -4,7 +4,7 @@
 //! what a frame needs for it.
 
 use anyhow::Result;
-use ao_core::cpu::temporal::{reproject, Accumulated, Motion};
+use ao_core::cpu::temporal::{reproject, sample, Accumulated, Motion};
 use ao_core::gpu::{read_texture_f32, read_texture_rgba};
 use ao_core::{AoParams, Projection};
 
@@ -58,9 +58,9 @@ impl MotionFrame {
         Ok(Self { ao, surface, projection: camera.projection(w, h, g), guard: g, view_from_world: camera.view_from_world() })
     }
 
-    /// For every pixel of this frame, the pixel of `earlier` that shows the same surface point (`None`
-    /// where none does: no geometry, newly seen, off the earlier image).
-    pub fn matches(&self, earlier: &MotionFrame, params: &AoParams) -> Vec<Option<usize>> {
+    /// For every pixel of this frame, the pixels of `earlier` around the same surface point with their
+    /// weights (`None` where none shows it: no geometry, newly seen, off the earlier image).
+    pub fn matches(&self, earlier: &MotionFrame, params: &AoParams) -> Vec<Option<Vec<(usize, f64)>>> {
         let motion = Motion {
             previous_projection: earlier.projection,
             previous_from_current: (earlier.view_from_world * self.view_from_world.inverse()).to_cols_array_2d(),
@@ -84,9 +84,9 @@ impl MotionFrame {
 /// (`temporal_tolerance`, `temporal_normal_deg`), whatever `temporal` is.
 pub fn flicker(earlier: &MotionFrame, later: &MotionFrame, params: &AoParams) -> (f64, usize) {
     let (mut sum, mut n) = (0.0, 0usize);
-    for (i, k) in later.matches(earlier, params).into_iter().enumerate() {
-        if let Some(k) = k {
-            let d = f64::from(later.ao[i]) - f64::from(earlier.ao[k]);
+    for (i, taps) in later.matches(earlier, params).into_iter().enumerate() {
+        if let Some(taps) = taps {
+            let d = f64::from(later.ao[i]) - sample(&taps, |k| f64::from(earlier.ao[k]));
             sum += d * d;
             n += 1;
         }
