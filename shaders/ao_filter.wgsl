@@ -24,12 +24,16 @@
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
 @group(0) @binding(2) var ao_out: texture_storage_2d<rgba32float, write>;
+// Accumulation's history lengths (`R32Float`), read with `TEMPORAL` (a 1x1 stand-in otherwise).
+@group(0) @binding(3) var history_count: texture_2d<f32>;
 
 // Taps on each side of the centre and the edge weight, set per pipeline (see `AoPasses`); they equal the
 // parameter buffer's `filter_radius` and `filter_edges`. As constants they let the compiler unroll the tap
 // loop and drop the weight not used.
 override FILTER_RADIUS: i32 = 1;
 override SURFACE: bool = true;
+// The AO is accumulated over frames: the centre weighs 1 + temporal_sharpen (n - 1) for a history of n.
+override TEMPORAL: bool = false;
 
 fn filter_weight(j: i32) -> f32 {
     let k = u32(abs(j));
@@ -47,6 +51,10 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
         let c = filter_centre(u, p, centre, axis);
         var sum = 0.0;
         var weight_sum = 0.0;
+        var centre_weight = 1.0;
+        if TEMPORAL {
+            centre_weight = 1.0 + u.temporal_sharpen * max(textureLoad(history_count, p, 0).x - 1.0, 0.0);
+        }
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
             let t = p + axis * j;
             if any(t < vec2<i32>(0)) || any(t >= size) {
@@ -56,7 +64,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
             if !is_geometry(tap.y) {
                 continue;
             }
-            let w = select(filter_weight(j) * filter_edge(u, SURFACE, c, tap, j), 1.0, j == 0);
+            let w = select(filter_weight(j) * filter_edge(u, SURFACE, c, tap, j), centre_weight, j == 0);
             sum += w * tap.x;
             weight_sum += w;
         }

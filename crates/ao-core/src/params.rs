@@ -330,6 +330,10 @@ pub struct AoParams {
     /// `temporal_view_deg / a` frames long (never more than `temporal_frames`). 180 turns it off. Default 10.
     /// Range 0.1 to 180.
     pub temporal_view_deg: f32,
+    /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +
+    /// `temporal_sharpen` · (n − 1) for a history of n frames, so a converged pixel keeps its detail
+    /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0.5. Range 0 to 16.
+    pub temporal_sharpen: f32,
 }
 
 impl Default for AoParams {
@@ -366,6 +370,7 @@ impl Default for AoParams {
             temporal_tolerance: 0.02,
             temporal_normal_deg: 30.0,
             temporal_view_deg: 10.0,
+            temporal_sharpen: 0.5,
         }
     }
 }
@@ -388,7 +393,7 @@ const fn range(field: &'static str, min: f64, max: f64, unit: &'static str, loga
 }
 
 /// Every numeric field of `AoParams` with its range.
-pub const FIELD_RANGES: [FieldRange; 23] = [
+pub const FIELD_RANGES: [FieldRange; 24] = [
     range("radius", 1e-5, 1e5, "m", true),
     range("bias", 0.0, 1.0, "m/m", true),
     range("sigma", 0.0, 100.0, "m", true),
@@ -412,6 +417,7 @@ pub const FIELD_RANGES: [FieldRange; 23] = [
     range("temporal_tolerance", 0.0, 1.0, "× depth", false),
     range("temporal_normal_deg", 0.0, 180.0, "°", false),
     range("temporal_view_deg", 0.1, 180.0, "°", true),
+    range("temporal_sharpen", 0.0, 16.0, "", false),
 ];
 
 impl FieldRange {
@@ -487,6 +493,7 @@ impl AoParams {
         check_f32("temporal_tolerance", self.temporal_tolerance)?;
         check_f32("temporal_normal_deg", self.temporal_normal_deg)?;
         check_f32("temporal_view_deg", self.temporal_view_deg)?;
+        check_f32("temporal_sharpen", self.temporal_sharpen)?;
         if self.temporal == Temporal::Accumulate && self.half_resolution {
             return Err(AoError::BadValue {
                 key: "temporal".into(),

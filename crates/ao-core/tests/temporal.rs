@@ -95,7 +95,7 @@ fn cpu_frames(frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoP
 }
 
 /// The same on the GPU: per frame the accumulated AO and the history lengths.
-fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>)> {
+fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
     let passes = AoPasses::new(&ctx.device).unwrap();
     let temporal = TemporalPass::new(&ctx.device).unwrap();
     let targets = AoTargets::new(&ctx.device, W, H);
@@ -111,7 +111,11 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
         ctx.queue.submit([encoder.finish()]);
         let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
         let count = read_texture_f32(&ctx.device, &ctx.queue, history.count()).unwrap();
-        out.push((raw, count));
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        passes.record_filter(&ctx.device, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
+        ctx.queue.submit([encoder.finish()]);
+        let filtered = read_texture_f32(&ctx.device, &ctx.queue, targets.filtered(params)).unwrap();
+        out.push((raw, count, filtered));
     }
     out
 }
@@ -142,7 +146,11 @@ fn the_gpu_accumulates_as_the_cpu_does() {
             let params = AoParams { temporal_frames: 4, ..params(method) };
             let cpu = cpu_frames(frames, proj, &params);
             let gpu = gpu_frames(&ctx, frames, proj, &params);
-            for (k, (c, (g, count))) in cpu.iter().zip(&gpu).enumerate() {
+            for (k, (c, (g, count, filtered))) in cpu.iter().zip(&gpu).enumerate() {
+                // The filter after the accumulation, its centre weighed by the history length.
+                let cpu_filtered = cpu::filter_accumulated(c, &frames[k].0, proj, &params);
+                let worst_filtered = cpu_filtered.values.iter().zip(filtered).map(|(a, b)| (a - f64::from(*b)).abs()).fold(0.0, f64::max);
+                assert!(worst_filtered < 2e-3, "{name}, {method}, frame {k}: filtered accumulation differs by {worst_filtered}");
                 let mut counts_differ = 0;
                 for i in 0..c.values.len() {
                     let d = (c.values[i] - f64::from(g[i])).abs();

@@ -458,6 +458,12 @@ impl<'a> EdgeFrame<'a> {
 /// One 1-D pass of the cross-bilateral filter over `ao` (the AO image inside the guard band), with the edge
 /// weight `params.filter_edges` names.
 pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, axis: Axis) -> AoImage {
+    filter_pass_with(ao, gbuffer, projection, params, axis, None)
+}
+
+/// `filter_pass` after an accumulation with history lengths `count` (row-major over the AO image): the
+/// centre weighs 1 + `temporal_sharpen` · (n − 1) (the shader's `TEMPORAL`).
+pub fn filter_pass_with(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, axis: Axis, count: Option<&[f32]>) -> AoImage {
     let radius = params.filter_radius() as i32;
     let edges = EdgeFrame::new(gbuffer, projection, params);
     let (dx, dy) = match axis {
@@ -472,13 +478,15 @@ pub fn filter_pass(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, par
                 continue;
             };
             let (mut sum, mut weight_sum) = (0.0, 0.0);
+            // The shader's f32 centre weight.
+            let centre_weight = count.map_or(1.0, |c| 1.0 + params.temporal_sharpen * (c[(y * ao.width as i32 + x) as usize] - 1.0).max(0.0));
             for j in -radius..=radius {
                 let (tx, ty) = (x + dx * j, y + dy * j);
                 if tx < 0 || ty < 0 || tx >= ao.width as i32 || ty >= ao.height as i32 {
                     continue;
                 }
                 let Some(edge) = edges.weight(&centre, tx, ty, j) else { continue };
-                let w = if j == 0 { 1.0 } else { filter_tap_weight(j, params) * edge };
+                let w = if j == 0 { f64::from(centre_weight) } else { filter_tap_weight(j, params) * edge };
                 sum += w * ao.get(tx as u32, ty as u32);
                 weight_sum += w;
             }
@@ -532,6 +540,18 @@ pub fn filter(ao: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: 
     }
     let h = filter_pass(ao, gbuffer, projection, params, Axis::Horizontal);
     filter_pass(&h, gbuffer, projection, params, Axis::Vertical)
+}
+
+/// The reconstruction of an accumulation (`temporal::accumulate`'s result), as the GPU filter runs after
+/// it: the centre weighs by the history length (`temporal_sharpen`; 0 filters as `filter`).
+pub fn filter_accumulated(acc: &temporal::Accumulated, gbuffer: &GBuffer, projection: &Projection, params: &AoParams) -> AoImage {
+    let ao = acc.image();
+    if params.filter_radius() == 0 {
+        return ao;
+    }
+    let count = (params.temporal == crate::Temporal::Accumulate && params.temporal_sharpen > 0.0).then_some(acc.count.as_slice());
+    let h = filter_pass_with(&ao, gbuffer, projection, params, Axis::Horizontal, count);
+    filter_pass_with(&h, gbuffer, projection, params, Axis::Vertical, count)
 }
 
 /// Synthetic G-buffers with known geometry, for tests and demonstrations: each is ray-cast exactly through

@@ -193,6 +193,8 @@ struct Pyramid {
 struct FilterVariant {
     radius: u32,
     edges: FilterEdges,
+    /// The centre weighs by its history length (`temporal_sharpen`).
+    temporal: bool,
 }
 
 /// Pipelines, layouts and constant buffers of the estimate and the filter.
@@ -232,6 +234,10 @@ pub struct AoPasses {
     half_source: Mutex<Option<(u64, u32, u32, u32)>>,
     /// The frame of an accumulation the next uniform is written for (`set_frame`).
     frame: std::sync::atomic::AtomicU32,
+    /// The history lengths of the accumulation the filter runs after (`set_history_count`).
+    history_count: Mutex<Option<wgpu::Texture>>,
+    /// A 1x1 texture bound in their place when the filter does not read them.
+    count_stand_in: wgpu::Texture,
 }
 
 pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -409,7 +415,7 @@ impl AoPasses {
         });
         let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_filter_bind_group_layout"),
-            entries: &[params_entry(0), texture_entry(1), storage_texture_entry(2)],
+            entries: &[params_entry(0), texture_entry(1), storage_texture_entry(2), texture_entry(3)],
         });
         let estimate_pipeline_layout = pipeline_layout(device, "ao_estimate_pipeline_layout", &estimate_layout);
         let filter_pipeline_layout = pipeline_layout(device, "ao_filter_pipeline_layout", &filter_layout);
@@ -447,6 +453,17 @@ impl AoPasses {
             half: Mutex::new(None),
             half_source: Mutex::new(None),
             frame: std::sync::atomic::AtomicU32::new(0),
+            history_count: Mutex::new(None),
+            count_stand_in: device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ao_filter_count_stand_in"),
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            }),
         }
     }
 
@@ -684,12 +701,22 @@ impl AoPasses {
         })
     }
 
+    /// The history lengths the filter weighs its centre by: those `set_history_count` gave, when `params`
+    /// accumulate with a `temporal_sharpen` above 0.
+    fn filter_history(&self, params: &AoParams) -> Option<wgpu::Texture> {
+        if params.temporal != crate::Temporal::Accumulate || params.temporal_sharpen <= 0.0 {
+            return None;
+        }
+        self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+    }
+
     /// Both filter passes compiled for `params`' filter radius and edge weight.
     fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
-        let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges };
+        let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges, temporal: self.filter_history(params).is_some() };
         self.filters.get_or_build(key, || {
             let surface = key.edges == FilterEdges::Surface;
-            let constants = [("FILTER_RADIUS", f64::from(key.radius)), ("SURFACE", f64::from(u8::from(surface)))];
+            let constants =
+                [("FILTER_RADIUS", f64::from(key.radius)), ("SURFACE", f64::from(u8::from(surface))), ("TEMPORAL", f64::from(u8::from(key.temporal)))];
             let make = |entry, axis| {
                 let label = format!("ao_filter_{axis}_pipeline radius={} edges={}", key.radius, key.edges);
                 compute_pipeline(device, &label, &self.filter_pipeline_layout, &self.filter_module, entry, &constants)
@@ -703,6 +730,12 @@ impl AoPasses {
     /// is ignored.
     pub fn set_frame(&self, frame: u32) {
         self.frame.store(frame, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The history lengths of the accumulation the next filter runs after (`TemporalPass::record` sets
+    /// them): with `temporal = accumulate` the filter's centre weighs by them (`temporal_sharpen`).
+    pub fn set_history_count(&self, count: Option<wgpu::Texture>) {
+        *self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = count;
     }
 
     /// The frame `set_frame` last set.
@@ -892,6 +925,8 @@ impl AoPasses {
             return self.record_upsample(device, encoder, inputs, &half.filtered, &targets.filtered, params.guard_band_px);
         }
         let (filter_h, filter_v) = self.filter_pipelines(device, params)?;
+        let count = self.filter_history(params).filter(|c| (c.width(), c.height()) == (targets.width, targets.height));
+        let count_view = view(count.as_ref().unwrap_or(&self.count_stand_in));
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);
         for (pass_kind, pipeline, input, output, groups) in [
@@ -905,6 +940,7 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&view(input)) },
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(output)) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&count_view) },
                 ],
             });
             let mut pass =

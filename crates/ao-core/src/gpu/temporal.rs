@@ -247,6 +247,7 @@ impl TemporalPass {
         encoder.pop_debug_group();
         history.latest = write;
         history.valid = true;
+        passes.set_history_count(Some(history.count[write].clone()));
         Ok(())
     }
 }

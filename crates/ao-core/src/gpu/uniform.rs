@@ -35,7 +35,8 @@ pub(crate) struct AoUniform {
     pub angle_bias_sin: f32,
     pub frame_rotation: u32,
     pub frame_jitter: u32,
-    pub _pad: [u32; 2],
+    pub temporal_sharpen: f32,
+    pub _pad: u32,
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -80,7 +81,8 @@ impl AoUniform {
             angle_bias_sin: params.hbao_angle_bias.to_radians().sin(),
             frame_rotation,
             frame_jitter,
-            _pad: [0; 2],
+            temporal_sharpen: params.temporal_sharpen,
+            _pad: 0,
             filter_weights,
         }
     }
@@ -116,6 +118,7 @@ impl AoUniform {
             ("angle_bias_sin", offset_of!(Self, angle_bias_sin)),
             ("frame_rotation", offset_of!(Self, frame_rotation)),
             ("frame_jitter", offset_of!(Self, frame_jitter)),
+            ("temporal_sharpen", offset_of!(Self, temporal_sharpen)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }
