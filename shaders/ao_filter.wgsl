@@ -24,7 +24,8 @@
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var ao_in: texture_2d<f32>;
 @group(0) @binding(2) var ao_out: texture_storage_2d<rgba32float, write>;
-// Accumulation's history lengths (`R32Float`), read with `TEMPORAL` (a 1x1 stand-in otherwise).
+// Accumulation's history (its first channel 2n + A for a history of n frames), read with `TEMPORAL` (a 1x1
+// stand-in otherwise).
 @group(0) @binding(3) var history_count: texture_2d<f32>;
 
 // Taps on each side of the centre and the edge weight, set per pipeline (see `AoPasses`); they equal the
@@ -53,7 +54,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
         var weight_sum = 0.0;
         var centre_weight = 1.0;
         if TEMPORAL {
-            centre_weight = 1.0 + u.temporal_sharpen * max(textureLoad(history_count, p, 0).x - 1.0, 0.0);
+            centre_weight = 1.0 + u.temporal_sharpen * max(floor(0.5 * textureLoad(history_count, p, 0).x) - 1.0, 0.0);
         }
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
             let t = p + axis * j;

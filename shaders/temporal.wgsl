@@ -3,8 +3,9 @@
 // `previous_from_current` and projected with the previous projection; the previous accumulation is read
 // there bilinearly from the four texels around it that show the same surface (each texel's point within
 // `tolerance` x depth of the pixel's tangent plane, carried into the previous view too, and its normal within
-// `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way) grows by
-// one, capped at `max_frames`, and A = history + (current - history) / length (a running mean, then an
+// `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way, rounded
+// to whole frames) grows by one, capped at `max_frames` and by how far the view of the point turned, and
+// A = history + (current - history) / length (a running mean, then an
 // exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
 // `ao_core::cpu::temporal`.
 
@@ -35,11 +36,12 @@ const MIN_WEIGHT: f32 = 0.05;
 @group(0) @binding(1) var<uniform> t: TemporalUniform;
 // This frame's raw estimate (A, depth, encoded normal).
 @group(0) @binding(2) var current: texture_2d<f32>;
-// The previous frame's accumulation, same layout, and its history lengths.
+// The previous frame's accumulation: the same layout with the history length n packed into the first
+// channel as 2n + A (`ao_core::gpu::pack_history`), so one fetch reads a tap.
 @group(0) @binding(3) var history: texture_2d<f32>;
-@group(0) @binding(4) var history_count: texture_2d<f32>;
-@group(0) @binding(5) var out_ao: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(6) var out_count: texture_storage_2d<r32float, write>;
+// The accumulated AO as the filter and the views read it, and the history for the next frame.
+@group(0) @binding(4) var out_ao: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(5) var out_history: texture_storage_2d<rgba32float, write>;
 
 // The previous view's position of G-buffer pixel `coord` at linear depth `depth`.
 fn previous_position(coord: vec2<i32>, depth: f32) -> vec3<f32> {
@@ -60,7 +62,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = textureLoad(current, p, 0);
     if !is_geometry(c.y) {
         textureStore(out_ao, p, c);
-        textureStore(out_count, p, vec4<f32>(0.0));
+        textureStore(out_history, p, c);
         return;
     }
     var a = c.x;
@@ -96,14 +98,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                     continue;
                 }
                 let h = textureLoad(history, q, 0);
-                let n_k = textureLoad(history_count, q, 0).x;
+                let n_k = floor(0.5 * h.x);
                 if !is_geometry(h.y) || !(n_k > 0.0) {
                     continue;
                 }
                 let there = previous_position(q + guard, h.y);
                 if abs(dot(n, there - seen)) <= tolerance && dot(n, stored_normal(h.zw)) >= t.normal_cos {
                     total += wk;
-                    h_a += wk * h.x;
+                    h_a += wk * (h.x - 2.0 * n_k);
                     h_count += wk * n_k;
                 }
             }
@@ -117,14 +119,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 if PREVIOUS_ORTHOGRAPHIC {
                     ray_before = vec3<f32>(0.0, 0.0, -1.0);
                 }
-                let turned = degrees(acos(clamp(dot(ray, ray_before), -1.0, 1.0)));
-                let longest = clamp(t.view_deg / max(turned, 1.0e-6), 1.0, t.max_frames);
-                count = min(h_count / total + 1.0, longest);
+                // The chord between the two unit rays: the angle in radians, to within 0.1% below 10 degrees.
+                let turned = degrees(length(ray - ray_before));
+                let longest = floor(clamp(t.view_deg / max(turned, 1.0e-6), 1.0, t.max_frames));
+                count = min(floor(h_count / total + 0.5) + 1.0, longest);
                 let history_a = h_a / total;
                 a = history_a + (c.x - history_a) * (1.0 / count);
             }
         }
     }
     textureStore(out_ao, p, vec4<f32>(a, c.y, c.zw));
-    textureStore(out_count, p, vec4<f32>(count, 0.0, 0.0, 0.0));
+    textureStore(out_history, p, vec4<f32>(2.0 * count + a, c.y, c.zw));
 }

@@ -332,7 +332,9 @@ pub struct AoParams {
     pub temporal_view_deg: f32,
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +
     /// `temporal_sharpen` · (n − 1) for a history of n frames, so a converged pixel keeps its detail
-    /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0.5. Range 0 to 16.
+    /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0: measured on the
+    /// built-in scene, FlightHelmet and Sponza, 0.25 to 1 did not lower the error to the 128-sample
+    /// estimate (docs/motion.md), and above 0 the filter reads the history too. Range 0 to 16.
     pub temporal_sharpen: f32,
 }
 
@@ -370,7 +372,7 @@ impl Default for AoParams {
             temporal_tolerance: 0.02,
             temporal_normal_deg: 30.0,
             temporal_view_deg: 10.0,
-            temporal_sharpen: 0.5,
+            temporal_sharpen: 0.0,
         }
     }
 }

@@ -10,7 +10,7 @@ mod support;
 
 use ao_core::cpu::temporal::{accumulate, Accumulated, Motion};
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
-use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, TemporalPass};
+use ao_core::gpu::{read_texture_f32, unpack_history, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, TemporalPass};
 use ao_core::{AoParams, Method, Projection, Temporal};
 use support::*;
 
@@ -110,7 +110,7 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
         temporal.record(&ctx.device, &ctx.queue, &mut encoder, &passes, &targets, &mut history, params, motion.as_ref(), &mut timer).unwrap();
         ctx.queue.submit([encoder.finish()]);
         let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
-        let count = read_texture_f32(&ctx.device, &ctx.queue, history.count()).unwrap();
+        let count: Vec<f32> = read_texture_f32(&ctx.device, &ctx.queue, history.texture()).unwrap().into_iter().map(|v| unpack_history(v).1).collect();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         passes.record_filter(&ctx.device, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
         ctx.queue.submit([encoder.finish()]);
@@ -143,7 +143,8 @@ fn the_gpu_accumulates_as_the_cpu_does() {
     let mut worst = 0.0f64;
     for (name, frames, proj) in &cases {
         for method in Method::ALL {
-            let params = AoParams { temporal_frames: 4, ..params(method) };
+            // The filter's centre weighs by the history here, so that path is held to the CPU too.
+            let params = AoParams { temporal_frames: 4, temporal_sharpen: 0.5, ..params(method) };
             let cpu = cpu_frames(frames, proj, &params);
             let gpu = gpu_frames(&ctx, frames, proj, &params);
             for (k, (c, (g, count, filtered))) in cpu.iter().zip(&gpu).enumerate() {
@@ -245,7 +246,7 @@ fn a_fast_turn_shortens_the_history() {
     let params = AoParams { temporal_frames: 16, ..params(Method::Alchemy) };
     let acc = cpu_frames(&turning_frames(&p, 8, 3f64.to_radians()), &p, &params);
     let longest = acc.last().unwrap().count.iter().copied().fold(0.0f32, f32::max);
-    assert!(longest > 2.0 && longest <= 10.0 / 3.0 + 1e-3, "history length {longest} on a turn of 3 degrees a frame");
+    assert_eq!(longest, 3.0, "history length on a turn of 3 degrees a frame");
     let slow = cpu_frames(&turning_frames(&p, 8, 0.1f64.to_radians()), &p, &params);
     let longest_slow = slow.last().unwrap().count.iter().copied().fold(0.0f32, f32::max);
     assert!(longest_slow > 7.99, "a turn of 0.1 degrees a frame should keep every frame: {longest_slow}");

@@ -8,7 +8,7 @@
 
 use crate::{is_geometry, AoParams, Projection};
 
-use super::{dot, filter_normal, sub, AoImage, GBuffer};
+use super::{dot, filter_normal, normalize, sub, AoImage, GBuffer};
 
 /// The accumulated AO of one frame at the AO size, with what the next frame's reprojection reads: each
 /// pixel's depth (as the estimate read it) and unit normal, and its history length (0 where there is no
@@ -112,15 +112,16 @@ pub fn reproject(
     Some(taps.into_iter().map(|(k, w)| (k, w / total)).collect())
 }
 
-/// The angle, degrees, between the view rays to the surface at AO pixel (x, y) in this frame and in the
-/// previous one: how far the view of that point turned.
+/// How far the view of the surface at AO pixel (x, y) turned since the previous frame, degrees: the chord
+/// between the unit view rays of the two frames (the angle to within 0.1% below 10 degrees, and cheaper
+/// for the shader than an arc cosine).
 pub fn view_turn_deg(projection: &Projection, guard: u32, x: u32, y: u32, depth: f32, motion: &Motion) -> f64 {
     let g = guard as i32;
     let point = super::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
     let ray = if projection.orthographic { motion.to_previous([0.0, 0.0, -1.0], 0.0) } else { motion.to_previous(point, 0.0) };
     let before = if motion.previous_projection.orthographic { [0.0, 0.0, -1.0] } else { motion.to_previous(point, 1.0) };
-    let cos = dot(ray, before) / (dot(ray, ray) * dot(before, before)).sqrt();
-    cos.clamp(-1.0, 1.0).acos().to_degrees()
+    let (ray, before) = (normalize(ray), normalize(before));
+    dot(sub(ray, before), sub(ray, before)).sqrt().to_degrees()
 }
 
 /// Below this share of the bilinear weight on the same surface, the history is not kept (a sliver of
@@ -163,10 +164,10 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
             match kept {
                 Some((prev, taps)) => {
                     let motion = previous.map(|(_, m)| m).unwrap_or(&still);
-                    let longest = (f64::from(params.temporal_view_deg) / view_turn_deg(projection, guard, x, y, depth, motion).max(1e-6))
-                        .clamp(1.0, f64::from(frames)) as f32;
-                    // The shader's f32 history length.
-                    let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32) + 1.0).min(longest);
+                    let turned = view_turn_deg(projection, guard, x, y, depth, motion).max(1e-6);
+                    let longest = (f64::from(params.temporal_view_deg) / turned).clamp(1.0, f64::from(frames)).floor() as f32;
+                    // Whole frames, as the shader packs them beside A.
+                    let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
                     let history = sample(&taps, |k| prev.values[k]);
                     out.values.push(history + (a - history) * f64::from(1.0 / count));
                     out.count.push(count);

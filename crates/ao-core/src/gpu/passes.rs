@@ -99,9 +99,19 @@ impl AoTargets {
         Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target") }
     }
 
-    /// The raw estimate.
+    /// The raw estimate (accumulating: the accumulated one).
     pub fn raw(&self) -> &wgpu::Texture {
         &self.raw
+    }
+
+    /// Where the estimate writes: the raw target, or, when `params` accumulate, the filter's scratch
+    /// target, from which the accumulation reads this frame's estimate and writes the raw target.
+    pub(crate) fn estimate_target(&self, params: &AoParams) -> &wgpu::Texture {
+        if params.temporal == crate::Temporal::Accumulate {
+            &self.temp
+        } else {
+            &self.raw
+        }
     }
 
     /// The raw estimate or the filter's output (whether or not the filter ran).
@@ -732,8 +742,8 @@ impl AoPasses {
         self.frame.store(frame, std::sync::atomic::Ordering::Relaxed);
     }
 
-    /// The history lengths of the accumulation the next filter runs after (`TemporalPass::record` sets
-    /// them): with `temporal = accumulate` the filter's centre weighs by them (`temporal_sharpen`).
+    /// The history of the accumulation the next filter runs after (`TemporalPass::record` sets it): with
+    /// `temporal = accumulate` the filter's centre weighs by its history lengths (`temporal_sharpen`).
     pub fn set_history_count(&self, count: Option<wgpu::Texture>) {
         *self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = count;
     }
@@ -869,7 +879,7 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&depth_view) },
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
                     wgpu::BindGroupEntry { binding: 3, resource: self.pattern.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&targets.raw)) },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(params))) },
                     wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&pyramid)) },
                 ],
             });

@@ -2,7 +2,7 @@
 //! frame's accumulated AO is reprojected by depth and both cameras, kept where it shows the same surface, and
 //! blended with the new estimate; the result replaces the raw estimate, so the filter, the views and the
 //! shading read it as they read a still frame's. `TemporalPass` owns the pipelines; `History` the two
-//! ping-pong textures of accumulated AO (the AO texel's layout) and of history lengths, rebuilt on resize.
+//! ping-pong textures of accumulated AO with their history lengths, rebuilt on resize.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -60,41 +60,46 @@ impl TemporalUniform {
     }
 }
 
-/// Two frames of accumulated AO and history lengths at one AO size, read and written in turn.
+/// Two frames of accumulated AO at one AO size, read and written in turn. Each texel is the AO texel's
+/// layout with the history length packed beside A in its first channel (`pack_history`), so a tap of the
+/// reprojection is one fetch.
 pub struct History {
     pub width: u32,
     pub height: u32,
     ao: [wgpu::Texture; 2],
-    count: [wgpu::Texture; 2],
     /// Which of the two the last frame wrote.
     latest: usize,
     /// Whether `latest` holds a frame (false after `new` and `reset`).
     valid: bool,
 }
 
+/// A history texel's first channel: A in [0, 1] and the history length n (a whole number of frames, at
+/// most 256) as 2n + A, which f32 holds to 6e-5 in A.
+pub fn pack_history(a: f32, count: f32) -> f32 {
+    2.0 * count + a
+}
+
+/// (A, history length) from a history texel's first channel (`pack_history`).
+pub fn unpack_history(v: f32) -> (f32, f32) {
+    let count = (0.5 * v).floor();
+    (v - 2.0 * count, count)
+}
+
 impl History {
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
-        let make = |label, format| {
+        let make = |label| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format,
+                format: AO_FORMAT,
                 usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             })
         };
-        let count = wgpu::TextureFormat::R32Float;
-        Self {
-            width,
-            height,
-            ao: [make("ao_temporal_history_a", AO_FORMAT), make("ao_temporal_history_b", AO_FORMAT)],
-            count: [make("ao_temporal_count_a", count), make("ao_temporal_count_b", count)],
-            latest: 0,
-            valid: false,
-        }
+        Self { width, height, ao: [make("ao_temporal_history_a"), make("ao_temporal_history_b")], latest: 0, valid: false }
     }
 
     /// Forgets the history: the next frame starts every pixel again (a new scene, a resize, a jump).
@@ -107,13 +112,9 @@ impl History {
         self.valid
     }
 
-    /// The last frame's history lengths (`R32Float`, 0 where there is no geometry).
-    pub fn count(&self) -> &wgpu::Texture {
-        &self.count[self.latest]
-    }
-
-    /// The last frame's accumulated AO (the AO texel's layout).
-    pub fn accumulated(&self) -> &wgpu::Texture {
+    /// The last frame's history: the AO texel with the history length packed into its first channel
+    /// (`unpack_history`; 0 where there is no geometry).
+    pub fn texture(&self) -> &wgpu::Texture {
         &self.ao[self.latest]
     }
 }
@@ -141,16 +142,6 @@ impl TemporalPass {
                 },
                 count: None,
             };
-            let count_entry = wgpu::BindGroupLayoutEntry {
-                binding: 6,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: wgpu::TextureFormat::R32Float,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                },
-                count: None,
-            };
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("ao_temporal_layout"),
                 entries: &[
@@ -158,9 +149,8 @@ impl TemporalPass {
                     uniform_entry(1, std::mem::size_of::<TemporalUniform>()),
                     texture_entry(2),
                     texture_entry(3),
-                    texture_entry(4),
+                    storage_texture_entry(4),
                     storage_texture_entry(5),
-                    count_entry,
                 ],
             });
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -178,8 +168,9 @@ impl TemporalPass {
         })?
     }
 
-    /// Records the accumulation of `targets`' raw estimate (the one `passes` just recorded, with the uniform
-    /// it wrote) into `history`, and copies the result over the raw estimate. `motion`: how the camera
+    /// Records the accumulation of the estimate `passes` just recorded into `targets` (with the uniform it
+    /// wrote; accumulating, the estimate writes the filter's scratch target) into `history` and into the
+    /// raw target, where the filter and the views read it. `motion`: how the camera
     /// moved since the frame `history` holds; `None`, or a history that holds no frame, starts every pixel
     /// again.
     #[allow(clippy::too_many_arguments)]
@@ -224,11 +215,10 @@ impl TemporalPass {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: passes.uniform_buffer().as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: self.uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.raw())) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(params))) },
                 wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&history.ao[read])) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&history.count[read])) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.raw())) },
                 wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&history.ao[write])) },
-                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&view(&history.count[write])) },
             ],
         });
         encoder.push_debug_group("ao_temporal");
@@ -239,15 +229,10 @@ impl TemporalPass {
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE), 1);
         }
-        encoder.copy_texture_to_texture(
-            history.ao[write].as_image_copy(),
-            targets.raw().as_image_copy(),
-            wgpu::Extent3d { width: targets.width, height: targets.height, depth_or_array_layers: 1 },
-        );
         encoder.pop_debug_group();
         history.latest = write;
         history.valid = true;
-        passes.set_history_count(Some(history.count[write].clone()));
+        passes.set_history_count(Some(history.ao[write].clone()));
         Ok(())
     }
 }
