@@ -1,5 +1,6 @@
 //! The viewer window: the event loop, the egui panel, and the viewer's state.
 
+pub mod accumulation;
 pub mod app;
 pub mod background;
 pub mod compare;

@@ -532,6 +532,8 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
             .changed();
     });
 
+    changed |= crate::window::accumulation::temporal_controls(ui, p, defaults);
+
     ui.heading("Shader LOD");
     ui.add_enabled_ui(uses("lod"), |ui| {
         changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").on_hover_text("Alchemy only").changed();

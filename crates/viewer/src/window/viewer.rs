@@ -460,7 +460,9 @@ impl Viewer {
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
             copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
-        self.dirty = false;
+        // Accumulating, a still view keeps rendering until its history is full: it converges on screen.
+        let frames = self.renderer.accumulation.as_ref().map_or(0, |a| a.frames());
+        self.dirty = self.params.temporal == ao_core::Temporal::Accumulate && self.params.samples > 0 && frames < self.params.temporal_frames;
         self.last_times = result?;
         // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
         if self.reference.is_some() {

@@ -315,6 +315,8 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
     if let Some((method, ms)) = viewer.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.compare_mode != crate::window::compare::CompareMode::Off) {
         lines.push(format!("pin AO {}: {ms:.2} ms", method.title()));
     }
+    let frames = viewer.renderer.accumulation.as_ref().map_or(0, |a| a.frames());
+    lines.extend(crate::window::accumulation::overlay_line(frames, &viewer.params));
     lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
     if let Some(t) = viewer.targets() {
         lines.push(format!("render {}x{}", t.width, t.height));

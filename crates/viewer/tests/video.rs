@@ -1,0 +1,107 @@
+//! `video`: frames along a camera path, identical to `render` without accumulation; accumulation lowers
+//! the flicker of an orthographic pan against the same frames without it; bad path files are refused by key
+//! and field.
+
+// Helpers outside #[test] functions unwrap too: a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::{Command, Output};
+
+use ao_core::gpu::GpuContext;
+use ao_viewer::files::scratch::Scratch;
+
+fn ao_viewer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ao-viewer")).args(args).output().unwrap()
+}
+
+fn lines(out: &Output) -> Vec<serde_json::Value> {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+}
+
+const KEY_A: &str = "eye = [6.0, 5.0, 9.0]\ntarget = [0.0, 1.0, 0.0]\nfov_y_deg = 45.0\n";
+const KEY_B: &str = "eye = [7.0, 4.5, 8.0]\ntarget = [0.2, 1.0, 0.0]\nfov_y_deg = 45.0\n";
+const KEY_C: &str = "eye = [8.0, 4.0, 6.5]\ntarget = [0.4, 1.0, 0.0]\nfov_y_deg = 45.0\n";
+
+#[test]
+fn without_accumulation_a_frame_is_what_render_makes_from_its_camera() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-render");
+    let path = dir.path().join("path.toml");
+    std::fs::write(&path, format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}[[key]]\nt = 1.0\n{KEY_B}[[key]]\nt = 2.0\n{KEY_C}")).unwrap();
+    let out = dir.path().join("frames");
+    let run = lines(&ao_viewer(&["video", "builtin", "--path", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "96x54", "--view", "ao"]));
+    assert_eq!(run.len(), 4, "three frames and a summary: {run:?}");
+    assert_eq!(run[3]["frames"], 3);
+    // Frame 1 sits on the middle key: its camera, rendered alone.
+    let camera = dir.path().join("camera.toml");
+    std::fs::write(&camera, KEY_B).unwrap();
+    let alone = dir.path().join("alone.png");
+    lines(&ao_viewer(&["render", "builtin", "--camera", camera.to_str().unwrap(), "--size", "96x54", "--view", "ao", "-o", alone.to_str().unwrap()]));
+    let frame = out.join("frame_00001.png");
+    let compared = ao_viewer(&["compare", frame.to_str().unwrap(), alone.to_str().unwrap(), "--threshold", "0"]);
+    let c = lines(&compared);
+    assert_eq!((c[0]["rmse"].as_f64(), c[0]["max_abs"].as_f64()), (Some(0.0), Some(0.0)), "frame 1 and render differ: {c:?}");
+    // The other frames differ from it: the camera moved.
+    let first = out.join("frame_00000.png");
+    let c = lines(&ao_viewer(&["compare", first.to_str().unwrap(), alone.to_str().unwrap(), "--threshold", "1"]));
+    assert!(c[0]["max_abs"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn accumulation_lowers_the_flicker_of_a_pan() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-pan");
+    let path = dir.path().join("pan.toml");
+    // An orthographic pan of one pixel a frame at 160x90 (6 units tall: 1/15 unit a pixel), 8 frames.
+    let key =
+        |t: f64, x: f64| format!("[[key]]\nt = {t}\neye = [{x}, 5.0, 7.0]\ntarget = [{x}, 0.3, 0.0]\nprojection = \"orthographic\"\northo_height = 6.0\n");
+    std::fs::write(&path, format!("fps = 1\n{}{}", key(0.0, 0.0), key(7.0, 7.0 * 6.0 / 90.0))).unwrap();
+    let out = dir.path().join("frames");
+    let preview = dir.path().join("preview.png");
+    let run = lines(&ao_viewer(&[
+        "video",
+        "builtin",
+        "--path",
+        path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--view",
+        "ao",
+        "--set",
+        "temporal=accumulate",
+        "--against-off",
+        "--preview",
+        preview.to_str().unwrap(),
+    ]));
+    let summary = run.last().unwrap();
+    let ratio = summary["flicker_ratio_to_off"].as_f64().unwrap();
+    eprintln!("flicker with accumulation / without: {ratio:.3}");
+    assert!(ratio < 0.5, "accumulation left the flicker at {ratio:.3} of without: {summary}");
+    assert!(std::fs::metadata(&preview).unwrap().len() > 1000, "no preview written");
+    assert!(out.join("frame_00007.png").exists());
+}
+
+#[test]
+fn bad_camera_paths_are_refused_naming_the_key_and_the_field() {
+    let dir = Scratch::new("video-bad");
+    for (text, expect) in [
+        (format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}"), "at least two"),
+        (format!("fps = 1\n[[key]]\nt = 1.0\n{KEY_A}[[key]]\nt = 1.0\n{KEY_B}"), "key 2: t"),
+        (format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}[[key]]\nt = 1.0\n{}", KEY_B.replace("4.5", "nan")), "key 2: eye"),
+        (format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}zoom = 2\n[[key]]\nt = 1.0\n{KEY_B}"), "zoom"),
+    ] {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, &text).unwrap();
+        let out = ao_viewer(&["video", "builtin", "--path", path.to_str().unwrap(), "-o", dir.path().join("x").to_str().unwrap()]);
+        assert!(!out.status.success(), "{text:?} was accepted");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(expect) && stderr.contains("bad.toml"), "{text:?}: {stderr}");
+    }
+}
