@@ -132,8 +132,8 @@ pub enum Method {
     Vo,
     /// Horizon-based AO (Bavoil and Sainz 2008): `hbao_directions` screen directions, `samples / directions`
     /// steps along each out to r; per direction the sum of `W·(sin h_i - sin h_(i-1))` over the steps where
-    /// the horizon rises above the tangent (plus `hbao_angle_bias`), angles measured from the view plane,
-    /// `W = 1 - d²/r²`; A = max(0, 1 - mean)^k.
+    /// the horizon rises above the tangent (plus `hbao_angle_bias`), angles measured from the plane
+    /// perpendicular to the view vector, `W = 1 - d²/r²`; A = max(0, 1 - mean)^k.
     Hbao,
     /// Ground-truth AO (Jimenez, Wu, Pesce, Jarabo 2016): `gtao_slices` slices through the view vector, two
     /// horizons per slice found by `samples / (2·slices)` steps on each side out to r, and the exact

@@ -7,8 +7,6 @@ use ao_core::cpu::temporal::Motion;
 use ao_core::gpu::{AoPasses, AoTargets, GpuTimer, History, TemporalPass};
 use ao_core::{AoParams, Projection};
 
-use crate::gpu::render::estimate_inputs;
-
 /// What the last accumulated frame was made from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Made {
@@ -94,5 +92,19 @@ impl Accumulation {
         self.last = Some(Made { scene: ids.0, targets: ids.1, params: estimate_inputs(params), view_from_world, projection });
         self.frames = self.frames.saturating_add(1);
         Ok(())
+    }
+}
+
+/// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
+pub(crate) fn estimate_inputs(p: &AoParams) -> AoParams {
+    let d = AoParams::default();
+    AoParams {
+        filter_width: d.filter_width,
+        filter_edges: d.filter_edges,
+        filter_depth_sharpness: d.filter_depth_sharpness,
+        filter_plane_sharpness: d.filter_plane_sharpness,
+        filter_normal_sharpness: d.filter_normal_sharpness,
+        filter_reach: d.filter_reach,
+        ..*p
     }
 }

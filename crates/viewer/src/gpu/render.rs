@@ -8,7 +8,7 @@ use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoStage, GpuContext, GpuTime
 use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 
-use crate::gpu::accumulation::Accumulation;
+use crate::gpu::accumulation::{estimate_inputs, Accumulation};
 use crate::gpu::pipelines::{attachment, build, environment_texture, fullscreen_pipeline, view, Pipelines, ShadeVariant};
 pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
 pub use crate::gpu::scene::GpuScene;
@@ -64,20 +64,6 @@ pub struct Renderer {
     pub fuse_upsample: bool,
     /// Accumulation over frames, made the first time a frame accumulates.
     pub accumulation: Option<Accumulation>,
-}
-
-/// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
-pub(crate) fn estimate_inputs(p: &AoParams) -> AoParams {
-    let d = AoParams::default();
-    AoParams {
-        filter_width: d.filter_width,
-        filter_edges: d.filter_edges,
-        filter_depth_sharpness: d.filter_depth_sharpness,
-        filter_plane_sharpness: d.filter_plane_sharpness,
-        filter_normal_sharpness: d.filter_normal_sharpness,
-        filter_reach: d.filter_reach,
-        ..*p
-    }
 }
 
 /// What a G-buffer was made from.

@@ -532,8 +532,6 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
             .changed();
     });
 
-    changed |= crate::window::accumulation::temporal_controls(ui, p, defaults);
-
     ui.heading("Shader LOD");
     ui.add_enabled_ui(uses("lod"), |ui| {
         changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").on_hover_text("Alchemy only").changed();
@@ -623,7 +621,7 @@ pub(crate) fn method_selector(ui: &mut egui::Ui, method: &mut Method) -> bool {
             let hint = match m {
                 Method::Alchemy => "Alchemy AO (McGuire et al. 2011): the estimator this tool is about",
                 Method::Vo => "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples",
-                Method::Hbao => "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the view plane, attenuated with distance",
+                Method::Hbao => "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the plane facing the eye, attenuated with distance",
                 Method::Gtao => "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc",
             };
             let label = if m == Method::Vo { "VO" } else { m.title() };

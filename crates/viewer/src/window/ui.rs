@@ -38,6 +38,8 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         ui.separator();
         changed |= params_controls(ui, &mut viewer.params, &viewer.default_params, &mut viewer.sigma_follows_radius);
         ui.separator();
+        changed |= crate::window::accumulation::temporal_controls(ui, &mut viewer.params, &viewer.default_params);
+        ui.separator();
         compare_controls(ui, viewer, &mut actions);
         ui.separator();
         reference_controls(ui, viewer, state);
