@@ -24,6 +24,12 @@ pub struct Accumulated {
 }
 
 impl Accumulated {
+    /// An empty accumulation of `width` x `height`, with room for every pixel.
+    pub fn with_capacity(width: u32, height: u32) -> Self {
+        let n = (width * height) as usize;
+        Self { width, height, values: Vec::with_capacity(n), depth: Vec::with_capacity(n), normal: Vec::with_capacity(n), count: Vec::with_capacity(n) }
+    }
+
     /// The accumulated values as an AO image (what the filter reads).
     pub fn image(&self) -> AoImage {
         AoImage { width: self.width, height: self.height, values: self.values.clone() }
@@ -137,15 +143,7 @@ pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
 /// and, when there is one, the previous frame's accumulation and the camera's motion since.
 pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, previous: Option<(&Accumulated, &Motion)>) -> Accumulated {
     let (w, h, guard) = (current.width, current.height, params.guard_band_px);
-    let n = (w * h) as usize;
-    let mut out = Accumulated {
-        width: w,
-        height: h,
-        values: Vec::with_capacity(n),
-        depth: Vec::with_capacity(n),
-        normal: Vec::with_capacity(n),
-        count: Vec::with_capacity(n),
-    };
+    let mut out = Accumulated::with_capacity(w, h);
     let frames = params.temporal_frames.max(1) as f32;
     let still = Motion::still(*projection);
     for y in 0..h {

@@ -6,7 +6,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::passes::{compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AoPasses, AoTargets, PipelineCache, AO_FORMAT, WORKGROUP_SIZE};
+use super::passes::{ao_texture, compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AoPasses, AoTargets, PipelineCache, WORKGROUP_SIZE};
 use super::shaders;
 use super::timer::{GpuTimer, Pass};
 use super::uniform::AoUniform;
@@ -87,18 +87,7 @@ pub fn unpack_history(v: f32) -> (f32, f32) {
 
 impl History {
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
-        let make = |label| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: AO_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
-        };
+        let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::empty());
         Self { width, height, ao: [make("ao_temporal_history_a"), make("ao_temporal_history_b")], latest: 0, valid: false }
     }
 

@@ -32,15 +32,7 @@ impl MotionFrame {
         let normals = read_texture_rgba(device, queue, &targets.normal)?;
         let (w, h, g) = (targets.width, targets.height, targets.guard_band_px);
         let full_w = w + 2 * g;
-        let n = (w * h) as usize;
-        let mut surface = Accumulated {
-            width: w,
-            height: h,
-            values: Vec::with_capacity(n),
-            depth: Vec::with_capacity(n),
-            normal: Vec::with_capacity(n),
-            count: Vec::with_capacity(n),
-        };
+        let mut surface = Accumulated::with_capacity(w, h);
         for y in 0..h {
             for x in 0..w {
                 let i = ((y + g) * full_w + x + g) as usize;
