@@ -105,3 +105,26 @@ fn bad_camera_paths_are_refused_naming_the_key_and_the_field() {
         assert!(stderr.contains(expect) && stderr.contains("bad.toml"), "{text:?}: {stderr}");
     }
 }
+
+#[test]
+fn an_accumulated_render_records_its_frames_and_renders_again_from_its_recipe() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-recipe");
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let base = ["render", "builtin", "--size", "96x54", "--view", "ao"];
+    let run = |extra: &[&str]| lines(&ao_viewer(&[&base[..], extra].concat()));
+    let accumulated = run(&["--set", "temporal=accumulate", "--frames", "8", "-o", &p("acc.png")]);
+    assert_eq!(accumulated[0]["frames"], 8);
+    run(&["--from", &p("acc.png"), "-o", &p("again.png")]);
+    let same = lines(&ao_viewer(&["compare", &p("acc.png"), &p("again.png"), "--threshold", "0"]));
+    assert_eq!(same[0]["max_abs"].as_f64(), Some(0.0), "render --from did not accumulate the recipe's frames: {same:?}");
+    // One frame of an accumulation is the still frame; eight differ from it.
+    run(&["--set", "temporal=accumulate", "-o", &p("one.png")]);
+    run(&["-o", &p("off.png")]);
+    let first = lines(&ao_viewer(&["compare", &p("one.png"), &p("off.png"), "--threshold", "0"]));
+    assert_eq!(first[0]["max_abs"].as_f64(), Some(0.0), "frame 0 of an accumulation is not the still frame");
+    let moved = lines(&ao_viewer(&["compare", &p("acc.png"), &p("off.png"), "--threshold", "1"]));
+    assert!(moved[0]["max_abs"].as_f64().unwrap() > 0.0, "eight accumulated frames equal one");
+}

@@ -183,6 +183,10 @@ pub struct RenderArgs {
     /// Image size.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
+    /// Frames to render with the camera still before writing the last; with `temporal = accumulate` they
+    /// accumulate (without, every frame is the same). Default: the recipe's with --from, else 1.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub frames: Option<u32>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -424,26 +428,32 @@ fn contact_sheet(args: &RenderArgs) -> Result<()> {
 
 fn render(args: &RenderArgs) -> Result<()> {
     let kind = output::file_kind(&args.out)?;
-    let (job, spec, (lighting, back_faces), size) = match &args.from {
+    let (job, spec, (lighting, back_faces), size, recipe_frames) = match &args.from {
         Some(path) => {
             let recipe = Recipe::load(path)?;
             let scene = load_scene(&recipe.scene)?;
             let mut params = recipe.params;
             apply_sets(&mut params, &args.scene.sets)?;
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
-            (Job { scene, params, camera: recipe.camera, environment }, recipe.view, (recipe.lighting, recipe.back_faces), (recipe.width, recipe.height))
+            let job = Job { scene, params, camera: recipe.camera, environment };
+            (job, recipe.view, (recipe.lighting, recipe.back_faces), (recipe.width, recipe.height), recipe.frames)
         }
         None => {
-            (prepare(&args.scene.spec(), args.size.0 as f32 / args.size.1.max(1) as f32)?, ViewSpec::single(args.view), (Default::default(), false), args.size)
+            let job = prepare(&args.scene.spec(), args.size.0 as f32 / args.size.1.max(1) as f32)?;
+            (job, ViewSpec::single(args.view), (Default::default(), false), args.size, 1)
         }
     };
+    let frames = args.frames.unwrap_or(recipe_frames).max(1);
     let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
     renderer.back_faces = back_faces;
     let (w, h) = size;
     let targets = FrameTargets::new(&renderer.ctx.device, w, h, job.params.guard_band_px);
     let present = if kind == FileKind::Exr { Present::Linear } else { Present::Display };
-    let times = renderer.render(&gpu_scene, &job.camera, &job.params, &spec, &targets, present)?;
+    let mut times = Vec::new();
+    for _ in 0..frames {
+        times = renderer.render(&gpu_scene, &job.camera, &job.params, &spec, &targets, present)?;
+    }
     let recipe = Recipe {
         scene: args.from.as_ref().map(|_| job.scene.name.clone()).unwrap_or_else(|| args.scene.scene.clone()),
         environment: job.environment.as_ref().and(args.scene.env.as_ref()).map(|p| p.display().to_string()),
@@ -456,6 +466,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         params: job.params,
         shows: None,
         back_faces: renderer.back_faces,
+        frames: if job.params.temporal == ao_core::Temporal::Accumulate { frames } else { 1 },
     };
     let bytes = match kind {
         FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks()?)?,
@@ -480,6 +491,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         "environment": renderer.environment_name,
         "bounds": {"min": gpu_scene.bounds.min.to_array(), "max": gpu_scene.bounds.max.to_array()},
         "io_words_per_pixel": {"ao_estimate": estimate_words, "ao_filter_pass": filter_words},
+        "frames": frames,
         "loaded": job.scene.summary(),
         "skipped": job.scene.skipped,
         "output": args.out.display().to_string(),

@@ -37,6 +37,18 @@ pub struct Recipe {
     /// Back faces of single-sided materials drawn too (`Renderer::back_faces`); absent: culled, as glTF asks.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub back_faces: bool,
+    /// Frames accumulated into the image with the camera still (`temporal = accumulate`); absent: 1, a
+    /// single frame. `render --from` renders as many.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub frames: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 impl Recipe {
@@ -142,6 +154,7 @@ mod tests {
             params: AoParams::default(),
             shows: None,
             back_faces: false,
+            frames: 1,
         }
     }
 

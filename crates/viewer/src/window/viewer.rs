@@ -350,6 +350,10 @@ impl Viewer {
             params: self.params,
             shows: None,
             back_faces: self.renderer.back_faces,
+            frames: match self.params.temporal {
+                ao_core::Temporal::Accumulate => self.renderer.accumulation.as_ref().map_or(1, |a| a.frames().max(1)),
+                ao_core::Temporal::Off => 1,
+            },
         }
     }
 
