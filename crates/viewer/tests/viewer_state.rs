@@ -657,3 +657,30 @@ fn a_kept_g_buffer_keeps_its_half_resolution_copy_and_matches_a_fresh_frame() {
         v.controller.orbit(35.0, -8.0);
     }
 }
+
+#[test]
+fn an_accumulating_still_view_keeps_rendering_until_its_history_is_full_and_a_new_setting_starts_it_again() {
+    let Some(mut v) = viewer() else { return };
+    v.params.temporal = ao_core::Temporal::Accumulate;
+    v.params.temporal_frames = 6;
+    v.dirty = true;
+    let mut frames = 0;
+    while v.dirty && frames < 20 {
+        v.render().unwrap();
+        frames += 1;
+    }
+    assert_eq!(frames, 6, "a still view should render until its history of 6 frames is full");
+    assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 6);
+    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoTemporal && !t.kept), "no accumulation pass ran");
+    // The recipe says how many frames the image holds.
+    assert_eq!(v.recipe().frames, 6);
+    // A parameter the estimate reads starts the history again; the filter's does not.
+    v.params.filter_width = 5;
+    v.dirty = true;
+    v.render().unwrap();
+    assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 7, "a filter change restarted the history");
+    v.params.radius *= 1.5;
+    v.dirty = true;
+    v.render().unwrap();
+    assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 1, "a radius change kept the old history");
+}
