@@ -128,3 +128,33 @@ fn an_accumulated_render_records_its_frames_and_renders_again_from_its_recipe() 
     let moved = lines(&ao_viewer(&["compare", &p("acc.png"), &p("off.png"), "--threshold", "1"]));
     assert!(moved[0]["max_abs"].as_f64().unwrap() > 0.0, "eight accumulated frames equal one");
 }
+
+#[test]
+fn sweep_measures_each_setting_in_motion() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-sweep");
+    let out = dir.path().join("sweep");
+    let run =
+        ao_viewer(&["sweep", "builtin", "--out", out.to_str().unwrap(), "--size", "96x54", "--spp", "2", "--frames", "1", "--methods", "alchemy", "--motion"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(out.join("trade.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (samples, width, scale, lod, half, flicker) =
+        (col("samples"), col("filter_width"), col("scale"), col("lod"), col("half_resolution"), col("flicker_in_motion"));
+    let at = |s: &str| -> f64 {
+        let line = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|c| c[samples] == s && c[width] == "1" && c[scale] == "1" && c[lod] == "false" && c[half] == "false")
+            .unwrap();
+        line[flicker].parse().unwrap()
+    };
+    let (few, many) = (at("4"), at("32"));
+    eprintln!("flicker in motion, unfiltered: 4 samples {few:.4}, 32 samples {many:.4}");
+    assert!(many < few && many > 0.0, "32 samples flicker {many} against 4 samples {few}");
+    assert!(std::fs::read_to_string(out.join("trade.md")).unwrap().contains("flicker in motion"));
+}

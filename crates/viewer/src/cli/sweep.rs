@@ -31,6 +31,11 @@ pub struct SweepArgs {
     /// The methods swept, each over its own settings (comma-separated: alchemy, vo, hbao, gtao).
     #[arg(long, value_delimiter = ',', default_value = "alchemy,vo,hbao,gtao", value_parser = parse_method)]
     pub methods: Vec<ao_core::Method>,
+    /// Also measure every setting in motion: the flicker over a standard 8-frame orthographic pan of one
+    /// pixel a frame from the sweep's camera (`flicker_in_motion`; with `--set temporal=accumulate`, each
+    /// setting accumulating).
+    #[arg(long)]
+    pub motion: bool,
 }
 
 pub(crate) fn parse_method(text: &str) -> Result<ao_core::Method, String> {
@@ -68,7 +73,14 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             if progress {
                 eprint!("\rsweep: {:3}/{total} configurations", rows.len() + 1);
             }
-            rows.push(row(setting, &measure(&mut renderer, &gpu_scene, &job.camera, &base, setting, &truths, 2, args.frames)?));
+            let mut r = row(setting, &measure(&mut renderer, &gpu_scene, &job.camera, &base, setting, &truths, 2, args.frames)?);
+            if args.motion {
+                // At the setting's own render scale, one pixel of that image a frame.
+                let size = (((w as f32 * setting.scale).round() as u32).max(1), ((h as f32 * setting.scale).round() as u32).max(1));
+                let pan = crate::measure::motion::standard_pan(&job.camera, size.1);
+                r.flicker = Some(crate::measure::motion::path_flicker(&mut renderer, &gpu_scene, &pan, &setting.params(&base), size)?);
+            }
+            rows.push(r);
         }
     }
     if progress {

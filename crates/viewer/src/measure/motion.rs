@@ -102,3 +102,48 @@ pub fn rmse_over_geometry(frame: &MotionFrame, a: &[f32], b: &[f32]) -> f64 {
         f64::NAN
     }
 }
+
+/// Frames of `standard_pan`.
+pub const PAN_FRAMES: usize = 8;
+
+/// The short standard path a setting is measured in motion over: `PAN_FRAMES` frames of an orthographic
+/// pan along `camera`'s right axis by one pixel of an image `height` pixels tall a frame, as tall as
+/// `camera`'s view at its target, so every surface point moves by exactly one pixel and the flicker
+/// compares the same points.
+pub fn standard_pan(camera: &Camera, height: u32) -> crate::model::path::CameraPath {
+    let view_height = camera.view_height_at_target();
+    let (eye, target) = (glam::Vec3::from(camera.eye), glam::Vec3::from(camera.target));
+    let right = (target - eye).normalize_or_zero().cross(glam::Vec3::from(camera.up)).normalize_or_zero();
+    let step = right * (view_height / height.max(1) as f32);
+    let keys = [0.0f32, (PAN_FRAMES - 1) as f32].map(|k| Camera {
+        eye: (eye + step * k).to_array(),
+        target: (target + step * k).to_array(),
+        ..camera.orthographic(view_height)
+    });
+    crate::model::path::CameraPath::through(&keys, (PAN_FRAMES - 1) as f64)
+}
+
+/// The flicker RMS over the frames of `path` (`flicker` between each pair of consecutive frames) with
+/// `params`, rendered at `size` into targets of their own (an accumulation starts there from nothing).
+pub fn path_flicker(
+    renderer: &mut Renderer,
+    scene: &crate::gpu::render::GpuScene,
+    path: &crate::model::path::CameraPath,
+    params: &AoParams,
+    size: (u32, u32),
+) -> Result<f64> {
+    use crate::gpu::render::{Present, View, ViewSpec};
+    let targets = FrameTargets::new(&renderer.ctx.device, size.0, size.1, params.guard_band_px);
+    let mut last: Option<MotionFrame> = None;
+    let mut squares = Vec::new();
+    for k in 0..path.frame_count() {
+        let camera = path.frame_camera(k);
+        renderer.render(scene, &camera, params, &ViewSpec::single(View::Ao), &targets, Present::None)?;
+        let frame = MotionFrame::read(renderer, &targets, &camera, params)?;
+        if let Some(before) = &last {
+            squares.push(flicker(before, &frame, params).0.powi(2));
+        }
+        last = Some(frame);
+    }
+    Ok((squares.iter().sum::<f64>() / squares.len().max(1) as f64).sqrt())
+}

@@ -193,6 +193,8 @@ pub struct Row {
     /// noise: the accuracy it buys is not measurable against this reference.
     pub within_noise_obscurance: bool,
     pub within_noise_ao: bool,
+    /// In motion (`sweep --motion`): the flicker over `motion::standard_pan`; `None` where not measured.
+    pub flicker: Option<f64>,
 }
 
 impl Row {
@@ -230,6 +232,7 @@ impl Row {
             pareto_ao: false,
             within_noise_obscurance: false,
             within_noise_ao: false,
+            flicker: None,
         }
     }
 }
@@ -370,11 +373,11 @@ pub struct Conditions {
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     let mut text = String::from(
-        "method,scale,half_resolution,samples,split,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao\n",
+        "method,scale,half_resolution,samples,split,filter_width,lod,ms,filter_gain,rmse_obscurance,rmse_ao,mean_signed_obscurance,mean_signed_ao,pareto_obscurance,pareto_ao,within_noise_obscurance,within_noise_ao,flicker_in_motion\n",
     );
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:.3},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{},{}\n",
             r.method,
             r.scale,
             r.half_resolution,
@@ -391,16 +394,20 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             r.pareto_obscurance,
             r.pareto_ao,
             r.within_noise_obscurance,
-            r.within_noise_ao
+            r.within_noise_ao,
+            r.flicker.map(|f| format!("{f:.5}")).unwrap_or_default()
         ));
     }
     output::write_atomic(path, text.as_bytes())
 }
 
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
+    let in_motion = rows.iter().any(|r| r.flicker.is_some());
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`); HBAO and GTAO split them into directions × steps (GTAO's slices each march two directions).\n\n| method | resolution | samples | directions × steps | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-        args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1]
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`); HBAO and GTAO split them into directions × steps (GTAO's slices each march two directions).\n\n| method | resolution | samples | directions × steps | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |{}\n|---|---|---|---|---|---|---|---|---|---|---|---|{}\n",
+        args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1],
+        if in_motion { " flicker in motion |" } else { "" },
+        if in_motion { "---|" } else { "" }
     );
     let mut sorted = rows.to_vec();
     sorted.sort_by(|a, b| a.ms.total_cmp(&b.ms));
@@ -428,6 +435,13 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
             r.mean_signed_obscurance,
             r.mean_signed_ao
         ));
+        if in_motion {
+            text.pop();
+            text.push_str(&format!(" {} |\n", r.flicker.map(|f| format!("{f:.4}")).unwrap_or_else(|| "-".into())));
+        }
+    }
+    if in_motion {
+        text.push_str(&format!("\nFlicker in motion: the RMS change of the filtered AO at the same surface points between consecutive frames of an orthographic pan of one pixel a frame ({} frames, from this camera; docs/motion.md), with each row's settings.\n", crate::measure::motion::PAN_FRAMES));
     }
     output::write_atomic(path, text.as_bytes())
 }
@@ -541,6 +555,7 @@ mod tests {
             pareto_ao: false,
             within_noise_obscurance: false,
             within_noise_ao: false,
+            flicker: None,
         }
     }
 
