@@ -158,3 +158,65 @@ fn sweep_measures_each_setting_in_motion() {
     assert!(many < few && many > 0.0, "32 samples flicker {many} against 4 samples {few}");
     assert!(std::fs::read_to_string(out.join("trade.md")).unwrap().contains("flicker in motion"));
 }
+
+/// A glTF file with a floor quad and a camera node whose translation is animated over three keys (0, 1 and
+/// 2 s: x = 0, 1, 3), written beside `dir`'s `anim.bin`.
+fn animated_camera_gltf(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut bin: Vec<u8> = Vec::new();
+    let f32s = |v: &[f32], bin: &mut Vec<u8>| v.iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
+    // 0: quad positions (4 x vec3), 48 bytes; 1: indices (6 x u16) padded to 12 bytes; 2: times; 3: translations.
+    f32s(&[-5.0, 0.0, -5.0, 5.0, 0.0, -5.0, 5.0, 0.0, 5.0, -5.0, 0.0, 5.0], &mut bin);
+    for i in [0u16, 2, 1, 0, 3, 2] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    f32s(&[0.0, 1.0, 2.0], &mut bin);
+    f32s(&[0.0, 2.0, 6.0, 1.0, 2.0, 6.0, 3.0, 2.0, 6.0], &mut bin);
+    std::fs::write(dir.join("anim.bin"), &bin).unwrap();
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0, 1]}}],
+  "nodes": [{{"mesh": 0}}, {{"camera": 0, "name": "dolly", "translation": [0.0, 2.0, 6.0], "rotation": [-0.2588190, 0.0, 0.0, 0.9659258]}}],
+  "cameras": [{{"type": "perspective", "name": "dolly", "perspective": {{"yfov": 0.8, "znear": 0.1, "zfar": 100.0}}}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+  "animations": [{{"channels": [{{"sampler": 0, "target": {{"node": 1, "path": "translation"}}}}], "samplers": [{{"input": 2, "output": 3, "interpolation": "LINEAR"}}]}}],
+  "buffers": [{{"uri": "anim.bin", "byteLength": {}}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 60, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 72, "byteLength": 36}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-5.0, 0.0, -5.0], "max": [5.0, 0.0, 5.0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+    {{"bufferView": 2, "componentType": 5126, "count": 3, "type": "SCALAR", "min": [0.0], "max": [2.0]}},
+    {{"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3"}}]}}"#,
+        bin.len()
+    );
+    let path = dir.join("animated.gltf");
+    std::fs::write(&path, json).unwrap();
+    path
+}
+
+#[test]
+fn a_files_animated_camera_is_a_path() {
+    let dir = Scratch::new("video-gltf-camera");
+    let file = animated_camera_gltf(dir.path());
+    let scene = ao_viewer::model::gltf_io::load(&file).unwrap();
+    assert_eq!(scene.camera_paths.len(), 1, "{:?}", scene.camera_paths.iter().map(|p| &p.0).collect::<Vec<_>>());
+    let (name, path) = &scene.camera_paths[0];
+    assert_eq!(name, "dolly");
+    assert_eq!(path.keys.len(), 3);
+    // The node's own rotation looks 30 degrees down; the eye follows the translation keys.
+    for (key, x) in path.keys.iter().zip([0.0f32, 1.0, 3.0]) {
+        assert!((key.camera.eye[0] - x).abs() < 1e-5 && (key.camera.eye[1] - 2.0).abs() < 1e-5, "{key:?}");
+        let dir = glam::Vec3::from(key.camera.target) - glam::Vec3::from(key.camera.eye);
+        assert!((dir.y / dir.length() + 0.5).abs() < 1e-3, "looks {dir:?}, not 30 degrees down");
+        assert!((key.camera.fov_y_deg - 0.8f32.to_degrees()).abs() < 1e-3);
+    }
+    // Half way between the keys at 1 s and 2 s the eye is half way (linear glTF keys, linear path).
+    assert!((path.camera_at(1.5).eye[0] - 2.0).abs() < 1e-5);
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let out = dir.path().join("frames");
+    let run =
+        lines(&ao_viewer(&["video", file.to_str().unwrap(), "--path", "scene", "--fps", "2", "-o", out.to_str().unwrap(), "--size", "64x36", "--view", "ao"]));
+    assert_eq!(run.last().unwrap()["frames"], 5, "2 s at 2 frames a second: {run:?}");
+    let missing = ao_viewer(&["video", file.to_str().unwrap(), "--path", "scene:2", "-o", out.to_str().unwrap()]);
+    assert!(!missing.status.success() && String::from_utf8_lossy(&missing.stderr).contains("1 animated camera"));
+}

@@ -23,9 +23,13 @@ use crate::model::path::CameraPath;
 pub struct VideoArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// The camera path (TOML: fps and [[key]] entries of t, eye, target and a camera file's fields).
-    #[arg(long, value_name = "FILE.toml")]
+    /// The camera path (TOML: fps and [[key]] entries of t, eye, target and a camera file's fields), or
+    /// `scene` for the scene file's first animated camera (`scene:N` for the N-th, from 1).
+    #[arg(long, value_name = "FILE.toml|scene")]
     pub path: PathBuf,
+    /// Frames per second of path time (default: the path file's; 30 for a scene's animated camera).
+    #[arg(long)]
+    pub fps: Option<f64>,
     /// Output folder (made if missing).
     #[arg(short, long)]
     pub out: PathBuf,
@@ -107,8 +111,28 @@ struct Headless<'a> {
     spec: ViewSpec,
 }
 
+/// The path `--path` names: a file, or one of the scene's animated cameras.
+fn resolve_path(args: &VideoArgs, scene: &crate::model::scene::Scene) -> Result<CameraPath> {
+    let text = args.path.to_string_lossy();
+    let mut path = match text.strip_prefix("scene") {
+        Some(rest) if rest.is_empty() || rest.starts_with(':') => {
+            let n: usize = if rest.is_empty() { 1 } else { rest[1..].parse().with_context(|| format!("--path {text}: expected scene or scene:N"))? };
+            let Some((_, path)) = n.checked_sub(1).and_then(|i| scene.camera_paths.get(i)) else {
+                let n = scene.camera_paths.len();
+                bail!("--path {text}: {} has {n} animated camera{}", scene.name, if n == 1 { "" } else { "s" });
+            };
+            path.clone()
+        }
+        _ => CameraPath::load(&args.path)?,
+    };
+    if let Some(fps) = args.fps {
+        path.fps = fps;
+        path.validate()?;
+    }
+    Ok(path)
+}
+
 pub fn run(args: &VideoArgs) -> Result<()> {
-    let path = CameraPath::load(&args.path)?;
     let exr = args.format == "exr";
     if args.preview.as_ref().is_some_and(|p| output::file_kind(p).ok() != Some(output::FileKind::Png)) {
         bail!("--preview writes an animated PNG: give it a .png name");
@@ -116,6 +140,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot make the output folder", args.out.display()))?;
     let start = std::time::Instant::now();
     let crate::measure::session::Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
+    let path = resolve_path(args, &job.scene)?;
     let h = Headless { gpu_scene: &gpu_scene, spec: ViewSpec::single(args.view) };
     let present = if exr { Present::Linear } else { Present::Display };
     let mut runs = vec![Run::new(&renderer, job.params, args.size)];

@@ -126,7 +126,8 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         }
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    Ok(Scene { name, meshes, instances, materials, textures, cameras, skipped })
+    let camera_paths = crate::model::gltf_anim::camera_paths(doc, buffers);
+    Ok(Scene { name, meshes, instances, materials, textures, cameras, camera_paths, skipped })
 }
 
 /// The triangles of one primitive: positions, normals (generated where the file has none), texture

@@ -5,6 +5,7 @@ pub mod bounds;
 pub mod builtin;
 pub mod camera;
 pub mod environment;
+pub mod gltf_anim;
 pub mod gltf_io;
 pub mod io;
 pub mod path;

@@ -78,6 +78,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub textures: Vec<TextureImage>,
     pub cameras: Vec<NamedCamera>,
+    /// The file's animated cameras as camera paths (`model::gltf_anim`), named by their camera.
+    pub camera_paths: Vec<(String, crate::model::path::CameraPath)>,
     /// One line per kind of item the loader ignored or repaired ("3 Lines primitives", ...).
     pub skipped: Vec<String>,
 }

@@ -1,0 +1,174 @@
+//! Animated glTF cameras as camera paths: for each camera node that an animation moves (its own
+//! translation or rotation, or an ancestor's), the node's world transform is evaluated at every key time of
+//! the channels that move it, and each time becomes a path key with the camera the node has then (eye at
+//! the node's origin, looking down its -z, its +y up). Channel interpolation: LINEAR (rotations by
+//! normalised lerp of the quaternions, close to slerp between the dense keys glTF exporters write), STEP,
+//! and CUBICSPLINE read at its key values. Scale and morph-weight channels do not move a camera and are
+//! ignored here.
+
+use std::collections::BTreeMap;
+
+use glam::{Mat4, Quat, Vec3};
+
+use crate::model::camera::Camera;
+use crate::model::path::{CameraPath, Interpolation, Key};
+
+/// Most keys one camera path takes from an animation; denser ones are thinned evenly.
+const MAX_KEYS: usize = 2048;
+
+/// The frame rate a path read from a file is played at unless told otherwise.
+pub const DEFAULT_FPS: f64 = 30.0;
+
+/// One animated property of one node: key times and values (translations as [x, y, z, 0], rotations as
+/// quaternions [x, y, z, w]).
+struct Track {
+    times: Vec<f32>,
+    values: Vec<[f32; 4]>,
+    step: bool,
+}
+
+impl Track {
+    fn at(&self, t: f32) -> [f32; 4] {
+        let n = self.times.len();
+        if n == 0 {
+            return [0.0; 4];
+        }
+        if t <= self.times[0] {
+            return self.values[0];
+        }
+        if t >= self.times[n - 1] {
+            return self.values[n - 1];
+        }
+        let i = self.times.partition_point(|x| *x <= t) - 1;
+        if self.step {
+            return self.values[i];
+        }
+        let s = (t - self.times[i]) / (self.times[i + 1] - self.times[i]).max(f32::MIN_POSITIVE);
+        let (a, b) = (self.values[i], self.values[i + 1]);
+        std::array::from_fn(|k| a[k] + (b[k] - a[k]) * s)
+    }
+}
+
+/// A node's translation and rotation tracks.
+#[derive(Default)]
+struct NodeTracks {
+    translation: Option<Track>,
+    rotation: Option<Track>,
+}
+
+fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap<usize, NodeTracks> {
+    let mut tracks: BTreeMap<usize, NodeTracks> = BTreeMap::new();
+    // Only the first animation drives the paths: files with several (walk, run) mean alternatives.
+    let Some(animation) = doc.animations().next() else { return tracks };
+    for channel in animation.channels() {
+        let reader = channel.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+        let Some(times) = reader.read_inputs().map(|i| i.collect::<Vec<f32>>()) else { continue };
+        let interpolation = channel.sampler().interpolation();
+        let cubic = interpolation == gltf::animation::Interpolation::CubicSpline;
+        let step = interpolation == gltf::animation::Interpolation::Step;
+        let values: Vec<[f32; 4]> = match reader.read_outputs() {
+            Some(gltf::animation::util::ReadOutputs::Translations(v)) => v.map(|t| [t[0], t[1], t[2], 0.0]).collect(),
+            Some(gltf::animation::util::ReadOutputs::Rotations(r)) => r.into_f32().collect(),
+            _ => continue,
+        };
+        // A cubic spline stores (in-tangent, value, out-tangent) per key: keep the values.
+        let values: Vec<[f32; 4]> = if cubic { values.chunks(3).filter_map(|c| c.get(1).copied()).collect() } else { values };
+        if values.len() != times.len() || times.is_empty() {
+            continue;
+        }
+        let track = Track { times, values, step };
+        let entry = tracks.entry(channel.target().node().index()).or_default();
+        match channel.target().property() {
+            gltf::animation::Property::Translation => entry.translation = Some(track),
+            gltf::animation::Property::Rotation => entry.rotation = Some(track),
+            _ => {}
+        }
+    }
+    tracks
+}
+
+/// Every camera node's animated path, named by the camera (or "camera N"), in the document's node order.
+pub fn camera_paths(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<(String, CameraPath)> {
+    let tracks = read_tracks(doc, buffers);
+    if tracks.is_empty() {
+        return Vec::new();
+    }
+    let mut parent = vec![None; doc.nodes().count()];
+    for node in doc.nodes() {
+        for child in node.children() {
+            parent[child.index()] = Some(node.index());
+        }
+    }
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let mut out = Vec::new();
+    for node in doc.nodes() {
+        let Some(cam) = node.camera() else { continue };
+        // The chain from the root to the camera node.
+        let mut chain = vec![node.index()];
+        while let Some(p) = parent[*chain.last().unwrap_or(&0)] {
+            if chain.len() > 64 || chain.contains(&p) {
+                break;
+            }
+            chain.push(p);
+        }
+        chain.reverse();
+        let mut times: Vec<f32> = chain
+            .iter()
+            .filter_map(|n| tracks.get(n))
+            .flat_map(|t| t.translation.iter().chain(t.rotation.iter()))
+            .flat_map(|t| t.times.iter().copied())
+            .collect();
+        times.sort_by(f32::total_cmp);
+        times.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        if times.len() < 2 {
+            continue;
+        }
+        if times.len() > MAX_KEYS {
+            let stride = times.len().div_ceil(MAX_KEYS);
+            let last = times[times.len() - 1];
+            times = times.iter().copied().step_by(stride).collect();
+            if times.last() != Some(&last) {
+                times.push(last);
+            }
+        }
+        let world_at = |t: f32| {
+            chain.iter().fold(Mat4::IDENTITY, |m, n| {
+                let (s, r, tr) = nodes[*n].transform().decomposed();
+                let (mut tr, mut r) = (Vec3::from(tr), Quat::from_array(r));
+                if let Some(k) = tracks.get(n) {
+                    if let Some(tt) = &k.translation {
+                        let v = tt.at(t);
+                        tr = Vec3::new(v[0], v[1], v[2]);
+                    }
+                    if let Some(rt) = &k.rotation {
+                        r = Quat::from_array(rt.at(t)).normalize();
+                    }
+                }
+                m * Mat4::from_scale_rotation_translation(Vec3::from(s), r, tr)
+            })
+        };
+        let keys: Vec<Key> = times
+            .iter()
+            .filter_map(|t| {
+                let world = world_at(*t);
+                let eye = world.transform_point3(Vec3::ZERO);
+                let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+                let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+                let base = Camera { up: up.to_array(), ..Camera::look_at(eye.to_array(), (eye + forward).to_array(), Camera::DEFAULT_FOV_Y_DEG) };
+                let camera = match cam.projection() {
+                    gltf::camera::Projection::Perspective(p) => {
+                        Camera { fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0), near: Some(p.znear()), far: p.zfar(), ..base }
+                    }
+                    gltf::camera::Projection::Orthographic(o) => base.orthographic(2.0 * o.ymag().abs()),
+                };
+                camera.validate().is_ok().then_some(Key { t: f64::from(*t), camera })
+            })
+            .collect();
+        let path = CameraPath { fps: DEFAULT_FPS, interpolation: Interpolation::Linear, keys };
+        if path.validate().is_ok() {
+            let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cam.index()));
+            out.push((name, path));
+        }
+    }
+    out
+}
