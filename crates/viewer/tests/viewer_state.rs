@@ -684,3 +684,41 @@ fn an_accumulating_still_view_keeps_rendering_until_its_history_is_full_and_a_ne
     v.render().unwrap();
     assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 1, "a radius change kept the old history");
 }
+
+#[test]
+fn the_path_player_takes_keys_from_the_view_plays_them_and_saves_and_opens_path_files() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("player");
+    let start = v.camera();
+    v.player.add_key(start);
+    v.controller.orbit(120.0, -40.0);
+    let turned = v.camera();
+    v.player.add_key(turned);
+    assert_eq!(v.player.path.keys.len(), 2);
+    assert_eq!(v.player.path.keys[1].t, 1.0);
+    // Half way through, the camera is half way between the keys (a linear path).
+    let mid = v.player.path.camera_at(0.5);
+    for k in 0..3 {
+        assert!((mid.eye[k] - 0.5 * (start.eye[k] + turned.eye[k])).abs() < 1e-4);
+    }
+    v.player.play();
+    assert!(v.player.is_playing());
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    let shown = v.player.advance().unwrap();
+    assert!(v.player.t > 0.0 && v.player.t < 1.0, "t = {}", v.player.t);
+    assert_ne!(shown.eye, start.eye);
+    v.player.pause();
+    assert!(v.player.advance().is_none());
+    // Saved, it opens through the viewer's open path (a .toml with [[key]] entries is a path).
+    let file = dir.join("orbit.toml");
+    v.player.save(&file).unwrap();
+    v.player.path.keys.clear();
+    let message = v.open_path(&file).unwrap();
+    assert!(message.contains("2 keys"), "{message}");
+    assert_eq!(v.player.path.keys[1].camera.eye, turned.eye);
+    // A broken path file is refused with the key named, and the loaded path stays.
+    std::fs::write(&file, std::fs::read_to_string(&file).unwrap().replace("t = 1.0", "t = -1.0")).unwrap();
+    let err = format!("{:#}", v.open_path(&file).unwrap_err());
+    assert!(err.contains("key 2"), "{err}");
+    assert_eq!(v.player.path.keys.len(), 2);
+}

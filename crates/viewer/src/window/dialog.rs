@@ -185,7 +185,7 @@ impl FileDialog {
             .open(&mut open)
             .show(ctx, |ui| {
                 ui.label(match self.purpose {
-                    Purpose::Open => "A scene (.gltf, .glb), preset, recipe or camera (.toml), screenshot (.png) or environment (.hdr, .exr).",
+                    Purpose::Open => "A scene (.gltf, .glb), preset, recipe, camera or camera path (.toml), screenshot (.png) or environment (.hdr, .exr).",
                     Purpose::SavePreset => "The AO parameters, as a preset (.toml).",
                     Purpose::SaveScreenshot => "What the 3-D view shows, with its recipe beside it (.png and .toml).",
                 });

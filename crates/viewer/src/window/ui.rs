@@ -50,6 +50,8 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         ui.separator();
         changed |= camera_section(ui, viewer, &mut actions);
         ui.separator();
+        changed |= path_section(ui, viewer);
+        ui.separator();
         files_section(ui, viewer, state, &mut actions);
         ui.separator();
         help_section(ui);
@@ -229,7 +231,7 @@ fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, ac
             }
         });
     }
-    ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), camera (.toml), screenshot (.png) or environment (.hdr); Enter opens it. Files can also be dropped on the window.");
+    ui.label("Path of a scene (.gltf, .glb), preset or recipe (.toml), camera or camera path (.toml), screenshot (.png) or environment (.hdr); Enter opens it. Files can also be dropped on the window.");
     let path = ui.text_edit_singleline(&mut state.path_text);
     let entered = path.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
     ui.horizontal(|ui| {
@@ -376,4 +378,63 @@ pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
         }
     });
     actions
+}
+
+/// The Camera path section (`window::player`): keys from the current camera, play, pause, scrub, save and
+/// open; true when the view's camera changed.
+fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
+    let mut moved = false;
+    ui.heading("Camera path");
+    let keys = viewer.player.path.keys.len();
+    let (t0, t1) = viewer.player.path.span();
+    ui.label(if keys == 0 {
+        "no keys: add the current camera, move, add again".to_string()
+    } else {
+        format!("{keys} keys over {:.1} s ({} frames at {} fps)", t1 - t0, viewer.player.path.frame_count(), viewer.player.path.fps)
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Add this camera").on_hover_text("A key a second after the last").clicked() {
+            let camera = viewer.camera();
+            viewer.player.add_key(camera);
+        }
+        if ui.add_enabled(keys > 0, egui::Button::new("Remove last")).clicked() {
+            viewer.player.path.keys.pop();
+            viewer.player.pause();
+        }
+        let playing = viewer.player.is_playing();
+        if ui.add_enabled(keys >= 2, egui::Button::new(if playing { "Pause" } else { "Play" })).clicked() {
+            if playing {
+                viewer.player.pause();
+            } else {
+                viewer.player.play();
+            }
+        }
+    });
+    if keys >= 2 {
+        let mut t = viewer.player.t;
+        if ui.add(egui::Slider::new(&mut t, t0..=t1).text("time (s)")).changed() {
+            viewer.player.pause();
+            viewer.player.t = t;
+            viewer.controller = crate::model::camera::OrbitController::from_camera(&viewer.player.path.camera_at(t), viewer.controller.scale);
+            moved = true;
+        }
+    }
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut viewer.player.file).desired_width(150.0));
+        let file = std::path::PathBuf::from(&viewer.player.file);
+        if ui.add_enabled(keys >= 2, egui::Button::new("Save")).clicked() {
+            let result = viewer.player.save(&file);
+            viewer.report(result);
+        }
+        if ui.button("Open").clicked() {
+            let result = viewer.player.open(&file);
+            viewer.report(result);
+        }
+    });
+    if let Some(camera) = viewer.player.advance() {
+        viewer.controller = crate::model::camera::OrbitController::from_camera(&camera, viewer.controller.scale);
+        ui.ctx().request_repaint();
+        moved = true;
+    }
+    moved
 }

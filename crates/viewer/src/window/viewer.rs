@@ -91,6 +91,8 @@ pub struct Viewer {
     /// What "Reset" returns to: the defaults for this scene.
     pub default_params: AoParams,
     pub controller: OrbitController,
+    /// The Camera path section's path and playback.
+    pub player: crate::window::player::PathPlayer,
     pub view: ViewSpec,
     /// Render resolution as a fraction of the view's pixels.
     pub render_scale: f32,
@@ -180,6 +182,7 @@ impl Viewer {
             frame_ms: 0.0,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
+            player: Default::default(),
             screenshot_dir: PathBuf::from("screenshots"),
             screenshot_count: 0,
             pin: None,
@@ -389,7 +392,9 @@ impl Viewer {
             "toml" => {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
                 let camera = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("eye") && t.contains_key("target") && !t.contains_key("params"));
-                if Recipe::is_recipe(&text) {
+                if crate::window::player::is_path_file(&text) {
+                    self.player.open(path)
+                } else if Recipe::is_recipe(&text) {
                     self.load_recipe(path)
                 } else if camera {
                     self.use_camera_file(path)
