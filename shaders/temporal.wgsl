@@ -124,7 +124,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 let longest = floor(clamp(t.view_deg / max(turned, 1.0e-6), 1.0, t.max_frames));
                 count = min(floor(h_count / total + 0.5) + 1.0, longest);
                 let history_a = h_a / total;
-                a = history_a + (c.x - history_a) * (1.0 / count);
+                // Clamped: a weight of 1/n rounded up could carry 1 just past 1, and 2n + A must decode.
+                a = clamp(history_a + (c.x - history_a) * (1.0 / count), 0.0, 1.0);
             }
         }
     }

@@ -266,3 +266,46 @@ fn without_accumulation_every_frame_is_the_still_frame() {
         assert_ne!(cpu::estimate_frame(&gbuffer, &p, &on, 1).unwrap().values, still.values, "{method}: frame 1 did not turn the pattern");
     }
 }
+
+#[test]
+fn the_accumulation_stays_finite_and_in_range_at_the_extremes_of_its_fields() {
+    // Every temporal field at both ends of its range, over a pan and a turn, on the CPU and (for the
+    // extremes together) on the GPU: values finite and in [0, 1], history lengths within their cap.
+    let o = orthographic(W, H, G);
+    let p = projection(W, H, G);
+    let sequences = [("pan", pan_frames(&o, 4), o), ("turn", turning_frames(&p, 4, 0.05), p)];
+    let base = params(Method::Alchemy);
+    let mut cases = vec![base];
+    for (lo, hi) in [
+        (AoParams { temporal_frames: 1, ..base }, AoParams { temporal_frames: 256, ..base }),
+        (AoParams { temporal_tolerance: 0.0, ..base }, AoParams { temporal_tolerance: 1.0, ..base }),
+        (AoParams { temporal_normal_deg: 0.0, ..base }, AoParams { temporal_normal_deg: 180.0, ..base }),
+        (AoParams { temporal_view_deg: 0.1, ..base }, AoParams { temporal_view_deg: 180.0, ..base }),
+        (AoParams { temporal_sharpen: 0.0, ..base }, AoParams { temporal_sharpen: 16.0, ..base }),
+    ] {
+        cases.push(lo);
+        cases.push(hi);
+    }
+    for params in &cases {
+        params.validate().unwrap();
+        for (name, frames, proj) in &sequences {
+            let acc = cpu_frames(frames, proj, params);
+            for (k, a) in acc.iter().enumerate() {
+                let filtered = cpu::filter_accumulated(a, &frames[k].0, proj, params);
+                let bad = a.values.iter().chain(&filtered.values).filter(|v| !(v.is_finite() && (0.0..=1.0).contains(*v))).count();
+                assert_eq!(bad, 0, "{name}, frame {k}, {params:?}: {bad} values non-finite or out of [0, 1]");
+                assert!(a.count.iter().all(|c| *c >= 0.0 && *c <= params.temporal_frames as f32), "{name}, frame {k}: a history past its cap");
+            }
+        }
+    }
+    let Some(ctx) = gpu() else { return };
+    let extreme =
+        AoParams { temporal_frames: 256, temporal_tolerance: 1.0, temporal_normal_deg: 180.0, temporal_view_deg: 180.0, temporal_sharpen: 16.0, ..base };
+    for (name, frames, proj) in &sequences {
+        for (k, (raw, count, filtered)) in gpu_frames(&ctx, frames, proj, &extreme).iter().enumerate() {
+            let bad = raw.iter().chain(filtered).filter(|v| !(v.is_finite() && (0.0..=1.0).contains(*v))).count();
+            assert_eq!(bad, 0, "GPU {name}, frame {k}: {bad} values non-finite or out of [0, 1]");
+            assert!(count.iter().all(|c| c.is_finite() && *c >= 0.0 && *c <= 256.0));
+        }
+    }
+}

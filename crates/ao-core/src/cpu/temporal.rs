@@ -167,7 +167,8 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                     // Whole frames, as the shader packs them beside A.
                     let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
                     let history = sample(&taps, |k| prev.values[k]);
-                    out.values.push(history + (a - history) * f64::from(1.0 / count));
+                    // Clamped as the shader clamps: a weight of 1/n rounded up could carry 1 just past 1.
+                    out.values.push((history + (a - history) * f64::from(1.0 / count)).clamp(0.0, 1.0));
                     out.count.push(count);
                 }
                 None => {

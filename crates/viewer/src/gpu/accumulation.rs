@@ -34,17 +34,6 @@ impl Accumulation {
         self.frames
     }
 
-    /// The longest history any pixel can have now: the frames accumulated, capped by `temporal_frames`.
-    pub fn history_length(&self, params: &AoParams) -> u32 {
-        self.frames.min(params.temporal_frames)
-    }
-
-    /// The last frame's history (history lengths packed beside A, `ao_core::gpu::unpack_history`), for
-    /// the view that shows them.
-    pub fn history_texture(&self) -> Option<&wgpu::Texture> {
-        self.history.as_ref().filter(|h| h.is_valid()).map(History::texture)
-    }
-
     /// Starts the history again at the next frame.
     pub fn reset(&mut self) {
         self.last = None;
