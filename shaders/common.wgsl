@@ -33,7 +33,7 @@ struct AoUniform {
     frame_rotation: u32,         // accumulation: this frame's turn of every rotation, of 1024 steps
     frame_jitter: u32,           // accumulation: this frame's shift of the first step, of 1024 steps
     temporal_sharpen: f32,       // accumulation: the filter's centre weight is 1 + this x (history - 1)
-    _pad0: u32,
+    history_cap: f32,            // accumulation: temporal_frames (the history view's full length)
     filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
 }
 

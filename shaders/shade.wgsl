@@ -31,6 +31,7 @@ const VIEW_NORMALS: u32 = 4u;
 const VIEW_DEPTH: u32 = 5u;
 const VIEW_LOD: u32 = 6u;
 const VIEW_HEALTH: u32 = 7u;
+const VIEW_HISTORY: u32 = 8u;
 
 // Set per pipeline (`Renderer::render` keeps one per combination): the view shown left of the split (or
 // everywhere), the view right of it, and whether the image is split. As constants they let the compiler drop
@@ -55,6 +56,9 @@ override HALF_AO: bool = false;
 // The raw estimate where the filter read it: at half resolution the half-size image (`shade.half_raw`),
 // else the same texture as `ao_raw_tex`. Only the health view's filter mark reads it.
 @group(0) @binding(9) var ao_raw_half_tex: texture_2d<f32>;
+// Accumulation's history (first channel 2n + A for a history of n frames; a white stand-in when nothing
+// accumulates), for the history view.
+@group(0) @binding(10) var history_tex: texture_2d<f32>;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -206,6 +210,17 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
         case VIEW_HEALTH: {
             return Evaluated(health(depth, n_view, p), false);
         }
+        case VIEW_HISTORY: {
+            if !geometry {
+                return Evaluated(vec3<f32>(0.0), false);
+            }
+            let n = floor(0.5 * textureLoad(history_tex, p, 0).r);
+            if !(n > 0.0) {
+                return Evaluated(vec3<f32>(0.05, 0.08, 0.3), false);
+            }
+            let full = clamp((n - 1.0) / max(u.history_cap - 1.0, 1.0), 0.0, 1.0);
+            return Evaluated(mix(vec3<f32>(0.9, 0.15, 0.1), vec3<f32>(0.2, 0.85, 0.3), full), false);
+        }
         default: {
             // Shader LOD map: the share of the maximum sample count this pixel evaluates.
             var share = 0.0;
@@ -309,7 +324,7 @@ fn fs_display(input: Constants) -> @location(0) vec4<f32> {
     var shown = e.value;
     if view == VIEW_NORMALS {
         shown = 0.5 + 0.5 * e.value;
-    } else if view == VIEW_HEALTH {
+    } else if view == VIEW_HEALTH || view == VIEW_HISTORY {
         shown = e.value;
     } else if view == VIEW_DEPTH {
         shown = e.value * k.misc.w;

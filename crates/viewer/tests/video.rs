@@ -220,3 +220,28 @@ fn a_files_animated_camera_is_a_path() {
     let missing = ao_viewer(&["video", file.to_str().unwrap(), "--path", "scene:2", "-o", out.to_str().unwrap()]);
     assert!(!missing.status.success() && String::from_utf8_lossy(&missing.stderr).contains("1 animated camera"));
 }
+
+#[test]
+fn the_history_view_shows_the_history_growing_along_a_path() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-history");
+    let path = dir.path().join("pan.toml");
+    let key = |t: f64, x: f64| format!("[[key]]\nt = {t}\neye = [{x}, 5.0, 7.0]\ntarget = [{x}, 0.3, 0.0]\nprojection = \"orthographic\"\northo_height = 6.0\n");
+    std::fs::write(&path, format!("fps = 1\n{}{}", key(0.0, 0.0), key(5.0, 5.0 * 6.0 / 90.0))).unwrap();
+    let out = dir.path().join("frames");
+    let p = out.to_str().unwrap();
+    lines(&ao_viewer(&["video", "builtin", "--path", path.to_str().unwrap(), "-o", p, "--size", "160x90", "--view", "history", "--set", "temporal=accumulate", "--set", "temporal_frames=4"]));
+    // Red: one frame of history; green: the full four.
+    let share = |file: &str, colour: fn(&image::Rgba<u8>) -> bool| {
+        let img = image::open(out.join(file)).unwrap().to_rgba8();
+        let lit: Vec<&image::Rgba<u8>> = img.pixels().filter(|p| p[0] > 40 || p[1] > 40).collect();
+        lit.iter().filter(|p| colour(p)).count() as f64 / lit.len().max(1) as f64
+    };
+    let red = |p: &image::Rgba<u8>| p[0] > 200 && p[1] < 120;
+    let green = |p: &image::Rgba<u8>| p[1] > 200 && p[0] < 150;
+    assert!(share("frame_00000.png", red) > 0.99, "frame 0 should be all one-frame history");
+    let full = share("frame_00005.png", green);
+    assert!(full > 0.9, "after 5 frames of a pan only {full:.3} of the pixels have the full history");
+}

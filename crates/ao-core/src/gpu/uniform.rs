@@ -36,7 +36,7 @@ pub(crate) struct AoUniform {
     pub frame_rotation: u32,
     pub frame_jitter: u32,
     pub temporal_sharpen: f32,
-    pub _pad: u32,
+    pub history_cap: f32,
     pub filter_weights: [[f32; 4]; 4],
 }
 
@@ -82,7 +82,7 @@ impl AoUniform {
             frame_rotation,
             frame_jitter,
             temporal_sharpen: params.temporal_sharpen,
-            _pad: 0,
+            history_cap: params.temporal_frames as f32,
             filter_weights,
         }
     }
@@ -119,6 +119,7 @@ impl AoUniform {
             ("frame_rotation", offset_of!(Self, frame_rotation)),
             ("frame_jitter", offset_of!(Self, frame_jitter)),
             ("temporal_sharpen", offset_of!(Self, temporal_sharpen)),
+            ("history_cap", offset_of!(Self, history_cap)),
             ("filter_weights", offset_of!(Self, filter_weights)),
         ]
     }

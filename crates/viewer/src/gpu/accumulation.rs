@@ -34,6 +34,12 @@ impl Accumulation {
         self.frames
     }
 
+    /// The last frame's history (history lengths packed beside A, `ao_core::gpu::unpack_history`), for
+    /// the view that shows them.
+    pub fn history_texture(&self) -> Option<&wgpu::Texture> {
+        self.history.as_ref().filter(|h| h.is_valid()).map(History::texture)
+    }
+
     /// Starts the history again at the next frame.
     pub fn reset(&mut self) {
         self.last = None;

@@ -226,6 +226,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(6, false),
             texture_entry(7, true),
             texture_entry(9, false),
+            texture_entry(10, false),
             sampler_entry(8),
         ],
     });

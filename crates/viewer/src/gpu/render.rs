@@ -407,6 +407,12 @@ impl Renderer {
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
         let raw_for_filter = texture(half_raw.as_ref().unwrap_or(targets.ao.raw()));
+        // The history view reads the accumulation's history where it has one of this size.
+        let history = (params.temporal == ao_core::Temporal::Accumulate)
+            .then(|| self.accumulation.as_ref().and_then(|a| a.history_texture()))
+            .flatten()
+            .filter(|h| (h.width(), h.height()) == (targets.width, targets.height))
+            .map(texture);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade_bind_group"),
             layout: &self.pipes.shade_layout,
@@ -421,6 +427,7 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
                 wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
                 wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&raw_for_filter) },
+                wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(history.as_ref().unwrap_or(&self.pipes.white_texture)) },
             ],
         });
         let linear = present == Present::Linear;

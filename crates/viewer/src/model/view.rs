@@ -22,10 +22,13 @@ pub enum View {
     /// clamped (red), epsilon dominates (blue), 16-bit depth steps exceed the bias (yellow), LOD dropped
     /// samples (green), the filter keeps no neighbour (orange), healthy (grey).
     Health,
+    /// Accumulation over frames: each pixel's history length, from red (one frame: just seen, or started
+    /// again) to green (`temporal_frames`); dark blue where nothing accumulates.
+    History,
 }
 
 impl View {
-    pub const ALL: [View; 8] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health];
+    pub const ALL: [View; 9] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health, View::History];
 
     /// The view by its name (`lit`, `ao-raw`, ...), as the command line and recipes spell it.
     pub fn from_name(name: &str) -> Option<View> {
@@ -42,6 +45,7 @@ impl View {
             View::Depth => "depth",
             View::Lod => "lod",
             View::Health => "health",
+            View::History => "history",
         }
     }
     pub fn label(self) -> &'static str {
@@ -54,6 +58,7 @@ impl View {
             View::Depth => "Depth",
             View::Lod => "Shader LOD map",
             View::Health => "Numerical health",
+            View::History => "Accumulation history",
         }
     }
     /// The view's number in `shaders/shade.wgsl`.
@@ -63,7 +68,7 @@ impl View {
     /// Whether the view reads the raw estimate's texels (so the estimate must run): the AO views, and the
     /// health view, which reads the filter's inputs from them.
     pub fn needs_ao(self) -> bool {
-        matches!(self, View::Lit | View::Ao | View::AoRaw | View::Health)
+        matches!(self, View::Lit | View::Ao | View::AoRaw | View::Health | View::History)
     }
     /// Whether the view shows the filtered AO.
     pub fn needs_filter(self) -> bool {

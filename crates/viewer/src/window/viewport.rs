@@ -183,6 +183,12 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
             if views.contains(&Some(View::Lod)) {
                 lines.push("LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth".into());
             }
+            if views.contains(&Some(View::History)) {
+                lines.push(format!(
+                    "history: red one frame (newly seen or started again) · green {} frames (temporal_frames) · dark blue nothing accumulates (temporal = {})",
+                    viewer.params.temporal_frames, viewer.params.temporal
+                ));
+            }
         }
         _ => {}
     }
