@@ -309,8 +309,8 @@ pub struct AoParams {
     pub max_radius_px: f32,
     /// Precision of the depth the passes read. Default `f32`.
     pub depth_precision: DepthPrecision,
-    /// Accumulation over frames: `off` (the default) or `accumulate` (see [`Temporal`]). Every method;
-    /// full resolution only.
+    /// Accumulation over frames: `off` (the default) or `accumulate` (see [`Temporal`]). Every method; at
+    /// half resolution the half-size estimate accumulates, before its filter and upsample.
     pub temporal: Temporal,
     /// Accumulation: the history length, frames. A pixel's history is the running mean of its first
     /// `temporal_frames` frames, then an exponential mean with weight 1 / `temporal_frames`, so a still
@@ -496,12 +496,6 @@ impl AoParams {
         check_f32("temporal_normal_deg", self.temporal_normal_deg)?;
         check_f32("temporal_view_deg", self.temporal_view_deg)?;
         check_f32("temporal_sharpen", self.temporal_sharpen)?;
-        if self.temporal == Temporal::Accumulate && self.half_resolution {
-            return Err(AoError::BadValue {
-                key: "temporal".into(),
-                message: "accumulation runs at full resolution only; turn half_resolution off to accumulate".into(),
-            });
-        }
         Ok(())
     }
 

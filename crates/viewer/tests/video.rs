@@ -228,11 +228,27 @@ fn the_history_view_shows_the_history_growing_along_a_path() {
     }
     let dir = Scratch::new("video-history");
     let path = dir.path().join("pan.toml");
-    let key = |t: f64, x: f64| format!("[[key]]\nt = {t}\neye = [{x}, 5.0, 7.0]\ntarget = [{x}, 0.3, 0.0]\nprojection = \"orthographic\"\northo_height = 6.0\n");
+    let key =
+        |t: f64, x: f64| format!("[[key]]\nt = {t}\neye = [{x}, 5.0, 7.0]\ntarget = [{x}, 0.3, 0.0]\nprojection = \"orthographic\"\northo_height = 6.0\n");
     std::fs::write(&path, format!("fps = 1\n{}{}", key(0.0, 0.0), key(5.0, 5.0 * 6.0 / 90.0))).unwrap();
     let out = dir.path().join("frames");
     let p = out.to_str().unwrap();
-    lines(&ao_viewer(&["video", "builtin", "--path", path.to_str().unwrap(), "-o", p, "--size", "160x90", "--view", "history", "--set", "temporal=accumulate", "--set", "temporal_frames=4"]));
+    lines(&ao_viewer(&[
+        "video",
+        "builtin",
+        "--path",
+        path.to_str().unwrap(),
+        "-o",
+        p,
+        "--size",
+        "160x90",
+        "--view",
+        "history",
+        "--set",
+        "temporal=accumulate",
+        "--set",
+        "temporal_frames=4",
+    ]));
     // Red: one frame of history; green: the full four.
     let share = |file: &str, colour: fn(&image::Rgba<u8>) -> bool| {
         let img = image::open(out.join(file)).unwrap().to_rgba8();
@@ -244,4 +260,38 @@ fn the_history_view_shows_the_history_growing_along_a_path() {
     assert!(share("frame_00000.png", red) > 0.99, "frame 0 should be all one-frame history");
     let full = share("frame_00005.png", green);
     assert!(full > 0.9, "after 5 frames of a pan only {full:.3} of the pixels have the full history");
+}
+
+#[test]
+fn accumulation_runs_at_half_resolution_too() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-half");
+    let path = dir.path().join("still.toml");
+    std::fs::write(&path, format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}[[key]]\nt = 7.0\n{KEY_A}")).unwrap();
+    let out = dir.path().join("frames");
+    let run = lines(&ao_viewer(&[
+        "video",
+        "builtin",
+        "--path",
+        path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--view",
+        "ao",
+        "--set",
+        "temporal=accumulate",
+        "--set",
+        "half_resolution=true",
+        "--against-off",
+        "--converged",
+    ]));
+    let summary = run.last().unwrap();
+    let errors = |run: usize| summary["runs"][run]["error_per_frame"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
+    let (on, off) = (errors(0), errors(1));
+    eprintln!("half resolution, still: error {:.4} after 8 frames against {:.4} for one", on[7], off[0]);
+    assert!(on[7] < 0.6 * off[0], "eight accumulated half-resolution frames: {on:?} against {off:?}");
 }

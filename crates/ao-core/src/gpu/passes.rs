@@ -735,6 +735,17 @@ impl AoPasses {
         })
     }
 
+    /// Where an accumulation of `params` runs: `targets` and the projection of `inputs` at full resolution;
+    /// at half resolution the half-size targets the estimate wrote and their projection.
+    pub fn accumulation_targets(&self, device: &wgpu::Device, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> (AoTargets, Projection) {
+        if !(params.half_resolution && params.samples > 0) {
+            return (targets.clone(), inputs.projection);
+        }
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        let (_, _, half) = self.half_resources(device, gw, gh, params.guard_band_px);
+        (half, cpu::half_projection(&inputs.projection, params.guard_band_px))
+    }
+
     /// Sets the frame of an accumulation the next estimates are for: with `temporal = accumulate` the
     /// pattern turns by `pattern::frame_offsets(frame)` (frame 0 is the still frame's pattern); without, it
     /// is ignored.

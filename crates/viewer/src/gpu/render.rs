@@ -295,7 +295,10 @@ impl Renderer {
             };
             // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
             // moving, or no reuse) downsamples it again.
-            let hints = ao_core::gpu::EstimateHints { raw_full_size, gbuffer_key: gbuffer_kept.then_some(gbuffer_key) };
+            // At half resolution an accumulation runs on the half-size estimate, so the raw image is brought
+            // to full size after it, not by the estimate.
+            let half_accumulation = accumulate && params.half_resolution;
+            let hints = ao_core::gpu::EstimateHints { raw_full_size: raw_full_size && !half_accumulation, gbuffer_key: gbuffer_kept.then_some(gbuffer_key) };
             if accumulate {
                 let accumulation = match &mut self.accumulation {
                     Some(a) => a,
@@ -312,18 +315,11 @@ impl Renderer {
             }
             if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
                 let ids = (key.scene, key.targets);
-                accumulation.record(
-                    device,
-                    queue,
-                    &mut encoder,
-                    &self.ao,
-                    &targets.ao,
-                    ids,
-                    params,
-                    frame.view_from_world,
-                    frame.projection,
-                    &mut self.timer,
-                )?;
+                let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &targets.ao, params);
+                accumulation.record(device, queue, &mut encoder, &self.ao, &ao_targets, ids, params, frame.view_from_world, projection, &mut self.timer)?;
+                if half_accumulation && raw_full_size {
+                    self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Raw)?;
+                }
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoTemporal, cpu_times)?;
                 }

@@ -17,12 +17,6 @@ pub fn temporal_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParam
             .on_hover_text("Each frame turns the sample pattern and blends into last frame's AO, carried to where each surface is now; a still view converges")
             .changed();
     });
-    if p.temporal == Temporal::Accumulate && p.half_resolution {
-        // Validation refuses the pair; say so where the choice is made.
-        ui.colored_label(egui::Color32::from_rgb(230, 150, 60), "accumulation runs at full resolution: half resolution is turned off");
-        p.half_resolution = false;
-        changed = true;
-    }
     ui.add_enabled_ui(p.temporal == Temporal::Accumulate, |ui| {
         changed |= slider_u32(
             ui,
