@@ -214,7 +214,9 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             if !geometry {
                 return Evaluated(vec3<f32>(0.0), false);
             }
-            let n = floor(0.5 * textureLoad(history_tex, p, 0).r);
+            // The history is the AO image's size or, at half resolution, half of it.
+            let q = p * vec2<i32>(textureDimensions(history_tex)) / vec2<i32>(textureDimensions(ao_raw_tex));
+            let n = floor(0.5 * textureLoad(history_tex, q, 0).r);
             if !(n > 0.0) {
                 return Evaluated(vec3<f32>(0.05, 0.08, 0.3), false);
             }

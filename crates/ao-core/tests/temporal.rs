@@ -105,6 +105,7 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
     for (k, (gbuffer, motion)) in frames.iter().enumerate() {
         let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
         passes.set_frame(k as u32);
+        passes.set_accumulating(true);
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         passes.record_estimate(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
         temporal.record(&ctx.device, &ctx.queue, &mut encoder, &passes, &targets, &mut history, params, motion.as_ref(), &mut timer).unwrap();

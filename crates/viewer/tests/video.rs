@@ -200,9 +200,11 @@ fn a_files_animated_camera_is_a_path() {
     assert_eq!(scene.camera_paths.len(), 1, "{:?}", scene.camera_paths.iter().map(|p| &p.0).collect::<Vec<_>>());
     let (name, path) = &scene.camera_paths[0];
     assert_eq!(name, "dolly");
-    assert_eq!(path.keys.len(), 3);
+    // The file's keys, and the animation sampled at 30 frames a second between them (2 s: 61 keys).
+    assert_eq!(path.keys.len(), 61);
     // The node's own rotation looks 30 degrees down; the eye follows the translation keys.
-    for (key, x) in path.keys.iter().zip([0.0f32, 1.0, 3.0]) {
+    for (t, x) in [(0.0, 0.0f32), (1.0, 1.0), (2.0, 3.0)] {
+        let key = path.keys.iter().find(|k| (k.t - t).abs() < 1e-6).unwrap();
         assert!((key.camera.eye[0] - x).abs() < 1e-5 && (key.camera.eye[1] - 2.0).abs() < 1e-5, "{key:?}");
         let dir = glam::Vec3::from(key.camera.target) - glam::Vec3::from(key.camera.eye);
         assert!((dir.y / dir.length() + 0.5).abs() < 1e-3, "looks {dir:?}, not 30 degrees down");

@@ -683,6 +683,24 @@ fn an_accumulating_still_view_keeps_rendering_until_its_history_is_full_and_a_ne
     v.dirty = true;
     v.render().unwrap();
     assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 1, "a radius change kept the old history");
+    // Once it has converged, a view that moves and stops converges again from where it stopped.
+    while v.dirty {
+        v.render().unwrap();
+    }
+    v.controller.orbit(30.0, 0.0);
+    v.dirty = true;
+    let mut after = 0;
+    while v.dirty && after < 20 {
+        v.render().unwrap();
+        after += 1;
+    }
+    assert_eq!(after, 6, "after a move the still view should render its 6 frames again");
+    assert_eq!(v.recipe().frames, 6);
+    // A view without AO does not accumulate, so it does not keep redrawing.
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Normals);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(!v.dirty, "the normals view kept redrawing");
 }
 
 #[test]

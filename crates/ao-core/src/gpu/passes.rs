@@ -104,10 +104,11 @@ impl AoTargets {
         &self.raw
     }
 
-    /// Where the estimate writes: the raw target, or, when `params` accumulate, the filter's scratch
-    /// target, from which the accumulation reads this frame's estimate and writes the raw target.
-    pub(crate) fn estimate_target(&self, params: &AoParams) -> &wgpu::Texture {
-        if params.temporal == crate::Temporal::Accumulate {
+    /// Where the estimate writes: the raw target, or, when an accumulation follows
+    /// (`AoPasses::accumulates`), the filter's scratch target, from which the accumulation reads this
+    /// frame's estimate and writes the raw target.
+    pub(crate) fn estimate_target(&self, accumulating: bool) -> &wgpu::Texture {
+        if accumulating {
             &self.temp
         } else {
             &self.raw
@@ -244,6 +245,8 @@ pub struct AoPasses {
     half_source: Mutex<Option<(u64, u32, u32, u32)>>,
     /// The frame of an accumulation the next uniform is written for (`set_frame`).
     frame: std::sync::atomic::AtomicU32,
+    /// Whether a `TemporalPass` accumulates the next estimates (`set_accumulating`).
+    accumulating: std::sync::atomic::AtomicBool,
     /// The history lengths of the accumulation the filter runs after (`set_history_count`).
     history_count: Mutex<Option<wgpu::Texture>>,
     /// A 1x1 texture bound in their place when the filter does not read them.
@@ -463,6 +466,7 @@ impl AoPasses {
             half: Mutex::new(None),
             half_source: Mutex::new(None),
             frame: std::sync::atomic::AtomicU32::new(0),
+            accumulating: std::sync::atomic::AtomicBool::new(false),
             history_count: Mutex::new(None),
             count_stand_in: device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("ao_filter_count_stand_in"),
@@ -713,16 +717,17 @@ impl AoPasses {
 
     /// The history lengths the filter weighs its centre by: those `set_history_count` gave, when `params`
     /// accumulate with a `temporal_sharpen` above 0.
-    fn filter_history(&self, params: &AoParams) -> Option<wgpu::Texture> {
+    fn filter_history(&self, params: &AoParams, targets: &AoTargets) -> Option<wgpu::Texture> {
         if params.temporal != crate::Temporal::Accumulate || params.temporal_sharpen <= 0.0 {
             return None;
         }
-        self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+        let history = self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone();
+        history.filter(|c| (c.width(), c.height()) == (targets.width, targets.height))
     }
 
     /// Both filter passes compiled for `params`' filter radius and edge weight.
-    fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
-        let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges, temporal: self.filter_history(params).is_some() };
+    fn filter_pipelines(&self, device: &wgpu::Device, params: &AoParams, temporal: bool) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
+        let key = FilterVariant { radius: params.filter_radius(), edges: params.filter_edges, temporal };
         self.filters.get_or_build(key, || {
             let surface = key.edges == FilterEdges::Surface;
             let constants =
@@ -757,6 +762,19 @@ impl AoPasses {
     /// `temporal = accumulate` the filter's centre weighs by its history lengths (`temporal_sharpen`).
     pub fn set_history_count(&self, count: Option<wgpu::Texture>) {
         *self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = count;
+    }
+
+    /// Says whether a `TemporalPass` will accumulate the next estimates (`Accumulation` in the viewer sets
+    /// it each frame). Only then does an estimate with `temporal = accumulate` leave its result for the
+    /// accumulation instead of in the raw target; without it such an estimate is a still frame's estimate
+    /// with the frame's turn of the pattern, in the raw target as always.
+    pub fn set_accumulating(&self, accumulating: bool) {
+        self.accumulating.store(accumulating, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether the estimates for `params` are accumulated (`set_accumulating` and `temporal = accumulate`).
+    pub fn accumulates(&self, params: &AoParams) -> bool {
+        params.temporal == crate::Temporal::Accumulate && self.accumulating.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// The frame `set_frame` last set.
@@ -890,7 +908,7 @@ impl AoPasses {
                     wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&depth_view) },
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(inputs.normal)) },
                     wgpu::BindGroupEntry { binding: 3, resource: self.pattern.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(params))) },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(self.accumulates(params)))) },
                     wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&pyramid)) },
                 ],
             });
@@ -945,8 +963,8 @@ impl AoPasses {
             }
             return self.record_upsample(device, encoder, inputs, &half.filtered, &targets.filtered, params.guard_band_px);
         }
-        let (filter_h, filter_v) = self.filter_pipelines(device, params)?;
-        let count = self.filter_history(params).filter(|c| (c.width(), c.height()) == (targets.width, targets.height));
+        let count = self.filter_history(params, targets);
+        let (filter_h, filter_v) = self.filter_pipelines(device, params, count.is_some())?;
         let count_view = view(count.as_ref().unwrap_or(&self.count_stand_in));
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);

@@ -175,6 +175,12 @@ impl TemporalPass {
         motion: Option<&Motion>,
         timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
+        if params.samples == 0 {
+            return Err(AoError::Params("no estimate to accumulate: samples is 0".into()));
+        }
+        if !passes.accumulates(params) {
+            return Err(AoError::Params("the estimate was not recorded for an accumulation: call AoPasses::set_accumulating(true) before it".into()));
+        }
         if (history.width, history.height) != (targets.width, targets.height) {
             return Err(AoError::Size(format!(
                 "accumulation history is {}x{}, the AO targets {}x{}",
@@ -204,7 +210,7 @@ impl TemporalPass {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: passes.uniform_buffer().as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: self.uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(params))) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(true))) },
                 wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&history.ao[read])) },
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.raw())) },
                 wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&history.ao[write])) },

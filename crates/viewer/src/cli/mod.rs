@@ -443,7 +443,7 @@ fn render(args: &RenderArgs) -> Result<()> {
             (job, ViewSpec::single(args.view), (Default::default(), false), args.size, 1)
         }
     };
-    let frames = args.frames.unwrap_or(recipe_frames).max(1);
+    let frames = args.frames.unwrap_or(recipe_frames).clamp(1, 4096);
     let Headless { job, mut renderer, gpu_scene, adapter } = headless_for(job, size)?;
     renderer.lighting = lighting;
     renderer.back_faces = back_faces;

@@ -15,6 +15,7 @@ struct Made {
     params: AoParams,
     view_from_world: glam::Mat4,
     projection: Projection,
+    back_faces: bool,
 }
 
 pub struct Accumulation {
@@ -22,16 +23,23 @@ pub struct Accumulation {
     history: Option<History>,
     last: Option<Made>,
     frames: u32,
+    /// Frames accumulated since the history started again or the camera last moved.
+    still: u32,
 }
 
 impl Accumulation {
     pub fn new(device: &wgpu::Device) -> anyhow::Result<Self> {
-        Ok(Self { pass: TemporalPass::new(device)?, history: None, last: None, frames: 0 })
+        Ok(Self { pass: TemporalPass::new(device)?, history: None, last: None, frames: 0, still: 0 })
     }
 
     /// Frames accumulated since the history last started again.
     pub fn frames(&self) -> u32 {
         self.frames
+    }
+
+    /// Frames accumulated with the camera still: since the history started again or the camera last moved.
+    pub fn still_frames(&self) -> u32 {
+        self.still
     }
 
     /// The last frame's history (history lengths packed beside A, `ao_core::gpu::unpack_history`), for
@@ -44,6 +52,7 @@ impl Accumulation {
     pub fn reset(&mut self) {
         self.last = None;
         self.frames = 0;
+        self.still = 0;
         if let Some(h) = &mut self.history {
             h.reset();
         }
@@ -51,8 +60,8 @@ impl Accumulation {
 
     /// The frame index the next estimate is for (set it on `AoPasses` before recording the estimate),
     /// starting the history again first when what the frame is made from changed.
-    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams) -> u32 {
-        let same = self.last.is_some_and(|m| m.scene == scene && m.targets == targets && m.params == estimate_inputs(params));
+    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams, back_faces: bool) -> u32 {
+        let same = self.last.is_some_and(|m| m.scene == scene && m.targets == targets && m.back_faces == back_faces && m.params == estimate_inputs(params));
         if !same {
             self.reset();
         }
@@ -68,7 +77,7 @@ impl Accumulation {
         encoder: &mut wgpu::CommandEncoder,
         passes: &AoPasses,
         targets: &AoTargets,
-        ids: (u64, u64),
+        ids: (u64, u64, bool),
         params: &AoParams,
         view_from_world: glam::Mat4,
         projection: Projection,
@@ -84,8 +93,10 @@ impl Accumulation {
         self.pass.record(device, queue, encoder, passes, targets, history, params, motion.as_ref(), timer)?;
         // A change of any parameter but the filter's starts the history again (the filter runs after the
         // accumulation, so it may change freely).
-        self.last = Some(Made { scene: ids.0, targets: ids.1, params: estimate_inputs(params), view_from_world, projection });
+        let moved = self.last.is_none_or(|m| m.view_from_world != view_from_world || m.projection != projection);
+        self.last = Some(Made { scene: ids.0, targets: ids.1, params: estimate_inputs(params), view_from_world, projection, back_faces: ids.2 });
         self.frames = self.frames.saturating_add(1);
+        self.still = if moved { 1 } else { self.still.saturating_add(1) };
         Ok(())
     }
 }
@@ -100,6 +111,7 @@ pub(crate) fn estimate_inputs(p: &AoParams) -> AoParams {
         filter_plane_sharpness: d.filter_plane_sharpness,
         filter_normal_sharpness: d.filter_normal_sharpness,
         filter_reach: d.filter_reach,
+        temporal_sharpen: d.temporal_sharpen,
         ..*p
     }
 }

@@ -304,17 +304,18 @@ impl Renderer {
                     Some(a) => a,
                     slot => slot.insert(Accumulation::new(device)?),
                 };
-                self.ao.set_frame(accumulation.begin(key.scene, key.targets, params));
+                self.ao.set_frame(accumulation.begin(key.scene, key.targets, params, key.back_faces));
             } else {
                 self.ao.set_frame(0);
             }
+            self.ao.set_accumulating(accumulate);
             self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, hints)?;
             if !timed {
                 let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
             }
             if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
-                let ids = (key.scene, key.targets);
+                let ids = (key.scene, key.targets, key.back_faces);
                 let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &targets.ao, params);
                 accumulation.record(device, queue, &mut encoder, &self.ao, &ao_targets, ids, params, frame.view_from_world, projection, &mut self.timer)?;
                 if half_accumulation && raw_full_size {
@@ -404,10 +405,13 @@ impl Renderer {
         );
         let raw_for_filter = texture(half_raw.as_ref().unwrap_or(targets.ao.raw()));
         // The history view reads the accumulation's history where it has one of this size.
-        let history = (params.temporal == ao_core::Temporal::Accumulate)
+        // At half resolution it is half size; the shading reads it at half the pixel.
+        let history = (params.temporal == ao_core::Temporal::Accumulate && params.samples > 0)
             .then(|| self.accumulation.as_ref().and_then(|a| a.history_texture()))
             .flatten()
-            .filter(|h| (h.width(), h.height()) == (targets.width, targets.height))
+            .filter(|h| {
+                (h.width(), h.height()) == (targets.width, targets.height) || (h.width(), h.height()) == (targets.width.div_ceil(2), targets.height.div_ceil(2))
+            })
             .map(texture);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade_bind_group"),

@@ -1,9 +1,10 @@
 //! Animated glTF cameras as camera paths: for each camera node that an animation moves (its own
 //! translation or rotation, or an ancestor's), the node's world transform is evaluated at every key time of
 //! the channels that move it, and each time becomes a path key with the camera the node has then (eye at
-//! the node's origin, looking down its -z, its +y up). Channel interpolation: LINEAR (rotations by
-//! normalised lerp of the quaternions, close to slerp between the dense keys glTF exporters write), STEP,
-//! and CUBICSPLINE read at its key values. Scale and morph-weight channels do not move a camera and are
+//! the node's origin, looking down its -z, its +y up), and at the default frame rate between them, so a
+//! turn between sparse keys is followed frame by frame. Channel interpolation: LINEAR (rotations by
+//! normalised lerp of the quaternions, the nearer of q and -q), STEP, and CUBICSPLINE read at its key
+//! values. Scale and morph-weight channels do not move a camera and are
 //! ignored here.
 
 use std::collections::BTreeMap;
@@ -25,6 +26,8 @@ struct Track {
     times: Vec<f32>,
     values: Vec<[f32; 4]>,
     step: bool,
+    /// Rotations: q and -q are the same turn, so the nearer of the two is interpolated towards.
+    quaternion: bool,
 }
 
 impl Track {
@@ -44,7 +47,10 @@ impl Track {
             return self.values[i];
         }
         let s = (t - self.times[i]) / (self.times[i + 1] - self.times[i]).max(f32::MIN_POSITIVE);
-        let (a, b) = (self.values[i], self.values[i + 1]);
+        let (a, mut b) = (self.values[i], self.values[i + 1]);
+        if self.quaternion && a.iter().zip(&b).map(|(x, y)| x * y).sum::<f32>() < 0.0 {
+            b = b.map(|c| -c);
+        }
         std::array::from_fn(|k| a[k] + (b[k] - a[k]) * s)
     }
 }
@@ -66,9 +72,9 @@ fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap
         let interpolation = channel.sampler().interpolation();
         let cubic = interpolation == gltf::animation::Interpolation::CubicSpline;
         let step = interpolation == gltf::animation::Interpolation::Step;
-        let values: Vec<[f32; 4]> = match reader.read_outputs() {
-            Some(gltf::animation::util::ReadOutputs::Translations(v)) => v.map(|t| [t[0], t[1], t[2], 0.0]).collect(),
-            Some(gltf::animation::util::ReadOutputs::Rotations(r)) => r.into_f32().collect(),
+        let (values, quaternion): (Vec<[f32; 4]>, bool) = match reader.read_outputs() {
+            Some(gltf::animation::util::ReadOutputs::Translations(v)) => (v.map(|t| [t[0], t[1], t[2], 0.0]).collect(), false),
+            Some(gltf::animation::util::ReadOutputs::Rotations(r)) => (r.into_f32().collect(), true),
             _ => continue,
         };
         // A cubic spline stores (in-tangent, value, out-tangent) per key: keep the values.
@@ -76,7 +82,7 @@ fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap
         if values.len() != times.len() || times.is_empty() {
             continue;
         }
-        let track = Track { times, values, step };
+        let track = Track { times, values, step, quaternion };
         let entry = tracks.entry(channel.target().node().index()).or_default();
         match channel.target().property() {
             gltf::animation::Property::Translation => entry.translation = Some(track),
@@ -123,6 +129,13 @@ pub fn camera_paths(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec
         if times.len() < 2 {
             continue;
         }
+        // Between sparse keys a path moves eye and target in straight lines, which a turn does not:
+        // sample the animation at the frame rate too, so every frame's camera is the file's.
+        let (first, last) = (times[0], times[times.len() - 1]);
+        let steps = (((last - first) * DEFAULT_FPS as f32).ceil() as usize).min(MAX_KEYS);
+        times.extend((1..steps).map(|k| first + (last - first) * k as f32 / steps as f32));
+        times.sort_by(f32::total_cmp);
+        times.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
         if times.len() > MAX_KEYS {
             let stride = times.len().div_ceil(MAX_KEYS);
             let last = times[times.len() - 1];

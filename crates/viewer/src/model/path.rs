@@ -112,7 +112,8 @@ impl<'de> Deserialize<'de> for Key {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraPath {
-    /// Frames per second of path time.
+    /// Frames per second of path time (default 30).
+    #[serde(default = "default_fps")]
     pub fps: f64,
     #[serde(default)]
     pub interpolation: Interpolation,
@@ -123,6 +124,9 @@ pub struct CameraPath {
 fn default_fps() -> f64 {
     30.0
 }
+
+/// Most frames a path may give (a day at 30 fps would be 2.6 million).
+pub const MAX_FRAMES: u32 = 1_000_000;
 
 impl CameraPath {
     /// A path through `cameras`, one key a second apart, at `fps`.
@@ -178,6 +182,10 @@ impl CameraPath {
             if i > 0 && key.t <= self.keys[i - 1].t {
                 bail!("key {n}: t = {} is not after key {}'s t = {} (times must increase)", key.t, i, self.keys[i - 1].t);
             }
+        }
+        let (t0, t1) = self.span();
+        if (t1 - t0) * self.fps > f64::from(MAX_FRAMES) {
+            bail!("{} s at {} fps is more than {MAX_FRAMES} frames", t1 - t0, self.fps);
         }
         Ok(())
     }
@@ -304,6 +312,14 @@ mod tests {
             let err = format!("{:#}", CameraPath::parse(text).unwrap_err());
             assert!(err.contains(expect), "{text:?}: {err}");
         }
+    }
+
+    #[test]
+    fn fps_defaults_to_30_and_a_path_of_too_many_frames_is_refused() {
+        let without = CameraPath::parse(&TWO_KEYS.replace("fps = 1\n", "")).unwrap();
+        assert_eq!((without.fps, without.frame_count()), (30.0, 451));
+        let err = format!("{:#}", CameraPath::parse(&TWO_KEYS.replace("t = 15.0", "t = 1e20")).unwrap_err());
+        assert!(err.contains("frames"), "{err}");
     }
 
     #[test]

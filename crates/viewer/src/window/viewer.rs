@@ -353,8 +353,9 @@ impl Viewer {
             params: self.params,
             shows: None,
             back_faces: self.renderer.back_faces,
+            // The frames the still camera has accumulated (a view that moved before counts from its stop).
             frames: match self.params.temporal {
-                ao_core::Temporal::Accumulate => self.renderer.accumulation.as_ref().map_or(1, |a| a.frames().max(1)),
+                ao_core::Temporal::Accumulate => self.renderer.accumulation.as_ref().map_or(1, |a| a.still_frames().clamp(1, 4096)),
                 ao_core::Temporal::Off => 1,
             },
         }
@@ -469,10 +470,12 @@ impl Viewer {
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
             copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
-        // Accumulating, a still view keeps rendering until its history is full: it converges on screen.
-        let frames = self.renderer.accumulation.as_ref().map_or(0, |a| a.frames());
-        self.dirty = self.params.temporal == ao_core::Temporal::Accumulate && self.params.samples > 0 && frames < self.params.temporal_frames;
         self.last_times = result?;
+        // Accumulating, a still view keeps rendering until its history is full: it converges on screen
+        // (only where this frame accumulated: views without AO do not).
+        let accumulated = self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoTemporal && !t.kept);
+        let still = self.renderer.accumulation.as_ref().map_or(0, |a| a.still_frames());
+        self.dirty = accumulated && still < self.params.temporal_frames;
         // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
         if self.reference.is_some() {
             let Some(targets) = self.targets.as_ref() else { return Ok(()) };
@@ -491,7 +494,9 @@ impl Viewer {
     /// texture of its own; returns it and the first column right of the divider at `at`.
     fn render_right_method(&mut self, camera: &Camera, method: ao_core::Method, at: f32) -> Result<(wgpu::Texture, u32)> {
         let targets = self.targets.as_ref().context("no targets")?;
-        let params = AoParams { method, ..self.params };
+        // The right of the divider does not accumulate: one history serves the live method, and a second
+        // method through it would start it again every frame.
+        let params = AoParams { method, temporal: ao_core::Temporal::Off, ..self.params };
         let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
         self.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
         let (w, h) = (targets.width, targets.height);
