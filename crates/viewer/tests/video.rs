@@ -14,6 +14,12 @@ fn ao_viewer(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ao-viewer")).args(args).output().unwrap()
 }
 
+/// `video` of the built-in scene along `path` into `out` at `size`, AO view, with `extra` arguments.
+fn video_builtin(path: &std::path::Path, out: &std::path::Path, size: &str, extra: &[&str]) -> Output {
+    let base = ["video", "builtin", "--path", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", size, "--view", "ao"];
+    ao_viewer(&[&base[..], extra].concat())
+}
+
 fn lines(out: &Output) -> Vec<serde_json::Value> {
     assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect()
@@ -32,7 +38,7 @@ fn without_accumulation_a_frame_is_what_render_makes_from_its_camera() {
     let path = dir.path().join("path.toml");
     std::fs::write(&path, format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}[[key]]\nt = 1.0\n{KEY_B}[[key]]\nt = 2.0\n{KEY_C}")).unwrap();
     let out = dir.path().join("frames");
-    let run = lines(&ao_viewer(&["video", "builtin", "--path", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "96x54", "--view", "ao"]));
+    let run = lines(&video_builtin(&path, &out, "96x54", &[]));
     assert_eq!(run.len(), 4, "three frames and a summary: {run:?}");
     assert_eq!(run[3]["frames"], 3);
     // Frame 1 sits on the middle key: its camera, rendered alone.
@@ -63,23 +69,7 @@ fn accumulation_lowers_the_flicker_of_a_pan() {
     std::fs::write(&path, format!("fps = 1\n{}{}", key(0.0, 0.0), key(7.0, 7.0 * 6.0 / 90.0))).unwrap();
     let out = dir.path().join("frames");
     let preview = dir.path().join("preview.png");
-    let run = lines(&ao_viewer(&[
-        "video",
-        "builtin",
-        "--path",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "160x90",
-        "--view",
-        "ao",
-        "--set",
-        "temporal=accumulate",
-        "--against-off",
-        "--preview",
-        preview.to_str().unwrap(),
-    ]));
+    let run = lines(&video_builtin(&path, &out, "160x90", &["--set", "temporal=accumulate", "--against-off", "--preview", preview.to_str().unwrap()]));
     let summary = run.last().unwrap();
     let ratio = summary["flicker_ratio_to_off"].as_f64().unwrap();
     eprintln!("flicker with accumulation / without: {ratio:.3}");
@@ -273,24 +263,7 @@ fn accumulation_runs_at_half_resolution_too() {
     let path = dir.path().join("still.toml");
     std::fs::write(&path, format!("fps = 1\n[[key]]\nt = 0.0\n{KEY_A}[[key]]\nt = 7.0\n{KEY_A}")).unwrap();
     let out = dir.path().join("frames");
-    let run = lines(&ao_viewer(&[
-        "video",
-        "builtin",
-        "--path",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--size",
-        "160x90",
-        "--view",
-        "ao",
-        "--set",
-        "temporal=accumulate",
-        "--set",
-        "half_resolution=true",
-        "--against-off",
-        "--converged",
-    ]));
+    let run = lines(&video_builtin(&path, &out, "160x90", &["--set", "temporal=accumulate", "--set", "half_resolution=true", "--against-off", "--converged"]));
     let summary = run.last().unwrap();
     let errors = |run: usize| summary["runs"][run]["error_per_frame"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
     let (on, off) = (errors(0), errors(1));
