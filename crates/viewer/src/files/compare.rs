@@ -222,6 +222,17 @@ fn metrics(a: &FloatImage, b: &FloatImage, mask: Option<&[bool]>, with_flip: boo
     })
 }
 
+/// What the colours of `heat_color` mean for a difference of live − A shown at `gain`: the legend under the
+/// window's difference view.
+pub fn difference_legend(signed: bool, gain: f32) -> String {
+    let full = 1.0 / gain;
+    if signed {
+        format!("live − A: blue −{full:.3} and below (live darker), black 0, orange +{full:.3} and above (live brighter)")
+    } else {
+        format!("|live − A|: black 0, through red and yellow, white {full:.3} and more")
+    }
+}
+
 /// A colour for a difference: absolute maps 0 → black through red and yellow to white at 1; signed maps
 /// −1 → blue, 0 → black, +1 → red. `value` is already multiplied by the gain.
 pub fn heat_color(value: f32, signed: bool) -> [u8; 3] {
@@ -279,6 +290,19 @@ mod tests {
     fn grey(width: u32, height: u32, f: impl Fn(u32, u32) -> f32) -> FloatImage {
         let data = (0..height).flat_map(|y| (0..width).map(move |x| (x, y))).map(|(x, y)| f(x, y)).collect();
         FloatImage { width, height, channels: 1, data }
+    }
+
+    #[test]
+    fn the_difference_legend_names_the_colours_the_heat_map_uses() {
+        // Signed: negative is blue, positive red-orange (red with a quarter green), never white.
+        assert_eq!(heat_color(-1.0, true), [0, 128, 255]);
+        assert_eq!(heat_color(1.0, true), [255, 64, 0]);
+        let signed = difference_legend(true, 4.0);
+        assert!(signed.contains("blue −0.250") && signed.contains("orange +0.250") && !signed.contains("white"), "{signed}");
+        // Absolute: black through red and yellow to white.
+        assert_eq!(heat_color(1.0, false), [255, 255, 255]);
+        let absolute = difference_legend(false, 4.0);
+        assert!(absolute.contains("white 0.250") && absolute.contains("black 0"), "{absolute}");
     }
 
     #[test]

@@ -130,14 +130,15 @@ impl Scene {
 
     /// One line: what was loaded and what was skipped.
     pub fn summary(&self) -> String {
+        let count = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let mut line = format!(
-            "{}: {} meshes, {} instances, {} triangles, {} materials, {} textures",
+            "{}: {}, {}, {}, {}, {}",
             self.name,
-            self.meshes.len(),
-            self.instances.len(),
-            self.triangle_count(),
-            self.materials.len(),
-            self.textures.len()
+            count(self.meshes.len(), "mesh", "meshes"),
+            count(self.instances.len(), "instance", "instances"),
+            count(self.triangle_count(), "triangle", "triangles"),
+            count(self.materials.len(), "material", "materials"),
+            count(self.textures.len(), "texture", "textures")
         );
         if !self.skipped.is_empty() {
             line.push_str(&format!("; skipped: {}", self.skipped.join(", ")));
@@ -232,4 +233,17 @@ pub fn generate_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]
         }
     }
     acc.into_iter().map(|n| n.normalize_or_zero().to_array()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_summary_counts_in_the_singular_and_the_plural() {
+        let mut scene = crate::model::builtin::scene();
+        scene.meshes.truncate(1);
+        scene.instances.retain(|i| i.mesh == 0);
+        scene.instances.truncate(1);
+        let line = scene.summary();
+        assert!(line.contains("1 mesh,") && line.contains("1 instance,") && line.contains("0 textures"), "{line}");
+    }
 }

@@ -170,12 +170,7 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
     let mut lines: Vec<String> = Vec::new();
     match viewer.shown() {
         Shown::ReferenceError => lines.push("live − reference: red, live lighter; blue, darker; full colour at ±0.5".into()),
-        Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(format!(
-            "|live − A|{}: black 0, white {:.3} and more{}",
-            if signed { " signed" } else { "" },
-            1.0 / gain,
-            if signed { "; red, live brighter; blue, darker" } else { "" }
-        )),
+        Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(crate::files::compare::difference_legend(signed, gain)),
         Shown::Live => {
             if views.contains(&Some(View::Health)) {
                 lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey healthy".into());
