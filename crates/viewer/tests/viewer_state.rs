@@ -740,3 +740,18 @@ fn the_path_player_takes_keys_from_the_view_plays_them_and_saves_and_opens_path_
     assert!(err.contains("key 2"), "{err}");
     assert_eq!(v.player.path.keys.len(), 2);
 }
+
+#[test]
+fn the_ao_time_shown_follows_a_switch_to_no_samples() {
+    let Some(mut v) = viewer() else { return };
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    v.dirty = true;
+    v.render().unwrap();
+    let with_samples = v.last_ao_ms.unwrap().1;
+    v.params.samples = 0;
+    v.dirty = true;
+    v.render().unwrap();
+    let without = v.last_ao_ms.unwrap().1;
+    eprintln!("AO time: {with_samples:.3} ms at 12 samples, {without:.3} ms at 0");
+    assert!(without < with_samples, "the AO time stayed at {without} ms after samples went to 0 (was {with_samples})");
+}

@@ -481,7 +481,8 @@ impl Viewer {
             let Some(targets) = self.targets.as_ref() else { return Ok(()) };
             self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &self.params)?;
         }
-        if self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
+        // The AO time follows whatever made this frame's AO: the estimate, or the clear at s = 0.
+        if self.params.samples == 0 || self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
             self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
         }
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
