@@ -239,11 +239,17 @@ pub fn generate_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]
 mod tests {
     #[test]
     fn the_summary_counts_in_the_singular_and_the_plural() {
-        let mut scene = crate::model::builtin::scene();
-        scene.meshes.truncate(1);
-        scene.instances.retain(|i| i.mesh == 0);
-        scene.instances.truncate(1);
+        let mesh = super::Mesh {
+            name: "quad".into(),
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 4],
+            uvs: vec![[0.0; 2]; 4],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            material: 0,
+        };
+        let instance = super::Instance { mesh: 0, world_from_local: glam::Mat4::IDENTITY };
+        let scene = super::Scene { name: "quad".into(), meshes: vec![mesh], instances: vec![instance], ..Default::default() };
         let line = scene.summary();
-        assert!(line.contains("1 mesh,") && line.contains("1 instance,") && line.contains("0 textures"), "{line}");
+        assert!(line.contains("1 mesh,") && line.contains("1 instance,") && line.contains("2 triangles") && line.contains("0 textures"), "{line}");
     }
 }
