@@ -26,7 +26,7 @@
 @group(0) @binding(2) var ao_out: texture_storage_2d<rgba32float, write>;
 // Accumulation's history (its first channel 2n + A for a history of n frames), read with `TEMPORAL` (a 1x1
 // stand-in otherwise).
-@group(0) @binding(3) var history_count: texture_2d<f32>;
+@group(0) @binding(3) var history: texture_2d<f32>;
 
 // Taps on each side of the centre and the edge weight, set per pipeline (see `AoPasses`); they equal the
 // parameter buffer's `filter_radius` and `filter_edges`. As constants they let the compiler unroll the tap
@@ -54,7 +54,7 @@ fn filter_at(p: vec2<i32>, axis: vec2<i32>) {
         var weight_sum = 0.0;
         var centre_weight = 1.0;
         if TEMPORAL {
-            centre_weight = 1.0 + u.temporal_sharpen * max(floor(0.5 * textureLoad(history_count, p, 0).x) - 1.0, 0.0);
+            centre_weight = 1.0 + u.temporal_sharpen * max(floor(0.5 * textureLoad(history, p, 0).x) - 1.0, 0.0);
         }
         for (var j = -FILTER_RADIUS; j <= FILTER_RADIUS; j++) {
             let t = p + axis * j;

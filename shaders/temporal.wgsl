@@ -37,7 +37,7 @@ const MIN_WEIGHT: f32 = 0.05;
 // This frame's raw estimate (A, depth, encoded normal).
 @group(0) @binding(2) var current: texture_2d<f32>;
 // The previous frame's accumulation: the same layout with the history length n packed into the first
-// channel as 2n + A (`ao_core::gpu::pack_history`), so one fetch reads a tap.
+// channel as 2n + A (`ao_core::gpu::unpack_history`), so one fetch reads a tap.
 @group(0) @binding(3) var history: texture_2d<f32>;
 // The accumulated AO as the filter and the views read it, and the history for the next frame.
 @group(0) @binding(4) var out_ao: texture_storage_2d<rgba32float, write>;

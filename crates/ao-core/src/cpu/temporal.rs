@@ -145,7 +145,6 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
     let (w, h, guard) = (current.width, current.height, params.guard_band_px);
     let mut out = Accumulated::with_capacity(w, h);
     let frames = params.temporal_frames.max(1) as f32;
-    let still = Motion::still(*projection);
     for y in 0..h {
         for x in 0..w {
             let a = current.get(x, y);
@@ -158,10 +157,10 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                 out.count.push(0.0);
                 continue;
             }
-            let kept = previous.and_then(|(prev, motion)| reproject(projection, guard, x, y, depth, normal, motion, prev, params).map(|taps| (prev, taps)));
+            let kept =
+                previous.and_then(|(prev, motion)| reproject(projection, guard, x, y, depth, normal, motion, prev, params).map(|taps| (prev, motion, taps)));
             match kept {
-                Some((prev, taps)) => {
-                    let motion = previous.map(|(_, m)| m).unwrap_or(&still);
+                Some((prev, motion, taps)) => {
                     let turned = view_turn_deg(projection, guard, x, y, depth, motion).max(1e-6);
                     let longest = (f64::from(params.temporal_view_deg) / turned).clamp(1.0, f64::from(frames)).floor() as f32;
                     // Whole frames, as the shader packs them beside A.

@@ -247,10 +247,10 @@ pub struct AoPasses {
     frame: std::sync::atomic::AtomicU32,
     /// Whether a `TemporalPass` accumulates the next estimates (`set_accumulating`).
     accumulating: std::sync::atomic::AtomicBool,
-    /// The history lengths of the accumulation the filter runs after (`set_history_count`).
-    history_count: Mutex<Option<wgpu::Texture>>,
-    /// A 1x1 texture bound in their place when the filter does not read them.
-    count_stand_in: wgpu::Texture,
+    /// The history of the accumulation the filter runs after (`set_filter_history`).
+    filter_history: Mutex<Option<wgpu::Texture>>,
+    /// A 1x1 texture bound in its place when the filter does not read it.
+    history_stand_in: wgpu::Texture,
 }
 
 pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -271,15 +271,16 @@ pub(super) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 /// every dispatch that does so (0.4 MB per frame for these two passes), whether or not the values changed.
 /// What the passes branch on is a pipeline constant instead (`AoPasses`), and image sizes come from
 /// `textureDimensions`.
-fn params_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+pub(super) fn params_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    uniform_entry(binding, std::mem::size_of::<AoUniform>())
+}
+
+/// A uniform buffer of `size` bytes for a compute pass.
+pub(super) fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<AoUniform>() as u64),
-        },
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: wgpu::BufferSize::new(size as u64) },
         count: None,
     }
 }
@@ -349,7 +350,7 @@ impl<K: std::hash::Hash + Eq, V: Clone> PipelineCache<K, V> {
     }
 }
 
-fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
+pub(super) fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
     texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
 
@@ -467,9 +468,9 @@ impl AoPasses {
             half_source: Mutex::new(None),
             frame: std::sync::atomic::AtomicU32::new(0),
             accumulating: std::sync::atomic::AtomicBool::new(false),
-            history_count: Mutex::new(None),
-            count_stand_in: device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("ao_filter_count_stand_in"),
+            filter_history: Mutex::new(None),
+            history_stand_in: device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ao_filter_history_stand_in"),
                 size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
@@ -715,13 +716,13 @@ impl AoPasses {
         })
     }
 
-    /// The history lengths the filter weighs its centre by: those `set_history_count` gave, when `params`
+    /// The history whose lengths the filter weighs its centre by: the one `set_filter_history` gave, when `params`
     /// accumulate with a `temporal_sharpen` above 0.
     fn filter_history(&self, params: &AoParams, targets: &AoTargets) -> Option<wgpu::Texture> {
         if params.temporal != crate::Temporal::Accumulate || params.temporal_sharpen <= 0.0 {
             return None;
         }
-        let history = self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone();
+        let history = self.filter_history.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone();
         history.filter(|c| (c.width(), c.height()) == (targets.width, targets.height))
     }
 
@@ -760,8 +761,8 @@ impl AoPasses {
 
     /// The history of the accumulation the next filter runs after (`TemporalPass::record` sets it): with
     /// `temporal = accumulate` the filter's centre weighs by its history lengths (`temporal_sharpen`).
-    pub fn set_history_count(&self, count: Option<wgpu::Texture>) {
-        *self.history_count.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = count;
+    pub fn set_filter_history(&self, history: Option<wgpu::Texture>) {
+        *self.filter_history.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = history;
     }
 
     /// Says whether a `TemporalPass` will accumulate the next estimates (`Accumulation` in the viewer sets
@@ -965,7 +966,7 @@ impl AoPasses {
         }
         let count = self.filter_history(params, targets);
         let (filter_h, filter_v) = self.filter_pipelines(device, params, count.is_some())?;
-        let count_view = view(count.as_ref().unwrap_or(&self.count_stand_in));
+        let count_view = view(count.as_ref().unwrap_or(&self.history_stand_in));
         encoder.push_debug_group("ao_filter");
         let (w, h) = (targets.width, targets.height);
         for (pass_kind, pipeline, input, output, groups) in [

@@ -6,10 +6,12 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::passes::{ao_texture, compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AoPasses, AoTargets, PipelineCache, WORKGROUP_SIZE};
+use super::passes::{
+    ao_texture, compute_pipeline, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view, AoPasses, AoTargets, PipelineCache,
+    WORKGROUP_SIZE,
+};
 use super::shaders;
 use super::timer::{GpuTimer, Pass};
-use super::uniform::AoUniform;
 use crate::cpu::temporal::Motion;
 use crate::{AoError, AoParams};
 
@@ -61,7 +63,7 @@ impl TemporalUniform {
 }
 
 /// Two frames of accumulated AO at one AO size, read and written in turn. Each texel is the AO texel's
-/// layout with the history length packed beside A in its first channel (`pack_history`), so a tap of the
+/// layout with the history length packed beside A in its first channel (`unpack_history`), so a tap of the
 /// reprojection is one fetch.
 pub struct History {
     pub width: u32,
@@ -73,13 +75,9 @@ pub struct History {
     valid: bool,
 }
 
-/// A history texel's first channel: A in [0, 1] and the history length n (a whole number of frames, at
-/// most 256) as 2n + A, which f32 holds to 6e-5 in A.
-pub fn pack_history(a: f32, count: f32) -> f32 {
-    2.0 * count + a
-}
-
-/// (A, history length) from a history texel's first channel (`pack_history`).
+/// (A, history length) from a history texel's first channel, which holds A in [0, 1] and the history
+/// length n (a whole number of frames, at most 256) as 2n + A (f32 holds A to 6e-5 there;
+/// `shaders/temporal.wgsl` writes it).
 pub fn unpack_history(v: f32) -> (f32, f32) {
     let count = (0.5 * v).floor();
     (v - 2.0 * count, count)
@@ -121,20 +119,10 @@ pub struct TemporalPass {
 impl TemporalPass {
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
         super::validated(device, "building the accumulation pipeline", || {
-            let uniform_entry = |binding, size: usize| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(size as u64),
-                },
-                count: None,
-            };
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("ao_temporal_layout"),
                 entries: &[
-                    uniform_entry(0, std::mem::size_of::<AoUniform>()),
+                    params_entry(0),
                     uniform_entry(1, std::mem::size_of::<TemporalUniform>()),
                     texture_entry(2),
                     texture_entry(3),
@@ -203,7 +191,6 @@ impl TemporalPass {
             )
         })?;
         let (read, write) = (history.latest, 1 - history.latest);
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ao_temporal_bind_group"),
             layout: &self.layout,
@@ -227,7 +214,7 @@ impl TemporalPass {
         encoder.pop_debug_group();
         history.latest = write;
         history.valid = true;
-        passes.set_history_count(Some(history.ao[write].clone()));
+        passes.set_filter_history(Some(history.ao[write].clone()));
         Ok(())
     }
 }

@@ -3,24 +3,34 @@
 //! of the last one, from which the next frame's motion follows. The history starts again when the targets,
 //! the scene or a parameter the estimate reads change, so a slider never drags the old setting's AO along.
 
+use anyhow::Context;
 use ao_core::cpu::temporal::Motion;
 use ao_core::gpu::{AoPasses, AoTargets, GpuTimer, History, TemporalPass};
 use ao_core::{AoParams, Projection};
 
+/// What a history belongs to: a change of any of it starts the history again. The parameters are those
+/// the estimate reads (the filter runs after the accumulation, so its own may change freely).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Source {
+    scene: u64,
+    targets: u64,
+    back_faces: bool,
+    params: AoParams,
+}
+
 /// What the last accumulated frame was made from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Made {
-    scene: u64,
-    targets: u64,
-    params: AoParams,
+    source: Source,
     view_from_world: glam::Mat4,
     projection: Projection,
-    back_faces: bool,
 }
 
 pub struct Accumulation {
     pass: TemporalPass,
     history: Option<History>,
+    /// The frame `begin` opened.
+    source: Option<Source>,
     last: Option<Made>,
     frames: u32,
     /// Frames accumulated since the history started again or the camera last moved.
@@ -29,7 +39,7 @@ pub struct Accumulation {
 
 impl Accumulation {
     pub fn new(device: &wgpu::Device) -> anyhow::Result<Self> {
-        Ok(Self { pass: TemporalPass::new(device)?, history: None, last: None, frames: 0, still: 0 })
+        Ok(Self { pass: TemporalPass::new(device)?, history: None, source: None, last: None, frames: 0, still: 0 })
     }
 
     /// Frames accumulated since the history last started again.
@@ -61,14 +71,16 @@ impl Accumulation {
     /// The frame index the next estimate is for (set it on `AoPasses` before recording the estimate),
     /// starting the history again first when what the frame is made from changed.
     pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams, back_faces: bool) -> u32 {
-        let same = self.last.is_some_and(|m| m.scene == scene && m.targets == targets && m.back_faces == back_faces && m.params == estimate_inputs(params));
-        if !same {
+        let source = Source { scene, targets, back_faces, params: estimate_inputs(params) };
+        if self.last.is_none_or(|m| m.source != source) {
             self.reset();
         }
+        self.source = Some(source);
         self.frames
     }
 
-    /// Records the accumulation of the raw estimate just recorded into `targets`, which it then replaces.
+    /// Records the accumulation of the raw estimate just recorded into `targets` (for the frame `begin`
+    /// opened), which it then replaces.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
@@ -77,12 +89,12 @@ impl Accumulation {
         encoder: &mut wgpu::CommandEncoder,
         passes: &AoPasses,
         targets: &AoTargets,
-        ids: (u64, u64, bool),
         params: &AoParams,
         view_from_world: glam::Mat4,
         projection: Projection,
         timer: &mut GpuTimer,
     ) -> anyhow::Result<()> {
+        let source = self.source.context("an accumulation frame recorded without begin")?;
         let history = match &mut self.history {
             Some(h) if (h.width, h.height) == (targets.width, targets.height) => h,
             slot => slot.insert(History::new(device, targets.width, targets.height)),
@@ -91,10 +103,8 @@ impl Accumulation {
             .last
             .map(|m| Motion { previous_projection: m.projection, previous_from_current: (m.view_from_world * view_from_world.inverse()).to_cols_array_2d() });
         self.pass.record(device, queue, encoder, passes, targets, history, params, motion.as_ref(), timer)?;
-        // A change of any parameter but the filter's starts the history again (the filter runs after the
-        // accumulation, so it may change freely).
         let moved = self.last.is_none_or(|m| m.view_from_world != view_from_world || m.projection != projection);
-        self.last = Some(Made { scene: ids.0, targets: ids.1, params: estimate_inputs(params), view_from_world, projection, back_faces: ids.2 });
+        self.last = Some(Made { source, view_from_world, projection });
         self.frames = self.frames.saturating_add(1);
         self.still = if moved { 1 } else { self.still.saturating_add(1) };
         Ok(())

@@ -315,9 +315,8 @@ impl Renderer {
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
             }
             if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
-                let ids = (key.scene, key.targets, key.back_faces);
                 let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &targets.ao, params);
-                accumulation.record(device, queue, &mut encoder, &self.ao, &ao_targets, ids, params, frame.view_from_world, projection, &mut self.timer)?;
+                accumulation.record(device, queue, &mut encoder, &self.ao, &ao_targets, params, frame.view_from_world, projection, &mut self.timer)?;
                 if half_accumulation && raw_full_size {
                     self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Raw)?;
                 }
