@@ -180,8 +180,9 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
             }
             if views.contains(&Some(View::History)) {
                 lines.push(format!(
-                    "history: red one frame (newly seen or started again) · green {} frames (temporal_frames) · dark blue nothing accumulates (temporal = {})",
-                    viewer.params.temporal_frames, viewer.params.temporal
+                    "history: red one frame (newly seen or started again) · green {} frames (the full history) · dark blue nothing accumulates{}",
+                    viewer.params.temporal_frames,
+                    if viewer.params.temporal == ao_core::Temporal::Off { " (temporal is off: turn it to accumulate)" } else { "" }
                 ));
             }
         }
@@ -316,7 +317,8 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
     if let Some((method, ms)) = viewer.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.compare_mode != crate::window::compare::CompareMode::Off) {
         lines.push(format!("pin AO {}: {ms:.2} ms", method.title()));
     }
-    let frames = viewer.renderer.accumulation.as_ref().map_or(0, |a| a.frames());
+    // The frames since the camera last moved: what a still view has converged over.
+    let frames = viewer.renderer.accumulation.as_ref().map_or(0, |a| a.still_frames());
     lines.extend(crate::window::accumulation::overlay_line(frames, &viewer.params));
     lines.push(format!("radius at target: {:.1} px", viewer.radius_px_at_target()));
     if let Some(t) = viewer.targets() {
