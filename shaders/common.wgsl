@@ -3,39 +3,8 @@
 // Conventions: view space is right-handed, the camera looks down -z; "depth" is the positive distance -z_view;
 // depth <= 0 or non-finite marks a pixel with no geometry. No bindings live here, so any shader may include it.
 
-// Mirrors `AoUniform` in crates/ao-core/src/gpu/uniform.rs; a test checks every offset against naga.
-struct AoUniform {
-    inv_focal_px: vec2<f32>,     // 1 / focal length in pixels (x, y)
-    center_px: vec2<f32>,        // principal point in G-buffer pixels
-    radius_focal: f32,           // r * focal_y: r_px = radius_focal / depth (orthographic: radius_focal)
-    radius: f32,                 // r, scene units
-    bias: f32,                   // beta
-    two_sigma: f32,              // 2 sigma
-    epsilon: f32,
-    contrast: f32,               // k
-    samples: u32,                // s (maximum under LOD)
-    max_radius_px: f32,
-    guard_band_px: u32,
-    depth_f16: u32,              // 1: round depth reads to binary16
-    lod_enabled: u32,
-    lod_samples_per_band: u32,
-    lod_max_bands: u32,
-    inv_lod_band_distance: f32,
-    out_size: vec2<u32>,         // AO image size (the G-buffer minus the guard band)
-    filter_radius: i32,          // taps on each side of the centre
-    depth_sharpness: f32,        // `depth` edges: weight 0 at a relative depth step of 1 / sharpness
-    plane_sharpness: f32,        // `surface` edges: weight 0 at a plane distance of 1 / sharpness of the tap distance
-    normal_sharpness: f32,       // `surface` edges: weight max(0, 1 - sharpness (1 - n0 . nj))
-    inv_reach: f32,              // `surface` edges: 1 / (filter_reach * r), 0 when the reach is off
-    filter_surface: u32,         // 1: `surface` edges, 0: `depth` (the filter itself is compiled for one)
-    orthographic: u32,           // 1: parallel camera rays (inv_focal_px: scene units per pixel at any depth)
-    angle_bias_sin: f32,         // HBAO: sin of the angle bias
-    frame_rotation: u32,         // accumulation: this frame's turn of every rotation, of 1024 steps
-    frame_jitter: u32,           // accumulation: this frame's shift of the first step, of 1024 steps
-    temporal_sharpen: f32,       // accumulation: the filter's centre weight is 1 + this x (history - 1)
-    history_cap: f32,            // accumulation: temporal_frames (the history view's full length)
-    filter_weights: array<vec4<f32>, 4>, // Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15
-}
+// struct AoUniform is written by ao_core::gpu::uniform (the derived values, then every AoParams field by
+// its own name) and composed in front of this file.
 
 fn is_geometry(depth: f32) -> bool {
     // NaN fails both comparisons; +inf fails the second.
@@ -93,7 +62,7 @@ fn radius_px_at(u: AoUniform, depth: f32) -> f32 {
 // Samples a pixel at linear depth `depth` evaluates (shader LOD): all of them without LOD, otherwise
 // min(samples, samples_per_band * bands) with one band dropped per `lod_band_distance` of depth.
 fn samples_at_depth(u: AoUniform, depth: f32) -> u32 {
-    if u.lod_enabled == 0u {
+    if u.lod == 0u {
         return u.samples;
     }
     let dropped = floor(depth * u.inv_lod_band_distance);
@@ -154,7 +123,7 @@ fn filter_centre(u: AoUniform, p: vec2<i32>, centre: vec4<f32>, axis: vec2<i32>)
         stored_normal(centre.zw),
         view_position(u, p + vec2<i32>(i32(u.guard_band_px)), 1.0),
         step,
-        u.plane_sharpness * inverseSqrt(dot(step, step)),
+        u.filter_plane_sharpness * inverseSqrt(dot(step, step)),
         centre.y * u.inv_reach,
     );
 }
@@ -163,7 +132,7 @@ fn filter_centre(u: AoUniform, p: vec2<i32>, centre: vec4<f32>, axis: vec2<i32>)
 // paper's depth weight. Shared by the filter and the health view, so the two cannot disagree.
 fn filter_edge(u: AoUniform, surface: bool, c: FilterCentre, tap: vec4<f32>, j: i32) -> f32 {
     if !surface {
-        return max(0.0, 1.0 - u.depth_sharpness * abs(tap.y - c.depth) * c.inv_depth);
+        return max(0.0, 1.0 - u.filter_depth_sharpness * abs(tap.y - c.depth) * c.inv_depth);
     }
     let rho = tap.y * c.inv_depth;
     // The tap's offset from the centre over the centre's depth. Formed as a vector, so an overflow is an
@@ -174,7 +143,7 @@ fn filter_edge(u: AoUniform, surface: bool, c: FilterCentre, tap: vec4<f32>, j: 
     }
     let plane_ratio = abs(dot(c.n0, offset)) * (c.plane_scale / f32(max(abs(j), 1)));
     let plane = select(0.0, max(0.0, 1.0 - plane_ratio), plane_ratio <= 1.0e30);
-    let normal = max(0.0, 1.0 - u.normal_sharpness * (1.0 - dot(c.n0, stored_normal(tap.zw))));
+    let normal = max(0.0, 1.0 - u.filter_normal_sharpness * (1.0 - dot(c.n0, stored_normal(tap.zw))));
     let reach = sqrt(dot(offset, offset)) * c.reach_scale;
     let near = select(0.0, max(0.0, 1.0 - reach), reach <= 1.0e30);
     return plane * normal * near;

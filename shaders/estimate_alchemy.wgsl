@@ -2,8 +2,11 @@
 //   A = max(0, 1 - (2 sigma / s) * sum_i max(0, v_i . n - beta |z_C|) / (v_i . v_i + epsilon))^k
 // with the samples Q_i taken in a disk of world radius r projected to r_px = r * focal / |z_C| (clamped), the
 // per-pixel rotation from Alchemy's hash, and the 3-D test |v_i| <= r the slides' earlier form carries as
-// H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::cpu::alchemy` line by line; the sample
+// H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::method::alchemy` line by line; the sample
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
+//
+// uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
+// uses u: bias, contrast, epsilon, radius, two_sigma
 
 fn obscurance(p: Pixel) -> f32 {
     var s = SAMPLES;

@@ -1,5 +1,5 @@
 // Ground-truth AO (Jimenez, Wu, Pesce, Jarabo, "Practical Realtime Strategies for Accurate Indirect
-// Occlusion", 2016). Follows shaders/estimate.wgsl; mirrors `ao_core::cpu::gtao`.
+// Occlusion", 2016). Follows shaders/estimate.wgsl; mirrors `ao_core::method::gtao`.
 // DIRECTIONS / 2 slices, each the plane through the view vector V and one screen direction (the first half of
 // the circle of DIRECTIONS, turned by the pixel's rotation). On each side STEPS samples at ((j + jitter) /
 // STEPS)^2 of the march from MIN_STEP_PX out to the radius (`step_px`) find the horizon. The normal projected into the slice has angle g from V and length
@@ -11,6 +11,9 @@
 // a(h) = (-cos(2h - g) + cos g + 2h sin g) / 4.
 // The slices' sum is divided by the same sum for open horizons (|n_p| (cos g + g sin g)), so an open plane
 // gives exactly 1 at any slice count; both sums converge to the cosine-weighted integral. A = that ratio^k.
+//
+// uses: DIRECTIONS, Pixel, SAMPLES, STEPS, circle_base, march_sample, pattern, rotate, step_jitter, u
+// uses u: contrast, orthographic
 
 const HALF_PI: f32 = 1.5707963;
 

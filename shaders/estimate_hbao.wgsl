@@ -1,5 +1,5 @@
 // Horizon-based AO (Bavoil and Sainz, "Image-Space Horizon-Based Ambient Occlusion", 2008). Follows
-// shaders/estimate.wgsl; mirrors `ao_core::cpu::hbao`.
+// shaders/estimate.wgsl; mirrors `ao_core::method::hbao`.
 // DIRECTIONS screen directions (evenly spaced, turned by the pixel's rotation), STEPS samples along each at
 // a minimum offset plus (j + jitter) / STEPS of the rest of the radius (`step_fraction`). Angles are elevations
 // above the plane perpendicular to the view vector V = -P/|P| (the paper's view plane on the axis, and at any
@@ -7,6 +7,9 @@
 // the horizon h_i the largest elevation found so far, starting at t + angle bias (a sample's elevation is
 // taken as t plus its rise above the tangent, below). Each step that raises the horizon adds W(d) (sin h_i - sin h_(i-1)) with W(d) = 1 - d^2 / r^2; samples farther than r add nothing, a
 // march leaving the G-buffer stops. A = max(0, 1 - sum / DIRECTIONS)^k.
+//
+// uses: DIRECTIONS, Pixel, SAMPLES, STEPS, circle_base, march_sample, pattern, rotate, step_jitter, u
+// uses u: angle_bias_sin, contrast, orthographic, radius
 
 // sin(t + e) from the sines and cosines of t and e; 1 where t + e passes the vertical.
 fn elevated(sin_t: f32, cos_t: f32, sin_e: f32, cos_e: f32) -> f32 {

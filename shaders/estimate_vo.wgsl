@@ -1,11 +1,14 @@
 // Volumetric Obscurance (Loos and Sloan, "Volumetric Obscurance", I3D 2010), line-sample form. Follows
-// shaders/estimate.wgsl; mirrors `ao_core::cpu::vo`.
+// shaders/estimate.wgsl; mirrors `ao_core::method::vo`.
 // The sphere of radius r around the point is cut into lines parallel to the view axis. A line at lateral
 // distance d spans depths z_C - h to z_C + h, h = sqrt(r^2 - d^2); the depth buffer's surface at the line's
 // pixel, pushed back by beta |z_C|, is taken as the front of solid matter (a height field), so the line's free
 // length is clamp(z_s + beta |z_C| - (z_C - h), 0, 2h). The lines come in mirrored pairs: Alchemy's disk
 // points for ceil(s / 2) samples and their reflections through the pixel (q' = 2g - q), which makes a plane
 // through the point exactly half free in orthographic views. A = min(1, 2 free / total)^k: 1 on an open plane.
+//
+// uses: Pixel, RENORMALIZE, SAMPLES, inside, is_geometry, pattern, pattern_base, rotate, sample_depth, u, view_position
+// uses u: bias, contrast, radius
 
 // The free length of the line at pixel `q` (`offset` pixels from the centre, for the depth-mip level).
 fn line_free(q: vec2<i32>, offset: vec2<f32>, depth: f32, h: f32, bias_depth: f32, mips: bool) -> f32 {

@@ -9,19 +9,7 @@
 // exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
 // `ao_core::cpu::temporal`.
 
-// Mirrors `TemporalUniform` in crates/ao-core/src/gpu/temporal.rs; a test checks every offset against naga.
-struct TemporalUniform {
-    previous_from_current: mat4x4<f32>,
-    previous_inv_focal_px: vec2<f32>,
-    previous_center_px: vec2<f32>,
-    previous_focal_px: vec2<f32>,
-    max_frames: f32,
-    tolerance: f32,
-    normal_cos: f32,
-    view_deg: f32,
-    _pad0: u32,
-    _pad1: u32,
-}
+// struct TemporalUniform is written by ao_core::gpu::temporal (its declaration) and composed in front.
 
 // Set per pipeline, not read from the uniform (see `AoPasses` on branching on uniform values):
 // HAS_HISTORY false after a reset (every pixel starts again); PREVIOUS_ORTHOGRAPHIC for the previous camera.

@@ -7,10 +7,12 @@
 
 pub mod cpu;
 pub mod gpu;
+pub mod method;
 pub mod params;
 pub mod pattern;
 
-pub use params::{AoParams, DepthPrecision, FieldRange, FilterEdges, Method, Temporal, CONVERGED_SAMPLES, FIELD_RANGES, MAX_FILTER_WIDTH, MAX_SAMPLES};
+pub use method::{Method, MethodSpec};
+pub use params::{AoParams, ChoiceField, DepthPrecision, Field, FieldRange, FilterEdges, Temporal, Value, CONVERGED_SAMPLES, MAX_FILTER_WIDTH, MAX_SAMPLES};
 
 /// What can go wrong in this crate. Every message names the field, size or feature involved.
 #[derive(Debug, thiserror::Error)]

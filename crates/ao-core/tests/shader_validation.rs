@@ -28,11 +28,13 @@ fn every_wgsl_file_validates() {
         }
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let source = std::fs::read_to_string(&path).unwrap();
-        // Pass shaders are compiled after common.wgsl, which declares no bindings; validate them the same way.
+        // Pass shaders are compiled after the uniform and common.wgsl, which declares no bindings; validate
+        // them the same way.
         // Estimators follow the estimate frame, which calls their `obscurance`; the frame alone is checked
         // with each of them.
         let composed = match name.as_str() {
-            "common.wgsl" => source,
+            "common.wgsl" => shaders::compose(""),
+            "temporal.wgsl" => shaders::compose_temporal(),
             "estimate.wgsl" => shaders::compose_estimate(ao_core::Method::Alchemy),
             n if n.starts_with("estimate_") => shaders::compose_estimator(&source),
             _ => shaders::compose(&source),
@@ -66,7 +68,7 @@ fn assert_layout(module: &naga::Module, name: &str, (rust_fields, rust_size): (V
 fn uniform_layout_matches_wgsl() {
     let module = validate("estimate_alchemy.wgsl", &shaders::compose_estimate(ao_core::Method::Alchemy));
     assert_layout(&module, "AoUniform", uniform_layout());
-    let temporal = validate("temporal.wgsl", &shaders::compose(shaders::TEMPORAL));
+    let temporal = validate("temporal.wgsl", &shaders::compose_temporal());
     assert_layout(&temporal, "AoUniform", uniform_layout());
     assert_layout(&temporal, "TemporalUniform", ao_core::gpu::temporal_uniform_layout());
 }
@@ -121,4 +123,83 @@ fn constants_shared_with_rust_agree() {
         panic!("filter_weights is not a sized array")
     };
     assert!(4 * n.get() > ao_core::MAX_FILTER_WIDTH / 2, "{} weights for a widest filter of {} taps", 4 * n.get(), ao_core::MAX_FILTER_WIDTH);
+}
+
+/// `source` without `//` comments.
+fn without_comments(source: &str) -> String {
+    source.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n")
+}
+
+/// The identifiers in `code` that do not follow a `.` (so `u.radius` gives `u`), and those that do follow
+/// `u.`.
+fn identifiers(code: &str) -> (std::collections::BTreeSet<String>, std::collections::BTreeSet<String>) {
+    let (mut bare, mut of_u) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
+    let bytes = code.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i] as char;
+        if c.is_ascii_alphabetic() || c == '_' {
+            let start = i;
+            while i < bytes.len() && ((bytes[i] as char).is_ascii_alphanumeric() || bytes[i] == b'_') {
+                i += 1;
+            }
+            let word = &code[start..i];
+            let before = code[..start].trim_end();
+            if before.ends_with("u.") && !before[..before.len() - 2].ends_with(|c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.') {
+                of_u.insert(word.to_string());
+            } else if !before.ends_with('.') {
+                bare.insert(word.to_string());
+            }
+        } else if c.is_ascii_digit() {
+            while i < bytes.len() && ((bytes[i] as char).is_ascii_alphanumeric() || bytes[i] == b'.') {
+                i += 1;
+            }
+        } else {
+            i += 1;
+        }
+    }
+    (bare, of_u)
+}
+
+/// The names declared at the top level of `code`: functions, variables (bindings), overrides, constants,
+/// structs.
+fn top_level_names(code: &str) -> std::collections::BTreeSet<String> {
+    let mut names = std::collections::BTreeSet::new();
+    for line in code.lines().filter(|l| !l.starts_with(char::is_whitespace)) {
+        let mut words = line
+            .split(|c: char| c.is_whitespace() || c == '(' || c == ':' || c == '<' || c == '>' || c == '{')
+            .filter(|w| !w.is_empty() && !w.starts_with('@'));
+        while let Some(w) = words.next() {
+            if matches!(w, "fn" | "var" | "override" | "const" | "struct") {
+                // `var<uniform> u`: skip the address space the split left as a word.
+                let name =
+                    words.map(|w| w.trim_end_matches(',')).find(|w| !matches!(*w, "uniform" | "storage" | "read" | "read_write" | "private" | "workgroup"));
+                names.extend(name.map(str::to_string));
+                break;
+            }
+        }
+    }
+    names
+}
+
+/// Each estimator names in its `// uses:` header what it takes from the estimate frame and `common.wgsl`,
+/// and in `// uses u:` the uniform fields it reads; the headers say exactly what the code uses.
+#[test]
+fn estimators_declare_what_they_use_from_the_frame() {
+    let frame = without_comments(&format!("{}\n{}", shaders::COMMON, shaders::ESTIMATE));
+    let offered = top_level_names(&frame);
+    assert!(offered.contains("march_sample") && offered.contains("u") && offered.contains("SAMPLES"), "{offered:?}");
+    for method in ao_core::Method::ALL {
+        let source = method.spec().wgsl;
+        let header = |prefix: &str| -> std::collections::BTreeSet<String> {
+            let line = source.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("{method}: no '{prefix}' line"));
+            line[prefix.len()..].split(',').map(|w| w.trim().to_string()).filter(|w| !w.is_empty()).collect()
+        };
+        let code = without_comments(source);
+        let own = top_level_names(&code);
+        let (bare, of_u) = identifiers(&code);
+        let used: std::collections::BTreeSet<String> = bare.into_iter().filter(|w| offered.contains(w) && !own.contains(w)).collect();
+        assert_eq!(header("// uses: "), used, "{method}: its '// uses:' header against what its code takes from the frame");
+        assert_eq!(header("// uses u: "), of_u, "{method}: its '// uses u:' header against the uniform fields it reads");
+    }
 }

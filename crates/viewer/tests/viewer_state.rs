@@ -363,7 +363,7 @@ fn mean_ao(v: &Viewer) -> f64 {
 /// switch is there to avoid: an artist raising r expects more AO, not less).
 #[test]
 fn sigma_follows_the_radius_and_keeps_the_darkness() {
-    use ao_viewer::window::panels::set_radius;
+    use ao_viewer::window::params_ui::set_radius;
     let Some(mut v) = viewer() else { return };
     let start = v.params;
     let before = mean_ao(&v);

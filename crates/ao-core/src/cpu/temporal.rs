@@ -8,7 +8,8 @@
 
 use crate::{is_geometry, AoParams, Projection};
 
-use super::{dot, filter_normal, normalize, sub, AoImage, GBuffer};
+use super::filter::filter_normal;
+use super::{dot, normalize, sub, AoImage, GBuffer};
 
 /// The accumulated AO of one frame at the AO size, with what the next frame's reprojection reads: each
 /// pixel's depth (as the estimate read it) and unit normal, and its history length (0 where there is no

@@ -16,14 +16,11 @@ pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
 pub use temporal::{unpack_history, History, TemporalPass};
 pub use timer::{GpuTimer, Pass, PassTime};
 
-/// The composed WGSL source of each pass: `common.wgsl` followed by the pass's own file.
+/// The composed WGSL source of each pass: the uniform (`uniform::AoUniform::wgsl`), `common.wgsl`, then the
+/// pass's own file.
 pub mod shaders {
     pub const COMMON: &str = include_str!("../../../../shaders/common.wgsl");
     pub const ESTIMATE: &str = include_str!("../../../../shaders/estimate.wgsl");
-    pub const ESTIMATE_ALCHEMY: &str = include_str!("../../../../shaders/estimate_alchemy.wgsl");
-    pub const ESTIMATE_VO: &str = include_str!("../../../../shaders/estimate_vo.wgsl");
-    pub const ESTIMATE_HBAO: &str = include_str!("../../../../shaders/estimate_hbao.wgsl");
-    pub const ESTIMATE_GTAO: &str = include_str!("../../../../shaders/estimate_gtao.wgsl");
     pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
     pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
     pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
@@ -32,37 +29,35 @@ pub mod shaders {
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {
-        format!("{COMMON}\n{pass}")
+        format!("{}\n{COMMON}\n{pass}", super::uniform::AoUniform::wgsl())
     }
 
-    /// The estimator file of `method`.
-    pub fn estimator(method: crate::Method) -> &'static str {
-        match method {
-            crate::Method::Alchemy => ESTIMATE_ALCHEMY,
-            crate::Method::Vo => ESTIMATE_VO,
-            crate::Method::Hbao => ESTIMATE_HBAO,
-            crate::Method::Gtao => ESTIMATE_GTAO,
-        }
+    /// The accumulation pass: the uniforms, `common.wgsl`, then `temporal.wgsl`.
+    pub fn compose_temporal() -> String {
+        format!("{}\n{}", super::temporal::TemporalUniform::wgsl(), compose(TEMPORAL))
     }
 
     /// The estimate pass of `method` as its pipeline compiles it: `common.wgsl`, the frame (`estimate.wgsl`),
     /// then the method's `obscurance`.
     pub fn compose_estimate(method: crate::Method) -> String {
-        compose_estimator(estimator(method))
+        compose_estimator(method.spec().wgsl)
     }
 
     /// `common.wgsl`, the estimate frame, then `obscurance` from `source` (an `estimate_*.wgsl` file).
     pub fn compose_estimator(source: &str) -> String {
-        format!("{COMMON}\n{ESTIMATE}\n{source}")
+        format!("{}\n{COMMON}\n{ESTIMATE}\n{source}", super::uniform::AoUniform::wgsl())
     }
 }
 
 /// Field names and byte offsets of the private uniform, and its size, for the layout test.
 pub fn uniform_layout() -> (Vec<(&'static str, usize)>, usize) {
-    (uniform::AoUniform::field_offsets(), std::mem::size_of::<uniform::AoUniform>())
+    (uniform::AoUniform::layout(), std::mem::size_of::<uniform::AoUniform>())
 }
 
 /// The same for the accumulation's uniform (`TemporalUniform` in `shaders/temporal.wgsl`).
 pub fn temporal_uniform_layout() -> (Vec<(&'static str, usize)>, usize) {
-    (temporal::TemporalUniform::field_offsets(), std::mem::size_of::<temporal::TemporalUniform>())
+    (
+        temporal::TemporalUniform::field_offsets().into_iter().filter(|(name, _)| !name.starts_with('_')).collect(),
+        std::mem::size_of::<temporal::TemporalUniform>(),
+    )
 }

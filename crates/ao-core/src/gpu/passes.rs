@@ -693,7 +693,7 @@ impl AoPasses {
             directions,
             steps,
             depth_f16: params.depth_precision == DepthPrecision::F16,
-            lod: params.lod && params.method == Method::Alchemy,
+            lod: params.lod && params.method.own_fields().contains(&crate::Field::lod),
             renormalize: params.border_renormalize,
             depth_mips: params.depth_mips,
         };

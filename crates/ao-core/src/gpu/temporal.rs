@@ -4,8 +4,6 @@
 //! shading read it as they read a still frame's. `TemporalPass` owns the pipelines; `History` the two
 //! ping-pong textures of accumulated AO with their history lengths, rebuilt on resize.
 
-use bytemuck::{Pod, Zeroable};
-
 use super::passes::{
     ao_texture, compute_pipeline, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view, AoPasses, AoTargets, PipelineCache,
     WORKGROUP_SIZE,
@@ -15,19 +13,20 @@ use super::timer::{GpuTimer, Pass};
 use crate::cpu::temporal::Motion;
 use crate::{AoError, AoParams};
 
-/// Mirrors `TemporalUniform` in `shaders/temporal.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub(crate) struct TemporalUniform {
-    pub previous_from_current: [[f32; 4]; 4],
-    pub previous_inv_focal_px: [f32; 2],
-    pub previous_center_px: [f32; 2],
-    pub previous_focal_px: [f32; 2],
-    pub max_frames: f32,
-    pub tolerance: f32,
-    pub normal_cos: f32,
-    pub view_deg: f32,
-    pub _pad: [u32; 2],
+crate::wgsl_struct! {
+    /// The accumulation's uniform (`TemporalUniform`, composed in front of `shaders/temporal.wgsl`).
+    pub(crate) struct TemporalUniform {
+        previous_from_current: [[f32; 4]; 4] => "mat4x4<f32>",
+        previous_inv_focal_px: [f32; 2] => "vec2<f32>",
+        previous_center_px: [f32; 2] => "vec2<f32>",
+        previous_focal_px: [f32; 2] => "vec2<f32>",
+        max_frames: f32 => "f32",
+        tolerance: f32 => "f32",
+        normal_cos: f32 => "f32",
+        view_deg: f32 => "f32",
+        _pad0: u32 => "u32",
+        _pad1: u32 => "u32",
+    }
 }
 
 impl TemporalUniform {
@@ -42,23 +41,14 @@ impl TemporalUniform {
             tolerance: params.temporal_tolerance,
             normal_cos: params.temporal_normal_deg.to_radians().cos(),
             view_deg: params.temporal_view_deg,
-            _pad: [0; 2],
+            _pad0: 0,
+            _pad1: 0,
         }
     }
 
-    /// (field name, byte offset) for every field, for the layout test.
-    pub fn field_offsets() -> Vec<(&'static str, usize)> {
-        use std::mem::offset_of;
-        vec![
-            ("previous_from_current", offset_of!(Self, previous_from_current)),
-            ("previous_inv_focal_px", offset_of!(Self, previous_inv_focal_px)),
-            ("previous_center_px", offset_of!(Self, previous_center_px)),
-            ("previous_focal_px", offset_of!(Self, previous_focal_px)),
-            ("max_frames", offset_of!(Self, max_frames)),
-            ("tolerance", offset_of!(Self, tolerance)),
-            ("normal_cos", offset_of!(Self, normal_cos)),
-            ("view_deg", offset_of!(Self, view_deg)),
-        ]
+    /// `struct TemporalUniform { ... }` as `shaders/temporal.wgsl` reads it.
+    pub fn wgsl() -> String {
+        format!("struct TemporalUniform {{\n{}}}\n", Self::wgsl_fields())
     }
 }
 
@@ -132,7 +122,7 @@ impl TemporalPass {
             });
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ao_temporal_shader"),
-                source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::TEMPORAL).into()),
+                source: wgpu::ShaderSource::Wgsl(shaders::compose_temporal().into()),
             });
             let uniform = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ao_temporal_uniform"),

@@ -1,47 +1,113 @@
-//! The private GPU uniform, derived from [`AoParams`] and a [`Projection`]. Its layout mirrors `AoUniform` in
-//! `shaders/common.wgsl`; `tests/shader_validation.rs` checks every offset against naga's layout.
+//! The private GPU uniform, derived from [`AoParams`] and a [`Projection`], declared once: `wgsl_struct!`
+//! writes the Rust struct and the WGSL struct text the shaders are composed with (`shaders::compose`), and
+//! `tests/shader_validation.rs` checks every offset against naga's layout of that text.
+//!
+//! `AoUniform` is the values the passes derive (reciprocals, the projection, the filter's weights) followed
+//! by every field of `AoParams` as it is, under its own name (`u.radius`, `u.hbao_angle_bias`): a float as
+//! f32, a whole number as u32, a switch as 0 or 1, a choice as its place in the field's list of choices
+//! (`FILTER_EDGES_DEPTH` and the like are WGSL constants of those places). A new parameter reaches the
+//! shaders without an edit here.
 
-use bytemuck::{Pod, Zeroable};
+use bytemuck::Zeroable;
 
+use crate::params::{Field, Kind, Value};
 use crate::{AoParams, DepthPrecision, Projection};
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub(crate) struct AoUniform {
-    pub inv_focal_px: [f32; 2],
-    pub center_px: [f32; 2],
-    pub radius_focal: f32,
-    pub radius: f32,
-    pub bias: f32,
-    pub two_sigma: f32,
-    pub epsilon: f32,
-    pub contrast: f32,
-    pub samples: u32,
-    pub max_radius_px: f32,
-    pub guard_band_px: u32,
-    pub depth_f16: u32,
-    pub lod_enabled: u32,
-    pub lod_samples_per_band: u32,
-    pub lod_max_bands: u32,
-    pub inv_lod_band_distance: f32,
-    pub out_size: [u32; 2],
-    pub filter_radius: i32,
-    pub depth_sharpness: f32,
-    pub plane_sharpness: f32,
-    pub normal_sharpness: f32,
-    pub inv_reach: f32,
-    pub filter_surface: u32,
-    pub orthographic: u32,
-    pub angle_bias_sin: f32,
-    pub frame_rotation: u32,
-    pub frame_jitter: u32,
-    pub temporal_sharpen: f32,
-    pub history_cap: f32,
-    pub filter_weights: [[f32; 4]; 4],
+/// Declares a `#[repr(C)]` Pod struct whose fields are each given with their WGSL type, and `wgsl_fields()`
+/// (the WGSL member list) and `field_offsets()` (for the layout test). The Rust types must have WGSL's
+/// alignment: `[f32; 2]` for `vec2<f32>` only where the offset is a multiple of 8, and so on; the layout
+/// test fails where they do not.
+#[macro_export]
+macro_rules! wgsl_struct {
+    ($(#[$meta:meta])* $vis:vis struct $name:ident { $( $(#[doc = $doc:literal])* $field:ident : $ty:ty => $wgsl:literal, )* } $(tail $tail:ident : [u32; $count:expr],)?) => {
+        $(#[$meta])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+        $vis struct $name {
+            $( $(#[doc = $doc])* pub $field: $ty, )*
+            $( pub $tail: [u32; $count], )?
+        }
+
+        impl $name {
+            /// The WGSL members of the fields declared here, one per line (a tail is written by its owner).
+            pub fn wgsl_fields() -> String {
+                let mut text = String::new();
+                $( text.push_str(&format!("    {}: {},\n", stringify!($field), $wgsl)); )*
+                text
+            }
+
+            /// (field name, byte offset) for every field declared here, for the layout test.
+            pub fn field_offsets() -> Vec<(&'static str, usize)> {
+                vec![$( (stringify!($field), std::mem::offset_of!(Self, $field)), )*]
+            }
+        }
+    };
+}
+
+/// Words of `AoUniform` that hold the fields of `AoParams`, padded so the struct is a whole number of
+/// 16-byte rows, as WGSL sizes it.
+const PARAM_WORDS: usize = Field::ALL.len().div_ceil(4) * 4;
+
+wgsl_struct! {
+    pub(crate) struct AoUniform {
+        /// 1 / focal length in pixels (x, y).
+        inv_focal_px: [f32; 2] => "vec2<f32>",
+        /// Principal point in G-buffer pixels.
+        center_px: [f32; 2] => "vec2<f32>",
+        /// r · focal_y: r_px = radius_focal / depth (orthographic: radius_focal).
+        radius_focal: f32 => "f32",
+        /// 2σ.
+        two_sigma: f32 => "f32",
+        /// 1: round depth reads to binary16.
+        depth_f16: u32 => "u32",
+        inv_lod_band_distance: f32 => "f32",
+        /// AO image size (the G-buffer minus the guard band).
+        out_size: [u32; 2] => "vec2<u32>",
+        /// Taps on each side of the centre.
+        filter_radius: i32 => "i32",
+        /// `surface` edges: 1 / (filter_reach · r), 0 when the reach is off.
+        inv_reach: f32 => "f32",
+        /// 1: `surface` edges, 0: `depth` (the filter itself is compiled for one).
+        filter_surface: u32 => "u32",
+        /// 1: parallel camera rays (inv_focal_px: scene units per pixel at any depth).
+        orthographic: u32 => "u32",
+        /// HBAO: sin of the angle bias.
+        angle_bias_sin: f32 => "f32",
+        /// Accumulation: this frame's turn of every rotation, of 1024 steps.
+        frame_rotation: u32 => "u32",
+        /// Accumulation: this frame's shift of the first step, of 1024 steps.
+        frame_jitter: u32 => "u32",
+        /// Accumulation: temporal_frames (the history view's full length), as f32.
+        history_cap: f32 => "f32",
+        _pad0: u32 => "u32",
+        _pad1: u32 => "u32",
+        /// Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15.
+        filter_weights: [[f32; 4]; 4] => "array<vec4<f32>, 4>",
+    }
+    tail params: [u32; PARAM_WORDS],
 }
 
 // One Gaussian weight per tap offset 0..=radius, four to a vec4: the widest filter must fit.
 const _: () = assert!(crate::MAX_FILTER_WIDTH / 2 < 4 * 4, "filter_weights holds too few weights for MAX_FILTER_WIDTH");
+
+/// The WGSL type a field of `AoParams` has in the uniform.
+fn wgsl_type(field: Field) -> &'static str {
+    match field.spec().kind {
+        Kind::Float(_) => "f32",
+        Kind::Int(_) | Kind::Bool | Kind::Choice(_) => "u32",
+    }
+}
+
+/// The uniform word of one field's value.
+fn word(value: Value, kind: Kind) -> u32 {
+    match (value, kind) {
+        (Value::Float(v), _) => v.to_bits(),
+        (Value::Int(v), _) => v,
+        (Value::Bool(v), _) => u32::from(v),
+        (Value::Choice(name), Kind::Choice(choices)) => choices.iter().position(|c| c.name == name).unwrap_or(0) as u32,
+        (Value::Choice(_), _) => 0,
+    }
+}
 
 impl AoUniform {
     /// The uniform of frame `frame` (of an accumulation; the pattern is the still frame's unless
@@ -53,74 +119,60 @@ impl AoUniform {
         for j in 0..=params.filter_radius() as usize {
             filter_weights[j / 4][j % 4] = crate::cpu::filter_tap_weight(j as i32, params) as f32;
         }
+        let mut words = [0u32; PARAM_WORDS];
+        for (slot, &field) in words.iter_mut().zip(Field::ALL) {
+            *slot = word(params.get(field), field.spec().kind);
+        }
         Self {
             inv_focal_px: [1.0 / projection.focal_px[0], 1.0 / projection.focal_px[1]],
             center_px: projection.center_px,
             radius_focal: params.radius * projection.focal_px[1],
-            radius: params.radius,
-            bias: params.bias,
             two_sigma: 2.0 * params.sigma,
-            epsilon: params.epsilon,
-            contrast: params.contrast,
-            samples: params.samples,
-            max_radius_px: params.max_radius_px,
-            guard_band_px: params.guard_band_px,
             depth_f16: u32::from(params.depth_precision == DepthPrecision::F16),
-            lod_enabled: u32::from(params.lod),
-            lod_samples_per_band: params.lod_samples_per_band,
-            lod_max_bands: params.lod_max_bands,
             inv_lod_band_distance: 1.0 / params.lod_band_distance,
             out_size,
             filter_radius: params.filter_radius() as i32,
-            depth_sharpness: params.filter_depth_sharpness,
-            plane_sharpness: params.filter_plane_sharpness,
-            normal_sharpness: params.filter_normal_sharpness,
             inv_reach: params.inv_filter_reach(),
             filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
             orthographic: u32::from(projection.orthographic),
             angle_bias_sin: params.hbao_angle_bias.to_radians().sin(),
             frame_rotation,
             frame_jitter,
-            temporal_sharpen: params.temporal_sharpen,
             history_cap: params.temporal_frames as f32,
             filter_weights,
+            params: words,
+            ..Zeroable::zeroed()
         }
     }
 
-    /// (field name, byte offset) for every field, for the layout test.
-    pub fn field_offsets() -> Vec<(&'static str, usize)> {
-        use std::mem::offset_of;
-        vec![
-            ("inv_focal_px", offset_of!(Self, inv_focal_px)),
-            ("center_px", offset_of!(Self, center_px)),
-            ("radius_focal", offset_of!(Self, radius_focal)),
-            ("radius", offset_of!(Self, radius)),
-            ("bias", offset_of!(Self, bias)),
-            ("two_sigma", offset_of!(Self, two_sigma)),
-            ("epsilon", offset_of!(Self, epsilon)),
-            ("contrast", offset_of!(Self, contrast)),
-            ("samples", offset_of!(Self, samples)),
-            ("max_radius_px", offset_of!(Self, max_radius_px)),
-            ("guard_band_px", offset_of!(Self, guard_band_px)),
-            ("depth_f16", offset_of!(Self, depth_f16)),
-            ("lod_enabled", offset_of!(Self, lod_enabled)),
-            ("lod_samples_per_band", offset_of!(Self, lod_samples_per_band)),
-            ("lod_max_bands", offset_of!(Self, lod_max_bands)),
-            ("inv_lod_band_distance", offset_of!(Self, inv_lod_band_distance)),
-            ("out_size", offset_of!(Self, out_size)),
-            ("filter_radius", offset_of!(Self, filter_radius)),
-            ("depth_sharpness", offset_of!(Self, depth_sharpness)),
-            ("plane_sharpness", offset_of!(Self, plane_sharpness)),
-            ("normal_sharpness", offset_of!(Self, normal_sharpness)),
-            ("inv_reach", offset_of!(Self, inv_reach)),
-            ("filter_surface", offset_of!(Self, filter_surface)),
-            ("orthographic", offset_of!(Self, orthographic)),
-            ("angle_bias_sin", offset_of!(Self, angle_bias_sin)),
-            ("frame_rotation", offset_of!(Self, frame_rotation)),
-            ("frame_jitter", offset_of!(Self, frame_jitter)),
-            ("temporal_sharpen", offset_of!(Self, temporal_sharpen)),
-            ("history_cap", offset_of!(Self, history_cap)),
-            ("filter_weights", offset_of!(Self, filter_weights)),
-        ]
+    /// `struct AoUniform { ... }` as the shaders declare it, followed by one constant per choice of every
+    /// choice field (`METHOD_HBAO`, `FILTER_EDGES_DEPTH`: its place in the field's list).
+    pub fn wgsl() -> String {
+        let mut text = String::from("// Written by ao_core::gpu::uniform from the AoUniform declaration and AoParams's fields.\nstruct AoUniform {\n");
+        text.push_str(&Self::wgsl_fields());
+        for field in Field::ALL {
+            text.push_str(&format!("    {}: {},\n", field.name(), wgsl_type(*field)));
+        }
+        for pad in Field::ALL.len()..PARAM_WORDS {
+            text.push_str(&format!("    _params_pad{pad}: u32,\n"));
+        }
+        text.push_str("}\n");
+        for field in Field::ALL {
+            if let Kind::Choice(choices) = field.spec().kind {
+                for (i, c) in choices.iter().enumerate() {
+                    let name = format!("{}_{}", field.name(), c.name).to_ascii_uppercase();
+                    text.push_str(&format!("const {name}: u32 = {i}u;\n"));
+                }
+            }
+        }
+        text
+    }
+
+    /// Every field and its offset, the parameters' included, for the layout test.
+    pub fn layout() -> Vec<(&'static str, usize)> {
+        let mut fields: Vec<_> = Self::field_offsets().into_iter().filter(|(name, _)| !name.starts_with('_')).collect();
+        let base = std::mem::offset_of!(Self, params);
+        fields.extend(Field::ALL.iter().enumerate().map(|(i, f)| (f.name(), base + 4 * i)));
+        fields
     }
 }

@@ -26,8 +26,8 @@ pub struct CompareMethodsArgs {
     /// The AO radius every method uses, metres.
     #[arg(long, default_value_t = 0.5)]
     pub radius: f32,
-    /// The methods compared (comma-separated: alchemy, vo, hbao, gtao).
-    #[arg(long, value_delimiter = ',', default_value = "alchemy,vo,hbao,gtao", value_parser = super::sweep::parse_method)]
+    /// The methods compared (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = Method::ALL, value_parser = super::method_parser())]
     pub methods: Vec<Method>,
 }
 

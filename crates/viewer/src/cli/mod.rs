@@ -45,9 +45,9 @@ pub struct OpenArgs {
     /// Open with the view split: `--view` left of the divider, this view right of it.
     #[arg(long, value_name = "VIEW", value_parser = view_parser())]
     pub split: Option<View>,
-    /// With the view split, render the right of the divider with this method (alchemy, vo, hbao, gtao) and
-    /// the parameters it shares with the live one. Without `--split`, splits `--view` with itself.
-    #[arg(long, value_name = "METHOD", value_parser = sweep::parse_method)]
+    /// With the view split, render the right of the divider with this method and the parameters it shares
+    /// with the live one. Without `--split`, splits `--view` with itself.
+    #[arg(long, value_name = "METHOD", value_parser = method_parser())]
     pub split_method: Option<ao_core::Method>,
     /// Save a screenshot of the 3-D view after `--frames` frames, then exit.
     #[arg(long, value_name = "OUT.png")]
@@ -231,6 +231,13 @@ fn show_progress() -> bool {
 }
 
 /// Parses a view by name, offering the names in `--help` and in the error.
+/// The methods by their spellings, which clap lists in the help and in its errors.
+pub(crate) fn method_parser() -> impl clap::builder::TypedValueParser<Value = ao_core::Method> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(ao_core::Method::ALL.map(ao_core::Method::as_str))
+        .map(|name: String| name.parse::<ao_core::Method>().unwrap_or_default())
+}
+
 fn view_parser() -> impl clap::builder::TypedValueParser<Value = View> {
     use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(View::ALL.map(View::name)).map(|name: String| View::from_name(&name).unwrap_or(View::Lit))

@@ -28,18 +28,14 @@ pub struct SweepArgs {
     /// Rays per pixel of each reference (at least 2, the fewest that tell the reference's noise).
     #[arg(long, default_value_t = 64, value_parser = spp_range())]
     pub spp: u32,
-    /// The methods swept, each over its own settings (comma-separated: alchemy, vo, hbao, gtao).
-    #[arg(long, value_delimiter = ',', default_value = "alchemy,vo,hbao,gtao", value_parser = parse_method)]
+    /// The methods swept, each over its own settings (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = ao_core::Method::ALL, value_parser = super::method_parser())]
     pub methods: Vec<ao_core::Method>,
     /// Also measure every setting in motion: the flicker over a standard 8-frame orthographic pan of one
     /// pixel a frame from the sweep's camera (`flicker_in_motion`; with `--set temporal=accumulate`, each
     /// setting accumulating).
     #[arg(long)]
     pub motion: bool,
-}
-
-pub(crate) fn parse_method(text: &str) -> Result<ao_core::Method, String> {
-    text.parse().map_err(|e: ao_core::AoError| e.to_string())
 }
 
 pub fn run(args: &SweepArgs) -> Result<()> {

@@ -6,7 +6,7 @@
 //! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
 
 use anyhow::Result;
-use ao_core::{AoParams, FieldRange};
+use ao_core::{AoParams, Field};
 
 use crate::files::compare::{compare_without_flip, FloatImage};
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
@@ -100,22 +100,25 @@ impl Fitter<'_> {
         let mut best = start;
         let mut best_err = self.rmse(&best)?;
         let mut step = 2.0f32;
-        let first = if start.method.own_fields().contains(&"sigma") { 0 } else { 1 };
-        let split = crate::measure::sweep::split_field(start.method);
+        let first = if start.method.reads(Field::sigma) { 0 } else { 1 };
+        let split = match start.method.spec().reads {
+            ao_core::method::Reads::Marches { field, per_unit } => Some((field, per_unit)),
+            _ => None,
+        };
         let last = if split.is_some() { 4 } else { 3 };
         for _ in 0..4 {
             for field in first..last {
                 for factor in [step, 1.0 / step] {
                     let mut p = best;
                     match field {
-                        0 => p.sigma = FieldRange::of("sigma").clamp_f32(p.sigma * factor),
-                        1 => p.contrast = FieldRange::of("contrast").clamp_f32(p.contrast * factor),
-                        2 => p.radius = FieldRange::of("radius").clamp_f32(p.radius * factor),
+                        0 => p.sigma = clamped(Field::sigma, p.sigma * factor),
+                        1 => p.contrast = clamped(Field::contrast, p.contrast * factor),
+                        2 => p.radius = clamped(Field::radius, p.radius * factor),
                         _ => {
-                            let Some((name, per_unit)) = split else { continue };
-                            let most = (p.samples / per_unit).clamp(1, FieldRange::of(name).max as u32);
-                            let n = ((crate::measure::sweep::split_of(&p) as f32 * factor).round() as u32).clamp(1, most);
-                            p = crate::measure::sweep::with_split(&p, n);
+                            let Some((field, per_unit)) = split else { continue };
+                            let most = (p.samples / per_unit).clamp(1, field.range().map_or(1, |r| r.max as u32));
+                            let n = ((p.split() as f32 * factor).round() as u32).clamp(1, most);
+                            p = p.with_split(n);
                         }
                     }
                     if p == best || p.validate().is_err() {
@@ -131,4 +134,9 @@ impl Fitter<'_> {
         }
         Ok((best, best_err))
     }
+}
+
+/// `value` moved into the valid range of the float `field`.
+fn clamped(field: Field, value: f32) -> f32 {
+    field.range().map_or(value, |r| r.clamp_f32(value))
 }

@@ -42,7 +42,7 @@ impl Setting {
     pub fn params(&self, base: &AoParams) -> AoParams {
         let p = AoParams { method: self.method, samples: self.samples, filter_width: self.filter_width, lod: self.lod, half_resolution: self.half, ..*base };
         if self.split > 0 {
-            with_split(&p, self.split)
+            p.with_split(self.split)
         } else {
             p
         }
@@ -57,7 +57,7 @@ impl Setting {
             filter_width: params.filter_width,
             lod: params.lod,
             half: params.half_resolution,
-            split: split_of(params),
+            split: params.split(),
         }
     }
 
@@ -93,34 +93,6 @@ impl Setting {
     /// Whether `params` at `scale` is this setting.
     pub fn is(&self, params: &AoParams, scale: f32) -> bool {
         *self == Setting::of(params, scale)
-    }
-}
-
-/// The field that splits a method's reads between directions and steps, and how many directions one unit
-/// of it marches: HBAO's directions (1), GTAO's slices (2, a side each); `None` for the methods without.
-pub fn split_field(method: Method) -> Option<(&'static str, u32)> {
-    match method {
-        Method::Hbao => Some(("hbao_directions", 1)),
-        Method::Gtao => Some(("gtao_slices", 2)),
-        Method::Alchemy | Method::Vo => None,
-    }
-}
-
-/// The split in `params` (`split_field`); 0 for the methods without one.
-pub fn split_of(params: &AoParams) -> u32 {
-    match params.method {
-        Method::Hbao => params.hbao_directions,
-        Method::Gtao => params.gtao_slices,
-        Method::Alchemy | Method::Vo => 0,
-    }
-}
-
-/// `params` with the split `split` (`split_field`); unchanged for the methods without one.
-pub fn with_split(params: &AoParams, split: u32) -> AoParams {
-    match params.method {
-        Method::Hbao => AoParams { hbao_directions: split, ..*params },
-        Method::Gtao => AoParams { gtao_slices: split, ..*params },
-        Method::Alchemy | Method::Vo => *params,
     }
 }
 
@@ -276,40 +248,30 @@ pub fn mark_pareto(rows: &mut [Row], noise: [f64; 2]) {
     }
 }
 
-/// The sweep's settings for `method`. Alchemy: full, half render scale and half AO resolution, samples {0,
-/// 4, 8, 12, 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all). VO (which has
-/// no shader LOD): full and half AO resolution, samples {4, 8, 12, 16, 24, 32}, filter widths {1, 7, 13}
-/// (36). HBAO and GTAO as VO, and each budget split between directions and steps: HBAO over 2, 3, 4 or 8
-/// directions (138), GTAO over 1, 2 or 4 slices (2, 4 or 8 directions; 102), where the directions do not
-/// outnumber the reads.
+/// The sweep's settings for `method`: every combination of its descriptor's resolutions, sample budgets,
+/// splits, filter widths and LOD switches (`ao_core::method::SweepSpec`), leaving out splits into more
+/// directions than reads. Alchemy: full, half render scale and half AO resolution, samples {0, 4, 8, 12,
+/// 16, 24, 32}, filter widths {1, 5, 7, 9, 13}, shader LOD off and on (210 in all). VO (which has no
+/// shader LOD): full and half AO resolution, samples {4, 8, 12, 16, 24, 32}, filter widths {1, 7, 13} (36).
+/// HBAO and GTAO as VO, and each budget split between directions and steps: HBAO over 2, 3, 4 or 8
+/// directions (138), GTAO over 1, 2 or 4 slices (2, 4 or 8 directions; 102).
 pub fn configurations(method: Method) -> Vec<Setting> {
-    let splits: &[u32] = match method {
-        Method::Alchemy => {
-            return [(1.0f32, false), (1.0, true), (0.5, false)]
-                .into_iter()
-                .flat_map(|(scale, half)| {
-                    [0u32, 4, 8, 12, 16, 24, 32].into_iter().flat_map(move |samples| {
-                        [1u32, 5, 7, 9, 13]
-                            .into_iter()
-                            .flat_map(move |filter_width| [false, true].map(|lod| Setting { method, scale, samples, filter_width, lod, half, split: 0 }))
-                    })
-                })
-                .collect();
-        }
-        Method::Vo => &[0],
-        Method::Hbao => &[2, 3, 4, 8],
-        Method::Gtao => &[2, 4, 8],
+    let sweep = &method.spec().sweep;
+    let per_unit = match method.spec().reads {
+        ao_core::method::Reads::Marches { per_unit, .. } => per_unit,
+        _ => 1,
     };
     let mut out = Vec::new();
-    for half in [false, true] {
-        for samples in [4u32, 8, 12, 16, 24, 32] {
-            for &directions in splits {
+    for &(scale, half) in sweep.resolutions {
+        for &samples in sweep.samples {
+            for &directions in sweep.directions {
                 if directions > samples {
                     continue;
                 }
-                let split = split_field(method).map_or(0, |(_, per_unit)| directions / per_unit);
-                for filter_width in [1u32, 7, 13] {
-                    out.push(Setting { method, scale: 1.0, samples, filter_width, lod: false, half, split });
+                for &filter_width in sweep.filter_widths {
+                    for &lod in sweep.lod {
+                        out.push(Setting { method, scale, samples, filter_width, lod, half, split: directions / per_unit });
+                    }
                 }
             }
         }
@@ -446,14 +408,10 @@ fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Condit
     output::write_atomic(path, text.as_bytes())
 }
 
-/// The colour a method is drawn in, in every plot.
+/// The colour a method is drawn in, in every plot (its descriptor's).
 pub fn method_colour(method: Method) -> RGBColor {
-    match method {
-        Method::Alchemy => RGBColor(40, 90, 200),
-        Method::Vo => RGBColor(40, 150, 70),
-        Method::Hbao => RGBColor(200, 60, 40),
-        Method::Gtao => RGBColor(150, 60, 170),
-    }
+    let [r, g, b] = method.spec().colour;
+    RGBColor(r, g, b)
 }
 
 /// Once per process: plotters draws text with the UI's own font.

@@ -6,6 +6,7 @@ pub mod background;
 pub mod compare;
 pub mod dialog;
 pub mod panels;
+pub mod params_ui;
 pub mod player;
 pub mod state;
 pub mod ui;

@@ -1,7 +1,7 @@
 //! The side panel's sections: the reference and its error, the Measure panel's sweep, the fit, the pin and
-//! comparison, and a control for every AO parameter.
+//! comparison (the AO parameters' controls are in `params_ui`).
 
-use ao_core::{AoParams, DepthPrecision, FieldRange, FilterEdges, Method, MAX_FILTER_WIDTH};
+use ao_core::Method;
 use egui::Color32;
 
 use crate::gpu::render::View;
@@ -127,7 +127,7 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
     ui.add_enabled_ui(!running, |ui| {
-        ui.checkbox(&mut viewer.measure_all_methods, "every method (Alchemy, VO, HBAO, GTAO)").on_hover_ui(|ui| {
+        ui.checkbox(&mut viewer.measure_all_methods, format!("every method ({})", Method::ALL.map(Method::label).join(", "))).on_hover_ui(|ui| {
             let all: usize = Method::ALL.into_iter().map(|m| crate::measure::sweep::configurations(m).len()).sum();
             ui.label(format!("Each method over its own settings, {all} in all; off, the live method's only"));
         });
@@ -158,7 +158,8 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     }
     trade_plot(ui, viewer, &rows);
     if several_methods(&rows) {
-        ui.label("Colours: Alchemy blue, VO green, HBAO red, GTAO purple. Yellow: the Pareto front over every method. Ringed: the live setting.");
+        let colours: Vec<String> = Method::ALL.iter().map(|m| format!("{} {}", m.label(), m.spec().colour_name)).collect();
+        ui.label(format!("Colours: {}. Yellow: the Pareto front over every method. Ringed: the live setting.", colours.join(", ")));
     } else {
         ui.label(
             "Blue: full resolution; green: AO at half resolution; orange: the whole frame at half scale. Yellow: the Pareto front. Ringed: the live setting.",
@@ -415,287 +416,6 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
     }
 }
 
-/// The slider's own range for `field`: its whole valid range, except that a logarithmic range wider than
-/// three decades is narrowed to 1.5 decades either side of `around` (the scene's default), so a drag moves
-/// the value by steps an artist can control. Typed values may still take the whole valid range.
-pub fn slider_range(field: &str, around: f32) -> (f32, f32) {
-    let range = FieldRange::of(field);
-    let (min, max) = (range.min as f32, range.max as f32);
-    let decades = if min > 0.0 { (max / min).log10() } else { f32::INFINITY };
-    if !range.logarithmic || decades <= 3.0 || !(around.is_finite() && around > 0.0) {
-        return (min, max);
-    }
-    let spread = 10f32.powf(1.5);
-    ((around / spread).max(min), (around * spread).min(max))
-}
-
-/// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes
-/// `value`: a tenth of what the same drag does without shift.
-pub fn fine_drag(value: f32, dx: f32, width: f32, (lo, hi): (f32, f32), logarithmic: bool) -> f32 {
-    let t = 0.1 * dx / width.max(1.0);
-    if logarithmic && lo > 0.0 && value > 0.0 {
-        value * (hi / lo).powf(t)
-    } else {
-        value + (hi - lo) * t
-    }
-}
-
-/// A slider for `field` over `slider_range(field, around)`, with typed entry over the whole valid range
-/// and a fine drag with shift.
-pub(crate) fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: &str, around: f32, label: &str, hint: &str) -> bool {
-    let range = FieldRange::of(field);
-    let (lo, hi) = slider_range(field, around);
-    let before = *value;
-    let r = ui
-        .add(egui::Slider::new(value, lo..=hi).logarithmic(range.logarithmic).text(label).clamping(egui::SliderClamping::Never))
-        .on_hover_text(format!("{hint}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", range.min, range.max));
-    if r.dragged() && ui.input(|i| i.modifiers.shift) {
-        *value = fine_drag(before, r.drag_delta().x, ui.spacing().slider_width, (lo, hi), range.logarithmic);
-    }
-    let valid = range.f32();
-    *value = value.clamp(*valid.start(), *valid.end());
-    *value != before
-}
-
-pub(crate) fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: &str, label: &str, hint: &str) -> bool {
-    ui.add(egui::Slider::new(value, FieldRange::of(field).u32()).text(label).clamping(egui::SliderClamping::Always)).on_hover_text(hint).changed()
-}
-
-/// Sets the radius to `radius`, and σ with it when `sigma_follows` (keeping σ/r: the estimate's sum falls
-/// as 1/r for the same geometry, so with σ fixed a larger r comes out lighter, against what an artist
-/// raising the radius expects).
-pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
-    if sigma_follows && p.radius > 0.0 {
-        let range = FieldRange::of("sigma").f32();
-        p.sigma = (p.sigma * radius / p.radius).clamp(*range.start(), *range.end());
-    }
-    p.radius = radius;
-}
-
-/// Controls for every `AoParams` field; returns true when one changed. Ranges are the validated ones, so
-/// the sliders cannot produce an invalid value. `sigma_follows` is the "σ follows r" switch.
-pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
-    let mut changed = false;
-    ui.heading("Obscurance");
-    ui.spacing_mut().slider_width = 170.0;
-    changed |= method_selector(ui, &mut p.method);
-    let own = p.method.own_fields();
-    let uses = |field: &str| own.contains(&field);
-    let mut radius = p.radius;
-    if slider_f32(ui, &mut radius, "radius", defaults.radius, "radius r (m)", "World-space sampling radius") {
-        set_radius(p, radius, *sigma_follows);
-        changed = true;
-    }
-    ui.checkbox(sigma_follows, "σ follows r")
-        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = r); off, a larger r with the same σ comes out lighter");
-    if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
-        ui.label(format!(
-            "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",
-            p.sigma / p.radius,
-            defaults.sigma / defaults.radius
-        ));
-    }
-    ui.add_enabled_ui(uses("sigma"), |ui| {
-        changed |= slider_f32(ui, &mut p.sigma, "sigma", defaults.sigma * p.radius / defaults.radius, "sigma σ", "Strength: higher is darker (Alchemy)");
-    });
-    changed |= slider_f32(ui, &mut p.contrast, "contrast", defaults.contrast, "contrast k", "Exponent: higher is a sharper transition");
-    changed |=
-        slider_u32(ui, &mut p.samples, "samples", "samples s", "Depth reads per pixel (VO: lines in pairs; HBAO, GTAO: directions × steps); 0 turns AO off");
-    changed |= method_controls(ui, p, defaults);
-    changed |= slider_f32(
-        ui,
-        &mut p.max_radius_px,
-        "max_radius_px",
-        defaults.max_radius_px,
-        "radius clamp (px)",
-        "Largest screen-space radius, for pixels near the camera",
-    );
-    changed |= slider_u32(ui, &mut p.guard_band_px, "guard_band_px", "guard band (px)", "Extra G-buffer pixels on every side, for samples near the border");
-    changed |= ui
-        .checkbox(&mut p.half_resolution, "half resolution (upsampled by depth and normal)")
-        .on_hover_text("Estimate and filter a quarter of the pixels, then bring the AO to full size without bleeding across silhouettes")
-        .changed();
-    changed |= ui
-        .checkbox(&mut p.depth_mips, "depth mips (distant samples read a coarser depth)")
-        .on_hover_text("SAO's depth pyramid: the estimate's cost stops growing with the radius, at a small error")
-        .changed();
-    changed |= ui
-        .checkbox(&mut p.border_renormalize, "average over samples inside")
-        .on_hover_text("Samples past the guard band are left out of the average; off, they count as unoccluded (the paper) and the border comes out too light")
-        .changed();
-    ui.horizontal(|ui| {
-        ui.label("depth precision");
-        changed |= ui.selectable_value(&mut p.depth_precision, DepthPrecision::F32, "f32").changed();
-        changed |= ui
-            .selectable_value(&mut p.depth_precision, DepthPrecision::F16, "16-bit")
-            .on_hover_text("Rounds depth to binary16: shows the paper's round-off artifact at β = 0")
-            .changed();
-    });
-
-    ui.heading("Shader LOD");
-    ui.add_enabled_ui(uses("lod"), |ui| {
-        changed |= ui.checkbox(&mut p.lod, "fewer sample bands far away").on_hover_text("Alchemy only").changed();
-    });
-    ui.add_enabled_ui(p.lod && uses("lod"), |ui| {
-        changed |= slider_u32(ui, &mut p.lod_samples_per_band, "lod_samples_per_band", "samples per band", "");
-        changed |= slider_u32(ui, &mut p.lod_max_bands, "lod_max_bands", "maximum bands", "");
-        changed |= slider_f32(
-            ui,
-            &mut p.lod_band_distance,
-            "lod_band_distance",
-            defaults.lod_band_distance,
-            "band distance (m)",
-            "One band is dropped per this much depth",
-        );
-    });
-
-    changed |= filter_controls(ui, p, defaults);
-
-    if ui.button("Reset to defaults").clicked() {
-        *p = *defaults;
-        changed = true;
-    }
-    changed
-}
-
-/// The controls of the parameters only some methods read: β and ε (greyed where the method does not read
-/// them), HBAO's directions and angle bias, GTAO's slices, and the horizon methods' reads per pixel.
-fn method_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
-    let mut changed = false;
-    let own = p.method.own_fields();
-    let uses = |field: &str| own.contains(&field);
-    ui.add_enabled_ui(uses("bias"), |ui| {
-        changed |= slider_f32(
-            ui,
-            &mut p.bias,
-            "bias",
-            defaults.bias,
-            "bias β (m/m)",
-            "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows",
-        );
-    });
-    ui.add_enabled_ui(uses("epsilon"), |ui| {
-        changed |= slider_f32(
-            ui,
-            &mut p.epsilon,
-            "epsilon",
-            defaults.epsilon * (p.radius / defaults.radius).powi(2),
-            "epsilon ε (m²)",
-            "Keeps the divide finite (Alchemy)",
-        );
-    });
-    if p.method == Method::Hbao {
-        changed |=
-            slider_u32(ui, &mut p.hbao_directions, "hbao_directions", "directions", "Screen directions marched; steps per direction = samples / directions");
-        changed |= slider_f32(
-            ui,
-            &mut p.hbao_angle_bias,
-            "hbao_angle_bias",
-            defaults.hbao_angle_bias,
-            "angle bias (°)",
-            "Added to the tangent angle before a horizon counts",
-        );
-    }
-    if p.method == Method::Gtao {
-        changed |= slider_u32(
-            ui,
-            &mut p.gtao_slices,
-            "gtao_slices",
-            "slices",
-            "Slices through the view vector, two horizons each; steps per side = samples / (2 slices)",
-        );
-    }
-    if matches!(p.method, Method::Hbao | Method::Gtao) {
-        let (d, s) = p.directions_and_steps();
-        ui.label(format!("{d} directions × {s} steps = {} depth reads", p.reads_per_pixel()));
-    }
-    changed
-}
-
-/// The estimator: one button per method.
-pub(crate) fn method_selector(ui: &mut egui::Ui, method: &mut Method) -> bool {
-    let mut changed = false;
-    ui.horizontal(|ui| {
-        ui.label("method");
-        for m in Method::ALL {
-            let hint = match m {
-                Method::Alchemy => "Alchemy AO (McGuire et al. 2011): the estimator this tool is about",
-                Method::Vo => "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples",
-                Method::Hbao => "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the plane facing the eye, attenuated with distance",
-                Method::Gtao => "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc",
-            };
-            let label = if m == Method::Vo { "VO" } else { m.title() };
-            changed |= ui.selectable_value(method, m, label).on_hover_text(hint).changed();
-        }
-    });
-    changed
-}
-
-/// The reconstruction filter's width, edge weight and that weight's own controls.
-fn filter_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams) -> bool {
-    let mut changed = false;
-    ui.heading("Reconstruction filter");
-    let mut width = p.filter_width;
-    if ui
-        .add(egui::Slider::new(&mut width, 1..=MAX_FILTER_WIDTH).step_by(2.0).text("filter width (taps)").clamping(egui::SliderClamping::Always))
-        .on_hover_text("1 turns the filter off")
-        .changed()
-    {
-        p.filter_width = if width % 2 == 0 { width + 1 } else { width }.min(MAX_FILTER_WIDTH);
-        changed = true;
-    }
-    ui.horizontal(|ui| {
-        ui.label("edges");
-        changed |= ui
-            .selectable_value(&mut p.filter_edges, FilterEdges::Surface, "surface")
-            .on_hover_text("Stop at taps off the centre's plane or turned away from its normal: keeps creases and grooves")
-            .changed();
-        changed |= ui
-            .selectable_value(&mut p.filter_edges, FilterEdges::Depth, "depth (paper)")
-            .on_hover_text("The paper's weight: relative depth difference only")
-            .changed();
-    });
-    match p.filter_edges {
-        FilterEdges::Surface => {
-            changed |= slider_f32(
-                ui,
-                &mut p.filter_plane_sharpness,
-                "filter_plane_sharpness",
-                defaults.filter_plane_sharpness,
-                "plane sharpness",
-                "Weight 0 for a tap off the centre's plane by 1/sharpness of its distance (1: 45°); 0 turns it off",
-            );
-            changed |= slider_f32(
-                ui,
-                &mut p.filter_normal_sharpness,
-                "filter_normal_sharpness",
-                defaults.filter_normal_sharpness,
-                "normal sharpness",
-                "Normal weight max(0, 1 − sharpness·(1 − n₀·nⱼ)); 8: weight 0 from 29°; 0 turns it off",
-            );
-            changed |= slider_f32(
-                ui,
-                &mut p.filter_reach,
-                "filter_reach",
-                defaults.filter_reach,
-                "reach (× r)",
-                "Taps farther than reach × r from the centre in 3-D get weight 0; 0 turns it off",
-            );
-        }
-        FilterEdges::Depth => {
-            changed |= slider_f32(
-                ui,
-                &mut p.filter_depth_sharpness,
-                "filter_depth_sharpness",
-                defaults.filter_depth_sharpness,
-                "depth sharpness",
-                "Edge stopping: weight 0 at a relative depth step of 1/sharpness",
-            );
-        }
-    }
-    changed
-}
-
 pub(crate) fn view_combo(ui: &mut egui::Ui, id: &str, view: &mut View) -> bool {
     let mut changed = false;
     egui::ComboBox::from_id_salt(id).selected_text(view.label()).show_ui(ui, |ui| {
@@ -709,20 +429,6 @@ pub(crate) fn view_combo(ui: &mut egui::Ui, id: &str, view: &mut View) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn wide_logarithmic_ranges_are_narrowed_around_the_default_and_shift_drags_finely() {
-        // The radius's valid range spans ten decades; the slider spans three around the scene's value.
-        let (lo, hi) = slider_range("radius", 0.5);
-        assert!((hi / lo - 1000.0).abs() < 1.0 && lo < 0.5 && hi > 0.5, "{lo}..{hi}");
-        // Narrow or linear ranges stay whole.
-        assert_eq!(slider_range("contrast", 1.0), (0.05, 20.0));
-        assert_eq!(slider_range("samples", 12.0), (0.0, ao_core::MAX_SAMPLES as f32));
-        // A fine drag across the whole slider moves the value a tenth of the way (in the slider's own scale).
-        let fine = fine_drag(lo, 200.0, 200.0, (lo, hi), true);
-        assert!((fine / lo - 1000f32.powf(0.1)).abs() < 1e-3, "{fine}");
-        assert!((fine_drag(1.0, 50.0, 100.0, (0.0, 20.0), false) - 2.0).abs() < 1e-6);
-    }
 
     #[test]
     fn ticks_are_round_and_inside_the_range() {

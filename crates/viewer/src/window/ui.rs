@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use crate::gpu::render::View;
-use crate::window::panels::{compare_controls, fit_controls, measure_controls, params_controls, reference_controls, view_combo};
+use crate::window::panels::{compare_controls, fit_controls, measure_controls, reference_controls, view_combo};
+use crate::window::params_ui::params_controls;
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::Viewer;
 
@@ -37,8 +38,6 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         let mut changed = view_section(ui, viewer);
         ui.separator();
         changed |= params_controls(ui, &mut viewer.params, &viewer.default_params, &mut viewer.sigma_follows_radius);
-        ui.separator();
-        changed |= crate::window::accumulation::temporal_controls(ui, &mut viewer.params, &viewer.default_params);
         ui.separator();
         compare_controls(ui, viewer, &mut actions);
         ui.separator();

@@ -1,0 +1,213 @@
+//! The controls of the AO parameters, built from their declarations (`ao_core::params`): each field's
+//! section, label, hint, kind and range come from there, so a new field gets its control without an edit
+//! here. A field the live method does not read is greyed out, and so is a field that matters only while
+//! another has some value (the LOD bands while `lod` is on). The radius keeps a control of its own ("σ
+//! follows r").
+
+use ao_core::params::{Kind, Section, Value};
+use ao_core::{AoParams, Field};
+
+/// The slider's own range for `field`: its whole valid range, except that a logarithmic range wider than
+/// three decades is narrowed to 1.5 decades either side of `around` (the scene's default), so a drag moves
+/// the value by steps an artist can control. Typed values may still take the whole valid range.
+pub fn slider_range(field: Field, around: f32) -> (f32, f32) {
+    let Some(range) = field.range() else { return (0.0, 1.0) };
+    let (min, max) = (range.min as f32, range.max as f32);
+    let decades = if min > 0.0 { (max / min).log10() } else { f32::INFINITY };
+    if !range.logarithmic || decades <= 3.0 || !(around.is_finite() && around > 0.0) {
+        return (min, max);
+    }
+    let spread = 10f32.powf(1.5);
+    ((around / spread).max(min), (around * spread).min(max))
+}
+
+/// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes
+/// `value`: a tenth of what the same drag does without shift.
+pub fn fine_drag(value: f32, dx: f32, width: f32, (lo, hi): (f32, f32), logarithmic: bool) -> f32 {
+    let t = 0.1 * dx / width.max(1.0);
+    if logarithmic && lo > 0.0 && value > 0.0 {
+        value * (hi / lo).powf(t)
+    } else {
+        value + (hi - lo) * t
+    }
+}
+
+/// A slider for the float `field` over `slider_range(field, around)`, with typed entry over the whole
+/// valid range and a fine drag with shift; its label and hint are the field's.
+fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> bool {
+    let Some(range) = field.range() else { return false };
+    let (lo, hi) = slider_range(field, around);
+    let before = *value;
+    let r = ui
+        .add(egui::Slider::new(value, lo..=hi).logarithmic(range.logarithmic).text(field.label()).clamping(egui::SliderClamping::Never))
+        .on_hover_text(format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max));
+    if r.dragged() && ui.input(|i| i.modifiers.shift) {
+        *value = fine_drag(before, r.drag_delta().x, ui.spacing().slider_width, (lo, hi), range.logarithmic);
+    }
+    *value = range.clamp_f32(*value);
+    *value != before
+}
+
+/// A slider for the whole-number `field` over its valid range (odd numbers only where only they are valid).
+fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: Field) -> bool {
+    let Some(range) = field.range() else { return false };
+    let before = *value;
+    let mut slider = egui::Slider::new(value, range.u32()).logarithmic(range.logarithmic).text(field.label()).clamping(egui::SliderClamping::Always);
+    if range.odd {
+        slider = slider.step_by(2.0);
+    }
+    let hint = if field.hint().is_empty() { field.label() } else { field.hint() };
+    ui.add(slider).on_hover_text(hint);
+    *value = range.clamp_u32(*value);
+    *value != before
+}
+
+/// The control of one field of `p`, over `around` for a float's slider; true when it changed the value.
+pub fn field_control(ui: &mut egui::Ui, p: &mut AoParams, field: Field, around: f32) -> bool {
+    let value = match (field.spec().kind, p.get(field)) {
+        (Kind::Float(_), Value::Float(mut v)) => slider_f32(ui, &mut v, field, around).then_some(Value::Float(v)),
+        (Kind::Int(_), Value::Int(mut v)) => slider_u32(ui, &mut v, field).then_some(Value::Int(v)),
+        (Kind::Bool, Value::Bool(mut v)) => ui.checkbox(&mut v, field.label()).on_hover_text(field.hint()).changed().then_some(Value::Bool(v)),
+        (Kind::Choice(choices), Value::Choice(mut current)) => {
+            let mut changed = false;
+            ui.horizontal(|ui| {
+                ui.label(field.label()).on_hover_text(field.hint());
+                for c in choices {
+                    changed |= ui.selectable_value(&mut current, c.name, c.label).on_hover_text(c.hint).changed();
+                }
+            });
+            changed.then_some(Value::Choice(current))
+        }
+        _ => None,
+    };
+    // The control only offers values of the field's own kind and range, so `put` cannot fail.
+    value.is_some_and(|v| p.put(field, v).is_ok())
+}
+
+/// Sets the radius to `radius`, and σ with it when `sigma_follows` (keeping σ/r: the estimate's sum falls
+/// as 1/r for the same geometry, so with σ fixed a larger r comes out lighter, against what an artist
+/// raising the radius expects).
+pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
+    if sigma_follows && p.radius > 0.0 {
+        if let Some(range) = Field::sigma.range() {
+            p.sigma = range.clamp_f32(p.sigma * radius / p.radius);
+        }
+    }
+    p.radius = radius;
+}
+
+/// Whether the control of `field` is live for the parameters `p`: the live method reads it, and the field
+/// it waits on (if any) has the value it waits for. Otherwise it is greyed out.
+pub fn active(field: Field, p: &AoParams) -> bool {
+    p.method.reads(field) && field.spec().when.is_none_or(|(other, value)| p.get(other) == value)
+}
+
+/// The value a float slider centres on: the scene's default, with σ and ε scaled as the radius has been
+/// from it (σ is a length, ε an area).
+fn around(field: Field, p: &AoParams, defaults: &AoParams) -> f32 {
+    let scale = p.radius / defaults.radius;
+    match (field, defaults.get(field)) {
+        (Field::sigma, Value::Float(v)) => v * scale,
+        (Field::epsilon, Value::Float(v)) => v * scale * scale,
+        (_, Value::Float(v)) => v,
+        _ => 0.0,
+    }
+}
+
+/// The controls of one section's fields, in declaration order; true when one changed.
+pub fn section_controls(ui: &mut egui::Ui, section: Section, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
+    let mut changed = false;
+    ui.heading(section.title());
+    for &field in Field::ALL.iter().filter(|f| f.spec().section == section) {
+        ui.add_enabled_ui(active(field, p), |ui| {
+            if field == Field::radius {
+                changed |= radius_control(ui, p, defaults, sigma_follows);
+            } else {
+                changed |= field_control(ui, p, field, around(field, p, defaults));
+            }
+        });
+        if let ao_core::method::Reads::Marches { field: split, .. } = p.method.spec().reads {
+            if split == field {
+                let (d, s) = p.directions_and_steps();
+                ui.label(format!("{d} directions × {s} steps = {} depth reads", p.reads_per_pixel()));
+            }
+        }
+    }
+    changed
+}
+
+/// The radius, with the "σ follows r" switch.
+fn radius_control(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
+    let mut radius = p.radius;
+    let changed = slider_f32(ui, &mut radius, Field::radius, defaults.radius);
+    if changed {
+        set_radius(p, radius, *sigma_follows);
+    }
+    ui.checkbox(sigma_follows, "σ follows r")
+        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = r); off, a larger r with the same σ comes out lighter");
+    if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
+        ui.label(format!(
+            "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",
+            p.sigma / p.radius,
+            defaults.sigma / defaults.radius
+        ));
+    }
+    changed
+}
+
+/// Controls for every `AoParams` field, section by section, and Reset; true when one changed. Ranges are
+/// the validated ones, so the controls cannot produce an invalid value. `sigma_follows` is the "σ follows
+/// r" switch.
+pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
+    let mut changed = false;
+    ui.spacing_mut().slider_width = 170.0;
+    for section in Section::ALL {
+        changed |= section_controls(ui, section, p, defaults, sigma_follows);
+    }
+    if ui.button("Reset to defaults").clicked() {
+        *p = *defaults;
+        changed = true;
+    }
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ao_core::Method;
+
+    #[test]
+    fn wide_logarithmic_ranges_are_narrowed_around_the_default_and_shift_drags_finely() {
+        // The radius's valid range spans ten decades; the slider spans three around the scene's value.
+        let (lo, hi) = slider_range(Field::radius, 0.5);
+        assert!((hi / lo - 1000.0).abs() < 1.0 && lo < 0.5 && hi > 0.5, "{lo}..{hi}");
+        // Narrow or linear ranges stay whole.
+        assert_eq!(slider_range(Field::contrast, 1.0), (0.05, 20.0));
+        assert_eq!(slider_range(Field::samples, 12.0), (0.0, ao_core::MAX_SAMPLES as f32));
+        // A fine drag across the whole slider moves the value a tenth of the way (in the slider's own scale).
+        let fine = fine_drag(lo, 200.0, 200.0, (lo, hi), true);
+        assert!((fine / lo - 1000f32.powf(0.1)).abs() < 1e-3, "{fine}");
+        assert!((fine_drag(1.0, 50.0, 100.0, (0.0, 20.0), false) - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn fields_are_live_for_the_methods_that_read_them_and_while_the_fields_they_wait_on_allow() {
+        let alchemy = AoParams::default();
+        assert!(active(Field::sigma, &alchemy) && active(Field::radius, &alchemy));
+        assert!(!active(Field::hbao_directions, &alchemy));
+        assert!(!active(Field::lod_max_bands, &alchemy), "the bands wait on lod");
+        assert!(active(Field::lod_max_bands, &AoParams { lod: true, ..alchemy }));
+        let vo = AoParams { method: Method::Vo, ..alchemy };
+        assert!(active(Field::bias, &vo) && !active(Field::epsilon, &vo) && !active(Field::lod, &vo));
+        assert!(!active(Field::filter_depth_sharpness, &vo), "waits on depth edges");
+        assert!(active(Field::filter_depth_sharpness, &AoParams { filter_edges: ao_core::FilterEdges::Depth, ..vo }));
+        assert!(!active(Field::temporal_frames, &vo), "waits on accumulation");
+        let hbao = AoParams { method: Method::Hbao, ..alchemy };
+        assert!(active(Field::hbao_angle_bias, &hbao) && !active(Field::gtao_slices, &hbao));
+        // Every field has a label, and is in a section the panel shows.
+        for f in Field::ALL {
+            assert!(!f.label().is_empty(), "{f} has no label");
+            assert!(Section::ALL.contains(&f.spec().section));
+        }
+    }
+}
