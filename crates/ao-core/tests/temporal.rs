@@ -10,7 +10,7 @@ mod support;
 
 use ao_core::cpu::temporal::{accumulate, Accumulated, Motion};
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
-use ao_core::gpu::{read_texture_f32, unpack_history, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, TemporalPass};
+use ao_core::gpu::{read_texture_f32, unpack_history, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, Recorder, TemporalPass};
 use ao_core::{AoParams, Method, Projection, Temporal};
 use support::*;
 
@@ -107,13 +107,15 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
         passes.set_frame(k as u32);
         passes.set_accumulating(true);
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        passes.record_estimate(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
-        temporal.record(&ctx.device, &ctx.queue, &mut encoder, &passes, &targets, &mut history, params, motion.as_ref(), &mut timer).unwrap();
+        let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
+        passes.record_estimate(&mut rec, &uploaded.inputs(*p), &targets, params).unwrap();
+        temporal.record(&mut rec, &passes, &targets, &mut history, params, motion.as_ref()).unwrap();
         ctx.queue.submit([encoder.finish()]);
         let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
         let count: Vec<f32> = read_texture_f32(&ctx.device, &ctx.queue, history.texture()).unwrap().into_iter().map(|v| unpack_history(v).1).collect();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        passes.record_filter(&ctx.device, &mut encoder, &uploaded.inputs(*p), &targets, params, &mut timer).unwrap();
+        let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
+        passes.record_filter(&mut rec, &uploaded.inputs(*p), &targets, params).unwrap();
         ctx.queue.submit([encoder.finish()]);
         let filtered = read_texture_f32(&ctx.device, &ctx.queue, targets.filtered(params)).unwrap();
         out.push((raw, count, filtered));

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::passes::{compute_pipeline, pipeline_layout, storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
+use super::passes::{compute_pipeline, entries, pipeline_layout, resources, storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
 use crate::AoError;
 
 pub struct FloorPass {
@@ -15,8 +15,10 @@ impl FloorPass {
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
         let module =
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("floor"), source: wgpu::ShaderSource::Wgsl(super::shaders::FLOOR.into()) });
-        let layout = device
-            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("floor_layout"), entries: &[texture_entry(0), storage_texture_entry(1)] });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("floor_layout"),
+            entries: &entries(0, [texture_entry, storage_texture_entry]),
+        });
         let pipeline = compute_pipeline(device, "floor", &pipeline_layout(device, "floor_pipeline_layout", &layout), &module, "floor_pass", &[])?;
         Ok(Self { pipeline, layout })
     }
@@ -38,10 +40,13 @@ impl FloorPass {
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("floor_bind"),
             layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&input.create_view(&Default::default())) },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&output.create_view(&Default::default())) },
-            ],
+            entries: &resources(
+                0,
+                [
+                    wgpu::BindingResource::TextureView(&input.create_view(&Default::default())),
+                    wgpu::BindingResource::TextureView(&output.create_view(&Default::default())),
+                ],
+            ),
         });
         let mut times = Vec::with_capacity(frames);
         for i in 0..frames + 3 {

@@ -5,11 +5,11 @@
 //! ping-pong textures of accumulated AO with their history lengths, rebuilt on resize.
 
 use super::passes::{
-    ao_texture, compute_pipeline, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view, AoPasses, AoTargets, PipelineCache,
-    WORKGROUP_SIZE,
+    ao_texture, compute_pipeline, entries, params_entry, pipeline_layout, resources, storage_texture_entry, texture_entry, uniform_entry, view, AoPasses,
+    AoTargets, PipelineCache, Recorder, WORKGROUP_SIZE,
 };
 use super::shaders;
-use super::timer::{GpuTimer, Pass};
+use super::timer::Pass;
 use crate::cpu::temporal::Motion;
 use crate::{AoError, AoParams};
 
@@ -111,14 +111,17 @@ impl TemporalPass {
         super::validated(device, "building the accumulation pipeline", || {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("ao_temporal_layout"),
-                entries: &[
-                    params_entry(0),
-                    uniform_entry(1, std::mem::size_of::<TemporalUniform>()),
-                    texture_entry(2),
-                    texture_entry(3),
-                    storage_texture_entry(4),
-                    storage_texture_entry(5),
-                ],
+                entries: &entries(
+                    0,
+                    [
+                        params_entry,
+                        |b| uniform_entry(b, std::mem::size_of::<TemporalUniform>()),
+                        texture_entry,
+                        texture_entry,
+                        storage_texture_entry,
+                        storage_texture_entry,
+                    ],
+                ),
             });
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ao_temporal_shader"),
@@ -140,19 +143,16 @@ impl TemporalPass {
     /// raw target, where the filter and the views read it. `motion`: how the camera
     /// moved since the frame `history` holds; `None`, or a history that holds no frame, starts every pixel
     /// again.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         passes: &AoPasses,
         targets: &AoTargets,
         history: &mut History,
         params: &AoParams,
         motion: Option<&Motion>,
-        timer: &mut GpuTimer,
     ) -> Result<(), AoError> {
+        let Recorder { device, queue, encoder, timer } = rec;
         if params.samples == 0 {
             return Err(AoError::Params("no estimate to accumulate: samples is 0".into()));
         }
@@ -184,14 +184,17 @@ impl TemporalPass {
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ao_temporal_bind_group"),
             layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: passes.uniform_buffer().as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: self.uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(targets.estimate_target(true))) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&history.ao[read])) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(targets.raw())) },
-                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view(&history.ao[write])) },
-            ],
+            entries: &resources(
+                0,
+                [
+                    passes.uniform_buffer().as_entire_binding(),
+                    self.uniform.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&view(targets.estimate_target(true))),
+                    wgpu::BindingResource::TextureView(&view(&history.ao[read])),
+                    wgpu::BindingResource::TextureView(&view(targets.raw())),
+                    wgpu::BindingResource::TextureView(&view(&history.ao[write])),
+                ],
+            ),
         });
         encoder.push_debug_group("ao_temporal");
         {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use ao_core::cpu::{self, AoImage, GBuffer};
-use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer};
+use ao_core::gpu::{read_texture_f32, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, Recorder};
 use ao_core::{AoParams, Projection};
 
 /// The adapter for GPU tests (see `GpuContext::for_tests`).
@@ -28,7 +28,8 @@ pub fn run_gpu(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projectio
     let targets = AoTargets::new(&ctx.device, w, h);
     let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    passes.record(&ctx.device, &ctx.queue, &mut encoder, &uploaded.inputs(projection), &targets, params, true, &mut timer).unwrap();
+    let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
+    passes.record(&mut rec, &uploaded.inputs(projection), &targets, params, true).unwrap();
     ctx.queue.submit([encoder.finish()]);
     let read = |t| {
         let values = read_texture_f32(&ctx.device, &ctx.queue, t).unwrap().into_iter().map(f64::from).collect();

@@ -5,7 +5,7 @@
 
 use anyhow::Context;
 use ao_core::cpu::temporal::Motion;
-use ao_core::gpu::{AoPasses, AoTargets, GpuTimer, History, TemporalPass};
+use ao_core::gpu::{AoPasses, AoTargets, History, Recorder, TemporalPass};
 use ao_core::{AoParams, Projection};
 
 /// What a history belongs to: a change of any of it starts the history again. The parameters are those
@@ -81,28 +81,24 @@ impl Accumulation {
 
     /// Records the accumulation of the raw estimate just recorded into `targets` (for the frame `begin`
     /// opened), which it then replaces.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         passes: &AoPasses,
         targets: &AoTargets,
         params: &AoParams,
         view_from_world: glam::Mat4,
         projection: Projection,
-        timer: &mut GpuTimer,
     ) -> anyhow::Result<()> {
         let source = self.source.context("an accumulation frame recorded without begin")?;
         let history = match &mut self.history {
             Some(h) if (h.width, h.height) == (targets.width, targets.height) => h,
-            slot => slot.insert(History::new(device, targets.width, targets.height)),
+            slot => slot.insert(History::new(rec.device, targets.width, targets.height)),
         };
         let motion = self
             .last
             .map(|m| Motion { previous_projection: m.projection, previous_from_current: (m.view_from_world * view_from_world.inverse()).to_cols_array_2d() });
-        self.pass.record(device, queue, encoder, passes, targets, history, params, motion.as_ref(), timer)?;
+        self.pass.record(rec, passes, targets, history, params, motion.as_ref())?;
         let moved = self.last.is_none_or(|m| m.view_from_world != view_from_world || m.projection != projection);
         self.last = Some(Made { source, view_from_world, projection });
         self.frames = self.frames.saturating_add(1);

@@ -4,7 +4,7 @@
 //! pixels, and no display pass at all when the caller reads raw textures (EXR of AO, depth, normals).
 
 use anyhow::{Context, Result};
-use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoStage, GpuContext, GpuTimer};
+use ao_core::gpu::{filter_runs, AoInputs, AoPasses, AoStage, GpuContext, GpuTimer, Recorder};
 use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 
@@ -153,7 +153,13 @@ impl Renderer {
         let Some((_, projection)) = self.stale[stage as usize].filter(|(id, _)| *id == targets.id) else { return Ok(()) };
         let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
         let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("half_upsample") });
-        self.ao.record_half_upsample(&self.ctx.device, &mut encoder, &inputs, &targets.ao, params, stage)?;
+        self.ao.record_half_upsample(
+            &mut Recorder { device: &self.ctx.device, queue: &self.ctx.queue, encoder: &mut encoder, timer: &mut self.timer },
+            &inputs,
+            &targets.ao,
+            params,
+            stage,
+        )?;
         self.ctx.queue.submit([encoder.finish()]);
         self.stale[stage as usize] = None;
         Ok(())
@@ -281,7 +287,13 @@ impl Renderer {
             cpu_times.push(PassTime::kept(Pass::AoEstimate));
             if raw_full_size && self.is_stale(AoStage::Raw, targets) {
                 let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
-                self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Raw)?;
+                self.ao.record_half_upsample(
+                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                    &inputs,
+                    &targets.ao,
+                    params,
+                    AoStage::Raw,
+                )?;
                 self.stale[AoStage::Raw as usize] = None;
             }
         } else {
@@ -309,16 +321,35 @@ impl Renderer {
                 self.ao.set_frame(0);
             }
             self.ao.set_accumulating(accumulate);
-            self.ao.record_estimate_with(device, queue, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, hints)?;
+            self.ao.record_estimate_with(
+                &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                &inputs,
+                &targets.ao,
+                params,
+                hints,
+            )?;
             if !timed {
                 let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
                 encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
             }
             if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
                 let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &targets.ao, params);
-                accumulation.record(device, queue, &mut encoder, &self.ao, &ao_targets, params, frame.view_from_world, projection, &mut self.timer)?;
+                accumulation.record(
+                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                    &self.ao,
+                    &ao_targets,
+                    params,
+                    frame.view_from_world,
+                    projection,
+                )?;
                 if half_accumulation && raw_full_size {
-                    self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Raw)?;
+                    self.ao.record_half_upsample(
+                        &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                        &inputs,
+                        &targets.ao,
+                        params,
+                        AoStage::Raw,
+                    )?;
                 }
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoTemporal, cpu_times)?;
@@ -334,11 +365,23 @@ impl Renderer {
             if estimate_kept && self.last_filter == Some((key, *params)) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
                 if !fuse && self.is_stale(AoStage::Filtered, targets) {
-                    self.ao.record_half_upsample(device, &mut encoder, &inputs, &targets.ao, params, AoStage::Filtered)?;
+                    self.ao.record_half_upsample(
+                        &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                        &inputs,
+                        &targets.ao,
+                        params,
+                        AoStage::Filtered,
+                    )?;
                     self.stale[AoStage::Filtered as usize] = None;
                 }
             } else {
-                self.ao.record_filter_with(device, &mut encoder, &inputs, &targets.ao, params, &mut self.timer, !fuse)?;
+                self.ao.record_filter_with(
+                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+                    &inputs,
+                    &targets.ao,
+                    params,
+                    !fuse,
+                )?;
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
                 }

@@ -1,0 +1,144 @@
+//! The estimate pass: one pipeline per method and setting it branches on, the clear for s = 0, and the
+//! depth pyramid before it when `depth_mips` is on.
+
+use super::layout::{compute_pipeline, resources, view};
+use super::{AoInputs, AoPasses, AoTargets, EstimateHints, Recorder, WORKGROUP_SIZE};
+use crate::gpu::timer::Pass;
+use crate::{AoError, AoParams, DepthPrecision, Method};
+
+/// What an estimate pipeline is specialised on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) struct EstimateVariant {
+    method: Method,
+    samples: u32,
+    directions: u32,
+    steps: u32,
+    depth_f16: bool,
+    lod: bool,
+    renormalize: bool,
+    depth_mips: bool,
+}
+
+impl AoPasses {
+    /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
+    fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
+        let (directions, steps) = params.directions_and_steps();
+        let key = EstimateVariant {
+            method: params.method,
+            samples: params.samples,
+            directions,
+            steps,
+            depth_f16: params.depth_precision == DepthPrecision::F16,
+            lod: params.lod && params.method.own_fields().contains(&crate::Field::lod),
+            renormalize: params.border_renormalize,
+            depth_mips: params.depth_mips,
+        };
+        self.estimates.get_or_build(key, || {
+            let label = format!(
+                "ao_estimate_pipeline method={} s={} directions={} steps={} f16={} lod={} renormalize={} mips={}",
+                key.method, key.samples, key.directions, key.steps, key.depth_f16, key.lod, key.renormalize, key.depth_mips
+            );
+            let constants = [
+                ("SAMPLES", f64::from(key.samples)),
+                ("DIRECTIONS", f64::from(key.directions)),
+                ("STEPS", f64::from(key.steps)),
+                ("DEPTH_F16", f64::from(u8::from(key.depth_f16))),
+                ("LOD", f64::from(u8::from(key.lod))),
+                ("RENORMALIZE", f64::from(u8::from(key.renormalize))),
+                ("DEPTH_MIPS", f64::from(u8::from(key.depth_mips))),
+            ];
+            let index = Method::ALL.iter().position(|m| *m == key.method).unwrap_or(0);
+            compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_modules[index], "main", &constants)
+        })
+    }
+
+    /// Records the estimate alone (s = 0: a clear to A = 1) and writes the uniform the filter uses too.
+    pub fn record_estimate(&self, rec: &mut Recorder<'_>, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> Result<(), AoError> {
+        self.record_estimate_with(rec, inputs, targets, params, EstimateHints::default())
+    }
+
+    /// `record_estimate` with what the caller knows of the frame (`EstimateHints`).
+    pub fn record_estimate_with(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        hints: EstimateHints,
+    ) -> Result<(), AoError> {
+        params.validate()?;
+        let guard = 2 * params.guard_band_px;
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        if gw != targets.width + guard || gh != targets.height + guard {
+            return Err(AoError::Size(format!(
+                "G-buffer is {gw}x{gh}, but AO targets of {}x{} with a guard band of {} px need {}x{}",
+                targets.width,
+                targets.height,
+                params.guard_band_px,
+                targets.width + guard,
+                targets.height + guard
+            )));
+        }
+        if inputs.normal.width() != gw || inputs.normal.height() != gh {
+            return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
+        }
+        if params.half_resolution && params.samples > 0 {
+            return self.record_half_estimate(rec, inputs, targets, params, hints);
+        }
+        let Recorder { device, queue, encoder, timer } = rec;
+        self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
+        let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
+        let groups = [targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE)];
+        let depth_view = view(inputs.depth);
+
+        let Some(estimate) = estimate else {
+            // A = 1 everywhere: clear instead of estimating.
+            let raw_view = view(&targets.raw);
+            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ao_estimate_clear"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &raw_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::WHITE), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            return Ok(());
+        };
+
+        encoder.push_debug_group("ao_estimate");
+        // The pyramid is built in the same submission, so its cost counts in the estimate's time.
+        let (pyramid, levels) = self.pyramid(device, (gw, gh));
+        if params.depth_mips {
+            self.record_pyramid(device, encoder, &depth_view, &pyramid, levels);
+        }
+        {
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ao_estimate_bind_group"),
+                layout: &self.estimate_layout,
+                entries: &resources(
+                    0,
+                    [
+                        self.uniform.as_entire_binding(),
+                        wgpu::BindingResource::TextureView(&depth_view),
+                        wgpu::BindingResource::TextureView(&view(inputs.normal)),
+                        self.pattern.as_entire_binding(),
+                        wgpu::BindingResource::TextureView(&view(targets.estimate_target(self.accumulates(params)))),
+                        wgpu::BindingResource::TextureView(&view(&pyramid)),
+                    ],
+                ),
+            });
+            let mut pass = encoder
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_estimate_pass"), timestamp_writes: timer.compute_pass(Pass::AoEstimate) });
+            pass.set_pipeline(&estimate);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], 1);
+        }
+        encoder.pop_debug_group();
+        Ok(())
+    }
+}

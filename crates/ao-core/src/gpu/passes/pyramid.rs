@@ -1,0 +1,76 @@
+//! The depth pyramid `depth_mips` reads (`shaders/depth_mips.wgsl`): levels 1 and up of the linear depth,
+//! each from the one below, kept while the depth buffer's size stays.
+
+use super::layout::resources;
+use super::{AoPasses, WORKGROUP_SIZE};
+use crate::{pattern, AoError};
+
+/// Levels 1 and up of the depth pyramid, for a depth buffer of `size`.
+pub(super) struct Pyramid {
+    size: (u32, u32),
+    texture: wgpu::Texture,
+    levels: u32,
+}
+
+impl AoPasses {
+    /// The pyramid texture for a depth buffer of `size` (levels 1 and up, at least one texel, so it can be
+    /// bound when `depth_mips` is off).
+    pub(super) fn pyramid(&self, device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Texture, u32) {
+        let mut slot = self.pyramid.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(p) = slot.as_ref().filter(|p| p.size == size) {
+            return (p.texture.clone(), p.levels);
+        }
+        let levels = pattern::mip_levels(size.0, size.1);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth_mips"),
+            size: wgpu::Extent3d { width: (size.0 / 2).max(1), height: (size.1 / 2).max(1), depth_or_array_layers: 1 },
+            mip_level_count: levels.max(1),
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        *slot = Some(Pyramid { size, texture: texture.clone(), levels });
+        (texture, levels)
+    }
+
+    /// The depth pyramid the last estimate with `depth_mips` read, level 1 first: (width, height, depths), as
+    /// `cpu::depth_pyramid` gives them (for tests).
+    pub fn read_depth_pyramid(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<(u32, u32, Vec<f32>)>, AoError> {
+        let slot = self.pyramid.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let Some(p) = slot.as_ref() else { return Ok(Vec::new()) };
+        (0..p.levels)
+            .map(|m| {
+                let (w, h) = ((p.texture.width() >> m).max(1), (p.texture.height() >> m).max(1));
+                Ok((w, h, crate::gpu::readback::read_texture_level_f32(device, queue, &p.texture, m)?))
+            })
+            .collect()
+    }
+
+    /// Records the pyramid's levels from `depth`, each from the one below.
+    pub(super) fn record_pyramid(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        depth: &wgpu::TextureView,
+        pyramid: &wgpu::Texture,
+        levels: u32,
+    ) {
+        let level_view = |m: u32| pyramid.create_view(&wgpu::TextureViewDescriptor { base_mip_level: m, mip_level_count: Some(1), ..Default::default() });
+        for m in 0..levels {
+            let src = if m == 0 { depth.clone() } else { level_view(m - 1) };
+            let dst = level_view(m);
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("depth_mips_bind_group"),
+                layout: &self.mip_layout,
+                entries: &resources(0, [wgpu::BindingResource::TextureView(&src), wgpu::BindingResource::TextureView(&dst)]),
+            });
+            let (w, h) = ((pyramid.width() >> m).max(1), (pyramid.height() >> m).max(1));
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("depth_mips_pass"), timestamp_writes: None });
+            pass.set_pipeline(&self.mip_pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE), 1);
+        }
+    }
+}

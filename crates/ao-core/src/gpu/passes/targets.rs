@@ -1,0 +1,153 @@
+//! The textures the passes read and write: the G-buffer inputs, a CPU G-buffer uploaded, and the AO
+//! targets, with what a caller can tell the estimate to skip.
+
+use wgpu::util::DeviceExt;
+
+use super::filter_runs;
+use crate::{cpu, AoParams, Projection};
+
+/// The G-buffer textures the passes read and the projection that made them.
+pub struct AoInputs<'a> {
+    /// `R32Float` linear depth (positive distance along -z; <= 0 or non-finite: no geometry), full
+    /// guard-banded size.
+    pub depth: &'a wgpu::Texture,
+    /// `Rgba16Float` (or `Rgba32Float`) view-space normals, same size.
+    pub normal: &'a wgpu::Texture,
+    pub projection: Projection,
+}
+
+/// A CPU G-buffer uploaded to textures the passes accept.
+pub struct GpuGBuffer {
+    pub depth: wgpu::Texture,
+    pub normal: wgpu::Texture,
+}
+
+impl GpuGBuffer {
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, gbuffer: &cpu::GBuffer) -> Self {
+        let size = wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 };
+        let desc = |label, format| wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        };
+        let depth = device.create_texture_with_data(
+            queue,
+            &desc("ao_input_depth", wgpu::TextureFormat::R32Float),
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&gbuffer.depth),
+        );
+        let normals: Vec<u16> = gbuffer.normal.iter().flat_map(|n| [n[0], n[1], n[2], 0.0].map(|c| half::f16::from_f32(c).to_bits())).collect();
+        let normal = device.create_texture_with_data(
+            queue,
+            &desc("ao_input_normal", wgpu::TextureFormat::Rgba16Float),
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&normals),
+        );
+        Self { depth, normal }
+    }
+
+    pub fn inputs(&self, projection: Projection) -> AoInputs<'_> {
+        AoInputs { depth: &self.depth, normal: &self.normal, projection }
+    }
+}
+
+/// The size-dependent AO textures: raw estimate, the horizontal pass's output and the filtered result, all
+/// `Rgba32Float` (A, linear depth, the normal in two octahedral components) at the AO size (the G-buffer minus its guard band).
+/// Channel r is the AO.
+#[derive(Clone)]
+pub struct AoTargets {
+    pub width: u32,
+    pub height: u32,
+    pub(super) raw: wgpu::Texture,
+    pub(super) temp: wgpu::Texture,
+    pub(super) filtered: wgpu::Texture,
+}
+
+/// A texture of AO texels (`AO_FORMAT`) of `width` x `height`, written by compute passes and read by the
+/// next, with `extra` uses besides.
+pub(crate) fn ao_texture(device: &wgpu::Device, label: &str, width: u32, height: u32, extra: wgpu::TextureUsages) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: AO_FORMAT,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | extra,
+        view_formats: &[],
+    })
+}
+
+impl AoTargets {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::RENDER_ATTACHMENT);
+        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target") }
+    }
+
+    /// The raw estimate (accumulating: the accumulated one).
+    pub fn raw(&self) -> &wgpu::Texture {
+        &self.raw
+    }
+
+    /// Where the estimate writes: the raw target, or, when an accumulation follows
+    /// (`AoPasses::accumulates`), the filter's scratch target, from which the accumulation reads this
+    /// frame's estimate and writes the raw target.
+    pub(crate) fn estimate_target(&self, accumulating: bool) -> &wgpu::Texture {
+        if accumulating {
+            &self.temp
+        } else {
+            &self.raw
+        }
+    }
+
+    /// The raw estimate or the filter's output (whether or not the filter ran).
+    pub(super) fn image(&self, stage: AoStage) -> &wgpu::Texture {
+        match stage {
+            AoStage::Raw => &self.raw,
+            AoStage::Filtered => &self.filtered,
+        }
+    }
+
+    /// The reconstructed AO for `params`: the filter's output, or the raw estimate where the filter did not
+    /// run (width 1 or s = 0).
+    pub fn filtered(&self, params: &AoParams) -> &wgpu::Texture {
+        if filter_runs(params) {
+            &self.filtered
+        } else {
+            &self.raw
+        }
+    }
+}
+
+/// The format of every AO target: (A, depth, n.x, n.y) per texel, everything a filter tap reads.
+pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// One of the two AO images a frame makes: the raw estimate or the filtered one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AoStage {
+    Raw,
+    Filtered,
+}
+
+/// What a caller knows about a frame that lets the estimate skip work (`AoPasses::record_estimate_with`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EstimateHints {
+    /// At half resolution, bring the raw estimate to full size (it costs a full-resolution pass; the
+    /// filter's output is brought up either way, and where the filter does not run that is the raw
+    /// estimate, so ask for it then). `record_half_upsample` brings it up later.
+    pub raw_full_size: bool,
+    /// A key for the G-buffer's content: at half resolution, the downsampled G-buffer is kept while the
+    /// key stays the same (a tuning frame on a kept G-buffer). `None`: always downsample.
+    pub gbuffer_key: Option<u64>,
+}
+
+impl Default for EstimateHints {
+    fn default() -> Self {
+        Self { raw_full_size: true, gbuffer_key: None }
+    }
+}
