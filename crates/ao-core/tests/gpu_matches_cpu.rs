@@ -51,7 +51,7 @@ fn matrix() -> Vec<(String, AoParams)> {
     cases.push(("half_resolution,guard0,width=1".into(), AoParams { half_resolution: true, guard_band_px: 0, filter_width: 1, ..base }));
     cases.push(("half_resolution,guard=7".into(), AoParams { half_resolution: true, guard_band_px: 7, ..base }));
     cases.push(("depth_mips,guard0".into(), AoParams { depth_mips: true, radius: 3.0, guard_band_px: 0, ..base }));
-    for method in [Method::Vo, Method::Hbao, Method::Gtao] {
+    for method in Method::ALL.into_iter().filter(|m| *m != Method::Alchemy) {
         let m = AoParams { method, ..base };
         cases.push((format!("{method}"), m));
         for samples in [1, 7, 32] {

@@ -130,7 +130,7 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     }
     add("half_resolution,width=31", AoParams { half_resolution: true, filter_width: 31, ..base });
     // The comparison methods at the ends of what they read.
-    for method in [Method::Vo, Method::Hbao, Method::Gtao] {
+    for method in Method::ALL.into_iter().filter(|m| *m != Method::Alchemy) {
         let m = AoParams { method, ..base };
         for radius in [1e-5, 1e5] {
             add(&format!("{method},radius={radius}"), AoParams { radius, ..m });
@@ -145,24 +145,17 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
             add(&format!("{method},max_radius_px={max_radius_px}"), AoParams { max_radius_px, samples: 128, ..m });
         }
         add(&format!("{method},depth_mips"), AoParams { depth_mips: true, max_radius_px: 4096.0, samples: 128, ..m });
-        match method {
-            Method::Vo => {
-                for bias in [0.0, 1.0] {
-                    add(&format!("vo,bias={bias}"), AoParams { bias, ..m });
-                }
-            }
-            Method::Hbao => {
-                for (hbao_directions, hbao_angle_bias) in [(1, 0.0), (16, 60.0), (16, 0.0)] {
-                    add(
-                        &format!("hbao,directions={hbao_directions},angle_bias={hbao_angle_bias}"),
-                        AoParams { hbao_directions, hbao_angle_bias, samples: 128, ..m },
-                    );
-                }
-            }
-            _ => {
-                for gtao_slices in [1, 16] {
-                    add(&format!("gtao,slices={gtao_slices}"), AoParams { gtao_slices, samples: 128, ..m });
-                }
+        // Each of the method's own fields at both ends of its declared range.
+        for &field in method.own_fields() {
+            let Some(r) = field.range() else { continue };
+            for end in [r.min, r.max] {
+                let mut p = AoParams { samples: 128, ..m };
+                let value = match field.spec().kind {
+                    ao_core::params::Kind::Float(_) => ao_core::Value::Float(end as f32),
+                    _ => ao_core::Value::Int(end as u32),
+                };
+                p.put(field, value).unwrap();
+                add(&format!("{method},{field}={end}"), p);
             }
         }
     }

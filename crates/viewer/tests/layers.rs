@@ -198,3 +198,21 @@ fn the_check_reports_each_kind_of_crossing() {
     // Comments do not count.
     assert!(violations(&[module("model", "scene", &code("// see crate::gpu::render\n/* crate::cli */ fn f() {}"))]).is_empty());
 }
+
+/// Rooms one can hold in mind: no Rust source in the workspace and no shader is over 600 lines.
+#[test]
+fn no_source_file_is_over_600_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    sources(&root.join("crates"), &mut files);
+    files.extend(std::fs::read_dir(root.join("shaders")).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "wgsl")));
+    assert!(files.len() > 50, "found only {} sources", files.len());
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|p| {
+            let lines = std::fs::read_to_string(p).unwrap().lines().count();
+            (lines > 600).then(|| format!("{} ({lines} lines)", p.display()))
+        })
+        .collect();
+    assert!(long.is_empty(), "over 600 lines: {long:?}");
+}

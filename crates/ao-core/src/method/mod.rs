@@ -9,11 +9,7 @@
 //! (`shaders/estimate.wgsl`) and names, in a `// uses:` header, what it takes from that frame and from
 //! `common.wgsl`; `tests/shader_validation.rs` holds the header to the code.
 
-pub mod alchemy;
-pub mod gtao;
-pub mod hbao;
 mod horizon;
-pub mod vo;
 
 use crate::cpu::{Frame, Pixel};
 use crate::params::{Choice, ChoiceField, Field};
@@ -68,8 +64,11 @@ pub struct MethodSpec {
     pub colour_name: &'static str,
 }
 
+/// Declares each method's module (`method/<module>.rs`), the `Method` enum and its registry.
 macro_rules! methods {
     ($( $variant:ident => $module:ident ),* $(,)?) => {
+        $( pub mod $module; )*
+
         /// Which obscurance estimator the estimate pass runs. Every one reads the same G-buffer (guard band
         /// included), writes the same texel, and is reconstructed by the same filter and upsample. Each is
         /// described by its module's `SPEC` ([`Method::spec`]).

@@ -3,6 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use std::path::PathBuf;
+
 use anyhow::Result;
 use ao_core::gpu::{io_words_per_pixel, GpuContext, Pass};
 use ao_core::{AoParams, FilterEdges};
@@ -11,6 +13,66 @@ use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSp
 use crate::measure::session::{apply_sets, check_size, load_scene};
 use crate::measure::sweep::median;
 use crate::model::camera::Camera;
+
+use super::{parse_size, view_parser};
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Time this scene (a .gltf, .glb or `builtin`) with its default parameters and `--set` (whose values
+    /// may be lists, `--set samples=4,12`: every combination is timed), one line per configuration and
+    /// round, instead of the built-in AO-pass table.
+    pub scene: Option<String>,
+    /// Camera file for SCENE (default: the scene's own camera, or its bounds framed).
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
+    /// One JSON line per configuration: scene, size, params, median ms per pass, frame_ms, tuning_frame_ms,
+    /// floor_ms and each pass as a multiple of it (x_floor), adapter, timing.
+    #[arg(long)]
+    pub json: bool,
+    /// Rounds over the configurations (alternating them), with SCENE.
+    #[arg(long, default_value_t = 2)]
+    pub rounds: usize,
+    /// The view the timed frames show, with SCENE.
+    #[arg(long, default_value = "lit", value_parser = view_parser())]
+    pub view: View,
+    /// Frames timed per configuration (after 3 warm-up frames); the median is reported.
+    #[arg(long, default_value_t = 15)]
+    pub frames: usize,
+    /// Render size. Default: 1280x720 for the AO passes; 1280x720 and 640x360 for `--frame`.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Set an AO parameter for every configuration, after the scene's defaults (`--set filter_width=9`);
+    /// the AO-pass table still varies samples and the filter over its own grid.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Time whole lit frames (each pass's share) for these scenes at 1280x720 and 640x360 with the default
+    /// parameters, instead of the AO passes over a range of settings. Each is SCENE or SCENE=CAMERA.toml.
+    #[arg(long, num_args = 1.., value_name = "SCENE")]
+    pub frame: Option<Vec<String>>,
+}
+
+pub(super) fn run(args: &BenchArgs) -> Result<()> {
+    if args.scene.is_some() || args.camera.is_some() || args.json {
+        let scene = args.scene.as_deref().unwrap_or("builtin");
+        return configurations(&Configurations {
+            scene,
+            camera: args.camera.as_deref(),
+            size: args.size.unwrap_or((1280, 720)),
+            sets: &args.sets,
+            frames: args.frames,
+            rounds: args.rounds,
+            json: args.json,
+            view: args.view,
+        });
+    }
+    match &args.frame {
+        Some(scenes) => {
+            let sizes = args.size.map_or_else(|| vec![(1280, 720), (640, 360)], |size| vec![size]);
+            frames(scenes, &sizes, &args.sets, args.frames)
+        }
+        None => ao_passes(args.size.unwrap_or((1280, 720)), &args.sets, args.frames),
+    }
+}
 
 const WARM_UP: usize = 3;
 

@@ -18,7 +18,7 @@ pub struct FitArgs {
     /// Largest median time of the AO passes, ms.
     #[arg(long)]
     pub budget_ms: f64,
-    #[arg(long, default_value = "ao", value_parser = super::kind_parser())]
+    #[arg(long, default_value = "ao", value_parser = super::truth::kind_parser())]
     pub kind: ao_truth::Kind,
     #[arg(long, default_value = "320x180", value_parser = super::parse_size)]
     pub size: (u32, u32),

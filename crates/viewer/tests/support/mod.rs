@@ -1,4 +1,4 @@
-//! Scenes built in code for the integration tests.
+//! Scenes built in code for the integration tests, and a viewer without a window.
 #![allow(dead_code)]
 
 use ao_viewer::model::scene::{Instance, Material, Mesh, Scene};
@@ -26,4 +26,29 @@ pub fn corner(walls: usize, s: f32) -> Scene {
         materials: vec![Material::plain("grey", [0.5, 0.5, 0.5, 1.0])],
         ..Default::default()
     }
+}
+
+/// A viewer of the built-in scene at 320x180 with one frame rendered; `None` without a GPU adapter
+/// (`GpuContext::for_tests` says so, and fails under CI). The callers allow `unwrap`.
+pub fn viewer() -> Option<ao_viewer::window::viewer::Viewer> {
+    use ao_viewer::window::viewer::{Viewer, WindowOptions};
+    let ctx = ao_core::gpu::GpuContext::for_tests()?;
+    let args = WindowOptions {
+        scene: ao_viewer::measure::session::SceneSpec::builtin(),
+        size: (320, 180),
+        view: ao_viewer::model::view::ViewSpec::single(ao_viewer::gpu::render::View::Lit),
+        right_method: None,
+        screenshot: None,
+        frames: 1,
+    };
+    // Past the adapter, a failure is the test's failure, not a skip.
+    let mut v = Viewer::new(ao_viewer::gpu::render::Renderer::new(ctx).unwrap(), &args).unwrap();
+    v.ensure_targets(320, 180);
+    v.render().unwrap();
+    Some(v)
+}
+
+/// A scratch folder for one viewer test.
+pub fn tempdir(name: &str) -> ao_viewer::files::scratch::Scratch {
+    ao_viewer::files::scratch::Scratch::new(&format!("state-{name}"))
 }

@@ -3,21 +3,24 @@
 //! take a screenshot, restore a screenshot's recipe). Every operation that can fail reports its error and
 //! leaves the current scene and settings as they were.
 
+mod jobs;
+mod pin;
+mod reference;
+
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use ao_core::AoParams;
 
-use crate::files::output::{self, DisplayImage};
+use crate::files::output;
 use crate::files::recipe::Recipe;
 use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, ViewSpec};
 use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
 use crate::model::camera::{Camera, OrbitController};
 use crate::model::environment::Environment;
 use crate::model::scene::Scene;
-use crate::window::background::{lock, Background, FitProgress, FitState, Measure, MeasuredRow, ReferenceJob};
+use crate::window::background::{FitState, Measure, ReferenceJob};
 use crate::window::compare::{CompareMode, Comparison, Pin};
 
 /// What the window opens with.
@@ -524,84 +527,9 @@ impl Viewer {
         copy_columns(&self.renderer.ctx, &targets.display, &scratch, x0, w, h);
         Ok((scratch, x0))
     }
+}
 
-    /// Pixels of the last frame that show geometry.
-    fn geometry_mask(&self) -> Result<Vec<bool>> {
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let depth = ao_core::gpu::read_texture_f32(&self.renderer.ctx.device, &self.renderer.ctx.queue, &t.linear_depth)?;
-        let full_w = t.width + 2 * t.guard_band_px;
-        let g = t.guard_band_px;
-        Ok((0..t.height).flat_map(|y| (0..t.width).map(move |x| ((y + g) * full_w + x + g) as usize)).map(|i| depth[i] > 0.0 && depth[i].is_finite()).collect())
-    }
-
-    /// Freezes the current frame as the pin.
-    pub fn pin_current(&mut self) -> Result<String> {
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let image = crate::gpu::readback::read_display(&self.renderer, t)?;
-        let ao_ms = self.last_ao_ms.filter(|(method, _)| *method == self.params.method);
-        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()?, ao_ms });
-        self.pin_generation += 1;
-        self.comparison = None;
-        if self.compare_mode == CompareMode::Off {
-            self.compare_mode = CompareMode::Wipe;
-        }
-        Ok("pinned the current view as A".into())
-    }
-
-    /// Why the pin and the live view cannot be laid over each other, if they cannot: another camera or size.
-    pub fn pin_mismatch(&self) -> Option<String> {
-        let pin = self.pin.as_ref()?;
-        let live = self.recipe();
-        if (pin.recipe.width, pin.recipe.height) != (live.width, live.height) {
-            return Some(format!("the pin is {}x{}, the view {}x{}", pin.recipe.width, pin.recipe.height, live.width, live.height));
-        }
-        let (a, b) = (&pin.recipe.camera, &live.camera);
-        let scale = self.controller.scale * 1e-5;
-        let close = |p: [f32; 3], q: [f32; 3]| (0..3).all(|k| (p[k] - q[k]).abs() <= scale);
-        if !(close(a.eye, b.eye) && close(a.target, b.target) && (a.fov_y_deg - b.fov_y_deg).abs() < 1e-4) || pin.recipe.scene != live.scene {
-            return Some("the pin was taken from another camera or scene; wipe and difference compare the same view only".into());
-        }
-        if pin.recipe.view != live.view {
-            let name = |v: &crate::model::view::ViewSpec| match v.split {
-                Some(_) => format!("{} | {}", v.left.label(), v.right.label()),
-                None => v.left.label().to_string(),
-            };
-            return Some(format!(
-                "the pin shows {}, the live view {}; wipe and difference compare the same view only",
-                name(&pin.recipe.view),
-                name(&live.view)
-            ));
-        }
-        None
-    }
-
-    /// The numbers for the live frame against the pin (and the heat map in difference mode), computed once
-    /// per frame.
-    pub fn compare_with_pin(&mut self) -> Result<Option<&Comparison>> {
-        if self.pin.is_none() || self.pin_mismatch().is_some() {
-            self.comparison = None;
-            return Ok(None);
-        }
-        if self.comparison.is_none() {
-            let pin = self.pin.as_ref().context("no pin")?;
-            let t = self.targets.as_ref().context("nothing rendered yet")?;
-            let live = crate::gpu::readback::read_display(&self.renderer, t)?;
-            let grey = pin.grey && output::is_grey(&self.view);
-            let a = crate::files::compare::FloatImage::from_rgba8(pin.image.width, pin.image.height, &pin.image.rgba, grey);
-            let b = crate::files::compare::FloatImage::from_rgba8(live.width, live.height, &live.rgba, grey);
-            let live_geometry = self.geometry_mask()?;
-            let mask: Vec<bool> = pin.geometry.iter().zip(&live_geometry).map(|(p, l)| *p || *l).collect();
-            let metrics = crate::files::compare::compare(&a, &b, Some(&mask))?;
-            let heat = match self.compare_mode {
-                CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap(&a, &b, signed, gain)?),
-                _ => None,
-            };
-            let differences = pin.recipe.differences(&self.recipe());
-            self.comparison = Some(Comparison { metrics, differences, heat });
-        }
-        Ok(self.comparison.as_ref())
-    }
-
+impl Viewer {
     /// Saves what the 3-D view shows (`shown`: the live view, the reference or its error, or the pin against
     /// the live view), without the UI, at render resolution, as a PNG with its recipe in text chunks and in a
     /// sidecar `.toml` (the recipe's `shows` says what it is when it is not the live render). With no path, a
@@ -647,109 +575,6 @@ fn format_length(v: f32) -> String {
     format!("{:.3}", v).trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-impl Viewer {
-    /// Starts tracing a reference for the current frame's pixels in a background thread (rayon spreads it
-    /// across cores); the UI stays responsive and shows the progress.
-    pub fn start_reference(&mut self, kind: ao_truth::Kind, spp: u32) -> Result<String> {
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let view = crate::measure::truth::gbuffer_view(&self.renderer, t, &self.camera())?;
-        let mask = view.mask();
-        let geometry = crate::measure::truth::TraceGeometry::of(&self.scene);
-        let params = crate::measure::truth::truth_params(&self.params, kind, spp, 1, None);
-        let work = ReferenceJob::spawn(geometry, view, params)?;
-        let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
-        self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
-        Ok(format!("tracing a {} reference, {spp} rays per pixel", kind.label().to_lowercase()))
-    }
-
-    /// The finished reference, if any, and whether the view has changed since it was traced.
-    pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
-        let job = self.reference.as_ref()?;
-        let reference = job.result()?;
-        Some((reference, self.reference_stale(job)))
-    }
-
-    /// The live filtered AO against the finished reference: the numbers and the signed heat map.
-    pub fn reference_error(&self) -> Result<Option<(crate::files::compare::Metrics, DisplayImage)>> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
-        let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
-        let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
-        let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
-        Ok(Some((metrics, crate::files::compare::heatmap(&a, &b, true, 2.0)?)))
-    }
-}
-
-impl Viewer {
-    /// Where the live AO's error against the current reference comes from (`ErrorSplit`), once the
-    /// depth-buffer integral is traced too. It renders the view's 128-sample estimate (into targets of its
-    /// own), so it is computed once per reference and parameter set and kept.
-    pub fn error_split(&mut self) -> Result<Option<crate::measure::truth::ErrorSplit>> {
-        let (Some(job), Some((full, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
-        let Some(seen) = job.seen() else { return Ok(None) };
-        if let Some((generation, params, split)) = &self.error_split {
-            if *generation == job.generation && *params == self.params {
-                return Ok(Some(*split));
-            }
-        }
-        let (generation, mask) = (job.generation, job.mask.clone());
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let raw = crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)?;
-        let scratch = FrameTargets::new(&self.renderer.ctx.device, t.width, t.height, self.params.guard_band_px);
-        let camera = self.camera();
-        let converged = crate::measure::truth::converged(&mut self.renderer, &self.gpu_scene, &camera, &self.params, &scratch)?;
-        let split = crate::measure::truth::ErrorSplit::measure(&raw, &converged, &seen, &full, &mask);
-        self.error_split = Some((generation, self.params, split));
-        Ok(Some(split))
-    }
-}
-
-impl Viewer {
-    /// The finished reference for the current view as an image, and its geometry mask; `needed_for` ends the
-    /// message when there is none.
-    fn current_reference(&self, needed_for: &str) -> Result<(crate::files::compare::FloatImage, Vec<bool>)> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
-            bail!("trace a reference for this view first (Reference section); {needed_for}");
-        };
-        Ok((crate::measure::truth::reference_image(&reference, job.width, job.height), job.mask.clone()))
-    }
-
-    /// Starts measuring every sweep configuration against the finished, current reference.
-    pub fn start_measure(&mut self) -> Result<String> {
-        let (reference, mask) = self.current_reference("the sweep measures against it")?;
-        let methods = if self.measure_all_methods { ao_core::Method::ALL.to_vec() } else { vec![self.params.method] };
-        let mut configs: Vec<_> = methods.into_iter().flat_map(crate::measure::sweep::configurations).collect();
-        // The live setting is always measured, so the plot can ring it.
-        let live = crate::measure::sweep::Setting::of(&self.params, self.render_scale);
-        if !configs.contains(&live) {
-            configs.insert(0, live);
-        }
-        let total = configs.len();
-        let work = MeasureWork {
-            ctx: self.renderer.ctx.clone(),
-            scene: Arc::clone(&self.gpu_scene),
-            camera: self.controller.camera(),
-            params: self.params,
-            configs,
-            reference,
-            mask,
-        };
-        // A running sweep is stopped when this one replaces it.
-        self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
-        Ok(format!("measuring {total} settings against the reference"))
-    }
-
-    /// Applies a measured configuration to the live view.
-    pub fn apply_measured(&mut self, row: usize) {
-        if let Some(measured) = self.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
-            self.params = measured.setting.params(&self.params);
-            self.render_scale = measured.setting.scale;
-            self.dirty = true;
-        }
-    }
-}
-
 /// Copies columns `x0..w` (all `h` rows) of `from` into the same place in `to`.
 fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu::Texture, x0: u32, w: u32, h: u32) {
     if x0 >= w {
@@ -763,210 +588,4 @@ fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu:
         wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
     );
     ctx.queue.submit([encoder.finish()]);
-}
-
-/// What the Measure panel's thread needs: the device (shared), the scene's GPU buffers (shared), and
-/// copies of the view and the reference.
-struct MeasureWork {
-    ctx: ao_core::gpu::GpuContext,
-    scene: Arc<GpuScene>,
-    camera: Camera,
-    params: AoParams,
-    configs: Vec<crate::measure::sweep::Setting>,
-    reference: crate::files::compare::FloatImage,
-    mask: Vec<bool>,
-}
-
-impl MeasureWork {
-    /// Each setting through `sweep::measure` (targets of its own: the live view is untouched), against the
-    /// reference and the view's converged estimate.
-    fn run(self, rows: &Mutex<Vec<MeasuredRow>>, stop: &dyn Fn() -> bool) -> Result<()> {
-        let mut renderer = Renderer::new(self.ctx)?;
-        let (w, h) = (self.reference.width, self.reference.height);
-        let full = FrameTargets::new(&renderer.ctx.device, w, h, self.params.guard_band_px);
-        let converged = crate::measure::truth::converged(&mut renderer, &self.scene, &self.camera, &self.params, &full)?;
-        let references = [self.reference];
-        let truths = crate::measure::sweep::Truths { width: w, height: h, references: &references, converged: &converged, mask: &self.mask };
-        for &setting in &self.configs {
-            if stop() {
-                break;
-            }
-            let m = crate::measure::sweep::measure(&mut renderer, &self.scene, &self.camera, &self.params, setting, &truths, 1, 3)?;
-            lock(rows).push(MeasuredRow { setting, ms: m.ms, rmse: m.errors[0].rmse, filter_gain: m.filter.gain });
-        }
-        Ok(())
-    }
-}
-
-impl Viewer {
-    /// Starts a fit of the current settings to the finished, current reference under `budget_ms`, on a
-    /// thread of its own with its own renderer on the same device and scene.
-    pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
-        let (reference, mask) = self.current_reference("the fit matches it")?;
-        let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
-        let grid = crate::measure::fit::grid();
-        let total = grid.len();
-        let work = Background::spawn("ao-fit", "fitting", move |progress: &FitProgress, stop| {
-            let mut renderer = Renderer::new(ctx)?;
-            let targets = FrameTargets::new(&renderer.ctx.device, reference.width, reference.height, params.guard_band_px);
-            let mut fitter = crate::measure::fit::Fitter {
-                renderer: &mut renderer,
-                scene: &scene,
-                camera: &camera,
-                targets: &targets,
-                reference: &reference,
-                mask: &mask,
-                renders: 0,
-            };
-            fitter.fit(
-                &params,
-                &grid,
-                budget_ms,
-                stop,
-                |fitted| *lock(&progress.start) = Some(fitted),
-                |_, _, _, best| {
-                    *lock(&progress.best) = *best;
-                    progress.tried.fetch_add(1, Ordering::AcqRel);
-                },
-            )?;
-            Ok(())
-        })?;
-        self.fit = Some(FitState { budget_ms, total, work });
-        Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
-    }
-
-    /// Applies the fit's best parameters.
-    pub fn apply_fit(&mut self) {
-        if let Some(fitted) = self.fit.as_ref().and_then(FitState::best) {
-            self.params = fitted.params;
-            self.dirty = true;
-        }
-    }
-}
-
-impl Viewer {
-    /// Whether the reference is finished and still holds for the live view (without copying it).
-    fn reference_current(&self) -> bool {
-        self.reference.as_ref().is_some_and(|job| job.finished() && !self.reference_stale(job))
-    }
-
-    /// Whether the live view changed since `job` was traced in a way the reference depends on.
-    fn reference_stale(&self, job: &ReferenceJob) -> bool {
-        let live = self.recipe();
-        live.camera != job.recipe.camera
-            || (live.width, live.height) != (job.width, job.height)
-            || !crate::measure::truth::reference_holds(job.kind, &job.recipe.params, &live.params)
-            || live.scene != job.recipe.scene
-    }
-
-    /// What the 3-D view shows: the reference or its error when chosen in the Reference section and the
-    /// reference is current for this view (a stale one is never shown: the View menu's view is), else the
-    /// pin against the live view when a compare mode is on, else the live view.
-    pub fn shown(&self) -> Shown {
-        if self.reference_view != ReferenceView::Off && self.reference_current() {
-            return if self.reference_view == ReferenceView::Error { Shown::ReferenceError } else { Shown::Reference };
-        }
-        if self.pin.is_none() {
-            return Shown::Live;
-        }
-        match (self.compare_mode, self.pin_mismatch()) {
-            (CompareMode::Off, _) => Shown::Live,
-            (CompareMode::Wipe | CompareMode::Flick | CompareMode::Difference { .. }, Some(_)) => Shown::Compare(CompareMode::SideBySide),
-            (mode, _) => Shown::Compare(mode),
-        }
-    }
-
-    /// The image the 3-D view shows (`shown`), at render resolution without the UI drawn over it; whether
-    /// it is grey; and what it is, when it is not the live render.
-    pub fn shown_image(&mut self) -> Result<(DisplayImage, bool, Option<String>)> {
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let live = crate::gpu::readback::read_display(&self.renderer, t)?;
-        let live_grey = output::is_grey(&self.view);
-        match self.shown() {
-            Shown::Live => Ok((live, live_grey, None)),
-            Shown::Reference => {
-                let job = self.reference.as_ref().context("no reference")?;
-                let reference = job.result().context("the reference is not finished")?;
-                let what = format!("the ray-traced {} reference, {} rays per pixel", job.kind.label().to_lowercase(), reference.spp);
-                Ok((DisplayImage::grey(job.width, job.height, &reference.values), true, Some(what)))
-            }
-            Shown::ReferenceError => {
-                let (_, map) = self.reference_error()?.context("the reference is not current")?;
-                Ok((map, false, Some("live filtered AO minus the reference (red: lighter, blue: darker; full colour at ±0.5)".into())))
-            }
-            Shown::Compare(mode) => {
-                let pin = self.pin.as_ref().context("nothing is pinned")?;
-                let grey = pin.grey && live_grey;
-                let a = &pin.image;
-                match mode {
-                    CompareMode::Wipe => {
-                        let split = (self.wipe_at * live.width as f32).round() as usize;
-                        let mut rgba = live.rgba.clone();
-                        for (row, pinned) in rgba.chunks_exact_mut(4 * live.width as usize).zip(a.rgba.chunks_exact(4 * a.width as usize)) {
-                            let n = 4 * split.min(row.len() / 4).min(pinned.len() / 4);
-                            row[..n].copy_from_slice(&pinned[..n]);
-                        }
-                        Ok((DisplayImage { rgba, ..live }, grey, Some(format!("pin A left of {:.2} of the width, the live view right of it", self.wipe_at))))
-                    }
-                    CompareMode::Flick if self.flick_pin => Ok((a.clone(), pin.grey, Some("pin A".into()))),
-                    CompareMode::Difference { signed, gain } => {
-                        let heat = self.compare_with_pin()?.and_then(|c| c.heat.clone()).context("no difference to show")?;
-                        Ok((heat, false, Some(format!("live minus pin A, {}, gain {gain}", if signed { "signed" } else { "absolute" }))))
-                    }
-                    CompareMode::SideBySide => Ok((side_by_side(a, &live), grey, Some("pin A (left) and the live view (right), each at half size".into()))),
-                    CompareMode::Flick | CompareMode::Off => Ok((live, live_grey, None)),
-                }
-            }
-        }
-    }
-}
-
-/// `a` and `b` at half size side by side, centred vertically on the window's dark grey, as the 3-D view
-/// draws them (each 2x2 block averaged).
-fn side_by_side(a: &DisplayImage, b: &DisplayImage) -> DisplayImage {
-    let (w, h) = (b.width, b.height);
-    let mut rgba: Vec<u8> = [26u8, 26, 26, 255].repeat((w * h) as usize);
-    let (hw, hh) = (w / 2, h / 2);
-    for (image, x0) in [(a, 0), (b, hw)] {
-        for y in 0..hh.min(image.height / 2) {
-            for x in 0..hw.min(image.width / 2) {
-                let at = |dx: u32, dy: u32, c: usize| u32::from(image.rgba[(((2 * y + dy) * image.width + 2 * x + dx) * 4) as usize + c]);
-                let out = (((y + h / 4) * w + x0 + x) * 4) as usize;
-                for c in 0..4 {
-                    rgba[out + c] = ((at(0, 0, c) + at(1, 0, c) + at(0, 1, c) + at(1, 1, c) + 2) / 4) as u8;
-                }
-            }
-        }
-    }
-    DisplayImage { width: w, height: h, rgba }
-}
-
-impl Viewer {
-    /// Shows `view` (the View menu's left view) and leaves the reference display, so the view chosen is
-    /// the view shown.
-    pub fn show_view(&mut self, view: crate::model::view::View) {
-        self.view.left = view;
-        self.reference_view = ReferenceView::Off;
-        self.dirty = true;
-    }
-
-    /// The live view, the reference, its error, in turn; the reference's two only while it holds for
-    /// this view.
-    pub fn cycle_reference(&mut self) -> Result<String> {
-        if !self.reference_current() {
-            self.reference_view = ReferenceView::Off;
-            bail!("no reference holds for this view: trace one (T, or the Reference section)");
-        }
-        self.reference_view = match self.reference_view {
-            ReferenceView::Off => ReferenceView::Reference,
-            ReferenceView::Reference => ReferenceView::Error,
-            ReferenceView::Error => ReferenceView::Off,
-        };
-        Ok(match self.reference_view {
-            ReferenceView::Off => "showing the live view",
-            ReferenceView::Reference => "showing the reference",
-            ReferenceView::Error => "showing live minus the reference",
-        }
-        .into())
-    }
 }
