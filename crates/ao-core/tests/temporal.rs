@@ -11,6 +11,7 @@ mod support;
 use ao_core::cpu::temporal::{accumulate, Accumulated, Motion};
 use ao_core::cpu::{self, synthetic, AoImage, GBuffer};
 use ao_core::gpu::{read_texture_f32, unpack_history, AoPasses, AoTargets, GpuContext, GpuGBuffer, GpuTimer, History, Recorder, TemporalPass};
+use ao_core::method::Reads;
 use ao_core::{AoParams, Method, Projection, Temporal};
 use support::*;
 
@@ -187,8 +188,8 @@ fn rmse(a: &AoImage, b: &AoImage) -> f64 {
 
 #[test]
 fn a_still_camera_converges_towards_the_converged_estimate() {
-    // Converged: for Alchemy and VO the 128-sample estimate; for the horizon methods, whose limit depends on
-    // how many steps a direction has, the mean of their own estimate over 128 frames of the sequence.
+    // Converged: for the methods that read points (Alchemy, VO) the 128-sample estimate; for those that
+    // march (HBAO, GTAO), whose limit depends on how many steps a direction has, the mean of their own estimate over 128 frames of the sequence.
     let p = projection(W, H, G);
     for (name, gbuffer) in [
         ("corner", synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap()),
@@ -196,9 +197,9 @@ fn a_still_camera_converges_towards_the_converged_estimate() {
     ] {
         for method in Method::ALL {
             let params = params(method);
-            let converged = match method {
-                Method::Alchemy | Method::Vo => cpu::estimate(&gbuffer, &p, &AoParams { samples: 128, temporal: Temporal::Off, ..params }).unwrap(),
-                Method::Hbao | Method::Gtao => {
+            let converged = match method.spec().reads {
+                Reads::Points | Reads::Pairs => cpu::estimate(&gbuffer, &p, &AoParams { samples: 128, temporal: Temporal::Off, ..params }).unwrap(),
+                Reads::Marches { .. } => {
                     let mut sum = vec![0.0; (W * H) as usize];
                     for k in 0..128 {
                         for (s, v) in sum.iter_mut().zip(cpu::estimate_frame(&gbuffer, &p, &params, k).unwrap().values) {
