@@ -44,10 +44,18 @@ impl Default for CaseSettings {
 /// GTAO 8 slices), as many disk or line samples for the others.
 pub const CONVERGED_READS: u32 = 512;
 
-/// `method` with `reads` depth reads (HBAO 16 directions, GTAO 8 slices) and no filter, at radius `radius`
-/// (the scene-scaled defaults otherwise).
+/// Directions a marching method's converged runs split their reads into.
+const CONVERGED_DIRECTIONS: u32 = 16;
+
+/// `method` with `reads` depth reads (a marching method's split into `CONVERGED_DIRECTIONS` directions:
+/// HBAO 16 directions, GTAO 8 slices) and no filter, at radius `radius` (the scene-scaled defaults
+/// otherwise).
 pub fn params_with_reads(method: Method, radius: f32, reads: u32) -> AoParams {
-    AoParams { method, samples: reads, hbao_directions: 16, gtao_slices: 8, filter_width: 1, ..AoParams::scaled_to(radius) }
+    let p = AoParams { method, samples: reads, filter_width: 1, ..AoParams::scaled_to(radius) };
+    match method.spec().reads {
+        ao_core::method::Reads::Marches { per_unit, .. } => p.with_split(CONVERGED_DIRECTIONS / per_unit),
+        _ => p,
+    }
 }
 
 /// `method` converged: `CONVERGED_READS` depth reads and no filter, at radius `radius`.
