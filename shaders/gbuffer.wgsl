@@ -1,7 +1,8 @@
 // G-buffer pass: linear view-space depth, view-space normal and linear base colour for every pixel of the
 // guard-banded image. Depth is the positive distance along -z (the AO passes' convention); pixels no
 // triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
-// single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here.
+// single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here. The
+// base colour is the material's factor times the vertex colour times its texture.
 
 struct Camera {
     clip_from_world: mat4x4<f32>,
@@ -25,6 +26,7 @@ struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
 }
 
 struct VertexOut {
@@ -32,6 +34,7 @@ struct VertexOut {
     @location(0) view_position: vec3<f32>,
     @location(1) view_normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
 }
 
 @vertex
@@ -41,6 +44,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.view_position = (camera.view_from_world * vec4<f32>(v.position, 1.0)).xyz;
     out.view_normal = (camera.view_from_world * vec4<f32>(v.normal, 0.0)).xyz;
     out.uv = v.uv;
+    out.color = v.color;
     return out;
 }
 
@@ -69,14 +73,14 @@ fn write_gbuffer(in: VertexOut, front: bool, color: vec4<f32>) -> GBufferOut {
 // Opaque materials: no discard, so the depth test can run before the shader.
 @fragment
 fn fs_opaque(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
     return write_gbuffer(in, front, color);
 }
 
 // Alpha-masked materials, drawn after the opaque ones.
 @fragment
 fn fs_masked(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let color = material.base_color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
     if color.a < material.alpha_cutoff {
         discard;
     }

@@ -33,7 +33,7 @@ mod tracer;
 use std::time::Duration;
 
 pub use integrate::{integrate, integrate_seen};
-pub use mask::{AlphaMask, CutOut};
+pub use mask::{AlphaMask, CutOut, Wrap};
 pub use seen::DepthView;
 pub use tracer::{Bvh, Tracer};
 

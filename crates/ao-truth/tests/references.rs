@@ -165,7 +165,7 @@ fn cut_outs_let_rays_through_where_their_mask_is_open() {
     // cells' edges, so the traced mask is the quadrature's.
     let (h, c, r) = (1.0f32, 1.0f32, 4.0f32);
     let alpha: Vec<u8> = (0..64).map(|i| if ((i % 8) / 4 + (i / 8) / 4) % 2 == 0 { 255 } else { 0 }).collect();
-    let mask = AlphaMask { width: 8, height: 8, alpha, factor: 1.0, cutoff: 0.5 };
+    let mask = AlphaMask { width: 8, height: 8, alpha, factor: 1.0, cutoff: 0.5, wrap: [Wrap::Repeat; 2] };
     let s = 40.0f32;
     let corners = [[-s, h, -s], [s, h, -s], [s, h, s], [-s, h, s]];
     let uv = |p: [f32; 3]| [p[0] / (2.0 * c), p[2] / (2.0 * c)];
@@ -200,10 +200,18 @@ fn a_mask_without_texture_is_its_factor_against_the_cutoff() {
     assert!(AlphaMask::constant(0.6, 0.5).solid_at([0.3, 0.7]));
     assert!(!AlphaMask::constant(0.4, 0.5).solid_at([0.3, 0.7]));
     // Bilinear with wrapping: halfway between the last and the first texel of a row.
-    let mask = AlphaMask { width: 2, height: 1, alpha: vec![0, 255], factor: 1.0, cutoff: 0.5 };
+    let mask = AlphaMask { width: 2, height: 1, alpha: vec![0, 255], factor: 1.0, cutoff: 0.5, wrap: [Wrap::Repeat; 2] };
     assert!((mask.alpha_at([0.0, 0.5]) - 0.5).abs() < 1e-6);
     assert!((mask.alpha_at([0.75, 0.5]) - 1.0).abs() < 1e-6);
     assert!((mask.alpha_at([1.25, 0.5]) - 0.0).abs() < 1e-6);
+    // Clamped, u = 1.25 stays on the last texel; mirrored, it reads the row backwards (texel 1 again at
+    // u = 1.25, texel 0 at u = 1.75).
+    let clamped = AlphaMask { wrap: [Wrap::Clamp, Wrap::Repeat], ..mask.clone() };
+    assert!((clamped.alpha_at([1.25, 0.5]) - 1.0).abs() < 1e-6);
+    assert!((clamped.alpha_at([-0.5, 0.5]) - 0.0).abs() < 1e-6);
+    let mirrored = AlphaMask { wrap: [Wrap::Mirror, Wrap::Repeat], ..mask };
+    assert!((mirrored.alpha_at([1.25, 0.5]) - 1.0).abs() < 1e-6);
+    assert!((mirrored.alpha_at([1.75, 0.5]) - 0.0).abs() < 1e-6);
 }
 
 #[test]

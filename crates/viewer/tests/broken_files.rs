@@ -54,7 +54,7 @@ fn refused(dir: &Path) -> Vec<(String, Vec<u8>, Vec<&'static str>)> {
     edit("buffer_shorter_than_claimed.glb", &|j| j["buffers"][0]["byteLength"] = serde_json::json!(200_000_000u64), vec!["buffer_shorter_than_claimed.glb"]);
     edit("view_past_the_buffer.glb", &|j| j["bufferViews"][0]["byteOffset"] = serde_json::json!(100_000_000u64), vec!["view_past_the_buffer.glb"]);
     edit("node_cycle.glb", &|j| j["nodes"][0]["children"] = serde_json::json!([0]), vec!["node_cycle.glb"]);
-    edit("unsupported_extension.glb", &|j| j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]), vec!["KHR_draco_mesh_compression"]);
+    edit("unsupported_extension.glb", &|j| j["extensionsRequired"] = serde_json::json!(["EXT_made_up_compression"]), vec!["EXT_made_up_compression"]);
     edit("empty_scene.glb", &|j| j["scenes"][0]["nodes"] = serde_json::json!([]), vec!["empty_scene.glb", "no triangles"]);
     edit(
         "no_scene_at_all.glb",

@@ -152,21 +152,6 @@ fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
 }
 
 #[test]
-fn required_extensions_that_are_not_supported_are_named() {
-    let dir = tempdir();
-    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
-        let path = dir.join(format!("{ext}.gltf"));
-        std::fs::write(
-            &path,
-            format!(r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"],"scenes":[{{"nodes":[]}}]}}"#),
-        )
-        .unwrap();
-        let err = format!("{:#}", gltf_io::load(&path).unwrap_err());
-        assert!(err.contains(ext) && err.contains("not supported"), "{err}");
-    }
-}
-
-#[test]
 fn strips_fans_cameras_and_skipped_primitives() {
     // One strip of 4 vertices (2 triangles), one fan of 4 (2 triangles), one line primitive, a camera.
     let positions: Vec<f32> = vec![0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.];

@@ -15,7 +15,7 @@ pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
 
 /// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
 /// holds the locations, formats and offsets to both).
-pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -174,7 +174,6 @@ pub(crate) struct Pipelines {
     pub(crate) camera_buffer: wgpu::Buffer,
     pub(crate) camera_bind_group: wgpu::BindGroup,
     pub(crate) material_layout: wgpu::BindGroupLayout,
-    pub(crate) material_sampler: wgpu::Sampler,
     pub(crate) white_texture: wgpu::TextureView,
     pub(crate) shade_module: wgpu::ShaderModule,
     pub(crate) shade_pipeline_layout: wgpu::PipelineLayout,
@@ -200,15 +199,6 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         label: Some("gbuffer_camera_bind_group"),
         layout: &camera_layout,
         entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
-    });
-    let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("gbuffer_material_sampler"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::Repeat,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        ..Default::default()
     });
     let white_texture = white_texture(ctx);
     let gbuffer = gbuffer_pipelines(device, &camera_layout, &material_layout);
@@ -253,7 +243,6 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         camera_buffer,
         camera_bind_group,
         material_layout,
-        material_sampler,
         white_texture,
         shade_module,
         shade_pipeline_layout,
@@ -350,4 +339,24 @@ pub(crate) fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::
             bytemuck::cast_slice(&env.rgba16()),
         )
         .create_view(&Default::default())
+}
+
+/// The sampler a material's base colour texture is read with: its wrap modes and filters, mipmaps
+/// blended.
+pub(crate) fn material_sampler(device: &wgpu::Device, sampler: &crate::model::scene::Sampler) -> wgpu::Sampler {
+    let address = |w: ao_truth::Wrap| match w {
+        ao_truth::Wrap::Repeat => wgpu::AddressMode::Repeat,
+        ao_truth::Wrap::Clamp => wgpu::AddressMode::ClampToEdge,
+        ao_truth::Wrap::Mirror => wgpu::AddressMode::MirrorRepeat,
+    };
+    let filter = |nearest: bool| if nearest { wgpu::FilterMode::Nearest } else { wgpu::FilterMode::Linear };
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("gbuffer_material_sampler"),
+        address_mode_u: address(sampler.wrap[0]),
+        address_mode_v: address(sampler.wrap[1]),
+        mag_filter: filter(sampler.nearest_mag),
+        min_filter: filter(sampler.nearest_min),
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
 }

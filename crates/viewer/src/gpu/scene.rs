@@ -101,6 +101,10 @@ impl GpuScene {
             usage: wgpu::BufferUsages::INDEX,
         });
         let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
+        let mut samplers = std::collections::HashMap::new();
+        for m in &scene.materials {
+            samplers.entry(m.sampler).or_insert_with(|| super::pipelines::material_sampler(device, &m.sampler));
+        }
         let materials = scene
             .materials
             .iter()
@@ -117,7 +121,7 @@ impl GpuScene {
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&pipes.material_sampler) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&samplers[&m.sampler]) },
                     ],
                 })
             })

@@ -37,6 +37,7 @@ impl TraceGeometry {
                     alpha: t.rgba8.chunks_exact(4).map(|p| p[3]).collect(),
                     factor: material.base_color[3],
                     cutoff,
+                    wrap: material.sampler.wrap,
                 },
                 None => AlphaMask::constant(material.base_color[3], cutoff),
             };

@@ -1,24 +1,52 @@
 //! glTF 2.0 in and out. Reading keeps what shading uses: positions, normals (generated when absent),
-//! texture coordinates, indices (strips and fans converted to lists), the default scene's node hierarchy
-//! (matrix or TRS), base-colour factor and texture (sRGB), alpha mask as a cut-out, and perspective
-//! cameras as viewpoints. Primitives of blended (`BLEND`, see-through) materials are left out: ambient
-//! obscurance belongs to opaque surfaces, and glass neither occludes nor receives it, so they are not in
-//! the G-buffer, the AO or the references (drawn as a mask they showed as flat, hard-edged patches). Everything else is counted in `Scene::skipped`. A texture
-//! that is missing or cannot be decoded is skipped with a note; the material keeps its factor.
+//! texture coordinates (with `KHR_texture_transform` applied), indices (strips and fans converted to
+//! lists), the default scene's node hierarchy (matrix or TRS), base-colour factor and texture (sRGB),
+//! alpha mask as a cut-out, and cameras as viewpoints. The geometry is what the file describes after
+//! decoding and posing: Draco primitives (`gltf_draco`), meshopt-compressed views and quantized
+//! attributes (`gltf_data`), morph targets at the node's or mesh's weights and skins posed by their
+//! joints (`gltf_mesh`), GPU instancing (`gltf_nodes`); the renderer and both tracers see the same
+//! triangles. Primitives of blended (`BLEND`, see-through) materials are left out: ambient obscurance
+//! belongs to opaque surfaces, and glass neither occludes nor receives it, so they are not in the
+//! G-buffer, the AO or the references (drawn as a mask they showed as flat, hard-edged patches).
+//! Everything else is counted in `Scene::skipped`. A texture that is missing or cannot be decoded is
+//! skipped with a note; the material keeps its factor.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 
-use crate::model::camera::Camera;
-use crate::model::scene::{generate_normals, Instance, Material, Mesh, NamedCamera, Scene, TextureImage};
+use super::gltf_data::Views;
+use super::{gltf_mesh, gltf_nodes};
+use ao_truth::Wrap;
 
-/// Nodes nested deeper than this are refused (a cycle, or a file built to exhaust the stack).
-const MAX_NODE_DEPTH: usize = 256;
-/// Extensions a file may require that loading handles (by ignoring what they add, which shading does not use).
-const SUPPORTED_REQUIRED: &[&str] = &["KHR_materials_emissive_strength", "KHR_texture_transform", "KHR_materials_ior", "KHR_materials_specular"];
+use crate::model::scene::{Instance, Material, Mesh, NamedCamera, Sampler, Scene, TextureImage};
+
+/// Extensions a file may require that change only how a surface is shaded: drawn with the core
+/// metallic-roughness material (base colour factor and texture) and noted in `skipped`.
+const SHADING_ONLY: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_unlit",
+    "KHR_materials_clearcoat",
+    "KHR_materials_iridescence",
+    "KHR_materials_sheen",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
+    "KHR_materials_anisotropy",
+    "KHR_materials_dispersion",
+    "KHR_materials_variants",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_texture_basisu",
+    "EXT_texture_webp",
+    "KHR_lights_punctual",
+];
+/// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing
+/// and texture transforms.
+const APPLIED: &[&str] =
+    &["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_meshopt_compression", "EXT_mesh_gpu_instancing", "KHR_texture_transform"];
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Scene> {
@@ -40,19 +68,43 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
     let gltf = std::panic::catch_unwind(|| gltf::Gltf::from_slice_without_validation(bytes))
         .map_err(|_| anyhow!("not a readable glTF file: the parser failed on it"))?
         .map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+    let mut shading_only = Vec::new();
     for ext in gltf.document.extensions_required() {
-        if !SUPPORTED_REQUIRED.contains(&ext) {
-            bail!("requires the extension {ext}, which is not supported (supported: {})", SUPPORTED_REQUIRED.join(", "));
+        if SHADING_ONLY.contains(&ext) {
+            shading_only.push(ext.to_string());
+        } else if !APPLIED.contains(&ext) {
+            let known: Vec<&str> = APPLIED.iter().chain(SHADING_ONLY).copied().collect();
+            bail!("requires the extension {ext}, which is not supported (supported: {})", known.join(", "));
         }
     }
     check_primitive_accessors(gltf.document.as_json())?;
     // Validation after the extension check, so an unsupported compression extension gets its own message.
-    // The gltf crate's validation can still panic on files it did not expect; that is an error here too.
-    let gltf = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gltf::Gltf::from_slice(bytes)))
+    // The gltf crate does not know every extension handled here, so it validates the file with the
+    // required ones (all handled by now) taken off. Its validation can still panic on files it did not
+    // expect; that is an error here too.
+    // The crate also insists that every accessor has a buffer view, where the spec lets one without
+    // read as zeros (and Draco primitives' accessors have none): the copy it validates points those at
+    // view 0, and the document used is the file's own.
+    let mut root = gltf.document.clone().into_json();
+    root.extensions_required.clear();
+    let mut checked = root.clone();
+    if !checked.buffer_views.is_empty() {
+        for accessor in &mut checked.accessors {
+            if accessor.buffer_view.is_none() && accessor.sparse.is_none() {
+                accessor.buffer_view = Some(gltf::json::Index::new(0));
+            }
+        }
+    }
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gltf::Document::from_json(checked)))
         .map_err(|_| anyhow!("invalid glTF: the parser failed on this file"))?
         .map_err(|e| anyhow!("invalid glTF: {e}"))?;
-    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone()).map_err(|e| anyhow!("cannot load its buffers: {e}"))?;
-    from_document(&gltf.document, &buffers, base, name)
+    let document = gltf::Document::from_json_without_validation(root);
+    let buffers = super::gltf_data::buffers(&document, gltf.blob.as_deref(), base).context("cannot load its buffers")?;
+    let mut scene = from_document(&document, &buffers, base, name)?;
+    for ext in shading_only {
+        scene.skipped.push(format!("required {ext}: drawn with the core material"));
+    }
+    Ok(scene)
 }
 
 /// Every accessor a primitive names must exist. (gltf 1.4's validation indexes the POSITION accessor
@@ -73,20 +125,21 @@ fn check_primitive_accessors(root: &gltf::json::Root) -> Result<()> {
 }
 
 fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Path, name: String) -> Result<Scene> {
+    let views = Views::new(doc, buffers)?;
     let mut skipped: BTreeMap<String, usize> = BTreeMap::new();
-    let mut note = |what: String| *skipped.entry(what).or_default() += 1;
 
-    let (textures, texture_map, texture_notes) = load_textures(doc, buffers, base);
+    let (textures, texture_map, texture_notes) = load_textures(doc, &views, base);
     for n in texture_notes {
-        note(n);
+        *skipped.entry(n).or_default() += 1;
     }
     let mut materials = read_materials(doc, &texture_map);
     let default_material = materials.len();
     materials.push(Material::plain("default", [1.0; 4]));
 
-    let mut meshes = Vec::new();
-    // glTF mesh index -> our meshes (one per triangle primitive).
-    let mut mesh_map: Vec<Vec<usize>> = Vec::new();
+    // Each glTF mesh's drawable primitives as the file holds them, with their material; texture
+    // transforms are applied to the coordinates here, so the G-buffer, shading and the tracers' alpha
+    // masks all read the transformed ones.
+    let mut primitives: Vec<Vec<(String, gltf_mesh::Primitive, usize)>> = Vec::new();
     for mesh in doc.meshes() {
         let mut ours = Vec::new();
         for (pi, prim) in mesh.primitives().enumerate() {
@@ -98,7 +151,6 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                     continue;
                 }
             }
-            let Some(Triangles { positions, normals, uvs, indices }) = read_primitive(&prim, &label, buffers, &mut skipped)? else { continue };
             if prim.material().alpha_mode() == gltf::material::AlphaMode::Blend {
                 let vertices = prim.indices().map(|a| a.count()).or_else(|| prim.get(&gltf::Semantic::Positions).map(|a| a.count())).unwrap_or(0);
                 let triangles = match prim.mode() {
@@ -108,111 +160,89 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 *skipped.entry("triangles of see-through (BLEND) materials (not drawn)".into()).or_default() += triangles;
                 continue;
             }
-            let material = prim.material().index().unwrap_or(default_material);
-            ours.push(meshes.len());
-            meshes.push(Mesh { name: label, positions, normals, uvs, indices, material });
+            let info = prim.material().pbr_metallic_roughness().base_color_texture();
+            let transform = info.as_ref().and_then(|i| i.texture_transform());
+            let uv_set = transform.as_ref().and_then(|t| t.tex_coord()).or(info.as_ref().map(|i| i.tex_coord())).unwrap_or(0);
+            let mut read = gltf_mesh::read(&prim, &label, &views, uv_set)?;
+            if let Some(t) = transform {
+                gltf_mesh::transform_uvs(&mut read.uvs, t.offset(), t.rotation(), t.scale());
+            }
+            ours.push((label, read, prim.material().index().unwrap_or(default_material)));
         }
-        mesh_map.push(ours);
+        primitives.push(ours);
     }
+
+    let world = gltf_nodes::world_transforms(doc)?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
+    let mut meshes: Vec<Mesh> = Vec::new();
     let mut instances = Vec::new();
     let mut cameras = Vec::new();
-    for node in scene.nodes() {
-        visit(&node, Mat4::IDENTITY, 0, &mesh_map, &mut instances, &mut cameras, &mut skipped)?;
-    }
-    for (what, count) in [("animations", doc.animations().count()), ("skins", doc.skins().count())] {
-        if count > 0 {
-            *skipped.entry(what.into()).or_default() += count;
+    // A glTF mesh at one set of morph weights becomes our meshes once, however many nodes place it.
+    let mut built: HashMap<(usize, Vec<u32>), Vec<usize>> = HashMap::new();
+    let build = |prims: &[(String, gltf_mesh::Primitive, usize)],
+                 weights: &[f32],
+                 joints: Option<&[Mat4]>,
+                 meshes: &mut Vec<Mesh>,
+                 skipped: &mut BTreeMap<String, usize>| {
+        let mut ids = Vec::new();
+        for (label, prim, material) in prims {
+            if let Some(t) = prim.triangles(weights, joints, skipped) {
+                ids.push(meshes.len());
+                meshes.push(Mesh {
+                    name: label.clone(),
+                    positions: t.positions,
+                    normals: t.normals,
+                    uvs: t.uvs,
+                    colors: t.colors,
+                    indices: t.indices,
+                    material: *material,
+                });
+            }
         }
+        ids
+    };
+    for node in gltf_nodes::scene_order(&scene)? {
+        let at = world[node.index()];
+        if let Some(mesh) = node.mesh() {
+            let prims = &primitives[mesh.index()];
+            let weights = node.weights().or(mesh.weights()).unwrap_or(&[]);
+            if let Some(skin) = node.skin() {
+                // A skinned mesh is placed by its joints alone; the node's own transform does not apply.
+                let joints = gltf_nodes::joint_matrices(&skin, &world, &views)?;
+                for id in build(prims, weights, Some(&joints), &mut meshes, &mut skipped) {
+                    instances.push(Instance { mesh: id, world_from_local: Mat4::IDENTITY });
+                }
+            } else {
+                let key = (mesh.index(), weights.iter().map(|w| w.to_bits()).collect());
+                let ids = match built.get(&key) {
+                    Some(ids) => ids.clone(),
+                    None => {
+                        let ids = build(prims, weights, None, &mut meshes, &mut skipped);
+                        built.insert(key, ids.clone());
+                        ids
+                    }
+                };
+                for copy in gltf_nodes::instance_transforms(&node, doc, &views)? {
+                    instances.extend(ids.iter().map(|&id| Instance { mesh: id, world_from_local: at * copy }));
+                }
+            }
+        }
+        if let Some(cam) = node.camera() {
+            match gltf_nodes::node_camera(&cam, at) {
+                Some(camera) => {
+                    let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
+                    cameras.push(NamedCamera { name, camera });
+                }
+                None => *skipped.entry("degenerate cameras".into()).or_default() += 1,
+            }
+        }
+    }
+    if doc.animations().count() > 0 {
+        *skipped.entry("animations (drawn at rest)".into()).or_default() += doc.animations().count();
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
     let camera_paths = crate::model::gltf_anim::camera_paths(doc, buffers);
     Ok(Scene { name, meshes, instances, materials, textures, cameras, camera_paths, skipped })
-}
-
-/// The triangles of one primitive: positions, normals (generated where the file has none), texture
-/// coordinates and indices, with non-finite and zero-area triangles dropped and noted in `skipped`.
-/// `None` when nothing is left to draw; an error names `label` and what is malformed.
-fn read_primitive(prim: &gltf::Primitive, label: &str, buffers: &[gltf::buffer::Data], skipped: &mut BTreeMap<String, usize>) -> Result<Option<Triangles>> {
-    for (semantic, name) in [(gltf::Semantic::Positions, "POSITION"), (gltf::Semantic::Normals, "NORMAL")] {
-        if let Some(a) = prim.get(&semantic) {
-            if a.dimensions() != gltf::accessor::Dimensions::Vec3 || a.data_type() != gltf::accessor::DataType::F32 {
-                bail!("{label}: {name} must be VEC3 of float, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
-            }
-        }
-    }
-    if let Some(a) = prim.indices() {
-        if a.dimensions() != gltf::accessor::Dimensions::Scalar
-            || a.data_type() == gltf::accessor::DataType::F32
-            || a.data_type() == gltf::accessor::DataType::I8
-            || a.data_type() == gltf::accessor::DataType::I16
-        {
-            bail!("{label}: indices must be SCALAR of unsigned integers, the accessor is {:?} of {:?}", a.dimensions(), a.data_type());
-        }
-    }
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
-    let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?.collect();
-    let expected = prim.get(&gltf::Semantic::Positions).map(|a| a.count()).unwrap_or(0);
-    if positions.len() != expected {
-        bail!("{label}: POSITION claims {expected} vertices but its buffer view holds {}", positions.len());
-    }
-    let raw_indices: Vec<u32> = match reader.read_indices() {
-        Some(i) => i.into_u32().collect(),
-        None => (0..positions.len() as u32).collect(),
-    };
-    if let Some(accessor) = prim.indices() {
-        if raw_indices.len() != accessor.count() {
-            bail!("{label}: the index accessor claims {} indices but its buffer view holds {}", accessor.count(), raw_indices.len());
-        }
-    }
-    if let Some(bad) = raw_indices.iter().find(|i| **i as usize >= positions.len()) {
-        bail!("{label}: index {bad} is out of range for {} vertices", positions.len());
-    }
-    let mut indices = triangulate(prim.mode(), &raw_indices);
-    // Triangles with a NaN or infinite corner cannot be drawn or traced: drop them, and say so.
-    if positions.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
-        let before = indices.len() / 3;
-        let finite = |i: u32| positions[i as usize].iter().all(|c| c.is_finite());
-        indices = indices.chunks_exact(3).filter(|t| t.iter().all(|i| finite(*i))).flatten().copied().collect();
-        *skipped.entry("triangles with non-finite positions (dropped)".into()).or_default() += before - indices.len() / 3;
-    }
-    // Zero-area triangles (two corners equal, or all three in a line) cover no pixel and have no normal.
-    let before = indices.len() / 3;
-    let corner = |i: u32| Vec3::from(positions[i as usize]);
-    indices = indices.chunks_exact(3).filter(|t| (corner(t[1]) - corner(t[0])).cross(corner(t[2]) - corner(t[0])) != Vec3::ZERO).flatten().copied().collect();
-    if indices.len() / 3 < before {
-        *skipped.entry("zero-area triangles (dropped)".into()).or_default() += before - indices.len() / 3;
-    }
-    if indices.is_empty() {
-        *skipped.entry("primitives with no triangles left to draw".into()).or_default() += 1;
-        return Ok(None);
-    }
-    let normals = match reader.read_normals() {
-        Some(n) => {
-            let n: Vec<[f32; 3]> = n.collect();
-            if n.len() != positions.len() {
-                bail!("{label}: {} normals for {} positions", n.len(), positions.len());
-            }
-            n
-        }
-        None => {
-            *skipped.entry("primitives without normals (generated)".into()).or_default() += 1;
-            generate_normals(&positions, &indices)
-        }
-    };
-    let uvs: Vec<[f32; 2]> = reader.read_tex_coords(0).map(|t| t.into_f32().collect()).unwrap_or_default();
-    if !uvs.is_empty() && uvs.len() != positions.len() {
-        bail!("{label}: {} texture coordinates for {} positions", uvs.len(), positions.len());
-    }
-    Ok(Some(Triangles { positions, normals, uvs, indices }))
-}
-
-/// One primitive's vertex attributes and triangle indices, as read.
-struct Triangles {
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    uvs: Vec<[f32; 2]>,
-    indices: Vec<u32>,
 }
 
 /// The file's materials as the renderer draws them (blended ones are not drawn: see the module's note).
@@ -230,14 +260,30 @@ fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> 
                 base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
                 alpha_cutoff,
                 double_sided: m.double_sided(),
+                sampler: pbr.base_color_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
             }
         })
         .collect()
 }
 
+/// A glTF sampler as the renderer and the tracers' masks read it.
+fn sampler(s: &gltf::texture::Sampler) -> Sampler {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::Repeat => Wrap::Repeat,
+        WrappingMode::ClampToEdge => Wrap::Clamp,
+        WrappingMode::MirroredRepeat => Wrap::Mirror,
+    };
+    Sampler {
+        wrap: [wrap(s.wrap_s()), wrap(s.wrap_t())],
+        nearest_mag: s.mag_filter() == Some(MagFilter::Nearest),
+        nearest_min: matches!(s.min_filter(), Some(MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)),
+    }
+}
+
 /// Decodes every texture used as a base colour, two at a time. Returns the images, the glTF texture index
 /// to image map, and notes for textures that could not be read.
-fn load_textures(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Path) -> (Vec<TextureImage>, HashMap<usize, usize>, Vec<String>) {
+fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, HashMap<usize, usize>, Vec<String>) {
     let mut wanted: Vec<gltf::Texture> = Vec::new();
     for m in doc.materials() {
         if let Some(info) = m.pbr_metallic_roughness().base_color_texture() {
@@ -250,11 +296,7 @@ fn load_textures(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         let image = tex.source();
         let label = format!("texture {} ('{}')", tex.index(), tex.name().or(image.name()).unwrap_or(""));
         let bytes: Vec<u8> = match image.source() {
-            gltf::image::Source::View { view, .. } => {
-                let data = buffers.get(view.buffer().index()).ok_or_else(|| anyhow!("{label}: missing buffer"))?;
-                let end = view.offset() + view.length();
-                data.0.get(view.offset()..end).ok_or_else(|| anyhow!("{label}: buffer view past the end of its buffer"))?.to_vec()
-            }
+            gltf::image::Source::View { view, .. } => views.bytes(view.index()).ok_or_else(|| anyhow!("{label}: no buffer view {}", view.index()))?.to_vec(),
             gltf::image::Source::Uri { uri, .. } => read_uri(uri, base).with_context(|| label.clone())?,
         };
         let decoded = image::load_from_memory(&bytes).map_err(|e| anyhow!("{label}: cannot decode: {e}"))?.to_rgba8();
@@ -283,7 +325,7 @@ fn load_textures(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     (images, map, notes)
 }
 
-fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {
     use base64::Engine;
     if let Some(rest) = uri.strip_prefix("data:") {
         let (_, data) = rest.split_once(";base64,").ok_or_else(|| anyhow!("data URI is not base64"))?;
@@ -310,62 +352,6 @@ fn percent_decode(text: &str) -> String {
         i += 1;
     }
     String::from_utf8_lossy(&out).into_owned()
-}
-
-#[allow(clippy::too_many_arguments)]
-fn visit(
-    node: &gltf::Node,
-    parent: Mat4,
-    depth: usize,
-    mesh_map: &[Vec<usize>],
-    out: &mut Vec<Instance>,
-    cameras: &mut Vec<NamedCamera>,
-    skipped: &mut BTreeMap<String, usize>,
-) -> Result<()> {
-    if depth > MAX_NODE_DEPTH {
-        bail!("node {} is nested more than {MAX_NODE_DEPTH} deep (a cycle in the node hierarchy?)", node.index());
-    }
-    let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-    if let Some(mesh) = node.mesh() {
-        for &m in &mesh_map[mesh.index()] {
-            out.push(Instance { mesh: m, world_from_local: world });
-        }
-    }
-    if let Some(cam) = node.camera() {
-        let eye = world.transform_point3(Vec3::ZERO);
-        let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-        let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
-        let base = Camera { up: up.to_array(), ..Camera::look_at(eye.to_array(), (eye + forward).to_array(), 50.0) };
-        let camera = match cam.projection() {
-            gltf::camera::Projection::Perspective(p) => {
-                Camera { fov_y_deg: p.yfov().to_degrees().clamp(1.0, 170.0), near: Some(p.znear()), far: p.zfar(), ..base }
-            }
-            // ymag is half the view's height; the width follows the image's aspect, as the viewport's does.
-            gltf::camera::Projection::Orthographic(o) => {
-                Camera { near: Some(o.znear().max(0.0)).filter(|n| *n > 0.0), far: Some(o.zfar()), ..base.orthographic(2.0 * o.ymag().abs()) }
-            }
-        };
-        if camera.validate().is_ok() {
-            let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
-            cameras.push(NamedCamera { name, camera });
-        } else {
-            *skipped.entry("degenerate cameras".into()).or_default() += 1;
-        }
-    }
-    for child in node.children() {
-        visit(&child, world, depth + 1, mesh_map, out, cameras, skipped)?;
-    }
-    Ok(())
-}
-
-fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
-    match mode {
-        gltf::mesh::Mode::TriangleStrip => {
-            (2..idx.len()).flat_map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] }).collect()
-        }
-        gltf::mesh::Mode::TriangleFan => (2..idx.len()).flat_map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
-        _ => idx[..idx.len() / 3 * 3].to_vec(),
-    }
 }
 
 /// Writes `scene` as a binary glTF (.glb): one glTF mesh per mesh, its materials' factors, one node per

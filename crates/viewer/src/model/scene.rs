@@ -14,8 +14,10 @@ pub struct Mesh {
     pub name: String,
     pub positions: Vec<[f32; 3]>,
     pub normals: Vec<[f32; 3]>,
-    /// Texture coordinates (set 0); empty when the mesh has none.
+    /// Texture coordinates (the set the base colour texture reads); empty when the mesh has none.
     pub uvs: Vec<[f32; 2]>,
+    /// Linear RGBA vertex colours (`COLOR_0`), which multiply the base colour; empty when the mesh has none.
+    pub colors: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
     pub material: usize,
 }
@@ -38,12 +40,23 @@ pub struct Material {
     pub alpha_cutoff: Option<f32>,
     /// Both faces are drawn; single-sided materials have their back faces culled.
     pub double_sided: bool,
+    /// How the base colour texture is read.
+    pub sampler: Sampler,
 }
 
 impl Material {
     pub fn plain(name: &str, base_color: [f32; 4]) -> Self {
-        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false }
+        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false, sampler: Sampler::default() }
     }
+}
+
+/// A texture sampler: wrap modes along u and v, and whether magnification and minification take the
+/// nearest texel instead of filtering. The default repeats and filters, as glTF's does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Sampler {
+    pub wrap: [ao_truth::Wrap; 2],
+    pub nearest_mag: bool,
+    pub nearest_min: bool,
 }
 
 /// A decoded texture: sRGB-encoded RGBA8, row-major.
@@ -91,6 +104,8 @@ pub struct WorldVertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
     pub uv: [f32; 2],
+    /// Linear RGBA, multiplying the base colour (white where the mesh has no vertex colours).
+    pub color: [f32; 4],
 }
 
 /// The indices of one instance, drawn with one material, and its world-space bounds (for culling).
@@ -168,6 +183,7 @@ impl Scene {
                     position: inst.world_from_local.transform_point3(Vec3::from(*p)).to_array(),
                     normal: n.to_array(),
                     uv: mesh.uvs.get(k).copied().unwrap_or([0.0, 0.0]),
+                    color: mesh.colors.get(k).copied().unwrap_or([1.0; 4]),
                 });
             }
             let first_index = indices.len() as u32;
@@ -246,6 +262,7 @@ mod tests {
             uvs: vec![[0.0; 2]; 4],
             indices: vec![0, 1, 2, 0, 2, 3],
             material: 0,
+            ..Default::default()
         };
         let instance = super::Instance { mesh: 0, world_from_local: glam::Mat4::IDENTITY };
         let scene = super::Scene { name: "quad".into(), meshes: vec![mesh], instances: vec![instance], ..Default::default() };

@@ -6,7 +6,15 @@ use glam::Mat4;
 
 /// A quad from four corners (counter-clockwise seen from the side `normal` points to).
 pub fn quad(name: &str, corners: [[f32; 3]; 4], normal: [f32; 3]) -> Mesh {
-    Mesh { name: name.into(), positions: corners.to_vec(), normals: vec![normal; 4], uvs: vec![[0.0, 0.0]; 4], indices: vec![0, 1, 2, 0, 2, 3], material: 0 }
+    Mesh {
+        name: name.into(),
+        positions: corners.to_vec(),
+        normals: vec![normal; 4],
+        uvs: vec![[0.0, 0.0]; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: 0,
+        ..Default::default()
+    }
 }
 
 /// A floor (y = 0) and one wall at x = 0 facing +x, or two walls (x = 0 and z = 0) meeting in a corner at
