@@ -105,7 +105,7 @@ pub struct SceneArgs {
     /// Set one AO parameter, applied after the presets: --set radius=0.3 --set samples=8.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Camera file (TOML: eye, target, up, fov_y_deg, near, far). Default: frame the scene's bounds.
+    /// Camera file (TOML: eye, target, up, fov_y_deg, near, far). Default: the file's first camera, else the scene's bounds framed.
     #[arg(long, value_name = "FILE.toml")]
     pub camera: Option<PathBuf>,
     /// Equirectangular environment map (.hdr). Default: a procedural sky.

@@ -22,10 +22,22 @@ pub struct Primitive {
     pub colors: Vec<[f32; 4]>,
     /// Triangle list indices, degenerate and non-finite triangles not yet removed.
     pub indices: Vec<u32>,
-    /// Per morph target: position and normal displacements.
-    pub targets: Vec<(Option<Vec<[f32; 3]>>, Option<Vec<[f32; 3]>>)>,
-    /// Per vertex: four joints (indices into the skin's joint list) and their weights, when skinned.
-    pub joints: Option<(Vec<[f32; 4]>, Vec<[f32; 4]>)>,
+    pub targets: Vec<MorphTarget>,
+    pub joints: Option<Joints>,
+}
+
+/// One morph target: position and normal displacements, either absent.
+#[derive(Clone, Debug)]
+pub struct MorphTarget {
+    pub positions: Option<Vec<[f32; 3]>>,
+    pub normals: Option<Vec<[f32; 3]>>,
+}
+
+/// Per vertex of a skinned primitive: four joints (indices into the skin's joint list) and their weights.
+#[derive(Clone, Debug)]
+pub struct Joints {
+    pub joints: Vec<[f32; 4]>,
+    pub weights: Vec<[f32; 4]>,
 }
 
 /// What a primitive becomes: the triangles a mesh draws.
@@ -107,14 +119,14 @@ pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32) -> 
             })
             .transpose()
         };
-        targets.push((read(target.positions(), "POSITION")?, read(target.normals(), "NORMAL")?));
+        targets.push(MorphTarget { positions: read(target.positions(), "POSITION")?, normals: read(target.normals(), "NORMAL")? });
     }
     let joints =
         match (attribute::<4>(prim, gltf::Semantic::Joints(0), views, draco, label)?, attribute::<4>(prim, gltf::Semantic::Weights(0), views, draco, label)?) {
             (Some(j), Some(w)) => {
                 same_count("joint sets", j.len())?;
                 same_count("weight sets", w.len())?;
-                Some((j, w))
+                Some(Joints { joints: j, weights: w })
             }
             _ => None,
         };
@@ -157,7 +169,7 @@ impl Primitive {
     pub fn triangles(&self, weights: &[f32], joint_matrices: Option<&[Mat4]>, skipped: &mut BTreeMap<String, usize>) -> Option<Triangles> {
         let mut positions = self.positions.clone();
         let mut normals = self.normals.clone();
-        for (k, (dp, dn)) in self.targets.iter().enumerate() {
+        for (k, MorphTarget { positions: dp, normals: dn }) in self.targets.iter().enumerate() {
             let w = weights.get(k).copied().unwrap_or(0.0);
             if w == 0.0 {
                 continue;
@@ -173,7 +185,7 @@ impl Primitive {
                 }
             }
         }
-        if let (Some(matrices), Some((joints, jweights))) = (joint_matrices, &self.joints) {
+        if let (Some(matrices), Some(Joints { joints, weights: jweights })) = (joint_matrices, &self.joints) {
             for (i, (j, w)) in joints.iter().zip(jweights).enumerate() {
                 let mut skin = Mat4::ZERO;
                 for c in 0..4 {

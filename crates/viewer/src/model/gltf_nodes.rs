@@ -119,7 +119,7 @@ pub fn joint_matrices(skin: &gltf::Skin, world: &[Mat4], views: &Views) -> Resul
         .iter()
         .enumerate()
         .map(|(k, j)| {
-            let inverse_bind = inverse_binds.get(k).map_or(Mat4::IDENTITY, |m| Mat4::from_cols_array(m));
+            let inverse_bind = inverse_binds.get(k).map_or(Mat4::IDENTITY, Mat4::from_cols_array);
             world[j.index()] * inverse_bind
         })
         .collect())
