@@ -424,3 +424,22 @@ fn vertex_colours_and_sampler_modes_are_read() {
     assert_eq!(scene.materials[1].sampler, Sampler::default());
     assert_eq!(scene.materials[1].sampler.wrap, [Wrap::Repeat; 2]);
 }
+
+#[test]
+fn a_scene_without_nodes_and_a_texture_named_only_by_an_extension_are_read() {
+    let mut bin = Bin::default();
+    let tri = triangle(&mut bin);
+    let json = json!({
+        "extensionsUsed": ["KHR_texture_basisu"], "extensionsRequired": ["KHR_texture_basisu"],
+        "scene": 1, "scenes": [{"name": "empty"}, {"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+        "textures": [{"extensions": {"KHR_texture_basisu": {"source": 0}}}],
+        "images": [{"uri": "data:image/ktx2;base64,q0tUWCAyMLsNChoK", "mimeType": "image/ktx2"}],
+        "accessors": [tri["accessor"]], "bufferViews": [tri["view"]]
+    });
+    let scene = load(json, &bin).unwrap();
+    assert_eq!(scene.triangle_count(), 1);
+    assert!(scene.skipped.iter().any(|s| s.contains("unreadable texture")), "{:?}", scene.skipped);
+    assert!(scene.skipped.iter().any(|s| s.contains("KHR_texture_basisu")), "{:?}", scene.skipped);
+}

@@ -65,11 +65,19 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
             bail!("not a readable glTF file: the GLB header declares {declared} bytes, the file has {}", bytes.len());
         }
     }
-    let gltf = std::panic::catch_unwind(|| gltf::Gltf::from_slice_without_validation(bytes))
-        .map_err(|_| anyhow!("not a readable glTF file: the parser failed on it"))?
-        .map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+    let (json, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) = if bytes.starts_with(b"glTF") {
+        let glb = std::panic::catch_unwind(|| gltf::Glb::from_slice(bytes))
+            .map_err(|_| anyhow!("not a readable glTF file: the parser failed on it"))?
+            .map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+        (glb.json, glb.bin.map(std::borrow::Cow::into_owned))
+    } else {
+        (bytes.into(), None)
+    };
+    let mut value: serde_json::Value = serde_json::from_slice(&json).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
+    tolerate(&mut value);
+    let root: gltf::json::Root = serde_json::from_value(value).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
     let mut shading_only = Vec::new();
-    for ext in gltf.document.extensions_required() {
+    for ext in root.extensions_required.iter().map(String::as_str) {
         if SHADING_ONLY.contains(&ext) {
             shading_only.push(ext.to_string());
         } else if !APPLIED.contains(&ext) {
@@ -77,7 +85,7 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
             bail!("requires the extension {ext}, which is not supported (supported: {})", known.join(", "));
         }
     }
-    check_primitive_accessors(gltf.document.as_json())?;
+    check_primitive_accessors(&root)?;
     // Validation after the extension check, so an unsupported compression extension gets its own message.
     // The gltf crate does not know every extension handled here, so it validates the file with the
     // required ones (all handled by now) taken off. Its validation can still panic on files it did not
@@ -85,7 +93,7 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
     // The crate also insists that every accessor has a buffer view, where the spec lets one without
     // read as zeros (and Draco primitives' accessors have none): the copy it validates points those at
     // view 0, and the document used is the file's own.
-    let mut root = gltf.document.clone().into_json();
+    let mut root = root;
     root.extensions_required.clear();
     let mut checked = root.clone();
     if !checked.buffer_views.is_empty() {
@@ -99,12 +107,35 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
         .map_err(|_| anyhow!("invalid glTF: the parser failed on this file"))?
         .map_err(|e| anyhow!("invalid glTF: {e}"))?;
     let document = gltf::Document::from_json_without_validation(root);
-    let buffers = super::gltf_data::buffers(&document, gltf.blob.as_deref(), base).context("cannot load its buffers")?;
+    let buffers = super::gltf_data::buffers(&document, blob.as_deref(), base).context("cannot load its buffers")?;
     let mut scene = from_document(&document, &buffers, base, name)?;
     for ext in shading_only {
         scene.skipped.push(format!("required {ext}: drawn with the core material"));
     }
     Ok(scene)
+}
+
+/// What the spec allows and the gltf crate's types do not, made explicit before they read the JSON: a
+/// scene without `nodes` (an empty scene), and a texture whose image is named only by an extension
+/// (KTX2, WebP, ...), which then names that image.
+fn tolerate(value: &mut serde_json::Value) {
+    if let Some(scenes) = value.get_mut("scenes").and_then(serde_json::Value::as_array_mut) {
+        for scene in scenes.iter_mut().filter_map(serde_json::Value::as_object_mut) {
+            scene.entry("nodes").or_insert_with(|| serde_json::json!([]));
+        }
+    }
+    if let Some(textures) = value.get_mut("textures").and_then(serde_json::Value::as_array_mut) {
+        for texture in textures.iter_mut().filter_map(serde_json::Value::as_object_mut) {
+            if texture.contains_key("source") {
+                continue;
+            }
+            let from_extension =
+                texture.get("extensions").and_then(serde_json::Value::as_object).and_then(|e| e.values().find_map(|x| x.get("source")).cloned());
+            if let Some(source) = from_extension {
+                texture.insert("source".into(), source);
+            }
+        }
+    }
 }
 
 /// Every accessor a primitive names must exist. (gltf 1.4's validation indexes the POSITION accessor
