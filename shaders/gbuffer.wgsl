@@ -12,7 +12,7 @@ struct Camera {
 struct Material {
     base_color: vec4<f32>,
     alpha_cutoff: f32,           // < 0: opaque
-    _pad0: u32,
+    unlit: u32,                  // 1: KHR_materials_unlit (albedo alpha 0 tells the shading)
     _pad1: u32,
     _pad2: u32,
 }
@@ -66,7 +66,7 @@ fn write_gbuffer(in: VertexOut, front: bool, color: vec4<f32>) -> GBufferOut {
         n = -n;
     }
     out.normal = vec4<f32>(n, 0.0);
-    out.albedo = vec4<f32>(color.rgb, 1.0);
+    out.albedo = vec4<f32>(color.rgb, select(1.0, 0.0, material.unlit != 0u));
     return out;
 }
 

@@ -1,5 +1,6 @@
 // Shading and display (after McGuire et al. 2011: "Environment Only" against "Modulated by Alchemy AO").
 // Lit = albedo x (environment irradiance x AO + directional light), where AO modulates the environment term
+// only; unlit materials (KHR_materials_unlit) show their albedo as it is.
 // only. Irradiance comes from order-2 spherical harmonics of the environment map; pixels without geometry
 // show the map itself. Every view is produced here, so that a split view can put any two side by side:
 // fs_display writes what the screen and PNG files show (tone-mapped sRGB for lit views; AO, normals and
@@ -180,7 +181,12 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
                 return Evaluated(environment(dir_world), true);
             }
             let n = normalize(view_to_world(n_view));
-            let albedo = textureLoad(albedo_tex, g, 0).rgb;
+            let surface = textureLoad(albedo_tex, g, 0);
+            // Unlit materials (albedo alpha 0) show their base colour, neither lit nor occluded.
+            if surface.a < 0.5 {
+                return Evaluated(surface.rgb, true);
+            }
+            let albedo = surface.rgb;
             var ao = 1.0;
             if view == VIEW_LIT {
                 ao = filtered_ao(p, depth, n_view);

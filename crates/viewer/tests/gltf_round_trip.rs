@@ -324,3 +324,54 @@ fn the_reference_cuts_masked_materials_as_the_g_buffer_does() {
     let solid = ao_under(0.9);
     assert!((solid - expected).abs() < 0.03, "under the solid leaf AO is {solid}, expected {expected}");
 }
+
+/// `KHR_materials_unlit`: the lit view shows the base colour as it is. Two quads of one colour, one turned
+/// towards the sky and one towards the ground: lit, they differ (the sky is brighter than the ground);
+/// unlit, both show exactly the base colour, in the linear image an EXR file holds.
+#[test]
+fn unlit_materials_show_their_base_colour_whatever_they_face() {
+    use ao_viewer::gpu::readback::read_linear;
+    use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+    use ao_viewer::model::scene::{Instance, Material, Mesh, Scene};
+    let colour = [0.5, 0.25, 0.125, 1.0];
+    let tilted = |x: f32, up: f32| {
+        // A unit quad centred at (x, 0, 0), its normal (0, up, 1) normalized: facing the camera and the sky
+        // (up > 0) or the ground (up < 0).
+        let n = glam::Vec3::new(0.0, up, 1.0).normalize();
+        let side = glam::Vec3::X * 0.5;
+        let rise = n.cross(glam::Vec3::X).normalize() * -0.5;
+        let c = glam::Vec3::new(x, 0.0, 0.0);
+        let corners = [c - side - rise, c + side - rise, c + side + rise, c - side + rise].map(|p| p.to_array());
+        Mesh { name: format!("quad {x}"), positions: corners.to_vec(), normals: vec![n.to_array(); 4], indices: vec![0, 1, 2, 0, 2, 3], ..Default::default() }
+    };
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let camera = ao_viewer::model::camera::Camera {
+        near: Some(0.5),
+        far: Some(20.0),
+        ..ao_viewer::model::camera::Camera::look_at([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 40.0)
+    };
+    let mut centres = |unlit: bool| -> (Vec<f32>, Vec<f32>) {
+        let material = Material { unlit, double_sided: true, ..Material::plain("paint", colour) };
+        let meshes = vec![tilted(-1.0, 1.5), tilted(1.0, -1.5)];
+        let instances = (0..2).map(|mesh| Instance { mesh, world_from_local: glam::Mat4::IDENTITY }).collect();
+        let scene = Scene { name: "quads".into(), meshes, instances, materials: vec![material], ..Default::default() };
+        let gpu_scene = GpuScene::new(&renderer, &scene);
+        let params = scene.default_params();
+        let targets = FrameTargets::new(&renderer.ctx.device, 64, 64, params.guard_band_px);
+        renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, Present::Linear).unwrap();
+        let image = read_linear(&renderer, &targets, View::Lit).unwrap();
+        let at = |x: u32| image.data[((32 * 64 + x) * image.channels as u32) as usize..][..3].to_vec();
+        (at(14), at(49))
+    };
+    let (up, down) = centres(false);
+    assert!((up[0] - down[0]).abs() > 0.02, "lit quads facing sky and ground look the same: {up:?} {down:?}");
+    let (up, down) = centres(true);
+    assert_eq!(up, down, "unlit quads facing sky and ground differ");
+    // Within one step of the G-buffer's 8-bit sRGB albedo (about 0.0045 at 0.5).
+    for got in [up, down] {
+        for (c, want) in got.iter().zip(colour) {
+            assert!((c - want).abs() < 0.006, "an unlit quad shows {got:?}, not its base colour {colour:?}");
+        }
+    }
+}

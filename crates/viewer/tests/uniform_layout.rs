@@ -56,6 +56,7 @@ fn material_uniform_matches() {
     assert_eq!(size as usize, std::mem::size_of::<MaterialUniform>());
     assert_eq!(members[0], ("base_color".into(), std::mem::offset_of!(MaterialUniform, base_color) as u32));
     assert_eq!(members[1], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
+    assert_eq!(members[2], ("unlit".into(), std::mem::offset_of!(MaterialUniform, unlit) as u32));
 }
 
 #[test]
@@ -70,7 +71,12 @@ fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
             _ => None,
         })
         .expect("VertexIn in gbuffer.wgsl");
-    let rust = [("position", offset_of!(WorldVertex, position)), ("normal", offset_of!(WorldVertex, normal)), ("uv", offset_of!(WorldVertex, uv))];
+    let rust = [
+        ("position", offset_of!(WorldVertex, position)),
+        ("normal", offset_of!(WorldVertex, normal)),
+        ("uv", offset_of!(WorldVertex, uv)),
+        ("color", offset_of!(WorldVertex, color)),
+    ];
     assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
     for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES) {
         let name = member.name.clone().unwrap_or_default();

@@ -29,7 +29,9 @@ pub struct CameraUniform {
 pub struct MaterialUniform {
     pub base_color: [f32; 4],
     pub alpha_cutoff: f32,
-    pub _pad: [u32; 3],
+    /// 1: `KHR_materials_unlit`, the base colour shown as it is.
+    pub unlit: u32,
+    pub _pad: [u32; 2],
 }
 
 #[repr(C)]

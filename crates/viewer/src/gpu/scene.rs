@@ -111,7 +111,12 @@ impl GpuScene {
             .map(|m| {
                 let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("scene_material_uniform"),
-                    contents: bytemuck::bytes_of(&MaterialUniform { base_color: m.base_color, alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0), _pad: [0; 3] }),
+                    contents: bytemuck::bytes_of(&MaterialUniform {
+                        base_color: m.base_color,
+                        alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
+                        unlit: u32::from(m.unlit),
+                        _pad: [0; 2],
+                    }),
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);

@@ -29,7 +29,6 @@ const SHADING_ONLY: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",
-    "KHR_materials_unlit",
     "KHR_materials_clearcoat",
     "KHR_materials_iridescence",
     "KHR_materials_sheen",
@@ -43,10 +42,16 @@ const SHADING_ONLY: &[&str] = &[
     "EXT_texture_webp",
     "KHR_lights_punctual",
 ];
-/// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing
-/// and texture transforms.
-const APPLIED: &[&str] =
-    &["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_meshopt_compression", "EXT_mesh_gpu_instancing", "KHR_texture_transform"];
+/// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing,
+/// texture transforms and unlit materials.
+const APPLIED: &[&str] = &[
+    "KHR_draco_mesh_compression",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "EXT_mesh_gpu_instancing",
+    "KHR_texture_transform",
+    "KHR_materials_unlit",
+];
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<Scene> {
@@ -292,6 +297,7 @@ fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> 
                 alpha_cutoff,
                 double_sided: m.double_sided(),
                 sampler: pbr.base_color_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
+                unlit: m.unlit(),
             }
         })
         .collect()

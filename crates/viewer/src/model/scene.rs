@@ -42,11 +42,13 @@ pub struct Material {
     pub double_sided: bool,
     /// How the base colour texture is read.
     pub sampler: Sampler,
+    /// `KHR_materials_unlit`: the lit view shows the base colour as it is, without light or AO.
+    pub unlit: bool,
 }
 
 impl Material {
     pub fn plain(name: &str, base_color: [f32; 4]) -> Self {
-        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false, sampler: Sampler::default() }
+        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false, sampler: Sampler::default(), unlit: false }
     }
 }
 
