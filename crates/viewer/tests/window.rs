@@ -346,3 +346,35 @@ fn the_file_dialogs_open_and_save_from_the_keyboard() {
     let recent = std::fs::read_to_string(config.join("recent.toml")).unwrap();
     assert!(recent.contains("scene.glb") && !recent.contains("broken.glb"), "{recent}");
 }
+
+/// The tuning controls obey the hand (keys and mouse alone, `tuning_controls.sh`): numpad 5 renders
+/// orthographic (the image changes, not only the checkbox); "0.1" typed into the radius, one key drawn
+/// at a time, gives 0.1 (each keystroke was clamped and written back: 0.00001); a shift-drag moves the
+/// slider by about a tenth of what the same plain drag does (it did as much); opening the help section at
+/// the end of the panel leaves the panel's width (it halved the 3-D view).
+#[test]
+fn the_tuning_controls_obey_the_keys_and_the_mouse() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = run_window_script("tuning_controls.sh", "tuning");
+    let shot = |n: u32| dir.join(format!("screenshots/ao-{n:04}"));
+    let recipes: Vec<Recipe> = (1..=7).map(|n| Recipe::load(&shot(n).with_extension("toml")).unwrap()).collect();
+    assert!(recipes[1].camera.is_orthographic() && !recipes[0].camera.is_orthographic(), "numpad 5 did not switch the camera");
+    let image = |n: u32| image::open(shot(n).with_extension("png")).unwrap().to_rgb8();
+    assert!(middle_difference(&image(1), &image(2)) > 1.0, "the orthographic image is the perspective one");
+    assert_eq!(recipes[2].params.radius, 0.1, "typing 0.1 into the radius gave {}", recipes[2].params.radius);
+    // Both drags start at radius 0.1 and move 40 px on the slider's logarithmic scale: compare the logs.
+    let plain = (recipes[3].params.radius / 0.1).ln();
+    let fine = (recipes[4].params.radius / 0.1).ln();
+    assert!(plain > 0.5, "the plain drag moved the radius from 0.1 to {}", recipes[3].params.radius);
+    assert!(
+        fine > 0.0 && fine < 0.2 * plain,
+        "the shift-drag moved the radius to {} (the plain drag to {})",
+        recipes[4].params.radius,
+        recipes[3].params.radius
+    );
+    for (n, r) in recipes.iter().enumerate() {
+        assert_eq!(r.width, recipes[0].width, "screenshot {}: the 3-D view is {} wide, at the start {}", n + 1, r.width, recipes[0].width);
+    }
+}

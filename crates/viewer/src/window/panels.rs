@@ -20,7 +20,7 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             ui.selectable_value(&mut state.reference_kind, kind, kind.label());
         }
     });
-    ui.add(egui::Slider::new(&mut state.reference_spp, 8..=2048).logarithmic(true).text("rays per pixel"));
+    ui.add(egui::Slider::new(&mut state.reference_spp, 8..=2048).logarithmic(true).text("rays per pixel").update_while_editing(false));
     if ui.button("Trace reference").on_hover_text("Rays against the scene's triangles from this view's own G-buffer pixels").clicked() {
         let kind = state.reference_kind;
         let result = viewer.start_reference(kind, state.reference_spp);
@@ -288,7 +288,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.fit.as_ref().is_some_and(|f| !f.done());
     ui.horizontal(|ui| {
-        ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)"));
+        ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)").update_while_editing(false));
         if ui.add_enabled(ready && !running, egui::Button::new("Fit to reference")).clicked() {
             let result = viewer.start_fit(state.fit_budget_ms);
             viewer.report(result);
@@ -363,7 +363,7 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
     });
     if let CompareMode::Difference { signed, gain } = &mut mode {
         ui.checkbox(signed, "signed (red: live brighter, blue: darker)");
-        ui.add(egui::Slider::new(gain, 1.0..=64.0).logarithmic(true).text("gain"));
+        ui.add(egui::Slider::new(gain, 1.0..=64.0).logarithmic(true).text("gain").update_while_editing(false));
         ui.label(format!("colour scale: 0 (black) to {:.3} (white){}", 1.0 / *gain, if *signed { ", negative in blue" } else { "" }));
     }
     if mode != viewer.compare_mode {

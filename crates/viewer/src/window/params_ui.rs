@@ -39,10 +39,22 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
     let (lo, hi) = slider_range(field, around);
     let before = *value;
     let r = ui
-        .add(egui::Slider::new(value, lo..=hi).logarithmic(range.logarithmic).text(field.label()).clamping(egui::SliderClamping::Never))
+        .add(
+            // A typed number is taken when the edit ends (Enter or focus lost), so its keystrokes are not
+            // each clamped into range and written back while it is typed.
+            egui::Slider::new(value, lo..=hi)
+                .logarithmic(range.logarithmic)
+                .text(field.label())
+                .clamping(egui::SliderClamping::Never)
+                .update_while_editing(false),
+        )
         .on_hover_text(format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max));
-    if r.dragged() && ui.input(|i| i.modifiers.shift) {
-        *value = fine_drag(before, r.drag_delta().x, ui.spacing().slider_width, (lo, hi), range.logarithmic);
+    // With shift held the slider's own move is replaced from the press to the release: the press and the
+    // release would each set the value where the pointer is.
+    if (r.is_pointer_button_down_on() || r.drag_stopped() || r.clicked()) && ui.input(|i| i.modifiers.shift) {
+        // The press's own frame moves nothing: its pointer delta is wherever the pointer came from.
+        let dx = if ui.input(|i| i.pointer.any_pressed()) { 0.0 } else { r.drag_delta().x };
+        *value = fine_drag(before, dx, ui.spacing().slider_width, (lo, hi), range.logarithmic);
     }
     *value = range.clamp_f32(*value);
     *value != before
@@ -52,7 +64,11 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
 fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: Field) -> bool {
     let Some(range) = field.range() else { return false };
     let before = *value;
-    let mut slider = egui::Slider::new(value, range.u32()).logarithmic(range.logarithmic).text(field.label()).clamping(egui::SliderClamping::Always);
+    let mut slider = egui::Slider::new(value, range.u32())
+        .logarithmic(range.logarithmic)
+        .text(field.label())
+        .clamping(egui::SliderClamping::Always)
+        .update_while_editing(false);
     if range.odd {
         slider = slider.step_by(2.0);
     }

@@ -99,7 +99,7 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         })
         .response
         .on_hover_text("Right of the divider, the same views with another method and the parameters they share: two methods on one frame");
-        if ui.add(egui::Slider::new(&mut at, 0.0..=1.0).text("divider")).changed() {
+        if ui.add(egui::Slider::new(&mut at, 0.0..=1.0).text("divider").update_while_editing(false)).changed() {
             viewer.view.split = Some(at);
             changed = true;
         }
@@ -120,7 +120,7 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         .on_hover_text("Single-sided surfaces are culled from behind, as glTF asks; drawn, an open shell seen from inside shows its inner surface (and its AO) instead of what lies beyond")
         .changed();
     changed |= ui
-        .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale"))
+        .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale").update_while_editing(false))
         .on_hover_text("Render at a fraction of the view's pixels")
         .changed();
     changed
@@ -131,13 +131,13 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     let mut changed = false;
     ui.heading("Lighting");
     let l = &mut viewer.renderer.lighting;
-    changed |= ui.add(egui::Slider::new(&mut l.exposure, 0.05..=20.0).logarithmic(true).text("exposure")).changed();
+    changed |= ui.add(egui::Slider::new(&mut l.exposure, 0.05..=20.0).logarithmic(true).text("exposure").update_while_editing(false)).changed();
     changed |= ui.checkbox(&mut l.sun_enabled, "directional light (not modulated by AO)").changed();
     ui.add_enabled_ui(l.sun_enabled, |ui| {
         let mut dir = glam::Vec3::from(l.sun_direction);
         let (mut az, mut el) = (dir.x.atan2(dir.z).to_degrees(), dir.y.clamp(-1.0, 1.0).asin().to_degrees());
-        let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth (°)")).changed();
-        let e = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("elevation (°)")).changed();
+        let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth (°)").update_while_editing(false)).changed();
+        let e = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("elevation (°)").update_while_editing(false)).changed();
         if a || e {
             let (az, el) = (az.to_radians(), el.to_radians());
             dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
@@ -145,7 +145,7 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
             changed = true;
         }
         let mut intensity = l.sun_color[0] / 1.0;
-        if ui.add(egui::Slider::new(&mut intensity, 0.0..=20.0).text("intensity")).changed() {
+        if ui.add(egui::Slider::new(&mut intensity, 0.0..=20.0).text("intensity").update_while_editing(false)).changed() {
             l.sun_color = [intensity, intensity * 0.95, intensity * 0.875];
             changed = true;
         }
@@ -193,13 +193,17 @@ fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Acti
         let scale = viewer.controller.scale;
         let mut height = viewer.controller.ortho_height;
         let range = (scale * 1e-4)..=(scale * 100.0);
-        if ui.add(egui::Slider::new(&mut height, range).logarithmic(true).text("view height (m)")).on_hover_text("The wheel zooms it").changed() {
+        if ui
+            .add(egui::Slider::new(&mut height, range).logarithmic(true).text("view height (m)").update_while_editing(false))
+            .on_hover_text("The wheel zooms it")
+            .changed()
+        {
             viewer.controller.ortho_height = height;
             changed = true;
         }
     } else {
         let mut fov = viewer.controller.fov_y_deg;
-        if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)")).changed() {
+        if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("field of view (°)").update_while_editing(false)).changed() {
             viewer.controller.fov_y_deg = fov;
             changed = true;
         }
@@ -287,13 +291,13 @@ fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, ac
 /// Every shortcut, as the README lists them.
 fn help_section(ui: &mut egui::Ui) {
     egui::CollapsingHeader::new("Keyboard and mouse").default_open(false).show(ui, |ui| {
-        egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
-            for (keys, what) in SHORTCUTS {
+        // Rows that wrap at the panel's width: a grid's cells do not, and widened the panel for good.
+        for (keys, what) in SHORTCUTS {
+            ui.horizontal_wrapped(|ui| {
                 ui.monospace(keys);
                 ui.label(what);
-                ui.end_row();
-            }
-        });
+            });
+        }
         ui.label("Shortcuts work whatever has the focus, except while a text field is being edited.");
     });
 }
@@ -414,7 +418,7 @@ fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     });
     if keys >= 2 {
         let mut t = viewer.player.t;
-        if ui.add(egui::Slider::new(&mut t, t0..=t1).text("time (s)")).changed() {
+        if ui.add(egui::Slider::new(&mut t, t0..=t1).text("time (s)").update_while_editing(false)).changed() {
             viewer.player.pause();
             viewer.player.t = t;
             viewer.controller = crate::model::camera::OrbitController::from_camera(&viewer.player.path.camera_at(t), viewer.controller.scale);

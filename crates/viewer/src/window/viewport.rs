@@ -246,10 +246,12 @@ fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &
             ui.memory_mut(|m| m.data.insert_temp(divider_id(), true));
         }
     }
+    // A drag that ends in this frame still takes the pointer's last position: a move and the release
+    // arriving together (a slow frame) left the divider short of where it was let go.
+    let dragging_divider = ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false));
     if !down {
         ui.memory_mut(|m| m.data.remove::<bool>(divider_id()));
     }
-    let dragging_divider = ui.memory(|m| m.data.get_temp::<bool>(divider_id()).unwrap_or(false));
     if dragging_divider {
         if let (Some(pos), Some((_, wipe))) = (pointer, divider(viewer)) {
             let at = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);

@@ -276,6 +276,7 @@ impl Viewer {
     /// Perspective to orthographic and back, the view's height at the target kept (numpad 5).
     pub fn toggle_projection(&mut self) -> String {
         self.controller.toggle_projection();
+        self.dirty = true;
         match self.controller.projection {
             crate::model::camera::ProjectionKind::Orthographic => format!("orthographic, {} tall", format_length(self.controller.ortho_height)),
             crate::model::camera::ProjectionKind::Perspective => format!("perspective, {:.0}° field of view", self.controller.fov_y_deg),
