@@ -463,3 +463,29 @@ fn the_projection_toggles_keeping_the_view_and_survives_a_screenshot() {
     v.toggle_projection();
     assert!((v.camera().view_height_at_target() - h).abs() < 1e-3 * h);
 }
+
+/// A scene opened in the window gets what the command line gives it: its own lengths (radius, σ, ε, LOD
+/// band distance; ε was the old scene's), every setting the user changed kept and named in the notice,
+/// and nothing measured on the old scene (pin, reference, fit) carried over.
+#[test]
+fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
+    let Some(mut v) = viewer() else { return };
+    let dir = tempdir("open-scene");
+    // A second scene at another size: the built-in one scaled by 10.
+    let mut big = ao_viewer::model::builtin::scene();
+    for inst in &mut big.instances {
+        inst.world_from_local = glam::Mat4::from_scale(glam::Vec3::splat(10.0)) * inst.world_from_local;
+    }
+    let path = dir.join("big.glb");
+    ao_viewer::model::gltf_io::write_glb(&big, &path).unwrap();
+    v.params.contrast = 2.0;
+    v.params.epsilon *= 3.0;
+    v.pin_current().unwrap();
+    let summary = v.open_scene(&path.display().to_string()).unwrap();
+    let cli = ao_viewer::model::gltf_io::load(&path).unwrap().default_params();
+    assert_eq!((v.params.radius, v.params.sigma, v.params.epsilon, v.params.lod_band_distance), (cli.radius, cli.sigma, cli.epsilon, cli.lod_band_distance));
+    assert_eq!(v.params.contrast, 2.0, "the user's contrast was not kept");
+    assert_eq!(ao_core::AoParams { contrast: cli.contrast, ..v.params }, cli, "only the contrast differs from the command line's settings");
+    assert!(summary.contains("kept from before: contrast k 2"), "{summary}");
+    assert!(v.pin.is_none(), "the old scene's pin stayed");
+}
