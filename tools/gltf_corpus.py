@@ -102,7 +102,7 @@ lines = ["| model | variants rendered | refused (message) |", "|---|---|---|"]
 for model in sorted({r["model"] for r in results}):
     rows = [r for r in results if r["model"] == model]
     ok = ", ".join(r["variant"] for r in rows if r["status"] == "rendered")
-    bad = "; ".join(f'{r["variant"]}: {r["message"].split(": ", 1)[-1][:160]}' for r in rows if r["status"] != "rendered")
+    bad = "; ".join(f'{r["variant"]}: {r["message"].split(": ", 1)[-1].replace(ROOT, "CORPUS")[:200]}' for r in rows if r["status"] != "rendered")
     lines.append(f"| {model} | {ok} | {bad} |")
 lines += ["", "| model | variant | triangles (twin) | coverage agreement | AO RMSE |", "|---|---|---|---|---|"]
 for r in results:
