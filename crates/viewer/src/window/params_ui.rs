@@ -182,6 +182,8 @@ pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams,
     }
     if ui.button("Reset to defaults").clicked() {
         *p = *defaults;
+        // The defaults' σ is the radius's, so the switch that keeps it so is on again too.
+        *sigma_follows = true;
         changed = true;
     }
     changed

@@ -6,6 +6,7 @@
 mod jobs;
 mod pin;
 mod reference;
+mod scene_rule;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -226,7 +227,7 @@ impl Viewer {
         let scene = load_scene(source)?;
         self.gpu_scene = Arc::new(GpuScene::new(&self.renderer, &scene));
         let d = scene.default_params();
-        let kept = adopt_scene_params(&mut self.params, &d);
+        let kept = scene_rule::adopt_scene_params(&mut self.params, &d);
         self.default_params = d;
         let camera = scene.default_camera(self.aspect());
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
@@ -236,15 +237,7 @@ impl Viewer {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
         self.scene = scene;
-        // What was measured on the old scene does not hold for this one.
-        self.reference = None;
-        self.error_split = None;
-        self.reference_view = ReferenceView::Off;
-        self.measure = None;
-        self.fit = None;
-        self.pin = None;
-        self.compare_mode = CompareMode::Off;
-        self.comparison = None;
+        self.forget_measurements();
         self.dirty = true;
         Ok(summary)
     }
@@ -600,14 +593,4 @@ fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu:
         wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
     );
     ctx.queue.submit([encoder.finish()]);
-}
-
-/// The rule for a scene opened in the window, however it is opened (dialog, drop, typed path, recent
-/// file, recipe): the lengths that follow the scene's size (radius, σ, ε and the LOD band distance) become
-/// the new scene's defaults, as on the command line; every other setting the user changed stays. Returns
-/// those kept where they differ from the defaults, as "label value", for the notice.
-pub fn adopt_scene_params(params: &mut AoParams, scene_defaults: &AoParams) -> Vec<String> {
-    (params.radius, params.sigma, params.epsilon, params.lod_band_distance) =
-        (scene_defaults.radius, scene_defaults.sigma, scene_defaults.epsilon, scene_defaults.lod_band_distance);
-    ao_core::params::Field::ALL.iter().filter(|f| params.get(**f) != scene_defaults.get(**f)).map(|f| format!("{} {}", f.label(), params.get(*f))).collect()
 }

@@ -22,7 +22,9 @@ impl Viewer {
         let work = ReferenceJob::spawn(geometry, view, params)?;
         let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
         self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
-        Ok(format!("tracing a {} reference, {spp} rays per pixel", kind.label().to_lowercase()))
+        let label = kind.label().to_lowercase();
+        let article = if label.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+        Ok(format!("tracing {article} {label} reference, {spp} rays per pixel"))
     }
 
     /// The finished reference, if any, and whether the view has changed since it was traced.

@@ -1,0 +1,30 @@
+//! What a scene opened in the window keeps of the settings before it.
+
+use ao_core::AoParams;
+
+use super::{CompareMode, ReferenceView, Viewer};
+
+impl Viewer {
+    /// Drops what was measured on the scene before: the pin and its comparison, the reference and its
+    /// error split, the Measure sweep and the fit. None of it holds for another scene.
+    pub(super) fn forget_measurements(&mut self) {
+        self.reference = None;
+        self.error_split = None;
+        self.reference_view = ReferenceView::Off;
+        self.measure = None;
+        self.fit = None;
+        self.pin = None;
+        self.compare_mode = CompareMode::Off;
+        self.comparison = None;
+    }
+}
+
+/// The rule for a scene opened in the window, however it is opened (dialog, drop, typed path, recent
+/// file, recipe): the lengths that follow the scene's size (radius, σ, ε and the LOD band distance) become
+/// the new scene's defaults, as on the command line; every other setting the user changed stays. Returns
+/// those kept where they differ from the defaults, as "label value", for the notice.
+pub fn adopt_scene_params(params: &mut AoParams, scene_defaults: &AoParams) -> Vec<String> {
+    (params.radius, params.sigma, params.epsilon, params.lod_band_distance) =
+        (scene_defaults.radius, scene_defaults.sigma, scene_defaults.epsilon, scene_defaults.lod_band_distance);
+    ao_core::params::Field::ALL.iter().filter(|f| params.get(**f) != scene_defaults.get(**f)).map(|f| format!("{} {}", f.label(), params.get(*f))).collect()
+}
