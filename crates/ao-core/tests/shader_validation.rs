@@ -6,8 +6,10 @@
 
 use ao_core::gpu::{shaders, uniform_layout};
 
-fn shader_dir() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders")
+/// The crate's own passes, and the viewer's G-buffer and shading in the workspace's `shaders/`.
+fn shader_dirs() -> [std::path::PathBuf; 2] {
+    let crate_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    [crate_dir.join("shaders"), crate_dir.join("../../shaders")]
 }
 
 fn validate(name: &str, source: &str) -> naga::Module {
@@ -21,7 +23,7 @@ fn validate(name: &str, source: &str) -> naga::Module {
 #[test]
 fn every_wgsl_file_validates() {
     let mut count = 0;
-    for entry in std::fs::read_dir(shader_dir()).unwrap() {
+    for entry in shader_dirs().iter().flat_map(|d| std::fs::read_dir(d).unwrap()) {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("wgsl") {
             continue;
@@ -42,7 +44,7 @@ fn every_wgsl_file_validates() {
         validate(&name, &composed);
         count += 1;
     }
-    assert!(count >= 3, "found only {count} shaders in {:?}", shader_dir());
+    assert!(count >= 3, "found only {count} shaders in {:?}", shader_dirs());
 }
 
 /// The WGSL struct `name` of `module` against the Rust layout (field offsets, size).

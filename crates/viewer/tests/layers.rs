@@ -205,7 +205,9 @@ fn no_source_file_is_over_600_lines() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut files = Vec::new();
     sources(&root.join("crates"), &mut files);
-    files.extend(std::fs::read_dir(root.join("shaders")).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "wgsl")));
+    for dir in [root.join("shaders"), root.join("crates/ao-core/shaders")] {
+        files.extend(std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "wgsl")));
+    }
     assert!(files.len() > 50, "found only {} sources", files.len());
     let long: Vec<String> = files
         .iter()

@@ -19,13 +19,13 @@ pub use timer::{GpuTimer, Pass, PassTime};
 /// The composed WGSL source of each pass: the uniform (`uniform::AoUniform::wgsl`), `common.wgsl`, then the
 /// pass's own file.
 pub mod shaders {
-    pub const COMMON: &str = include_str!("../../../../shaders/common.wgsl");
-    pub const ESTIMATE: &str = include_str!("../../../../shaders/estimate.wgsl");
-    pub const AO_FILTER: &str = include_str!("../../../../shaders/ao_filter.wgsl");
-    pub const FLOOR: &str = include_str!("../../../../shaders/floor.wgsl");
-    pub const DEPTH_MIPS: &str = include_str!("../../../../shaders/depth_mips.wgsl");
-    pub const HALF_RES: &str = include_str!("../../../../shaders/half_res.wgsl");
-    pub const TEMPORAL: &str = include_str!("../../../../shaders/temporal.wgsl");
+    pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+    pub const ESTIMATE: &str = include_str!("../../shaders/estimate.wgsl");
+    pub const AO_FILTER: &str = include_str!("../../shaders/ao_filter.wgsl");
+    pub const FLOOR: &str = include_str!("../../shaders/floor.wgsl");
+    pub const DEPTH_MIPS: &str = include_str!("../../shaders/depth_mips.wgsl");
+    pub const HALF_RES: &str = include_str!("../../shaders/half_res.wgsl");
+    pub const TEMPORAL: &str = include_str!("../../shaders/temporal.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.
     pub fn compose(pass: &str) -> String {

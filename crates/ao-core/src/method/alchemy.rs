@@ -9,7 +9,7 @@ use crate::params::{Choice, Field};
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "alchemy", label: "Alchemy", hint: "Alchemy AO (McGuire et al. 2011): the estimator this tool is about" },
     title: "Alchemy",
-    wgsl: include_str!("../../../../shaders/estimate_alchemy.wgsl"),
+    wgsl: include_str!("../../shaders/estimate_alchemy.wgsl"),
     cpu: obscurance,
     own_fields: &[Field::bias, Field::sigma, Field::epsilon, Field::lod, Field::lod_samples_per_band, Field::lod_max_bands, Field::lod_band_distance],
     reads: Reads::Points,

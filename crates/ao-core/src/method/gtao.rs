@@ -12,7 +12,7 @@ use crate::params::{Choice, Field};
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "gtao", label: "GTAO", hint: "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc" },
     title: "GTAO",
-    wgsl: include_str!("../../../../shaders/estimate_gtao.wgsl"),
+    wgsl: include_str!("../../shaders/estimate_gtao.wgsl"),
     cpu: obscurance,
     own_fields: &[Field::gtao_slices],
     reads: Reads::Marches { field: Field::gtao_slices, per_unit: 2 },

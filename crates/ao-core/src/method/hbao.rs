@@ -15,7 +15,7 @@ pub const SPEC: MethodSpec = MethodSpec {
         hint: "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the plane facing the eye, attenuated with distance",
     },
     title: "HBAO",
-    wgsl: include_str!("../../../../shaders/estimate_hbao.wgsl"),
+    wgsl: include_str!("../../shaders/estimate_hbao.wgsl"),
     cpu: obscurance,
     own_fields: &[Field::hbao_directions, Field::hbao_angle_bias],
     reads: Reads::Marches { field: Field::hbao_directions, per_unit: 1 },

@@ -12,7 +12,7 @@ use crate::pattern::sample_turned;
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "vo", label: "VO", hint: "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples" },
     title: "Volumetric Obscurance",
-    wgsl: include_str!("../../../../shaders/estimate_vo.wgsl"),
+    wgsl: include_str!("../../shaders/estimate_vo.wgsl"),
     cpu: obscurance,
     own_fields: &[Field::bias],
     reads: Reads::Pairs,
