@@ -287,7 +287,7 @@ fn tick_label(v: f64) -> String {
 pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.fit.as_ref().is_some_and(|f| !f.done());
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)").update_while_editing(false));
         if ui.add_enabled(ready && !running, egui::Button::new("Fit to reference")).clicked() {
             let result = viewer.start_fit(state.fit_budget_ms);

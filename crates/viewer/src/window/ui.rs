@@ -215,7 +215,8 @@ fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Acti
 /// Opening files, saving presets, the shipped presets and screenshots.
 fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, actions: &mut Vec<Action>) {
     ui.heading("Files");
-    ui.horizontal(|ui| {
+    // Wrapped: at the panel's default width the third button went past its edge.
+    ui.horizontal_wrapped(|ui| {
         use crate::window::dialog::Purpose;
         if ui.button("Open… (Ctrl+O)").clicked() {
             actions.push(Action::OpenDialog(Purpose::Open));
