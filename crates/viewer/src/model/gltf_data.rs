@@ -8,11 +8,22 @@ use gltf::accessor::{DataType, Dimensions};
 
 use super::gltf_io::read_uri;
 
-/// Every buffer view's bytes, decoded where compressed.
-pub struct Views {
-    views: Vec<Vec<u8>>,
+/// Every buffer view's bytes: a plain view read in place from its buffer, a compressed one decoded once.
+pub struct Views<'a> {
+    buffers: &'a [gltf::buffer::Data],
+    views: Vec<View>,
     /// Per view: the stride its elements were decoded at (a meshopt view's `byteStride`), if compressed.
     decoded_stride: Vec<Option<usize>>,
+}
+
+/// Where one view's bytes are.
+enum View {
+    /// `range` of buffer `buffer` (checked to lie inside it).
+    Plain {
+        buffer: usize,
+        range: std::ops::Range<usize>,
+    },
+    Decoded(Vec<u8>),
 }
 
 /// The buffers of `doc`: the GLB blob, data URIs and files under `base`. A buffer that
@@ -44,30 +55,37 @@ pub fn buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: &std::path::Path
         .collect()
 }
 
-impl Views {
+impl<'a> Views<'a> {
     /// Every view of `doc` over `buffers`, meshopt-compressed ones decoded.
-    pub fn new(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Self> {
+    pub fn new(doc: &gltf::Document, buffers: &'a [gltf::buffer::Data]) -> Result<Self> {
         let mut views = Vec::new();
         let mut decoded_stride = Vec::new();
         for view in doc.views() {
             let label = format!("buffer view {}", view.index());
             if let Some(ext) = view.extension_value("EXT_meshopt_compression") {
                 let (bytes, stride) = super::gltf_meshopt::decode(ext, buffers).with_context(|| label.clone())?;
-                views.push(bytes);
+                views.push(View::Decoded(bytes));
                 decoded_stride.push(Some(stride));
                 continue;
             }
-            let data = &buffers.get(view.buffer().index()).ok_or_else(|| anyhow!("{label}: no buffer {}", view.buffer().index()))?.0;
-            let bytes = data.get(view.offset()..view.offset() + view.length()).ok_or_else(|| anyhow!("{label}: past the end of its buffer"))?;
-            views.push(bytes.to_vec());
+            let buffer = view.buffer().index();
+            let data = &buffers.get(buffer).ok_or_else(|| anyhow!("{label}: no buffer {buffer}"))?.0;
+            let range = view.offset()..view.offset() + view.length();
+            if data.get(range.clone()).is_none() {
+                bail!("{label}: past the end of its buffer");
+            }
+            views.push(View::Plain { buffer, range });
             decoded_stride.push(None);
         }
-        Ok(Self { views, decoded_stride })
+        Ok(Self { buffers, views, decoded_stride })
     }
 
     /// The bytes of view `index`.
     pub fn bytes(&self, index: usize) -> Option<&[u8]> {
-        self.views.get(index).map(Vec::as_slice)
+        match self.views.get(index)? {
+            View::Plain { buffer, range } => self.buffers.get(*buffer)?.0.get(range.clone()),
+            View::Decoded(bytes) => Some(bytes),
+        }
     }
 }
 
@@ -91,44 +109,33 @@ fn component_size(t: DataType) -> usize {
     }
 }
 
-/// One component at `bytes`, as a float: normalized integers mapped to [0, 1] or [-1, 1] as the spec says,
-/// other integers as their value.
-fn component(bytes: &[u8], t: DataType, normalized: bool) -> f32 {
+/// A normalized integer component `v` of type `t` as the spec maps it: unsigned to [0, 1], signed to
+/// [-1, 1] (the most negative value clamps to -1). Floats and 32-bit integers are not normalized.
+pub fn normalize(v: f32, t: DataType) -> f32 {
     match t {
-        DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
+        DataType::I8 => (v / 127.0).max(-1.0),
+        DataType::U8 => v / 255.0,
+        DataType::I16 => (v / 32767.0).max(-1.0),
+        DataType::U16 => v / 65535.0,
+        DataType::U32 | DataType::F32 => v,
+    }
+}
+
+/// One component at `bytes`, as a float: normalized integers mapped as `normalize` says, other integers
+/// as their value.
+fn component(bytes: &[u8], t: DataType, normalized: bool) -> f32 {
+    let v = match t {
+        DataType::F32 => return f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
         DataType::U32 => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f32,
-        DataType::I8 => {
-            let v = f32::from(bytes[0] as i8);
-            if normalized {
-                (v / 127.0).max(-1.0)
-            } else {
-                v
-            }
-        }
-        DataType::U8 => {
-            let v = f32::from(bytes[0]);
-            if normalized {
-                v / 255.0
-            } else {
-                v
-            }
-        }
-        DataType::I16 => {
-            let v = f32::from(i16::from_le_bytes([bytes[0], bytes[1]]));
-            if normalized {
-                (v / 32767.0).max(-1.0)
-            } else {
-                v
-            }
-        }
-        DataType::U16 => {
-            let v = f32::from(u16::from_le_bytes([bytes[0], bytes[1]]));
-            if normalized {
-                v / 65535.0
-            } else {
-                v
-            }
-        }
+        DataType::I8 => f32::from(bytes[0] as i8),
+        DataType::U8 => f32::from(bytes[0]),
+        DataType::I16 => f32::from(i16::from_le_bytes([bytes[0], bytes[1]])),
+        DataType::U16 => f32::from(u16::from_le_bytes([bytes[0], bytes[1]])),
+    };
+    if normalized {
+        normalize(v, t)
+    } else {
+        v
     }
 }
 

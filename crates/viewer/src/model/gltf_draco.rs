@@ -20,12 +20,12 @@ pub struct Decoded {
 }
 
 impl Decoded {
-    /// The values of `name` as `N`-component elements, if the extension holds that attribute.
-    /// `normalized` integer attributes (the accessor says which) map to [0, 1] or [-1, 1] by `scale`.
-    pub fn attribute<const N: usize>(&self, name: &str, scale: Option<f32>) -> Option<Vec<[f32; N]>> {
+    /// The values of `name` as `N`-component elements, if the extension holds that attribute, each
+    /// passed through `map` (integer attributes come back as their integers).
+    pub fn attribute<const N: usize>(&self, name: &str, map: impl Fn(f32) -> f32) -> Option<Vec<[f32; N]>> {
         let values = self.attributes.get(name)?;
         let components = values.len() / self.points.max(1);
-        Some((0..self.points).map(|p| std::array::from_fn(|c| if c < components { values[p * components + c] / scale.unwrap_or(1.0) } else { 0.0 })).collect())
+        Some((0..self.points).map(|p| std::array::from_fn(|c| if c < components { map(values[p * components + c]) } else { 0.0 })).collect())
     }
 }
 

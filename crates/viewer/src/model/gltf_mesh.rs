@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use anyhow::{anyhow, bail, Result};
 use glam::{Mat3, Mat4, Vec3};
 
-use super::gltf_data::{read_indices, read_vec, Views};
+use super::gltf_data::{normalize, read_indices, read_vec, Views};
 use super::gltf_draco;
 use super::scene::generate_normals;
 
@@ -147,15 +147,9 @@ fn attribute<const N: usize>(
     let name = semantic.to_string();
     if let Some(decoded) = draco {
         // Draco hands integer attributes back as their integers; the accessor says whether they are
-        // normalized.
-        let scale = accessor.normalized().then_some(match accessor.data_type() {
-            gltf::accessor::DataType::I8 => 127.0,
-            gltf::accessor::DataType::U8 => 255.0,
-            gltf::accessor::DataType::I16 => 32767.0,
-            gltf::accessor::DataType::U16 => 65535.0,
-            _ => 1.0,
-        });
-        if let Some(values) = decoded.attribute::<N>(&name, scale) {
+        // normalized, and they are then mapped as an accessor's would be.
+        let (normalized, t) = (accessor.normalized(), accessor.data_type());
+        if let Some(values) = decoded.attribute::<N>(&name, |v| if normalized { normalize(v, t) } else { v }) {
             return Ok(Some(values));
         }
     }
