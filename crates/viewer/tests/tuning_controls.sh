@@ -41,7 +41,10 @@ drag_radius() { # $1: shift or none; from the handle (the middle of the rail at 
     # Shift is held a moment before the press, as a hand does (and the viewer sees it first).
     [ "$1" = shift ] && { xdotool keydown shift; settle "shift down"; }
     xdotool mousemove --window "$wid" "$x0" "$radius_y" mousedown 1
-    for i in 1 2 3 4; do xdotool mousemove --window "$wid" $(( x0 + 10 * i )) "$radius_y"; sleep 0.05; done
+    # Each step drawn before the next, so the press has a frame of its own (a slow frame took the press
+    # and every move together).
+    settle "the press"
+    for i in 1 2 3 4; do xdotool mousemove --window "$wid" $(( x0 + 10 * i )) "$radius_y"; settle "a step"; done
     xdotool mouseup 1
     settle "the drag"
     [ "$1" = shift ] && xdotool keyup shift
