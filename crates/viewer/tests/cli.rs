@@ -355,6 +355,20 @@ fn fit_finds_settings_no_worse_than_the_start_within_the_budget() {
     assert!(error_line(&out).contains("budget"));
 }
 
+/// Against the obscurance integral the fit keeps every parameter the integral was traced with (r, σ, β, ε,
+/// k) and tunes only the estimator's own: samples and filter width.
+#[test]
+fn fit_keeps_what_the_reference_was_traced_with() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let json = json_line(&ao_viewer(&["fit", "--budget-ms", "10000", "--size", "96x54", "--spp", "8", "--kind", "obscurance"]));
+    for field in ["radius", "sigma", "bias", "epsilon", "contrast"] {
+        assert_eq!(json["best"]["params"][field], json["start"]["params"][field], "{field}: {json}");
+    }
+    assert!(json["best"]["rmse"].as_f64().unwrap() <= json["start"]["rmse"].as_f64().unwrap(), "{json}");
+}
+
 /// For a horizon method the fit also tries other splits of the reads: HBAO with 8 reads over 8 directions
 /// marches one step per direction, and the fit leaves it for fewer directions and more steps.
 #[test]

@@ -114,11 +114,27 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     // the sample count, the filter or σ (so a fitted or measured setting can be checked against it) ...
     let traced = v.params;
     let changes: [fn(&mut ao_core::AoParams); 5] = [|p| p.samples = 4, |p| p.filter_width = 13, |p| p.sigma *= 2.0, |p| p.contrast = 2.0, |p| p.lod = true];
+    let mut before = metrics;
     for change in changes {
         change(&mut v.params);
         v.dirty = true;
         v.render().unwrap();
         assert!(!v.finished_reference().unwrap().1, "stale after a change the reference does not depend on: {:?}", v.params);
+        // One number per frame, whichever view asks: it follows the new frame, and equals the live
+        // filtered AO measured afresh against the reference.
+        let (now, _) = v.reference_error().unwrap().unwrap();
+        let live = v.filtered_ao().unwrap();
+        let job = v.reference.as_ref().unwrap();
+        let (w, h, mask) = (job.width, job.height, job.mask.clone());
+        let a = ao_viewer::measure::truth::reference_image(&reference, w, h);
+        let b = ao_viewer::files::compare::FloatImage { width: w, height: h, channels: 1, data: live };
+        let fresh = ao_viewer::files::compare::compare(&a, &b, Some(&mask)).unwrap();
+        assert_eq!((now.rmse, now.mean_signed), (fresh.rmse, fresh.mean_signed), "{:?}", v.params);
+        // (LOD leaves this view's 4 samples as they are: every pixel is inside the first band.)
+        if !v.params.lod {
+            assert_ne!(now.rmse, before.rmse, "the numbers did not follow {:?}", v.params);
+        }
+        before = now;
     }
     assert!(v.reference_error().unwrap().is_some());
     // ... and the radius does change it.
@@ -238,8 +254,16 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     let best = fit.best().expect("a generous budget fits something");
     let start = fit.start().expect("the current settings were measured");
     assert!(best.rmse <= start.rmse, "{} > {}", best.rmse, start.rmse);
+    // The classic AO reference depends on r: the fit keeps it, so the reference still holds once the fitted
+    // settings are applied and its RMSE can be checked against the live view.
+    assert_eq!(best.params.radius, start.params.radius);
     v.apply_fit();
     assert_eq!(v.params, best.params);
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(matches!(v.finished_reference(), Some((_, false))), "applying the fit staled the reference");
+    let (metrics, _) = v.reference_error().unwrap().expect("the reference holds");
+    assert!((metrics.rmse - best.rmse).abs() < 1e-3, "the fit promised {} and the view measures {}", best.rmse, metrics.rmse);
 }
 
 #[test]

@@ -381,6 +381,17 @@ mod tests {
         assert!(text.contains("depth_precision = \"f32\""));
     }
 
+    /// A preset reads as typed: each float is written as the shortest decimal that reads back to the same
+    /// f32 (0.15, never 0.15000000596046448 or 0.14999999).
+    #[test]
+    fn presets_write_the_shortest_decimal() {
+        let params = AoParams { radius: 0.15, sigma: 0.6 * 0.15, temporal_tolerance: 0.1, ..AoParams::default() };
+        let text = params.to_toml().unwrap();
+        assert!(text.contains("radius = 0.15\n"), "{text}");
+        assert!(text.contains(&format!("sigma = {}\n", 0.6f32 * 0.15)), "{text}");
+        assert_eq!(AoParams::from_toml(&text).unwrap(), params);
+    }
+
     #[test]
     fn set_parses_each_kind_of_value() {
         let mut p = AoParams::default();

@@ -48,8 +48,16 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let progress = super::show_progress();
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress);
     let reference = t::reference_image(&traced, w, h);
-    let mut fitter =
-        Fitter { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera, targets: &targets, reference: &reference, mask: &mask, renders: 0 };
+    let mut fitter = Fitter {
+        renderer: &mut renderer,
+        scene: &gpu_scene,
+        camera: &job.camera,
+        targets: &targets,
+        reference: &reference,
+        mask: &mask,
+        held: t::reference_fields(kind),
+        renders: 0,
+    };
 
     let mut tried = Vec::new();
     let points: Vec<(u32, u32)> =

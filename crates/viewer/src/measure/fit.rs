@@ -3,7 +3,10 @@
 //! filtered AO is closest (RMSE over pixels with geometry) to a ray-traced reference of the
 //! view. The reference is traced once, with the starting parameters, and then held fixed: the fit tunes the
 //! estimator to match that image. Samples and filter width are tried on a grid and kept when their median
-//! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space.
+//! time fits the budget; σ, k and r are then tuned for each by a coordinate search in log space, except
+//! those the reference itself was traced with (`truth::reference_fields`: r for classic AO; r, σ, β, ε and
+//! k for the obscurance integral). Tuning those would change the question instead of the answer: the
+//! reference would no longer hold for the fitted settings and its RMSE could not be checked.
 
 use anyhow::Result;
 use ao_core::{AoParams, Field};
@@ -20,6 +23,8 @@ pub struct Fitter<'a> {
     pub targets: &'a FrameTargets,
     pub reference: &'a FloatImage,
     pub mask: &'a [bool],
+    /// The fields the reference depends on (`truth::reference_fields` of its kind): never tuned.
+    pub held: &'static [Field],
     pub renders: usize,
 }
 
@@ -95,7 +100,7 @@ impl Fitter<'_> {
 
     /// Coordinate search from `start` in log space over σ (for the methods that have it: Alchemy), k, r and,
     /// for HBAO and GTAO, how the reads split into directions (HBAO's directions, GTAO's slices, as whole
-    /// numbers no more directions than reads).
+    /// numbers no more directions than reads); σ, k and r only where the reference does not hold them.
     pub fn tune(&mut self, start: AoParams) -> Result<(AoParams, f64)> {
         let mut best = start;
         let mut best_err = self.rmse(&best)?;
@@ -110,6 +115,10 @@ impl Fitter<'_> {
             for field in first..last {
                 for factor in [step, 1.0 / step] {
                     let mut p = best;
+                    let tuned = [Field::sigma, Field::contrast, Field::radius];
+                    if tuned.get(field).is_some_and(|f| self.held.contains(f)) {
+                        continue;
+                    }
                     match field {
                         0 => p.sigma = clamped(Field::sigma, p.sigma * factor),
                         1 => p.contrast = clamped(Field::contrast, p.contrast * factor),

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use ao_core::gpu::{read_texture_f32, AoStage};
-use ao_core::AoParams;
+use ao_core::{AoParams, Field};
 use ao_truth::{AlphaMask, CutOut, DepthView, Kind, Reference, Sample, Tracer, TruthParams};
 use glam::{Mat4, Vec3, Vec4};
 
@@ -167,15 +167,20 @@ pub fn truth_params(params: &AoParams, kind: Kind, spp: u32, seed: u64, budget: 
     }
 }
 
-/// Whether a reference of `kind` traced with the parameters `traced` still holds for `live`: classic AO
-/// depends on r alone, the obscurance integral on r, σ, β, ε and k. The sample count, the filter, LOD, the
-/// guard band and the depth precision change only the estimate, never the reference.
-pub fn reference_holds(kind: Kind, traced: &AoParams, live: &AoParams) -> bool {
-    let integral = |p: &AoParams| (p.radius, p.sigma, p.bias, p.epsilon, p.contrast);
+/// The parameters a reference of `kind` is traced with and depends on: classic AO on r alone, the
+/// obscurance integral on r, σ, β, ε and k. The sample count, the filter, LOD, the guard band and the depth
+/// precision change only the estimate, never the reference, so only they may be tuned against it.
+pub fn reference_fields(kind: Kind) -> &'static [Field] {
     match kind {
-        Kind::Ao => traced.radius == live.radius,
-        Kind::Obscurance => integral(traced) == integral(live),
+        Kind::Ao => &[Field::radius],
+        Kind::Obscurance => &[Field::radius, Field::sigma, Field::bias, Field::epsilon, Field::contrast],
     }
+}
+
+/// Whether a reference of `kind` traced with the parameters `traced` still holds for `live`: every field
+/// of `reference_fields` equal.
+pub fn reference_holds(kind: Kind, traced: &AoParams, live: &AoParams) -> bool {
+    reference_fields(kind).iter().all(|&f| traced.get(f) == live.get(f))
 }
 
 /// Traces the reference for the pixels of the last frame, printing progress on stderr when `verbose`.

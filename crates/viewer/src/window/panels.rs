@@ -48,9 +48,10 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             if stale {
                 // A stale reference is not shown: the View menu's view is.
                 viewer.reference_view = ReferenceView::Off;
+                let changes = viewer.reference.as_ref().map(|job| viewer.reference_changes(job)).unwrap_or_default();
                 ui.colored_label(
                     Color32::from_rgb(230, 120, 60),
-                    "stale: the camera, size or a parameter it depends on changed since it was traced; trace again (T) to see it or its error",
+                    format!("stale: {} changed since it was traced; trace again (T) to see it or its error", changes.join(", ")),
                 );
             }
             let mut view = viewer.reference_view;
@@ -64,7 +65,7 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             ui.label("R: live, reference, error in turn");
             viewer.reference_view = view;
             let noise = reference.noise_rmse(Some(&job.mask));
-            if let Some(m) = &state.reference_metrics {
+            if let Some((m, _)) = viewer.reference_error().ok().flatten() {
                 if !stale {
                     ui.monospace(format!(
                         "filtered AO against it, {} pixels:\nRMSE {:.4}  max {:.3}\nmean signed {:+.4}  SSIM {:.4}\nFLIP {:.4}",
@@ -294,6 +295,14 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
             viewer.report(result);
         }
     });
+    if let Some(job) = &viewer.reference {
+        let held: Vec<&str> = crate::measure::truth::reference_fields(job.kind).iter().map(|f| f.label()).collect();
+        ui.label(format!(
+            "Keeps {} as traced (the {} reference depends on them), so the reference still holds for the fitted settings.",
+            held.join(", "),
+            job.kind.label().to_lowercase()
+        ));
+    }
     let Some(fit) = &viewer.fit else { return };
     if !fit.done() {
         let n = fit.tried();

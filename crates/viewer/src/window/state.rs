@@ -41,7 +41,6 @@ pub struct UiState {
     /// The reference (as grey) or its error map, and what it shows: (reference generation, showing error,
     /// live frame generation).
     pub(crate) reference_texture: Option<((u64, bool, u64), egui::TextureHandle)>,
-    pub(crate) reference_metrics: Option<crate::files::compare::Metrics>,
     pub reference_kind: ao_truth::Kind,
     pub reference_spp: u32,
     pub fit_budget_ms: f64,
@@ -62,7 +61,6 @@ impl Default for UiState {
             pin_texture: None,
             heat_texture: None,
             reference_texture: None,
-            reference_metrics: None,
             reference_kind: ao_truth::Kind::Obscurance,
             reference_spp: 128,
             fit_budget_ms: 30.0,

@@ -19,15 +19,15 @@ fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> 
 }
 
 /// Uploads the reference (`error` false) or its error map when it changed and returns its texture.
-pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, error: bool) -> Option<egui::TextureId> {
+pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &mut Viewer, state: &mut UiState, error: bool) -> Option<egui::TextureId> {
     let job = viewer.reference.as_ref()?;
     let key = (job.generation, error, if error { viewer.frame_generation } else { 0 });
     if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
         let image = if error {
-            let (metrics, map) = viewer.reference_error().ok().flatten()?;
-            state.reference_metrics = Some(metrics);
+            let (_, map) = viewer.reference_error().ok().flatten()?;
             display_image(&map)
         } else {
+            let job = viewer.reference.as_ref()?;
             let reference = job.result()?;
             let grey: Vec<u8> = reference
                 .values

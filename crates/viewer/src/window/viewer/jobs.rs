@@ -3,7 +3,7 @@
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use ao_core::AoParams;
 
 use crate::gpu::render::{FrameTargets, GpuScene, Renderer};
@@ -95,6 +95,7 @@ impl Viewer {
     /// thread of its own with its own renderer on the same device and scene.
     pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
         let (reference, mask) = self.current_reference("the fit matches it")?;
+        let held = crate::measure::truth::reference_fields(self.reference.as_ref().context("no reference")?.kind);
         let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
         let grid = crate::measure::fit::grid();
         let total = grid.len();
@@ -108,6 +109,7 @@ impl Viewer {
                 targets: &targets,
                 reference: &reference,
                 mask: &mask,
+                held,
                 renders: 0,
             };
             fitter.fit(

@@ -131,6 +131,8 @@ pub struct Viewer {
     pub pin_generation: u64,
     pub reference: Option<ReferenceJob>,
     pub reference_view: ReferenceView,
+    /// The live AO against the reference, for which reference (its generation) and frame.
+    reference_error: Option<((u64, u64), crate::files::compare::Metrics, crate::files::output::DisplayImage)>,
     /// The last error split: for which reference (its generation) and parameters.
     error_split: Option<(u64, AoParams, crate::measure::truth::ErrorSplit)>,
     /// Counts rendered frames, so views derived from the live image know when to update.
@@ -199,6 +201,7 @@ impl Viewer {
             error_split: None,
             reference_view: ReferenceView::Off,
             frame_generation: 0,
+            reference_error: None,
             measure: None,
             fit: None,
             sigma_follows_radius: true,

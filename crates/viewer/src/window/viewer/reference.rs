@@ -34,15 +34,25 @@ impl Viewer {
         Some((reference, self.reference_stale(job)))
     }
 
-    /// The live filtered AO against the finished reference: the numbers and the signed heat map.
-    pub fn reference_error(&self) -> Result<Option<(crate::files::compare::Metrics, DisplayImage)>> {
+    /// The live filtered AO against the finished reference: the numbers and the signed heat map. Measured
+    /// once per rendered frame and reference and kept, so every place that shows the numbers (the Reference
+    /// section in any view, the Error view's legend, the tests) shows the same ones.
+    pub fn reference_error(&mut self) -> Result<Option<(crate::files::compare::Metrics, DisplayImage)>> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
+        let key = (job.generation, self.frame_generation);
+        if let Some((k, metrics, map)) = &self.reference_error {
+            if *k == key {
+                return Ok(Some((*metrics, map.clone())));
+            }
+        }
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
         let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
         let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
         let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
-        Ok(Some((metrics, crate::files::compare::heatmap(&a, &b, true, 2.0)?)))
+        let map = crate::files::compare::heatmap(&a, &b, true, 2.0)?;
+        self.reference_error = Some((key, metrics, map.clone()));
+        Ok(Some((metrics, map)))
     }
 }
 
@@ -78,11 +88,30 @@ impl Viewer {
 
     /// Whether the live view changed since `job` was traced in a way the reference depends on.
     fn reference_stale(&self, job: &ReferenceJob) -> bool {
+        !self.reference_changes(job).is_empty()
+    }
+
+    /// What changed since `job` was traced that the reference depends on, in words ("the camera",
+    /// "radius r (m) 0.7 → 1.05"); empty while it holds.
+    pub fn reference_changes(&self, job: &ReferenceJob) -> Vec<String> {
         let live = self.recipe();
-        live.camera != job.recipe.camera
-            || (live.width, live.height) != (job.width, job.height)
-            || !crate::measure::truth::reference_holds(job.kind, &job.recipe.params, &live.params)
-            || live.scene != job.recipe.scene
+        let mut changes = Vec::new();
+        if live.scene != job.recipe.scene {
+            changes.push("the scene".to_string());
+        }
+        if live.camera != job.recipe.camera {
+            changes.push("the camera".to_string());
+        }
+        if (live.width, live.height) != (job.width, job.height) {
+            changes.push(format!("the size {}x{} → {}x{}", job.width, job.height, live.width, live.height));
+        }
+        for &field in crate::measure::truth::reference_fields(job.kind) {
+            let (was, now) = (job.recipe.params.get(field), live.params.get(field));
+            if was != now {
+                changes.push(format!("{} {was} → {now}", field.label()));
+            }
+        }
+        changes
     }
 
     /// What the 3-D view shows: the reference or its error when chosen in the Reference section and the

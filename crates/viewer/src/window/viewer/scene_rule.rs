@@ -10,6 +10,7 @@ impl Viewer {
     pub(super) fn forget_measurements(&mut self) {
         self.reference = None;
         self.error_split = None;
+        self.reference_error = None;
         self.reference_view = ReferenceView::Off;
         self.measure = None;
         self.fit = None;
