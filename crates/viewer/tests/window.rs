@@ -378,3 +378,26 @@ fn the_tuning_controls_obey_the_keys_and_the_mouse() {
         assert_eq!(r.width, recipes[0].width, "screenshot {}: the 3-D view is {} wide, at the start {}", n + 1, r.width, recipes[0].width);
     }
 }
+
+/// The Camera path section obeys the hand (`path_player.sh`): two keys added around an orbit, Play,
+/// a file name typed into the section's field while the path plays and saved there (not to the default
+/// `path.toml`), and Pause stops the path (the script fails when the viewer does not go idle). The
+/// screenshot after the pause shows a camera on the path: between the two keys' eyes, looking at their
+/// target.
+#[test]
+fn the_camera_path_plays_pauses_and_saves_where_it_was_typed() {
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = run_window_script("path_player.sh", "path");
+    assert!(!dir.join("path.toml").exists(), "the path went to the default file, not the one typed");
+    let path = ao_viewer::model::path::CameraPath::load(&dir.join("played.toml")).unwrap();
+    assert_eq!(path.keys.len(), 2);
+    let (a, b) = (Vec3::from(path.keys[0].camera.eye), Vec3::from(path.keys[1].camera.eye));
+    assert!(a.distance(b) > 1.0, "the orbit between the keys did not move the camera: {a} {b}");
+    let shot = Recipe::load(&dir.join("screenshots/ao-0001.toml")).unwrap();
+    let eye = Vec3::from(shot.camera.eye);
+    let along = ((eye - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+    assert!(eye.distance(a + along * (b - a)) < 1e-3, "the paused camera {eye} is not on the path from {a} to {b}");
+    assert_eq!(shot.camera.target, path.keys[0].camera.target);
+}
