@@ -11,6 +11,7 @@ pub mod method;
 pub mod params;
 pub mod pattern;
 
+pub use gpu::ao::{Ao, AoFrame, DepthProjection, OutputFormat};
 pub use method::{Method, MethodSpec};
 pub use params::{AoParams, ChoiceField, DepthPrecision, Field, FieldRange, FilterEdges, Temporal, Value, CONVERGED_SAMPLES, MAX_FILTER_WIDTH, MAX_SAMPLES};
 

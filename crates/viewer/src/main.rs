@@ -34,6 +34,7 @@ fn main() {
                 right_method: open.split_method,
                 screenshot: open.screenshot,
                 frames: open.frames,
+                screenshot_dir: open.screenshots,
             };
             app::run(options).map(|_| 0)
         }

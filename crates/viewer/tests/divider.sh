@@ -6,7 +6,7 @@
 # and whether the camera moved.
 set -u
 viewer="$1"
-"$viewer" --size 900x560 --split ao-raw &
+"$viewer" --screenshots screenshots --size 900x560 --split ao-raw &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

@@ -5,7 +5,7 @@
 # Ctrl+S, type a preset name, Enter (saved); Ctrl+Shift+S, type a screenshot name, Enter (saved).
 set -u
 viewer="$1"
-"$viewer" --size 1100x700 &
+"$viewer" --screenshots screenshots --size 1100x700 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

@@ -5,7 +5,7 @@
 # plays, Save, and a screenshot (F12) after the pause.
 set -u
 viewer="$1"
-"$viewer" --size 1200x800 &
+"$viewer" --screenshots screenshots --size 1200x800 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

@@ -5,7 +5,7 @@
 # rendered.
 set -u
 viewer="$1"
-AO_VIEWER_LOG_FRAMES=1 "$viewer" --size 800x500 &
+AO_VIEWER_LOG_FRAMES=1 "$viewer" --screenshots screenshots --size 800x500 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

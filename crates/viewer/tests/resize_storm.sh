@@ -6,7 +6,7 @@ set -u
 viewer="$1"
 rounds="${2:-2}"
 
-"$viewer" --size 800x500 &
+"$viewer" --screenshots screenshots --size 800x500 &
 pid=$!
 
 . "$(dirname "$0")/window_lib.sh"

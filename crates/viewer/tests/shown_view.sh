@@ -6,7 +6,7 @@
 # compare what was on screen with what F12 saved and with what was chosen.
 set -u
 viewer="$1"
-"$viewer" --size 900x560 &
+"$viewer" --screenshots screenshots --size 900x560 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

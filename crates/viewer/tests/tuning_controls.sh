@@ -9,7 +9,7 @@
 #  6  "Keyboard and mouse" opened at the end of the panel (scrolled there), 7 closed again.
 set -u
 viewer="$1"
-"$viewer" --size 1200x800 &
+"$viewer" --screenshots screenshots --size 1200x800 &
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready

@@ -8,6 +8,7 @@
 //! pixel for pixel; everything summed is f64.
 
 mod filter;
+pub mod input;
 mod half_res;
 pub mod synthetic;
 pub mod temporal;

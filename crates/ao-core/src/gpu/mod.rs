@@ -1,6 +1,7 @@
 //! The GPU side: the passes, their targets, timestamp timing and small helpers to get a device and read
 //! textures back.
 
+pub mod ao;
 mod context;
 mod floor;
 mod passes;

@@ -53,6 +53,10 @@ pub struct OpenArgs {
     /// Frames to render before `--screenshot` is taken.
     #[arg(long, default_value_t = 3)]
     pub frames: u32,
+    /// Folder the window's screenshots (F12) go to [default: the pictures folder's `ao-viewer`
+    /// (XDG_PICTURES_DIR or ~/Pictures), else `screenshots` in the configuration folder].
+    #[arg(long, value_name = "DIR")]
+    pub screenshots: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]

@@ -31,6 +31,19 @@ pub fn config_dir() -> Option<PathBuf> {
     var("AO_VIEWER_CONFIG_DIR").or_else(|| var("XDG_CONFIG_HOME").map(|d| d.join("ao-viewer"))).or_else(|| var("HOME").map(|h| h.join(".config/ao-viewer")))
 }
 
+/// Where the window's screenshots go unless `--screenshots` or the Files section names a folder: the
+/// user's pictures folder (`XDG_PICTURES_DIR`, else `~/Pictures` where it exists) under `ao-viewer`, else
+/// `screenshots` in the configuration folder, else `screenshots` in the working folder.
+pub fn default_screenshot_dir() -> PathBuf {
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let pictures = var("XDG_PICTURES_DIR").or_else(|| var("HOME").map(|h| h.join("Pictures")).filter(|p| p.is_dir()));
+    match (pictures, config_dir()) {
+        (Some(p), _) => p.join("ao-viewer"),
+        (None, Some(c)) => c.join("screenshots"),
+        (None, None) => PathBuf::from("screenshots"),
+    }
+}
+
 impl Recent {
     /// The list in the configuration folder; a note when the file was there but unreadable.
     pub fn load() -> (Self, Option<String>) {

@@ -108,9 +108,15 @@ impl Running {
         let renderer = Renderer::new(ctx)?;
         let mut viewer = Viewer::new(renderer, args)?;
         eprintln!("{}", viewer.scene.summary());
-        let (recent, note) = crate::files::recent::Recent::load();
+        let (mut recent, note) = crate::files::recent::Recent::load();
         if let Some(note) = note {
             viewer.report(Err(anyhow::anyhow!(note)));
+        }
+        // A scene opened from the command line is on the list like one opened in the window.
+        if args.scene.scene != "builtin" {
+            if let Err(e) = recent.add(std::path::Path::new(&args.scene.scene)) {
+                viewer.report(Err(e));
+            }
         }
         let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
         let log_frames = std::env::var_os("AO_VIEWER_LOG_FRAMES").is_some();

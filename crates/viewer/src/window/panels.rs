@@ -20,6 +20,10 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             ui.selectable_value(&mut state.reference_kind, kind, kind.label());
         }
     });
+    ui.label(
+        "The defaults (σ = 0.6 r, k = 1) were fitted to classic AO: at them the filtered AO is 0.05-0.20 RMSE from it on the \
+         tuning scenes (docs/accuracy.md). The obscurance integral is the estimator's own quantity, for checking σ, k, β and ε.",
+    );
     ui.add(egui::Slider::new(&mut state.reference_spp, 8..=2048).logarithmic(true).text("rays per pixel").update_while_editing(false));
     if ui.button("Trace reference").on_hover_text("Rays against the scene's triangles from this view's own G-buffer pixels").clicked() {
         let kind = state.reference_kind;

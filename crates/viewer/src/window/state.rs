@@ -61,7 +61,8 @@ impl Default for UiState {
             pin_texture: None,
             heat_texture: None,
             reference_texture: None,
-            reference_kind: ao_truth::Kind::Obscurance,
+            // The kind the defaults were fitted to, so a first reference measures them against their own target.
+            reference_kind: ao_truth::Kind::Ao,
             reference_spp: 128,
             fit_budget_ms: 30.0,
             dialog: None,

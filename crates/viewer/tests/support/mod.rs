@@ -48,6 +48,7 @@ pub fn viewer() -> Option<ao_viewer::window::viewer::Viewer> {
         right_method: None,
         screenshot: None,
         frames: 1,
+        screenshot_dir: None,
     };
     // Past the adapter, a failure is the test's failure, not a skip.
     let mut v = Viewer::new(ao_viewer::gpu::render::Renderer::new(ctx).unwrap(), &args).unwrap();

@@ -36,6 +36,8 @@ pub struct WindowOptions {
     /// Save a screenshot of the 3-D view after `frames` frames, then exit.
     pub screenshot: Option<std::path::PathBuf>,
     pub frames: u32,
+    /// Where screenshots go (`None`: `files::recent::default_screenshot_dir`).
+    pub screenshot_dir: Option<PathBuf>,
 }
 
 /// What the 3-D view shows instead of the live image, from the reference.
@@ -189,7 +191,7 @@ impl Viewer {
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
             player: Default::default(),
-            screenshot_dir: PathBuf::from("screenshots"),
+            screenshot_dir: args.screenshot_dir.clone().unwrap_or_else(crate::files::recent::default_screenshot_dir),
             screenshot_count: 0,
             pin: None,
             compare_mode: CompareMode::Off,
