@@ -5,6 +5,11 @@
 //! result can be checked pixel for pixel. It knows no scene, window or file format: it takes a linear depth
 //! texture, a view-space normal texture and a [`Projection`], and writes AO textures.
 
+/// The README's examples, compiled as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 pub mod cpu;
 pub mod gpu;
 pub mod method;

@@ -8,8 +8,8 @@
 //! pixel for pixel; everything summed is f64.
 
 mod filter;
-pub mod input;
 mod half_res;
+pub mod input;
 pub mod synthetic;
 pub mod temporal;
 

@@ -265,10 +265,13 @@ impl Ao {
             label: Some("ao_normals_bind_group_layout"),
             entries: &[uniform_entry(0, uniform_size), texture_entry(3), storage(4, wgpu::TextureFormat::Rgba16Float)],
         });
-        let module = |label, source: String| device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) });
+        let module = |label, source: String| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) })
+        };
         let linearize_module = module("ao_linearize_shader", INPUT.to_string());
         let normals_module = module("ao_normals_shader", normals_source());
-        let linearize = compute_pipeline(device, "ao_linearize", &pipeline_layout(device, "ao_linearize_layout", &linearize_layout), &linearize_module, "linearize", &[])?;
+        let linearize =
+            compute_pipeline(device, "ao_linearize", &pipeline_layout(device, "ao_linearize_layout", &linearize_layout), &linearize_module, "linearize", &[])?;
         let normals = compute_pipeline(device, "ao_normals", &pipeline_layout(device, "ao_normals_layout", &normals_layout), &normals_module, "normals", &[])?;
         let output_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_output_bind_group_layout"),
