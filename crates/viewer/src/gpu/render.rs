@@ -529,7 +529,7 @@ fn record_gbuffer(
         color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: &depth_view,
-            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
             stencil_ops: None,
         }),
         timestamp_writes: timer.render_pass(Pass::GBuffer),

@@ -25,7 +25,9 @@ pub struct FrameTargets {
     pub width: u32,
     pub height: u32,
     pub guard_band_px: u32,
-    pub(crate) depth: wgpu::Texture,
+    /// The G-buffer pass's hardware depth (`Depth32Float`, reversed Z, guard-banded size): what a
+    /// renderer of its own would hand `ao_core::Ao`.
+    pub depth: wgpu::Texture,
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
@@ -63,7 +65,7 @@ impl FrameTargets {
             width,
             height,
             guard_band_px,
-            depth: target(device, "gbuffer_depth", gw, gh, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            depth: target(device, "gbuffer_depth", gw, gh, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING),
             linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
