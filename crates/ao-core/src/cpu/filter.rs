@@ -8,7 +8,9 @@ use crate::{is_geometry, AoError, AoParams, FilterEdges, Projection};
 /// Which way a 1-D filter pass runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Axis {
+    /// Along a row: taps at (x + j, y), the first of the two passes.
     Horizontal,
+    /// Along a column: taps at (x, y + j), the second pass.
     Vertical,
 }
 

@@ -23,8 +23,11 @@ use crate::{is_geometry, AoError, AoParams, Projection};
 /// view-space normals, row-major, at the full (guard-banded) size.
 #[derive(Clone, Debug)]
 pub struct GBuffer {
+    /// Width in pixels, guard band included.
     pub width: u32,
+    /// Height in pixels, guard band included.
     pub height: u32,
+    /// Linear depth per pixel, scene units, `width` x `height` values.
     pub depth: Vec<f32>,
     /// Stored as the GPU's `Rgba16Float` normal target holds them (each component rounded to binary16), so
     /// that both sides see the same normal.
@@ -60,12 +63,16 @@ impl GBuffer {
 /// A single-channel AO image (1 = open, 0 = fully obscured), row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AoImage {
+    /// Width in pixels (for an estimate: the G-buffer's less the guard band on each side).
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// A per pixel, `width` x `height` values.
     pub values: Vec<f64>,
 }
 
 impl AoImage {
+    /// A at pixel (`x`, `y`), which must lie inside the image.
     pub fn get(&self, x: u32, y: u32) -> f64 {
         self.values[y as usize * self.width as usize + x as usize]
     }
@@ -136,11 +143,18 @@ pub struct Frame<'a> {
 /// One pixel an estimator works on: its place in the AO image and the G-buffer, its depth (as read), unit
 /// normal, radius in pixels (clamped) and view-space position.
 pub struct Pixel {
+    /// Its place in the AO image, pixels.
     pub out: [u32; 2],
+    /// Its place in the G-buffer: `out` plus the guard band, pixels.
     pub g: [u32; 2],
+    /// Its linear depth at the depth precision, scene units.
     pub depth: f32,
+    /// Its view-space normal, normalised.
     pub n: [f64; 3],
+    /// The radius `r` projected at its depth, pixels, clamped to `max_radius_px` (computed in f32 as the
+    /// shader does).
     pub radius_px: f32,
+    /// Its view-space position (the point C at the pixel's centre), scene units.
     pub c: [f64; 3],
 }
 

@@ -16,11 +16,18 @@ use super::{dot, normalize, sub, AoImage, GBuffer};
 /// geometry).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Accumulated {
+    /// Width in pixels (the AO image's).
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// Accumulated A per pixel, row-major, in [0, 1].
     pub values: Vec<f64>,
+    /// Linear depth per pixel at the depth precision, scene units.
     pub depth: Vec<f32>,
+    /// Unit view-space normal per pixel, as the filter takes it.
     pub normal: Vec<[f64; 3]>,
+    /// History length per pixel, in frames: 1 where the pixel started again, at most `temporal_frames`, 0
+    /// without geometry.
     pub count: Vec<f32>,
 }
 
@@ -41,7 +48,9 @@ impl Accumulated {
 /// and the matrix from the current view space to the previous one (column-major, as `glam::Mat4`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion {
+    /// The previous frame's projection, for its full guard-banded G-buffer.
     pub previous_projection: Projection,
+    /// Current view space to previous view space, as four columns.
     pub previous_from_current: [[f32; 4]; 4],
 }
 

@@ -7,8 +7,11 @@ use crate::AoError;
 /// An adapter, its device and queue, and the optional features this crate uses. A clone shares the device.
 #[derive(Clone)]
 pub struct GpuContext {
+    /// The adapter the device was opened on.
     pub adapter: wgpu::Adapter,
+    /// The device every pass is built and run on.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
     /// True when passes are timed with timestamp queries; false where the adapter has none, on CPU adapters
     /// (see `from_adapter`) and with `AO_TIMING=cpu`.
@@ -141,6 +144,7 @@ impl GpuContext {
         }
     }
 
+    /// One line naming this context's adapter: name, backend and driver ([`adapter_description`]).
     pub fn adapter_description(&self) -> String {
         adapter_description(&self.adapter)
     }

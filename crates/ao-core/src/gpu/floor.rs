@@ -6,12 +6,14 @@ use std::time::Instant;
 use super::passes::{compute_pipeline, entries, pipeline_layout, resources, storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
 use crate::AoError;
 
+/// The floor pass's compute pipeline (`shaders/floor.wgsl`), built once and timed with [`FloorPass::time`].
 pub struct FloorPass {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
 }
 
 impl FloorPass {
+    /// Compiles `shaders/floor.wgsl` and builds its pipeline on `device`.
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
         let module =
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("floor"), source: wgpu::ShaderSource::Wgsl(super::shaders::FLOOR.into()) });

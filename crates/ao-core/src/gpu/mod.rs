@@ -20,12 +20,24 @@ pub use timer::{GpuTimer, Pass, PassTime};
 /// The composed WGSL source of each pass: the uniform (`uniform::AoUniform::wgsl`), `common.wgsl`, then the
 /// pass's own file.
 pub mod shaders {
+    /// `shaders/common.wgsl`: `is_geometry`, depth loading with the optional 16-bit rounding and view-space
+    /// reconstruction from linear depth, shared by every pass.
     pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+    /// `shaders/estimate.wgsl`: the estimate pass's frame (bindings, per-pixel rotation and jitter, sample
+    /// reads, entry point) that every method's `obscurance` follows.
     pub const ESTIMATE: &str = include_str!("../../shaders/estimate.wgsl");
+    /// `shaders/ao_filter.wgsl`: the separable cross-bilateral reconstruction filter (a horizontal then a
+    /// vertical pass).
     pub const AO_FILTER: &str = include_str!("../../shaders/ao_filter.wgsl");
+    /// `shaders/floor.wgsl`: the floor pass, one depth read and one AO write per pixel, that timings are
+    /// measured against.
     pub const FLOOR: &str = include_str!("../../shaders/floor.wgsl");
+    /// `shaders/depth_mips.wgsl`: one level of the linear-depth pyramid, point-sampled on a rotated grid.
     pub const DEPTH_MIPS: &str = include_str!("../../shaders/depth_mips.wgsl");
+    /// `shaders/half_res.wgsl`: the G-buffer's downsample to half size and the depth- and normal-aware
+    /// upsample of half-resolution AO.
     pub const HALF_RES: &str = include_str!("../../shaders/half_res.wgsl");
+    /// `shaders/temporal.wgsl`: the accumulation over frames, between the estimate and the filter.
     pub const TEMPORAL: &str = include_str!("../../shaders/temporal.wgsl");
 
     /// `common.wgsl` then `pass`, as the pipelines compile it.

@@ -56,7 +56,9 @@ impl TemporalUniform {
 /// layout with the history length packed beside A in its first channel (`unpack_history`), so a tap of the
 /// reprojection is one fetch.
 pub struct History {
+    /// Width of both textures, pixels: the AO targets' width, which `TemporalPass::record` checks.
     pub width: u32,
+    /// Height of both textures, pixels.
     pub height: u32,
     ao: [wgpu::Texture; 2],
     /// Which of the two the last frame wrote.
@@ -74,6 +76,8 @@ pub fn unpack_history(v: f32) -> (f32, f32) {
 }
 
 impl History {
+    /// Two history textures of `width` x `height` pixels, holding no frame yet (the first accumulation
+    /// starts every pixel from its estimate).
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
         let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::empty());
         Self { width, height, ao: [make("ao_temporal_history_a"), make("ao_temporal_history_b")], latest: 0, valid: false }
@@ -107,6 +111,8 @@ pub struct TemporalPass {
 }
 
 impl TemporalPass {
+    /// Compiles `shaders/temporal.wgsl` and builds the bind group layout and the uniform buffer; the
+    /// pipelines themselves are built on first use, one per (history held, previous camera orthographic).
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
         super::validated(device, "building the accumulation pipeline", || {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -9,17 +9,23 @@ use crate::AoError;
 /// around them (the G-buffer before, the shading after).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Pass {
+    /// The frame's G-buffer pass, which renders the linear depth and normals the AO passes read.
     GBuffer,
     /// s = 0: the raw target cleared to A = 1 instead of estimated.
     AoClear,
+    /// The obscurance estimate into the raw target (timed on the CPU: its whole submission, the depth
+    /// pyramid included).
     AoEstimate,
     /// Accumulation over frames (`temporal = accumulate`): the reprojection and blend, and the copy of
     /// its result into the raw target.
     AoTemporal,
     /// Both filter passes, where they are timed together (on the CPU, one submission).
     AoFilter,
+    /// The filter's horizontal pass, from the raw target into the intermediate one.
     AoFilterH,
+    /// The filter's vertical pass, from the intermediate target into the filtered one.
     AoFilterV,
+    /// The frame's shading pass, which applies the AO.
     Shade,
 }
 
@@ -53,16 +59,21 @@ impl Pass {
 /// (its `ms` is then 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PassTime {
+    /// Which pass.
     pub pass: Pass,
+    /// Its GPU time (or, without timestamps, its submission's wall time), ms.
     pub ms: f64,
+    /// The pass was skipped and last frame's result reused.
     pub kept: bool,
 }
 
 impl PassTime {
+    /// A pass that ran and took `ms` milliseconds.
     pub fn ran(pass: Pass, ms: f64) -> Self {
         Self { pass, ms, kept: false }
     }
 
+    /// A pass that did not run because its last result still held (0 ms).
     pub fn kept(pass: Pass) -> Self {
         Self { pass, ms: 0.0, kept: true }
     }

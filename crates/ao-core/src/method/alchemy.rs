@@ -6,6 +6,7 @@ use crate::cpu::{dot, sub, Frame, Pixel};
 use crate::is_geometry;
 use crate::params::{Choice, Field};
 
+/// Alchemy's descriptor, which [`crate::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "alchemy", label: "Alchemy", hint: "Alchemy AO (McGuire et al. 2011): the estimator this tool is about" },
     title: "Alchemy",

@@ -9,6 +9,7 @@ use super::{MethodSpec, Reads, SweepSpec};
 use crate::cpu::{cross, dot, normalize, scale, sub, Frame, Pixel};
 use crate::params::{Choice, Field};
 
+/// GTAO's descriptor, which [`crate::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "gtao", label: "GTAO", hint: "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc" },
     title: "GTAO",

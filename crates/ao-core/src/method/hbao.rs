@@ -8,6 +8,7 @@ use super::{MethodSpec, Reads, SweepSpec};
 use crate::cpu::{cross, dot, normalize, scale, sub, Frame, Pixel};
 use crate::params::{Choice, Field};
 
+/// HBAO's descriptor, which [`crate::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice {
         name: "hbao",

@@ -27,7 +27,13 @@ pub enum Reads {
     Pairs,
     /// Marches along `per_unit · field` evenly spaced directions of `samples / directions` steps each
     /// (symmetric under a turn by one direction's share).
-    Marches { field: Field, per_unit: u32 },
+    Marches {
+        /// The method's own whole-number field that sets the direction count (`hbao_directions`,
+        /// `gtao_slices`).
+        field: Field,
+        /// Directions per unit of `field`: 1 for HBAO's directions, 2 for GTAO's slices (one each side).
+        per_unit: u32,
+    },
 }
 
 /// The settings the speed/accuracy sweep runs a method at: every combination of these, leaving out
@@ -36,10 +42,13 @@ pub enum Reads {
 pub struct SweepSpec {
     /// (render scale of the whole frame, AO at half resolution).
     pub resolutions: &'static [(f32, bool)],
+    /// Sample counts (`samples`) it is run at.
     pub samples: &'static [u32],
     /// Directions the budget is split into (a marching method's); `&[0]` for the others.
     pub directions: &'static [u32],
+    /// Reconstruction filter widths in taps (`filter_width`, odd; 1: no filter).
     pub filter_widths: &'static [u32],
+    /// Shader LOD off and on (`lod`); `&[false]` for a method without it.
     pub lod: &'static [bool],
 }
 
@@ -57,10 +66,13 @@ pub struct MethodSpec {
     /// border renormalisation, depth mips, resolution, depth precision, max radius, the filter and the
     /// accumulation).
     pub own_fields: &'static [Field],
+    /// How its depth reads are laid out.
     pub reads: Reads,
+    /// The settings the speed/accuracy sweep runs it at.
     pub sweep: SweepSpec,
     /// Its colour in every plot (sRGB) and that colour's name, for legends.
     pub colour: [u8; 3],
+    /// The colour's name in legends and captions ("blue").
     pub colour_name: &'static str,
 }
 

@@ -9,6 +9,7 @@ use crate::is_geometry;
 use crate::params::{Choice, Field};
 use crate::pattern::sample_turned;
 
+/// Volumetric Obscurance's descriptor, which [`crate::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
     choice: Choice { name: "vo", label: "VO", hint: "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples" },
     title: "Volumetric Obscurance",

@@ -9,7 +9,9 @@ use crate::AoError;
 /// clamps to and the docs state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FieldRange {
+    /// The least valid value, in `unit`.
     pub min: f64,
+    /// The greatest valid value, in `unit`.
     pub max: f64,
     /// Scene units (`m` for glTF), `px`, or empty for a plain number.
     pub unit: &'static str,
@@ -20,10 +22,12 @@ pub struct FieldRange {
 }
 
 impl FieldRange {
+    /// The range with `f32` bounds, as a float field is validated against it.
     pub fn f32(&self) -> std::ops::RangeInclusive<f32> {
         self.min as f32..=self.max as f32
     }
 
+    /// The range with `u32` bounds (truncated), as a whole-number field is validated against it.
     pub fn u32(&self) -> std::ops::RangeInclusive<u32> {
         self.min as u32..=self.max as u32
     }
@@ -77,8 +81,11 @@ pub struct Choice {
 /// What values a field takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
+    /// An `f32` within the range.
     Float(FieldRange),
+    /// A `u32` within the range (odd only where the range says so).
     Int(FieldRange),
+    /// A switch: on or off.
     Bool,
     /// One of a fixed set, in the order controls list them.
     Choice(&'static [Choice]),
@@ -87,9 +94,14 @@ pub enum Kind {
 /// Where a field's control sits in the viewer's panel (in declaration order within its section).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Section {
+    /// The estimate: the method and its parameters, the guard band, depth mips, resolution and depth
+    /// precision.
     Obscurance,
+    /// Shader LOD: `lod` and its bands (Alchemy only).
     Lod,
+    /// The cross-bilateral reconstruction filter.
     Filter,
+    /// Accumulation over frames: `temporal` and the fields it enables.
     Accumulation,
 }
 
@@ -113,7 +125,9 @@ impl Section {
 pub struct FieldSpec {
     /// The field's name, as presets, `--set`, recipes and JSON spell it.
     pub name: &'static str,
+    /// What values it takes (and, for a number, its range and unit).
     pub kind: Kind,
+    /// Where its control sits in the viewer's panel.
     pub section: Section,
     /// The field only matters while another field has this value (the LOD bands while `lod` is on, say):
     /// its control is greyed out otherwise.
@@ -129,8 +143,11 @@ pub struct FieldSpec {
 /// One field's value, whatever its type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
+    /// A float field's value.
     Float(f32),
+    /// A whole-number field's value.
     Int(u32),
+    /// A switch's value.
     Bool(bool),
     /// A choice, by its spelling.
     Choice(&'static str),
@@ -149,6 +166,7 @@ impl std::fmt::Display for Value {
 
 /// A type a field can have, and its conversion to and from a [`Value`].
 pub trait FieldValue: Sized {
+    /// This value as a [`Value`] of the field's kind.
     fn to_value(&self) -> Value;
     /// `None` when `value` is of another kind or names no choice.
     fn from_value(value: Value) -> Option<Self>;
@@ -194,9 +212,12 @@ impl FieldValue for bool {
 /// A field type with a fixed set of values: an enum whose variants are listed once, with their spellings,
 /// labels and hints, in `CHOICES` (the same order as `ALL`).
 pub trait ChoiceField: Copy + PartialEq + 'static {
+    /// Every value, in the order controls list them.
     const ALL: &'static [Self];
+    /// Each value's spelling, label and hint, in the order of `ALL`.
     const CHOICES: &'static [Choice];
 
+    /// This value's entry in `CHOICES`.
     fn choice(self) -> &'static Choice {
         let at = Self::ALL.iter().position(|v| *v == self).unwrap_or(0);
         &Self::CHOICES[at]
@@ -337,7 +358,10 @@ macro_rules! declare_params {
         #[allow(non_camel_case_types)]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Field {
-            $( $name, )*
+            $(
+                #[doc = concat!("See [`AoParams::", stringify!($name), "`].")]
+                $name,
+            )*
         }
 
         impl Field {

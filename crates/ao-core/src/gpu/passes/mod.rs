@@ -37,9 +37,13 @@ use crate::{cpu, pattern, AoError, AoParams, Method, Projection};
 /// What recording a pass needs besides its own inputs: the device, the queue (the estimate writes the
 /// uniform through it), the encoder the passes go into and the timer that times them.
 pub struct Recorder<'a> {
+    /// The device pipelines, bind groups and scratch textures are made on.
     pub device: &'a wgpu::Device,
+    /// The queue uniforms and buffers are written through before the encoder is submitted.
     pub queue: &'a wgpu::Queue,
+    /// The encoder the passes are recorded into; the caller submits it.
     pub encoder: &'a mut wgpu::CommandEncoder,
+    /// Hands out the passes' timestamp slots (none where the device has no timestamps).
     pub timer: &'a mut GpuTimer,
 }
 

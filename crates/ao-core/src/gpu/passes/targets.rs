@@ -13,16 +13,21 @@ pub struct AoInputs<'a> {
     pub depth: &'a wgpu::Texture,
     /// `Rgba16Float` (or `Rgba32Float`) view-space normals, same size.
     pub normal: &'a wgpu::Texture,
+    /// The projection of the full guard-banded G-buffer ([`Projection::with_guard_band`] of the view's).
     pub projection: Projection,
 }
 
 /// A CPU G-buffer uploaded to textures the passes accept.
 pub struct GpuGBuffer {
+    /// `R32Float` linear depth, the G-buffer's size.
     pub depth: wgpu::Texture,
+    /// `Rgba16Float` view-space normals (w = 0), the G-buffer's size.
     pub normal: wgpu::Texture,
 }
 
 impl GpuGBuffer {
+    /// Uploads `gbuffer`'s depth as `R32Float` and its normals rounded to `Rgba16Float`, both readable by the
+    /// passes (`TEXTURE_BINDING`) and writable by copies (`COPY_DST`).
     pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, gbuffer: &cpu::GBuffer) -> Self {
         let size = wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 };
         let desc = |label, format| wgpu::TextureDescriptor {
@@ -51,6 +56,7 @@ impl GpuGBuffer {
         Self { depth, normal }
     }
 
+    /// These textures as the passes' inputs, with `projection` (the guard-banded G-buffer's).
     pub fn inputs(&self, projection: Projection) -> AoInputs<'_> {
         AoInputs { depth: &self.depth, normal: &self.normal, projection }
     }
@@ -61,7 +67,9 @@ impl GpuGBuffer {
 /// Channel r is the AO.
 #[derive(Clone)]
 pub struct AoTargets {
+    /// Width of every target, pixels.
     pub width: u32,
+    /// Height of every target, pixels.
     pub height: u32,
     pub(super) raw: wgpu::Texture,
     pub(super) temp: wgpu::Texture,
@@ -84,6 +92,7 @@ pub(crate) fn ao_texture(device: &wgpu::Device, label: &str, width: u32, height:
 }
 
 impl AoTargets {
+    /// The three targets (raw, the horizontal pass's output, filtered) at `width` x `height` pixels.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
         let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::RENDER_ATTACHMENT);
         Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target") }
@@ -130,7 +139,9 @@ pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// One of the two AO images a frame makes: the raw estimate or the filtered one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AoStage {
+    /// The estimate before the reconstruction filter (after the accumulation, where one runs).
     Raw,
+    /// The reconstruction filter's output.
     Filtered,
 }
 
