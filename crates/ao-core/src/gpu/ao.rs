@@ -454,6 +454,6 @@ impl Ao {
 }
 
 /// The normals pass as compiled: `input.wgsl`'s uniform and bindings, then `normals.wgsl`.
-pub(crate) fn normals_source() -> String {
+pub fn normals_source() -> String {
     format!("{INPUT}\n{NORMALS}")
 }
