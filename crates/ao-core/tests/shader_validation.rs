@@ -40,7 +40,7 @@ fn every_wgsl_file_validates() {
             "estimate.wgsl" => shaders::compose_estimate(ao_core::Method::Alchemy),
             n if n.starts_with("estimate_") => shaders::compose_estimator(&source),
             // `Ao`'s input and output passes stand alone; the normals pass follows the input's uniform.
-            "input.wgsl" | "output.wgsl" => source.clone(),
+            "input.wgsl" | "output.wgsl" | "probe.wgsl" => source.clone(),
             "normals.wgsl" => ao_core::gpu::ao::normals_source(),
             _ => shaders::compose(&source),
         };

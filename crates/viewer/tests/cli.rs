@@ -496,6 +496,11 @@ fn bench_times_each_configuration_against_the_floor() {
         assert!(floor > 0.0 && l["frame_ms"].as_f64().unwrap() > 0.0 && l["tuning_frame_ms"].as_f64().unwrap() > 0.0, "{l}");
         assert!((l["x_floor"]["ao_estimate"].as_f64().unwrap() - estimate / floor).abs() < 1e-9 * (1.0 + estimate / floor), "{l}");
         assert!(l["adapter"].as_str().is_some_and(|a| !a.is_empty()) && l["timing"].as_str().is_some(), "{l}");
+        // The probes at the setting's own reads and filter width, and the passes as multiples of them.
+        let (probe, bilateral) = (l["probe"]["estimate_ms"].as_f64().unwrap(), l["probe"]["bilateral_ms"].as_f64().unwrap());
+        assert!(probe > 0.0 && bilateral > 0.0, "{l}");
+        assert_eq!((l["probe"]["reads"].as_u64(), l["probe"]["taps"].as_u64()), (l["params"]["samples"].as_u64(), l["params"]["filter_width"].as_u64()), "{l}");
+        assert!((l["x_probe"]["estimate"].as_f64().unwrap() - estimate / probe).abs() < 1e-9 * (1.0 + estimate / probe), "{l}");
     }
     assert_eq!(lines[0]["params"]["samples"], 4);
     // A key without values is refused.

@@ -50,23 +50,39 @@ impl FloorPass {
                 ],
             ),
         });
-        let mut times = Vec::with_capacity(frames);
-        for i in 0..frames + 3 {
-            let start = Instant::now();
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("floor") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("floor_pass"), timestamp_writes: None });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(width.div_ceil(WORKGROUP_SIZE), height.div_ceil(WORKGROUP_SIZE), 1);
-            }
-            queue.submit([encoder.finish()]);
-            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| AoError::Readback(format!("waiting for the floor pass: {e}")))?;
-            if i >= 3 {
-                times.push(start.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-        times.sort_by(f64::total_cmp);
-        Ok(times[times.len() / 2])
+        time_dispatch(device, queue, &self.pipeline, &bind, width, height, frames, "the floor pass")
     }
+}
+
+/// The median wall time, ms, of `frames` lone submissions of `pipeline` over `width` x `height` in the
+/// passes' workgroups (after 3 unmeasured ones); `what` names it in an error.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn time_dispatch(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    width: u32,
+    height: u32,
+    frames: usize,
+    what: &str,
+) -> Result<f64, AoError> {
+    let mut times = Vec::with_capacity(frames);
+    for i in 0..frames + 3 {
+        let start = Instant::now();
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed_pass") });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("timed_pass"), timestamp_writes: None });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(width.div_ceil(WORKGROUP_SIZE), height.div_ceil(WORKGROUP_SIZE), 1);
+        }
+        queue.submit([encoder.finish()]);
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| AoError::Readback(format!("waiting for {what}: {e}")))?;
+        if i >= 3 {
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times.get(times.len() / 2).copied().unwrap_or(f64::NAN))
 }

@@ -5,6 +5,7 @@ pub mod ao;
 mod context;
 mod floor;
 mod passes;
+mod probe;
 mod readback;
 mod temporal;
 mod timer;
@@ -13,6 +14,7 @@ pub(crate) mod uniform;
 pub use context::{adapter_description, validated, GpuContext};
 pub use floor::FloorPass;
 pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, GpuGBuffer, PipelineCache, Recorder, WORKGROUP_SIZE};
+pub use probe::ProbePasses;
 pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
 pub use temporal::{unpack_history, History, TemporalPass};
 pub use timer::{GpuTimer, Pass, PassTime};
@@ -32,6 +34,8 @@ pub mod shaders {
     /// `shaders/floor.wgsl`: the floor pass, one depth read and one AO write per pixel, that timings are
     /// measured against.
     pub const FLOOR: &str = include_str!("../../shaders/floor.wgsl");
+    /// `probe.wgsl`: the adapter probes (`ProbePasses`), stand-alone.
+    pub const PROBE: &str = include_str!("../../shaders/probe.wgsl");
     /// `shaders/depth_mips.wgsl`: one level of the linear-depth pyramid, point-sampled on a rotated grid.
     pub const DEPTH_MIPS: &str = include_str!("../../shaders/depth_mips.wgsl");
     /// `shaders/half_res.wgsl`: the G-buffer's downsample to half size and the depth- and normal-aware

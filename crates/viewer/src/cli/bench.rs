@@ -280,12 +280,15 @@ pub fn configurations(c: &Configurations) -> Result<()> {
         configs.push((combo.join(" "), params));
     }
     let floor = ao_core::gpu::FloorPass::new(&renderer.ctx.device)?;
+    let probes = ao_core::gpu::ProbePasses::new(&renderer.ctx.device)?;
     let adapter = renderer.ctx.adapter_description();
     let timing = if renderer.timer.enabled() { "GPU timestamps per pass" } else { "CPU time per pass, each submitted alone" };
     if !c.json {
         header(&renderer);
         println!(
-            "scene: {} ({} triangles), {w}x{h}, {} camera, {} view, median of {} frames; floor: one texel read and written per pixel",
+            "scene: {} ({} triangles), {w}x{h}, {} camera, {} view, median of {} frames; floor: one texel read and written per pixel; \
+             probes: the estimate-like pass (the setting's reads per pixel over its radius at the target, one depth read each, one f32 written) \
+             and one 1-D bilateral pass of the filter's width (one texel per tap); filter / probe counts two bilateral passes",
             scene.name,
             gpu_scene.triangles,
             camera.projection.name(),
@@ -293,13 +296,22 @@ pub fn configurations(c: &Configurations) -> Result<()> {
             c.frames
         );
         println!();
-        println!("| round | settings | G-buffer ms | estimate ms | filter ms | shade ms | AO ms | frame ms | tuning frame ms | floor ms | estimate / floor | filter / floor |");
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!(
+            "| round | settings | G-buffer ms | estimate ms | filter ms | shade ms | AO ms | frame ms | tuning frame ms | floor ms | estimate / floor | filter / floor | estimate probe ms | bilateral probe ms | estimate / probe | filter / probe |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     for round in 1..=c.rounds.max(1) {
         for (label, params) in &configs {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let floor_ms = floor.time(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth, w, h, c.frames)?;
+            // The probes at this setting's own work: its reads per pixel over its radius at the target
+            // (clamped as the estimate clamps it), and one bilateral pass of its filter width.
+            let distance = (glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length();
+            let radius_px = (camera.projection(w, h, 0).pixels_per_unit(distance) * params.radius).min(params.max_radius_px);
+            let (ctx, reads) = (&renderer.ctx, params.reads_per_pixel());
+            let estimate_probe = probes.time_estimate_like(&ctx.device, &ctx.queue, &targets.linear_depth, w, h, reads, radius_px, c.frames)?;
+            let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
             let (estimate, filter) = (t.ms(|p| p == Pass::AoEstimate), t.ms(Pass::is_filter));
@@ -315,11 +327,13 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                         "params": crate::measure::session::params_json(params),
                         "ms": ms, "ao_ms": t.ms(Pass::is_ao), "frame_ms": t.frame_ms, "tuning_frame_ms": tuning,
                         "floor_ms": floor_ms, "x_floor": ratio, "adapter": adapter, "timing": timing,
+                        "probe": {"estimate_ms": estimate_probe, "bilateral_ms": bilateral_probe, "reads": reads, "radius_px": radius_px, "taps": params.filter_width},
+                        "x_probe": {"estimate": estimate / estimate_probe.max(1e-9), "filter": filter / (2.0 * bilateral_probe).max(1e-9)},
                     })
                 );
             } else {
                 println!(
-                    "| {round} | {} | {:.1} | {estimate:.1} | {filter:.1} | {:.1} | {:.1} | {:.1} | {tuning:.1} | {floor_ms:.2} | {:.1} | {:.1} |",
+                    "| {round} | {} | {:.1} | {estimate:.1} | {filter:.1} | {:.1} | {:.1} | {:.1} | {tuning:.1} | {floor_ms:.2} | {:.1} | {:.1} | {estimate_probe:.1} | {bilateral_probe:.1} | {:.2} | {:.2} |",
                     if label.is_empty() { "defaults" } else { label },
                     t.ms(|p| p == Pass::GBuffer),
                     t.ms(|p| p == Pass::Shade),
@@ -327,6 +341,8 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                     t.frame_ms,
                     estimate / floor_ms.max(1e-9),
                     filter / floor_ms.max(1e-9),
+                    estimate / estimate_probe.max(1e-9),
+                    filter / (2.0 * bilateral_probe).max(1e-9),
                 );
             }
         }
