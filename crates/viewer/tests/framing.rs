@@ -52,7 +52,12 @@ fn frame_all_shows_the_whole_model_with_a_margin_at_any_aspect() {
             // Frame all keeps the projection: an orthographic view is framed by its height.
             let orthographic = framed.orthographic(1.0).framed_like(&job.scene.bounds(), aspect);
             assert!(orthographic.is_orthographic());
-            for camera in [framed, orthographic] {
+            // Frame all keeps the direction the user orbited to (from behind on the left, low).
+            let user = Camera::look_at([-4.0, 0.7, -3.0], [0.3, 0.1, 0.2], 50.0);
+            let turned = user.framed_like(&job.scene.bounds(), aspect);
+            let direction = |c: &Camera| (glam::Vec3::from(c.eye) - glam::Vec3::from(c.target)).normalize();
+            assert!(direction(&turned).dot(direction(&user)) > 0.99999, "{source}: frame all turned the camera to {:?}", turned.eye);
+            for camera in [framed, orthographic, turned] {
                 let kind = camera.projection.name();
                 let (x0, y0, x1, y1) =
                     silhouette(&mut renderer, &gpu_scene, &camera, &job.params, size).unwrap_or_else(|| panic!("{source} {size:?} {kind}: nothing in view"));
@@ -62,7 +67,9 @@ fn frame_all_shows_the_whole_model_with_a_margin_at_any_aspect() {
                 assert!(x0 >= mx && y0 >= my && x1 + mx < w && y1 + my < h, "{source} {w}x{h} {kind}: the model reaches the edge: x {x0}..{x1}, y {y0}..{y1}");
                 // ... and the model is not lost in the middle: it spans most of the image one way or the other.
                 let fill = ((x1 - x0 + 1) as f32 / w as f32).max((y1 - y0 + 1) as f32 / h as f32);
-                assert!(fill > 0.5, "{source} {w}x{h} {kind}: the model spans only {fill:.2} of the image");
+                // Seen along a box diagonal (the turned camera) the box's outline is wider than the model's.
+                let least = if camera == turned { 0.35 } else { 0.5 };
+                assert!(fill > least, "{source} {w}x{h} {kind}: the model spans only {fill:.2} of the image");
                 eprintln!("{source} {w}x{h} {kind}: x {x0}..{x1}, y {y0}..{y1}, fill {fill:.2}");
             }
         }

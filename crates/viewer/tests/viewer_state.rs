@@ -511,5 +511,7 @@ fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
     assert_eq!(v.params.contrast, 2.0, "the user's contrast was not kept");
     assert_eq!(ao_core::AoParams { contrast: cli.contrast, ..v.params }, cli, "only the contrast differs from the command line's settings");
     assert!(summary.contains("kept from before: contrast k 2"), "{summary}");
+    // A scene without a camera of its own is framed from outside, and the notice says how to get in.
+    assert_eq!(summary.contains("flies in"), v.scene.cameras.is_empty(), "{summary}");
     assert!(v.pin.is_none(), "the old scene's pin stayed");
 }

@@ -95,7 +95,8 @@ impl Fitter<'_> {
     }
 
     pub fn ms(&mut self, params: &AoParams) -> Result<f64> {
-        crate::measure::sweep::median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, 2, 3)
+        use crate::measure::sweep::{median_ao_ms, TIMED_FRAMES, WARM_UP_FRAMES};
+        median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, WARM_UP_FRAMES, TIMED_FRAMES)
     }
 
     /// Coordinate search from `start` in log space over σ (for the methods that have it: Alchemy), k, r and,

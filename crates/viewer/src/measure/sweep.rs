@@ -279,6 +279,15 @@ pub fn configurations(method: Method) -> Vec<Setting> {
     out
 }
 
+/// The one rule for the AO time of a setting the window reports (the Measure panel's points and the fit's
+/// table): the median of the AO passes' time (estimate, accumulation and filter; a kept pass counts 0) over
+/// `TIMED_FRAMES` frames after `WARM_UP_FRAMES`, rendered on a renderer of its own at the view's size.
+/// The overlay shows the live view's last frame instead, and says so: on a CPU adapter the three can differ
+/// by the other work the machine does meanwhile (the window's own frames beside a background measurement).
+pub const WARM_UP_FRAMES: usize = 2;
+/// See `WARM_UP_FRAMES`.
+pub const TIMED_FRAMES: usize = 3;
+
 /// Renders the AO view `warm_up + frames` times and returns the median time of the AO passes over the last
 /// `frames`, ms.
 #[allow(clippy::too_many_arguments)]

@@ -19,6 +19,9 @@ fn default_fov() -> f32 {
 /// The share of the image's half-width and half-height that frame-all leaves between the scene's bounding
 /// box and the image's edge.
 pub const FRAME_MARGIN: f32 = 0.06;
+/// The direction frame all looks from by default (from the target towards the eye): from the front right,
+/// above.
+const FRAME_DIRECTION: Vec3 = Vec3::new(0.55, 0.5, 1.0);
 
 /// How a camera projects the scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -147,10 +150,16 @@ impl Camera {
     /// close as it can be with all eight corners of the box inside the image, each side keeping
     /// `FRAME_MARGIN` of the half-width (or half-height) spare, whatever the aspect (portrait too).
     pub fn frame_with(bounds: &Bounds, aspect: f32, fov_y_deg: f32) -> Self {
+        Self::frame_from(bounds, aspect, fov_y_deg, FRAME_DIRECTION)
+    }
+
+    /// `frame_with` looking along `-dir` (`dir`: from the target towards the eye); the default direction
+    /// where `dir` is not a direction or points (nearly) straight up or down.
+    pub fn frame_from(bounds: &Bounds, aspect: f32, fov_y_deg: f32, dir: Vec3) -> Self {
         let (min, max) = if bounds.is_valid() { (bounds.min, bounds.max) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
         let center = 0.5 * (min + max);
         // From the target towards the eye, and the camera's right and up (look_at_rh's).
-        let dir = Vec3::new(0.55, 0.5, 1.0).normalize();
+        let dir = dir.try_normalize().filter(|d| d.dot(Vec3::from(default_up())).abs() < 0.999).unwrap_or(FRAME_DIRECTION.normalize());
         let right = Vec3::from(default_up()).cross(dir).normalize();
         let up = dir.cross(right);
         let tan_y = (0.5 * fov_y_deg.clamp(1.0, 170.0).to_radians()).tan() * (1.0 - FRAME_MARGIN);
@@ -167,11 +176,12 @@ impl Camera {
         Self::look_at((center + dir * distance).to_array(), center.to_array(), fov_y_deg)
     }
 
-    /// Frame all for this camera's projection: perspective as `frame_with` at its field of view; an
-    /// orthographic camera from the same direction and distance, its height just fitting the box's corners
-    /// with the same margin.
+    /// Frame all for this camera's projection, seen from where this camera looks from (the orbit the user
+    /// chose is kept; only the target and distance change): perspective as `frame_from` at its field of
+    /// view; an orthographic camera from the same direction and distance, its height just fitting the box's
+    /// corners with the same margin.
     pub fn framed_like(&self, bounds: &Bounds, aspect: f32) -> Self {
-        let framed = Self::frame_with(bounds, aspect, self.fov_y_deg);
+        let framed = Self::frame_from(bounds, aspect, self.fov_y_deg, Vec3::from(self.eye) - Vec3::from(self.target));
         if !self.is_orthographic() {
             return framed;
         }

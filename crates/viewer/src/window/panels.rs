@@ -139,7 +139,11 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     });
     if ui
         .add_enabled(ready && !running, egui::Button::new("Measure speed against accuracy"))
-        .on_hover_text("The sweep's settings, and the live one, against the reference; needs a current reference")
+        .on_hover_text(format!(
+            "The sweep's settings, and the live one, against the reference; needs a current reference. Each time is the median of {} frames after {} warm-up frames of the AO passes alone, on a renderer of its own (the overlay shows the live view's last frame).",
+            crate::measure::sweep::TIMED_FRAMES,
+            crate::measure::sweep::WARM_UP_FRAMES
+        ))
         .clicked()
     {
         let result = viewer.start_measure();
@@ -334,7 +338,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         };
         let both = |ui: &mut egui::Ui, name: &str, f: &dyn Fn(&Fitted) -> String| row(ui, name, f(&start), best.as_ref().map(f).unwrap_or_else(|| "-".into()));
         both(ui, "RMSE", &|x| format!("{:.4}", x.rmse));
-        both(ui, "AO ms", &|x| format!("{:.1}", x.ms));
+        both(ui, "AO ms (median)", &|x| format!("{:.1}", x.ms));
         both(ui, "samples", &|x| x.params.samples.to_string());
         both(ui, "filter width", &|x| x.params.filter_width.to_string());
         both(ui, "σ", &|x| format!("{:.3}", x.params.sigma));

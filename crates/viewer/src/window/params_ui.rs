@@ -32,6 +32,24 @@ pub fn fine_drag(value: f32, dx: f32, width: f32, (lo, hi): (f32, f32), logarith
     }
 }
 
+/// `v` as the panel shows numbers: four significant digits without trailing zeros, in scientific notation
+/// below 0.001 and from 100000 up, so no value that is not 0 reads as 0 (ε at 1e-12 showed "0").
+pub fn number_text(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let trim = |s: String| if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        trim(format!("{v:.decimals$}"))
+    } else {
+        let s = format!("{v:.3e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        format!("{}e{exponent}", trim(mantissa.to_string()))
+    }
+}
+
 /// A slider for the float `field` over `slider_range(field, around)`, with typed entry over the whole
 /// valid range and a fine drag with shift; its label and hint are the field's.
 fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> bool {
@@ -46,6 +64,8 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
                 .logarithmic(range.logarithmic)
                 .text(field.label())
                 .clamping(egui::SliderClamping::Never)
+                .custom_formatter(|v, _| number_text(v))
+                .custom_parser(|s| s.trim().parse::<f64>().ok())
                 .update_while_editing(false),
         )
         .on_hover_text(format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max));
@@ -226,6 +246,27 @@ mod tests {
         for f in Field::ALL {
             assert!(!f.label().is_empty(), "{f} has no label");
             assert!(Section::ALL.contains(&f.spec().section));
+        }
+    }
+
+    #[test]
+    fn numbers_read_as_what_they_are_and_never_as_zero() {
+        for (v, text) in [
+            (0.7, "0.7"),
+            (0.42, "0.42"),
+            (8.7412815, "8.741"),
+            (256.0, "256"),
+            (1e-4, "1e-4"),
+            (1.96e-5, "1.96e-5"),
+            (1e-12, "1e-12"),
+            (1e5, "1e5"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(number_text(v), text);
+        }
+        for v in [1e-12, 3.3e-7, 0.00123, 12345.6, 9.99e7] {
+            let back: f64 = number_text(v).parse().unwrap();
+            assert!(back != 0.0 && (back - v).abs() <= 1e-3 * v, "{v} reads as {}", number_text(v));
         }
     }
 }

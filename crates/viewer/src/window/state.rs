@@ -31,6 +31,8 @@ pub struct UiState {
     pub show_panel: bool,
     /// The timing overlay over the 3-D view.
     pub show_overlay: bool,
+    /// The overlay folded to one line (a click on it folds and unfolds it).
+    pub overlay_folded: bool,
     pub path_text: String,
     pub preset_text: String,
     /// Size in physical pixels of the 3-D view rectangle last frame.
@@ -55,6 +57,7 @@ impl Default for UiState {
         Self {
             show_panel: true,
             show_overlay: true,
+            overlay_folded: false,
             path_text: String::new(),
             preset_text: "preset.toml".into(),
             view_size_px: (1, 1),

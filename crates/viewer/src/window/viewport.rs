@@ -155,12 +155,35 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
             ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
         }
         draw_divider(ui, rect, at, near || dragging);
+        if let (Shown::Live, Some((left, right))) = (viewer.shown(), split_labels(viewer)) {
+            // What each side shows, either side of the divider's top.
+            let x = rect.left() + at * rect.width();
+            let painter = ui.painter();
+            let font = egui::FontId::proportional(14.0);
+            for (text, align, dx) in [(left, egui::Align2::RIGHT_TOP, -8.0), (right, egui::Align2::LEFT_TOP, 8.0)] {
+                let galley_rect = painter.text(egui::pos2(x + dx, rect.top() + 8.0), align, &text, font.clone(), Color32::TRANSPARENT);
+                painter.rect_filled(galley_rect.expand(3.0), 3.0, Color32::from_black_alpha(170));
+                painter.text(egui::pos2(x + dx, rect.top() + 8.0), align, &text, font.clone(), Color32::from_rgb(255, 220, 120));
+            }
+        }
     }
     legend(ui, viewer, rect);
     if state.show_overlay {
-        timing_overlay(ui, viewer, rect, clamped);
+        timing_overlay(ui, viewer, state, rect, clamped);
     }
     notice(ui, viewer, rect);
+}
+
+/// The labels of a split view's two sides: each side's view, and its method where the right side runs
+/// another one.
+fn split_labels(viewer: &Viewer) -> Option<(String, String)> {
+    viewer.view.split?;
+    let live = viewer.params.method;
+    let right_method = viewer.right_method.filter(|m| *m != live);
+    Some(match right_method {
+        Some(m) => (format!("{} · {}", viewer.view.left.label(), live.title()), format!("{} · {}", viewer.view.right.label(), m.title())),
+        None => (viewer.view.left.label().to_string(), viewer.view.right.label().to_string()),
+    })
 }
 
 /// The colour key of what is shown, when its colours code something (health, the LOD map, an error or
@@ -174,6 +197,13 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
         Shown::Live => {
             if views.contains(&Some(View::Health)) {
                 lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey healthy".into());
+            }
+            if views.contains(&Some(View::Depth)) {
+                let (_, far) = viewer.camera().near_far(&viewer.scene.bounds());
+                lines.push(format!(
+                    "depth: linear, black at the eye · white at {} m (the far plane) · the sky black",
+                    crate::window::params_ui::number_text(f64::from(far))
+                ));
             }
             if views.contains(&Some(View::Lod)) {
                 lines.push("LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth".into());
@@ -297,8 +327,9 @@ fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &
 }
 
 /// The timing overlay: each pass's time (or that it was kept), the radius in pixels, the render size and
-/// the adapter.
-fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: bool) {
+/// the adapter. It can be dragged anywhere over the view (off the model it covers), and a click folds it
+/// to its first line and the AO's (O hides it).
+fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egui::Rect, clamped: bool) {
     let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
     for t in &viewer.last_times {
         if t.kept {
@@ -309,7 +340,7 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
     }
     let reads = viewer.params.reads_per_pixel();
     match viewer.last_ao_ms {
-        Some((method, ms)) if method == viewer.params.method => lines.push(format!("AO {}: {ms:.2} ms, {reads} reads/px", method.title())),
+        Some((method, ms)) if method == viewer.params.method => lines.push(format!("AO {}: {ms:.2} ms this frame, {reads} reads/px", method.title())),
         _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
     }
     if let Some((method, ms)) = viewer.right_ao_ms.filter(|(m, _)| viewer.view.split.is_some() && viewer.right_method == Some(*m) && *m != viewer.params.method)
@@ -330,14 +361,22 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect, clamped: boo
     if clamped {
         lines.push("render size clamped to the adapter's texture limit".into());
     }
-    let overlay =
-        egui::Area::new(egui::Id::unique("ao_timing_overlay")).fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0)).constrain_to(rect).interactable(false);
-    overlay.show(ui.ctx(), |ui| {
+    if state.overlay_folded {
+        // The frame time and the AO line, side by side.
+        let ao = lines.iter().find(|l| l.starts_with("AO ")).cloned().unwrap_or_default();
+        lines = vec![format!("{} · {ao}  ▸", lines[0])];
+    }
+    let overlay = egui::Area::new(egui::Id::unique("ao_timing_overlay")).default_pos(rect.left_top() + egui::vec2(8.0, 8.0)).constrain_to(rect).movable(true);
+    let shown = overlay.show(ui.ctx(), |ui| {
         ui.set_max_width((rect.width() - 16.0).max(60.0));
         egui::Frame::NONE.fill(Color32::from_black_alpha(150)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
             for line in &lines {
-                ui.label(RichText::new(line).color(Color32::WHITE).monospace().size(11.0));
+                ui.add(egui::Label::new(RichText::new(line).color(Color32::WHITE).monospace().size(11.0)).selectable(false));
             }
         });
     });
+    let response = shown.response.on_hover_text("Drag to move; click to fold or unfold; O hides it");
+    if response.clicked() {
+        state.overlay_folded = !state.overlay_folded;
+    }
 }

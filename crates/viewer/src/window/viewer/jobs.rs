@@ -83,7 +83,16 @@ impl MeasureWork {
             if stop() {
                 break;
             }
-            let m = crate::measure::sweep::measure(&mut renderer, &self.scene, &self.camera, &self.params, setting, &truths, 1, 3)?;
+            let m = crate::measure::sweep::measure(
+                &mut renderer,
+                &self.scene,
+                &self.camera,
+                &self.params,
+                setting,
+                &truths,
+                crate::measure::sweep::WARM_UP_FRAMES,
+                crate::measure::sweep::TIMED_FRAMES,
+            )?;
             lock(rows).push(MeasuredRow { setting, ms: m.ms, rmse: m.errors[0].rmse, filter_gain: m.filter.gain });
         }
         Ok(())

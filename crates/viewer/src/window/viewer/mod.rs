@@ -7,6 +7,7 @@ mod jobs;
 mod pin;
 mod reference;
 mod scene_rule;
+mod split;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -238,6 +239,10 @@ impl Viewer {
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
         self.scene_source = source.to_string();
         let mut summary = scene.summary();
+        if scene.cameras.is_empty() {
+            // An enclosed scene (an atrium, a room) framed whole is seen from outside.
+            summary.push_str("; framed from outside (it has no camera of its own): right-drag with W A S D flies in");
+        }
         if !kept.is_empty() {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
@@ -481,7 +486,7 @@ impl Viewer {
         let Some(targets) = self.targets.as_ref() else { return Ok(()) };
         let result = self.renderer.render(&self.gpu_scene, &camera, &self.params, &self.view, targets, Present::Display);
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
-            copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
+            split::copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
         self.last_times = result?;
         // Accumulating, a still view keeps rendering until its history is full: it converges on screen
@@ -502,40 +507,6 @@ impl Viewer {
         self.comparison = None;
         self.frame_generation += 1;
         Ok(())
-    }
-
-    /// Renders the frame with `method` (and the live parameters otherwise) and keeps its display image in a
-    /// texture of its own; returns it and the first column right of the divider at `at`.
-    fn render_right_method(&mut self, camera: &Camera, method: ao_core::Method, at: f32) -> Result<(wgpu::Texture, u32)> {
-        let targets = self.targets.as_ref().context("no targets")?;
-        // The right of the divider does not accumulate: one history serves the live method, and a second
-        // method through it would start it again every frame.
-        let params = AoParams { method, temporal: ao_core::Temporal::Off, ..self.params };
-        let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
-        self.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
-        let (w, h) = (targets.width, targets.height);
-        // Kept between frames; made again when the view's size changes.
-        let scratch = match self.split_scratch.as_ref().filter(|t| (t.width(), t.height()) == (w, h)) {
-            Some(t) => t.clone(),
-            None => {
-                let t = self.renderer.ctx.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("right_method_display"),
-                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: crate::gpu::targets::DISPLAY_FORMAT,
-                    usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                });
-                self.split_scratch = Some(t.clone());
-                t
-            }
-        };
-        // Only the columns right of the divider are shown from it.
-        let x0 = ((at.clamp(0.0, 1.0) * w as f32).ceil() as u32).min(w);
-        copy_columns(&self.renderer.ctx, &targets.display, &scratch, x0, w, h);
-        Ok((scratch, x0))
     }
 }
 
@@ -583,19 +554,4 @@ impl Viewer {
 /// A length as the panel shows it: three significant digits.
 fn format_length(v: f32) -> String {
     format!("{:.3}", v).trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// Copies columns `x0..w` (all `h` rows) of `from` into the same place in `to`.
-fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu::Texture, x0: u32, w: u32, h: u32) {
-    if x0 >= w {
-        return;
-    }
-    let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("copy_columns") });
-    let origin = wgpu::Origin3d { x: x0, y: 0, z: 0 };
-    encoder.copy_texture_to_texture(
-        wgpu::TexelCopyTextureInfo { texture: from, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
-        wgpu::TexelCopyTextureInfo { texture: to, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
-        wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
-    );
-    ctx.queue.submit([encoder.finish()]);
 }

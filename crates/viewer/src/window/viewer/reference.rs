@@ -59,12 +59,15 @@ impl Viewer {
 impl Viewer {
     /// Where the live AO's error against the current reference comes from (`ErrorSplit`), once the
     /// depth-buffer integral is traced too. It renders the view's 128-sample estimate (into targets of its
-    /// own), so it is computed once per reference and parameter set and kept.
+    /// own), so it is computed once per reference and estimate setting (the filter's do not count) and kept.
     pub fn error_split(&mut self) -> Result<Option<crate::measure::truth::ErrorSplit>> {
         let (Some(job), Some((full, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let Some(seen) = job.seen() else { return Ok(None) };
+        // The split reads the raw estimate, never the filter's output: a filter setting changed in the Error
+        // view measures the filtered AO again (`reference_error`) without rendering the 128-sample estimate.
+        let estimate = crate::gpu::accumulation::estimate_inputs(&self.params);
         if let Some((generation, params, split)) = &self.error_split {
-            if *generation == job.generation && *params == self.params {
+            if *generation == job.generation && *params == estimate {
                 return Ok(Some(*split));
             }
         }
@@ -75,7 +78,7 @@ impl Viewer {
         let camera = self.camera();
         let converged = crate::measure::truth::converged(&mut self.renderer, &self.gpu_scene, &camera, &self.params, &scratch)?;
         let split = crate::measure::truth::ErrorSplit::measure(&raw, &converged, &seen, &full, &mask);
-        self.error_split = Some((generation, self.params, split));
+        self.error_split = Some((generation, estimate, split));
         Ok(Some(split))
     }
 }
