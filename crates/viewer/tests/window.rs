@@ -292,10 +292,16 @@ fn the_view_on_screen_is_the_view_chosen_and_f12_saves_it() {
     assert_eq!((recipes[1].view.left, recipes[1].shows.as_deref()), (View::Ao, None), "after the camera moved the screen showed {:?}", recipes[1].shows);
     assert_eq!((recipes[2].view.left, recipes[2].shows.as_deref()), (View::Lit, None));
     assert!(colourfulness(&image::open(shot(3)).unwrap().to_rgb8()) > 10.0, "the lit view is not in colour");
-    // F: the whole scene framed for the 900x560 view at the current field of view.
-    let framed = Camera::frame_with(&builtin::scene().bounds(), 900.0 / 560.0, recipes[2].camera.fov_y_deg);
-    let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-3);
-    assert!(close(recipes[3].camera.eye, framed.eye) && close(recipes[3].camera.target, framed.target), "F framed {:?}, not {framed:?}", recipes[3].camera);
+    // F: the whole scene framed for the 900x560 view at the current field of view, from the direction the
+    // drag orbited to (not back to the default one).
+    let framed = recipes[2].camera.framed_like(&builtin::scene().bounds(), 900.0 / 560.0);
+    let default = Camera::frame_with(&builtin::scene().bounds(), 900.0 / 560.0, recipes[2].camera.fov_y_deg);
+    assert!(!close3(framed.eye, default.eye), "the drag did not turn the camera away from the default direction");
+    assert!(close3(recipes[3].camera.eye, framed.eye) && close3(recipes[3].camera.target, framed.target), "F framed {:?}, not {framed:?}", recipes[3].camera);
+}
+
+fn close3(a: [f32; 3], b: [f32; 3]) -> bool {
+    (0..3).all(|k| (a[k] - b[k]).abs() < 1e-3)
 }
 
 /// The split view's divider and the wipe's move when dragged from their handle at once, without a pause
