@@ -80,7 +80,7 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
                         m.ssim,
                         m.flip.unwrap_or(f64::NAN)
                     ));
-                    ui.label("Error colours: red, live lighter than the reference; blue, darker; full colour at ±0.5.");
+                    ui.label("Error colours: orange, live lighter than the reference; blue, darker; black, equal; full colour at ±0.5.");
                 }
             }
             ui.monospace(format!("reference noise {noise:.4} (RMSE it has against its own converged value)"));
@@ -305,10 +305,11 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
     });
     if let Some(job) = &viewer.reference {
         let held: Vec<&str> = crate::measure::truth::reference_fields(job.kind).iter().map(|f| f.label()).collect();
+        let (what, pronoun) = if held.len() == 1 { ("it", "it") } else { ("them", "they") };
         ui.label(format!(
-            "Keeps {} as traced (the {} reference depends on them), so the reference still holds for the fitted settings.",
+            "Keeps {} as traced: the {} reference depends on {what}, so it still holds for the fitted settings and {pronoun} can be checked against it.",
             held.join(", "),
-            job.kind.label().to_lowercase()
+            job.kind.label()
         ));
     }
     let Some(fit) = &viewer.fit else { return };

@@ -156,14 +156,16 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
         }
         draw_divider(ui, rect, at, near || dragging);
         if let (Shown::Live, Some((left, right))) = (viewer.shown(), split_labels(viewer)) {
-            // What each side shows, either side of the divider's top.
+            // What each side shows, either side of the divider.
             let x = rect.left() + at * rect.width();
             let painter = ui.painter();
             let font = egui::FontId::proportional(14.0);
-            for (text, align, dx) in [(left, egui::Align2::RIGHT_TOP, -8.0), (right, egui::Align2::LEFT_TOP, 8.0)] {
-                let galley_rect = painter.text(egui::pos2(x + dx, rect.top() + 8.0), align, &text, font.clone(), Color32::TRANSPARENT);
+            // Just above the divider's grip: clear of the overlay (top left) and of a legend (bottom left).
+            let y = rect.center().y - 40.0;
+            for (text, align, dx) in [(left, egui::Align2::RIGHT_BOTTOM, -10.0), (right, egui::Align2::LEFT_BOTTOM, 10.0)] {
+                let galley_rect = painter.text(egui::pos2(x + dx, y), align, &text, font.clone(), Color32::TRANSPARENT);
                 painter.rect_filled(galley_rect.expand(3.0), 3.0, Color32::from_black_alpha(170));
-                painter.text(egui::pos2(x + dx, rect.top() + 8.0), align, &text, font.clone(), Color32::from_rgb(255, 220, 120));
+                painter.text(egui::pos2(x + dx, y), align, &text, font.clone(), Color32::from_rgb(255, 220, 120));
             }
         }
     }
@@ -180,10 +182,15 @@ fn split_labels(viewer: &Viewer) -> Option<(String, String)> {
     viewer.view.split?;
     let live = viewer.params.method;
     let right_method = viewer.right_method.filter(|m| *m != live);
-    Some(match right_method {
-        Some(m) => (format!("{} · {}", viewer.view.left.label(), live.title()), format!("{} · {}", viewer.view.right.label(), m.title())),
-        None => (viewer.view.left.label().to_string(), viewer.view.right.label().to_string()),
-    })
+    // A side names its method only where its view shows AO.
+    let side = |view: View, method: ao_core::Method| {
+        if right_method.is_some() && (view.needs_ao() || view == View::Lit) {
+            format!("{} · {}", view.label(), method.title())
+        } else {
+            view.label().to_string()
+        }
+    };
+    Some((side(viewer.view.left, live), side(viewer.view.right, right_method.unwrap_or(live))))
 }
 
 /// The colour key of what is shown, when its colours code something (health, the LOD map, an error or
@@ -192,7 +199,7 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
     let views = [Some(viewer.view.left), viewer.view.split.map(|_| viewer.view.right)];
     let mut lines: Vec<String> = Vec::new();
     match viewer.shown() {
-        Shown::ReferenceError => lines.push("live − reference: red, live lighter; blue, darker; full colour at ±0.5".into()),
+        Shown::ReferenceError => lines.push("live − reference: orange, live lighter; blue, darker; black, equal; full colour at ±0.5".into()),
         Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(crate::files::compare::difference_legend(signed, gain)),
         Shown::Live => {
             if views.contains(&Some(View::Health)) {
@@ -364,19 +371,30 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     if state.overlay_folded {
         // The frame time and the AO line, side by side.
         let ao = lines.iter().find(|l| l.starts_with("AO ")).cloned().unwrap_or_default();
-        lines = vec![format!("{} · {ao}  ▸", lines[0])];
+        lines = vec![format!("▸ {} · {ao}", lines[0])];
+    } else {
+        lines[0] = format!("▾ {}", lines[0]);
     }
     let overlay = egui::Area::new(egui::Id::unique("ao_timing_overlay")).default_pos(rect.left_top() + egui::vec2(8.0, 8.0)).constrain_to(rect).movable(true);
-    let shown = overlay.show(ui.ctx(), |ui| {
+    let mut fold = false;
+    overlay.show(ui.ctx(), |ui| {
         ui.set_max_width((rect.width() - 16.0).max(60.0));
-        egui::Frame::NONE.fill(Color32::from_black_alpha(150)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
-            for line in &lines {
-                ui.add(egui::Label::new(RichText::new(line).color(Color32::WHITE).monospace().size(11.0)).selectable(false));
+        // Dark grey with a faint edge, so it stays visible over a black view (the error and history views).
+        let frame = egui::Frame::NONE.fill(Color32::from_rgba_unmultiplied(28, 28, 28, 190)).stroke(egui::Stroke::new(1.0, Color32::from_white_alpha(40)));
+        frame.inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
+            for (i, line) in lines.iter().enumerate() {
+                let text = RichText::new(line).color(Color32::WHITE).monospace().size(11.0);
+                if i == 0 {
+                    // The first line folds and unfolds the overlay; the rest of it drags it.
+                    let first = ui.add(egui::Label::new(text).selectable(false).sense(egui::Sense::click()));
+                    fold |= first.on_hover_text("Click to fold or unfold; drag the overlay to move it; O hides it").clicked();
+                } else {
+                    ui.add(egui::Label::new(text).selectable(false));
+                }
             }
         });
     });
-    let response = shown.response.on_hover_text("Drag to move; click to fold or unfold; O hides it");
-    if response.clicked() {
+    if fold {
         state.overlay_folded = !state.overlay_folded;
     }
 }

@@ -150,7 +150,7 @@ impl Viewer {
             }
             Shown::ReferenceError => {
                 let (_, map) = self.reference_error()?.context("the reference is not current")?;
-                Ok((map, false, Some("live filtered AO minus the reference (red: lighter, blue: darker; full colour at ±0.5)".into())))
+                Ok((map, false, Some("live filtered AO minus the reference (orange: lighter, blue: darker; full colour at ±0.5)".into())))
             }
             Shown::Compare(mode) => {
                 let pin = self.pin.as_ref().context("nothing is pinned")?;
