@@ -13,7 +13,7 @@ pub struct ProbePasses {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    estimates: PipelineCache<(u32, u32), wgpu::ComputePipeline>,
+    estimates: PipelineCache<(u32, u32, u32, bool), wgpu::ComputePipeline>,
     bilaterals: PipelineCache<u32, wgpu::ComputePipeline>,
 }
 
@@ -77,29 +77,36 @@ impl ProbePasses {
         })
     }
 
-    /// The median wall time, ms, of the estimate-like probe at `samples` reads per pixel over a spiral of
-    /// `radius_px`, reading `depth` (a one-channel float texture at least `width` x `height`).
+    /// The median wall time, ms, of the estimate-like probe at `samples` reads per pixel, reading `depth`
+    /// (linear depth, a one-channel float texture at least `width` x `height`): each pixel with geometry
+    /// samples a spiral of the estimate's own screen radius there, `radius_scale / depth` px in perspective
+    /// (`radius_scale`: the projection's pixels per unit at depth 1 times the radius) or `radius_scale` px in
+    /// an orthographic view, clamped at `max_radius_px`.
     #[allow(clippy::too_many_arguments)]
     pub fn time_estimate_like(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         depth: &wgpu::Texture,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
         samples: u32,
-        radius_px: f32,
+        (radius_scale, max_radius_px, orthographic): (f32, f32, bool),
         frames: usize,
     ) -> Result<f64, AoError> {
-        let radius = radius_px.clamp(1.0, 4096.0);
-        let pipeline = self.estimates.get_or_build((samples.max(1), radius.to_bits()), || {
+        let key = (samples.max(1), radius_scale.to_bits(), max_radius_px.to_bits(), orthographic);
+        let pipeline = self.estimates.get_or_build(key, || {
             compute_pipeline(
                 device,
                 "probe_estimate_like",
                 &self.pipeline_layout,
                 &self.module,
                 "estimate_like",
-                &[("SAMPLES", f64::from(samples.max(1))), ("RADIUS_PX", f64::from(radius))],
+                &[
+                    ("SAMPLES", f64::from(samples.max(1))),
+                    ("RADIUS_SCALE", f64::from(radius_scale)),
+                    ("MAX_RADIUS_PX", f64::from(max_radius_px)),
+                    ("ORTHOGRAPHIC", f64::from(u8::from(orthographic))),
+                ],
             )
         })?;
         let out_f32 = texture(device, "probe_out", width, height, wgpu::TextureFormat::R32Float);

@@ -26,7 +26,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub camera: Option<PathBuf>,
     /// One JSON line per configuration: scene, size, params, median ms per pass, frame_ms, tuning_frame_ms,
-    /// floor_ms and each pass as a multiple of it (x_floor), adapter, timing.
+    /// floor_ms and each pass as a multiple of it (x_floor), the probes (probe: estimate_ms, bilateral_ms) and
+    /// the estimate and filter as multiples of them (x_probe), adapter, timing.
     #[arg(long)]
     pub json: bool,
     /// Rounds over the configurations (alternating them), with SCENE.
@@ -305,12 +306,24 @@ pub fn configurations(c: &Configurations) -> Result<()> {
         for (label, params) in &configs {
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let floor_ms = floor.time(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth, w, h, c.frames)?;
-            // The probes at this setting's own work: its reads per pixel over its radius at the target
-            // (clamped as the estimate clamps it), and one bilateral pass of its filter width.
-            let distance = (glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length();
-            let radius_px = (camera.projection(w, h, 0).pixels_per_unit(distance) * params.radius).min(params.max_radius_px);
+            // The probes at this setting's own work: its reads per pixel over its own screen radius at each
+            // pixel's depth (clamped as the estimate clamps it), on this frame's depth (rendered first), and
+            // one bilateral pass of its filter width.
+            renderer.render(&gpu_scene, &camera, params, &ViewSpec::single(View::Depth), &targets, Present::None)?;
+            let projection = camera.projection(w, h, params.guard_band_px);
+            let scale = if projection.orthographic { projection.pixels_per_unit(1.0) * params.radius } else { projection.focal_px[1] * params.radius };
             let (ctx, reads) = (&renderer.ctx, params.reads_per_pixel());
-            let estimate_probe = probes.time_estimate_like(&ctx.device, &ctx.queue, &targets.linear_depth, w, h, reads, radius_px, c.frames)?;
+            let estimate_probe = probes.time_estimate_like(
+                &ctx.device,
+                &ctx.queue,
+                &targets.linear_depth,
+                (w, h),
+                reads,
+                (scale, params.max_radius_px, projection.orthographic),
+                c.frames,
+            )?;
+            let radius_px = (camera.projection(w, h, 0).pixels_per_unit((glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length()) * params.radius)
+                .min(params.max_radius_px);
             let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
