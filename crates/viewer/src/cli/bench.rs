@@ -322,7 +322,8 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                 (scale, params.max_radius_px, projection.orthographic),
                 c.frames,
             )?;
-            let radius_px = (camera.projection(w, h, 0).pixels_per_unit((glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length()) * params.radius)
+            let radius_px = (camera.projection(w, h, 0).pixels_per_unit((glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length())
+                * params.radius)
                 .min(params.max_radius_px);
             let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
