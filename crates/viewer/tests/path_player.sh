@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Run inside an X server (Xvfb, 1200x800) in an empty folder: the Camera path section driven by the mouse
 # and keys alone. Two keys (the start, then after an orbit), Play, Pause (the viewer must go idle: a path
-# that kept playing renders every frame), a file name typed into the section's field while the path
-# plays, Save, and a screenshot (F12) after the pause.
+# that kept playing renders every frame), a file name typed into the section's field, Save, and a
+# screenshot (F12) after the pause.
 set -u
 viewer="$1"
 "$viewer" --screenshots screenshots --size 1200x800 &
@@ -29,18 +29,24 @@ settle "adding the second key"
 click 1025 406
 sleep 1
 wait_busy || { echo "Play did not start the path"; kill "$pid"; exit 1; }
-# Typed while the path plays, one key at a time.
-xdotool mousemove --window "$wid" 860 454
-sleep 0.3
-xdotool click --repeat 2 --delay 80 1
-sleep 0.3
-xdotool key ctrl+a
-xdotool type --delay 120 "$PWD/played.toml"
-sleep 0.5
-click 970 454
-sleep 1
+sleep 2
 click 1025 406
 settle "Pause"
+# The file name typed one key at a time, each drawn before the next (a slow frame took the select-all and
+# the first keys together with the click that focused the field).
+xdotool mousemove --window "$wid" 860 454
+settle "hovering the field"
+xdotool click --repeat 2 --delay 80 1
+settle "focusing the field"
+xdotool key ctrl+a
+settle "selecting all"
+name="$PWD/played.toml"
+for (( i = 0; i < ${#name}; i++ )); do
+    xdotool type "${name:i:1}"
+    settle "a keystroke"
+done
+click 970 454
+settle "Save"
 xdotool mousemove --window "$wid" 400 400
 settle "moving away"
 xdotool key F12

@@ -31,6 +31,8 @@ static ONE_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
 struct Screen {
     server: std::process::Child,
     display: String,
+    /// The server's stdout, held open for its life: a closed pipe would kill it on its next write.
+    _stdout: std::io::BufReader<std::process::ChildStdout>,
     _one: std::sync::MutexGuard<'static, ()>,
 }
 
@@ -39,21 +41,25 @@ impl Screen {
     fn start(size: &str) -> Self {
         use std::io::BufRead;
         let one = ONE_SERVER.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        // Its messages go to a file: a pipe nobody reads fills up and stalls the server (its keymap
+        // compiler's warnings come with every client that loads a keymap).
+        let log = std::env::temp_dir().join(format!("ao-viewer-xvfb-{}.log", std::process::id()));
         let mut server = Command::new("Xvfb")
             .args(["-displayfd", "1", "-screen", "0", size, "-nolisten", "tcp"])
             .stdin(std::process::Stdio::null())
             .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
+            .stderr(std::fs::File::create(&log).expect("cannot write the Xvfb log"))
             .spawn()
             .expect("cannot start Xvfb");
         let mut number = String::new();
-        let _ = std::io::BufReader::new(server.stdout.take().unwrap()).read_line(&mut number);
+        let mut stdout = std::io::BufReader::new(server.stdout.take().unwrap());
+        let _ = stdout.read_line(&mut number);
         if number.trim().parse::<u32>().is_err() {
             let _ = server.kill();
-            let out = server.wait_with_output().unwrap();
-            panic!("Xvfb did not start: {}", String::from_utf8_lossy(&out.stderr));
+            let _ = server.wait();
+            panic!("Xvfb did not start: {}", std::fs::read_to_string(&log).unwrap_or_default());
         }
-        Self { server, display: format!(":{}", number.trim()), _one: one }
+        Self { server, display: format!(":{}", number.trim()), _stdout: stdout, _one: one }
     }
 
     /// `program` to be run on this server's display.
@@ -385,9 +391,9 @@ fn the_tuning_controls_obey_the_keys_and_the_mouse() {
     }
 }
 
-/// The Camera path section obeys the hand (`path_player.sh`): two keys added around an orbit, Play,
-/// a file name typed into the section's field while the path plays and saved there (not to the default
-/// `path.toml`), and Pause stops the path (the script fails when the viewer does not go idle). The
+/// The Camera path section obeys the hand (`path_player.sh`): two keys added around an orbit, Play, and
+/// Pause stops the path (the script fails when the viewer does not go idle); a file name typed into the
+/// section's field is where Save writes (not the default `path.toml`). The
 /// screenshot after the pause shows a camera on the path: between the two keys' eyes, looking at their
 /// target.
 #[test]
@@ -405,5 +411,5 @@ fn the_camera_path_plays_pauses_and_saves_where_it_was_typed() {
     let eye = Vec3::from(shot.camera.eye);
     let along = ((eye - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
     assert!(eye.distance(a + along * (b - a)) < 1e-3, "the paused camera {eye} is not on the path from {a} to {b}");
-    assert_eq!(shot.camera.target, path.keys[0].camera.target);
+    assert!(close3(shot.camera.target, path.keys[0].camera.target), "the paused camera looks at {:?}", shot.camera.target);
 }

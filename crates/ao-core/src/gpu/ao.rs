@@ -15,7 +15,7 @@
 //! parameters say (samples past the image's edge are left out and the rest renormalised, as
 //! `border_renormalize` does).
 
-use super::passes::{compute_pipeline, entries, pipeline_layout, resources, texture_entry, uniform_entry, view};
+use super::passes::{compute_pipeline, entries, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, uniform_entry, view};
 use super::{AoInputs, AoPasses, AoTargets, GpuTimer, Recorder};
 use crate::{AoError, AoParams, Projection};
 
@@ -171,18 +171,7 @@ struct Sized {
 
 impl Sized {
     fn new(device: &wgpu::Device, width: u32, height: u32, format: OutputFormat) -> Self {
-        let texture = |label, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let texture = |label, format, usage| texture_2d(device, label, width, height, format, usage);
         let work = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
         let output = texture(
             "ao_output",
@@ -251,19 +240,13 @@ impl Ao {
             ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
             count: None,
         };
-        let storage = |binding, format| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 },
-            count: None,
-        };
         let linearize_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_linearize_bind_group_layout"),
-            entries: &[uniform_entry(0, uniform_size), depth_entry(1), storage(2, wgpu::TextureFormat::R32Float)],
+            entries: &[uniform_entry(0, uniform_size), depth_entry(1), storage_texture_entry_as(2, wgpu::TextureFormat::R32Float)],
         });
         let normals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_normals_bind_group_layout"),
-            entries: &[uniform_entry(0, uniform_size), texture_entry(3), storage(4, wgpu::TextureFormat::Rgba16Float)],
+            entries: &[uniform_entry(0, uniform_size), texture_entry(3), storage_texture_entry_as(4, wgpu::TextureFormat::Rgba16Float)],
         });
         let module = |label, source: String| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) })

@@ -5,7 +5,7 @@
 //! own limit. Timed as the floor pass is (`FloorPass::time`).
 
 use super::floor::time_dispatch;
-use super::passes::{compute_pipeline, pipeline_layout, resources, texture_entry, PipelineCache, AO_FORMAT};
+use super::passes::{compute_pipeline, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, PipelineCache, AO_FORMAT};
 use crate::AoError;
 
 /// The probes' pipelines, one per sample count or tap count, built the first time each is timed.
@@ -17,26 +17,8 @@ pub struct ProbePasses {
     bilaterals: PipelineCache<u32, wgpu::ComputePipeline>,
 }
 
-fn storage(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 },
-        count: None,
-    }
-}
-
 fn texture(device: &wgpu::Device, label: &str, width: u32, height: u32, format: wgpu::TextureFormat) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    })
+    texture_2d(device, label, width, height, format, wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING)
 }
 
 impl ProbePasses {
@@ -46,7 +28,7 @@ impl ProbePasses {
             device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("probe"), source: wgpu::ShaderSource::Wgsl(super::shaders::PROBE.into()) });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("probe_layout"),
-            entries: &[texture_entry(0), texture_entry(1), storage(2, wgpu::TextureFormat::R32Float), storage(3, AO_FORMAT)],
+            entries: &[texture_entry(0), texture_entry(1), storage_texture_entry_as(2, wgpu::TextureFormat::R32Float), storage_texture_entry_as(3, AO_FORMAT)],
         });
         let pipeline_layout = pipeline_layout(device, "probe_pipeline_layout", &layout);
         Ok(Self { layout, pipeline_layout, module, estimates: PipelineCache::default(), bilaterals: PipelineCache::default() })

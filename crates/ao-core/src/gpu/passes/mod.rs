@@ -17,10 +17,11 @@ use std::sync::Mutex;
 
 use wgpu::util::DeviceExt;
 
+use layout::storage_buffer_entry;
 pub use layout::PipelineCache;
 pub(crate) use layout::{compute_pipeline, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view};
 pub(crate) use layout::{entries, resources};
-use layout::{storage_buffer_entry, storage_texture_entry_as};
+pub(crate) use layout::{storage_texture_entry_as, texture_2d};
 pub(crate) use targets::ao_texture;
 pub use targets::{AoInputs, AoStage, AoTargets, EstimateHints, GpuGBuffer, AO_FORMAT};
 
