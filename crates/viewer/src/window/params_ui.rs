@@ -32,8 +32,10 @@ pub fn fine_drag(value: f32, dx: f32, width: f32, (lo, hi): (f32, f32), logarith
     }
 }
 
-/// `v` as the panel shows numbers: four significant digits without trailing zeros, in scientific notation
-/// below 0.001 and from 100000 up, so no value that is not 0 reads as 0 (ε at 1e-12 showed "0").
+/// `v` as the panel shows numbers: six significant digits without trailing zeros, in scientific notation
+/// below 0.001 and from 100000 up, so no value that is not 0 reads as 0 (ε at 1e-12 showed "0"), a value
+/// typed with up to six digits reads back exactly when its field is edited again, and f32 noise
+/// (0.42000002) does not show.
 pub fn number_text(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
@@ -41,10 +43,10 @@ pub fn number_text(v: f64) -> String {
     let trim = |s: String| if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
     let a = v.abs();
     if (1e-3..1e5).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
         trim(format!("{v:.decimals$}"))
     } else {
-        let s = format!("{v:.3e}");
+        let s = format!("{v:.5e}");
         let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
         format!("{}e{exponent}", trim(mantissa.to_string()))
     }
@@ -254,7 +256,7 @@ mod tests {
         for (v, text) in [
             (0.7, "0.7"),
             (0.42, "0.42"),
-            (8.7412815, "8.741"),
+            (8.7412815, "8.74128"),
             (256.0, "256"),
             (1e-4, "1e-4"),
             (1.96e-5, "1.96e-5"),
@@ -263,6 +265,13 @@ mod tests {
             (0.0, "0"),
         ] {
             assert_eq!(number_text(v), text);
+        }
+        // f32 noise does not show, and a value typed with six digits is shown (and edited again) as typed.
+        assert_eq!(number_text(f64::from(0.6f32 * 0.7f32)), "0.42");
+        for typed in ["0.00012345", "123.456", "0.1", "2.5", "9.87654e-7"] {
+            let stored = f64::from(typed.parse::<f32>().unwrap());
+            let shown = number_text(stored);
+            assert_eq!(shown.parse::<f32>().unwrap(), typed.parse::<f32>().unwrap(), "{typed} shows as {shown}");
         }
         for v in [1e-12, 3.3e-7, 0.00123, 12345.6, 9.99e7] {
             let back: f64 = number_text(v).parse().unwrap();
