@@ -244,3 +244,34 @@ fn normals_from_depth_match_their_twin_and_the_planes() {
 fn read_half_rgba(ctx: &GpuContext, texture: &wgpu::Texture) -> Vec<[f32; 3]> {
     ao_core::gpu::read_texture_rgba(&ctx.device, &ctx.queue, texture).unwrap().into_iter().map(|t| [t[0], t[1], t[2]]).collect()
 }
+
+/// `Ao` keeps its bind groups between frames: the output still follows the filter switched off and on
+/// again, and a depth texture the renderer brings in place of the last one.
+#[test]
+fn kept_bind_groups_follow_the_filter_and_the_depth_texture() {
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (96, 64);
+    let mut ao = Ao::new(&ctx.device, w, h, OutputFormat::R32Float).unwrap();
+    let scenes = scenes(w, h, 0);
+    let (_, corner, projection) = &scenes[1];
+    let (_, sphere, _) = &scenes[2];
+    let m = Mat4::perspective_rh(2.0 * (0.5 * h as f32 / projection.focal_px[1]).atan(), w as f32 / h as f32, 0.05, 100.0);
+    let filtered = AoParams { guard_band_px: 0, ..AoParams::default() };
+    let raw = AoParams { filter_width: 1, ..filtered };
+    assert!(ao_core::gpu::filter_runs(&filtered) && !ao_core::gpu::filter_runs(&raw));
+    let depths = [corner, sphere].map(|g| hardware_depth(&ctx, g, m, AoFrame::STANDARD_Z_CLEAR, wgpu::TextureFormat::Depth32Float));
+    let differ = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let mut outputs = Vec::new();
+    for (depth, params) in [(&depths[0], &filtered), (&depths[0], &raw), (&depths[0], &filtered), (&depths[1], &filtered)] {
+        let frame = AoFrame { depth, projection: m, clear_depth: AoFrame::STANDARD_Z_CLEAR, normals: None };
+        let got = run_ao(&ctx, &mut ao, &frame, params).values;
+        let target = ao.targets().filtered(params);
+        let expected: Vec<f64> = read_texture_f32(&ctx.device, &ctx.queue, target).unwrap().into_iter().map(f64::from).collect();
+        let off = differ(&got, &expected);
+        assert!(off < 1e-6, "frame {}: the output is not the pass it should copy ({off})", outputs.len());
+        outputs.push(got);
+    }
+    assert!(differ(&outputs[0], &outputs[1]) > 1e-3, "the filter made no difference");
+    assert!(differ(&outputs[0], &outputs[2]) < 1e-6, "the same frame twice differs");
+    assert!(differ(&outputs[0], &outputs[3]) > 1e-3, "another depth texture gave the same AO");
+}

@@ -9,7 +9,6 @@ viewer="$1"
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready
-settle() { sleep 0.3; wait_idle || { echo "not idle after $1"; kill "$pid"; exit 1; }; }
 click() { xdotool mousemove --window "$wid" "$1" "$2"; sleep 0.3; xdotool click 1; }
 focus_at 400 400
 # Scroll the panel to its end: the Camera path section's buttons then sit at y 406 (Add, Remove, Play or

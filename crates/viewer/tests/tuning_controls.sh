@@ -13,8 +13,7 @@ viewer="$1"
 pid=$!
 . "$(dirname "$0")/window_lib.sh"
 ready
-shot() { xdotool key F12; sleep 0.3; wait_idle || { echo "not idle after F12"; kill "$pid"; exit 1; }; }
-settle() { sleep 0.3; wait_idle || { echo "not idle after $1"; kill "$pid"; exit 1; }; }
+shot() { xdotool key F12; settle "F12"; }
 # The radius row of the Obscurance section: its number at x 980, its slider's rail from 783 to 952.
 radius_y=192
 type_radius() {

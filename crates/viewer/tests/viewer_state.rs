@@ -107,7 +107,7 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     let (reference, stale) = v.finished_reference().unwrap();
     assert!(!stale);
     assert_eq!(reference.spp, 16);
-    let (metrics, map) = v.reference_error().unwrap().unwrap();
+    let (metrics, map) = v.reference_error().unwrap().map(|(m, map)| (m, map.clone())).unwrap();
     assert!(metrics.rmse > 0.0 && metrics.rmse < 0.5, "{metrics:?}");
     assert!(map.width == 320 && map.height > 180);
     // What the reference does not depend on leaves it current: a classic-AO reference does not change with

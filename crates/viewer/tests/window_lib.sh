@@ -29,6 +29,9 @@ wait_busy() {
     return 1
 }
 
+# A short pause, then idle again, or the script ends saying after what ($1).
+settle() { sleep 0.3; wait_idle || { echo "not idle after $1"; kill "$pid"; exit 1; }; }
+
 # Sets $wid to the viewer's window, waiting up to 30 s for it; fails when it never appears.
 find_window() {
     wid=""

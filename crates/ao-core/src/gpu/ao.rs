@@ -15,8 +15,10 @@
 //! parameters say (samples past the image's edge are left out and the rest renormalised, as
 //! `border_renormalize` does).
 
-use super::passes::{compute_pipeline, entries, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, uniform_entry, view};
-use super::{AoInputs, AoPasses, AoTargets, GpuTimer, Recorder};
+use super::passes::{
+    compute_pipeline, dispatch, entries, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, uniform_entry, view,
+};
+use super::{AoInputs, AoPasses, AoStage, AoTargets, GpuTimer, Recorder};
 use crate::{AoError, AoParams, Projection};
 
 /// The format of the AO texture [`Ao`] hands back; channel r holds A (1 open, 0 fully obscured).
@@ -158,7 +160,7 @@ impl DepthProjection {
     }
 }
 
-/// The size-dependent textures of [`Ao`].
+/// The size-dependent textures of [`Ao`] and the bind groups over them, made once per size.
 struct Sized {
     width: u32,
     height: u32,
@@ -167,26 +169,42 @@ struct Sized {
     targets: AoTargets,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
+    normals_bind: wgpu::BindGroup,
+    /// The output pass reading the raw texels (no filter runs) and the filtered ones.
+    output_binds: [wgpu::BindGroup; 2],
+    /// The linearize pass over the last depth texture the renderer brought (made again when it brings another).
+    linearize_bind: Option<(wgpu::Texture, wgpu::BindGroup)>,
 }
 
 impl Sized {
-    fn new(device: &wgpu::Device, width: u32, height: u32, format: OutputFormat) -> Self {
+    fn new(device: &wgpu::Device, width: u32, height: u32, ao: &Ao) -> Self {
         let texture = |label, format, usage| texture_2d(device, label, width, height, format, usage);
         let work = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
         let output = texture(
             "ao_output",
-            format.texture_format(),
+            ao.format.texture_format(),
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
-        Self {
-            width,
-            height,
-            linear: texture("ao_linear_depth", wgpu::TextureFormat::R32Float, work),
-            normals: texture("ao_normals_from_depth", wgpu::TextureFormat::Rgba16Float, work),
-            targets: AoTargets::new(device, width, height),
-            output_view: view(&output),
-            output,
-        }
+        let linear = texture("ao_linear_depth", wgpu::TextureFormat::R32Float, work);
+        let normals = texture("ao_normals_from_depth", wgpu::TextureFormat::Rgba16Float, work);
+        let targets = AoTargets::new(device, width, height);
+        let normals_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ao_normals_bind_group"),
+            layout: &ao.normals_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: ao.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&linear)) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&normals)) },
+            ],
+        });
+        let output_binds = [AoStage::Raw, AoStage::Filtered].map(|stage| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ao_output_bind_group"),
+                layout: &ao.output_layout,
+                entries: &resources(0, [wgpu::BindingResource::TextureView(&view(targets.image(stage)))]),
+            })
+        });
+        Self { width, height, linear, normals, targets, output_view: view(&output), output, normals_bind, output_binds, linearize_bind: None }
     }
 }
 
@@ -216,7 +234,8 @@ pub struct Ao {
     normals: wgpu::ComputePipeline,
     output_layout: wgpu::BindGroupLayout,
     output: wgpu::RenderPipeline,
-    sized: Sized,
+    /// Always `Some` once `new` returns (it is made from the layouts above).
+    sized: Option<Sized>,
     /// Inert: `record` times nothing (made on the first frame, when the queue is known).
     timer: Option<GpuTimer>,
 }
@@ -285,32 +304,27 @@ impl Ao {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Ok(Self {
-            passes,
-            format,
-            uniform,
-            linearize_layout,
-            linearize,
-            normals_layout,
-            normals,
-            output_layout,
-            output,
-            sized: Sized::new(device, width, height, format),
-            timer: None,
-        })
+        let mut ao = Self { passes, format, uniform, linearize_layout, linearize, normals_layout, normals, output_layout, output, sized: None, timer: None };
+        ao.sized = Some(Sized::new(device, width, height, &ao));
+        Ok(ao)
     }
 
     /// Makes the size-dependent textures again for a view of `width` x `height` (nothing when it is the
     /// same size).
     pub fn resize(&mut self, device: &wgpu::Device, width: u32, height: u32) {
-        if (width, height) != (self.sized.width, self.sized.height) && width > 0 && height > 0 {
-            self.sized = Sized::new(device, width, height, self.format);
+        if (width, height) != self.size() && width > 0 && height > 0 {
+            self.sized = Some(Sized::new(device, width, height, self));
         }
     }
 
     /// The view size (width, height).
     pub fn size(&self) -> (u32, u32) {
-        (self.sized.width, self.sized.height)
+        let sized = self.sized();
+        (sized.width, sized.height)
+    }
+
+    fn sized(&self) -> &Sized {
+        self.sized.as_ref().expect("made by Ao::new")
     }
 
     /// Records every pass for one frame into `encoder` and returns the view of the AO texture (the
@@ -327,7 +341,7 @@ impl Ao {
     ) -> Result<&wgpu::TextureView, AoError> {
         let params = AoParams { guard_band_px: 0, ..*params };
         params.validate()?;
-        let (w, h) = (self.sized.width, self.sized.height);
+        let (w, h) = self.size();
         let check = |what: &str, t: &wgpu::Texture, formats: &[wgpu::TextureFormat]| {
             if (t.width(), t.height()) != (w, h) {
                 return Err(AoError::Size(format!("the {what} texture is {}x{}, the Ao was made for {w}x{h} (Ao::resize)", t.width(), t.height())));
@@ -347,53 +361,38 @@ impl Ao {
         }
         let projection = DepthProjection::from_matrix(frame.projection, w, h)?;
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&projection.uniform(frame.clear_depth)));
-        let depth_view = frame.depth.create_view(&wgpu::TextureViewDescriptor { aspect: wgpu::TextureAspect::DepthOnly, ..Default::default() });
-        let (linear_view, normals_view) = (view(&self.sized.linear), view(&self.sized.normals));
-        let groups = [w.div_ceil(super::WORKGROUP_SIZE), h.div_ceil(super::WORKGROUP_SIZE)];
-        let linearize = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ao_linearize_bind_group"),
-            layout: &self.linearize_layout,
-            entries: &resources(
-                0,
-                [self.uniform.as_entire_binding(), wgpu::BindingResource::TextureView(&depth_view), wgpu::BindingResource::TextureView(&linear_view)],
-            ),
-        });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_linearize"), timestamp_writes: None });
-            pass.set_pipeline(&self.linearize);
-            pass.set_bind_group(0, &linearize, &[]);
-            pass.dispatch_workgroups(groups[0], groups[1], 1);
-        }
-        if frame.normals.is_none() {
+        let sized = self.sized.as_mut().expect("made by Ao::new");
+        if sized.linearize_bind.as_ref().map(|(t, _)| t) != Some(frame.depth) {
+            let depth_view = frame.depth.create_view(&wgpu::TextureViewDescriptor { aspect: wgpu::TextureAspect::DepthOnly, ..Default::default() });
             let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ao_normals_bind_group"),
-                layout: &self.normals_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&linear_view) },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&normals_view) },
-                ],
+                label: Some("ao_linearize_bind_group"),
+                layout: &self.linearize_layout,
+                entries: &resources(
+                    0,
+                    [
+                        self.uniform.as_entire_binding(),
+                        wgpu::BindingResource::TextureView(&depth_view),
+                        wgpu::BindingResource::TextureView(&view(&sized.linear)),
+                    ],
+                ),
             });
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_normals"), timestamp_writes: None });
-            pass.set_pipeline(&self.normals);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(groups[0], groups[1], 1);
+            sized.linearize_bind = Some((frame.depth.clone(), bind));
         }
-        let inputs = AoInputs { depth: &self.sized.linear, normal: frame.normals.unwrap_or(&self.sized.normals), projection: projection.projection };
+        let linearize_bind = &sized.linearize_bind.as_ref().expect("made above").1;
+        dispatch(encoder, "ao_linearize", None, &self.linearize, linearize_bind, (w, h));
+        if frame.normals.is_none() {
+            dispatch(encoder, "ao_normals", None, &self.normals, &sized.normals_bind, (w, h));
+        }
+        let inputs = AoInputs { depth: &sized.linear, normal: frame.normals.unwrap_or(&sized.normals), projection: projection.projection };
         let timer = self.timer.get_or_insert_with(|| GpuTimer::new(device, queue, false, 0));
         let mut rec = Recorder { device, queue, encoder, timer };
-        self.passes.record(&mut rec, &inputs, &self.sized.targets, &params, true)?;
-        let source = view(self.sized.targets.filtered(&params));
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ao_output_bind_group"),
-            layout: &self.output_layout,
-            entries: &resources(0, [wgpu::BindingResource::TextureView(&source)]),
-        });
+        self.passes.record(&mut rec, &inputs, &sized.targets, &params, true)?;
+        let output_bind = &sized.output_binds[usize::from(super::filter_runs(&params))];
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("ao_output"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.sized.output_view,
+                    view: &sized.output_view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::WHITE), store: wgpu::StoreOp::Store },
@@ -404,30 +403,30 @@ impl Ao {
                 multiview_mask: None,
             });
             pass.set_pipeline(&self.output);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, output_bind, &[]);
             pass.draw(0..3, 0..1);
         }
-        Ok(&self.sized.output_view)
+        Ok(&sized.output_view)
     }
 
     /// The AO texture `record` writes (to copy or read back).
     pub fn output(&self) -> &wgpu::Texture {
-        &self.sized.output
+        &self.sized().output
     }
 
     /// The linear depth the last `record` made from the hardware depth.
     pub fn linear_depth(&self) -> &wgpu::Texture {
-        &self.sized.linear
+        &self.sized().linear
     }
 
     /// The normals the last `record` rebuilt from depth (unused when the frame brought its own).
     pub fn normals_from_depth(&self) -> &wgpu::Texture {
-        &self.sized.normals
+        &self.sized().normals
     }
 
     /// The raw and reconstructed AO texels of the last frame (`AoTargets`), for tests and views.
     pub fn targets(&self) -> &AoTargets {
-        &self.sized.targets
+        &self.sized().targets
     }
 
     /// The passes themselves.

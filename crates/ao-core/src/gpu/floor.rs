@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::passes::{compute_pipeline, entries, pipeline_layout, resources, storage_texture_entry, texture_entry, AO_FORMAT, WORKGROUP_SIZE};
+use super::passes::{compute_pipeline, dispatch, entries, pipeline_layout, resources, storage_texture_entry, texture_entry, AO_FORMAT};
 use crate::AoError;
 
 /// The floor pass's compute pipeline (`shaders/floor.wgsl`), built once and timed with [`FloorPass::time`].
@@ -71,12 +71,7 @@ pub(crate) fn time_dispatch(
     for i in 0..frames + 3 {
         let start = Instant::now();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed_pass") });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("timed_pass"), timestamp_writes: None });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, bind, &[]);
-            pass.dispatch_workgroups(width.div_ceil(WORKGROUP_SIZE), height.div_ceil(WORKGROUP_SIZE), 1);
-        }
+        dispatch(&mut encoder, "timed_pass", None, pipeline, bind, (width, height));
         queue.submit([encoder.finish()]);
         device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| AoError::Readback(format!("waiting for {what}: {e}")))?;
         if i >= 3 {

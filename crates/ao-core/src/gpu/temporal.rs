@@ -5,8 +5,8 @@
 //! ping-pong textures of accumulated AO with their history lengths, rebuilt on resize.
 
 use super::passes::{
-    ao_texture, compute_pipeline, entries, params_entry, pipeline_layout, resources, storage_texture_entry, texture_entry, uniform_entry, view, AoPasses,
-    AoTargets, PipelineCache, Recorder, WORKGROUP_SIZE,
+    ao_texture, compute_pipeline, dispatch, entries, params_entry, pipeline_layout, resources, storage_texture_entry, texture_entry, uniform_entry, view,
+    AoPasses, AoTargets, PipelineCache, Recorder,
 };
 use super::shaders;
 use super::timer::Pass;
@@ -203,13 +203,7 @@ impl TemporalPass {
             ),
         });
         encoder.push_debug_group("ao_temporal");
-        {
-            let mut pass = encoder
-                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_temporal_pass"), timestamp_writes: timer.compute_pass(Pass::AoTemporal) });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE), 1);
-        }
+        dispatch(encoder, "ao_temporal_pass", timer.compute_pass(Pass::AoTemporal), &pipeline, &bind_group, (targets.width, targets.height));
         encoder.pop_debug_group();
         history.latest = write;
         history.valid = true;

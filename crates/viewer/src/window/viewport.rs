@@ -25,7 +25,7 @@ pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &mut Viewer, state: &mut 
     if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
         let image = if error {
             let (_, map) = viewer.reference_error().ok().flatten()?;
-            display_image(&map)
+            display_image(map)
         } else {
             let job = viewer.reference.as_ref()?;
             let reference = job.result()?;
@@ -72,9 +72,9 @@ fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, liv
             label(rect.center_bottom() + egui::vec2(0.0, -12.0), egui::Align2::CENTER_BOTTOM, if viewer.flick_pin { "A (X: live)" } else { "live (X: A)" });
         }
         CompareMode::Difference { .. } => {
-            let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.clone());
-            if let Some(map) = heat {
-                let handle = ui.ctx().load_texture("ao_difference", display_image(&map), egui::TextureOptions::NEAREST);
+            let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.as_ref()).map(display_image);
+            if let Some(image) = heat {
+                let handle = ui.ctx().load_texture("ao_difference", image, egui::TextureOptions::NEAREST);
                 ui.painter().image(handle.id(), rect, full, Color32::WHITE);
                 state.heat_texture = Some(handle);
             }

@@ -1,8 +1,8 @@
 //! The estimate pass: one pipeline per method and setting it branches on, the clear for s = 0, and the
 //! depth pyramid before it when `depth_mips` is on.
 
-use super::layout::{compute_pipeline, resources, view};
-use super::{AoInputs, AoPasses, AoTargets, EstimateHints, Recorder, WORKGROUP_SIZE};
+use super::layout::{compute_pipeline, dispatch, resources, view};
+use super::{AoInputs, AoPasses, AoTargets, EstimateHints, Recorder};
 use crate::gpu::timer::Pass;
 use crate::{AoError, AoParams, DepthPrecision, Method};
 
@@ -88,7 +88,6 @@ impl AoPasses {
         let Recorder { device, queue, encoder, timer } = rec;
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
-        let groups = [targets.width.div_ceil(WORKGROUP_SIZE), targets.height.div_ceil(WORKGROUP_SIZE)];
         let depth_view = view(inputs.depth);
 
         let Some(estimate) = estimate else {
@@ -132,11 +131,7 @@ impl AoPasses {
                     ],
                 ),
             });
-            let mut pass = encoder
-                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ao_estimate_pass"), timestamp_writes: timer.compute_pass(Pass::AoEstimate) });
-            pass.set_pipeline(&estimate);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(groups[0], groups[1], 1);
+            dispatch(encoder, "ao_estimate_pass", timer.compute_pass(Pass::AoEstimate), &estimate, &bind_group, (targets.width, targets.height));
         }
         encoder.pop_debug_group();
         Ok(())

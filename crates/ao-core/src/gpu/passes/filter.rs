@@ -1,8 +1,8 @@
 //! The reconstruction: both 1-D passes of the cross-bilateral filter, compiled per radius and edge weight,
 //! with the accumulation's history lengths when the centre weighs by them.
 
-use super::layout::{compute_pipeline, resources, view};
-use super::{filter_runs, AoInputs, AoPasses, AoTargets, Recorder, WORKGROUP_SIZE};
+use super::layout::{compute_pipeline, dispatch, resources, view};
+use super::{filter_runs, AoInputs, AoPasses, AoTargets, Recorder};
 use crate::gpu::timer::Pass;
 use crate::{cpu, AoError, AoParams, FilterEdges};
 
@@ -82,11 +82,9 @@ impl AoPasses {
         let (filter_h, filter_v) = self.filter_pipelines(device, params, count.is_some())?;
         let count_view = view(count.as_ref().unwrap_or(&self.history_stand_in));
         encoder.push_debug_group("ao_filter");
-        let (w, h) = (targets.width, targets.height);
-        for (pass_kind, pipeline, input, output, groups) in [
-            (Pass::AoFilterH, &filter_h, &targets.raw, &targets.temp, [w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE)]),
-            (Pass::AoFilterV, &filter_v, &targets.temp, &targets.filtered, [w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE)]),
-        ] {
+        for (pass_kind, pipeline, input, output) in
+            [(Pass::AoFilterH, &filter_h, &targets.raw, &targets.temp), (Pass::AoFilterV, &filter_v, &targets.temp, &targets.filtered)]
+        {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_filter_bind_group"),
                 layout: &self.filter_layout,
@@ -100,11 +98,7 @@ impl AoPasses {
                     ],
                 ),
             });
-            let mut pass =
-                encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(pass_kind.label()), timestamp_writes: timer.compute_pass(pass_kind) });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(groups[0], groups[1], 1);
+            dispatch(encoder, pass_kind.label(), timer.compute_pass(pass_kind), pipeline, &bind_group, (targets.width, targets.height));
         }
         encoder.pop_debug_group();
         Ok(())

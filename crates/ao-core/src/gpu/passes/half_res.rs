@@ -1,8 +1,8 @@
 //! Half resolution: the G-buffer point-sampled to half size, the estimate and filter there, and the
 //! upsample back to full size weighted by depth and normal (`shaders/half_res.wgsl`).
 
-use super::layout::{compute_pipeline, resources, view};
-use super::{AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, Recorder, WORKGROUP_SIZE};
+use super::layout::{compute_pipeline, dispatch, resources, view};
+use super::{AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, Recorder};
 use crate::{cpu, AoError, AoParams, Projection};
 
 /// The half-resolution G-buffer and AO targets for a full G-buffer of `size` with a guard band of `guard`.
@@ -92,10 +92,7 @@ impl AoPasses {
                     ],
                 ),
             });
-            let mut pass = rec.encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("half_downsample_pass"), timestamp_writes: None });
-            pass.set_pipeline(&down);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(depth.width().div_ceil(WORKGROUP_SIZE), depth.height().div_ceil(WORKGROUP_SIZE), 1);
+            dispatch(rec.encoder, "half_downsample_pass", None, &down, &bind, (depth.width(), depth.height()));
         }
         let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: cpu::half_projection(&inputs.projection, guard) };
         self.record_estimate(rec, &half_inputs, &half, &cpu::half_params(params))?;
@@ -154,10 +151,7 @@ impl AoPasses {
                 ],
             ),
         });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("half_upsample_pass"), timestamp_writes: None });
-        pass.set_pipeline(&up);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(out.width().div_ceil(WORKGROUP_SIZE), out.height().div_ceil(WORKGROUP_SIZE), 1);
+        dispatch(encoder, "half_upsample_pass", None, &up, &bind, (out.width(), out.height()));
         Ok(())
     }
 

@@ -54,6 +54,23 @@ pub(crate) fn storage_texture_entry_as(binding: u32, format: wgpu::TextureFormat
     }
 }
 
+/// Records one compute pass of `pipeline` with bind group `bind` over a `width` x `height` image, one
+/// invocation per pixel in `WORKGROUP_SIZE`-square workgroups.
+pub(crate) fn dispatch(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    timestamp_writes: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    (width, height): (u32, u32),
+) {
+    use crate::gpu::WORKGROUP_SIZE;
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind, &[]);
+    pass.dispatch_workgroups(width.div_ceil(WORKGROUP_SIZE), height.div_ceil(WORKGROUP_SIZE), 1);
+}
+
 pub(crate) fn compute_pipeline(
     device: &wgpu::Device,
     label: &str,

@@ -19,7 +19,7 @@ use wgpu::util::DeviceExt;
 
 use layout::storage_buffer_entry;
 pub use layout::PipelineCache;
-pub(crate) use layout::{compute_pipeline, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view};
+pub(crate) use layout::{compute_pipeline, dispatch, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view};
 pub(crate) use layout::{entries, resources};
 pub(crate) use layout::{storage_texture_entry_as, texture_2d};
 pub(crate) use targets::ao_texture;

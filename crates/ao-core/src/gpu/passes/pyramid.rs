@@ -2,7 +2,7 @@
 //! each from the one below, kept while the depth buffer's size stays.
 
 use super::layout::resources;
-use super::{AoPasses, WORKGROUP_SIZE};
+use super::AoPasses;
 use crate::{pattern, AoError};
 
 /// Levels 1 and up of the depth pyramid, for a depth buffer of `size`.
@@ -67,10 +67,7 @@ impl AoPasses {
                 entries: &resources(0, [wgpu::BindingResource::TextureView(&src), wgpu::BindingResource::TextureView(&dst)]),
             });
             let (w, h) = ((pyramid.width() >> m).max(1), (pyramid.height() >> m).max(1));
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("depth_mips_pass"), timestamp_writes: None });
-            pass.set_pipeline(&self.mip_pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(w.div_ceil(WORKGROUP_SIZE), h.div_ceil(WORKGROUP_SIZE), 1);
+            super::dispatch(encoder, "depth_mips_pass", None, &self.mip_pipeline, &bind, (w, h));
         }
     }
 }

@@ -107,7 +107,7 @@ impl AoTargets {
     }
 
     /// The raw estimate or the filter's output (whether or not the filter ran).
-    pub(super) fn image(&self, stage: AoStage) -> &wgpu::Texture {
+    pub(crate) fn image(&self, stage: AoStage) -> &wgpu::Texture {
         match stage {
             AoStage::Raw => &self.raw,
             AoStage::Filtered => &self.filtered,

@@ -37,22 +37,20 @@ impl Viewer {
     /// The live filtered AO against the finished reference: the numbers and the signed heat map. Measured
     /// once per rendered frame and reference and kept, so every place that shows the numbers (the Reference
     /// section in any view, the Error view's legend, the tests) shows the same ones.
-    pub fn reference_error(&mut self) -> Result<Option<(crate::files::compare::Metrics, DisplayImage)>> {
+    /// The map is lent, not copied: the panel asks for the numbers every UI frame.
+    pub fn reference_error(&mut self) -> Result<Option<(crate::files::compare::Metrics, &DisplayImage)>> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let key = (job.generation, self.frame_generation);
-        if let Some((k, metrics, map)) = &self.reference_error {
-            if *k == key {
-                return Ok(Some((*metrics, map.clone())));
-            }
+        if self.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) {
+            let t = self.targets.as_ref().context("nothing rendered yet")?;
+            let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
+            let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
+            let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
+            let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
+            let map = crate::files::compare::heatmap(&a, &b, true, 2.0)?;
+            self.reference_error = Some((key, metrics, map));
         }
-        let t = self.targets.as_ref().context("nothing rendered yet")?;
-        let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
-        let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
-        let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
-        let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
-        let map = crate::files::compare::heatmap(&a, &b, true, 2.0)?;
-        self.reference_error = Some((key, metrics, map.clone()));
-        Ok(Some((metrics, map)))
+        Ok(self.reference_error.as_ref().map(|(_, metrics, map)| (*metrics, map)))
     }
 }
 
@@ -149,7 +147,7 @@ impl Viewer {
                 Ok((DisplayImage::grey(job.width, job.height, &reference.values), true, Some(what)))
             }
             Shown::ReferenceError => {
-                let (_, map) = self.reference_error()?.context("the reference is not current")?;
+                let map = self.reference_error()?.context("the reference is not current")?.1.clone();
                 Ok((map, false, Some("live filtered AO minus the reference (orange: lighter, blue: darker; full colour at ±0.5)".into())))
             }
             Shown::Compare(mode) => {
