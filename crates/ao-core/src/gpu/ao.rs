@@ -177,12 +177,13 @@ struct Sized {
 }
 
 impl Sized {
-    fn new(device: &wgpu::Device, width: u32, height: u32, ao: &Ao) -> Self {
+    fn new(device: &wgpu::Device, (width, height): (u32, u32), format: OutputFormat, uniform: &wgpu::Buffer, layouts: [&wgpu::BindGroupLayout; 2]) -> Self {
+        let [normals_layout, output_layout] = layouts;
         let texture = |label, format, usage| texture_2d(device, label, width, height, format, usage);
         let work = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
         let output = texture(
             "ao_output",
-            ao.format.texture_format(),
+            format.texture_format(),
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
         let linear = texture("ao_linear_depth", wgpu::TextureFormat::R32Float, work);
@@ -190,9 +191,9 @@ impl Sized {
         let targets = AoTargets::new(device, width, height);
         let normals_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ao_normals_bind_group"),
-            layout: &ao.normals_layout,
+            layout: normals_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: ao.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&linear)) },
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&view(&normals)) },
             ],
@@ -200,7 +201,7 @@ impl Sized {
         let output_binds = [AoStage::Raw, AoStage::Filtered].map(|stage| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_output_bind_group"),
-                layout: &ao.output_layout,
+                layout: output_layout,
                 entries: &resources(0, [wgpu::BindingResource::TextureView(&view(targets.image(stage)))]),
             })
         });
@@ -234,8 +235,7 @@ pub struct Ao {
     normals: wgpu::ComputePipeline,
     output_layout: wgpu::BindGroupLayout,
     output: wgpu::RenderPipeline,
-    /// Always `Some` once `new` returns (it is made from the layouts above).
-    sized: Option<Sized>,
+    sized: Sized,
     /// Inert: `record` times nothing (made on the first frame, when the queue is known).
     timer: Option<GpuTimer>,
 }
@@ -304,27 +304,21 @@ impl Ao {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut ao = Self { passes, format, uniform, linearize_layout, linearize, normals_layout, normals, output_layout, output, sized: None, timer: None };
-        ao.sized = Some(Sized::new(device, width, height, &ao));
-        Ok(ao)
+        let sized = Sized::new(device, (width, height), format, &uniform, [&normals_layout, &output_layout]);
+        Ok(Self { passes, format, uniform, linearize_layout, linearize, normals_layout, normals, output_layout, output, sized, timer: None })
     }
 
     /// Makes the size-dependent textures again for a view of `width` x `height` (nothing when it is the
     /// same size).
     pub fn resize(&mut self, device: &wgpu::Device, width: u32, height: u32) {
         if (width, height) != self.size() && width > 0 && height > 0 {
-            self.sized = Some(Sized::new(device, width, height, self));
+            self.sized = Sized::new(device, (width, height), self.format, &self.uniform, [&self.normals_layout, &self.output_layout]);
         }
     }
 
     /// The view size (width, height).
     pub fn size(&self) -> (u32, u32) {
-        let sized = self.sized();
-        (sized.width, sized.height)
-    }
-
-    fn sized(&self) -> &Sized {
-        self.sized.as_ref().expect("made by Ao::new")
+        (self.sized.width, self.sized.height)
     }
 
     /// Records every pass for one frame into `encoder` and returns the view of the AO texture (the
@@ -361,8 +355,11 @@ impl Ao {
         }
         let projection = DepthProjection::from_matrix(frame.projection, w, h)?;
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&projection.uniform(frame.clear_depth)));
-        let sized = self.sized.as_mut().expect("made by Ao::new");
+        let sized = &mut self.sized;
         if sized.linearize_bind.as_ref().map(|(t, _)| t) != Some(frame.depth) {
+            sized.linearize_bind = None;
+        }
+        let (_, linearize_bind) = sized.linearize_bind.get_or_insert_with(|| {
             let depth_view = frame.depth.create_view(&wgpu::TextureViewDescriptor { aspect: wgpu::TextureAspect::DepthOnly, ..Default::default() });
             let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("ao_linearize_bind_group"),
@@ -376,9 +373,8 @@ impl Ao {
                     ],
                 ),
             });
-            sized.linearize_bind = Some((frame.depth.clone(), bind));
-        }
-        let linearize_bind = &sized.linearize_bind.as_ref().expect("made above").1;
+            (frame.depth.clone(), bind)
+        });
         dispatch(encoder, "ao_linearize", None, &self.linearize, linearize_bind, (w, h));
         if frame.normals.is_none() {
             dispatch(encoder, "ao_normals", None, &self.normals, &sized.normals_bind, (w, h));
@@ -411,22 +407,22 @@ impl Ao {
 
     /// The AO texture `record` writes (to copy or read back).
     pub fn output(&self) -> &wgpu::Texture {
-        &self.sized().output
+        &self.sized.output
     }
 
     /// The linear depth the last `record` made from the hardware depth.
     pub fn linear_depth(&self) -> &wgpu::Texture {
-        &self.sized().linear
+        &self.sized.linear
     }
 
     /// The normals the last `record` rebuilt from depth (unused when the frame brought its own).
     pub fn normals_from_depth(&self) -> &wgpu::Texture {
-        &self.sized().normals
+        &self.sized.normals
     }
 
     /// The raw and reconstructed AO texels of the last frame (`AoTargets`), for tests and views.
     pub fn targets(&self) -> &AoTargets {
-        &self.sized().targets
+        &self.sized.targets
     }
 
     /// The passes themselves.
