@@ -515,3 +515,49 @@ fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
     assert_eq!(summary.contains("flies in"), v.scene.cameras.is_empty(), "{summary}");
     assert!(v.pin.is_none(), "the old scene's pin stayed");
 }
+
+/// A slider dragged while full-resolution frames are over the budget renders the AO at half resolution
+/// (the same image as half resolution chosen outright), and its release renders full resolution again;
+/// the parameters themselves never change, and with the budget at 0 a drag renders at full resolution.
+#[test]
+fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
+    let Some(mut v) = viewer() else { return };
+    v.view.left = View::Ao;
+    let shown = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+        ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba
+    };
+    let (r1, r2) = (v.params.radius, v.params.radius * 1.5);
+    v.params.radius = r2;
+    let full = shown(&mut v);
+    v.params.half_resolution = true;
+    let half = shown(&mut v);
+    v.params.half_resolution = false;
+    assert!(full != half, "half resolution made no difference");
+
+    // Every frame is over a budget of a microsecond.
+    v.drag_budget_ms = 1e-3;
+    v.params.radius = r1;
+    shown(&mut v);
+    v.set_slider_drag(true);
+    v.params.radius = r2;
+    assert!(shown(&mut v) == half, "a drag over budget does not render as half resolution does");
+    assert!(v.drag_half && !v.params.half_resolution && v.frame_params().half_resolution);
+    // The release asks for a frame of its own, at full resolution.
+    v.set_slider_drag(false);
+    assert!(v.dirty, "the release did not ask for a full-resolution frame");
+    v.render().unwrap();
+    assert!(!v.drag_half);
+    assert!(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba == full, "the release does not show full resolution");
+
+    // Budget 0: never.
+    v.drag_budget_ms = 0.0;
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == full && !v.drag_half);
+    v.set_slider_drag(false);
+    // A budget no frame reaches: never either.
+    v.drag_budget_ms = 1e9;
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == full && !v.drag_half);
+}

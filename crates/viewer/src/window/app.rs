@@ -249,11 +249,17 @@ impl Running {
         let clamped = self.clamped;
         let full = self.egui_ctx.run_ui(input, |ui| {
             actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
+            let mut panel = None;
             if self.ui.show_panel {
-                egui::Panel::right("controls").resizable(true).default_size(340.0).show(ui, |ui| {
+                let shown = egui::Panel::right("controls").resizable(true).default_size(340.0).show(ui, |ui| {
                     actions.extend(ui::side_panel(ui, &mut self.viewer, &mut self.ui));
                 });
+                panel = Some(shown.response.rect);
             }
+            // A drag that started in the panel: a slider moving (the view's own drags move the camera).
+            let pressed_at = ui.ctx().input(|i| i.pointer.press_origin());
+            let dragging = ui.ctx().dragged_id().is_some() && panel.zip(pressed_at).is_some_and(|(rect, at)| rect.contains(at));
+            self.viewer.set_slider_drag(dragging);
             egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
                 viewport::view_panel(ui, &mut self.viewer, &mut self.ui, self.texture, clamped);
             });

@@ -364,6 +364,9 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     if let Some(t) = viewer.targets() {
         lines.push(format!("render {}x{}", t.width, t.height));
     }
+    if viewer.drag_half {
+        lines.push(format!("AO at half resolution while the slider moves (frames over {:.0} ms); full on release", viewer.drag_budget_ms));
+    }
     lines.push(viewer.renderer.ctx.adapter_description());
     if clamped {
         lines.push("render size clamped to the adapter's texture limit".into());

@@ -117,6 +117,15 @@ pub struct Viewer {
     /// Where the right method's image waits while the live method renders (see `render_right_method`).
     split_scratch: Option<wgpu::Texture>,
     pub frame_ms: f64,
+    /// While a slider of the panel is dragged, the AO renders at half resolution when the last
+    /// full-resolution frame took longer than this many ms (0: never); full resolution again on release.
+    pub drag_budget_ms: f64,
+    /// A slider of the panel is being dragged (set by the window before each frame).
+    slider_drag: bool,
+    /// The last frame rendered at the parameters' own resolution, ms.
+    full_frame_ms: f64,
+    /// The frame on screen rendered its AO at half resolution because a slider was being dragged.
+    pub drag_half: bool,
     pub notice: Option<Notice>,
     /// Set when anything that changes the image changed.
     pub dirty: bool,
@@ -189,6 +198,10 @@ impl Viewer {
             right_ao_ms: None,
             split_scratch: None,
             frame_ms: 0.0,
+            drag_budget_ms: DEFAULT_DRAG_BUDGET_MS,
+            slider_drag: false,
+            full_frame_ms: 0.0,
+            drag_half: false,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
             player: Default::default(),
@@ -464,6 +477,22 @@ impl Viewer {
         crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)
     }
 
+    /// Whether a slider of the panel is being dragged. Its release renders the frame again at full
+    /// resolution when the drag had dropped it to half.
+    pub fn set_slider_drag(&mut self, dragging: bool) {
+        if self.slider_drag && !dragging && self.drag_half {
+            self.dirty = true;
+        }
+        self.slider_drag = dragging;
+    }
+
+    /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
+    /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
+    pub fn frame_params(&self) -> AoParams {
+        let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
+        AoParams { half_resolution: self.params.half_resolution || (self.slider_drag && slow), ..self.params }
+    }
+
     /// Renders the 3-D view into the display texture when anything changed.
     pub fn render(&mut self) -> Result<()> {
         if !self.dirty {
@@ -477,6 +506,8 @@ impl Viewer {
             return Ok(());
         }
         let start = std::time::Instant::now();
+        let params = self.frame_params();
+        self.drag_half = params.half_resolution && !self.params.half_resolution;
         let camera = self.controller.camera();
         let right = self.right_method.filter(|m| *m != self.params.method).zip(self.view.split);
         let right_half = match right {
@@ -484,7 +515,7 @@ impl Viewer {
             None => None,
         };
         let Some(targets) = self.targets.as_ref() else { return Ok(()) };
-        let result = self.renderer.render(&self.gpu_scene, &camera, &self.params, &self.view, targets, Present::Display);
+        let result = self.renderer.render(&self.gpu_scene, &camera, &params, &self.view, targets, Present::Display);
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
             split::copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
@@ -497,13 +528,16 @@ impl Viewer {
         // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
         if self.reference.is_some() {
             let Some(targets) = self.targets.as_ref() else { return Ok(()) };
-            self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &self.params)?;
+            self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &params)?;
         }
         // The AO time follows whatever made this frame's AO: the estimate, or the clear at s = 0.
         if self.params.samples == 0 || self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
             self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
         }
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        if !self.drag_half {
+            self.full_frame_ms = self.frame_ms;
+        }
         self.comparison = None;
         self.frame_generation += 1;
         Ok(())
@@ -550,6 +584,9 @@ impl Viewer {
         (self.params.radius / self.controller.units_per_px_at_target(t.height as f32).max(1e-12)).min(self.params.max_radius_px)
     }
 }
+
+/// The frame time above which dragging a slider renders the AO at half resolution, by default (ms).
+pub const DEFAULT_DRAG_BUDGET_MS: f64 = 50.0;
 
 /// A length as the panel shows it: three significant digits.
 fn format_length(v: f32) -> String {

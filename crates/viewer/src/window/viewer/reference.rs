@@ -41,7 +41,9 @@ impl Viewer {
     pub fn reference_error(&mut self) -> Result<Option<(crate::files::compare::Metrics, &DisplayImage)>> {
         let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let key = (job.generation, self.frame_generation);
-        if self.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) {
+        // A frame dropped to half resolution by a slider's drag is not what the parameters render: the
+        // numbers of the last full frame stay until the release renders one.
+        if self.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) && !self.drag_half {
             let t = self.targets.as_ref().context("nothing rendered yet")?;
             let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
             let a = crate::measure::truth::reference_image(&reference, job.width, job.height);

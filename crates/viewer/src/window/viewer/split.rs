@@ -16,7 +16,7 @@ impl Viewer {
         let targets = self.targets.as_ref().context("no targets")?;
         // The right of the divider does not accumulate: one history serves the live method, and a second
         // method through it would start it again every frame.
-        let params = AoParams { method, temporal: ao_core::Temporal::Off, ..self.params };
+        let params = AoParams { method, temporal: ao_core::Temporal::Off, ..self.frame_params() };
         let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
         self.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
         let (w, h) = (targets.width, targets.height);
