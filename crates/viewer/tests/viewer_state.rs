@@ -561,3 +561,34 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     v.set_slider_drag(true);
     assert!(shown(&mut v) == full && !v.drag_half);
 }
+
+/// A fit stopped part way ends after the grid point it was trying, without an error, keeps the best of
+/// the points it tried, and that best can be applied like a finished fit's.
+#[test]
+fn a_stopped_fit_keeps_its_best_so_far() {
+    let Some(mut v) = viewer() else { return };
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.start_fit(1000.0).unwrap();
+    let fit = v.fit.as_ref().unwrap();
+    while fit.tried() < 2 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let left = fit.remaining_s().expect("a pace once points were tried");
+    assert!(left.is_finite() && left > 0.0, "{left}");
+    assert!(!fit.stopped());
+    fit.stop();
+    assert!(fit.stopped());
+    while !fit.done() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(fit.error(), None);
+    let tried = fit.tried();
+    assert!(tried >= 2 && tried < fit.total, "{tried} of {}", fit.total);
+    assert_eq!(fit.remaining_s(), None);
+    let best = fit.best().expect("a generous budget fits one of the points tried");
+    v.apply_fit();
+    assert_eq!(v.params, best.params);
+}

@@ -64,6 +64,13 @@ impl<S> Background<S> {
     pub(crate) fn error(&self) -> Option<String> {
         lock(&self.shared.error).clone()
     }
+    /// Asks the thread to stop after the step it is taking (what it reported so far stays).
+    pub(crate) fn cancel(&self) {
+        self.shared.cancel.store(true, Ordering::Release);
+    }
+    pub(crate) fn cancelled(&self) -> bool {
+        self.shared.cancel.load(Ordering::Acquire)
+    }
 }
 
 impl<S> Drop for Background<S> {
@@ -198,6 +205,8 @@ pub struct FitState {
     pub budget_ms: f64,
     pub total: usize,
     pub(crate) work: Background<FitProgress>,
+    /// When the fit started.
+    pub(crate) started: std::time::Instant,
 }
 
 impl FitState {
@@ -217,5 +226,18 @@ impl FitState {
     }
     pub fn error(&self) -> Option<String> {
         self.work.error()
+    }
+    /// Stops the fit after the grid point it is trying; its best so far stays and can be applied.
+    pub fn stop(&self) {
+        self.work.cancel();
+    }
+    /// Whether `stop` was asked for.
+    pub fn stopped(&self) -> bool {
+        self.work.cancelled()
+    }
+    /// Seconds the rest of the grid would take at the pace so far (`None` before the first point).
+    pub fn remaining_s(&self) -> Option<f64> {
+        let tried = self.tried();
+        (tried > 0 && !self.done()).then(|| self.started.elapsed().as_secs_f64() / tried as f64 * (self.total - tried.min(self.total)) as f64)
     }
 }

@@ -313,10 +313,22 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         ));
     }
     let Some(fit) = &viewer.fit else { return };
+    let n = fit.tried();
     if !fit.done() {
-        let n = fit.tried();
-        ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points", fit.total)));
+        let left = match fit.remaining_s() {
+            Some(s) if s >= 90.0 => format!(", about {:.0} min left", s / 60.0),
+            Some(s) => format!(", about {s:.0} s left"),
+            None => String::new(),
+        };
+        ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points{left}", fit.total)));
+        if fit.stopped() {
+            ui.label("stopping after this grid point");
+        } else if ui.button("Stop the fit").on_hover_text("Stop after the grid point being tried; the best so far stays and can be applied").clicked() {
+            fit.stop();
+        }
         ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
+    } else if fit.stopped() && n < fit.total {
+        ui.label(format!("stopped after {n} of {} grid points", fit.total));
     }
     if let Some(e) = fit.error() {
         ui.colored_label(Color32::from_rgb(230, 90, 70), e);
@@ -325,11 +337,18 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         ui.label("measuring the current settings");
         return;
     };
-    let (best, finished) = (fit.best(), fit.done());
+    let (best, finished, stopped_early) = (fit.best(), fit.done(), fit.stopped() && fit.tried() < fit.total);
+    // The columns say which of them the live view now shows: the settings the fit started from stop being
+    // "current" once the fitted ones are applied or anything else changes.
+    let applied = best.as_ref().is_some_and(|b| b.params == viewer.params);
     egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
         ui.strong("");
-        ui.strong("current");
-        ui.strong("fitted");
+        ui.strong(if start.params == viewer.params { "current" } else { "started from" });
+        ui.strong(match (applied, finished) {
+            (true, _) => "fitted (applied)",
+            (false, true) => "fitted",
+            (false, false) => "best so far",
+        });
         ui.end_row();
         let row = |ui: &mut egui::Ui, name: &str, a: String, b: String| {
             ui.label(name);
@@ -346,11 +365,13 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         both(ui, "k", &|x| format!("{:.3}", x.params.contrast));
         both(ui, "radius", &|x| format!("{:.4}", x.params.radius));
     });
-    if best.is_some() && ui.button("Apply the fitted settings").clicked() {
+    let label = if finished { "Apply the fitted settings" } else { "Apply the best so far" };
+    if best.is_some() && !applied && ui.button(label).clicked() {
         viewer.apply_fit();
     }
     if finished && best.is_none() {
-        ui.colored_label(Color32::from_rgb(230, 120, 60), "no setting fits the budget");
+        let what = if stopped_early { "none of the grid points tried fits the budget" } else { "no setting fits the budget" };
+        ui.colored_label(Color32::from_rgb(230, 120, 60), what);
     }
 }
 

@@ -134,7 +134,7 @@ impl Viewer {
             )?;
             Ok(())
         })?;
-        self.fit = Some(FitState { budget_ms, total, work });
+        self.fit = Some(FitState { budget_ms, total, work, started: std::time::Instant::now() });
         Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
     }
 
