@@ -106,16 +106,30 @@ fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
             // can sit inside a reference's noise: the variance term involves no reference, and the hidden
             // term is a difference along the same rays, whose noise mostly cancels.
             let sampling_note = if split.sampling.rmse <= split.seen_noise { "  (inside the noise)" } else { "" };
-            ui.label("Where the raw estimate's error comes from (RMSE, mean signed):");
-            ui.monospace(format!(
-                "variance          {:.4} {:+.4}\nestimator sampling {:.4} {:+.4}{sampling_note}\nhidden geometry   {:.4} {:+.4}",
-                split.variance.rmse, split.variance.mean_signed, split.sampling.rmse, split.sampling.mean_signed, split.hidden.rmse, split.hidden.mean_signed,
-            ))
-            .on_hover_text(
-                "variance: this sample count against 128 samples; estimator sampling: 128 samples against the hemisphere integral over \
-                 the surfaces the depth buffer holds (the screen-space disk is not the hemisphere); hidden geometry: that integral against \
-                 the full scene's (surfaces the camera cannot see)",
-            );
+            ui.label("Where the raw estimate's error comes from:");
+            // One short hint per row, on its name, so a hint never covers the numbers.
+            egui::Grid::new("error_split").striped(true).show(ui, |ui| {
+                ui.strong("");
+                ui.strong("RMSE");
+                ui.strong("mean signed");
+                ui.end_row();
+                let rows = [
+                    ("variance", "This sample count against 128 samples", split.variance, ""),
+                    (
+                        "estimator sampling",
+                        "128 samples against the hemisphere integral over the surfaces the depth buffer holds (the screen-space disk is not the hemisphere)",
+                        split.sampling,
+                        sampling_note,
+                    ),
+                    ("hidden geometry", "That integral against the full scene's: surfaces the camera cannot see", split.hidden, ""),
+                ];
+                for (name, hint, term, note) in rows {
+                    ui.label(name).on_hover_text(hint);
+                    ui.monospace(format!("{:.4}{note}", term.rmse));
+                    ui.monospace(format!("{:+.4}", term.mean_signed));
+                    ui.end_row();
+                }
+            });
         }
         Ok(None) => {}
         Err(e) => {
@@ -457,7 +471,8 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
 
 pub(crate) fn view_combo(ui: &mut egui::Ui, id: &str, view: &mut View) -> bool {
     let mut changed = false;
-    egui::ComboBox::from_id_salt(id).selected_text(view.label()).show_ui(ui, |ui| {
+    // Tall enough for every view without a scroll bar.
+    egui::ComboBox::from_id_salt(id).selected_text(view.label()).height(400.0).show_ui(ui, |ui| {
         for v in View::ALL {
             changed |= ui.selectable_value(view, v, v.label()).changed();
         }
