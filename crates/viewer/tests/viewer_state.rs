@@ -544,6 +544,15 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     v.params.radius = r2;
     assert!(shown(&mut v) == half, "a drag over budget does not render as half resolution does");
     assert!(v.drag_half && !v.params.half_resolution && v.frame_params().half_resolution);
+    // A screenshot taken mid-drag says what it shows.
+    let dir = tempdir("drag");
+    let shot = dir.join("mid-drag.png");
+    v.screenshot(Some(&shot)).unwrap();
+    let recipe = std::fs::read_to_string(shot.with_extension("toml")).unwrap();
+    assert!(recipe.contains("half_resolution = true"), "{recipe}");
+    // The same radius through the rest of the drag: still half resolution (the drag moved r once).
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == half && v.drag_half);
     // The release asks for a frame of its own, at full resolution.
     v.set_slider_drag(false);
     assert!(v.dirty, "the release did not ask for a full-resolution frame");
@@ -551,6 +560,15 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     assert!(!v.drag_half);
     assert!(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba == full, "the release does not show full resolution");
 
+    // A drag that moves no AO parameter (the exposure's slider) keeps full resolution, and its AO.
+    v.set_slider_drag(true);
+    v.renderer.lighting.exposure *= 1.25;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(!v.drag_half, "the exposure's drag dropped the AO to half resolution");
+    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "the exposure's drag ran the AO again");
+    v.set_slider_drag(false);
+    v.renderer.lighting.exposure /= 1.25;
     // Budget 0: never.
     v.drag_budget_ms = 0.0;
     v.set_slider_drag(true);
@@ -581,6 +599,7 @@ fn a_stopped_fit_keeps_its_best_so_far() {
     assert!(!fit.stopped());
     fit.stop();
     assert!(fit.stopped());
+    assert_eq!(fit.remaining_s(), None, "a stopped fit has no rest of its grid to time");
     while !fit.done() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }

@@ -238,6 +238,7 @@ impl FitState {
     /// Seconds the rest of the grid would take at the pace so far (`None` before the first point).
     pub fn remaining_s(&self) -> Option<f64> {
         let tried = self.tried();
-        (tried > 0 && !self.done()).then(|| self.started.elapsed().as_secs_f64() / tried as f64 * (self.total - tried.min(self.total)) as f64)
+        (tried > 0 && !self.done() && !self.stopped())
+            .then(|| self.started.elapsed().as_secs_f64() / tried as f64 * (self.total - tried.min(self.total)) as f64)
     }
 }

@@ -351,15 +351,17 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         ui.label("measuring the current settings");
         return;
     };
-    let (best, finished, stopped_early) = (fit.best(), fit.done(), fit.stopped() && fit.tried() < fit.total);
+    let (best, finished, tried, stopped_early) = (fit.best(), fit.done(), fit.tried(), fit.stopped() && fit.tried() < fit.total);
     // The columns say which of them the live view now shows: the settings the fit started from stop being
     // "current" once the fitted ones are applied or anything else changes.
     let applied = best.as_ref().is_some_and(|b| b.params == viewer.params);
     egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
         ui.strong("");
         ui.strong(if start.params == viewer.params { "current" } else { "started from" });
-        ui.strong(match (applied, finished) {
-            (true, _) => "fitted (applied)",
+        let complete = finished && !stopped_early;
+        ui.strong(match (applied, complete) {
+            (true, true) => "fitted (applied)",
+            (true, false) => "best so far (applied)",
             (false, true) => "fitted",
             (false, false) => "best so far",
         });
@@ -379,12 +381,16 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         both(ui, "k", &|x| format!("{:.3}", x.params.contrast));
         both(ui, "radius", &|x| format!("{:.4}", x.params.radius));
     });
-    let label = if finished { "Apply the fitted settings" } else { "Apply the best so far" };
+    let label = if finished && !stopped_early { "Apply the fitted settings" } else { "Apply the best so far" };
     if best.is_some() && !applied && ui.button(label).clicked() {
         viewer.apply_fit();
     }
     if finished && best.is_none() {
-        let what = if stopped_early { "none of the grid points tried fits the budget" } else { "no setting fits the budget" };
+        let what = match (stopped_early, tried) {
+            (true, 0) => "stopped before any grid point was tried",
+            (true, _) => "none of the grid points tried fits the budget",
+            (false, _) => "no setting fits the budget",
+        };
         ui.colored_label(Color32::from_rgb(230, 120, 60), what);
     }
 }

@@ -120,8 +120,12 @@ pub struct Viewer {
     /// While a slider of the panel is dragged, the AO renders at half resolution when the last
     /// full-resolution frame took longer than this many ms (0: never); full resolution again on release.
     pub drag_budget_ms: f64,
-    /// A slider of the panel is being dragged (set by the window before each frame).
-    slider_drag: bool,
+    /// A slider of the panel is being dragged (set by the window before each frame): the AO parameters
+    /// when the drag began, and whether the drag has changed them since (a drag of the exposure or the
+    /// camera's controls moves no AO parameter and keeps full resolution).
+    slider_drag: Option<(AoParams, bool)>,
+    /// The parameters the last frame was rendered with (`frame_params` then).
+    rendered_params: AoParams,
     /// The last frame rendered at the parameters' own resolution, ms.
     full_frame_ms: f64,
     /// The frame on screen rendered its AO at half resolution because a slider was being dragged.
@@ -199,7 +203,8 @@ impl Viewer {
             split_scratch: None,
             frame_ms: 0.0,
             drag_budget_ms: DEFAULT_DRAG_BUDGET_MS,
-            slider_drag: false,
+            slider_drag: None,
+            rendered_params: job.params,
             full_frame_ms: 0.0,
             drag_half: false,
             notice: Some(Notice::info(job.scene.summary())),
@@ -370,6 +375,22 @@ impl Viewer {
         Ok(format!("preset saved to {}", path.display()))
     }
 
+    /// The recipe of the frame on screen: `recipe`, with the parameters that frame was rendered with where
+    /// a slider's drag dropped it to half resolution (so a screenshot or a pin taken then says so).
+    pub fn shown_recipe(&self) -> Recipe {
+        let mut recipe = self.recipe();
+        if self.drag_half {
+            recipe.params = self.rendered_params;
+        }
+        recipe
+    }
+
+    /// Whether the frame on screen was rendered with the live parameters as they are now (none changed
+    /// since, and no drag dropped it to half resolution): what a measurement of it must wait for.
+    pub fn frame_is_current(&self) -> bool {
+        self.rendered_params == self.params
+    }
+
     pub fn recipe(&self) -> Recipe {
         let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
         Recipe {
@@ -480,17 +501,22 @@ impl Viewer {
     /// Whether a slider of the panel is being dragged. Its release renders the frame again at full
     /// resolution when the drag had dropped it to half.
     pub fn set_slider_drag(&mut self, dragging: bool) {
-        if self.slider_drag && !dragging && self.drag_half {
+        if self.slider_drag.is_some() && !dragging && self.drag_half {
             self.dirty = true;
         }
-        self.slider_drag = dragging;
+        self.slider_drag = match (dragging, self.slider_drag) {
+            (false, _) => None,
+            (true, None) => Some((self.params, false)),
+            (true, Some((start, moved))) => Some((start, moved || start != self.params)),
+        };
     }
 
     /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
     /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
     pub fn frame_params(&self) -> AoParams {
         let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
-        AoParams { half_resolution: self.params.half_resolution || (self.slider_drag && slow), ..self.params }
+        let moving = self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params);
+        AoParams { half_resolution: self.params.half_resolution || (moving && slow), ..self.params }
     }
 
     /// Renders the 3-D view into the display texture when anything changed.
@@ -508,6 +534,7 @@ impl Viewer {
         let start = std::time::Instant::now();
         let params = self.frame_params();
         self.drag_half = params.half_resolution && !self.params.half_resolution;
+        self.rendered_params = params;
         let camera = self.controller.camera();
         let right = self.right_method.filter(|m| *m != self.params.method).zip(self.view.split);
         let right_half = match right {
@@ -570,7 +597,7 @@ impl Viewer {
             bail!("{}: screenshots are PNG files", path.display());
         }
         let (image, grey, shows) = self.shown_image()?;
-        let recipe = Recipe { shows, ..self.recipe() };
+        let recipe = Recipe { shows, ..self.shown_recipe() };
         output::write_atomic(&path, &output::png_bytes(&image, grey, &recipe.png_chunks()?)?)?;
         let sidecar = path.with_extension("toml");
         output::write_atomic(&sidecar, recipe.to_toml()?.as_bytes())?;

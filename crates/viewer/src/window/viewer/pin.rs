@@ -22,7 +22,7 @@ impl Viewer {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let image = crate::gpu::readback::read_display(&self.renderer, t)?;
         let ao_ms = self.last_ao_ms.filter(|(method, _)| *method == self.params.method);
-        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.recipe(), geometry: self.geometry_mask()?, ao_ms });
+        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.shown_recipe(), geometry: self.geometry_mask()?, ao_ms });
         self.pin_generation += 1;
         self.comparison = None;
         if self.compare_mode == CompareMode::Off {

@@ -45,14 +45,15 @@ impl Viewer {
         // numbers of the last full frame stay until the release renders one.
         if self.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) && !self.drag_half {
             let t = self.targets.as_ref().context("nothing rendered yet")?;
-            let live = crate::measure::truth::read_ao(&self.renderer, t, &self.params, true)?;
+            // Read as the frame on screen was rendered (a parameter changed since renders next frame).
+            let live = crate::measure::truth::read_ao(&self.renderer, t, &self.rendered_params, true)?;
             let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
             let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
             let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
             let map = crate::files::compare::heatmap(&a, &b, true, 2.0)?;
             self.reference_error = Some((key, metrics, map));
         }
-        Ok(self.reference_error.as_ref().map(|(_, metrics, map)| (*metrics, map)))
+        Ok(self.reference_error.as_ref().filter(|(k, _, _)| k.0 == job.generation).map(|(_, metrics, map)| (*metrics, map)))
     }
 }
 
@@ -70,6 +71,11 @@ impl Viewer {
             if *generation == job.generation && *params == estimate {
                 return Ok(Some(*split));
             }
+        }
+        // The split reads the live raw estimate: only once the frame on screen was rendered with these
+        // parameters at their own resolution. Until then the last split of this reference stays.
+        if !self.frame_is_current() {
+            return Ok(self.error_split.as_ref().filter(|(generation, _, _)| *generation == job.generation).map(|(_, _, split)| *split));
         }
         let (generation, mask) = (job.generation, job.mask.clone());
         let t = self.targets.as_ref().context("nothing rendered yet")?;
