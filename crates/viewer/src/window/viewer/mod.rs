@@ -8,6 +8,7 @@ mod pin;
 mod reference;
 mod scene_rule;
 mod split;
+mod tuning;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -375,22 +376,6 @@ impl Viewer {
         Ok(format!("preset saved to {}", path.display()))
     }
 
-    /// The recipe of the frame on screen: `recipe`, with the parameters that frame was rendered with where
-    /// a slider's drag dropped it to half resolution (so a screenshot or a pin taken then says so).
-    pub fn shown_recipe(&self) -> Recipe {
-        let mut recipe = self.recipe();
-        if self.drag_half {
-            recipe.params = self.rendered_params;
-        }
-        recipe
-    }
-
-    /// Whether the frame on screen was rendered with the live parameters as they are now (none changed
-    /// since, and no drag dropped it to half resolution): what a measurement of it must wait for.
-    pub fn frame_is_current(&self) -> bool {
-        self.rendered_params == self.params
-    }
-
     pub fn recipe(&self) -> Recipe {
         let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
         Recipe {
@@ -496,27 +481,6 @@ impl Viewer {
     pub fn raw_estimate(&mut self) -> Result<Vec<f32>> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)
-    }
-
-    /// Whether a slider of the panel is being dragged. Its release renders the frame again at full
-    /// resolution when the drag had dropped it to half.
-    pub fn set_slider_drag(&mut self, dragging: bool) {
-        if self.slider_drag.is_some() && !dragging && self.drag_half {
-            self.dirty = true;
-        }
-        self.slider_drag = match (dragging, self.slider_drag) {
-            (false, _) => None,
-            (true, None) => Some((self.params, false)),
-            (true, Some((start, moved))) => Some((start, moved || start != self.params)),
-        };
-    }
-
-    /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
-    /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
-    pub fn frame_params(&self) -> AoParams {
-        let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
-        let moving = self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params);
-        AoParams { half_resolution: self.params.half_resolution || (moving && slow), ..self.params }
     }
 
     /// Renders the 3-D view into the display texture when anything changed.

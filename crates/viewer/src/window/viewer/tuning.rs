@@ -1,0 +1,47 @@
+//! A tuning frame on a slow adapter: while a slider moves an AO parameter and full-resolution frames are
+//! over the budget, the AO renders at half resolution until the release; what the frame on screen was
+//! rendered with, for whatever measures or saves it.
+
+use ao_core::AoParams;
+
+use super::Viewer;
+use crate::files::recipe::Recipe;
+
+impl Viewer {
+    /// Whether a slider of the panel is being dragged. Its release renders the frame again at full
+    /// resolution when the drag had dropped it to half.
+    pub fn set_slider_drag(&mut self, dragging: bool) {
+        if self.slider_drag.is_some() && !dragging && self.drag_half {
+            self.dirty = true;
+        }
+        self.slider_drag = match (dragging, self.slider_drag) {
+            (false, _) => None,
+            (true, None) => Some((self.params, false)),
+            (true, Some((start, moved))) => Some((start, moved || start != self.params)),
+        };
+    }
+
+    /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
+    /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
+    pub fn frame_params(&self) -> AoParams {
+        let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
+        let moving = self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params);
+        AoParams { half_resolution: self.params.half_resolution || (moving && slow), ..self.params }
+    }
+
+    /// The recipe of the frame on screen: `recipe`, with the parameters that frame was rendered with where
+    /// a slider's drag dropped it to half resolution (so a screenshot or a pin taken then says so).
+    pub fn shown_recipe(&self) -> Recipe {
+        let mut recipe = self.recipe();
+        if self.drag_half {
+            recipe.params = self.rendered_params;
+        }
+        recipe
+    }
+
+    /// Whether the frame on screen was rendered with the live parameters as they are now (none changed
+    /// since, and no drag dropped it to half resolution): what a measurement of it must wait for.
+    pub fn frame_is_current(&self) -> bool {
+        self.rendered_params == self.params
+    }
+}

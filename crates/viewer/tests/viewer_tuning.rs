@@ -1,0 +1,108 @@
+//! The viewer's tuning without a window: a slow frame drops to half resolution while a slider moves an AO
+//! parameter, and a fit can be stopped part way.
+
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use ao_core::gpu::Pass;
+use ao_viewer::gpu::render::View;
+use ao_viewer::window::viewer::Viewer;
+
+mod support;
+use support::{tempdir, viewer};
+
+/// A slider dragged while full-resolution frames are over the budget renders the AO at half resolution
+/// (the same image as half resolution chosen outright), and its release renders full resolution again;
+/// the parameters themselves never change, and with the budget at 0 a drag renders at full resolution.
+#[test]
+fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
+    let Some(mut v) = viewer() else { return };
+    v.view.left = View::Ao;
+    let shown = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+        ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba
+    };
+    let (r1, r2) = (v.params.radius, v.params.radius * 1.5);
+    v.params.radius = r2;
+    let full = shown(&mut v);
+    v.params.half_resolution = true;
+    let half = shown(&mut v);
+    v.params.half_resolution = false;
+    assert!(full != half, "half resolution made no difference");
+
+    // Every frame is over a budget of a microsecond.
+    v.drag_budget_ms = 1e-3;
+    v.params.radius = r1;
+    shown(&mut v);
+    v.set_slider_drag(true);
+    v.params.radius = r2;
+    assert!(shown(&mut v) == half, "a drag over budget does not render as half resolution does");
+    assert!(v.drag_half && !v.params.half_resolution && v.frame_params().half_resolution);
+    // A screenshot taken mid-drag says what it shows.
+    let dir = tempdir("drag");
+    let shot = dir.join("mid-drag.png");
+    v.screenshot(Some(&shot)).unwrap();
+    let recipe = std::fs::read_to_string(shot.with_extension("toml")).unwrap();
+    assert!(recipe.contains("half_resolution = true"), "{recipe}");
+    // The same radius through the rest of the drag: still half resolution (the drag moved r once).
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == half && v.drag_half);
+    // The release asks for a frame of its own, at full resolution.
+    v.set_slider_drag(false);
+    assert!(v.dirty, "the release did not ask for a full-resolution frame");
+    v.render().unwrap();
+    assert!(!v.drag_half);
+    assert!(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba == full, "the release does not show full resolution");
+
+    // A drag that moves no AO parameter (the exposure's slider) keeps full resolution, and its AO.
+    v.set_slider_drag(true);
+    v.renderer.lighting.exposure *= 1.25;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(!v.drag_half, "the exposure's drag dropped the AO to half resolution");
+    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "the exposure's drag ran the AO again");
+    v.set_slider_drag(false);
+    v.renderer.lighting.exposure /= 1.25;
+    // Budget 0: never.
+    v.drag_budget_ms = 0.0;
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == full && !v.drag_half);
+    v.set_slider_drag(false);
+    // A budget no frame reaches: never either.
+    v.drag_budget_ms = 1e9;
+    v.set_slider_drag(true);
+    assert!(shown(&mut v) == full && !v.drag_half);
+}
+
+/// A fit stopped part way ends after the grid point it was trying, without an error, keeps the best of
+/// the points it tried, and that best can be applied like a finished fit's.
+#[test]
+fn a_stopped_fit_keeps_its_best_so_far() {
+    let Some(mut v) = viewer() else { return };
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.start_fit(1000.0).unwrap();
+    let fit = v.fit.as_ref().unwrap();
+    while fit.tried() < 2 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let left = fit.remaining_s().expect("a pace once points were tried");
+    assert!(left.is_finite() && left > 0.0, "{left}");
+    assert!(!fit.stopped());
+    fit.stop();
+    assert!(fit.stopped());
+    assert_eq!(fit.remaining_s(), None, "a stopped fit has no rest of its grid to time");
+    while !fit.done() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(fit.error(), None);
+    let tried = fit.tried();
+    assert!(tried >= 2 && tried < fit.total, "{tried} of {}", fit.total);
+    assert_eq!(fit.remaining_s(), None);
+    let best = fit.best().expect("a generous budget fits one of the points tried");
+    v.apply_fit();
+    assert_eq!(v.params, best.params);
+}
