@@ -17,16 +17,20 @@ impl Viewer {
         self.slider_drag = match (dragging, self.slider_drag) {
             (false, _) => None,
             (true, None) => Some((self.params, false)),
-            (true, Some((start, moved))) => Some((start, moved || start != self.params)),
+            (true, Some((start, _))) => Some((start, self.drag_moves_ao())),
         };
+    }
+
+    /// Whether the slider being dragged has moved an AO parameter since the drag began.
+    fn drag_moves_ao(&self) -> bool {
+        self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params)
     }
 
     /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
     /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
     pub fn frame_params(&self) -> AoParams {
         let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
-        let moving = self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params);
-        AoParams { half_resolution: self.params.half_resolution || (moving && slow), ..self.params }
+        AoParams { half_resolution: self.params.half_resolution || (self.drag_moves_ao() && slow), ..self.params }
     }
 
     /// The recipe of the frame on screen: `recipe`, with the parameters that frame was rendered with where
