@@ -26,8 +26,8 @@ impl Viewer {
         self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params)
     }
 
-    /// The parameters the next frame renders with: the live ones, at half resolution while a slider is
-    /// dragged and the last full-resolution frame took longer than `drag_budget_ms`.
+    /// The parameters the next frame renders with: the live ones, at half resolution while a dragged slider
+    /// has moved an AO parameter and the last full-resolution frame took longer than `drag_budget_ms`.
     pub fn frame_params(&self) -> AoParams {
         let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
         AoParams { half_resolution: self.params.half_resolution || (self.drag_moves_ao() && slow), ..self.params }
