@@ -59,7 +59,19 @@ impl Screen {
             let _ = server.wait();
             panic!("Xvfb did not start: {}", std::fs::read_to_string(&log).unwrap_or_default());
         }
-        Self { server, display: format!(":{}", number.trim()), _stdout: stdout, _one: one }
+        let number = number.trim().to_string();
+        // The server has said it accepts connections; a client must get one before the test starts (a
+        // viewer once found no server at a display that had just been announced).
+        let socket = format!("/tmp/.X11-unix/X{number}");
+        let listening = (0..100).any(|_| {
+            std::os::unix::net::UnixStream::connect(&socket).is_ok() || {
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                false
+            }
+        });
+        let screen = Self { server, display: format!(":{number}"), _stdout: stdout, _one: one };
+        assert!(listening, "Xvfb announced display :{number} but accepts no connection at {socket}: {}", std::fs::read_to_string(&log).unwrap_or_default());
+        screen
     }
 
     /// `program` to be run on this server's display.
@@ -71,7 +83,16 @@ impl Screen {
 }
 
 impl Drop for Screen {
+    /// Stops the server with SIGTERM, so that it removes its lock file and socket itself (SIGKILL left both
+    /// behind for the next server to find), and kills it only if it has not gone within five seconds.
     fn drop(&mut self) {
+        let _ = Command::new("kill").args(["-TERM", &self.server.id().to_string()]).status();
+        for _ in 0..50 {
+            if matches!(self.server.try_wait(), Ok(Some(_))) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
         let _ = self.server.kill();
         let _ = self.server.wait();
     }
