@@ -1,7 +1,6 @@
 // Shading and display (after McGuire et al. 2011: "Environment Only" against "Modulated by Alchemy AO").
-// Lit = albedo x (environment irradiance x AO + directional light), where AO modulates the environment term
-// only; unlit materials (KHR_materials_unlit) show their albedo as it is.
-// only. Irradiance comes from order-2 spherical harmonics of the environment map; pixels without geometry
+// Lit = albedo x (environment irradiance x AO + directional light) + emission, where AO modulates the
+// environment term only; unlit materials (KHR_materials_unlit) show their albedo as it is. Irradiance comes from order-2 spherical harmonics of the environment map; pixels without geometry
 // show the map itself. Every view is produced here, so that a split view can put any two side by side:
 // fs_display writes what the screen and PNG files show (tone-mapped sRGB for lit views; AO, normals and
 // depth as their values in 8 bits), fs_linear writes the lit views' linear radiance for EXR files.
@@ -44,6 +43,8 @@ override SPLIT: bool = false;
 // `ao_filtered_tex` holds the half-resolution filtered AO (`half_resolution`), brought to full size here
 // with the upsample's own weights instead of by a pass of its own.
 override HALF_AO: bool = false;
+// The G-buffer has an emission target (`emission_tex`): the scene has emissive materials.
+override EMISSION: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -60,6 +61,8 @@ override HALF_AO: bool = false;
 // Accumulation's history (first channel 2n + A for a history of n frames; a white stand-in when nothing
 // accumulates), for the history view.
 @group(0) @binding(10) var history_tex: texture_2d<f32>;
+// Emitted radiance, written by the G-buffer only when `EMISSION` is set.
+@group(0) @binding(11) var emission_tex: texture_2d<f32>;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -194,6 +197,10 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             var radiance = albedo * irradiance(n) * (ao / 3.1415927);
             if k.sun_direction.w > 0.0 {
                 radiance += albedo * (max(dot(n, k.sun_direction.xyz), 0.0) / 3.1415927) * k.sun_color.rgb;
+            }
+            // Emitted light is neither lit nor occluded.
+            if EMISSION {
+                radiance += textureLoad(emission_tex, g, 0).rgb;
             }
             return Evaluated(radiance, true);
         }

@@ -1,6 +1,6 @@
 //! Small files made here, each using one thing downloaded glTF files use, loaded and checked against the
 //! geometry it must produce: quantized attributes, meshopt-compressed views, Draco primitives, GPU
-//! instancing, morph targets, skins and texture transforms.
+//! instancing, morph targets, skins, texture transforms and emission.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -442,4 +442,49 @@ fn a_scene_without_nodes_and_a_texture_named_only_by_an_extension_are_read() {
     assert_eq!(scene.triangle_count(), 1);
     assert!(scene.skipped.iter().any(|s| s.contains("unreadable texture")), "{:?}", scene.skipped);
     assert!(scene.skipped.iter().any(|s| s.contains("KHR_texture_basisu")), "{:?}", scene.skipped);
+}
+
+#[test]
+fn emission_reads_its_strength_and_its_own_texture_coordinates() {
+    let mut bin = Bin::default();
+    let tri = triangle(&mut bin);
+    let uv0 = bin.floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let uv1 = bin.floats(&[0.25, 0.25, 0.75, 0.25, 0.25, 0.75]);
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(2, 2, image::Rgba([255, 128, 0, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    let png = bin.push(&png);
+    let shifted = json!({"KHR_texture_transform": {"offset": [1.0, 0.0], "scale": [2.0, 2.0]}});
+    let json = json!({
+        "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_texture_transform"],
+        "extensionsRequired": ["KHR_materials_emissive_strength"],
+        "scene": 0, "scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"mesh": 1}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1, "TEXCOORD_1": 2}, "material": 0}]},
+                   {"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1, "TEXCOORD_1": 2}, "material": 1}]}],
+        "materials": [
+            // The base colour reads set 0; the emission set 1, transformed, at four times its factor.
+            {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
+             "emissiveFactor": [1.0, 0.5, 0.25], "emissiveTexture": {"index": 0, "texCoord": 1, "extensions": shifted},
+             "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4.0}}},
+            // No base colour texture: the vertices carry the emission's coordinates.
+            {"emissiveFactor": [0.0, 1.0, 0.0], "emissiveTexture": {"index": 0, "texCoord": 1}}],
+        "textures": [{"source": 0}], "images": [{"bufferView": 3, "mimeType": "image/png"}],
+        "accessors": [tri["accessor"], {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+                      {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"}],
+        "bufferViews": [tri["view"], view(uv0), view(uv1), view(png)]
+    });
+    let scene = load(json, &bin).unwrap();
+    assert!(!scene.skipped.iter().any(|s| s.contains("emissive")), "{:?}", scene.skipped);
+    assert_eq!(scene.materials[0].emissive, [4.0, 2.0, 1.0]);
+    assert_eq!(scene.materials[0].emissive_texture, Some(0));
+    assert_eq!(scene.materials[1].emissive, [0.0, 1.0, 0.0]);
+    assert!(scene.has_emission());
+    let mesh = |i: usize| &scene.meshes[scene.instances[i].mesh];
+    assert_eq!(mesh(0).uvs, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+    assert_eq!(mesh(0).emissive_uvs, vec![[1.5, 0.5], [2.5, 0.5], [1.5, 1.5]]);
+    assert_eq!(mesh(1).uvs, vec![[0.25, 0.25], [0.75, 0.25], [0.25, 0.75]]);
+    assert!(mesh(1).emissive_uvs.is_empty());
+    // The vertices the G-buffer draws carry each set where it belongs.
+    let geometry = scene.world_geometry();
+    assert!(geometry.vertices.iter().any(|v| v.uv == [1.0, 0.0] && v.emissive_uv == [2.5, 0.5]));
+    assert!(geometry.vertices.iter().any(|v| v.uv == [0.75, 0.25] && v.emissive_uv == [0.75, 0.25]));
 }

@@ -55,8 +55,9 @@ fn material_uniform_matches() {
     let (members, size) = struct_layout(GBUFFER_WGSL, "Material");
     assert_eq!(size as usize, std::mem::size_of::<MaterialUniform>());
     assert_eq!(members[0], ("base_color".into(), std::mem::offset_of!(MaterialUniform, base_color) as u32));
-    assert_eq!(members[1], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
-    assert_eq!(members[2], ("unlit".into(), std::mem::offset_of!(MaterialUniform, unlit) as u32));
+    assert_eq!(members[1], ("emissive".into(), std::mem::offset_of!(MaterialUniform, emissive) as u32));
+    assert_eq!(members[2], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
+    assert_eq!(members[3], ("unlit".into(), std::mem::offset_of!(MaterialUniform, unlit) as u32));
 }
 
 #[test]
@@ -76,6 +77,7 @@ fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
         ("normal", offset_of!(WorldVertex, normal)),
         ("uv", offset_of!(WorldVertex, uv)),
         ("color", offset_of!(WorldVertex, color)),
+        ("emissive_uv", offset_of!(WorldVertex, emissive_uv)),
     ];
     assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
     for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES) {

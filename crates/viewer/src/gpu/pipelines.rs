@@ -5,7 +5,7 @@ use ao_core::gpu::{GpuContext, PipelineCache};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT};
+use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT};
 use crate::model::environment::Environment;
 use crate::model::scene::WorldVertex;
 use crate::model::view::View;
@@ -15,7 +15,8 @@ pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
 
 /// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
 /// holds the locations, formats and offsets to both).
-pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32x2];
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -28,6 +29,8 @@ pub struct CameraUniform {
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct MaterialUniform {
     pub base_color: [f32; 4],
+    /// Linear emitted radiance in rgb (w unused).
+    pub emissive: [f32; 4],
     pub alpha_cutoff: f32,
     /// 1: `KHR_materials_unlit`, the base colour shown as it is.
     pub unlit: u32,
@@ -167,12 +170,19 @@ pub(crate) struct ShadeVariant {
     pub(crate) right: View,
     pub(crate) split: bool,
     pub(crate) half_ao: bool,
+    /// The G-buffer has an emission target (the scene has emissive materials), added to lit views.
+    pub(crate) emission: bool,
 }
 
 /// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
 pub(crate) struct Pipelines {
     /// G-buffer pipelines by [alpha-masked][double-sided].
     pub(crate) gbuffer: [[wgpu::RenderPipeline; 2]; 2],
+    /// The same with the emission target, built when a scene with emissive materials is first uploaded.
+    pub(crate) gbuffer_emissive: std::sync::OnceLock<[[wgpu::RenderPipeline; 2]; 2]>,
+    gbuffer_module: wgpu::ShaderModule,
+    gbuffer_layout: wgpu::PipelineLayout,
+    device: wgpu::Device,
     pub(crate) camera_buffer: wgpu::Buffer,
     pub(crate) camera_bind_group: wgpu::BindGroup,
     pub(crate) material_layout: wgpu::BindGroupLayout,
@@ -194,7 +204,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     });
     let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_material_layout"),
-        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2)],
+        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2), texture_entry(3, true), sampler_entry(4)],
     });
     let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
     let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -203,7 +213,14 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
     });
     let white_texture = white_texture(ctx);
-    let gbuffer = gbuffer_pipelines(device, &camera_layout, &material_layout);
+    let gbuffer_module =
+        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
+    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("gbuffer_pipeline_layout"),
+        bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+        immediate_size: 0,
+    });
+    let gbuffer = gbuffer_pipelines(device, &gbuffer_module, &gbuffer_layout, false);
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
@@ -219,6 +236,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(7, true),
             texture_entry(9, false),
             texture_entry(10, false),
+            texture_entry(11, false),
             sampler_entry(8),
         ],
     });
@@ -242,6 +260,10 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     });
     Pipelines {
         gbuffer,
+        gbuffer_emissive: std::sync::OnceLock::new(),
+        gbuffer_module,
+        gbuffer_layout,
+        device: device.clone(),
         camera_buffer,
         camera_bind_group,
         material_layout,
@@ -275,21 +297,35 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
     white.create_view(&Default::default())
 }
 
-/// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided].
-fn gbuffer_pipelines(device: &wgpu::Device, camera_layout: &wgpu::BindGroupLayout, material_layout: &wgpu::BindGroupLayout) -> [[wgpu::RenderPipeline; 2]; 2] {
-    let gbuffer_module =
-        device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gbuffer_shader"), source: wgpu::ShaderSource::Wgsl(GBUFFER_WGSL.into()) });
-    let gbuffer_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("gbuffer_pipeline_layout"),
-        bind_group_layouts: &[Some(camera_layout), Some(material_layout)],
-        immediate_size: 0,
-    });
+impl Pipelines {
+    /// The G-buffer pipelines for a scene with (`emissive`) or without an emission target, by
+    /// [alpha-masked][double-sided].
+    pub(crate) fn gbuffer_for(&self, emissive: bool) -> &[[wgpu::RenderPipeline; 2]; 2] {
+        if emissive {
+            self.gbuffer_emissive.get_or_init(|| gbuffer_pipelines(&self.device, &self.gbuffer_module, &self.gbuffer_layout, true))
+        } else {
+            &self.gbuffer
+        }
+    }
+}
+
+/// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided], with
+/// the emission target or without.
+fn gbuffer_pipelines(
+    device: &wgpu::Device,
+    gbuffer_module: &wgpu::ShaderModule,
+    gbuffer_layout: &wgpu::PipelineLayout,
+    emissive: bool,
+) -> [[wgpu::RenderPipeline; 2]; 2] {
+    let with_emission = [color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT), color_target(EMISSION_FORMAT)];
+    let targets = if emissive { &with_emission[..] } else { &with_emission[..3] };
     let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
+        let entry = if emissive { format!("{entry}_emissive") } else { entry.to_string() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
-            layout: Some(&gbuffer_layout),
+            layout: Some(gbuffer_layout),
             vertex: wgpu::VertexState {
-                module: &gbuffer_module,
+                module: gbuffer_module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
@@ -307,12 +343,7 @@ fn gbuffer_pipelines(device: &wgpu::Device, camera_layout: &wgpu::BindGroupLayou
                 bias: Default::default(),
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &gbuffer_module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets: &[color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT)],
-            }),
+            fragment: Some(wgpu::FragmentState { module: gbuffer_module, entry_point: Some(&entry), compilation_options: Default::default(), targets }),
             multiview_mask: None,
             cache: None,
         })

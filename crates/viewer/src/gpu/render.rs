@@ -217,6 +217,7 @@ impl Renderer {
             projection: camera.projection(w, h, g),
             view_from_world,
             far,
+            emission: scene.emissive,
         };
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
@@ -438,10 +439,11 @@ impl Renderer {
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
         let half_filtered = if filter && self.is_stale(AoStage::Filtered, targets) { self.ao.half_image(gw, gh, guard, AoStage::Filtered) } else { None };
         let half_ao = half_filtered.is_some();
-        let (depth, normal, albedo, raw, filtered) = (
+        let (depth, normal, albedo, emission, raw, filtered) = (
             texture(&targets.linear_depth),
             texture(&targets.normal),
             texture(&targets.albedo),
+            texture(&targets.emission),
             texture(targets.ao.raw()),
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
@@ -470,12 +472,13 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
                 wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&raw_for_filter) },
                 wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(history.as_ref().unwrap_or(&self.pipes.white_texture)) },
+                wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(&emission) },
             ],
         });
         let linear = present == Present::Linear;
         let output = if linear { view(&targets.linear) } else { view(&targets.display) };
         let split = spec.split.is_some();
-        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split, half_ao };
+        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split, half_ao, emission: frame.emission };
         let pipes = &self.pipes;
         let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
             let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
@@ -484,6 +487,7 @@ impl Renderer {
                 ("RIGHT_VIEW", f64::from(key.right.code())),
                 ("SPLIT", f64::from(u8::from(key.split))),
                 ("HALF_AO", f64::from(u8::from(key.half_ao))),
+                ("EMISSION", f64::from(u8::from(key.emission))),
             ];
             let label = format!("shade_pipeline {entry} {}|{} split={split} half_ao={half_ao}", key.left.name(), key.right.name());
             Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
@@ -510,6 +514,8 @@ struct Frame {
     projection: ao_core::Projection,
     view_from_world: glam::Mat4,
     far: f32,
+    /// The G-buffer has an emission target.
+    emission: bool,
 }
 
 /// The G-buffer pass: opaque materials first, with early depth testing, alpha-masked ones after them;
@@ -523,10 +529,12 @@ fn record_gbuffer(
     clip_from_world: glam::Mat4,
     back_faces: bool,
 ) {
-    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+    let (depth_view, lin, nrm, alb, emi) =
+        (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo), view(&targets.emission));
+    let attachments = [attachment(&lin), attachment(&nrm), attachment(&alb), attachment(&emi)];
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("gbuffer_pass"),
-        color_attachments: &[attachment(&lin), attachment(&nrm), attachment(&alb)],
+        color_attachments: &attachments[..if scene.emissive { 4 } else { 3 }],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: &depth_view,
             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
@@ -542,9 +550,10 @@ fn record_gbuffer(
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
     }
     let frustum = Frustum::from_clip(clip_from_world);
+    let pipelines = pipes.gbuffer_for(scene.emissive);
     for masked in [false, true] {
         for double_sided in [false, true] {
-            pass.set_pipeline(&pipes.gbuffer[usize::from(masked)][usize::from(double_sided)]);
+            pass.set_pipeline(&pipelines[usize::from(masked)][usize::from(double_sided)]);
             let mut bound = usize::MAX;
             // With back faces drawn, every material goes through the two-sided pipelines.
             let two_sided = |m: usize| scene.double_sided[m] || back_faces;

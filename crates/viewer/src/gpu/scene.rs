@@ -21,6 +21,8 @@ pub struct GpuScene {
     pub(crate) masked: Vec<bool>,
     /// Per material: both faces drawn.
     pub(crate) double_sided: Vec<bool>,
+    /// A drawn material emits light: the G-buffer has its emission target, and lit views add it.
+    pub(crate) emissive: bool,
     pub triangles: usize,
     pub bounds: Bounds,
 }
@@ -64,7 +66,7 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, image: &TextureIma
     let max = device.limits().max_texture_dimension_2d.min(4096);
     let (w, h, levels) = mip_chain(image, max);
     let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("scene_base_color_texture"),
+        label: Some("scene_texture"),
         size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
         mip_level_count: levels.len() as u32,
         sample_count: 1,
@@ -102,8 +104,8 @@ impl GpuScene {
         });
         let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
         let mut samplers = std::collections::HashMap::new();
-        for m in &scene.materials {
-            samplers.entry(m.sampler).or_insert_with(|| super::pipelines::material_sampler(device, &m.sampler));
+        for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler]) {
+            samplers.entry(s).or_insert_with(|| super::pipelines::material_sampler(device, &s));
         }
         let materials = scene
             .materials
@@ -113,6 +115,7 @@ impl GpuScene {
                     label: Some("scene_material_uniform"),
                     contents: bytemuck::bytes_of(&MaterialUniform {
                         base_color: m.base_color,
+                        emissive: if m.emits() { [m.emissive[0], m.emissive[1], m.emissive[2], 0.0] } else { [0.0; 4] },
                         alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
                         unlit: u32::from(m.unlit),
                         _pad: [0; 2],
@@ -120,6 +123,7 @@ impl GpuScene {
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
+                let emissive_view = m.emissive_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("scene_material_bind_group"),
                     layout: &pipes.material_layout,
@@ -127,12 +131,17 @@ impl GpuScene {
                         wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
                         wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&samplers[&m.sampler]) },
+                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(emissive_view) },
+                        wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&samplers[&m.emissive_sampler]) },
                     ],
                 })
             })
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
+        let emissive = scene.has_emission();
+        // Built here, so that the first frame of an emissive scene does not wait on them.
+        pipes.gbuffer_for(emissive);
         Self {
             id: next_id(),
             vertices,
@@ -141,6 +150,7 @@ impl GpuScene {
             materials,
             masked,
             double_sided,
+            emissive,
             triangles: geometry.indices.len() / 3,
             bounds: scene.bounds(),
         }

@@ -7,6 +7,8 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 pub(crate) const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub(crate) const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Emitted radiance, HDR (written only for scenes with emissive materials).
+pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// What the screen and PNG files show.
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -31,6 +33,8 @@ pub struct FrameTargets {
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
+    /// Emitted radiance: drawn and read only where the scene has emissive materials.
+    pub emission: wgpu::Texture,
     pub ao: AoTargets,
     pub display: wgpu::Texture,
     pub linear: wgpu::Texture,
@@ -69,6 +73,7 @@ impl FrameTargets {
             linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
+            emission: target(device, "gbuffer_emission", gw, gh, EMISSION_FORMAT, attach),
             ao: AoTargets::new(device, width, height),
             // Copied into, too: a split between two methods puts the second one's half over the first.
             display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach | wgpu::TextureUsages::COPY_DST),

@@ -1,6 +1,6 @@
 //! glTF 2.0 in and out. Reading keeps what shading uses: positions, normals (generated when absent),
 //! texture coordinates (with `KHR_texture_transform` applied), indices (strips and fans converted to
-//! lists), the default scene's node hierarchy (matrix or TRS), base-colour factor and texture (sRGB),
+//! lists), the default scene's node hierarchy (matrix or TRS), base-colour and emissive factors and textures (sRGB),
 //! alpha mask as a cut-out, and cameras as viewpoints. The geometry is what the file describes after
 //! decoding and posing: Draco primitives (`gltf_draco`), meshopt-compressed views and quantized
 //! attributes (`gltf_data`), morph targets at the node's or mesh's weights and skins posed by their
@@ -26,7 +26,6 @@ use crate::model::scene::{Instance, Material, Mesh, NamedCamera, Sampler, Scene,
 /// Extensions a file may require that change only how a surface is shaded: drawn with the core
 /// metallic-roughness material (base colour factor and texture) and noted in `skipped`.
 const SHADING_ONLY: &[&str] = &[
-    "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",
     "KHR_materials_clearcoat",
@@ -43,8 +42,9 @@ const SHADING_ONLY: &[&str] = &[
     "KHR_lights_punctual",
 ];
 /// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing,
-/// texture transforms and unlit materials.
+/// texture transforms, unlit materials and emissive strength.
 const APPLIED: &[&str] = &[
+    "KHR_materials_emissive_strength",
     "KHR_draco_mesh_compression",
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
@@ -196,12 +196,16 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                 *skipped.entry("triangles of see-through (BLEND) materials (not drawn)".into()).or_default() += triangles;
                 continue;
             }
-            let info = prim.material().pbr_metallic_roughness().base_color_texture();
-            let transform = info.as_ref().and_then(|i| i.texture_transform());
-            let uv_set = transform.as_ref().and_then(|t| t.tex_coord()).or(info.as_ref().map(|i| i.tex_coord())).unwrap_or(0);
-            let mut read = gltf_mesh::read(&prim, &label, &views, uv_set)?;
-            if let Some(t) = transform {
-                gltf_mesh::transform_uvs(&mut read.uvs, t.offset(), t.rotation(), t.scale());
+            // The vertices carry the base colour texture's coordinates (or the emissive texture's, where
+            // there is no base colour texture), and the emissive texture's own where it reads others.
+            let base = uv_source(prim.material().pbr_metallic_roughness().base_color_texture());
+            let emissive = uv_source(prim.material().emissive_texture());
+            let main = base.or(emissive).unwrap_or_default();
+            let own = emissive.filter(|e| base.is_some_and(|b| b != *e));
+            let mut read = gltf_mesh::read(&prim, &label, &views, main.set, own.map(|e| e.set))?;
+            main.apply(&mut read.uvs);
+            if let Some(e) = own {
+                e.apply(&mut read.emissive_uvs);
             }
             ours.push((label, read, prim.material().index().unwrap_or(default_material)));
         }
@@ -229,6 +233,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                     positions: t.positions,
                     normals: t.normals,
                     uvs: t.uvs,
+                    emissive_uvs: t.emissive_uvs,
                     colors: t.colors,
                     indices: t.indices,
                     material: *material,
@@ -298,9 +303,34 @@ fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> 
                 double_sided: m.double_sided(),
                 sampler: pbr.base_color_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
                 unlit: m.unlit(),
+                emissive: m.emissive_factor().map(|c| c * m.emissive_strength().unwrap_or(1.0)),
+                emissive_texture: m.emissive_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
+                emissive_sampler: m.emissive_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
             }
         })
         .collect()
+}
+
+/// Which texture coordinates a texture reads: the set (after a transform's override) and the transform.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct UvSource {
+    set: u32,
+    /// Offset, rotation (radians) and scale of `KHR_texture_transform`.
+    transform: Option<([f32; 2], f32, [f32; 2])>,
+}
+
+impl UvSource {
+    fn apply(&self, uvs: &mut [[f32; 2]]) {
+        if let Some((offset, rotation, scale)) = self.transform {
+            gltf_mesh::transform_uvs(uvs, offset, rotation, scale);
+        }
+    }
+}
+
+fn uv_source(info: Option<gltf::texture::Info>) -> Option<UvSource> {
+    let info = info?;
+    let t = info.texture_transform();
+    Some(UvSource { set: t.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord()), transform: t.map(|t| (t.offset(), t.rotation(), t.scale())) })
 }
 
 /// A glTF sampler as the renderer and the tracers' masks read it.
@@ -318,12 +348,12 @@ fn sampler(s: &gltf::texture::Sampler) -> Sampler {
     }
 }
 
-/// Decodes every texture used as a base colour, two at a time. Returns the images, the glTF texture index
+/// Decodes every texture used as a base colour or an emission, two at a time. Returns the images, the glTF texture index
 /// to image map, and notes for textures that could not be read.
 fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, HashMap<usize, usize>, Vec<String>) {
     let mut wanted: Vec<gltf::Texture> = Vec::new();
     for m in doc.materials() {
-        if let Some(info) = m.pbr_metallic_roughness().base_color_texture() {
+        for info in [m.pbr_metallic_roughness().base_color_texture(), m.emissive_texture()].into_iter().flatten() {
             if !wanted.iter().any(|t| t.index() == info.texture().index()) {
                 wanted.push(info.texture());
             }

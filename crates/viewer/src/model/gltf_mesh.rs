@@ -18,6 +18,8 @@ pub struct Primitive {
     /// `None` where the file has none (generated after morphing and skinning).
     pub normals: Option<Vec<[f32; 3]>>,
     pub uvs: Vec<[f32; 2]>,
+    /// The emissive texture's own coordinates where it reads another set than `uvs` (else empty).
+    pub emissive_uvs: Vec<[f32; 2]>,
     /// Linear RGBA vertex colours (`COLOR_0`, RGB ones with alpha 1); empty where the file has none.
     pub colors: Vec<[f32; 4]>,
     /// Triangle list indices, degenerate and non-finite triangles not yet removed.
@@ -45,6 +47,7 @@ pub struct Triangles {
     pub positions: Vec<[f32; 3]>,
     pub normals: Vec<[f32; 3]>,
     pub uvs: Vec<[f32; 2]>,
+    pub emissive_uvs: Vec<[f32; 2]>,
     pub colors: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
 }
@@ -71,8 +74,9 @@ pub fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
 }
 
 /// Reads `prim`'s attributes, texture coordinates from set `uv_set` (the one its base colour texture
-/// reads); an error names `label` and what is malformed.
-pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32) -> Result<Primitive> {
+/// reads) and, where the emissive texture reads another one, from `emissive_uv_set` too; an error names
+/// `label` and what is malformed.
+pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32, emissive_uv_set: Option<u32>) -> Result<Primitive> {
     let draco = prim.extension_value("KHR_draco_mesh_compression").map(|ext| gltf_draco::decode(ext, views, label)).transpose()?;
     let draco = draco.as_ref();
     let positions = attribute::<3>(prim, gltf::Semantic::Positions, views, draco, label)?.ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?;
@@ -90,6 +94,13 @@ pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32) -> 
     let uvs = attribute::<2>(prim, gltf::Semantic::TexCoords(uv_set), views, draco, label)?.unwrap_or_default();
     if !uvs.is_empty() {
         same_count("texture coordinates", uvs.len())?;
+    }
+    let emissive_uvs = match emissive_uv_set {
+        Some(set) => attribute::<2>(prim, gltf::Semantic::TexCoords(set), views, draco, label)?.unwrap_or_default(),
+        None => Vec::new(),
+    };
+    if !emissive_uvs.is_empty() {
+        same_count("emissive texture coordinates", emissive_uvs.len())?;
     }
     let colors = match prim.get(&gltf::Semantic::Colors(0)).map(|a| a.dimensions()) {
         Some(gltf::accessor::Dimensions::Vec3) => {
@@ -131,7 +142,7 @@ pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32) -> 
             _ => None,
         };
     let indices = if draco.is_some() { raw_indices } else { triangulate(prim.mode(), &raw_indices) };
-    Ok(Primitive { positions, normals, uvs, colors, indices, targets, joints })
+    Ok(Primitive { positions, normals, uvs, emissive_uvs, colors, indices, targets, joints })
 }
 
 /// The attribute `semantic` of `prim` as `N`-component elements: from its Draco data when the primitive
@@ -222,6 +233,6 @@ impl Primitive {
                 generate_normals(&positions, &indices)
             }
         };
-        Some(Triangles { positions, normals, uvs: self.uvs.clone(), colors: self.colors.clone(), indices })
+        Some(Triangles { positions, normals, uvs: self.uvs.clone(), emissive_uvs: self.emissive_uvs.clone(), colors: self.colors.clone(), indices })
     }
 }

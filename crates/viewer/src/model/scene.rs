@@ -18,6 +18,9 @@ pub struct Mesh {
     pub uvs: Vec<[f32; 2]>,
     /// Linear RGBA vertex colours (`COLOR_0`), which multiply the base colour; empty when the mesh has none.
     pub colors: Vec<[f32; 4]>,
+    /// Texture coordinates the emissive texture reads, where they differ from `uvs` (another set, or
+    /// another texture transform); empty when the emissive texture reads `uvs`.
+    pub emissive_uvs: Vec<[f32; 2]>,
     pub indices: Vec<u32>,
     pub material: usize,
 }
@@ -44,11 +47,34 @@ pub struct Material {
     pub sampler: Sampler,
     /// `KHR_materials_unlit`: the lit view shows the base colour as it is, without light or AO.
     pub unlit: bool,
+    /// Emitted linear radiance: `emissiveFactor` times `KHR_materials_emissive_strength`; added to the lit
+    /// image, neither lit nor occluded.
+    pub emissive: [f32; 3],
+    /// Index into `Scene::textures` (sRGB), multiplying `emissive`.
+    pub emissive_texture: Option<usize>,
+    /// How the emissive texture is read.
+    pub emissive_sampler: Sampler,
 }
 
 impl Material {
     pub fn plain(name: &str, base_color: [f32; 4]) -> Self {
-        Self { name: name.into(), base_color, base_color_texture: None, alpha_cutoff: None, double_sided: false, sampler: Sampler::default(), unlit: false }
+        Self {
+            name: name.into(),
+            base_color,
+            base_color_texture: None,
+            alpha_cutoff: None,
+            double_sided: false,
+            sampler: Sampler::default(),
+            unlit: false,
+            emissive: [0.0; 3],
+            emissive_texture: None,
+            emissive_sampler: Sampler::default(),
+        }
+    }
+
+    /// Whether the material emits light (an unlit one shows its base colour alone, so never does).
+    pub fn emits(&self) -> bool {
+        !self.unlit && self.emissive.iter().any(|&c| c > 0.0)
     }
 }
 
@@ -108,6 +134,8 @@ pub struct WorldVertex {
     pub uv: [f32; 2],
     /// Linear RGBA, multiplying the base colour (white where the mesh has no vertex colours).
     pub color: [f32; 4],
+    /// Where the emissive texture is read.
+    pub emissive_uv: [f32; 2],
 }
 
 /// The indices of one instance, drawn with one material, and its world-space bounds (for culling).
@@ -130,6 +158,11 @@ impl Scene {
     /// Triangles after instancing.
     pub fn triangle_count(&self) -> usize {
         self.instances.iter().map(|i| self.meshes[i.mesh].triangle_count()).sum()
+    }
+
+    /// Whether a drawn mesh's material emits light: only then does the frame keep an emission target.
+    pub fn has_emission(&self) -> bool {
+        self.instances.iter().any(|i| self.materials.get(self.meshes[i.mesh].material).is_some_and(Material::emits))
     }
 
     pub fn bounds(&self) -> Bounds {
@@ -181,11 +214,13 @@ impl Scene {
             let mirrored = linear.determinant() < 0.0;
             for (k, (p, n)) in mesh.positions.iter().zip(&mesh.normals).enumerate() {
                 let n = (normal_matrix * Vec3::from(*n)).normalize_or_zero();
+                let uv = mesh.uvs.get(k).copied().unwrap_or([0.0, 0.0]);
                 vertices.push(WorldVertex {
                     position: inst.world_from_local.transform_point3(Vec3::from(*p)).to_array(),
                     normal: n.to_array(),
-                    uv: mesh.uvs.get(k).copied().unwrap_or([0.0, 0.0]),
+                    uv,
                     color: mesh.colors.get(k).copied().unwrap_or([1.0; 4]),
+                    emissive_uv: mesh.emissive_uvs.get(k).copied().unwrap_or(uv),
                 });
             }
             let first_index = indices.len() as u32;

@@ -4,7 +4,7 @@
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum View {
-    /// Environment light x albedo x filtered AO, plus the directional light.
+    /// Environment light x albedo x filtered AO, plus the directional light and emitted light.
     Lit,
     /// The same lighting with AO off ("Environment Only").
     Env,
