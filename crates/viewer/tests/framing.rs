@@ -75,3 +75,31 @@ fn frame_all_shows_the_whole_model_with_a_margin_at_any_aspect() {
         }
     }
 }
+
+/// The depth view spreads its grey scale over the scene: with a far plane 1000 m behind a scene a few
+/// metres deep, the farthest geometry still shows near white (it used to show at under 0.02 of it).
+#[test]
+fn the_depth_view_reaches_white_at_the_scenes_far_side_whatever_the_far_plane() {
+    use ao_viewer::gpu::readback::read_display;
+    let Some(ctx) = GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let scene = ao_viewer::model::builtin::scene();
+    let gpu = GpuScene::new(&renderer, &scene);
+    let params = scene.default_params();
+    let bounds = scene.bounds();
+    let framed = Camera::frame(&bounds, 16.0 / 9.0);
+    for far in [None, Some(1000.0)] {
+        let camera = Camera { far, ..framed };
+        let white = camera.depth_white(&bounds);
+        assert!(white <= camera.near_far(&bounds).1 && white < 30.0, "far {far:?}: white at {white} m");
+        let targets = FrameTargets::new(&renderer.ctx.device, 160, 90, params.guard_band_px);
+        renderer.render(&gpu, &camera, &params, &ViewSpec::single(View::Depth), &targets, Present::Display).unwrap();
+        let shown = read_display(&renderer, &targets).unwrap();
+        let brightest = f32::from(shown.rgba.chunks_exact(4).map(|p| p[0]).max().unwrap()) / 255.0;
+        let depth = read_texture_f32(&renderer.ctx.device, &renderer.ctx.queue, &targets.linear_depth).unwrap();
+        let deepest = depth.iter().copied().filter(|d| ao_core::is_geometry(*d)).fold(0.0f32, f32::max);
+        // The display holds depth / white in 8 bits.
+        assert!((brightest - deepest / white).abs() < 1.5 / 255.0, "far {far:?}: the deepest pixel ({deepest} m) shows {brightest}, not {}", deepest / white);
+        assert!(brightest > 0.8, "far {far:?}: the deepest pixel ({deepest} m) shows at {brightest} of white ({white} m)");
+    }
+}

@@ -216,7 +216,7 @@ impl Renderer {
             key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces },
             projection: camera.projection(w, h, g),
             view_from_world,
-            far,
+            depth_white: camera.depth_white(&scene.bounds),
             emission: scene.emissive,
         };
         let timed = self.timer.enabled();
@@ -428,7 +428,7 @@ impl Renderer {
                 guard_band_px: targets.guard_band_px,
                 split_x: spec.split.map(|f| f.clamp(0.0, 1.0) * targets.width as f32).unwrap_or(f32::INFINITY),
                 exposure: l.exposure,
-                depth_scale: 1.0 / frame.far,
+                depth_scale: 1.0 / frame.depth_white,
                 orthographic: u32::from(p.orthographic),
                 half_raw: u32::from(half_raw.is_some()),
                 _pad: [0; 2],
@@ -507,13 +507,14 @@ impl Renderer {
     }
 }
 
-/// What the passes of one frame share: what made its G-buffer, the projection, the camera and the far
-/// plane.
+/// What the passes of one frame share: what made its G-buffer, the projection, the camera and the depth
+/// the depth view shows as white.
 struct Frame {
     key: GBufferKey,
     projection: ao_core::Projection,
     view_from_world: glam::Mat4,
-    far: f32,
+    /// The depth the depth view shows as white (`Camera::depth_white`).
+    depth_white: f32,
     /// The G-buffer has an emission target.
     emission: bool,
 }

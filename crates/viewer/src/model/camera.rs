@@ -215,6 +215,31 @@ impl Camera {
         (near, self.far.unwrap_or(auto_far).max(near * 1.001))
     }
 
+    /// The depth the depth view shows as white: the far plane, or the farthest corner of `bounds` along
+    /// the view where that is nearer (a file's far plane far behind its scene left the view near black).
+    pub fn depth_white(&self, bounds: &Bounds) -> f32 {
+        let (near, far) = self.near_far(bounds);
+        if !bounds.is_valid() {
+            return far;
+        }
+        let view = self.view_from_world();
+        let deepest = (0..8)
+            .map(|i| {
+                let corner = Vec3::new(
+                    if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+                    if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+                    if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+                );
+                -view.transform_point3(corner).z
+            })
+            .fold(f32::NEG_INFINITY, f32::max);
+        if deepest.is_finite() && deepest > near {
+            deepest.min(far)
+        } else {
+            far
+        }
+    }
+
     pub fn view_from_world(&self) -> Mat4 {
         Mat4::look_at_rh(Vec3::from(self.eye), Vec3::from(self.target), Vec3::from(self.up))
     }

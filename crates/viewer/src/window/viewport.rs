@@ -206,10 +206,13 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
                 lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey healthy".into());
             }
             if views.contains(&Some(View::Depth)) {
-                let (_, far) = viewer.camera().near_far(&viewer.scene.bounds());
+                let bounds = viewer.scene.bounds();
+                let (_, far) = viewer.camera().near_far(&bounds);
+                let white = viewer.camera().depth_white(&bounds);
                 lines.push(format!(
-                    "depth: linear, black at the eye · white at {} m (the far plane) · the sky black",
-                    crate::window::params_ui::number_text(f64::from(far))
+                    "depth: linear, black at the eye · white at {} m ({}) · the sky black",
+                    crate::window::params_ui::number_text(f64::from(white)),
+                    if white < far { "the scene's farthest point" } else { "the far plane" }
                 ));
             }
             if views.contains(&Some(View::Lod)) {
