@@ -86,7 +86,7 @@ fn extremes(base: AoParams) -> Vec<(String, AoParams)> {
     for bias in [0.0, 1e-6, 0.5, 1.0] {
         add(&format!("bias={bias}"), AoParams { bias, ..base });
     }
-    for sigma in [0.0, 1e-3, 50.0, 100.0] {
+    for sigma in [0.0, 1e-3, 5e4, 1e5] {
         add(&format!("sigma={sigma}"), AoParams { sigma, ..base });
     }
     for contrast in [0.05, 0.1, 10.0, 20.0] {
@@ -199,7 +199,7 @@ fn run_case(ctx: &ao_core::gpu::GpuContext, passes: &AoPasses, name: &str, label
             out.worst = (max, format!("{full} {which}"));
         }
         // f32 against f64 rounding in v·n is multiplied by σ/(v·v): with σ far larger than r (σ/r = 1e5 when
-        // σ = 50 and r = 0.5 mm) it shows at single pixels, in proportion to σ/r. The bound grows with it
+        // σ = 50 and r = 0.5 mm; σ's range reaches 1e5) it shows at single pixels, in proportion to σ/r. The bound grows with it
         // above σ/r = 1e4; at the scaled defaults σ/r = 1 and the bound is the plain one.
         let amplification = f64::from((params.sigma / params.radius) / 1e4).max(1.0);
         if max > 2e-3 * amplification || mean > 2e-4 * amplification {

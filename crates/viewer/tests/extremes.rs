@@ -1,7 +1,7 @@
 //! The whole render path at the extremes of camera and scene: a near plane of 1e-4 with a far plane of 1e6,
 //! the built-in scene scaled by 1e-3 and 1e4, the camera a hair from a wall and inside an object, and
-//! parameters at their limits. Every view stays finite; AO stays in [0, 1]; at 1e-3 the scene-scaled
-//! defaults give the same AO as at scale 1.
+//! parameters at their limits. Every view stays finite; AO stays in [0, 1]; at 1e-3 and 1e4 the
+//! scene-scaled defaults give the same AO as at scale 1.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -67,7 +67,8 @@ fn cameras_and_scales_at_their_extremes() {
         let small = scaled(&scene, s);
         let result = views(&mut renderer, &small, &scaled_camera(&framed, s), &small.default_params());
         check(&format!("scale {s}"), &result);
-        if s < 1.0 {
+        // σ's range reaches as far as r's, so the scene-scaled defaults give the same AO at both scales.
+        {
             let ao = |all: &[(View, Vec<f32>)]| all.iter().find(|(v, _)| *v == View::Ao).map(|(_, d)| d.clone()).unwrap();
             let (a, b) = (ao(&reference), ao(&result));
             let mean = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f32>() / a.len() as f32;
@@ -87,7 +88,7 @@ fn cameras_and_scales_at_their_extremes() {
     let inside = Camera { eye: [0.3, 0.7, -0.6], target: [0.3, 0.7, -2.0], ..framed };
     check("inside the sphere", &views(&mut renderer, &scene, &inside, &scene.default_params()));
     for params in [
-        AoParams { radius: 1e5, sigma: 100.0, contrast: 20.0, samples: 128, epsilon: 1e-12, ..scene.default_params() },
+        AoParams { radius: 1e5, sigma: 1e5, contrast: 20.0, samples: 128, epsilon: 1e-12, ..scene.default_params() },
         AoParams {
             radius: 1e-5,
             contrast: 0.05,

@@ -41,13 +41,14 @@ declare_params! {
     /// β: shadow bias in scene units per unit of depth, subtracted as `β·|z_C|`. Default 1e-4. Range 0 to 1.
     bias: f32 = 1e-4, float(0.0, 1.0, "m/m", true), Obscurance, "bias β (m/m)",
         "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows";
-    /// σ: strength; higher is darker. Default 1.0. Range 0 to 100.
-    sigma: f32 = 1.0, float(0.0, 100.0, "m", true), Obscurance, "sigma σ", "Strength: higher is darker (Alchemy)";
+    /// σ: strength; higher is darker. Default 1.0. Range 0 to 1e5. The top is r's own, so that σ can follow
+    /// r over r's whole range (`AoParams::scaled_to`, the viewer's "σ follows r").
+    sigma: f32 = 1.0, float(0.0, 1e5, "m", true), Obscurance, "sigma σ", "Strength: higher is darker (Alchemy)";
     /// k: contrast exponent applied to the clamped sum. Default 1.0. Range 0.05 to 20.
     contrast: f32 = 1.0, float(0.05, 20.0, "", true), Obscurance, "contrast k", "Exponent: higher is a sharper transition";
     /// s: samples per pixel (the maximum when shader LOD is on). 0 turns AO off (A = 1). Default 12.
     /// Range 0 to 512 (512 lets a horizon method march 16 directions of 32 steps).
-    samples: u32 = 12, int(0.0, MAX_SAMPLES as f64, "", false), Obscurance, "samples s",
+    samples: u32 = 12, int(0.0, MAX_SAMPLES as f64, "", true), Obscurance, "samples s",
         "Depth reads per pixel (VO: lines in pairs; HBAO, GTAO: directions × steps); 0 turns AO off";
     /// ε: added to `v·v` so the divide stays finite, scene units squared. Default 1e-5. Range 1e-12 to 1e6.
     epsilon: f32 = 1e-5, float(1e-12, 1e6, "m²", true), Obscurance, "epsilon ε (m²)", "Keeps the divide finite (Alchemy)";
@@ -155,7 +156,7 @@ declare_params! {
     /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0: measured on the
     /// built-in scene, FlightHelmet and Sponza, 0.25 to 1 did not lower the error to the 128-sample
     /// estimate (docs/motion.md), and above 0 the filter reads the history too. Range 0 to 16.
-    temporal_sharpen: f32 = 0.0, float(0.0, 16.0, "", false), Accumulation if temporal == Value::Choice("accumulate"), "filter centre weight per frame",
+    temporal_sharpen: f32 = 0.0, float(0.0, 16.0, "", false), Accumulation if temporal == Value::Choice("accumulate"), "centre weight / frame",
         "The filter weighs a pixel's own value by 1 + this × (history − 1); 0 filters as a still frame";
 }
 
@@ -273,10 +274,10 @@ impl AoParams {
 
     /// The defaults with every length scaled to a radius of `radius`: σ = `SIGMA_PER_RADIUS` · r (σ carries
     /// a length: the slides' 2πu/s became 2σ/s) and ε = 4·10⁻⁵·r² (an area; 1e-5 at the slides' r = 0.5).
-    /// Results are then the same at every scene scale up to r = 166, where σ reaches the top of its range.
+    /// Results are then the same at every scene scale r's range allows (σ's range reaches as far as r's).
     pub fn scaled_to(radius: f32) -> Self {
         let radius = radius.clamp(1e-5, 1e5);
-        Self { radius, sigma: (SIGMA_PER_RADIUS * radius).min(100.0), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
+        Self { radius, sigma: (SIGMA_PER_RADIUS * radius).min(1e5), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
     }
 
     /// The same parameters with another LOD band distance.
@@ -412,8 +413,8 @@ mod tests {
         let mut p = AoParams::default();
         let err = p.set("radiuss", "1").unwrap_err().to_string();
         assert!(err.contains("radiuss") && err.contains("radius"), "{err}");
-        let err = p.set("sigma", "1000").unwrap_err().to_string();
-        assert!(err.contains("sigma") && err.contains("100"), "{err}");
+        let err = p.set("sigma", "1e6").unwrap_err().to_string();
+        assert!(err.contains("sigma") && err.contains("1e5"), "{err}");
         let err = p.set("filter_width", "8").unwrap_err().to_string();
         assert!(err.contains("filter_width") && err.contains("odd"), "{err}");
         let err = p.set("samples", "many").unwrap_err().to_string();
