@@ -253,7 +253,8 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
 // than the squared distance to the nearest sample pixel, so it dominates the denominator there. Yellow:
 // 16-bit depth steps exceed the bias. Green: shader LOD dropped samples. Orange: the reconstruction filter
 // keeps none of the pixel's four nearest neighbours (each is stopped by an edge weight), so the filter
-// cannot lower its noise. Dim grey: none of these.
+// cannot lower its noise. Dim grey, lighter where the surface faces the camera so that the geometry
+// reads: none of these.
 fn health(depth: f32, n: vec3<f32>, p: vec2<i32>) -> vec3<f32> {
     let n_len_sq = dot(n, n);
     let depth_bad = !(depth > 0.0 && depth < 3.0e38) && depth != 0.0;
@@ -286,7 +287,7 @@ fn health(depth: f32, n: vec3<f32>, p: vec2<i32>) -> vec3<f32> {
     if u.filter_radius > 0 && u.samples > 0u && filter_isolated(q) {
         return vec3<f32>(1.0, 0.55, 0.1);
     }
-    return vec3<f32>(0.25);
+    return vec3<f32>(0.15 + 0.15 * clamp(n.z * inverseSqrt(n_len_sq), 0.0, 1.0));
 }
 
 // Whether the filter's edge weight stops all four nearest neighbours of pixel `p` of the image the filter

@@ -146,7 +146,7 @@ fn the_health_view_flags_each_limit() {
         [p[0], p[1], p[2]]
     };
     let healthy = colour(base);
-    assert!(healthy.iter().all(|c| (c - 0.25).abs() < 1e-3), "healthy floor should be dim grey: {healthy:?}");
+    assert!(healthy.iter().all(|c| (c - healthy[0]).abs() < 1e-6 && (0.15..=0.3).contains(c)), "healthy floor should be dim grey: {healthy:?}");
     let clamped = colour(ao_core::AoParams { max_radius_px: 1.0, ..base });
     assert!(clamped[0] > 0.9 && clamped[2] < 0.3, "clamped radius should be red: {clamped:?}");
     let eps = colour(ao_core::AoParams { epsilon: 1e3, ..base });

@@ -106,3 +106,25 @@ fn a_stopped_fit_keeps_its_best_so_far() {
     v.apply_fit();
     assert_eq!(v.params, best.params);
 }
+
+/// A budget no grid point meets ends the fit after its cheapest point (4 samples, no filter), which
+/// every other point reads at least as much as, with its time to say how far off the budget is.
+#[test]
+fn a_fit_whose_cheapest_point_is_over_budget_ends_there() {
+    let Some(mut v) = viewer() else { return };
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // Far below what any AO pass takes on any adapter at this size.
+    v.start_fit(1e-6).unwrap();
+    let fit = v.fit.as_ref().unwrap();
+    while !fit.done() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(fit.error(), None);
+    assert_eq!(fit.tried(), 1, "the fit went on past its cheapest point");
+    assert!(fit.best().is_none());
+    let fastest = fit.fastest_ms().expect("the cheapest point's time");
+    assert!(fastest > 1e-6 && fastest.is_finite(), "{fastest}");
+}

@@ -70,13 +70,15 @@ pub fn run(args: &FitArgs) -> Result<()> {
         );
     }
     let mut start = None;
+    let mut fastest_ms = f64::INFINITY;
     let best: Best = fitter.fit(
         &job.params,
         &points,
         args.budget_ms,
         &|| false,
         |fitted| start = Some(fitted),
-        |k, point, result, _| {
+        |k, point, ms, result, _| {
+            fastest_ms = fastest_ms.min(ms);
             if progress {
                 eprint!("\rfit: {}/{} grid points", k + 1, points.len());
             }
@@ -91,7 +93,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     }
     let start = start.unwrap_or(Fitted { params: job.params, rmse: f64::NAN, ms: f64::NAN });
     let Some(Fitted { params, rmse: err, ms }) = best else {
-        bail!("no setting fits a budget of {} ms (the fastest tried took longer); raise --budget-ms or lower --size", args.budget_ms);
+        bail!("no setting fits a budget of {} ms (the fastest grid point took {fastest_ms:.1} ms); raise --budget-ms or lower --size", args.budget_ms);
     };
     if let Some(path) = &args.save_preset {
         crate::files::output::write_atomic(path, params.to_toml()?.as_bytes())?;

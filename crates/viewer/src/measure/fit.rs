@@ -46,25 +46,27 @@ pub type Best = Option<Fitted>;
 
 impl Fitter<'_> {
     /// Tries one grid point: measured against the budget, tuned when it fits; keeps it in `best` if closer.
-    /// Returns the point tuned, or `None` where it does not fit the budget.
-    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<Option<Fitted>> {
+    /// Returns its AO time and the point tuned, or `None` where it does not fit the budget.
+    pub fn try_point(&mut self, base: &AoParams, (samples, filter_width): (u32, u32), budget_ms: f64, best: &mut Best) -> Result<(f64, Option<Fitted>)> {
         let p = AoParams { samples, filter_width, ..*base };
         let ms = self.ms(&p)?;
         if ms > budget_ms {
-            return Ok(None);
+            return Ok((ms, None));
         }
         let (params, rmse) = self.tune(p)?;
         let fitted = Fitted { params, rmse, ms };
         if best.as_ref().is_none_or(|b| rmse < b.rmse) {
             *best = Some(fitted);
         }
-        Ok(Some(fitted))
+        Ok((ms, Some(fitted)))
     }
 
     /// The whole fit, written once for the command and the window: the starting settings `base` measured
     /// (`on_start`), then each of `points` tried against `budget_ms` and tuned where it fits
-    /// (`on_point(index, point, the point tuned or None, the best so far)`). `stop` ends it before
-    /// the next point. Returns the best found.
+    /// (`on_point(how many tried before, point, its AO ms, the point tuned or None, the best so far)`).
+    /// The cheapest point goes first: where it reads no more samples and filter taps than any other and
+    /// is over the budget, no point fits and the fit ends there. `stop` ends it before the next point.
+    /// Returns the best found.
     pub fn fit(
         &mut self,
         base: &AoParams,
@@ -72,16 +74,24 @@ impl Fitter<'_> {
         budget_ms: f64,
         stop: &dyn Fn() -> bool,
         on_start: impl FnOnce(Fitted),
-        mut on_point: impl FnMut(usize, (u32, u32), Option<Fitted>, &Best),
+        mut on_point: impl FnMut(usize, (u32, u32), f64, Option<Fitted>, &Best),
     ) -> Result<Best> {
         on_start(Fitted { params: *base, rmse: self.rmse(base)?, ms: self.ms(base)? });
+        let mut order: Vec<(u32, u32)> = points.to_vec();
+        if let Some(cheapest) = (0..order.len()).min_by_key(|&i| order[i]) {
+            order.swap(0, cheapest);
+        }
+        let dominates = order.first().is_some_and(|&(s, f)| order.iter().all(|&(s2, f2)| s <= s2 && f <= f2));
         let mut best: Best = None;
-        for (k, &point) in points.iter().enumerate() {
+        for (k, &point) in order.iter().enumerate() {
             if stop() {
                 break;
             }
-            let result = self.try_point(base, point, budget_ms, &mut best)?;
-            on_point(k, point, result, &best);
+            let (ms, result) = self.try_point(base, point, budget_ms, &mut best)?;
+            on_point(k, point, ms, result, &best);
+            if k == 0 && result.is_none() && dominates {
+                break;
+            }
         }
         Ok(best)
     }

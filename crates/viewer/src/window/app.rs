@@ -251,7 +251,7 @@ impl Running {
             actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
             let mut panel = None;
             if self.ui.show_panel {
-                let shown = egui::Panel::right("controls").resizable(true).default_size(340.0).show(ui, |ui| {
+                let shown = egui::Panel::right("controls").resizable(true).default_size(415.0).show(ui, |ui| {
                     actions.extend(ui::side_panel(ui, &mut self.viewer, &mut self.ui));
                 });
                 panel = Some(shown.response.rect);

@@ -197,6 +197,8 @@ pub(crate) struct FitProgress {
     /// The current settings: (parameters, RMSE, AO ms).
     pub(crate) start: Mutex<Option<Fitted>>,
     pub(crate) best: Mutex<crate::measure::fit::Best>,
+    /// The AO time of the fastest grid point measured so far.
+    pub(crate) fastest_ms: Mutex<Option<f64>>,
 }
 
 /// Fit to reference in the viewer, run by a thread of its own (like the Measure panel's sweep). Dropping it
@@ -223,6 +225,10 @@ impl FitState {
     }
     pub fn best(&self) -> crate::measure::fit::Best {
         *lock(&self.work.progress().best)
+    }
+    /// The AO time of the fastest grid point measured so far.
+    pub fn fastest_ms(&self) -> Option<f64> {
+        *lock(&self.work.progress().fastest_ms)
     }
     pub fn error(&self) -> Option<String> {
         self.work.error()

@@ -311,7 +311,8 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
     let running = viewer.fit.as_ref().is_some_and(|f| !f.done());
     ui.horizontal_wrapped(|ui| {
-        ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=500.0).logarithmic(true).text("budget (ms)").update_while_editing(false));
+        ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=10_000.0).logarithmic(true).text("budget (ms)").update_while_editing(false))
+            .on_hover_text("The AO passes' median time a setting may take on this adapter (0.5 to 10000 ms)");
         if ui.add_enabled(ready && !running, egui::Button::new("Fit to reference")).clicked() {
             let result = viewer.start_fit(state.fit_budget_ms);
             viewer.report(result);
@@ -352,6 +353,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         return;
     };
     let (best, finished, tried, stopped_early) = (fit.best(), fit.done(), fit.tried(), fit.stopped() && fit.tried() < fit.total);
+    let (budget_ms, fastest_ms) = (fit.budget_ms, fit.fastest_ms());
     // The columns say which of them the live view now shows: the settings the fit started from stop being
     // "current" once the fitted ones are applied or anything else changes.
     let applied = best.as_ref().is_some_and(|b| b.params == viewer.params);
@@ -381,6 +383,15 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
         both(ui, "k", &|x| format!("{:.3}", x.params.contrast));
         both(ui, "radius", &|x| format!("{:.4}", x.params.radius));
     });
+    if let Some(b) = best.as_ref().filter(|b| b.rmse > start.rmse) {
+        ui.label(format!(
+            "The best within {:.1} ms is {:.4} RMSE further from the reference than the {} settings, which take {:.1} ms.",
+            budget_ms,
+            b.rmse - start.rmse,
+            if start.params == viewer.params { "current" } else { "starting" },
+            start.ms
+        ));
+    }
     let label = if finished && !stopped_early { "Apply the fitted settings" } else { "Apply the best so far" };
     if best.is_some() && !applied && ui.button(label).clicked() {
         viewer.apply_fit();
@@ -391,7 +402,8 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
             (true, _) => "none of the grid points tried fits the budget",
             (false, _) => "no setting fits the budget",
         };
-        ui.colored_label(Color32::from_rgb(230, 120, 60), what);
+        let fastest = fastest_ms.map(|ms| format!(": the fastest grid point tried takes {ms:.1} ms")).unwrap_or_default();
+        ui.colored_label(Color32::from_rgb(230, 120, 60), format!("{what}{fastest}"));
     }
 }
 

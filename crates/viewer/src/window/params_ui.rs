@@ -58,19 +58,20 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
     let Some(range) = field.range() else { return false };
     let (lo, hi) = slider_range(field, around);
     let before = *value;
-    let r = ui
-        .add(
-            // A typed number is taken when the edit ends (Enter or focus lost), so its keystrokes are not
-            // each clamped into range and written back while it is typed.
-            egui::Slider::new(value, lo..=hi)
-                .logarithmic(range.logarithmic)
-                .text(field.label())
-                .clamping(egui::SliderClamping::Never)
-                .custom_formatter(|v, _| number_text(v))
-                .custom_parser(|s| s.trim().parse::<f64>().ok())
-                .update_while_editing(false),
-        )
-        .on_hover_text(format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max));
+    let hint = format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max);
+    let r = labelled(
+        ui,
+        // A typed number is taken when the edit ends (Enter or focus lost), so its keystrokes are not each
+        // clamped into range and written back while it is typed.
+        egui::Slider::new(value, lo..=hi)
+            .logarithmic(range.logarithmic)
+            .clamping(egui::SliderClamping::Never)
+            .custom_formatter(|v, _| number_text(v))
+            .custom_parser(|s| s.trim().parse::<f64>().ok())
+            .update_while_editing(false),
+        field.label(),
+        &hint,
+    );
     // With shift held the slider's own move is replaced from the press to the release: the press and the
     // release would each set the value where the pointer is.
     if (r.is_pointer_button_down_on() || r.drag_stopped() || r.clicked()) && ui.input(|i| i.modifiers.shift) {
@@ -82,20 +83,31 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
     *value != before
 }
 
+/// `slider` with `label` after it, the hint shown over either (over a slider's own label egui shows none).
+fn labelled(ui: &mut egui::Ui, slider: egui::Slider, label: &str, hint: &str) -> egui::Response {
+    ui.horizontal(|ui| {
+        let r = ui.add(slider).on_hover_text(hint);
+        ui.add(egui::Label::new(label).wrap_mode(egui::TextWrapMode::Extend).sense(egui::Sense::hover())).on_hover_text(hint);
+        r
+    })
+    .inner
+}
+
 /// A slider for the whole-number `field` over its valid range (odd numbers only where only they are valid).
 fn slider_u32(ui: &mut egui::Ui, value: &mut u32, field: Field) -> bool {
     let Some(range) = field.range() else { return false };
     let before = *value;
+    // A logarithmic range from 0 gives 0 the slider's left end and 1 the next step.
     let mut slider = egui::Slider::new(value, range.u32())
         .logarithmic(range.logarithmic)
-        .text(field.label())
+        .smallest_positive(1.0)
         .clamping(egui::SliderClamping::Always)
         .update_while_editing(false);
     if range.odd {
         slider = slider.step_by(2.0);
     }
     let hint = if field.hint().is_empty() { field.label() } else { field.hint() };
-    ui.add(slider).on_hover_text(hint);
+    labelled(ui, slider, field.label(), hint);
     *value = range.clamp_u32(*value);
     *value != before
 }
@@ -182,7 +194,7 @@ fn radius_control(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigm
         set_radius(p, radius, *sigma_follows);
     }
     ui.checkbox(sigma_follows, "σ follows r")
-        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = r); off, a larger r with the same σ comes out lighter");
+        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = 0.6 r); off, a larger r with the same σ comes out lighter");
     if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
         ui.label(format!(
             "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",

@@ -113,17 +113,8 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
             changed = true;
         }
     }
-    if viewer.view.left == View::Health || (viewer.view.split.is_some() && viewer.view.right == View::Health) {
-        ui.label("Health, first that holds: magenta bad G-buffer values (treated as open), red radius clamped, blue ε dominates, yellow 16-bit steps exceed β, green LOD dropped samples, orange the filter keeps no neighbour, grey healthy.");
-    }
-    if viewer.view.left == View::History || (viewer.view.split.is_some() && viewer.view.right == View::History) {
-        ui.label("History: each pixel's accumulated frames, red one (just seen, or started again) to green the full history; dark blue where nothing accumulates (turn temporal to accumulate).");
-    }
-    if viewer.view.left == View::Lod || (viewer.view.split.is_some() && viewer.view.right == View::Lod) {
-        ui.label(
-            "LOD map: the share of the sample count each pixel evaluates, white all of it, black none; one band of samples drops per band distance of depth.",
-        );
-    }
+    // Each coded view's key is drawn over the view itself (`viewport::legend`), not here, so that choosing a
+    // view does not move the controls below.
     changed |= ui
         .checkbox(&mut viewer.renderer.back_faces, "draw back faces")
         .on_hover_text("Single-sided surfaces are culled from behind, as glTF asks; drawn, an open shell seen from inside shows its inner surface (and its AO) instead of what lies beyond")

@@ -55,8 +55,12 @@ fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, liv
     }
     let Some(pin) = state.pin_texture.as_ref().map(|(_, t)| t.id()) else { return };
     let painter = ui.painter();
+    // On a dark tag, so that it reads over white AO as over a dark view.
     let label = |at: egui::Pos2, align: egui::Align2, text: &str| {
-        painter.text(at, align, text, egui::FontId::proportional(18.0), Color32::YELLOW);
+        let galley = painter.layout_no_wrap(text.to_string(), egui::FontId::proportional(18.0), Color32::YELLOW);
+        let tag = align.anchor_size(at, galley.size()).expand(4.0);
+        painter.rect_filled(tag, 3.0, Color32::from_black_alpha(180));
+        painter.galley(tag.min + egui::vec2(4.0, 4.0), galley, Color32::YELLOW);
     };
     match mode {
         CompareMode::Wipe => {
@@ -64,8 +68,9 @@ fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, liv
             let x = rect.left() + viewer.wipe_at * rect.width();
             let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.bottom()));
             painter.image(pin, left, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(viewer.wipe_at, 1.0)), Color32::WHITE);
-            label(rect.left_bottom() + egui::vec2(8.0, -60.0), egui::Align2::LEFT_BOTTOM, "A");
-            label(rect.right_bottom() + egui::vec2(-8.0, -60.0), egui::Align2::RIGHT_BOTTOM, "live");
+            // Either side of the wipe's line, where the eye already is.
+            label(egui::pos2(x - 10.0, rect.bottom() - 60.0), egui::Align2::RIGHT_BOTTOM, "A");
+            label(egui::pos2(x + 10.0, rect.bottom() - 60.0), egui::Align2::LEFT_BOTTOM, "live");
         }
         CompareMode::Flick => {
             painter.image(if viewer.flick_pin { pin } else { live }, rect, full, Color32::WHITE);
@@ -203,7 +208,7 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
         Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(crate::files::compare::difference_legend(signed, gain)),
         Shown::Live => {
             if views.contains(&Some(View::Health)) {
-                lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey healthy".into());
+                lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey, lighter facing the camera, healthy".into());
             }
             if views.contains(&Some(View::Depth)) {
                 let bounds = viewer.scene.bounds();
@@ -216,7 +221,10 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
                 ));
             }
             if views.contains(&Some(View::Lod)) {
-                lines.push("LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth".into());
+                lines.push(format!(
+                    "LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth{}",
+                    if viewer.params.lod { "" } else { " (shader LOD is off: every pixel evaluates all its samples)" }
+                ));
             }
             if views.contains(&Some(View::History)) {
                 lines.push(format!(
@@ -350,7 +358,12 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     }
     let reads = viewer.params.reads_per_pixel();
     match viewer.last_ao_ms {
-        Some((method, ms)) if method == viewer.params.method => lines.push(format!("AO {}: {ms:.2} ms this frame, {reads} reads/px", method.title())),
+        Some((method, ms)) if method == viewer.params.method => {
+            // Where this frame kept the estimate, its time is that of the frame that last ran it.
+            let kept = viewer.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && t.kept);
+            let when = if kept { "when last run (kept this frame)" } else { "this frame" };
+            lines.push(format!("AO {}: {ms:.2} ms {when}, {reads} reads/px", method.title()))
+        }
         _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
     }
     if let Some((method, ms)) = viewer.right_ao_ms.filter(|(m, _)| viewer.view.split.is_some() && viewer.right_method == Some(*m) && *m != viewer.params.method)

@@ -127,7 +127,10 @@ impl Viewer {
                 budget_ms,
                 stop,
                 |fitted| *lock(&progress.start) = Some(fitted),
-                |_, _, _, best| {
+                |_, _, ms, _, best| {
+                    let mut fastest = lock(&progress.fastest_ms);
+                    *fastest = Some(fastest.map_or(ms, |f| f.min(ms)));
+                    drop(fastest);
                     *lock(&progress.best) = *best;
                     progress.tried.fetch_add(1, Ordering::AcqRel);
                 },
