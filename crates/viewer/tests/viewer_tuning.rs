@@ -1,5 +1,5 @@
 //! The viewer's tuning without a window: a slow frame drops to half resolution while a slider moves an AO
-//! parameter, and a fit can be stopped part way.
+//! parameter, and a fit and the Measure sweep can be stopped part way.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -127,4 +127,36 @@ fn a_fit_whose_cheapest_point_is_over_budget_ends_there() {
     assert!(fit.best().is_none());
     let fastest = fit.fastest_ms().expect("the cheapest point's time");
     assert!(fastest > 1e-6 && fastest.is_finite(), "{fastest}");
+}
+
+/// The Measure sweep can be stopped part way, keeping what it measured, and says how long the rest would
+/// take while it runs; opening another scene stops it and the notice says so.
+#[test]
+fn the_measure_sweep_stops_on_request_and_when_another_scene_opens() {
+    let Some(mut v) = viewer() else { return };
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    v.start_measure().unwrap();
+    let m = v.measure.as_ref().unwrap();
+    while m.measured() < 2 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let left = m.remaining_s().expect("a pace once settings were measured");
+    assert!(left.is_finite() && left > 0.0, "{left}");
+    m.stop();
+    assert_eq!(m.remaining_s(), None, "a stopped sweep has no rest to time");
+    while !m.done() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(m.error(), None);
+    let measured = m.measured();
+    assert!(measured >= 2 && measured < m.total(), "{measured} of {}", m.total());
+    assert_eq!(m.rows().len(), measured);
+
+    v.start_measure().unwrap();
+    let notice = v.open_scene("builtin").unwrap();
+    assert!(notice.contains("stopped") && notice.contains("Measure"), "{notice}");
+    assert!(v.measure.is_none());
 }

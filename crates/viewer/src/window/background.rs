@@ -90,11 +90,32 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 pub struct Measure {
     pub(crate) total: usize,
     pub(crate) work: Background<Mutex<Vec<MeasuredRow>>>,
+    /// When the sweep started.
+    pub(crate) started: std::time::Instant,
+}
+
+/// Seconds the rest of `total` steps would take at the pace of the `done` taken since `started`; `None`
+/// before the first step.
+fn time_left_s(started: std::time::Instant, done: usize, total: usize) -> Option<f64> {
+    (done > 0).then(|| started.elapsed().as_secs_f64() / done as f64 * total.saturating_sub(done) as f64)
 }
 
 impl Measure {
     pub fn total(&self) -> usize {
         self.total
+    }
+    /// Stops the sweep after the setting it is measuring; the settings measured so far stay.
+    pub fn stop(&self) {
+        self.work.cancel();
+    }
+    /// Whether `stop` was asked for.
+    pub fn stopped(&self) -> bool {
+        self.work.cancelled()
+    }
+    /// Seconds the rest of the sweep would take at its pace so far (`None` before the first setting,
+    /// once stopped and once done).
+    pub fn remaining_s(&self) -> Option<f64> {
+        time_left_s(self.started, self.measured(), self.total).filter(|_| !self.done() && !self.stopped())
     }
     /// Settings measured so far.
     pub fn measured(&self) -> usize {
@@ -243,8 +264,6 @@ impl FitState {
     }
     /// Seconds the rest of the grid would take at the pace so far (`None` before the first point).
     pub fn remaining_s(&self) -> Option<f64> {
-        let tried = self.tried();
-        (tried > 0 && !self.done() && !self.stopped())
-            .then(|| self.started.elapsed().as_secs_f64() / tried as f64 * (self.total - tried.min(self.total)) as f64)
+        time_left_s(self.started, self.tried(), self.total).filter(|_| !self.done() && !self.stopped())
     }
 }

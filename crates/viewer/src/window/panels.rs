@@ -167,10 +167,17 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         ui.label("Trace a reference for this view first.");
     }
     let Some(m) = &viewer.measure else { return };
+    let n = m.measured();
     if !m.done() {
-        let n = m.measured();
-        ui.add(egui::ProgressBar::new(n as f32 / m.total() as f32).text(format!("{n}/{} settings", m.total())));
+        ui.add(egui::ProgressBar::new(n as f32 / m.total() as f32).text(format!("{n}/{} settings{}", m.total(), time_left(m.remaining_s()))));
+        if m.stopped() {
+            ui.label("stopping after this setting");
+        } else if ui.button("Stop measuring").on_hover_text("Stop after the setting being measured; the settings measured so far stay").clicked() {
+            m.stop();
+        }
         ui.ctx().request_repaint_after(std::time::Duration::from_millis(250));
+    } else if m.stopped() && n < m.total() {
+        ui.label(format!("stopped after {n} of {} settings", m.total()));
     }
     if let Some(e) = m.error() {
         ui.colored_label(Color32::from_rgb(230, 90, 70), e);
@@ -191,6 +198,15 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
         ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
             .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
+    }
+}
+
+/// ", about N s left" (minutes from 90 s) for a progress bar, or nothing before the pace is known.
+fn time_left(seconds: Option<f64>) -> String {
+    match seconds {
+        Some(s) if s >= 90.0 => format!(", about {:.0} min left", s / 60.0),
+        Some(s) => format!(", about {s:.0} s left"),
+        None => String::new(),
     }
 }
 
@@ -330,12 +346,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
     let Some(fit) = &viewer.fit else { return };
     let n = fit.tried();
     if !fit.done() {
-        let left = match fit.remaining_s() {
-            Some(s) if s >= 90.0 => format!(", about {:.0} min left", s / 60.0),
-            Some(s) => format!(", about {s:.0} s left"),
-            None => String::new(),
-        };
-        ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points{left}", fit.total)));
+        ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points{}", fit.total, time_left(fit.remaining_s()))));
         if fit.stopped() {
             ui.label("stopping after this grid point");
         } else if ui.button("Stop the fit").on_hover_text("Stop after the grid point being tried; the best so far stays and can be applied").clicked() {

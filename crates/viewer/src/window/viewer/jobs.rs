@@ -43,7 +43,8 @@ impl Viewer {
             mask,
         };
         // A running sweep is stopped when this one replaces it.
-        self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
+        let work = Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))?;
+        self.measure = Some(Measure { total, work, started: std::time::Instant::now() });
         Ok(format!("measuring {total} settings against the reference"))
     }
 

@@ -266,7 +266,10 @@ impl Viewer {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
         self.scene = scene;
-        self.forget_measurements();
+        let stopped = self.forget_measurements();
+        if !stopped.is_empty() {
+            summary.push_str(&format!("; stopped, as it was of the scene before: {}", stopped.join(", ")));
+        }
         self.dirty = true;
         Ok(summary)
     }

@@ -6,8 +6,19 @@ use super::{CompareMode, ReferenceView, Viewer};
 
 impl Viewer {
     /// Drops what was measured on the scene before: the pin and its comparison, the reference and its
-    /// error split, the Measure sweep and the fit. None of it holds for another scene.
-    pub(super) fn forget_measurements(&mut self) {
+    /// error split, the Measure sweep and the fit. None of it holds for another scene. Returns what was
+    /// still running and is now stopped ("the reference trace, the fit"), for the notice.
+    pub(super) fn forget_measurements(&mut self) -> Vec<&'static str> {
+        let mut running = Vec::new();
+        if self.reference.as_ref().is_some_and(|r| !r.work.done()) {
+            running.push("the reference trace");
+        }
+        if self.measure.as_ref().is_some_and(|m| !m.done()) {
+            running.push("the Measure sweep");
+        }
+        if self.fit.as_ref().is_some_and(|f| !f.done()) {
+            running.push("the fit");
+        }
         self.reference = None;
         self.error_split = None;
         self.reference_error = None;
@@ -17,6 +28,7 @@ impl Viewer {
         self.pin = None;
         self.compare_mode = CompareMode::Off;
         self.comparison = None;
+        running
     }
 }
 
