@@ -438,6 +438,11 @@ fn the_view_shown_follows_the_menus() {
     v.go_to_pin().unwrap();
     v.render().unwrap();
     assert_eq!((v.shown(), v.view.left), (Shown::Compare(CompareMode::Wipe), View::Normals));
+    // With the split off the right view is only remembered: changing it does not part the pin and the view.
+    assert_eq!(v.view.split, None);
+    v.view.right = View::Depth;
+    v.render().unwrap();
+    assert_eq!(v.pin_mismatch(), None);
     // The screenshot is what is shown: the wipe, pin left of the divider.
     let dir = tempdir("shown");
     v.wipe_at = 0.25;

@@ -181,7 +181,14 @@ impl Running {
                 }
                 opened
             }
-            Action::SavePreset(path) => self.viewer.save_preset(&path),
+            Action::SavePreset(path) => {
+                let saved = self.viewer.save_preset(&path);
+                // The panel's preset field shows where the last preset went, however it was saved.
+                if saved.is_ok() {
+                    self.ui.preset_text = path.display().to_string();
+                }
+                saved
+            }
             Action::Screenshot => self.viewer.screenshot(None),
             Action::ScreenshotTo(path) => self.viewer.screenshot(Some(&path)),
             Action::OpenDialog(purpose) => {
@@ -191,7 +198,11 @@ impl Running {
                 let last = self.ui.recent.files.first().and_then(|f| f.parent().map(std::path::Path::to_path_buf));
                 let (dir, name) = match purpose {
                     Purpose::Open => (last.unwrap_or_else(|| PathBuf::from(".")), String::new()),
-                    Purpose::SavePreset => (PathBuf::from("."), self.ui.preset_text.clone()),
+                    Purpose::SavePreset => {
+                        let last = PathBuf::from(self.ui.preset_text.trim());
+                        let dir = last.parent().filter(|d| d.is_dir()).map_or_else(|| PathBuf::from("."), std::path::Path::to_path_buf);
+                        (dir, last.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+                    }
                     Purpose::SaveScreenshot => {
                         let dir = if self.viewer.screenshot_dir.is_dir() { self.viewer.screenshot_dir.clone() } else { PathBuf::from(".") };
                         (dir, "view.png".into())

@@ -454,7 +454,9 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
     }
     if let Some(why) = viewer.pin_mismatch() {
         ui.colored_label(Color32::from_rgb(230, 120, 60), why);
-        if ui.button("Go to A's camera and view").on_hover_text("Puts the live view back where A was taken, so wipe and difference work again").clicked() {
+        if !viewer.pin_size_differs()
+            && ui.button("Go to A's camera and view").on_hover_text("Puts the live view back where A was taken, so wipe and difference work again").clicked()
+        {
             let result = viewer.go_to_pin();
             viewer.report(result);
         }

@@ -31,12 +31,21 @@ impl Viewer {
         Ok("pinned the current view as A".into())
     }
 
+    /// Whether the pin was taken at another render size (no camera or view change brings it back).
+    pub fn pin_size_differs(&self) -> bool {
+        let live = self.recipe();
+        self.pin.as_ref().is_some_and(|pin| (pin.recipe.width, pin.recipe.height) != (live.width, live.height))
+    }
+
     /// Why the pin and the live view cannot be laid over each other, if they cannot: another camera or size.
     pub fn pin_mismatch(&self) -> Option<String> {
         let pin = self.pin.as_ref()?;
         let live = self.recipe();
-        if (pin.recipe.width, pin.recipe.height) != (live.width, live.height) {
-            return Some(format!("the pin is {}x{}, the view {}x{}", pin.recipe.width, pin.recipe.height, live.width, live.height));
+        if self.pin_size_differs() {
+            return Some(format!(
+                "the pin is {}x{}, the view {}x{}: shown side by side until the view is {}x{} again, or A is pinned again",
+                pin.recipe.width, pin.recipe.height, live.width, live.height, pin.recipe.width, pin.recipe.height
+            ));
         }
         let (a, b) = (&pin.recipe.camera, &live.camera);
         let scale = self.controller.scale * 1e-5;
@@ -44,7 +53,9 @@ impl Viewer {
         if !(close(a.eye, b.eye) && close(a.target, b.target) && (a.fov_y_deg - b.fov_y_deg).abs() < 1e-4) || pin.recipe.scene != live.scene {
             return Some("the pin was taken from another camera or scene; wipe and difference compare the same view only".into());
         }
-        if pin.recipe.view != live.view {
+        // The right view is remembered while the split is off; only the views shown count.
+        let shown = |v: &crate::model::view::ViewSpec| (v.views().collect::<Vec<_>>(), v.split);
+        if shown(&pin.recipe.view) != shown(&live.view) {
             let name = |v: &crate::model::view::ViewSpec| match v.split {
                 Some(_) => format!("{} | {}", v.left.label(), v.right.label()),
                 None => v.left.label().to_string(),
