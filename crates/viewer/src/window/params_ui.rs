@@ -195,6 +195,12 @@ fn radius_control(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigm
     }
     ui.checkbox(sigma_follows, "σ follows r")
         .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = 0.6 r); off, a larger r with the same σ comes out lighter");
+    if p.radius > 100.0 * defaults.radius {
+        ui.label(format!(
+            "r is over 100 times this scene's default ({}): every surface then samples most of the scene, the sum grows with σ over the distances, and the AO goes towards black",
+            number_text(f64::from(defaults.radius))
+        ));
+    }
     if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
         ui.label(format!(
             "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",
