@@ -2,9 +2,12 @@
 // guard-banded image. Depth is the positive distance along -z (the AO passes' convention); pixels no
 // triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
 // single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here. The
-// base colour is the material's factor times the vertex colour times its texture. Scenes with emissive
-// materials draw with the `_emissive` entry points, which also write the emitted radiance (the material's
-// emissive factor times its emissive texture) to a fourth target.
+// base colour is the material's factor times the vertex colour times its texture.
+// Two targets only scenes that need them get (`EMISSION`, `NORMAL_MAP`, set per pipeline; a pipeline
+// without one has no target at its location and the output is dropped): the emitted radiance (the
+// material's emissive factor times its emissive texture), and the normal-mapped normal the lit views
+// shade with (zero for a material without a normal map). The normal target keeps the interpolated
+// vertex normal, which the AO reads.
 
 struct Camera {
     clip_from_world: mat4x4<f32>,
@@ -16,9 +19,12 @@ struct Material {
     emissive: vec4<f32>,         // rgb: linear radiance (factor x strength); 0 where nothing is emitted
     alpha_cutoff: f32,           // < 0: opaque
     unlit: u32,                  // 1: KHR_materials_unlit (albedo alpha 0 tells the shading)
-    _pad1: u32,
-    _pad2: u32,
+    normal_scale: f32,           // glTF's normalTexture.scale
+    normal_map: u32,             // 1: normal_tex is the material's tangent-space normal map
 }
+
+override EMISSION: bool = false;
+override NORMAL_MAP: bool = false;
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var<storage, read> material: Material;
@@ -26,6 +32,8 @@ struct Material {
 @group(1) @binding(2) var base_color_sampler: sampler;
 @group(1) @binding(3) var emissive_tex: texture_2d<f32>;
 @group(1) @binding(4) var emissive_sampler: sampler;
+@group(1) @binding(5) var normal_tex: texture_2d<f32>;
+@group(1) @binding(6) var normal_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -33,6 +41,7 @@ struct VertexIn {
     @location(2) uv: vec2<f32>,
     @location(3) color: vec4<f32>,
     @location(4) emissive_uv: vec2<f32>,
+    @location(5) tangent: vec4<f32>,
 }
 
 struct VertexOut {
@@ -42,6 +51,8 @@ struct VertexOut {
     @location(2) uv: vec2<f32>,
     @location(3) color: vec4<f32>,
     @location(4) emissive_uv: vec2<f32>,
+    // View-space tangent, and the bitangent's sign in w.
+    @location(5) view_tangent: vec4<f32>,
 }
 
 @vertex
@@ -53,6 +64,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.uv = v.uv;
     out.color = v.color;
     out.emissive_uv = v.emissive_uv;
+    out.view_tangent = vec4<f32>((camera.view_from_world * vec4<f32>(v.tangent.xyz, 0.0)).xyz, v.tangent.w);
     return out;
 }
 
@@ -60,9 +72,34 @@ struct GBufferOut {
     @location(0) depth: vec4<f32>,
     @location(1) normal: vec4<f32>,
     @location(2) albedo: vec4<f32>,
+    @location(3) emission: vec4<f32>,
+    @location(4) shading_normal: vec4<f32>,
 }
 
-fn write_gbuffer(in: VertexOut, front: bool, color: vec4<f32>) -> GBufferOut {
+// What the material's textures give a fragment, sampled before any discard (in uniform control flow).
+struct Surface {
+    color: vec4<f32>,
+    emitted: vec3<f32>,
+    // The normal map's value in [-1, 1], x and y scaled; zero without a map.
+    mapped: vec3<f32>,
+}
+
+fn surface(in: VertexOut) -> Surface {
+    var s: Surface;
+    s.color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
+    s.emitted = vec3<f32>(0.0);
+    if EMISSION {
+        s.emitted = material.emissive.rgb * textureSample(emissive_tex, emissive_sampler, in.emissive_uv).rgb;
+    }
+    s.mapped = vec3<f32>(0.0);
+    if NORMAL_MAP {
+        let m = textureSample(normal_tex, normal_sampler, in.uv).xyz * 2.0 - 1.0;
+        s.mapped = select(vec3<f32>(0.0), vec3<f32>(m.xy * material.normal_scale, m.z), material.normal_map != 0u);
+    }
+    return s;
+}
+
+fn write_gbuffer(in: VertexOut, front: bool, s: Surface) -> GBufferOut {
     var out: GBufferOut;
     out.depth = vec4<f32>(-in.view_position.z, 0.0, 0.0, 0.0);
     let len_sq = dot(in.view_normal, in.view_normal);
@@ -74,54 +111,45 @@ fn write_gbuffer(in: VertexOut, front: bool, color: vec4<f32>) -> GBufferOut {
         n = -n;
     }
     out.normal = vec4<f32>(n, 0.0);
-    out.albedo = vec4<f32>(color.rgb, select(1.0, 0.0, material.unlit != 0u));
+    out.albedo = vec4<f32>(s.color.rgb, select(1.0, 0.0, material.unlit != 0u));
+    out.emission = vec4<f32>(s.emitted, 0.0);
+    out.shading_normal = vec4<f32>(0.0);
+    if NORMAL_MAP && dot(s.mapped, s.mapped) > 0.0 {
+        // The tangent frame around the (already flipped) normal: the tangent made perpendicular to it,
+        // the bitangent n x t times the tangent's sign; a back face flips the frame with its normal.
+        var t = in.view_tangent.xyz - n * dot(n, in.view_tangent.xyz);
+        if !front {
+            t = -t;
+        }
+        let t_len_sq = dot(t, t);
+        if t_len_sq > 1.0e-20 && len_sq > 1.0e-20 {
+            t = t * inverseSqrt(t_len_sq);
+            var b = cross(n, t) * select(-1.0, 1.0, in.view_tangent.w >= 0.0);
+            if !front {
+                b = -b;
+            }
+            let mapped = t * s.mapped.x + b * s.mapped.y + n * s.mapped.z;
+            let m_len_sq = dot(mapped, mapped);
+            if m_len_sq > 1.0e-20 {
+                out.shading_normal = vec4<f32>(mapped * inverseSqrt(m_len_sq), 0.0);
+            }
+        }
+    }
     return out;
 }
 
 // Opaque materials: no discard, so the depth test can run before the shader.
 @fragment
 fn fs_opaque(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
-    return write_gbuffer(in, front, color);
+    return write_gbuffer(in, front, surface(in));
 }
 
 // Alpha-masked materials, drawn after the opaque ones.
 @fragment
 fn fs_masked(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
-    if color.a < material.alpha_cutoff {
+    let s = surface(in);
+    if s.color.a < material.alpha_cutoff {
         discard;
     }
-    return write_gbuffer(in, front, color);
-}
-
-struct GBufferEmissiveOut {
-    @location(0) depth: vec4<f32>,
-    @location(1) normal: vec4<f32>,
-    @location(2) albedo: vec4<f32>,
-    @location(3) emission: vec4<f32>,
-}
-
-// Sampled before any discard, in uniform control flow.
-fn emitted(in: VertexOut) -> vec4<f32> {
-    return vec4<f32>(material.emissive.rgb * textureSample(emissive_tex, emissive_sampler, in.emissive_uv).rgb, 0.0);
-}
-
-@fragment
-fn fs_opaque_emissive(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferEmissiveOut {
-    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
-    let e = emitted(in);
-    let g = write_gbuffer(in, front, color);
-    return GBufferEmissiveOut(g.depth, g.normal, g.albedo, e);
-}
-
-@fragment
-fn fs_masked_emissive(in: VertexOut, @builtin(front_facing) front: bool) -> GBufferEmissiveOut {
-    let color = material.base_color * in.color * textureSample(base_color_tex, base_color_sampler, in.uv);
-    let e = emitted(in);
-    if color.a < material.alpha_cutoff {
-        discard;
-    }
-    let g = write_gbuffer(in, front, color);
-    return GBufferEmissiveOut(g.depth, g.normal, g.albedo, e);
+    return write_gbuffer(in, front, s);
 }

@@ -45,6 +45,8 @@ override SPLIT: bool = false;
 override HALF_AO: bool = false;
 // The G-buffer has an emission target (`emission_tex`): the scene has emissive materials.
 override EMISSION: bool = false;
+// The G-buffer has a shading-normal target (`shading_normal_tex`): the scene has normal maps.
+override NORMAL_MAP: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -63,6 +65,9 @@ override EMISSION: bool = false;
 @group(0) @binding(10) var history_tex: texture_2d<f32>;
 // Emitted radiance, written by the G-buffer only when `EMISSION` is set.
 @group(0) @binding(11) var emission_tex: texture_2d<f32>;
+// The normal-mapped normal, view space, where a material has a normal map (zero elsewhere); written by
+// the G-buffer only when `NORMAL_MAP` is set. The lit views shade with it; the AO keeps the G-buffer's.
+@group(0) @binding(12) var shading_normal_tex: texture_2d<f32>;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -183,7 +188,14 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
                 let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
                 return Evaluated(environment(dir_world), true);
             }
-            let n = normalize(view_to_world(n_view));
+            var n_shade = n_view;
+            if NORMAL_MAP {
+                let mapped = textureLoad(shading_normal_tex, g, 0).xyz;
+                if dot(mapped, mapped) > 0.25 {
+                    n_shade = mapped;
+                }
+            }
+            let n = normalize(view_to_world(n_shade));
             let surface = textureLoad(albedo_tex, g, 0);
             // Unlit materials (albedo alpha 0) show their base colour, neither lit nor occluded.
             if surface.a < 0.5 {

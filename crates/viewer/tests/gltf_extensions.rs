@@ -488,3 +488,46 @@ fn emission_reads_its_strength_and_its_own_texture_coordinates() {
     assert!(geometry.vertices.iter().any(|v| v.uv == [1.0, 0.0] && v.emissive_uv == [2.5, 0.5]));
     assert!(geometry.vertices.iter().any(|v| v.uv == [0.75, 0.25] && v.emissive_uv == [0.75, 0.25]));
 }
+
+#[test]
+fn a_normal_map_loads_linear_with_its_scale_and_tangents_from_the_file_or_mikktspace() {
+    let mut bin = Bin::default();
+    let tri = triangle(&mut bin);
+    // The triangle lies in xy facing +z; u runs along +y here, so generated tangents point along +y.
+    let uvs = bin.floats(&[0.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
+    let normals = bin.floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let tangents = bin.floats(&[1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0]);
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    let png = bin.push(&png);
+    let attributes = |tangent: bool| {
+        let mut a = json!({"POSITION": 0, "NORMAL": 2, "TEXCOORD_0": 1});
+        if tangent {
+            a["TANGENT"] = json!(3);
+        }
+        a
+    };
+    let json = json!({
+        "scene": 0, "scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"mesh": 1}],
+        "meshes": [{"primitives": [{"attributes": attributes(false), "material": 0}]},
+                   {"primitives": [{"attributes": attributes(true), "material": 0}]}],
+        "materials": [{"normalTexture": {"index": 0, "scale": 0.5}}],
+        "textures": [{"source": 0}], "images": [{"bufferView": 4, "mimeType": "image/png"}],
+        "accessors": [tri["accessor"], {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+                      {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3"},
+                      {"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC4"}],
+        "bufferViews": [tri["view"], view(uvs), view(normals), view(tangents), view(png)]
+    });
+    let scene = load(json, &bin).unwrap();
+    let m = &scene.materials[0];
+    assert_eq!((m.normal_texture, m.normal_scale), (Some(0), 0.5));
+    assert!(scene.textures[0].linear, "a normal map is data, not sRGB colour");
+    assert!(scene.has_normal_maps());
+    let mesh = |i: usize| &scene.meshes[scene.instances[i].mesh];
+    for t in &mesh(0).tangents {
+        assert!(t[0].abs() < 1e-5 && (t[1] - 1.0).abs() < 1e-5 && t[2].abs() < 1e-5, "generated {t:?}");
+    }
+    assert_eq!(mesh(0).tangents.len(), 3);
+    assert_eq!(mesh(1).tangents, vec![[1.0, 0.0, 0.0, -1.0]; 3], "the file's tangents are kept");
+    assert!(scene.skipped.iter().any(|s| s.contains("MikkTSpace")), "{:?}", scene.skipped);
+}

@@ -103,9 +103,10 @@ fn shared_scenes_load_with_their_triangle_counts() {
         assert_eq!(dropped, zero_area, "{file}: zero-area triangles noted: {:?}", scene.skipped);
         assert!(scene.bounds().is_valid(), "{file}: bounds");
         // Materials and base-colour textures, counted straight from the file's JSON.
-        let (json_materials, json_base_textures, json_masked) = count_materials(&path);
+        let (json_materials, json_base_textures, json_normal_maps, json_masked) = count_materials(&path);
         assert_eq!(scene.materials.len(), json_materials + 1, "{file}: materials (plus the default)");
-        assert_eq!(scene.textures.len(), json_base_textures, "{file}: base-colour textures");
+        assert_eq!(scene.textures.iter().filter(|t| !t.linear).count(), json_base_textures, "{file}: colour textures");
+        assert_eq!(scene.textures.iter().filter(|t| t.linear).count(), json_normal_maps, "{file}: normal maps");
         let masked = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
         assert_eq!(masked, json_masked, "{file}: alpha-masked materials");
         let textured = scene.materials.iter().filter(|m| m.base_color_texture.is_some()).count();
@@ -141,14 +142,21 @@ fn blended_triangles(path: &std::path::Path) -> usize {
 }
 
 /// (materials, distinct base-colour textures, materials with an alpha mask) from the glTF JSON.
-fn count_materials(path: &std::path::Path) -> (usize, usize, usize) {
+/// The file's materials, distinct colour textures (base colour and emissive), distinct normal maps and
+/// alpha-masked materials, counted from its JSON.
+fn count_materials(path: &std::path::Path) -> (usize, usize, usize, usize) {
     let json = gltf_json(path);
     let materials = json["materials"].as_array().cloned().unwrap_or_default();
-    let mut textures: Vec<u64> = materials.iter().filter_map(|m| m["pbrMetallicRoughness"]["baseColorTexture"]["index"].as_u64()).collect();
-    textures.sort();
-    textures.dedup();
+    let distinct = |index: &dyn Fn(&serde_json::Value) -> Vec<Option<u64>>| {
+        let mut t: Vec<u64> = materials.iter().flat_map(index).flatten().collect();
+        t.sort();
+        t.dedup();
+        t.len()
+    };
+    let colour = distinct(&|m| vec![m["pbrMetallicRoughness"]["baseColorTexture"]["index"].as_u64(), m["emissiveTexture"]["index"].as_u64()]);
+    let normal = distinct(&|m| vec![m["normalTexture"]["index"].as_u64()]);
     let masked = materials.iter().filter(|m| m["alphaMode"].as_str() == Some("MASK")).count();
-    (materials.len(), textures.len(), masked)
+    (materials.len(), colour, normal, masked)
 }
 
 #[test]

@@ -58,6 +58,8 @@ fn material_uniform_matches() {
     assert_eq!(members[1], ("emissive".into(), std::mem::offset_of!(MaterialUniform, emissive) as u32));
     assert_eq!(members[2], ("alpha_cutoff".into(), std::mem::offset_of!(MaterialUniform, alpha_cutoff) as u32));
     assert_eq!(members[3], ("unlit".into(), std::mem::offset_of!(MaterialUniform, unlit) as u32));
+    assert_eq!(members[4], ("normal_scale".into(), std::mem::offset_of!(MaterialUniform, normal_scale) as u32));
+    assert_eq!(members[5], ("normal_map".into(), std::mem::offset_of!(MaterialUniform, normal_map) as u32));
 }
 
 #[test]
@@ -78,6 +80,7 @@ fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
         ("uv", offset_of!(WorldVertex, uv)),
         ("color", offset_of!(WorldVertex, color)),
         ("emissive_uv", offset_of!(WorldVertex, emissive_uv)),
+        ("tangent", offset_of!(WorldVertex, tangent)),
     ];
     assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
     for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES) {

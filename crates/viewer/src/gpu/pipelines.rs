@@ -5,7 +5,7 @@ use ao_core::gpu::{GpuContext, PipelineCache};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT};
+use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT, SHADING_NORMAL_FORMAT};
 use crate::model::environment::Environment;
 use crate::model::scene::WorldVertex;
 use crate::model::view::View;
@@ -15,8 +15,8 @@ pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
 
 /// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
 /// holds the locations, formats and offsets to both).
-pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32x2];
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32x2, 5 => Float32x4];
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -34,7 +34,10 @@ pub struct MaterialUniform {
     pub alpha_cutoff: f32,
     /// 1: `KHR_materials_unlit`, the base colour shown as it is.
     pub unlit: u32,
-    pub _pad: [u32; 2],
+    /// glTF's `normalTexture.scale`.
+    pub normal_scale: f32,
+    /// 1: the material has a normal map (binding 5).
+    pub normal_map: u32,
 }
 
 #[repr(C)]
@@ -172,14 +175,22 @@ pub(crate) struct ShadeVariant {
     pub(crate) half_ao: bool,
     /// The G-buffer has an emission target (the scene has emissive materials), added to lit views.
     pub(crate) emission: bool,
+    /// The G-buffer has a shading-normal target (the scene has normal maps), which lit views shade with.
+    pub(crate) normal_map: bool,
+}
+
+/// Which of the G-buffer's optional targets a scene draws: the emission, the shading normal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub(crate) struct GBufferExtras {
+    pub(crate) emission: bool,
+    pub(crate) normal_map: bool,
 }
 
 /// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
 pub(crate) struct Pipelines {
-    /// G-buffer pipelines by [alpha-masked][double-sided].
-    pub(crate) gbuffer: [[wgpu::RenderPipeline; 2]; 2],
-    /// The same with the emission target, built when a scene with emissive materials is first uploaded.
-    pub(crate) gbuffer_emissive: std::sync::OnceLock<[[wgpu::RenderPipeline; 2]; 2]>,
+    /// G-buffer pipelines by [alpha-masked][double-sided] for each set of optional targets, built when a
+    /// scene that needs them is first uploaded.
+    gbuffer: PipelineCache<GBufferExtras, [[wgpu::RenderPipeline; 2]; 2]>,
     gbuffer_module: wgpu::ShaderModule,
     gbuffer_layout: wgpu::PipelineLayout,
     device: wgpu::Device,
@@ -204,7 +215,15 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     });
     let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_material_layout"),
-        entries: &[storage_entry(0), texture_entry(1, true), sampler_entry(2), texture_entry(3, true), sampler_entry(4)],
+        entries: &[
+            storage_entry(0),
+            texture_entry(1, true),
+            sampler_entry(2),
+            texture_entry(3, true),
+            sampler_entry(4),
+            texture_entry(5, true),
+            sampler_entry(6),
+        ],
     });
     let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
     let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -220,7 +239,6 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
         immediate_size: 0,
     });
-    let gbuffer = gbuffer_pipelines(device, &gbuffer_module, &gbuffer_layout, false);
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
@@ -237,6 +255,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(9, false),
             texture_entry(10, false),
             texture_entry(11, false),
+            texture_entry(12, false),
             sampler_entry(8),
         ],
     });
@@ -259,8 +278,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         ..Default::default()
     });
     Pipelines {
-        gbuffer,
-        gbuffer_emissive: std::sync::OnceLock::new(),
+        gbuffer: PipelineCache::default(),
         gbuffer_module,
         gbuffer_layout,
         device: device.clone(),
@@ -298,29 +316,40 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
 }
 
 impl Pipelines {
-    /// The G-buffer pipelines for a scene with (`emissive`) or without an emission target, by
-    /// [alpha-masked][double-sided].
-    pub(crate) fn gbuffer_for(&self, emissive: bool) -> &[[wgpu::RenderPipeline; 2]; 2] {
-        if emissive {
-            self.gbuffer_emissive.get_or_init(|| gbuffer_pipelines(&self.device, &self.gbuffer_module, &self.gbuffer_layout, true))
-        } else {
-            &self.gbuffer
-        }
+    /// The G-buffer pipelines for a scene's optional targets, by [alpha-masked][double-sided].
+    pub(crate) fn gbuffer_for(&self, extras: GBufferExtras) -> [[wgpu::RenderPipeline; 2]; 2] {
+        let Ok(pipelines) = self
+            .gbuffer
+            .get_or_build(extras, || Ok::<_, std::convert::Infallible>(gbuffer_pipelines(&self.device, &self.gbuffer_module, &self.gbuffer_layout, extras)));
+        pipelines
     }
 }
 
-/// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided], with
-/// the emission target or without.
+/// The G-buffer's colour target formats for `extras`: depth, normal and albedo, then the emission and the
+/// shading normal where the scene has them (a gap where it has the second only; nothing after the last).
+pub(crate) fn gbuffer_formats(extras: GBufferExtras) -> Vec<Option<wgpu::TextureFormat>> {
+    let formats = [
+        Some(LINEAR_DEPTH_FORMAT),
+        Some(NORMAL_FORMAT),
+        Some(ALBEDO_FORMAT),
+        extras.emission.then_some(EMISSION_FORMAT),
+        extras.normal_map.then_some(SHADING_NORMAL_FORMAT),
+    ];
+    let used = formats.iter().rposition(Option::is_some).map_or(0, |i| i + 1);
+    formats[..used].to_vec()
+}
+
+/// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided], for
+/// the optional targets `extras`.
 fn gbuffer_pipelines(
     device: &wgpu::Device,
     gbuffer_module: &wgpu::ShaderModule,
     gbuffer_layout: &wgpu::PipelineLayout,
-    emissive: bool,
+    extras: GBufferExtras,
 ) -> [[wgpu::RenderPipeline; 2]; 2] {
-    let with_emission = [color_target(LINEAR_DEPTH_FORMAT), color_target(NORMAL_FORMAT), color_target(ALBEDO_FORMAT), color_target(EMISSION_FORMAT)];
-    let targets = if emissive { &with_emission[..] } else { &with_emission[..3] };
+    let targets: Vec<_> = gbuffer_formats(extras).into_iter().map(|f| f.and_then(color_target)).collect();
+    let constants = [("EMISSION", f64::from(u8::from(extras.emission))), ("NORMAL_MAP", f64::from(u8::from(extras.normal_map)))];
     let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
-        let entry = if emissive { format!("{entry}_emissive") } else { entry.to_string() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
             layout: Some(gbuffer_layout),
@@ -343,7 +372,12 @@ fn gbuffer_pipelines(
                 bias: Default::default(),
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState { module: gbuffer_module, entry_point: Some(&entry), compilation_options: Default::default(), targets }),
+            fragment: Some(wgpu::FragmentState {
+                module: gbuffer_module,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                targets: &targets,
+            }),
             multiview_mask: None,
             cache: None,
         })

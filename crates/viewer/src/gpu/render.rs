@@ -74,6 +74,7 @@ struct GBufferKey {
     clip_from_world: [[f32; 4]; 4],
     view_from_world: [[f32; 4]; 4],
     back_faces: bool,
+    extras: crate::gpu::pipelines::GBufferExtras,
 }
 
 impl GpuScene {
@@ -212,12 +213,15 @@ impl Renderer {
         let clip_from_world = camera.clip_from_view(w, h, g, near, far) * view_from_world;
         let (clip, view) = (clip_from_world.to_cols_array_2d(), view_from_world.to_cols_array_2d());
         self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
+        // The emission and the shading normal only where a shown view shades with them (a lit one).
+        let shaded = present != Present::None && spec.views().any(|v| matches!(v, View::Lit | View::Env));
+        let extras = if shaded { scene.extras } else { Default::default() };
         let frame = Frame {
-            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces },
+            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces, extras },
             projection: camera.projection(w, h, g),
             view_from_world,
             depth_white: camera.depth_white(&scene.bounds),
-            emission: scene.emissive,
+            extras,
         };
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
@@ -227,7 +231,7 @@ impl Renderer {
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
-            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, clip_from_world, self.back_faces);
+            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, &frame);
             if !timed {
                 encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
@@ -439,11 +443,13 @@ impl Renderer {
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
         let half_filtered = if filter && self.is_stale(AoStage::Filtered, targets) { self.ao.half_image(gw, gh, guard, AoStage::Filtered) } else { None };
         let half_ao = half_filtered.is_some();
+        let shading_normal = if frame.extras.normal_map { texture(targets.shading_normal()) } else { texture(&targets.normal) };
         let (depth, normal, albedo, emission, raw, filtered) = (
             texture(&targets.linear_depth),
             texture(&targets.normal),
             texture(&targets.albedo),
-            texture(&targets.emission),
+            // A scene without emission or normal maps binds stand-ins its shading never reads.
+            if frame.extras.emission { texture(targets.emission()) } else { texture(&targets.albedo) },
             texture(targets.ao.raw()),
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
@@ -473,12 +479,21 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&raw_for_filter) },
                 wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(history.as_ref().unwrap_or(&self.pipes.white_texture)) },
                 wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(&emission) },
+                wgpu::BindGroupEntry { binding: 12, resource: wgpu::BindingResource::TextureView(&shading_normal) },
             ],
         });
         let linear = present == Present::Linear;
         let output = if linear { view(&targets.linear) } else { view(&targets.display) };
         let split = spec.split.is_some();
-        let key = ShadeVariant { linear, left: spec.left, right: if split { spec.right } else { spec.left }, split, half_ao, emission: frame.emission };
+        let key = ShadeVariant {
+            linear,
+            left: spec.left,
+            right: if split { spec.right } else { spec.left },
+            split,
+            half_ao,
+            emission: frame.extras.emission,
+            normal_map: frame.extras.normal_map,
+        };
         let pipes = &self.pipes;
         let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
             let (entry, format) = if linear { ("fs_linear", LINEAR_FORMAT) } else { ("fs_display", DISPLAY_FORMAT) };
@@ -488,6 +503,7 @@ impl Renderer {
                 ("SPLIT", f64::from(u8::from(key.split))),
                 ("HALF_AO", f64::from(u8::from(key.half_ao))),
                 ("EMISSION", f64::from(u8::from(key.emission))),
+                ("NORMAL_MAP", f64::from(u8::from(key.normal_map))),
             ];
             let label = format!("shade_pipeline {entry} {}|{} split={split} half_ao={half_ao}", key.left.name(), key.right.name());
             Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
@@ -515,27 +531,24 @@ struct Frame {
     view_from_world: glam::Mat4,
     /// The depth the depth view shows as white (`Camera::depth_white`).
     depth_white: f32,
-    /// The G-buffer has an emission target.
-    emission: bool,
+    /// The G-buffer's optional targets.
+    extras: crate::gpu::pipelines::GBufferExtras,
 }
 
-/// The G-buffer pass: opaque materials first, with early depth testing, alpha-masked ones after them;
-/// instances whose bounds lie outside the view are not drawn.
-fn record_gbuffer(
-    pipes: &Pipelines,
-    timer: &mut GpuTimer,
-    encoder: &mut wgpu::CommandEncoder,
-    scene: &GpuScene,
-    targets: &FrameTargets,
-    clip_from_world: glam::Mat4,
-    back_faces: bool,
-) {
-    let (depth_view, lin, nrm, alb, emi) =
-        (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo), view(&targets.emission));
-    let attachments = [attachment(&lin), attachment(&nrm), attachment(&alb), attachment(&emi)];
+/// The G-buffer pass for `frame` (its camera, back faces, optional targets): opaque materials first, with
+/// early depth testing, alpha-masked ones after them; instances whose bounds lie outside the view are not
+/// drawn.
+fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, targets: &FrameTargets, frame: &Frame) {
+    let (clip_from_world, back_faces, extras) = (glam::Mat4::from_cols_array_2d(&frame.key.clip_from_world), frame.key.back_faces, frame.extras);
+    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+    let emi = extras.emission.then(|| view(targets.emission()));
+    let shn = extras.normal_map.then(|| view(targets.shading_normal()));
+    let views = [Some(&lin), Some(&nrm), Some(&alb), emi.as_ref(), shn.as_ref()];
+    let used = crate::gpu::pipelines::gbuffer_formats(extras).len();
+    let attachments: Vec<_> = views[..used].iter().map(|v| v.and_then(attachment)).collect();
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("gbuffer_pass"),
-        color_attachments: &attachments[..if scene.emissive { 4 } else { 3 }],
+        color_attachments: &attachments,
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: &depth_view,
             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
@@ -551,7 +564,7 @@ fn record_gbuffer(
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
     }
     let frustum = Frustum::from_clip(clip_from_world);
-    let pipelines = pipes.gbuffer_for(scene.emissive);
+    let pipelines = pipes.gbuffer_for(extras);
     for masked in [false, true] {
         for double_sided in [false, true] {
             pass.set_pipeline(&pipelines[usize::from(masked)][usize::from(double_sided)]);

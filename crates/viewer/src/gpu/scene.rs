@@ -4,7 +4,7 @@
 use ao_core::gpu::GpuContext;
 use wgpu::util::DeviceExt;
 
-use crate::gpu::pipelines::{MaterialUniform, Pipelines};
+use crate::gpu::pipelines::{GBufferExtras, MaterialUniform, Pipelines};
 use crate::gpu::targets::next_id;
 use crate::model::bounds::Bounds;
 use crate::model::scene::{DrawRange, Scene, TextureImage};
@@ -21,8 +21,9 @@ pub struct GpuScene {
     pub(crate) masked: Vec<bool>,
     /// Per material: both faces drawn.
     pub(crate) double_sided: Vec<bool>,
-    /// A drawn material emits light: the G-buffer has its emission target, and lit views add it.
-    pub(crate) emissive: bool,
+    /// The G-buffer's optional targets the scene draws: emission (a drawn material emits light) and the
+    /// shading normal (one has a normal map).
+    pub(crate) extras: GBufferExtras,
     pub triangles: usize,
     pub bounds: Bounds,
 }
@@ -71,7 +72,8 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, image: &TextureIma
         mip_level_count: levels.len() as u32,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        // Colour is sRGB; a normal map's bytes are read as they are.
+        format: if image.linear { wgpu::TextureFormat::Rgba8Unorm } else { wgpu::TextureFormat::Rgba8UnormSrgb },
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
@@ -104,7 +106,7 @@ impl GpuScene {
         });
         let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
         let mut samplers = std::collections::HashMap::new();
-        for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler]) {
+        for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler, m.normal_sampler]) {
             samplers.entry(s).or_insert_with(|| super::pipelines::material_sampler(device, &s));
         }
         let materials = scene
@@ -118,12 +120,14 @@ impl GpuScene {
                         emissive: if m.emits() { [m.emissive[0], m.emissive[1], m.emissive[2], 0.0] } else { [0.0; 4] },
                         alpha_cutoff: m.alpha_cutoff.unwrap_or(-1.0),
                         unlit: u32::from(m.unlit),
-                        _pad: [0; 2],
+                        normal_scale: m.normal_scale,
+                        normal_map: u32::from(m.normal_texture.is_some_and(|t| t < textures.len())),
                     }),
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 let emissive_view = m.emissive_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
+                let normal_view = m.normal_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("scene_material_bind_group"),
                     layout: &pipes.material_layout,
@@ -133,15 +137,17 @@ impl GpuScene {
                         wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&samplers[&m.sampler]) },
                         wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(emissive_view) },
                         wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&samplers[&m.emissive_sampler]) },
+                        wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(normal_view) },
+                        wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&samplers[&m.normal_sampler]) },
                     ],
                 })
             })
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        let emissive = scene.has_emission();
-        // Built here, so that the first frame of an emissive scene does not wait on them.
-        pipes.gbuffer_for(emissive);
+        let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps() };
+        // Built here, so that a scene's first frame does not wait on them.
+        pipes.gbuffer_for(extras);
         Self {
             id: next_id(),
             vertices,
@@ -150,7 +156,7 @@ impl GpuScene {
             materials,
             masked,
             double_sided,
-            emissive,
+            extras,
             triangles: geometry.indices.len() / 3,
             bounds: scene.bounds(),
         }

@@ -7,8 +7,10 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 pub(crate) const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub(crate) const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// Emitted radiance, HDR (written only for scenes with emissive materials).
+/// Emitted radiance, HDR (only for scenes with emissive materials).
 pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The normal-mapped normal the lit views shade with (only for scenes with normal maps).
+pub(crate) const SHADING_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// What the screen and PNG files show.
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -33,8 +35,10 @@ pub struct FrameTargets {
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
-    /// Emitted radiance: drawn and read only where the scene has emissive materials.
-    pub emission: wgpu::Texture,
+    /// Emitted radiance and the shading normal: made on first use, by a scene with emissive or
+    /// normal-mapped materials (`emission`, `shading_normal`).
+    extras: [std::sync::OnceLock<wgpu::Texture>; 2],
+    device: wgpu::Device,
     pub ao: AoTargets,
     pub display: wgpu::Texture,
     pub linear: wgpu::Texture,
@@ -56,6 +60,24 @@ fn target(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::Text
 }
 
 impl FrameTargets {
+    /// The G-buffer's emitted radiance (made on first use).
+    pub fn emission(&self) -> &wgpu::Texture {
+        self.extra(0, "gbuffer_emission", EMISSION_FORMAT)
+    }
+
+    /// The G-buffer's normal-mapped shading normal, view space (made on first use).
+    pub fn shading_normal(&self) -> &wgpu::Texture {
+        self.extra(1, "gbuffer_shading_normal", SHADING_NORMAL_FORMAT)
+    }
+
+    fn extra(&self, k: usize, label: &str, format: wgpu::TextureFormat) -> &wgpu::Texture {
+        self.extras[k].get_or_init(|| {
+            let (gw, gh) = (self.width + 2 * self.guard_band_px, self.height + 2 * self.guard_band_px);
+            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+            target(&self.device, label, gw, gh, format, usage)
+        })
+    }
+
     /// A view of the display texture's stored bytes, as egui samples its textures.
     pub fn display_view_for_ui(&self) -> wgpu::TextureView {
         self.display.create_view(&wgpu::TextureViewDescriptor { format: Some(wgpu::TextureFormat::Rgba8Unorm), ..Default::default() })
@@ -73,7 +95,8 @@ impl FrameTargets {
             linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
-            emission: target(device, "gbuffer_emission", gw, gh, EMISSION_FORMAT, attach),
+            extras: Default::default(),
+            device: device.clone(),
             ao: AoTargets::new(device, width, height),
             // Copied into, too: a split between two methods puts the second one's half over the first.
             display: target(device, "shade_display", width, height, DISPLAY_FORMAT, attach | wgpu::TextureUsages::COPY_DST),

@@ -172,10 +172,10 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     let default_material = materials.len();
     materials.push(Material::plain("default", [1.0; 4]));
 
-    // Each glTF mesh's drawable primitives as the file holds them, with their material; texture
-    // transforms are applied to the coordinates here, so the G-buffer, shading and the tracers' alpha
-    // masks all read the transformed ones.
-    let mut primitives: Vec<Vec<(String, gltf_mesh::Primitive, usize)>> = Vec::new();
+    // Each glTF mesh's drawable primitives as the file holds them, with their material and whether a
+    // normal map is drawn on them; texture transforms are applied to the coordinates here, so the
+    // G-buffer, shading and the tracers' alpha masks all read the transformed ones.
+    let mut primitives: Vec<Vec<(String, gltf_mesh::Primitive, usize, bool)>> = Vec::new();
     for mesh in doc.meshes() {
         let mut ours = Vec::new();
         for (pi, prim) in mesh.primitives().enumerate() {
@@ -202,12 +202,20 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             let emissive = uv_source(prim.material().emissive_texture());
             let main = base.or(emissive).unwrap_or_default();
             let own = emissive.filter(|e| base.is_some_and(|b| b != *e));
-            let mut read = gltf_mesh::read(&prim, &label, &views, main.set, own.map(|e| e.set))?;
+            // A normal map is read through the same coordinates (nearly always so); one that reads others
+            // is left out, and said.
+            let normal = prim.material().normal_texture().map(|n| normal_uv_source(&n));
+            let normal_mapped = normal.is_some_and(|n| n == main || (base.is_none() && emissive.is_none()));
+            if normal.is_some() && !normal_mapped {
+                *skipped.entry("normal maps reading other texture coordinates than the base colour (drawn without)".into()).or_default() += 1;
+            }
+            let main = if base.is_none() && emissive.is_none() { normal.unwrap_or_default() } else { main };
+            let mut read = gltf_mesh::read(&prim, &label, &views, main.set, own.map(|e| e.set), normal_mapped)?;
             main.apply(&mut read.uvs);
             if let Some(e) = own {
                 e.apply(&mut read.emissive_uvs);
             }
-            ours.push((label, read, prim.material().index().unwrap_or(default_material)));
+            ours.push((label, read, prim.material().index().unwrap_or(default_material), normal_mapped));
         }
         primitives.push(ours);
     }
@@ -219,14 +227,27 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     let mut cameras = Vec::new();
     // A glTF mesh at one set of morph weights becomes our meshes once, however many nodes place it.
     let mut built: HashMap<(usize, Vec<u32>), Vec<usize>> = HashMap::new();
-    let build = |prims: &[(String, gltf_mesh::Primitive, usize)],
+    let build = |prims: &[(String, gltf_mesh::Primitive, usize, bool)],
                  weights: &[f32],
                  joints: Option<&[Mat4]>,
                  meshes: &mut Vec<Mesh>,
                  skipped: &mut BTreeMap<String, usize>| {
         let mut ids = Vec::new();
-        for (label, prim, material) in prims {
+        for (label, prim, material, normal_mapped) in prims {
             if let Some(t) = prim.triangles(weights, joints, skipped) {
+                // Tangents only where a normal map needs them: the file's, else MikkTSpace's.
+                let tangents = match (normal_mapped, t.tangents) {
+                    (false, _) => Vec::new(),
+                    (true, Some(file)) => file,
+                    (true, None) if !t.uvs.is_empty() => {
+                        *skipped.entry("normal-mapped primitives without tangents (MikkTSpace tangents generated)".into()).or_default() += 1;
+                        crate::model::tangents::generate(&t.positions, &t.normals, &t.uvs, &t.indices)
+                    }
+                    (true, None) => {
+                        *skipped.entry("normal maps on primitives without texture coordinates (drawn without)".into()).or_default() += 1;
+                        Vec::new()
+                    }
+                };
                 ids.push(meshes.len());
                 meshes.push(Mesh {
                     name: label.clone(),
@@ -234,6 +255,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                     normals: t.normals,
                     uvs: t.uvs,
                     emissive_uvs: t.emissive_uvs,
+                    tangents,
                     colors: t.colors,
                     indices: t.indices,
                     material: *material,
@@ -287,7 +309,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
 }
 
 /// The file's materials as the renderer draws them (blended ones are not drawn: see the module's note).
-fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> Vec<Material> {
+fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Material> {
     doc.materials()
         .map(|m| {
             let pbr = m.pbr_metallic_roughness();
@@ -298,14 +320,17 @@ fn read_materials(doc: &gltf::Document, texture_map: &HashMap<usize, usize>) -> 
             Material {
                 name: m.name().unwrap_or("").to_string(),
                 base_color: pbr.base_color_factor(),
-                base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
+                base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&(t.texture().index(), false)).copied()),
                 alpha_cutoff,
                 double_sided: m.double_sided(),
                 sampler: pbr.base_color_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
                 unlit: m.unlit(),
                 emissive: m.emissive_factor().map(|c| c * m.emissive_strength().unwrap_or(1.0)),
-                emissive_texture: m.emissive_texture().and_then(|t| texture_map.get(&t.texture().index()).copied()),
+                emissive_texture: m.emissive_texture().and_then(|t| texture_map.get(&(t.texture().index(), false)).copied()),
                 emissive_sampler: m.emissive_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
+                normal_texture: m.normal_texture().and_then(|t| texture_map.get(&(t.texture().index(), true)).copied()),
+                normal_scale: m.normal_texture().map_or(1.0, |t| t.scale()),
+                normal_sampler: m.normal_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
             }
         })
         .collect()
@@ -333,6 +358,19 @@ fn uv_source(info: Option<gltf::texture::Info>) -> Option<UvSource> {
     Some(UvSource { set: t.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord()), transform: t.map(|t| (t.offset(), t.rotation(), t.scale())) })
 }
 
+/// `uv_source` for a normal texture, whose type in the gltf crate does not read `KHR_texture_transform`.
+fn normal_uv_source(n: &gltf::material::NormalTexture) -> UvSource {
+    let t = n.extension_value("KHR_texture_transform");
+    let pair = |key: &str, default: [f32; 2]| {
+        t.and_then(|t| t.get(key))
+            .and_then(|v| v.as_array())
+            .map_or(default, |a| [0, 1].map(|i| a.get(i).and_then(serde_json::Value::as_f64).map_or(default[i], |x| x as f32)))
+    };
+    let rotation = t.and_then(|t| t.get("rotation")).and_then(serde_json::Value::as_f64).unwrap_or(0.0) as f32;
+    let set = t.and_then(|t| t.get("texCoord")).and_then(serde_json::Value::as_u64).map_or(n.tex_coord(), |s| s as u32);
+    UvSource { set, transform: t.map(|_| (pair("offset", [0.0, 0.0]), rotation, pair("scale", [1.0, 1.0]))) }
+}
+
 /// A glTF sampler as the renderer and the tracers' masks read it.
 fn sampler(s: &gltf::texture::Sampler) -> Sampler {
     use gltf::texture::{MagFilter, MinFilter, WrappingMode};
@@ -348,18 +386,23 @@ fn sampler(s: &gltf::texture::Sampler) -> Sampler {
     }
 }
 
-/// Decodes every texture used as a base colour or an emission, two at a time. Returns the images, the glTF texture index
-/// to image map, and notes for textures that could not be read.
-fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, HashMap<usize, usize>, Vec<String>) {
-    let mut wanted: Vec<gltf::Texture> = Vec::new();
+/// The images decoded, by glTF texture index and whether they are read as linear data (normal maps).
+type TextureMap = HashMap<(usize, bool), usize>;
+
+/// Decodes every texture used as a base colour, an emission (sRGB) or a normal map (linear), two at a
+/// time. Returns the images, the map from glTF texture to image, and notes for textures that could not
+/// be read.
+fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, TextureMap, Vec<String>) {
+    let mut wanted: Vec<(gltf::Texture, bool)> = Vec::new();
     for m in doc.materials() {
-        for info in [m.pbr_metallic_roughness().base_color_texture(), m.emissive_texture()].into_iter().flatten() {
-            if !wanted.iter().any(|t| t.index() == info.texture().index()) {
-                wanted.push(info.texture());
+        let colour = [m.pbr_metallic_roughness().base_color_texture(), m.emissive_texture()].into_iter().flatten().map(|i| (i.texture(), false));
+        for (texture, linear) in colour.chain(m.normal_texture().map(|n| (n.texture(), true))) {
+            if !wanted.iter().any(|(t, l)| t.index() == texture.index() && *l == linear) {
+                wanted.push((texture, linear));
             }
         }
     }
-    let decode = |tex: &gltf::Texture| -> Result<TextureImage> {
+    let decode = |(tex, linear): &(gltf::Texture, bool)| -> Result<TextureImage> {
         let image = tex.source();
         let label = format!("texture {} ('{}')", tex.index(), tex.name().or(image.name()).unwrap_or(""));
         let bytes: Vec<u8> = match image.source() {
@@ -368,7 +411,7 @@ fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<Textu
         };
         let decoded = image::load_from_memory(&bytes).map_err(|e| anyhow!("{label}: cannot decode: {e}"))?.to_rgba8();
         let (width, height) = decoded.dimensions();
-        Ok(TextureImage { name: label, width, height, rgba8: decoded.into_raw() })
+        Ok(TextureImage { name: label, width, height, rgba8: decoded.into_raw(), linear: *linear })
     };
     let results: Vec<Result<TextureImage>> = std::thread::scope(|s| {
         let chunks: Vec<_> = wanted.chunks(wanted.len().div_ceil(2).max(1)).collect();
@@ -380,10 +423,10 @@ fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<Textu
     let mut images = Vec::new();
     let mut map = HashMap::new();
     let mut notes = Vec::new();
-    for (tex, result) in wanted.iter().zip(results) {
+    for ((tex, linear), result) in wanted.iter().zip(results) {
         match result {
             Ok(img) => {
-                map.insert(tex.index(), images.len());
+                map.insert((tex.index(), *linear), images.len());
                 images.push(img);
             }
             Err(e) => notes.push(format!("unreadable texture ({e:#})")),

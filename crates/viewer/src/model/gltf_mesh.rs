@@ -17,6 +17,8 @@ pub struct Primitive {
     pub positions: Vec<[f32; 3]>,
     /// `None` where the file has none (generated after morphing and skinning).
     pub normals: Option<Vec<[f32; 3]>>,
+    /// The file's `TANGENT`s, read only for a normal-mapped material; `None` where it has none.
+    pub tangents: Option<Vec<[f32; 4]>>,
     pub uvs: Vec<[f32; 2]>,
     /// The emissive texture's own coordinates where it reads another set than `uvs` (else empty).
     pub emissive_uvs: Vec<[f32; 2]>,
@@ -49,6 +51,8 @@ pub struct Triangles {
     pub uvs: Vec<[f32; 2]>,
     pub emissive_uvs: Vec<[f32; 2]>,
     pub colors: Vec<[f32; 4]>,
+    /// The file's tangents, posed with the positions; `None` where it has none.
+    pub tangents: Option<Vec<[f32; 4]>>,
     pub indices: Vec<u32>,
 }
 
@@ -76,7 +80,7 @@ pub fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
 /// Reads `prim`'s attributes, texture coordinates from set `uv_set` (the one its base colour texture
 /// reads) and, where the emissive texture reads another one, from `emissive_uv_set` too; an error names
 /// `label` and what is malformed.
-pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32, emissive_uv_set: Option<u32>) -> Result<Primitive> {
+pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32, emissive_uv_set: Option<u32>, tangents: bool) -> Result<Primitive> {
     let draco = prim.extension_value("KHR_draco_mesh_compression").map(|ext| gltf_draco::decode(ext, views, label)).transpose()?;
     let draco = draco.as_ref();
     let positions = attribute::<3>(prim, gltf::Semantic::Positions, views, draco, label)?.ok_or_else(|| anyhow!("{label}: no POSITION attribute"))?;
@@ -94,6 +98,10 @@ pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32, emi
     let uvs = attribute::<2>(prim, gltf::Semantic::TexCoords(uv_set), views, draco, label)?.unwrap_or_default();
     if !uvs.is_empty() {
         same_count("texture coordinates", uvs.len())?;
+    }
+    let tangents = if tangents { attribute::<4>(prim, gltf::Semantic::Tangents, views, draco, label)? } else { None };
+    if let Some(t) = &tangents {
+        same_count("tangents", t.len())?;
     }
     let emissive_uvs = match emissive_uv_set {
         Some(set) => attribute::<2>(prim, gltf::Semantic::TexCoords(set), views, draco, label)?.unwrap_or_default(),
@@ -142,7 +150,7 @@ pub fn read(prim: &gltf::Primitive, label: &str, views: &Views, uv_set: u32, emi
             _ => None,
         };
     let indices = if draco.is_some() { raw_indices } else { triangulate(prim.mode(), &raw_indices) };
-    Ok(Primitive { positions, normals, uvs, emissive_uvs, colors, indices, targets, joints })
+    Ok(Primitive { positions, normals, tangents, uvs, emissive_uvs, colors, indices, targets, joints })
 }
 
 /// The attribute `semantic` of `prim` as `N`-component elements: from its Draco data when the primitive
@@ -174,6 +182,7 @@ impl Primitive {
     pub fn triangles(&self, weights: &[f32], joint_matrices: Option<&[Mat4]>, skipped: &mut BTreeMap<String, usize>) -> Option<Triangles> {
         let mut positions = self.positions.clone();
         let mut normals = self.normals.clone();
+        let mut tangents = self.tangents.clone();
         for (k, MorphTarget { positions: dp, normals: dn }) in self.targets.iter().enumerate() {
             let w = weights.get(k).copied().unwrap_or(0.0);
             if w == 0.0 {
@@ -204,6 +213,10 @@ impl Primitive {
                     let normal_matrix = Mat3::from_mat4(skin).inverse().transpose();
                     normals[i] = (normal_matrix * Vec3::from(normals[i])).normalize_or_zero().to_array();
                 }
+                if let Some(tangents) = tangents.as_mut() {
+                    let [x, y, z, w] = tangents[i];
+                    tangents[i] = skin.transform_vector3(Vec3::new(x, y, z)).normalize_or_zero().extend(w).to_array();
+                }
             }
         }
         let mut indices = self.indices.clone();
@@ -233,6 +246,6 @@ impl Primitive {
                 generate_normals(&positions, &indices)
             }
         };
-        Some(Triangles { positions, normals, uvs: self.uvs.clone(), emissive_uvs: self.emissive_uvs.clone(), colors: self.colors.clone(), indices })
+        Some(Triangles { positions, normals, uvs: self.uvs.clone(), emissive_uvs: self.emissive_uvs.clone(), colors: self.colors.clone(), tangents, indices })
     }
 }

@@ -15,4 +15,5 @@ pub mod gltf_nodes;
 pub mod io;
 pub mod path;
 pub mod scene;
+pub mod tangents;
 pub mod view;

@@ -1,6 +1,6 @@
 //! The scene as the renderer sees it: meshes (positions, normals, texture coordinates, indices, a
-//! material), instances that place them in the world, materials (base colour factor and texture, alpha
-//! cut-out), decoded base-colour textures, the file's cameras, and bounds. Loading keeps only what shading
+//! material, tangents where it is normal-mapped), instances that place them in the world, materials (base
+//! colour, alpha cut-out, emission, normal map), decoded textures, the file's cameras, and bounds. Loading keeps only what shading
 //! uses and lists what it skipped.
 
 use glam::{Mat3, Mat4, Vec3};
@@ -21,6 +21,9 @@ pub struct Mesh {
     /// Texture coordinates the emissive texture reads, where they differ from `uvs` (another set, or
     /// another texture transform); empty when the emissive texture reads `uvs`.
     pub emissive_uvs: Vec<[f32; 2]>,
+    /// Tangents (xyz) with the bitangent's sign (w), for a normal-mapped material: the file's, or
+    /// MikkTSpace's; empty when the mesh has no normal map.
+    pub tangents: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
     pub material: usize,
 }
@@ -54,6 +57,13 @@ pub struct Material {
     pub emissive_texture: Option<usize>,
     /// How the emissive texture is read.
     pub emissive_sampler: Sampler,
+    /// Index into `Scene::textures` (linear): a tangent-space normal map, read through the base colour's
+    /// texture coordinates, for the lit views' shading (the AO keeps the geometric normal).
+    pub normal_texture: Option<usize>,
+    /// glTF's `normalTexture.scale`: multiplies the map's x and y.
+    pub normal_scale: f32,
+    /// How the normal map is read.
+    pub normal_sampler: Sampler,
 }
 
 impl Material {
@@ -69,6 +79,9 @@ impl Material {
             emissive: [0.0; 3],
             emissive_texture: None,
             emissive_sampler: Sampler::default(),
+            normal_texture: None,
+            normal_scale: 1.0,
+            normal_sampler: Sampler::default(),
         }
     }
 
@@ -87,13 +100,15 @@ pub struct Sampler {
     pub nearest_min: bool,
 }
 
-/// A decoded texture: sRGB-encoded RGBA8, row-major.
+/// A decoded texture: RGBA8, row-major, sRGB-encoded colour or (`linear`) data such as a normal map.
 #[derive(Clone, Debug)]
 pub struct TextureImage {
     pub name: String,
     pub width: u32,
     pub height: u32,
     pub rgba8: Vec<u8>,
+    /// The bytes are data read as they are (a normal map), not sRGB colour.
+    pub linear: bool,
 }
 
 /// A mesh placed in the world.
@@ -136,6 +151,8 @@ pub struct WorldVertex {
     pub color: [f32; 4],
     /// Where the emissive texture is read.
     pub emissive_uv: [f32; 2],
+    /// World-space tangent and the bitangent's sign (zero where the mesh has no normal map).
+    pub tangent: [f32; 4],
 }
 
 /// The indices of one instance, drawn with one material, and its world-space bounds (for culling).
@@ -158,6 +175,15 @@ impl Scene {
     /// Triangles after instancing.
     pub fn triangle_count(&self) -> usize {
         self.instances.iter().map(|i| self.meshes[i.mesh].triangle_count()).sum()
+    }
+
+    /// Whether a drawn mesh has a normal map (and tangents): only then does the frame keep a shading
+    /// normal target.
+    pub fn has_normal_maps(&self) -> bool {
+        self.instances.iter().any(|i| {
+            let mesh = &self.meshes[i.mesh];
+            !mesh.tangents.is_empty() && self.materials.get(mesh.material).is_some_and(|m| m.normal_texture.is_some())
+        })
     }
 
     /// Whether a drawn mesh's material emits light: only then does the frame keep an emission target.
@@ -221,6 +247,12 @@ impl Scene {
                     uv,
                     color: mesh.colors.get(k).copied().unwrap_or([1.0; 4]),
                     emissive_uv: mesh.emissive_uvs.get(k).copied().unwrap_or(uv),
+                    tangent: mesh.tangents.get(k).map_or([0.0; 4], |t| {
+                        // Tangents follow the surface (the linear part, not its inverse transpose); a
+                        // mirroring transform flips the bitangent.
+                        let w = if mirrored { -t[3] } else { t[3] };
+                        (linear * Vec3::new(t[0], t[1], t[2])).normalize_or_zero().extend(w).to_array()
+                    }),
                 });
             }
             let first_index = indices.len() as u32;

@@ -241,7 +241,7 @@ mod tests {
         assert!((hi / lo - 1000.0).abs() < 1.0 && lo < 0.5 && hi > 0.5, "{lo}..{hi}");
         // Narrow or linear ranges stay whole.
         assert_eq!(slider_range(Field::contrast, 1.0), (0.05, 20.0));
-        assert_eq!(slider_range(Field::samples, 12.0), (0.0, ao_core::MAX_SAMPLES as f32));
+        assert_eq!(slider_range(Field::guard_band_px, 16.0), (0.0, 512.0));
         // A fine drag across the whole slider moves the value a tenth of the way (in the slider's own scale).
         let fine = fine_drag(lo, 200.0, 200.0, (lo, hi), true);
         assert!((fine / lo - 1000f32.powf(0.1)).abs() < 1e-3, "{fine}");

@@ -1,0 +1,73 @@
+//! Normal maps: the lit views shade with the normal-mapped normal, in the tangent frame the mesh's
+//! texture coordinates give (MikkTSpace's where the file has no tangents), while the AO keeps the
+//! geometric normal; and a glTF file's normal map, scale and tangents load as they must.
+
+// Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used)]
+
+use ao_viewer::gpu::readback::read_linear;
+use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::scene::{Instance, Material, Mesh, Scene, TextureImage};
+
+const SIZE: u32 = 48;
+
+/// A unit quad facing the camera (+z), u along +x and v along +y, with a one-texel normal map `texel`
+/// (or none), its tangents generated as loading does.
+fn quad(texel: Option<[u8; 3]>) -> Scene {
+    let positions = vec![[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [0.5, 0.5, 0.0], [-0.5, 0.5, 0.0]];
+    let normals = vec![[0.0, 0.0, 1.0]; 4];
+    let uvs = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let indices = vec![0, 1, 2, 0, 2, 3];
+    let tangents = if texel.is_some() { ao_viewer::model::tangents::generate(&positions, &normals, &uvs, &indices) } else { Vec::new() };
+    let mesh = Mesh { name: "quad".into(), positions, normals, uvs, tangents, indices, ..Default::default() };
+    let textures =
+        texel.map(|[r, g, b]| TextureImage { name: "normal".into(), width: 1, height: 1, rgba8: vec![r, g, b, 255], linear: true }).into_iter().collect();
+    let material = Material { normal_texture: texel.map(|_| 0), ..Material::plain("grey", [0.5, 0.5, 0.5, 1.0]) };
+    Scene {
+        name: "quad".into(),
+        meshes: vec![mesh],
+        instances: vec![Instance { mesh: 0, world_from_local: glam::Mat4::IDENTITY }],
+        materials: vec![material],
+        textures,
+        ..Default::default()
+    }
+}
+
+/// The centre pixel's first channel of `view` with the sun towards `sun` (world space).
+fn centre(renderer: &mut Renderer, scene: &Scene, view: View, sun: [f32; 3]) -> f32 {
+    renderer.lighting.sun_enabled = true;
+    renderer.lighting.sun_direction = sun;
+    let camera = ao_viewer::model::camera::Camera {
+        near: Some(0.5),
+        far: Some(10.0),
+        ..ao_viewer::model::camera::Camera::look_at([0.0, 0.0, 2.0], [0.0, 0.0, 0.0], 40.0)
+    };
+    let gpu = GpuScene::new(renderer, scene);
+    let params = scene.default_params();
+    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
+    renderer.render(&gpu, &camera, &params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
+    let image = read_linear(renderer, &targets, view).unwrap();
+    image.data[((SIZE / 2 * SIZE + SIZE / 2) * image.channels as u32) as usize]
+}
+
+#[test]
+fn the_lit_views_shade_with_the_mapped_normal_and_the_ao_with_the_geometric_one() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    assert!(quad(Some([128, 128, 255])).has_normal_maps() && !quad(None).has_normal_maps());
+    // A map tilted 45 degrees towards +u (tangent-space (0.707, 0, 0.707)), and a flat one.
+    let (tilted, flat, none) = (quad(Some([218, 128, 218])), quad(Some([128, 128, 255])), quad(None));
+    let (east, west) = ([1.0, 0.0, 0.3], [-1.0, 0.0, 0.3]);
+    for view in [View::Lit, View::Env] {
+        let plain = centre(&mut renderer, &none, view, east);
+        let f = centre(&mut renderer, &flat, view, east);
+        assert!((f - plain).abs() < 0.01 * plain, "{view:?}: a flat normal map shades {f}, no map {plain}");
+    }
+    // Facing +u, the surface turns towards a sun in the east and away from one in the west.
+    let (lit_east, lit_west) = (centre(&mut renderer, &tilted, View::Lit, east), centre(&mut renderer, &tilted, View::Lit, west));
+    let (flat_east, flat_west) = (centre(&mut renderer, &flat, View::Lit, east), centre(&mut renderer, &flat, View::Lit, west));
+    assert!(lit_east > 1.2 * flat_east && lit_west < 0.8 * flat_west, "tilted: east {lit_east} west {lit_west}; flat: east {flat_east} west {flat_west}");
+    // The AO reads the geometric normal: the same with the map as without it.
+    assert_eq!(centre(&mut renderer, &tilted, View::Ao, east), centre(&mut renderer, &none, View::Ao, east));
+    assert_eq!(centre(&mut renderer, &tilted, View::Normals, east), centre(&mut renderer, &none, View::Normals, east));
+}
