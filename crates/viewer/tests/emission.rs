@@ -4,9 +4,10 @@
 // The helper outside the #[test] function unwraps too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used)]
 
-use ao_viewer::gpu::readback::read_linear;
-use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::gpu::render::{Renderer, View};
 use ao_viewer::model::scene::{Instance, Material, Mesh, Scene};
+
+mod support;
 
 const SIZE: u32 = 64;
 
@@ -48,13 +49,9 @@ fn render(renderer: &mut Renderer, scene: &Scene, view: View) -> Vec<[f32; 3]> {
         far: Some(20.0),
         ..ao_viewer::model::camera::Camera::look_at([0.0, 0.3, 3.0], [0.0, 0.0, 0.0], 50.0)
     };
-    let gpu_scene = GpuScene::new(renderer, scene);
-    let params = scene.default_params();
-    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
-    renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
-    let image = read_linear(renderer, &targets, view).unwrap();
+    let image = support::render_linear(renderer, scene, &camera, view, SIZE);
     // One channel (the AO views) is read as grey.
-    image.data.chunks_exact(image.channels as usize).map(|c| [c[0], c[1 % c.len()], c[2 % c.len()]]).collect()
+    image.data.chunks_exact(image.channels).map(|c| [c[0], c[1 % c.len()], c[2 % c.len()]]).collect()
 }
 
 #[test]

@@ -524,8 +524,9 @@ fn a_normal_map_loads_linear_with_its_scale_and_tangents_from_the_file_or_mikkts
     assert!(scene.textures[0].linear, "a normal map is data, not sRGB colour");
     assert!(scene.has_normal_maps());
     let mesh = |i: usize| &scene.meshes[scene.instances[i].mesh];
+    // n × t = -x runs towards decreasing v, up the image: glTF's bitangent, so w = 1.
     for t in &mesh(0).tangents {
-        assert!(t[0].abs() < 1e-5 && (t[1] - 1.0).abs() < 1e-5 && t[2].abs() < 1e-5, "generated {t:?}");
+        assert!(t[0].abs() < 1e-5 && (t[1] - 1.0).abs() < 1e-5 && t[2].abs() < 1e-5 && t[3] == 1.0, "generated {t:?}");
     }
     assert_eq!(mesh(0).tangents.len(), 3);
     assert_eq!(mesh(1).tangents, vec![[1.0, 0.0, 0.0, -1.0]; 3], "the file's tangents are kept");

@@ -5,18 +5,20 @@
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used)]
 
-use ao_viewer::gpu::readback::read_linear;
-use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::gpu::render::{Renderer, View};
 use ao_viewer::model::scene::{Instance, Material, Mesh, Scene, TextureImage};
+
+mod support;
 
 const SIZE: u32 = 48;
 
-/// A unit quad facing the camera (+z), u along +x and v along +y, with a one-texel normal map `texel`
-/// (or none), its tangents generated as loading does.
+/// A unit quad facing the camera (+z) with its image upright, as glTF lays textures out: u along +x, v
+/// (which runs down the image) along -y; a one-texel normal map `texel` (or none), its tangents generated
+/// as loading does.
 fn quad(texel: Option<[u8; 3]>) -> Scene {
     let positions = vec![[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [0.5, 0.5, 0.0], [-0.5, 0.5, 0.0]];
     let normals = vec![[0.0, 0.0, 1.0]; 4];
-    let uvs = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let uvs = vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
     let indices = vec![0, 1, 2, 0, 2, 3];
     let tangents = if texel.is_some() { ao_viewer::model::tangents::generate(&positions, &normals, &uvs, &indices) } else { Vec::new() };
     let mesh = Mesh { name: "quad".into(), positions, normals, uvs, tangents, indices, ..Default::default() };
@@ -42,11 +44,7 @@ fn centre(renderer: &mut Renderer, scene: &Scene, view: View, sun: [f32; 3]) -> 
         far: Some(10.0),
         ..ao_viewer::model::camera::Camera::look_at([0.0, 0.0, 2.0], [0.0, 0.0, 0.0], 40.0)
     };
-    let gpu = GpuScene::new(renderer, scene);
-    let params = scene.default_params();
-    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
-    renderer.render(&gpu, &camera, &params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
-    let image = read_linear(renderer, &targets, view).unwrap();
+    let image = support::render_linear(renderer, scene, &camera, view, SIZE);
     image.data[((SIZE / 2 * SIZE + SIZE / 2) * image.channels as u32) as usize]
 }
 
@@ -55,7 +53,7 @@ fn the_lit_views_shade_with_the_mapped_normal_and_the_ao_with_the_geometric_one(
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
     assert!(quad(Some([128, 128, 255])).has_normal_maps() && !quad(None).has_normal_maps());
-    // A map tilted 45 degrees towards +u (tangent-space (0.707, 0, 0.707)), and a flat one.
+    // A map tilted 45 degrees towards +u (tangent-space (0.707, 0, 0.707), red), and a flat one.
     let (tilted, flat, none) = (quad(Some([218, 128, 218])), quad(Some([128, 128, 255])), quad(None));
     let (east, west) = ([1.0, 0.0, 0.3], [-1.0, 0.0, 0.3]);
     for view in [View::Lit, View::Env] {
@@ -67,7 +65,35 @@ fn the_lit_views_shade_with_the_mapped_normal_and_the_ao_with_the_geometric_one(
     let (lit_east, lit_west) = (centre(&mut renderer, &tilted, View::Lit, east), centre(&mut renderer, &tilted, View::Lit, west));
     let (flat_east, flat_west) = (centre(&mut renderer, &flat, View::Lit, east), centre(&mut renderer, &flat, View::Lit, west));
     assert!(lit_east > 1.2 * flat_east && lit_west < 0.8 * flat_west, "tilted: east {lit_east} west {lit_west}; flat: east {flat_east} west {flat_west}");
+    // A map tilted towards the image's up (+y, green: glTF's normal maps have +Y up) faces a sun above.
+    let up_tilted = quad(Some([128, 218, 218]));
+    let (north, south) = ([0.0, 1.0, 0.3], [0.0, -1.0, 0.3]);
+    let (lit_north, lit_south) = (centre(&mut renderer, &up_tilted, View::Lit, north), centre(&mut renderer, &up_tilted, View::Lit, south));
+    let (flat_north, flat_south) = (centre(&mut renderer, &flat, View::Lit, north), centre(&mut renderer, &flat, View::Lit, south));
+    assert!(
+        lit_north > 1.2 * flat_north && lit_south < 0.8 * flat_south,
+        "tilted up: north {lit_north} south {lit_south}; flat: north {flat_north} south {flat_south}"
+    );
     // The AO reads the geometric normal: the same with the map as without it.
     assert_eq!(centre(&mut renderer, &tilted, View::Ao, east), centre(&mut renderer, &none, View::Ao, east));
     assert_eq!(centre(&mut renderer, &tilted, View::Normals, east), centre(&mut renderer, &none, View::Normals, east));
+}
+
+/// A scene with both optional G-buffer targets (an emissive material and a normal-mapped one) renders
+/// every view, and the lit one carries both.
+#[test]
+fn emission_and_normal_maps_together() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let mut both = quad(Some([218, 128, 218]));
+    both.materials[0].emissive = [0.25, 0.0, 0.0];
+    assert!(both.has_emission() && both.has_normal_maps());
+    let mut mapped = quad(Some([218, 128, 218]));
+    mapped.materials[0].emissive = [0.0; 3];
+    let east = [1.0, 0.0, 0.3];
+    let (with, without) = (centre(&mut renderer, &both, View::Lit, east), centre(&mut renderer, &mapped, View::Lit, east));
+    assert!((with - without - 0.25).abs() < 2e-3, "emission adds {} to the mapped quad, not 0.25", with - without);
+    for view in [View::Ao, View::Normals, View::Depth, View::Env] {
+        assert!(centre(&mut renderer, &both, view, east).is_finite());
+    }
 }

@@ -9,7 +9,7 @@ use ao_viewer::gpu::render::View;
 use ao_viewer::window::viewer::Viewer;
 
 mod support;
-use support::{tempdir, viewer};
+use support::{tempdir, traced, viewer};
 
 /// A slider dragged while full-resolution frames are over the budget renders the AO at half resolution
 /// (the same image as half resolution chosen outright), and its release renders full resolution again;
@@ -80,10 +80,7 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
 #[test]
 fn a_stopped_fit_keeps_its_best_so_far() {
     let Some(mut v) = viewer() else { return };
-    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
-    while v.finished_reference().is_none() {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    traced(&mut v);
     v.start_fit(1000.0).unwrap();
     let fit = v.fit.as_ref().unwrap();
     while fit.tried() < 2 {
@@ -112,10 +109,7 @@ fn a_stopped_fit_keeps_its_best_so_far() {
 #[test]
 fn a_fit_whose_cheapest_point_is_over_budget_ends_there() {
     let Some(mut v) = viewer() else { return };
-    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
-    while v.finished_reference().is_none() {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    traced(&mut v);
     // Far below what any AO pass takes on any adapter at this size.
     v.start_fit(1e-6).unwrap();
     let fit = v.fit.as_ref().unwrap();
@@ -134,10 +128,7 @@ fn a_fit_whose_cheapest_point_is_over_budget_ends_there() {
 #[test]
 fn the_measure_sweep_stops_on_request_and_when_another_scene_opens() {
     let Some(mut v) = viewer() else { return };
-    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
-    while v.finished_reference().is_none() {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    traced(&mut v);
     v.start_measure().unwrap();
     let m = v.measure.as_ref().unwrap();
     while m.measured() < 2 {

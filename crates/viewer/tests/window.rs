@@ -74,10 +74,15 @@ impl Screen {
         screen
     }
 
-    /// `program` to be run on this server's display.
+    /// `program` to be run on this server's display, with a configuration folder of its own (empty), so
+    /// that the recent files of other runs do not change the panel's layout under the scripts' clicks.
     fn command(&self, program: &str) -> Command {
+        static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let run = RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let config = std::env::temp_dir().join(format!("ao-viewer-window-config-{}-{run}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&config);
         let mut command = Command::new(program);
-        command.env("DISPLAY", &self.display).env_remove("XAUTHORITY").env_remove("WAYLAND_DISPLAY");
+        command.env("DISPLAY", &self.display).env_remove("XAUTHORITY").env_remove("WAYLAND_DISPLAY").env("AO_VIEWER_CONFIG_DIR", &config);
         command
     }
 }

@@ -98,7 +98,12 @@ impl GpuContext {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ao_device"),
             required_features,
-            required_limits: wgpu::Limits::default().using_resolution(limits),
+            // The colour attachment bytes the adapter allows: a renderer's G-buffer with optional targets
+            // (the viewer's emission and shading normal) can need more than the default 32.
+            required_limits: wgpu::Limits {
+                max_color_attachment_bytes_per_sample: limits.max_color_attachment_bytes_per_sample,
+                ..wgpu::Limits::default().using_resolution(limits.clone())
+            },
             ..Default::default()
         }))
         .map_err(|e| AoError::Device(e.to_string()))?;

@@ -2,6 +2,7 @@
 //! ao-core's passes in between.
 
 pub mod accumulation;
+pub(crate) mod frustum;
 pub mod pipelines;
 pub mod readback;
 pub mod render;

@@ -339,6 +339,33 @@ pub(crate) fn gbuffer_formats(extras: GBufferExtras) -> Vec<Option<wgpu::Texture
     formats[..used].to_vec()
 }
 
+/// The colour attachment bytes per pixel the G-buffer's targets for `extras` take, counted as WebGPU
+/// does (each target aligned to its component size).
+fn gbuffer_bytes(extras: GBufferExtras) -> u32 {
+    gbuffer_formats(extras)
+        .into_iter()
+        .flatten()
+        .fold(0, |total, f| total.next_multiple_of(f.target_component_alignment().unwrap_or(1)) + f.target_pixel_byte_cost().unwrap_or(0))
+}
+
+impl GBufferExtras {
+    /// Whether a G-buffer drawn with these targets has every one of `other`'s.
+    pub(crate) fn covers(self, other: Self) -> bool {
+        (self.emission || !other.emission) && (self.normal_map || !other.normal_map)
+    }
+
+    /// The optional targets a scene asks for, as far as the device's colour attachment bytes allow: both
+    /// take 36 bytes a pixel with the rest of the G-buffer, over WebGPU's guaranteed 32, and a device that
+    /// allows no more draws the emission and shades with the geometric normal.
+    pub(crate) fn within(self, device: &wgpu::Device) -> Self {
+        if gbuffer_bytes(self) <= device.limits().max_color_attachment_bytes_per_sample {
+            self
+        } else {
+            Self { normal_map: false, ..self }
+        }
+    }
+}
+
 /// The G-buffer pipelines by [opaque, alpha-masked][single-sided (back faces culled), double-sided], for
 /// the optional targets `extras`.
 fn gbuffer_pipelines(
@@ -426,4 +453,20 @@ pub(crate) fn material_sampler(device: &wgpu::Device, sampler: &crate::model::sc
         mipmap_filter: wgpu::MipmapFilterMode::Linear,
         ..Default::default()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{gbuffer_bytes, GBufferExtras};
+
+    #[test]
+    fn the_gbuffer_fits_webgpus_32_bytes_a_pixel_with_one_optional_target_and_takes_36_with_both() {
+        let extras = |emission, normal_map| GBufferExtras { emission, normal_map };
+        assert_eq!(gbuffer_bytes(extras(false, false)), 20);
+        assert_eq!(gbuffer_bytes(extras(true, false)), 28);
+        assert_eq!(gbuffer_bytes(extras(false, true)), 28);
+        // Over the 32 every WebGPU device allows (the combination failed validation under the default limit).
+        assert_eq!(gbuffer_bytes(extras(true, true)), 36);
+        assert!(extras(true, true).covers(extras(false, true)) && !extras(false, true).covers(extras(true, false)));
+    }
 }

@@ -14,7 +14,6 @@ pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GB
 pub use crate::gpu::scene::GpuScene;
 use crate::gpu::targets::LINEAR_FORMAT;
 pub use crate::gpu::targets::{FrameTargets, DISPLAY_FORMAT};
-use crate::model::bounds::Bounds;
 use crate::model::camera::Camera;
 use crate::model::environment::{Environment, Lighting};
 use crate::model::scene::Scene;
@@ -50,7 +49,8 @@ pub struct Renderer {
     /// Draw the back faces of single-sided materials too (glTF culls them): an open shell seen from inside
     /// (a helmet through its eyehole) then shows its inner surface instead of what lies beyond it.
     pub back_faces: bool,
-    last_gbuffer: Option<GBufferKey>,
+    /// What made the last G-buffer, and the optional targets it drew.
+    last_gbuffer: Option<(GBufferKey, crate::gpu::pipelines::GBufferExtras)>,
     /// The G-buffer and estimate parameters (`estimate_inputs`) the raw AO target holds.
     last_estimate: Option<(GBufferKey, AoParams)>,
     /// The G-buffer and parameters the filtered AO target holds.
@@ -74,7 +74,6 @@ struct GBufferKey {
     clip_from_world: [[f32; 4]; 4],
     view_from_world: [[f32; 4]; 4],
     back_faces: bool,
-    extras: crate::gpu::pipelines::GBufferExtras,
 }
 
 impl GpuScene {
@@ -84,42 +83,20 @@ impl GpuScene {
     }
 }
 
-/// The six planes of a view frustum, for culling instances by their bounds (Gribb and Hartmann's plane
-/// extraction from the clip matrix; depth is [0, 1], reversed, so near and far are w ± z rows alike).
-struct Frustum {
-    planes: [glam::Vec4; 6],
-}
-
-impl Frustum {
-    fn from_clip(m: glam::Mat4) -> Self {
-        let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
-        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2] }
-    }
-
-    /// False only when the box is entirely outside one plane.
-    fn may_see(&self, b: &Bounds) -> bool {
-        if !b.is_valid() {
-            return true;
-        }
-        self.planes.iter().all(|p| {
-            let corner = glam::Vec3::new(
-                if p.x >= 0.0 { b.max.x } else { b.min.x },
-                if p.y >= 0.0 { b.max.y } else { b.min.y },
-                if p.z >= 0.0 { b.max.z } else { b.min.z },
-            );
-            p.truncate().dot(corner) + p.w >= 0.0
-        })
-    }
-}
-
 /// The time of each pass of a frame, those kept from the last frame included.
 pub type PassTimes = Vec<PassTime>;
 
 impl Renderer {
-    /// Builds every pipeline with the procedural sky; a device that rejects one gives an error naming it.
+    /// Builds the pipelines every scene uses, with the procedural sky; a device that rejects one gives an
+    /// error naming it. (The G-buffer's with optional targets are built by the first scene that has them;
+    /// shading pipelines, one per view combination, on first use.)
     pub fn new(ctx: GpuContext) -> Result<Self> {
         let ao = AoPasses::new(&ctx.device)?;
-        let pipes = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || build(&ctx))?;
+        let pipes = ao_core::gpu::validated(&ctx.device, "building the G-buffer and shading pipelines", || {
+            let pipes = build(&ctx);
+            pipes.gbuffer_for(crate::gpu::pipelines::GBufferExtras::default());
+            pipes
+        })?;
         let env = Environment::procedural();
         let env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
@@ -217,7 +194,7 @@ impl Renderer {
         let shaded = present != Present::None && spec.views().any(|v| matches!(v, View::Lit | View::Env));
         let extras = if shaded { scene.extras } else { Default::default() };
         let frame = Frame {
-            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces, extras },
+            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces },
             projection: camera.projection(w, h, g),
             view_from_world,
             depth_white: camera.depth_white(&scene.bounds),
@@ -227,7 +204,9 @@ impl Renderer {
         let mut cpu_times = Vec::new();
         let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        let gbuffer_kept = self.reuse && self.last_gbuffer == Some(frame.key);
+        // Kept where the last one drew at least the optional targets this frame shades with (a lit view
+        // after an AO view draws them again; an AO view after a lit one keeps the G-buffer).
+        let gbuffer_kept = self.reuse && self.last_gbuffer.is_some_and(|(key, drawn)| key == frame.key && drawn.covers(frame.extras));
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
@@ -236,7 +215,9 @@ impl Renderer {
                 encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
         }
-        self.last_gbuffer = Some(frame.key);
+        if !gbuffer_kept {
+            self.last_gbuffer = Some((frame.key, frame.extras));
+        }
         // At half resolution a frame that is shown lets its shading upsample the filtered AO as it reads it.
         let fuse = self.fuse_upsample && present != Present::None && params.half_resolution && params.samples > 0;
         encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, fuse, &mut cpu_times)?;
@@ -563,7 +544,7 @@ fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::C
         pass.set_vertex_buffer(0, scene.vertices.slice(..));
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
     }
-    let frustum = Frustum::from_clip(clip_from_world);
+    let frustum = crate::gpu::frustum::Frustum::from_clip(clip_from_world);
     let pipelines = pipes.gbuffer_for(extras);
     for masked in [false, true] {
         for double_sided in [false, true] {

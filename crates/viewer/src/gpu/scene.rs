@@ -145,7 +145,7 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps() };
+        let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps() }.within(device);
         // Built here, so that a scene's first frame does not wait on them.
         pipes.gbuffer_for(extras);
         Self {

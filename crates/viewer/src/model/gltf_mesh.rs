@@ -182,7 +182,9 @@ impl Primitive {
     pub fn triangles(&self, weights: &[f32], joint_matrices: Option<&[Mat4]>, skipped: &mut BTreeMap<String, usize>) -> Option<Triangles> {
         let mut positions = self.positions.clone();
         let mut normals = self.normals.clone();
-        let mut tangents = self.tangents.clone();
+        // glTF: a primitive without normals has its tangents ignored (they are made again from the
+        // generated normals).
+        let mut tangents = self.tangents.clone().filter(|_| self.normals.is_some());
         for (k, MorphTarget { positions: dp, normals: dn }) in self.targets.iter().enumerate() {
             let w = weights.get(k).copied().unwrap_or(0.0);
             if w == 0.0 {
@@ -214,7 +216,9 @@ impl Primitive {
                     normals[i] = (normal_matrix * Vec3::from(normals[i])).normalize_or_zero().to_array();
                 }
                 if let Some(tangents) = tangents.as_mut() {
+                    // A mirroring skin flips the bitangent, as a mirroring node transform does.
                     let [x, y, z, w] = tangents[i];
+                    let w = if Mat3::from_mat4(skin).determinant() < 0.0 { -w } else { w };
                     tangents[i] = skin.transform_vector3(Vec3::new(x, y, z)).normalize_or_zero().extend(w).to_array();
                 }
             }

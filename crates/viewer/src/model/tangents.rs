@@ -46,8 +46,9 @@ impl bevy_mikktspace::Geometry for Corners<'_> {
     }
 }
 
-/// MikkTSpace tangents (xyz, and w the bitangent's sign: bitangent = w · normal × tangent) for a triangle
-/// list; a vertex no triangle gives one gets a tangent perpendicular to its normal.
+/// MikkTSpace tangents (xyz, and w the bitangent's sign as glTF defines it: bitangent = w · normal ×
+/// tangent, pointing up the image, towards decreasing v) for a triangle list; a vertex no triangle gives
+/// one gets a tangent perpendicular to its normal.
 pub fn generate(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], indices: &[u32]) -> Vec<[f32; 4]> {
     let mut corners = Corners { positions, normals, uvs, indices, sums: vec![(Vec3::ZERO, 0.0); positions.len()] };
     // The crate's error type has no values: generation cannot fail.
@@ -60,7 +61,9 @@ pub fn generate(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], 
             let n = Vec3::from(*n);
             // Kept perpendicular to the vertex normal, as the G-buffer's frame expects.
             let t = (*t - n * n.dot(*t)).try_normalize().unwrap_or_else(|| n.any_orthonormal_vector());
-            t.extend(if *w < 0.0 { -1.0 } else { 1.0 }).to_array()
+            // MikkTSpace's sign makes n × t point along increasing v; glTF's bitangent points the other
+            // way, up the image (its v runs down the image and a normal map's +Y is up), so it flips.
+            t.extend(if *w < 0.0 { 1.0 } else { -1.0 }).to_array()
         })
         .collect()
 }
@@ -69,11 +72,12 @@ pub fn generate(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], 
 mod tests {
     #[test]
     fn a_quad_gets_the_tangent_along_increasing_u_and_the_sign_of_its_v() {
-        // The xy unit square facing +z, u along +x; v along +y (right-handed, w = 1) or -y (mirrored, w = -1).
+        // The xy unit square facing +z, u along +x. With v along -y (the image upright, as glTF lays it
+        // out) the bitangent n × t = +y is up the image: w = 1; with v along +y (the image mirrored) w = -1.
         let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
         let normals = [[0.0, 0.0, 1.0]; 4];
         let indices = [0, 1, 2, 0, 2, 3];
-        for (uvs, sign) in [([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 1.0), ([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]], -1.0)] {
+        for (uvs, sign) in [([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]], 1.0), ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], -1.0)] {
             for t in super::generate(&positions, &normals, &uvs, &indices) {
                 assert!((t[0] - 1.0).abs() < 1e-5 && t[1].abs() < 1e-5 && t[2].abs() < 1e-5, "{t:?}");
                 assert_eq!(t[3], sign, "{t:?}");

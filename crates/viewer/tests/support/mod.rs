@@ -61,3 +61,28 @@ pub fn viewer() -> Option<ao_viewer::window::viewer::Viewer> {
 pub fn tempdir(name: &str) -> ao_viewer::files::scratch::Scratch {
     ao_viewer::files::scratch::Scratch::new(&format!("state-{name}"))
 }
+
+/// `scene` rendered from `camera` at `size` x `size` into the linear image of `view` (what an EXR holds);
+/// the callers allow `unwrap`.
+pub fn render_linear(
+    renderer: &mut ao_viewer::gpu::render::Renderer,
+    scene: &Scene,
+    camera: &ao_viewer::model::camera::Camera,
+    view: ao_viewer::gpu::render::View,
+    size: u32,
+) -> ao_viewer::files::output::ViewImage {
+    use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, ViewSpec};
+    let gpu = GpuScene::new(renderer, scene);
+    let params = scene.default_params();
+    let targets = FrameTargets::new(&renderer.ctx.device, size, size, params.guard_band_px);
+    renderer.render(&gpu, camera, &params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
+    ao_viewer::gpu::readback::read_linear(renderer, &targets, view).unwrap()
+}
+
+/// Traces a classic AO reference of `v`'s view at 8 rays per pixel and waits for it.
+pub fn traced(v: &mut ao_viewer::window::viewer::Viewer) {
+    v.start_reference(ao_truth::Kind::Ao, 8).unwrap();
+    while v.finished_reference().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
