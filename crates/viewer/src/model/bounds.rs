@@ -26,4 +26,9 @@ impl Bounds {
     pub fn diagonal(&self) -> f32 {
         (self.max - self.min).length()
     }
+    /// The eight corners, bit k of the index choosing the max along axis k.
+    pub fn corners(&self) -> [Vec3; 8] {
+        let (lo, hi) = (self.min, self.max);
+        std::array::from_fn(|i| Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+    }
 }

@@ -156,8 +156,8 @@ impl Camera {
     /// `frame_with` looking along `-dir` (`dir`: from the target towards the eye); the default direction
     /// where `dir` is not a direction or points (nearly) straight up or down.
     pub fn frame_from(bounds: &Bounds, aspect: f32, fov_y_deg: f32, dir: Vec3) -> Self {
-        let (min, max) = if bounds.is_valid() { (bounds.min, bounds.max) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
-        let center = 0.5 * (min + max);
+        let boxed = if bounds.is_valid() { *bounds } else { Bounds { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) } };
+        let center = boxed.center();
         // From the target towards the eye, and the camera's right and up (look_at_rh's).
         let dir = dir.try_normalize().filter(|d| d.dot(Vec3::from(default_up())).abs() < 0.999).unwrap_or(FRAME_DIRECTION.normalize());
         let right = Vec3::from(default_up()).cross(dir).normalize();
@@ -167,8 +167,7 @@ impl Camera {
         // A corner at offset o from the centre is inside the image when |o.right| <= tan_x (d - o.dir), and
         // the same for up: the distance d is the largest any corner needs.
         let mut distance = 0.0f32;
-        for i in 0..8 {
-            let corner = Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
+        for corner in boxed.corners() {
             let o = corner - center;
             distance = distance.max(o.dot(right).abs() / tan_x + o.dot(dir)).max(o.dot(up).abs() / tan_y + o.dot(dir));
         }
@@ -185,15 +184,14 @@ impl Camera {
         if !self.is_orthographic() {
             return framed;
         }
-        let (min, max) = if bounds.is_valid() { (bounds.min, bounds.max) } else { (Vec3::splat(-1.0), Vec3::splat(1.0)) };
-        let center = 0.5 * (min + max);
+        let boxed = if bounds.is_valid() { *bounds } else { Bounds { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) } };
+        let center = boxed.center();
         let dir = (Vec3::from(framed.eye) - center).normalize();
         let right = Vec3::from(default_up()).cross(dir).normalize();
         let up = dir.cross(right);
         let aspect = if aspect.is_finite() { aspect.clamp(0.05, 20.0) } else { 1.0 };
         let mut half = 0.0f32;
-        for i in 0..8 {
-            let corner = Vec3::new(if i & 1 == 0 { min.x } else { max.x }, if i & 2 == 0 { min.y } else { max.y }, if i & 4 == 0 { min.z } else { max.z });
+        for corner in boxed.corners() {
             let o = corner - center;
             half = half.max(o.dot(up).abs()).max(o.dot(right).abs() / aspect);
         }
@@ -223,16 +221,7 @@ impl Camera {
             return far;
         }
         let view = self.view_from_world();
-        let deepest = (0..8)
-            .map(|i| {
-                let corner = Vec3::new(
-                    if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-                    if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-                    if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-                );
-                -view.transform_point3(corner).z
-            })
-            .fold(f32::NEG_INFINITY, f32::max);
+        let deepest = bounds.corners().iter().map(|c| -view.transform_point3(*c).z).fold(f32::NEG_INFINITY, f32::max);
         if deepest.is_finite() && deepest > near {
             deepest.min(far)
         } else {
