@@ -24,6 +24,8 @@ pub struct MeasuredRow {
 /// Dropping it asks the thread to stop after the step it is taking.
 pub(crate) struct Background<S> {
     shared: Arc<BackgroundShared<S>>,
+    /// When the thread was started.
+    started: std::time::Instant,
 }
 
 struct BackgroundShared<S> {
@@ -50,7 +52,7 @@ impl<S: Default + Send + Sync + 'static> Background<S> {
                 worker.finished.store(true, Ordering::Release);
             })
             .with_context(|| format!("cannot start the {name} thread"))?;
-        Ok(Self { shared })
+        Ok(Self { shared, started: std::time::Instant::now() })
     }
 }
 
@@ -71,6 +73,11 @@ impl<S> Background<S> {
     pub(crate) fn cancelled(&self) -> bool {
         self.shared.cancel.load(Ordering::Acquire)
     }
+    /// Seconds the rest of `total` steps would take at the pace of the `done` taken so far; `None` before
+    /// the first step, once cancelled and once finished.
+    pub(crate) fn time_left_s(&self, done: usize, total: usize) -> Option<f64> {
+        (done > 0 && !self.done() && !self.cancelled()).then(|| self.started.elapsed().as_secs_f64() / done as f64 * total.saturating_sub(done) as f64)
+    }
 }
 
 impl<S> Drop for Background<S> {
@@ -90,14 +97,6 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 pub struct Measure {
     pub(crate) total: usize,
     pub(crate) work: Background<Mutex<Vec<MeasuredRow>>>,
-    /// When the sweep started.
-    pub(crate) started: std::time::Instant,
-}
-
-/// Seconds the rest of `total` steps would take at the pace of the `done` taken since `started`; `None`
-/// before the first step.
-fn time_left_s(started: std::time::Instant, done: usize, total: usize) -> Option<f64> {
-    (done > 0).then(|| started.elapsed().as_secs_f64() / done as f64 * total.saturating_sub(done) as f64)
 }
 
 impl Measure {
@@ -115,7 +114,7 @@ impl Measure {
     /// Seconds the rest of the sweep would take at its pace so far (`None` before the first setting,
     /// once stopped and once done).
     pub fn remaining_s(&self) -> Option<f64> {
-        time_left_s(self.started, self.measured(), self.total).filter(|_| !self.done() && !self.stopped())
+        self.work.time_left_s(self.measured(), self.total)
     }
     /// Settings measured so far.
     pub fn measured(&self) -> usize {
@@ -228,8 +227,6 @@ pub struct FitState {
     pub budget_ms: f64,
     pub total: usize,
     pub(crate) work: Background<FitProgress>,
-    /// When the fit started.
-    pub(crate) started: std::time::Instant,
 }
 
 impl FitState {
@@ -264,6 +261,6 @@ impl FitState {
     }
     /// Seconds the rest of the grid would take at the pace so far (`None` before the first point).
     pub fn remaining_s(&self) -> Option<f64> {
-        time_left_s(self.started, self.tried(), self.total).filter(|_| !self.done() && !self.stopped())
+        self.work.time_left_s(self.tried(), self.total)
     }
 }

@@ -43,8 +43,7 @@ impl Viewer {
             mask,
         };
         // A running sweep is stopped when this one replaces it.
-        let work = Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))?;
-        self.measure = Some(Measure { total, work, started: std::time::Instant::now() });
+        self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
         Ok(format!("measuring {total} settings against the reference"))
     }
 
@@ -138,7 +137,7 @@ impl Viewer {
             )?;
             Ok(())
         })?;
-        self.fit = Some(FitState { budget_ms, total, work, started: std::time::Instant::now() });
+        self.fit = Some(FitState { budget_ms, total, work });
         Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
     }
 
