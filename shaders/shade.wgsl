@@ -4,24 +4,9 @@
 // show the map itself. Every view is produced here, so that a split view can put any two side by side:
 // fs_display writes what the screen and PNG files show (tone-mapped sRGB for lit views; AO, normals and
 // depth as their values in 8 bits), fs_linear writes the lit views' linear radiance for EXR files.
-// Compiled after common.wgsl (AoUniform, samples_at_depth).
+// Compiled after common.wgsl (AoUniform, samples_at_depth) and lighting.wgsl (Shade, the irradiance).
 
-struct Shade {
-    world_from_view: mat4x4<f32>,
-    sh: array<vec4<f32>, 9>,
-    sun_direction: vec4<f32>,    // xyz towards the light (world); w: 1 when the light is on
-    sun_color: vec4<f32>,
-    inv_focal_px: vec2<f32>,
-    center_px: vec2<f32>,
-    guard_band_px: u32,
-    split_x: f32,                // pixels; the right view starts here (the views are LEFT_VIEW, RIGHT_VIEW)
-    exposure: f32,
-    depth_scale: f32,            // 1 / the depth shown as white
-    orthographic: u32,           // 1: parallel camera rays
-    half_raw: u32,               // 1: ao_raw_half_tex is the half-size raw estimate the filter ran on
-    _pad2: u32,
-    _pad3: u32,
-}
+// struct Shade and the lighting are in lighting.wgsl, composed in front.
 
 const VIEW_LIT: u32 = 0u;
 const VIEW_ENV_ONLY: u32 = 1u;
@@ -47,6 +32,8 @@ override HALF_AO: bool = false;
 override EMISSION: bool = false;
 // The G-buffer has a shading-normal target (`shading_normal_tex`): the scene has normal maps.
 override NORMAL_MAP: bool = false;
+// The scene has see-through surfaces, drawn into `layer_tex` (blend.wgsl), which the lit views composite.
+override LAYER: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -68,6 +55,9 @@ override NORMAL_MAP: bool = false;
 // The normal-mapped normal, view space, where a material has a normal map (zero elsewhere); written by
 // the G-buffer only when `NORMAL_MAP` is set. The lit views shade with it; the AO keeps the G-buffer's.
 @group(0) @binding(12) var shading_normal_tex: texture_2d<f32>;
+// The see-through layer (rgb: the radiance its surfaces add; a: the share of what lies behind them that
+// they let through), G-buffer sized; read only with `LAYER`.
+@group(0) @binding(13) var layer_tex: texture_2d<f32>;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -120,16 +110,7 @@ fn view_to_world(v: vec3<f32>) -> vec3<f32> {
 }
 
 fn irradiance(n: vec3<f32>) -> vec3<f32> {
-    let e = k.sh0.xyz * 0.282095
-        + k.sh1.xyz * (0.488603 * n.y)
-        + k.sh2.xyz * (0.488603 * n.z)
-        + k.sh3.xyz * (0.488603 * n.x)
-        + k.sh4.xyz * (1.092548 * n.x * n.y)
-        + k.sh5.xyz * (1.092548 * n.y * n.z)
-        + k.sh6.xyz * (0.315392 * (3.0 * n.z * n.z - 1.0))
-        + k.sh7.xyz * (1.092548 * n.x * n.z)
-        + k.sh8.xyz * (0.546274 * (n.x * n.x - n.y * n.y));
-    return max(e, vec3<f32>(0.0));
+    return sh_irradiance(array<vec4<f32>, 9>(k.sh0, k.sh1, k.sh2, k.sh3, k.sh4, k.sh5, k.sh6, k.sh7, k.sh8), n);
 }
 
 fn environment(d: vec3<f32>) -> vec3<f32> {
@@ -175,6 +156,50 @@ struct Evaluated {
     is_radiance: bool,
 }
 
+// The radiance of a lit view (`view`: lit or environment only) at output pixel `p`, G-buffer pixel `g`,
+// before the see-through layer: the sky where there is no geometry.
+fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: bool, n_view: vec3<f32>) -> vec3<f32> {
+    if !geometry {
+        let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
+        let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
+        return environment(dir_world);
+    }
+    var n_shade = n_view;
+    if NORMAL_MAP {
+        let mapped = textureLoad(shading_normal_tex, g, 0).xyz;
+        if dot(mapped, mapped) > 0.25 {
+            n_shade = mapped;
+        }
+    }
+    let n = normalize(view_to_world(n_shade));
+    let surface = textureLoad(albedo_tex, g, 0);
+    // Unlit materials (albedo alpha 0) show their base colour, neither lit nor occluded.
+    if surface.a < 0.5 {
+        return surface.rgb;
+    }
+    let albedo = surface.rgb;
+    var ao = 1.0;
+    if view == VIEW_LIT {
+        ao = filtered_ao(p, depth, n_view);
+    }
+    var radiance = lambert(albedo, irradiance(n), ao, n, k.sun_direction, k.sun_color.rgb);
+    // Emitted light is neither lit nor occluded.
+    if EMISSION {
+        radiance += textureLoad(emission_tex, g, 0).rgb;
+    }
+    return radiance;
+}
+
+// `radiance` seen through the see-through layer at G-buffer pixel `g` (blend.wgsl): what the layer's
+// surfaces add, plus what they let through of it.
+fn through_layer(g: vec2<i32>, radiance: vec3<f32>) -> vec3<f32> {
+    if LAYER {
+        let layer = textureLoad(layer_tex, g, 0);
+        return layer.rgb + layer.a * radiance;
+    }
+    return radiance;
+}
+
 // The value of `view` at output pixel `p`: radiance for lit views, the raw quantity for the others.
 fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     let g = p + vec2<i32>(i32(k.misc.x));
@@ -183,38 +208,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     let n_view = textureLoad(normal_tex, g, 0).xyz;
     switch view {
         case VIEW_LIT, VIEW_ENV_ONLY: {
-            if !geometry {
-                let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
-                let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
-                return Evaluated(environment(dir_world), true);
-            }
-            var n_shade = n_view;
-            if NORMAL_MAP {
-                let mapped = textureLoad(shading_normal_tex, g, 0).xyz;
-                if dot(mapped, mapped) > 0.25 {
-                    n_shade = mapped;
-                }
-            }
-            let n = normalize(view_to_world(n_shade));
-            let surface = textureLoad(albedo_tex, g, 0);
-            // Unlit materials (albedo alpha 0) show their base colour, neither lit nor occluded.
-            if surface.a < 0.5 {
-                return Evaluated(surface.rgb, true);
-            }
-            let albedo = surface.rgb;
-            var ao = 1.0;
-            if view == VIEW_LIT {
-                ao = filtered_ao(p, depth, n_view);
-            }
-            var radiance = albedo * irradiance(n) * (ao / 3.1415927);
-            if k.sun_direction.w > 0.0 {
-                radiance += albedo * (max(dot(n, k.sun_direction.xyz), 0.0) / 3.1415927) * k.sun_color.rgb;
-            }
-            // Emitted light is neither lit nor occluded.
-            if EMISSION {
-                radiance += textureLoad(emission_tex, g, 0).rgb;
-            }
-            return Evaluated(radiance, true);
+            return Evaluated(through_layer(g, lit_radiance(view, p, g, depth, geometry, n_view)), true);
         }
         case VIEW_AO: {
             var ao = 1.0;

@@ -81,7 +81,7 @@ fn tempdir() -> Scratch {
 fn shared_scenes_load_with_their_triangle_counts() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes");
     assert!(root.is_dir(), "the shared scenes are missing: expected them at {}", root.display());
-    // (file, triangles in the file, of which zero-area); triangles of BLEND materials are not drawn either
+    // (file, triangles in the file, of which zero-area); triangles of BLEND materials are counted apart
     for (file, triangles, zero_area) in [
         ("cornell_box_mcguire/CornellBox-Original.gltf", 36, 0),
         ("suzanne/Suzanne.glb", 3_936, 0),
@@ -92,13 +92,7 @@ fn shared_scenes_load_with_their_triangle_counts() {
         let scene = gltf_io::load(&path).unwrap_or_else(|e| panic!("{file}: {e:#}"));
         let blended = blended_triangles(&path);
         assert_eq!(scene.triangle_count(), triangles - zero_area - blended, "{file}");
-        let noted = scene
-            .skipped
-            .iter()
-            .find_map(|s| s.strip_suffix(" triangles of see-through (BLEND) materials (not drawn)"))
-            .map(|n| n.parse::<usize>().unwrap())
-            .unwrap_or(0);
-        assert_eq!(noted, blended, "{file}: blended triangles noted: {:?}", scene.skipped);
+        assert_eq!(scene.blended_triangle_count(), blended, "{file}: see-through triangles");
         let dropped = scene.skipped.iter().find_map(|s| s.strip_suffix(" zero-area triangles (dropped)")).map(|n| n.parse::<usize>().unwrap()).unwrap_or(0);
         assert_eq!(dropped, zero_area, "{file}: zero-area triangles noted: {:?}", scene.skipped);
         assert!(scene.bounds().is_valid(), "{file}: bounds");
@@ -225,8 +219,8 @@ fn floor_and_quad_bin() -> Vec<u8> {
 }
 
 /// A floor, and a quad above it whose material is BLEND (alpha 0.9, which a mask at 0.5 would draw as
-/// solid): the quad is left out of the scene, noted, and the depth seen through it from above is the
-/// floor's, so it neither occludes nor shows as a flat patch in the AO and depth views. From below, the
+/// solid): the quad is a see-through instance, kept out of the G-buffer, and the depth seen through it
+/// from above is the floor's, so it neither occludes nor shows as a flat patch in the AO and depth views. From below, the
 /// single-sided floor is culled unless back faces are drawn.
 #[test]
 fn see_through_materials_are_left_out_of_the_g_buffer() {
@@ -246,8 +240,11 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     let path = dir.join("glass.gltf");
     std::fs::write(&path, json).unwrap();
     let scene = gltf_io::load(&path).unwrap();
-    assert_eq!(scene.triangle_count(), 2, "only the floor is drawn");
-    assert!(scene.skipped.iter().any(|s| s == "2 triangles of see-through (BLEND) materials (not drawn)"), "{:?}", scene.skipped);
+    assert_eq!(scene.triangle_count(), 2, "only the floor is in the G-buffer");
+    assert_eq!((scene.blended.len(), scene.blended_triangle_count()), (1, 2), "the glass is see-through");
+    assert!(scene.materials[1].blend && !scene.materials[0].blend);
+    assert!(scene.summary().contains("2 see-through triangles (over the lit views, not in the AO)"), "{}", scene.summary());
+    assert!(!scene.skipped.iter().any(|s| s.contains("BLEND")), "{:?}", scene.skipped);
     assert_eq!(blended_triangles(&path), 2);
 
     // From 2 m above the middle, looking down: the depth at the centre is the floor's (2 m), not the glass's (1.5 m).

@@ -11,12 +11,27 @@ use crate::model::scene::WorldVertex;
 use crate::model::view::View;
 
 pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
-pub const SHADE_WGSL: &str = include_str!("../../../../shaders/shade.wgsl");
+/// The shading pass: the lighting it shares with the see-through layer, then `shade.wgsl` (compiled after
+/// ao-core's `common.wgsl`).
+pub const SHADE_WGSL: &str = concat!(include_str!("../../../../shaders/lighting.wgsl"), include_str!("../../../../shaders/shade.wgsl"));
+/// The see-through layer: the G-buffer's vertex stage and materials, the lighting, then `blend.wgsl`.
+pub const BLEND_WGSL: &str = concat!(
+    include_str!("../../../../shaders/gbuffer.wgsl"),
+    include_str!("../../../../shaders/lighting.wgsl"),
+    include_str!("../../../../shaders/blend.wgsl")
+);
 
 /// `WorldVertex` as the G-buffer's vertex shader reads it (`VertexIn` in `shaders/gbuffer.wgsl`; a test
 /// holds the locations, formats and offsets to both).
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32x2, 5 => Float32x4];
+
+/// The scene's vertex buffer as the G-buffer and the see-through layer read it.
+pub(crate) const SCENE_VERTICES: [Option<wgpu::VertexBufferLayout<'static>>; 1] = [Some(wgpu::VertexBufferLayout {
+    array_stride: std::mem::size_of::<WorldVertex>() as u64,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &VERTEX_ATTRIBUTES,
+})];
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -177,6 +192,8 @@ pub(crate) struct ShadeVariant {
     pub(crate) emission: bool,
     /// The G-buffer has a shading-normal target (the scene has normal maps), which lit views shade with.
     pub(crate) normal_map: bool,
+    /// The scene has see-through surfaces: lit views composite the layer they were drawn into.
+    pub(crate) layer: bool,
 }
 
 /// Which of the G-buffer's optional targets a scene draws: the emission, the shading normal.
@@ -194,6 +211,9 @@ pub(crate) struct Pipelines {
     gbuffer_module: wgpu::ShaderModule,
     gbuffer_layout: wgpu::PipelineLayout,
     device: wgpu::Device,
+    camera_layout: wgpu::BindGroupLayout,
+    /// The see-through layer's pipelines, built when a scene that has see-through surfaces is uploaded.
+    layer: std::sync::OnceLock<crate::gpu::layer::LayerPipelines>,
     pub(crate) camera_buffer: wgpu::Buffer,
     pub(crate) camera_bind_group: wgpu::BindGroup,
     pub(crate) material_layout: wgpu::BindGroupLayout,
@@ -256,6 +276,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(10, false),
             texture_entry(11, false),
             texture_entry(12, false),
+            texture_entry(13, false),
             sampler_entry(8),
         ],
     });
@@ -282,6 +303,8 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         gbuffer_module,
         gbuffer_layout,
         device: device.clone(),
+        camera_layout,
+        layer: std::sync::OnceLock::new(),
         camera_buffer,
         camera_bind_group,
         material_layout,
@@ -317,6 +340,11 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
 
 impl Pipelines {
     /// The G-buffer pipelines for a scene's optional targets, by [alpha-masked][double-sided].
+    /// The see-through layer's pipelines (built on first use).
+    pub(crate) fn layer(&self) -> &crate::gpu::layer::LayerPipelines {
+        self.layer.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.device, &self.camera_layout, &self.material_layout, &self.shade_buffer))
+    }
+
     pub(crate) fn gbuffer_for(&self, extras: GBufferExtras) -> [[wgpu::RenderPipeline; 2]; 2] {
         let Ok(pipelines) = self
             .gbuffer
@@ -384,11 +412,7 @@ fn gbuffer_pipelines(
                 module: gbuffer_module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<WorldVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES,
-                })],
+                buffers: &SCENE_VERTICES,
             },
             primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
             depth_stencil: Some(wgpu::DepthStencilState {

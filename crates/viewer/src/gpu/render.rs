@@ -199,6 +199,7 @@ impl Renderer {
             view_from_world,
             depth_white: camera.depth_white(&scene.bounds),
             extras,
+            layer: shaded && scene.layer.is_some(),
         };
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
@@ -222,6 +223,10 @@ impl Renderer {
         let fuse = self.fuse_upsample && present != Present::None && params.half_resolution && params.samples > 0;
         encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, fuse, &mut cpu_times)?;
         if present != Present::None {
+            if frame.layer {
+                // Its lighting is the shading block, which `record_shade` writes before this encoder is submitted.
+                crate::gpu::layer::record(&self.pipes, &mut encoder, scene, targets, clip_from_world, view_from_world, self.back_faces);
+            }
             self.record_shade(&mut encoder, &frame, targets, params, spec, present)?;
         }
 
@@ -434,6 +439,7 @@ impl Renderer {
             texture(targets.ao.raw()),
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
+        let layer = if frame.layer { texture(targets.layer()) } else { texture(&targets.albedo) };
         let raw_for_filter = texture(half_raw.as_ref().unwrap_or(targets.ao.raw()));
         // The history view reads the accumulation's history where it has one of this size.
         // At half resolution it is half size; the shading reads it at half the pixel.
@@ -461,6 +467,7 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(history.as_ref().unwrap_or(&self.pipes.white_texture)) },
                 wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(&emission) },
                 wgpu::BindGroupEntry { binding: 12, resource: wgpu::BindingResource::TextureView(&shading_normal) },
+                wgpu::BindGroupEntry { binding: 13, resource: wgpu::BindingResource::TextureView(&layer) },
             ],
         });
         let linear = present == Present::Linear;
@@ -474,6 +481,7 @@ impl Renderer {
             half_ao,
             emission: frame.extras.emission,
             normal_map: frame.extras.normal_map,
+            layer: frame.layer,
         };
         let pipes = &self.pipes;
         let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
@@ -485,6 +493,7 @@ impl Renderer {
                 ("HALF_AO", f64::from(u8::from(key.half_ao))),
                 ("EMISSION", f64::from(u8::from(key.emission))),
                 ("NORMAL_MAP", f64::from(u8::from(key.normal_map))),
+                ("LAYER", f64::from(u8::from(key.layer))),
             ];
             let label = format!("shade_pipeline {entry} {}|{} split={split} half_ao={half_ao}", key.left.name(), key.right.name());
             Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))
@@ -514,6 +523,8 @@ struct Frame {
     depth_white: f32,
     /// The G-buffer's optional targets.
     extras: crate::gpu::pipelines::GBufferExtras,
+    /// The see-through layer is drawn and composited (the scene has see-through surfaces and a lit view shows).
+    layer: bool,
 }
 
 /// The G-buffer pass for `frame` (its camera, back faces, optional targets): opaque materials first, with

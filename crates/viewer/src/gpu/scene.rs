@@ -21,6 +21,8 @@ pub struct GpuScene {
     pub(crate) masked: Vec<bool>,
     /// Per material: both faces drawn.
     pub(crate) double_sided: Vec<bool>,
+    /// The see-through instances, drawn over the lit views (`gpu::layer`); `None` without any.
+    pub(crate) layer: Option<crate::gpu::layer::LayerGeometry>,
     /// The G-buffer's optional targets the scene draws: emission (a drawn material emits light) and the
     /// shading normal (one has a normal map).
     pub(crate) extras: GBufferExtras,
@@ -145,6 +147,23 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
+        let blended = scene.blended_geometry();
+        let layer = (!blended.draws.is_empty()).then(|| {
+            pipes.layer();
+            crate::gpu::layer::LayerGeometry {
+                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("layer_vertices"),
+                    contents: bytemuck::cast_slice(&blended.vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("layer_indices"),
+                    contents: bytemuck::cast_slice(&blended.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+                draws: blended.draws,
+            }
+        });
         let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps() }.within(device);
         // Built here, so that a scene's first frame does not wait on them.
         pipes.gbuffer_for(extras);
@@ -156,6 +175,7 @@ impl GpuScene {
             materials,
             masked,
             double_sided,
+            layer,
             extras,
             triangles: geometry.indices.len() / 3,
             bounds: scene.bounds(),

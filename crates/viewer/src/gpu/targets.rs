@@ -11,6 +11,9 @@ pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8
 pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The normal-mapped normal the lit views shade with (only for scenes with normal maps).
 pub(crate) const SHADING_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The see-through layer: the radiance its surfaces add and the share they let through (only for scenes
+/// with see-through surfaces).
+pub(crate) const LAYER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// What the screen and PNG files show.
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const LINEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -35,9 +38,9 @@ pub struct FrameTargets {
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
-    /// Emitted radiance and the shading normal: made on first use, by a scene with emissive or
-    /// normal-mapped materials (`emission`, `shading_normal`).
-    extras: [std::sync::OnceLock<wgpu::Texture>; 2],
+    /// Emitted radiance, the shading normal and the see-through layer: made on first use, by a scene
+    /// with emissive, normal-mapped or see-through materials (`emission`, `shading_normal`, `layer`).
+    extras: [std::sync::OnceLock<wgpu::Texture>; 3],
     device: wgpu::Device,
     pub ao: AoTargets,
     pub display: wgpu::Texture,
@@ -68,6 +71,11 @@ impl FrameTargets {
     /// The G-buffer's normal-mapped shading normal, view space (made on first use).
     pub fn shading_normal(&self) -> &wgpu::Texture {
         self.extra(1, "gbuffer_shading_normal", SHADING_NORMAL_FORMAT)
+    }
+
+    /// The see-through layer (`gpu::layer`; made on first use).
+    pub fn layer(&self) -> &wgpu::Texture {
+        self.extra(2, "layer", LAYER_FORMAT)
     }
 
     fn extra(&self, k: usize, label: &str, format: wgpu::TextureFormat) -> &wgpu::Texture {

@@ -5,9 +5,9 @@
 //! decoding and posing: Draco primitives (`gltf_draco`), meshopt-compressed views and quantized
 //! attributes (`gltf_data`), morph targets at the node's or mesh's weights and skins posed by their
 //! joints (`gltf_mesh`), GPU instancing (`gltf_nodes`); the renderer and both tracers see the same
-//! triangles. Primitives of blended (`BLEND`, see-through) materials are left out: ambient obscurance
-//! belongs to opaque surfaces, and glass neither occludes nor receives it, so they are not in the
-//! G-buffer, the AO or the references (drawn as a mask they showed as flat, hard-edged patches).
+//! triangles. Instances of blended (`BLEND`, see-through) materials go to `Scene::blended`: ambient
+//! obscurance belongs to opaque surfaces, and glass neither occludes nor receives it, so they are not in
+//! the G-buffer, the AO or the references; the lit views draw them over the shaded image.
 //! Everything else is counted in `Scene::skipped`. A texture that is missing or cannot be decoded is
 //! skipped with a note; the material keeps its factor.
 
@@ -187,15 +187,6 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
                     continue;
                 }
             }
-            if prim.material().alpha_mode() == gltf::material::AlphaMode::Blend {
-                let vertices = prim.indices().map(|a| a.count()).or_else(|| prim.get(&gltf::Semantic::Positions).map(|a| a.count())).unwrap_or(0);
-                let triangles = match prim.mode() {
-                    gltf::mesh::Mode::Triangles => vertices / 3,
-                    _ => vertices.saturating_sub(2),
-                };
-                *skipped.entry("triangles of see-through (BLEND) materials (not drawn)".into()).or_default() += triangles;
-                continue;
-            }
             // The vertices carry the base colour texture's coordinates (or the emissive texture's, where
             // there is no base colour texture), and the emissive texture's own where it reads others.
             let base = uv_source(prim.material().pbr_metallic_roughness().base_color_texture());
@@ -305,10 +296,12 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
     let camera_paths = crate::model::gltf_anim::camera_paths(doc, buffers);
-    Ok(Scene { name, meshes, instances, materials, textures, cameras, camera_paths, skipped })
+    let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| materials.get(m.material)).is_some_and(|m| m.blend);
+    let (blended, instances) = instances.into_iter().partition(see_through);
+    Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped })
 }
 
-/// The file's materials as the renderer draws them (blended ones are not drawn: see the module's note).
+/// The file's materials as the renderer draws them.
 fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Material> {
     doc.materials()
         .map(|m| {
@@ -322,6 +315,7 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Materia
                 base_color: pbr.base_color_factor(),
                 base_color_texture: pbr.base_color_texture().and_then(|t| texture_map.get(&(t.texture().index(), false)).copied()),
                 alpha_cutoff,
+                blend: m.alpha_mode() == gltf::material::AlphaMode::Blend,
                 double_sided: m.double_sided(),
                 sampler: pbr.base_color_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
                 unlit: m.unlit(),

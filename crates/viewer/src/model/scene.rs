@@ -44,6 +44,9 @@ pub struct Material {
     pub base_color_texture: Option<usize>,
     /// Alpha below this is cut out in the G-buffer; `None` is opaque.
     pub alpha_cutoff: Option<f32>,
+    /// glTF's `BLEND`: see-through, its alpha the coverage. Instances of such meshes are in
+    /// `Scene::blended`, drawn over the lit views and kept out of the G-buffer, the AO and the references.
+    pub blend: bool,
     /// Both faces are drawn; single-sided materials have their back faces culled.
     pub double_sided: bool,
     /// How the base colour texture is read.
@@ -73,6 +76,7 @@ impl Material {
             base_color,
             base_color_texture: None,
             alpha_cutoff: None,
+            blend: false,
             double_sided: false,
             sampler: Sampler::default(),
             unlit: false,
@@ -130,7 +134,11 @@ pub struct NamedCamera {
 pub struct Scene {
     pub name: String,
     pub meshes: Vec<Mesh>,
+    /// The opaque and alpha-masked instances: the G-buffer, the AO and the references see these.
     pub instances: Vec<Instance>,
+    /// Instances of see-through (`Material::blend`) meshes: drawn over the lit views in a layer of their
+    /// own (`gpu::layer`), neither occluding nor receiving AO (glass neither shades a crease nor is one).
+    pub blended: Vec<Instance>,
     pub materials: Vec<Material>,
     pub textures: Vec<TextureImage>,
     pub cameras: Vec<NamedCamera>,
@@ -172,9 +180,14 @@ pub struct WorldGeometry {
 }
 
 impl Scene {
-    /// Triangles after instancing.
+    /// Triangles after instancing (the see-through ones not counted: `blended_triangle_count`).
     pub fn triangle_count(&self) -> usize {
         self.instances.iter().map(|i| self.meshes[i.mesh].triangle_count()).sum()
+    }
+
+    /// See-through triangles after instancing.
+    pub fn blended_triangle_count(&self) -> usize {
+        self.blended.iter().map(|i| self.meshes[i.mesh].triangle_count()).sum()
     }
 
     /// Whether a drawn mesh has a normal map (and tangents): only then does the frame keep a shading
@@ -191,9 +204,11 @@ impl Scene {
         self.instances.iter().any(|i| self.materials.get(self.meshes[i.mesh].material).is_some_and(Material::emits))
     }
 
+    /// The box around every instance, the see-through ones included (a glass model is framed by its glass,
+    /// and the far plane reaches it).
     pub fn bounds(&self) -> Bounds {
         let mut b = Bounds::empty();
-        for inst in &self.instances {
+        for inst in self.instances.iter().chain(&self.blended) {
             for p in &self.meshes[inst.mesh].positions {
                 let w = inst.world_from_local.transform_point3(Vec3::from(*p));
                 if w.is_finite() {
@@ -211,27 +226,42 @@ impl Scene {
             "{}: {}, {}, {}, {}, {}",
             self.name,
             count(self.meshes.len(), "mesh", "meshes"),
-            count(self.instances.len(), "instance", "instances"),
+            count(self.instances.len() + self.blended.len(), "instance", "instances"),
             count(self.triangle_count(), "triangle", "triangles"),
             count(self.materials.len(), "material", "materials"),
             count(self.textures.len(), "texture", "textures")
         );
+        let blended = self.blended_triangle_count();
+        if blended > 0 {
+            line.push_str(&format!(", {} (over the lit views, not in the AO)", count(blended, "see-through triangle", "see-through triangles")));
+        }
         if !self.skipped.is_empty() {
             line.push_str(&format!("; skipped: {}", self.skipped.join(", ")));
         }
         line
     }
 
-    /// Flattens the instances into world space (normals by the inverse transpose, so non-uniform scale
-    /// keeps them perpendicular), instances of the same material next to each other.
+    /// Flattens the (opaque and alpha-masked) instances into world space (normals by the inverse
+    /// transpose, so non-uniform scale keeps them perpendicular), instances of the same material next to
+    /// each other.
     pub fn world_geometry(&self) -> WorldGeometry {
-        let mut order: Vec<usize> = (0..self.instances.len()).collect();
-        order.sort_by_key(|i| self.meshes[self.instances[*i].mesh].material);
+        self.flatten(&self.instances)
+    }
+
+    /// The see-through instances (`blended`) flattened as `world_geometry` flattens the others, one draw
+    /// range per instance.
+    pub fn blended_geometry(&self) -> WorldGeometry {
+        self.flatten(&self.blended)
+    }
+
+    fn flatten(&self, instances: &[Instance]) -> WorldGeometry {
+        let mut order: Vec<usize> = (0..instances.len()).collect();
+        order.sort_by_key(|i| self.meshes[instances[*i].mesh].material);
         let mut vertices = Vec::new();
-        let mut indices = Vec::with_capacity(self.triangle_count() * 3);
+        let mut indices = Vec::with_capacity(instances.iter().map(|i| self.meshes[i.mesh].indices.len()).sum());
         let mut draws: Vec<DrawRange> = Vec::new();
         for i in order {
-            let inst = &self.instances[i];
+            let inst = &instances[i];
             let mesh = &self.meshes[inst.mesh];
             let base = vertices.len() as u32;
             let linear = Mat3::from_mat4(inst.world_from_local);

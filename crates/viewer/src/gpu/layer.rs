@@ -1,0 +1,152 @@
+//! The see-through layer (`shaders/blend.wgsl`): the scene's BLEND surfaces, drawn after the G-buffer
+//! against its depth (tested, not written), farthest first, into a G-buffer-sized target the lit views
+//! composite (`through_layer` in `shaders/shade.wgsl`). The AO passes and the references never see these
+//! surfaces; the AO, normals and depth views show the opaque scene alone.
+
+use crate::gpu::frustum::Frustum;
+use crate::gpu::pipelines::{uniform_entry, SCENE_VERTICES};
+use crate::gpu::scene::GpuScene;
+use crate::gpu::targets::{FrameTargets, DEPTH_FORMAT, LAYER_FORMAT};
+
+/// The layer's pipelines (single-sided, two-sided) and its bind group of the shading block.
+pub(crate) struct LayerPipelines {
+    pipelines: [wgpu::RenderPipeline; 2],
+    shade: wgpu::BindGroup,
+}
+
+impl LayerPipelines {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        camera_layout: &wgpu::BindGroupLayout,
+        material_layout: &wgpu::BindGroupLayout,
+        shade_buffer: &wgpu::Buffer,
+    ) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("layer_shader"),
+            source: wgpu::ShaderSource::Wgsl(crate::gpu::pipelines::BLEND_WGSL.into()),
+        });
+        let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("layer_shade_layout"),
+            entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
+        });
+        let shade = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("layer_shade_bind_group"),
+            layout: &shade_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: shade_buffer.as_entire_binding() }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("layer_pipeline_layout"),
+            bind_group_layouts: &[Some(camera_layout), Some(material_layout), Some(&shade_layout)],
+            immediate_size: 0,
+        });
+        // Every texture a see-through material has is read: its emission and its normal map.
+        let constants = [("EMISSION", 1.0), ("NORMAL_MAP", 1.0)];
+        // colour = alpha c + (1 - alpha) colour; what is let through = (1 - alpha) of it.
+        let over = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        };
+        let targets = [Some(wgpu::ColorTargetState { format: LAYER_FORMAT, blend: Some(over), write_mask: wgpu::ColorWrites::ALL })];
+        let pipeline = |cull_mode: Option<wgpu::Face>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(if cull_mode.is_some() { "layer_culled_pipeline" } else { "layer_two_sided_pipeline" }),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &SCENE_VERTICES },
+                primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_blend"),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self { pipelines: [pipeline(Some(wgpu::Face::Back)), pipeline(None)], shade }
+    }
+}
+
+/// The scene's see-through instances on the GPU: their own vertex and index buffers, one draw range
+/// per instance (the materials' bind groups are the scene's).
+pub struct LayerGeometry {
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) indices: wgpu::Buffer,
+    pub(crate) draws: Vec<crate::model::scene::DrawRange>,
+}
+
+/// Records the layer pass of `scene` into `targets.layer()`: the shading block (bound from the
+/// pipelines) must hold this frame's lighting by the time the encoder is submitted. `back_faces`: every
+/// material two-sided, as in the G-buffer.
+pub(crate) fn record(
+    pipes: &crate::gpu::pipelines::Pipelines,
+    encoder: &mut wgpu::CommandEncoder,
+    scene: &GpuScene,
+    targets: &FrameTargets,
+    clip_from_world: glam::Mat4,
+    view_from_world: glam::Mat4,
+    back_faces: bool,
+) {
+    let Some(layer) = &scene.layer else { return };
+    let passes = pipes.layer();
+    let (color, depth) = (targets.layer().create_view(&Default::default()), targets.depth.create_view(&Default::default()));
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("layer_pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &color,
+            depth_slice: None,
+            resolve_target: None,
+            // Nothing drawn yet: nothing added, everything let through.
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 }), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, &pipes.camera_bind_group, &[]);
+    pass.set_bind_group(2, &passes.shade, &[]);
+    pass.set_vertex_buffer(0, layer.vertices.slice(..));
+    pass.set_index_buffer(layer.indices.slice(..), wgpu::IndexFormat::Uint32);
+    for draw in back_to_front(&layer.draws, clip_from_world, view_from_world) {
+        let two_sided = scene.double_sided[draw.material] || back_faces;
+        pass.set_pipeline(&passes.pipelines[usize::from(two_sided)]);
+        pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+        pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+    }
+}
+
+/// The draws the view may see, farthest first (by the view depth of their bounds' centres): blending
+/// "over" needs what lies behind drawn before what lies in front.
+pub(crate) fn back_to_front(
+    draws: &[crate::model::scene::DrawRange],
+    clip_from_world: glam::Mat4,
+    view_from_world: glam::Mat4,
+) -> Vec<&crate::model::scene::DrawRange> {
+    let frustum = Frustum::from_clip(clip_from_world);
+    let mut seen: Vec<(f32, &crate::model::scene::DrawRange)> =
+        draws.iter().filter(|d| frustum.may_see(&d.bounds)).map(|d| (view_from_world.transform_point3(d.bounds.center()).z, d)).collect();
+    // View space looks down -z: the most negative z is the farthest.
+    seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    seen.into_iter().map(|(_, d)| d).collect()
+}
