@@ -7,7 +7,7 @@
 // without one has no target at its location and the output is dropped): the emitted radiance (the
 // material's emissive factor times its emissive texture), and the normal-mapped normal the lit views
 // shade with (zero for a material without a normal map). The normal target keeps the interpolated
-// vertex normal, which the AO reads.
+// vertex normal, which the AO reads unless `AO_NORMAL`.
 
 struct Camera {
     clip_from_world: mat4x4<f32>,
@@ -25,6 +25,9 @@ struct Material {
 
 override EMISSION: bool = false;
 override NORMAL_MAP: bool = false;
+// The AO reads the shading-normal target (`Renderer::ao_normal_maps`): where no map applies it holds the
+// vertex normal instead of zero.
+override AO_NORMAL: bool = false;
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var<storage, read> material: Material;
@@ -134,6 +137,9 @@ fn write_gbuffer(in: VertexOut, front: bool, s: Surface) -> GBufferOut {
                 out.shading_normal = vec4<f32>(mapped * inverseSqrt(m_len_sq), 0.0);
             }
         }
+    }
+    if AO_NORMAL && !(dot(out.shading_normal.xyz, out.shading_normal.xyz) > 0.0) {
+        out.shading_normal = out.normal;
     }
     return out;
 }

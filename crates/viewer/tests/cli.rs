@@ -54,6 +54,7 @@ fn render_writes_a_single_channel_exr_and_describes_it() {
     }
     assert!(json["ms"].get("ao_estimate").is_some(), "{}", json["ms"]);
     assert_eq!(json["triangles"].as_u64().unwrap() as usize, ao_viewer::model::builtin::scene().triangle_count());
+    assert_eq!((json["see_through_triangles"].as_u64(), json["ao_normal_maps"].as_bool()), (Some(0), Some(false)), "{json}");
 
     let image = exr::prelude::read_first_flat_layer_from_file(&out_path).unwrap();
     let layer = &image.layer_data;

@@ -97,3 +97,55 @@ fn emission_and_normal_maps_together() {
         assert!(centre(&mut renderer, &both, view, east).is_finite());
     }
 }
+
+/// The quad of `quad(texel)` laid down as a floor (its image's up towards -z) in front of a wall at
+/// z = -0.5 without a map.
+fn floor_before_wall(texel: Option<[u8; 3]>) -> Scene {
+    let mut scene = quad(texel);
+    scene.instances[0].world_from_local = glam::Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    scene.meshes.push(Mesh {
+        name: "wall".into(),
+        positions: vec![[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.5, 0.6, -0.5], [-0.5, 0.6, -0.5]],
+        normals: vec![[0.0, 0.0, 1.0]; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: 1,
+        ..Default::default()
+    });
+    scene.materials.push(Material::plain("wall", [0.5, 0.5, 0.5, 1.0]));
+    scene.instances.push(Instance { mesh: 1, world_from_local: glam::Mat4::IDENTITY });
+    scene
+}
+
+/// The mean of `view`'s first channel over the image, and the image, with the AO reading the normal
+/// maps or not.
+fn mean_of(renderer: &mut Renderer, scene: &Scene, view: View, ao_normal_maps: bool) -> (f32, Vec<f32>) {
+    renderer.ao_normal_maps = ao_normal_maps;
+    let camera = ao_viewer::model::camera::Camera {
+        near: Some(0.3),
+        far: Some(10.0),
+        ..ao_viewer::model::camera::Camera::look_at([0.0, 1.2, 1.4], [0.0, 0.0, -0.2], 40.0)
+    };
+    let image = support::render_linear(renderer, scene, &camera, view, SIZE);
+    let first: Vec<f32> = image.data.iter().step_by(image.channels).copied().collect();
+    (first.iter().sum::<f32>() / first.len() as f32, first)
+}
+
+#[test]
+fn with_ao_normal_maps_the_ao_reads_the_mapped_normal_and_the_normals_view_keeps_the_geometric_one() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    // The floor's map tilted 45 degrees towards the wall (the image's up); a flat map; none.
+    let (tilted, flat, none) = (floor_before_wall(Some([128, 218, 218])), floor_before_wall(Some([128, 128, 255])), floor_before_wall(None));
+    let (plain, plain_image) = mean_of(&mut renderer, &none, View::Ao, true);
+    // Off, the map changes nothing in the AO.
+    assert_eq!(mean_of(&mut renderer, &tilted, View::Ao, false).1, plain_image, "off, the AO read the map");
+    // On, a flat map reads as the geometry does, and a tilted one turns the floor towards the wall and
+    // into itself: darker.
+    let (with_flat, _) = mean_of(&mut renderer, &flat, View::Ao, true);
+    assert!((with_flat - plain).abs() < 1e-3, "a flat map moved the mean AO from {plain} to {with_flat}");
+    let (with_tilt, _) = mean_of(&mut renderer, &tilted, View::Ao, true);
+    assert!(with_tilt < plain - 0.02, "the tilted map left the mean AO at {with_tilt} (no map: {plain})");
+    // The normals view (and so the references, which read the same target) keeps the geometric normal.
+    assert_eq!(mean_of(&mut renderer, &tilted, View::Normals, true).1, mean_of(&mut renderer, &none, View::Normals, true).1);
+    renderer.ao_normal_maps = false;
+}

@@ -115,12 +115,23 @@ pub struct SceneArgs {
     /// Equirectangular environment map (.hdr). Default: a procedural sky.
     #[arg(long, value_name = "FILE.hdr")]
     pub env: Option<PathBuf>,
+    /// The AO reads the normal-mapped normal where a material has a normal map (default: the geometric
+    /// normal, which the references integrate around). The references and the normals view keep the geometric one.
+    #[arg(long)]
+    pub ao_normal_maps: bool,
 }
 
 impl SceneArgs {
     /// What to load, for the layers below the command line.
     pub fn spec(&self) -> SceneSpec {
-        SceneSpec { scene: self.scene.clone(), presets: self.presets.clone(), sets: self.sets.clone(), camera: self.camera.clone(), env: self.env.clone() }
+        SceneSpec {
+            scene: self.scene.clone(),
+            presets: self.presets.clone(),
+            sets: self.sets.clone(),
+            camera: self.camera.clone(),
+            env: self.env.clone(),
+            ao_normal_maps: self.ao_normal_maps,
+        }
     }
 }
 

@@ -84,7 +84,7 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
             let mut params = recipe.params;
             apply_sets(&mut params, &args.scene.sets)?;
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
-            let job = Job { scene, params, camera: recipe.camera, environment };
+            let job = Job { scene, params, camera: recipe.camera, environment, ao_normal_maps: recipe.ao_normal_maps };
             (job, recipe.view, (recipe.lighting, recipe.back_faces), (recipe.width, recipe.height), recipe.frames)
         }
         None => {
@@ -115,6 +115,7 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
         params: job.params,
         shows: None,
         back_faces: renderer.back_faces,
+        ao_normal_maps: renderer.ao_normal_maps,
         frames: if job.params.temporal == ao_core::Temporal::Accumulate { frames } else { 1 },
     };
     let bytes = match kind {
@@ -132,6 +133,9 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
         "adapter": adapter,
         "scene": job.scene.name,
         "triangles": gpu_scene.triangles,
+        // Drawn over the lit views, not in the G-buffer, the AO or the references.
+        "see_through_triangles": job.scene.blended_triangle_count(),
+        "ao_normal_maps": renderer.ao_normal_maps,
         "params": params_json(&job.params),
         "ms": ms,
         "timing": if renderer.timer.enabled() { "gpu-timestamps" } else { "cpu-per-submit" },

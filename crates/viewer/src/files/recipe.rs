@@ -37,6 +37,9 @@ pub struct Recipe {
     /// Back faces of single-sided materials drawn too (`Renderer::back_faces`); absent: culled, as glTF asks.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub back_faces: bool,
+    /// The AO read the normal maps (`Renderer::ao_normal_maps`); absent: the geometric normal.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub ao_normal_maps: bool,
     /// Frames accumulated into the image with the camera still (`temporal = accumulate`); absent: 1, a
     /// single frame. `render --from` renders as many.
     #[serde(default = "one", skip_serializing_if = "is_one")]
@@ -154,6 +157,7 @@ mod tests {
             params: AoParams::default(),
             shows: None,
             back_faces: false,
+            ao_normal_maps: false,
             frames: 1,
         }
     }

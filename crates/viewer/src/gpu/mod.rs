@@ -3,6 +3,7 @@
 
 pub mod accumulation;
 pub(crate) mod frustum;
+pub(crate) mod gbuffer;
 pub(crate) mod layer;
 pub mod pipelines;
 pub mod readback;

@@ -201,6 +201,9 @@ pub(crate) struct ShadeVariant {
 pub(crate) struct GBufferExtras {
     pub(crate) emission: bool,
     pub(crate) normal_map: bool,
+    /// The shading-normal target holds the geometric normal where no map applies, so that the AO can
+    /// read it (`Renderer::ao_normal_maps`); needs `normal_map`.
+    pub(crate) ao_normal: bool,
 }
 
 /// Everything of the G-buffer and shading passes that does not change with the scene or the frame.
@@ -379,7 +382,7 @@ fn gbuffer_bytes(extras: GBufferExtras) -> u32 {
 impl GBufferExtras {
     /// Whether a G-buffer drawn with these targets has every one of `other`'s.
     pub(crate) fn covers(self, other: Self) -> bool {
-        (self.emission || !other.emission) && (self.normal_map || !other.normal_map)
+        (self.emission || !other.emission) && (self.normal_map || !other.normal_map) && self.ao_normal == other.ao_normal
     }
 
     /// The optional targets a scene asks for, as far as the device's colour attachment bytes allow: both
@@ -389,7 +392,7 @@ impl GBufferExtras {
         if gbuffer_bytes(self) <= device.limits().max_color_attachment_bytes_per_sample {
             self
         } else {
-            Self { normal_map: false, ..self }
+            Self { normal_map: false, ao_normal: false, ..self }
         }
     }
 }
@@ -403,7 +406,11 @@ fn gbuffer_pipelines(
     extras: GBufferExtras,
 ) -> [[wgpu::RenderPipeline; 2]; 2] {
     let targets: Vec<_> = gbuffer_formats(extras).into_iter().map(|f| f.and_then(color_target)).collect();
-    let constants = [("EMISSION", f64::from(u8::from(extras.emission))), ("NORMAL_MAP", f64::from(u8::from(extras.normal_map)))];
+    let constants = [
+        ("EMISSION", f64::from(u8::from(extras.emission))),
+        ("NORMAL_MAP", f64::from(u8::from(extras.normal_map))),
+        ("AO_NORMAL", f64::from(u8::from(extras.ao_normal && extras.normal_map))),
+    ];
     let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&format!("gbuffer_{entry}_{}_pipeline", if cull_mode.is_some() { "culled" } else { "two_sided" })),
@@ -485,7 +492,7 @@ mod tests {
 
     #[test]
     fn the_gbuffer_fits_webgpus_32_bytes_a_pixel_with_one_optional_target_and_takes_36_with_both() {
-        let extras = |emission, normal_map| GBufferExtras { emission, normal_map };
+        let extras = |emission, normal_map| GBufferExtras { emission, normal_map, ao_normal: false };
         assert_eq!(gbuffer_bytes(extras(false, false)), 20);
         assert_eq!(gbuffer_bytes(extras(true, false)), 28);
         assert_eq!(gbuffer_bytes(extras(false, true)), 28);

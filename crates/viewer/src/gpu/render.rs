@@ -49,6 +49,10 @@ pub struct Renderer {
     /// Draw the back faces of single-sided materials too (glTF culls them): an open shell seen from inside
     /// (a helmet through its eyehole) then shows its inner surface instead of what lies beyond it.
     pub back_faces: bool,
+    /// The AO reads the normal-mapped normal where a material has a normal map, instead of the geometric
+    /// one (the default: the references integrate over the geometry's hemisphere; docs/gltf-support.md
+    /// measures both). The references and the normals view keep the geometric normal either way.
+    pub ao_normal_maps: bool,
     /// What made the last G-buffer, and the optional targets it drew.
     last_gbuffer: Option<(GBufferKey, crate::gpu::pipelines::GBufferExtras)>,
     /// The G-buffer and estimate parameters (`estimate_inputs`) the raw AO target holds.
@@ -59,6 +63,8 @@ pub struct Renderer {
     /// of that stage is stale because the last frame left it at half size: the raw estimate when no view
     /// read it, the filtered AO when the shading upsampled it as it read it (`ensure` brings it up).
     stale: [Option<(u64, ao_core::Projection)>; 2],
+    /// The last frame's AO read the shading-normal target (`Frame::ao_normal`), as `ensure` must too.
+    last_ao_normal: bool,
     /// At half resolution, let the shading upsample the filtered AO as it reads it instead of a pass of its
     /// own writing it at full size (the same weights, one full-size pass less). On by default.
     pub fuse_upsample: bool,
@@ -68,12 +74,13 @@ pub struct Renderer {
 
 /// What a G-buffer was made from.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct GBufferKey {
+pub(crate) struct GBufferKey {
     scene: u64,
     targets: u64,
-    clip_from_world: [[f32; 4]; 4],
+    pub(crate) clip_from_world: [[f32; 4]; 4],
     view_from_world: [[f32; 4]; 4],
-    back_faces: bool,
+    pub(crate) back_faces: bool,
+    ao_normal_maps: bool,
 }
 
 impl GpuScene {
@@ -111,10 +118,12 @@ impl Renderer {
             ctx,
             reuse: false,
             back_faces: false,
+            ao_normal_maps: false,
             last_gbuffer: None,
             last_estimate: None,
             last_filter: None,
             stale: [None, None],
+            last_ao_normal: false,
             fuse_upsample: true,
             accumulation: None,
         })
@@ -129,7 +138,8 @@ impl Renderer {
     /// (see `stale`); the frame must be the last one rendered into `targets`.
     pub fn ensure(&mut self, stage: AoStage, targets: &FrameTargets, params: &AoParams) -> Result<()> {
         let Some((_, projection)) = self.stale[stage as usize].filter(|(id, _)| *id == targets.id) else { return Ok(()) };
-        let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection };
+        let normal = if self.last_ao_normal { targets.shading_normal() } else { &targets.normal };
+        let inputs = AoInputs { depth: &targets.linear_depth, normal, projection };
         let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("half_upsample") });
         self.ao.record_half_upsample(
             &mut Recorder { device: &self.ctx.device, queue: &self.ctx.queue, encoder: &mut encoder, timer: &mut self.timer },
@@ -192,15 +202,27 @@ impl Renderer {
         self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
         // The emission and the shading normal only where a shown view shades with them (a lit one).
         let shaded = present != Present::None && spec.views().any(|v| matches!(v, View::Lit | View::Env));
-        let extras = if shaded { scene.extras } else { Default::default() };
+        let mut extras = if shaded { scene.extras } else { Default::default() };
+        // An AO that reads the normal maps needs the mapped normal in every frame that estimates.
+        if self.ao_normal_maps && scene.extras.normal_map {
+            (extras.normal_map, extras.ao_normal) = (true, true);
+        }
         let frame = Frame {
-            key: GBufferKey { scene: scene.id, targets: targets.id, clip_from_world: clip, view_from_world: view, back_faces: self.back_faces },
+            key: GBufferKey {
+                scene: scene.id,
+                targets: targets.id,
+                clip_from_world: clip,
+                view_from_world: view,
+                back_faces: self.back_faces,
+                ao_normal_maps: self.ao_normal_maps,
+            },
             projection: camera.projection(w, h, g),
             view_from_world,
             depth_white: camera.depth_white(&scene.bounds),
             extras,
             layer: shaded && scene.layer.is_some(),
         };
+        self.last_ao_normal = frame.extras.ao_normal && frame.extras.normal_map;
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
         let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -211,7 +233,7 @@ impl Renderer {
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
-            record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, &frame);
+            crate::gpu::gbuffer::record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, &frame);
             if !timed {
                 encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
@@ -277,7 +299,7 @@ impl Renderer {
             self.ao.write_uniform(queue, params, &frame.projection, size);
             cpu_times.push(PassTime::kept(Pass::AoEstimate));
             if raw_full_size && self.is_stale(AoStage::Raw, targets) {
-                let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+                let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
                 self.ao.record_half_upsample(
                     &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
                     &inputs,
@@ -288,12 +310,19 @@ impl Renderer {
                 self.stale[AoStage::Raw as usize] = None;
             }
         } else {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
             // The G-buffer's content: the downsampled one is kept while it is the same.
             let gbuffer_key = {
                 use std::hash::{Hash, Hasher};
                 let mut h = std::collections::hash_map::DefaultHasher::new();
-                (key.scene, key.targets, key.back_faces, bytemuck::cast_slice::<[[f32; 4]; 4], u32>(&[key.clip_from_world, key.view_from_world])).hash(&mut h);
+                (
+                    key.scene,
+                    key.targets,
+                    key.back_faces,
+                    key.ao_normal_maps,
+                    bytemuck::cast_slice::<[[f32; 4]; 4], u32>(&[key.clip_from_world, key.view_from_world]),
+                )
+                    .hash(&mut h);
                 h.finish()
             };
             // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
@@ -352,7 +381,7 @@ impl Renderer {
             self.stale[AoStage::Raw as usize] = stale.then_some((targets.id, frame.projection));
         }
         if filter {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: &targets.normal, projection: frame.projection };
+            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
             if estimate_kept && self.last_filter == Some((key, *params)) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
                 if !fuse && self.is_stale(AoStage::Filtered, targets) {
@@ -515,64 +544,25 @@ impl Renderer {
 
 /// What the passes of one frame share: what made its G-buffer, the projection, the camera and the depth
 /// the depth view shows as white.
-struct Frame {
-    key: GBufferKey,
+pub(crate) struct Frame {
+    pub(crate) key: GBufferKey,
     projection: ao_core::Projection,
     view_from_world: glam::Mat4,
     /// The depth the depth view shows as white (`Camera::depth_white`).
     depth_white: f32,
     /// The G-buffer's optional targets.
-    extras: crate::gpu::pipelines::GBufferExtras,
+    pub(crate) extras: crate::gpu::pipelines::GBufferExtras,
     /// The see-through layer is drawn and composited (the scene has see-through surfaces and a lit view shows).
     layer: bool,
 }
 
-/// The G-buffer pass for `frame` (its camera, back faces, optional targets): opaque materials first, with
-/// early depth testing, alpha-masked ones after them; instances whose bounds lie outside the view are not
-/// drawn.
-fn record_gbuffer(pipes: &Pipelines, timer: &mut GpuTimer, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, targets: &FrameTargets, frame: &Frame) {
-    let (clip_from_world, back_faces, extras) = (glam::Mat4::from_cols_array_2d(&frame.key.clip_from_world), frame.key.back_faces, frame.extras);
-    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
-    let emi = extras.emission.then(|| view(targets.emission()));
-    let shn = extras.normal_map.then(|| view(targets.shading_normal()));
-    let views = [Some(&lin), Some(&nrm), Some(&alb), emi.as_ref(), shn.as_ref()];
-    let used = crate::gpu::pipelines::gbuffer_formats(extras).len();
-    let attachments: Vec<_> = views[..used].iter().map(|v| v.and_then(attachment)).collect();
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("gbuffer_pass"),
-        color_attachments: &attachments,
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &depth_view,
-            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: timer.render_pass(Pass::GBuffer),
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_bind_group(0, &pipes.camera_bind_group, &[]);
-    if !scene.draws.is_empty() {
-        pass.set_vertex_buffer(0, scene.vertices.slice(..));
-        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-    }
-    let frustum = crate::gpu::frustum::Frustum::from_clip(clip_from_world);
-    let pipelines = pipes.gbuffer_for(extras);
-    for masked in [false, true] {
-        for double_sided in [false, true] {
-            pass.set_pipeline(&pipelines[usize::from(masked)][usize::from(double_sided)]);
-            let mut bound = usize::MAX;
-            // With back faces drawn, every material goes through the two-sided pipelines.
-            let two_sided = |m: usize| scene.double_sided[m] || back_faces;
-            for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && two_sided(d.material) == double_sided) {
-                if !frustum.may_see(&draw.bounds) {
-                    continue;
-                }
-                if bound != draw.material {
-                    pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-                    bound = draw.material;
-                }
-                pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
-            }
+impl Frame {
+    /// The normals the AO passes read: the G-buffer's, or the shading normal's (`Renderer::ao_normal_maps`).
+    fn ao_normal<'a>(&self, targets: &'a FrameTargets) -> &'a wgpu::Texture {
+        if self.extras.ao_normal && self.extras.normal_map {
+            targets.shading_normal()
+        } else {
+            &targets.normal
         }
     }
 }

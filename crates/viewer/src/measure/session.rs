@@ -28,6 +28,8 @@ pub struct SceneSpec {
     pub camera: Option<PathBuf>,
     /// An equirectangular .hdr; without one a procedural sky.
     pub env: Option<PathBuf>,
+    /// The AO reads the normal maps (`Renderer::ao_normal_maps`).
+    pub ao_normal_maps: bool,
 }
 
 impl SceneSpec {
@@ -99,6 +101,8 @@ pub struct Job {
     pub params: AoParams,
     pub camera: Camera,
     pub environment: Option<Environment>,
+    /// The AO reads the normal maps (`Renderer::ao_normal_maps`).
+    pub ao_normal_maps: bool,
 }
 
 pub fn prepare(args: &SceneSpec, aspect: f32) -> Result<Job> {
@@ -109,7 +113,7 @@ pub fn prepare(args: &SceneSpec, aspect: f32) -> Result<Job> {
         None => scene.default_camera(aspect),
     };
     let environment = args.env.as_deref().map(Environment::load).transpose()?;
-    Ok(Job { scene, params, camera, environment })
+    Ok(Job { scene, params, camera, environment, ao_normal_maps: args.ao_normal_maps })
 }
 
 /// A scene loaded onto a headless renderer, ready to render `size`.
@@ -131,6 +135,7 @@ pub fn headless_for(job: Job, size: (u32, u32)) -> Result<Headless> {
     check_size(&ctx, size, &job.params)?;
     let adapter = ctx.adapter_description();
     let mut renderer = Renderer::new(ctx)?;
+    renderer.ao_normal_maps = job.ao_normal_maps;
     if let Some(env) = &job.environment {
         renderer.set_environment(env);
     }

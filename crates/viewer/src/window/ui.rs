@@ -115,10 +115,17 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     }
     // Each coded view's key is drawn over the view itself (`viewport::legend`), not here, so that choosing a
     // view does not move the controls below.
-    changed |= ui
-        .checkbox(&mut viewer.renderer.back_faces, "draw back faces")
-        .on_hover_text("Single-sided surfaces are culled from behind, as glTF asks; drawn, an open shell seen from inside shows its inner surface (and its AO) instead of what lies beyond")
-        .changed();
+    // One row, so that the controls below stay where they are.
+    ui.horizontal(|ui| {
+        changed |= ui
+            .checkbox(&mut viewer.renderer.back_faces, "draw back faces")
+            .on_hover_text("Single-sided surfaces are culled from behind, as glTF asks; drawn, an open shell seen from inside shows its inner surface (and its AO) instead of what lies beyond")
+            .changed();
+        changed |= ui
+            .checkbox(&mut viewer.renderer.ao_normal_maps, "AO reads normal maps")
+            .on_hover_text("The AO reads the normal-mapped normal where a material has a normal map, for detail the mesh lacks; off (the default), the geometric normal, which the ray-traced references integrate around and which measured closer to them (docs/gltf-support.md)")
+            .changed();
+    });
     changed |= ui
         .add(egui::Slider::new(&mut viewer.render_scale, 0.25..=1.0).text("render scale").update_while_editing(false))
         .on_hover_text("Render at a fraction of the view's pixels")

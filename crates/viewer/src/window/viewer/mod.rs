@@ -179,6 +179,7 @@ impl Viewer {
         let mut renderer = renderer;
         // Interactive frames redo only what changed (an AO slider: AO and shading; the exposure: shading).
         renderer.reuse = true;
+        renderer.ao_normal_maps = job.ao_normal_maps;
         if let Some(env) = &job.environment {
             renderer.set_environment(env);
         }
@@ -283,6 +284,7 @@ impl Viewer {
         renderer.lighting = self.renderer.lighting;
         renderer.reuse = self.renderer.reuse;
         renderer.back_faces = self.renderer.back_faces;
+        renderer.ao_normal_maps = self.renderer.ao_normal_maps;
         renderer.fuse_upsample = self.renderer.fuse_upsample;
         // The split's scratch texture belonged to the lost device.
         self.split_scratch = None;
@@ -393,6 +395,7 @@ impl Viewer {
             params: self.params,
             shows: None,
             back_faces: self.renderer.back_faces,
+            ao_normal_maps: self.renderer.ao_normal_maps,
             // The frames the still camera has accumulated (a view that moved before counts from its stop).
             frames: match self.params.temporal {
                 ao_core::Temporal::Accumulate => self.renderer.accumulation.as_ref().map_or(1, |a| a.still_frames().clamp(1, 4096)),
@@ -417,6 +420,7 @@ impl Viewer {
         self.view = recipe.view;
         self.renderer.lighting = recipe.lighting;
         self.renderer.back_faces = recipe.back_faces;
+        self.renderer.ao_normal_maps = recipe.ao_normal_maps;
         self.controller = OrbitController::from_camera(&recipe.camera, scale_of(&self.scene));
         self.dirty = true;
         Ok(format!("restored {}", path.display()))

@@ -1,0 +1,66 @@
+//! The G-buffer pass (`shaders/gbuffer.wgsl`): the scene's opaque and alpha-masked instances into the
+//! frame's depth, linear depth, normal and albedo targets, and the optional ones the frame asks for.
+
+use ao_core::gpu::{GpuTimer, Pass};
+
+use crate::gpu::pipelines::{attachment, view, Pipelines};
+use crate::gpu::render::Frame;
+use crate::gpu::scene::GpuScene;
+use crate::gpu::targets::FrameTargets;
+
+/// The G-buffer pass for `frame` (its camera, back faces, optional targets): opaque materials first, with
+/// early depth testing, alpha-masked ones after them; instances whose bounds lie outside the view are not
+/// drawn.
+pub(crate) fn record_gbuffer(
+    pipes: &Pipelines,
+    timer: &mut GpuTimer,
+    encoder: &mut wgpu::CommandEncoder,
+    scene: &GpuScene,
+    targets: &FrameTargets,
+    frame: &Frame,
+) {
+    let (clip_from_world, back_faces, extras) = (glam::Mat4::from_cols_array_2d(&frame.key.clip_from_world), frame.key.back_faces, frame.extras);
+    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+    let emi = extras.emission.then(|| view(targets.emission()));
+    let shn = extras.normal_map.then(|| view(targets.shading_normal()));
+    let views = [Some(&lin), Some(&nrm), Some(&alb), emi.as_ref(), shn.as_ref()];
+    let used = crate::gpu::pipelines::gbuffer_formats(extras).len();
+    let attachments: Vec<_> = views[..used].iter().map(|v| v.and_then(attachment)).collect();
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("gbuffer_pass"),
+        color_attachments: &attachments,
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth_view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: timer.render_pass(Pass::GBuffer),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, &pipes.camera_bind_group, &[]);
+    if !scene.draws.is_empty() {
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+    }
+    let frustum = crate::gpu::frustum::Frustum::from_clip(clip_from_world);
+    let pipelines = pipes.gbuffer_for(extras);
+    for masked in [false, true] {
+        for double_sided in [false, true] {
+            pass.set_pipeline(&pipelines[usize::from(masked)][usize::from(double_sided)]);
+            let mut bound = usize::MAX;
+            // With back faces drawn, every material goes through the two-sided pipelines.
+            let two_sided = |m: usize| scene.double_sided[m] || back_faces;
+            for draw in scene.draws.iter().filter(|d| scene.masked[d.material] == masked && two_sided(d.material) == double_sided) {
+                if !frustum.may_see(&draw.bounds) {
+                    continue;
+                }
+                if bound != draw.material {
+                    pass.set_bind_group(1, &scene.materials[draw.material], &[]);
+                    bound = draw.material;
+                }
+                pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+            }
+        }
+    }
+}
