@@ -5,7 +5,11 @@
 //! turn between sparse keys is followed frame by frame. Channel interpolation: LINEAR (rotations by
 //! normalised lerp of the quaternions, the nearer of q and -q), STEP, and CUBICSPLINE read at its key
 //! values. Scale and morph-weight channels do not move a camera and are
-//! ignored here.
+//! ignored there.
+//!
+//! The scene itself is drawn at the start of the first animation (`start_pose`): every node the
+//! animation moves takes its translation, rotation, scale and morph weights at the animation's first key
+//! time, as a player paused at its first frame shows it.
 
 use std::collections::BTreeMap;
 
@@ -55,11 +59,13 @@ impl Track {
     }
 }
 
-/// A node's translation and rotation tracks.
+/// A node's translation, rotation and scale tracks, and its morph weights at their first key.
 #[derive(Default)]
 struct NodeTracks {
     translation: Option<Track>,
     rotation: Option<Track>,
+    scale: Option<Track>,
+    weights: Option<(f32, Vec<f32>)>,
 }
 
 fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap<usize, NodeTracks> {
@@ -75,6 +81,19 @@ fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap
         let (values, quaternion): (Vec<[f32; 4]>, bool) = match reader.read_outputs() {
             Some(gltf::animation::util::ReadOutputs::Translations(v)) => (v.map(|t| [t[0], t[1], t[2], 0.0]).collect(), false),
             Some(gltf::animation::util::ReadOutputs::Rotations(r)) => (r.into_f32().collect(), true),
+            Some(gltf::animation::util::ReadOutputs::Scales(v)) => (v.map(|s| [s[0], s[1], s[2], 0.0]).collect(), false),
+            Some(gltf::animation::util::ReadOutputs::MorphTargetWeights(w)) => {
+                // One weight per target per key (three per target per key for a cubic spline: the value
+                // is the middle one): the first key's weights.
+                let w: Vec<f32> = w.into_f32().collect();
+                let per_key = if cubic { 3 } else { 1 };
+                let targets = w.len() / (times.len() * per_key).max(1);
+                let first = if cubic { w.get(targets..2 * targets) } else { w.get(..targets) };
+                if let Some(first) = first.filter(|_| targets > 0) {
+                    tracks.entry(channel.target().node().index()).or_default().weights = Some((times[0], first.to_vec()));
+                }
+                continue;
+            }
             _ => continue,
         };
         // A cubic spline stores (in-tangent, value, out-tangent) per key: keep the values.
@@ -87,10 +106,49 @@ fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap
         match channel.target().property() {
             gltf::animation::Property::Translation => entry.translation = Some(track),
             gltf::animation::Property::Rotation => entry.rotation = Some(track),
+            gltf::animation::Property::Scale => entry.scale = Some(track),
             _ => {}
         }
     }
     tracks
+}
+
+/// What the first animation sets at its start: per node (by index) the local transform of each node it
+/// moves, and the morph weights of each node whose weights it animates; `name` is the animation's.
+#[derive(Default)]
+pub struct StartPose {
+    pub local: Vec<Option<Mat4>>,
+    pub weights: BTreeMap<usize, Vec<f32>>,
+    pub name: Option<String>,
+}
+
+/// The scene at the first key time of the first animation (every channel read there, those that start
+/// later at their first value).
+pub fn start_pose(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> StartPose {
+    let tracks = read_tracks(doc, buffers);
+    let mut pose = StartPose { local: vec![None; doc.nodes().count()], ..Default::default() };
+    let Some(animation) = doc.animations().next().filter(|_| !tracks.is_empty()) else { return pose };
+    pose.name = Some(animation.name().map(str::to_string).unwrap_or_else(|| format!("animation {}", animation.index())));
+    let firsts = tracks.values().flat_map(|k| [&k.translation, &k.rotation, &k.scale]).flatten().filter_map(|t| t.times.first().copied());
+    let t0 = firsts.chain(tracks.values().filter_map(|k| k.weights.as_ref().map(|w| w.0))).fold(f32::INFINITY, f32::min);
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    for (&n, k) in &tracks {
+        let Some(node) = nodes.get(n) else { continue };
+        if let Some((_, w)) = &k.weights {
+            pose.weights.insert(n, w.clone());
+        }
+        if k.translation.is_none() && k.rotation.is_none() && k.scale.is_none() {
+            continue;
+        }
+        let (t, r, s) = node.transform().decomposed();
+        let v3 = |track: &Option<Track>, default: [f32; 3]| track.as_ref().map_or(Vec3::from(default), |tr| Vec3::from_slice(&tr.at(t0)[..3]));
+        let rotation = k.rotation.as_ref().map_or(Quat::from_array(r), |tr| Quat::from_array(tr.at(t0)).normalize());
+        let local = Mat4::from_scale_rotation_translation(v3(&k.scale, s), rotation, v3(&k.translation, t));
+        if local.is_finite() {
+            pose.local[n] = Some(local);
+        }
+    }
+    pose
 }
 
 /// Every camera node's animated path, named by the camera (or "camera N"), in the document's node order.
@@ -146,7 +204,7 @@ pub fn camera_paths(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec
         }
         let world_at = |t: f32| {
             chain.iter().fold(Mat4::IDENTITY, |m, n| {
-                let (s, r, tr) = nodes[*n].transform().decomposed();
+                let (tr, r, s) = nodes[*n].transform().decomposed();
                 let (mut tr, mut r) = (Vec3::from(tr), Quat::from_array(r));
                 if let Some(k) = tracks.get(n) {
                     if let Some(tt) = &k.translation {

@@ -211,7 +211,9 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         primitives.push(ours);
     }
 
-    let world = gltf_nodes::world_transforms(doc)?;
+    // Drawn as the first animation starts (a file's rest pose where it has none).
+    let pose = crate::model::gltf_anim::start_pose(doc, buffers);
+    let world = gltf_nodes::world_transforms(doc, &pose.local)?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
     let mut meshes: Vec<Mesh> = Vec::new();
     let mut instances = Vec::new();
@@ -259,7 +261,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         let at = world[node.index()];
         if let Some(mesh) = node.mesh() {
             let prims = &primitives[mesh.index()];
-            let weights = node.weights().or(mesh.weights()).unwrap_or(&[]);
+            let weights = pose.weights.get(&node.index()).map(Vec::as_slice).or(node.weights()).or(mesh.weights()).unwrap_or(&[]);
             if let Some(skin) = node.skin() {
                 // A skinned mesh is placed by its joints alone; the node's own transform does not apply.
                 let joints = gltf_nodes::joint_matrices(&skin, &world, &views)?;
@@ -292,7 +294,11 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         }
     }
     if doc.animations().count() > 0 {
-        *skipped.entry("animations (drawn at rest)".into()).or_default() += doc.animations().count();
+        let what = match &pose.name {
+            Some(name) => format!("animations (not played; drawn as '{name}' starts)"),
+            None => "animations (not played; drawn at rest)".into(),
+        };
+        *skipped.entry(what).or_default() += doc.animations().count();
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
     let camera_paths = crate::model::gltf_anim::camera_paths(doc, buffers);

@@ -12,8 +12,9 @@ use super::gltf_data::{read_vec, Views};
 pub const MAX_NODE_DEPTH: usize = 256;
 
 /// The world transform of every node of `doc` (its parents' transforms times its own), whether or not
-/// the default scene holds it: a skin's joints may hang anywhere.
-pub fn world_transforms(doc: &gltf::Document) -> Result<Vec<Mat4>> {
+/// the default scene holds it: a skin's joints may hang anywhere. `posed`: a node's local transform in
+/// place of the file's, where it has one (`gltf_anim::start_pose`).
+pub fn world_transforms(doc: &gltf::Document, posed: &[Option<Mat4>]) -> Result<Vec<Mat4>> {
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
     for node in &nodes {
@@ -25,7 +26,8 @@ pub fn world_transforms(doc: &gltf::Document) -> Result<Vec<Mat4>> {
             }
         }
     }
-    let local: Vec<Mat4> = nodes.iter().map(|n| Mat4::from_cols_array_2d(&n.transform().matrix())).collect();
+    let local: Vec<Mat4> =
+        nodes.iter().map(|n| posed.get(n.index()).copied().flatten().unwrap_or_else(|| Mat4::from_cols_array_2d(&n.transform().matrix()))).collect();
     let mut world: Vec<Option<Mat4>> = vec![None; nodes.len()];
     for start in 0..nodes.len() {
         // Walk up to the first node whose transform is known (or a root), then back down.
