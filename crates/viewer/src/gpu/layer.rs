@@ -4,9 +4,9 @@
 //! surfaces; the AO, normals and depth views show the opaque scene alone.
 
 use crate::gpu::frustum::Frustum;
-use crate::gpu::pipelines::{uniform_entry, SCENE_VERTICES};
+use crate::gpu::pipelines::{scene_depth, uniform_entry, SCENE_VERTICES};
 use crate::gpu::scene::GpuScene;
-use crate::gpu::targets::{FrameTargets, DEPTH_FORMAT, LAYER_FORMAT};
+use crate::gpu::targets::{FrameTargets, LAYER_FORMAT};
 
 /// The layer's pipelines (single-sided, two-sided) and its bind group of the shading block.
 pub(crate) struct LayerPipelines {
@@ -61,13 +61,7 @@ impl LayerPipelines {
                 layout: Some(&layout),
                 vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &SCENE_VERTICES },
                 primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Greater),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
+                depth_stencil: Some(scene_depth(false)),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,

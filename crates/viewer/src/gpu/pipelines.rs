@@ -33,6 +33,18 @@ pub(crate) const SCENE_VERTICES: [Option<wgpu::VertexBufferLayout<'static>>; 1] 
     attributes: &VERTEX_ATTRIBUTES,
 })];
 
+/// The scene's depth test (reversed Z: nearer is greater), writing depth (the G-buffer) or only testing
+/// against it (the see-through layer).
+pub(crate) fn scene_depth(write: bool) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(wgpu::CompareFunction::Greater),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct CameraUniform {
@@ -422,13 +434,7 @@ fn gbuffer_pipelines(
                 buffers: &SCENE_VERTICES,
             },
             primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(scene_depth(true)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: gbuffer_module,
