@@ -142,3 +142,61 @@ fn see_through_panes_blend_over_the_lit_views_in_depth_order_and_leave_the_ao_al
         assert_eq!(render(&mut renderer, &glass, view), render(&mut renderer, &scene(Pane::Absent, Pane::Absent), view), "{view:?} sees the panes");
     }
 }
+
+/// One two-sided see-through mesh of two quads, the near one (blue vertices, facing the camera) first in
+/// its indices and the far one (red, facing away: the camera sees its back) second, over the grey wall;
+/// `solid` draws only quad `Some(k)` of it, opaque.
+fn shell(solid: Option<usize>) -> Scene {
+    let corners = |z: f32, toward_camera: bool| {
+        let c = [[-0.8, -0.5, z], [0.8, -0.5, z], [0.8, 0.5, z], [-0.8, 0.5, z]];
+        if toward_camera {
+            c
+        } else {
+            [c[1], c[0], c[3], c[2]]
+        }
+    };
+    let quads = [(corners(1.0, true), [0.1, 0.2, 0.9, 1.0]), (corners(0.5, false), [0.9, 0.1, 0.1, 1.0])];
+    let mut mesh = Mesh { name: "shell".into(), material: 1, ..Default::default() };
+    for (k, (c, color)) in quads.iter().enumerate() {
+        if solid.is_some_and(|s| s != k) {
+            continue;
+        }
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(c);
+        mesh.normals.extend([[0.0, 0.0, if k == 0 { 1.0 } else { -1.0 }]; 4]);
+        mesh.colors.extend([*color; 4]);
+        mesh.indices.extend([0, 1, 2, 0, 2, 3].map(|i| base + i));
+    }
+    let glass =
+        Material { blend: solid.is_none(), double_sided: true, ..Material::plain("shell", [1.0, 1.0, 1.0, if solid.is_none() { FAR_ALPHA } else { 1.0 }]) };
+    let at = |mesh| Instance { mesh, world_from_local: glam::Mat4::IDENTITY };
+    let mut scene = Scene {
+        name: "shell".into(),
+        meshes: vec![quad("wall", [-3.0, 3.0, -1.0, 2.0], 0.0, 0), mesh],
+        materials: vec![Material::plain("grey", [0.6, 0.6, 0.6, 1.0]), glass],
+        instances: vec![at(0)],
+        ..Default::default()
+    };
+    if solid.is_some() {
+        scene.instances.push(at(1));
+    } else {
+        scene.blended.push(at(1));
+    }
+    scene
+}
+
+#[test]
+fn a_two_sided_see_through_mesh_draws_its_far_side_first() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let both = pixel(0.0, 0.0, 1.0);
+    let mut wall = shell(Some(0));
+    wall.instances.pop();
+    let background = render(&mut renderer, &wall, View::Env);
+    let (near, far) = (render(&mut renderer, &shell(Some(0)), View::Env), render(&mut renderer, &shell(Some(1)), View::Env));
+    let seen = render(&mut renderer, &shell(None), View::Env);
+    let right = over(FAR_ALPHA, near[both], over(FAR_ALPHA, far[both], background[both]));
+    let wrong = over(FAR_ALPHA, far[both], over(FAR_ALPHA, near[both], background[both]));
+    assert!((0..3).any(|c| (right[c] - wrong[c]).abs() > 0.02), "the test cannot tell the two orders apart");
+    close(seen[both], right, "the shell's near side over its far side over the wall");
+}

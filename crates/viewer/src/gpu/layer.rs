@@ -8,7 +8,7 @@ use crate::gpu::pipelines::{scene_depth, uniform_entry, SCENE_VERTICES};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::targets::{FrameTargets, LAYER_FORMAT};
 
-/// The layer's pipelines (single-sided, two-sided) and its bind group of the shading block.
+/// The layer's pipelines (back faces culled, front faces culled) and its bind group of the shading block.
 pub(crate) struct LayerPipelines {
     pipelines: [wgpu::RenderPipeline; 2],
     shade: wgpu::BindGroup,
@@ -57,7 +57,7 @@ impl LayerPipelines {
         let targets = [Some(wgpu::ColorTargetState { format: LAYER_FORMAT, blend: Some(over), write_mask: wgpu::ColorWrites::ALL })];
         let pipeline = |cull_mode: Option<wgpu::Face>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(if cull_mode.is_some() { "layer_culled_pipeline" } else { "layer_two_sided_pipeline" }),
+                label: Some(if cull_mode == Some(wgpu::Face::Back) { "layer_front_faces_pipeline" } else { "layer_back_faces_pipeline" }),
                 layout: Some(&layout),
                 vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &SCENE_VERTICES },
                 primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
@@ -73,7 +73,7 @@ impl LayerPipelines {
                 cache: None,
             })
         };
-        Self { pipelines: [pipeline(Some(wgpu::Face::Back)), pipeline(None)], shade }
+        Self { pipelines: [pipeline(Some(wgpu::Face::Back)), pipeline(Some(wgpu::Face::Front))], shade }
     }
 }
 
@@ -123,10 +123,14 @@ pub(crate) fn record(
     pass.set_vertex_buffer(0, layer.vertices.slice(..));
     pass.set_index_buffer(layer.indices.slice(..), wgpu::IndexFormat::Uint32);
     for draw in back_to_front(&layer.draws, clip_from_world, view_from_world) {
-        let two_sided = scene.double_sided[draw.material] || back_faces;
-        pass.set_pipeline(&passes.pipelines[usize::from(two_sided)]);
         pass.set_bind_group(1, &scene.materials[draw.material], &[]);
-        pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+        // A two-sided surface draws its back faces first, then its front faces: of a closed shell, the far
+        // side before the near one.
+        let two_sided = scene.double_sided[draw.material] || back_faces;
+        for pipeline in if two_sided { &passes.pipelines[..] } else { &passes.pipelines[..1] }.iter().rev() {
+            pass.set_pipeline(pipeline);
+            pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, 0, 0..1);
+        }
     }
 }
 
