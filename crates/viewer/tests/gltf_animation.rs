@@ -11,7 +11,7 @@ use ao_viewer::files::scratch::Scratch;
 /// 1.5 s and whose scale is 2 from 0.5 s; a one-target morph on it (the target lifts every corner by 1)
 /// whose weight is 0.25 at 0.5 s and 1 at 1.5 s; and a camera (node 3, also under node 1) moved from z = 5 to
 /// z = 6 over the same keys.
-fn animated_gltf(dir: &std::path::Path) -> std::path::PathBuf {
+fn animated_gltf(dir: &std::path::Path, quantized_turn: bool) -> std::path::PathBuf {
     let mut bin: Vec<u8> = Vec::new();
     let f32s = |v: &[f32], bin: &mut Vec<u8>| v.iter().for_each(|x| bin.extend_from_slice(&x.to_le_bytes()));
     // 0: positions (48 bytes), 1: the morph target's displacements (48), 2: indices (12), 3: times (8),
@@ -26,6 +26,14 @@ fn animated_gltf(dir: &std::path::Path) -> std::path::PathBuf {
     f32s(&[2.0, 2.0, 2.0, 2.0, 2.0, 2.0], &mut bin);
     f32s(&[0.25, 1.0], &mut bin);
     f32s(&[0.0, 0.0, 5.0, 0.0, 0.0, 6.0], &mut bin);
+    // 8: with `quantized_turn`, a rotation of 90 degrees about x as normalized 16-bit integers (as
+    // KHR_mesh_quantization and gltfpack write them), at both keys.
+    for _ in 0..2 {
+        for q in [23170i16, 0, 0, 23170] {
+            bin.extend_from_slice(&q.to_le_bytes());
+        }
+    }
+    let turn = if quantized_turn { r#", {"sampler": 4, "target": {"node": 2, "path": "rotation"}}"# } else { "" };
     std::fs::write(dir.join("moving.bin"), &bin).unwrap();
     let json = format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0, 1]}}],
@@ -37,13 +45,14 @@ fn animated_gltf(dir: &std::path::Path) -> std::path::PathBuf {
       {{"sampler": 0, "target": {{"node": 2, "path": "translation"}}}},
       {{"sampler": 1, "target": {{"node": 2, "path": "scale"}}}},
       {{"sampler": 2, "target": {{"node": 2, "path": "weights"}}}},
-      {{"sampler": 3, "target": {{"node": 3, "path": "translation"}}}}],
-    "samplers": [{{"input": 3, "output": 4}}, {{"input": 3, "output": 5}}, {{"input": 3, "output": 6}}, {{"input": 3, "output": 7}}]}}],
+      {{"sampler": 3, "target": {{"node": 3, "path": "translation"}}}}{turn}],
+    "samplers": [{{"input": 3, "output": 4}}, {{"input": 3, "output": 5}}, {{"input": 3, "output": 6}}, {{"input": 3, "output": 7}}, {{"input": 3, "output": 8}}]}}],
   "buffers": [{{"uri": "moving.bin", "byteLength": {}}}],
   "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 48}},
                   {{"buffer": 0, "byteOffset": 96, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 108, "byteLength": 8}},
                   {{"buffer": 0, "byteOffset": 116, "byteLength": 24}}, {{"buffer": 0, "byteOffset": 140, "byteLength": 24}},
-                  {{"buffer": 0, "byteOffset": 164, "byteLength": 8}}, {{"buffer": 0, "byteOffset": 172, "byteLength": 24}}],
+                  {{"buffer": 0, "byteOffset": 164, "byteLength": 8}}, {{"buffer": 0, "byteOffset": 172, "byteLength": 24}},
+                  {{"buffer": 0, "byteOffset": 196, "byteLength": 16}}],
   "accessors": [
     {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, 0.0, -1.0], "max": [1.0, 0.0, 1.0]}},
     {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0.0, 1.0, 0.0], "max": [0.0, 1.0, 0.0]}},
@@ -52,7 +61,8 @@ fn animated_gltf(dir: &std::path::Path) -> std::path::PathBuf {
     {{"bufferView": 4, "componentType": 5126, "count": 2, "type": "VEC3"}},
     {{"bufferView": 5, "componentType": 5126, "count": 2, "type": "VEC3"}},
     {{"bufferView": 6, "componentType": 5126, "count": 2, "type": "SCALAR"}},
-    {{"bufferView": 7, "componentType": 5126, "count": 2, "type": "VEC3"}}]}}"#,
+    {{"bufferView": 7, "componentType": 5126, "count": 2, "type": "VEC3"}},
+    {{"bufferView": 8, "componentType": 5122, "normalized": true, "count": 2, "type": "VEC4"}}]}}"#,
         bin.len()
     );
     let path = dir.join("moving.gltf");
@@ -63,7 +73,7 @@ fn animated_gltf(dir: &std::path::Path) -> std::path::PathBuf {
 #[test]
 fn the_first_animation_poses_the_scene_at_its_first_key() {
     let dir = Scratch::new("gltf-animation");
-    let scene = ao_viewer::model::gltf_io::load(&animated_gltf(dir.path())).unwrap();
+    let scene = ao_viewer::model::gltf_io::load(&animated_gltf(dir.path(), false)).unwrap();
     assert!(scene.skipped.iter().any(|s| s == "1 animations (not played; drawn as 'move' starts)"), "{:?}", scene.skipped);
     let moved = scene.meshes.iter().position(|m| m.name.contains("mesh 0")).unwrap();
     let instance = scene.instances.iter().find(|i| i.mesh == moved).unwrap();
@@ -82,4 +92,27 @@ fn the_first_animation_poses_the_scene_at_its_first_key() {
         assert!(glam::Vec3::from(key.camera.eye).abs_diff_eq(glam::Vec3::new(0.0, 1.0, z), 1e-5), "at {t} s: {:?}", key.camera.eye);
     }
     assert!(glam::Vec3::from(scene.cameras[0].camera.eye).abs_diff_eq(glam::Vec3::new(0.0, 1.0, 5.0), 1e-5), "the file's camera as the animation starts");
+}
+
+/// The world-space box of the moving quad (the fixture's mesh 0).
+fn world_corners(scene: &ao_viewer::model::scene::Scene) -> (glam::Vec3, glam::Vec3) {
+    let moved = scene.meshes.iter().position(|m| m.name.contains("mesh 0")).unwrap();
+    let instance = scene.instances.iter().find(|i| i.mesh == moved).unwrap();
+    scene.meshes[moved]
+        .positions
+        .iter()
+        .map(|p| instance.world_from_local.transform_point3(glam::Vec3::from(*p)))
+        .fold((glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)), |(a, b), p| (a.min(p), b.max(p)))
+}
+
+/// The moving quad's node also turned 90 degrees about x by a rotation stored as normalized 16-bit
+/// integers: the quad stands up.
+#[test]
+fn a_quantized_rotation_channel_turns_its_node() {
+    let dir = Scratch::new("gltf-animation-quantized");
+    let scene = ao_viewer::model::gltf_io::load(&animated_gltf(dir.path(), true)).unwrap();
+    // Turned about x: the quad's z extent (2 after the scale) becomes y about the parent's 1, and the
+    // morph's lift (0.5 after the scale) becomes z.
+    let (min, max) = world_corners(&scene);
+    assert!(min.abs_diff_eq(glam::Vec3::new(0.0, -1.0, 0.5), 1e-3) && max.abs_diff_eq(glam::Vec3::new(4.0, 3.0, 0.5), 1e-3), "{min} {max}");
 }

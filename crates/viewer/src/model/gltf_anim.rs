@@ -16,6 +16,7 @@ use std::collections::BTreeMap;
 use glam::{Mat4, Quat, Vec3};
 
 use crate::model::camera::Camera;
+use crate::model::gltf_data::{read_f32, Views};
 use crate::model::path::{CameraPath, Interpolation, Key};
 
 /// Most keys one camera path takes from an animation; denser ones are thinned evenly.
@@ -68,46 +69,48 @@ struct NodeTracks {
     weights: Option<(f32, Vec<f32>)>,
 }
 
-fn read_tracks(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> BTreeMap<usize, NodeTracks> {
+/// The first animation's channels by node, read through the decoded buffer views (meshopt-compressed and
+/// quantized ones included); a channel that cannot be read is left out.
+fn read_tracks(doc: &gltf::Document, views: &Views) -> BTreeMap<usize, NodeTracks> {
     let mut tracks: BTreeMap<usize, NodeTracks> = BTreeMap::new();
     // Only the first animation drives the paths: files with several (walk, run) mean alternatives.
     let Some(animation) = doc.animations().next() else { return tracks };
     for channel in animation.channels() {
-        let reader = channel.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-        let Some(times) = reader.read_inputs().map(|i| i.collect::<Vec<f32>>()) else { continue };
-        let interpolation = channel.sampler().interpolation();
+        let sampler = channel.sampler();
+        let Ok(times) = read_f32(&sampler.input(), views, "animation input") else { continue };
+        let interpolation = sampler.interpolation();
         let cubic = interpolation == gltf::animation::Interpolation::CubicSpline;
         let step = interpolation == gltf::animation::Interpolation::Step;
-        let (values, quaternion): (Vec<[f32; 4]>, bool) = match reader.read_outputs() {
-            Some(gltf::animation::util::ReadOutputs::Translations(v)) => (v.map(|t| [t[0], t[1], t[2], 0.0]).collect(), false),
-            Some(gltf::animation::util::ReadOutputs::Rotations(r)) => (r.into_f32().collect(), true),
-            Some(gltf::animation::util::ReadOutputs::Scales(v)) => (v.map(|s| [s[0], s[1], s[2], 0.0]).collect(), false),
-            Some(gltf::animation::util::ReadOutputs::MorphTargetWeights(w)) => {
-                // One weight per target per key (three per target per key for a cubic spline: the value
-                // is the middle one): the first key's weights.
-                let w: Vec<f32> = w.into_f32().collect();
-                let per_key = if cubic { 3 } else { 1 };
-                let targets = w.len() / (times.len() * per_key).max(1);
-                let first = if cubic { w.get(targets..2 * targets) } else { w.get(..targets) };
-                if let Some(first) = first.filter(|_| targets > 0) {
-                    tracks.entry(channel.target().node().index()).or_default().weights = Some((times[0], first.to_vec()));
-                }
-                continue;
-            }
-            _ => continue,
-        };
-        // A cubic spline stores (in-tangent, value, out-tangent) per key: keep the values.
-        let values: Vec<[f32; 4]> = if cubic { values.chunks(3).filter_map(|c| c.get(1).copied()).collect() } else { values };
-        if values.len() != times.len() || times.is_empty() {
+        let property = channel.target().property();
+        let Ok(raw) = read_f32(&sampler.output(), views, "animation output") else { continue };
+        if times.is_empty() {
             continue;
         }
-        let track = Track { times, values, step, quaternion };
-        let entry = tracks.entry(channel.target().node().index()).or_default();
-        match channel.target().property() {
+        // A cubic spline stores (in-tangent, value, out-tangent) per key: the values are the middle ones.
+        let per_key = if cubic { 3 } else { 1 };
+        let node = channel.target().node().index();
+        if property == gltf::animation::Property::MorphTargetWeights {
+            // One weight per target per key: the first key's weights.
+            let targets = raw.len() / (times.len() * per_key);
+            let first = if cubic { raw.get(targets..2 * targets) } else { raw.get(..targets) };
+            if let Some(first) = first.filter(|_| targets > 0) {
+                tracks.entry(node).or_default().weights = Some((times[0], first.to_vec()));
+            }
+            continue;
+        }
+        let n = if property == gltf::animation::Property::Rotation { 4 } else { 3 };
+        let elements: Vec<[f32; 4]> = raw.chunks_exact(n).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))).collect();
+        let values: Vec<[f32; 4]> = if cubic { elements.chunks(3).filter_map(|c| c.get(1).copied()).collect() } else { elements };
+        if values.len() != times.len() {
+            continue;
+        }
+        let track = Track { times, values, step, quaternion: n == 4 };
+        let entry = tracks.entry(node).or_default();
+        match property {
             gltf::animation::Property::Translation => entry.translation = Some(track),
             gltf::animation::Property::Rotation => entry.rotation = Some(track),
             gltf::animation::Property::Scale => entry.scale = Some(track),
-            _ => {}
+            gltf::animation::Property::MorphTargetWeights => {}
         }
     }
     tracks
@@ -124,8 +127,8 @@ pub struct StartPose {
 
 /// The scene at the first key time of the first animation (every channel read there, those that start
 /// later at their first value).
-pub fn start_pose(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> StartPose {
-    let tracks = read_tracks(doc, buffers);
+pub fn start_pose(doc: &gltf::Document, views: &Views) -> StartPose {
+    let tracks = read_tracks(doc, views);
     let mut pose = StartPose { local: vec![None; doc.nodes().count()], ..Default::default() };
     let Some(animation) = doc.animations().next().filter(|_| !tracks.is_empty()) else { return pose };
     pose.name = Some(animation.name().map(str::to_string).unwrap_or_else(|| format!("animation {}", animation.index())));
@@ -152,8 +155,8 @@ pub fn start_pose(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Start
 }
 
 /// Every camera node's animated path, named by the camera (or "camera N"), in the document's node order.
-pub fn camera_paths(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Vec<(String, CameraPath)> {
-    let tracks = read_tracks(doc, buffers);
+pub fn camera_paths(doc: &gltf::Document, views: &Views) -> Vec<(String, CameraPath)> {
+    let tracks = read_tracks(doc, views);
     if tracks.is_empty() {
         return Vec::new();
     }
