@@ -227,7 +227,7 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     let dir = tempdir();
     // Two quads in the xz plane: the floor (2 x 2 at y = 0) and the glass (1 x 1 at y = 0.5).
     std::fs::write(dir.join("glass.bin"), floor_and_quad_bin()).unwrap();
-    let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+    let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],"extensionsUsed":["KHR_materials_transmission"],
         "nodes":[{"mesh":0},{"mesh":1}],
         "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":2,"material":0}]},
                   {"primitives":[{"attributes":{"POSITION":1},"indices":2,"material":1}]}],
@@ -245,6 +245,8 @@ fn see_through_materials_are_left_out_of_the_g_buffer() {
     assert!(scene.materials[1].blend && !scene.materials[0].blend);
     assert!(scene.summary().contains("2 see-through triangles (over the lit views, not in the AO)"), "{}", scene.summary());
     assert!(!scene.skipped.iter().any(|s| s.contains("BLEND")), "{:?}", scene.skipped);
+    // A shading extension the file only uses is said too: a transmissive glass draws opaque.
+    assert!(scene.skipped.iter().any(|s| s == "KHR_materials_transmission: drawn opaque, with the core material"), "{:?}", scene.skipped);
     assert_eq!(blended_triangles(&path), 2);
 
     // From 2 m above the middle, looking down: the depth at the centre is the floor's (2 m), not the glass's (1.5 m).

@@ -81,10 +81,21 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
     let mut value: serde_json::Value = serde_json::from_slice(&json).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
     tolerate(&mut value);
     let root: gltf::json::Root = serde_json::from_value(value).map_err(|e| anyhow!("not a readable glTF file: {e}"))?;
-    let mut shading_only = Vec::new();
+    // Shading-only extensions the file uses, required or not: the load note says they are drawn as the
+    // core material (a glass of KHR_materials_transmission draws opaque).
+    let mut shading_only: Vec<(String, bool)> = root
+        .extensions_used
+        .iter()
+        // (A texture extension that is only used has a fallback image, which is read.)
+        .filter(|e| SHADING_ONLY.contains(&e.as_str()) && (root.extensions_required.contains(e) || !e.contains("_texture_")))
+        .map(|e| (e.clone(), root.extensions_required.contains(e)))
+        .collect();
+    shading_only.sort();
     for ext in root.extensions_required.iter().map(String::as_str) {
         if SHADING_ONLY.contains(&ext) {
-            shading_only.push(ext.to_string());
+            if !shading_only.iter().any(|(e, _)| e == ext) {
+                shading_only.push((ext.to_string(), true));
+            }
         } else if !APPLIED.contains(&ext) {
             let known: Vec<&str> = APPLIED.iter().chain(SHADING_ONLY).copied().collect();
             bail!("requires the extension {ext}, which is not supported (supported: {})", known.join(", "));
@@ -114,8 +125,13 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
     let document = gltf::Document::from_json_without_validation(root);
     let buffers = super::gltf_data::buffers(&document, blob.as_deref(), base).context("cannot load its buffers")?;
     let mut scene = from_document(&document, &buffers, base, name)?;
-    for ext in shading_only {
-        scene.skipped.push(format!("required {ext}: drawn with the core material"));
+    for (ext, required) in shading_only {
+        let what = match ext.as_str() {
+            "KHR_lights_punctual" => "lights not drawn (the environment and the sun light the scene)",
+            "KHR_materials_transmission" | "KHR_materials_volume" => "drawn opaque, with the core material",
+            _ => "drawn with the core material",
+        };
+        scene.skipped.push(format!("{}{ext}: {what}", if required { "required " } else { "" }));
     }
     Ok(scene)
 }

@@ -236,7 +236,7 @@ impl Scene {
             line.push_str(&format!(", {} (over the lit views, not in the AO)", count(blended, "see-through triangle", "see-through triangles")));
         }
         if !self.skipped.is_empty() {
-            line.push_str(&format!("; skipped: {}", self.skipped.join(", ")));
+            line.push_str(&format!("; skipped or repaired: {}", self.skipped.join(", ")));
         }
         line
     }

@@ -344,6 +344,17 @@ fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &
     }
 }
 
+/// When the overlay's AO time was measured: only a frame that ran the estimate (or cleared it, at s = 0)
+/// has its own; one that kept it, or showed no AO at all, shows the time of the frame that last ran it.
+fn ao_time_when(times: &[ao_core::gpu::PassTime], samples: u32) -> &'static str {
+    match times.iter().find(|t| t.pass == ao_core::gpu::Pass::AoEstimate) {
+        Some(t) if !t.kept => "this frame",
+        Some(_) => "when last run (kept this frame)",
+        None if samples == 0 => "this frame",
+        None => "when last run (no AO in this view)",
+    }
+}
+
 /// The timing overlay: each pass's time (or that it was kept), the radius in pixels, the render size and
 /// the adapter. It can be dragged anywhere over the view (off the model it covers), and a click folds it
 /// to its first line and the AO's (O hides it).
@@ -359,9 +370,7 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     let reads = viewer.params.reads_per_pixel();
     match viewer.last_ao_ms {
         Some((method, ms)) if method == viewer.params.method => {
-            // Where this frame kept the estimate, its time is that of the frame that last ran it.
-            let kept = viewer.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && t.kept);
-            let when = if kept { "when last run (kept this frame)" } else { "this frame" };
+            let when = ao_time_when(&viewer.last_times, viewer.params.samples);
             lines.push(format!("AO {}: {ms:.2} ms {when}, {reads} reads/px", method.title()))
         }
         _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
@@ -415,5 +424,21 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     });
     if fold {
         state.overlay_folded = !state.overlay_folded;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use ao_core::gpu::{Pass, PassTime};
+
+    #[test]
+    fn the_ao_time_says_when_it_was_measured() {
+        let ran = [PassTime::ran(Pass::GBuffer, 3.0), PassTime::ran(Pass::AoEstimate, 5.0)];
+        let kept = [PassTime::ran(Pass::GBuffer, 3.0), PassTime::kept(Pass::AoEstimate)];
+        let none = [PassTime::ran(Pass::GBuffer, 3.0), PassTime::ran(Pass::Shade, 1.0)];
+        assert_eq!(super::ao_time_when(&ran, 12), "this frame");
+        assert_eq!(super::ao_time_when(&kept, 12), "when last run (kept this frame)");
+        assert_eq!(super::ao_time_when(&none, 12), "when last run (no AO in this view)");
+        assert_eq!(super::ao_time_when(&none, 0), "this frame");
     }
 }

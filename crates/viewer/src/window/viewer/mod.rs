@@ -267,6 +267,8 @@ impl Viewer {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
         self.scene = scene;
+        // The last AO time was the scene before's.
+        self.last_ao_ms = None;
         let stopped = self.forget_measurements();
         if !stopped.is_empty() {
             summary.push_str(&format!("; stopped, as it was of the scene before: {}", stopped.join(", ")));

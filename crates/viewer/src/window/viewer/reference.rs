@@ -22,7 +22,8 @@ impl Viewer {
         let work = ReferenceJob::spawn(geometry, view, params)?;
         let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
         self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
-        let label = kind.label().to_lowercase();
+        // Lower case but for the abbreviation ("a classic AO reference").
+        let label = kind.label().to_lowercase().replace(" ao", " AO");
         let article = if label.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
         Ok(format!("tracing {article} {label} reference, {spp} rays per pixel"))
     }
