@@ -444,6 +444,9 @@ impl ApplicationHandler for App {
                     let message = running.viewer.toggle_projection();
                     running.viewer.report(Ok(message));
                     running.window.request_redraw();
+                    // One frame more: egui sizes the message's box from the frame before, and the overlay
+                    // shows the new projection's times only after it has rendered.
+                    running.egui_ctx.request_repaint();
                 }
                 return;
             }

@@ -424,6 +424,9 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     });
     if fold {
         state.overlay_folded = !state.overlay_folded;
+        // Lay the overlay out at its new size before the next press: egui hit-tests an area by the rect
+        // of its last frame, and a drag right after the click otherwise fell through to the camera.
+        ui.ctx().request_repaint();
     }
 }
 
