@@ -20,6 +20,11 @@ fn validate(name: &str, source: &str) -> naga::Module {
     module
 }
 
+/// The WGSL file `name` beside `path`.
+fn sibling(path: &std::path::Path, name: &str) -> String {
+    std::fs::read_to_string(path.with_file_name(name)).unwrap()
+}
+
 #[test]
 fn every_wgsl_file_validates() {
     let mut count = 0;
@@ -42,6 +47,11 @@ fn every_wgsl_file_validates() {
             // `Ao`'s input and output passes stand alone; the normals pass follows the input's uniform.
             "input.wgsl" | "output.wgsl" | "probe.wgsl" => source.clone(),
             "normals.wgsl" => ao_core::gpu::ao::normals_source(),
+            // The viewer's: the shading follows the lighting it shares with the see-through layer, which
+            // follows the G-buffer's vertex stage and materials.
+            "lighting.wgsl" => source.clone(),
+            "shade.wgsl" => shaders::compose(&format!("{}\n{source}", sibling(&path, "lighting.wgsl"))),
+            "blend.wgsl" => format!("{}\n{}\n{source}", sibling(&path, "gbuffer.wgsl"), sibling(&path, "lighting.wgsl")),
             _ => shaders::compose(&source),
         };
         validate(&name, &composed);
