@@ -1,12 +1,48 @@
 //! The G-buffer pass (`shaders/gbuffer.wgsl`): the scene's opaque and alpha-masked instances into the
-//! frame's depth, linear depth, normal and albedo targets, and the optional ones the frame asks for.
+//! frame's depth, linear depth, normal and albedo targets, and the optional ones the frame asks for; and
+//! what a frame's passes share of it (`Frame`, `GBufferKey`).
 
 use ao_core::gpu::{GpuTimer, Pass};
 
 use crate::gpu::pipelines::{attachment, view, Pipelines};
-use crate::gpu::render::Frame;
 use crate::gpu::scene::GpuScene;
 use crate::gpu::targets::FrameTargets;
+
+/// What a G-buffer was made from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct GBufferKey {
+    pub(crate) scene: u64,
+    pub(crate) targets: u64,
+    pub(crate) clip_from_world: [[f32; 4]; 4],
+    pub(crate) view_from_world: [[f32; 4]; 4],
+    pub(crate) back_faces: bool,
+    pub(crate) ao_normal_maps: bool,
+}
+
+/// What the passes of one frame share: what made its G-buffer, the projection, the camera and the depth
+/// the depth view shows as white.
+pub(crate) struct Frame {
+    pub(crate) key: GBufferKey,
+    pub(crate) projection: ao_core::Projection,
+    pub(crate) view_from_world: glam::Mat4,
+    /// The depth the depth view shows as white (`Camera::depth_white`).
+    pub(crate) depth_white: f32,
+    /// The G-buffer's optional targets.
+    pub(crate) extras: crate::gpu::pipelines::GBufferExtras,
+    /// The see-through layer is drawn and composited (the scene has see-through surfaces and a lit view shows).
+    pub(crate) layer: bool,
+}
+
+impl Frame {
+    /// The normals the AO passes read: the G-buffer's, or the shading normal's (`Renderer::ao_normal_maps`).
+    pub(crate) fn ao_normal<'a>(&self, targets: &'a FrameTargets) -> &'a wgpu::Texture {
+        if self.extras.ao_normal && self.extras.normal_map {
+            targets.shading_normal()
+        } else {
+            &targets.normal
+        }
+    }
+}
 
 /// The G-buffer pass for `frame` (its camera, back faces, optional targets): opaque materials first, with
 /// early depth testing, alpha-masked ones after them; instances whose bounds lie outside the view are not

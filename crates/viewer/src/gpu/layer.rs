@@ -4,7 +4,7 @@
 //! surfaces; the AO, normals and depth views show the opaque scene alone.
 
 use crate::gpu::frustum::Frustum;
-use crate::gpu::pipelines::{scene_depth, uniform_entry, SCENE_VERTICES};
+use crate::gpu::pipelines::{scene_depth, uniform_entry, Pipelines, SCENE_VERTICES};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::targets::{FrameTargets, LAYER_FORMAT};
 
@@ -15,12 +15,8 @@ pub(crate) struct LayerPipelines {
 }
 
 impl LayerPipelines {
-    pub(crate) fn new(
-        device: &wgpu::Device,
-        camera_layout: &wgpu::BindGroupLayout,
-        material_layout: &wgpu::BindGroupLayout,
-        shade_buffer: &wgpu::Buffer,
-    ) -> Self {
+    pub(crate) fn new(device: &wgpu::Device, pipes: &Pipelines) -> Self {
+        let (camera_layout, material_layout, shade_buffer) = (&pipes.camera_layout, &pipes.material_layout, &pipes.shade_buffer);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("layer_shader"),
             source: wgpu::ShaderSource::Wgsl(crate::gpu::pipelines::BLEND_WGSL.into()),
@@ -77,28 +73,19 @@ impl LayerPipelines {
     }
 }
 
-/// The scene's see-through instances on the GPU: their own vertex and index buffers, one draw range
-/// per instance (the materials' bind groups are the scene's).
-pub struct LayerGeometry {
-    pub(crate) vertices: wgpu::Buffer,
-    pub(crate) indices: wgpu::Buffer,
-    pub(crate) draws: Vec<crate::model::scene::DrawRange>,
-}
-
 /// Records the layer pass of `scene` into `targets.layer()`: the shading block (bound from the
 /// pipelines) must hold this frame's lighting by the time the encoder is submitted. `back_faces`: every
 /// material two-sided, as in the G-buffer.
 pub(crate) fn record(
-    pipes: &crate::gpu::pipelines::Pipelines,
+    pipes: &Pipelines,
+    passes: &LayerPipelines,
     encoder: &mut wgpu::CommandEncoder,
     scene: &GpuScene,
     targets: &FrameTargets,
-    clip_from_world: glam::Mat4,
-    view_from_world: glam::Mat4,
+    (clip_from_world, view_from_world): (glam::Mat4, glam::Mat4),
     back_faces: bool,
 ) {
     let Some(layer) = &scene.layer else { return };
-    let passes = pipes.layer();
     let (color, depth) = (targets.layer().create_view(&Default::default()), targets.depth.create_view(&Default::default()));
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("layer_pass"),

@@ -226,9 +226,7 @@ pub(crate) struct Pipelines {
     gbuffer_module: wgpu::ShaderModule,
     gbuffer_layout: wgpu::PipelineLayout,
     device: wgpu::Device,
-    camera_layout: wgpu::BindGroupLayout,
-    /// The see-through layer's pipelines, built when a scene that has see-through surfaces is uploaded.
-    layer: std::sync::OnceLock<crate::gpu::layer::LayerPipelines>,
+    pub(crate) camera_layout: wgpu::BindGroupLayout,
     pub(crate) camera_buffer: wgpu::Buffer,
     pub(crate) camera_bind_group: wgpu::BindGroup,
     pub(crate) material_layout: wgpu::BindGroupLayout,
@@ -319,7 +317,6 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         gbuffer_layout,
         device: device.clone(),
         camera_layout,
-        layer: std::sync::OnceLock::new(),
         camera_buffer,
         camera_bind_group,
         material_layout,
@@ -355,11 +352,6 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
 
 impl Pipelines {
     /// The G-buffer pipelines for a scene's optional targets, by [alpha-masked][double-sided].
-    /// The see-through layer's pipelines (built on first use).
-    pub(crate) fn layer(&self) -> &crate::gpu::layer::LayerPipelines {
-        self.layer.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.device, &self.camera_layout, &self.material_layout, &self.shade_buffer))
-    }
-
     pub(crate) fn gbuffer_for(&self, extras: GBufferExtras) -> [[wgpu::RenderPipeline; 2]; 2] {
         let Ok(pipelines) = self
             .gbuffer

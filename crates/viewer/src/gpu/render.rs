@@ -9,6 +9,7 @@ use ao_core::gpu::{Pass, PassTime};
 use ao_core::AoParams;
 
 use crate::gpu::accumulation::{estimate_inputs, Accumulation};
+use crate::gpu::gbuffer::{Frame, GBufferKey};
 use crate::gpu::pipelines::{attachment, build, environment_texture, fullscreen_pipeline, view, Pipelines, ShadeVariant};
 pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
 pub use crate::gpu::scene::GpuScene;
@@ -70,23 +71,19 @@ pub struct Renderer {
     pub fuse_upsample: bool,
     /// Accumulation over frames, made the first time a frame accumulates.
     pub accumulation: Option<Accumulation>,
-}
-
-/// What a G-buffer was made from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct GBufferKey {
-    scene: u64,
-    targets: u64,
-    pub(crate) clip_from_world: [[f32; 4]; 4],
-    view_from_world: [[f32; 4]; 4],
-    pub(crate) back_faces: bool,
-    ao_normal_maps: bool,
+    /// The see-through layer's pipelines, built when a scene with see-through surfaces is uploaded.
+    layer_pipelines: std::sync::OnceLock<crate::gpu::layer::LayerPipelines>,
 }
 
 impl GpuScene {
     /// Uploads `scene` for `renderer`'s pipelines.
     pub fn new(renderer: &Renderer, scene: &Scene) -> Self {
-        Self::upload(&renderer.ctx, &renderer.pipes, scene)
+        let gpu = Self::upload(&renderer.ctx, &renderer.pipes, scene);
+        // Built here, so that the scene's first lit frame does not wait on them.
+        if gpu.layer.is_some() {
+            renderer.layer_pipelines();
+        }
+        gpu
     }
 }
 
@@ -126,7 +123,13 @@ impl Renderer {
             last_ao_normal: false,
             fuse_upsample: true,
             accumulation: None,
+            layer_pipelines: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The see-through layer's pipelines (built on first use).
+    fn layer_pipelines(&self) -> &crate::gpu::layer::LayerPipelines {
+        self.layer_pipelines.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.ctx.device, &self.pipes))
     }
 
     /// Whether the full-size `stage` image of `targets` is stale, left at half size (see `stale`).
@@ -247,7 +250,8 @@ impl Renderer {
         if present != Present::None {
             if frame.layer {
                 // Its lighting is the shading block, which `record_shade` writes before this encoder is submitted.
-                crate::gpu::layer::record(&self.pipes, &mut encoder, scene, targets, clip_from_world, view_from_world, self.back_faces);
+                let passes = self.layer_pipelines.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.ctx.device, &self.pipes));
+                crate::gpu::layer::record(&self.pipes, passes, &mut encoder, scene, targets, (clip_from_world, view_from_world), self.back_faces);
             }
             self.record_shade(&mut encoder, &frame, targets, params, spec, present)?;
         }
@@ -539,31 +543,6 @@ impl Renderer {
         pass.set_bind_group(0, &bind_group, &[]);
         pass.draw(0..3, 0..1);
         Ok(())
-    }
-}
-
-/// What the passes of one frame share: what made its G-buffer, the projection, the camera and the depth
-/// the depth view shows as white.
-pub(crate) struct Frame {
-    pub(crate) key: GBufferKey,
-    projection: ao_core::Projection,
-    view_from_world: glam::Mat4,
-    /// The depth the depth view shows as white (`Camera::depth_white`).
-    depth_white: f32,
-    /// The G-buffer's optional targets.
-    pub(crate) extras: crate::gpu::pipelines::GBufferExtras,
-    /// The see-through layer is drawn and composited (the scene has see-through surfaces and a lit view shows).
-    layer: bool,
-}
-
-impl Frame {
-    /// The normals the AO passes read: the G-buffer's, or the shading normal's (`Renderer::ao_normal_maps`).
-    fn ao_normal<'a>(&self, targets: &'a FrameTargets) -> &'a wgpu::Texture {
-        if self.extras.ao_normal && self.extras.normal_map {
-            targets.shading_normal()
-        } else {
-            &targets.normal
-        }
     }
 }
 

@@ -9,6 +9,14 @@ use crate::gpu::targets::next_id;
 use crate::model::bounds::Bounds;
 use crate::model::scene::{DrawRange, Scene, TextureImage};
 
+/// The scene's see-through instances on the GPU (`gpu::layer` draws them): their own vertex and index
+/// buffers, one draw range per instance (the materials' bind groups are the scene's).
+pub struct LayerGeometry {
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) indices: wgpu::Buffer,
+    pub(crate) draws: Vec<DrawRange>,
+}
+
 /// The scene's triangles in world space on the GPU, with one bind group per material.
 pub struct GpuScene {
     /// Tells uploads apart, for `Renderer::reuse`.
@@ -22,7 +30,7 @@ pub struct GpuScene {
     /// Per material: both faces drawn.
     pub(crate) double_sided: Vec<bool>,
     /// The see-through instances, drawn over the lit views (`gpu::layer`); `None` without any.
-    pub(crate) layer: Option<crate::gpu::layer::LayerGeometry>,
+    pub(crate) layer: Option<LayerGeometry>,
     /// The G-buffer's optional targets the scene draws: emission (a drawn material emits light) and the
     /// shading normal (one has a normal map).
     pub(crate) extras: GBufferExtras,
@@ -148,21 +156,18 @@ impl GpuScene {
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
         let blended = scene.blended_geometry();
-        let layer = (!blended.draws.is_empty()).then(|| {
-            pipes.layer();
-            crate::gpu::layer::LayerGeometry {
-                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("layer_vertices"),
-                    contents: bytemuck::cast_slice(&blended.vertices),
-                    usage: wgpu::BufferUsages::VERTEX,
-                }),
-                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("layer_indices"),
-                    contents: bytemuck::cast_slice(&blended.indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                }),
-                draws: blended.draws,
-            }
+        let layer = (!blended.draws.is_empty()).then(|| LayerGeometry {
+            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("layer_vertices"),
+                contents: bytemuck::cast_slice(&blended.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("layer_indices"),
+                contents: bytemuck::cast_slice(&blended.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            }),
+            draws: blended.draws,
         });
         let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), ao_normal: false }.within(device);
         // Built here, so that a scene's first frame does not wait on them.
