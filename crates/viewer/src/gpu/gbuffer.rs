@@ -36,7 +36,7 @@ pub(crate) struct Frame {
 impl Frame {
     /// The normals the AO passes read: the G-buffer's, or the shading normal's (`Renderer::ao_normal_maps`).
     pub(crate) fn ao_normal<'a>(&self, targets: &'a FrameTargets) -> &'a wgpu::Texture {
-        if self.extras.ao_normal && self.extras.normal_map {
+        if self.extras.ao_reads_shading_normal() {
             targets.shading_normal()
         } else {
             &targets.normal

@@ -384,6 +384,11 @@ fn gbuffer_bytes(extras: GBufferExtras) -> u32 {
 }
 
 impl GBufferExtras {
+    /// The AO reads the shading-normal target (mapped normals, the geometric one elsewhere).
+    pub(crate) fn ao_reads_shading_normal(self) -> bool {
+        self.ao_normal && self.normal_map
+    }
+
     /// Whether a G-buffer drawn with these targets has every one of `other`'s.
     pub(crate) fn covers(self, other: Self) -> bool {
         (self.emission || !other.emission) && (self.normal_map || !other.normal_map) && self.ao_normal == other.ao_normal
@@ -413,7 +418,7 @@ fn gbuffer_pipelines(
     let constants = [
         ("EMISSION", f64::from(u8::from(extras.emission))),
         ("NORMAL_MAP", f64::from(u8::from(extras.normal_map))),
-        ("AO_NORMAL", f64::from(u8::from(extras.ao_normal && extras.normal_map))),
+        ("AO_NORMAL", f64::from(u8::from(extras.ao_reads_shading_normal()))),
     ];
     let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {

@@ -225,7 +225,7 @@ impl Renderer {
             extras,
             layer: shaded && scene.layer.is_some(),
         };
-        self.last_ao_normal = frame.extras.ao_normal && frame.extras.normal_map;
+        self.last_ao_normal = frame.extras.ao_reads_shading_normal();
         let timed = self.timer.enabled();
         let mut cpu_times = Vec::new();
         let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -250,8 +250,15 @@ impl Renderer {
         if present != Present::None {
             if frame.layer {
                 // Its lighting is the shading block, which `record_shade` writes before this encoder is submitted.
-                let passes = self.layer_pipelines.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.ctx.device, &self.pipes));
-                crate::gpu::layer::record(&self.pipes, passes, &mut encoder, scene, targets, (clip_from_world, view_from_world), self.back_faces);
+                crate::gpu::layer::record(
+                    &self.pipes,
+                    self.layer_pipelines(),
+                    &mut encoder,
+                    scene,
+                    targets,
+                    (clip_from_world, view_from_world),
+                    self.back_faces,
+                );
             }
             self.record_shade(&mut encoder, &frame, targets, params, spec, present)?;
         }

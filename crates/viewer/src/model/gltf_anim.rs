@@ -69,9 +69,17 @@ struct NodeTracks {
     weights: Option<(f32, Vec<f32>)>,
 }
 
+/// The first animation's channels by node, read once per file for both the starting pose and the camera
+/// paths.
+pub struct Tracks(BTreeMap<usize, NodeTracks>);
+
 /// The first animation's channels by node, read through the decoded buffer views (meshopt-compressed and
 /// quantized ones included); a channel that cannot be read is left out.
-fn read_tracks(doc: &gltf::Document, views: &Views) -> BTreeMap<usize, NodeTracks> {
+pub fn read_tracks(doc: &gltf::Document, views: &Views) -> Tracks {
+    Tracks(read_channels(doc, views))
+}
+
+fn read_channels(doc: &gltf::Document, views: &Views) -> BTreeMap<usize, NodeTracks> {
     let mut tracks: BTreeMap<usize, NodeTracks> = BTreeMap::new();
     // Only the first animation drives the paths: files with several (walk, run) mean alternatives.
     let Some(animation) = doc.animations().next() else { return tracks };
@@ -127,15 +135,14 @@ pub struct StartPose {
 
 /// The scene at the first key time of the first animation (every channel read there, those that start
 /// later at their first value).
-pub fn start_pose(doc: &gltf::Document, views: &Views) -> StartPose {
-    let tracks = read_tracks(doc, views);
+pub fn start_pose(doc: &gltf::Document, Tracks(tracks): &Tracks) -> StartPose {
     let mut pose = StartPose { local: vec![None; doc.nodes().count()], ..Default::default() };
     let Some(animation) = doc.animations().next().filter(|_| !tracks.is_empty()) else { return pose };
     pose.name = Some(animation.name().map(str::to_string).unwrap_or_else(|| format!("animation {}", animation.index())));
     let firsts = tracks.values().flat_map(|k| [&k.translation, &k.rotation, &k.scale]).flatten().filter_map(|t| t.times.first().copied());
     let t0 = firsts.chain(tracks.values().filter_map(|k| k.weights.as_ref().map(|w| w.0))).fold(f32::INFINITY, f32::min);
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
-    for (&n, k) in &tracks {
+    for (&n, k) in tracks {
         let Some(node) = nodes.get(n) else { continue };
         if let Some((_, w)) = &k.weights {
             pose.weights.insert(n, w.clone());
@@ -155,8 +162,7 @@ pub fn start_pose(doc: &gltf::Document, views: &Views) -> StartPose {
 }
 
 /// Every camera node's animated path, named by the camera (or "camera N"), in the document's node order.
-pub fn camera_paths(doc: &gltf::Document, views: &Views) -> Vec<(String, CameraPath)> {
-    let tracks = read_tracks(doc, views);
+pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(String, CameraPath)> {
     if tracks.is_empty() {
         return Vec::new();
     }

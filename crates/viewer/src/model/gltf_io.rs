@@ -228,7 +228,8 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     }
 
     // Drawn as the first animation starts (a file's rest pose where it has none).
-    let pose = crate::model::gltf_anim::start_pose(doc, &views);
+    let tracks = crate::model::gltf_anim::read_tracks(doc, &views);
+    let pose = crate::model::gltf_anim::start_pose(doc, &tracks);
     let world = gltf_nodes::world_transforms(doc, &pose.local)?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
     let mut meshes: Vec<Mesh> = Vec::new();
@@ -317,7 +318,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         *skipped.entry(what).or_default() += doc.animations().count();
     }
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    let camera_paths = crate::model::gltf_anim::camera_paths(doc, &views);
+    let camera_paths = crate::model::gltf_anim::camera_paths(doc, &tracks);
     let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| materials.get(m.material)).is_some_and(|m| m.blend);
     let (blended, instances) = instances.into_iter().partition(see_through);
     Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped })
