@@ -5,7 +5,7 @@
 // H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::method::alchemy` line by line; the sample
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
 //
-// uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
+// uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
 // uses u: bias, contrast, epsilon, radius, two_sigma
 
 fn obscurance(p: Pixel) -> f32 {
@@ -27,7 +27,9 @@ fn obscurance(p: Pixel) -> f32 {
         if i >= s {
             break;
         }
-        let unit = pattern[base + i];
+        // `spiral_point` is composed after this file: at a fixed sample count a switch over the points as
+        // literals, which the unrolled loop folds (0.8x the time of reading them from the pattern buffer).
+        let unit = spiral_point(i, base);
         let offset = rotate(unit, p.rot) * p.radius_px;
         let q = vec2<i32>(floor(centre + offset));
         if any(q < vec2<i32>(0)) || any(q >= size) {

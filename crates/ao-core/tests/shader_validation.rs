@@ -218,3 +218,27 @@ fn estimators_declare_what_they_use_from_the_frame() {
         assert_eq!(header("// uses u: "), of_u, "{method}: its '// uses u:' header against the uniform fields it reads");
     }
 }
+
+/// A pipeline of a fixed sample count answers `spiral_point` from literals: the source validates at the
+/// smallest, default and largest counts that take them, and its literals are the pattern table's f32 values to the bit.
+#[test]
+fn the_spiral_as_literals_validates_and_matches_the_table() {
+    let table = ao_core::pattern::pattern_table();
+    for s in [1, 12, shaders::SPIRAL_LITERALS_MAX] {
+        validate(&format!("estimate_alchemy.wgsl with {s} literal points"), &shaders::compose_estimate_with_spiral(ao_core::Method::Alchemy, s));
+        let source = shaders::spiral_point(Some(s));
+        let base = ao_core::pattern::pattern_base(s) as usize;
+        let mut cases = 0;
+        for line in source.lines().filter(|l| l.trim_start().starts_with("case ")) {
+            let i: usize = line.trim_start()["case ".len()..].split('u').next().unwrap().parse().unwrap();
+            let inner = &line[line.find("vec2<f32>(").unwrap() + "vec2<f32>(".len()..line.find(')').unwrap()];
+            let xy: Vec<f32> = inner.split(',').map(|v| v.trim().parse().unwrap()).collect();
+            assert_eq!([xy[0].to_bits(), xy[1].to_bits()], [table[base + i][0].to_bits(), table[base + i][1].to_bits()], "s = {s}, point {i}");
+            cases += 1;
+        }
+        assert_eq!(cases, s as usize, "s = {s}: one case per point");
+    }
+    assert!(!shaders::spiral_point(None).contains("case "), "without a count every point comes from the buffer");
+    let over = shaders::spiral_point(Some(shaders::SPIRAL_LITERALS_MAX + 1));
+    assert!(!over.contains("case "), "past SPIRAL_LITERALS_MAX every point comes from the buffer");
+}

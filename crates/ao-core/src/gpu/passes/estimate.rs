@@ -48,6 +48,16 @@ impl AoPasses {
                 ("DEPTH_MIPS", f64::from(u8::from(key.depth_mips))),
             ];
             let index = Method::ALL.iter().position(|m| *m == key.method).unwrap_or(0);
+            // Alchemy at a fixed sample count (no LOD) up to `crate::gpu::shaders::SPIRAL_LITERALS_MAX` gets a
+            // module of its own whose `spiral_point` answers from literals (docs/performance.md, "The
+            // estimate's per-sample work").
+            if key.method == Method::Alchemy && !key.lod && (1..=crate::gpu::shaders::SPIRAL_LITERALS_MAX).contains(&key.samples) {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("ao_estimate_alchemy_spiral_shader"),
+                    source: wgpu::ShaderSource::Wgsl(crate::gpu::shaders::compose_estimate_with_spiral(key.method, key.samples).into()),
+                });
+                return compute_pipeline(device, &label, &self.estimate_pipeline_layout, &module, "main", &constants);
+            }
             compute_pipeline(device, &label, &self.estimate_pipeline_layout, &self.estimate_modules[index], "main", &constants)
         })
     }
