@@ -1,8 +1,9 @@
 // Probes of the adapter (`ao_core::gpu::ProbePasses`): the simplest passes that do what the AO passes must
 // do, so `ao-viewer bench` can say how far each pass is from what this adapter allows.
-// `estimate_like`: per pixel with geometry, the centre depth and SAMPLES depths on a spiral of the
-// estimate's own screen radius there, evenly spread over the disk (RADIUS_SCALE / depth in perspective, RADIUS_SCALE in an orthographic
-// view, clamped at MAX_RADIUS_PX; offsets turned by one rotation per sample, no trigonometry in the loop),
+// `estimate_like`: per pixel with geometry, the centre depth and SAMPLES depths on a spiral spread evenly
+// over the disk of the estimate's own screen radius there (RADIUS_SCALE / depth in perspective,
+// RADIUS_SCALE in an orthographic view, clamped at MAX_RADIUS_PX; offsets turned by one rotation per
+// sample, no trigonometry in the loop),
 // one f32 written; no normal, no falloff. Pixels without geometry are skipped, as the estimate skips them.
 // `bilateral_1d`: per pixel, TAPS AO texels along x weighted by their depth against the centre's, one texel
 // written: one pass of the separable reconstruction at its least.
@@ -43,7 +44,8 @@ fn estimate_like(@builtin(global_invocation_id) id: vec3<u32>) {
     let turn = vec2<f32>(cos(step), sin(step));
     var sum = 0.0;
     for (var i = 0u; i < SAMPLES; i++) {
-        // Spread evenly over the disk as the estimate's points are (sqrt of the fraction), not crowded near its centre.
+        // Spread evenly over the disk as the estimate's points are (sqrt of the fraction), not crowded near
+        // its centre.
         let r = sqrt((f32(i) + 0.5) / f32(SAMPLES)) * radius_px;
         let q = clamp(c + vec2<i32>(dir * r), vec2<i32>(0), last);
         sum += max(zc - textureLoad(probe_depth, q, 0).r, 0.0);

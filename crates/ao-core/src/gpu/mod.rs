@@ -62,7 +62,7 @@ pub mod shaders {
 
     /// `common.wgsl`, the estimate frame, then `obscurance` from `source` (an `estimate_*.wgsl` file).
     pub fn compose_estimator(source: &str) -> String {
-        format!("{}\n{COMMON}\n{ESTIMATE}\n{source}\n{}", super::uniform::AoUniform::wgsl(), spiral_point(None))
+        compose_estimator_with(source, None)
     }
 
     /// The most samples whose points a pipeline takes as literals. Up to here the sample loop is unrolled and
@@ -70,16 +70,25 @@ pub mod shaders {
     /// on, where the loop stays a loop, and there the literals would save nothing anyway.
     pub const SPIRAL_LITERALS_MAX: u32 = 64;
 
+    /// Whether a pipeline of `samples` takes the disk's points as literals.
+    pub fn spiral_literals(samples: u32) -> bool {
+        (1..=SPIRAL_LITERALS_MAX).contains(&samples)
+    }
+
     /// The estimate of `method` with `spiral_point` answering from constants for `samples`.
     pub fn compose_estimate_with_spiral(method: crate::Method, samples: u32) -> String {
-        format!("{}\n{COMMON}\n{ESTIMATE}\n{}\n{}", super::uniform::AoUniform::wgsl(), method.spec().wgsl, spiral_point(Some(samples)))
+        compose_estimator_with(method.spec().wgsl, Some(samples))
+    }
+
+    fn compose_estimator_with(source: &str, spiral: Option<u32>) -> String {
+        format!("{}\n{COMMON}\n{ESTIMATE}\n{source}\n{}", super::uniform::AoUniform::wgsl(), spiral_point(spiral))
     }
 
     /// `fn spiral_point(i, base)`: point i of the disk's spiral from the pattern buffer at `base`, or, for a
     /// pipeline of a fixed count, from a switch over the same f32 values written as literals.
     pub fn spiral_point(samples: Option<u32>) -> String {
         let mut cases = String::new();
-        if let Some(s) = samples.filter(|s| (1..=SPIRAL_LITERALS_MAX).contains(s)) {
+        if let Some(s) = samples.filter(|&s| spiral_literals(s)) {
             let base = crate::pattern::pattern_base(s) as usize;
             for (i, [x, y]) in crate::pattern::pattern_table()[base..base + s as usize].iter().enumerate() {
                 cases.push_str(&format!("        case {i}u: {{ return vec2<f32>({x:?}, {y:?}); }}\n"));

@@ -51,7 +51,7 @@ impl AoPasses {
             // Alchemy at a fixed sample count (no LOD) up to `crate::gpu::shaders::SPIRAL_LITERALS_MAX` gets a
             // module of its own whose `spiral_point` answers from literals (docs/performance.md, "The
             // estimate's per-sample work").
-            if key.method == Method::Alchemy && !key.lod && (1..=crate::gpu::shaders::SPIRAL_LITERALS_MAX).contains(&key.samples) {
+            if key.method == Method::Alchemy && !key.lod && crate::gpu::shaders::spiral_literals(key.samples) {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("ao_estimate_alchemy_spiral_shader"),
                     source: wgpu::ShaderSource::Wgsl(crate::gpu::shaders::compose_estimate_with_spiral(key.method, key.samples).into()),
