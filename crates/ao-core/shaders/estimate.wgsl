@@ -11,6 +11,10 @@
 @group(0) @binding(4) var ao_out: texture_storage_2d<rgba32float, write>;
 // Levels 1 and up of the depth pyramid (shaders/depth_mips.wgsl), read with `DEPTH_MIPS`.
 @group(0) @binding(5) var depth_mips: texture_2d<f32>;
+// An estimator's sums before its strength and contrast shape them (`AoTargets`' sums target), written
+// with `KEEP_SUMS` and read back with `RESHAPE` (1x1 stand-ins otherwise): see `AoPasses::record_reshape`.
+@group(0) @binding(6) var sums_out: texture_storage_2d<rg32float, write>;
+@group(0) @binding(7) var sums_in: texture_2d<f32>;
 
 // Set per pipeline (see `AoPasses`): the sample count s (the maximum under LOD), 16-bit depth, shader LOD.
 // DIRECTIONS and STEPS: the horizon methods' directions (GTAO: two per slice) and steps along each.
@@ -27,6 +31,11 @@ override RENORMALIZE: bool = false;
 override DEPTH_MIPS: bool = false;
 override DIRECTIONS: u32 = 1u;
 override STEPS: u32 = 1u;
+// `KEEP_SUMS`: the estimator also writes its sums per pixel. `RESHAPE`: it reads the sums an earlier
+// estimate kept instead of sampling, and shapes them with this uniform's strength and contrast (a tuning
+// frame in which only those changed). Only estimators that define `shape` use them (Alchemy).
+override KEEP_SUMS: bool = false;
+override RESHAPE: bool = false;
 
 // The pyramid level for a sample `d` pixels away: 0 below 16 px, then one more per doubling, at most the
 // levels there are. Comparisons against powers of two, exact in f32 on every adapter (a log2 is not).

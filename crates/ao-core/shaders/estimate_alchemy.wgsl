@@ -5,16 +5,18 @@
 // H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::method::alchemy` line by line; the sample
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
 //
-// uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
+// uses: KEEP_SUMS, LOD, Pixel, RENORMALIZE, RESHAPE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, sums_in, sums_out, u, view_position
 // uses u: bias, contrast, epsilon, radius, two_sigma
 
-fn obscurance(p: Pixel) -> f32 {
+// The sum of the equation's terms and the samples it is averaged over, (sum, count); a count of 0 means
+// the pixel is open (no samples at its depth, or none inside the image when renormalising).
+fn obscurance_sums(p: Pixel) -> vec2<f32> {
     var s = SAMPLES;
     if LOD {
         s = samples_at_depth(u, p.depth);
     }
     if s == 0u {
-        return 1.0;
+        return vec2<f32>(0.0);
     }
     let base = pattern_base(s);
     let size = vec2<i32>(textureDimensions(depth_tex));
@@ -50,11 +52,27 @@ fn obscurance(p: Pixel) -> f32 {
     var counted = s;
     if RENORMALIZE {
         counted = s - outside;
-        if counted == 0u {
-            return 1.0;
-        }
     }
-    let open = max(0.0, 1.0 - u.two_sigma / f32(counted) * sum);
+    return vec2<f32>(sum, f32(counted));
+}
+
+// A = max(0, 1 - (2 sigma / count) sum)^k from the sums: what the strength and the contrast do.
+fn shape(sums: vec2<f32>) -> f32 {
+    if sums.y == 0.0 {
+        return 1.0;
+    }
+    let open = max(0.0, 1.0 - u.two_sigma / sums.y * sums.x);
     return pow(open, u.contrast);
+}
+
+fn obscurance(p: Pixel) -> f32 {
+    if RESHAPE {
+        return shape(textureLoad(sums_in, vec2<i32>(p.out_px), 0).xy);
+    }
+    let sums = obscurance_sums(p);
+    if KEEP_SUMS {
+        textureStore(sums_out, vec2<i32>(p.out_px), vec4<f32>(sums, 0.0, 0.0));
+    }
+    return shape(sums);
 }
 

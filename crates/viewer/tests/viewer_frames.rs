@@ -187,6 +187,47 @@ fn a_kept_g_buffer_keeps_its_half_resolution_copy_and_matches_a_fresh_frame() {
     }
 }
 
+/// At full resolution a frame that changes only the strength or the contrast shapes the kept estimate's
+/// sums again instead of estimating; its raw and filtered AO equal a fresh frame's, and a change of the
+/// radius estimates again.
+#[test]
+fn a_strength_or_contrast_change_reshapes_the_kept_estimate_as_a_fresh_frame_makes_it() {
+    let Some(mut v) = viewer() else { return };
+    v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
+    let frame = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+        (v.raw_estimate().unwrap(), v.filtered_ao().unwrap())
+    };
+    let ran = |v: &Viewer, pass: Pass| v.last_times.iter().any(|t| t.pass == pass && !t.kept);
+    v.renderer.reuse = true;
+    // A radius of its own, so the first frame estimates (with reuse, keeping the sums).
+    v.params.radius *= 1.01;
+    let first = frame(&mut v);
+    assert!(ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
+    for step in 0..3 {
+        if step == 1 {
+            v.params.contrast = 1.7;
+        } else {
+            v.params.sigma *= 1.8;
+        }
+        let tuned = frame(&mut v);
+        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+        v.renderer.reuse = false;
+        let fresh = frame(&mut v);
+        v.renderer.reuse = true;
+        assert_eq!(tuned, fresh, "step {step}: the reshaped frame differs from a fresh one");
+        assert_ne!(tuned.0, first.0, "step {step}: the new strength or contrast changed nothing");
+        // The fresh frame (without reuse) kept no sums: the next tuning frame estimates, and keeps them.
+        v.params.sigma *= 1.1;
+        frame(&mut v);
+        assert!(ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+    }
+    v.params.radius *= 1.5;
+    frame(&mut v);
+    assert!(ran(&v, Pass::AoEstimate) && !ran(&v, Pass::AoReshape), "a new radius must estimate again: {:?}", v.last_times);
+}
+
 #[test]
 fn an_accumulating_still_view_keeps_rendering_until_its_history_is_full_and_a_new_setting_starts_it_again() {
     let Some(mut v) = viewer() else { return };

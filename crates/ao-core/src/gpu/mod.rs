@@ -13,7 +13,9 @@ pub(crate) mod uniform;
 
 pub use context::{adapter_description, validated, GpuContext};
 pub use floor::FloorPass;
-pub use passes::{filter_runs, io_words_per_pixel, AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, GpuGBuffer, PipelineCache, Recorder, WORKGROUP_SIZE};
+pub use passes::{
+    filter_runs, io_words_per_pixel, reshapes, AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, GpuGBuffer, PipelineCache, Recorder, WORKGROUP_SIZE,
+};
 pub use probe::ProbePasses;
 pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
 pub use temporal::{unpack_history, History, TemporalPass};

@@ -16,6 +16,9 @@ pub enum Pass {
     /// The obscurance estimate into the raw target (timed on the CPU: its whole submission, the depth
     /// pyramid included).
     AoEstimate,
+    /// The raw estimate made again from the sums an earlier estimate kept, for another strength or
+    /// contrast (`AoPasses::record_reshape`), instead of the estimate.
+    AoReshape,
     /// Accumulation over frames (`temporal = accumulate`): the reprojection and blend, and the copy of
     /// its result into the raw target.
     AoTemporal,
@@ -36,6 +39,7 @@ impl Pass {
             Pass::GBuffer => "gbuffer",
             Pass::AoClear => "ao_clear",
             Pass::AoEstimate => "ao_estimate",
+            Pass::AoReshape => "ao_reshape",
             Pass::AoTemporal => "ao_temporal",
             Pass::AoFilter => "ao_filter",
             Pass::AoFilterH => "ao_filter_h",
@@ -46,7 +50,7 @@ impl Pass {
 
     /// Whether the pass belongs to AO (what the AO time of a frame sums).
     pub fn is_ao(self) -> bool {
-        matches!(self, Pass::AoClear | Pass::AoEstimate | Pass::AoTemporal | Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
+        matches!(self, Pass::AoClear | Pass::AoEstimate | Pass::AoReshape | Pass::AoTemporal | Pass::AoFilter | Pass::AoFilterH | Pass::AoFilterV)
     }
 
     /// Whether the pass is (part of) the reconstruction filter.

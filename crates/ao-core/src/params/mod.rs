@@ -348,6 +348,22 @@ impl AoParams {
         }
     }
 
+    /// These parameters with the reconstruction filter's own set to their defaults: what the raw estimate
+    /// depends on (two parameter sets with the same estimate inputs make the same raw estimate).
+    pub fn estimate_inputs(&self) -> AoParams {
+        let d = AoParams::default();
+        AoParams {
+            filter_width: d.filter_width,
+            filter_edges: d.filter_edges,
+            filter_depth_sharpness: d.filter_depth_sharpness,
+            filter_plane_sharpness: d.filter_plane_sharpness,
+            filter_normal_sharpness: d.filter_normal_sharpness,
+            filter_reach: d.filter_reach,
+            temporal_sharpen: d.temporal_sharpen,
+            ..*self
+        }
+    }
+
     /// Half-width of the filter kernel in taps.
     pub fn filter_radius(&self) -> u32 {
         self.filter_width / 2

@@ -128,9 +128,36 @@ fn time_tuning_frames(
     targets: &FrameTargets,
     frames: usize,
 ) -> Result<f64> {
-    renderer.reuse = true;
     let radius = |frame: usize| params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 };
-    let timing = time_frames(renderer, scene, camera, |frame| AoParams { radius: radius(frame), ..*params }, spec, targets, Present::Display, frames);
+    time_reused_frames(renderer, scene, camera, |frame| AoParams { radius: radius(frame), ..*params }, spec, targets, frames)
+}
+
+/// `time_tuning_frames` where the strength σ changes instead (by a part in a million): the estimate's
+/// sums are shaped again where `ao_core::gpu::reshapes` allows it (Alchemy at full resolution).
+fn time_strength_frames(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &Camera,
+    params: &AoParams,
+    spec: &ViewSpec,
+    targets: &FrameTargets,
+    frames: usize,
+) -> Result<f64> {
+    let sigma = |frame: usize| params.sigma * if frame % 2 == 0 { 1.0 } else { 1.000001 };
+    time_reused_frames(renderer, scene, camera, |frame| AoParams { sigma: sigma(frame), ..*params }, spec, targets, frames)
+}
+
+fn time_reused_frames(
+    renderer: &mut Renderer,
+    scene: &GpuScene,
+    camera: &Camera,
+    params_at: impl Fn(usize) -> AoParams,
+    spec: &ViewSpec,
+    targets: &FrameTargets,
+    frames: usize,
+) -> Result<f64> {
+    renderer.reuse = true;
+    let timing = time_frames(renderer, scene, camera, params_at, spec, targets, Present::Display, frames);
     renderer.reuse = false;
     Ok(timing?.frame_ms)
 }
@@ -298,9 +325,9 @@ pub fn configurations(c: &Configurations) -> Result<()> {
         );
         println!();
         println!(
-            "| round | settings | G-buffer ms | estimate ms | filter ms | shade ms | AO ms | frame ms | tuning frame ms | floor ms | estimate / floor | filter / floor | estimate probe ms | bilateral probe ms | estimate / probe | filter / probe |"
+            "| round | settings | G-buffer ms | estimate ms | filter ms | shade ms | AO ms | frame ms | tuning frame ms | σ tuning frame ms | floor ms | estimate / floor | filter / floor | estimate probe ms | bilateral probe ms | estimate / probe | filter / probe |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     for round in 1..=c.rounds.max(1) {
         for (label, params) in &configs {
@@ -328,6 +355,7 @@ pub fn configurations(c: &Configurations) -> Result<()> {
             let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
             let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
+            let tuning_sigma = time_strength_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
             let (estimate, filter) = (t.ms(|p| p == Pass::AoEstimate), t.ms(Pass::is_filter));
             if c.json {
                 let ms: serde_json::Map<String, serde_json::Value> = t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect();
@@ -340,6 +368,7 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                         "camera": {"eye": camera.eye, "target": camera.target, "projection": camera.projection.name()},
                         "params": crate::measure::session::params_json(params),
                         "ms": ms, "ao_ms": t.ms(Pass::is_ao), "frame_ms": t.frame_ms, "tuning_frame_ms": tuning,
+                        "tuning_sigma_frame_ms": tuning_sigma,
                         "floor_ms": floor_ms, "x_floor": ratio, "adapter": adapter, "timing": timing,
                         "probe": {"estimate_ms": estimate_probe, "bilateral_ms": bilateral_probe, "reads": reads, "radius_px": radius_px, "taps": params.filter_width},
                         "x_probe": {"estimate": estimate / estimate_probe.max(1e-9), "filter": filter / (2.0 * bilateral_probe).max(1e-9)},
@@ -347,7 +376,7 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                 );
             } else {
                 println!(
-                    "| {round} | {} | {:.1} | {estimate:.1} | {filter:.1} | {:.1} | {:.1} | {:.1} | {tuning:.1} | {floor_ms:.2} | {:.1} | {:.1} | {estimate_probe:.1} | {bilateral_probe:.1} | {:.2} | {:.2} |",
+                    "| {round} | {} | {:.1} | {estimate:.1} | {filter:.1} | {:.1} | {:.1} | {:.1} | {tuning:.1} | {tuning_sigma:.1} | {floor_ms:.2} | {:.1} | {:.1} | {estimate_probe:.1} | {bilateral_probe:.1} | {:.2} | {:.2} |",
                     if label.is_empty() { "defaults" } else { label },
                     t.ms(|p| p == Pass::GBuffer),
                     t.ms(|p| p == Pass::Shade),

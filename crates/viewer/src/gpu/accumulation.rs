@@ -107,17 +107,7 @@ impl Accumulation {
     }
 }
 
-/// The parameters with the filter's own set to their defaults: what the raw estimate depends on.
+/// The parameters the raw estimate depends on (`AoParams::estimate_inputs`).
 pub(crate) fn estimate_inputs(p: &AoParams) -> AoParams {
-    let d = AoParams::default();
-    AoParams {
-        filter_width: d.filter_width,
-        filter_edges: d.filter_edges,
-        filter_depth_sharpness: d.filter_depth_sharpness,
-        filter_plane_sharpness: d.filter_plane_sharpness,
-        filter_normal_sharpness: d.filter_normal_sharpness,
-        filter_reach: d.filter_reach,
-        temporal_sharpen: d.temporal_sharpen,
-        ..*p
-    }
+    p.estimate_inputs()
 }

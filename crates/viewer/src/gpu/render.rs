@@ -60,6 +60,10 @@ pub struct Renderer {
     last_estimate: Option<(GBufferKey, AoParams)>,
     /// The G-buffer and parameters the filtered AO target holds.
     last_filter: Option<(GBufferKey, AoParams)>,
+    /// The G-buffer and estimate parameters whose sums the AO targets keep (`EstimateHints::keep_sums`,
+    /// with `reuse`): a frame that changes only the strength or the contrast shapes them again
+    /// (`AoPasses::record_reshape`) instead of estimating.
+    last_sums: Option<(GBufferKey, AoParams)>,
     /// Per `AoStage` (raw, filtered): the targets (and the projection of their frame) whose full-size image
     /// of that stage is stale because the last frame left it at half size: the raw estimate when no view
     /// read it, the filtered AO when the shading upsampled it as it read it (`ensure` brings it up).
@@ -119,6 +123,7 @@ impl Renderer {
             last_gbuffer: None,
             last_estimate: None,
             last_filter: None,
+            last_sums: None,
             stale: [None, None],
             last_ao_normal: false,
             fuse_upsample: true,
@@ -178,10 +183,10 @@ impl Renderer {
         let scope = self.ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = self.record_and_submit(scene, camera, params, spec, targets, present);
         if result.is_err() {
-            (self.last_gbuffer, self.last_estimate, self.last_filter) = (None, None, None);
+            (self.last_gbuffer, self.last_estimate, self.last_filter, self.last_sums) = (None, None, None, None);
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            (self.last_gbuffer, self.last_estimate, self.last_filter) = (None, None, None);
+            (self.last_gbuffer, self.last_estimate, self.last_filter, self.last_sums) = (None, None, None, None);
             anyhow::bail!("GPU validation while rendering {}: {}", spec.left.name(), e.to_string().replace('\n', " "));
         }
         result
@@ -305,7 +310,22 @@ impl Renderer {
         // Accumulating, every frame estimates again with the next turn of the pattern.
         let accumulate = params.temporal == ao_core::Temporal::Accumulate && params.samples > 0;
         let estimate_kept = !accumulate && gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
-        if estimate_kept {
+        // Only the strength or the contrast changed since an estimate that kept its sums: shape them again.
+        let reshape_from =
+            if estimate_kept || !gbuffer_kept { None } else { self.last_sums.filter(|(k, kept)| *k == key && ao_core::gpu::reshapes(kept, params)) };
+        if let Some((_, kept)) = reshape_from {
+            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
+            self.ao.set_frame(0);
+            self.ao.set_accumulating(false);
+            self.ao.record_reshape(&mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer }, &inputs, &targets.ao, &kept, params)?;
+            cpu_times.push(PassTime::kept(Pass::AoEstimate));
+            if !timed {
+                encoder = submit_timed(device, queue, encoder, Pass::AoReshape, cpu_times)?;
+            }
+            self.last_estimate = Some((key, estimate_inputs(params)));
+            self.last_filter = None;
+            self.stale[AoStage::Raw as usize] = None;
+        } else if estimate_kept {
             // The filter and the shading read the parameters too, and they may have changed.
             self.ao.write_uniform(queue, params, &frame.projection, size);
             cpu_times.push(PassTime::kept(Pass::AoEstimate));
@@ -341,7 +361,10 @@ impl Renderer {
             // At half resolution an accumulation runs on the half-size estimate, so the raw image is brought
             // to full size after it, not by the estimate.
             let half_accumulation = accumulate && params.half_resolution;
-            let hints = ao_core::gpu::EstimateHints { raw_full_size: raw_full_size && !half_accumulation, gbuffer_key: gbuffer_kept.then_some(gbuffer_key) };
+            // With `reuse` (the window), the estimate keeps its sums where a reshape could use them.
+            let keep_sums = self.reuse && !accumulate && ao_core::gpu::reshapes(params, params);
+            let hints =
+                ao_core::gpu::EstimateHints { raw_full_size: raw_full_size && !half_accumulation, gbuffer_key: gbuffer_kept.then_some(gbuffer_key), keep_sums };
             if accumulate {
                 let accumulation = match &mut self.accumulation {
                     Some(a) => a,
@@ -388,6 +411,7 @@ impl Renderer {
             }
             self.last_estimate = Some((key, estimate_inputs(params)));
             self.last_filter = None;
+            self.last_sums = keep_sums.then_some((key, estimate_inputs(params)));
             let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
             self.stale[AoStage::Raw as usize] = stale.then_some((targets.id, frame.projection));
         }

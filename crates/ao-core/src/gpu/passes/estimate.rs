@@ -6,6 +6,17 @@ use super::{AoInputs, AoPasses, AoTargets, EstimateHints, Recorder};
 use crate::gpu::timer::Pass;
 use crate::{AoError, AoParams, DepthPrecision, Method};
 
+/// What an estimate does with the sums target (`AoTargets`' sums, `shaders/estimate.wgsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) enum Sums {
+    /// Neither written nor read.
+    Off,
+    /// Written beside the estimate (`EstimateHints::keep_sums`).
+    Keep,
+    /// Read instead of sampling, and shaped again (`record_reshape`).
+    Reshape,
+}
+
 /// What an estimate pipeline is specialised on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) struct EstimateVariant {
@@ -17,11 +28,23 @@ pub(super) struct EstimateVariant {
     lod: bool,
     renormalize: bool,
     depth_mips: bool,
+    sums: Sums,
+}
+
+/// Whether the estimate for `params` is the one kept for `kept` (made with `EstimateHints::keep_sums`)
+/// shaped again, so that `AoPasses::record_reshape` can make it without sampling: Alchemy at full
+/// resolution, not accumulating, with s > 0, and `params` differing from `kept` at most in the strength
+/// σ and the contrast k among the parameters the estimate reads (`AoParams::estimate_inputs`; the
+/// filter's may differ either way).
+pub fn reshapes(kept: &AoParams, params: &AoParams) -> bool {
+    let keeps = |p: &AoParams| p.method == Method::Alchemy && !p.half_resolution && p.temporal != crate::Temporal::Accumulate && p.samples > 0;
+    let (kept, params) = (kept.estimate_inputs(), params.estimate_inputs());
+    keeps(&kept) && keeps(&params) && AoParams { sigma: kept.sigma, contrast: kept.contrast, ..params } == kept
 }
 
 impl AoPasses {
     /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
-    fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams) -> Result<wgpu::ComputePipeline, AoError> {
+    fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams, sums: Sums) -> Result<wgpu::ComputePipeline, AoError> {
         let (directions, steps) = params.directions_and_steps();
         let key = EstimateVariant {
             method: params.method,
@@ -32,11 +55,12 @@ impl AoPasses {
             lod: params.lod && params.method.own_fields().contains(&crate::Field::lod),
             renormalize: params.border_renormalize,
             depth_mips: params.depth_mips,
+            sums,
         };
         self.estimates.get_or_build(key, || {
             let label = format!(
-                "ao_estimate_pipeline method={} s={} directions={} steps={} f16={} lod={} renormalize={} mips={}",
-                key.method, key.samples, key.directions, key.steps, key.depth_f16, key.lod, key.renormalize, key.depth_mips
+                "ao_estimate_pipeline method={} s={} directions={} steps={} f16={} lod={} renormalize={} mips={} sums={:?}",
+                key.method, key.samples, key.directions, key.steps, key.depth_f16, key.lod, key.renormalize, key.depth_mips, key.sums
             );
             let constants = [
                 ("SAMPLES", f64::from(key.samples)),
@@ -46,6 +70,8 @@ impl AoPasses {
                 ("LOD", f64::from(u8::from(key.lod))),
                 ("RENORMALIZE", f64::from(u8::from(key.renormalize))),
                 ("DEPTH_MIPS", f64::from(u8::from(key.depth_mips))),
+                ("KEEP_SUMS", f64::from(u8::from(key.sums == Sums::Keep))),
+                ("RESHAPE", f64::from(u8::from(key.sums == Sums::Reshape))),
             ];
             let index = Method::ALL.iter().position(|m| *m == key.method).unwrap_or(0);
             // Alchemy at a fixed sample count (no LOD) up to `crate::gpu::shaders::SPIRAL_LITERALS_MAX` gets a
@@ -95,9 +121,10 @@ impl AoPasses {
         if params.half_resolution && params.samples > 0 {
             return self.record_half_estimate(rec, inputs, targets, params, hints);
         }
+        let sums = if hints.keep_sums && reshapes(params, params) && !self.accumulates(params) { Sums::Keep } else { Sums::Off };
         let Recorder { device, queue, encoder, timer } = rec;
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
-        let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params)?) };
+        let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params, sums)?) };
         let depth_view = view(inputs.depth);
 
         let Some(estimate) = estimate else {
@@ -125,25 +152,72 @@ impl AoPasses {
         if params.depth_mips {
             self.record_pyramid(device, encoder, &depth_view, &pyramid, levels);
         }
-        {
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ao_estimate_bind_group"),
-                layout: &self.estimate_layout,
-                entries: &resources(
-                    0,
-                    [
-                        self.uniform.as_entire_binding(),
-                        wgpu::BindingResource::TextureView(&depth_view),
-                        wgpu::BindingResource::TextureView(&view(inputs.normal)),
-                        self.pattern.as_entire_binding(),
-                        wgpu::BindingResource::TextureView(&view(targets.estimate_target(self.accumulates(params)))),
-                        wgpu::BindingResource::TextureView(&view(&pyramid)),
-                    ],
-                ),
-            });
-            dispatch(encoder, "ao_estimate_pass", timer.compute_pass(Pass::AoEstimate), &estimate, &bind_group, (targets.width, targets.height));
-        }
+        let bind_group = self.estimate_bind_group(device, inputs, targets, &pyramid, sums, self.accumulates(params));
+        dispatch(encoder, "ao_estimate_pass", timer.compute_pass(Pass::AoEstimate), &estimate, &bind_group, (targets.width, targets.height));
         encoder.pop_debug_group();
+        Ok(())
+    }
+
+    /// The estimate's bindings: the inputs, the pattern, the raw target (or the accumulation's input), the
+    /// pyramid, and the sums target where `sums` writes or reads it (stand-ins otherwise).
+    fn estimate_bind_group(
+        &self,
+        device: &wgpu::Device,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        pyramid: &wgpu::Texture,
+        sums: Sums,
+        accumulating: bool,
+    ) -> wgpu::BindGroup {
+        let (written, read) = match sums {
+            Sums::Off => (&self.sums_stand_ins.0, &self.sums_stand_ins.1),
+            Sums::Keep => (&targets.sums, &self.sums_stand_ins.1),
+            Sums::Reshape => (&self.sums_stand_ins.0, &targets.sums),
+        };
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ao_estimate_bind_group"),
+            layout: &self.estimate_layout,
+            entries: &resources(
+                0,
+                [
+                    self.uniform.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&view(inputs.depth)),
+                    wgpu::BindingResource::TextureView(&view(inputs.normal)),
+                    self.pattern.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&view(targets.estimate_target(accumulating))),
+                    wgpu::BindingResource::TextureView(&view(pyramid)),
+                    wgpu::BindingResource::TextureView(&view(written)),
+                    wgpu::BindingResource::TextureView(&view(read)),
+                ],
+            ),
+        })
+    }
+
+    /// Makes the raw estimate for `params` from the sums an estimate for `kept` left (recorded with
+    /// `EstimateHints::keep_sums` into these `targets`, from the same inputs, nothing recorded into them
+    /// since): where `reshapes(kept, params)`, without sampling, the same texels bit for bit as an estimate
+    /// for `params`; elsewhere an `AoError::Unsupported` naming why, and nothing is recorded. Writes the
+    /// uniform the filter uses, as `record_estimate` does; timed as `Pass::AoReshape`.
+    pub fn record_reshape(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        kept: &AoParams,
+        params: &AoParams,
+    ) -> Result<(), AoError> {
+        params.validate()?;
+        if !reshapes(kept, params) {
+            return Err(AoError::Unsupported(
+                "a reshape needs Alchemy at full resolution, not accumulating, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),
+            ));
+        }
+        let Recorder { device, queue, encoder, timer } = rec;
+        self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
+        let pipeline = self.estimate_pipeline(device, params, Sums::Reshape)?;
+        let (pyramid, _) = self.pyramid(device, (inputs.depth.width(), inputs.depth.height()));
+        let bind_group = self.estimate_bind_group(device, inputs, targets, &pyramid, Sums::Reshape, false);
+        dispatch(encoder, "ao_reshape_pass", timer.compute_pass(Pass::AoReshape), &pipeline, &bind_group, (targets.width, targets.height));
         Ok(())
     }
 }

@@ -17,13 +17,14 @@ use std::sync::Mutex;
 
 use wgpu::util::DeviceExt;
 
+pub use estimate::reshapes;
 use layout::storage_buffer_entry;
 pub use layout::PipelineCache;
 pub(crate) use layout::{compute_pipeline, dispatch, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view};
 pub(crate) use layout::{entries, resources};
 pub(crate) use layout::{storage_texture_entry_as, texture_2d};
 pub(crate) use targets::ao_texture;
-pub use targets::{AoInputs, AoStage, AoTargets, EstimateHints, GpuGBuffer, AO_FORMAT};
+pub use targets::{AoInputs, AoStage, AoTargets, EstimateHints, GpuGBuffer, AO_FORMAT, SUMS_FORMAT};
 
 use estimate::EstimateVariant;
 use filter::FilterVariant;
@@ -100,6 +101,8 @@ pub struct AoPasses {
     filter_history: Mutex<Option<wgpu::Texture>>,
     /// A 1x1 texture bound in its place when the filter does not read it.
     history_stand_in: wgpu::Texture,
+    /// 1x1 sums textures bound where the estimate neither writes nor reads the sums target: (written, read).
+    sums_stand_ins: (wgpu::Texture, wgpu::Texture),
 }
 
 impl AoPasses {
@@ -124,7 +127,19 @@ impl AoPasses {
         });
         let estimate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ao_estimate_bind_group_layout"),
-            entries: &entries(0, [params_entry, texture_entry, texture_entry, storage_buffer_entry, storage_texture_entry, texture_entry]),
+            entries: &entries(
+                0,
+                [
+                    params_entry,
+                    texture_entry,
+                    texture_entry,
+                    storage_buffer_entry,
+                    storage_texture_entry,
+                    texture_entry,
+                    |b| storage_texture_entry_as(b, SUMS_FORMAT),
+                    texture_entry,
+                ],
+            ),
         });
         let mip_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("depth_mips_bind_group_layout"),
@@ -215,6 +230,10 @@ impl AoPasses {
                 usage: wgpu::TextureUsages::TEXTURE_BINDING,
                 view_formats: &[],
             }),
+            sums_stand_ins: (
+                texture_2d(device, "ao_sums_written_stand_in", 1, 1, SUMS_FORMAT, wgpu::TextureUsages::STORAGE_BINDING),
+                texture_2d(device, "ao_sums_read_stand_in", 1, 1, SUMS_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING),
+            ),
         }
     }
 

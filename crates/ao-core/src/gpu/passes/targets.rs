@@ -74,7 +74,13 @@ pub struct AoTargets {
     pub(super) raw: wgpu::Texture,
     pub(super) temp: wgpu::Texture,
     pub(super) filtered: wgpu::Texture,
+    /// `SUMS_FORMAT`: the estimator's sums before the strength and contrast shape them, written with
+    /// `EstimateHints::keep_sums` (`AoPasses::record_reshape` reads them).
+    pub(super) sums: wgpu::Texture,
 }
+
+/// The format of the sums target: (the sum of the estimator's terms, the samples it averages over).
+pub const SUMS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 
 /// A texture of AO texels (`AO_FORMAT`) of `width` x `height`, written by compute passes and read by the
 /// next, with `extra` uses besides.
@@ -87,7 +93,15 @@ impl AoTargets {
     /// The three targets (raw, the horizontal pass's output, filtered) at `width` x `height` pixels.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
         let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::RENDER_ATTACHMENT);
-        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target") }
+        let sums = super::texture_2d(
+            device,
+            "ao_sums_target",
+            width,
+            height,
+            SUMS_FORMAT,
+            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target"), sums }
     }
 
     /// The raw estimate (accumulating: the accumulated one).
@@ -147,10 +161,14 @@ pub struct EstimateHints {
     /// A key for the G-buffer's content: at half resolution, the downsampled G-buffer is kept while the
     /// key stays the same (a tuning frame on a kept G-buffer). `None`: always downsample.
     pub gbuffer_key: Option<u64>,
+    /// Keep the estimator's sums, so that `AoPasses::record_reshape` can make the estimate for another
+    /// strength or contrast without sampling again (where `reshapes` allows it; ignored elsewhere). Costs
+    /// one 8-byte write per pixel.
+    pub keep_sums: bool,
 }
 
 impl Default for EstimateHints {
     fn default() -> Self {
-        Self { raw_full_size: true, gbuffer_key: None }
+        Self { raw_full_size: true, gbuffer_key: None, keep_sums: false }
     }
 }
