@@ -75,6 +75,43 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     assert!(shown(&mut v) == full && !v.drag_half);
 }
 
+/// A drag of the strength alone shapes the kept sums again at full resolution, and drops to half
+/// resolution only once such a frame is over the budget.
+#[test]
+fn a_strength_drag_reshapes_at_full_resolution_until_that_is_over_the_budget() {
+    let Some(mut v) = viewer() else { return };
+    v.view.left = View::Ao;
+    let ran = |v: &Viewer, pass: Pass| v.last_times.iter().any(|t| t.pass == pass && !t.kept);
+    let frame = |v: &mut Viewer| {
+        v.dirty = true;
+        v.render().unwrap();
+    };
+    v.params.radius *= 1.2;
+    frame(&mut v);
+    assert!(ran(&v, Pass::AoEstimate));
+    // No budget is reached: the whole drag reshapes at full resolution.
+    v.drag_budget_ms = 1e9;
+    v.set_slider_drag(true);
+    for _ in 0..2 {
+        v.params.sigma *= 1.3;
+        v.set_slider_drag(true);
+        frame(&mut v);
+        assert!(!v.drag_half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
+    }
+    v.set_slider_drag(false);
+    // A budget of a microsecond, which the reshaping frames above took longer than: the drag drops to half.
+    v.drag_budget_ms = 1e-3;
+    v.set_slider_drag(true);
+    v.params.contrast = 1.4;
+    v.set_slider_drag(true);
+    frame(&mut v);
+    assert!(v.drag_half, "a reshape over the budget should drop the drag to half resolution");
+    // The release renders full resolution again.
+    v.set_slider_drag(false);
+    frame(&mut v);
+    assert!(!v.drag_half);
+}
+
 /// A fit stopped part way ends after the grid point it was trying, without an error, keeps the best of
 /// the points it tried, and that best can be applied like a finished fit's.
 #[test]

@@ -28,8 +28,13 @@ impl Viewer {
 
     /// The parameters the next frame renders with: the live ones, at half resolution while a dragged slider
     /// has moved an AO parameter and the last full-resolution frame took longer than `drag_budget_ms`.
+    /// A drag that has moved only the strength or the contrast (`ao_core::gpu::reshapes` from where it
+    /// began) is judged by the last frame that shaped the kept sums again, which costs less than one that
+    /// estimates: it stays at full resolution until such a frame is over the budget.
     pub fn frame_params(&self) -> AoParams {
-        let slow = self.drag_budget_ms > 0.0 && self.full_frame_ms > self.drag_budget_ms;
+        let over = |ms: f64| self.drag_budget_ms > 0.0 && ms > self.drag_budget_ms;
+        let reshaping = self.slider_drag.is_some_and(|(start, _)| ao_core::gpu::reshapes(&start, &self.params));
+        let slow = if reshaping { self.reshape_frame_ms.is_some_and(over) } else { over(self.full_frame_ms) };
         AoParams { half_resolution: self.params.half_resolution || (self.drag_moves_ao() && slow), ..self.params }
     }
 
