@@ -1,7 +1,8 @@
 // The estimate pass's frame, shared by every obscurance estimator: bindings, the pipeline constants, the
 // per-pixel rotation and step jitter, sample-depth reads (depth mips included) and the entry point. Each method
 // (shaders/estimate_alchemy.wgsl, estimate_vo.wgsl, estimate_hbao.wgsl, estimate_gtao.wgsl) follows this file
-// and defines `obscurance(p: Pixel)`, called only for pixels with geometry and a normal. The output
+// and defines `obscurance_sums(p: Pixel) -> vec2<f32>`, called only for pixels with geometry and a normal,
+// and `shape(sums) -> f32`, which makes A of them with the strength and the contrast (`obscurance`). The output
 // texel is (A, depth, the normal in two components: `encode_normal`), everything the filter's taps read, in one fetch, whatever the method.
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
@@ -33,7 +34,7 @@ override DIRECTIONS: u32 = 1u;
 override STEPS: u32 = 1u;
 // `KEEP_SUMS`: the estimator also writes its sums per pixel. `RESHAPE`: it reads the sums an earlier
 // estimate kept instead of sampling, and shapes them with this uniform's strength and contrast (a tuning
-// frame in which only those changed). Only estimators that define `shape` use them (Alchemy).
+// frame in which only those changed).
 override KEEP_SUMS: bool = false;
 override RESHAPE: bool = false;
 
@@ -179,6 +180,19 @@ struct Pixel {
     c: vec3<f32>,
     rot: vec2<f32>,
     mips: bool,
+}
+
+// A at pixel `p`: the estimator's sums shaped, written beside the texel with `KEEP_SUMS`; with `RESHAPE` the
+// sums an earlier estimate kept, shaped with this uniform's strength and contrast.
+fn obscurance(p: Pixel) -> f32 {
+    if RESHAPE {
+        return shape(textureLoad(sums_in, vec2<i32>(p.out_px), 0).xy);
+    }
+    let sums = obscurance_sums(p);
+    if KEEP_SUMS {
+        textureStore(sums_out, vec2<i32>(p.out_px), vec4<f32>(sums, 0.0, 0.0));
+    }
+    return shape(sums);
 }
 
 @compute @workgroup_size(8, 8, 1)

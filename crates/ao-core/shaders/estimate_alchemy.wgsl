@@ -5,7 +5,7 @@
 // H(r - |v_i|). Follows shaders/estimate.wgsl. Mirrors `ao_core::method::alchemy` line by line; the sample
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
 //
-// uses: KEEP_SUMS, LOD, Pixel, RENORMALIZE, RESHAPE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, sums_in, sums_out, u, view_position
+// uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
 // uses u: bias, contrast, epsilon, radius, two_sigma
 
 // The sum of the equation's terms and the samples it is averaged over, (sum, count); a count of 0 means
@@ -64,15 +64,3 @@ fn shape(sums: vec2<f32>) -> f32 {
     let open = max(0.0, 1.0 - u.two_sigma / sums.y * sums.x);
     return pow(open, u.contrast);
 }
-
-fn obscurance(p: Pixel) -> f32 {
-    if RESHAPE {
-        return shape(textureLoad(sums_in, vec2<i32>(p.out_px), 0).xy);
-    }
-    let sums = obscurance_sums(p);
-    if KEEP_SUMS {
-        textureStore(sums_out, vec2<i32>(p.out_px), vec4<f32>(sums, 0.0, 0.0));
-    }
-    return shape(sums);
-}
-

@@ -39,9 +39,10 @@ fn horizon_sin(g: vec2<i32>, c: vec3<f32>, n: vec3<f32>, np_len: f32, dir: vec2<
     return min(best, 1.0);
 }
 
-fn obscurance(p: Pixel) -> f32 {
+// (the visible arcs' integral, the open hemisphere's); an open integral of 0 means the pixel is open.
+fn obscurance_sums(p: Pixel) -> vec2<f32> {
     if SAMPLES == 0u {
-        return 1.0;
+        return vec2<f32>(0.0);
     }
     let jitter = step_jitter(p.out_px);
     let base = circle_base(DIRECTIONS);
@@ -67,8 +68,12 @@ fn obscurance(p: Pixel) -> f32 {
         seen += np_len * (visible_arc(h1, gamma) + visible_arc(h2, gamma));
         open += np_len * (cos(gamma) + gamma * sin(gamma));
     }
-    if !(open > 0.0) {
+    return vec2<f32>(seen, open);
+}
+
+fn shape(sums: vec2<f32>) -> f32 {
+    if !(sums.y > 0.0) {
         return 1.0;
     }
-    return pow(clamp(seen / open, 0.0, 1.0), u.contrast);
+    return pow(clamp(sums.x / sums.y, 0.0, 1.0), u.contrast);
 }

@@ -19,9 +19,10 @@ fn elevated(sin_t: f32, cos_t: f32, sin_e: f32, cos_e: f32) -> f32 {
     return sin_t * cos_e + cos_t * sin_e;
 }
 
-fn obscurance(p: Pixel) -> f32 {
+// (the sum over directions, 1); (0, 0) where the pixel is open.
+fn obscurance_sums(p: Pixel) -> vec2<f32> {
     if SAMPLES == 0u {
-        return 1.0;
+        return vec2<f32>(0.0);
     }
     let jitter = step_jitter(p.out_px);
     let base = circle_base(DIRECTIONS);
@@ -80,5 +81,12 @@ fn obscurance(p: Pixel) -> f32 {
         }
         total += sum;
     }
-    return pow(max(0.0, 1.0 - total / f32(DIRECTIONS)), u.contrast);
+    return vec2<f32>(total, 1.0);
+}
+
+fn shape(sums: vec2<f32>) -> f32 {
+    if sums.y == 0.0 {
+        return 1.0;
+    }
+    return pow(max(0.0, 1.0 - sums.x / f32(DIRECTIONS)), u.contrast);
 }

@@ -22,9 +22,10 @@ fn line_free(q: vec2<i32>, offset: vec2<f32>, depth: f32, h: f32, bias_depth: f3
     return clamp(z + bias_depth - (depth - h), 0.0, 2.0 * h);
 }
 
-fn obscurance(p: Pixel) -> f32 {
+// (the free length of the lines, their total length); a total of 0 means the pixel is open.
+fn obscurance_sums(p: Pixel) -> vec2<f32> {
     if SAMPLES == 0u {
-        return 1.0;
+        return vec2<f32>(0.0);
     }
     let pairs = (SAMPLES + 1u) / 2u;
     let base = pattern_base(pairs);
@@ -50,8 +51,12 @@ fn obscurance(p: Pixel) -> f32 {
         free += line_free(q, offset, p.depth, h, bias_depth, p.mips) + line_free(mirror, -offset, p.depth, h, bias_depth, p.mips);
         total += 4.0 * h;
     }
-    if !(total > 0.0) {
+    return vec2<f32>(free, total);
+}
+
+fn shape(sums: vec2<f32>) -> f32 {
+    if !(sums.y > 0.0) {
         return 1.0;
     }
-    return pow(min(1.0, 2.0 * free / total), u.contrast);
+    return pow(min(1.0, 2.0 * sums.x / sums.y), u.contrast);
 }

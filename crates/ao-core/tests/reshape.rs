@@ -1,5 +1,5 @@
 //! A tuning frame that changes only the strength σ or the contrast k shapes the sums an earlier estimate
-//! kept (`AoPasses::record_reshape`) instead of sampling again: the raw AO it makes must be the estimate's
+//! (of any method) kept (`AoPasses::record_reshape`) instead of sampling again: the raw AO it makes must be the estimate's
 //! for the new σ and k, bit for bit, and it must refuse what it cannot make.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
@@ -44,6 +44,10 @@ fn settings() -> Vec<(&'static str, AoParams)> {
         ("64 samples (the points as literals)", AoParams { samples: 64, ..base }),
         ("100 samples (the points from the buffer)", AoParams { samples: 100, ..base }),
         ("depth mips", AoParams { depth_mips: true, radius: 4.0, ..base }),
+        ("volumetric obscurance", AoParams { method: Method::Vo, ..base }),
+        ("HBAO", AoParams { method: Method::Hbao, ..base }),
+        ("GTAO", AoParams { method: Method::Gtao, ..base }),
+        ("GTAO, border renormalised", AoParams { method: Method::Gtao, border_renormalize: true, guard_band_px: 0, ..base }),
     ]
 }
 

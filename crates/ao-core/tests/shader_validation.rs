@@ -37,7 +37,7 @@ fn every_wgsl_file_validates() {
         let source = std::fs::read_to_string(&path).unwrap();
         // Pass shaders are compiled after the uniform and common.wgsl, which declares no bindings; validate
         // them the same way.
-        // Estimators follow the estimate frame, which calls their `obscurance`; the frame alone is checked
+        // Estimators follow the estimate frame, which calls their `obscurance_sums` and `shape`; the frame alone is checked
         // with each of them.
         let composed = match name.as_str() {
             "common.wgsl" => shaders::compose(""),

@@ -28,7 +28,8 @@ pub mod shaders {
     /// reconstruction from linear depth, shared by every pass.
     pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
     /// `shaders/estimate.wgsl`: the estimate pass's frame (bindings, per-pixel rotation and jitter, sample
-    /// reads, entry point) that every method's `obscurance` follows.
+    /// reads, keeping and reshaping the sums, entry point) that every method's `obscurance_sums` and
+    /// `shape` follow.
     pub const ESTIMATE: &str = include_str!("../../shaders/estimate.wgsl");
     /// `shaders/ao_filter.wgsl`: the separable cross-bilateral reconstruction filter (a horizontal then a
     /// vertical pass).
@@ -57,12 +58,13 @@ pub mod shaders {
     }
 
     /// The estimate pass of `method` as its pipeline compiles it: `common.wgsl`, the frame (`estimate.wgsl`),
-    /// then the method's `obscurance`.
+    /// then the method's `obscurance_sums` and `shape`.
     pub fn compose_estimate(method: crate::Method) -> String {
         compose_estimator(method.spec().wgsl)
     }
 
-    /// `common.wgsl`, the estimate frame, then `obscurance` from `source` (an `estimate_*.wgsl` file).
+    /// `common.wgsl`, the estimate frame, then `obscurance_sums` and `shape` from `source` (an
+    /// `estimate_*.wgsl` file).
     pub fn compose_estimator(source: &str) -> String {
         compose_estimator_with(source, None)
     }

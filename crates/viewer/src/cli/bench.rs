@@ -133,7 +133,8 @@ fn time_tuning_frames(
 }
 
 /// `time_tuning_frames` where the strength σ changes instead (by a part in a million): the estimate's
-/// sums are shaped again where `ao_core::gpu::reshapes` allows it (Alchemy at full resolution).
+/// sums are shaped again where `ao_core::gpu::reshapes` allows it (at full resolution); σ is Alchemy's, so
+/// for the other methods the frame shows only what the reshape costs.
 fn time_strength_frames(
     renderer: &mut Renderer,
     scene: &GpuScene,

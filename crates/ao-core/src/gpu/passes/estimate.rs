@@ -32,12 +32,12 @@ pub(super) struct EstimateVariant {
 }
 
 /// Whether the estimate for `params` is the one kept for `kept` (made with `EstimateHints::keep_sums`)
-/// shaped again, so that `AoPasses::record_reshape` can make it without sampling: Alchemy at full
+/// shaped again, so that `AoPasses::record_reshape` can make it without sampling: any method at full
 /// resolution, not accumulating, with s > 0, and `params` differing from `kept` at most in the strength
-/// σ and the contrast k among the parameters the estimate reads (`AoParams::estimate_inputs`; the
-/// filter's may differ either way).
+/// σ (Alchemy's) and the contrast k among the parameters the estimate reads
+/// (`AoParams::estimate_inputs`; the filter's may differ either way).
 pub fn reshapes(kept: &AoParams, params: &AoParams) -> bool {
-    let keeps = |p: &AoParams| p.method == Method::Alchemy && !p.half_resolution && p.temporal != crate::Temporal::Accumulate && p.samples > 0;
+    let keeps = |p: &AoParams| !p.half_resolution && p.temporal != crate::Temporal::Accumulate && p.samples > 0;
     let (kept, params) = (kept.estimate_inputs(), params.estimate_inputs());
     keeps(&kept) && keeps(&params) && AoParams { sigma: kept.sigma, contrast: kept.contrast, ..params } == kept
 }
@@ -209,7 +209,7 @@ impl AoPasses {
         params.validate()?;
         if !reshapes(kept, params) {
             return Err(AoError::Unsupported(
-                "a reshape needs Alchemy at full resolution, not accumulating, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),
+                "a reshape needs full resolution, no accumulation, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),
             ));
         }
         let Recorder { device, queue, encoder, timer } = rec;
