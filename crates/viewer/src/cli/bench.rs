@@ -117,38 +117,28 @@ fn time_frames(
     Ok(Timing { passes: per_pass.into_iter().map(|(k, v)| (k, median(v))).collect(), frame_ms: median(wall) })
 }
 
-/// Median wall time of frames in which only an AO parameter changes (the radius, by a part in a million,
-/// so the work is the same): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
+/// The AO parameter a tuning frame moves, by a part in a million so that the work stays the same.
+#[derive(Clone, Copy)]
+enum Tuned {
+    /// The radius: the estimate runs again.
+    Radius,
+    /// The strength σ: the estimate's kept sums are shaped again where `ao_core::gpu::reshapes` allows it
+    /// (at full resolution); σ is Alchemy's, so for the other methods this shows what the reshape costs.
+    Strength,
+}
+
+/// `params` on frame `frame` of a tuning run: `tuned` nudged on odd frames.
+fn nudged(params: &AoParams, tuned: Tuned, frame: usize) -> AoParams {
+    let f = if frame % 2 == 0 { 1.0 } else { 1.000001 };
+    match tuned {
+        Tuned::Radius => AoParams { radius: params.radius * f, ..*params },
+        Tuned::Strength => AoParams { sigma: params.sigma * f, ..*params },
+    }
+}
+
+/// Median wall time of frames in which only an AO parameter changes (`params_at` of the frame, as
+/// `nudged` makes them): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
 fn time_tuning_frames(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &Camera,
-    params: &AoParams,
-    spec: &ViewSpec,
-    targets: &FrameTargets,
-    frames: usize,
-) -> Result<f64> {
-    let radius = |frame: usize| params.radius * if frame % 2 == 0 { 1.0 } else { 1.000001 };
-    time_reused_frames(renderer, scene, camera, |frame| AoParams { radius: radius(frame), ..*params }, spec, targets, frames)
-}
-
-/// `time_tuning_frames` where the strength σ changes instead (by a part in a million): the estimate's
-/// sums are shaped again where `ao_core::gpu::reshapes` allows it (at full resolution); σ is Alchemy's, so
-/// for the other methods the frame shows only what the reshape costs.
-fn time_strength_frames(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &Camera,
-    params: &AoParams,
-    spec: &ViewSpec,
-    targets: &FrameTargets,
-    frames: usize,
-) -> Result<f64> {
-    let sigma = |frame: usize| params.sigma * if frame % 2 == 0 { 1.0 } else { 1.000001 };
-    time_reused_frames(renderer, scene, camera, |frame| AoParams { sigma: sigma(frame), ..*params }, spec, targets, frames)
-}
-
-fn time_reused_frames(
     renderer: &mut Renderer,
     scene: &GpuScene,
     camera: &Camera,
@@ -235,7 +225,8 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
             check_size(&renderer.ctx, (w, h), &params)?;
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
-            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, &params, &ViewSpec::single(View::Lit), &targets, frames)?;
+            let tuning =
+                time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(&params, Tuned::Radius, f), &ViewSpec::single(View::Lit), &targets, frames)?;
             let sum: f64 = t.passes.values().sum();
             let share = |which: fn(Pass) -> bool| {
                 let ms = t.ms(which);
@@ -355,8 +346,9 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                 .min(params.max_radius_px);
             let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
             let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
-            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
-            let tuning_sigma = time_strength_frames(&mut renderer, &gpu_scene, &camera, params, &ViewSpec::single(c.view), &targets, c.frames)?;
+            let spec = ViewSpec::single(c.view);
+            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(params, Tuned::Radius, f), &spec, &targets, c.frames)?;
+            let tuning_sigma = time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(params, Tuned::Strength, f), &spec, &targets, c.frames)?;
             let (estimate, filter) = (t.ms(|p| p == Pass::AoEstimate), t.ms(Pass::is_filter));
             if c.json {
                 let ms: serde_json::Map<String, serde_json::Value> = t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect();
