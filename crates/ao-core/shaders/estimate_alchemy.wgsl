@@ -6,7 +6,7 @@
 // pixel is computed in f32 in the same order of operations as `ao_core::pattern::sample_pixel`.
 //
 // uses: LOD, Pixel, RENORMALIZE, SAMPLES, depth_tex, is_geometry, pattern_base, rotate, sample_depth, samples_at_depth, u, view_position
-// uses u: bias, contrast, epsilon, radius, two_sigma
+// uses u: bias, contrast, epsilon, radius, samples, two_sigma
 
 // The sum of the equation's terms and the samples it is averaged over, (sum, count); a count of 0 means
 // the pixel is open (no samples at its depth, or none inside the image when renormalising).
@@ -56,11 +56,18 @@ fn obscurance_sums(p: Pixel) -> vec2<f32> {
     return vec2<f32>(sum, f32(counted));
 }
 
-// A = max(0, 1 - (2 sigma / count) sum)^k from the sums: what the strength and the contrast do.
+// A = max(0, 1 - (2 sigma / count) sum)^k from the sums: what the strength and the contrast do. Where the
+// count is every sample (no LOD, no renormalising) it is taken from the uniform, not from the sums: in the
+// estimate the count is then a compile-time constant, and a compiler may divide by a constant otherwise
+// than by a value read back, so the reshape would not be the estimate to the bit.
 fn shape(sums: vec2<f32>) -> f32 {
     if sums.y == 0.0 {
         return 1.0;
     }
-    let open = max(0.0, 1.0 - u.two_sigma / sums.y * sums.x);
+    var count = sums.y;
+    if !LOD && !RENORMALIZE {
+        count = f32(u.samples);
+    }
+    let open = max(0.0, 1.0 - u.two_sigma / count * sums.x);
     return pow(open, u.contrast);
 }

@@ -37,17 +37,24 @@ fn raw(ctx: &GpuContext, passes: &AoPasses, gbuffer: &GBuffer, projection: Proje
 
 fn settings() -> Vec<(&'static str, AoParams)> {
     let base = AoParams { radius: 1.2, sigma: 0.7, contrast: 1.0, guard_band_px: 6, ..AoParams::default() };
+    assert!(base.border_renormalize, "the settings below take renormalised borders as the default");
+    let paper = AoParams { border_renormalize: false, ..base };
     vec![
-        ("defaults", base),
-        ("border renormalised", AoParams { border_renormalize: true, guard_band_px: 0, ..base }),
+        ("defaults (borders renormalised)", base),
+        ("no guard band", AoParams { guard_band_px: 0, ..base }),
         ("shader LOD", AoParams { lod: true, ..base }),
         ("64 samples (the points as literals)", AoParams { samples: 64, ..base }),
         ("100 samples (the points from the buffer)", AoParams { samples: 100, ..base }),
         ("depth mips", AoParams { depth_mips: true, radius: 4.0, ..base }),
+        ("the paper's form: borders not renormalised", paper),
+        ("not renormalised, shader LOD", AoParams { lod: true, ..paper }),
+        ("not renormalised, 64 samples", AoParams { samples: 64, ..paper }),
         ("volumetric obscurance", AoParams { method: Method::Vo, ..base }),
         ("HBAO", AoParams { method: Method::Hbao, ..base }),
         ("GTAO", AoParams { method: Method::Gtao, ..base }),
-        ("GTAO, border renormalised", AoParams { method: Method::Gtao, border_renormalize: true, guard_band_px: 0, ..base }),
+        ("GTAO, no guard band", AoParams { method: Method::Gtao, guard_band_px: 0, ..base }),
+        ("VO, not renormalised", AoParams { method: Method::Vo, ..paper }),
+        ("HBAO, not renormalised", AoParams { method: Method::Hbao, ..paper }),
     ]
 }
 
@@ -112,4 +119,7 @@ fn a_reshape_that_cannot_be_made_is_refused() {
     let err = passes.record_reshape(&mut rec, &uploaded.inputs(projection), &targets, &kept, &AoParams { radius: 2.0, ..kept }).unwrap_err();
     assert!(matches!(err, AoError::Unsupported(_)), "{err}");
     assert!(err.to_string().contains("sigma and contrast"), "{err}");
+    let small = AoTargets::new(&ctx.device, W / 2, H);
+    let err = passes.record_reshape(&mut rec, &uploaded.inputs(projection), &small, &kept, &AoParams { contrast: 2.0, ..kept }).unwrap_err();
+    assert!(matches!(err, AoError::Size(_)), "{err}");
 }

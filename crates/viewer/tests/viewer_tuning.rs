@@ -75,10 +75,11 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     assert!(shown(&mut v) == full && !v.drag_half);
 }
 
-/// A drag of the strength alone shapes the kept sums again at full resolution, and drops to half
-/// resolution only once such a frame is over the budget.
+/// A drag of the strength or the contrast alone is judged by its own frames, which shape the kept sums
+/// again: its first frame renders at full resolution even when estimating frames are over the budget, and
+/// the drag drops to half only once one of its frames is. A drag of a filter slider is judged as before.
 #[test]
-fn a_strength_drag_reshapes_at_full_resolution_until_that_is_over_the_budget() {
+fn a_strength_drag_is_judged_by_its_own_reshaping_frames() {
     let Some(mut v) = viewer() else { return };
     v.view.left = View::Ao;
     let ran = |v: &Viewer, pass: Pass| v.last_times.iter().any(|t| t.pass == pass && !t.kept);
@@ -99,17 +100,36 @@ fn a_strength_drag_reshapes_at_full_resolution_until_that_is_over_the_budget() {
         assert!(!v.drag_half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
     }
     v.set_slider_drag(false);
-    // A budget of a microsecond, which the reshaping frames above took longer than: the drag drops to half.
+    frame(&mut v);
+    // Every frame over a microsecond. A filter slider's drag drops at once (the last full frame was over).
     v.drag_budget_ms = 1e-3;
+    v.set_slider_drag(true);
+    v.params.filter_width = 9;
+    v.set_slider_drag(true);
+    frame(&mut v);
+    assert!(v.drag_half, "a filter drag over the budget should drop to half resolution");
+    v.set_slider_drag(false);
+    frame(&mut v);
+    // The contrast's drag: its first frame reshapes at full resolution, and being over the budget, the next drops.
     v.set_slider_drag(true);
     v.params.contrast = 1.4;
     v.set_slider_drag(true);
     frame(&mut v);
+    assert!(!v.drag_half && ran(&v, Pass::AoReshape), "{:?}", v.last_times);
+    v.params.contrast = 1.5;
+    v.set_slider_drag(true);
+    frame(&mut v);
     assert!(v.drag_half, "a reshape over the budget should drop the drag to half resolution");
-    // The release renders full resolution again.
+    // The release renders full resolution again, and a new drag of σ starts with a full frame again.
     v.set_slider_drag(false);
     frame(&mut v);
     assert!(!v.drag_half);
+    v.set_slider_drag(true);
+    v.params.sigma *= 1.1;
+    v.set_slider_drag(true);
+    frame(&mut v);
+    assert!(!v.drag_half && ran(&v, Pass::AoReshape), "{:?}", v.last_times);
+    v.set_slider_drag(false);
 }
 
 /// A fit stopped part way ends after the grid point it was trying, without an error, keeps the best of

@@ -42,6 +42,27 @@ pub fn reshapes(kept: &AoParams, params: &AoParams) -> bool {
     keeps(&kept) && keeps(&params) && AoParams { sigma: kept.sigma, contrast: kept.contrast, ..params } == kept
 }
 
+/// Checks `params` and that the G-buffer `inputs` are the size of `targets` with the guard band.
+fn check_sizes(inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> Result<(), AoError> {
+    params.validate()?;
+    let guard = 2 * params.guard_band_px;
+    let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+    if gw != targets.width + guard || gh != targets.height + guard {
+        return Err(AoError::Size(format!(
+            "G-buffer is {gw}x{gh}, but AO targets of {}x{} with a guard band of {} px need {}x{}",
+            targets.width,
+            targets.height,
+            params.guard_band_px,
+            targets.width + guard,
+            targets.height + guard
+        )));
+    }
+    if inputs.normal.width() != gw || inputs.normal.height() != gh {
+        return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
+    }
+    Ok(())
+}
+
 impl AoPasses {
     /// The estimate compiled for `params`' sample count, depth precision and LOD switch.
     fn estimate_pipeline(&self, device: &wgpu::Device, params: &AoParams, sums: Sums) -> Result<wgpu::ComputePipeline, AoError> {
@@ -102,22 +123,7 @@ impl AoPasses {
         params: &AoParams,
         hints: EstimateHints,
     ) -> Result<(), AoError> {
-        params.validate()?;
-        let guard = 2 * params.guard_band_px;
-        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
-        if gw != targets.width + guard || gh != targets.height + guard {
-            return Err(AoError::Size(format!(
-                "G-buffer is {gw}x{gh}, but AO targets of {}x{} with a guard band of {} px need {}x{}",
-                targets.width,
-                targets.height,
-                params.guard_band_px,
-                targets.width + guard,
-                targets.height + guard
-            )));
-        }
-        if inputs.normal.width() != gw || inputs.normal.height() != gh {
-            return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
-        }
+        check_sizes(inputs, targets, params)?;
         if params.half_resolution && params.samples > 0 {
             return self.record_half_estimate(rec, inputs, targets, params, hints);
         }
@@ -148,7 +154,7 @@ impl AoPasses {
 
         encoder.push_debug_group("ao_estimate");
         // The pyramid is built in the same submission, so its cost counts in the estimate's time.
-        let (pyramid, levels) = self.pyramid(device, (gw, gh));
+        let (pyramid, levels) = self.pyramid(device, (inputs.depth.width(), inputs.depth.height()));
         if params.depth_mips {
             self.record_pyramid(device, encoder, &depth_view, &pyramid, levels);
         }
@@ -196,7 +202,8 @@ impl AoPasses {
     /// Makes the raw estimate for `params` from the sums an estimate for `kept` left (recorded with
     /// `EstimateHints::keep_sums` into these `targets`, from the same inputs, nothing recorded into them
     /// since): where `reshapes(kept, params)`, without sampling, the same texels bit for bit as an estimate
-    /// for `params`; elsewhere an `AoError::Unsupported` naming why, and nothing is recorded. Writes the
+    /// for `params`; elsewhere an `AoError::Unsupported` naming why (inputs of another size: `AoError::Size`),
+    /// and nothing is recorded. Writes the
     /// uniform the filter uses, as `record_estimate` does; timed as `Pass::AoReshape`.
     pub fn record_reshape(
         &self,
@@ -206,7 +213,7 @@ impl AoPasses {
         kept: &AoParams,
         params: &AoParams,
     ) -> Result<(), AoError> {
-        params.validate()?;
+        check_sizes(inputs, targets, params)?;
         if !reshapes(kept, params) {
             return Err(AoError::Unsupported(
                 "a reshape needs full resolution, no accumulation, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),

@@ -129,9 +129,9 @@ pub struct Viewer {
     rendered_params: AoParams,
     /// The last frame rendered at the parameters' own resolution, ms.
     full_frame_ms: f64,
-    /// The wall time of the last full-resolution frame that shaped kept sums again instead of estimating
-    /// (`Pass::AoReshape`): what a drag of the strength or the contrast alone costs at full resolution.
-    reshape_frame_ms: Option<f64>,
+    /// In a drag that has moved only the strength or the contrast, the wall time of its last frame at
+    /// full resolution (which shapes the kept sums again where it can): what such a drag is judged by.
+    shaping_drag_ms: Option<f64>,
     /// The frame on screen rendered its AO at half resolution because a slider was being dragged.
     pub drag_half: bool,
     pub notice: Option<Notice>,
@@ -211,7 +211,7 @@ impl Viewer {
             slider_drag: None,
             rendered_params: job.params,
             full_frame_ms: 0.0,
-            reshape_frame_ms: None,
+            shaping_drag_ms: None,
             drag_half: false,
             notice: Some(Notice::info(job.scene.summary())),
             dirty: true,
@@ -539,8 +539,8 @@ impl Viewer {
             self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
         }
         self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
-        if !self.drag_half && self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoReshape && !t.kept) {
-            self.reshape_frame_ms = Some(self.frame_ms);
+        if !self.drag_half && self.drag_shapes_only() {
+            self.shaping_drag_ms = Some(self.frame_ms);
         } else if !self.drag_half {
             self.full_frame_ms = self.frame_ms;
         }

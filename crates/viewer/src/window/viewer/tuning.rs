@@ -14,6 +14,9 @@ impl Viewer {
         if self.slider_drag.is_some() && !dragging && self.drag_half {
             self.dirty = true;
         }
+        if !dragging || self.slider_drag.is_none() {
+            self.shaping_drag_ms = None;
+        }
         self.slider_drag = match (dragging, self.slider_drag) {
             (false, _) => None,
             (true, None) => Some((self.params, false)),
@@ -26,15 +29,20 @@ impl Viewer {
         self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params)
     }
 
+    /// Whether the slider being dragged has moved the strength σ or the contrast k and nothing else since
+    /// the drag began: its frames shape the kept estimate's sums again where they can
+    /// (`ao_core::gpu::reshapes`), so they cost less than frames that estimate.
+    pub(crate) fn drag_shapes_only(&self) -> bool {
+        self.slider_drag.is_some_and(|(start, _)| start != self.params && AoParams { sigma: start.sigma, contrast: start.contrast, ..self.params } == start)
+    }
+
     /// The parameters the next frame renders with: the live ones, at half resolution while a dragged slider
     /// has moved an AO parameter and the last full-resolution frame took longer than `drag_budget_ms`.
-    /// A drag that has moved only the strength or the contrast (`ao_core::gpu::reshapes` from where it
-    /// began) is judged by the last frame that shaped the kept sums again, which costs less than one that
-    /// estimates: it stays at full resolution until such a frame is over the budget.
+    /// A drag of σ or k alone is judged by its own frames instead: its first renders at full resolution
+    /// (a reshape where one applies), and the drag drops to half only once such a frame is over the budget.
     pub fn frame_params(&self) -> AoParams {
         let over = |ms: f64| self.drag_budget_ms > 0.0 && ms > self.drag_budget_ms;
-        let reshaping = self.slider_drag.is_some_and(|(start, _)| ao_core::gpu::reshapes(&start, &self.params));
-        let slow = if reshaping { self.reshape_frame_ms.is_some_and(over) } else { over(self.full_frame_ms) };
+        let slow = if self.drag_shapes_only() { self.shaping_drag_ms.is_some_and(over) } else { over(self.full_frame_ms) };
         AoParams { half_resolution: self.params.half_resolution || (self.drag_moves_ao() && slow), ..self.params }
     }
 
