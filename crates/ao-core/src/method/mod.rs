@@ -5,8 +5,10 @@
 //! operations, so both sides read the same depths). The command line, the errors, the panel, the sweep and
 //! compare-methods read the descriptors; the `methods!` list below is the one place a method is named.
 //!
-//! A method's shader defines `fn obscurance(p: Pixel) -> f32` on top of the estimate frame
-//! (`shaders/estimate.wgsl`) and names, in a `// uses:` header, what it takes from that frame and from
+//! A method's shader defines `fn obscurance_sums(p: Pixel) -> vec2<f32>` (what it adds up over its
+//! samples) and `fn shape(sums: vec2<f32>) -> f32` (A from them, with the strength and the contrast) on top
+//! of the estimate frame (`shaders/estimate.wgsl`, whose `obscurance` joins them, keeping or reshaping the
+//! sums) and names, in a `// uses:` header, what it takes from that frame and from
 //! `common.wgsl`; `tests/shader_validation.rs` holds the header to the code.
 
 mod horizon;
@@ -58,7 +60,7 @@ pub struct MethodSpec {
     pub choice: Choice,
     /// The name reports and menus show.
     pub title: &'static str,
-    /// The estimator's WGSL (`obscurance`), composed after the estimate frame.
+    /// The estimator's WGSL (`obscurance_sums` and `shape`), composed after the estimate frame.
     pub wgsl: &'static str,
     /// The CPU twin of `wgsl`.
     pub cpu: CpuEstimate,
@@ -161,7 +163,8 @@ mod tests {
             let spec = m.spec();
             assert!(names.insert(spec.choice.name) && colours.insert(spec.colour), "{m}: its name or colour is another method's");
             assert_eq!(m.as_str().parse::<Method>().ok(), Some(m));
-            assert!(spec.wgsl.contains("fn obscurance(p: Pixel) -> f32"), "{m}: its WGSL defines no obscurance");
+            assert!(spec.wgsl.contains("fn obscurance_sums(p: Pixel) -> vec2<f32>"), "{m}: its WGSL defines no obscurance_sums");
+            assert!(spec.wgsl.contains("fn shape(sums: vec2<f32>) -> f32"), "{m}: its WGSL defines no shape");
             if let Reads::Marches { field, per_unit } = spec.reads {
                 assert!(matches!(field.spec().kind, Kind::Int(_)) && per_unit >= 1, "{m}: {field} cannot split its reads");
                 assert!(spec.own_fields.contains(&field), "{m}: its split field {field} is not among its own");
