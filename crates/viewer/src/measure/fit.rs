@@ -96,8 +96,14 @@ impl Fitter<'_> {
         Ok(best)
     }
 
+    /// The RMSE of `params`' filtered AO against the reference. Rendered as the window renders (`reuse`):
+    /// the camera never moves, so the G-buffer is kept, and a candidate that changes only σ or k shapes the
+    /// last estimate's sums again instead of sampling (kept and reshaped frames equal fresh ones).
     pub fn rmse(&mut self, params: &AoParams) -> Result<f64> {
-        self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None)?;
+        let reuse = std::mem::replace(&mut self.renderer.reuse, true);
+        let rendered = self.renderer.render(self.scene, self.camera, params, &ViewSpec::single(View::Ao), self.targets, Present::None);
+        self.renderer.reuse = reuse;
+        rendered?;
         self.renders += 1;
         let ao = t::read_ao(self.renderer, self.targets, params, true)?;
         let image = FloatImage { width: self.targets.width, height: self.targets.height, channels: 1, data: ao };
