@@ -218,10 +218,14 @@ fn a_strength_or_contrast_change_reshapes_the_kept_estimate_as_a_fresh_frame_mak
         v.renderer.reuse = true;
         assert_eq!(tuned, fresh, "step {step}: the reshaped frame differs from a fresh one");
         assert_ne!(tuned.0, first.0, "step {step}: the new strength or contrast changed nothing");
-        // The fresh frame (without reuse) kept no sums: the next tuning frame estimates, and keeps them.
+        // The fresh frame (without reuse) wrote no sums, so those kept before it still hold: the next
+        // tuning frame reshapes them, and equals a fresh frame too.
         v.params.sigma *= 1.1;
-        frame(&mut v);
-        assert!(ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+        let after = frame(&mut v);
+        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+        v.renderer.reuse = false;
+        assert_eq!(after, frame(&mut v), "step {step}: a reshape after a fresh frame differs from a fresh one");
+        v.renderer.reuse = true;
     }
     v.params.radius *= 1.5;
     frame(&mut v);

@@ -120,10 +120,11 @@ fn a_strength_drag_is_judged_by_its_own_reshaping_frames() {
     v.set_slider_drag(true);
     frame(&mut v);
     assert!(v.drag_half, "a reshape over the budget should drop the drag to half resolution");
-    // The release renders full resolution again, and a new drag of σ starts with a full frame again.
+    // The release renders full resolution again, by reshaping the full-resolution sums the half-resolution
+    // frames left alone; a new drag of σ starts with a full frame again.
     v.set_slider_drag(false);
     frame(&mut v);
-    assert!(!v.drag_half);
+    assert!(!v.drag_half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
     v.set_slider_drag(true);
     v.params.sigma *= 1.1;
     v.set_slider_drag(true);

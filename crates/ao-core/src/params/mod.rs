@@ -45,7 +45,7 @@ declare_params! {
     /// r over r's whole range (`AoParams::scaled_to`, the viewer's "σ follows r").
     sigma: f32 = 1.0, float(0.0, 1e5, "m", true), Obscurance, "sigma σ", "Strength: higher is darker (Alchemy)";
     /// k: contrast exponent applied to the clamped sum. Default 1.0. Range 0.05 to 20.
-    contrast: f32 = 1.0, float(0.05, 20.0, "", true), Obscurance, "contrast k", "Exponent: higher is a sharper transition";
+    contrast: f32 = 1.0, float(0.05, 20.0, "", true), Obscurance, "contrast k", "Exponent on the result: higher darkens what is occluded and sharpens the transition";
     /// s: samples per pixel (the maximum when shader LOD is on). 0 turns AO off (A = 1). Default 12.
     /// Range 0 to 512 (512 lets a horizon method march 16 directions of 32 steps).
     samples: u32 = 12, int(0.0, MAX_SAMPLES as f64, "", true), Obscurance, "samples s",

@@ -351,6 +351,11 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
 }
 
 impl Pipelines {
+    /// How many G-buffer and shading pipelines have been built so far.
+    pub fn built(&self) -> usize {
+        self.gbuffer.built() + self.shade_pipelines.built()
+    }
+
     /// The G-buffer pipelines for a scene's optional targets, by [alpha-masked][double-sided].
     pub(crate) fn gbuffer_for(&self, extras: GBufferExtras) -> [[wgpu::RenderPipeline; 2]; 2] {
         let Ok(pipelines) = self

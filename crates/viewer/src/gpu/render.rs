@@ -137,6 +137,11 @@ impl Renderer {
         self.layer_pipelines.get_or_init(|| crate::gpu::layer::LayerPipelines::new(&self.ctx.device, &self.pipes))
     }
 
+    /// How many pipelines the frame's passes have built so far: a frame during which this grew compiled one.
+    pub fn pipelines_built(&self) -> usize {
+        self.ao.pipelines_built() + self.pipes.built()
+    }
+
     /// Whether the full-size `stage` image of `targets` is stale, left at half size (see `stale`).
     pub fn is_stale(&self, stage: AoStage, targets: &FrameTargets) -> bool {
         self.stale[stage as usize].is_some_and(|(id, _)| id == targets.id)
@@ -411,7 +416,11 @@ impl Renderer {
             }
             self.last_estimate = Some((key, estimate_inputs(params)));
             self.last_filter = None;
-            self.last_sums = keep_sums.then_some((key, estimate_inputs(params)));
+            // Only an estimate that keeps its sums writes them: any other (at half resolution, accumulating)
+            // leaves the kept ones as they were, still those of `last_sums`.
+            if keep_sums {
+                self.last_sums = Some((key, estimate_inputs(params)));
+            }
             let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
             self.stale[AoStage::Raw as usize] = stale.then_some((targets.id, frame.projection));
         }

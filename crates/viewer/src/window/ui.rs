@@ -66,7 +66,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
 fn drag_budget_control(ui: &mut egui::Ui, viewer: &mut Viewer) {
     ui.add(egui::Slider::new(&mut viewer.drag_budget_ms, 0.0..=1000.0).text("half-res drag over (ms)").update_while_editing(false))
         .on_hover_text(
-            "While a slider of this panel moves an AO parameter and full-resolution frames take longer than this, the AO renders at half resolution, so the view keeps up with the hand (the overlay says so); releasing the slider renders full resolution again. 0: never.",
+            "While a slider of this panel moves an AO parameter and full-resolution frames take longer than this, the AO renders at half resolution, so the view keeps up with the hand (the overlay says so); releasing the slider renders full resolution again. A drag of σ or k alone reshapes the kept estimate instead of sampling, and is judged by its own frames. 0: never.",
         );
 }
 

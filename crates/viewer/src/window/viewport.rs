@@ -345,10 +345,13 @@ fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &
 }
 
 /// When the overlay's AO time was measured: only a frame that ran the estimate (or cleared it, at s = 0)
-/// has its own; one that kept it, or showed no AO at all, shows the time of the frame that last ran it.
+/// has its own; one that kept it, reshaped it for a new σ or k, or showed no AO at all, shows the time of
+/// the frame that last ran it (the cost of the setting, which σ and k do not change).
 fn ao_time_when(times: &[ao_core::gpu::PassTime], samples: u32) -> &'static str {
+    let reshaped = times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoReshape && !t.kept);
     match times.iter().find(|t| t.pass == ao_core::gpu::Pass::AoEstimate) {
         Some(t) if !t.kept => "this frame",
+        Some(_) if reshaped => "when last estimated (σ/k reshaped this frame)",
         Some(_) => "when last run (kept this frame)",
         None if samples == 0 => "this frame",
         None => "when last run (no AO in this view)",
@@ -441,6 +444,8 @@ mod tests {
         let none = [PassTime::ran(Pass::GBuffer, 3.0), PassTime::ran(Pass::Shade, 1.0)];
         assert_eq!(super::ao_time_when(&ran, 12), "this frame");
         assert_eq!(super::ao_time_when(&kept, 12), "when last run (kept this frame)");
+        let reshaped = [PassTime::kept(Pass::AoEstimate), PassTime::ran(Pass::AoReshape, 2.0)];
+        assert_eq!(super::ao_time_when(&reshaped, 12), "when last estimated (σ/k reshaped this frame)");
         assert_eq!(super::ao_time_when(&none, 12), "when last run (no AO in this view)");
         assert_eq!(super::ao_time_when(&none, 0), "this frame");
     }

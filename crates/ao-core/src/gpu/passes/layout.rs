@@ -108,6 +108,14 @@ impl<K, V> Default for PipelineCache<K, V> {
     }
 }
 
+impl<K, V> PipelineCache<K, V> {
+    /// How many pipelines it has built: a frame during which this grew compiled one, and its time is
+    /// not what the setting costs.
+    pub fn built(&self) -> usize {
+        self.map.lock().unwrap_or_else(std::sync::PoisonError::into_inner).len()
+    }
+}
+
 impl<K: std::hash::Hash + Eq, V: Clone> PipelineCache<K, V> {
     /// The pipeline for `key`, built by `make` when missing. A poisoned lock only means another thread
     /// panicked while building; the map itself is still valid.

@@ -257,6 +257,11 @@ impl AoPasses {
         params.temporal == crate::Temporal::Accumulate && self.accumulating.load(std::sync::atomic::Ordering::Relaxed)
     }
 
+    /// How many pipelines the passes have built so far (`PipelineCache::built`).
+    pub fn pipelines_built(&self) -> usize {
+        self.estimates.built() + self.filters.built() + self.half_pipelines.built()
+    }
+
     /// The frame `set_frame` last set.
     pub fn frame(&self) -> u32 {
         self.frame.load(std::sync::atomic::Ordering::Relaxed)

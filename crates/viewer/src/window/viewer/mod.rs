@@ -508,7 +508,7 @@ impl Viewer {
         if self.targets.is_none() {
             return Ok(());
         }
-        let start = std::time::Instant::now();
+        let (start, built) = (std::time::Instant::now(), self.renderer.pipelines_built());
         let params = self.frame_params();
         self.drag_half = params.half_resolution && !self.params.half_resolution;
         self.rendered_params = params;
@@ -538,12 +538,7 @@ impl Viewer {
         if self.params.samples == 0 || self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
             self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
         }
-        self.frame_ms = start.elapsed().as_secs_f64() * 1e3;
-        if !self.drag_half && self.drag_shapes_only() {
-            self.shaping_drag_ms = Some(self.frame_ms);
-        } else if !self.drag_half {
-            self.full_frame_ms = self.frame_ms;
-        }
+        self.note_frame_ms(start.elapsed().as_secs_f64() * 1e3, built);
         self.comparison = None;
         self.frame_generation += 1;
         Ok(())

@@ -29,6 +29,19 @@ impl Viewer {
         self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params)
     }
 
+    /// Records the time of the frame just rendered (`built`: the renderer's pipelines before it) as what a
+    /// drag is judged by: a frame at the parameters' own resolution is the full frame's, or, in a drag of σ
+    /// or k alone, the drag's own; one that compiled a pipeline is not what the drag costs, so the next
+    /// frame of such a drag renders at full resolution again and measures it.
+    pub(crate) fn note_frame_ms(&mut self, ms: f64, built: usize) {
+        self.frame_ms = ms;
+        if !self.drag_half && self.drag_shapes_only() {
+            self.shaping_drag_ms = (self.renderer.pipelines_built() == built).then_some(ms);
+        } else if !self.drag_half {
+            self.full_frame_ms = ms;
+        }
+    }
+
     /// Whether the slider being dragged has moved the strength σ or the contrast k and nothing else since
     /// the drag began: its frames shape the kept estimate's sums again where they can
     /// (`ao_core::gpu::reshapes`), so they cost less than frames that estimate.
