@@ -119,6 +119,9 @@ fn a_reshape_that_cannot_be_made_is_refused() {
     let err = passes.record_reshape(&mut rec, &uploaded.inputs(projection), &targets, &kept, &AoParams { radius: 2.0, ..kept }).unwrap_err();
     assert!(matches!(err, AoError::Unsupported(_)), "{err}");
     assert!(err.to_string().contains("sigma and contrast"), "{err}");
+    // Targets no estimate kept its sums in.
+    let err = passes.record_reshape(&mut rec, &uploaded.inputs(projection), &targets, &kept, &AoParams { contrast: 2.0, ..kept }).unwrap_err();
+    assert!(matches!(err, AoError::Unsupported(_)) && err.to_string().contains("keep_sums"), "{err}");
     let small = AoTargets::new(&ctx.device, W / 2, H);
     let err = passes.record_reshape(&mut rec, &uploaded.inputs(projection), &small, &kept, &AoParams { contrast: 2.0, ..kept }).unwrap_err();
     assert!(matches!(err, AoError::Size(_)), "{err}");

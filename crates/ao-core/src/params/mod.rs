@@ -364,6 +364,12 @@ impl AoParams {
         }
     }
 
+    /// Whether `other` is these parameters with at most the strength σ and the contrast k changed: what a
+    /// reshape of kept sums can make (`ao_core::gpu::reshapes`).
+    pub fn same_but_shape(&self, other: &AoParams) -> bool {
+        AoParams { sigma: self.sigma, contrast: self.contrast, ..*other } == *self
+    }
+
     /// Half-width of the filter kernel in taps.
     pub fn filter_radius(&self) -> u32 {
         self.filter_width / 2

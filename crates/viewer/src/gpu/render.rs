@@ -367,7 +367,7 @@ impl Renderer {
             // to full size after it, not by the estimate.
             let half_accumulation = accumulate && params.half_resolution;
             // With `reuse` (the window), the estimate keeps its sums where a reshape could use them.
-            let keep_sums = self.reuse && !accumulate && ao_core::gpu::reshapes(params, params);
+            let keep_sums = self.reuse && ao_core::gpu::reshapes(params, params);
             let hints =
                 ao_core::gpu::EstimateHints { raw_full_size: raw_full_size && !half_accumulation, gbuffer_key: gbuffer_kept.then_some(gbuffer_key), keep_sums };
             if accumulate {

@@ -39,7 +39,7 @@ pub(super) struct EstimateVariant {
 pub fn reshapes(kept: &AoParams, params: &AoParams) -> bool {
     let keeps = |p: &AoParams| !p.half_resolution && p.temporal != crate::Temporal::Accumulate && p.samples > 0;
     let (kept, params) = (kept.estimate_inputs(), params.estimate_inputs());
-    keeps(&kept) && keeps(&params) && AoParams { sigma: kept.sigma, contrast: kept.contrast, ..params } == kept
+    keeps(&kept) && keeps(&params) && kept.same_but_shape(&params)
 }
 
 /// Checks `params` and that the G-buffer `inputs` are the size of `targets` with the guard band.
@@ -98,7 +98,8 @@ impl AoPasses {
             // Alchemy at a fixed sample count (no LOD) up to `crate::gpu::shaders::SPIRAL_LITERALS_MAX` gets a
             // module of its own whose `spiral_point` answers from literals (docs/performance.md, "The
             // estimate's per-sample work").
-            if key.method == Method::Alchemy && !key.lod && crate::gpu::shaders::spiral_literals(key.samples) {
+            // A reshape samples nothing, so it takes the shared module.
+            if key.method == Method::Alchemy && !key.lod && key.sums != Sums::Reshape && crate::gpu::shaders::spiral_literals(key.samples) {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("ao_estimate_alchemy_spiral_shader"),
                     source: wgpu::ShaderSource::Wgsl(crate::gpu::shaders::compose_estimate_with_spiral(key.method, key.samples).into()),
@@ -127,7 +128,7 @@ impl AoPasses {
         if params.half_resolution && params.samples > 0 {
             return self.record_half_estimate(rec, inputs, targets, params, hints);
         }
-        let sums = if hints.keep_sums && reshapes(params, params) && !self.accumulates(params) { Sums::Keep } else { Sums::Off };
+        let sums = if hints.keep_sums && reshapes(params, params) { Sums::Keep } else { Sums::Off };
         let Recorder { device, queue, encoder, timer } = rec;
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);
         let estimate = if params.samples == 0 { None } else { Some(self.estimate_pipeline(device, params, sums)?) };
@@ -177,8 +178,8 @@ impl AoPasses {
     ) -> wgpu::BindGroup {
         let (written, read) = match sums {
             Sums::Off => (&self.sums_stand_ins.0, &self.sums_stand_ins.1),
-            Sums::Keep => (&targets.sums, &self.sums_stand_ins.1),
-            Sums::Reshape => (&self.sums_stand_ins.0, &targets.sums),
+            Sums::Keep => (targets.sums(device), &self.sums_stand_ins.1),
+            Sums::Reshape => (&self.sums_stand_ins.0, targets.sums(device)),
         };
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ao_estimate_bind_group"),
@@ -218,6 +219,9 @@ impl AoPasses {
             return Err(AoError::Unsupported(
                 "a reshape needs full resolution, no accumulation, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),
             ));
+        }
+        if !targets.has_sums() {
+            return Err(AoError::Unsupported("no estimate has kept its sums in these targets (EstimateHints::keep_sums)".into()));
         }
         let Recorder { device, queue, encoder, timer } = rec;
         self.write_uniform(queue, params, &inputs.projection, [targets.width, targets.height]);

@@ -75,8 +75,9 @@ pub struct AoTargets {
     pub(super) temp: wgpu::Texture,
     pub(super) filtered: wgpu::Texture,
     /// `SUMS_FORMAT`: the estimator's sums before the strength and contrast shape them, written with
-    /// `EstimateHints::keep_sums` (`AoPasses::record_reshape` reads them).
-    pub(super) sums: wgpu::Texture,
+    /// `EstimateHints::keep_sums` (`AoPasses::record_reshape` reads them). Made by the first estimate that
+    /// keeps them, so targets that never do cost nothing for it; shared by clones.
+    sums: std::sync::Arc<std::sync::OnceLock<wgpu::Texture>>,
 }
 
 /// The format of the sums target: (the sum of the estimator's terms, the samples it averages over).
@@ -90,18 +91,24 @@ pub(crate) fn ao_texture(device: &wgpu::Device, label: &str, width: u32, height:
 }
 
 impl AoTargets {
-    /// The three targets (raw, the horizontal pass's output, filtered) at `width` x `height` pixels.
+    /// The three targets (raw, the horizontal pass's output, filtered) at `width` x `height` pixels; the
+    /// sums target follows when an estimate first keeps its sums.
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
         let make = |label| ao_texture(device, label, width, height, wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::RENDER_ATTACHMENT);
-        let sums = super::texture_2d(
-            device,
-            "ao_sums_target",
-            width,
-            height,
-            SUMS_FORMAT,
-            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
-        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target"), sums }
+        Self { width, height, raw: make("ao_raw_target"), temp: make("ao_filter_h_target"), filtered: make("ao_filtered_target"), sums: Default::default() }
+    }
+
+    /// The sums target, made on first use.
+    pub(super) fn sums(&self, device: &wgpu::Device) -> &wgpu::Texture {
+        self.sums.get_or_init(|| {
+            let usage = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING;
+            super::texture_2d(device, "ao_sums_target", self.width, self.height, SUMS_FORMAT, usage)
+        })
+    }
+
+    /// Whether an estimate has kept its sums in these targets (the sums target exists).
+    pub(super) fn has_sums(&self) -> bool {
+        self.sums.get().is_some()
     }
 
     /// The raw estimate (accumulating: the accumulated one).

@@ -46,7 +46,7 @@ impl Viewer {
     /// the drag began: its frames shape the kept estimate's sums again where they can
     /// (`ao_core::gpu::reshapes`), so they cost less than frames that estimate.
     pub(crate) fn drag_shapes_only(&self) -> bool {
-        self.slider_drag.is_some_and(|(start, _)| start != self.params && AoParams { sigma: start.sigma, contrast: start.contrast, ..self.params } == start)
+        self.slider_drag.is_some_and(|(start, _)| start != self.params && start.same_but_shape(&self.params))
     }
 
     /// The parameters the next frame renders with: the live ones, at half resolution while a dragged slider
