@@ -1,6 +1,7 @@
 // See-through (glTF BLEND) surfaces, composed after gbuffer.wgsl and lighting.wgsl: the G-buffer's vertex
-// stage, material bindings and `surface`, lit as the lit views light an opaque surface (the environment's
-// irradiance and the sun, with the normal map where there is one, plus emission), never occluded: glass
+// stage, material bindings and `surface`, lit as the lit views light an opaque surface (the metal/roughness
+// material under the environment's diffuse and specular light and the sun, with the normal map where
+// there is one, plus emission), never occluded: glass
 // neither receives ambient obscurance nor casts it, and the AO passes never see it. Drawn after the
 // G-buffer against its depth (tested, not written), back to front, into a layer whose colour is the
 // accumulated radiance and whose alpha the light still let through: each surface blends as
@@ -8,6 +9,10 @@
 // layer.rgb + layer.a x (the opaque surface behind), which is Porter and Duff's over for the whole stack.
 
 @group(2) @binding(0) var<uniform> shade: Shade;
+@group(2) @binding(1) var env_tex: texture_2d<f32>;
+@group(2) @binding(2) var env_sampler: sampler;
+@group(2) @binding(3) var brdf_table: texture_2d<f32>;
+@group(2) @binding(4) var table_sampler: sampler;
 
 @fragment
 fn fs_blend(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
@@ -26,6 +31,19 @@ fn fs_blend(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) v
         n_view = vec3<f32>(0.0, 0.0, 1.0);
     }
     let n = normalize((shade.world_from_view * vec4<f32>(n_view, 0.0)).xyz);
-    let radiance = lambert(s.color.rgb, sh_irradiance(shade.sh, n), 1.0, n, shade.sun_direction, shade.sun_color.rgb) + s.emitted;
+    // Towards the camera: from the surface to the eye, or along the view axis in an orthographic view.
+    var v_view = -normalize(in.view_position);
+    if shade.orthographic != 0u {
+        v_view = vec3<f32>(0.0, 0.0, 1.0);
+    }
+    let v = normalize((shade.world_from_view * vec4<f32>(v_view, 0.0)).xyz);
+    let m = Pbr(s.color.rgb, s.metallic, s.roughness, material.specular_f0);
+    let n_dot_v = clamp(dot(n, v), 1.0e-4, 1.0);
+    let table = textureSampleLevel(brdf_table, table_sampler, vec2<f32>(n_dot_v, m.roughness), 0.0).rg;
+    let lod = m.roughness * f32(textureNumLevels(env_tex) - 1u);
+    let reflected = textureSampleLevel(env_tex, env_sampler, equirect_uv(reflect(-v, n)), lod).rgb;
+    let ambient = ambient_light(m, n_dot_v, sh_irradiance(shade.sh, n), reflected, table);
+    let sun = sun_light(m, n, v, shade.sun_direction, shade.sun_color.rgb);
+    let radiance = shade_surface(ambient, vec3<f32>(1.0), 1.0, sun) + s.emitted;
     return vec4<f32>(radiance, alpha);
 }

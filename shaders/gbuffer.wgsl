@@ -2,7 +2,10 @@
 // guard-banded image. Depth is the positive distance along -z (the AO passes' convention); pixels no
 // triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
 // single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here. The
-// base colour is the material's factor times the vertex colour times its texture.
+// base colour is the material's factor times the vertex colour times its texture; the material target
+// holds metallic and perceptual roughness (factors times the texture's blue and green, glTF's
+// metallicRoughnessTexture), the baked occlusion 1 + strength (o - 1) (glTF's occlusionTexture, red), and
+// the square root of a dielectric's reflectance at normal incidence (0.2 for glTF's default 0.04).
 // Two targets only scenes that need them get (`EMISSION`, `NORMAL_MAP`, set per pipeline; a pipeline
 // without one has no target at its location and the output is dropped): the emitted radiance (the
 // material's emissive factor times its emissive texture), and the normal-mapped normal the lit views
@@ -21,6 +24,10 @@ struct Material {
     unlit: u32,                  // 1: KHR_materials_unlit (albedo alpha 0 tells the shading)
     normal_scale: f32,           // glTF's normalTexture.scale
     normal_map: u32,             // 1: normal_tex is the material's tangent-space normal map
+    metallic: f32,               // metallicFactor, times metal_rough_tex's blue
+    roughness: f32,              // roughnessFactor (perceptual), times metal_rough_tex's green
+    occlusion_strength: f32,     // occlusionTexture.strength; 0 without an occlusion map
+    specular_f0: f32,            // a dielectric's reflectance at normal incidence
 }
 
 override EMISSION: bool = false;
@@ -37,6 +44,10 @@ override AO_NORMAL: bool = false;
 @group(1) @binding(4) var emissive_sampler: sampler;
 @group(1) @binding(5) var normal_tex: texture_2d<f32>;
 @group(1) @binding(6) var normal_sampler: sampler;
+@group(1) @binding(7) var metal_rough_tex: texture_2d<f32>;
+@group(1) @binding(8) var metal_rough_sampler: sampler;
+@group(1) @binding(9) var occlusion_tex: texture_2d<f32>;
+@group(1) @binding(10) var occlusion_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -75,8 +86,9 @@ struct GBufferOut {
     @location(0) depth: vec4<f32>,
     @location(1) normal: vec4<f32>,
     @location(2) albedo: vec4<f32>,
-    @location(3) emission: vec4<f32>,
-    @location(4) shading_normal: vec4<f32>,
+    @location(3) material: vec4<f32>,
+    @location(4) emission: vec4<f32>,
+    @location(5) shading_normal: vec4<f32>,
 }
 
 // What the material's textures give a fragment, sampled before any discard (in uniform control flow).
@@ -85,6 +97,10 @@ struct Surface {
     emitted: vec3<f32>,
     // The normal map's value in [-1, 1], x and y scaled; zero without a map.
     mapped: vec3<f32>,
+    metallic: f32,
+    roughness: f32,
+    // The baked occlusion with its strength applied (1 without a map).
+    occlusion: f32,
 }
 
 fn surface(in: VertexOut) -> Surface {
@@ -94,6 +110,10 @@ fn surface(in: VertexOut) -> Surface {
     if EMISSION {
         s.emitted = material.emissive.rgb * textureSample(emissive_tex, emissive_sampler, in.emissive_uv).rgb;
     }
+    let metal_rough = textureSample(metal_rough_tex, metal_rough_sampler, in.uv);
+    s.metallic = clamp(material.metallic * metal_rough.b, 0.0, 1.0);
+    s.roughness = clamp(material.roughness * metal_rough.g, 0.0, 1.0);
+    s.occlusion = 1.0 + material.occlusion_strength * (textureSample(occlusion_tex, occlusion_sampler, in.uv).r - 1.0);
     s.mapped = vec3<f32>(0.0);
     if NORMAL_MAP {
         let m = textureSample(normal_tex, normal_sampler, in.uv).xyz * 2.0 - 1.0;
@@ -115,6 +135,7 @@ fn write_gbuffer(in: VertexOut, front: bool, s: Surface) -> GBufferOut {
     }
     out.normal = vec4<f32>(n, 0.0);
     out.albedo = vec4<f32>(s.color.rgb, select(1.0, 0.0, material.unlit != 0u));
+    out.material = vec4<f32>(s.metallic, s.roughness, s.occlusion, sqrt(material.specular_f0));
     out.emission = vec4<f32>(s.emitted, 0.0);
     out.shading_normal = vec4<f32>(0.0);
     if NORMAL_MAP && dot(s.mapped, s.mapped) > 0.0 {

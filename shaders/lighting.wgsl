@@ -1,5 +1,7 @@
-// What the lit views' shading and the see-through layer (blend.wgsl) share: the shading block and the
-// environment's irradiance from its order-2 spherical harmonics. Composed in front of shade.wgsl and of
+// What the lit views' shading and the see-through layer (blend.wgsl) share: the shading block, the
+// environment's irradiance from its order-2 spherical harmonics, and the metal/roughness shading with
+// image-based light (docs/lit-frame.md): the split sum for the environment, GGX for the sun, and where the
+// AO enters (diffuse ambient x AO, specular ambient x specular occlusion, the sun never). Composed in front of shade.wgsl and of
 // blend.wgsl (`SHADE_WGSL`, `BLEND_WGSL` in crates/viewer/src/gpu/pipelines.rs).
 
 struct Shade {
@@ -33,13 +35,98 @@ fn sh_irradiance(sh: array<vec4<f32>, 9>, n: vec3<f32>) -> vec3<f32> {
     return max(e, vec3<f32>(0.0));
 }
 
-// A surface's radiance under the environment (times `ao`, the share of it that reaches the surface) and
-// the sun: Lambertian, albedo `albedo`, world-space unit normal `n`, the sun as `sun_direction` (w > 0: on)
-// and `sun_color`.
-fn lambert(albedo: vec3<f32>, irradiance: vec3<f32>, ao: f32, n: vec3<f32>, sun_direction: vec4<f32>, sun_color: vec3<f32>) -> vec3<f32> {
-    var radiance = albedo * irradiance * (ao / 3.1415927);
-    if sun_direction.w > 0.0 {
-        radiance += albedo * (max(dot(n, sun_direction.xyz), 0.0) / 3.1415927) * sun_color;
+// The metal/roughness material at a surface (glTF 2.0, Appendix B).
+struct Pbr {
+    base_color: vec3<f32>,
+    metallic: f32,
+    roughness: f32,              // perceptual; the GGX lobe's alpha is its square
+    f0_dielectric: f32,          // a dielectric's reflectance at normal incidence (0.04 at an IOR of 1.5)
+}
+
+// The environment's light a surface reflects, split where AO enters it: the diffuse part (with the
+// energy multiple scattering returns) and the specular part.
+struct Ambient {
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
+}
+
+const PI: f32 = 3.1415927;
+// Perceptual roughness below this makes the sun's GGX lobe a spike (most engines clamp near it).
+const MIN_ROUGHNESS: f32 = 0.045;
+
+fn f0_of(m: Pbr) -> vec3<f32> {
+    return mix(vec3<f32>(m.f0_dielectric), m.base_color, m.metallic);
+}
+
+// Equirectangular map coordinates of world direction `d` (model/environment.rs's mapping).
+fn equirect_uv(d: vec3<f32>) -> vec2<f32> {
+    return vec2<f32>(atan2(d.x, -d.z) / 6.2831853 + 0.5, acos(clamp(d.y, -1.0, 1.0)) / 3.1415927);
+}
+
+// The split sum (Karis 2013) with the multiple-scattering term of Fdez-Aguera 2019: `table` is the BRDF
+// table's (A, B) at (n.v, roughness), `irradiance` the environment's E(n), `prefiltered` its radiance
+// through the GGX lobe around the reflection direction. In a white furnace a white dielectric returns
+// exactly 1 (what the diffuse part loses the specular part gains).
+fn ambient_light(m: Pbr, n_dot_v: f32, irradiance: vec3<f32>, prefiltered: vec3<f32>, table: vec2<f32>) -> Ambient {
+    let f0 = f0_of(m);
+    // Schlick's Fresnel averaged over the lobe, its grazing value lowered with roughness.
+    let k_s = f0 + (max(vec3<f32>(1.0 - m.roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
+    let fss_ess = k_s * table.x + table.y;
+    let e_ms = 1.0 - (table.x + table.y);
+    let f_avg = f0 + (1.0 - f0) / 21.0;
+    let fms_ems = e_ms * fss_ess * f_avg / (1.0 - f_avg * e_ms);
+    let k_d = m.base_color * (1.0 - m.metallic) * (1.0 - fss_ess - fms_ems);
+    return Ambient((fms_ems + k_d) * irradiance / PI, fss_ess * prefiltered);
+}
+
+// The sun's light reflected towards `v` (world-space unit vectors; `sun_direction` towards the light, w > 0
+// when it is on): Lambert for the diffuse part weighted by 1 - F, GGX with Smith's height-correlated
+// visibility and Schlick's Fresnel for the specular part. Never occluded by AO.
+fn sun_light(m: Pbr, n: vec3<f32>, v: vec3<f32>, sun_direction: vec4<f32>, sun_color: vec3<f32>) -> vec3<f32> {
+    let n_dot_l = dot(n, sun_direction.xyz);
+    if sun_direction.w <= 0.0 || n_dot_l <= 0.0 {
+        return vec3<f32>(0.0);
     }
-    return radiance;
+    let h = normalize(sun_direction.xyz + v);
+    let n_dot_v = max(dot(n, v), 1.0e-4);
+    let n_dot_h = max(dot(n, h), 0.0);
+    let v_dot_h = max(dot(v, h), 0.0);
+    let p = max(m.roughness, MIN_ROUGHNESS);
+    let a2 = p * p * p * p;
+    let d_denominator = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    let d = a2 / (PI * d_denominator * d_denominator);
+    let vis = 0.5 / (n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2) + n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2));
+    let f = f0_of(m) + (1.0 - f0_of(m)) * pow(1.0 - v_dot_h, 5.0);
+    let diffuse = (1.0 - f) * m.base_color * (1.0 - m.metallic) / PI;
+    return (diffuse + f * d * vis) * n_dot_l * sun_color;
+}
+
+// Multi-bounce AO (Jimenez, Wu, Pesce and Jarabo 2016): the visibility `ao` raised by the light an
+// albedo `albedo` bounces back into the occluded region, per channel (their cubic fit).
+fn multibounce(ao: f32, albedo: vec3<f32>) -> vec3<f32> {
+    let a = 2.0404 * albedo - 0.3324;
+    let b = -4.7951 * albedo + 0.6417;
+    let c = 2.7552 * albedo + 0.6903;
+    return max(vec3<f32>(ao), ((ao * a + b) * ao + c) * ao);
+}
+
+// Specular occlusion from AO (Lagarde and de Rousiers 2014, section 4.10.2): the share of the specular
+// lobe the AO lets through, by n.v and the lobe's alpha = roughness^2.
+fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
+    return clamp(pow(n_dot_v + ao, exp2(-16.0 * roughness * roughness - 1.0)) - 1.0 + ao, 0.0, 1.0);
+}
+
+// How the baked occlusion meets the screen-space AO (`baked_ao`): 0 off, 1 their product, 2 the smaller.
+fn combined_ao(ssao: f32, baked: f32, rule: u32) -> f32 {
+    switch rule {
+        case 1u: { return ssao * baked; }
+        case 2u: { return min(ssao, baked); }
+        default: { return ssao; }
+    }
+}
+
+// The radiance a surface sends towards `v` under the environment and the sun: the ambient parts occluded
+// by `ao_diffuse` (per channel, multi-bounce applied by the caller) and `ao_specular`, plus the sun.
+fn shade_surface(ambient: Ambient, ao_diffuse: vec3<f32>, ao_specular: f32, sun: vec3<f32>) -> vec3<f32> {
+    return ambient.diffuse * ao_diffuse + ambient.specular * ao_specular + sun;
 }

@@ -1,7 +1,9 @@
 // Shading and display (after McGuire et al. 2011: "Environment Only" against "Modulated by Alchemy AO").
-// Lit = albedo x (environment irradiance x AO + directional light) + emission, where AO modulates the
-// environment term only; unlit materials (KHR_materials_unlit) show their albedo as it is. Irradiance comes from order-2 spherical harmonics of the environment map; pixels without geometry
-// show the map itself. Every view is produced here, so that a split view can put any two side by side:
+// Lit = the metal/roughness material under the environment's image-based light (diffuse: irradiance from
+// order-2 spherical harmonics; specular: the split sum over the prefiltered map and the BRDF table) with
+// the AO applied as engines apply it (lighting.wgsl: diffuse x AO met with the baked occlusion, optionally
+// multi-bounce; specular x specular occlusion), plus the sun (never occluded) and emission; unlit
+// materials (KHR_materials_unlit) show their albedo as it is. Pixels without geometry show the map itself. Every view is produced here, so that a split view can put any two side by side:
 // fs_display writes what the screen and PNG files show (tone-mapped sRGB for lit views; AO, normals and
 // depth as their values in 8 bits), fs_linear writes the lit views' linear radiance for EXR files.
 // Compiled after common.wgsl (AoUniform, samples_at_depth) and lighting.wgsl (Shade, the irradiance).
@@ -17,6 +19,8 @@ const VIEW_DEPTH: u32 = 5u;
 const VIEW_LOD: u32 = 6u;
 const VIEW_HEALTH: u32 = 7u;
 const VIEW_HISTORY: u32 = 8u;
+const VIEW_BAKED_AO: u32 = 9u;
+const VIEW_LIT_BAKED: u32 = 10u;
 
 // Set per pipeline (`Renderer::render` keeps one per combination): the view shown left of the split (or
 // everywhere), the view right of it, and whether the image is split. As constants they let the compiler drop
@@ -34,6 +38,11 @@ override EMISSION: bool = false;
 override NORMAL_MAP: bool = false;
 // The scene has see-through surfaces, drawn into `layer_tex` (blend.wgsl), which the lit views composite.
 override LAYER: bool = false;
+// The lit frame's settings (`baked_ao`, `specular_occlusion`, `multibounce`): how the baked occlusion
+// meets the screen-space AO (0 off, 1 multiply, 2 min), and the two corrections.
+override BAKED_AO: u32 = 2u;
+override SPECULAR_OCCLUSION: bool = true;
+override MULTIBOUNCE: bool = false;
 
 @group(0) @binding(0) var<storage, read> shade: Shade;
 @group(0) @binding(1) var<storage, read> u: AoUniform;
@@ -58,6 +67,11 @@ override LAYER: bool = false;
 // The see-through layer (rgb: the radiance its surfaces add; a: the share of what lies behind them that
 // they let through), G-buffer sized; read only with `LAYER`.
 @group(0) @binding(13) var layer_tex: texture_2d<f32>;
+// The split sum's BRDF table: (A, B) at (n.v, perceptual roughness).
+@group(0) @binding(14) var brdf_table: texture_2d<f32>;
+// The G-buffer's material: metallic, perceptual roughness, baked occlusion, sqrt(F0 of a dielectric).
+@group(0) @binding(15) var material_tex: texture_2d<f32>;
+@group(0) @binding(16) var table_sampler: sampler;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
 // varyings. On lavapipe a storage-buffer read in a fragment shader costs per pixel about what a texture
@@ -114,9 +128,20 @@ fn irradiance(n: vec3<f32>) -> vec3<f32> {
 }
 
 fn environment(d: vec3<f32>) -> vec3<f32> {
-    let u_coord = atan2(d.x, -d.z) / 6.2831853 + 0.5;
-    let v_coord = acos(clamp(d.y, -1.0, 1.0)) / 3.1415927;
-    return textureSampleLevel(env_tex, env_sampler, vec2<f32>(u_coord, v_coord), 0.0).rgb;
+    return textureSampleLevel(env_tex, env_sampler, equirect_uv(d), 0.0).rgb;
+}
+
+// The environment through the GGX lobe of perceptual roughness `roughness` around `d`: the prefiltered
+// level roughness x (levels - 1), blended between the two nearest.
+fn prefiltered(d: vec3<f32>, roughness: f32) -> vec3<f32> {
+    let lod = roughness * f32(textureNumLevels(env_tex) - 1u);
+    return textureSampleLevel(env_tex, env_sampler, equirect_uv(d), lod).rgb;
+}
+
+// The world-space unit vector from the surface at G-buffer pixel `g` towards the camera.
+fn towards_camera(g: vec2<i32>) -> vec3<f32> {
+    let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
+    return -view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
 }
 
 // Khronos PBR Neutral tone mapping: leaves colours below 0.8 nearly untouched, compresses highlights.
@@ -156,8 +181,8 @@ struct Evaluated {
     is_radiance: bool,
 }
 
-// The radiance of a lit view (`view`: lit or environment only) at output pixel `p`, G-buffer pixel `g`,
-// before the see-through layer: the sky where there is no geometry.
+// The radiance of a lit view (`view`: lit, lit with the baked AO alone, or environment only) at output
+// pixel `p`, G-buffer pixel `g`, before the see-through layer: the sky where there is no geometry.
 fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: bool, n_view: vec3<f32>) -> vec3<f32> {
     if !geometry {
         let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
@@ -177,12 +202,33 @@ fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: boo
     if surface.a < 0.5 {
         return surface.rgb;
     }
-    let albedo = surface.rgb;
+    let mat = textureLoad(material_tex, g, 0);
+    let m = Pbr(surface.rgb, mat.r, mat.g, mat.a * mat.a);
+    let v = towards_camera(g);
+    let n_dot_v = clamp(dot(n, v), 1.0e-4, 1.0);
+    let table = textureSampleLevel(brdf_table, table_sampler, vec2<f32>(n_dot_v, m.roughness), 0.0).rg;
+    let ambient = ambient_light(m, n_dot_v, irradiance(n), prefiltered(reflect(-v, n), m.roughness), table);
+    // The ambient light's visibility: the screen-space AO met with the baked occlusion (lit), the baked
+    // occlusion alone (lit-baked), none (environment only, which has no sun either).
     var ao = 1.0;
+    var sun = vec3<f32>(0.0);
     if view == VIEW_LIT {
-        ao = filtered_ao(p, depth, n_view);
+        ao = combined_ao(filtered_ao(p, depth, n_view), mat.b, BAKED_AO);
+    } else if view == VIEW_LIT_BAKED {
+        ao = mat.b;
     }
-    var radiance = lambert(albedo, irradiance(n), ao, n, k.sun_direction, k.sun_color.rgb);
+    if view != VIEW_ENV_ONLY {
+        sun = sun_light(m, n, v, k.sun_direction, k.sun_color.rgb);
+    }
+    var ao_diffuse = vec3<f32>(ao);
+    if MULTIBOUNCE {
+        ao_diffuse = multibounce(ao, m.base_color * (1.0 - m.metallic));
+    }
+    var ao_specular = 1.0;
+    if SPECULAR_OCCLUSION {
+        ao_specular = specular_occlusion(n_dot_v, ao, m.roughness);
+    }
+    var radiance = shade_surface(ambient, ao_diffuse, ao_specular, sun);
     // Emitted light is neither lit nor occluded.
     if EMISSION {
         radiance += textureLoad(emission_tex, g, 0).rgb;
@@ -207,8 +253,15 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
     let geometry = is_geometry(depth);
     let n_view = textureLoad(normal_tex, g, 0).xyz;
     switch view {
-        case VIEW_LIT, VIEW_ENV_ONLY: {
+        case VIEW_LIT, VIEW_ENV_ONLY, VIEW_LIT_BAKED: {
             return Evaluated(through_layer(g, lit_radiance(view, p, g, depth, geometry, n_view)), true);
+        }
+        case VIEW_BAKED_AO: {
+            var baked = 1.0;
+            if geometry {
+                baked = textureLoad(material_tex, g, 0).b;
+            }
+            return Evaluated(vec3<f32>(baked), false);
         }
         case VIEW_AO: {
             var ao = 1.0;

@@ -88,3 +88,30 @@ impl ChoiceField for Temporal {
     ];
 }
 choice_field!(Temporal, "temporal");
+
+/// How a renderer's lit frame meets the material's own baked occlusion (glTF's `occlusionTexture`) with
+/// the screen-space AO. ao-core computes neither: this is the setting the viewer's shading reads, kept
+/// with the others so that presets and recipes carry it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BakedAo {
+    /// The baked map is ignored: screen-space AO alone.
+    Off,
+    /// Their product: both darken, so a crease baked into the map and found again on screen is darkened
+    /// twice.
+    Multiply,
+    /// The smaller of the two (the default, as Bevy's PBR shader does): a crease the map already holds
+    /// is not darkened twice, and the screen-space AO adds what the map cannot know (contact with other
+    /// objects).
+    #[default]
+    Min,
+}
+
+impl ChoiceField for BakedAo {
+    const ALL: &'static [Self] = &[BakedAo::Off, BakedAo::Multiply, BakedAo::Min];
+    const CHOICES: &'static [Choice] = &[
+        Choice { name: "off", label: "off", hint: "Ignore the file's occlusion map: screen-space AO alone" },
+        Choice { name: "multiply", label: "multiply", hint: "Baked × screen-space: a crease both see is darkened twice" },
+        Choice { name: "min", label: "min", hint: "The smaller of the two (Bevy): no double darkening" },
+    ];
+}
+choice_field!(BakedAo, "baked_ao");

@@ -103,11 +103,14 @@ pub enum Section {
     Filter,
     /// Accumulation over frames: `temporal` and the fields it enables.
     Accumulation,
+    /// How the renderer's lit frame applies the AO: baked occlusion, multi-bounce, specular occlusion.
+    /// ao-core reads none of these.
+    Shading,
 }
 
 impl Section {
     /// Every section, in the panel's order.
-    pub const ALL: [Section; 4] = [Section::Obscurance, Section::Lod, Section::Filter, Section::Accumulation];
+    pub const ALL: [Section; 5] = [Section::Obscurance, Section::Lod, Section::Filter, Section::Accumulation, Section::Shading];
 
     /// The section's heading.
     pub fn title(self) -> &'static str {
@@ -116,6 +119,7 @@ impl Section {
             Section::Lod => "Shader LOD",
             Section::Filter => "Reconstruction filter",
             Section::Accumulation => "Accumulation",
+            Section::Shading => "AO in the lit frame",
         }
     }
 }

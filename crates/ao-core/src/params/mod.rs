@@ -12,7 +12,7 @@ pub mod docs;
 mod field;
 
 pub use crate::method::Method;
-pub use choice::{DepthPrecision, FilterEdges, Temporal};
+pub use choice::{BakedAo, DepthPrecision, FilterEdges, Temporal};
 pub(crate) use field::choice_field;
 pub use field::{choice_list, Choice, ChoiceField, FieldRange, FieldSpec, FieldValue, Kind, Section, Value};
 use field::{declare_params, float, int, odd_int};
@@ -158,6 +158,20 @@ declare_params! {
     /// estimate (docs/motion.md), and above 0 the filter reads the history too. Range 0 to 16.
     temporal_sharpen: f32 = 0.0, float(0.0, 16.0, "", false), Accumulation if temporal == Value::Choice("accumulate"), "centre weight / frame",
         "The filter weighs a pixel's own value by 1 + this × (history − 1); 0 filters as a still frame";
+    /// Lit frame: how the material's baked occlusion map (glTF's `occlusionTexture`, with its strength)
+    /// meets the screen-space AO in the ambient light: `off`, `multiply` or `min` (the default, as Bevy
+    /// does; see [`BakedAo`]). Direct light is never occluded. ao-core reads none of the shading fields.
+    baked_ao: BakedAo = BakedAo::Min, Kind::Choice(BakedAo::CHOICES), Shading, "baked AO", "How the file's occlusion map meets the screen-space AO";
+    /// Lit frame: the specular part of the ambient light is darkened by a specular occlusion made from the
+    /// AO, the roughness and n·v (Lagarde and de Rousiers 2014, section 4.10.2, as Filament and Bevy use
+    /// it): glossy surfaces keep their reflections where AO is moderate and lose them in deep creases.
+    /// Off, the specular ambient is not occluded at all. Default on.
+    specular_occlusion: bool = true, Kind::Bool, Shading, "specular occlusion",
+        "Darken the environment's reflections where AO is dark, by roughness and viewing angle (Lagarde 2014)";
+    /// Lit frame: the diffuse AO is corrected for light bounced inside the occluded region (Jimenez et al.
+    /// 2016, the coloured fit in AO and albedo Bevy uses): light surfaces darken less. Default off: the
+    /// references count light that hits geometry as blocked, with no bounce.
+    multibounce: bool = false, Kind::Bool, Shading, "multi-bounce AO", "Light surfaces darken less, as bounced light fills their creases (Jimenez 2016)";
 }
 
 impl Field {
@@ -360,8 +374,15 @@ impl AoParams {
             filter_normal_sharpness: d.filter_normal_sharpness,
             filter_reach: d.filter_reach,
             temporal_sharpen: d.temporal_sharpen,
-            ..*self
+            ..self.without_shading()
         }
+    }
+
+    /// These parameters with the lit frame's fields (`Section::Shading`) set to their defaults: what the
+    /// AO passes depend on (a change of the shading alone runs neither the estimate nor the filter again).
+    pub fn without_shading(&self) -> AoParams {
+        let d = AoParams::default();
+        AoParams { baked_ao: d.baked_ao, specular_occlusion: d.specular_occlusion, multibounce: d.multibounce, ..*self }
     }
 
     /// Whether `other` is these parameters with at most the strength σ and the contrast k changed: what a

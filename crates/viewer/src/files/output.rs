@@ -65,13 +65,13 @@ impl DisplayImage {
 
 /// Views whose display is one grey value per pixel.
 pub fn is_grey(spec: &ViewSpec) -> bool {
-    let grey = |v: View| matches!(v, View::Ao | View::AoRaw | View::Depth | View::Lod);
+    let grey = |v: View| matches!(v, View::Ao | View::AoRaw | View::Depth | View::Lod | View::BakedAo);
     grey(spec.left) && (spec.split.is_none() || grey(spec.right))
 }
 
-/// Channels of a view's linear image: 1 for AO, depth and LOD, 3 for the others.
+/// Channels of a view's linear image: 1 for AO (screen-space or baked), depth and LOD, 3 for the others.
 pub fn channels(view: View) -> usize {
-    if matches!(view, View::Ao | View::AoRaw | View::Depth | View::Lod) {
+    if matches!(view, View::Ao | View::AoRaw | View::Depth | View::Lod | View::BakedAo) {
         1
     } else {
         3

@@ -1,5 +1,5 @@
 //! The G-buffer pass (`shaders/gbuffer.wgsl`): the scene's opaque and alpha-masked instances into the
-//! frame's depth, linear depth, normal and albedo targets, and the optional ones the frame asks for; and
+//! frame's depth, linear depth, normal, albedo and material targets, and the optional ones the frame asks for; and
 //! what a frame's passes share of it (`Frame`, `GBufferKey`).
 
 use ao_core::gpu::{GpuTimer, Pass};
@@ -56,10 +56,10 @@ pub(crate) fn record_gbuffer(
     frame: &Frame,
 ) {
     let (clip_from_world, back_faces, extras) = (glam::Mat4::from_cols_array_2d(&frame.key.clip_from_world), frame.key.back_faces, frame.extras);
-    let (depth_view, lin, nrm, alb) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo));
+    let (depth_view, lin, nrm, alb, mat) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo), view(&targets.material));
     let emi = extras.emission.then(|| view(targets.emission()));
     let shn = extras.normal_map.then(|| view(targets.shading_normal()));
-    let views = [Some(&lin), Some(&nrm), Some(&alb), emi.as_ref(), shn.as_ref()];
+    let views = [Some(&lin), Some(&nrm), Some(&alb), Some(&mat), emi.as_ref(), shn.as_ref()];
     let used = crate::gpu::pipelines::gbuffer_formats(extras).len();
     let attachments: Vec<_> = views[..used].iter().map(|v| v.and_then(attachment)).collect();
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

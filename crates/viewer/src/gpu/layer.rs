@@ -4,31 +4,27 @@
 //! surfaces; the AO, normals and depth views show the opaque scene alone.
 
 use crate::gpu::frustum::Frustum;
-use crate::gpu::pipelines::{scene_depth, uniform_entry, Pipelines, SCENE_VERTICES};
+use crate::gpu::pipelines::{sampler_entry, scene_depth, texture_entry, uniform_entry, Pipelines, SCENE_VERTICES};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::targets::{FrameTargets, LAYER_FORMAT};
 
-/// The layer's pipelines (back faces culled, front faces culled) and its bind group of the shading block.
+/// The layer's pipelines (back faces culled, front faces culled) and the layout of its lighting's bind
+/// group (the shading block, the environment with its prefiltered levels, the BRDF table).
 pub(crate) struct LayerPipelines {
     pipelines: [wgpu::RenderPipeline; 2],
-    shade: wgpu::BindGroup,
+    shade_layout: wgpu::BindGroupLayout,
 }
 
 impl LayerPipelines {
     pub(crate) fn new(device: &wgpu::Device, pipes: &Pipelines) -> Self {
-        let (camera_layout, material_layout, shade_buffer) = (&pipes.camera_layout, &pipes.material_layout, &pipes.shade_buffer);
+        let (camera_layout, material_layout) = (&pipes.camera_layout, &pipes.material_layout);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("layer_shader"),
             source: wgpu::ShaderSource::Wgsl(crate::gpu::pipelines::BLEND_WGSL.into()),
         });
         let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("layer_shade_layout"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT)],
-        });
-        let shade = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("layer_shade_bind_group"),
-            layout: &shade_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: shade_buffer.as_entire_binding() }],
+            entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT), texture_entry(1, true), sampler_entry(2), texture_entry(3, true), sampler_entry(4)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("layer_pipeline_layout"),
@@ -69,12 +65,12 @@ impl LayerPipelines {
                 cache: None,
             })
         };
-        Self { pipelines: [pipeline(Some(wgpu::Face::Back)), pipeline(Some(wgpu::Face::Front))], shade }
+        Self { pipelines: [pipeline(Some(wgpu::Face::Back)), pipeline(Some(wgpu::Face::Front))], shade_layout }
     }
 }
 
-/// Records the layer pass of `scene` into `targets.layer()`: the shading block (bound from the
-/// pipelines) must hold this frame's lighting by the time the encoder is submitted. `back_faces`: every
+/// Records the layer pass of `scene` into `targets.layer()` under the pipelines' environment: the shading
+/// block must hold this frame's lighting by the time the encoder is submitted. `back_faces`: every
 /// material two-sided, as in the G-buffer.
 pub(crate) fn record(
     pipes: &Pipelines,
@@ -86,6 +82,17 @@ pub(crate) fn record(
     back_faces: bool,
 ) {
     let Some(layer) = &scene.layer else { return };
+    let shade = pipes.device().create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("layer_shade_bind_group"),
+        layout: &passes.shade_layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: pipes.shade_buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&pipes.env_texture) },
+            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&pipes.env_sampler) },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&pipes.brdf_table) },
+            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&pipes.table_sampler) },
+        ],
+    });
     let (color, depth) = (targets.layer().create_view(&Default::default()), targets.depth.create_view(&Default::default()));
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("layer_pass"),
@@ -106,7 +113,7 @@ pub(crate) fn record(
         multiview_mask: None,
     });
     pass.set_bind_group(0, &pipes.camera_bind_group, &[]);
-    pass.set_bind_group(2, &passes.shade, &[]);
+    pass.set_bind_group(2, &shade, &[]);
     pass.set_vertex_buffer(0, layer.vertices.slice(..));
     pass.set_index_buffer(layer.indices.slice(..), wgpu::IndexFormat::Uint32);
     for draw in back_to_front(&layer.draws, clip_from_world, view_from_world) {

@@ -5,7 +5,7 @@ use ao_core::gpu::{GpuContext, PipelineCache};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, NORMAL_FORMAT, SHADING_NORMAL_FORMAT};
+use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, MATERIAL_FORMAT, NORMAL_FORMAT, SHADING_NORMAL_FORMAT};
 use crate::model::environment::Environment;
 use crate::model::scene::WorldVertex;
 use crate::model::view::View;
@@ -65,6 +65,14 @@ pub struct MaterialUniform {
     pub normal_scale: f32,
     /// 1: the material has a normal map (binding 5).
     pub normal_map: u32,
+    /// glTF's `metallicFactor`, times the metallic-roughness texture's blue channel (binding 7).
+    pub metallic: f32,
+    /// glTF's `roughnessFactor` (perceptual), times the texture's green channel.
+    pub roughness: f32,
+    /// `occlusionTexture.strength` (binding 9), 0 where the material has no occlusion map.
+    pub occlusion_strength: f32,
+    /// A dielectric's reflectance at normal incidence (`Material::specular_f0`).
+    pub specular_f0: f32,
 }
 
 #[repr(C)]
@@ -206,6 +214,19 @@ pub(crate) struct ShadeVariant {
     pub(crate) normal_map: bool,
     /// The scene has see-through surfaces: lit views composite the layer they were drawn into.
     pub(crate) layer: bool,
+    /// The lit frame's settings (`AoParams::baked_ao`, `specular_occlusion`, `multibounce`).
+    pub(crate) baked_ao: ao_core::BakedAo,
+    pub(crate) specular_occlusion: bool,
+    pub(crate) multibounce: bool,
+}
+
+/// `baked_ao` as `shaders/lighting.wgsl`'s `combined_ao` numbers it.
+pub(crate) fn baked_ao_code(rule: ao_core::BakedAo) -> u32 {
+    match rule {
+        ao_core::BakedAo::Off => 0,
+        ao_core::BakedAo::Multiply => 1,
+        ao_core::BakedAo::Min => 2,
+    }
 }
 
 /// Which of the G-buffer's optional targets a scene draws: the emission, the shading normal.
@@ -237,7 +258,15 @@ pub(crate) struct Pipelines {
     pub(crate) shade_pipelines: PipelineCache<ShadeVariant, wgpu::RenderPipeline>,
     pub(crate) shade_layout: wgpu::BindGroupLayout,
     pub(crate) shade_buffer: wgpu::Buffer,
+    /// The environment with its prefiltered levels as mips (`environment_texture`): the procedural sky
+    /// until `Renderer::set_environment` replaces it.
+    pub(crate) env_texture: wgpu::TextureView,
+    /// Reads the environment and its prefiltered levels (u wraps, levels blended).
     pub(crate) env_sampler: wgpu::Sampler,
+    /// Reads the BRDF table (clamped, bilinear).
+    pub(crate) table_sampler: wgpu::Sampler,
+    /// The split sum's BRDF table.
+    pub(crate) brdf_table: wgpu::TextureView,
 }
 
 pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
@@ -256,6 +285,10 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             sampler_entry(4),
             texture_entry(5, true),
             sampler_entry(6),
+            texture_entry(7, true),
+            sampler_entry(8),
+            texture_entry(9, true),
+            sampler_entry(10),
         ],
     });
     let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
@@ -290,7 +323,10 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(11, false),
             texture_entry(12, false),
             texture_entry(13, false),
+            texture_entry(14, true),
+            texture_entry(15, false),
             sampler_entry(8),
+            sampler_entry(16),
         ],
     });
     let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -309,8 +345,19 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         address_mode_v: wgpu::AddressMode::ClampToEdge,
         mag_filter: wgpu::FilterMode::Linear,
         min_filter: wgpu::FilterMode::Linear,
+        // The prefiltered chain's levels are roughnesses, blended between the two nearest.
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
         ..Default::default()
     });
+    let table_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shade_brdf_table_sampler"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let brdf_table = brdf_table_texture(ctx);
+    // A stand-in until the renderer uploads its environment.
+    let env_texture = white_texture.clone();
     Pipelines {
         gbuffer: PipelineCache::default(),
         gbuffer_module,
@@ -326,8 +373,35 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         shade_pipelines: PipelineCache::default(),
         shade_layout,
         shade_buffer,
+        env_texture,
         env_sampler,
+        table_sampler,
+        brdf_table,
     }
+}
+
+/// The split sum's BRDF table (`model::ibl::brdf_table`) as an `Rgba16Float` texture: (A, B) in red and
+/// green, n·v across, perceptual roughness down.
+fn brdf_table_texture(ctx: &GpuContext) -> wgpu::TextureView {
+    let n = crate::model::ibl::BRDF_TABLE_SIZE as u32;
+    let texels: Vec<u16> = crate::model::ibl::brdf_table().iter().flat_map(|t| [t[0], t[1], 0.0, 1.0].map(|c| half::f16::from_f32(c).to_bits())).collect();
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("shade_brdf_table"),
+                size: wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba16Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&texels),
+        )
+        .create_view(&Default::default())
 }
 
 /// The 1x1 white texture materials without a base-colour texture sample.
@@ -351,6 +425,11 @@ fn white_texture(ctx: &GpuContext) -> wgpu::TextureView {
 }
 
 impl Pipelines {
+    /// The device the pipelines were built on.
+    pub(crate) fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
     /// How many G-buffer and shading pipelines have been built so far.
     pub fn built(&self) -> usize {
         self.gbuffer.built() + self.shade_pipelines.built()
@@ -365,13 +444,14 @@ impl Pipelines {
     }
 }
 
-/// The G-buffer's colour target formats for `extras`: depth, normal and albedo, then the emission and the
+/// The G-buffer's colour target formats for `extras`: depth, normal, albedo and material, then the emission and the
 /// shading normal where the scene has them (a gap where it has the second only; nothing after the last).
 pub(crate) fn gbuffer_formats(extras: GBufferExtras) -> Vec<Option<wgpu::TextureFormat>> {
     let formats = [
         Some(LINEAR_DEPTH_FORMAT),
         Some(NORMAL_FORMAT),
         Some(ALBEDO_FORMAT),
+        Some(MATERIAL_FORMAT),
         extras.emission.then_some(EMISSION_FORMAT),
         extras.normal_map.then_some(SHADING_NORMAL_FORMAT),
     ];
@@ -400,7 +480,7 @@ impl GBufferExtras {
     }
 
     /// The optional targets a scene asks for, as far as the device's colour attachment bytes allow: both
-    /// take 36 bytes a pixel with the rest of the G-buffer, over WebGPU's guaranteed 32, and a device that
+    /// take 40 bytes a pixel with the rest of the G-buffer, over WebGPU's guaranteed 32, and a device that
     /// allows no more draws the emission and shades with the geometric normal.
     pub(crate) fn within(self, device: &wgpu::Device) -> Self {
         if gbuffer_bytes(self) <= device.limits().max_color_attachment_bytes_per_sample {
@@ -454,24 +534,29 @@ fn gbuffer_pipelines(
     ]
 }
 
+/// The environment and its prefiltered levels as one `Rgba16Float` texture, a level per mip (level 0, the
+/// map itself, is what the sky shows).
 pub(crate) fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {
-    ctx.device
-        .create_texture_with_data(
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("shade_environment"),
-                size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba16Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            bytemuck::cast_slice(&env.rgba16()),
-        )
-        .create_view(&Default::default())
+    let levels = env.rgba16_levels();
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("shade_environment"),
+        size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (mip, (data, level)) in levels.iter().zip(&env.prefiltered).enumerate() {
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: mip as u32, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            bytemuck::cast_slice(data),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(level.width * 8), rows_per_image: Some(level.height) },
+            wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: 1 },
+        );
+    }
+    texture.create_view(&Default::default())
 }
 
 /// The sampler a material's base colour texture is read with: its wrap modes and filters, mipmaps
@@ -499,13 +584,13 @@ mod tests {
     use super::{gbuffer_bytes, GBufferExtras};
 
     #[test]
-    fn the_gbuffer_fits_webgpus_32_bytes_a_pixel_with_one_optional_target_and_takes_36_with_both() {
+    fn the_gbuffer_fits_webgpus_32_bytes_a_pixel_with_one_optional_target_and_takes_40_with_both() {
         let extras = |emission, normal_map| GBufferExtras { emission, normal_map, ao_normal: false };
-        assert_eq!(gbuffer_bytes(extras(false, false)), 20);
-        assert_eq!(gbuffer_bytes(extras(true, false)), 28);
-        assert_eq!(gbuffer_bytes(extras(false, true)), 28);
+        assert_eq!(gbuffer_bytes(extras(false, false)), 24);
+        assert_eq!(gbuffer_bytes(extras(true, false)), 32);
+        assert_eq!(gbuffer_bytes(extras(false, true)), 32);
         // Over the 32 every WebGPU device allows (the combination failed validation under the default limit).
-        assert_eq!(gbuffer_bytes(extras(true, true)), 36);
+        assert_eq!(gbuffer_bytes(extras(true, true)), 40);
         assert!(extras(true, true).covers(extras(false, true)) && !extras(false, true).covers(extras(true, false)));
     }
 }

@@ -35,7 +35,6 @@ pub enum Present {
 pub struct Renderer {
     pub ctx: GpuContext,
     pipes: Pipelines,
-    env_texture: wgpu::TextureView,
     env_sh: [[f32; 4]; 9],
     pub environment_name: String,
     pub lighting: Lighting,
@@ -106,11 +105,11 @@ impl Renderer {
             pipes
         })?;
         let env = Environment::procedural();
-        let env_texture = environment_texture(&ctx, &env);
+        let mut pipes = pipes;
+        pipes.env_texture = environment_texture(&ctx, &env);
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
         Ok(Self {
             pipes,
-            env_texture,
             env_sh: env.sh,
             environment_name: env.name,
             lighting: Lighting::default(),
@@ -168,7 +167,7 @@ impl Renderer {
 
     /// Replaces the environment map and its irradiance.
     pub fn set_environment(&mut self, env: &Environment) {
-        self.env_texture = environment_texture(&self.ctx, env);
+        self.pipes.env_texture = environment_texture(&self.ctx, env);
         self.env_sh = env.sh;
         self.environment_name = env.name.clone();
     }
@@ -214,7 +213,7 @@ impl Renderer {
         let (clip, view) = (clip_from_world.to_cols_array_2d(), view_from_world.to_cols_array_2d());
         self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
         // The emission and the shading normal only where a shown view shades with them (a lit one).
-        let shaded = present != Present::None && spec.views().any(|v| matches!(v, View::Lit | View::Env));
+        let shaded = present != Present::None && spec.views().any(View::is_lit);
         let mut extras = if shaded { scene.extras } else { Default::default() };
         // An AO that reads the normal maps needs the mapped normal in every frame that estimates.
         if self.ao_normal_maps && scene.extras.normal_map {
@@ -426,7 +425,7 @@ impl Renderer {
         }
         if filter {
             let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
-            if estimate_kept && self.last_filter == Some((key, *params)) {
+            if estimate_kept && self.last_filter == Some((key, params.without_shading())) {
                 cpu_times.push(PassTime::kept(Pass::AoFilter));
                 if !fuse && self.is_stale(AoStage::Filtered, targets) {
                     self.ao.record_half_upsample(
@@ -449,7 +448,7 @@ impl Renderer {
                 if !timed {
                     encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
                 }
-                self.last_filter = Some((key, *params));
+                self.last_filter = Some((key, params.without_shading()));
                 self.stale[AoStage::Filtered as usize] = fuse.then_some((targets.id, frame.projection));
             }
         }
@@ -513,6 +512,7 @@ impl Renderer {
             texture(half_filtered.as_ref().unwrap_or(targets.ao.filtered(params))),
         );
         let layer = if frame.layer { texture(targets.layer()) } else { texture(&targets.albedo) };
+        let material = texture(&targets.material);
         let raw_for_filter = texture(half_raw.as_ref().unwrap_or(targets.ao.raw()));
         // The history view reads the accumulation's history where it has one of this size.
         // At half resolution it is half size; the shading reads it at half the pixel.
@@ -534,13 +534,16 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&albedo) },
                 wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&raw) },
                 wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&filtered) },
-                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.env_texture) },
+                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&self.pipes.env_texture) },
                 wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&self.pipes.env_sampler) },
                 wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&raw_for_filter) },
                 wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(history.as_ref().unwrap_or(&self.pipes.white_texture)) },
                 wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(&emission) },
                 wgpu::BindGroupEntry { binding: 12, resource: wgpu::BindingResource::TextureView(&shading_normal) },
                 wgpu::BindGroupEntry { binding: 13, resource: wgpu::BindingResource::TextureView(&layer) },
+                wgpu::BindGroupEntry { binding: 14, resource: wgpu::BindingResource::TextureView(&self.pipes.brdf_table) },
+                wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&material) },
+                wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::Sampler(&self.pipes.table_sampler) },
             ],
         });
         let linear = present == Present::Linear;
@@ -555,6 +558,9 @@ impl Renderer {
             emission: frame.extras.emission,
             normal_map: frame.extras.normal_map,
             layer: frame.layer,
+            baked_ao: params.baked_ao,
+            specular_occlusion: params.specular_occlusion,
+            multibounce: params.multibounce,
         };
         let pipes = &self.pipes;
         let pipeline = pipes.shade_pipelines.get_or_build(key, || -> Result<_> {
@@ -567,6 +573,9 @@ impl Renderer {
                 ("EMISSION", f64::from(u8::from(key.emission))),
                 ("NORMAL_MAP", f64::from(u8::from(key.normal_map))),
                 ("LAYER", f64::from(u8::from(key.layer))),
+                ("BAKED_AO", f64::from(crate::gpu::pipelines::baked_ao_code(key.baked_ao))),
+                ("SPECULAR_OCCLUSION", f64::from(u8::from(key.specular_occlusion))),
+                ("MULTIBOUNCE", f64::from(u8::from(key.multibounce))),
             ];
             let label = format!("shade_pipeline {entry} {}|{} split={split} half_ao={half_ao}", key.left.name(), key.right.name());
             Ok(fullscreen_pipeline(device, &label, &pipes.shade_pipeline_layout, &pipes.shade_module, entry, format, &constants))

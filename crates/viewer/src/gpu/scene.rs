@@ -116,7 +116,7 @@ impl GpuScene {
         });
         let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
         let mut samplers = std::collections::HashMap::new();
-        for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler, m.normal_sampler]) {
+        for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler, m.normal_sampler, m.metallic_roughness_sampler, m.occlusion_sampler]) {
             samplers.entry(s).or_insert_with(|| super::pipelines::material_sampler(device, &s));
         }
         let materials = scene
@@ -132,12 +132,20 @@ impl GpuScene {
                         unlit: u32::from(m.unlit),
                         normal_scale: m.normal_scale,
                         normal_map: u32::from(m.normal_texture.is_some_and(|t| t < textures.len())),
+                        metallic: m.metallic,
+                        roughness: m.roughness,
+                        // Without a map (or one that could not be read) the occlusion is 1 + 0 (o - 1) = 1.
+                        occlusion_strength: if m.occlusion_texture.is_some_and(|t| t < textures.len()) { m.occlusion_strength } else { 0.0 },
+                        specular_f0: m.specular_f0,
                     }),
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let view = m.base_color_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 let emissive_view = m.emissive_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 let normal_view = m.normal_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
+                // Without a metallic-roughness texture the factors stand alone (white multiplies them by 1).
+                let metal_rough_view = m.metallic_roughness_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
+                let occlusion_view = m.occlusion_texture.and_then(|t| textures.get(t)).unwrap_or(&pipes.white_texture);
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("scene_material_bind_group"),
                     layout: &pipes.material_layout,
@@ -149,6 +157,10 @@ impl GpuScene {
                         wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&samplers[&m.emissive_sampler]) },
                         wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(normal_view) },
                         wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&samplers[&m.normal_sampler]) },
+                        wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(metal_rough_view) },
+                        wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&samplers[&m.metallic_roughness_sampler]) },
+                        wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(occlusion_view) },
+                        wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::Sampler(&samplers[&m.occlusion_sampler]) },
                     ],
                 })
             })

@@ -7,6 +7,9 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 pub(crate) const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub(crate) const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The surface's metallic, perceptual roughness, baked occlusion (with its strength) and the square root
+/// of a dielectric's reflectance at normal incidence.
+pub(crate) const MATERIAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Emitted radiance, HDR (only for scenes with emissive materials).
 pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The normal-mapped normal the lit views shade with (only for scenes with normal maps).
@@ -38,6 +41,8 @@ pub struct FrameTargets {
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
+    /// Metallic, roughness, baked occlusion and sqrt(F0) (`MATERIAL_FORMAT`).
+    pub material: wgpu::Texture,
     /// Emitted radiance, the shading normal and the see-through layer: made on first use, by a scene
     /// with emissive, normal-mapped or see-through materials (`emission`, `shading_normal`, `layer`).
     extras: [std::sync::OnceLock<wgpu::Texture>; 3],
@@ -103,6 +108,7 @@ impl FrameTargets {
             linear_depth: target(device, "gbuffer_linear_depth", gw, gh, LINEAR_DEPTH_FORMAT, attach),
             normal: target(device, "gbuffer_normal", gw, gh, NORMAL_FORMAT, attach),
             albedo: target(device, "gbuffer_albedo", gw, gh, ALBEDO_FORMAT, attach),
+            material: target(device, "gbuffer_material", gw, gh, MATERIAL_FORMAT, attach),
             extras: Default::default(),
             device: device.clone(),
             ao: AoTargets::new(device, width, height),

@@ -1,6 +1,6 @@
 //! The built-in scene, generated in code to show ambient obscurance where it matters: an inner room corner,
 //! steps against the wall, a column, spheres and boxes resting on the floor, and a narrow gap between two
-//! blocks. Units are metres, +y is up. Meshes are reused by several instances so that exporting it
+//! blocks; rough, glossy and metal materials. Units are metres, +y is up. Meshes are reused by several instances so that exporting it
 //! exercises node transforms and instancing.
 
 use glam::{Mat4, Quat, Vec3};
@@ -101,12 +101,14 @@ fn place(center: Vec3, size: Vec3, yaw_deg: f32) -> Mat4 {
 
 /// The built-in scene: about 10 m across.
 pub fn scene() -> Scene {
+    // Rough walls and floor, painted boxes, glossy spheres and a metal column: the lit frame then shows
+    // how AO meets diffuse light, specular light and a metal (which has no diffuse light at all).
     let materials = vec![
-        Material::plain("floor", FLOOR),
+        Material::pbr("floor", FLOOR, 0.0, 0.8),
         Material::plain("wall", WALL),
-        Material::plain("red", RED),
-        Material::plain("blue", BLUE),
-        Material::plain("sand", SAND),
+        Material::pbr("red", RED, 0.0, 0.6),
+        Material::pbr("blue", BLUE, 0.0, 0.3),
+        Material::pbr("sand", SAND, 1.0, 0.35),
     ];
     let meshes =
         vec![unit_box("floor_box", 0), unit_box("wall_box", 1), unit_box("red_box", 2), unit_sphere("blue_sphere", 3, 24, 48), unit_cylinder("column", 4, 40)];

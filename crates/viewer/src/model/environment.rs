@@ -2,6 +2,9 @@
 //! diffuse irradiance as order-2 spherical harmonics (Ramamoorthi and Hanrahan 2001: nine coefficients,
 //! convolved with the clamped cosine by Â = π, 2π/3, π/4).
 //!
+//! For the specular light the map is also prefiltered by GGX lobes of rising roughness
+//! (`model::ibl`).
+//!
 //! Direction of texel (u, v): φ = (u − ½)·2π, θ = v·π, d = (sin θ sin φ, cos θ, −sin θ cos φ), so the map's
 //! centre looks down −z and its top row is straight up; `shade.wgsl` uses the same mapping.
 
@@ -22,6 +25,9 @@ pub struct Environment {
     pub texels: Vec<[f32; 3]>,
     /// Irradiance coefficients: E(n) = Σ sh[i] · Y_i(n), RGB in xyz.
     pub sh: [[f32; 4]; 9],
+    /// The map prefiltered by the GGX lobe (`model::ibl::prefilter`): level 0 the map itself, level k
+    /// of L the roughness k / (L − 1), each half the size of the one before.
+    pub prefiltered: Vec<crate::model::ibl::Level>,
 }
 
 /// Procedural sky colours, linear RGB.
@@ -64,6 +70,18 @@ impl Environment {
             }
         }
         Self::from_texels("procedural sky".into(), width, height, texels)
+    }
+
+    /// The same radiance `radiance` from every direction (a white furnace at 1).
+    pub fn uniform(radiance: [f32; 3]) -> Self {
+        let (width, height) = (64, 32);
+        Self::from_texels(format!("uniform {radiance:?}"), width, height, vec![radiance; (width * height) as usize])
+    }
+
+    /// A map made of `radiance(direction)` at `width` x `height` texels (test environments).
+    pub fn from_fn(name: &str, width: u32, height: u32, radiance: impl Fn(Vec3) -> [f32; 3]) -> Self {
+        let texels = (0..height).flat_map(|y| (0..width).map(move |x| (x, y))).map(|(x, y)| radiance(direction(width, height, x, y))).collect();
+        Self::from_texels(name.into(), width, height, texels)
     }
 
     /// Loads an equirectangular Radiance `.hdr` (or any format `image` reads, taken as linear).
@@ -125,7 +143,8 @@ impl Environment {
                 sh[i][k] = (coeffs[i][k] * band_scale(i)) as f32;
             }
         }
-        Self { name, width, height, texels, sh }
+        let prefiltered = crate::model::ibl::prefilter(&crate::model::ibl::Level { width, height, texels: texels.clone() });
+        Self { name, width, height, texels, sh, prefiltered }
     }
 
     /// Diffuse irradiance for a unit normal, from the harmonics.
@@ -134,9 +153,12 @@ impl Environment {
         (0..9).fold(Vec3::ZERO, |acc, i| acc + Vec3::new(self.sh[i][0], self.sh[i][1], self.sh[i][2]) * basis[i])
     }
 
-    /// The map as `Rgba16Float` texels for upload.
-    pub fn rgba16(&self) -> Vec<u16> {
-        self.texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0].map(|c| half::f16::from_f32(c.min(65000.0)).to_bits())).collect()
+    /// Each prefiltered level as `Rgba16Float` texels for upload (level 0 is the map itself).
+    pub fn rgba16_levels(&self) -> Vec<Vec<u16>> {
+        self.prefiltered
+            .iter()
+            .map(|l| l.texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0].map(|c| half::f16::from_f32(c.min(65000.0)).to_bits())).collect())
+            .collect()
     }
 }
 

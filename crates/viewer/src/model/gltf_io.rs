@@ -26,8 +26,6 @@ use crate::model::scene::{Instance, Material, Mesh, NamedCamera, Sampler, Scene,
 /// Extensions a file may require that change only how a surface is shaded: drawn with the core
 /// metallic-roughness material (base colour factor and texture) and noted in `skipped`.
 const SHADING_ONLY: &[&str] = &[
-    "KHR_materials_ior",
-    "KHR_materials_specular",
     "KHR_materials_clearcoat",
     "KHR_materials_iridescence",
     "KHR_materials_sheen",
@@ -42,9 +40,12 @@ const SHADING_ONLY: &[&str] = &[
     "KHR_lights_punctual",
 ];
 /// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing,
-/// texture transforms, unlit materials and emissive strength.
+/// texture transforms, unlit materials, emissive strength, and the dielectric reflectance of an index of
+/// refraction and a specular factor (`KHR_materials_specular`'s textures are not read: noted).
 const APPLIED: &[&str] = &[
     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
     "KHR_draco_mesh_compression",
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
@@ -184,7 +185,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     for n in texture_notes {
         *skipped.entry(n).or_default() += 1;
     }
-    let mut materials = read_materials(doc, &texture_map);
+    let mut materials = read_materials(doc, &texture_map, &mut skipped);
     let default_material = materials.len();
     materials.push(Material::plain("default", [1.0; 4]));
 
@@ -324,8 +325,9 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped })
 }
 
-/// The file's materials as the renderer draws them.
-fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Material> {
+/// The file's materials as the renderer draws them. A metallic-roughness or occlusion texture that reads
+/// other texture coordinates than the material's other maps is left out (its factor kept), with a note.
+fn read_materials(doc: &gltf::Document, texture_map: &TextureMap, skipped: &mut BTreeMap<String, usize>) -> Vec<Material> {
     doc.materials()
         .map(|m| {
             let pbr = m.pbr_metallic_roughness();
@@ -333,6 +335,26 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Materia
                 gltf::material::AlphaMode::Opaque | gltf::material::AlphaMode::Blend => None,
                 gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
             };
+            // The coordinates the vertices carry for this material (as `from_document` picks them).
+            let main = uv_source(pbr.base_color_texture()).or(uv_source(m.emissive_texture())).or(m.normal_texture().map(|n| normal_uv_source(&n))).unwrap_or_default();
+            let mut same_uvs = |what: &str, source: UvSource| {
+                let same = source == main;
+                if !same {
+                    *skipped.entry(format!("{what} textures reading other texture coordinates than the base colour (factor used)")).or_default() += 1;
+                }
+                same
+            };
+            let metal_rough = pbr.metallic_roughness_texture().filter(|t| same_uvs("metallic-roughness", uv_source(Some(t.clone())).unwrap_or_default()));
+            let occlusion = m.occlusion_texture().filter(|t| same_uvs("occlusion", occlusion_uv_source(t)));
+            let linear = |index: usize| texture_map.get(&(index, true)).copied();
+            // KHR_materials_ior sets the dielectric's reflectance, KHR_materials_specular scales it (its
+            // colour taken by its largest channel; its textures are not read).
+            let ior = m.ior().unwrap_or(1.5);
+            let f0_ior = ((ior - 1.0) / (ior + 1.0)).powi(2);
+            let specular = m.specular().map_or(1.0, |s| s.specular_factor() * s.specular_color_factor().into_iter().fold(0.0, f32::max));
+            if m.specular().is_some_and(|s| s.specular_texture().is_some() || s.specular_color_texture().is_some()) {
+                *skipped.entry("KHR_materials_specular textures (factors used)".into()).or_default() += 1;
+            }
             Material {
                 name: m.name().unwrap_or("").to_string(),
                 base_color: pbr.base_color_factor(),
@@ -345,9 +367,17 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap) -> Vec<Materia
                 emissive: m.emissive_factor().map(|c| c * m.emissive_strength().unwrap_or(1.0)),
                 emissive_texture: m.emissive_texture().and_then(|t| texture_map.get(&(t.texture().index(), false)).copied()),
                 emissive_sampler: m.emissive_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
-                normal_texture: m.normal_texture().and_then(|t| texture_map.get(&(t.texture().index(), true)).copied()),
+                normal_texture: m.normal_texture().and_then(|t| linear(t.texture().index())),
                 normal_scale: m.normal_texture().map_or(1.0, |t| t.scale()),
                 normal_sampler: m.normal_texture().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
+                metallic: pbr.metallic_factor().clamp(0.0, 1.0),
+                roughness: pbr.roughness_factor().clamp(0.0, 1.0),
+                metallic_roughness_texture: metal_rough.as_ref().and_then(|t| linear(t.texture().index())),
+                metallic_roughness_sampler: metal_rough.as_ref().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
+                occlusion_texture: occlusion.as_ref().and_then(|t| linear(t.texture().index())),
+                occlusion_strength: occlusion.as_ref().map_or(1.0, |t| t.strength().clamp(0.0, 1.0)),
+                occlusion_sampler: occlusion.as_ref().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
+                specular_f0: (f0_ior * specular).clamp(0.0, 1.0),
             }
         })
         .collect()
@@ -377,14 +407,24 @@ fn uv_source(info: Option<gltf::texture::Info>) -> Option<UvSource> {
 
 /// `uv_source` for a normal texture, whose type in the gltf crate does not read `KHR_texture_transform`.
 fn normal_uv_source(n: &gltf::material::NormalTexture) -> UvSource {
-    let t = n.extension_value("KHR_texture_transform");
+    transformed_uv_source(n.tex_coord(), n.extension_value("KHR_texture_transform"))
+}
+
+/// `uv_source` for an occlusion texture, whose type in the gltf crate does not read `KHR_texture_transform`.
+fn occlusion_uv_source(o: &gltf::material::OcclusionTexture) -> UvSource {
+    let t = o.extension_value("KHR_texture_transform");
+    transformed_uv_source(o.tex_coord(), t)
+}
+
+/// A texture's coordinates from its `texCoord` and the JSON of its `KHR_texture_transform`, if any.
+fn transformed_uv_source(tex_coord: u32, t: Option<&serde_json::Value>) -> UvSource {
     let pair = |key: &str, default: [f32; 2]| {
         t.and_then(|t| t.get(key))
             .and_then(|v| v.as_array())
             .map_or(default, |a| [0, 1].map(|i| a.get(i).and_then(serde_json::Value::as_f64).map_or(default[i], |x| x as f32)))
     };
     let rotation = t.and_then(|t| t.get("rotation")).and_then(serde_json::Value::as_f64).unwrap_or(0.0) as f32;
-    let set = t.and_then(|t| t.get("texCoord")).and_then(serde_json::Value::as_u64).map_or(n.tex_coord(), |s| s as u32);
+    let set = t.and_then(|t| t.get("texCoord")).and_then(serde_json::Value::as_u64).map_or(tex_coord, |s| s as u32);
     UvSource { set, transform: t.map(|_| (pair("offset", [0.0, 0.0]), rotation, pair("scale", [1.0, 1.0]))) }
 }
 
@@ -403,17 +443,20 @@ fn sampler(s: &gltf::texture::Sampler) -> Sampler {
     }
 }
 
-/// The images decoded, by glTF texture index and whether they are read as linear data (normal maps).
+/// The images decoded, by glTF texture index and whether they are read as linear data (normal,
+/// metallic-roughness and occlusion maps).
 type TextureMap = HashMap<(usize, bool), usize>;
 
-/// Decodes every texture used as a base colour, an emission (sRGB) or a normal map (linear), two at a
+/// Decodes every texture used as a base colour, an emission (sRGB), a normal map, a metallic-roughness or
+/// an occlusion map (linear), two at a
 /// time. Returns the images, the map from glTF texture to image, and notes for textures that could not
 /// be read.
 fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, TextureMap, Vec<String>) {
     let mut wanted: Vec<(gltf::Texture, bool)> = Vec::new();
     for m in doc.materials() {
         let colour = [m.pbr_metallic_roughness().base_color_texture(), m.emissive_texture()].into_iter().flatten().map(|i| (i.texture(), false));
-        for (texture, linear) in colour.chain(m.normal_texture().map(|n| (n.texture(), true))) {
+        let data = [m.normal_texture().map(|n| n.texture()), m.pbr_metallic_roughness().metallic_roughness_texture().map(|t| t.texture()), m.occlusion_texture().map(|o| o.texture())];
+        for (texture, linear) in colour.chain(data.into_iter().flatten().map(|t| (t, true))) {
             if !wanted.iter().any(|(t, l)| t.index() == texture.index() && *l == linear) {
                 wanted.push((texture, linear));
             }
@@ -522,7 +565,7 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
     let materials: Vec<_> = scene
         .materials
         .iter()
-        .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": 0.0, "roughnessFactor": 1.0}}))
+        .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness}}))
         .collect();
     let nodes: Vec<_> = scene.instances.iter().map(|inst| json!({"mesh": inst.mesh, "matrix": inst.world_from_local.to_cols_array()})).collect();
     let doc = json!({

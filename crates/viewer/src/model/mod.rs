@@ -1,4 +1,4 @@
-//! The scene model: scenes and their bounds, cameras and camera paths, environments, the built-in scene, glTF reading and
+//! The scene model: scenes and their bounds, cameras and camera paths, environments and their image-based light, the built-in scene, glTF reading and
 //! writing, and which views exist. No GPU, window or command-line code.
 
 pub mod bounds;
@@ -12,6 +12,7 @@ pub mod gltf_io;
 pub mod gltf_mesh;
 pub mod gltf_meshopt;
 pub mod gltf_nodes;
+pub mod ibl;
 pub mod io;
 pub mod path;
 pub mod scene;

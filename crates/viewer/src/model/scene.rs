@@ -1,6 +1,6 @@
 //! The scene as the renderer sees it: meshes (positions, normals, texture coordinates, indices, a
 //! material, tangents where it is normal-mapped), instances that place them in the world, materials (base
-//! colour, alpha cut-out, emission, normal map), decoded textures, the file's cameras, and bounds. Loading keeps only what shading
+//! colour, metallic and roughness, baked occlusion, alpha cut-out, emission, normal map), decoded textures, the file's cameras, and bounds. Loading keeps only what shading
 //! uses and lists what it skipped.
 
 use glam::{Mat3, Mat4, Vec3};
@@ -33,6 +33,9 @@ impl Mesh {
         self.indices.len() / 3
     }
 }
+
+/// A dielectric's reflectance at normal incidence with glTF's default index of refraction, 1.5.
+pub const DIELECTRIC_F0: f32 = 0.04;
 
 /// What shading uses of a material.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,6 +70,27 @@ pub struct Material {
     pub normal_scale: f32,
     /// How the normal map is read.
     pub normal_sampler: Sampler,
+    /// glTF's `metallicFactor` (0 dielectric, 1 metal), multiplying the texture's blue channel.
+    pub metallic: f32,
+    /// glTF's `roughnessFactor`, perceptual roughness (the GGX lobe's α is its square), multiplying the
+    /// texture's green channel.
+    pub roughness: f32,
+    /// Index into `Scene::textures` (linear): `metallicRoughnessTexture`, read through the base colour's
+    /// texture coordinates.
+    pub metallic_roughness_texture: Option<usize>,
+    /// How the metallic-roughness texture is read.
+    pub metallic_roughness_sampler: Sampler,
+    /// Index into `Scene::textures` (linear): `occlusionTexture`, baked ambient occlusion in its red
+    /// channel, read through the base colour's texture coordinates.
+    pub occlusion_texture: Option<usize>,
+    /// glTF's `occlusionTexture.strength`: the occlusion applied is `1 + strength (o - 1)`.
+    pub occlusion_strength: f32,
+    /// How the occlusion texture is read.
+    pub occlusion_sampler: Sampler,
+    /// A dielectric's reflectance at normal incidence: 0.04 (an index of refraction of 1.5), or what
+    /// `KHR_materials_ior` and `KHR_materials_specular`'s factors make of it. A metal reflects its base
+    /// colour instead.
+    pub specular_f0: f32,
 }
 
 impl Material {
@@ -86,7 +110,21 @@ impl Material {
             normal_texture: None,
             normal_scale: 1.0,
             normal_sampler: Sampler::default(),
+            metallic: 0.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
+            metallic_roughness_sampler: Sampler::default(),
+            occlusion_texture: None,
+            occlusion_strength: 1.0,
+            occlusion_sampler: Sampler::default(),
+            specular_f0: DIELECTRIC_F0,
         }
+    }
+
+    /// A rough dielectric of base colour `base_color` (what `plain` makes) with metallic `metallic` and
+    /// perceptual roughness `roughness`.
+    pub fn pbr(name: &str, base_color: [f32; 4], metallic: f32, roughness: f32) -> Self {
+        Self { metallic, roughness, ..Self::plain(name, base_color) }
     }
 
     /// Whether the material emits light (an unlit one shows its base colour alone, so never does).
@@ -197,6 +235,11 @@ impl Scene {
             let mesh = &self.meshes[i.mesh];
             !mesh.tangents.is_empty() && self.materials.get(mesh.material).is_some_and(|m| m.normal_texture.is_some())
         })
+    }
+
+    /// Whether a drawn mesh's material has a baked occlusion map (`occlusionTexture`).
+    pub fn has_occlusion_maps(&self) -> bool {
+        self.instances.iter().any(|i| self.materials.get(self.meshes[i.mesh].material).is_some_and(|m| m.occlusion_texture.is_some()))
     }
 
     /// Whether a drawn mesh's material emits light: only then does the frame keep an emission target.

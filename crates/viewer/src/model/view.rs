@@ -4,9 +4,12 @@
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum View {
-    /// Environment light x albedo x filtered AO, plus the directional light and emitted light.
+    /// The lit frame: the environment's diffuse and specular light on the metal/roughness material, the
+    /// filtered AO met with the file's baked occlusion (`baked_ao`), multi-bounce and specular occlusion
+    /// as set, plus the directional light (never occluded) and emitted light.
     Lit,
-    /// The same lighting with AO off ("Environment Only").
+    /// The environment's light alone, diffuse and specular, with no AO of any kind and no directional
+    /// light ("Environment Only"): the view for checking the shading itself.
     Env,
     /// Filtered AO.
     Ao,
@@ -25,10 +28,17 @@ pub enum View {
     /// Accumulation over frames: each pixel's history length, from red (one frame: just seen, or started
     /// again) to green (`temporal_frames`); dark blue where nothing accumulates.
     History,
+    /// The file's baked occlusion (glTF's `occlusionTexture` with its strength), white where a material
+    /// has none.
+    BakedAo,
+    /// The lit frame with the baked occlusion alone, no screen-space AO: beside `Lit` it shows what the
+    /// screen-space AO adds to the file's own.
+    LitBaked,
 }
 
 impl View {
-    pub const ALL: [View; 9] = [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health, View::History];
+    pub const ALL: [View; 11] =
+        [View::Lit, View::Env, View::Ao, View::AoRaw, View::Normals, View::Depth, View::Lod, View::Health, View::History, View::BakedAo, View::LitBaked];
 
     /// The view by its name (`lit`, `ao-raw`, ...), as the command line and recipes spell it.
     pub fn from_name(name: &str) -> Option<View> {
@@ -46,6 +56,8 @@ impl View {
             View::Lod => "lod",
             View::Health => "health",
             View::History => "history",
+            View::BakedAo => "baked-ao",
+            View::LitBaked => "lit-baked",
         }
     }
     pub fn label(self) -> &'static str {
@@ -59,6 +71,8 @@ impl View {
             View::Lod => "Shader LOD map",
             View::Health => "Numerical health",
             View::History => "Accumulation history",
+            View::BakedAo => "Baked AO (the file's occlusion map)",
+            View::LitBaked => "Lit, baked AO only",
         }
     }
     /// The view's number in `shaders/shade.wgsl`.
@@ -69,6 +83,10 @@ impl View {
     /// health view, which reads the filter's inputs from them.
     pub fn needs_ao(self) -> bool {
         matches!(self, View::Lit | View::Ao | View::AoRaw | View::Health | View::History)
+    }
+    /// Whether the view is the lit frame's radiance (shaded with the material and the environment).
+    pub fn is_lit(self) -> bool {
+        matches!(self, View::Lit | View::Env | View::LitBaked)
     }
     /// Whether the view shows the filtered AO.
     pub fn needs_filter(self) -> bool {

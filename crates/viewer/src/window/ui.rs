@@ -384,7 +384,18 @@ pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
         if pressed(egui::Key::O) {
             state.show_overlay = !state.show_overlay;
         }
-        let numbers = [egui::Key::Num1, egui::Key::Num2, egui::Key::Num3, egui::Key::Num4, egui::Key::Num5, egui::Key::Num6, egui::Key::Num7, egui::Key::Num8];
+        let numbers = [
+            egui::Key::Num1,
+            egui::Key::Num2,
+            egui::Key::Num3,
+            egui::Key::Num4,
+            egui::Key::Num5,
+            egui::Key::Num6,
+            egui::Key::Num7,
+            egui::Key::Num8,
+            egui::Key::Num9,
+            egui::Key::Num0,
+        ];
         for (key, view) in numbers.into_iter().zip(View::ALL) {
             if pressed(key) {
                 actions.push(Action::ShowView(view));
