@@ -3,7 +3,7 @@
 // triangle covers keep the clear value 0, "no geometry". Back faces get their normal flipped so that
 // single-sided walls seen from inside still face the camera. Alpha-masked materials are cut out here. The
 // base colour is the material's factor times the vertex colour times its texture; the material target
-// holds metallic and perceptual roughness (factors times the texture's blue and green, glTF's
+// holds, packed as four 8-bit values, metallic and perceptual roughness (factors times the texture's blue and green, glTF's
 // metallicRoughnessTexture), the baked occlusion 1 + strength (o - 1) (glTF's occlusionTexture, red), and
 // the square root of a dielectric's reflectance at normal incidence (0.2 for glTF's default 0.04).
 // Two targets only scenes that need them get (`EMISSION`, `NORMAL_MAP`, set per pipeline; a pipeline
@@ -86,7 +86,7 @@ struct GBufferOut {
     @location(0) depth: vec4<f32>,
     @location(1) normal: vec4<f32>,
     @location(2) albedo: vec4<f32>,
-    @location(3) material: vec4<f32>,
+    @location(3) material: vec4<u32>,
     @location(4) emission: vec4<f32>,
     @location(5) shading_normal: vec4<f32>,
 }
@@ -135,7 +135,7 @@ fn write_gbuffer(in: VertexOut, front: bool, s: Surface) -> GBufferOut {
     }
     out.normal = vec4<f32>(n, 0.0);
     out.albedo = vec4<f32>(s.color.rgb, select(1.0, 0.0, material.unlit != 0u));
-    out.material = vec4<f32>(s.metallic, s.roughness, s.occlusion, sqrt(material.specular_f0));
+    out.material = vec4<u32>(pack4x8unorm(vec4<f32>(s.metallic, s.roughness, s.occlusion, sqrt(material.specular_f0))), 0u, 0u, 0u);
     out.emission = vec4<f32>(s.emitted, 0.0);
     out.shading_normal = vec4<f32>(0.0);
     if NORMAL_MAP && dot(s.mapped, s.mapped) > 0.0 {

@@ -69,8 +69,8 @@ override MULTIBOUNCE: bool = false;
 @group(0) @binding(13) var layer_tex: texture_2d<f32>;
 // The split sum's BRDF table: (A, B) at (n.v, perceptual roughness).
 @group(0) @binding(14) var brdf_table: texture_2d<f32>;
-// The G-buffer's material: metallic, perceptual roughness, baked occlusion, sqrt(F0 of a dielectric).
-@group(0) @binding(15) var material_tex: texture_2d<f32>;
+// The G-buffer's material, packed (`material_at`).
+@group(0) @binding(15) var material_tex: texture_2d<u32>;
 @group(0) @binding(16) var table_sampler: sampler;
 
 // What every pixel reads of the `Shade` block, handed from the vertex shader to the fragments as flat
@@ -138,6 +138,12 @@ fn prefiltered(d: vec3<f32>, roughness: f32) -> vec3<f32> {
     return textureSampleLevel(env_tex, env_sampler, equirect_uv(d), lod).rgb;
 }
 
+// The G-buffer's material at pixel `g`: metallic, perceptual roughness, baked occlusion, sqrt(F0 of a
+// dielectric).
+fn material_at(g: vec2<i32>) -> vec4<f32> {
+    return unpack4x8unorm(textureLoad(material_tex, g, 0).r);
+}
+
 // The world-space unit vector from the surface at G-buffer pixel `g` towards the camera.
 fn towards_camera(g: vec2<i32>) -> vec3<f32> {
     let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
@@ -202,7 +208,7 @@ fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: boo
     if surface.a < 0.5 {
         return surface.rgb;
     }
-    let mat = textureLoad(material_tex, g, 0);
+    let mat = material_at(g);
     let m = Pbr(surface.rgb, mat.r, mat.g, mat.a * mat.a);
     let v = towards_camera(g);
     let n_dot_v = clamp(dot(n, v), 1.0e-4, 1.0);
@@ -259,7 +265,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
         case VIEW_BAKED_AO: {
             var baked = 1.0;
             if geometry {
-                baked = textureLoad(material_tex, g, 0).b;
+                baked = material_at(g).b;
             }
             return Evaluated(vec3<f32>(baked), false);
         }

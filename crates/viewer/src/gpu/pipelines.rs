@@ -162,6 +162,16 @@ pub(crate) fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLa
     }
 }
 
+/// An unsigned-integer texture read with `textureLoad` in the fragment stage.
+pub(crate) fn uint_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Uint, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+        count: None,
+    }
+}
+
 pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -324,7 +334,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
             texture_entry(12, false),
             texture_entry(13, false),
             texture_entry(14, true),
-            texture_entry(15, false),
+            uint_texture_entry(15),
             sampler_entry(8),
             sampler_entry(16),
         ],

@@ -8,8 +8,10 @@ pub(crate) const LINEAR_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat:
 pub(crate) const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub(crate) const ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// The surface's metallic, perceptual roughness, baked occlusion (with its strength) and the square root
-/// of a dielectric's reflectance at normal incidence.
-pub(crate) const MATERIAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// of a dielectric's reflectance at normal incidence, packed as four 8-bit unsigned normalised values
+/// (`pack4x8unorm`): 4 bytes a pixel against Rgba8Unorm's 8 as WebGPU counts colour attachments, so that
+/// the G-buffer with one optional target stays within the 32 bytes every device allows.
+pub(crate) const MATERIAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// Emitted radiance, HDR (only for scenes with emissive materials).
 pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The normal-mapped normal the lit views shade with (only for scenes with normal maps).
@@ -41,7 +43,7 @@ pub struct FrameTargets {
     pub linear_depth: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub albedo: wgpu::Texture,
-    /// Metallic, roughness, baked occlusion and sqrt(F0) (`MATERIAL_FORMAT`).
+    /// Metallic, roughness, baked occlusion and sqrt(F0), packed (`MATERIAL_FORMAT`).
     pub material: wgpu::Texture,
     /// Emitted radiance, the shading normal and the see-through layer: made on first use, by a scene
     /// with emissive, normal-mapped or see-through materials (`emission`, `shading_normal`, `layer`).

@@ -1,0 +1,250 @@
+//! The lit frame against what the metal/roughness model must give: a white furnace (a uniform environment
+//! of radiance 1, no sun) keeps a rough white dielectric near 1 and turns a red metal towards white at its
+//! rim only; a smooth metal reflects a generated environment's bright patch where its reflection vector
+//! points, and nowhere else; the file's occlusion map meets the screen-space AO by the rule `baked_ao`
+//! names, with its strength, in the diffuse light alone.
+
+// The helpers outside the #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
+#![allow(clippy::unwrap_used)]
+
+use ao_core::{AoParams, BakedAo};
+use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
+use ao_viewer::model::camera::Camera;
+use ao_viewer::model::environment::Environment;
+use ao_viewer::model::scene::{Instance, Material, Mesh, Sampler, Scene, TextureImage};
+use glam::Vec3;
+
+mod support;
+
+const SIZE: u32 = 96;
+
+/// A UV sphere of radius `radius` at the origin.
+fn sphere(radius: f32) -> Mesh {
+    let (rings, segments) = (48u32, 96u32);
+    let mut m = Mesh { name: "sphere".into(), ..Default::default() };
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            m.positions.push((n * radius).to_array());
+            m.normals.push(n.to_array());
+        }
+    }
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b) = (r * (segments + 1) + s, (r + 1) * (segments + 1) + s);
+            m.indices.extend([a, a + 1, b, a + 1, b + 1, b]);
+        }
+    }
+    m
+}
+
+fn one_mesh(mesh: Mesh, material: Material) -> Scene {
+    Scene {
+        name: "test".into(),
+        meshes: vec![mesh],
+        instances: vec![Instance { mesh: 0, world_from_local: glam::Mat4::IDENTITY }],
+        materials: vec![material],
+        ..Default::default()
+    }
+}
+
+/// The linear image of `view` (RGB per pixel; a one-channel view repeated) and the view-space normals.
+fn render(renderer: &mut Renderer, scene: &Scene, camera: &Camera, params: &AoParams, view: View) -> Vec<[f32; 3]> {
+    let gpu = GpuScene::new(renderer, scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
+    renderer.render(&gpu, camera, params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
+    let image = ao_viewer::gpu::readback::read_linear(renderer, &targets, view).unwrap();
+    image.data.chunks_exact(image.channels).map(|c| [c[0], c[1 % c.len()], c[2 % c.len()]]).collect()
+}
+
+fn sphere_camera() -> Camera {
+    Camera { near: Some(0.5), far: Some(20.0), ..Camera::look_at([0.0, 0.0, 3.2], [0.0, 0.0, 0.0], 50.0) }
+}
+
+#[test]
+fn a_white_furnace_keeps_a_rough_white_dielectric_near_one() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    let camera = sphere_camera();
+    for roughness in [0.3, 0.6, 1.0] {
+        let scene = one_mesh(sphere(1.0), Material::pbr("white", [1.0; 4], 0.0, roughness));
+        let params = scene.default_params();
+        let normals = render(&mut renderer, &scene, &camera, &params, View::Normals);
+        let env = render(&mut renderer, &scene, &camera, &params, View::Env);
+        let on_sphere: Vec<[f32; 3]> = env.iter().zip(&normals).filter(|(_, n)| n[2] > 0.05).map(|(c, _)| *c).collect();
+        assert!(on_sphere.len() > (SIZE * SIZE / 4) as usize, "roughness {roughness}: {} sphere pixels", on_sphere.len());
+        let (lo, hi) = on_sphere.iter().flatten().fold((f32::INFINITY, 0.0f32), |(lo, hi), &c| (lo.min(c), hi.max(c)));
+        println!("roughness {roughness}: white furnace radiance {lo:.4} to {hi:.4}");
+        assert!(lo >= 0.8 && hi <= 1.2, "roughness {roughness}: {lo} to {hi}");
+    }
+}
+
+#[test]
+fn a_red_metal_is_red_at_its_centre_and_turns_white_towards_its_rim() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    let camera = sphere_camera();
+    let scene = one_mesh(sphere(1.0), Material::pbr("red metal", [1.0, 0.0, 0.0, 1.0], 1.0, 0.3));
+    let params = scene.default_params();
+    let normals = render(&mut renderer, &scene, &camera, &params, View::Normals);
+    let env = render(&mut renderer, &scene, &camera, &params, View::Env);
+    // n·v from the view-space normal and the pixel's ray (50 degrees across the square image).
+    let focal = 0.5 * SIZE as f32 / (25.0f32).to_radians().tan();
+    let n_dot_v = |i: usize| {
+        let (x, y) = ((i as u32 % SIZE) as f32 + 0.5 - 0.5 * SIZE as f32, (i as u32 / SIZE) as f32 + 0.5 - 0.5 * SIZE as f32);
+        -Vec3::from(normals[i]).dot(Vec3::new(x / focal, -y / focal, -1.0).normalize())
+    };
+    let mean = |lo: f32, hi: f32| {
+        let picked: Vec<[f32; 3]> = (0..env.len()).filter(|&i| n_dot_v(i) > lo && n_dot_v(i) <= hi).map(|i| env[i]).collect();
+        assert!(!picked.is_empty(), "no pixel with n·v in ({lo}, {hi}]");
+        picked.iter().fold([0.0f32; 3], |a, c| [a[0] + c[0], a[1] + c[1], a[2] + c[2]]).map(|s| s / picked.len() as f32)
+    };
+    let centre = mean(0.97, 1.0);
+    let rim = mean(0.05, 0.25);
+    println!("red metal: centre {centre:?}, rim {rim:?}");
+    assert!(centre[0] > 0.8 && centre[1] <= 0.12 && centre[2] <= 0.12, "centre {centre:?}");
+    assert!(rim[1] > centre[1] + 0.1 && rim[2] > centre[2] + 0.1, "rim {rim:?} against centre {centre:?}");
+    // Without the Fresnel term the rim would stay as red as the centre: the metal has no diffuse light.
+    let chalk = one_mesh(sphere(1.0), Material::pbr("red chalk", [1.0, 0.0, 0.0, 1.0], 0.0, 1.0));
+    let chalk_env = render(&mut renderer, &chalk, &camera, &chalk.default_params(), View::Env);
+    let middle = (SIZE / 2 * SIZE + SIZE / 2) as usize;
+    assert!((chalk_env[middle][0] - env[middle][0]).abs() > 0.02 || chalk_env[middle][1] > env[middle][1], "the metal shades as chalk does");
+}
+
+#[test]
+fn a_smooth_metal_reflects_the_bright_patch_where_its_reflection_points_and_only_there() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    // The camera looks down at a mirror floor; the ray through the image's centre reflects towards `patch`.
+    let (eye, target) = (Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO);
+    let ray = (target - eye).normalize();
+    let patch = Vec3::new(ray.x, -ray.y, ray.z);
+    let env = Environment::from_fn("patch", 256, 128, |d| if d.dot(patch) > 0.985 { [20.0; 3] } else { [0.05; 3] });
+    renderer.set_environment(&env);
+    let floor = Mesh {
+        name: "floor".into(),
+        positions: vec![[-30.0, 0.0, 30.0], [30.0, 0.0, 30.0], [30.0, 0.0, -30.0], [-30.0, 0.0, -30.0]],
+        normals: vec![[0.0, 1.0, 0.0]; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        ..Default::default()
+    };
+    let scene = one_mesh(floor, Material::pbr("mirror", [0.95, 0.95, 0.95, 1.0], 1.0, 0.05));
+    let camera = Camera { near: Some(0.5), far: Some(80.0), ..Camera::look_at(eye.to_array(), target.to_array(), 40.0) };
+    let params = scene.default_params();
+    let image = render(&mut renderer, &scene, &camera, &params, View::Env);
+    let at = |x: u32, y: u32| image[(y * SIZE + x) as usize][0];
+    let c = SIZE / 2;
+    // The patch (about 10 degrees across) covers the centre; the reflection points into the dark sky a
+    // quarter of the image away.
+    assert!(at(c, c) > 5.0, "centre: {}", at(c, c));
+    for (x, y) in [(c, 8), (c, SIZE - 8), (8, c), (SIZE - 8, c)] {
+        assert!(at(x, y) < 0.5, "({x}, {y}): {}", at(x, y));
+    }
+    let brightest = (0..SIZE * SIZE).max_by(|&a, &b| image[a as usize][0].total_cmp(&image[b as usize][0])).unwrap();
+    let (bx, by) = (brightest % SIZE, brightest / SIZE);
+    assert!(bx.abs_diff(c) <= 6 && by.abs_diff(c) <= 6, "the brightest pixel is at ({bx}, {by})");
+    // A rough metal spreads the patch: the centre is far dimmer, the image's edges brighter.
+    let rough = one_mesh(scene.meshes[0].clone(), Material::pbr("brushed", [0.95, 0.95, 0.95, 1.0], 1.0, 0.8));
+    let spread = render(&mut renderer, &rough, &camera, &params, View::Env);
+    assert!(spread[(c * SIZE + c) as usize][0] < 0.5 * at(c, c), "rough centre {}", spread[(c * SIZE + c) as usize][0]);
+}
+
+/// A floor and a wall meeting in a crease, their material's occlusion map `baked` on the half x < 0 and 1
+/// on the other, at strength `strength`.
+fn baked_crease(baked: f32, strength: f32) -> Scene {
+    let s = 2.0;
+    let quad = |name: &str, corners: [[f32; 3]; 4], normal: [f32; 3]| Mesh {
+        name: name.into(),
+        positions: corners.to_vec(),
+        normals: vec![normal; 4],
+        // u runs along x, from 0 at x = -s to 1 at x = s.
+        uvs: corners.iter().map(|p| [(p[0] + s) / (2.0 * s), 0.5]).collect(),
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: 0,
+        ..Default::default()
+    };
+    let meshes = vec![
+        quad("floor", [[-s, 0.0, s], [s, 0.0, s], [s, 0.0, -s], [-s, 0.0, -s]], [0.0, 1.0, 0.0]),
+        quad("wall", [[-s, 0.0, -s * 0.25], [s, 0.0, -s * 0.25], [s, s, -s * 0.25], [-s, s, -s * 0.25]], [0.0, 0.0, 1.0]),
+    ];
+    let texel = (baked * 255.0).round() as u8;
+    let map = TextureImage { name: "occlusion".into(), width: 2, height: 1, rgba8: vec![texel, 0, 0, 255, 255, 0, 0, 255], linear: true };
+    let nearest = Sampler { nearest_mag: true, nearest_min: true, ..Default::default() };
+    let material = Material {
+        occlusion_texture: Some(0),
+        occlusion_strength: strength,
+        occlusion_sampler: nearest,
+        ..Material::pbr("painted", [0.7, 0.7, 0.7, 1.0], 0.0, 0.5)
+    };
+    Scene {
+        name: "crease".into(),
+        instances: (0..2).map(|mesh| Instance { mesh, world_from_local: glam::Mat4::IDENTITY }).collect(),
+        meshes,
+        materials: vec![material],
+        textures: vec![map],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn the_occlusion_map_meets_the_screen_space_ao_by_the_rule_and_its_strength_in_the_diffuse_light_alone() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let camera = Camera { near: Some(0.5), far: Some(20.0), ..Camera::look_at([0.0, 1.6, 3.0], [0.0, 0.3, -0.5], 55.0) };
+    let scene = baked_crease(0.3, 1.0);
+    // Specular occlusion off, so that the lit frame is S + D · ao per pixel, with S and D the specular and
+    // diffuse ambient parts (the sun is off).
+    let params = AoParams { specular_occlusion: false, ..scene.default_params() };
+    let ao = render(&mut renderer, &scene, &camera, &params, View::Ao);
+    let baked = render(&mut renderer, &scene, &camera, &params, View::BakedAo);
+    let env = render(&mut renderer, &scene, &camera, &params, View::Env);
+    let lit_baked = render(&mut renderer, &scene, &camera, &params, View::LitBaked);
+    let normals = render(&mut renderer, &scene, &camera, &params, View::Normals);
+    let geometry: Vec<usize> = (0..ao.len()).filter(|&i| normals[i].iter().any(|c| c.abs() > 0.1)).collect();
+    let dark: Vec<usize> = geometry.iter().copied().filter(|&i| baked[i][0] < 0.5).collect();
+    assert!(dark.len() > 400 && dark.len() < geometry.len() - 400, "{} of {} pixels on the baked half", dark.len(), geometry.len());
+    for &i in &geometry {
+        let expected = if dark.contains(&i) { 0.3 } else { 1.0 };
+        assert!((baked[i][0] - expected).abs() < 2.0 / 255.0, "pixel {i}: baked {}", baked[i][0]);
+    }
+    // The crease darkens the screen-space AO, so that the rules differ there.
+    assert!(dark.iter().any(|&i| ao[i][0] < 0.6), "no crease in the AO");
+    for rule in [BakedAo::Off, BakedAo::Multiply, BakedAo::Min] {
+        let lit = render(&mut renderer, &scene, &camera, &AoParams { baked_ao: rule, ..params }, View::Lit);
+        let mut worst = 0.0f32;
+        for &i in &dark {
+            let (a, b) = (ao[i][0], baked[i][0]);
+            let c = match rule {
+                BakedAo::Off => a,
+                BakedAo::Multiply => a * b,
+                BakedAo::Min => a.min(b),
+            };
+            for k in 0..3 {
+                // From lit-baked = S + D b and env = S + D: D and S.
+                let d = (env[i][k] - lit_baked[i][k]) / (1.0 - b);
+                let s = env[i][k] - d;
+                worst = worst.max((lit[i][k] - (s + d * c)).abs() / env[i][k].max(1e-3));
+            }
+        }
+        println!("{rule:?}: largest relative difference from S + D c(ao, baked): {worst:.4}");
+        assert!(worst < 0.01, "{rule:?}: {worst}");
+    }
+    // The map's strength: 1 + s (o - 1).
+    let half = baked_crease(0.3, 0.5);
+    let baked_half = render(&mut renderer, &half, &camera, &params, View::BakedAo);
+    for &i in &dark {
+        assert!((baked_half[i][0] - 0.65).abs() < 2.0 / 255.0, "strength 0.5: {}", baked_half[i][0]);
+    }
+    // Specular occlusion on darkens the lit frame further where the AO is dark, and only the lit views
+    // change: the AO is the same whatever the shading's settings.
+    let with_so = render(&mut renderer, &scene, &camera, &AoParams { specular_occlusion: true, ..params }, View::Lit);
+    let without = render(&mut renderer, &scene, &camera, &params, View::Lit);
+    assert!(dark.iter().any(|&i| with_so[i][0] < without[i][0] - 1e-3));
+    assert!(geometry.iter().all(|&i| with_so[i][0] <= without[i][0] + 1e-4));
+    let ao_again = render(&mut renderer, &scene, &camera, &AoParams { baked_ao: BakedAo::Off, multibounce: true, ..params }, View::Ao);
+    assert_eq!(ao, ao_again);
+}
