@@ -42,8 +42,13 @@ pub fn markdown() -> String {
     );
     for &field in Field::ALL {
         let methods = field.methods();
-        let readers =
-            if methods.len() == Method::ALL.len() { "every method".to_string() } else { methods.iter().map(|m| m.title()).collect::<Vec<_>>().join(", ") };
+        let readers = if field.spec().section == super::Section::Shading {
+            "the renderer's lit frame".to_string()
+        } else if methods.len() == Method::ALL.len() {
+            "every method".to_string()
+        } else {
+            methods.iter().map(|m| m.title()).collect::<Vec<_>>().join(", ")
+        };
         let doc = field.spec().doc.split_whitespace().collect::<Vec<_>>().join(" ").replace('|', "\\|");
         text.push_str(&format!("| `{}` | {} | {} | {readers} | {doc} |\n", field.name(), default_text(field), values_text(field)));
     }
