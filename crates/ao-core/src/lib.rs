@@ -20,7 +20,9 @@ pub mod pattern;
 
 pub use gpu::ao::{Ao, AoFrame, DepthProjection, OutputFormat};
 pub use method::{Method, MethodSpec};
-pub use params::{AoParams, BakedAo, ChoiceField, DepthPrecision, Field, FieldRange, FilterEdges, Temporal, Value, CONVERGED_SAMPLES, MAX_FILTER_WIDTH, MAX_SAMPLES};
+pub use params::{
+    AoParams, BakedAo, ChoiceField, DepthPrecision, Field, FieldRange, FilterEdges, Temporal, Value, CONVERGED_SAMPLES, MAX_FILTER_WIDTH, MAX_SAMPLES,
+};
 
 /// What can go wrong in this crate. Every message names the field, size or feature involved.
 #[derive(Debug, thiserror::Error)]

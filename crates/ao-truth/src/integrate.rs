@@ -12,7 +12,7 @@ use crate::{Kind, Reference, Sample, TruthParams, MIN_SPP};
 
 /// The whole scene as a reference sees it: the solid set, the cut-out set, and, for `integrate_seen`, the
 /// depth buffer that decides which hits count.
-struct Scene<'a> {
+pub(crate) struct Scene<'a> {
     tracer: &'a Tracer,
     solid: Option<&'a dyn Rays>,
     cut: Option<&'a dyn Rays>,
@@ -44,7 +44,7 @@ impl Scene<'_> {
         cut.or(solid)
     }
 
-    fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
+    pub(crate) fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
         if self.seen.is_some() {
             return self.first_hit(origin, dir, tmax).is_some();
         }
@@ -53,10 +53,10 @@ impl Scene<'_> {
 }
 
 /// SplitMix64: small, fast, and good enough to seed and draw sample directions.
-struct Rng(u64);
+pub(crate) struct Rng(u64);
 
 impl Rng {
-    fn new(seed: u64, pixel: u64, pass: u64) -> Self {
+    pub(crate) fn new(seed: u64, pixel: u64, pass: u64) -> Self {
         let mut r = Rng(seed ^ pixel.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ pass.wrapping_mul(0xD1B5_4A32_D192_ED03));
         r.next();
         r
@@ -69,7 +69,7 @@ impl Rng {
         z ^ (z >> 31)
     }
     /// Uniform in [0, 1).
-    fn unit(&mut self) -> f32 {
+    pub(crate) fn unit(&mut self) -> f32 {
         (self.next() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
 }
@@ -92,9 +92,15 @@ pub fn integrate(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParam
 /// camera sees it (`DepthView::sees`), and rays pass through the surfaces it cannot see. The same seed
 /// draws the same rays as `integrate`, so where every surface is seen the two agree exactly.
 pub fn integrate_seen(tracer: &Tracer, pixels: &[Option<Sample>], params: &TruthParams, view: Option<&DepthView>, progress: impl FnMut(u32, u32)) -> Reference {
+    with_scene(tracer, view, |scene, bvh_seconds| Reference { bvh_seconds, ..integrate_with(scene, pixels, params, progress) })
+}
+
+/// Runs `f` on the scene as a reference sees it, with `view` deciding which hits count, and the seconds
+/// its BVHs took to build here (Embree's; obvhs's were built with the tracer: 0).
+pub(crate) fn with_scene<R>(tracer: &Tracer, view: Option<&DepthView>, f: impl FnOnce(&Scene, f64) -> R) -> R {
     if let Some([solid, cut]) = &tracer.obvhs {
         let scene = Scene { tracer, solid: solid.as_ref().map(|s| s as &dyn Rays), cut: cut.as_ref().map(|s| s as &dyn Rays), seen: view };
-        return integrate_with(&scene, pixels, params, progress);
+        return f(&scene, 0.0);
     }
     let build = Instant::now();
     let device = embree::Device::new();
@@ -104,7 +110,7 @@ pub fn integrate_seen(tracer: &Tracer, pixels: &[Option<Sample>], params: &Truth
     let cut = cut_scene.as_ref().map(|s| EmbreeRays { scene: s.commit(), source: &tracer.cut_ids });
     let bvh_seconds = build.elapsed().as_secs_f64();
     let scene = Scene { tracer, solid: solid.as_ref().map(|s| s as &dyn Rays), cut: cut.as_ref().map(|s| s as &dyn Rays), seen: view };
-    Reference { bvh_seconds, ..integrate_with(&scene, pixels, params, progress) }
+    f(&scene, bvh_seconds)
 }
 
 fn integrate_with(scene: &Scene, pixels: &[Option<Sample>], params: &TruthParams, mut progress: impl FnMut(u32, u32)) -> Reference {

@@ -20,12 +20,16 @@
 //! go on through hidden surfaces. The gap between it and `integrate` is the obscurance by geometry the
 //! camera cannot see.
 //!
+//! `integrate_light` gathers light through lobes the caller draws (a BRDF's), blocked the same way within
+//! the radius: the lit reference, with and without visibility from the same rays.
+//!
 //! Sampling is progressive and deterministic for a seed: pass p of pixel i uses a generator seeded by
 //! (seed, i, p), whatever the thread layout. Rayon spreads pixels across cores. Embree (the system's
 //! libembree3) answers the rays by default; obvhs (a compressed wide BVH, CWBVH, in Rust) is the other
 //! choice (`Bvh`), about half as fast on these short rays (docs/performance.md).
 
 mod integrate;
+mod light;
 mod mask;
 mod seen;
 mod tracer;
@@ -33,6 +37,7 @@ mod tracer;
 use std::time::Duration;
 
 pub use integrate::{integrate, integrate_seen};
+pub use light::{integrate_light, Light, Lobes};
 pub use mask::{AlphaMask, CutOut, Wrap};
 pub use seen::DepthView;
 pub use tracer::{Bvh, Tracer};

@@ -32,7 +32,7 @@ fn builtin_glb(dir: &Path) -> (Vec<u8>, serde_json::Value, Vec<u8>) {
 }
 
 fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
-    ao_viewer::model::gltf_io::glb_bytes(json, bin).unwrap()
+    ao_viewer::model::gltf_write::glb_bytes(json, bin).unwrap()
 }
 
 fn error_line(out: &Output) -> String {

@@ -38,7 +38,7 @@ fn load(mut json: Value, bin: &Bin) -> anyhow::Result<Scene> {
     if json.get("buffers").is_none() {
         json["buffers"] = json!([{"byteLength": bin.0.len()}]);
     }
-    let bytes = gltf_io::glb_bytes(&json, &bin.0)?;
+    let bytes = ao_viewer::model::gltf_write::glb_bytes(&json, &bin.0)?;
     gltf_io::load_slice(&bytes, std::path::Path::new("."), "made.glb".into())
 }
 

@@ -13,7 +13,7 @@ fn exported_builtin_loads_back_identically() {
     let scene = builtin::scene();
     let dir = tempdir();
     let path = dir.join("builtin.glb");
-    gltf_io::write_glb(&scene, &path).unwrap();
+    ao_viewer::model::gltf_write::write_glb(&scene, &path).unwrap();
     let loaded = gltf_io::load(&path).unwrap();
     assert_eq!(loaded.triangle_count(), scene.triangle_count());
     assert_eq!(loaded.instances.len(), scene.instances.len());
@@ -100,7 +100,7 @@ fn shared_scenes_load_with_their_triangle_counts() {
         let (json_materials, json_base_textures, json_normal_maps, json_masked) = count_materials(&path);
         assert_eq!(scene.materials.len(), json_materials + 1, "{file}: materials (plus the default)");
         assert_eq!(scene.textures.iter().filter(|t| !t.linear).count(), json_base_textures, "{file}: colour textures");
-        assert_eq!(scene.textures.iter().filter(|t| t.linear).count(), json_normal_maps, "{file}: normal maps");
+        assert_eq!(scene.textures.iter().filter(|t| t.linear).count(), json_normal_maps, "{file}: normal, metallic-roughness and occlusion maps");
         let masked = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
         assert_eq!(masked, json_masked, "{file}: alpha-masked materials");
         let textured = scene.materials.iter().filter(|m| m.base_color_texture.is_some()).count();
@@ -148,7 +148,14 @@ fn count_materials(path: &std::path::Path) -> (usize, usize, usize, usize) {
         t.len()
     };
     let colour = distinct(&|m| vec![m["pbrMetallicRoughness"]["baseColorTexture"]["index"].as_u64(), m["emissiveTexture"]["index"].as_u64()]);
-    let normal = distinct(&|m| vec![m["normalTexture"]["index"].as_u64()]);
+    // Data read as it is: normal, metallic-roughness and occlusion maps.
+    let normal = distinct(&|m| {
+        vec![
+            m["normalTexture"]["index"].as_u64(),
+            m["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"].as_u64(),
+            m["occlusionTexture"]["index"].as_u64(),
+        ]
+    });
     let masked = materials.iter().filter(|m| m["alphaMode"].as_str() == Some("MASK")).count();
     (materials.len(), colour, normal, masked)
 }

@@ -506,7 +506,7 @@ fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
         inst.world_from_local = glam::Mat4::from_scale(glam::Vec3::splat(10.0)) * inst.world_from_local;
     }
     let path = dir.join("big.glb");
-    ao_viewer::model::gltf_io::write_glb(&big, &path).unwrap();
+    ao_viewer::model::gltf_write::write_glb(&big, &path).unwrap();
     v.params.contrast = 2.0;
     v.params.epsilon *= 3.0;
     v.pin_current().unwrap();

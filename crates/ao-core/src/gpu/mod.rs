@@ -17,7 +17,7 @@ pub use passes::{
     filter_runs, io_words_per_pixel, reshapes, AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, GpuGBuffer, PipelineCache, Recorder, WORKGROUP_SIZE,
 };
 pub use probe::ProbePasses;
-pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba};
+pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba, read_texture_u32};
 pub use temporal::{unpack_history, History, TemporalPass};
 pub use timer::{GpuTimer, Pass, PassTime};
 

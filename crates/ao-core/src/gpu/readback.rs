@@ -43,6 +43,14 @@ fn read_raw_level(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Te
     Ok(out)
 }
 
+/// Reads an `R32Uint` texture (a packed G-buffer target) as one u32 per pixel, row-major.
+pub fn read_texture_u32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<Vec<u32>, AoError> {
+    if texture.format() != wgpu::TextureFormat::R32Uint {
+        return Err(AoError::Readback(format!("read_texture_u32 reads R32Uint textures, not {:?}", texture.format())));
+    }
+    Ok(bytemuck::pod_collect_to_vec(&read_raw(device, queue, texture, 4)?))
+}
+
 /// Reads the first channel of an `R32Float`, `Rg32Float` or `Rgba32Float` texture (for AO targets: A) as one
 /// f32 per pixel, row-major.
 pub fn read_texture_f32(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<Vec<f32>, AoError> {

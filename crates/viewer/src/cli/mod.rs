@@ -6,6 +6,7 @@ pub mod compare;
 pub mod compare_methods;
 pub mod export_builtin;
 pub mod fit;
+pub mod lit_truth;
 pub mod render;
 pub mod sweep;
 pub mod truth;
@@ -73,6 +74,10 @@ pub enum Command {
     /// Ray-trace a reference for a view (the Alchemy obscurance integral with exact visibility, or classic
     /// AO) and measure the screen-space estimate against it.
     Truth(truth::TruthArgs),
+    /// Ray-trace the lit frame (the environment's light on each pixel's material with true visibility
+    /// within the radius, no sun) and measure every method's lit frame against it, with the error split
+    /// into the shading's own approximations and what no scalar AO can fix.
+    LitTruth(lit_truth::LitTruthArgs),
     /// The speed/accuracy trade over samples, filter width, shader LOD and resolution scale, against both
     /// ray-traced references: trade.csv, trade.md and trade.png in --out.
     Sweep(sweep::SweepArgs),
@@ -174,6 +179,7 @@ pub fn run(command: Command) -> Result<i32> {
         Command::Bench(args) => bench::run(&args).context("bench").map(|_| 0),
         Command::Compare(args) => Ok(compare::run(&args)),
         Command::Truth(args) => truth::run(&args).context("truth").map(|_| 0),
+        Command::LitTruth(args) => lit_truth::run(&args).context("lit-truth").map(|_| 0),
         Command::Sweep(args) => sweep::run(&args).context("sweep").map(|_| 0),
         Command::Fit(args) => fit::run(&args).context("fit").map(|_| 0),
         Command::CompareMethods(args) => compare_methods::run(&args).context("compare-methods").map(|_| 0),

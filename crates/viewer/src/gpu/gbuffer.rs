@@ -56,7 +56,8 @@ pub(crate) fn record_gbuffer(
     frame: &Frame,
 ) {
     let (clip_from_world, back_faces, extras) = (glam::Mat4::from_cols_array_2d(&frame.key.clip_from_world), frame.key.back_faces, frame.extras);
-    let (depth_view, lin, nrm, alb, mat) = (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo), view(&targets.material));
+    let (depth_view, lin, nrm, alb, mat) =
+        (view(&targets.depth), view(&targets.linear_depth), view(&targets.normal), view(&targets.albedo), view(&targets.material));
     let emi = extras.emission.then(|| view(targets.emission()));
     let shn = extras.normal_map.then(|| view(targets.shading_normal()));
     let views = [Some(&lin), Some(&nrm), Some(&alb), Some(&mat), emi.as_ref(), shn.as_ref()];

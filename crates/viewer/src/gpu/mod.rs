@@ -5,6 +5,7 @@ pub mod accumulation;
 pub(crate) mod frustum;
 pub(crate) mod gbuffer;
 pub(crate) mod layer;
+pub(crate) mod light;
 pub mod pipelines;
 pub mod readback;
 pub mod render;

@@ -1,12 +1,12 @@
 //! Everything of the G-buffer and shading passes that does not change with the scene or the frame: their
-//! shaders, uniform blocks, layouts and pipelines, and the environment texture.
+//! shaders, uniform blocks, layouts and pipelines, and the environment texture (`gpu::light`
+//! makes it and the BRDF table).
 
 use ao_core::gpu::{GpuContext, PipelineCache};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use crate::gpu::targets::{ALBEDO_FORMAT, DEPTH_FORMAT, EMISSION_FORMAT, LINEAR_DEPTH_FORMAT, MATERIAL_FORMAT, NORMAL_FORMAT, SHADING_NORMAL_FORMAT};
-use crate::model::environment::Environment;
 use crate::model::scene::WorldVertex;
 use crate::model::view::View;
 
@@ -365,7 +365,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         min_filter: wgpu::FilterMode::Linear,
         ..Default::default()
     });
-    let brdf_table = brdf_table_texture(ctx);
+    let brdf_table = crate::gpu::light::brdf_table_texture(ctx);
     // A stand-in until the renderer uploads its environment.
     let env_texture = white_texture.clone();
     Pipelines {
@@ -388,30 +388,6 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
         table_sampler,
         brdf_table,
     }
-}
-
-/// The split sum's BRDF table (`model::ibl::brdf_table`) as an `Rgba16Float` texture: (A, B) in red and
-/// green, n·v across, perceptual roughness down.
-fn brdf_table_texture(ctx: &GpuContext) -> wgpu::TextureView {
-    let n = crate::model::ibl::BRDF_TABLE_SIZE as u32;
-    let texels: Vec<u16> = crate::model::ibl::brdf_table().iter().flat_map(|t| [t[0], t[1], 0.0, 1.0].map(|c| half::f16::from_f32(c).to_bits())).collect();
-    ctx.device
-        .create_texture_with_data(
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("shade_brdf_table"),
-                size: wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba16Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            bytemuck::cast_slice(&texels),
-        )
-        .create_view(&Default::default())
 }
 
 /// The 1x1 white texture materials without a base-colour texture sample.
@@ -542,31 +518,6 @@ fn gbuffer_pipelines(
         [gbuffer_pipeline("fs_opaque", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_opaque", None)],
         [gbuffer_pipeline("fs_masked", Some(wgpu::Face::Back)), gbuffer_pipeline("fs_masked", None)],
     ]
-}
-
-/// The environment and its prefiltered levels as one `Rgba16Float` texture, a level per mip (level 0, the
-/// map itself, is what the sky shows).
-pub(crate) fn environment_texture(ctx: &GpuContext, env: &Environment) -> wgpu::TextureView {
-    let levels = env.rgba16_levels();
-    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("shade_environment"),
-        size: wgpu::Extent3d { width: env.width, height: env.height, depth_or_array_layers: 1 },
-        mip_level_count: levels.len() as u32,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba16Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    for (mip, (data, level)) in levels.iter().zip(&env.prefiltered).enumerate() {
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: mip as u32, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-            bytemuck::cast_slice(data),
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(level.width * 8), rows_per_image: Some(level.height) },
-            wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: 1 },
-        );
-    }
-    texture.create_view(&Default::default())
 }
 
 /// The sampler a material's base colour texture is read with: its wrap modes and filters, mipmaps

@@ -2,6 +2,7 @@
 //! them, the speed/accuracy sweep, and the fit to a reference.
 
 pub mod fit;
+pub mod lit;
 pub mod methods;
 pub mod motion;
 pub mod session;
