@@ -248,3 +248,61 @@ fn the_occlusion_map_meets_the_screen_space_ao_by_the_rule_and_its_strength_in_t
     let ao_again = render(&mut renderer, &scene, &camera, &AoParams { baked_ao: BakedAo::Off, multibounce: true, ..params }, View::Ao);
     assert_eq!(ao, ao_again);
 }
+
+/// The lit reference of `scene` (`measure::lit`) at `spp` rays a lobe, with the lit pixels.
+fn lit_reference(renderer: &mut Renderer, scene: &Scene, camera: &Camera, env: &Environment, spp: u32) -> (Vec<bool>, Vec<glam::DVec3>, Vec<glam::DVec3>) {
+    use ao_viewer::measure::lit;
+    let params = scene.default_params();
+    let gpu = GpuScene::new(renderer, scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
+    let shot = lit::Shot { scene: &gpu, camera, targets: &targets };
+    let env_view = lit::render_rgb(renderer, shot, &params, View::Env).unwrap();
+    let (samples, pixels) = lit::lit_pixels(renderer, &targets, camera, &gpu).unwrap();
+    let tracer = ao_viewer::measure::truth::tracer(scene);
+    let reference = lit::trace_lit(&tracer, &samples, &pixels, env, params.radius, spp, 7);
+    (reference.mask, reference.traced, env_view)
+}
+
+/// Where nothing occludes, the traced lit frame (GGX and cosine lobes sampled by Monte Carlo, the map read
+/// texel by texel) is what the split sum and the harmonics give: in a white furnace within 0.02 on the
+/// sphere's mean for a dielectric and a coloured metal (measured: white 0.9999 traced against 1.0003;
+/// gold's blue 0.356 against 0.369, the shading's roughness-dependent Fresnel at grazing angles).
+#[test]
+fn the_lit_reference_of_an_open_surface_agrees_with_the_shading() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let furnace = Environment::uniform([1.0; 3]);
+    renderer.set_environment(&furnace);
+    let camera = sphere_camera();
+    for material in [Material::pbr("white", [1.0; 4], 0.0, 0.5), Material::pbr("gold", [1.0, 0.78, 0.34, 1.0], 1.0, 0.35)] {
+        let scene = one_mesh(sphere(1.0), material.clone());
+        let (mask, traced, shaded) = lit_reference(&mut renderer, &scene, &camera, &furnace, 256);
+        let lit: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
+        assert!(lit.len() > (SIZE * SIZE / 4) as usize);
+        let mean = |img: &[glam::DVec3]| lit.iter().fold(glam::DVec3::ZERO, |a, &i| a + img[i]) / lit.len() as f64;
+        let (t, s) = (mean(&traced), mean(&shaded));
+        println!("{}: traced {t:.4}, shaded {s:.4}", material.name);
+        assert!((t - s).abs().max_element() < 0.02, "{}: traced {t}, shaded {s}", material.name);
+    }
+}
+
+/// A box on a floor: the traced lit frame is darker than the open light where the box hides the sky
+/// (at the contact), and the same far from it.
+#[test]
+fn the_lit_reference_darkens_where_geometry_hides_the_environment() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let env = Environment::procedural();
+    let scene = baked_crease(1.0, 0.0);
+    let camera = Camera { near: Some(0.5), far: Some(20.0), ..Camera::look_at([0.0, 1.6, 3.0], [0.0, 0.3, -0.5], 55.0) };
+    let (mask, traced, shaded) = lit_reference(&mut renderer, &scene, &camera, &env, 64);
+    let params = scene.default_params();
+    let ao = render(&mut renderer, &scene, &camera, &params, View::Ao);
+    let (creased, open): (Vec<usize>, Vec<usize>) = (0..mask.len()).filter(|&i| mask[i]).partition(|&i| ao[i][0] < 0.7);
+    assert!(!creased.is_empty() && !open.is_empty());
+    let ratio = |set: &[usize]| set.iter().map(|&i| traced[i].x / shaded[i].x.max(1e-6)).sum::<f64>() / set.len() as f64;
+    let (in_crease, in_open) = (ratio(&creased), ratio(&open));
+    println!("traced / unoccluded shading: {in_crease:.3} in the crease, {in_open:.3} in the open");
+    assert!(in_crease < in_open - 0.1, "{in_crease} {in_open}");
+    assert!(in_open > 0.85, "{in_open}");
+}

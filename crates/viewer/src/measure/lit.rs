@@ -45,14 +45,14 @@ impl LitPixel {
         self.normal.dot(self.to_camera).clamp(1e-4, 1.0)
     }
 
-    /// The diffuse lobe's weight per channel, as the shading splits the material's reflection (the split
-    /// sum with Fdez-Agüera's multiple scattering, `ambient_light` in shaders/lighting.wgsl): the diffuse
-    /// colour's share and the energy multiple scattering returns.
+    /// The diffuse lobe's weight per channel: the diffuse colour's share of what the specular lobe leaves,
+    /// and the energy multiple scattering returns (Fdez-Agüera 2019), with the single-scattering albedo
+    /// `F0 A + B` the specular rays gather (the table's (A, B); the shading's roughness-dependent Fresnel
+    /// is its own approximation, measured by the split's `shading` term).
     fn diffuse_weight(&self) -> DVec3 {
         let [a, b] = table(self.n_dot_v(), self.roughness);
         let f0 = self.f0();
-        let k_s = f0 + (DVec3::splat(1.0 - self.roughness).max(f0) - f0) * (1.0 - self.n_dot_v()).powi(5);
-        let fss_ess = k_s * a + DVec3::splat(b);
+        let fss_ess = f0 * a + DVec3::splat(b);
         let e_ms = 1.0 - (a + b);
         let f_avg = f0 + (DVec3::ONE - f0) / 21.0;
         let fms_ems = e_ms * fss_ess * f_avg / (DVec3::ONE - f_avg * e_ms);
