@@ -35,6 +35,8 @@ override NORMAL_MAP: bool = false;
 // The AO reads the shading-normal target (`Renderer::ao_normal_maps`): where no map applies it holds the
 // vertex normal instead of zero.
 override AO_NORMAL: bool = false;
+// Some material has a metallic-roughness or an occlusion texture; without, the factors stand alone.
+override MATERIAL_MAPS: bool = false;
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var<storage, read> material: Material;
@@ -110,10 +112,15 @@ fn surface(in: VertexOut) -> Surface {
     if EMISSION {
         s.emitted = material.emissive.rgb * textureSample(emissive_tex, emissive_sampler, in.emissive_uv).rgb;
     }
-    let metal_rough = textureSample(metal_rough_tex, metal_rough_sampler, in.uv);
-    s.metallic = clamp(material.metallic * metal_rough.b, 0.0, 1.0);
-    s.roughness = clamp(material.roughness * metal_rough.g, 0.0, 1.0);
-    s.occlusion = 1.0 + material.occlusion_strength * (textureSample(occlusion_tex, occlusion_sampler, in.uv).r - 1.0);
+    s.metallic = clamp(material.metallic, 0.0, 1.0);
+    s.roughness = clamp(material.roughness, 0.0, 1.0);
+    s.occlusion = 1.0;
+    if MATERIAL_MAPS {
+        let metal_rough = textureSample(metal_rough_tex, metal_rough_sampler, in.uv);
+        s.metallic = clamp(material.metallic * metal_rough.b, 0.0, 1.0);
+        s.roughness = clamp(material.roughness * metal_rough.g, 0.0, 1.0);
+        s.occlusion = 1.0 + material.occlusion_strength * (textureSample(occlusion_tex, occlusion_sampler, in.uv).r - 1.0);
+    }
     s.mapped = vec3<f32>(0.0);
     if NORMAL_MAP {
         let m = textureSample(normal_tex, normal_sampler, in.uv).xyz * 2.0 - 1.0;

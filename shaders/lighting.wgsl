@@ -54,6 +54,37 @@ const PI: f32 = 3.1415927;
 // Perceptual roughness below this makes the sun's GGX lobe a spike (most engines clamp near it).
 const MIN_ROUGHNESS: f32 = 0.045;
 
+fn pow5(x: f32) -> f32 {
+    let x2 = x * x;
+    return x2 * x2 * x;
+}
+
+// acos and atan2 within 1e-4 radians (a sixtieth of a texel of a 1024-wide map) at a fraction of the
+// exact functions' cost: acos by Abramowitz and Stegun 4.4.45, atan on [0, 1] by a minimax polynomial
+// with the octants folded onto it.
+fn acos_fast(x: f32) -> f32 {
+    let a = abs(x);
+    let r = sqrt(max(1.0 - a, 0.0)) * (1.5707288 + a * (-0.2121144 + a * (0.0742610 - 0.0187293 * a)));
+    return select(r, 3.1415927 - r, x < 0.0);
+}
+
+fn atan2_fast(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    let ay = abs(y);
+    let t = min(ax, ay) / max(max(ax, ay), 1.0e-30);
+    let t2 = t * t;
+    var r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 - 0.01172120 * t2)))));
+    r = select(r, 1.5707963 - r, ay > ax);
+    r = select(r, 3.1415927 - r, x < 0.0);
+    return select(r, -r, y < 0.0);
+}
+
+// `equirect_uv` with the fast functions: for the prefiltered levels, where an error far below a texel is
+// not seen (the sky, shown texel for texel, keeps the exact one).
+fn equirect_uv_fast(d: vec3<f32>) -> vec2<f32> {
+    return vec2<f32>(atan2_fast(d.x, -d.z) / 6.2831853 + 0.5, acos_fast(clamp(d.y, -1.0, 1.0)) / 3.1415927);
+}
+
 fn f0_of(m: Pbr) -> vec3<f32> {
     return mix(vec3<f32>(m.f0_dielectric), m.base_color, m.metallic);
 }
@@ -70,7 +101,7 @@ fn equirect_uv(d: vec3<f32>) -> vec2<f32> {
 fn ambient_light(m: Pbr, n_dot_v: f32, irradiance: vec3<f32>, prefiltered: vec3<f32>, table: vec2<f32>) -> Ambient {
     let f0 = f0_of(m);
     // Schlick's Fresnel averaged over the lobe, its grazing value lowered with roughness.
-    let k_s = f0 + (max(vec3<f32>(1.0 - m.roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
+    let k_s = f0 + (max(vec3<f32>(1.0 - m.roughness), f0) - f0) * pow5(1.0 - n_dot_v);
     let fss_ess = k_s * table.x + table.y;
     let e_ms = 1.0 - (table.x + table.y);
     let f_avg = f0 + (1.0 - f0) / 21.0;
@@ -96,7 +127,7 @@ fn sun_light(m: Pbr, n: vec3<f32>, v: vec3<f32>, sun_direction: vec4<f32>, sun_c
     let d_denominator = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
     let d = a2 / (PI * d_denominator * d_denominator);
     let vis = 0.5 / (n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2) + n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2));
-    let f = f0_of(m) + (1.0 - f0_of(m)) * pow(1.0 - v_dot_h, 5.0);
+    let f = f0_of(m) + (1.0 - f0_of(m)) * pow5(1.0 - v_dot_h);
     let diffuse = (1.0 - f) * m.base_color * (1.0 - m.metallic) / PI;
     return (diffuse + f * d * vis) * n_dot_l * sun_color;
 }

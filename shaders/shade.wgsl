@@ -135,7 +135,7 @@ fn environment(d: vec3<f32>) -> vec3<f32> {
 // level roughness x (levels - 1), blended between the two nearest.
 fn prefiltered(d: vec3<f32>, roughness: f32) -> vec3<f32> {
     let lod = roughness * f32(textureNumLevels(env_tex) - 1u);
-    return textureSampleLevel(env_tex, env_sampler, equirect_uv(d), lod).rgb;
+    return textureSampleLevel(env_tex, env_sampler, equirect_uv_fast(d), lod).rgb;
 }
 
 // The G-buffer's material at pixel `g`: metallic, perceptual roughness, baked occlusion, sqrt(F0 of a

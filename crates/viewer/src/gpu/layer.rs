@@ -31,8 +31,9 @@ impl LayerPipelines {
             bind_group_layouts: &[Some(camera_layout), Some(material_layout), Some(&shade_layout)],
             immediate_size: 0,
         });
-        // Every texture a see-through material has is read: its emission and its normal map.
-        let constants = [("EMISSION", 1.0), ("NORMAL_MAP", 1.0)];
+        // Every texture a see-through material has is read: its emission, its normal map, its
+        // metallic-roughness map.
+        let constants = [("EMISSION", 1.0), ("NORMAL_MAP", 1.0), ("MATERIAL_MAPS", 1.0)];
         // colour = alpha c + (1 - alpha) colour; what is let through = (1 - alpha) of it.
         let over = wgpu::BlendState {
             color: wgpu::BlendComponent {

@@ -239,11 +239,14 @@ pub(crate) fn baked_ao_code(rule: ao_core::BakedAo) -> u32 {
     }
 }
 
-/// Which of the G-buffer's optional targets a scene draws: the emission, the shading normal.
+/// Which of the G-buffer's optional targets a scene draws (the emission, the shading normal), and whether
+/// its material target reads the metallic-roughness and occlusion textures (a scene with none has its
+/// factors written without sampling).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub(crate) struct GBufferExtras {
     pub(crate) emission: bool,
     pub(crate) normal_map: bool,
+    pub(crate) material_maps: bool,
     /// The shading-normal target holds the geometric normal where no map applies, so that the AO can
     /// read it (`Renderer::ao_normal_maps`); needs `normal_map`.
     pub(crate) ao_normal: bool,
@@ -462,7 +465,10 @@ impl GBufferExtras {
 
     /// Whether a G-buffer drawn with these targets has every one of `other`'s.
     pub(crate) fn covers(self, other: Self) -> bool {
-        (self.emission || !other.emission) && (self.normal_map || !other.normal_map) && self.ao_normal == other.ao_normal
+        (self.emission || !other.emission)
+            && (self.normal_map || !other.normal_map)
+            && (self.material_maps || !other.material_maps)
+            && self.ao_normal == other.ao_normal
     }
 
     /// The optional targets a scene asks for, as far as the device's colour attachment bytes allow: both
@@ -490,6 +496,7 @@ fn gbuffer_pipelines(
         ("EMISSION", f64::from(u8::from(extras.emission))),
         ("NORMAL_MAP", f64::from(u8::from(extras.normal_map))),
         ("AO_NORMAL", f64::from(u8::from(extras.ao_reads_shading_normal()))),
+        ("MATERIAL_MAPS", f64::from(u8::from(extras.material_maps))),
     ];
     let gbuffer_pipeline = |entry: &str, cull_mode: Option<wgpu::Face>| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -546,7 +553,7 @@ mod tests {
 
     #[test]
     fn the_gbuffer_fits_webgpus_32_bytes_a_pixel_with_one_optional_target_and_takes_40_with_both() {
-        let extras = |emission, normal_map| GBufferExtras { emission, normal_map, ao_normal: false };
+        let extras = |emission, normal_map| GBufferExtras { emission, normal_map, ..Default::default() };
         assert_eq!(gbuffer_bytes(extras(false, false)), 24);
         assert_eq!(gbuffer_bytes(extras(true, false)), 32);
         assert_eq!(gbuffer_bytes(extras(false, true)), 32);

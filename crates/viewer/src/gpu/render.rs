@@ -214,8 +214,10 @@ impl Renderer {
         let clip_from_world = camera.clip_from_view(w, h, g, near, far) * view_from_world;
         let (clip, view) = (clip_from_world.to_cols_array_2d(), view_from_world.to_cols_array_2d());
         self.ctx.queue.write_buffer(&self.pipes.camera_buffer, 0, bytemuck::bytes_of(&CameraUniform { clip_from_world: clip, view_from_world: view }));
-        // The emission and the shading normal only where a shown view shades with them (a lit one).
-        let shaded = present != Present::None && spec.views().any(View::is_lit);
+        // The emission, the shading normal and the material's textures only where a shown view reads
+        // them (a lit one, the baked AO).
+        let shaded = present != Present::None && spec.views().any(View::reads_material);
+        let lit = present != Present::None && spec.views().any(View::is_lit);
         let mut extras = if shaded { scene.extras } else { Default::default() };
         // An AO that reads the normal maps needs the mapped normal in every frame that estimates.
         if self.ao_normal_maps && scene.extras.normal_map {
@@ -234,7 +236,7 @@ impl Renderer {
             view_from_world,
             depth_white: camera.depth_white(&scene.bounds),
             extras,
-            layer: shaded && scene.layer.is_some(),
+            layer: lit && scene.layer.is_some(),
         };
         self.last_ao_normal = frame.extras.ao_reads_shading_normal();
         let timed = self.timer.enabled();

@@ -181,7 +181,9 @@ impl GpuScene {
             }),
             draws: blended.draws,
         });
-        let extras = GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), ao_normal: false }.within(device);
+        let extras =
+            GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), material_maps: scene.has_material_maps(), ao_normal: false }
+                .within(device);
         // Built here, so that a scene's first frame does not wait on them.
         pipes.gbuffer_for(extras);
         Self {

@@ -38,6 +38,7 @@ const SHADING_ONLY: &[&str] = &[
     "KHR_texture_basisu",
     "EXT_texture_webp",
     "KHR_lights_punctual",
+    "EXT_lights_image_based",
 ];
 /// Extensions a file may require that loading applies: compressed and quantized geometry, GPU instancing,
 /// texture transforms, unlit materials, emissive strength, and the dielectric reflectance of an index of
@@ -59,7 +60,12 @@ pub fn load(path: &Path) -> Result<Scene> {
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let base = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-    load_slice(&bytes, &base, name).with_context(|| path.display().to_string())
+    let scene = load_slice(&bytes, &base, name).with_context(|| path.display().to_string())?;
+    // Missing images also say so where a person running the command line looks, once per file.
+    for note in scene.skipped.iter().filter(|n| n.contains("unreadable texture")) {
+        eprintln!("warning: {}: {note}", path.display());
+    }
+    Ok(scene)
 }
 
 /// Loads glTF from memory; external files are looked up under `base`.
@@ -129,6 +135,7 @@ pub fn load_slice(bytes: &[u8], base: &Path, name: String) -> Result<Scene> {
     for (ext, required) in shading_only {
         let what = match ext.as_str() {
             "KHR_lights_punctual" => "lights not drawn (the environment and the sun light the scene)",
+            "EXT_lights_image_based" => "the file's image-based light is not used (the viewer's environment lights the scene)",
             "KHR_materials_transmission" | "KHR_materials_volume" => "drawn opaque, with the core material",
             _ => "drawn with the core material",
         };
@@ -182,8 +189,8 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     let mut skipped: BTreeMap<String, usize> = BTreeMap::new();
 
     let (textures, texture_map, texture_notes) = load_textures(doc, &views, base);
-    for n in texture_notes {
-        *skipped.entry(n).or_default() += 1;
+    for (note, count) in texture_notes {
+        *skipped.entry(note).or_default() += count;
     }
     let mut materials = read_materials(doc, &texture_map, &mut skipped);
     let default_material = materials.len();
@@ -212,7 +219,8 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             let own = emissive.filter(|e| base.is_some_and(|b| b != *e));
             // A normal map is read through the same coordinates (nearly always so); one that reads others
             // is left out, and said.
-            let normal = prim.material().normal_texture().map(|n| normal_uv_source(&n));
+            // (Only a map that was decoded: one that could not be read draws nothing and needs no tangents.)
+            let normal = prim.material().normal_texture().filter(|n| texture_map.contains_key(&(n.texture().index(), true))).map(|n| normal_uv_source(&n));
             let normal_mapped = normal.is_some_and(|n| n == main || (base.is_none() && emissive.is_none()));
             if normal.is_some() && !normal_mapped {
                 *skipped.entry("normal maps reading other texture coordinates than the base colour (drawn without)".into()).or_default() += 1;
@@ -454,7 +462,7 @@ type TextureMap = HashMap<(usize, bool), usize>;
 /// an occlusion map (linear), two at a
 /// time. Returns the images, the map from glTF texture to image, and notes for textures that could not
 /// be read.
-fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, TextureMap, Vec<String>) {
+fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<TextureImage>, TextureMap, Vec<(String, usize)>) {
     let mut wanted: Vec<(gltf::Texture, bool)> = Vec::new();
     for m in doc.materials() {
         let colour = [m.pbr_metallic_roughness().base_color_texture(), m.emissive_texture()].into_iter().flatten().map(|i| (i.texture(), false));
@@ -471,11 +479,22 @@ fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<Textu
     }
     let decode = |(tex, linear): &(gltf::Texture, bool)| -> Result<TextureImage> {
         let image = tex.source();
-        let label = format!("texture {} ('{}')", tex.index(), tex.name().or(image.name()).unwrap_or(""));
-        let bytes: Vec<u8> = match image.source() {
-            gltf::image::Source::View { view, .. } => views.bytes(view.index()).ok_or_else(|| anyhow!("{label}: no buffer view {}", view.index()))?.to_vec(),
-            gltf::image::Source::Uri { uri, .. } => read_uri(uri, base).with_context(|| label.clone())?,
+        // Named by the file's name for it, else by its image's index and where it comes from.
+        let label = match (tex.name().or(image.name()), image.source()) {
+            (Some(name), _) => format!("texture {} ('{name}')", tex.index()),
+            (None, gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => format!("texture {} (image {}, '{uri}')", tex.index(), image.index()),
+            (None, _) => format!("texture {} (image {}, embedded)", tex.index(), image.index()),
         };
+        let (bytes, mime): (Vec<u8>, Option<&str>) = match image.source() {
+            gltf::image::Source::View { view, mime_type } => {
+                (views.bytes(view.index()).ok_or_else(|| anyhow!("{label}: no buffer view {}", view.index()))?.to_vec(), Some(mime_type))
+            }
+            gltf::image::Source::Uri { uri, mime_type } => (read_uri(uri, base).with_context(|| label.clone())?, mime_type),
+        };
+        // KTX2 (KHR_texture_basisu's container) has no maintained pure-Rust Basis Universal transcoder.
+        if bytes.starts_with(&[0xAB, b'K', b'T', b'X', b' ', b'2', b'0', 0xBB]) || mime == Some("image/ktx2") {
+            bail!("{label}: a KTX2 / Basis Universal image (KHR_texture_basisu), which is not decoded");
+        }
         let decoded = image::load_from_memory(&bytes).map_err(|e| anyhow!("{label}: cannot decode: {e}"))?.to_rgba8();
         let (width, height) = decoded.dimensions();
         Ok(TextureImage { name: label, width, height, rgba8: decoded.into_raw(), linear: *linear })
@@ -489,17 +508,29 @@ fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<Textu
     });
     let mut images = Vec::new();
     let mut map = HashMap::new();
-    let mut notes = Vec::new();
+    let mut failed = Vec::new();
     for ((tex, linear), result) in wanted.iter().zip(results) {
         match result {
             Ok(img) => {
                 map.insert((tex.index(), *linear), images.len());
                 images.push(img);
             }
-            Err(e) => notes.push(format!("unreadable texture ({e:#})")),
+            Err(e) => failed.push(format!("{e:#}")),
         }
     }
-    (images, map, notes)
+    (images, map, unreadable_note(&failed))
+}
+
+/// One note for every texture that could not be read, counted, the first three named: a file with a
+/// dozen missing images gets one line, not a dozen.
+fn unreadable_note(failed: &[String]) -> Vec<(String, usize)> {
+    if failed.is_empty() {
+        return Vec::new();
+    }
+    let shown: Vec<&str> = failed.iter().take(3).map(String::as_str).collect();
+    let more = if failed.len() > 3 { format!("; and {} more", failed.len() - 3) } else { String::new() };
+    let what = if failed.len() == 1 { "texture" } else { "textures" };
+    vec![(format!("unreadable {what}, drawn with the material's factors ({}{more})", shown.join("; ")), failed.len())]
 }
 
 pub(crate) fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {

@@ -237,6 +237,12 @@ impl Scene {
         })
     }
 
+    /// Whether a material (drawn or see-through) has a metallic-roughness or an occlusion texture: only then
+    /// does the G-buffer sample them.
+    pub fn has_material_maps(&self) -> bool {
+        self.materials.iter().any(|m| m.metallic_roughness_texture.is_some() || m.occlusion_texture.is_some())
+    }
+
     /// Whether a drawn mesh's material has a baked occlusion map (`occlusionTexture`).
     pub fn has_occlusion_maps(&self) -> bool {
         self.instances.iter().any(|i| self.materials.get(self.meshes[i.mesh].material).is_some_and(|m| m.occlusion_texture.is_some()))

@@ -88,6 +88,11 @@ impl View {
     pub fn is_lit(self) -> bool {
         matches!(self, View::Lit | View::Env | View::LitBaked)
     }
+    /// Whether the view reads the G-buffer's material target beyond its factors (the lit views, the baked
+    /// AO): the frame then draws the material's textures and the optional targets the shading uses.
+    pub fn reads_material(self) -> bool {
+        self.is_lit() || self == View::BakedAo
+    }
     /// Whether the view shows the filtered AO.
     pub fn needs_filter(self) -> bool {
         matches!(self, View::Lit | View::Ao)

@@ -314,7 +314,7 @@ fn help_section(ui: &mut egui::Ui) {
 pub const SHORTCUTS: [(&str, &str); 18] = [
     ("Tab", "hide or show the side panel"),
     ("F", "frame all: the whole scene in view"),
-    ("1 … 8", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health"),
+    ("1 … 9, 0", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health, history, baked AO"),
     ("P", "pin the current view as A"),
     ("X", "flick between A and the live view"),
     ("T", "trace a reference for this view"),

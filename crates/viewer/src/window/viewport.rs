@@ -226,6 +226,12 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
                     if viewer.params.lod { "" } else { " (shader LOD is off: every pixel evaluates all its samples)" }
                 ));
             }
+            if views.contains(&Some(View::BakedAo)) {
+                lines.push(format!(
+                    "baked AO: the file's occlusion map with its strength, white where a material has none{}",
+                    if viewer.scene.has_occlusion_maps() { "" } else { " (this scene has no occlusion map: all white)" }
+                ));
+            }
             if views.contains(&Some(View::History)) {
                 lines.push(format!(
                     "history: red one frame (newly seen or started again) · green {} frames (the full history) · dark blue nothing accumulates{}",
