@@ -26,6 +26,9 @@ pub trait Lobes: Sync {
     fn radiance(&self, dir: [f32; 3]) -> [f32; 3];
 }
 
+/// One pixel's light per lobe with and without visibility, and its standard error.
+type PixelLight = (Vec<[f64; 3]>, Vec<[f64; 3]>, f64);
+
 /// Per pixel and lobe, the light the lobe gathers with visibility (`seen`) and without (`open`), RGB;
 /// zeros where there is no geometry.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,7 +53,7 @@ pub fn integrate_light(tracer: &Tracer, pixels: &[Option<Sample>], lobes: &dyn L
         let scale = tracer.scale;
         let n = spp.max(MIN_SPP);
         let lobe_count = lobes.count();
-        let results: Vec<(Vec<[f64; 3]>, Vec<[f64; 3]>, f64)> = pixels
+        let results: Vec<PixelLight> = pixels
             .par_iter()
             .enumerate()
             .map(|(i, px)| {

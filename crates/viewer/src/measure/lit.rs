@@ -119,10 +119,14 @@ impl Lobes for MaterialLobes<'_> {
     }
 }
 
+/// Per pixel of a view, its AO sample and what the lit reference knows of it (`None` for both where it
+/// traces nothing).
+pub type LitPixels = (Vec<Option<Sample>>, Vec<Option<LitPixel>>);
+
 /// The pixels of the last G-buffer rendered into `targets` as the lit reference reads them (`None`: no
 /// geometry, an unlit material, or a see-through surface in front, which the reference does not trace),
 /// beside their AO samples.
-pub fn lit_pixels(renderer: &Renderer, targets: &FrameTargets, camera: &Camera, scene: &GpuScene) -> Result<(Vec<Option<Sample>>, Vec<Option<LitPixel>>)> {
+pub fn lit_pixels(renderer: &Renderer, targets: &FrameTargets, camera: &Camera, scene: &GpuScene) -> Result<LitPixels> {
     let (device, queue) = (&renderer.ctx.device, &renderer.ctx.queue);
     let view = super::truth::gbuffer_view(renderer, targets, camera)?;
     let albedo = ao_core::gpu::read_texture_rgba(device, queue, &targets.albedo)?;
@@ -152,7 +156,7 @@ pub fn lit_pixels(renderer: &Renderer, targets: &FrameTargets, camera: &Camera, 
         let mapped = shading.as_ref().map(|t| Vec3::new(t[i][0], t[i][1], t[i][2])).filter(|n| n.length_squared() > 0.25);
         let normal = match mapped {
             Some(n) => world_from_view.transform_vector3(n).normalize().as_dvec3(),
-            None => DVec3::from(Vec3::from(s.normal).as_dvec3()),
+            None => Vec3::from(s.normal).as_dvec3(),
         };
         let position = Vec3::from(s.position);
         let to_camera = match camera.projection {

@@ -360,9 +360,10 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap, skipped: &mut 
             let linear = |index: usize| texture_map.get(&(index, true)).copied();
             // KHR_materials_ior sets the dielectric's reflectance, KHR_materials_specular scales it (its
             // colour taken by its largest channel; its textures are not read).
-            let ior = m.ior().unwrap_or(1.5);
+            // (In f64, so that the default index of 1.5 gives 0.04 exactly, as typed.)
+            let ior = f64::from(m.ior().unwrap_or(1.5));
             let f0_ior = ((ior - 1.0) / (ior + 1.0)).powi(2);
-            let specular = m.specular().map_or(1.0, |s| s.specular_factor() * s.specular_color_factor().into_iter().fold(0.0, f32::max));
+            let specular = m.specular().map_or(1.0, |s| f64::from(s.specular_factor() * s.specular_color_factor().into_iter().fold(0.0, f32::max)));
             if m.specular().is_some_and(|s| s.specular_texture().is_some() || s.specular_color_texture().is_some()) {
                 *skipped.entry("KHR_materials_specular textures (factors used)".into()).or_default() += 1;
             }
@@ -388,7 +389,7 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap, skipped: &mut 
                 occlusion_texture: occlusion.as_ref().and_then(|t| linear(t.texture().index())),
                 occlusion_strength: occlusion.as_ref().map_or(1.0, |t| t.strength().clamp(0.0, 1.0)),
                 occlusion_sampler: occlusion.as_ref().map(|t| sampler(&t.texture().sampler())).unwrap_or_default(),
-                specular_f0: (f0_ior * specular).clamp(0.0, 1.0),
+                specular_f0: (f0_ior * specular).clamp(0.0, 1.0) as f32,
             }
         })
         .collect()

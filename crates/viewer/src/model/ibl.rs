@@ -366,8 +366,8 @@ mod tests {
         let p0 = power(&chain[0]);
         let at = |k: usize, d: DVec3| sample_chain(&chain, d, level_roughness(k, chain.len())).x;
         let away = DVec3::new(-0.3, 0.5, 0.8).normalize();
-        for k in 1..chain.len() {
-            let p = power(&chain[k]);
+        for (k, level) in chain.iter().enumerate().skip(1) {
+            let p = power(level);
             assert!((p / p0 - 1.0).abs() < 0.1, "level {k}: power {p} against {p0}");
             assert!(at(k, patch) > at(k, away), "level {k}");
         }
