@@ -115,13 +115,11 @@ fn a_red_metal_is_red_at_its_centre_and_turns_white_towards_its_rim() {
     assert!((chalk_env[middle][0] - env[middle][0]).abs() > 0.02 || chalk_env[middle][1] > env[middle][1], "the metal shades as chalk does");
 }
 
-#[test]
-fn a_smooth_metal_reflects_the_bright_patch_where_its_reflection_points_and_only_there() {
-    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
-    let mut renderer = Renderer::new(ctx).unwrap();
-    // The camera looks down at a mirror floor; the ray through the image's centre reflects towards `patch`.
-    let (eye, target) = (Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO);
-    let ray = (target - eye).normalize();
+/// A mirror floor (metal, roughness 0.05) seen from `eye`, under an environment dark but for a patch 10
+/// degrees across where the ray through the image's centre reflects to; `material` makes the floor's
+/// material (its metallic and roughness from factors or from a texture).
+fn mirror_image(renderer: &mut Renderer, eye: Vec3, material: impl Fn(f32) -> (Material, Vec<TextureImage>), roughness: f32) -> Vec<[f32; 3]> {
+    let ray = (Vec3::ZERO - eye).normalize();
     let patch = Vec3::new(ray.x, -ray.y, ray.z);
     let env = Environment::from_fn("patch", 256, 128, |d| if d.dot(patch) > 0.985 { [20.0; 3] } else { [0.05; 3] });
     renderer.set_environment(&env);
@@ -129,28 +127,108 @@ fn a_smooth_metal_reflects_the_bright_patch_where_its_reflection_points_and_only
         name: "floor".into(),
         positions: vec![[-30.0, 0.0, 30.0], [30.0, 0.0, 30.0], [30.0, 0.0, -30.0], [-30.0, 0.0, -30.0]],
         normals: vec![[0.0, 1.0, 0.0]; 4],
+        uvs: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
         indices: vec![0, 1, 2, 0, 2, 3],
         ..Default::default()
     };
-    let scene = one_mesh(floor, Material::pbr("mirror", [0.95, 0.95, 0.95, 1.0], 1.0, 0.05));
-    let camera = Camera { near: Some(0.5), far: Some(80.0), ..Camera::look_at(eye.to_array(), target.to_array(), 40.0) };
-    let params = scene.default_params();
-    let image = render(&mut renderer, &scene, &camera, &params, View::Env);
-    let at = |x: u32, y: u32| image[(y * SIZE + x) as usize][0];
+    let (m, textures) = material(roughness);
+    let scene = Scene { textures, ..one_mesh(floor, m) };
+    let camera = Camera { near: Some(0.5), far: Some(80.0), ..Camera::look_at(eye.to_array(), [0.0; 3], 40.0) };
+    render(renderer, &scene, &camera, &scene.default_params(), View::Env)
+}
+
+#[test]
+fn a_smooth_metal_reflects_the_bright_patch_where_its_reflection_points_and_only_there() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let factors = |roughness: f32| (Material::pbr("mirror", [0.95, 0.95, 0.95, 1.0], 1.0, roughness), Vec::new());
+    // Metallic and roughness from the texture's blue and green (glTF), the factors 1: swapped channels
+    // would make a rough dielectric that shows no patch.
+    let textured = |roughness: f32| {
+        let texel = [0, (roughness * 255.0).round() as u8, 255, 255];
+        let map = TextureImage { name: "metal-rough".into(), width: 1, height: 1, rgba8: texel.to_vec(), linear: true };
+        (Material { metallic_roughness_texture: Some(0), ..Material::pbr("mirror", [0.95, 0.95, 0.95, 1.0], 1.0, 1.0) }, vec![map])
+    };
     let c = SIZE / 2;
-    // The patch (about 10 degrees across) covers the centre; the reflection points into the dark sky a
-    // quarter of the image away.
-    assert!(at(c, c) > 5.0, "centre: {}", at(c, c));
-    for (x, y) in [(c, 8), (c, SIZE - 8), (8, c), (SIZE - 8, c)] {
-        assert!(at(x, y) < 0.5, "({x}, {y}): {}", at(x, y));
+    // Looking down the -z axis, and from the side and front, so that the reflection points at +x, -x, +z
+    // and -z of the map.
+    for eye in [Vec3::new(0.0, 2.0, 4.0), Vec3::new(2.0, 2.0, -3.0), Vec3::new(-3.0, 1.5, 1.0)] {
+        for (what, material) in [("factors", &factors as &dyn Fn(f32) -> (Material, Vec<TextureImage>)), ("texture", &textured)] {
+            let image = mirror_image(&mut renderer, eye, material, 0.05);
+            let at = |x: u32, y: u32| image[(y * SIZE + x) as usize][0];
+            // The patch covers the centre; the reflection points into the dark sky a quarter of the image away.
+            assert!(at(c, c) > 5.0, "{eye} {what}: centre {}", at(c, c));
+            for (x, y) in [(c, 8), (c, SIZE - 8), (8, c), (SIZE - 8, c)] {
+                assert!(at(x, y) < 0.5, "{eye} {what}: ({x}, {y}) {}", at(x, y));
+            }
+            let brightest = (0..SIZE * SIZE).max_by(|&a, &b| image[a as usize][0].total_cmp(&image[b as usize][0])).unwrap();
+            let (bx, by) = (brightest % SIZE, brightest / SIZE);
+            assert!(bx.abs_diff(c) <= 6 && by.abs_diff(c) <= 6, "{eye} {what}: the brightest pixel is at ({bx}, {by})");
+            // A rough metal spreads the patch: the centre is far dimmer.
+            let spread = mirror_image(&mut renderer, eye, material, 0.8);
+            assert!(spread[(c * SIZE + c) as usize][0] < 0.5 * at(c, c), "{eye} {what}: rough centre {}", spread[(c * SIZE + c) as usize][0]);
+        }
     }
-    let brightest = (0..SIZE * SIZE).max_by(|&a, &b| image[a as usize][0].total_cmp(&image[b as usize][0])).unwrap();
-    let (bx, by) = (brightest % SIZE, brightest / SIZE);
-    assert!(bx.abs_diff(c) <= 6 && by.abs_diff(c) <= 6, "the brightest pixel is at ({bx}, {by})");
-    // A rough metal spreads the patch: the centre is far dimmer, the image's edges brighter.
-    let rough = one_mesh(scene.meshes[0].clone(), Material::pbr("brushed", [0.95, 0.95, 0.95, 1.0], 1.0, 0.8));
-    let spread = render(&mut renderer, &rough, &camera, &params, View::Env);
-    assert!(spread[(c * SIZE + c) as usize][0] < 0.5 * at(c, c), "rough centre {}", spread[(c * SIZE + c) as usize][0]);
+}
+
+/// A grey metal (F0 = 0.5) in the white furnace faces the camera at the sphere's centre, where the split
+/// sum reduces to F0 A + B plus multiple scattering: checked against A and B from the f64 quadrature (not
+/// the table), so that a wrong table shows; a white surface would return 1 whatever the table held.
+#[test]
+fn a_grey_metal_in_the_furnace_returns_the_quadratures_albedo() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    let camera = sphere_camera();
+    for roughness in [0.3f32, 0.6, 0.9] {
+        let scene = one_mesh(sphere(1.0), Material::pbr("grey metal", [0.5, 0.5, 0.5, 1.0], 1.0, roughness));
+        let env = render(&mut renderer, &scene, &camera, &scene.default_params(), View::Env);
+        let centre = env[(SIZE / 2 * SIZE + SIZE / 2) as usize][0];
+        // n·v a little under 1 at the pixel's centre; (1 - n·v)^5 is negligible there.
+        let (a, b) = ao_viewer::model::ibl::directional_albedo(0.999, f64::from(roughness), 400);
+        let (f0, e_ms) = (0.5, 1.0 - (a + b));
+        let fss_ess = f0 * a + b;
+        let f_avg = f0 + (1.0 - f0) / 21.0;
+        let expected = fss_ess + e_ms * fss_ess * f_avg / (1.0 - f_avg * e_ms);
+        println!("grey metal, roughness {roughness}: {centre:.4} against {expected:.4}");
+        assert!((f64::from(centre) - expected).abs() < 5e-3, "roughness {roughness}: {centre} against {expected}");
+    }
+}
+
+/// The sun's light on the sphere's centre pixel against GGX evaluated on the CPU for that pixel's normal and
+/// view ray with the same D, visibility and Fresnel, for a dielectric and metals, in a black environment.
+#[test]
+fn the_suns_light_is_lambert_and_ggx() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    renderer.set_environment(&Environment::uniform([0.0; 3]));
+    let camera = sphere_camera();
+    for (deg, metallic, roughness) in [(30.0f32, 0.0f32, 0.5f32), (50.0, 1.0, 0.3), (10.0, 1.0, 0.2)] {
+        let l = Vec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
+        renderer.lighting =
+            ao_viewer::model::environment::Lighting { sun_enabled: true, sun_direction: l.to_array(), sun_color: [2.0, 2.0, 2.0], exposure: 1.0 };
+        let base = 0.8f64;
+        let scene = one_mesh(sphere(1.0), Material::pbr("paint", [base as f32, base as f32, base as f32, 1.0], metallic, roughness));
+        let params = AoParams { samples: 0, ..scene.default_params() };
+        let lit = render(&mut renderer, &scene, &camera, &params, View::Lit);
+        let normals = render(&mut renderer, &scene, &camera, &params, View::Normals);
+        let i = (SIZE / 2 * SIZE + SIZE / 2) as usize;
+        let got = f64::from(lit[i][0]);
+        // The pixel's own normal and view ray (the camera looks down -z from +z: view space is world
+        // space), since a narrow lobe changes fast with the angle between them.
+        let focal = 0.5 * f64::from(SIZE) / 25f64.to_radians().tan();
+        let v = -glam::DVec3::new(0.5 / focal, -0.5 / focal, -1.0).normalize();
+        let (n, l) = (Vec3::from(normals[i]).as_dvec3().normalize(), l.as_dvec3());
+        let h = (l + v).normalize();
+        let alpha = f64::from(roughness).powi(2);
+        let f0 = 0.04 + (base - 0.04) * f64::from(metallic);
+        let f = f0 + (1.0 - f0) * (1.0 - v.dot(h)).powi(5);
+        let specular = ao_viewer::model::ibl::ggx_d(n.dot(h), alpha) * ao_viewer::model::ibl::smith_visibility(n.dot(v), n.dot(l), alpha) * f;
+        let diffuse = (1.0 - f) * base * (1.0 - f64::from(metallic)) / std::f64::consts::PI;
+        let expected = (diffuse + specular) * n.dot(l) * 2.0;
+        println!("sun at {deg} degrees, metallic {metallic}, roughness {roughness}: {got:.4} against {expected:.4}");
+        assert!((got - expected).abs() < 0.02 * expected + 2e-3, "{deg} {metallic} {roughness}: {got} against {expected}");
+    }
 }
 
 /// A floor and a wall meeting in a crease, their material's occlusion map `baked` on the half x < 0 and 1
@@ -231,7 +309,7 @@ fn the_occlusion_map_meets_the_screen_space_ao_by_the_rule_and_its_strength_in_t
             }
         }
         println!("{rule:?}: largest relative difference from S + D c(ao, baked): {worst:.4}");
-        assert!(worst < 0.01, "{rule:?}: {worst}");
+        assert!(worst < 1e-3, "{rule:?}: {worst}");
     }
     // The map's strength: 1 + s (o - 1).
     let half = baked_crease(0.3, 0.5);

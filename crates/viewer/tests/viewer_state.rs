@@ -325,6 +325,15 @@ fn frames_redo_only_what_changed() {
     v.dirty = true;
     v.render().unwrap();
     assert!(passes(&v).contains(&kept_pass(Pass::AoEstimate)) && passes(&v).contains(&kept_pass(Pass::AoFilter)), "{:?}", passes(&v));
+    // A lit-frame setting: only the shading runs, and the picture changes (the built-in scene's creases
+    // lose their reflections' occlusion without specular occlusion).
+    let before = v.shown_image().unwrap().0;
+    v.params.specular_occlusion = false;
+    v.dirty = true;
+    v.render().unwrap();
+    assert!(passes(&v).contains(&kept_pass(Pass::AoEstimate)) && passes(&v).contains(&kept_pass(Pass::AoFilter)), "{:?}", passes(&v));
+    assert!(v.shown_image().unwrap().0.rgba != before.rgba, "turning specular occlusion off changed nothing");
+    v.params.specular_occlusion = true;
     // The camera: everything runs.
     let camera = v.controller;
     v.controller.orbit(20.0, 0.0);

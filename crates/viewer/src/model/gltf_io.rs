@@ -344,10 +344,10 @@ fn read_materials(doc: &gltf::Document, texture_map: &TextureMap, skipped: &mut 
                 gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
             };
             // The coordinates the vertices carry for this material (as `from_document` picks them).
-            let main = uv_source(pbr.base_color_texture())
-                .or(uv_source(m.emissive_texture()))
-                .or(m.normal_texture().map(|n| normal_uv_source(&n)))
-                .unwrap_or_default();
+            // (A normal map counts only where it was decoded, as there.)
+            let decoded_normal = m.normal_texture().filter(|n| texture_map.contains_key(&(n.texture().index(), true)));
+            let main =
+                uv_source(pbr.base_color_texture()).or(uv_source(m.emissive_texture())).or(decoded_normal.map(|n| normal_uv_source(&n))).unwrap_or_default();
             let mut same_uvs = |what: &str, source: UvSource| {
                 let same = source == main;
                 if !same {
@@ -510,13 +510,16 @@ fn load_textures(doc: &gltf::Document, views: &Views, base: &Path) -> (Vec<Textu
     let mut images = Vec::new();
     let mut map = HashMap::new();
     let mut failed = Vec::new();
+    // An image that fails as colour and as data is one image that could not be read.
+    let mut failed_images = std::collections::HashSet::new();
     for ((tex, linear), result) in wanted.iter().zip(results) {
         match result {
             Ok(img) => {
                 map.insert((tex.index(), *linear), images.len());
                 images.push(img);
             }
-            Err(e) => failed.push(format!("{e:#}")),
+            Err(e) if failed_images.insert(tex.source().index()) => failed.push(format!("{e:#}")),
+            Err(_) => {}
         }
     }
     (images, map, unreadable_note(&failed))

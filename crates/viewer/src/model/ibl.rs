@@ -94,7 +94,7 @@ fn split_sum_sampled(n_dot_v: f64, roughness: f64, samples: u32) -> (f64, f64) {
 
 /// (A, B) with F0·A + B = ∫ f(v, l) cos θ_l dω for GGX with Smith's height-correlated visibility and
 /// Schlick's Fresnel, by midpoint quadrature over the hemisphere of l in f64 (`theta_steps` by
-/// 4·`theta_steps` cells, θ spaced more finely near the reflection's peak by a square-root map).
+/// 4·`theta_steps` cells, evenly spaced in θ and φ: cells aligned with the horizon, which cuts the lobe).
 /// Independent of the table's sampling: the reference it is tested against.
 pub fn directional_albedo(n_dot_v: f64, roughness: f64, theta_steps: usize) -> (f64, f64) {
     let alpha = roughness.max(1e-4).powi(2);
