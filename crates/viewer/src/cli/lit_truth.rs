@@ -46,7 +46,7 @@ pub(super) fn run(args: &LitTruthArgs) -> Result<()> {
     let reference = lit::trace_lit(&tracer, &samples, &pixels, &environment, job.params.radius, args.spp, args.seed);
     let ao = t::trace(&tracer, &samples, &t::truth_params(&job.params, ao_truth::Kind::Ao, args.spp, args.seed, None), show_progress());
     let shot = lit::Shot { scene: &gpu_scene, camera: &job.camera, targets: &targets };
-    let split = lit::measure(&mut renderer, shot, &job.params, (&pixels, &reference), &ao.values)?;
+    let split = lit::measure(&mut renderer, shot, &job.params, (&pixels, &reference), &ao.values, &ao_core::Method::ALL)?;
 
     let data: Vec<f32> = reference.traced.iter().flat_map(|c| [c.x as f32, c.y as f32, c.z as f32]).collect();
     let bytes = match kind {

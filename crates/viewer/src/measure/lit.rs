@@ -188,6 +188,7 @@ fn unpack(v: u32) -> [f64; 4] {
 
 /// The lit reference of a view and the light without visibility from the same rays, RGB per pixel (0
 /// where the reference has no pixel), with the emission added to both.
+#[derive(Clone)]
 pub struct LitReference {
     pub traced: Vec<DVec3>,
     pub open_diffuse: Vec<DVec3>,
@@ -305,14 +306,15 @@ pub struct LitSplit {
     pub noise: f64,
 }
 
-/// Measures the split for `params`: `traced_ao` is the classic AO reference (`ao_truth::Kind::Ao` within
-/// the radius) of the same pixels.
+/// Measures the split for `params` and each method of `which`: `traced_ao` is the classic AO reference
+/// (`ao_truth::Kind::Ao` within the radius) of the same pixels.
 pub fn measure(
     renderer: &mut Renderer,
     shot: Shot,
     params: &AoParams,
     (pixels, reference): (&[Option<LitPixel>], &LitReference),
     traced_ao: &[f64],
+    which: &[Method],
 ) -> Result<LitSplit> {
     let env = render_rgb(renderer, shot, params, View::Env)?;
     let open: Vec<DVec3> = (0..pixels.len()).map(|i| reference.open_diffuse[i] + reference.open_specular[i] + reference.emitted[i]).collect();
@@ -326,7 +328,7 @@ pub fn measure(
         })
         .collect();
     let mut methods = Vec::new();
-    for method in Method::ALL {
+    for &method in which {
         let lit = render_rgb(renderer, shot, &AoParams { method, ..*params }, View::Lit)?;
         methods.push((method.as_str().to_string(), lit_error(&reference.traced, &lit, &reference.mask)));
     }

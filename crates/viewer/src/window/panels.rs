@@ -91,6 +91,66 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
     }
 }
 
+/// The lit reference: trace the lit frame with true visibility in the background, then show the live
+/// method's lit frame against it and what of that error the shading and the AO model account for.
+pub(crate) fn lit_reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
+    ui.label("The lit frame: the environment's light on each pixel's material, with true visibility within r (no sun).");
+    if ui.button("Trace the lit frame").on_hover_text("Diffuse and specular rays from this view's pixels, as many per pixel as above for each").clicked() {
+        let result = viewer.start_lit_reference(state.reference_spp);
+        viewer.report(result);
+    }
+    let Some(job) = &viewer.lit_reference else { return };
+    if let Some(e) = job.error() {
+        ui.colored_label(Color32::from_rgb(230, 90, 70), e);
+        return;
+    }
+    if !job.finished() {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label(format!("tracing the lit frame, {} rays per pixel for each lobe", job.spp));
+        });
+        ui.ctx().request_repaint_after(std::time::Duration::from_millis(200));
+        return;
+    }
+    let changes = viewer.lit_reference_changes();
+    if !changes.is_empty() {
+        ui.colored_label(Color32::from_rgb(230, 120, 60), format!("stale: {} changed since it was traced; trace again", changes.join(", ")));
+        return;
+    }
+    match viewer.lit_split() {
+        Ok(Some(split)) => {
+            egui::Grid::new("lit_split").striped(true).show(ui, |ui| {
+                ui.strong("");
+                ui.strong("RMSE");
+                ui.strong("of the mean");
+                ui.end_row();
+                let method = split.methods.first().map(|(m, e)| (m.clone(), *e));
+                let mut rows = Vec::new();
+                if let Some((m, e)) = method {
+                    rows.push((format!("lit frame ({m})"), "The live lit frame (sun off) against the traced one", e));
+                }
+                rows.push((
+                    "shading".to_string(),
+                    "The environment-only view against the traced light without visibility: the shading's own approximations",
+                    split.shading,
+                ));
+                rows.push(("a perfect AO".to_string(), "The traced AO applied as the shading applies an AO: what no scalar AO can fix", split.model));
+                for (name, hint, e) in rows {
+                    ui.label(name).on_hover_text(hint);
+                    ui.monospace(format!("{:.4}", e.rmse));
+                    ui.monospace(format!("{:.1}%", 100.0 * e.relative));
+                    ui.end_row();
+                }
+            });
+            ui.monospace(format!("reference noise {:.4}", split.noise));
+        }
+        Ok(None) => {}
+        Err(e) => {
+            ui.colored_label(Color32::from_rgb(230, 90, 70), format!("lit reference: {e:#}"));
+        }
+    }
+}
+
 /// Where the error comes from: variance, the estimator's sampling, hidden geometry, with the noise.
 fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
     let Some(job) = &viewer.reference else { return };

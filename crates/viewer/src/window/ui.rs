@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use crate::gpu::render::View;
-use crate::window::panels::{compare_controls, fit_controls, measure_controls, reference_controls, view_combo};
+use crate::window::panels::{compare_controls, fit_controls, lit_reference_controls, measure_controls, reference_controls, view_combo};
 use crate::window::params_ui::params_controls;
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::Viewer;
@@ -43,6 +43,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         compare_controls(ui, viewer, &mut actions);
         ui.separator();
         reference_controls(ui, viewer, state);
+        lit_reference_controls(ui, viewer, state);
         measure_controls(ui, viewer);
         fit_controls(ui, viewer, state);
         ui.separator();

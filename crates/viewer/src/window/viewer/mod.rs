@@ -4,6 +4,7 @@
 //! leaves the current scene and settings as they were.
 
 mod jobs;
+mod lit_reference;
 mod pin;
 mod reference;
 mod scene_rule;
@@ -150,6 +151,8 @@ pub struct Viewer {
     /// Counts pins, so the UI knows when to upload a new one.
     pub pin_generation: u64,
     pub reference: Option<ReferenceJob>,
+    /// The lit frame's reference (`lit_reference`), with its last split.
+    pub lit_reference: Option<lit_reference::LitReferenceJob>,
     pub reference_view: ReferenceView,
     /// The live AO against the reference, for which reference (its generation) and frame.
     reference_error: Option<((u64, u64), crate::files::compare::Metrics, crate::files::output::DisplayImage)>,
@@ -225,6 +228,7 @@ impl Viewer {
             comparison: None,
             pin_generation: 0,
             reference: None,
+            lit_reference: None,
             error_split: None,
             reference_view: ReferenceView::Off,
             frame_generation: 0,

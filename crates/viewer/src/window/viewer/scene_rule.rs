@@ -13,6 +13,9 @@ impl Viewer {
         if self.reference.as_ref().is_some_and(|r| !r.work.done()) {
             running.push("the reference trace");
         }
+        if self.lit_reference.as_ref().is_some_and(|r| !r.finished() && r.error().is_none()) {
+            running.push("the lit reference trace");
+        }
         if self.measure.as_ref().is_some_and(|m| !m.done()) {
             running.push("the Measure sweep");
         }
@@ -20,6 +23,7 @@ impl Viewer {
             running.push("the fit");
         }
         self.reference = None;
+        self.lit_reference = None;
         self.error_split = None;
         self.reference_error = None;
         self.reference_view = ReferenceView::Off;
