@@ -131,7 +131,9 @@ pub fn brdf_table() -> &'static [[f32; 2]] {
             .into_par_iter()
             .map(|k| {
                 let (i, j) = (k % n, k / n);
-                let (a, b) = split_sum_sampled((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64, BRDF_TABLE_SAMPLES);
+                // Where the horizon cuts the lobe (n·v below 0.16) the points converge slowly: four times as many.
+                let samples = if i < 5 { 4 * BRDF_TABLE_SAMPLES } else { BRDF_TABLE_SAMPLES };
+                let (a, b) = split_sum_sampled((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64, samples);
                 [a as f32, b as f32]
             })
             .collect()
@@ -287,7 +289,7 @@ mod tests {
     /// The table against the f64 quadrature of the same BRDF, at texel centres over the roughnesses where
     /// the lobe is wide enough for the quadrature's cells (p >= 0.2): within 1e-3 from n·v = 0.15 up
     /// (measured 7.9e-4 at most); at grazing angles, where the horizon cuts the lobe and the table's
-    /// Hammersley points converge slowly, within 1e-2 (measured 8.0e-3 at n·v 0.016, p 0.2).
+    /// Hammersley points converge slowly even at four times the count, within 5e-3 (measured 3.6e-3).
     #[test]
     fn the_brdf_table_matches_an_f64_quadrature_within_1e_3_away_from_grazing() {
         let table = brdf_table();
@@ -302,7 +304,7 @@ mod tests {
                 let t = table[j * n + i];
                 let err = (f64::from(t[0]) - a).abs().max((f64::from(t[1]) - b).abs());
                 worst[usize::from(grazing)] = worst[usize::from(grazing)].max(err);
-                let bound = if grazing { 1e-2 } else { 1e-3 };
+                let bound = if grazing { 5e-3 } else { 1e-3 };
                 assert!(err < bound, "n·v {n_dot_v:.3}, roughness {roughness:.3}: table ({}, {}), quadrature ({a:.5}, {b:.5})", t[0], t[1]);
             }
         }
