@@ -84,7 +84,12 @@ fn a_pin_compares_with_the_live_view() {
     assert!(c.metrics.rmse > 0.0 && c.metrics.ssim < 1.0, "{:?}", c.metrics);
     assert_eq!(c.differences, vec![("samples".to_string(), "12".to_string(), "3".to_string())]);
     let heat = c.heat.expect("a heat map in difference mode");
-    assert!(heat.width == 320 && heat.height > 180);
+    assert_eq!((heat.width, heat.height), (320, 180), "the heat map is the view's size (its colours are named by the legend)");
+    // F12 saves what is shown at render resolution, without a colour bar below it.
+    let dir = tempdir("difference-shot");
+    let shot = dir.join("difference.png");
+    v.screenshot(Some(&shot)).unwrap();
+    assert_eq!(image::image_dimensions(&shot).unwrap(), (320, 180));
 
     // Another camera: no overlay comparison, with a reason.
     v.controller.orbit(60.0, 0.0);
@@ -109,7 +114,7 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
     assert_eq!(reference.spp, 16);
     let (metrics, map) = v.reference_error().unwrap().map(|(m, map)| (m, map.clone())).unwrap();
     assert!(metrics.rmse > 0.0 && metrics.rmse < 0.5, "{metrics:?}");
-    assert!(map.width == 320 && map.height > 180);
+    assert_eq!((map.width, map.height), (320, 180), "the error map is the view's size");
     // What the reference does not depend on leaves it current: a classic-AO reference does not change with
     // the sample count, the filter or σ (so a fitted or measured setting can be checked against it) ...
     let traced = v.params;

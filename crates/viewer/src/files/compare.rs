@@ -250,26 +250,33 @@ pub fn heat_color(value: f32, signed: bool) -> [u8; 3] {
     }
 }
 
-/// The difference heat map of `b − a` (largest channel difference per pixel, times `gain`), with a legend
-/// bar along the bottom (the colour scale from 0, or −1, to 1 / gain).
-pub fn heatmap(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Result<DisplayImage> {
+/// The difference heat map of `b − a` (largest channel difference per pixel, times `gain`) at the images'
+/// own size: what the window shows and its screenshots save (the window names the colours in its legend).
+pub fn heatmap_image(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Result<DisplayImage> {
     if (a.width, a.height) != (b.width, b.height) {
         bail!("the images differ in size: {}x{} and {}x{}", a.width, a.height, b.width, b.height);
     }
     let (a3, b3) = (a.to_rgb(), b.to_rgb());
-    let (w, h) = (a.width, a.height);
-    let legend = (h / 16).clamp(4, 24);
-    let mut out = Vec::with_capacity((w * (h + legend) * 4) as usize);
+    let mut out = Vec::with_capacity((a.width * a.height * 4) as usize);
     for i in 0..a3.pixels() {
         let d: Vec<f32> = (0..3).map(|c| b3.data[i * 3 + c] - a3.data[i * 3 + c]).collect();
         let v = if signed {
-            let m = d.iter().cloned().fold(0.0f32, |acc, x| if x.abs() > acc.abs() { x } else { acc });
-            m
+            d.iter().cloned().fold(0.0f32, |acc, x| if x.abs() > acc.abs() { x } else { acc })
         } else {
             d.iter().fold(0.0f32, |acc, x| acc.max(x.abs()))
         };
         out.extend(opaque(heat_color(if v.is_finite() { v * gain } else { 1.0 }, signed)));
     }
+    Ok(DisplayImage { width: a.width, height: a.height, rgba: out })
+}
+
+/// `heatmap_image` with a legend bar along the bottom (the colour scale from 0, or −1, to 1 / gain), for
+/// the `compare` command's file, which has no legend beside it.
+pub fn heatmap(a: &FloatImage, b: &FloatImage, signed: bool, gain: f32) -> Result<DisplayImage> {
+    let map = heatmap_image(a, b, signed, gain)?;
+    let (w, h) = (map.width, map.height);
+    let legend = (h / 16).clamp(4, 24);
+    let mut out = map.rgba;
     for _ in 0..legend {
         for x in 0..w {
             let t = x as f32 / (w.max(2) - 1) as f32;
@@ -365,5 +372,9 @@ mod tests {
         assert_eq!((map.width, map.height), (8, 12));
         assert_eq!(&map.rgba[4..8], &[0, 0, 0, 255]);
         assert_eq!(&map.rgba[0..4], &[255, 255, 255, 255]);
+        // Without the legend: the images' own size, the same pixels.
+        let bare = heatmap_image(&a, &b, false, 2.0).unwrap();
+        assert_eq!((bare.width, bare.height), (8, 8));
+        assert_eq!(bare.rgba[..], map.rgba[..bare.rgba.len()]);
     }
 }

@@ -87,7 +87,7 @@ impl Viewer {
             let mask: Vec<bool> = pin.geometry.iter().zip(&live_geometry).map(|(p, l)| *p || *l).collect();
             let metrics = crate::files::compare::compare(&a, &b, Some(&mask))?;
             let heat = match self.compare_mode {
-                CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap(&a, &b, signed, gain)?),
+                CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap_image(&a, &b, signed, gain)?),
                 _ => None,
             };
             let differences = pin.recipe.differences(&self.recipe());

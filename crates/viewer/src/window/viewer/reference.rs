@@ -51,7 +51,7 @@ impl Viewer {
             let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
             let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
             let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
-            let map = crate::files::compare::heatmap(&a, &b, true, 2.0)?;
+            let map = crate::files::compare::heatmap_image(&a, &b, true, 2.0)?;
             self.reference_error = Some((key, metrics, map));
         }
         Ok(self.reference_error.as_ref().filter(|(k, _, _)| k.0 == job.generation).map(|(_, metrics, map)| (*metrics, map)))
