@@ -59,8 +59,9 @@ impl Recipe {
         toml::to_string(self).map_err(|e| anyhow!("cannot write the recipe as TOML: {e}"))
     }
 
-    /// Every entry (parameters, view, lighting, environment) whose value differs between this recipe and
-    /// `live`, as (key, this value, live value). Numbers read as the sliders show them: the shortest
+    /// Every setting (parameters, view, lighting, environment) whose value differs between this recipe and
+    /// `live`, as (key, this value, live value); the frames accumulated into the image are its state, not
+    /// a setting, and are left out. Numbers read as the sliders show them: the shortest
     /// decimal that is the same f32 (0.035, not 0.03500000014901161).
     pub fn differences(&self, live: &Recipe) -> Vec<(String, String, String)> {
         fn flatten(prefix: &str, value: &toml::Value, out: &mut Vec<(String, String)>) {
@@ -80,7 +81,7 @@ impl Recipe {
             if let Ok(v) = toml::Value::try_from(r) {
                 flatten("", &v, &mut out);
             }
-            out.retain(|(k, _)| k != "adapter" && !k.starts_with("camera."));
+            out.retain(|(k, _)| k != "adapter" && k != "frames" && !k.starts_with("camera."));
             out
         };
         let (a, b) = (table(self), table(live));
@@ -182,5 +183,7 @@ mod tests {
         let d = pinned.differences(&live);
         assert_eq!(d, vec![("radius".to_string(), "0.5".to_string(), "0.035".to_string()), ("samples".to_string(), "12".to_string(), "8".to_string())]);
         assert!(pinned.differences(&recipe()).is_empty());
+        // The frames an image accumulated are its state, not a setting.
+        assert!(pinned.differences(&Recipe { frames: 17, ..recipe() }).is_empty());
     }
 }

@@ -35,7 +35,9 @@ pub enum CompareMode {
 #[derive(Clone, Debug)]
 pub struct Comparison {
     pub metrics: crate::files::compare::Metrics,
-    /// (key, pinned value, live value) for every recipe entry that differs.
+    /// (key, pinned value, live value) for every setting of the recipe that differs.
     pub differences: Vec<(String, String, String)>,
+    /// Frames accumulated into the pinned and the live image: a state of each image, not a setting.
+    pub frames: (u32, u32),
     pub heat: Option<DisplayImage>,
 }

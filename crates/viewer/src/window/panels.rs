@@ -536,6 +536,9 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
                 m.flip.unwrap_or(f64::NAN)
             ))
             .on_hover_text("FLIP: the perceived difference (LDR-FLIP at 67 pixels per degree), 0 to 1, averaged over the pixels");
+            if c.frames.0 != c.frames.1 {
+                ui.label(format!("accumulated frames (the images' state): A {}, live {}", c.frames.0, c.frames.1));
+            }
             if c.differences.is_empty() {
                 ui.label("same parameters");
             } else {

@@ -90,8 +90,10 @@ impl Viewer {
                 CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap_image(&a, &b, signed, gain)?),
                 _ => None,
             };
-            let differences = pin.recipe.differences(&self.recipe());
-            self.comparison = Some(Comparison { metrics, differences, heat });
+            let live_recipe = self.recipe();
+            let differences = pin.recipe.differences(&live_recipe);
+            let frames = (pin.recipe.frames, live_recipe.frames);
+            self.comparison = Some(Comparison { metrics, differences, frames, heat });
         }
         Ok(self.comparison.as_ref())
     }
