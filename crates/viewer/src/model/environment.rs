@@ -87,30 +87,16 @@ impl Environment {
     /// Loads an equirectangular Radiance `.hdr` (or any format `image` reads, taken as linear).
     pub fn load(path: &Path) -> Result<Self> {
         let image = image::open(path).with_context(|| format!("{}: cannot read environment map", path.display()))?.to_rgb32f();
-        let (mut width, mut height) = image.dimensions();
+        let (width, height) = image.dimensions();
         if width < 2 || height < 1 {
             return Err(anyhow!("{}: environment map of {width}x{height} is too small", path.display()));
         }
-        let mut texels: Vec<[f32; 3]> = image.pixels().map(|p| p.0.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })).collect();
-        while width > MAX_WIDTH && height >= 2 {
-            let (w2, h2) = (width / 2, height / 2);
-            let mut half = Vec::with_capacity((w2 * h2) as usize);
-            for y in 0..h2 {
-                for x in 0..w2 {
-                    let mut acc = [0.0f32; 3];
-                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                        let t = texels[((2 * y + dy) * width + 2 * x + dx) as usize];
-                        for k in 0..3 {
-                            acc[k] += 0.25 * t[k];
-                        }
-                    }
-                    half.push(acc);
-                }
-            }
-            texels = half;
-            width = w2;
-            height = h2;
+        let texels: Vec<[f32; 3]> = image.pixels().map(|p| p.0.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })).collect();
+        let mut level = crate::model::ibl::Level { width, height, texels };
+        while level.width > MAX_WIDTH && level.height >= 2 {
+            level = level.halved();
         }
+        let crate::model::ibl::Level { width, height, texels } = level;
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         Ok(Self::from_texels(name, width, height, texels))
     }
@@ -192,6 +178,24 @@ mod tests {
         for n in [Vec3::Y, Vec3::NEG_Y, Vec3::X, Vec3::new(0.3, -0.5, 0.8).normalize()] {
             let e = env.irradiance(n);
             assert!((e.x - std::f32::consts::PI).abs() < 0.01, "{n}: {e}");
+        }
+    }
+
+    /// A map wider than `MAX_WIDTH` is halved until it fits, each texel the mean of the four it covers.
+    #[test]
+    fn a_wide_map_is_box_filtered_down_to_the_widest_kept() {
+        let (w, h) = (2 * MAX_WIDTH, 8);
+        let image = image::Rgb32FImage::from_fn(w, h, |x, y| image::Rgb([(x % 2) as f32, (y % 2) as f32 * 2.0, (x / 2) as f32]));
+        let dir = std::env::temp_dir().join(format!("ao-env-wide-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("wide.exr");
+        image.save(&path).unwrap();
+        let env = Environment::load(&path).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!((env.width, env.height), (MAX_WIDTH, h / 2));
+        for (i, t) in env.texels.iter().enumerate() {
+            let x = i as u32 % env.width;
+            assert_eq!(*t, [0.5, 1.0, x as f32], "texel {i}");
         }
     }
 

@@ -179,7 +179,7 @@ impl Level {
     }
 
     /// Half the width and height (at least 1), each texel the mean of the four it covers.
-    fn halved(&self) -> Level {
+    pub fn halved(&self) -> Level {
         let (w2, h2) = ((self.width / 2).max(1), (self.height / 2).max(1));
         let mut texels = Vec::with_capacity((w2 * h2) as usize);
         for y in 0..h2 {
