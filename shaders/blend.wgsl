@@ -39,10 +39,7 @@ fn fs_blend(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) v
     let v = normalize((shade.world_from_view * vec4<f32>(v_view, 0.0)).xyz);
     let m = Pbr(s.color.rgb, s.metallic, s.roughness, material.specular_f0);
     let n_dot_v = clamp(dot(n, v), 1.0e-4, 1.0);
-    let table = textureSampleLevel(brdf_table, table_sampler, vec2<f32>(n_dot_v, m.roughness), 0.0).rg;
-    let lod = m.roughness * f32(textureNumLevels(env_tex) - 1u);
-    let reflected = textureSampleLevel(env_tex, env_sampler, equirect_uv_fast(reflect(-v, n)), lod).rgb;
-    let ambient = ambient_light(m, n_dot_v, sh_irradiance(shade.sh, n), reflected, table);
+    let ambient = environment_light(m, n, v, n_dot_v, sh_irradiance(shade.sh, n), env_tex, env_sampler, brdf_table, table_sampler);
     let sun = sun_light(m, n, v, shade.sun_direction, shade.sun_color.rgb);
     let radiance = shade_surface(ambient, vec3<f32>(1.0), 1.0, sun) + s.emitted;
     return vec4<f32>(radiance, alpha);

@@ -110,6 +110,27 @@ fn ambient_light(m: Pbr, n_dot_v: f32, irradiance: vec3<f32>, prefiltered: vec3<
     return Ambient((fms_ems + k_d) * irradiance / PI, fss_ess * prefiltered);
 }
 
+// `ambient_light` with its two reads: the BRDF table `brdf` at (n.v, roughness) and the prefiltered
+// environment `env` (its levels are roughnesses, blended between the two nearest) in the reflection of the
+// unit vector `v` towards the camera about the unit normal `n` (world space; `n_dot_v` clamped by the caller).
+// The shading pass and the see-through layer bind the two textures in their own groups.
+fn environment_light(
+    m: Pbr,
+    n: vec3<f32>,
+    v: vec3<f32>,
+    n_dot_v: f32,
+    irradiance: vec3<f32>,
+    env: texture_2d<f32>,
+    env_sampler: sampler,
+    brdf: texture_2d<f32>,
+    brdf_sampler: sampler,
+) -> Ambient {
+    let table = textureSampleLevel(brdf, brdf_sampler, vec2<f32>(n_dot_v, m.roughness), 0.0).rg;
+    let lod = m.roughness * f32(textureNumLevels(env) - 1u);
+    let reflected = textureSampleLevel(env, env_sampler, equirect_uv_fast(reflect(-v, n)), lod).rgb;
+    return ambient_light(m, n_dot_v, irradiance, reflected, table);
+}
+
 // The sun's light reflected towards `v` (world-space unit vectors; `sun_direction` towards the light, w > 0
 // when it is on): Lambert for the diffuse part weighted by 1 - F, GGX with Smith's height-correlated
 // visibility and Schlick's Fresnel for the specular part. Never occluded by AO.

@@ -131,13 +131,6 @@ fn environment(d: vec3<f32>) -> vec3<f32> {
     return textureSampleLevel(env_tex, env_sampler, equirect_uv(d), 0.0).rgb;
 }
 
-// The environment through the GGX lobe of perceptual roughness `roughness` around `d`: the prefiltered
-// level roughness x (levels - 1), blended between the two nearest.
-fn prefiltered(d: vec3<f32>, roughness: f32) -> vec3<f32> {
-    let lod = roughness * f32(textureNumLevels(env_tex) - 1u);
-    return textureSampleLevel(env_tex, env_sampler, equirect_uv_fast(d), lod).rgb;
-}
-
 // The G-buffer's material at pixel `g`: metallic, perceptual roughness, baked occlusion, sqrt(F0 of a
 // dielectric).
 fn material_at(g: vec2<i32>) -> vec4<f32> {
@@ -191,9 +184,7 @@ struct Evaluated {
 // pixel `p`, G-buffer pixel `g`, before the see-through layer: the sky where there is no geometry.
 fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: bool, n_view: vec3<f32>) -> vec3<f32> {
     if !geometry {
-        let v = (vec2<f32>(g) + vec2<f32>(0.5) - k.camera.xy) * k.camera.zw;
-        let dir_world = view_to_world(normalize(vec3<f32>(v.x, -v.y, -1.0)));
-        return environment(dir_world);
+        return environment(-towards_camera(g));
     }
     var n_shade = n_view;
     if NORMAL_MAP {
@@ -212,8 +203,7 @@ fn lit_radiance(view: u32, p: vec2<i32>, g: vec2<i32>, depth: f32, geometry: boo
     let m = Pbr(surface.rgb, mat.r, mat.g, mat.a * mat.a);
     let v = towards_camera(g);
     let n_dot_v = clamp(dot(n, v), 1.0e-4, 1.0);
-    let table = textureSampleLevel(brdf_table, table_sampler, vec2<f32>(n_dot_v, m.roughness), 0.0).rg;
-    let ambient = ambient_light(m, n_dot_v, irradiance(n), prefiltered(reflect(-v, n), m.roughness), table);
+    let ambient = environment_light(m, n, v, n_dot_v, irradiance(n), env_tex, env_sampler, brdf_table, table_sampler);
     // The ambient light's visibility: the screen-space AO met with the baked occlusion (lit), the baked
     // occlusion alone (lit-baked), none (environment only, which has no sun either).
     var ao = 1.0;
