@@ -50,7 +50,7 @@ impl LitPixel {
     /// `F0 A + B` the specular rays gather (the table's (A, B); the shading's roughness-dependent Fresnel
     /// is its own approximation, measured by the split's `shading` term).
     fn diffuse_weight(&self) -> DVec3 {
-        let [a, b] = table(self.n_dot_v(), self.roughness);
+        let [a, b] = ibl::brdf_at(self.n_dot_v(), self.roughness);
         let f0 = self.f0();
         let fss_ess = f0 * a + DVec3::splat(b);
         let e_ms = 1.0 - (a + b);
@@ -58,21 +58,6 @@ impl LitPixel {
         let fms_ems = e_ms * fss_ess * f_avg / (DVec3::ONE - f_avg * e_ms);
         fms_ems + self.base_color * (1.0 - self.metallic) * (DVec3::ONE - fss_ess - fms_ems)
     }
-}
-
-/// The BRDF table's (A, B) at (n·v, roughness), bilinear between texel centres as the GPU samples it.
-fn table(n_dot_v: f64, roughness: f64) -> [f64; 2] {
-    let t = ibl::brdf_table();
-    let n = ibl::BRDF_TABLE_SIZE;
-    let at = |x: f64, y: f64| {
-        let (x, y) = ((x * n as f64 - 0.5).clamp(0.0, (n - 1) as f64), (y * n as f64 - 0.5).clamp(0.0, (n - 1) as f64));
-        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-        let (x1, y1) = ((x0 + 1).min(n - 1), (y0 + 1).min(n - 1));
-        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
-        let v = |i: usize, j: usize, c: usize| f64::from(t[j * n + i][c]);
-        [0, 1].map(|c| (v(x0, y0, c) * (1.0 - fx) + v(x1, y0, c) * fx) * (1.0 - fy) + (v(x0, y1, c) * (1.0 - fx) + v(x1, y1, c) * fx) * fy)
-    };
-    at(n_dot_v, roughness)
 }
 
 /// The two lobes of every pixel, and the environment they gather.

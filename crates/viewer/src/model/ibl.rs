@@ -140,6 +140,18 @@ pub fn brdf_table() -> &'static [[f32; 2]] {
     })
 }
 
+/// The BRDF table's (A, B) at (n·v, roughness), bilinear between texel centres as the GPU samples it.
+pub fn brdf_at(n_dot_v: f64, roughness: f64) -> [f64; 2] {
+    let (t, n) = (brdf_table(), BRDF_TABLE_SIZE);
+    let texel = |c: f64| (c * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
+    let (x, y) = (texel(n_dot_v), texel(roughness));
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(n - 1), (y0 + 1).min(n - 1));
+    let (fx, fy) = (x - x0 as f64, y - y0 as f64);
+    let v = |i: usize, j: usize, c: usize| f64::from(t[j * n + i][c]);
+    [0, 1].map(|c| (v(x0, y0, c) * (1.0 - fx) + v(x1, y0, c) * fx) * (1.0 - fy) + (v(x0, y1, c) * (1.0 - fx) + v(x1, y1, c) * fx) * fy)
+}
+
 /// One level of an equirectangular map: linear RGB, row-major, top row up.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Level {
