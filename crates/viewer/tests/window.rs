@@ -2,7 +2,8 @@
 //! through its own screenshot path, and the screenshot shows AO darkening the room corner; it does so again
 //! after its device is destroyed mid-run; a storm of resizes neither crashes it nor grows its memory; a
 //! resize redraws by itself; what is on screen (captured with xwd) is the view chosen and what F12 saves;
-//! the keyboard works after Tab; the dividers move from their handles without moving the camera. Needs
+//! the keyboard works after Tab; the dividers move from their handles without moving the camera; a slider
+//! dragged on slow frames follows the pointer and keeps its value on release. Needs
 //! `Xvfb`, `xdotool` and `xwd` (`.ci/run` installs them); without them the tests say so, and fail under
 //! CI=true.
 
@@ -438,4 +439,52 @@ fn the_camera_path_plays_pauses_and_saves_where_it_was_typed() {
     let along = ((eye - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
     assert!(eye.distance(a + along * (b - a)) < 1e-3, "the paused camera {eye} is not on the path from {a} to {b}");
     assert!(close3(shot.camera.target, path.keys[0].camera.target), "the paused camera looks at {:?}", shot.camera.target);
+}
+
+/// A slider follows the hand on slow frames (`slider_drags.sh`: every frame 250 ms, a move every 0.1 s, the
+/// pointer going on to the 3-D view as the button is released): for a plain linear slider, logarithmic
+/// floats, whole numbers from 0 and odd ones, the value moves the pointer's way from the press to half way
+/// to the end, and the release keeps the end's value. The release used to set every one of them to its
+/// rail's left end (σ 0.42 -> 4.2e-4, samples 12 -> 0): egui took the pointer's place after the release as
+/// the release's.
+#[test]
+fn a_slider_dragged_on_slow_frames_follows_the_pointer_and_keeps_its_value_on_release() {
+    use ao_core::Field;
+    use ao_core::params::Value;
+    if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = run_window_script("slider_drags.sh", "sliders");
+    let recipe = |n: usize| Recipe::load(&dir.join(format!("screenshots/ao-{n:04}.toml"))).unwrap();
+    let defaults = builtin::scene().default_params();
+    let rows: [(&str, Option<Field>, f64); 7] = [
+        ("render scale", None, -1.0),
+        ("radius", Some(Field::radius), 1.0),
+        ("bias", Some(Field::bias), -1.0),
+        ("sigma", Some(Field::sigma), 1.0),
+        ("contrast", Some(Field::contrast), -1.0),
+        ("samples", Some(Field::samples), 1.0),
+        ("filter width", Some(Field::filter_width), -1.0),
+    ];
+    for (row, (name, field, direction)) in rows.into_iter().enumerate() {
+        let value = |n: usize| {
+            let r = recipe(4 * row + n);
+            match field.map(|f| r.params.get(f)) {
+                None => f64::from(r.width),
+                Some(Value::Float(v)) => f64::from(v),
+                Some(Value::Int(v)) => f64::from(v),
+                Some(other) => panic!("{name}: {other:?}"),
+            }
+        };
+        let [press, half, end, released] = [1, 2, 3, 4].map(value);
+        let whole = matches!(field, Some(Field::samples | Field::filter_width));
+        let moved = |a: f64, b: f64| if whole { direction * (b - a) >= 0.0 } else { direction * (b - a) > 0.0 };
+        assert!(moved(press, half) && moved(half, end) && direction * (end - press) > 0.0, "{name}: the drag went {press} -> {half} -> {end} (direction {direction})");
+        assert_eq!(released, end, "{name}: the release set {released}, the pointer held it at {end}");
+        if let Some(f) = field.filter(|_| !whole) {
+            let Value::Float(around) = defaults.get(f) else { unreachable!() };
+            let (lo, hi) = ao_viewer::window::params_ui::slider_range(f, around);
+            assert!(released > f64::from(lo) && released < f64::from(hi), "{name}: {released} is at an end of {lo}..{hi}");
+        }
+    }
 }

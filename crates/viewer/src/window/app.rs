@@ -14,6 +14,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::gpu::render::Renderer;
+use crate::window::input::HeldEvents;
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::{Viewer, WindowOptions};
 use crate::window::{ui, viewport};
@@ -65,6 +66,11 @@ struct Running {
     lose_device_at: Option<u32>,
     /// `AO_VIEWER_LOG_FRAMES`: one line on stderr per frame with the window and render sizes (for tests).
     log_frames: bool,
+    /// Fault injection for tests: every frame waits this long before it reads its input
+    /// (`AO_VIEWER_SLOW_FRAME_MS`), so events arrive in batches as on a slow adapter.
+    slow_frame: Option<std::time::Duration>,
+    /// Input cut from a frame after a button's release, for the next frame.
+    held: HeldEvents,
 }
 
 /// The egui context with our fonts, and its winit state, for a device with `max_texture_side`.
@@ -120,6 +126,7 @@ impl Running {
         }
         let lose_device_at = std::env::var("AO_VIEWER_LOSE_DEVICE_AT_FRAME").ok().and_then(|v| v.parse().ok());
         let log_frames = std::env::var_os("AO_VIEWER_LOG_FRAMES").is_some();
+        let slow_frame = std::env::var("AO_VIEWER_SLOW_FRAME_MS").ok().and_then(|v| v.parse().ok()).map(std::time::Duration::from_millis);
         Ok(Self {
             window,
             instance,
@@ -137,6 +144,8 @@ impl Running {
             clamped: false,
             lose_device_at,
             log_frames,
+            slow_frame,
+            held: HeldEvents::default(),
         })
     }
 
@@ -255,7 +264,10 @@ impl Running {
         if let Some(reason) = self.viewer.renderer.ctx.lost() {
             self.recover_device(&reason)?;
         }
-        let input = self.egui_state.take_egui_input(&self.window);
+        if let Some(wait) = self.slow_frame {
+            std::thread::sleep(wait);
+        }
+        let input = self.held.frame(self.egui_state.take_egui_input(&self.window));
         let mut actions = Vec::new();
         let clamped = self.clamped;
         let full = self.egui_ctx.run_ui(input, |ui| {
@@ -333,7 +345,7 @@ impl Running {
             self.window.request_redraw();
             return Ok(quit);
         }
-        if delay.is_zero() || self.viewer.dirty {
+        if delay.is_zero() || self.viewer.dirty || self.held.waiting() {
             self.window.request_redraw();
         } else {
             // A later repaint egui asked for (a progress bar), woken by the event loop's timer.

@@ -5,6 +5,7 @@ pub mod app;
 pub mod background;
 pub mod compare;
 pub mod dialog;
+pub mod input;
 pub mod panels;
 pub mod params_ui;
 pub mod player;
