@@ -39,6 +39,26 @@ for row in "109 -1" "192 1" "240 -1" "264 1" "288 -1" "312 1" "722 -1"; do
     settle "the release"
     shot
 done
+# Last (shot 29): the radius typed as 4 leaves ε where it was, outside the range its slider centres on
+# (which follows r²); a press on the middle of ε's rail (x 878, y 336), where its handle must be, and a
+# release without a move leave ε as it was, give or take the slider's rounding to a round number.
+xdotool mousemove --window "$wid" 980 192
+settle "hovering the radius"
+xdotool click --repeat 2 --delay 80 1
+sleep 0.3
+xdotool key ctrl+a
+settle "selecting"
+xdotool type 4
+settle "typing"
+xdotool key Return
+settle "typing 4"
+xdotool mousemove --window "$wid" 878 336
+settle "hovering ε"
+xdotool mousedown 1
+settle "pressing ε"
+xdotool mouseup 1
+settle "releasing ε"
+shot
 kill "$pid"
 wait "$pid" 2>/dev/null
 exit 0

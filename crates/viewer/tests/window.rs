@@ -446,7 +446,7 @@ fn the_camera_path_plays_pauses_and_saves_where_it_was_typed() {
 /// floats, whole numbers from 0 and odd ones, the value moves the pointer's way from the press to half way
 /// to the end, and the release keeps the end's value. The release used to set every one of them to its
 /// rail's left end (σ 0.42 -> 4.2e-4, samples 12 -> 0): egui took the pointer's place after the release as
-/// the release's.
+/// the release's. Then ε's handle shows its value when r has moved the range its slider centres on.
 #[test]
 fn a_slider_dragged_on_slow_frames_follows_the_pointer_and_keeps_its_value_on_release() {
     use ao_core::Field;
@@ -483,8 +483,15 @@ fn a_slider_dragged_on_slow_frames_follows_the_pointer_and_keeps_its_value_on_re
         assert_eq!(released, end, "{name}: the release set {released}, the pointer held it at {end}");
         if let Some(f) = field.filter(|_| !whole) {
             let Value::Float(around) = defaults.get(f) else { unreachable!() };
-            let (lo, hi) = ao_viewer::window::params_ui::slider_range(f, around);
+            let (lo, hi) = ao_viewer::window::params_ui::slider_range(f, around, released as f32);
             assert!(released > f64::from(lo) && released < f64::from(hi), "{name}: {released} is at an end of {lo}..{hi}");
         }
     }
+    // ε's handle shows its value after r moved the range ε's slider centres on: a press where the handle is
+    // (the rail's middle) keeps ε, give or take the slider's rounding (it jumped 30-fold, to the middle of the
+    // range around 6.4e-4).
+    let last = recipe(29);
+    assert_eq!(last.params.radius, 4.0, "typing 4 into the radius gave {}", last.params.radius);
+    let epsilon = last.params.epsilon;
+    assert!((epsilon / defaults.epsilon - 1.0).abs() < 0.1, "pressing ε's handle moved it from {} to {epsilon}", defaults.epsilon);
 }

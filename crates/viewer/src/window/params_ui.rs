@@ -7,10 +7,13 @@
 use ao_core::params::{Kind, Section, Value};
 use ao_core::{AoParams, Field};
 
-/// The slider's own range for `field`: its whole valid range, except that a logarithmic range wider than
-/// three decades is narrowed to 1.5 decades either side of `around` (the scene's default), so a drag moves
-/// the value by steps an artist can control. Typed values may still take the whole valid range.
-pub fn slider_range(field: Field, around: f32) -> (f32, f32) {
+/// The slider's own range for `field` holding `value`: its whole valid range, except that a logarithmic
+/// range wider than three decades is narrowed to 1.5 decades either side of `around` (the scene's default),
+/// so a drag moves the value by steps an artist can control. A value outside that (typed, or left behind
+/// when the radius moved `around`) gets the same span around itself instead, so the handle always shows
+/// the value and grabbing it does not make it jump; a drag cannot leave the rail, so the range then stays
+/// put while it lasts. Typed values may still take the whole valid range.
+pub fn slider_range(field: Field, around: f32, value: f32) -> (f32, f32) {
     let Some(range) = field.range() else { return (0.0, 1.0) };
     let (min, max) = (range.min as f32, range.max as f32);
     let decades = if min > 0.0 { (max / min).log10() } else { f32::INFINITY };
@@ -18,7 +21,11 @@ pub fn slider_range(field: Field, around: f32) -> (f32, f32) {
         return (min, max);
     }
     let spread = 10f32.powf(1.5);
-    ((around / spread).max(min), (around * spread).min(max))
+    let span = |c: f32| ((c / spread).max(min), (c * spread).min(max));
+    let (lo, hi) = span(around);
+    // A value at an end, as f32 rounding leaves it, is inside.
+    let inside = value >= lo * (1.0 - 1e-4) && value <= hi * (1.0 + 1e-4);
+    if inside || !(value.is_finite() && value > 0.0) { (lo, hi) } else { span(value) }
 }
 
 /// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes
@@ -52,11 +59,14 @@ pub fn number_text(v: f64) -> String {
     }
 }
 
-/// A slider for the float `field` over `slider_range(field, around)`, with typed entry over the whole
+/// A slider for the float `field` over `slider_range(field, around, value)`, with typed entry over the whole
 /// valid range and a fine drag with shift; its label and hint are the field's.
 fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> bool {
     let Some(range) = field.range() else { return false };
-    let (lo, hi) = slider_range(field, around);
+    // The range a press found stays while the slider is held: one around a value outside the default's
+    // range would otherwise follow the value the press set, frame after frame.
+    let held = egui::Id::unique(("held slider range", field.name()));
+    let (lo, hi) = ui.data(|d| d.get_temp::<(f32, f32)>(held)).unwrap_or_else(|| slider_range(field, around, *value));
     let before = *value;
     let hint = format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max);
     let r = labelled(
@@ -72,6 +82,11 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
         field.label(),
         &hint,
     );
+    if r.is_pointer_button_down_on() {
+        ui.data_mut(|d| d.insert_temp(held, (lo, hi)));
+    } else {
+        ui.data_mut(|d| d.remove::<(f32, f32)>(held));
+    }
     // With shift held the slider's own move is replaced from the press to the release: the press and the
     // release would each set the value where the pointer is.
     if (r.is_pointer_button_down_on() || r.drag_stopped() || r.clicked()) && ui.input(|i| i.modifiers.shift) {
@@ -237,15 +252,28 @@ mod tests {
     #[test]
     fn wide_logarithmic_ranges_are_narrowed_around_the_default_and_shift_drags_finely() {
         // The radius's valid range spans ten decades; the slider spans three around the scene's value.
-        let (lo, hi) = slider_range(Field::radius, 0.5);
+        let (lo, hi) = slider_range(Field::radius, 0.5, 0.5);
         assert!((hi / lo - 1000.0).abs() < 1.0 && lo < 0.5 && hi > 0.5, "{lo}..{hi}");
         // Narrow or linear ranges stay whole.
-        assert_eq!(slider_range(Field::contrast, 1.0), (0.05, 20.0));
-        assert_eq!(slider_range(Field::guard_band_px, 16.0), (0.0, 512.0));
+        assert_eq!(slider_range(Field::contrast, 1.0, 1.0), (0.05, 20.0));
+        assert_eq!(slider_range(Field::guard_band_px, 16.0, 16.0), (0.0, 512.0));
         // A fine drag across the whole slider moves the value a tenth of the way (in the slider's own scale).
         let fine = fine_drag(lo, 200.0, 200.0, (lo, hi), true);
         assert!((fine / lo - 1000f32.powf(0.1)).abs() < 1e-3, "{fine}");
         assert!((fine_drag(1.0, 50.0, 100.0, (0.0, 20.0), false) - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_value_outside_the_narrowed_range_gets_a_range_around_itself_and_one_at_an_end_keeps_it() {
+        // ε's range follows r² (r 0.7 -> 4: 1.96e-5 -> 6.4e-4), the value stays where it was typed.
+        let around = 1.96e-5 * (4.0f32 / 0.7).powi(2);
+        let (lo, hi) = slider_range(Field::epsilon, around, 1.96e-5);
+        assert!(lo < 1.96e-5 && hi > 1.96e-5 && (hi / lo - 1000.0).abs() < 1.0, "{lo}..{hi}");
+        // Inside, and at either end (where a drag can take it), the range stays the one around `around`.
+        let (a, b) = slider_range(Field::epsilon, around, around);
+        assert!(a < around && b > around);
+        assert_eq!(slider_range(Field::epsilon, around, a), (a, b));
+        assert_eq!(slider_range(Field::epsilon, around, b), (a, b));
     }
 
     #[test]
