@@ -27,6 +27,13 @@ pub const MAX_SAMPLES: u32 = 512;
 pub const CONVERGED_SAMPLES: u32 = 128;
 /// Widest reconstruction filter, in taps.
 pub const MAX_FILTER_WIDTH: u32 = 31;
+/// `v` as the decimal it prints as (the shortest text that reads back to it), in f64: a value derived from
+/// typed ones in f64 from these rounds once, to the f32 nearest the decimal result, so 0.6 · 0.7 gives the
+/// 0.42 a user would type rather than f32 arithmetic's 0.42000002.
+pub fn decimal(v: f32) -> f64 {
+    v.to_string().parse().unwrap_or(f64::from(v))
+}
+
 /// σ over r in the scene defaults (`AoParams::scaled_to`). Fitted against classic-AO references of the
 /// shared scenes and the built-in one with 12 samples and the default filter (docs/accuracy.md): σ = 0.6 r
 /// with k = 1 came within 1% of the best rule tried and cut the RMSE by a quarter (geometric mean) from
@@ -291,7 +298,9 @@ impl AoParams {
     /// Results are then the same at every scene scale r's range allows (σ's range reaches as far as r's).
     pub fn scaled_to(radius: f32) -> Self {
         let radius = radius.clamp(1e-5, 1e5);
-        Self { radius, sigma: (SIGMA_PER_RADIUS * radius).min(1e5), epsilon: (4e-5 * radius * radius).clamp(1e-12, 1e6), ..Self::default() }
+        let r = decimal(radius);
+        let sigma = (decimal(SIGMA_PER_RADIUS) * r).min(1e5) as f32;
+        Self { radius, sigma, epsilon: (4e-5 * r * r).clamp(1e-12, 1e6) as f32, ..Self::default() }
     }
 
     /// The same parameters with another LOD band distance.
@@ -434,6 +443,22 @@ mod tests {
         assert!(text.contains("radius = 0.15\n"), "{text}");
         assert!(text.contains(&format!("sigma = {}\n", 0.6f32 * 0.15)), "{text}");
         assert_eq!(AoParams::from_toml(&text).unwrap(), params);
+    }
+
+    /// Values derived from typed ones read as a user would write them: the scene defaults' σ and ε at
+    /// r = 0.7 are 0.42 and 1.96e-5 (f32 arithmetic gave 0.42000002 and 0.000019599998), and a preset of
+    /// them written and read back is identical and says so.
+    #[test]
+    fn derived_values_are_the_f32_nearest_their_decimal() {
+        let p = AoParams::scaled_to(0.7);
+        assert_eq!((p.sigma, p.epsilon), (0.42, 1.96e-5));
+        assert_eq!((p.sigma.to_string(), p.epsilon.to_string()), ("0.42".to_string(), "0.0000196".to_string()));
+        let q = AoParams::scaled_to(1.5);
+        assert_eq!((q.sigma.to_string(), q.epsilon.to_string()), ("0.9".to_string(), "0.00009".to_string()));
+        let text = p.to_toml().unwrap();
+        assert!(text.contains("sigma = 0.42\n") && text.contains("epsilon = 0.0000196\n"), "{text}");
+        assert_eq!(AoParams::from_toml(&text).unwrap(), p);
+        assert_eq!(decimal(0.1), 0.1);
     }
 
     #[test]

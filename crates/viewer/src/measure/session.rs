@@ -87,8 +87,7 @@ pub fn params_json(params: &AoParams) -> serde_json::Value {
     if let Some(map) = value.as_object_mut() {
         for v in map.values_mut() {
             if let Some(x) = v.as_f64().filter(|_| v.is_f64()) {
-                let short: f64 = (x as f32).to_string().parse().unwrap_or(x);
-                *v = json!(short);
+                *v = json!(ao_core::params::decimal(x as f32));
             }
         }
     }

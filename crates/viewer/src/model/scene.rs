@@ -362,9 +362,9 @@ impl Scene {
 
     /// The AO parameters a scene starts with: the paper's typical values, with the lengths taken from the
     /// scene's size. The radius is 4% of the bounding diagonal; σ carries a length too (the slides' 2πu/s
-    /// became 2σ/s, u a distance), so it is set equal to the radius, which keeps the look the same at every
-    /// scene scale; ε (an area) scales with r², matching the slides' 1e-5 m² at r = 0.5 m; LOD drops a band
-    /// per half diagonal of depth.
+    /// became 2σ/s, u a distance), so it is `SIGMA_PER_RADIUS` times the radius, which keeps the look the
+    /// same at every scene scale; ε (an area) scales with r², matching the slides' 1e-5 m² at r = 0.5 m;
+    /// LOD drops a band per half diagonal of depth.
     pub fn default_params(&self) -> ao_core::AoParams {
         let radius = self.default_radius();
         let d = self.bounds().diagonal();
@@ -378,9 +378,9 @@ impl Scene {
         if !(d.is_finite() && d > 0.0) {
             return ao_core::AoParams::default().radius;
         }
-        let r = 0.04 * d;
-        let scale = 10f32.powf(r.log10().floor() - 1.0);
-        ((r / scale).round() * scale).clamp(1e-5, 1e5)
+        // Rounded in decimal, so the radius reads as two digits (0.22, not 0.22000001).
+        let r = format!("{:.1e}", 0.04 * f64::from(d)).parse::<f64>().unwrap_or(0.04 * f64::from(d));
+        (r as f32).clamp(1e-5, 1e5)
     }
 }
 

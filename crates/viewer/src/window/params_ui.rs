@@ -4,7 +4,7 @@
 //! another has some value (the LOD bands while `lod` is on). The radius keeps a control of its own ("σ
 //! follows r").
 
-use ao_core::params::{Kind, Section, Value};
+use ao_core::params::{decimal, Kind, Section, Value};
 use ao_core::{AoParams, Field};
 
 /// The slider's own range for `field` holding `value`: its whole valid range, except that a logarithmic
@@ -155,7 +155,8 @@ pub fn field_control(ui: &mut egui::Ui, p: &mut AoParams, field: Field, around: 
 pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
     if sigma_follows && p.radius > 0.0 {
         if let Some(range) = Field::sigma.range() {
-            p.sigma = range.clamp_f32(p.sigma * radius / p.radius);
+            let (sigma, from, to) = (decimal(p.sigma), decimal(p.radius), decimal(radius));
+            p.sigma = range.clamp_f32((sigma * to / from) as f32);
         }
     }
     p.radius = radius;
@@ -274,6 +275,17 @@ mod tests {
         assert!(a < around && b > around);
         assert_eq!(slider_range(Field::epsilon, around, a), (a, b));
         assert_eq!(slider_range(Field::epsilon, around, b), (a, b));
+    }
+
+    #[test]
+    fn sigma_following_the_radius_reads_as_typed() {
+        let mut p = AoParams::scaled_to(0.7);
+        set_radius(&mut p, 1.5, true);
+        assert_eq!((p.radius.to_string(), p.sigma.to_string()), ("1.5".to_string(), "0.9".to_string()));
+        set_radius(&mut p, 0.7, true);
+        assert_eq!(p.sigma.to_string(), "0.42");
+        set_radius(&mut p, 4.0, false);
+        assert_eq!(p.sigma.to_string(), "0.42", "σ stays when it does not follow");
     }
 
     #[test]
