@@ -285,11 +285,13 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             // The history is the AO image's size or, at half resolution, half of it.
             let q = p * vec2<i32>(textureDimensions(history_tex)) / vec2<i32>(textureDimensions(ao_raw_tex));
             let n = floor(0.5 * textureLoad(history_tex, q, 0).r);
+            // Shaded by the surface's facing, so objects of one history length stand apart.
+            let facing = 0.55 + 0.45 * clamp(n_view.z * inverseSqrt(max(dot(n_view, n_view), 1e-12)), 0.0, 1.0);
             if !(n > 0.0) {
-                return Evaluated(vec3<f32>(0.05, 0.08, 0.3), false);
+                return Evaluated(facing * vec3<f32>(0.05, 0.08, 0.3), false);
             }
             let full = clamp((n - 1.0) / max(u.history_cap - 1.0, 1.0), 0.0, 1.0);
-            return Evaluated(mix(vec3<f32>(0.9, 0.15, 0.1), vec3<f32>(0.2, 0.85, 0.3), full), false);
+            return Evaluated(facing * mix(vec3<f32>(0.9, 0.15, 0.1), vec3<f32>(0.2, 0.85, 0.3), full), false);
         }
         default: {
             // Shader LOD map: the share of the maximum sample count this pixel evaluates.

@@ -47,7 +47,7 @@ declare_params! {
     radius: f32 = 0.5, float(1e-5, 1e5, "m", true), Obscurance, "radius r (m)", "World-space sampling radius";
     /// β: shadow bias in scene units per unit of depth, subtracted as `β·|z_C|`. Default 1e-4. Range 0 to 1.
     bias: f32 = 1e-4, float(0.0, 1.0, "m/m", true), Obscurance, "bias β (m/m)",
-        "Alchemy: subtracted as β·|z|; VO: surfaces pushed back by β·|z|. Too high offsets obscurance, too low self-shadows";
+        "Alchemy subtracts β·|z| from each sample's term, VO pushes the surface back by β·|z|. Raise it when flat surfaces shade themselves; too high, thin contact shadows fade";
     /// σ: strength; higher is darker. Default 1.0. Range 0 to 1e5. The top is r's own, so that σ can follow
     /// r over r's whole range (`AoParams::scaled_to`, the viewer's "σ follows r").
     sigma: f32 = 1.0, float(0.0, 1e5, "m", true), Obscurance, "sigma σ", "Strength: higher is darker (Alchemy)";

@@ -344,10 +344,14 @@ impl OrbitController {
 
     const LIMIT: f32 = 1.55;
 
+    /// Radians an orbit turns per pixel of drag: a quarter turn takes about 300 px, so a hand can place
+    /// the view within a degree (at 0.008 a quarter turn took 200 px, and read as too fast).
+    pub const ORBIT_PER_PX: f32 = 0.005;
+
     /// Turns around the target by a drag of (dx, dy) pixels.
     pub fn orbit(&mut self, dx: f32, dy: f32) {
-        self.yaw -= dx * 0.008;
-        self.pitch = (self.pitch + dy * 0.008).clamp(-Self::LIMIT, Self::LIMIT);
+        self.yaw -= dx * Self::ORBIT_PER_PX;
+        self.pitch = (self.pitch + dy * Self::ORBIT_PER_PX).clamp(-Self::LIMIT, Self::LIMIT);
     }
 
     /// Moves eye and target in the view plane, so the point under the cursor follows it.

@@ -26,7 +26,8 @@ pub enum View {
     /// samples (green), the filter keeps no neighbour (orange), healthy (grey).
     Health,
     /// Accumulation over frames: each pixel's history length, from red (one frame: just seen, or started
-    /// again) to green (`temporal_frames`); dark blue where nothing accumulates.
+    /// again) to green (`temporal_frames`); dark blue where nothing accumulates; each lighter where the
+    /// surface faces the camera, so objects stand apart.
     History,
     /// The file's baked occlusion (glTF's `occlusionTexture` with its strength), white where a material
     /// has none.
@@ -74,6 +75,10 @@ impl View {
             View::BakedAo => "Baked AO (the file's occlusion map)",
             View::LitBaked => "Lit, baked AO only",
         }
+    }
+    /// The key that shows the view in the window: 1 to 9, 0 and -, in the order of `ALL`.
+    pub fn key(self) -> &'static str {
+        ["1", "2", "3", "4", "5", "6", "7", "8", "9", "0", "-"][self as usize]
     }
     /// The view's number in `shaders/shade.wgsl`.
     pub fn code(self) -> u32 {

@@ -79,7 +79,11 @@ fn egui_context(window: &Window, max_texture_side: usize) -> (egui::Context, egu
     ctx.set_fonts(fonts());
     // A steady text cursor: a blinking one repaints the whole UI twice a second while a field has the
     // focus, which on a software adapter is a busy CPU for nothing.
-    ctx.all_styles_mut(|style| style.visuals.text_cursor.blink = false);
+    // Tooltips narrower than egui's 500 points, so one covers fewer of the controls around it.
+    ctx.all_styles_mut(|style| {
+        style.visuals.text_cursor.blink = false;
+        style.spacing.tooltip_width = 300.0;
+    });
     let state = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, window, Some(window.scale_factor() as f32), None, Some(max_texture_side));
     (ctx, state)
 }
@@ -274,7 +278,10 @@ impl Running {
             actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
             let mut panel = None;
             if self.ui.show_panel {
-                let shown = egui::Panel::right("controls").resizable(true).default_size(415.0).show(ui, |ui| {
+                // On a small window the panel gives way: at most 45% of the width (it kept 415 points
+                // of a 500-point window and left the 3-D view 80).
+                let most = (0.45 * ui.max_rect().width()).max(240.0);
+                let shown = egui::Panel::right("controls").resizable(true).default_size(415f32.min(most)).max_size(most).show(ui, |ui| {
                     actions.extend(ui::side_panel(ui, &mut self.viewer, &mut self.ui));
                 });
                 panel = Some(shown.response.rect);

@@ -84,8 +84,9 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
                 }
             }
             ui.monospace(format!("reference noise {noise:.4} (RMSE it has against its own converged value)"));
+            // Folded until asked for, so a finished trace does not push the sections below down a screen.
             if !stale {
-                error_split(ui, viewer);
+                egui::CollapsingHeader::new("Where the error comes from").id_salt("error_split_fold").show(ui, |ui| error_split(ui, viewer));
             }
         }
     }
@@ -166,7 +167,7 @@ fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
             // can sit inside a reference's noise: the variance term involves no reference, and the hidden
             // term is a difference along the same rays, whose noise mostly cancels.
             let sampling_note = if split.sampling.rmse <= split.seen_noise { "  (inside the noise)" } else { "" };
-            ui.label("Where the raw estimate's error comes from:");
+            ui.label("The raw estimate's error, term by term:");
             // One short hint per row, on its name, so a hint never covers the numbers.
             egui::Grid::new("error_split").striped(true).show(ui, |ui| {
                 ui.strong("");

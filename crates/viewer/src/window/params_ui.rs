@@ -68,7 +68,7 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
     let held = egui::Id::unique(("held slider range", field.name()));
     let (lo, hi) = ui.data(|d| d.get_temp::<(f32, f32)>(held)).unwrap_or_else(|| slider_range(field, around, *value));
     let before = *value;
-    let hint = format!("{}\nShift + drag: fine. Double-click the number to type any value from {} to {}.", field.hint(), range.min, range.max);
+    let hint = format!("{}\nShift+drag: fine. Double-click the number to type one, {} to {}.", field.hint(), number_text(range.min), number_text(range.max));
     let r = labelled(
         ui,
         // A typed number is taken when the edit ends (Enter or focus lost), so its keystrokes are not each
@@ -232,7 +232,8 @@ fn radius_control(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigm
 /// r" switch.
 pub fn params_controls(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigma_follows: &mut bool) -> bool {
     let mut changed = false;
-    ui.spacing_mut().slider_width = 170.0;
+    // The rails narrow with a narrow panel, so the numbers and labels stay in view.
+    ui.spacing_mut().slider_width = (ui.available_width() - 220.0).clamp(80.0, 170.0);
     for section in Section::ALL {
         changed |= section_controls(ui, section, p, defaults, sigma_follows);
     }

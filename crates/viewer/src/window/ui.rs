@@ -315,7 +315,7 @@ fn help_section(ui: &mut egui::Ui) {
 pub const SHORTCUTS: [(&str, &str); 18] = [
     ("Tab", "hide or show the side panel"),
     ("F", "frame all: the whole scene in view"),
-    ("1 … 9, 0", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health, history, baked AO"),
+    ("1 … 9, 0, -", "show a view: lit, environment only, AO filtered, AO raw, normals, depth, LOD map, health, history, baked AO, lit with baked AO only"),
     ("P", "pin the current view as A"),
     ("X", "flick between A and the live view"),
     ("T", "trace a reference for this view"),
@@ -385,20 +385,8 @@ pub fn shortcuts(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
         if pressed(egui::Key::O) {
             state.show_overlay = !state.show_overlay;
         }
-        let numbers = [
-            egui::Key::Num1,
-            egui::Key::Num2,
-            egui::Key::Num3,
-            egui::Key::Num4,
-            egui::Key::Num5,
-            egui::Key::Num6,
-            egui::Key::Num7,
-            egui::Key::Num8,
-            egui::Key::Num9,
-            egui::Key::Num0,
-        ];
-        for (key, view) in numbers.into_iter().zip(View::ALL) {
-            if pressed(key) {
+        for view in View::ALL {
+            if egui::Key::from_name(view.key()).is_some_and(pressed) {
                 actions.push(Action::ShowView(view));
             }
         }
@@ -463,4 +451,20 @@ fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         moved = true;
     }
     moved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every view has a key of its own that egui knows, and the help names the keys.
+    #[test]
+    fn every_view_has_a_key_of_its_own() {
+        let keys: Vec<egui::Key> = View::ALL.iter().map(|v| egui::Key::from_name(v.key()).unwrap_or_else(|| panic!("{v:?}: no key {:?}", v.key()))).collect();
+        for (i, k) in keys.iter().enumerate() {
+            assert!(!keys[..i].contains(k), "{:?} shares its key", View::ALL[i]);
+        }
+        let (listed, _) = SHORTCUTS[2];
+        assert!(listed.ends_with(View::ALL[View::ALL.len() - 1].key()), "the help lists {listed}");
+    }
 }

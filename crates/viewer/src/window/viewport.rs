@@ -198,46 +198,76 @@ fn split_labels(viewer: &Viewer) -> Option<(String, String)> {
     Some((side(viewer.view.left, live), side(viewer.view.right, right_method.unwrap_or(live))))
 }
 
+/// One line of a legend: its parts, each with the colour it names (a swatch drawn before it) or none.
+type LegendLine = Vec<(Option<Color32>, String)>;
+
+fn plain(text: impl Into<String>) -> LegendLine {
+    vec![(None, text.into())]
+}
+
+/// The colour a view's shader writes as `(r, g, b)` (its stored value is the quantity itself).
+fn swatch(r: f32, g: f32, b: f32) -> Option<Color32> {
+    let level = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Some(Color32::from_rgb(level(r), level(g), level(b)))
+}
+
 /// The colour key of what is shown, when its colours code something (health, the LOD map, an error or
-/// difference map), at the bottom left of the view.
+/// difference map), at the bottom left of the view; a colour named has its swatch beside it.
 fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
     let views = [Some(viewer.view.left), viewer.view.split.map(|_| viewer.view.right)];
-    let mut lines: Vec<String> = Vec::new();
+    let mut lines: Vec<LegendLine> = Vec::new();
     match viewer.shown() {
-        Shown::ReferenceError => lines.push("live − reference: orange, live lighter; blue, darker; black, equal; full colour at ±0.5".into()),
-        Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(crate::files::compare::difference_legend(signed, gain)),
+        Shown::ReferenceError => lines.push(plain("live − reference: orange, live lighter; blue, darker; black, equal; full colour at ±0.5")),
+        Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(plain(crate::files::compare::difference_legend(signed, gain))),
         Shown::Live => {
             if views.contains(&Some(View::Health)) {
-                lines.push("health, first that holds: magenta bad G-buffer value · red radius clamped · blue ε dominates · yellow 16-bit steps exceed β · green LOD dropped samples · orange the filter keeps no neighbour · grey, lighter facing the camera, healthy".into());
+                // The colours of `health` in shaders/shade.wgsl.
+                lines.push(vec![
+                    (None, "health, the first that holds:".into()),
+                    (swatch(1.0, 0.0, 1.0), "bad G-buffer value".into()),
+                    (swatch(1.0, 0.15, 0.1), "radius clamped".into()),
+                    (swatch(0.15, 0.3, 1.0), "ε dominates".into()),
+                    (swatch(1.0, 0.9, 0.1), "16-bit steps exceed β".into()),
+                    (swatch(0.1, 0.9, 0.2), "LOD dropped samples".into()),
+                    (swatch(1.0, 0.55, 0.1), "the filter keeps no neighbour".into()),
+                    (swatch(0.25, 0.25, 0.25), "healthy (grey, lighter facing the camera)".into()),
+                ]);
             }
             if views.contains(&Some(View::Depth)) {
                 let bounds = viewer.scene.bounds();
                 let (_, far) = viewer.camera().near_far(&bounds);
                 let white = viewer.camera().depth_white(&bounds);
-                lines.push(format!(
+                lines.push(plain(format!(
                     "depth: linear, black at the eye · white at {} m ({}) · the sky black",
                     crate::window::params_ui::number_text(f64::from(white)),
                     if white < far { "the scene's farthest point" } else { "the far plane" }
-                ));
+                )));
             }
             if views.contains(&Some(View::Lod)) {
-                lines.push(format!(
+                lines.push(plain(format!(
                     "LOD map: white, every sample evaluated; darker, the share evaluated (black: none); bands of samples drop with depth{}",
                     if viewer.params.lod { "" } else { " (shader LOD is off: every pixel evaluates all its samples)" }
-                ));
+                )));
             }
             if views.contains(&Some(View::BakedAo)) {
-                lines.push(format!(
+                lines.push(plain(format!(
                     "baked AO: the file's occlusion map with its strength, white where a material has none{}",
                     if viewer.scene.has_occlusion_maps() { "" } else { " (this scene has no occlusion map: all white)" }
-                ));
+                )));
             }
             if views.contains(&Some(View::History)) {
-                lines.push(format!(
-                    "history: red one frame (newly seen or started again) · green {} frames (the full history) · dark blue nothing accumulates{}",
-                    viewer.params.temporal_frames,
-                    if viewer.params.temporal == ao_core::Temporal::Off { " (temporal is off: turn it to accumulate)" } else { "" }
-                ));
+                // The colours of the history view in shaders/shade.wgsl, shaded there by the surface's facing.
+                let mut line = vec![
+                    (None, "history:".into()),
+                    (swatch(0.9, 0.15, 0.1), "one frame (newly seen or started again)".into()),
+                    (swatch(0.2, 0.85, 0.3), format!("{} frames (the full history)", viewer.params.temporal_frames)),
+                    (swatch(0.05, 0.08, 0.3), "nothing accumulates".into()),
+                    (None, "· each lighter where it faces the camera".into()),
+                ];
+                if viewer.params.temporal == ao_core::Temporal::Off {
+                    line.push((None, "(temporal is off: turn it to accumulate)".into()));
+                }
+                lines.push(line);
             }
         }
         _ => {}
@@ -250,7 +280,16 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
         ui.set_max_width((rect.width() - 16.0).max(80.0));
         egui::Frame::NONE.fill(Color32::from_black_alpha(170)).inner_margin(6.0).corner_radius(4.0).show(ui, |ui| {
             for line in &lines {
-                ui.label(RichText::new(line).color(Color32::WHITE).size(12.0));
+                ui.horizontal_wrapped(|ui| {
+                    ui.spacing_mut().item_spacing.x = 4.0;
+                    for (colour, text) in line {
+                        if let Some(c) = colour {
+                            let (square, _) = ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
+                            ui.painter().rect_filled(square, 2.0, *c);
+                        }
+                        ui.label(RichText::new(text).color(Color32::WHITE).size(12.0));
+                    }
+                });
             }
         });
     });

@@ -326,7 +326,7 @@ impl Viewer {
         self.controller.toggle_projection();
         self.dirty = true;
         match self.controller.projection {
-            crate::model::camera::ProjectionKind::Orthographic => format!("orthographic, {} tall", format_length(self.controller.ortho_height)),
+            crate::model::camera::ProjectionKind::Orthographic => format!("orthographic, {} m tall", format_length(self.controller.ortho_height)),
             crate::model::camera::ProjectionKind::Perspective => format!("perspective, {:.0}° field of view", self.controller.fov_y_deg),
         }
     }
