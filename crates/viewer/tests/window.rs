@@ -1,6 +1,6 @@
 //! The real window under Xvfb on the real adapter: the app renders the built-in scene, saves a screenshot
 //! through its own screenshot path, and the screenshot shows AO darkening the room corner; it does so again
-//! after its device is destroyed mid-run; a storm of resizes neither crashes it nor grows its memory; a
+//! after its device is destroyed mid-run; a storm of resizes neither crashes it nor leaks memory by the frame; a
 //! resize redraws by itself; what is on screen (captured with xwd) is the view chosen and what F12 saves;
 //! the keyboard works after Tab; the dividers move from their handles without moving the camera; a slider
 //! dragged on slow frames follows the pointer and keeps its value on release. Needs
@@ -191,24 +191,47 @@ fn the_window_survives_a_lost_device() {
     assert!(stderr.contains("renderer rebuilt on"), "no recovery reported: {stderr}");
 }
 
-/// Two thousand resizes of the real window, down to 1x1 and up to 900x600: the viewer survives, goes idle
-/// again, and its resident memory stays within 10% of what it was before the storm.
+/// Fifteen hundred resizes of the real window, down to 1x1 and up to 900x600, in batches of 25 with a
+/// pause to draw after each (about 100 frames a round of 500): the viewer survives, goes idle again, and
+/// once its heap has settled (after the first round) its resident memory grows by less than 128 kB per
+/// frame drawn over the other two rounds. The bound is per frame, not a share of the whole, so a busy
+/// machine does not move it (a share did: +21.7% against a bound of 10% with a build beside it): a settled
+/// heap read +9.7 kB a frame with another viewer busy beside it, and a leak of 1 MB a frame put in for the
+/// check read 1034 kB (lavapipe once leaked 1.65 MB, docs/reliability.md).
 #[test]
 fn a_resize_storm_neither_crashes_nor_grows_memory() {
     if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
         return;
     }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/resize_storm.sh");
-    let out = Screen::start("1400x900x24").command("bash").args([script, env!("CARGO_BIN_EXE_ao-viewer"), "2"]).output().unwrap();
+    let out = Screen::start("1400x900x24").command("bash").args([script, env!("CARGO_BIN_EXE_ao-viewer"), "3"]).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("{stdout}");
-    let kb = |prefix: &str| stdout.lines().find_map(|l| l.strip_prefix(prefix)).and_then(|v| v.trim().parse::<f64>().ok());
-    let before = kb("rss_kb before ").unwrap_or_else(|| panic!("no memory reading before the storm: {stdout} {}", String::from_utf8_lossy(&out.stderr)));
-    let after = kb("rss_kb round 2 ").unwrap_or_else(|| panic!("the storm did not finish: {stdout} {}", String::from_utf8_lossy(&out.stderr)));
+    // "rss_kb round 1 <kb> frames <n>": (kb, n).
+    let reading = |prefix: &str| {
+        stdout.lines().find_map(|l| l.strip_prefix(prefix)).and_then(|v| {
+            let parts: Vec<&str> = v.split_whitespace().collect();
+            match parts[..] {
+                [kb, "frames", n] => Some((kb.parse::<f64>().ok()?, n.parse::<f64>().ok()?)),
+                _ => None,
+            }
+        })
+    };
+    let missing = |what: &str| format!("no memory reading {what}: {stdout} {}", String::from_utf8_lossy(&out.stderr));
+    let before = reading("rss_kb before ").unwrap_or_else(|| panic!("{}", missing("before the storm")));
+    let settled = reading("rss_kb round 1 ").unwrap_or_else(|| panic!("{}", missing("after the first thousand")));
+    let after = reading("rss_kb round 3 ").unwrap_or_else(|| panic!("{}", missing("after the storm")));
     assert!(stdout.lines().any(|l| l == "alive"), "the viewer did not survive the storm: {}", String::from_utf8_lossy(&out.stderr));
-    let growth = after / before - 1.0;
-    eprintln!("resident memory {:.1} MB before, {:.1} MB after 2000 resizes ({:+.1}%)", before / 1024.0, after / 1024.0, growth * 100.0);
-    assert!(growth < 0.10, "resident memory grew {:.1}% over 2000 resizes ({before} kB -> {after} kB)", growth * 100.0);
+    let frames = after.1 - settled.1;
+    assert!(frames >= 100.0, "only {frames} frames were drawn over a thousand resizes: too few to measure a leak by");
+    let per_frame = (after.0 - settled.0) / frames;
+    eprintln!(
+        "resident memory {:.1} MB before, {:.1} MB settled, {:.1} MB after 1500 resizes: {per_frame:+.1} kB a frame over {frames} frames",
+        before.0 / 1024.0,
+        settled.0 / 1024.0,
+        after.0 / 1024.0
+    );
+    assert!(per_frame < 128.0, "resident memory grew {per_frame:.1} kB a frame over {frames} frames ({} kB -> {} kB)", settled.0, after.0);
 }
 
 /// A resize with no other input redraws the 3-D view at the new size (it used to keep the old frame,
