@@ -1,13 +1,14 @@
 //! The viewer crate's layers import one way (see `src/lib.rs`): each module uses only its own layer and
-//! the layers below, the window and the command line do not use each other, no two modules of a layer use
-//! each other in a circle, and the libraries that belong to one layer (egui and winit to the window, clap to
-//! the command line, wgpu to the GPU frame and above) appear nowhere else. Reads the sources as text: no
-//! build or GPU needed.
+//! the layers below, the window and the command line do not use each other, no modules name each other in
+//! a circle (every file at any depth, read for `crate::`, `super::` and `self::` paths with their groups
+//! and for a child module named by its bare name), and the libraries that belong to one layer (egui and
+//! winit to the window, clap to the command line, wgpu to the GPU frame and above) appear nowhere else.
+//! Reads the sources as text: no build or GPU needed.
 
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// Layers from the bottom; the two at the same rank are siblings.
@@ -46,26 +47,94 @@ fn code(text: &str) -> String {
     out
 }
 
-/// Every `crate::a::b` path in `code`, with `use crate::{a::b, c::d}` groups expanded, as (a, b).
-fn crate_paths(code: &str) -> Vec<(String, String)> {
-    let mut paths = Vec::new();
-    let mut rest = code;
-    while let Some(i) = rest.find("crate::") {
-        rest = &rest[i + "crate::".len()..];
-        let items: Vec<String> = if let Some(group) = rest.strip_prefix('{') {
-            let end = group.find('}').unwrap_or(group.len());
-            group[..end].split(',').map(|s| s.trim().to_string()).collect()
-        } else {
-            vec![rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect()]
-        };
-        for item in items {
-            let mut parts = item.split("::").map(str::trim).filter(|p| !p.is_empty());
-            if let Some(layer) = parts.next() {
-                paths.push((layer.to_string(), parts.next().unwrap_or("").to_string()));
+/// The code a module is built from, without its `#[cfg(test)]` part (tests sit at the end of a file, and
+/// their `super::` is the file's own module).
+fn without_tests(code: &str) -> &str {
+    code.find("#[cfg(test)]").map_or(code, |i| &code[..i])
+}
+
+/// Whether `c` can be part of an identifier or a path.
+fn path_char(c: char) -> bool {
+    c.is_alphanumeric() || c == '_' || c == ':'
+}
+
+/// The paths of a `use` tree or path that starts at `text` (after its root's `::`): `a::b`,
+/// `a::{b, c::{d}}`, as lists of segments.
+fn tree(text: &str) -> Vec<Vec<String>> {
+    fn skip(b: &[u8], i: &mut usize) {
+        while *i < b.len() && (b[*i] as char).is_whitespace() {
+            *i += 1;
+        }
+    }
+    fn parse(s: &str, i: &mut usize) -> Vec<Vec<String>> {
+        let b = s.as_bytes();
+        let mut segments: Vec<String> = Vec::new();
+        loop {
+            skip(b, i);
+            if *i < b.len() && b[*i] == b'{' {
+                *i += 1;
+                let mut out = Vec::new();
+                loop {
+                    for inner in parse(s, i) {
+                        out.push(segments.iter().cloned().chain(inner).collect());
+                    }
+                    skip(b, i);
+                    if *i < b.len() && b[*i] == b',' {
+                        *i += 1;
+                        skip(b, i);
+                    }
+                    if *i >= b.len() || b[*i] == b'}' {
+                        *i += 1;
+                        return out;
+                    }
+                }
+            }
+            let start = *i;
+            while *i < b.len() && ((b[*i] as char).is_alphanumeric() || b[*i] == b'_' || b[*i] == b'*') {
+                *i += 1;
+            }
+            if *i == start {
+                return vec![segments];
+            }
+            segments.push(s[start..*i].to_string());
+            if s[*i..].starts_with("::") {
+                *i += 2;
+            } else {
+                return vec![segments];
             }
         }
     }
-    paths
+    parse(text, &mut 0)
+}
+
+/// Every path `code` of the module at `here` names from a root: `crate::`, `super::` (any number of them,
+/// `self::super::` too) and `self::`, with `use` groups expanded, as full paths from the crate's root.
+fn named_paths(code: &str, here: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices("::") {
+        let before = &code[..i];
+        let root = &before[before.rfind(|c: char| !path_char(c)).map_or(0, |j| j + 1)..];
+        // Only the `::` right after the path's root words counts, not those later in the path.
+        let words: Vec<&str> = root.split("::").collect();
+        let mut base = match words[0] {
+            "crate" => Vec::new(),
+            "self" | "super" => here.to_vec(),
+            _ => continue,
+        };
+        if !words.iter().enumerate().all(|(n, w)| *w == "super" || (n == 0 && (*w == "self" || *w == "crate"))) {
+            continue;
+        }
+        if code[i + 2..].starts_with("super") {
+            continue;
+        }
+        for _ in words.iter().filter(|w| **w == "super") {
+            base.pop();
+        }
+        for segments in tree(&code[i + 2..]) {
+            out.push(base.iter().cloned().chain(segments).collect());
+        }
+    }
+    out
 }
 
 /// Whether `code` names the crate `name` as a path root (`name::` or `use name`).
@@ -78,10 +147,23 @@ fn uses_crate(code: &str, name: &str) -> bool {
     })
 }
 
+/// One source file: its module path from the crate's root (`["window", "viewer", "pin"]`; a `mod.rs` is
+/// its folder's module), and its code without comments and tests.
 struct Module {
-    layer: String,
-    name: String,
+    path: Vec<String>,
     code: String,
+}
+
+impl Module {
+    fn new(path: &str, code: &str) -> Self {
+        Self { path: path.split('/').map(String::from).collect(), code: code.into() }
+    }
+    fn name(&self) -> String {
+        self.path.join("/")
+    }
+    fn layer(&self) -> &str {
+        &self.path[0]
+    }
 }
 
 fn modules() -> Vec<Module> {
@@ -92,13 +174,41 @@ fn modules() -> Vec<Module> {
         .into_iter()
         .filter_map(|path| {
             let rel = path.strip_prefix(&src).unwrap();
-            let parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+            let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+            if parts.last().is_some_and(|p| p == "mod") {
+                parts.pop();
+            }
             // lib.rs and main.rs sit above every layer.
-            (parts.len() == 2).then(|| Module {
-                layer: parts[0].clone(),
-                name: parts[1].trim_end_matches(".rs").to_string(),
-                code: code(&std::fs::read_to_string(&path).unwrap()),
-            })
+            let code = code(&std::fs::read_to_string(&path).unwrap());
+            (parts != ["lib"] && parts != ["main"]).then(|| Module { path: parts, code: without_tests(&code).to_string() })
+        })
+        .collect()
+}
+
+/// The module of `modules` that `path` names: the one of its prefixes that is a module, the longest.
+fn resolve(modules: &[Module], path: &[String]) -> Option<usize> {
+    (1..=path.len()).rev().find_map(|n| modules.iter().position(|m| m.path[..] == path[..n]))
+}
+
+/// The modules each module names, by index: through `crate::`, `super::` and `self::` paths, and a child
+/// module by its bare name (`child::f()` in its parent).
+fn edges(modules: &[Module]) -> Vec<BTreeSet<usize>> {
+    modules
+        .iter()
+        .enumerate()
+        .map(|(here, m)| {
+            let mut to: BTreeSet<usize> = named_paths(&m.code, &m.path).iter().filter_map(|p| resolve(modules, p)).collect();
+            for (i, child) in modules.iter().enumerate() {
+                if child.path.len() != m.path.len() + 1 || !child.path.starts_with(&m.path) {
+                    continue;
+                }
+                let name = format!("{}::", child.path[m.path.len()]);
+                if m.code.match_indices(&name).any(|(at, _)| m.code[..at].chars().last().is_none_or(|c| !path_char(c))) {
+                    to.insert(i);
+                }
+            }
+            to.remove(&here);
+            to
         })
         .collect()
 }
@@ -106,24 +216,20 @@ fn modules() -> Vec<Module> {
 /// Every violation of the layering in `modules`, one line each.
 fn violations(modules: &[Module]) -> Vec<String> {
     let mut found = Vec::new();
-    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for m in modules {
-        let here = format!("{}/{}", m.layer, m.name);
-        let Some(own) = rank(&m.layer) else {
-            found.push(format!("{here}: folder '{}' is not a layer ({LAYERS:?})", m.layer));
+        let here = m.name();
+        let Some(own) = rank(m.layer()) else {
+            found.push(format!("{here}: folder '{}' is not a layer ({LAYERS:?})", m.layer()));
             continue;
         };
-        for (layer, module) in crate_paths(&m.code) {
-            let Some(theirs) = rank(&layer) else {
-                found.push(format!("{here} uses crate::{layer}, which is not in a layer"));
-                continue;
-            };
-            if layer == m.layer {
-                if !module.is_empty() && module != m.name && module != "*" {
-                    edges.entry(m.name.clone()).or_default().insert(module);
+        for path in named_paths(&m.code, &m.path) {
+            let Some(layer) = path.first() else { continue };
+            match rank(layer) {
+                None => found.push(format!("{here} uses crate::{}, which is not in a layer", path.join("::"))),
+                Some(theirs) if layer != m.layer() && theirs >= own => {
+                    found.push(format!("{here} uses crate::{}: {} may use only the layers below it", path.join("::"), m.layer()));
                 }
-            } else if theirs >= own {
-                found.push(format!("{here} uses crate::{layer}::{module}: {} may use only the layers below it", m.layer));
+                Some(_) => {}
             }
         }
         for (library, allowed) in [
@@ -134,29 +240,24 @@ fn violations(modules: &[Module]) -> Vec<String> {
             ("clap", &["cli"]),
             ("wgpu", &["gpu", "measure", "window", "cli"]),
         ] {
-            if uses_crate(&m.code, library) && !allowed.contains(&m.layer.as_str()) {
+            if uses_crate(&m.code, library) && !allowed.contains(&m.layer()) {
                 found.push(format!("{here} uses {library}, which belongs to {allowed:?}"));
             }
         }
     }
-    // Circles inside a layer (module a uses b and b uses a, directly or through others).
-    for m in modules {
-        let mut stack = vec![m.name.clone()];
+    // Circles: a module that reaches itself through the modules it names, at any depth (a parent that
+    // names its child and a child that names its parent make one too).
+    let to = edges(modules);
+    for (start, m) in modules.iter().enumerate() {
+        let mut stack: Vec<usize> = to[start].iter().copied().collect();
         let mut seen = BTreeSet::new();
         while let Some(next) = stack.pop() {
-            for to in edges.get(&next).into_iter().flatten() {
-                let same_layer = modules.iter().any(|o| o.layer == m.layer && &o.name == to);
-                if !same_layer {
-                    continue;
-                }
-                if *to == m.name {
-                    found.push(format!("{}/{} is part of a circle of imports inside its layer", m.layer, m.name));
-                    stack.clear();
-                    break;
-                }
-                if seen.insert(to.clone()) {
-                    stack.push(to.clone());
-                }
+            if next == start {
+                found.push(format!("{} is part of a circle of imports", m.name()));
+                break;
+            }
+            if seen.insert(next) {
+                stack.extend(to[next].iter().copied());
             }
         }
     }
@@ -167,22 +268,32 @@ fn violations(modules: &[Module]) -> Vec<String> {
 fn layers_import_one_way() {
     let modules = modules();
     assert!(modules.len() > 15, "found only {} modules: is the source tree where this test looks?", modules.len());
+    assert!(modules.iter().any(|m| m.path.len() == 3), "the files three levels deep are not read");
     let found = violations(&modules);
     assert!(found.is_empty(), "the layers are crossed:\n{}", found.join("\n"));
 }
 
-/// The check itself can fail: an upward import, a sideways one, a circle and a library out of place are
-/// each reported.
+/// The check itself can fail: an upward import, a sideways one, a circle through `crate::` paths, through
+/// `super::` ones, between a parent and its child named by its bare name, three levels deep, and a
+/// library out of place are each reported; comments and tests are not read.
 #[test]
 fn the_check_reports_each_kind_of_crossing() {
-    let module = |layer: &str, name: &str, code: &str| Module { layer: layer.into(), name: name.into(), code: code.into() };
     let bad = [
-        module("model", "scene", "use crate::gpu::render::Renderer;"),
-        module("window", "viewer", "use crate::{cli::run, model::scene::Scene};"),
-        module("model", "camera", "use crate::model::bounds::Bounds;"),
-        module("model", "bounds", "fn f() { crate::model::camera::Camera::default(); }"),
-        module("files", "output", "use clap::Parser;"),
-        module("model", "view", "fn f(d: &wgpu::Device) {}"),
+        Module::new("model/scene", "use crate::gpu::render::Renderer;"),
+        Module::new("window/viewer", "use crate::{cli::run, model::{scene::Scene, camera::Camera}};"),
+        Module::new("model/camera", "use crate::model::bounds::Bounds;"),
+        Module::new("model/bounds", "fn f() { crate::model::camera::Camera::default(); }"),
+        Module::new("model/gltf_io", "use super::gltf_data::Views;"),
+        Module::new("model/gltf_data", "use super::{io, gltf_io::read_uri};"),
+        Module::new("model/io", ""),
+        Module::new("window/panel", "fn f() { part::g(); }"),
+        Module::new("window/panel/part", "use super::super::panel::Thing;"),
+        Module::new("window/deep", ""),
+        Module::new("window/deep/inner", ""),
+        Module::new("window/deep/inner/a", "use self::super::b::B;"),
+        Module::new("window/deep/inner/b", "use crate::window::deep::inner::a::A;"),
+        Module::new("files/output", "use clap::Parser;"),
+        Module::new("model/view", "fn f(d: &wgpu::Device) {}"),
     ];
     let found = violations(&bad);
     for expected in [
@@ -190,13 +301,25 @@ fn the_check_reports_each_kind_of_crossing() {
         "window/viewer uses crate::cli",
         "model/camera is part of a circle",
         "model/bounds is part of a circle",
+        "model/gltf_io is part of a circle",
+        "model/gltf_data is part of a circle",
+        "window/panel is part of a circle",
+        "window/panel/part is part of a circle",
+        "window/deep/inner/a is part of a circle",
+        "window/deep/inner/b is part of a circle",
         "files/output uses clap",
         "model/view uses wgpu",
     ] {
         assert!(found.iter().any(|f| f.contains(expected)), "not reported: {expected}\n{}", found.join("\n"));
     }
-    // Comments do not count.
-    assert!(violations(&[module("model", "scene", &code("// see crate::gpu::render\n/* crate::cli */ fn f() {}"))]).is_empty());
+    for innocent in ["model/scene is part", "model/io is part", "window/viewer is part", "window/deep is part"] {
+        assert!(!found.iter().any(|f| f.contains(innocent)), "reported: {innocent}\n{}", found.join("\n"));
+    }
+    let quiet = [
+        Module::new("model/scene", &code("// see crate::gpu::render\n/* crate::cli */ fn f() {}")),
+        Module::new("model/camera", without_tests("fn f() {}\n#[cfg(test)]\nmod tests { use crate::gpu::render; use super::*; }")),
+    ];
+    assert!(violations(&quiet).is_empty(), "{:?}", violations(&quiet));
 }
 
 /// Rooms one can hold in mind: no Rust source in the workspace and no shader is over 600 lines.

@@ -472,8 +472,8 @@ fn the_camera_path_plays_pauses_and_saves_where_it_was_typed() {
 /// the release's. Then ε's handle shows its value when r has moved the range its slider centres on.
 #[test]
 fn a_slider_dragged_on_slow_frames_follows_the_pointer_and_keeps_its_value_on_release() {
-    use ao_core::Field;
     use ao_core::params::Value;
+    use ao_core::Field;
     if !have_xvfb() || !have("xdotool", "xdotool") || GpuContext::for_tests().is_none() {
         return;
     }
@@ -502,7 +502,10 @@ fn a_slider_dragged_on_slow_frames_follows_the_pointer_and_keeps_its_value_on_re
         let [press, half, end, released] = [1, 2, 3, 4].map(value);
         let whole = matches!(field, Some(Field::samples | Field::filter_width));
         let moved = |a: f64, b: f64| if whole { direction * (b - a) >= 0.0 } else { direction * (b - a) > 0.0 };
-        assert!(moved(press, half) && moved(half, end) && direction * (end - press) > 0.0, "{name}: the drag went {press} -> {half} -> {end} (direction {direction})");
+        assert!(
+            moved(press, half) && moved(half, end) && direction * (end - press) > 0.0,
+            "{name}: the drag went {press} -> {half} -> {end} (direction {direction})"
+        );
         assert_eq!(released, end, "{name}: the release set {released}, the pointer held it at {end}");
         if let Some(f) = field.filter(|_| !whole) {
             let Value::Float(around) = defaults.get(f) else { unreachable!() };

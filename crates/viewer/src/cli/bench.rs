@@ -14,7 +14,7 @@ use crate::measure::session::{apply_sets, check_size, load_scene};
 use crate::measure::sweep::median;
 use crate::model::camera::Camera;
 
-use super::{parse_size, view_parser};
+use super::args::{parse_size, view_parser};
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::{spp_range, SceneArgs};
+use super::args::{spp_range, SceneArgs};
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::fit::{grid, Best, Fitted, Fitter};
 use crate::measure::session::{headless, params_json, Headless};
@@ -20,7 +20,7 @@ pub struct FitArgs {
     pub budget_ms: f64,
     #[arg(long, default_value = "ao", value_parser = super::truth::kind_parser())]
     pub kind: ao_truth::Kind,
-    #[arg(long, default_value = "320x180", value_parser = super::parse_size)]
+    #[arg(long, default_value = "320x180", value_parser = super::args::parse_size)]
     pub size: (u32, u32),
     /// Rays per pixel of the reference (at least 2, the fewest that tell the reference's noise).
     #[arg(long, default_value_t = 64, value_parser = spp_range())]
@@ -45,7 +45,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let kind = args.kind;
     let tracer = t::tracer(&job.scene);
-    let progress = super::show_progress();
+    let progress = super::args::show_progress();
     let traced = t::trace(&tracer, &samples, &t::truth_params(&job.params, kind, args.spp, 1, None), progress);
     let reference = t::reference_image(&traced, w, h);
     let mut fitter = Fitter {

@@ -13,7 +13,7 @@ use crate::measure::lit;
 use crate::measure::session::{headless, params_json, Headless};
 use crate::model::environment::Environment;
 
-use super::{parse_size, show_progress, spp_range, SceneArgs};
+use super::args::{parse_size, show_progress, spp_range, SceneArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct LitTruthArgs {

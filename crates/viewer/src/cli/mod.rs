@@ -1,6 +1,7 @@
 //! The command line: its arguments, and one file per command. Without a subcommand `main` opens the
 //! viewer window; every command works headless.
 
+pub mod args;
 pub mod bench;
 pub mod compare;
 pub mod compare_methods;
@@ -18,7 +19,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::gpu::render::View;
-use crate::measure::session::SceneSpec;
+use args::{method_parser, view_parser};
+pub use args::{parse_size, SceneArgs};
 
 #[derive(Parser, Debug)]
 #[command(name = "ao-viewer", version, about = "Alchemy screen-space ambient obscurance: view, tune, render, measure")]
@@ -94,79 +96,6 @@ pub enum Command {
     /// Render every frame of a camera path (frame files in --out, a JSON line per frame, a summary with the
     /// flicker between frames), with or without accumulation over frames.
     Video(video::VideoArgs),
-}
-
-/// Parses a reference kind by name (`obscurance`, `ao`), offering the names in `--help` and in the error.
-/// Rays per pixel of a reference: at least `ao_truth::MIN_SPP`, the fewest that tell the reference's own
-/// noise (one ray would report none).
-pub(crate) fn spp_range() -> clap::builder::RangedI64ValueParser<u32> {
-    clap::value_parser!(u32).range(i64::from(ao_truth::MIN_SPP)..)
-}
-
-#[derive(clap::Args, Debug, Clone)]
-pub struct SceneArgs {
-    /// A .gltf or .glb file, or `builtin`.
-    #[arg(default_value = "builtin")]
-    pub scene: String,
-    /// Preset files (TOML, AoParams field names), applied in order.
-    #[arg(long = "preset", value_name = "FILE.toml")]
-    pub presets: Vec<PathBuf>,
-    /// Set one AO parameter, applied after the presets: --set radius=0.3 --set samples=8.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub sets: Vec<String>,
-    /// Camera file (TOML: eye, target, up, fov_y_deg, near, far). Default: the file's first camera, else the scene's bounds framed.
-    #[arg(long, value_name = "FILE.toml")]
-    pub camera: Option<PathBuf>,
-    /// Equirectangular environment map (.hdr). Default: a procedural sky.
-    #[arg(long, value_name = "FILE.hdr")]
-    pub env: Option<PathBuf>,
-    /// The AO reads the normal-mapped normal where a material has a normal map (default: the geometric
-    /// normal, which the references integrate around). The references and the normals view keep the geometric one.
-    #[arg(long)]
-    pub ao_normal_maps: bool,
-}
-
-impl SceneArgs {
-    /// What to load, for the layers below the command line.
-    pub fn spec(&self) -> SceneSpec {
-        SceneSpec {
-            scene: self.scene.clone(),
-            presets: self.presets.clone(),
-            sets: self.sets.clone(),
-            camera: self.camera.clone(),
-            env: self.env.clone(),
-            ao_normal_maps: self.ao_normal_maps,
-        }
-    }
-}
-
-/// Whether progress lines go to stderr: only when it is a terminal, so scripts and logs get the JSON line
-/// and real errors alone.
-fn show_progress() -> bool {
-    std::io::IsTerminal::is_terminal(&std::io::stderr())
-}
-
-/// Parses a view by name, offering the names in `--help` and in the error.
-/// The methods by their spellings, which clap lists in the help and in its errors.
-pub(crate) fn method_parser() -> impl clap::builder::TypedValueParser<Value = ao_core::Method> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(ao_core::Method::ALL.map(ao_core::Method::as_str))
-        .map(|name: String| name.parse::<ao_core::Method>().unwrap_or_default())
-}
-
-pub(crate) fn view_parser() -> impl clap::builder::TypedValueParser<Value = View> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(View::ALL.map(View::name)).map(|name: String| View::from_name(&name).unwrap_or(View::Lit))
-}
-
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (w, h) = text.split_once(['x', 'X']).ok_or_else(|| format!("size '{text}' must look like 1280x720"))?;
-    let parse = |s: &str| s.trim().parse::<u32>().map_err(|_| format!("size '{text}' must look like 1280x720"));
-    let (w, h) = (parse(w)?, parse(h)?);
-    if w == 0 || h == 0 {
-        return Err(format!("size '{text}' must be at least 1x1"));
-    }
-    Ok((w, h))
 }
 
 /// Runs a command; returns the process exit code (errors are returned, and exit 1 in `main`). Without a

@@ -13,7 +13,7 @@ use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::session::{apply_sets, check_size, headless, headless_for, load_scene, params_json, prepare, resolve_params, Headless, Job, SceneSpec};
 use crate::model::environment::Environment;
 
-use super::{parse_size, view_parser, SceneArgs};
+use super::args::{parse_size, view_parser, SceneArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
-use super::{spp_range, SceneArgs};
+use super::args::{spp_range, SceneArgs};
 use crate::files::compare::FloatImage;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::session::{headless, Headless};
@@ -20,7 +20,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Display resolution (the references' resolution).
-    #[arg(long, default_value = "640x360", value_parser = super::parse_size)]
+    #[arg(long, default_value = "640x360", value_parser = super::args::parse_size)]
     pub size: (u32, u32),
     /// Timed frames per configuration (after 2 warm-up frames); the median is kept.
     #[arg(long, default_value_t = 5)]
@@ -29,7 +29,7 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 64, value_parser = spp_range())]
     pub spp: u32,
     /// The methods swept, each over its own settings (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = ao_core::Method::ALL, value_parser = super::method_parser())]
+    #[arg(long, value_delimiter = ',', default_values_t = ao_core::Method::ALL, value_parser = super::args::method_parser())]
     pub methods: Vec<ao_core::Method>,
     /// Also measure every setting in motion: the flicker over a standard 8-frame orthographic pan of one
     /// pixel a frame from the sweep's camera (`flicker_in_motion`; with `--set temporal=accumulate`, each
@@ -49,7 +49,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let samples = t::gbuffer_samples(&renderer, &full, &job.camera)?;
     let mask: Vec<bool> = samples.iter().map(Option::is_some).collect();
     let tracer = t::tracer(&job.scene);
-    let progress = super::show_progress();
+    let progress = super::args::show_progress();
     if progress {
         eprintln!("sweep: tracing the references ({} rays per pixel)", args.spp);
     }

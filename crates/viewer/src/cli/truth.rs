@@ -10,7 +10,7 @@ use crate::files::output::FileKind;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::session::{headless, params_json, Headless};
 
-use super::{parse_size, show_progress, spp_range, SceneArgs};
+use super::args::{parse_size, show_progress, spp_range, SceneArgs};
 
 pub(super) fn kind_parser() -> impl clap::builder::TypedValueParser<Value = ao_truth::Kind> {
     use clap::builder::TypedValueParser;

@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use ao_core::{AoParams, Temporal};
 use serde_json::json;
 
-use super::{parse_size, view_parser, SceneArgs};
+use super::args::{parse_size, view_parser, SceneArgs};
 use crate::files::output;
 use crate::gpu::render::{FrameTargets, Present, Renderer, View, ViewSpec};
 use crate::measure::motion::{flicker, rmse_over_geometry, MotionFrame};

@@ -120,3 +120,18 @@ impl FrameTargets {
         }
     }
 }
+
+/// Copies columns `x0..w` (all `h` rows) of `from` into the same place in `to`.
+pub fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu::Texture, x0: u32, w: u32, h: u32) {
+    if x0 >= w {
+        return;
+    }
+    let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("copy_columns") });
+    let origin = wgpu::Origin3d { x: x0, y: 0, z: 0 };
+    encoder.copy_texture_to_texture(
+        wgpu::TexelCopyTextureInfo { texture: from, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo { texture: to, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
+        wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
+    );
+    ctx.queue.submit([encoder.finish()]);
+}

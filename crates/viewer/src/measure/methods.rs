@@ -13,12 +13,12 @@
 //! "Default" is each method's default budget (12 reads) with the default reconstruction filter: what an artist
 //! ships.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use ao_core::{AoParams, Method};
 use ao_truth::{Kind, Sample};
 
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::measure::sweep::{median_ao_ms, method_colour};
+use crate::measure::sweep::median_ao_ms;
 use crate::measure::truth as t;
 use crate::model::builtin::{self, ContactObject};
 use crate::model::camera::Camera;
@@ -43,6 +43,9 @@ impl Default for CaseSettings {
 /// Depth reads of a converged run: 16 directions of 32 steps for the horizon methods (HBAO 16 directions,
 /// GTAO 8 slices), as many disk or line samples for the others.
 pub const CONVERGED_READS: u32 = 512;
+
+/// Width of the contact profiles' distance bins, metres.
+pub const PROFILE_BIN: f32 = 0.05;
 
 /// Directions a marching method's converged runs split their reads into.
 const CONVERGED_DIRECTIONS: u32 = 16;
@@ -197,10 +200,10 @@ pub fn rmse_over(a: &[f32], b: &[f64], indices: impl Iterator<Item = usize>) -> 
 }
 
 impl ContactCase {
-    /// How many `tables::BIN`-wide distance bins the profiles have: out to twice the radius, as far as
+    /// How many `PROFILE_BIN`-wide distance bins the profiles have: out to twice the radius, as far as
     /// `profile_pixels` reaches.
     pub fn bins(&self) -> usize {
-        (2.0 * self.settings.radius / tables::BIN).ceil() as usize
+        (2.0 * self.settings.radius / PROFILE_BIN).ceil() as usize
     }
 
     /// The profile pixels of object `object` nearer its contact than the AO radius: the contact region.
@@ -384,38 +387,3 @@ fn spread(values: impl Iterator<Item = f64>) -> f64 {
         f64::NAN
     }
 }
-
-/// Writes the comparison's files into `dir`: `contact.png` (profiles), `contact.csv`, `contact-<method>.png`
-/// (each method's default AO), `contact-reference.png`, `contact-strips.png` (the objects' rows of the
-/// classic-AO reference, then of each method's converged AO, stacked), `angle.png`, `angle.csv` and
-/// `comparison.md` (the tables), and returns the tables' figures as JSON.
-pub fn write_reports(dir: &std::path::Path, contact: &ContactCase, angle: &AngleCase, adapter: &str) -> Result<serde_json::Value> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let (w, h) = contact.settings.size;
-    for run in &contact.runs {
-        write_grey(&dir.join(format!("contact-{}.png", run.method)), w, h, &run.default)?;
-    }
-    let reference: Vec<f32> = contact.references[1].iter().map(|v| *v as f32).collect();
-    write_grey(&dir.join("contact-reference.png"), w, h, &reference)?;
-    let (top, bottom) = contact.band;
-    let rows = |image: &[f32]| image[(top * w) as usize..((bottom + 1) * w) as usize].to_vec();
-    let mut strips = rows(&reference);
-    for run in &contact.runs {
-        strips.extend(std::iter::repeat_n(1.0, 4 * w as usize));
-        strips.extend(rows(&run.converged));
-    }
-    write_grey(&dir.join("contact-strips.png"), w, strips.len() as u32 / w, &strips)?;
-    plots::contact(&dir.join("contact.png"), contact, adapter)?;
-    plots::angle(&dir.join("angle.png"), angle, adapter)?;
-    let summary = tables::write(dir, contact, angle, adapter)?;
-    Ok(summary)
-}
-
-fn write_grey(path: &std::path::Path, w: u32, h: u32, values: &[f32]) -> Result<()> {
-    let image = crate::files::output::DisplayImage::grey(w, h, values);
-    crate::files::output::write_atomic(path, &crate::files::output::png_bytes(&image, false, &[])?)
-}
-
-mod tables;
-
-mod plots;

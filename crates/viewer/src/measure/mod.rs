@@ -3,6 +3,7 @@
 
 pub mod fit;
 pub mod lit;
+pub mod method_reports;
 pub mod methods;
 pub mod motion;
 pub mod session;

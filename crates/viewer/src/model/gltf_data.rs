@@ -3,10 +3,10 @@
 //! accessors read from them whatever their component type: floats, and the normalized and plain integers
 //! `KHR_mesh_quantization` allows, with byte strides and sparse substitution.
 
+use std::path::Path;
+
 use anyhow::{anyhow, bail, Context, Result};
 use gltf::accessor::{DataType, Dimensions};
-
-use super::gltf_io::read_uri;
 
 /// Every buffer view's bytes: a plain view read in place from its buffer, a compressed one decoded once.
 pub struct Views<'a> {
@@ -234,4 +234,34 @@ pub fn read_vec<const N: usize>(accessor: &gltf::Accessor, views: &Views, label:
         bail!("{label}: expected {N} components, the accessor is {:?}", accessor.dimensions());
     }
     Ok(read_f32(accessor, views, label)?.chunks_exact(N).map(|c| std::array::from_fn(|i| c[i])).collect())
+}
+
+/// The bytes a glTF URI names: a base64 data URI's, or a file's relative to `base` (percent-decoded).
+pub(crate) fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {
+    use base64::Engine;
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, data) = rest.split_once(";base64,").ok_or_else(|| anyhow!("data URI is not base64"))?;
+        return base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| anyhow!("bad base64 in data URI: {e}"));
+    }
+    let decoded = percent_decode(uri);
+    let path = base.join(&decoded);
+    std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+fn percent_decode(text: &str) -> String {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            if let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok()) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use glam::Mat4;
 
-use super::gltf_data::Views;
+use super::gltf_data::{read_uri, Views};
 use super::{gltf_mesh, gltf_nodes};
 use ao_truth::Wrap;
 
@@ -535,33 +535,4 @@ fn unreadable_note(failed: &[String]) -> Vec<(String, usize)> {
     let more = if failed.len() > 3 { format!("; and {} more", failed.len() - 3) } else { String::new() };
     let what = if failed.len() == 1 { "texture" } else { "textures" };
     vec![(format!("unreadable {what}, drawn with the material's factors ({}{more})", shown.join("; ")), failed.len())]
-}
-
-pub(crate) fn read_uri(uri: &str, base: &Path) -> Result<Vec<u8>> {
-    use base64::Engine;
-    if let Some(rest) = uri.strip_prefix("data:") {
-        let (_, data) = rest.split_once(";base64,").ok_or_else(|| anyhow!("data URI is not base64"))?;
-        return base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| anyhow!("bad base64 in data URI: {e}"));
-    }
-    let decoded = percent_decode(uri);
-    let path = base.join(&decoded);
-    std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
-}
-
-fn percent_decode(text: &str) -> String {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok()) {
-                out.push(v);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }

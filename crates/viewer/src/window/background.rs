@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 
 use crate::files::recipe::Recipe;
 use crate::measure::fit::Fitted;
+use crate::measure::lit::{LitPixel, LitReference, LitSplit};
 
 /// One measured setting of the Measure panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -262,5 +263,35 @@ impl FitState {
     /// Seconds the rest of the grid would take at the pace so far (`None` before the first point).
     pub fn remaining_s(&self) -> Option<f64> {
         self.work.time_left_s(self.tried(), self.total)
+    }
+}
+
+/// What the lit reference's thread hands back: the traced light and the classic AO of the same pixels.
+#[derive(Default)]
+pub(crate) struct LitProgress {
+    pub(crate) result: Mutex<Option<(LitReference, Vec<f64>)>>,
+}
+
+/// A lit reference of the view, traced on a thread of its own.
+pub struct LitReferenceJob {
+    /// Rays per pixel and lobe.
+    pub spp: u32,
+    pub(crate) work: Background<LitProgress>,
+    pub(crate) pixels: Vec<Option<LitPixel>>,
+    /// What it was traced for; it no longer holds when the live recipe differs in what it depends on.
+    pub recipe: Recipe,
+    /// The last split measured, and for which parameters.
+    pub(crate) split: Option<(ao_core::AoParams, LitSplit)>,
+}
+
+impl LitReferenceJob {
+    /// Whether the tracing is done.
+    pub fn finished(&self) -> bool {
+        lock(&self.work.progress().result).is_some()
+    }
+
+    /// Why tracing stopped, if it failed.
+    pub fn error(&self) -> Option<String> {
+        self.work.error()
     }
 }

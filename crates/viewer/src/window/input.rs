@@ -46,7 +46,7 @@ impl HeldEvents {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use egui::{Modifiers, PointerButton, Pos2, pos2};
+    use egui::{pos2, Modifiers, PointerButton, Pos2};
 
     fn button(pos: Pos2, pressed: bool) -> Event {
         Event::PointerButton { pos, button: PointerButton::Primary, pressed, modifiers: Modifiers::NONE }
@@ -54,7 +54,8 @@ mod tests {
 
     #[test]
     fn a_move_after_a_release_waits_for_the_next_frame() {
-        let mut events = vec![Event::PointerMoved(pos2(10.0, 5.0)), button(pos2(10.0, 5.0), false), Event::PointerMoved(pos2(-300.0, 5.0)), Event::Text("a".into())];
+        let mut events =
+            vec![Event::PointerMoved(pos2(10.0, 5.0)), button(pos2(10.0, 5.0), false), Event::PointerMoved(pos2(-300.0, 5.0)), Event::Text("a".into())];
         let held = split_after_release(&mut events);
         assert_eq!(events, vec![Event::PointerMoved(pos2(10.0, 5.0)), button(pos2(10.0, 5.0), false)]);
         assert_eq!(held, vec![Event::PointerMoved(pos2(-300.0, 5.0)), Event::Text("a".into())]);
@@ -74,7 +75,13 @@ mod tests {
     fn held_events_come_first_in_the_next_frame_and_are_cut_again() {
         let mut held = HeldEvents::default();
         let raw = |events| egui::RawInput { events, ..Default::default() };
-        let first = held.frame(raw(vec![button(pos2(1.0, 1.0), false), Event::PointerMoved(pos2(2.0, 1.0)), button(pos2(2.0, 1.0), true), button(pos2(2.0, 1.0), false), Event::PointerMoved(pos2(9.0, 9.0))]));
+        let first = held.frame(raw(vec![
+            button(pos2(1.0, 1.0), false),
+            Event::PointerMoved(pos2(2.0, 1.0)),
+            button(pos2(2.0, 1.0), true),
+            button(pos2(2.0, 1.0), false),
+            Event::PointerMoved(pos2(9.0, 9.0)),
+        ]));
         assert_eq!(first.events.len(), 1);
         assert!(held.waiting());
         let second = held.frame(raw(vec![Event::Text("b".into())]));

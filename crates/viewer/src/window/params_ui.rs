@@ -25,7 +25,11 @@ pub fn slider_range(field: Field, around: f32, value: f32) -> (f32, f32) {
     let (lo, hi) = span(around);
     // A value at an end, as f32 rounding leaves it, is inside.
     let inside = value >= lo * (1.0 - 1e-4) && value <= hi * (1.0 + 1e-4);
-    if inside || !(value.is_finite() && value > 0.0) { (lo, hi) } else { span(value) }
+    if inside || !(value.is_finite() && value > 0.0) {
+        (lo, hi)
+    } else {
+        span(value)
+    }
 }
 
 /// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes

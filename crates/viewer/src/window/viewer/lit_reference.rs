@@ -3,47 +3,14 @@
 //! frame against it, split into what the shading's approximations cost and what a perfect scalar AO would
 //! leave; measured once per parameters and kept.
 
-use std::sync::Mutex;
-
 use anyhow::{Context, Result};
 
-use crate::files::recipe::Recipe;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
-use crate::measure::lit::{self, LitPixel, LitReference, LitSplit};
+use crate::measure::lit::{self, LitSplit};
 use crate::model::environment::Environment;
-use crate::window::background::{lock, Background};
+use crate::window::background::{lock, Background, LitProgress, LitReferenceJob};
 
 use super::Viewer;
-
-/// What the lit reference's thread hands back: the traced light and the classic AO of the same pixels.
-#[derive(Default)]
-pub(crate) struct LitProgress {
-    result: Mutex<Option<(LitReference, Vec<f64>)>>,
-}
-
-/// A lit reference of the view, traced on a thread of its own.
-pub struct LitReferenceJob {
-    /// Rays per pixel and lobe.
-    pub spp: u32,
-    work: Background<LitProgress>,
-    pixels: Vec<Option<LitPixel>>,
-    /// What it was traced for; it no longer holds when the live recipe differs in what it depends on.
-    pub recipe: Recipe,
-    /// The last split measured, and for which parameters.
-    split: Option<(ao_core::AoParams, LitSplit)>,
-}
-
-impl LitReferenceJob {
-    /// Whether the tracing is done.
-    pub fn finished(&self) -> bool {
-        lock(&self.work.progress().result).is_some()
-    }
-
-    /// Why tracing stopped, if it failed.
-    pub fn error(&self) -> Option<String> {
-        self.work.error()
-    }
-}
 
 impl Viewer {
     /// Starts tracing the lit reference of the current view with `spp` rays per pixel for each lobe (and as

@@ -152,7 +152,7 @@ pub struct Viewer {
     pub pin_generation: u64,
     pub reference: Option<ReferenceJob>,
     /// The lit frame's reference (`lit_reference`), with its last split.
-    pub lit_reference: Option<lit_reference::LitReferenceJob>,
+    pub lit_reference: Option<crate::window::background::LitReferenceJob>,
     pub reference_view: ReferenceView,
     /// The live AO against the reference, for which reference (its generation) and frame.
     reference_error: Option<((u64, u64), crate::files::compare::Metrics, crate::files::output::DisplayImage)>,
@@ -261,7 +261,7 @@ impl Viewer {
         let scene = load_scene(source)?;
         self.gpu_scene = Arc::new(GpuScene::new(&self.renderer, &scene));
         let d = scene.default_params();
-        let kept = scene_rule::adopt_scene_params(&mut self.params, &d);
+        let kept = self.adopt_scene_params(&d);
         self.default_params = d;
         let camera = scene.default_camera(self.aspect());
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
@@ -525,7 +525,7 @@ impl Viewer {
         let Some(targets) = self.targets.as_ref() else { return Ok(()) };
         let result = self.renderer.render(&self.gpu_scene, &camera, &params, &self.view, targets, Present::Display);
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
-            split::copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
+            crate::gpu::targets::copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
         self.last_times = result?;
         // Accumulating, a still view keeps rendering until its history is full: it converges on screen

@@ -36,12 +36,15 @@ impl Viewer {
     }
 }
 
-/// The rule for a scene opened in the window, however it is opened (dialog, drop, typed path, recent
-/// file, recipe): the lengths that follow the scene's size (radius, σ, ε and the LOD band distance) become
-/// the new scene's defaults, as on the command line; every other setting the user changed stays. Returns
-/// those kept where they differ from the defaults, as "label value", for the notice.
-pub fn adopt_scene_params(params: &mut AoParams, scene_defaults: &AoParams) -> Vec<String> {
-    (params.radius, params.sigma, params.epsilon, params.lod_band_distance) =
-        (scene_defaults.radius, scene_defaults.sigma, scene_defaults.epsilon, scene_defaults.lod_band_distance);
-    ao_core::params::Field::ALL.iter().filter(|f| params.get(**f) != scene_defaults.get(**f)).map(|f| format!("{} {}", f.label(), params.get(*f))).collect()
+impl Viewer {
+    /// The rule for a scene opened in the window, however it is opened (dialog, drop, typed path, recent
+    /// file, recipe): the lengths that follow the scene's size (radius, σ, ε and the LOD band distance)
+    /// become the new scene's defaults, as on the command line; every other setting the user changed
+    /// stays. Returns those kept where they differ from the defaults, as "label value", for the notice.
+    pub(super) fn adopt_scene_params(&mut self, scene_defaults: &AoParams) -> Vec<String> {
+        let params = &mut self.params;
+        (params.radius, params.sigma, params.epsilon, params.lod_band_distance) =
+            (scene_defaults.radius, scene_defaults.sigma, scene_defaults.epsilon, scene_defaults.lod_band_distance);
+        ao_core::params::Field::ALL.iter().filter(|f| params.get(**f) != scene_defaults.get(**f)).map(|f| format!("{} {}", f.label(), params.get(*f))).collect()
+    }
 }

@@ -40,22 +40,7 @@ impl Viewer {
         };
         // Only the columns right of the divider are shown from it.
         let x0 = ((at.clamp(0.0, 1.0) * w as f32).ceil() as u32).min(w);
-        copy_columns(&self.renderer.ctx, &targets.display, &scratch, x0, w, h);
+        crate::gpu::targets::copy_columns(&self.renderer.ctx, &targets.display, &scratch, x0, w, h);
         Ok((scratch, x0))
     }
-}
-
-/// Copies columns `x0..w` (all `h` rows) of `from` into the same place in `to`.
-pub(super) fn copy_columns(ctx: &ao_core::gpu::GpuContext, from: &wgpu::Texture, to: &wgpu::Texture, x0: u32, w: u32, h: u32) {
-    if x0 >= w {
-        return;
-    }
-    let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("copy_columns") });
-    let origin = wgpu::Origin3d { x: x0, y: 0, z: 0 };
-    encoder.copy_texture_to_texture(
-        wgpu::TexelCopyTextureInfo { texture: from, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
-        wgpu::TexelCopyTextureInfo { texture: to, mip_level: 0, origin, aspect: wgpu::TextureAspect::All },
-        wgpu::Extent3d { width: w - x0, height: h, depth_or_array_layers: 1 },
-    );
-    ctx.queue.submit([encoder.finish()]);
 }

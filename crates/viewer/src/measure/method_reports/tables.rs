@@ -7,14 +7,11 @@ use anyhow::Result;
 use ao_core::Method;
 use serde_json::json;
 
-use super::{rmse_over, AngleCase, ContactCase};
 use crate::files::output::write_atomic;
+use crate::measure::methods::{rmse_over, AngleCase, ContactCase, CONVERGED_READS, PROFILE_BIN, VIEW_ELEVATION};
 
 /// A mean per distance bin (`None`: no pixel in it).
 type Profile = Vec<Option<f64>>;
-
-/// Width of the contact profiles' distance bins, metres.
-pub const BIN: f32 = 0.05;
 
 /// Writes the CSV files and `comparison.md` into `dir` and returns the figures as JSON.
 pub fn write(dir: &Path, contact: &ContactCase, angle: &AngleCase, adapter: &str) -> Result<serde_json::Value> {
@@ -33,15 +30,15 @@ fn contact_csv(c: &ContactCase) -> String {
     }
     text.push('\n');
     for (k, o) in c.objects.iter().enumerate() {
-        let refs: Vec<Vec<Option<f64>>> = (0..2).map(|r| c.profile(k, &|i| c.references[r][i], bins, BIN)).collect();
+        let refs: Vec<Vec<Option<f64>>> = (0..2).map(|r| c.profile(k, &|i| c.references[r][i], bins, PROFILE_BIN)).collect();
         let runs: Vec<(Profile, Profile)> = c
             .runs
             .iter()
-            .map(|run| (c.profile(k, &|i| f64::from(run.converged[i]), bins, BIN), c.profile(k, &|i| f64::from(run.default[i]), bins, BIN)))
+            .map(|run| (c.profile(k, &|i| f64::from(run.converged[i]), bins, PROFILE_BIN), c.profile(k, &|i| f64::from(run.default[i]), bins, PROFILE_BIN)))
             .collect();
         for b in 0..bins {
             let cell = |v: Option<f64>| v.map(|v| format!("{v:.4}")).unwrap_or_default();
-            let _ = write!(text, "{},{:.3},{},{}", o.name, (b as f32 + 0.5) * BIN, cell(refs[0][b]), cell(refs[1][b]));
+            let _ = write!(text, "{},{:.3},{},{}", o.name, (b as f32 + 0.5) * PROFILE_BIN, cell(refs[0][b]), cell(refs[1][b]));
             for (conv, def) in &runs {
                 let _ = write!(text, ",{},{}", cell(conv[b]), cell(def[b]));
             }
@@ -80,7 +77,7 @@ fn report(c: &ContactCase, a: &AngleCase, adapter: &str) -> (String, serde_json:
     let mut md = format!(
         "# Methods compared\n\nAdapter: {adapter}. Views {w}x{h}; radius {} m and contrast 1 for every method. Converged: {} depth reads (HBAO 16 directions, GTAO 8 slices: 32 steps a direction), unfiltered. Default: 12 reads with the default filter. References: {} rays per pixel (noise RMSE {:.4} obscurance, {:.4} classic AO).\n\n",
         c.settings.radius,
-        super::CONVERGED_READS,
+        CONVERGED_READS,
         c.settings.spp,
         c.reference_noise[0],
         c.reference_noise[1]
@@ -157,14 +154,14 @@ fn angle_tables(md: &mut String, a: &AngleCase, methods: &[Method], header: &dyn
     let _ = write!(
         *md,
         "\nThe whole view of this scene from {}° (RMSE of the converged AO against classic AO; reference noise {:.4}):\n\n{}| RMSE |",
-        super::VIEW_ELEVATION,
+        VIEW_ELEVATION,
         a.view_noise,
         header("")
     );
     for (_, e) in &a.view_rmse {
         let _ = write!(*md, " {e:.3} |");
     }
-    let _ = write!(*md, "\n\nHow converged the converged values are: the change of the points' values from {} to {} reads over the points and poses, RMS and largest:\n\n{}| RMS; largest change |", super::CONVERGED_READS / 2, super::CONVERGED_READS, header(""));
+    let _ = write!(*md, "\n\nHow converged the converged values are: the change of the points' values from {} to {} reads over the points and poses, RMS and largest:\n\n{}| RMS; largest change |", CONVERGED_READS / 2, CONVERGED_READS, header(""));
     for (_, rms, largest) in &a.convergence {
         let _ = write!(*md, " {rms:.4}; {largest:.4} |");
     }

@@ -7,8 +7,8 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::tables::BIN;
-use super::{method_colour, AngleCase, ContactCase};
+use crate::measure::methods::{AngleCase, ContactCase, PROFILE_BIN};
+use crate::measure::sweep::method_colour;
 use crate::measure::sweep::{draw_png, plot_error};
 
 type Curve = (String, RGBColor, bool, Vec<(f64, f64)>);
@@ -60,7 +60,11 @@ pub fn contact(path: &Path, c: &ContactCase, adapter: &str) -> Result<()> {
         for (k, area) in body.split_evenly((2, 3)).iter().enumerate() {
             let Some(object) = c.objects.get(k) else { continue };
             let line = |values: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
-                c.profile(k, values, bins, BIN).into_iter().enumerate().filter_map(|(b, v)| v.map(|v| ((b as f64 + 0.5) * f64::from(BIN), v))).collect()
+                c.profile(k, values, bins, PROFILE_BIN)
+                    .into_iter()
+                    .enumerate()
+                    .filter_map(|(b, v)| v.map(|v| ((b as f64 + 0.5) * f64::from(PROFILE_BIN), v)))
+                    .collect()
             };
             let mut curves: Vec<Curve> = vec![
                 ("classic AO (traced)".into(), BLACK, false, line(&|i| c.references[1][i])),
