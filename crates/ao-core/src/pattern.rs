@@ -120,7 +120,7 @@ pub fn march_pixel(pixel: [u32; 2], dir: [f32; 2], radius_px: f32, t: f32) -> [i
 }
 
 /// The integer pixel the i-th sample of a pixel reads, in G-buffer coordinates, computed in f32 in the same
-/// order of operations as `ao_estimate.wgsl` so that both sides pick the same pixel. The rotation comes from
+/// order of operations as `shaders/estimate.wgsl` so that both sides pick the same pixel. The rotation comes from
 /// the pixel's coordinates in the AO image (`view_pixel`), so the pattern stays put on screen whatever the
 /// guard band; the disk is centred on the same pixel in the G-buffer (`pixel`).
 pub fn sample_pixel(table: &[[f32; 2]], view_pixel: [u32; 2], pixel: [u32; 2], radius_px: f32, samples: u32, i: u32) -> [i32; 2] {
