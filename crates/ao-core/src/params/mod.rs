@@ -461,6 +461,23 @@ mod tests {
         assert_eq!(decimal(0.1), 0.1);
     }
 
+    /// A field that waits on another waits for a value that field can take: a misspelt choice
+    /// (`Value::Choice("acumulate")`) would grey its control out for good, and fails here instead.
+    #[test]
+    fn every_condition_names_a_value_its_field_can_take() {
+        let mut conditions = 0;
+        for field in Field::ALL {
+            if let Some((other, value)) = field.spec().when {
+                let mut p = AoParams::default();
+                assert!(p.put(other, value.clone()).is_ok(), "{field} waits on {other} = {value}, which {other} cannot be");
+                assert_eq!(p.get(other), value, "{field}: {other} = {value} does not read back");
+                conditions += 1;
+            }
+        }
+        assert!(conditions >= 9, "only {conditions} conditions");
+        assert!(AoParams::default().put(Field::temporal, Value::Choice("acumulate")).is_err(), "a misspelt choice is taken");
+    }
+
     #[test]
     fn set_parses_each_kind_of_value() {
         let mut p = AoParams::default();

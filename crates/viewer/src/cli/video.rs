@@ -19,6 +19,13 @@ use crate::measure::truth as t;
 use crate::model::camera::Camera;
 use crate::model::path::CameraPath;
 
+/// The files `video` writes a frame to: 8-bit PNG (display values) or float EXR (the linear values).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameFormat {
+    Png,
+    Exr,
+}
+
 #[derive(clap::Args, Debug)]
 pub struct VideoArgs {
     #[command(flatten)]
@@ -34,8 +41,8 @@ pub struct VideoArgs {
     #[arg(short, long)]
     pub out: PathBuf,
     /// Frame file format.
-    #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
-    pub format: String,
+    #[arg(long, value_enum, default_value_t = FrameFormat::Png)]
+    pub format: FrameFormat,
     #[arg(long, default_value = "lit", value_parser = view_parser())]
     pub view: View,
     /// Frame size.
@@ -133,7 +140,7 @@ fn resolve_path(args: &VideoArgs, scene: &crate::model::scene::Scene) -> Result<
 }
 
 pub fn run(args: &VideoArgs) -> Result<()> {
-    let exr = args.format == "exr";
+    let exr = args.format == FrameFormat::Exr;
     if args.preview.as_ref().is_some_and(|p| output::file_kind(p).ok() != Some(output::FileKind::Png)) {
         bail!("--preview writes an animated PNG: give it a .png name");
     }
