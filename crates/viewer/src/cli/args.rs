@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use crate::gpu::render::View;
 use crate::measure::session::SceneSpec;
+use crate::model::scene::SceneSource;
 
 /// Rays per pixel of a reference: at least `ao_truth::MIN_SPP`, the fewest that tell the reference's own
 /// noise (one ray would report none).
@@ -15,7 +16,7 @@ pub(crate) fn spp_range() -> clap::builder::RangedI64ValueParser<u32> {
 #[derive(clap::Args, Debug, Clone)]
 pub struct SceneArgs {
     /// A .gltf or .glb file, or `builtin`.
-    #[arg(default_value = "builtin")]
+    #[arg(default_value = SceneSource::BUILTIN)]
     pub scene: String,
     /// Preset files (TOML, AoParams field names), applied in order.
     #[arg(long = "preset", value_name = "FILE.toml")]

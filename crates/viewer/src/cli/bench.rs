@@ -54,7 +54,7 @@ pub struct BenchArgs {
 
 pub(super) fn run(args: &BenchArgs) -> Result<()> {
     if args.scene.is_some() || args.camera.is_some() || args.json {
-        let scene = args.scene.as_deref().unwrap_or("builtin");
+        let scene = args.scene.as_deref().unwrap_or(crate::model::scene::SceneSource::BUILTIN);
         return configurations(&Configurations {
             scene,
             camera: args.camera.as_deref(),
@@ -166,7 +166,7 @@ const FILTERS: [(FilterEdges, u32); 4] = [(FilterEdges::Surface, 7), (FilterEdge
 /// that alternate the configurations, so drift in the machine's speed shows as a difference between rounds
 /// rather than between filters.
 pub fn ao_passes((w, h): (u32, u32), sets: &[String], frames: usize) -> Result<()> {
-    let scene = load_scene("builtin")?;
+    let scene = load_scene(crate::model::scene::SceneSource::BUILTIN)?;
     let mut renderer = Renderer::new(GpuContext::new_headless()?)?;
     let gpu_scene = GpuScene::new(&renderer, &scene);
     let camera = Camera::frame(&scene.bounds(), w as f32 / h as f32);

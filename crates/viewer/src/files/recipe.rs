@@ -147,7 +147,7 @@ mod tests {
 
     fn recipe() -> Recipe {
         Recipe {
-            scene: "builtin".into(),
+            scene: crate::model::scene::SceneSource::BUILTIN.into(),
             environment: None,
             width: 64,
             height: 36,

@@ -2,7 +2,7 @@
 //! (a scene file or `builtin`, presets, `--set`s, a camera file, an environment map), and a renderer with
 //! the scene uploaded. The command line and the window both start here.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use ao_core::gpu::GpuContext;
@@ -12,7 +12,7 @@ use serde_json::json;
 use crate::gpu::render::{GpuScene, Renderer};
 use crate::model::camera::Camera;
 use crate::model::environment::Environment;
-use crate::model::scene::Scene;
+use crate::model::scene::{Scene, SceneSource};
 use crate::model::{builtin, gltf_io};
 
 /// What to load, as the user named it.
@@ -35,16 +35,17 @@ pub struct SceneSpec {
 impl SceneSpec {
     /// The built-in scene with its defaults.
     pub fn builtin() -> Self {
-        Self { scene: "builtin".into(), ..Self::default() }
+        Self { scene: SceneSource::BUILTIN.into(), ..Self::default() }
     }
 }
 
 /// Loads `builtin` or a glTF file; a scene with nothing to draw is refused.
 pub fn load_scene(name: &str) -> Result<Scene> {
-    if name == "builtin" {
-        return Ok(builtin::scene());
-    }
-    let path = Path::new(name);
+    let path = match SceneSource::parse(name) {
+        SceneSource::Builtin => return Ok(builtin::scene()),
+        SceneSource::File(path) => path,
+    };
+    let path = path.as_path();
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if !matches!(ext.as_deref(), Some("gltf" | "glb")) {
         bail!("{name}: the scene must be a .gltf or .glb file, or `builtin`");

@@ -138,7 +138,7 @@ pub fn scene() -> Scene {
     // A narrow gap: two blocks 5 cm apart.
     add(red, place(Vec3::new(-2.2, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
     add(red, place(Vec3::new(-3.15, 0.6, 0.6), Vec3::new(0.9, 1.2, 0.9), 0.0));
-    Scene { name: "builtin".into(), meshes, instances, materials, ..Default::default() }
+    Scene { name: crate::model::scene::SceneSource::BUILTIN.into(), meshes, instances, materials, ..Default::default() }
 }
 
 /// Where an object of the contact scene stands: its kind, its footprint's centre on the floor, the footprint's

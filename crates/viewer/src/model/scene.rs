@@ -167,6 +167,45 @@ pub struct NamedCamera {
     pub camera: Camera,
 }
 
+/// Where a scene comes from, as the command line, recipes and the window spell it: the built-in scene
+/// (`builtin`) or a glTF file's path.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SceneSource {
+    Builtin,
+    File(std::path::PathBuf),
+}
+
+impl SceneSource {
+    /// How the built-in scene is spelt.
+    pub const BUILTIN: &'static str = "builtin";
+
+    /// The source `text` names: `builtin`, or a file's path.
+    pub fn parse(text: &str) -> Self {
+        if text == Self::BUILTIN {
+            Self::Builtin
+        } else {
+            Self::File(text.into())
+        }
+    }
+
+    /// The source `path` names (a path spelt `builtin` is the built-in scene).
+    pub fn of_path(path: &std::path::Path) -> Self {
+        if path.as_os_str() == Self::BUILTIN {
+            Self::Builtin
+        } else {
+            Self::File(path.to_path_buf())
+        }
+    }
+
+    /// How the source is spelt: `builtin` or the path.
+    pub fn text(&self) -> String {
+        match self {
+            Self::Builtin => Self::BUILTIN.to_string(),
+            Self::File(path) => path.display().to_string(),
+        }
+    }
+}
+
 /// Everything loaded from a file or generated, plus a summary of what loading skipped.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -401,6 +440,18 @@ pub fn generate_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn a_scene_source_reads_back_as_it_is_spelt() {
+        use super::SceneSource;
+        assert_eq!(SceneSource::parse("builtin"), SceneSource::Builtin);
+        assert_eq!(SceneSource::of_path(std::path::Path::new("builtin")), SceneSource::Builtin);
+        assert_eq!(SceneSource::parse("a/b.glb"), SceneSource::File("a/b.glb".into()));
+        for text in ["builtin", "a/b.glb"] {
+            assert_eq!(SceneSource::parse(text).text(), text);
+        }
+        assert_eq!(crate::model::builtin::scene().name, SceneSource::BUILTIN);
+    }
     #[test]
     fn the_summary_counts_in_the_singular_and_the_plural() {
         let mesh = super::Mesh {

@@ -14,6 +14,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::gpu::render::Renderer;
+use crate::model::scene::SceneSource;
 use crate::window::input::HeldEvents;
 use crate::window::state::{Action, UiState};
 use crate::window::viewer::{Viewer, WindowOptions};
@@ -123,8 +124,8 @@ impl Running {
             viewer.report(Err(anyhow::anyhow!(note)));
         }
         // A scene opened from the command line is on the list like one opened in the window.
-        if args.scene.scene != "builtin" {
-            if let Err(e) = recent.add(std::path::Path::new(&args.scene.scene)) {
+        if let SceneSource::File(path) = SceneSource::parse(&args.scene.scene) {
+            if let Err(e) = recent.add(&path) {
                 viewer.report(Err(e));
             }
         }
@@ -186,7 +187,7 @@ impl Running {
 
     fn apply(&mut self, action: Action) -> bool {
         let result = match action {
-            Action::OpenPath(path) if path.as_os_str() == "builtin" => self.viewer.open_scene("builtin"),
+            Action::OpenPath(path) if SceneSource::of_path(&path) == SceneSource::Builtin => self.viewer.open_scene(SceneSource::BUILTIN),
             Action::OpenPath(path) => {
                 let opened = self.viewer.open_path(&path);
                 if opened.is_ok() {
@@ -251,7 +252,7 @@ impl Running {
 
     /// Puts an opened file on the recent list; a list that cannot be saved is said once and kept for the run.
     fn remember(&mut self, path: &std::path::Path) {
-        if path.as_os_str() == "builtin" {
+        if SceneSource::of_path(path) == SceneSource::Builtin {
             return;
         }
         if let Err(e) = self.ui.recent.add(path) {

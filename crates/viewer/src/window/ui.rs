@@ -254,7 +254,7 @@ fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, ac
             actions.push(Action::OpenPath(PathBuf::from(state.path_text.trim())));
         }
         if ui.button("Built-in scene").clicked() {
-            actions.push(Action::OpenPath(PathBuf::from("builtin")));
+            actions.push(Action::OpenPath(PathBuf::from(crate::model::scene::SceneSource::BUILTIN)));
         }
     });
     ui.horizontal(|ui| {
