@@ -10,17 +10,8 @@
 
 // struct Shade and the lighting are in lighting.wgsl, composed in front.
 
-const VIEW_LIT: u32 = 0u;
-const VIEW_ENV_ONLY: u32 = 1u;
-const VIEW_AO: u32 = 2u;
-const VIEW_AO_RAW: u32 = 3u;
-const VIEW_NORMALS: u32 = 4u;
-const VIEW_DEPTH: u32 = 5u;
-const VIEW_LOD: u32 = 6u;
-const VIEW_HEALTH: u32 = 7u;
-const VIEW_HISTORY: u32 = 8u;
-const VIEW_BAKED_AO: u32 = 9u;
-const VIEW_LIT_BAKED: u32 = 10u;
+// The views' constants (VIEW_LIT, VIEW_AO, ...) come from their one declaration (`declare_views!` in
+// crates/viewer/src/model/view.rs), composed in front of this file.
 
 // Set per pipeline (`Renderer::render` keeps one per combination): the view shown left of the split (or
 // everywhere), the view right of it, and whether the image is split. As constants they let the compiler drop
@@ -293,7 +284,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             let full = clamp((n - 1.0) / max(u.history_cap - 1.0, 1.0), 0.0, 1.0);
             return Evaluated(facing * mix(vec3<f32>(0.9, 0.15, 0.1), vec3<f32>(0.2, 0.85, 0.3), full), false);
         }
-        default: {
+        case VIEW_LOD, default: {
             // Shader LOD map: the share of the maximum sample count this pixel evaluates.
             var share = 0.0;
             if geometry && u.samples > 0u {

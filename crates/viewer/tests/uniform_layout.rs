@@ -4,7 +4,7 @@
 // Helpers outside #[test] functions unwrap too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use ao_viewer::gpu::render::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
+use ao_viewer::gpu::render::{shade_wgsl, CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, VERTEX_ATTRIBUTES};
 use ao_viewer::model::scene::WorldVertex;
 use ao_viewer::model::view::View;
 
@@ -33,7 +33,7 @@ fn camera_uniform_matches() {
 #[test]
 fn shade_uniform_matches() {
     use std::mem::offset_of;
-    let (members, size) = struct_layout(&ao_core::gpu::shaders::compose(SHADE_WGSL), "Shade");
+    let (members, size) = struct_layout(&ao_core::gpu::shaders::compose(&shade_wgsl()), "Shade");
     assert_eq!(size as usize, std::mem::size_of::<ShadeUniform>());
     let offset = |n: &str| members.iter().find(|(m, _)| m == n).map(|(_, o)| *o as usize).unwrap();
     assert_eq!(offset("world_from_view"), offset_of!(ShadeUniform, world_from_view));
@@ -96,21 +96,16 @@ fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
     }
 }
 
+/// The shading shader declares no view constant of its own (they come from the views' one declaration)
+/// and has a case for every view: each view's constant is used in `shade.wgsl`, and the composed shader
+/// parses with them.
 #[test]
-fn view_codes_match_the_shading_shaders_constants() {
-    let module = naga::front::wgsl::parse_str(&ao_core::gpu::shaders::compose(SHADE_WGSL)).unwrap();
-    let value = |name: &str| {
-        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("no const {name}"));
-        match module.global_expressions[c.init] {
-            naga::Expression::Literal(naga::Literal::U32(v)) => v,
-            ref other => panic!("{name}: {other:?}"),
-        }
-    };
+fn every_view_has_its_case_in_the_shading_shader_and_no_second_declaration() {
+    let own = include_str!("../../../shaders/shade.wgsl");
+    assert!(!own.contains("const VIEW_"), "shade.wgsl declares a view constant of its own");
     for view in View::ALL {
-        let name = match view {
-            View::Env => "VIEW_ENV_ONLY".to_string(),
-            other => format!("VIEW_{}", other.name().replace('-', "_").to_uppercase()),
-        };
-        assert_eq!(value(&name), view.code(), "{name}");
+        assert!(own.contains(view.shader_constant()), "{view:?}: shade.wgsl never uses {}", view.shader_constant());
     }
+    let module = naga::front::wgsl::parse_str(&ao_core::gpu::shaders::compose(&shade_wgsl())).unwrap();
+    assert_eq!(module.constants.iter().filter(|(_, c)| c.name.as_deref().is_some_and(|n| n.starts_with("VIEW_"))).count(), View::ALL.len());
 }

@@ -65,7 +65,7 @@ impl DisplayImage {
 
 /// Views whose display is one grey value per pixel.
 pub fn is_grey(spec: &ViewSpec) -> bool {
-    let grey = |v: View| matches!(v, View::Ao | View::AoRaw | View::Depth | View::Lod | View::BakedAo);
+    let grey = |v: View| v.needs().grey;
     grey(spec.left) && (spec.split.is_none() || grey(spec.right))
 }
 

@@ -11,9 +11,11 @@ use crate::model::scene::WorldVertex;
 use crate::model::view::View;
 
 pub const GBUFFER_WGSL: &str = include_str!("../../../../shaders/gbuffer.wgsl");
-/// The shading pass: the lighting it shares with the see-through layer, then `shade.wgsl` (compiled after
-/// ao-core's `common.wgsl`).
-pub const SHADE_WGSL: &str = concat!(include_str!("../../../../shaders/lighting.wgsl"), include_str!("../../../../shaders/shade.wgsl"));
+/// The shading pass: the views' constants (`View::wgsl_constants`), the lighting it shares with the
+/// see-through layer, then `shade.wgsl` (compiled after ao-core's `common.wgsl`).
+pub fn shade_wgsl() -> String {
+    View::wgsl_constants() + include_str!("../../../../shaders/lighting.wgsl") + include_str!("../../../../shaders/shade.wgsl")
+}
 /// The see-through layer: the G-buffer's vertex stage and materials, the lighting, then `blend.wgsl`.
 pub const BLEND_WGSL: &str = concat!(
     include_str!("../../../../shaders/gbuffer.wgsl"),
@@ -344,7 +346,7 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     });
     let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("shade_shader"),
-        source: wgpu::ShaderSource::Wgsl(ao_core::gpu::shaders::compose(SHADE_WGSL).into()),
+        source: wgpu::ShaderSource::Wgsl(ao_core::gpu::shaders::compose(&shade_wgsl()).into()),
     });
     let shade_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("shade_pipeline_layout"),

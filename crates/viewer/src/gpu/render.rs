@@ -12,7 +12,7 @@ use crate::gpu::accumulation::{estimate_inputs, Accumulation};
 use crate::gpu::gbuffer::{Frame, GBufferKey};
 use crate::gpu::light::environment_texture;
 use crate::gpu::pipelines::{build, Pipelines};
-pub use crate::gpu::pipelines::{CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, SHADE_WGSL, VERTEX_ATTRIBUTES};
+pub use crate::gpu::pipelines::{shade_wgsl, CameraUniform, MaterialUniform, ShadeUniform, GBUFFER_WGSL, VERTEX_ATTRIBUTES};
 pub use crate::gpu::scene::GpuScene;
 pub use crate::gpu::targets::{FrameTargets, DISPLAY_FORMAT};
 use crate::model::camera::Camera;
