@@ -68,35 +68,51 @@ pub fn number_text(v: f64) -> String {
 fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> bool {
     let Some(range) = field.range() else { return false };
     // The range a press found stays while the slider is held: one around a value outside the default's
-    // range would otherwise follow the value the press set, frame after frame.
+    // range would otherwise follow the value the press set, frame after frame. That it is stored also
+    // says the slider was held the frame before.
     let held = egui::Id::unique(("held slider range", field.name()));
-    let (lo, hi) = ui.data(|d| d.get_temp::<(f32, f32)>(held)).unwrap_or_else(|| slider_range(field, around, *value));
+    let stored = ui.data(|d| d.get_temp::<(f32, f32)>(held));
+    let (lo, hi) = stored.unwrap_or_else(|| slider_range(field, around, *value));
     let before = *value;
+    // A fine drag (shift held on a slider already held): the value moves by a tenth of the pointer's move
+    // this frame, before the slider is drawn, and the slider's own move to the pointer is not taken, so
+    // the handle drawn is the value kept (it used to be drawn under the pointer and the fine value taken
+    // behind it). The release frame is still one of the drag's: its moves count and the release sets nothing.
+    let shift = ui.input(|i| i.modifiers.shift);
+    let fine = stored.is_some() && shift;
+    if fine {
+        let dx = ui.input(|i| i.pointer.delta().x);
+        *value = fine_drag(before, dx, ui.spacing().slider_width, (lo, hi), range.logarithmic).clamp(lo.min(before), hi.max(before));
+    }
+    let shown = std::cell::Cell::new(*value);
     let hint = format!("{}\nShift+drag: fine. Double-click the number to type one, {} to {}.", field.hint(), number_text(range.min), number_text(range.max));
     let r = labelled(
         ui,
         // A typed number is taken when the edit ends (Enter or focus lost), so its keystrokes are not each
         // clamped into range and written back while it is typed.
-        egui::Slider::new(value, lo..=hi)
-            .logarithmic(range.logarithmic)
-            .clamping(egui::SliderClamping::Never)
-            .custom_formatter(|v, _| number_text(v))
-            .custom_parser(|s| s.trim().parse::<f64>().ok())
-            .update_while_editing(false),
+        egui::Slider::from_get_set(f64::from(lo)..=f64::from(hi), |set: Option<f64>| {
+            if let Some(v) = set.filter(|_| !fine) {
+                shown.set(v as f32);
+            }
+            f64::from(shown.get())
+        })
+        .logarithmic(range.logarithmic)
+        .clamping(egui::SliderClamping::Never)
+        .custom_formatter(|v, _| number_text(v))
+        .custom_parser(|s| s.trim().parse::<f64>().ok())
+        .update_while_editing(false),
         field.label(),
         &hint,
     );
+    *value = shown.get();
     if r.is_pointer_button_down_on() {
         ui.data_mut(|d| d.insert_temp(held, (lo, hi)));
     } else {
         ui.data_mut(|d| d.remove::<(f32, f32)>(held));
     }
-    // With shift held the slider's own move is replaced from the press to the release: the press and the
-    // release would each set the value where the pointer is.
-    if (r.is_pointer_button_down_on() || r.drag_stopped() || r.clicked()) && ui.input(|i| i.modifiers.shift) {
-        // The press's own frame moves nothing: its pointer delta is wherever the pointer came from.
-        let dx = if ui.input(|i| i.pointer.any_pressed()) { 0.0 } else { r.drag_delta().x };
-        *value = fine_drag(before, dx, ui.spacing().slider_width, (lo, hi), range.logarithmic);
+    // A press with shift held moves nothing: the slider would put the value where the pointer pressed.
+    if stored.is_none() && shift && r.is_pointer_button_down_on() {
+        *value = before;
     }
     *value = range.clamp_f32(*value);
     *value != before
