@@ -6,6 +6,7 @@
 
 use ao_core::params::{decimal, Kind, Section, Value};
 use ao_core::{AoParams, Field};
+use egui::Color32;
 
 /// The slider's own range for `field` holding `value`: its whole valid range, except that a logarithmic
 /// range wider than three decades is narrowed to 1.5 decades either side of `around` (the scene's default),
@@ -67,19 +68,25 @@ pub fn number_text(v: f64) -> String {
 /// valid range and a fine drag with shift; its label and hint are the field's.
 fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> bool {
     let Some(range) = field.range() else { return false };
-    // The range a press found stays while the slider is held: one around a value outside the default's
-    // range would otherwise follow the value the press set, frame after frame. That it is stored also
-    // says the slider was held the frame before.
-    let held = egui::Id::unique(("held slider range", field.name()));
-    let stored = ui.data(|d| d.get_temp::<(f32, f32)>(held));
-    let (lo, hi) = stored.unwrap_or_else(|| slider_range(field, around, *value));
+    // The rail's range stays while the slider is held (one around a value outside the default's range
+    // would otherwise follow the value the press set, frame after frame) and afterwards as long as the
+    // value is inside it, so a handle stays where it was let go; it is found again (`slider_range`) only
+    // for a value outside it (typed, a new scene). Stored with whether the slider was held last frame.
+    let key = egui::Id::unique(("slider range", field.name()));
+    let stored = ui.data(|d| d.get_temp::<((f32, f32), bool)>(key));
+    let inside = |(lo, hi): (f32, f32)| *value >= lo * (1.0 - 1e-4) && *value <= hi * (1.0 + 1e-4);
+    let was_held = stored.is_some_and(|(_, held)| held);
+    let (lo, hi) = match stored {
+        Some((range, held)) if held || inside(range) => range,
+        _ => slider_range(field, around, *value),
+    };
     let before = *value;
     // A fine drag (shift held on a slider already held): the value moves by a tenth of the pointer's move
     // this frame, before the slider is drawn, and the slider's own move to the pointer is not taken, so
     // the handle drawn is the value kept (it used to be drawn under the pointer and the fine value taken
     // behind it). The release frame is still one of the drag's: its moves count and the release sets nothing.
     let shift = ui.input(|i| i.modifiers.shift);
-    let fine = stored.is_some() && shift;
+    let fine = was_held && shift;
     if fine {
         let dx = ui.input(|i| i.pointer.delta().x);
         *value = fine_drag(before, dx, ui.spacing().slider_width, (lo, hi), range.logarithmic).clamp(lo.min(before), hi.max(before));
@@ -105,13 +112,9 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
         &hint,
     );
     *value = shown.get();
-    if r.is_pointer_button_down_on() {
-        ui.data_mut(|d| d.insert_temp(held, (lo, hi)));
-    } else {
-        ui.data_mut(|d| d.remove::<(f32, f32)>(held));
-    }
+    ui.data_mut(|d| d.insert_temp(key, ((lo, hi), r.is_pointer_button_down_on())));
     // A press with shift held moves nothing: the slider would put the value where the pointer pressed.
-    if stored.is_none() && shift && r.is_pointer_button_down_on() {
+    if !was_held && shift && r.is_pointer_button_down_on() {
         *value = before;
     }
     *value = range.clamp_f32(*value);
@@ -176,10 +179,18 @@ pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
     if sigma_follows && p.radius > 0.0 {
         if let Some(range) = Field::sigma.range() {
             let (sigma, from, to) = (decimal(p.sigma), decimal(p.radius), decimal(radius));
-            p.sigma = range.clamp_f32((sigma * to / from) as f32);
+            // The shortest decimal within a millionth: a drag scales σ once a frame, and the products'
+            // rounding would otherwise pile up into digits nobody set (3.6000001 at r = 6); snapped so,
+            // σ comes back to 0.6 r exactly whenever that is short.
+            p.sigma = range.clamp_f32(shortest_near(sigma * to / from, 1e-6) as f32);
         }
     }
     p.radius = radius;
+}
+
+/// The decimal with the fewest significant digits within `tolerance` (relative) of `x`.
+fn shortest_near(x: f64, tolerance: f64) -> f64 {
+    (0..17).map(|digits| format!("{x:.digits$e}").parse::<f64>().unwrap_or(x)).find(|y| (y - x).abs() <= tolerance * x.abs()).unwrap_or(x)
 }
 
 /// Whether the control of `field` is live for the parameters `p`: the live method reads it, and the field
@@ -229,21 +240,24 @@ fn radius_control(ui: &mut egui::Ui, p: &mut AoParams, defaults: &AoParams, sigm
     if changed {
         set_radius(p, radius, *sigma_follows);
     }
-    ui.checkbox(sigma_follows, "σ follows r")
-        .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = 0.6 r); off, a larger r with the same σ comes out lighter");
-    if p.radius > 100.0 * defaults.radius {
-        ui.label(format!(
-            "r is over 100 times this scene's default ({}): every surface then samples most of the scene, the sum grows with σ over the distances, and the AO goes towards black",
-            number_text(f64::from(defaults.radius))
-        ));
-    }
-    if !*sigma_follows && (p.sigma / p.radius - defaults.sigma / defaults.radius).abs() > 1e-3 * (defaults.sigma / defaults.radius) {
-        ui.label(format!(
-            "σ/r = {:.3} (the scene's default {:.3}): a larger r with the same σ is lighter",
-            p.sigma / p.radius,
-            defaults.sigma / defaults.radius
-        ));
-    }
+    // The warnings sit on the switch's own row, so one appearing never moves the controls below it under
+    // the pointer (a line of its own pushed them down 45 points).
+    ui.horizontal(|ui| {
+        ui.checkbox(sigma_follows, "σ follows r")
+            .on_hover_text("Moving r scales σ with it (σ/r stays, as in the scene's default σ = 0.6 r); off, a larger r with the same σ comes out lighter");
+        let warning = Color32::from_rgb(230, 160, 60);
+        if p.radius > 100.0 * defaults.radius {
+            ui.colored_label(warning, "⚠ r > 100× default").on_hover_text(format!(
+                "r is over 100 times this scene's default ({}): every surface then samples most of the scene, the sum grows with σ over the distances, and the AO goes towards black",
+                number_text(f64::from(defaults.radius))
+            ));
+        }
+        let (ratio, default_ratio) = (p.sigma / p.radius, defaults.sigma / defaults.radius);
+        if !*sigma_follows && (ratio - default_ratio).abs() > 1e-3 * default_ratio {
+            ui.colored_label(warning, format!("σ/r {ratio:.3}, default {default_ratio:.3}"))
+                .on_hover_text("σ over r differs from the scene's default: a larger r with the same σ is lighter");
+        }
+    });
     changed
 }
 
@@ -305,8 +319,13 @@ mod tests {
         assert_eq!((p.radius.to_string(), p.sigma.to_string()), ("1.5".to_string(), "0.9".to_string()));
         set_radius(&mut p, 0.7, true);
         assert_eq!(p.sigma.to_string(), "0.42");
+        // A drag: many small steps, each scaling σ, end on a σ as short as the radius's.
+        for step in 1..=200 {
+            set_radius(&mut p, 0.7 + 5.3 * step as f32 / 200.0, true);
+        }
+        assert_eq!((p.radius.to_string(), p.sigma.to_string()), ("6".to_string(), "3.6".to_string()));
         set_radius(&mut p, 4.0, false);
-        assert_eq!(p.sigma.to_string(), "0.42", "σ stays when it does not follow");
+        assert_eq!(p.sigma.to_string(), "3.6", "σ stays when it does not follow");
     }
 
     #[test]
