@@ -407,7 +407,12 @@ impl Scene {
     pub fn default_params(&self) -> ao_core::AoParams {
         let radius = self.default_radius();
         let d = self.bounds().diagonal();
-        let band = if d.is_finite() && d > 0.0 { (0.5 * d).clamp(1e-6, 1e9) } else { ao_core::AoParams::default().lod_band_distance };
+        // Three significant digits, in decimal: the band distance reads 8.74, not 8.7412815.
+        let band = if d.is_finite() && d > 0.0 {
+            format!("{:.2e}", 0.5 * f64::from(d)).parse::<f32>().unwrap_or(0.5 * d).clamp(1e-6, 1e9)
+        } else {
+            ao_core::AoParams::default().lod_band_distance
+        };
         ao_core::AoParams::scaled_to(radius).with_lod_band_distance(band)
     }
 
