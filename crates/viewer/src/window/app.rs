@@ -279,10 +279,12 @@ impl Running {
             actions.extend(ui::shortcuts(ui.ctx(), &mut self.ui));
             let mut panel = None;
             if self.ui.show_panel {
-                // On a small window the panel gives way: at most 45% of the width (it kept 415 points
-                // of a 500-point window and left the 3-D view 80).
-                let most = (0.45 * ui.max_rect().width()).max(240.0);
-                let shown = egui::Panel::right("controls").resizable(true).default_size(415f32.min(most)).max_size(most).show(ui, |ui| {
+                // On a small window the panel gives way: at most 55% of the width below 755 points (it
+                // kept 415 points of a 500-point window and left the 3-D view 80), and back at its 415 when
+                // the window grows again (a width only clamped from above stayed as the small window left it).
+                let most = (0.55 * ui.max_rect().width()).max(240.0);
+                let least = 415f32.min(most);
+                let shown = egui::Panel::right("controls").resizable(true).default_size(least).size_range(least..=most.max(least)).show(ui, |ui| {
                     actions.extend(ui::side_panel(ui, &mut self.viewer, &mut self.ui));
                 });
                 panel = Some(shown.response.rect);

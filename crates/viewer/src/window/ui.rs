@@ -34,7 +34,10 @@ pub fn file_dialog(ctx: &egui::Context, state: &mut UiState) -> Vec<Action> {
 /// The side panel. Returns actions for the app.
 pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -> Vec<Action> {
     let mut actions = Vec::new();
-    egui::ScrollArea::vertical().show(ui, |ui| {
+    // A panel narrower than its rows (a small window gives it less than 415 points) scrolls sideways too,
+    // so every control can still be reached.
+    let narrow = ui.available_width() < 390.0;
+    egui::ScrollArea::new([narrow, true]).show(ui, |ui| {
         let mut changed = view_section(ui, viewer);
         ui.separator();
         changed |= params_controls(ui, &mut viewer.params, &viewer.default_params, &mut viewer.sigma_follows_radius);
