@@ -10,6 +10,9 @@
 
 // struct Shade and the lighting are in lighting.wgsl, composed in front.
 
+// The sky's colour in the grey views (sRGB; `files::output::SKY_IN_GREY_VIEWS` is the same).
+const SKY_IN_GREY_VIEWS: vec3<f32> = vec3<f32>(0.32, 0.38, 0.5);
+
 // The views' constants (VIEW_LIT, VIEW_AO, ...) come from their one declaration (`declare_views!` in
 // crates/viewer/src/model/view.rs), composed in front of this file.
 
@@ -383,6 +386,12 @@ fn fs_display(input: Constants) -> @location(0) vec4<f32> {
     let e = evaluate(view, p);
     if e.is_radiance {
         return vec4<f32>(tone_map(e.value * k.misc.y), 1.0);
+    }
+    // In the grey views the sky has a colour of its own, so a silhouette against it does not vanish into
+    // an unoccluded white (a saved grey file writes it as white: `files::output::png_bytes`).
+    let grey_view = view == VIEW_AO || view == VIEW_AO_RAW || view == VIEW_LOD || view == VIEW_BAKED_AO;
+    if grey_view && !is_geometry(textureLoad(depth_tex, p + vec2<i32>(i32(k.misc.x)), 0).r) {
+        return vec4<f32>(srgb_to_linear(SKY_IN_GREY_VIEWS), 1.0);
     }
     // The target is sRGB: decode first so the stored 8-bit value is the quantity itself.
     var shown = e.value;

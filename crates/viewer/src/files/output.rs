@@ -95,7 +95,12 @@ pub fn file_kind(path: &Path) -> Result<FileKind> {
     }
 }
 
-/// PNG bytes of a display image, grey or RGB, with `text` as tEXt chunks (keyword, value).
+/// The sky's colour in the grey views' display (`SKY_IN_GREY_VIEWS` in `shaders/shade.wgsl`), 8-bit sRGB.
+pub const SKY_IN_GREY_VIEWS: [u8; 3] = [82, 97, 128];
+
+/// PNG bytes of a display image, grey or RGB, with `text` as tEXt chunks (keyword, value). A grey image's
+/// pixels that are not grey (the sky's colour, the divider) are written white, the value of no occlusion,
+/// as they were before the sky had a colour of its own on screen.
 pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
@@ -109,8 +114,11 @@ pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) ->
             encoder.add_itxt_chunk(key.clone(), value.clone()).context("PNG text chunk")?;
         }
         let mut writer = encoder.write_header().context("PNG header")?;
-        let pixels: Vec<u8> =
-            if grey { image.rgba.chunks_exact(4).map(|p| p[0]).collect() } else { image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+        let pixels: Vec<u8> = if grey {
+            image.rgba.chunks_exact(4).map(|p| if p[0] == p[1] && p[1] == p[2] { p[0] } else { 255 }).collect()
+        } else {
+            image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
+        };
         writer.write_image_data(&pixels).context("PNG encoding failed")?;
     }
     Ok(out)
@@ -157,4 +165,19 @@ pub fn exr_bytes(image: &ViewImage) -> Result<Vec<u8>> {
     let mut cursor = std::io::Cursor::new(Vec::new());
     Image::from_layer(layer).write().to_buffered(&mut cursor).context("EXR encoding failed")?;
     Ok(cursor.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grey view's file keeps its grey values and writes the sky's colour (not grey) as white.
+    #[test]
+    fn a_grey_file_writes_the_sky_white() {
+        let [r, g, b] = SKY_IN_GREY_VIEWS;
+        let image = DisplayImage { width: 2, height: 1, rgba: vec![90, 90, 90, 255, r, g, b, 255] };
+        let bytes = png_bytes(&image, true, &[]).unwrap();
+        let decoded = image::load_from_memory(&bytes).unwrap().to_luma8();
+        assert_eq!(decoded.as_raw(), &vec![90, 255]);
+    }
 }

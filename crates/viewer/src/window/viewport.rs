@@ -220,6 +220,10 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
         Shown::ReferenceError => lines.push(plain("live − reference: orange, live lighter; blue, darker; black, equal; full colour at ±0.5")),
         Shown::Compare(CompareMode::Difference { signed, gain }) => lines.push(plain(crate::files::compare::difference_legend(signed, gain))),
         Shown::Live => {
+            if views.iter().flatten().any(|v| matches!(v, View::Ao | View::AoRaw | View::Lod | View::BakedAo)) {
+                let [r, g, b] = crate::files::output::SKY_IN_GREY_VIEWS;
+                lines.push(vec![(Some(Color32::from_rgb(r, g, b)), "the sky: no surface (written white in a saved grey file)".into())]);
+            }
             if views.contains(&Some(View::Health)) {
                 // The colours of `health` in shaders/shade.wgsl.
                 lines.push(vec![
@@ -403,11 +407,29 @@ fn ao_time_when(times: &[ao_core::gpu::PassTime], samples: u32) -> &'static str 
     }
 }
 
+/// What the view shows, in words, for the overlay's first line: the view (both sides of a split), the
+/// reference or its error, or the pin's comparison.
+fn shown_label(viewer: &Viewer) -> String {
+    let live = match viewer.view.split {
+        Some(_) => format!("{} | {}", viewer.view.left.label(), viewer.view.right.label()),
+        None => viewer.view.left.label().to_string(),
+    };
+    match viewer.shown() {
+        Shown::Live => live,
+        Shown::Reference => "the reference (grey)".into(),
+        Shown::ReferenceError => "live − reference".into(),
+        Shown::Compare(CompareMode::Wipe) => format!("pin | {live} (wipe)"),
+        Shown::Compare(CompareMode::Flick) => format!("{live}, flicking with the pin"),
+        Shown::Compare(CompareMode::Difference { .. }) => format!("{live} − pin"),
+        Shown::Compare(CompareMode::SideBySide | CompareMode::Off) => format!("pin | {live} (side by side)"),
+    }
+}
+
 /// The timing overlay: each pass's time (or that it was kept), the radius in pixels, the render size and
 /// the adapter. It can be dragged anywhere over the view (off the model it covers), and a click folds it
 /// to its first line and the AO's (O hides it).
 fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egui::Rect, clamped: bool) {
-    let mut lines = vec![format!("frame {:.1} ms", viewer.frame_ms)];
+    let mut lines = vec![format!("frame {:.1} ms · {}", viewer.frame_ms, shown_label(viewer))];
     for t in &viewer.last_times {
         if t.kept {
             lines.push(format!("{}: kept from the last frame", t.pass.label()));
