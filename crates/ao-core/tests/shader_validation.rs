@@ -50,7 +50,9 @@ fn every_wgsl_file_validates() {
             // The viewer's: the shading follows the lighting it shares with the see-through layer, which
             // follows the G-buffer's vertex stage and materials.
             "lighting.wgsl" => source.clone(),
-            "shade.wgsl" => shaders::compose(&format!("{}\n{source}", sibling(&path, "lighting.wgsl"))),
+            // The shading follows the views' constants, which the viewer generates from its declaration
+            // of the views: its own test (`uniform_layout.rs`) validates it composed so.
+            "shade.wgsl" => continue,
             "blend.wgsl" => format!("{}\n{}\n{source}", sibling(&path, "gbuffer.wgsl"), sibling(&path, "lighting.wgsl")),
             _ => shaders::compose(&source),
         };

@@ -98,7 +98,7 @@ fn the_vertex_layout_matches_the_vertex_shader_and_the_struct() {
 
 /// The shading shader declares no view constant of its own (they come from the views' one declaration)
 /// and has a case for every view: each view's constant is used in `shade.wgsl`, and the composed shader
-/// parses with them.
+/// parses and validates with them.
 #[test]
 fn every_view_has_its_case_in_the_shading_shader_and_no_second_declaration() {
     let own = include_str!("../../../shaders/shade.wgsl");
@@ -106,6 +106,10 @@ fn every_view_has_its_case_in_the_shading_shader_and_no_second_declaration() {
     for view in View::ALL {
         assert!(own.contains(view.shader_constant()), "{view:?}: shade.wgsl never uses {}", view.shader_constant());
     }
-    let module = naga::front::wgsl::parse_str(&ao_core::gpu::shaders::compose(&shade_wgsl())).unwrap();
+    let source = ao_core::gpu::shaders::compose(&shade_wgsl());
+    let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("shade.wgsl: {}", e.emit_to_string(&source)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("shade.wgsl: {e:?}"));
     assert_eq!(module.constants.iter().filter(|(_, c)| c.name.as_deref().is_some_and(|n| n.starts_with("VIEW_"))).count(), View::ALL.len());
 }
