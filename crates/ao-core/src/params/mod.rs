@@ -469,7 +469,7 @@ mod tests {
         for field in Field::ALL {
             if let Some((other, value)) = field.spec().when {
                 let mut p = AoParams::default();
-                assert!(p.put(other, value.clone()).is_ok(), "{field} waits on {other} = {value}, which {other} cannot be");
+                assert!(p.put(other, value).is_ok(), "{field} waits on {other} = {value}, which {other} cannot be");
                 assert_eq!(p.get(other), value, "{field}: {other} = {value} does not read back");
                 conditions += 1;
             }
