@@ -131,7 +131,9 @@ fn a_split_view_shows_raw_left_and_filtered_right() {
     // The AO display stores A itself: compare with the linear value.
     renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::Linear).unwrap();
     let linear = read_linear(&renderer, &targets, View::Ao).unwrap();
-    let worst = (0..W * H).map(|i| (f32::from(filtered.rgba[(i * 4) as usize]) / 255.0 - linear.data[i as usize]).abs()).fold(0.0, f32::max);
+    // (The sky has a colour of its own on screen; its grey level is white, as saved.)
+    let level = |i: u32| f32::from(ao_viewer::files::output::grey_level(&filtered.rgba[(i * 4) as usize..(i * 4 + 4) as usize])) / 255.0;
+    let worst = (0..W * H).map(|i| (level(i) - linear.data[i as usize]).abs()).fold(0.0, f32::max);
     assert!(worst <= 1.5 / 255.0, "display AO differs from A by {worst}");
 }
 

@@ -241,14 +241,14 @@ fn the_history_view_shows_the_history_growing_along_a_path() {
         "--set",
         "temporal_frames=4",
     ]));
-    // Red: one frame of history; green: the full four.
+    // Red: one frame of history; green: the full four (by hue: the view shades each by its facing).
     let share = |file: &str, colour: fn(&image::Rgba<u8>) -> bool| {
         let img = image::open(out.join(file)).unwrap().to_rgba8();
         let lit: Vec<&image::Rgba<u8>> = img.pixels().filter(|p| p[0] > 40 || p[1] > 40).collect();
         lit.iter().filter(|p| colour(p)).count() as f64 / lit.len().max(1) as f64
     };
-    let red = |p: &image::Rgba<u8>| p[0] > 200 && p[1] < 120;
-    let green = |p: &image::Rgba<u8>| p[1] > 200 && p[0] < 150;
+    let red = |p: &image::Rgba<u8>| p[0] > 100 && u16::from(p[0]) > 3 * u16::from(p[1]);
+    let green = |p: &image::Rgba<u8>| p[1] > 100 && u16::from(p[1]) > 2 * u16::from(p[0]);
     assert!(share("frame_00000.png", red) > 0.99, "frame 0 should be all one-frame history");
     let full = share("frame_00005.png", green);
     assert!(full > 0.9, "after 5 frames of a pan only {full:.3} of the pixels have the full history");

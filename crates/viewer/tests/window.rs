@@ -335,7 +335,15 @@ fn the_view_on_screen_is_the_view_chosen_and_f12_saves_it() {
         assert_eq!((r.width, r.height), (900, 560), "screenshot {} is {}x{}: the panel did not hide", n + 1, r.width, r.height);
     }
     for n in 1..=3 {
-        let capture = read_xwd(&dir.join(format!("cap-{n}.xwd")));
+        let mut capture = read_xwd(&dir.join(format!("cap-{n}.xwd")));
+        // A grey view's file holds each pixel's grey level: the sky, coloured on screen, is white in it.
+        let recipe = &recipes[n as usize - 1];
+        if recipe.shows.is_none() && ao_viewer::files::output::is_grey(&recipe.view) {
+            for p in capture.pixels_mut() {
+                let level = ao_viewer::files::output::grey_level(&[p[0], p[1], p[2], 255]);
+                *p = image::Rgb([level; 3]);
+            }
+        }
         let saved = image::open(shot(n)).unwrap().to_rgb8();
         let difference = middle_difference(&capture, &saved);
         assert!(difference < 1.5, "step {n}: the screen and the F12 screenshot differ by {difference:.2} levels on average");

@@ -44,7 +44,7 @@ impl FloatImage {
     /// From RGBA8 bytes, keeping one channel when `grey`.
     pub fn from_rgba8(width: u32, height: u32, rgba: &[u8], grey: bool) -> Self {
         let data = if grey {
-            rgba.chunks_exact(4).map(|p| f32::from(p[0]) / 255.0).collect()
+            rgba.chunks_exact(4).map(|p| f32::from(crate::files::output::grey_level(p)) / 255.0).collect()
         } else {
             rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]].map(|c| f32::from(c) / 255.0)).collect()
         };

@@ -98,9 +98,18 @@ pub fn file_kind(path: &Path) -> Result<FileKind> {
 /// The sky's colour in the grey views' display (`SKY_IN_GREY_VIEWS` in `shaders/shade.wgsl`), 8-bit sRGB.
 pub const SKY_IN_GREY_VIEWS: [u8; 3] = [82, 97, 128];
 
-/// PNG bytes of a display image, grey or RGB, with `text` as tEXt chunks (keyword, value). A grey image's
-/// pixels that are not grey (the sky's colour, the divider) are written white, the value of no occlusion,
-/// as they were before the sky had a colour of its own on screen.
+/// The grey level of a grey view's display pixel (RGBA): its value, or white (no occlusion) where the
+/// pixel is not grey (the sky's colour, the divider), as saved files and comparisons read it.
+pub fn grey_level(pixel: &[u8]) -> u8 {
+    if pixel[0] == pixel[1] && pixel[1] == pixel[2] {
+        pixel[0]
+    } else {
+        255
+    }
+}
+
+/// PNG bytes of a display image, grey or RGB, with `text` as tEXt chunks (keyword, value); a grey image
+/// is written by `grey_level`.
 pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
@@ -114,11 +123,8 @@ pub fn png_bytes(image: &DisplayImage, grey: bool, text: &[(String, String)]) ->
             encoder.add_itxt_chunk(key.clone(), value.clone()).context("PNG text chunk")?;
         }
         let mut writer = encoder.write_header().context("PNG header")?;
-        let pixels: Vec<u8> = if grey {
-            image.rgba.chunks_exact(4).map(|p| if p[0] == p[1] && p[1] == p[2] { p[0] } else { 255 }).collect()
-        } else {
-            image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
-        };
+        let pixels: Vec<u8> =
+            if grey { image.rgba.chunks_exact(4).map(grey_level).collect() } else { image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
         writer.write_image_data(&pixels).context("PNG encoding failed")?;
     }
     Ok(out)
