@@ -147,8 +147,12 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
     ui.add_enabled_ui(l.sun_enabled, |ui| {
         let mut dir = glam::Vec3::from(l.sun_direction);
         let (mut az, mut el) = (dir.x.atan2(dir.z).to_degrees(), dir.y.clamp(-1.0, 1.0).asin().to_degrees());
-        let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth (°)").update_while_editing(false)).changed();
-        let e = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("elevation (°)").update_while_editing(false)).changed();
+        let a = ui
+            .add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth (°)").custom_formatter(|v, _| format!("{v:.1}")).update_while_editing(false))
+            .changed();
+        let e = ui
+            .add(egui::Slider::new(&mut el, -10.0..=90.0).text("elevation (°)").custom_formatter(|v, _| format!("{v:.1}")).update_while_editing(false))
+            .changed();
         if a || e {
             let (az, el) = (az.to_radians(), el.to_radians());
             dir = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());

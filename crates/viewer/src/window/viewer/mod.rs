@@ -457,7 +457,10 @@ impl Viewer {
                     self.load_preset(path)
                 }
             }
-            _ => bail!("{}: cannot open .{ext} files (scenes: .gltf .glb; presets and recipes: .toml; screenshots: .png; environments: .hdr)", path.display()),
+            _ => bail!(
+                "{}: cannot open .{ext} files (scenes: .gltf .glb; presets and recipes: .toml; screenshots: .png; environments: .hdr .exr)",
+                path.display()
+            ),
         }
     }
 
