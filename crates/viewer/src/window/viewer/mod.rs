@@ -457,10 +457,7 @@ impl Viewer {
                     self.load_preset(path)
                 }
             }
-            _ => bail!(
-                "{}: cannot open .{ext} files (scenes: .gltf .glb; presets and recipes: .toml; screenshots: .png; environments: .hdr .exr)",
-                path.display()
-            ),
+            _ => bail!("{}: cannot open .{ext} (scenes: .gltf .glb; presets, recipes: .toml; screenshots: .png; environments: .hdr .exr)", path.display()),
         }
     }
 
