@@ -409,7 +409,7 @@ impl Scene {
         let d = self.bounds().diagonal();
         // Three significant digits, in decimal: the band distance reads 8.74, not 8.7412815.
         let band = if d.is_finite() && d > 0.0 {
-            format!("{:.2e}", 0.5 * f64::from(d)).parse::<f32>().unwrap_or(0.5 * d).clamp(1e-6, 1e9)
+            (significant(0.5 * f64::from(d), 3) as f32).clamp(1e-6, 1e9)
         } else {
             ao_core::AoParams::default().lod_band_distance
         };
@@ -423,9 +423,14 @@ impl Scene {
             return ao_core::AoParams::default().radius;
         }
         // Rounded in decimal, so the radius reads as two digits (0.22, not 0.22000001).
-        let r = format!("{:.1e}", 0.04 * f64::from(d)).parse::<f64>().unwrap_or(0.04 * f64::from(d));
-        (r as f32).clamp(1e-5, 1e5)
+        (significant(0.04 * f64::from(d), 2) as f32).clamp(1e-5, 1e5)
     }
+}
+
+/// `x` rounded in decimal to `digits` significant digits (at least one).
+pub fn significant(x: f64, digits: usize) -> f64 {
+    let decimals = digits.max(1) - 1;
+    format!("{x:.decimals$e}").parse().unwrap_or(x)
 }
 
 /// Smooth per-vertex normals, area-weighted from the faces, for meshes that have none.

@@ -8,6 +8,8 @@ use ao_core::params::{decimal, Kind, Section, Value};
 use ao_core::{AoParams, Field};
 use egui::Color32;
 
+use crate::model::scene::significant;
+
 /// The slider's own range for `field` holding `value`: its whole valid range, except that a logarithmic
 /// range wider than three decades is narrowed to 1.5 decades either side of `around` (the scene's default),
 /// so a drag moves the value by steps an artist can control. A value outside that (typed, or left behind
@@ -23,14 +25,17 @@ pub fn slider_range(field: Field, around: f32, value: f32) -> (f32, f32) {
     }
     let spread = 10f32.powf(1.5);
     let span = |c: f32| ((c / spread).max(min), (c * spread).min(max));
-    let (lo, hi) = span(around);
-    // A value at an end, as f32 rounding leaves it, is inside.
-    let inside = value >= lo * (1.0 - 1e-4) && value <= hi * (1.0 + 1e-4);
-    if inside || !(value.is_finite() && value > 0.0) {
-        (lo, hi)
+    let around_span = span(around);
+    if holds(around_span, value) || !(value.is_finite() && value > 0.0) {
+        around_span
     } else {
         span(value)
     }
+}
+
+/// Whether the rail `lo..=hi` holds `value`: a value at an end, as f32 rounding leaves it, is inside.
+fn holds((lo, hi): (f32, f32), value: f32) -> bool {
+    value >= lo * (1.0 - 1e-4) && value <= hi * (1.0 + 1e-4)
 }
 
 /// Where a fine drag (shift held) of `dx` points on a slider `width` points wide over `lo..=hi` takes
@@ -74,10 +79,9 @@ fn slider_f32(ui: &mut egui::Ui, value: &mut f32, field: Field, around: f32) -> 
     // for a value outside it (typed, a new scene). Stored with whether the slider was held last frame.
     let key = egui::Id::unique(("slider range", field.name()));
     let stored = ui.data(|d| d.get_temp::<((f32, f32), bool)>(key));
-    let inside = |(lo, hi): (f32, f32)| *value >= lo * (1.0 - 1e-4) && *value <= hi * (1.0 + 1e-4);
     let was_held = stored.is_some_and(|(_, held)| held);
     let (lo, hi) = match stored {
-        Some((range, held)) if held || inside(range) => range,
+        Some((range, held)) if held || holds(range, *value) => range,
         _ => slider_range(field, around, *value),
     };
     let before = *value;
@@ -190,7 +194,7 @@ pub fn set_radius(p: &mut AoParams, radius: f32, sigma_follows: bool) {
 
 /// The decimal with the fewest significant digits within `tolerance` (relative) of `x`.
 fn shortest_near(x: f64, tolerance: f64) -> f64 {
-    (0..17).map(|digits| format!("{x:.digits$e}").parse::<f64>().unwrap_or(x)).find(|y| (y - x).abs() <= tolerance * x.abs()).unwrap_or(x)
+    (1..=17).map(|digits| significant(x, digits)).find(|y| (y - x).abs() <= tolerance * x.abs()).unwrap_or(x)
 }
 
 /// Whether the control of `field` is live for the parameters `p`: the live method reads it, and the field
