@@ -284,7 +284,7 @@ fn evaluate(view: u32, p: vec2<i32>) -> Evaluated {
             if !(n > 0.0) {
                 return Evaluated(facing * vec3<f32>(0.05, 0.08, 0.3), false);
             }
-            let full = clamp((n - 1.0) / max(u.history_cap - 1.0, 1.0), 0.0, 1.0);
+            let full = clamp((n - 1.0) / max(f32(u.temporal_frames) - 1.0, 1.0), 0.0, 1.0);
             return Evaluated(facing * mix(vec3<f32>(0.9, 0.15, 0.1), vec3<f32>(0.2, 0.85, 0.3), full), false);
         }
         case VIEW_LOD, default: {

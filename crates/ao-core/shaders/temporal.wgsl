@@ -2,14 +2,16 @@
 // view-space point (its depth through this frame's projection) is carried into the previous view by
 // `previous_from_current` and projected with the previous projection; the previous accumulation is read
 // there bilinearly from the four texels around it that show the same surface (each texel's point within
-// `tolerance` x depth of the pixel's tangent plane, carried into the previous view too, and its normal within
+// `temporal_tolerance` x depth of the pixel's tangent plane, carried into the previous view too, and its normal within
 // `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way, rounded
-// to whole frames) grows by one, capped at `max_frames` and by how far the view of the point turned, and
+// to whole frames) grows by one, capped at `temporal_frames`, by how far the view of the point turned and
+// by the blur the bilinear fetches gather (`temporal_blur`), and
 // A = history + (current - history) / length (a running mean, then an
 // exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
 // `ao_core::cpu::temporal`.
 
-// struct TemporalUniform is written by ao_core::gpu::temporal (its declaration) and composed in front.
+// struct TemporalUniform is written by ao_core::gpu::uniform (its declaration) and composed in front; the
+// parameters themselves (temporal_tolerance, temporal_frames, temporal_view_deg) are read from AoUniform.
 
 // Set per pipeline, not read from the uniform (see `AoPasses` on branching on uniform values):
 // HAS_HISTORY false after a reset (every pixel starts again); PREVIOUS_ORTHOGRAPHIC for the previous camera.
@@ -19,6 +21,8 @@ override PREVIOUS_ORTHOGRAPHIC: bool = false;
 // Below this share of the bilinear weight on the same surface the history is not kept
 // (`ao_core::cpu::temporal::MIN_WEIGHT`).
 const MIN_WEIGHT: f32 = 0.05;
+// `temporal_blur` at this or above caps nothing (`ao_core::params::MAX_TEMPORAL_BLUR`).
+const MAX_TEMPORAL_BLUR: f32 = 64.0;
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var<uniform> t: TemporalUniform;
@@ -74,7 +78,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             let f = pixel - vec2<f32>(guard) - vec2<f32>(0.5);
             let base = floor(f);
             let frac = f - base;
-            let tolerance = t.tolerance * -seen.z;
+            let tolerance = u.temporal_tolerance * -seen.z;
             var total = 0.0;
             var h_a = 0.0;
             var h_count = 0.0;
@@ -109,7 +113,19 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 }
                 // The chord between the two unit rays: the angle in radians, to within 0.1% below 10 degrees.
                 let turned = degrees(length(ray - ray_before));
-                let longest = floor(clamp(t.view_deg / max(turned, 1.0e-6), 1.0, t.max_frames));
+                // 180 degrees or more: the view's turn caps nothing. Nor does a fetch on the texel, or the
+                // blur budget at its largest: a history of n frames fetched again each frame gathers
+                // about n times one fetch's variance, t (1 - t) per axis (`cpu::temporal::history_cap`).
+                let frames = f32(max(u.temporal_frames, 1u));
+                var cap = frames;
+                if u.temporal_view_deg < 180.0 {
+                    cap = u.temporal_view_deg / max(turned, 1.0e-6);
+                }
+                if u.temporal_blur < MAX_TEMPORAL_BLUR {
+                    let blur = frac.x * (1.0 - frac.x) + frac.y * (1.0 - frac.y);
+                    cap = min(cap, u.temporal_blur / max(blur, 1.0e-9));
+                }
+                let longest = floor(clamp(cap, 1.0, frames));
                 count = min(floor(h_count / total + 0.5) + 1.0, longest);
                 let history_a = h_a / total;
                 // Clamped: a weight of 1/n rounded up could carry 1 just past 1, and 2n + A must decode.

@@ -117,6 +117,9 @@ fn constants_shared_with_rust_agree() {
     assert_eq!(wgsl_const_u32(&estimate, "MAX_SAMPLES"), ao_core::MAX_SAMPLES, "the direction tables start after the last disk pattern");
     assert_eq!(wgsl_const_u32(&estimate, "TURNS_PER_RADIAN_FIXED"), ao_core::pattern::TURNS_PER_RADIAN_FIXED);
     assert_eq!(wgsl_const_f32(&estimate, "MIN_STEP_PX"), ao_core::pattern::MIN_STEP_PX, "where the horizon methods' marches start");
+    let temporal = validate("temporal.wgsl", &shaders::compose_temporal());
+    assert_eq!(wgsl_const_f32(&temporal, "MAX_TEMPORAL_BLUR"), ao_core::params::MAX_TEMPORAL_BLUR, "where temporal_blur turns its cap off");
+    assert_eq!(wgsl_const_f32(&temporal, "MIN_WEIGHT"), ao_core::cpu::temporal::MIN_WEIGHT as f32, "the least weight a kept history has");
     let filter = validate("ao_filter.wgsl", &shaders::compose(shaders::AO_FILTER));
     let size = ao_core::gpu::WORKGROUP_SIZE;
     let methods: Vec<naga::Module> = ao_core::Method::ALL.iter().map(|m| validate(m.as_str(), &shaders::compose_estimate(*m))).collect();

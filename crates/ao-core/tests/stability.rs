@@ -174,8 +174,15 @@ fn check_image(label: &str, image: &AoImage, failures: &mut Vec<String>) {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_case(ctx: &ao_core::gpu::GpuContext, passes: &AoPasses, name: &str, label: &str, g: &GBuffer, p: Projection, params: &AoParams, out: &mut Checked) {
+/// One G-buffer `name` under one setting `label` on the GPU (`ctx`, `passes`) and the CPU.
+fn run_case(
+    (ctx, passes): (&ao_core::gpu::GpuContext, &AoPasses),
+    (name, label): (&str, &str),
+    g: &GBuffer,
+    p: Projection,
+    params: &AoParams,
+    out: &mut Checked,
+) {
     params.validate().unwrap_or_else(|e| panic!("{label}: {e}"));
     let full = format!("{name} [{label}, depth {}]", params.depth_precision);
     let (gpu_raw, gpu_filtered) = run_gpu(ctx, passes, g, p, params);
@@ -228,7 +235,7 @@ fn run_matrix(pairs: bool) -> Checked {
             for (label, params) in cases {
                 for precision in [DepthPrecision::F32, DepthPrecision::F16] {
                     let params = AoParams { depth_precision: precision, ..params };
-                    run_case(&ctx, &passes, name, &format!("guard={guard} {label}"), &g, p, &params, &mut out);
+                    run_case((&ctx, &passes), (name, &format!("guard={guard} {label}")), &g, p, &params, &mut out);
                 }
             }
         }

@@ -156,38 +156,43 @@ struct Module {
 
 impl Module {
     fn new(path: &str, code: &str) -> Self {
-        Self { path: path.split('/').map(String::from).collect(), code: code.into() }
+        Self { path: path.split('/').filter(|p| !p.is_empty()).map(String::from).collect(), code: code.into() }
     }
     fn name(&self) -> String {
         self.path.join("/")
     }
     fn layer(&self) -> &str {
-        &self.path[0]
+        self.path.first().map_or("", |l| l)
     }
 }
 
-fn modules() -> Vec<Module> {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+/// Every source file of the crate whose sources are at `src`, `lib.rs` as the root module (path `[]`); a
+/// binary's `main.rs` is a crate of its own and is left out.
+fn modules_at(src: &Path) -> Vec<Module> {
     let mut files = Vec::new();
-    sources(&src, &mut files);
+    sources(src, &mut files);
     files
         .into_iter()
         .filter_map(|path| {
-            let rel = path.strip_prefix(&src).unwrap();
+            let rel = path.strip_prefix(src).unwrap();
             let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
-            if parts.last().is_some_and(|p| p == "mod") {
+            if parts.last().is_some_and(|p| p == "mod" || p == "lib") {
                 parts.pop();
             }
-            // lib.rs and main.rs sit above every layer.
             let code = code(&std::fs::read_to_string(&path).unwrap());
-            (parts != ["lib"] && parts != ["main"]).then(|| Module { path: parts, code: without_tests(&code).to_string() })
+            (parts != ["main"]).then(|| Module { path: parts, code: without_tests(&code).to_string() })
         })
         .collect()
 }
 
-/// The module of `modules` that `path` names: the one of its prefixes that is a module, the longest.
+fn modules() -> Vec<Module> {
+    modules_at(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"))
+}
+
+/// The module of `modules` that `path` names: the one of its prefixes that is a module, the longest; an
+/// item of the crate's root (`crate::Item`, a re-export) is the root's.
 fn resolve(modules: &[Module], path: &[String]) -> Option<usize> {
-    (1..=path.len()).rev().find_map(|n| modules.iter().position(|m| m.path[..] == path[..n]))
+    (0..=path.len()).rev().find_map(|n| modules.iter().position(|m| m.path[..] == path[..n]))
 }
 
 /// The modules each module names, by index: through `crate::`, `super::` and `self::` paths, and a child
@@ -216,7 +221,8 @@ fn edges(modules: &[Module]) -> Vec<BTreeSet<usize>> {
 /// Every violation of the layering in `modules`, one line each.
 fn violations(modules: &[Module]) -> Vec<String> {
     let mut found = Vec::new();
-    for m in modules {
+    // lib.rs sits above every layer.
+    for m in modules.iter().filter(|m| !m.path.is_empty()) {
         let here = m.name();
         let Some(own) = rank(m.layer()) else {
             found.push(format!("{here}: folder '{}' is not a layer ({LAYERS:?})", m.layer()));
@@ -245,15 +251,23 @@ fn violations(modules: &[Module]) -> Vec<String> {
             }
         }
     }
-    // Circles: a module that reaches itself through the modules it names, at any depth (a parent that
-    // names its child and a child that names its parent make one too).
+    found.extend(circles(modules));
+    found
+}
+
+/// Every module of `modules` that reaches itself through the modules it names, at any depth (a parent that
+/// names its child and a child that names its parent make a circle too, and so does an item used through
+/// the root's re-export, since the root names the module that holds it).
+fn circles(modules: &[Module]) -> Vec<String> {
+    let mut found = Vec::new();
     let to = edges(modules);
     for (start, m) in modules.iter().enumerate() {
         let mut stack: Vec<usize> = to[start].iter().copied().collect();
         let mut seen = BTreeSet::new();
         while let Some(next) = stack.pop() {
             if next == start {
-                found.push(format!("{} is part of a circle of imports", m.name()));
+                let name = if m.path.is_empty() { "lib".to_string() } else { m.name() };
+                found.push(format!("{name} is part of a circle of imports"));
                 break;
             }
             if seen.insert(next) {
@@ -320,6 +334,62 @@ fn the_check_reports_each_kind_of_crossing() {
         Module::new("model/camera", without_tests("fn f() {}\n#[cfg(test)]\nmod tests { use crate::gpu::render; use super::*; }")),
     ];
     assert!(violations(&quiet).is_empty(), "{:?}", violations(&quiet));
+}
+
+/// ao-core has no layers, but no circles either: its modules, the crate's root among them, name each other
+/// one way, and the root only re-exports (a module that used `crate::AoError` through it would close one).
+#[test]
+fn ao_core_has_no_circles() {
+    let modules = modules_at(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../ao-core/src"));
+    assert!(modules.len() > 30 && modules.iter().any(|m| m.path.is_empty()), "found only {} modules of ao-core", modules.len());
+    let found = circles(&modules);
+    assert!(found.is_empty(), "ao-core's modules import in a circle:\n{}", found.join("\n"));
+}
+
+/// The root counts: a module that uses an item through the root, which re-exports that module, is in a
+/// circle; one that names the item by its own path is not.
+#[test]
+fn a_re_export_used_inside_the_crate_is_a_circle() {
+    let root = "pub mod a; pub mod b; pub use a::Error; pub use b::Thing;";
+    let bad = [Module::new("", root), Module::new("a", ""), Module::new("b", "use crate::{a, Error};")];
+    let found = circles(&bad);
+    assert!(found.iter().any(|f| f.starts_with("lib is part")) && found.iter().any(|f| f.starts_with("b is part")), "{found:?}");
+    assert!(!found.iter().any(|f| f.starts_with("a is part")), "{found:?}");
+    let good = [Module::new("", root), Module::new("a", ""), Module::new("b", "use crate::a::Error;")];
+    assert!(circles(&good).is_empty(), "{:?}", circles(&good));
+}
+
+/// The window's state is in named parts (`window/viewer/parts.rs`): `Viewer` itself holds at most 20 fields,
+/// each a part or a value of its own.
+#[test]
+fn the_viewer_holds_at_most_20_fields() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/window/viewer/mod.rs");
+    let text = code(&std::fs::read_to_string(path).unwrap());
+    let body = text.split("pub struct Viewer {").nth(1).and_then(|rest| rest.split("\n}").next()).expect("window/viewer/mod.rs declares no Viewer");
+    let fields: Vec<&str> = body
+        .lines()
+        .filter_map(|l| l.strip_prefix("    "))
+        .filter(|l| !l.starts_with(' '))
+        .filter_map(|l| l.trim_start_matches("pub(crate) ").trim_start_matches("pub(super) ").trim_start_matches("pub ").split(':').next())
+        .filter(|name| !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+        .collect();
+    assert!(fields.len() >= 5, "read only {fields:?} from Viewer");
+    assert!(fields.len() <= 20, "Viewer holds {} fields: {fields:?}", fields.len());
+}
+
+/// No function takes so many arguments that clippy has to be told to allow it: a group of arguments that
+/// travel together is a type (`measure::sweep::Shot`, `Renderer`'s `AoRequest`).
+#[test]
+fn no_function_is_allowed_too_many_arguments() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    sources(&root.join("crates"), &mut files);
+    let allowed: Vec<String> = files
+        .iter()
+        .filter(|p| std::fs::read_to_string(p).unwrap().contains(concat!("clippy::", "too_many_arguments")))
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(files.len() > 50 && allowed.is_empty(), "too_many_arguments allowed in {allowed:?}");
 }
 
 /// Rooms one can hold in mind: no Rust source in the workspace and no shader is over 600 lines.

@@ -67,7 +67,7 @@ fn sphere_camera() -> Camera {
 fn a_white_furnace_keeps_a_rough_white_dielectric_near_one() {
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
-    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    renderer.set_environment(Environment::uniform([1.0; 3]));
     let camera = sphere_camera();
     for roughness in [0.3, 0.6, 1.0] {
         let scene = one_mesh(sphere(1.0), Material::pbr("white", [1.0; 4], 0.0, roughness));
@@ -86,7 +86,7 @@ fn a_white_furnace_keeps_a_rough_white_dielectric_near_one() {
 fn a_red_metal_is_red_at_its_centre_and_turns_white_towards_its_rim() {
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
-    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    renderer.set_environment(Environment::uniform([1.0; 3]));
     let camera = sphere_camera();
     let scene = one_mesh(sphere(1.0), Material::pbr("red metal", [1.0, 0.0, 0.0, 1.0], 1.0, 0.3));
     let params = scene.default_params();
@@ -122,7 +122,7 @@ fn mirror_image(renderer: &mut Renderer, eye: Vec3, material: impl Fn(f32) -> (M
     let ray = (Vec3::ZERO - eye).normalize();
     let patch = Vec3::new(ray.x, -ray.y, ray.z);
     let env = Environment::from_fn("patch", 256, 128, |d| if d.dot(patch) > 0.985 { [20.0; 3] } else { [0.05; 3] });
-    renderer.set_environment(&env);
+    renderer.set_environment(env.clone());
     let floor = Mesh {
         name: "floor".into(),
         positions: vec![[-30.0, 0.0, 30.0], [30.0, 0.0, 30.0], [30.0, 0.0, -30.0], [-30.0, 0.0, -30.0]],
@@ -178,7 +178,7 @@ fn a_smooth_metal_reflects_the_bright_patch_where_its_reflection_points_and_only
 fn a_grey_metal_in_the_furnace_returns_the_quadratures_albedo() {
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
-    renderer.set_environment(&Environment::uniform([1.0; 3]));
+    renderer.set_environment(Environment::uniform([1.0; 3]));
     let camera = sphere_camera();
     for roughness in [0.3f32, 0.6, 0.9] {
         let scene = one_mesh(sphere(1.0), Material::pbr("grey metal", [0.5, 0.5, 0.5, 1.0], 1.0, roughness));
@@ -201,7 +201,7 @@ fn a_grey_metal_in_the_furnace_returns_the_quadratures_albedo() {
 fn the_suns_light_is_lambert_and_ggx() {
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
-    renderer.set_environment(&Environment::uniform([0.0; 3]));
+    renderer.set_environment(Environment::uniform([0.0; 3]));
     let camera = sphere_camera();
     for (deg, metallic, roughness) in [(30.0f32, 0.0f32, 0.5f32), (50.0, 1.0, 0.3), (10.0, 1.0, 0.2)] {
         let l = Vec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
@@ -350,7 +350,7 @@ fn the_lit_reference_of_an_open_surface_agrees_with_the_shading() {
     let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
     let mut renderer = Renderer::new(ctx).unwrap();
     let furnace = Environment::uniform([1.0; 3]);
-    renderer.set_environment(&furnace);
+    renderer.set_environment(furnace.clone());
     let camera = sphere_camera();
     for material in [Material::pbr("white", [1.0; 4], 0.0, 0.5), Material::pbr("gold", [1.0, 0.78, 0.34, 1.0], 1.0, 0.35)] {
         let scene = one_mesh(sphere(1.0), material.clone());
@@ -383,4 +383,34 @@ fn the_lit_reference_darkens_where_geometry_hides_the_environment() {
     println!("traced / unoccluded shading: {in_crease:.3} in the crease, {in_open:.3} in the open");
     assert!(in_crease < in_open - 0.1, "{in_crease} {in_open}");
     assert!(in_open > 0.85, "{in_open}");
+}
+
+/// A lit view after an AO view of the same frame draws the G-buffer again for the targets only the
+/// shading reads (here the emission), keeps the estimate and the filter made from the same depth and
+/// normals, and shades exactly what a frame made from scratch shades.
+#[test]
+fn a_lit_view_after_an_ao_view_keeps_the_ao_and_matches_a_fresh_frame() {
+    use ao_core::gpu::Pass;
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let mut scene = support::corner(2, 1.0);
+    scene.materials[0].emissive = [0.3, 0.1, 0.0];
+    let camera = Camera::look_at([1.2, 0.9, 1.4], [0.0, 0.2, 0.0], 60.0);
+    let params = scene.default_params();
+    let gpu = GpuScene::new(&renderer, &scene);
+    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
+    renderer.reuse = true;
+    let frame = |renderer: &mut Renderer, view: View| renderer.render(&gpu, &camera, &params, &ViewSpec::single(view), &targets, Present::Linear).unwrap();
+    frame(&mut renderer, View::Ao);
+    let times = frame(&mut renderer, View::Lit);
+    let kept = |pass: Pass| times.iter().find(|t| t.pass == pass).map(|t| t.kept);
+    assert_eq!(kept(Pass::GBuffer), Some(false), "the emission was not drawn for the lit view: {times:?}");
+    assert_eq!(kept(Pass::AoEstimate), Some(true), "the estimate ran again for the same depth and normals: {times:?}");
+    assert_eq!(kept(Pass::AoFilter), Some(true), "the filter ran again: {times:?}");
+    let after_ao = ao_viewer::gpu::readback::read_linear(&renderer, &targets, View::Lit).unwrap();
+    renderer.reuse = false;
+    let fresh = render(&mut renderer, &scene, &camera, &params, View::Lit);
+    let after: Vec<[f32; 3]> = after_ao.data.chunks_exact(after_ao.channels).map(|c| [c[0], c[1], c[2]]).collect();
+    assert!(after.iter().any(|c| c[0] > c[2] + 0.1), "the emission is not in the lit frame");
+    assert!(after == fresh, "the lit frame over a kept AO differs from a fresh one");
 }

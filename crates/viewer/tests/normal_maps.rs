@@ -149,3 +149,40 @@ fn with_ao_normal_maps_the_ao_reads_the_mapped_normal_and_the_normals_view_keeps
     assert_eq!(mean_of(&mut renderer, &tilted, View::Normals, true).1, mean_of(&mut renderer, &none, View::Normals, true).1);
     renderer.ao_normal_maps = false;
 }
+
+/// The accumulated AO of `scene` after each frame, counted in frames, the AO reading the normal maps or not
+/// as `mapped` says frame by frame.
+fn accumulated_frames(renderer: &mut Renderer, scene: &Scene, mapped: &[bool]) -> Vec<u32> {
+    use ao_viewer::gpu::render::{FrameTargets, GpuScene, Present, ViewSpec};
+    let gpu_scene = GpuScene::new(renderer, scene);
+    let camera = ao_viewer::model::camera::Camera {
+        near: Some(0.3),
+        far: Some(10.0),
+        ..ao_viewer::model::camera::Camera::look_at([0.0, 1.2, 1.4], [0.0, 0.0, -0.2], 40.0)
+    };
+    let params = ao_core::AoParams { temporal: ao_core::Temporal::Accumulate, temporal_frames: 8, ..scene.default_params() };
+    let targets = FrameTargets::new(&renderer.ctx.device, SIZE, SIZE, params.guard_band_px);
+    let frames = mapped
+        .iter()
+        .map(|&on| {
+            renderer.ao_normal_maps = on;
+            renderer.render(&gpu_scene, &camera, &params, &ViewSpec::single(View::Ao), &targets, Present::None).unwrap();
+            renderer.accumulation.as_ref().unwrap().frames()
+        })
+        .collect();
+    renderer.ao_normal_maps = false;
+    frames
+}
+
+#[test]
+fn switching_the_ao_to_the_normal_maps_starts_the_accumulated_history_again() {
+    let Some(ctx) = ao_core::gpu::GpuContext::for_tests() else { return };
+    let mut renderer = Renderer::new(ctx).unwrap();
+    let switch = [false, false, false, true, true, false];
+    // The tilted map changes the AO: each switch starts the history again.
+    let tilted = accumulated_frames(&mut renderer, &floor_before_wall(Some([128, 218, 218])), &switch);
+    assert_eq!(tilted, [1, 2, 3, 1, 2, 1], "the history on a normal-mapped floor");
+    // Without a map the switch changes nothing the AO reads, and the history goes on.
+    let plain = accumulated_frames(&mut renderer, &floor_before_wall(None), &switch);
+    assert_eq!(plain, [1, 2, 3, 4, 5, 6], "the history on a floor without a map");
+}

@@ -213,6 +213,41 @@ fn a_files_animated_camera_is_a_path() {
     assert!(!missing.status.success() && String::from_utf8_lossy(&missing.stderr).contains("1 animated camera"));
 }
 
+/// A camera node 2 up and 6 back under a parent whose scale is animated from 1 to 2 over 2 s (LINEAR), in
+/// `dir`'s `scaled.gltf` and `scaled.bin`.
+fn scaled_parent_camera_gltf(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut bin: Vec<u8> = Vec::new();
+    for x in [0.0f32, 2.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0] {
+        bin.extend_from_slice(&x.to_le_bytes());
+    }
+    std::fs::write(dir.join("scaled.bin"), &bin).unwrap();
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"name": "rig", "children": [1]}, {"camera": 0, "name": "on the rig", "translation": [0.0, 2.0, 6.0]}],
+  "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1, "zfar": 100.0}}],
+  "animations": [{"channels": [{"sampler": 0, "target": {"node": 0, "path": "scale"}}], "samplers": [{"input": 0, "output": 1, "interpolation": "LINEAR"}]}],
+  "buffers": [{"uri": "scaled.bin", "byteLength": 32}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 8}, {"buffer": 0, "byteOffset": 8, "byteLength": 24}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [2.0]},
+    {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}]}"#;
+    let path = dir.join("scaled.gltf");
+    std::fs::write(&path, json).unwrap();
+    path
+}
+
+#[test]
+fn an_animated_ancestor_scale_moves_the_camera() {
+    let dir = Scratch::new("video-gltf-scaled-camera");
+    let scene = ao_viewer::model::gltf_io::load(&scaled_parent_camera_gltf(dir.path())).unwrap();
+    let (name, path) = scene.camera_paths.first().expect("a camera under a scaled parent is a path");
+    assert_eq!(name, "camera 0");
+    // The parent's scale grows from 1 to 2: the eye moves out from (0, 2, 6) to (0, 4, 12).
+    for (t, k) in [(0.0, 1.0f32), (1.0, 1.5), (2.0, 2.0)] {
+        let eye = glam::Vec3::from(path.camera_at(t).eye);
+        assert!((eye - glam::Vec3::new(0.0, 2.0 * k, 6.0 * k)).length() < 1e-4, "at {t} s the eye is at {eye}");
+    }
+}
+
 #[test]
 fn the_history_view_shows_the_history_growing_along_a_path() {
     if GpuContext::for_tests().is_none() {
@@ -269,4 +304,9 @@ fn accumulation_runs_at_half_resolution_too() {
     let (on, off) = (errors(0), errors(1));
     eprintln!("half resolution, still: error {:.4} after 8 frames against {:.4} for one", on[7], off[0]);
     assert!(on[7] < 0.6 * off[0], "eight accumulated half-resolution frames: {on:?} against {off:?}");
+    // The ghosting figure is the worst ratio from frame 1 on: frame 0 is the same in both runs.
+    let worst = on.iter().zip(&off).skip(1).map(|(a, b)| a / b).fold(f64::NEG_INFINITY, f64::max);
+    let reported = summary["worst_frame_error_ratio_to_off"].as_f64().unwrap();
+    assert!((reported - worst).abs() < 1e-9 * worst, "reported {reported}, frames 1 and later give {worst}");
+    assert!(worst < 1.0 && (on[0] - off[0]).abs() < 1e-12, "{on:?} against {off:?}");
 }

@@ -25,7 +25,7 @@ fn at_half_resolution_a_kept_estimate_filters_as_a_fresh_one() {
     v.params.filter_width = 9;
     v.dirty = true;
     v.render().unwrap();
-    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
+    assert!(v.last_frame.times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_frame.times);
     let kept = dir.join("kept.png");
     v.screenshot(Some(&kept)).unwrap();
     v.renderer.reuse = false;
@@ -63,7 +63,7 @@ fn a_split_and_a_pin_compare_two_methods_on_one_frame() {
     assert_ne!(alchemy.rgba, hbao.rgba, "HBAO rendered like Alchemy");
     v.params.method = Method::Alchemy;
     v.view.split = Some(0.5);
-    v.right_method = Some(Method::Hbao);
+    v.compare.right_method = Some(Method::Hbao);
     let split = display(&mut v);
     let (w, h) = (split.width as usize, split.height as usize);
     let x0 = w.div_ceil(2);
@@ -74,15 +74,15 @@ fn a_split_and_a_pin_compare_two_methods_on_one_frame() {
             assert_eq!(&split.rgba[i..i + 3], expected, "pixel ({x}, {y})");
         }
     }
-    assert_eq!(v.right_ao_ms.map(|(m, _)| m), Some(Method::Hbao));
-    assert_eq!(v.last_ao_ms.map(|(m, _)| m), Some(Method::Alchemy));
+    assert_eq!(v.last_frame.right_ao_ms.map(|(m, _)| m), Some(Method::Hbao));
+    assert_eq!(v.last_frame.ao_ms.map(|(m, _)| m), Some(Method::Alchemy));
 
     // The pin: Alchemy pinned, HBAO live.
     v.view.split = None;
-    v.right_method = None;
+    v.compare.right_method = None;
     display(&mut v);
     v.pin_current().unwrap();
-    assert_eq!(v.pin.as_ref().and_then(|p| p.ao_ms).map(|(m, _)| m), Some(Method::Alchemy));
+    assert_eq!(v.measured.pin.as_ref().and_then(|p| p.ao_ms).map(|(m, _)| m), Some(Method::Alchemy));
     v.params.method = Method::Hbao;
     display(&mut v);
     let c = v.compare_with_pin().unwrap().unwrap().clone();
@@ -122,7 +122,7 @@ fn a_half_resolution_raw_estimate_is_brought_up_only_when_read() {
     v.view = ao_viewer::model::view::ViewSpec::single(View::AoRaw);
     v.dirty = true;
     v.render().unwrap();
-    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_times);
+    assert!(v.last_frame.times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "{:?}", v.last_frame.times);
     assert!(!v.renderer.is_stale(ao_core::gpu::AoStage::Raw, v.targets().unwrap()));
     assert_eq!(t::read_ao(&v.renderer, v.targets().unwrap(), &v.params, false).unwrap(), shown);
 }
@@ -179,7 +179,7 @@ fn a_kept_g_buffer_keeps_its_half_resolution_copy_and_matches_a_fresh_frame() {
         frame(&mut v);
         v.params.contrast = 1.3 + 0.2 * step as f32;
         let tuned = frame(&mut v);
-        assert!(v.last_times.iter().any(|t| t.pass == Pass::GBuffer && t.kept), "{:?}", v.last_times);
+        assert!(v.last_frame.times.iter().any(|t| t.pass == Pass::GBuffer && t.kept), "{:?}", v.last_frame.times);
         v.renderer.reuse = false;
         let fresh = frame(&mut v);
         assert_eq!(tuned, fresh, "step {step}: a tuning frame on the kept half-size G-buffer differs from a fresh one");
@@ -199,12 +199,12 @@ fn a_strength_or_contrast_change_reshapes_the_kept_estimate_as_a_fresh_frame_mak
         v.render().unwrap();
         (v.raw_estimate().unwrap(), v.filtered_ao().unwrap())
     };
-    let ran = |v: &Viewer, pass: Pass| v.last_times.iter().any(|t| t.pass == pass && !t.kept);
+    let ran = |v: &Viewer, pass: Pass| v.last_frame.times.iter().any(|t| t.pass == pass && !t.kept);
     v.renderer.reuse = true;
     // A radius of its own, so the first frame estimates (with reuse, keeping the sums).
     v.params.radius *= 1.01;
     let first = frame(&mut v);
-    assert!(ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
+    assert!(ran(&v, Pass::AoEstimate), "{:?}", v.last_frame.times);
     for step in 0..3 {
         if step == 1 {
             v.params.contrast = 1.7;
@@ -212,7 +212,7 @@ fn a_strength_or_contrast_change_reshapes_the_kept_estimate_as_a_fresh_frame_mak
             v.params.sigma *= 1.8;
         }
         let tuned = frame(&mut v);
-        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_frame.times);
         v.renderer.reuse = false;
         let fresh = frame(&mut v);
         v.renderer.reuse = true;
@@ -222,14 +222,14 @@ fn a_strength_or_contrast_change_reshapes_the_kept_estimate_as_a_fresh_frame_mak
         // tuning frame reshapes them, and equals a fresh frame too.
         v.params.sigma *= 1.1;
         let after = frame(&mut v);
-        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_times);
+        assert!(ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "step {step}: {:?}", v.last_frame.times);
         v.renderer.reuse = false;
         assert_eq!(after, frame(&mut v), "step {step}: a reshape after a fresh frame differs from a fresh one");
         v.renderer.reuse = true;
     }
     v.params.radius *= 1.5;
     frame(&mut v);
-    assert!(ran(&v, Pass::AoEstimate) && !ran(&v, Pass::AoReshape), "a new radius must estimate again: {:?}", v.last_times);
+    assert!(ran(&v, Pass::AoEstimate) && !ran(&v, Pass::AoReshape), "a new radius must estimate again: {:?}", v.last_frame.times);
 }
 
 #[test]
@@ -245,7 +245,7 @@ fn an_accumulating_still_view_keeps_rendering_until_its_history_is_full_and_a_ne
     }
     assert_eq!(frames, 6, "a still view should render until its history of 6 frames is full");
     assert_eq!(v.renderer.accumulation.as_ref().unwrap().frames(), 6);
-    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoTemporal && !t.kept), "no accumulation pass ran");
+    assert!(v.last_frame.times.iter().any(|t| t.pass == Pass::AoTemporal && !t.kept), "no accumulation pass ran");
     // The recipe says how many frames the image holds.
     assert_eq!(v.recipe().frames, 6);
     // A parameter the estimate reads starts the history again; the filter's does not.
@@ -321,11 +321,11 @@ fn the_ao_time_shown_follows_a_switch_to_no_samples() {
     v.view = ao_viewer::model::view::ViewSpec::single(View::Ao);
     v.dirty = true;
     v.render().unwrap();
-    let with_samples = v.last_ao_ms.unwrap().1;
+    let with_samples = v.last_frame.ao_ms.unwrap().1;
     v.params.samples = 0;
     v.dirty = true;
     v.render().unwrap();
-    let without = v.last_ao_ms.unwrap().1;
+    let without = v.last_frame.ao_ms.unwrap().1;
     eprintln!("AO time: {with_samples:.3} ms at 12 samples, {without:.3} ms at 0");
     assert!(without < with_samples, "the AO time stayed at {without} ms after samples went to 0 (was {with_samples})");
 }

@@ -15,7 +15,7 @@ use support::{tempdir, viewer};
 fn bad_files_keep_the_current_scene_and_settings() {
     let Some(mut v) = viewer() else { return };
     let dir = tempdir("bad");
-    let before = (v.scene.triangle_count(), v.params, v.camera());
+    let before = (v.loaded.scene.triangle_count(), v.params, v.camera());
     let broken = dir.join("broken.glb");
     std::fs::write(&broken, b"glTF\x02\0\0\0\x10\0\0\0").unwrap();
     let bad_preset = dir.join("bad.toml");
@@ -25,7 +25,7 @@ fn bad_files_keep_the_current_scene_and_settings() {
     for (path, expect) in [(broken, "broken.glb"), (bad_preset, "samples"), (unknown_key, "shadows"), (dir.join("x.obj"), ".obj")] {
         let err = format!("{:#}", v.open_path(&path).unwrap_err());
         assert!(err.contains(expect), "{}: '{err}' does not mention {expect}", path.display());
-        assert_eq!((v.scene.triangle_count(), v.params, v.camera()), before, "{} changed the state", path.display());
+        assert_eq!((v.loaded.scene.triangle_count(), v.params, v.camera()), before, "{} changed the state", path.display());
     }
     v.render().unwrap();
 }
@@ -77,7 +77,7 @@ fn a_pin_compares_with_the_live_view() {
 
     // Pins survive parameter changes; the numbers and the differing keys follow.
     v.params.samples = 3;
-    v.compare_mode = CompareMode::Difference { signed: true, gain: 4.0 };
+    v.measured.compare_mode = CompareMode::Difference { signed: true, gain: 4.0 };
     v.dirty = true;
     v.render().unwrap();
     let c = v.compare_with_pin().unwrap().unwrap().clone();
@@ -97,7 +97,7 @@ fn a_pin_compares_with_the_live_view() {
     v.render().unwrap();
     assert!(v.pin_mismatch().unwrap().contains("another camera"));
     assert!(v.compare_with_pin().unwrap().is_none());
-    assert!(v.pin.is_some(), "the pin survives");
+    assert!(v.measured.pin.is_some(), "the pin survives");
 }
 
 #[test]
@@ -129,7 +129,7 @@ fn a_reference_traces_in_the_background_and_measures_the_live_view() {
         // filtered AO measured afresh against the reference.
         let (now, _) = v.reference_error().unwrap().unwrap();
         let live = v.filtered_ao().unwrap();
-        let job = v.reference.as_ref().unwrap();
+        let job = v.measured.reference.as_ref().unwrap();
         let (w, h, mask) = (job.width, job.height, job.mask.clone());
         let a = ao_viewer::measure::truth::reference_image(&reference, w, h);
         let b = ao_viewer::files::compare::FloatImage { width: w, height: h, channels: 1, data: live };
@@ -190,14 +190,14 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     v.start_measure().unwrap();
     // The sweep runs on its own thread: the live view keeps rendering meanwhile.
     let mut frames_meanwhile = 0;
-    while !v.measure.as_ref().unwrap().done() {
+    while !v.measured.measure.as_ref().unwrap().done() {
         v.params.samples = 4 + frames_meanwhile % 8;
         v.dirty = true;
         v.render().unwrap();
         frames_meanwhile += 1;
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let m = v.measure.as_ref().unwrap();
+    let m = v.measured.measure.as_ref().unwrap();
     assert_eq!(m.error(), None);
     let rows = m.rows();
     assert_eq!((m.measured(), rows.len()), (210, 210));
@@ -222,11 +222,11 @@ fn the_measure_panel_sweeps_against_the_reference_and_applies_a_point() {
     // that method.
     v.measure_all_methods = true;
     v.start_measure().unwrap();
-    while !v.measure.as_ref().unwrap().done() {
+    while !v.measured.measure.as_ref().unwrap().done() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let rows = v.measure.as_ref().unwrap().rows();
-    assert_eq!(v.measure.as_ref().unwrap().error(), None);
+    let rows = v.measured.measure.as_ref().unwrap().rows();
+    assert_eq!(v.measured.measure.as_ref().unwrap().error(), None);
     for method in ao_core::Method::ALL {
         assert!(rows.iter().filter(|r| r.setting.method == method).count() >= 36, "{method}: too few rows");
     }
@@ -248,12 +248,12 @@ fn fitting_in_the_viewer_is_no_worse_than_the_current_settings() {
     }
     v.start_fit(1000.0).unwrap();
     // The fit runs on its own thread; the live view keeps rendering meanwhile.
-    while !v.fit.as_ref().unwrap().done() {
+    while !v.measured.fit.as_ref().unwrap().done() {
         v.dirty = true;
         v.render().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let fit = v.fit.as_ref().unwrap();
+    let fit = v.measured.fit.as_ref().unwrap();
     assert_eq!(fit.error(), None);
     assert_eq!(fit.tried(), fit.total);
     let best = fit.best().expect("a generous budget fits something");
@@ -282,7 +282,7 @@ fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
     v.render().unwrap();
     let before_shot = dir.join("before.png");
     v.screenshot(Some(&before_shot)).unwrap();
-    let before = (v.scene.triangle_count(), v.params, v.camera(), v.view);
+    let before = (v.loaded.scene.triangle_count(), v.params, v.camera(), v.view);
 
     v.renderer.ctx.device.destroy();
     let reason = v.renderer.ctx.lost().expect("a destroyed device reports itself lost");
@@ -294,7 +294,7 @@ fn a_lost_device_is_rebuilt_with_the_scene_and_settings_kept() {
     let message = v.recover(ao_core::gpu::GpuContext::for_tests().unwrap()).unwrap();
     assert!(message.contains("builtin"), "{message}");
     assert!(v.renderer.ctx.lost().is_none());
-    assert_eq!((v.scene.triangle_count(), v.params, v.camera(), v.view), before, "recovery changed the state");
+    assert_eq!((v.loaded.scene.triangle_count(), v.params, v.camera(), v.view), before, "recovery changed the state");
     v.ensure_targets(320, 180);
     v.render().unwrap();
     let after_shot = dir.join("after.png");
@@ -310,7 +310,7 @@ fn frames_redo_only_what_changed() {
     let Some(mut v) = viewer() else { return };
     let dir = tempdir("reuse");
     // (pass, kept) of the last frame.
-    let passes = |v: &Viewer| v.last_times.iter().map(|t| (t.pass, t.kept)).collect::<Vec<_>>();
+    let passes = |v: &Viewer| v.last_frame.times.iter().map(|t| (t.pass, t.kept)).collect::<Vec<_>>();
     let (ran, kept_pass) = (|p: Pass| (p, false), |p: Pass| (p, true));
     // An AO parameter: the G-buffer is kept, AO and shading run.
     v.params.samples = 7;
@@ -439,7 +439,7 @@ fn the_view_shown_follows_the_menus() {
     assert_eq!(v.shown(), Shown::ReferenceError, "back at the traced camera the reference holds again");
     // Choosing a view shows it.
     v.show_view(View::Normals);
-    assert_eq!((v.shown(), v.reference_view), (Shown::Live, ReferenceView::Off));
+    assert_eq!((v.shown(), v.measured.reference_view), (Shown::Live, ReferenceView::Off));
     v.render().unwrap();
     // A pin of another view: side by side only, with the reason; "go to A" brings the view back.
     v.pin_current().unwrap();
@@ -459,7 +459,7 @@ fn the_view_shown_follows_the_menus() {
     assert_eq!(v.pin_mismatch(), None);
     // The screenshot is what is shown: the wipe, pin left of the divider.
     let dir = tempdir("shown");
-    v.wipe_at = 0.25;
+    v.compare.wipe_at = 0.25;
     let path = dir.join("wipe.png");
     v.screenshot(Some(&path)).unwrap();
     let recipe = ao_viewer::files::recipe::Recipe::load(&path).unwrap();
@@ -531,6 +531,6 @@ fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
     assert_eq!(ao_core::AoParams { contrast: cli.contrast, ..v.params }, cli, "only the contrast differs from the command line's settings");
     assert!(summary.contains("kept from before: contrast k 2"), "{summary}");
     // A scene without a camera of its own is framed from outside, and the notice says how to get in.
-    assert_eq!(summary.contains("flies in"), v.scene.cameras.is_empty(), "{summary}");
-    assert!(v.pin.is_none(), "the old scene's pin stayed");
+    assert_eq!(summary.contains("flies in"), v.loaded.scene.cameras.is_empty(), "{summary}");
+    assert!(v.measured.pin.is_none(), "the old scene's pin stayed");
 }

@@ -32,13 +32,13 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     assert!(full != half, "half resolution made no difference");
 
     // Every frame is over a budget of a microsecond.
-    v.drag_budget_ms = 1e-3;
+    v.drag.budget_ms = 1e-3;
     v.params.radius = r1;
     shown(&mut v);
     v.set_slider_drag(true);
     v.params.radius = r2;
     assert!(shown(&mut v) == half, "a drag over budget does not render as half resolution does");
-    assert!(v.drag_half && !v.params.half_resolution && v.frame_params().half_resolution);
+    assert!(v.drag.half && !v.params.half_resolution && v.frame_params().half_resolution);
     // A screenshot taken mid-drag says what it shows.
     let dir = tempdir("drag");
     let shot = dir.join("mid-drag.png");
@@ -47,12 +47,12 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     assert!(recipe.contains("half_resolution = true"), "{recipe}");
     // The same radius through the rest of the drag: still half resolution (the drag moved r once).
     v.set_slider_drag(true);
-    assert!(shown(&mut v) == half && v.drag_half);
+    assert!(shown(&mut v) == half && v.drag.half);
     // The release asks for a frame of its own, at full resolution.
     v.set_slider_drag(false);
     assert!(v.dirty, "the release did not ask for a full-resolution frame");
     v.render().unwrap();
-    assert!(!v.drag_half);
+    assert!(!v.drag.half);
     assert!(ao_viewer::gpu::readback::read_display(&v.renderer, v.targets().unwrap()).unwrap().rgba == full, "the release does not show full resolution");
 
     // A drag that moves no AO parameter (the exposure's slider) keeps full resolution, and its AO.
@@ -60,19 +60,19 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
     v.renderer.lighting.exposure *= 1.25;
     v.dirty = true;
     v.render().unwrap();
-    assert!(!v.drag_half, "the exposure's drag dropped the AO to half resolution");
-    assert!(v.last_times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "the exposure's drag ran the AO again");
+    assert!(!v.drag.half, "the exposure's drag dropped the AO to half resolution");
+    assert!(v.last_frame.times.iter().any(|t| t.pass == Pass::AoEstimate && t.kept), "the exposure's drag ran the AO again");
     v.set_slider_drag(false);
     v.renderer.lighting.exposure /= 1.25;
     // Budget 0: never.
-    v.drag_budget_ms = 0.0;
+    v.drag.budget_ms = 0.0;
     v.set_slider_drag(true);
-    assert!(shown(&mut v) == full && !v.drag_half);
+    assert!(shown(&mut v) == full && !v.drag.half);
     v.set_slider_drag(false);
     // A budget no frame reaches: never either.
-    v.drag_budget_ms = 1e9;
+    v.drag.budget_ms = 1e9;
     v.set_slider_drag(true);
-    assert!(shown(&mut v) == full && !v.drag_half);
+    assert!(shown(&mut v) == full && !v.drag.half);
 }
 
 /// A drag of the strength or the contrast alone is judged by its own frames, which shape the kept sums
@@ -82,7 +82,7 @@ fn a_slow_frame_drops_to_half_resolution_while_a_slider_is_dragged() {
 fn a_strength_drag_is_judged_by_its_own_reshaping_frames() {
     let Some(mut v) = viewer() else { return };
     v.view.left = View::Ao;
-    let ran = |v: &Viewer, pass: Pass| v.last_times.iter().any(|t| t.pass == pass && !t.kept);
+    let ran = |v: &Viewer, pass: Pass| v.last_frame.times.iter().any(|t| t.pass == pass && !t.kept);
     let frame = |v: &mut Viewer| {
         v.dirty = true;
         v.render().unwrap();
@@ -91,23 +91,23 @@ fn a_strength_drag_is_judged_by_its_own_reshaping_frames() {
     frame(&mut v);
     assert!(ran(&v, Pass::AoEstimate));
     // No budget is reached: the whole drag reshapes at full resolution.
-    v.drag_budget_ms = 1e9;
+    v.drag.budget_ms = 1e9;
     v.set_slider_drag(true);
     for _ in 0..2 {
         v.params.sigma *= 1.3;
         v.set_slider_drag(true);
         frame(&mut v);
-        assert!(!v.drag_half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
+        assert!(!v.drag.half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_frame.times);
     }
     v.set_slider_drag(false);
     frame(&mut v);
     // Every frame over a microsecond. A filter slider's drag drops at once (the last full frame was over).
-    v.drag_budget_ms = 1e-3;
+    v.drag.budget_ms = 1e-3;
     v.set_slider_drag(true);
     v.params.filter_width = 9;
     v.set_slider_drag(true);
     frame(&mut v);
-    assert!(v.drag_half, "a filter drag over the budget should drop to half resolution");
+    assert!(v.drag.half, "a filter drag over the budget should drop to half resolution");
     v.set_slider_drag(false);
     frame(&mut v);
     // The contrast's drag: its first frame reshapes at full resolution, and being over the budget, the next drops.
@@ -115,21 +115,21 @@ fn a_strength_drag_is_judged_by_its_own_reshaping_frames() {
     v.params.contrast = 1.4;
     v.set_slider_drag(true);
     frame(&mut v);
-    assert!(!v.drag_half && ran(&v, Pass::AoReshape), "{:?}", v.last_times);
+    assert!(!v.drag.half && ran(&v, Pass::AoReshape), "{:?}", v.last_frame.times);
     v.params.contrast = 1.5;
     v.set_slider_drag(true);
     frame(&mut v);
-    assert!(v.drag_half, "a reshape over the budget should drop the drag to half resolution");
+    assert!(v.drag.half, "a reshape over the budget should drop the drag to half resolution");
     // The release renders full resolution again, by reshaping the full-resolution sums the half-resolution
     // frames left alone; a new drag of σ starts with a full frame again.
     v.set_slider_drag(false);
     frame(&mut v);
-    assert!(!v.drag_half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_times);
+    assert!(!v.drag.half && ran(&v, Pass::AoReshape) && !ran(&v, Pass::AoEstimate), "{:?}", v.last_frame.times);
     v.set_slider_drag(true);
     v.params.sigma *= 1.1;
     v.set_slider_drag(true);
     frame(&mut v);
-    assert!(!v.drag_half && ran(&v, Pass::AoReshape), "{:?}", v.last_times);
+    assert!(!v.drag.half && ran(&v, Pass::AoReshape), "{:?}", v.last_frame.times);
     v.set_slider_drag(false);
 }
 
@@ -140,7 +140,7 @@ fn a_stopped_fit_keeps_its_best_so_far() {
     let Some(mut v) = viewer() else { return };
     traced(&mut v);
     v.start_fit(1000.0).unwrap();
-    let fit = v.fit.as_ref().unwrap();
+    let fit = v.measured.fit.as_ref().unwrap();
     while fit.tried() < 2 {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
@@ -170,7 +170,7 @@ fn a_fit_whose_cheapest_point_is_over_budget_ends_there() {
     traced(&mut v);
     // Far below what any AO pass takes on any adapter at this size.
     v.start_fit(1e-6).unwrap();
-    let fit = v.fit.as_ref().unwrap();
+    let fit = v.measured.fit.as_ref().unwrap();
     while !fit.done() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
@@ -188,7 +188,7 @@ fn the_measure_sweep_stops_on_request_and_when_another_scene_opens() {
     let Some(mut v) = viewer() else { return };
     traced(&mut v);
     v.start_measure().unwrap();
-    let m = v.measure.as_ref().unwrap();
+    let m = v.measured.measure.as_ref().unwrap();
     while m.measured() < 2 {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
@@ -207,5 +207,5 @@ fn the_measure_sweep_stops_on_request_and_when_another_scene_opens() {
     v.start_measure().unwrap();
     let notice = v.open_scene("builtin").unwrap();
     assert!(notice.contains("stopped") && notice.contains("Measure"), "{notice}");
-    assert!(v.measure.is_none());
+    assert!(v.measured.measure.is_none());
 }

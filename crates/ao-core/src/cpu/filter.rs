@@ -1,9 +1,14 @@
 //! The CPU twin of the cross-bilateral reconstruction (`shaders/ao_filter.wgsl`, with `filter_edge` in
 //! `shaders/common.wgsl`), both edge weights, and of the whole estimate-and-filter sequence.
 
-use super::half_res::{half_gbuffer, half_params, half_projection, upsample};
-use super::{dot, estimate, sub, temporal, view_position, AoImage, GBuffer};
-use crate::{is_geometry, AoError, AoParams, FilterEdges, Projection};
+use crate::cpu::estimate::estimate;
+use crate::cpu::gbuffer::{filter_normal, view_position, AoImage, GBuffer};
+use crate::cpu::half_res::{half_gbuffer, half_params, half_projection, upsample};
+use crate::cpu::temporal;
+use crate::cpu::vector::{dot, sub};
+use crate::error::AoError;
+use crate::params::{AoParams, FilterEdges};
+use crate::projection::{is_geometry, Projection};
 
 /// Which way a 1-D filter pass runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,19 +23,6 @@ pub enum Axis {
 pub fn filter_tap_weight(j: i32, params: &AoParams) -> f64 {
     let sigma = f64::from(params.filter_sigma_px());
     (-f64::from(j * j) / (2.0 * sigma * sigma)).exp()
-}
-
-/// The unit normal the filter uses at a G-buffer pixel: the normalised normal, sign of z included (the GPU
-/// stores it octahedrally, `encode_normal` in `shaders/common.wgsl`), or the normal facing the camera where it is
-/// zero or not finite.
-pub(crate) fn filter_normal(gbuffer: &GBuffer, x: u32, y: u32) -> [f64; 3] {
-    let n = gbuffer.normal[gbuffer.index(x, y)].map(f64::from);
-    let len_sq = dot(n, n);
-    if len_sq > 1e-12 && len_sq < 1e30 {
-        n.map(|c| c / len_sq.sqrt())
-    } else {
-        [0.0, 0.0, 1.0]
-    }
 }
 
 /// What the filter's edge weight reads of a G-buffer (`filter_edge` in `shaders/common.wgsl`): each AO
@@ -209,7 +201,7 @@ pub fn filter_accumulated(acc: &temporal::Accumulated, gbuffer: &GBuffer, projec
     if params.filter_radius() == 0 {
         return ao;
     }
-    let count = (params.temporal == crate::Temporal::Accumulate && params.temporal_sharpen > 0.0).then_some(acc.count.as_slice());
+    let count = (params.temporal == crate::params::Temporal::Accumulate && params.temporal_sharpen > 0.0).then_some(acc.count.as_slice());
     let h = filter_pass_with(&ao, gbuffer, projection, params, Axis::Horizontal, count);
     filter_pass_with(&h, gbuffer, projection, params, Axis::Vertical, count)
 }

@@ -1,9 +1,11 @@
 //! The CPU twin of `half_resolution` (`shaders/half_res.wgsl`): the half-size G-buffer, its projection and
 //! parameters, and the upsample back to full size.
 
-use super::filter::filter_normal;
-use super::{dot, AoImage, GBuffer};
-use crate::{is_geometry, AoError, AoParams, Projection};
+use crate::cpu::gbuffer::{filter_normal, AoImage, GBuffer};
+use crate::cpu::vector::dot;
+use crate::error::AoError;
+use crate::params::AoParams;
+use crate::projection::{is_geometry, Projection};
 
 /// The half-size G-buffer `half_resolution` estimates on, for a full one with a guard band of `guard`:
 /// its AO image is ceil(w / 2) x ceil(h / 2) with a guard band of guard / 2, and each of its pixels is the

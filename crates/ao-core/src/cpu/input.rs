@@ -1,10 +1,10 @@
-//! The input passes of [`crate::Ao`] in f64: hardware depth made linear (`DepthProjection::linear`) and
+//! The input passes of [`crate::gpu::ao::Ao`] in f64: hardware depth made linear (`DepthProjection::linear`) and
 //! view-space normals rebuilt from linear depth, as `shaders/input.wgsl` and `shaders/normals.wgsl` do.
 
-use crate::{is_geometry, Projection};
+use crate::projection::{is_geometry, Projection};
 
 /// Linear depth for each hardware depth of `hardware` (row-major), 0 where there is no geometry.
-pub fn linearize(hardware: &[f32], projection: &crate::DepthProjection, clear_depth: f32) -> Vec<f32> {
+pub fn linearize(hardware: &[f32], projection: &crate::gpu::ao::DepthProjection, clear_depth: f32) -> Vec<f32> {
     hardware.iter().map(|&d| projection.linear(f64::from(d), f64::from(clear_depth)) as f32).collect()
 }
 

@@ -1,8 +1,9 @@
 //! Synthetic G-buffers with known geometry, for tests and demonstrations: each is ray-cast exactly through
 //! every pixel centre of a camera described by `projection`.
 
-use super::GBuffer;
-use crate::{AoError, Projection};
+use crate::cpu::gbuffer::GBuffer;
+use crate::error::AoError;
+use crate::projection::Projection;
 
 /// A surface hit: linear depth and view-space normal.
 pub type Hit = Option<(f64, [f64; 3])>;

@@ -3,13 +3,16 @@
 //! accumulated value is read where it lands, bilinearly from the four pixels around it that show the same
 //! surface (their points within `temporal_tolerance` of the depth from the pixel's tangent plane, their
 //! normals within `temporal_normal_deg`), and the current estimate is blended in with weight 1 / n, n the
-//! history length (read the same way) plus one, capped at `temporal_frames`. Elsewhere (newly seen, off the previous image, no history) the pixel starts
-//! again with the current value.
+//! history length (read the same way) plus one, capped at `temporal_frames`, at how many frames
+//! `temporal_view_deg` spans at the view's turn, and at how many keep the bilinear fetches' blur within
+//! `temporal_blur` (`history_cap`). Elsewhere (newly seen, off the previous image, no history, a history
+//! that is not a number) the pixel starts again with the current value.
 
-use crate::{is_geometry, AoParams, Projection};
+use crate::params::{AoParams, MAX_TEMPORAL_BLUR};
+use crate::projection::{is_geometry, Projection};
 
-use super::filter::filter_normal;
-use super::{dot, normalize, sub, AoImage, GBuffer};
+use crate::cpu::gbuffer::{filter_normal, AoImage, GBuffer};
+use crate::cpu::vector::{dot, normalize, sub};
 
 /// The accumulated AO of one frame at the AO size, with what the next frame's reprojection reads: each
 /// pixel's depth (as the estimate read it) and unit normal, and its history length (0 where there is no
@@ -71,35 +74,49 @@ impl Motion {
     }
 }
 
-/// Where the surface at AO pixel (x, y) of the current frame (depth `depth`, unit normal `normal`) was in
-/// the previous frame: the previous AO pixels around the point's place there that show the same surface,
-/// with bilinear weights renormalised over them (summing to 1), or `None` where none does (off the image,
-/// hidden, another surface). Bilinear, not the nearest pixel: a camera that moves by a fraction of a pixel a
+/// An AO pixel of the current frame and the surface it shows there: its place in AO pixels, its linear
+/// depth and its unit view-space normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePixel {
+    /// Column, AO pixels (the guard band not counted).
+    pub x: u32,
+    /// Row, AO pixels.
+    pub y: u32,
+    /// Linear depth.
+    pub depth: f32,
+    /// Unit view-space normal.
+    pub normal: [f64; 3],
+}
+
+/// Where the surface at AO pixel `at` of the current frame was in the previous frame: the previous AO
+/// pixels around the point's place there that show the same surface, with bilinear weights renormalised
+/// over them (summing to 1), or `None` where none does (off the image, hidden, another surface). Bilinear, not the nearest pixel: a camera that moves by a fraction of a pixel a
 /// frame would otherwise fetch the history from the same side every frame, and the history would drift
 /// across the surface. Shared by the accumulation and the flicker measure.
-#[allow(clippy::too_many_arguments)]
 pub fn reproject(
     projection: &Projection,
     guard: u32,
-    x: u32,
-    y: u32,
-    depth: f32,
-    normal: [f64; 3],
+    at: SurfacePixel,
+    motion: &Motion,
+    previous: &Accumulated,
+    params: &AoParams,
+) -> Option<Vec<(usize, f64)>> {
+    let place = previous_place(projection, guard, at, motion)?;
+    taps_at(guard, at, place, motion, previous, params)
+}
+
+/// `reproject` from the place `previous_place` found for `at`.
+fn taps_at(
+    guard: u32,
+    at: SurfacePixel,
+    (seen, [fx, fy]): ([f64; 3], [f64; 2]),
     motion: &Motion,
     previous: &Accumulated,
     params: &AoParams,
 ) -> Option<Vec<(usize, f64)>> {
     let g = guard as i32;
-    let point = super::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
-    let seen = motion.to_previous(point, 1.0);
-    let n = motion.to_previous(normal, 0.0);
+    let n = motion.to_previous(at.normal, 0.0);
     let prev = &motion.previous_projection;
-    if !prev.orthographic && seen[2] >= 0.0 {
-        return None;
-    }
-    let [px, py] = prev.project(seen);
-    // Texel centres sit at integer + 0.5: the four around the point and its place between them.
-    let (fx, fy) = (px - f64::from(g) - 0.5, py - f64::from(g) - 0.5);
     let (x0, y0) = (fx.floor(), fy.floor());
     let (tx, ty) = (fx - x0, fy - y0);
     let tolerance = f64::from(params.temporal_tolerance) * -seen[2];
@@ -113,10 +130,12 @@ pub fn reproject(
         }
         let k = qy as usize * previous.width as usize + qx as usize;
         let d = previous.depth[k];
-        if !is_geometry(d) || previous.count[k] <= 0.0 {
+        // A history that is not a number is none, as on the GPU (where it unpacks to a length that is not
+        // above 0).
+        if !is_geometry(d) || previous.count[k] <= 0.0 || !previous.values[k].is_finite() {
             continue;
         }
-        let there = super::view_position(prev, qx as i32 + g, qy as i32 + g, f64::from(d));
+        let there = crate::cpu::gbuffer::view_position(prev, qx as i32 + g, qy as i32 + g, f64::from(d));
         if dot(n, sub(there, seen)).abs() <= tolerance && dot(n, previous.normal[k]) >= min_facing {
             taps.push((k, w));
             total += w;
@@ -128,16 +147,53 @@ pub fn reproject(
     Some(taps.into_iter().map(|(k, w)| (k, w / total)).collect())
 }
 
+/// Where the surface point of AO pixel `at` lies in the previous frame: the point in the previous view, and
+/// its place among the previous AO image's texels, in texels with their centres at whole numbers (so that
+/// its fractional part is where between four texels a bilinear fetch reads it); `None` behind the previous
+/// camera.
+pub fn previous_place(projection: &Projection, guard: u32, at: SurfacePixel, motion: &Motion) -> Option<([f64; 3], [f64; 2])> {
+    let g = guard as i32;
+    let point = crate::cpu::gbuffer::view_position(projection, at.x as i32 + g, at.y as i32 + g, f64::from(at.depth));
+    let seen = motion.to_previous(point, 1.0);
+    let prev = &motion.previous_projection;
+    if !prev.orthographic && seen[2] >= 0.0 {
+        return None;
+    }
+    let [px, py] = prev.project(seen);
+    Some((seen, [px - f64::from(g) - 0.5, py - f64::from(g) - 0.5]))
+}
+
+/// The variance, in texels², that one bilinear fetch at `place` (`previous_place`) adds to what it reads:
+/// t (1 - t) per axis for the fractional part t. 0 on a texel, 0.5 halfway between four.
+pub fn fetch_blur(place: [f64; 2]) -> f64 {
+    place.iter().map(|c| c - c.floor()).map(|t| t * (1.0 - t)).sum()
+}
+
 /// How far the view of the surface at AO pixel (x, y) turned since the previous frame, degrees: the chord
 /// between the unit view rays of the two frames (the angle to within 0.1% below 10 degrees, and cheaper
 /// for the shader than an arc cosine).
 pub fn view_turn_deg(projection: &Projection, guard: u32, x: u32, y: u32, depth: f32, motion: &Motion) -> f64 {
     let g = guard as i32;
-    let point = super::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
+    let point = crate::cpu::gbuffer::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
     let ray = if projection.orthographic { motion.to_previous([0.0, 0.0, -1.0], 0.0) } else { motion.to_previous(point, 0.0) };
     let before = if motion.previous_projection.orthographic { [0.0, 0.0, -1.0] } else { motion.to_previous(point, 1.0) };
     let (ray, before) = (normalize(ray), normalize(before));
     dot(sub(ray, before), sub(ray, before)).sqrt().to_degrees()
+}
+
+/// The longest history a pixel whose view turned `turned_deg` since the last frame keeps: as many frames
+/// as `temporal_view_deg` spans at that turn, at least 1 and at most `temporal_frames`; with
+/// `temporal_view_deg` at 180 or more the turn caps nothing.
+///
+/// And where each frame's fetch falls between texels (`blur`, `fetch_blur`), the history is at most
+/// `temporal_blur / blur` frames long: a history of n frames, each fetched again, is blurred by about n
+/// times one fetch's variance, so this keeps it within `temporal_blur` texels² (a fetch on the texel
+/// caps nothing; `temporal_blur` at its largest caps nothing either).
+pub fn history_cap(params: &AoParams, turned_deg: f64, blur: f64) -> f32 {
+    let frames = f64::from(params.temporal_frames.max(1));
+    let by_turn = if params.temporal_view_deg >= 180.0 { frames } else { f64::from(params.temporal_view_deg) / turned_deg.max(1e-6) };
+    let by_blur = if params.temporal_blur >= MAX_TEMPORAL_BLUR { frames } else { f64::from(params.temporal_blur) / blur.max(1e-9) };
+    by_turn.min(by_blur).clamp(1.0, frames).floor() as f32
 }
 
 /// Below this share of the bilinear weight on the same surface, the history is not kept (a sliver of
@@ -154,7 +210,6 @@ pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
 pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, previous: Option<(&Accumulated, &Motion)>) -> Accumulated {
     let (w, h, guard) = (current.width, current.height, params.guard_band_px);
     let mut out = Accumulated::with_capacity(w, h);
-    let frames = params.temporal_frames.max(1) as f32;
     for y in 0..h {
         for x in 0..w {
             let a = current.get(x, y);
@@ -167,12 +222,14 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                 out.count.push(0.0);
                 continue;
             }
-            let kept =
-                previous.and_then(|(prev, motion)| reproject(projection, guard, x, y, depth, normal, motion, prev, params).map(|taps| (prev, motion, taps)));
+            let at = SurfacePixel { x, y, depth, normal };
+            let kept = previous.and_then(|(prev, motion)| {
+                let place = previous_place(projection, guard, at, motion)?;
+                taps_at(guard, at, place, motion, prev, params).map(|taps| (prev, motion, taps, fetch_blur(place.1)))
+            });
             match kept {
-                Some((prev, motion, taps)) => {
-                    let turned = view_turn_deg(projection, guard, x, y, depth, motion).max(1e-6);
-                    let longest = (f64::from(params.temporal_view_deg) / turned).clamp(1.0, f64::from(frames)).floor() as f32;
+                Some((prev, motion, taps, blur)) => {
+                    let longest = history_cap(params, view_turn_deg(projection, guard, x, y, depth, motion), blur);
                     // Whole frames, as the shader packs them beside A.
                     let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
                     let history = sample(&taps, |k| prev.values[k]);

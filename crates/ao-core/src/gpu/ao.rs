@@ -15,11 +15,15 @@
 //! parameters say (samples past the image's edge are left out and the rest renormalised, as
 //! `border_renormalize` does).
 
+use super::context::validated;
 use super::passes::{
     compute_pipeline, dispatch, entries, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, uniform_entry, view,
 };
-use super::{AoInputs, AoPasses, AoStage, AoTargets, GpuTimer, Recorder};
-use crate::{AoError, AoParams, Projection};
+use super::passes::{filter_runs, AoInputs, AoPasses, AoStage, AoTargets, Recorder};
+use super::timer::GpuTimer;
+use crate::error::AoError;
+use crate::params::AoParams;
+use crate::projection::Projection;
 
 /// The format of the AO texture [`Ao`] hands back; channel r holds A (1 open, 0 fully obscured).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -280,7 +284,7 @@ impl Ao {
             entries: &entries(0, [|b| wgpu::BindGroupLayoutEntry { visibility: wgpu::ShaderStages::FRAGMENT, ..texture_entry(b) }]),
         });
         let output_module = module("ao_output_shader", OUTPUT.to_string());
-        let output = super::validated(device, "building the AO output pipeline", || {
+        let output = validated(device, "building the AO output pipeline", || {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("ao_output"),
                 layout: Some(&pipeline_layout(device, "ao_output_layout", &output_layout)),
@@ -383,7 +387,7 @@ impl Ao {
         let timer = self.timer.get_or_insert_with(|| GpuTimer::new(device, queue, false, 0));
         let mut rec = Recorder { device, queue, encoder, timer };
         self.passes.record(&mut rec, &inputs, &sized.targets, &params, true)?;
-        let output_bind = &sized.output_binds[usize::from(super::filter_runs(&params))];
+        let output_bind = &sized.output_binds[usize::from(filter_runs(&params))];
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("ao_output"),

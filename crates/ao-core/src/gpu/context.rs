@@ -2,7 +2,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use crate::AoError;
+use crate::error::AoError;
 
 /// An adapter, its device and queue, and the optional features this crate uses. A clone shares the device.
 #[derive(Clone)]

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use super::passes::{compute_pipeline, dispatch, entries, pipeline_layout, resources, storage_texture_entry, texture_entry, AO_FORMAT};
-use crate::AoError;
+use crate::error::AoError;
 
 /// The floor pass's compute pipeline (`shaders/floor.wgsl`), built once and timed with [`FloorPass::time`].
 pub struct FloorPass {
@@ -50,20 +50,16 @@ impl FloorPass {
                 ],
             ),
         });
-        time_dispatch(device, queue, &self.pipeline, &bind, width, height, frames, "the floor pass")
+        time_dispatch((device, queue), (&self.pipeline, &bind), (width, height), frames, "the floor pass")
     }
 }
 
-/// The median wall time, ms, of `frames` lone submissions of `pipeline` over `width` x `height` in the
-/// passes' workgroups (after 3 unmeasured ones); `what` names it in an error.
-#[allow(clippy::too_many_arguments)]
+/// The median wall time, ms, of `frames` lone submissions of `pipeline` with `bind` over `size` (width,
+/// height) in the passes' workgroups (after 3 unmeasured ones); `what` names it in an error.
 pub(crate) fn time_dispatch(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    pipeline: &wgpu::ComputePipeline,
-    bind: &wgpu::BindGroup,
-    width: u32,
-    height: u32,
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    (pipeline, bind): (&wgpu::ComputePipeline, &wgpu::BindGroup),
+    (width, height): (u32, u32),
     frames: usize,
     what: &str,
 ) -> Result<f64, AoError> {

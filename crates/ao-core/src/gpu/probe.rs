@@ -6,7 +6,7 @@
 
 use super::floor::time_dispatch;
 use super::passes::{compute_pipeline, pipeline_layout, resources, storage_texture_entry_as, texture_2d, texture_entry, PipelineCache, AO_FORMAT};
-use crate::AoError;
+use crate::error::AoError;
 
 /// The probes' pipelines, one per sample count or tap count, built the first time each is timed.
 pub struct ProbePasses {
@@ -59,22 +59,21 @@ impl ProbePasses {
         })
     }
 
-    /// The median wall time, ms, of the estimate-like probe at `samples` reads per pixel, reading `depth`
+    /// The median wall time, ms, of the estimate-like probe at `probe.samples` reads per pixel, reading `depth`
     /// (linear depth, a one-channel float texture at least `width` x `height`): each pixel with geometry
     /// samples a spiral of the estimate's own screen radius there, `radius_scale / depth` px in perspective
     /// (`radius_scale`: the projection's pixels per unit at depth 1 times the radius) or `radius_scale` px in
     /// an orthographic view, clamped at `max_radius_px`.
-    #[allow(clippy::too_many_arguments)]
     pub fn time_estimate_like(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         depth: &wgpu::Texture,
         (width, height): (u32, u32),
-        samples: u32,
-        (radius_scale, max_radius_px, orthographic): (f32, f32, bool),
+        probe: EstimateLike,
         frames: usize,
     ) -> Result<f64, AoError> {
+        let EstimateLike { samples, radius_scale, max_radius_px, orthographic } = probe;
         let key = (samples.max(1), radius_scale.to_bits(), max_radius_px.to_bits(), orthographic);
         let pipeline = self.estimates.get_or_build(key, || {
             compute_pipeline(
@@ -94,7 +93,7 @@ impl ProbePasses {
         let out_f32 = texture(device, "probe_out", width, height, wgpu::TextureFormat::R32Float);
         let texel = texture(device, "probe_texel", 1, 1, AO_FORMAT);
         let bind = self.bind(device, depth, &texel, &out_f32, &texel_out(device));
-        time_dispatch(device, queue, &pipeline, &bind, width, height, frames, "the estimate-like probe")
+        time_dispatch((device, queue), (&pipeline, &bind), (width, height), frames, "the estimate-like probe")
     }
 
     /// The median wall time, ms, of one 1-D bilateral pass of `taps` taps over AO texels of `width` x
@@ -109,11 +108,26 @@ impl ProbePasses {
         let depth = texture(device, "probe_depth", 1, 1, wgpu::TextureFormat::R32Float);
         let out_f32 = texture(device, "probe_out", 1, 1, wgpu::TextureFormat::R32Float);
         let bind = self.bind(device, &depth, &texels, &out_f32, &out);
-        time_dispatch(device, queue, &pipeline, &bind, width, height, frames, "the bilateral probe")
+        time_dispatch((device, queue), (&pipeline, &bind), (width, height), frames, "the bilateral probe")
     }
 }
 
 /// A 1x1 texel target for the binding a probe does not write.
 fn texel_out(device: &wgpu::Device) -> wgpu::Texture {
     texture(device, "probe_texel_out", 1, 1, AO_FORMAT)
+}
+
+/// What the estimate-like probe reads: `samples` depths per pixel over the estimate's screen radius,
+/// `radius_scale / depth` px in perspective (`radius_scale`: the projection's pixels per unit at depth 1
+/// times the radius) or `radius_scale` px in an orthographic view, clamped at `max_radius_px`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimateLike {
+    /// Depth reads per pixel.
+    pub samples: u32,
+    /// Pixels per unit at depth 1 (perspective) or everywhere (orthographic), times the radius.
+    pub radius_scale: f32,
+    /// The estimate's clamp on the screen radius, px.
+    pub max_radius_px: f32,
+    /// Parallel rays: the radius in pixels is the same at every depth.
+    pub orthographic: bool,
 }

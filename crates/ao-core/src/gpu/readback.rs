@@ -1,6 +1,6 @@
 //! Copies a texture back to the CPU, for tests, screenshots and measurements.
 
-use crate::AoError;
+use crate::error::AoError;
 
 fn read_raw(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>, AoError> {
     read_raw_level(device, queue, texture, bytes_per_pixel, 0)

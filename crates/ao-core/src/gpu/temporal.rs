@@ -8,49 +8,12 @@ use super::passes::{
     ao_texture, compute_pipeline, dispatch, entries, params_entry, pipeline_layout, resources, storage_texture_entry, texture_entry, uniform_entry, view,
     AoPasses, AoTargets, PipelineCache, Recorder,
 };
-use super::shaders;
 use super::timer::Pass;
 use crate::cpu::temporal::Motion;
-use crate::{AoError, AoParams};
-
-crate::wgsl_struct! {
-    /// The accumulation's uniform (`TemporalUniform`, composed in front of `shaders/temporal.wgsl`).
-    pub(crate) struct TemporalUniform {
-        previous_from_current: [[f32; 4]; 4] => "mat4x4<f32>",
-        previous_inv_focal_px: [f32; 2] => "vec2<f32>",
-        previous_center_px: [f32; 2] => "vec2<f32>",
-        previous_focal_px: [f32; 2] => "vec2<f32>",
-        max_frames: f32 => "f32",
-        tolerance: f32 => "f32",
-        normal_cos: f32 => "f32",
-        view_deg: f32 => "f32",
-        _pad0: u32 => "u32",
-        _pad1: u32 => "u32",
-    }
-}
-
-impl TemporalUniform {
-    pub fn new(params: &AoParams, motion: &Motion) -> Self {
-        let p = &motion.previous_projection;
-        Self {
-            previous_from_current: motion.previous_from_current,
-            previous_inv_focal_px: [1.0 / p.focal_px[0], 1.0 / p.focal_px[1]],
-            previous_center_px: p.center_px,
-            previous_focal_px: p.focal_px,
-            max_frames: params.temporal_frames.max(1) as f32,
-            tolerance: params.temporal_tolerance,
-            normal_cos: params.temporal_normal_deg.to_radians().cos(),
-            view_deg: params.temporal_view_deg,
-            _pad0: 0,
-            _pad1: 0,
-        }
-    }
-
-    /// `struct TemporalUniform { ... }` as `shaders/temporal.wgsl` reads it.
-    pub fn wgsl() -> String {
-        format!("struct TemporalUniform {{\n{}}}\n", Self::wgsl_fields())
-    }
-}
+use crate::error::AoError;
+use crate::gpu::shaders;
+use crate::gpu::uniform::TemporalUniform;
+use crate::params::AoParams;
 
 /// Two frames of accumulated AO at one AO size, read and written in turn. Each texel is the AO texel's
 /// layout with the history length packed beside A in its first channel (`unpack_history`), so a tap of the
@@ -114,7 +77,7 @@ impl TemporalPass {
     /// Compiles `shaders/temporal.wgsl` and builds the bind group layout and the uniform buffer; the
     /// pipelines themselves are built on first use, one per (history held, previous camera orthographic).
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
-        super::validated(device, "building the accumulation pipeline", || {
+        super::context::validated(device, "building the accumulation pipeline", || {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("ao_temporal_layout"),
                 entries: &entries(
@@ -148,7 +111,9 @@ impl TemporalPass {
     /// wrote; accumulating, the estimate writes the filter's scratch target) into `history` and into the
     /// raw target, where the filter and the views read it. `motion`: how the camera
     /// moved since the frame `history` holds; `None`, or a history that holds no frame, starts every pixel
-    /// again.
+    /// again. The accumulation's parameters (`temporal_frames`, `temporal_tolerance`, `temporal_view_deg`,
+    /// `temporal_blur`) are read from that uniform, so `params` must be the estimate's; `params` itself
+    /// gives only the normal tolerance.
     pub fn record(
         &self,
         rec: &mut Recorder<'_>,
@@ -172,7 +137,7 @@ impl TemporalPass {
             )));
         }
         let motion = motion.filter(|_| history.valid);
-        let still = Motion::still(crate::Projection::symmetric(targets.width, targets.height, 1.0));
+        let still = Motion::still(crate::projection::Projection::symmetric(targets.width, targets.height, 1.0));
         let m = motion.unwrap_or(&still);
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&TemporalUniform::new(params, m)));
         let key = (motion.is_some(), m.previous_projection.orthographic);

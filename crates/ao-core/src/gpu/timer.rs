@@ -3,7 +3,7 @@
 //! Where the device has no timestamps, `GpuTimer` hands out `None` and reports nothing; callers that still
 //! need a number time whole submissions on the CPU instead.
 
-use crate::AoError;
+use crate::error::AoError;
 
 /// A pass of a frame, as its timings name it: the AO passes of this crate and the frame's own passes
 /// around them (the G-buffer before, the shading after).

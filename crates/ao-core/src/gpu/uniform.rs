@@ -10,8 +10,9 @@
 
 use bytemuck::Zeroable;
 
-use crate::params::{Field, Kind, Value};
-use crate::{AoParams, DepthPrecision, Projection};
+use crate::cpu::temporal::Motion;
+use crate::params::{AoParams, DepthPrecision, Field, Kind, Value};
+use crate::projection::Projection;
 
 /// Declares a `#[repr(C)]` Pod struct whose fields are each given with their WGSL type, and `wgsl_fields()`
 /// (the WGSL member list) and `field_offsets()` (for the layout test). The Rust types must have WGSL's
@@ -77,8 +78,7 @@ wgsl_struct! {
         frame_rotation: u32 => "u32",
         /// Accumulation: this frame's shift of the first step, of 1024 steps.
         frame_jitter: u32 => "u32",
-        /// Accumulation: temporal_frames (the history view's full length), as f32.
-        history_cap: f32 => "f32",
+        _pad2: u32 => "u32",
         _pad0: u32 => "u32",
         _pad1: u32 => "u32",
         /// Gaussian weight of tap offset j at [j / 4][j % 4], j = 0..15.
@@ -88,7 +88,7 @@ wgsl_struct! {
 }
 
 // One Gaussian weight per tap offset 0..=radius, four to a vec4: the widest filter must fit.
-const _: () = assert!(crate::MAX_FILTER_WIDTH / 2 < 4 * 4, "filter_weights holds too few weights for MAX_FILTER_WIDTH");
+const _: () = assert!(crate::params::MAX_FILTER_WIDTH / 2 < 4 * 4, "filter_weights holds too few weights for MAX_FILTER_WIDTH");
 
 /// The WGSL type a field of `AoParams` has in the uniform.
 fn wgsl_type(field: Field) -> &'static str {
@@ -114,10 +114,10 @@ impl AoUniform {
     /// `params.temporal` accumulates).
     pub fn new(params: &AoParams, projection: &Projection, out_size: [u32; 2], frame: u32) -> Self {
         let (frame_rotation, frame_jitter) =
-            if params.temporal == crate::Temporal::Accumulate { crate::pattern::frame_offsets(frame, params.pattern_symmetry()) } else { (0, 0) };
+            if params.temporal == crate::params::Temporal::Accumulate { crate::pattern::frame_offsets(frame, params.pattern_symmetry()) } else { (0, 0) };
         let mut filter_weights = [[0.0f32; 4]; 4];
         for j in 0..=params.filter_radius() as usize {
-            filter_weights[j / 4][j % 4] = crate::cpu::filter_tap_weight(j as i32, params) as f32;
+            filter_weights[j / 4][j % 4] = crate::cpu::filter::filter_tap_weight(j as i32, params) as f32;
         }
         let mut words = [0u32; PARAM_WORDS];
         for (slot, &field) in words.iter_mut().zip(Field::ALL) {
@@ -133,12 +133,11 @@ impl AoUniform {
             out_size,
             filter_radius: params.filter_radius() as i32,
             inv_reach: params.inv_filter_reach(),
-            filter_surface: u32::from(params.filter_edges == crate::FilterEdges::Surface),
+            filter_surface: u32::from(params.filter_edges == crate::params::FilterEdges::Surface),
             orthographic: u32::from(projection.orthographic),
             angle_bias_sin: params.hbao_angle_bias.to_radians().sin(),
             frame_rotation,
             frame_jitter,
-            history_cap: params.temporal_frames as f32,
             filter_weights,
             params: words,
             ..Zeroable::zeroed()
@@ -174,5 +173,36 @@ impl AoUniform {
         let base = std::mem::offset_of!(Self, params);
         fields.extend(Field::ALL.iter().enumerate().map(|(i, f)| (f.name(), base + 4 * i)));
         fields
+    }
+}
+
+wgsl_struct! {
+    /// The accumulation's uniform (`TemporalUniform`, composed in front of `shaders/temporal.wgsl`).
+    pub(crate) struct TemporalUniform {
+        previous_from_current: [[f32; 4]; 4] => "mat4x4<f32>",
+        previous_inv_focal_px: [f32; 2] => "vec2<f32>",
+        previous_center_px: [f32; 2] => "vec2<f32>",
+        previous_focal_px: [f32; 2] => "vec2<f32>",
+        normal_cos: f32 => "f32",
+        _pad0: u32 => "u32",
+    }
+}
+
+impl TemporalUniform {
+    pub fn new(params: &AoParams, motion: &Motion) -> Self {
+        let p = &motion.previous_projection;
+        Self {
+            previous_from_current: motion.previous_from_current,
+            previous_inv_focal_px: [1.0 / p.focal_px[0], 1.0 / p.focal_px[1]],
+            previous_center_px: p.center_px,
+            previous_focal_px: p.focal_px,
+            normal_cos: params.temporal_normal_deg.to_radians().cos(),
+            _pad0: 0,
+        }
+    }
+
+    /// `struct TemporalUniform { ... }` as `shaders/temporal.wgsl` reads it.
+    pub fn wgsl() -> String {
+        format!("struct TemporalUniform {{\n{}}}\n", Self::wgsl_fields())
     }
 }

@@ -1,14 +1,14 @@
 //! Alchemy AO (McGuire, Osman, Bukowski, Hennessy 2011), the project's estimator: `samples` points in a disk
 //! of radius r, each adding `max(0, v·n - β|z|) / (v·v + ε)`, scaled by 2σ/s; A = max(0, 1 - sum)^k.
 
-use super::{MethodSpec, Reads, SweepSpec};
-use crate::cpu::{dot, sub, Frame, Pixel};
-use crate::is_geometry;
-use crate::params::{Choice, Field};
+use super::spec::{MethodSpec, Reads, SweepSpec};
+use crate::cpu::frame::{Frame, Pixel};
+use crate::cpu::vector::{dot, sub};
+use crate::projection::is_geometry;
+use crate::params::Field;
 
-/// Alchemy's descriptor, which [`crate::Method::spec`] returns.
+/// Alchemy's descriptor, which [`crate::method::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
-    choice: Choice { name: "alchemy", label: "Alchemy", hint: "Alchemy AO (McGuire et al. 2011): the estimator this tool is about" },
     title: "Alchemy",
     wgsl: include_str!("../../shaders/estimate_alchemy.wgsl"),
     cpu: obscurance,

@@ -5,13 +5,13 @@
 use std::f64::consts::FRAC_PI_2;
 
 use super::horizon::{march_sample, March, Step};
-use super::{MethodSpec, Reads, SweepSpec};
-use crate::cpu::{cross, dot, normalize, scale, sub, Frame, Pixel};
-use crate::params::{Choice, Field};
+use super::spec::{MethodSpec, Reads, SweepSpec};
+use crate::cpu::frame::{Frame, Pixel};
+use crate::cpu::vector::{cross, dot, normalize, scale, sub};
+use crate::params::Field;
 
-/// GTAO's descriptor, which [`crate::Method::spec`] returns.
+/// GTAO's descriptor, which [`crate::method::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
-    choice: Choice { name: "gtao", label: "GTAO", hint: "Ground-truth AO (Jimenez et al. 2016): two horizons per slice, cosine-weighted visible arc" },
     title: "GTAO",
     wgsl: include_str!("../../shaders/estimate_gtao.wgsl"),
     cpu: obscurance,

@@ -4,17 +4,13 @@
 //! to the view vector, `W = 1 - d²/r²`; A = max(0, 1 - mean)^k.
 
 use super::horizon::{march_sample, March, Step};
-use super::{MethodSpec, Reads, SweepSpec};
-use crate::cpu::{cross, dot, normalize, scale, sub, Frame, Pixel};
-use crate::params::{Choice, Field};
+use super::spec::{MethodSpec, Reads, SweepSpec};
+use crate::cpu::frame::{Frame, Pixel};
+use crate::cpu::vector::{cross, dot, normalize, scale, sub};
+use crate::params::Field;
 
-/// HBAO's descriptor, which [`crate::Method::spec`] returns.
+/// HBAO's descriptor, which [`crate::method::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
-    choice: Choice {
-        name: "hbao",
-        label: "HBAO",
-        hint: "Horizon-based AO (Bavoil and Sainz 2008): horizon angles above the plane facing the eye, attenuated with distance",
-    },
     title: "HBAO",
     wgsl: include_str!("../../shaders/estimate_hbao.wgsl"),
     cpu: obscurance,

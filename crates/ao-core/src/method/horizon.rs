@@ -1,9 +1,10 @@
 //! What the horizon methods (HBAO, GTAO) share on the CPU: the march along a screen direction, as the
 //! estimate frame's `march_sample` and `step_px` do it.
 
-use crate::cpu::{dot, sub, Frame, Pixel};
-use crate::is_geometry;
+use crate::cpu::frame::{Frame, Pixel};
+use crate::cpu::vector::{dot, sub};
 use crate::pattern::{circle_base, march_pixel, rotate};
+use crate::projection::is_geometry;
 
 /// What one march step found (the shader's `march_sample`).
 pub(super) enum Step {

@@ -3,15 +3,14 @@
 //! and A = min(1, 2·free volume / sphere volume)^k, so that an open plane gives 1. β pushes the surfaces back
 //! by β|z|.
 
-use super::{MethodSpec, Reads, SweepSpec};
-use crate::cpu::{Frame, Pixel};
-use crate::is_geometry;
-use crate::params::{Choice, Field};
+use super::spec::{MethodSpec, Reads, SweepSpec};
+use crate::cpu::frame::{Frame, Pixel};
+use crate::projection::is_geometry;
+use crate::params::Field;
 use crate::pattern::sample_turned;
 
-/// Volumetric Obscurance's descriptor, which [`crate::Method::spec`] returns.
+/// Volumetric Obscurance's descriptor, which [`crate::method::Method::spec`] returns.
 pub const SPEC: MethodSpec = MethodSpec {
-    choice: Choice { name: "vo", label: "VO", hint: "Volumetric Obscurance (Loos and Sloan 2010): free share of a sphere's volume, from line samples" },
     title: "Volumetric Obscurance",
     wgsl: include_str!("../../shaders/estimate_vo.wgsl"),
     cpu: obscurance,

@@ -1,6 +1,6 @@
 //! The fields with a fixed set of values, each variant listed once with its spelling, label and hint.
 
-use super::{choice_field, Choice, ChoiceField};
+use super::field::{choice_field, Choice, ChoiceField};
 
 /// Precision of the linear depth the estimator and the filter read.
 ///

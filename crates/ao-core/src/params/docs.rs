@@ -2,7 +2,8 @@
 //! file to it.
 
 use super::{Field, Kind, Value};
-use crate::{AoParams, Method};
+use crate::method::Method;
+use crate::params::AoParams;
 
 /// One field's default as presets spell it.
 fn default_text(field: Field) -> String {

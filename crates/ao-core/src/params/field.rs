@@ -2,8 +2,7 @@
 //! beside the field in `params/mod.rs` (the `declare_params!` table) and read from there by validation,
 //! `--set`, presets, the viewer's controls and the docs' table.
 
-use super::Field;
-use crate::AoError;
+use crate::error::AoError;
 
 /// A numeric field's valid range and unit: what validation enforces, the viewer's sliders span, the fit
 /// clamps to and the docs state.
@@ -124,26 +123,6 @@ impl Section {
     }
 }
 
-/// Everything about a field but its value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FieldSpec {
-    /// The field's name, as presets, `--set`, recipes and JSON spell it.
-    pub name: &'static str,
-    /// What values it takes (and, for a number, its range and unit).
-    pub kind: Kind,
-    /// Where its control sits in the viewer's panel.
-    pub section: Section,
-    /// The field only matters while another field has this value (the LOD bands while `lod` is on, say):
-    /// its control is greyed out otherwise.
-    pub when: Option<(Field, Value)>,
-    /// The control's label.
-    pub label: &'static str,
-    /// The control's hover text.
-    pub hint: &'static str,
-    /// The field's documentation (its doc comment).
-    pub doc: &'static str,
-}
-
 /// One field's value, whatever its type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
@@ -239,7 +218,7 @@ macro_rules! choice_field {
         impl $ty {
             /// The spelling used in presets, `--set` and JSON output.
             pub fn as_str(self) -> &'static str {
-                <Self as $crate::params::ChoiceField>::choice(self).name
+                <Self as $crate::params::field::ChoiceField>::choice(self).name
             }
         }
         impl std::fmt::Display for $ty {
@@ -247,23 +226,23 @@ macro_rules! choice_field {
                 f.write_str(self.as_str())
             }
         }
-        impl $crate::params::FieldValue for $ty {
-            fn to_value(&self) -> $crate::params::Value {
-                $crate::params::Value::Choice(self.as_str())
+        impl $crate::params::field::FieldValue for $ty {
+            fn to_value(&self) -> $crate::params::field::Value {
+                $crate::params::field::Value::Choice(self.as_str())
             }
-            fn from_value(value: $crate::params::Value) -> Option<Self> {
+            fn from_value(value: $crate::params::field::Value) -> Option<Self> {
                 match value {
-                    $crate::params::Value::Choice(name) => <Self as $crate::params::ChoiceField>::from_name(name),
+                    $crate::params::field::Value::Choice(name) => <Self as $crate::params::field::ChoiceField>::from_name(name),
                     _ => None,
                 }
             }
         }
         impl std::str::FromStr for $ty {
-            type Err = $crate::AoError;
-            fn from_str(text: &str) -> Result<Self, $crate::AoError> {
-                <Self as $crate::params::ChoiceField>::from_name(text).ok_or_else(|| $crate::AoError::BadValue {
+            type Err = $crate::error::AoError;
+            fn from_str(text: &str) -> Result<Self, $crate::error::AoError> {
+                <Self as $crate::params::field::ChoiceField>::from_name(text).ok_or_else(|| $crate::error::AoError::BadValue {
                     key: $field.into(),
-                    message: format!("{text:?} is not one of {}", $crate::params::choice_list(<Self as $crate::params::ChoiceField>::CHOICES)),
+                    message: format!("{text:?} is not one of {}", $crate::params::field::choice_list(<Self as $crate::params::field::ChoiceField>::CHOICES)),
                 })
             }
         }
@@ -286,7 +265,11 @@ macro_rules! choice_field {
                     Raw::Number(n) => n.to_string(),
                 };
                 text.parse::<$ty>().map_err(|_| {
-                    serde::de::Error::custom(format!("{} must be {}", $field, $crate::params::choice_list(<Self as $crate::params::ChoiceField>::CHOICES)))
+                    serde::de::Error::custom(format!(
+                        "{} must be {}",
+                        $field,
+                        $crate::params::field::choice_list(<Self as $crate::params::field::ChoiceField>::CHOICES)
+                    ))
                 })
             }
         }
@@ -304,10 +287,11 @@ pub fn choice_list(choices: &[Choice]) -> String {
     }
 }
 
-/// Whether `value` is valid for `spec`; the error names the field and what it accepts.
-pub(crate) fn check(spec: &FieldSpec, value: Value) -> Result<(), AoError> {
-    let out = |range: String| AoError::OutOfRange { field: spec.name, value: value.to_string(), range };
-    match (spec.kind, value) {
+/// Whether `value` is valid for the field `name` of kind `kind`; the error names the field and what it
+/// accepts.
+pub(crate) fn check(name: &'static str, kind: Kind, value: Value) -> Result<(), AoError> {
+    let out = |range: String| AoError::OutOfRange { field: name, value: value.to_string(), range };
+    match (kind, value) {
         (Kind::Float(r), Value::Float(v)) => {
             let range = r.f32();
             if v.is_finite() && range.contains(&v) {
@@ -337,8 +321,8 @@ pub(crate) fn check(spec: &FieldSpec, value: Value) -> Result<(), AoError> {
 /// name: type = default, kind, Section [if other_field == value], "control label", "control hint";
 /// ```
 ///
-/// and yields the struct field with its doc, its `Default`, a [`Field`] variant of the same name (so a
-/// misspelt field is a compile error), its [`FieldSpec`], and `AoParams::get` / `AoParams::put` arms.
+/// and yields the struct field with its doc, its `Default`, a `Field` variant of the same name (so a
+/// misspelt field is a compile error), its `FieldSpec`, and `AoParams::get` / `AoParams::put` arms.
 macro_rules! declare_params {
     (@when) => { None };
     (@when $when:ident, $value:expr) => { Some((Field::$when, $value)) };

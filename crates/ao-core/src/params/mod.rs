@@ -9,15 +9,14 @@
 
 mod choice;
 pub mod docs;
-mod field;
+pub(crate) mod field;
 
-pub use crate::method::Method;
 pub use choice::{BakedAo, DepthPrecision, FilterEdges, Temporal};
-pub(crate) use field::choice_field;
-pub use field::{choice_list, Choice, ChoiceField, FieldRange, FieldSpec, FieldValue, Kind, Section, Value};
+pub use field::{choice_list, Choice, ChoiceField, FieldRange, FieldValue, Kind, Section, Value};
 use field::{declare_params, float, int, odd_int};
 
-use crate::AoError;
+use crate::error::AoError;
+use crate::method::name::Method;
 
 /// Largest sample count the sample-pattern table holds. Above `CONVERGED_SAMPLES` so that the horizon
 /// methods can march 32 steps along each of 16 directions.
@@ -27,6 +26,8 @@ pub const MAX_SAMPLES: u32 = 512;
 pub const CONVERGED_SAMPLES: u32 = 128;
 /// Widest reconstruction filter, in taps.
 pub const MAX_FILTER_WIDTH: u32 = 31;
+/// `temporal_blur`'s largest value, which turns its cap off (`shaders/temporal.wgsl` holds the same).
+pub const MAX_TEMPORAL_BLUR: f32 = 64.0;
 /// `v` as the decimal it prints as (the shortest text that reads back to it), in f64: a value derived from
 /// typed ones in f64 from these rounds once, to the f32 nearest the decimal result, so 0.6 · 0.7 gives the
 /// 0.42 a user would type rather than f32 arithmetic's 0.42000002.
@@ -39,6 +40,26 @@ pub fn decimal(v: f32) -> f64 {
 /// with k = 1 came within 1% of the best rule tried and cut the RMSE by a quarter (geometric mean) from
 /// σ = r.
 pub const SIGMA_PER_RADIUS: f32 = 0.6;
+
+/// Everything about a field but its value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldSpec {
+    /// The field's name, as presets, `--set`, recipes and JSON spell it.
+    pub name: &'static str,
+    /// What values it takes (and, for a number, its range and unit).
+    pub kind: Kind,
+    /// Where its control sits in the viewer's panel.
+    pub section: Section,
+    /// The field only matters while another field has this value (the LOD bands while `lod` is on, say):
+    /// its control is greyed out otherwise.
+    pub when: Option<(Field, Value)>,
+    /// The control's label.
+    pub label: &'static str,
+    /// The control's hover text.
+    pub hint: &'static str,
+    /// The field's documentation (its doc comment).
+    pub doc: &'static str,
+}
 
 declare_params! {
     /// The estimator: `alchemy` (the default), `vo`, `hbao` or `gtao` (see [`Method`]).
@@ -154,10 +175,20 @@ declare_params! {
     /// Accumulation: how far the view of a surface point may turn, degrees, over the frames its history
     /// spans. Screen-space AO depends on the view, so a history taken from views far from this one is out
     /// of date: where the view turned by a degrees since the last frame, the history is at most
-    /// `temporal_view_deg / a` frames long (never more than `temporal_frames`). 180 turns it off. Default 10.
+    /// `temporal_view_deg / a` frames long (never more than `temporal_frames`); 180 turns the cap off. Default 10.
     /// Range 0.1 to 180.
     temporal_view_deg: f32 = 10.0, float(0.1, 180.0, "°", true), Accumulation if temporal == Value::Choice("accumulate"), "view turn over a history (°)",
         "Screen-space AO depends on the view: where the view of a point turns fast, its history is shortened so it spans at most this angle";
+    /// Accumulation: how much blur, texels², a history may gather from being fetched between texels frame
+    /// after frame. A fetch whose place lies a fraction t of a texel from one (per axis) blurs what it reads
+    /// by a variance of t (1 − t), and a history of n frames by about n times that, so the history is at
+    /// most `temporal_blur / (t (1 − t) summed over both axes)` frames long; a fetch on the texel (a still
+    /// camera, a pan of whole pixels) caps nothing. 64 turns the cap off. Default 2: on a 0.37-pixel pan
+    /// of 64 frames it took the error to the converged estimate from 0.81x of no accumulation to 0.64x on
+    /// the built-in scene and from 0.91x to 0.81x on FlightHelmet, the flicker from 0.22x to 0.27x and 0.30x
+    /// to 0.32x (1 brought the error to 0.54x but the flicker to 0.42x; docs/motion.md). Range 0.01 to 64.
+    temporal_blur: f32 = 2.0, float(0.01, MAX_TEMPORAL_BLUR as f64, "texel²", true), Accumulation if temporal == Value::Choice("accumulate"), "history blur (texel²)",
+        "Where the history is fetched between texels, it is kept at most as many frames as keep its blur within this variance (64: no cap)";
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +
     /// `temporal_sharpen` · (n − 1) for a history of n frames, so a converged pixel keeps its detail
     /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0: measured on the
@@ -209,17 +240,6 @@ impl Field {
     pub fn hint(self) -> &'static str {
         self.spec().hint
     }
-
-    /// The methods that read this field: every method unless it is some method's own
-    /// ([`Method::own_fields`]).
-    pub fn methods(self) -> Vec<Method> {
-        let owners: Vec<Method> = Method::ALL.into_iter().filter(|m| m.own_fields().contains(&self)).collect();
-        if owners.is_empty() {
-            Method::ALL.to_vec()
-        } else {
-            owners
-        }
-    }
 }
 
 impl std::fmt::Display for Field {
@@ -232,7 +252,8 @@ impl AoParams {
     /// Checks every field against its documented range; the error names the first field that is out.
     pub fn validate(&self) -> Result<(), AoError> {
         for &field in Field::ALL {
-            field::check(field.spec(), self.get(field))?;
+            let spec = field.spec();
+            field::check(spec.name, spec.kind, self.get(field))?;
         }
         Ok(())
     }
@@ -278,21 +299,6 @@ impl AoParams {
         toml::to_string(self).map_err(|e| AoError::Params(format!("cannot write the parameters as TOML: {e}")))
     }
 
-    /// Samples a pixel at linear depth `depth` evaluates: `samples` without LOD (or with another method than
-    /// Alchemy, which alone has it), otherwise
-    /// `min(samples, lod_samples_per_band · bands(depth))`.
-    pub fn samples_at_depth(&self, depth: f32) -> u32 {
-        if !self.lod || !self.method.own_fields().contains(&Field::lod) {
-            return self.samples;
-        }
-        // The shader multiplies by the reciprocal the uniform carries; doing the same here keeps band edges on
-        // the same pixels.
-        let inv_distance = 1.0 / self.lod_band_distance;
-        let dropped = (depth * inv_distance).floor();
-        let bands = (self.lod_max_bands as f32 - dropped).clamp(0.0, self.lod_max_bands as f32) as u32;
-        self.samples.min(bands * self.lod_samples_per_band)
-    }
-
     /// The defaults with every length scaled to a radius of `radius`: σ = `SIGMA_PER_RADIUS` · r (σ carries
     /// a length: the slides' 2πu/s became 2σ/s) and ε = 4·10⁻⁵·r² (an area; 1e-5 at the slides' r = 0.5).
     /// Results are then the same at every scene scale r's range allows (σ's range reaches as far as r's).
@@ -306,118 +312,6 @@ impl AoParams {
     /// The same parameters with another LOD band distance.
     pub fn with_lod_band_distance(self, distance: f32) -> Self {
         Self { lod_band_distance: distance, ..self }
-    }
-
-    /// (directions, steps along each) a marching method takes ([`crate::method::Reads::Marches`]): HBAO's
-    /// directions, GTAO's two per slice. (1, samples) for the others, which read `samples` depths each their
-    /// own way.
-    pub fn directions_and_steps(&self) -> (u32, u32) {
-        match self.method.spec().reads {
-            crate::method::Reads::Marches { field, per_unit } => {
-                let directions = per_unit * self.split();
-                debug_assert!(field.range().is_some(), "{field} splits the reads but is not a number");
-                (directions, (self.samples / directions).max(1))
-            }
-            crate::method::Reads::Points | crate::method::Reads::Pairs => (1, self.samples),
-        }
-    }
-
-    /// The value of the field that splits a marching method's reads (HBAO's directions, GTAO's slices); 0
-    /// for the methods without one.
-    pub fn split(&self) -> u32 {
-        match self.method.spec().reads {
-            crate::method::Reads::Marches { field, .. } => match self.get(field) {
-                Value::Int(v) => v,
-                _ => 0,
-            },
-            crate::method::Reads::Points | crate::method::Reads::Pairs => 0,
-        }
-    }
-
-    /// The same parameters with the split field of a marching method (`split`) set to `split`; unchanged
-    /// for the methods without one.
-    pub fn with_split(mut self, split: u32) -> Self {
-        if let crate::method::Reads::Marches { field, .. } = self.method.spec().reads {
-            // The field is a whole number (the descriptor test holds it), so this cannot fail.
-            let _ = self.put(field, Value::Int(split));
-        }
-        self
-    }
-
-    /// The sample pattern looks the same turned by 1/this of a turn: 1 for Alchemy's spiral, 2 for VO's
-    /// mirrored pairs, the number of evenly spaced directions for HBAO and GTAO (what an accumulation's
-    /// per-frame turn is spread over, `pattern::frame_offsets`).
-    pub fn pattern_symmetry(&self) -> u32 {
-        match self.method.spec().reads {
-            crate::method::Reads::Points => 1,
-            crate::method::Reads::Pairs => 2,
-            crate::method::Reads::Marches { .. } => self.directions_and_steps().0,
-        }
-    }
-
-    /// Depths one pixel reads: `samples` for Alchemy, the pairs' `2·ceil(samples/2)` for VO, directions
-    /// times steps for the horizon methods; 0 when `samples` is 0.
-    pub fn reads_per_pixel(&self) -> u32 {
-        if self.samples == 0 {
-            return 0;
-        }
-        match self.method.spec().reads {
-            crate::method::Reads::Points => self.samples,
-            crate::method::Reads::Pairs => 2 * self.samples.div_ceil(2),
-            crate::method::Reads::Marches { .. } => {
-                let (d, s) = self.directions_and_steps();
-                d * s
-            }
-        }
-    }
-
-    /// These parameters with the reconstruction filter's own set to their defaults: what the raw estimate
-    /// depends on (two parameter sets with the same estimate inputs make the same raw estimate).
-    pub fn estimate_inputs(&self) -> AoParams {
-        let d = AoParams::default();
-        AoParams {
-            filter_width: d.filter_width,
-            filter_edges: d.filter_edges,
-            filter_depth_sharpness: d.filter_depth_sharpness,
-            filter_plane_sharpness: d.filter_plane_sharpness,
-            filter_normal_sharpness: d.filter_normal_sharpness,
-            filter_reach: d.filter_reach,
-            temporal_sharpen: d.temporal_sharpen,
-            ..self.without_shading()
-        }
-    }
-
-    /// These parameters with the lit frame's fields (`Section::Shading`) set to their defaults: what the
-    /// AO passes depend on (a change of the shading alone runs neither the estimate nor the filter again).
-    pub fn without_shading(&self) -> AoParams {
-        let d = AoParams::default();
-        AoParams { baked_ao: d.baked_ao, specular_occlusion: d.specular_occlusion, multibounce: d.multibounce, ..*self }
-    }
-
-    /// Whether `other` is these parameters with at most the strength σ and the contrast k changed: what a
-    /// reshape of kept sums can make (`ao_core::gpu::reshapes`).
-    pub fn same_but_shape(&self, other: &AoParams) -> bool {
-        AoParams { sigma: self.sigma, contrast: self.contrast, ..*other } == *self
-    }
-
-    /// Half-width of the filter kernel in taps.
-    pub fn filter_radius(&self) -> u32 {
-        self.filter_width / 2
-    }
-
-    /// `1 / (filter_reach · r)`, or 0 where the reach weight is off (reach 0, or a product too small to invert).
-    pub fn inv_filter_reach(&self) -> f32 {
-        let reach = self.filter_reach * self.radius;
-        if reach > 0.0 && (1.0 / reach).is_finite() {
-            1.0 / reach
-        } else {
-            0.0
-        }
-    }
-
-    /// Standard deviation of the filter's spatial Gaussian, pixels: half the kernel's half-width.
-    pub fn filter_sigma_px(&self) -> f32 {
-        (self.filter_radius() as f32 * 0.5).max(0.5)
     }
 }
 

@@ -6,12 +6,12 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use ao_core::gpu::{io_words_per_pixel, GpuContext, Pass};
+use ao_core::gpu::{io_words_per_pixel, EstimateLike, GpuContext, Pass};
 use ao_core::{AoParams, FilterEdges};
 
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
 use crate::measure::session::{apply_sets, check_size, load_scene};
-use crate::measure::sweep::median;
+use crate::measure::sweep::{median, Shot};
 use crate::model::camera::Camera;
 
 use super::args::{parse_size, view_parser};
@@ -91,11 +91,8 @@ impl Timing {
 }
 
 /// Times `frames` frames after the warm-up, frame `i` rendered with `params(i)`.
-#[allow(clippy::too_many_arguments)]
 fn time_frames(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &Camera,
+    shot: &mut Shot<'_>,
     params: impl Fn(usize) -> AoParams,
     spec: &ViewSpec,
     targets: &FrameTargets,
@@ -106,7 +103,7 @@ fn time_frames(
     let mut wall = Vec::new();
     for frame in 0..frames + WARM_UP {
         let start = std::time::Instant::now();
-        let times = renderer.render(scene, camera, &params(frame), spec, targets, present)?;
+        let times = shot.renderer.render(shot.scene, shot.camera, &params(frame), spec, targets, present)?;
         if frame >= WARM_UP {
             wall.push(start.elapsed().as_secs_f64() * 1e3);
             for t in times {
@@ -138,18 +135,10 @@ fn nudged(params: &AoParams, tuned: Tuned, frame: usize) -> AoParams {
 
 /// Median wall time of frames in which only an AO parameter changes (`params_at` of the frame, as
 /// `nudged` makes them): with `Renderer::reuse`, as in the viewer, the G-buffer is kept.
-fn time_tuning_frames(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &Camera,
-    params_at: impl Fn(usize) -> AoParams,
-    spec: &ViewSpec,
-    targets: &FrameTargets,
-    frames: usize,
-) -> Result<f64> {
-    renderer.reuse = true;
-    let timing = time_frames(renderer, scene, camera, params_at, spec, targets, Present::Display, frames);
-    renderer.reuse = false;
+fn time_tuning_frames(shot: &mut Shot<'_>, params_at: impl Fn(usize) -> AoParams, spec: &ViewSpec, targets: &FrameTargets, frames: usize) -> Result<f64> {
+    shot.renderer.reuse = true;
+    let timing = time_frames(shot, params_at, spec, targets, Present::Display, frames);
+    shot.renderer.reuse = false;
     Ok(timing?.frame_ms)
 }
 
@@ -179,11 +168,12 @@ pub fn ao_passes((w, h): (u32, u32), sets: &[String], frames: usize) -> Result<(
     println!();
     println!("| round | samples | filter | estimate ms | filter ms (H+V) | AO total ms | estimate words/px | filter words/px (H+V) |");
     println!("|---|---|---|---|---|---|---|---|");
+    let mut shot = Shot { renderer: &mut renderer, scene: &gpu_scene, camera: &camera };
     for round in 1..=2 {
         for samples in [4u32, 8, 12, 16] {
             for (filter_edges, filter_width) in FILTERS {
                 let params = AoParams { samples, filter_width, filter_edges, ..base };
-                let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
+                let t = time_frames(&mut shot, |_| params, &ViewSpec::single(View::Ao), &targets, Present::None, frames)?;
                 let estimate = t.ms(|p| p == Pass::AoEstimate);
                 let filter = t.ms(Pass::is_filter);
                 let (ew, fw) = io_words_per_pixel(&params);
@@ -224,9 +214,9 @@ pub fn frames(scenes: &[String], sizes: &[(u32, u32)], sets: &[String], frames: 
         for &(w, h) in sizes {
             check_size(&renderer.ctx, (w, h), &params)?;
             let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
-            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
-            let tuning =
-                time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(&params, Tuned::Radius, f), &ViewSpec::single(View::Lit), &targets, frames)?;
+            let mut shot = Shot { renderer: &mut renderer, scene: &gpu_scene, camera: &camera };
+            let t = time_frames(&mut shot, |_| params, &ViewSpec::single(View::Lit), &targets, Present::Display, frames)?;
+            let tuning = time_tuning_frames(&mut shot, |f| nudged(&params, Tuned::Radius, f), &ViewSpec::single(View::Lit), &targets, frames)?;
             let sum: f64 = t.passes.values().sum();
             let share = |which: fn(Pass) -> bool| {
                 let ms = t.ms(which);
@@ -337,18 +327,18 @@ pub fn configurations(c: &Configurations) -> Result<()> {
                 &ctx.queue,
                 &targets.linear_depth,
                 (w, h),
-                reads,
-                (scale, params.max_radius_px, projection.orthographic),
+                EstimateLike { samples: reads, radius_scale: scale, max_radius_px: params.max_radius_px, orthographic: projection.orthographic },
                 c.frames,
             )?;
             let radius_px = (camera.projection(w, h, 0).pixels_per_unit((glam::Vec3::from(camera.eye) - glam::Vec3::from(camera.target)).length())
                 * params.radius)
                 .min(params.max_radius_px);
             let bilateral_probe = probes.time_bilateral(&ctx.device, &ctx.queue, w, h, params.filter_width, c.frames)?;
-            let t = time_frames(&mut renderer, &gpu_scene, &camera, |_| *params, &ViewSpec::single(c.view), &targets, Present::Display, c.frames)?;
+            let mut shot = Shot { renderer: &mut renderer, scene: &gpu_scene, camera: &camera };
             let spec = ViewSpec::single(c.view);
-            let tuning = time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(params, Tuned::Radius, f), &spec, &targets, c.frames)?;
-            let tuning_sigma = time_tuning_frames(&mut renderer, &gpu_scene, &camera, |f| nudged(params, Tuned::Strength, f), &spec, &targets, c.frames)?;
+            let t = time_frames(&mut shot, |_| *params, &spec, &targets, Present::Display, c.frames)?;
+            let tuning = time_tuning_frames(&mut shot, |f| nudged(params, Tuned::Radius, f), &spec, &targets, c.frames)?;
+            let tuning_sigma = time_tuning_frames(&mut shot, |f| nudged(params, Tuned::Strength, f), &spec, &targets, c.frames)?;
             let (estimate, filter) = (t.ms(|p| p == Pass::AoEstimate), t.ms(Pass::is_filter));
             if c.json {
                 let ms: serde_json::Map<String, serde_json::Value> = t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect();

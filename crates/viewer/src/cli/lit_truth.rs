@@ -11,7 +11,6 @@ use crate::files::output::FileKind;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::lit;
 use crate::measure::session::{headless, params_json, Headless};
-use crate::model::environment::Environment;
 
 use super::args::{parse_size, show_progress, spp_range, SceneArgs};
 
@@ -42,7 +41,7 @@ pub(super) fn run(args: &LitTruthArgs) -> Result<()> {
     renderer.render(&gpu_scene, &job.camera, &job.params, &ViewSpec::single(View::Lit), &targets, Present::Linear)?;
     let (samples, pixels) = lit::lit_pixels(&renderer, &targets, &job.camera, &gpu_scene)?;
     let tracer = t::TraceGeometry::of(&job.scene).tracer();
-    let environment = job.environment.clone().unwrap_or_else(Environment::procedural);
+    let environment = renderer.environment().clone();
     let reference = lit::trace_lit(&tracer, &samples, &pixels, &environment, job.params.radius, args.spp, args.seed);
     let ao = t::trace(&tracer, &samples, &t::truth_params(&job.params, ao_truth::Kind::Ao, args.spp, args.seed, None), show_progress());
     let shot = lit::Shot { scene: &gpu_scene, camera: &job.camera, targets: &targets };

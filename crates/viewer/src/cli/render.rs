@@ -83,7 +83,7 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
             let scene = load_scene(&recipe.scene)?;
             let mut params = recipe.params;
             apply_sets(&mut params, &args.scene.sets)?;
-            let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?;
+            let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?.map(std::sync::Arc::new);
             let job = Job { scene, params, camera: recipe.camera, environment, ao_normal_maps: recipe.ao_normal_maps };
             (job, recipe.view, (recipe.lighting, recipe.back_faces), (recipe.width, recipe.height), recipe.frames)
         }
@@ -141,7 +141,7 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
         "timing": if renderer.timer.enabled() { "gpu-timestamps" } else { "cpu-per-submit" },
         "camera": {"eye": job.camera.eye, "target": job.camera.target, "up": job.camera.up, "fov_y_deg": job.camera.fov_y_deg, "near": near, "far": far,
             "projection": job.camera.projection.name(), "ortho_height": job.camera.is_orthographic().then(|| job.camera.view_height_at_target())},
-        "environment": renderer.environment_name,
+        "environment": renderer.environment().name,
         "bounds": {"min": gpu_scene.bounds.min.to_array(), "max": gpu_scene.bounds.max.to_array()},
         "io_words_per_pixel": {"ao_estimate": estimate_words, "ao_filter_pass": filter_words},
         "frames": frames,

@@ -9,7 +9,7 @@ use super::args::{spp_range, SceneArgs};
 use crate::files::compare::FloatImage;
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::session::{headless, Headless};
-use crate::measure::sweep::{configurations, mark_pareto, measure, write_reports, Conditions, Row, Truths};
+use crate::measure::sweep::{configurations, mark_pareto, measure, write_reports, Conditions, Frames, Row, Shot, Truths};
 use crate::measure::truth as t;
 
 #[derive(clap::Args, Debug)]
@@ -69,7 +69,8 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             if progress {
                 eprint!("\rsweep: {:3}/{total} configurations", rows.len() + 1);
             }
-            let mut r = row(setting, &measure(&mut renderer, &gpu_scene, &job.camera, &base, setting, &truths, 2, args.frames)?);
+            let mut shot = Shot { renderer: &mut renderer, scene: &gpu_scene, camera: &job.camera };
+            let mut r = row(setting, &measure(&mut shot, &base, setting, &truths, Frames { warm_up: 2, timed: args.frames })?);
             if args.motion {
                 // At the setting's own render scale, one pixel of that image a frame.
                 let size = (((w as f32 * setting.scale).round() as u32).max(1), ((h as f32 * setting.scale).round() as u32).max(1));

@@ -40,10 +40,10 @@ pub struct TruthArgs {
 }
 
 /// `truth`: the reference for the view, and the estimate's error against it split three ways: variance
-/// (the estimate at s samples against the same estimator at 128), the estimator's own sampling (128 samples
-/// against the integral over what the depth buffer holds) and hidden geometry (that integral against the
+/// (the estimate at s samples against the same estimator converged, `AoParams::converged`), the estimator's
+/// own sampling (the converged estimate against the integral over what the depth buffer holds) and hidden geometry (that integral against the
 /// full scene's); with the reference's own noise beside them, and what the filter buys against the
-/// 128-sample estimate (`FilterGain`).
+/// converged estimate (`FilterGain`).
 pub(super) fn run(args: &TruthArgs) -> Result<()> {
     use crate::measure::truth as t;
     let kind = output::file_kind(&args.out)?;

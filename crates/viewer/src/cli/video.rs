@@ -1,6 +1,6 @@
 //! `video`: every frame of a camera path rendered to `DIR/frame_00000.png` (or `.exr`), one JSON line per
 //! frame (its time, camera and pass times, the flicker from the frame before, and with `--converged` the
-//! error to the frame's 128-sample estimate), and a closing summary line. With `--against-off` each frame is
+//! error to the frame's converged estimate, `AoParams::converged`), and a closing summary line. With `--against-off` each frame is
 //! also rendered without accumulation, so the summary compares the two in the same run; `--preview` writes
 //! an animated PNG of the frames (the two side by side with `--against-off`).
 
@@ -52,7 +52,7 @@ pub struct VideoArgs {
     /// the preview shows the two side by side (off left).
     #[arg(long)]
     pub against_off: bool,
-    /// Also measure each frame's error to its own 128-sample estimate (unfiltered, no accumulation).
+    /// Also measure each frame's error to its own converged estimate (unfiltered, no accumulation: 128 samples, or for HBAO and GTAO 16 directions of 32 steps).
     #[arg(long)]
     pub converged: bool,
     /// Write an animated PNG of the frames (the displayed view) for docs and sharing.
@@ -154,7 +154,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     if args.against_off && job.params.temporal != Temporal::Off {
         runs.push(Run::new(&renderer, AoParams { temporal: Temporal::Off, ..job.params }, args.size));
     }
-    let converged_params = AoParams { samples: ao_core::CONVERGED_SAMPLES, temporal: Temporal::Off, filter_width: 1, ..job.params };
+    let converged_params = job.params.converged();
     let converged_targets = FrameTargets::new(&renderer.ctx.device, args.size.0, args.size.1, job.params.guard_band_px);
     let mut preview = Vec::new();
     let frames = path.frame_count();
@@ -194,11 +194,18 @@ pub fn run(args: &VideoArgs) -> Result<()> {
         let v = |s: &serde_json::Value| s[key].as_f64().unwrap_or(f64::NAN);
         summaries.get(1).map(|off| v(&summaries[0]) / v(off))
     };
+    // Ghosting: the worst frame's error with accumulation over the same frame's without, from frame 1 on
+    // (frame 0 is the still frame's pattern in both, equal by construction).
+    let worst = runs
+        .get(1)
+        .filter(|off| off.error.len() > 1)
+        .map(|off| runs[0].error.iter().zip(&off.error).skip(1).map(|(on, off)| on / off).fold(f64::NEG_INFINITY, f64::max));
     println!(
         "{}",
         json!({"summary": true, "frames": frames, "fps": path.fps, "interpolation": path.interpolation.name(), "scene": job.scene.name, "view": args.view.name(),
             "width": args.size.0, "height": args.size.1, "adapter": adapter, "params": params_json(&job.params), "runs": summaries,
             "flicker_ratio_to_off": ratio("flicker_rmse"), "error_second_half_ratio_to_off": ratio("error_second_half_rmse"),
+            "worst_frame_error_ratio_to_off": worst,
             "seconds": start.elapsed().as_secs_f64(), "out": args.out.display().to_string(),
             "preview": args.preview.as_ref().map(|p| p.display().to_string())})
     );

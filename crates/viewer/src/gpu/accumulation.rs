@@ -15,6 +15,8 @@ struct Source {
     scene: u64,
     targets: u64,
     back_faces: bool,
+    /// The AO reads the normal-mapped normal.
+    mapped_normals: bool,
     params: AoParams,
 }
 
@@ -69,9 +71,11 @@ impl Accumulation {
     }
 
     /// The frame index the next estimate is for (set it on `AoPasses` before recording the estimate),
-    /// starting the history again first when what the frame is made from changed.
-    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams, back_faces: bool) -> u32 {
-        let source = Source { scene, targets, back_faces, params: estimate_inputs(params) };
+    /// starting the history again first when what the frame is made from changed: the scene, the targets,
+    /// the back faces drawn, whether the AO reads the normal-mapped normal (`mapped_normals`) or a
+    /// parameter the estimate reads.
+    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams, back_faces: bool, mapped_normals: bool) -> u32 {
+        let source = Source { scene, targets, back_faces, mapped_normals, params: estimate_inputs(params) };
         if self.last.is_none_or(|m| m.source != source) {
             self.reset();
         }

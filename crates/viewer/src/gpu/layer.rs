@@ -24,7 +24,10 @@ impl LayerPipelines {
         });
         let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("layer_shade_layout"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::FRAGMENT), texture_entry(1, true), sampler_entry(2), texture_entry(3, true), sampler_entry(4)],
+            entries: &ao_core::gpu::entries(
+                0,
+                [|b| uniform_entry(b, wgpu::ShaderStages::FRAGMENT), |b| texture_entry(b, true), sampler_entry, |b| texture_entry(b, true), sampler_entry],
+            ),
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("layer_pipeline_layout"),
@@ -86,13 +89,16 @@ pub(crate) fn record(
     let shade = pipes.device().create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("layer_shade_bind_group"),
         layout: &passes.shade_layout,
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: pipes.shade_buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&pipes.env_texture) },
-            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&pipes.env_sampler) },
-            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&pipes.brdf_table) },
-            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&pipes.table_sampler) },
-        ],
+        entries: &ao_core::gpu::resources(
+            0,
+            [
+                pipes.shade_buffer.as_entire_binding(),
+                wgpu::BindingResource::TextureView(&pipes.env_texture),
+                wgpu::BindingResource::Sampler(&pipes.env_sampler),
+                wgpu::BindingResource::TextureView(&pipes.brdf_table),
+                wgpu::BindingResource::Sampler(&pipes.table_sampler),
+            ],
+        ),
     });
     let (color, depth) = (targets.layer().create_view(&Default::default()), targets.depth.create_view(&Default::default()));
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

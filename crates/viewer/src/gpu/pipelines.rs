@@ -288,29 +288,34 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
     let device = &ctx.device;
     let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_camera_layout"),
-        entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
+        entries: &ao_core::gpu::entries(0, [|b| uniform_entry(b, wgpu::ShaderStages::VERTEX)]),
     });
     let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("gbuffer_material_layout"),
-        entries: &[
-            storage_entry(0),
-            texture_entry(1, true),
-            sampler_entry(2),
-            texture_entry(3, true),
-            sampler_entry(4),
-            texture_entry(5, true),
-            sampler_entry(6),
-            texture_entry(7, true),
-            sampler_entry(8),
-            texture_entry(9, true),
-            sampler_entry(10),
-        ],
+        // The material's block, then (texture, sampler) for base colour, emission, normal, metallic-roughness
+        // and occlusion.
+        entries: &ao_core::gpu::entries(
+            0,
+            [
+                storage_entry,
+                |b| texture_entry(b, true),
+                sampler_entry,
+                |b| texture_entry(b, true),
+                sampler_entry,
+                |b| texture_entry(b, true),
+                sampler_entry,
+                |b| texture_entry(b, true),
+                sampler_entry,
+                |b| texture_entry(b, true),
+                sampler_entry,
+            ],
+        ),
     });
     let camera_buffer = uniform_buffer(device, "gbuffer_camera", std::mem::size_of::<CameraUniform>());
     let camera_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("gbuffer_camera_bind_group"),
         layout: &camera_layout,
-        entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buffer.as_entire_binding() }],
+        entries: &ao_core::gpu::resources(0, [camera_buffer.as_entire_binding()]),
     });
     let white_texture = white_texture(ctx);
     let gbuffer_module =
@@ -323,26 +328,32 @@ pub(crate) fn build(ctx: &GpuContext) -> Pipelines {
 
     let shade_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade_bind_group_layout"),
-        entries: &[
-            // The vertex shader hands the block's per-pixel constants to the fragments (shaders/shade.wgsl).
-            storage_entry_in(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
-            storage_entry(1),
-            texture_entry(2, false),
-            texture_entry(3, false),
-            texture_entry(4, false),
-            texture_entry(5, false),
-            texture_entry(6, false),
-            texture_entry(7, true),
-            texture_entry(9, false),
-            texture_entry(10, false),
-            texture_entry(11, false),
-            texture_entry(12, false),
-            texture_entry(13, false),
-            texture_entry(14, true),
-            uint_texture_entry(15),
-            sampler_entry(8),
-            sampler_entry(16),
-        ],
+        // In the order of shaders/shade.wgsl's bindings: the shading block (the vertex shader hands its
+        // per-pixel constants to the fragments), the AO uniform, depth, normal, albedo, raw and filtered AO,
+        // the environment and its sampler, the half-size raw AO, the history, emission, the shading normal,
+        // the see-through layer, the BRDF table, the material texel and the table's sampler.
+        entries: &ao_core::gpu::entries(
+            0,
+            [
+                |b| storage_entry_in(b, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                storage_entry,
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, true),
+                sampler_entry,
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, false),
+                |b| texture_entry(b, true),
+                uint_texture_entry,
+                sampler_entry,
+            ],
+        ),
     });
     let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("shade_shader"),

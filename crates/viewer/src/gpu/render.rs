@@ -37,8 +37,9 @@ pub enum Present {
 pub struct Renderer {
     pub ctx: GpuContext,
     pipes: Pipelines,
-    env_sh: [[f32; 4]; 9],
-    pub environment_name: String,
+    /// The environment the shading lights by (its map, irradiance and prefiltered levels), shared with
+    /// whatever traces against the same light.
+    environment: std::sync::Arc<Environment>,
     pub lighting: Lighting,
     pub ao: AoPasses,
     pub timer: GpuTimer,
@@ -112,8 +113,7 @@ impl Renderer {
         let timer = GpuTimer::new(&ctx.device, &ctx.queue, ctx.timestamps, 8);
         Ok(Self {
             pipes,
-            env_sh: env.sh,
-            environment_name: env.name,
+            environment: std::sync::Arc::new(env),
             lighting: Lighting::default(),
             ao,
             timer,
@@ -168,10 +168,15 @@ impl Renderer {
     }
 
     /// Replaces the environment map and its irradiance.
-    pub fn set_environment(&mut self, env: &Environment) {
-        self.pipes.env_texture = environment_texture(&self.ctx, env);
-        self.env_sh = env.sh;
-        self.environment_name = env.name.clone();
+    pub fn set_environment(&mut self, env: impl Into<std::sync::Arc<Environment>>) {
+        let env = env.into();
+        self.pipes.env_texture = environment_texture(&self.ctx, &env);
+        self.environment = env;
+    }
+
+    /// The environment the lit views are shaded with.
+    pub fn environment(&self) -> &std::sync::Arc<Environment> {
+        &self.environment
     }
 
     /// Renders one frame of `spec` into `targets` and returns the time of each pass that ran. Without
@@ -246,6 +251,11 @@ impl Renderer {
         // Kept where the last one drew at least the optional targets this frame shades with (a lit view
         // after an AO view draws them again; an AO view after a lit one keeps the G-buffer).
         let gbuffer_kept = self.reuse && self.last_gbuffer.is_some_and(|(key, drawn)| key == frame.key && drawn.covers(frame.extras));
+        // A G-buffer drawn again only for targets the AO does not read (a lit view after an AO view) has the
+        // same depth and normals (no option changes them): the AO made from the last one still holds.
+        let ao_inputs_kept = gbuffer_kept
+            || self.reuse
+                && self.last_gbuffer.is_some_and(|(key, drawn)| key == frame.key && drawn.ao_reads_shading_normal() == frame.extras.ao_reads_shading_normal());
         if gbuffer_kept {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
@@ -259,7 +269,8 @@ impl Renderer {
         }
         // At half resolution a frame that is shown lets its shading upsample the filtered AO as it reads it.
         let fuse = self.fuse_upsample && present != Present::None && params.half_resolution && params.samples > 0;
-        encoder = self.record_ao(encoder, &frame, targets, params, spec, gbuffer_kept, fuse, &mut cpu_times)?;
+        let req = AoRequest { frame: &frame, targets, params, spec, inputs_kept: ao_inputs_kept, fuse };
+        encoder = self.record_ao(encoder, &req, &mut cpu_times)?;
         if present != Present::None {
             if frame.layer {
                 // Its lighting is the shading block, which `record_shade` writes before this encoder is submitted.
@@ -291,23 +302,12 @@ impl Renderer {
     }
 
     /// The estimate and the filter where the views need them, each kept from the last frame when what made
-    /// it is unchanged (with `reuse`); the AO uniform is written either way, since the shading reads it.
-    #[allow(clippy::too_many_arguments)]
-    fn record_ao(
-        &mut self,
-        mut encoder: wgpu::CommandEncoder,
-        frame: &Frame,
-        targets: &FrameTargets,
-        params: &AoParams,
-        spec: &ViewSpec,
-        gbuffer_kept: bool,
-        fuse: bool,
-        cpu_times: &mut PassTimes,
-    ) -> Result<wgpu::CommandEncoder> {
-        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
-        let (size, timed, key) = ([targets.width, targets.height], self.timer.enabled(), frame.key);
+    /// it is unchanged (with `reuse`; `req.inputs_kept`: the depth and normals the AO reads are the last
+    /// frame's); the AO uniform is written either way, since the shading reads it.
+    fn record_ao(&mut self, encoder: wgpu::CommandEncoder, req: &AoRequest<'_>, cpu_times: &mut PassTimes) -> Result<wgpu::CommandEncoder> {
+        let (params, spec, key) = (req.params, req.spec, req.frame.key);
         if !spec.views().any(View::needs_ao) {
-            self.ao.write_uniform(queue, params, &frame.projection, size);
+            self.ao.write_uniform(&self.ctx.queue, params, &req.frame.projection, req.size());
             return Ok(encoder);
         }
         let filter = spec.views().any(View::needs_filter) && filter_runs(params);
@@ -317,147 +317,206 @@ impl Renderer {
         let raw_full_size = !filter || spec.views().any(|v| v == View::AoRaw);
         // Accumulating, every frame estimates again with the next turn of the pattern.
         let accumulate = params.temporal == ao_core::Temporal::Accumulate && params.samples > 0;
-        let estimate_kept = !accumulate && gbuffer_kept && self.last_estimate == Some((key, estimate_inputs(params)));
+        let estimate_kept = !accumulate && req.inputs_kept && self.last_estimate == Some((key, estimate_inputs(params)));
         // Only the strength or the contrast changed since an estimate that kept its sums: shape them again.
         let reshape_from =
-            if estimate_kept || !gbuffer_kept { None } else { self.last_sums.filter(|(k, kept)| *k == key && ao_core::gpu::reshapes(kept, params)) };
-        if let Some((_, kept)) = reshape_from {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
-            self.ao.set_frame(0);
-            self.ao.set_accumulating(false);
-            self.ao.record_reshape(&mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer }, &inputs, &targets.ao, &kept, params)?;
-            cpu_times.push(PassTime::kept(Pass::AoEstimate));
-            if !timed {
-                encoder = submit_timed(device, queue, encoder, Pass::AoReshape, cpu_times)?;
-            }
-            self.last_estimate = Some((key, estimate_inputs(params)));
-            self.last_filter = None;
-            self.stale[AoStage::Raw as usize] = None;
+            if estimate_kept || !req.inputs_kept { None } else { self.last_sums.filter(|(k, kept)| *k == key && ao_core::gpu::reshapes(kept, params)) };
+        let mut encoder = if let Some((_, kept)) = reshape_from {
+            self.record_reshaped_estimate(encoder, req, &kept, cpu_times)?
         } else if estimate_kept {
-            // The filter and the shading read the parameters too, and they may have changed.
-            self.ao.write_uniform(queue, params, &frame.projection, size);
-            cpu_times.push(PassTime::kept(Pass::AoEstimate));
-            if raw_full_size && self.is_stale(AoStage::Raw, targets) {
-                let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
-                self.ao.record_half_upsample(
-                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                    &inputs,
-                    &targets.ao,
-                    params,
-                    AoStage::Raw,
-                )?;
-                self.stale[AoStage::Raw as usize] = None;
-            }
+            self.record_kept_estimate(encoder, req, raw_full_size, cpu_times)?
         } else {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
-            // The G-buffer's content: the downsampled one is kept while it is the same.
-            let gbuffer_key = {
-                use std::hash::{Hash, Hasher};
-                let mut h = std::collections::hash_map::DefaultHasher::new();
-                (
-                    key.scene,
-                    key.targets,
-                    key.back_faces,
-                    key.ao_normal_maps,
-                    bytemuck::cast_slice::<[[f32; 4]; 4], u32>(&[key.clip_from_world, key.view_from_world]),
-                )
-                    .hash(&mut h);
-                h.finish()
-            };
-            // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
-            // moving, or no reuse) downsamples it again.
-            // At half resolution an accumulation runs on the half-size estimate, so the raw image is brought
-            // to full size after it, not by the estimate.
-            let half_accumulation = accumulate && params.half_resolution;
-            // With `reuse` (the window), the estimate keeps its sums where a reshape could use them.
-            let keep_sums = self.reuse && ao_core::gpu::reshapes(params, params);
-            let hints =
-                ao_core::gpu::EstimateHints { raw_full_size: raw_full_size && !half_accumulation, gbuffer_key: gbuffer_kept.then_some(gbuffer_key), keep_sums };
-            if accumulate {
-                let accumulation = match &mut self.accumulation {
-                    Some(a) => a,
-                    slot => slot.insert(Accumulation::new(device)?),
-                };
-                self.ao.set_frame(accumulation.begin(key.scene, key.targets, params, key.back_faces));
-            } else {
-                self.ao.set_frame(0);
-            }
-            self.ao.set_accumulating(accumulate);
-            self.ao.record_estimate_with(
-                &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                &inputs,
-                &targets.ao,
-                params,
-                hints,
-            )?;
-            if !timed {
-                let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
-                encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
-            }
-            if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
-                let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &targets.ao, params);
-                accumulation.record(
-                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                    &self.ao,
-                    &ao_targets,
-                    params,
-                    frame.view_from_world,
-                    projection,
-                )?;
-                if half_accumulation && raw_full_size {
-                    self.ao.record_half_upsample(
-                        &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                        &inputs,
-                        &targets.ao,
-                        params,
-                        AoStage::Raw,
-                    )?;
-                }
-                if !timed {
-                    encoder = submit_timed(device, queue, encoder, Pass::AoTemporal, cpu_times)?;
-                }
-            }
-            self.last_estimate = Some((key, estimate_inputs(params)));
-            self.last_filter = None;
-            // Only an estimate that keeps its sums writes them: any other (at half resolution, accumulating)
-            // leaves the kept ones as they were, still those of `last_sums`.
-            if keep_sums {
-                self.last_sums = Some((key, estimate_inputs(params)));
-            }
-            let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
-            self.stale[AoStage::Raw as usize] = stale.then_some((targets.id, frame.projection));
-        }
+            self.record_new_estimate(encoder, req, raw_full_size, accumulate, cpu_times)?
+        };
         if filter {
-            let inputs = AoInputs { depth: &targets.linear_depth, normal: frame.ao_normal(targets), projection: frame.projection };
-            if estimate_kept && self.last_filter == Some((key, params.without_shading())) {
-                cpu_times.push(PassTime::kept(Pass::AoFilter));
-                if !fuse && self.is_stale(AoStage::Filtered, targets) {
-                    self.ao.record_half_upsample(
-                        &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                        &inputs,
-                        &targets.ao,
-                        params,
-                        AoStage::Filtered,
-                    )?;
-                    self.stale[AoStage::Filtered as usize] = None;
-                }
-            } else {
-                self.ao.record_filter_with(
-                    &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
-                    &inputs,
-                    &targets.ao,
-                    params,
-                    !fuse,
-                )?;
-                if !timed {
-                    encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
-                }
-                self.last_filter = Some((key, params.without_shading()));
-                self.stale[AoStage::Filtered as usize] = fuse.then_some((targets.id, frame.projection));
-            }
+            encoder = self.record_ao_filter(encoder, req, estimate_kept, cpu_times)?;
         }
         Ok(encoder)
     }
+
+    /// The estimate for `req` from the sums an estimate for `kept` left.
+    fn record_reshaped_estimate(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        req: &AoRequest<'_>,
+        kept: &AoParams,
+        cpu_times: &mut PassTimes,
+    ) -> Result<wgpu::CommandEncoder> {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        self.ao.set_frame(0);
+        self.ao.set_accumulating(false);
+        self.ao.record_reshape(
+            &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+            &req.inputs(),
+            &req.targets.ao,
+            kept,
+            req.params,
+        )?;
+        cpu_times.push(PassTime::kept(Pass::AoEstimate));
+        if !self.timer.enabled() {
+            encoder = submit_timed(device, queue, encoder, Pass::AoReshape, cpu_times)?;
+        }
+        self.last_estimate = Some((req.frame.key, estimate_inputs(req.params)));
+        self.last_filter = None;
+        self.stale[AoStage::Raw as usize] = None;
+        Ok(encoder)
+    }
+
+    /// The last frame's estimate kept: the uniform written for the filter and the shading, and the raw
+    /// image brought to full size where a view needs it and it was left at half size.
+    fn record_kept_estimate(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        req: &AoRequest<'_>,
+        raw_full_size: bool,
+        cpu_times: &mut PassTimes,
+    ) -> Result<wgpu::CommandEncoder> {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        // The filter and the shading read the parameters too, and they may have changed.
+        self.ao.write_uniform(queue, req.params, &req.frame.projection, req.size());
+        cpu_times.push(PassTime::kept(Pass::AoEstimate));
+        if raw_full_size && self.is_stale(AoStage::Raw, req.targets) {
+            let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer };
+            self.ao.record_half_upsample(&mut rec, &req.inputs(), &req.targets.ao, req.params, AoStage::Raw)?;
+            self.stale[AoStage::Raw as usize] = None;
+        }
+        Ok(encoder)
+    }
+
+    /// A new estimate, and the accumulation after it where `accumulate`.
+    fn record_new_estimate(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        req: &AoRequest<'_>,
+        raw_full_size: bool,
+        accumulate: bool,
+        cpu_times: &mut PassTimes,
+    ) -> Result<wgpu::CommandEncoder> {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        let (params, key, timed) = (req.params, req.frame.key, self.timer.enabled());
+        let inputs = req.inputs();
+        // At half resolution an accumulation runs on the half-size estimate, so the raw image is brought
+        // to full size after it, not by the estimate.
+        let half_accumulation = accumulate && params.half_resolution;
+        // With `reuse` (the window), the estimate keeps its sums where a reshape could use them.
+        let keep_sums = self.reuse && ao_core::gpu::reshapes(params, params);
+        // Only a kept G-buffer keeps its downsampled copy: a frame that drew the G-buffer again (the camera
+        // moving, or no reuse) downsamples it again.
+        let hints = ao_core::gpu::EstimateHints {
+            raw_full_size: raw_full_size && !half_accumulation,
+            gbuffer_key: req.inputs_kept.then(|| gbuffer_content_key(&key)),
+            keep_sums,
+        };
+        if accumulate {
+            let accumulation = match &mut self.accumulation {
+                Some(a) => a,
+                slot => slot.insert(Accumulation::new(device)?),
+            };
+            self.ao.set_frame(accumulation.begin(key.scene, key.targets, params, key.back_faces, req.frame.extras.ao_reads_shading_normal()));
+        } else {
+            self.ao.set_frame(0);
+        }
+        self.ao.set_accumulating(accumulate);
+        self.ao.record_estimate_with(
+            &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+            &inputs,
+            &req.targets.ao,
+            params,
+            hints,
+        )?;
+        if !timed {
+            let pass = if params.samples == 0 { Pass::AoClear } else { Pass::AoEstimate };
+            encoder = submit_timed(device, queue, encoder, pass, cpu_times)?;
+        }
+        if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
+            let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &req.targets.ao, params);
+            let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer };
+            accumulation.record(&mut rec, &self.ao, &ao_targets, params, req.frame.view_from_world, projection)?;
+            if half_accumulation && raw_full_size {
+                self.ao.record_half_upsample(&mut rec, &inputs, &req.targets.ao, params, AoStage::Raw)?;
+            }
+            if !timed {
+                encoder = submit_timed(device, queue, encoder, Pass::AoTemporal, cpu_times)?;
+            }
+        }
+        self.last_estimate = Some((key, estimate_inputs(params)));
+        self.last_filter = None;
+        // Only an estimate that keeps its sums writes them: any other (at half resolution, accumulating)
+        // leaves the kept ones as they were, still those of `last_sums`.
+        if keep_sums {
+            self.last_sums = Some((key, estimate_inputs(params)));
+        }
+        let stale = params.half_resolution && params.samples > 0 && !raw_full_size;
+        self.stale[AoStage::Raw as usize] = stale.then_some((req.targets.id, req.frame.projection));
+        Ok(encoder)
+    }
+
+    /// The filter, kept where the estimate was and the filter's parameters are the last frame's.
+    fn record_ao_filter(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        req: &AoRequest<'_>,
+        estimate_kept: bool,
+        cpu_times: &mut PassTimes,
+    ) -> Result<wgpu::CommandEncoder> {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        let (params, key) = (req.params, req.frame.key);
+        let inputs = req.inputs();
+        if estimate_kept && self.last_filter == Some((key, params.without_shading())) {
+            cpu_times.push(PassTime::kept(Pass::AoFilter));
+            if !req.fuse && self.is_stale(AoStage::Filtered, req.targets) {
+                let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer };
+                self.ao.record_half_upsample(&mut rec, &inputs, &req.targets.ao, params, AoStage::Filtered)?;
+                self.stale[AoStage::Filtered as usize] = None;
+            }
+            return Ok(encoder);
+        }
+        self.ao.record_filter_with(
+            &mut Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer },
+            &inputs,
+            &req.targets.ao,
+            params,
+            !req.fuse,
+        )?;
+        if !self.timer.enabled() {
+            encoder = submit_timed(device, queue, encoder, Pass::AoFilter, cpu_times)?;
+        }
+        self.last_filter = Some((key, params.without_shading()));
+        self.stale[AoStage::Filtered as usize] = req.fuse.then_some((req.targets.id, req.frame.projection));
+        Ok(encoder)
+    }
+}
+
+/// What `Renderer::record_ao` is asked for: the frame, its targets, the parameters and views, and what is
+/// known of the inputs.
+struct AoRequest<'a> {
+    frame: &'a Frame,
+    targets: &'a FrameTargets,
+    params: &'a AoParams,
+    spec: &'a ViewSpec,
+    /// The depth and normals the AO reads are the last frame's.
+    inputs_kept: bool,
+    /// At half resolution the shading upsamples the filtered AO as it reads it.
+    fuse: bool,
+}
+
+impl AoRequest<'_> {
+    fn size(&self) -> [u32; 2] {
+        [self.targets.width, self.targets.height]
+    }
+
+    fn inputs(&self) -> AoInputs<'_> {
+        AoInputs { depth: &self.targets.linear_depth, normal: self.frame.ao_normal(self.targets), projection: self.frame.projection }
+    }
+}
+
+/// A key for the G-buffer's content: the downsampled one is kept while it is the same.
+fn gbuffer_content_key(key: &GBufferKey) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (key.scene, key.targets, key.back_faces, key.ao_normal_maps, bytemuck::cast_slice::<[[f32; 4]; 4], u32>(&[key.clip_from_world, key.view_from_world]))
+        .hash(&mut h);
+    h.finish()
 }
 
 fn submit_timed(device: &wgpu::Device, queue: &wgpu::Queue, encoder: wgpu::CommandEncoder, pass: Pass, times: &mut PassTimes) -> Result<wgpu::CommandEncoder> {

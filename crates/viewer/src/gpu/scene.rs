@@ -149,19 +149,22 @@ impl GpuScene {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("scene_material_bind_group"),
                     layout: &pipes.material_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&samplers[&m.sampler]) },
-                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(emissive_view) },
-                        wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&samplers[&m.emissive_sampler]) },
-                        wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(normal_view) },
-                        wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&samplers[&m.normal_sampler]) },
-                        wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(metal_rough_view) },
-                        wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::Sampler(&samplers[&m.metallic_roughness_sampler]) },
-                        wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(occlusion_view) },
-                        wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::Sampler(&samplers[&m.occlusion_sampler]) },
-                    ],
+                    entries: &ao_core::gpu::resources(
+                        0,
+                        [
+                            uniform.as_entire_binding(),
+                            wgpu::BindingResource::TextureView(view),
+                            wgpu::BindingResource::Sampler(&samplers[&m.sampler]),
+                            wgpu::BindingResource::TextureView(emissive_view),
+                            wgpu::BindingResource::Sampler(&samplers[&m.emissive_sampler]),
+                            wgpu::BindingResource::TextureView(normal_view),
+                            wgpu::BindingResource::Sampler(&samplers[&m.normal_sampler]),
+                            wgpu::BindingResource::TextureView(metal_rough_view),
+                            wgpu::BindingResource::Sampler(&samplers[&m.metallic_roughness_sampler]),
+                            wgpu::BindingResource::TextureView(occlusion_view),
+                            wgpu::BindingResource::Sampler(&samplers[&m.occlusion_sampler]),
+                        ],
+                    ),
                 })
             })
             .collect();

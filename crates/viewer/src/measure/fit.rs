@@ -111,8 +111,8 @@ impl Fitter<'_> {
     }
 
     pub fn ms(&mut self, params: &AoParams) -> Result<f64> {
-        use crate::measure::sweep::{median_ao_ms, TIMED_FRAMES, WARM_UP_FRAMES};
-        median_ao_ms(self.renderer, self.scene, self.camera, params, self.targets, WARM_UP_FRAMES, TIMED_FRAMES)
+        use crate::measure::sweep::{median_ao_ms, Frames, Shot};
+        median_ao_ms(&mut Shot { renderer: self.renderer, scene: self.scene, camera: self.camera }, params, self.targets, Frames::WINDOW)
     }
 
     /// Coordinate search from `start` in log space over σ (for the methods that have it: Alchemy), k, r and,

@@ -18,7 +18,7 @@ use ao_core::{AoParams, Method};
 use ao_truth::{Kind, Sample};
 
 use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, View, ViewSpec};
-use crate::measure::sweep::median_ao_ms;
+use crate::measure::sweep::{median_ao_ms, Frames, Shot};
 use crate::measure::truth as t;
 use crate::model::builtin::{self, ContactObject};
 use crate::model::camera::Camera;
@@ -47,16 +47,13 @@ pub const CONVERGED_READS: u32 = 512;
 /// Width of the contact profiles' distance bins, metres.
 pub const PROFILE_BIN: f32 = 0.05;
 
-/// Directions a marching method's converged runs split their reads into.
-const CONVERGED_DIRECTIONS: u32 = 16;
-
 /// `method` with `reads` depth reads (a marching method's split into `CONVERGED_DIRECTIONS` directions:
 /// HBAO 16 directions, GTAO 8 slices) and no filter, at radius `radius` (the scene-scaled defaults
 /// otherwise).
 pub fn params_with_reads(method: Method, radius: f32, reads: u32) -> AoParams {
     let p = AoParams { method, samples: reads, filter_width: 1, ..AoParams::scaled_to(radius) };
     match method.spec().reads {
-        ao_core::method::Reads::Marches { per_unit, .. } => p.with_split(CONVERGED_DIRECTIONS / per_unit),
+        ao_core::method::Reads::Marches { per_unit, .. } => p.with_split(ao_core::method::CONVERGED_DIRECTIONS / per_unit),
         _ => p,
     }
 }
@@ -177,7 +174,7 @@ pub fn contact_case(renderer: &mut Renderer, settings: CaseSettings, methods: &[
         let converged = ao_image(renderer, &gpu_scene, &camera, &converged_params(method, settings.radius), &targets)?;
         let default = default_params(method, settings.radius);
         let shipped = ao_image(renderer, &gpu_scene, &camera, &default, &targets)?;
-        let ms = median_ao_ms(renderer, &gpu_scene, &camera, &default, &targets, 2, 5)?;
+        let ms = median_ao_ms(&mut Shot { renderer, scene: &gpu_scene, camera: &camera }, &default, &targets, Frames { warm_up: 2, timed: 5 })?;
         runs.push(MethodRun { method, converged, default: shipped, ms });
     }
     let [obscurance, ao]: [ao_truth::Reference; 2] = traced.try_into().map_err(|_| anyhow::anyhow!("two references"))?;

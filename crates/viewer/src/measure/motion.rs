@@ -4,7 +4,7 @@
 //! what a frame needs for it.
 
 use anyhow::Result;
-use ao_core::cpu::temporal::{reproject, sample, Accumulated, Motion};
+use ao_core::cpu::temporal::{reproject, sample, Accumulated, Motion, SurfacePixel};
 use ao_core::gpu::{read_texture_f32, read_texture_rgba};
 use ao_core::{AoParams, Projection};
 
@@ -65,7 +65,7 @@ impl MotionFrame {
                 if s.count[i] <= 0.0 {
                     return None;
                 }
-                reproject(&self.projection, self.guard, x, y, s.depth[i], s.normal[i], &motion, &earlier.surface, params)
+                reproject(&self.projection, self.guard, SurfacePixel { x, y, depth: s.depth[i], normal: s.normal[i] }, &motion, &earlier.surface, params)
             })
             .collect()
     }

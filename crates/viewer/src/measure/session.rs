@@ -100,7 +100,7 @@ pub struct Job {
     pub scene: Scene,
     pub params: AoParams,
     pub camera: Camera,
-    pub environment: Option<Environment>,
+    pub environment: Option<std::sync::Arc<Environment>>,
     /// The AO reads the normal maps (`Renderer::ao_normal_maps`).
     pub ao_normal_maps: bool,
 }
@@ -112,7 +112,7 @@ pub fn prepare(args: &SceneSpec, aspect: f32) -> Result<Job> {
         Some(path) => Camera::load(path)?,
         None => scene.default_camera(aspect),
     };
-    let environment = args.env.as_deref().map(Environment::load).transpose()?;
+    let environment = args.env.as_deref().map(Environment::load).transpose()?.map(std::sync::Arc::new);
     Ok(Job { scene, params, camera, environment, ao_normal_maps: args.ao_normal_maps })
 }
 
@@ -137,7 +137,7 @@ pub fn headless_for(job: Job, size: (u32, u32)) -> Result<Headless> {
     let mut renderer = Renderer::new(ctx)?;
     renderer.ao_normal_maps = job.ao_normal_maps;
     if let Some(env) = &job.environment {
-        renderer.set_environment(env);
+        renderer.set_environment(env.clone());
     }
     let gpu_scene = GpuScene::new(&renderer, &job.scene);
     Ok(Headless { job, renderer, gpu_scene, adapter })

@@ -117,24 +117,14 @@ pub struct Measured {
 /// Renders `setting` (a few frames into targets of its own size), times its AO passes and measures its
 /// filtered AO, upsampled to the display size, against `truths`. Written once for the `sweep` command and
 /// the viewer's Measure panel.
-#[allow(clippy::too_many_arguments)]
-pub fn measure(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &crate::model::camera::Camera,
-    base: &AoParams,
-    setting: Setting,
-    truths: &Truths<'_>,
-    warm_up: usize,
-    frames: usize,
-) -> Result<Measured> {
+pub fn measure(shot: &mut Shot<'_>, base: &AoParams, setting: Setting, truths: &Truths<'_>, frames: Frames) -> Result<Measured> {
     let params = setting.params(base);
     let (w, h) = (truths.width, truths.height);
     let (sw, sh) = (((w as f32 * setting.scale).round() as u32).max(1), ((h as f32 * setting.scale).round() as u32).max(1));
-    let targets = FrameTargets::new(&renderer.ctx.device, sw, sh, params.guard_band_px);
-    let ms = median_ao_ms(renderer, scene, camera, &params, &targets, warm_up, frames)?;
-    let filtered = upsample(&t::read_ao(renderer, &targets, &params, true)?, sw, sh, w, h);
-    let raw = upsample(&t::read_raw(renderer, &targets, &params)?, sw, sh, w, h);
+    let targets = FrameTargets::new(&shot.renderer.ctx.device, sw, sh, params.guard_band_px);
+    let ms = median_ao_ms(shot, &params, &targets, frames)?;
+    let filtered = upsample(&t::read_ao(shot.renderer, &targets, &params, true)?, sw, sh, w, h);
+    let raw = upsample(&t::read_raw(shot.renderer, &targets, &params)?, sw, sh, w, h);
     let image = FloatImage { width: w, height: h, channels: 1, data: filtered };
     let errors = truths.references.iter().map(|r| compare_without_flip(r, &image, Some(truths.mask))).collect::<Result<Vec<_>>>()?;
     let filter = t::filter_gain(&raw, &image.data, truths.converged, truths.mask);
@@ -288,22 +278,32 @@ pub const WARM_UP_FRAMES: usize = 2;
 /// See `WARM_UP_FRAMES`.
 pub const TIMED_FRAMES: usize = 3;
 
-/// Renders the AO view `warm_up + frames` times and returns the median time of the AO passes over the last
-/// `frames`, ms.
-#[allow(clippy::too_many_arguments)]
-pub fn median_ao_ms(
-    renderer: &mut Renderer,
-    scene: &GpuScene,
-    camera: &crate::model::camera::Camera,
-    params: &AoParams,
-    targets: &FrameTargets,
-    warm_up: usize,
-    frames: usize,
-) -> Result<f64> {
-    let mut times = Vec::with_capacity(frames);
-    for frame in 0..warm_up + frames {
-        let passes = renderer.render(scene, camera, params, &ViewSpec::single(View::Ao), targets, Present::None)?;
-        if frame >= warm_up {
+/// What a timing renders: a renderer, the scene uploaded to it and the camera it looks through.
+pub struct Shot<'a> {
+    pub renderer: &'a mut Renderer,
+    pub scene: &'a GpuScene,
+    pub camera: &'a crate::model::camera::Camera,
+}
+
+/// How many frames a timing renders before it counts, and how many it counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frames {
+    pub warm_up: usize,
+    pub timed: usize,
+}
+
+impl Frames {
+    /// What the window's Measure panel and fit time a setting over (`WARM_UP_FRAMES`, `TIMED_FRAMES`).
+    pub const WINDOW: Frames = Frames { warm_up: WARM_UP_FRAMES, timed: TIMED_FRAMES };
+}
+
+/// Renders the AO view `frames.warm_up + frames.timed` times and returns the median time of the AO passes
+/// over the timed frames, ms.
+pub fn median_ao_ms(shot: &mut Shot<'_>, params: &AoParams, targets: &FrameTargets, frames: Frames) -> Result<f64> {
+    let mut times = Vec::with_capacity(frames.timed);
+    for frame in 0..frames.warm_up + frames.timed {
+        let passes = shot.renderer.render(shot.scene, shot.camera, params, &ViewSpec::single(View::Ao), targets, Present::None)?;
+        if frame >= frames.warm_up {
             times.push(ao_ms(&passes));
         }
     }
@@ -375,7 +375,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 fn write_md(path: &Path, rows: &[Row], adapter: &str, scene: &str, args: &Conditions) -> Result<()> {
     let in_motion = rows.iter().any(|r| r.flicker.is_some());
     let mut text = format!(
-        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's 128-sample estimate over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`); HBAO and GTAO split them into directions × steps (GTAO's slices each march two directions).\n\n| method | resolution | samples | directions × steps | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |{}\n|---|---|---|---|---|---|---|---|---|---|---|---|{}\n",
+        "# Speed against accuracy: {scene}\n\nAdapter: {adapter}. Display size {}x{}; AO time is the median of {} frames; errors are RMSE of the filtered AO over pixels with geometry, against references of {} rays per pixel, whose own noise (the RMSE each would show against its converged value) is {:.4} (obscurance) and {:.4} (classic AO): error differences smaller than that are not real. ◆ marks a Pareto-optimal row (no other row of the same method is both faster and closer) for that reference; ◇ one that is on the front but closer than the last faster ◆ row by less than the reference's noise, so against this reference its extra time buys nothing measurable (a conservative bar: the noise inflates every row's RMSE alike, in quadrature, so differences between rows are steadier than the noise itself). Filter gain: RMSE of the filtered against the view's converged estimate (128 samples; HBAO and GTAO 16 directions of 32 steps) over that of the raw (below 1: the filter helps; - where the filter does not run). Samples are depth reads per pixel (see `ao_core::Method`); HBAO and GTAO split them into directions × steps (GTAO's slices each march two directions).\n\n| method | resolution | samples | directions × steps | filter | LOD | AO ms | filter gain | RMSE obscurance | RMSE AO | mean signed (obsc.) | mean signed (AO) |{}\n|---|---|---|---|---|---|---|---|---|---|---|---|{}\n",
         args.size.0, args.size.1, args.frames, args.spp, args.noise[0], args.noise[1],
         if in_motion { " flicker in motion |" } else { "" },
         if in_motion { "---|" } else { "" }

@@ -246,11 +246,12 @@ impl Term {
 
 /// Where the estimate's error against the full reference comes from, each part measured against an
 /// independent quantity:
-/// - `variance`: the estimate at s samples against the same estimator at 128 (`converged`);
+/// - `variance`: the estimate at s samples against the same estimator converged (`converged`: 128 samples, or 16
+///   directions of 32 steps for HBAO and GTAO);
 /// - `sampling`: the estimator's own sampling (a disk in screen space, not the hemisphere by solid angle):
-///   the 128-sample estimate against the hemisphere integral over the surfaces in the depth buffer;
+///   the converged estimate against the hemisphere integral over the surfaces in the depth buffer;
 /// - `hidden`: geometry the camera cannot see: that integral against the full scene's;
-/// - `bias`: the 128-sample estimate against the full reference (what `sampling` and `hidden` add up to).
+/// - `bias`: the converged estimate against the full reference (what `sampling` and `hidden` add up to).
 ///
 /// The signed terms add up (the estimate − reference = variance + sampling + hidden, pixel by pixel); their
 /// RMSEs do not, but show which dominates. `noise` is the full reference's own noise (`noise_rmse`),
@@ -293,7 +294,7 @@ pub fn distinct(a: f64, b: f64, noise: f64) -> bool {
 }
 
 /// What the reconstruction filter buys: the raw and the filtered estimate's RMSE against the converged
-/// estimate (the same view's unfiltered estimate at `ao_core::CONVERGED_SAMPLES` samples) over pixels with
+/// estimate (the same view's unfiltered estimate, `AoParams::converged`) over pixels with
 /// geometry, their ratio (below 1: the filter brings the image closer), and the filter's mean shift
 /// (filtered minus raw).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -320,10 +321,10 @@ pub fn filter_gain(raw: &[f32], filtered: &[f32], converged: &[f32], mask: &[boo
     FilterGain { gain: if raw_rmse > 0.0 { filtered_rmse / raw_rmse } else { f64::NAN }, raw_rmse, filtered_rmse, mean_shift: shift / n }
 }
 
-/// The converged estimate of the view `targets` hold: `params` at `ao_core::CONVERGED_SAMPLES` samples,
-/// unfiltered, rendered into `targets`.
+/// The converged estimate of the view `targets` hold (`AoParams::converged`: unfiltered, 128 samples, or 16
+/// directions of 32 steps for HBAO and GTAO), rendered into `targets`.
 pub fn converged(renderer: &mut Renderer, scene: &GpuScene, camera: &Camera, params: &AoParams, targets: &FrameTargets) -> Result<Vec<f32>> {
-    let converged_params = AoParams { samples: ao_core::CONVERGED_SAMPLES, ..*params };
+    let converged_params = params.converged();
     renderer.render(scene, camera, &converged_params, &ViewSpec::single(View::AoRaw), targets, Present::None)?;
     read_raw(renderer, targets, &converged_params)
 }

@@ -3,9 +3,9 @@
 //! the channels that move it, and each time becomes a path key with the camera the node has then (eye at
 //! the node's origin, looking down its -z, its +y up), and at the default frame rate between them, so a
 //! turn between sparse keys is followed frame by frame. Channel interpolation: LINEAR (rotations by
-//! normalised lerp of the quaternions, the nearer of q and -q), STEP, and CUBICSPLINE read at its key
-//! values. Scale and morph-weight channels do not move a camera and are
-//! ignored there.
+//! spherical interpolation of the quaternions, the nearer of q and -q), STEP, and CUBICSPLINE (the cubic
+//! Hermite through the key values with the file's in- and out-tangents, rotations normalised after). An ancestor's animated scale moves the camera node's origin and is followed; morph weights
+//! do not move a camera and are ignored there.
 //!
 //! The scene itself is drawn at the start of the first animation (`start_pose`): every node the
 //! animation moves takes its translation, rotation, scale and morph weights at the animation's first key
@@ -31,6 +31,8 @@ struct Track {
     times: Vec<f32>,
     values: Vec<[f32; 4]>,
     step: bool,
+    /// CUBICSPLINE: each key's (in-tangent, out-tangent), per second of key time; empty otherwise.
+    tangents: Vec<([f32; 4], [f32; 4])>,
     /// Rotations: q and -q are the same turn, so the nearer of the two is interpolated towards.
     quaternion: bool,
 }
@@ -51,10 +53,24 @@ impl Track {
         if self.step {
             return self.values[i];
         }
-        let s = (t - self.times[i]) / (self.times[i + 1] - self.times[i]).max(f32::MIN_POSITIVE);
+        let dt = (self.times[i + 1] - self.times[i]).max(f32::MIN_POSITIVE);
+        let s = (t - self.times[i]) / dt;
+        if let (Some((_, out)), Some((into, _))) = (self.tangents.get(i), self.tangents.get(i + 1)) {
+            // glTF's CUBICSPLINE: the cubic Hermite between the keys, tangents scaled by the keys' spacing.
+            let (s2, s3) = (s * s, s * s * s);
+            let (a, b) = (self.values[i], self.values[i + 1]);
+            let v: [f32; 4] = std::array::from_fn(|k| {
+                (2.0 * s3 - 3.0 * s2 + 1.0) * a[k] + (s3 - 2.0 * s2 + s) * dt * out[k] + (-2.0 * s3 + 3.0 * s2) * b[k] + (s3 - s2) * dt * into[k]
+            });
+            return if self.quaternion { Quat::from_array(v).normalize().to_array() } else { v };
+        }
         let (a, mut b) = (self.values[i], self.values[i + 1]);
-        if self.quaternion && a.iter().zip(&b).map(|(x, y)| x * y).sum::<f32>() < 0.0 {
-            b = b.map(|c| -c);
+        if self.quaternion {
+            if a.iter().zip(&b).map(|(x, y)| x * y).sum::<f32>() < 0.0 {
+                b = b.map(|c| -c);
+            }
+            // glTF's LINEAR rotations are spherical: at constant angular speed between the keys.
+            return Quat::from_array(a).normalize().slerp(Quat::from_array(b).normalize(), s).to_array();
         }
         std::array::from_fn(|k| a[k] + (b[k] - a[k]) * s)
     }
@@ -108,11 +124,12 @@ fn read_channels(doc: &gltf::Document, views: &Views) -> BTreeMap<usize, NodeTra
         }
         let n = if property == gltf::animation::Property::Rotation { 4 } else { 3 };
         let elements: Vec<[f32; 4]> = raw.chunks_exact(n).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))).collect();
+        let tangents: Vec<([f32; 4], [f32; 4])> = if cubic { elements.chunks_exact(3).map(|c| (c[0], c[2])).collect() } else { Vec::new() };
         let values: Vec<[f32; 4]> = if cubic { elements.chunks(3).filter_map(|c| c.get(1).copied()).collect() } else { elements };
-        if values.len() != times.len() {
+        if values.len() != times.len() || (cubic && tangents.len() != times.len()) {
             continue;
         }
-        let track = Track { times, values, step, quaternion: n == 4 };
+        let track = Track { times, values, step, tangents, quaternion: n == 4 };
         let entry = tracks.entry(node).or_default();
         match property {
             gltf::animation::Property::Translation => entry.translation = Some(track),
@@ -188,7 +205,7 @@ pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(Strin
         let mut times: Vec<f32> = chain
             .iter()
             .filter_map(|n| tracks.get(n))
-            .flat_map(|t| t.translation.iter().chain(t.rotation.iter()))
+            .flat_map(|t| t.translation.iter().chain(t.rotation.iter()).chain(t.scale.iter()))
             .flat_map(|t| t.times.iter().copied())
             .collect();
         times.sort_by(f32::total_cmp);
@@ -214,8 +231,12 @@ pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(Strin
         let world_at = |t: f32| {
             chain.iter().fold(Mat4::IDENTITY, |m, n| {
                 let (tr, r, s) = nodes[*n].transform().decomposed();
-                let (mut tr, mut r) = (Vec3::from(tr), Quat::from_array(r));
+                let (mut tr, mut r, mut s) = (Vec3::from(tr), Quat::from_array(r), Vec3::from(s));
                 if let Some(k) = tracks.get(n) {
+                    if let Some(st) = &k.scale {
+                        let v = st.at(t);
+                        s = Vec3::new(v[0], v[1], v[2]);
+                    }
                     if let Some(tt) = &k.translation {
                         let v = tt.at(t);
                         tr = Vec3::new(v[0], v[1], v[2]);
@@ -224,7 +245,7 @@ pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(Strin
                         r = Quat::from_array(rt.at(t)).normalize();
                     }
                 }
-                m * Mat4::from_scale_rotation_translation(Vec3::from(s), r, tr)
+                m * Mat4::from_scale_rotation_translation(s, r, tr)
             })
         };
         let keys: Vec<Key> = times
@@ -251,4 +272,44 @@ pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(Strin
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_linear_rotation_turns_at_a_constant_angular_speed() {
+        // Two keys 120 degrees apart about y: a quarter of the way the node has turned 30 degrees (a
+        // normalised lerp of the quaternions gives 27.8), and the nearer of q and -q is taken.
+        let turn = |deg: f32| Quat::from_rotation_y(deg.to_radians()).to_array();
+        let far = turn(120.0).map(|c| -c);
+        for end in [turn(120.0), far] {
+            let track = Track { times: vec![0.0, 1.0], values: vec![turn(0.0), end], step: false, tangents: Vec::new(), quaternion: true };
+            for (s, deg) in [(0.25f32, 30.0f32), (0.5, 60.0), (0.75, 90.0)] {
+                let q = Quat::from_array(track.at(s));
+                let angle = q.angle_between(Quat::IDENTITY).to_degrees();
+                assert!((angle - deg).abs() < 1e-2, "at {s}: {angle} degrees, not {deg}");
+                assert!((q * Vec3::Z).x > 0.0, "at {s}: turned the long way");
+            }
+        }
+    }
+
+    #[test]
+    fn a_cubic_spline_track_follows_its_tangents() {
+        // Keys at 0 and 2 s with x = 0 and 1; leaving at 3 units a second and arriving at 0. The Hermite at
+        // a quarter (s = 0.25, dt = 2): h00 0 + h10 2·3 + h01 1 + h11 0 = 0.140625·6 + 0.15625 = 1.0; at the
+        // middle 0.5 + 0.125·6 = 1.25; the keys themselves where they are.
+        let key = |x: f32| [x, 0.0, 0.0, 0.0];
+        let track = Track {
+            times: vec![0.0, 2.0],
+            values: vec![key(0.0), key(1.0)],
+            step: false,
+            tangents: vec![(key(0.0), key(3.0)), (key(0.0), key(0.0))],
+            quaternion: false,
+        };
+        for (t, x) in [(0.0, 0.0f32), (0.5, 1.0), (1.0, 1.25), (2.0, 1.0)] {
+            assert!((track.at(t)[0] - x).abs() < 1e-5, "at {t} s: {} not {x}", track.at(t)[0]);
+        }
+    }
 }

@@ -4,9 +4,9 @@
 //! equirectangular levels, one roughness each.
 //!
 //! The table holds, per (n·v, perceptual roughness p), A and B with ∫ f cos θ_l dω = F0·A + B for
-//! Schlick's Fresnel, integrated with Hammersley points importance-sampled from GGX (α = p²).
-//! `directional_albedo` integrates the same BRDF by deterministic quadrature over the hemisphere in f64,
-//! so that the table is checked against a sum that shares none of its sampling.
+//! Schlick's Fresnel, integrated with Hammersley points importance-sampled from GGX (α = p²) and cut at
+//! the horizon. `directional_albedo` integrates the same BRDF by deterministic quadrature over the half
+//! vectors in f64, so that the table is checked against a sum that shares none of its sampling.
 //!
 //! The prefiltered level k of L holds, per direction r, the environment averaged over the GGX lobe of
 //! roughness k / (L − 1) around r, with n = v = r (Karis's assumption) and weight n·l, read from the
@@ -71,19 +71,34 @@ pub fn basis(n: DVec3) -> (DVec3, DVec3) {
 }
 
 /// (A, B) of the split sum at `n_dot_v` and perceptual roughness `roughness` by importance sampling
-/// `samples` Hammersley points (how the table is made).
+/// `samples` Hammersley points (how the table is made). Two things make the points go further than plain
+/// GGX sampling: each φ_h's points stop where l would pass below the horizon (with v = (s, 0, c), n·l =
+/// √(s² cos² φ + c²) cos(2θ_h − ψ), ψ = atan2(s cos φ, c), so l is above it for θ_h < ψ / 2 + π / 4), their
+/// weight scaled by the share of the GGX distribution kept. Without the cut the horizon is a jump in the
+/// integrand that low-discrepancy points cross slowly: at n·v = 0.016 the plain points erred 1.1e-3 with
+/// 65536 a texel, the cut ones 6.5e-4 with as many (4.8e-4 with twice). (Folding φ_h onto the half circle
+/// the integrand's symmetry allows made the Hammersley points biased by 2e-3 there: not done.)
 fn split_sum_sampled(n_dot_v: f64, roughness: f64, samples: u32) -> (f64, f64) {
     let alpha = roughness * roughness;
-    let v = DVec3::new((1.0 - n_dot_v * n_dot_v).max(0.0).sqrt(), 0.0, n_dot_v);
+    let a2 = alpha * alpha;
+    let s = (1.0 - n_dot_v * n_dot_v).max(0.0).sqrt();
+    let v = DVec3::new(s, 0.0, n_dot_v);
     let (mut a, mut b) = (0.0, 0.0);
     for i in 0..samples {
-        let (u1, u2) = hammersley(i, samples);
-        let h = sample_ggx(u1, u2, alpha);
+        let (u1, t) = hammersley(i, samples);
+        let (sin_phi, cos_phi) = (2.0 * PI * u1).sin_cos();
+        // cos² θ_max = (1 − sin ψ) / 2, and its GGX CDF value (the inverse of `sample_ggx`'s mapping).
+        let c2 = 0.5 * (1.0 - s * cos_phi / (s * s * cos_phi * cos_phi + n_dot_v * n_dot_v).sqrt());
+        let kept = (1.0 - c2) / (1.0 + c2 * (a2 - 1.0));
+        let u2 = t * kept;
+        let cos_theta = ((1.0 - u2) / (1.0 + (a2 - 1.0) * u2)).max(0.0).sqrt();
+        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+        let h = DVec3::new(sin_theta * cos_phi, sin_theta * sin_phi, cos_theta);
         let l = 2.0 * v.dot(h) * h - v;
         let (n_dot_l, n_dot_h, v_dot_h) = (l.z, h.z, v.dot(h).max(0.0));
         if n_dot_l > 0.0 && n_dot_h > 0.0 {
             // f cos / pdf with pdf = D n·h / (4 v·h): the D cancels.
-            let weight = smith_visibility(n_dot_v, n_dot_l, alpha) * 4.0 * n_dot_l * v_dot_h / n_dot_h;
+            let weight = kept * smith_visibility(n_dot_v, n_dot_l, alpha) * 4.0 * n_dot_l * v_dot_h / n_dot_h;
             let fc = (1.0 - v_dot_h).powi(5);
             a += (1.0 - fc) * weight;
             b += fc * weight;
@@ -93,29 +108,35 @@ fn split_sum_sampled(n_dot_v: f64, roughness: f64, samples: u32) -> (f64, f64) {
 }
 
 /// (A, B) with F0·A + B = ∫ f(v, l) cos θ_l dω for GGX with Smith's height-correlated visibility and
-/// Schlick's Fresnel, by midpoint quadrature over the hemisphere of l in f64 (`theta_steps` by
-/// 4·`theta_steps` cells, evenly spaced in θ and φ: cells aligned with the horizon, which cuts the lobe).
-/// Independent of the table's sampling: the reference it is tested against.
+/// Schlick's Fresnel, by midpoint quadrature in f64 over the hemisphere of half vectors h (`theta_steps`
+/// by 4·`theta_steps` cells, evenly spaced in θ_h and φ_h; dω_l = 4 v·h dω_h), l the reflection of v about
+/// h, cells whose l lies below the horizon left out. Independent of the table's sampling: the reference it
+/// is tested against. The quadrature runs over h rather than l because at grazing n·v the lobe in l is
+/// squeezed across the plane of incidence to about 2 (n·v) α radians, finer than any affordable grid in l,
+/// while in h it keeps its width α.
 pub fn directional_albedo(n_dot_v: f64, roughness: f64, theta_steps: usize) -> (f64, f64) {
     let alpha = roughness.max(1e-4).powi(2);
     let v = DVec3::new((1.0 - n_dot_v * n_dot_v).max(0.0).sqrt(), 0.0, n_dot_v);
     let phi_steps = 4 * theta_steps;
+    let d_theta = 0.5 * PI / theta_steps as f64;
+    let d_phi = 2.0 * PI / phi_steps as f64;
     let (mut a, mut b) = (0.0, 0.0);
     for i in 0..theta_steps {
-        let t = (i as f64 + 0.5) / theta_steps as f64;
-        let theta = 0.5 * PI * t;
-        let d_theta = 0.5 * PI / theta_steps as f64;
+        let theta = (i as f64 + 0.5) * d_theta;
         let (sin_t, cos_t) = theta.sin_cos();
         for j in 0..phi_steps {
-            let phi = 2.0 * PI * (j as f64 + 0.5) / phi_steps as f64;
-            let l = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
-            let h = (v + l).normalize();
-            let v_dot_h = v.dot(h).max(0.0);
-            let f = ggx_d(h.z, alpha) * smith_visibility(n_dot_v, cos_t, alpha);
-            let d_omega = sin_t * d_theta * 2.0 * PI / phi_steps as f64;
+            let phi = (j as f64 + 0.5) * d_phi;
+            let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+            let v_dot_h = v.dot(h);
+            let l = 2.0 * v_dot_h * h - v;
+            if v_dot_h <= 0.0 || l.z <= 0.0 {
+                continue;
+            }
+            let f = ggx_d(cos_t, alpha) * smith_visibility(n_dot_v, l.z, alpha);
+            let d_omega_l = 4.0 * v_dot_h * sin_t * d_theta * d_phi;
             let fc = (1.0 - v_dot_h).powi(5);
-            a += (1.0 - fc) * f * cos_t * d_omega;
-            b += fc * f * cos_t * d_omega;
+            a += (1.0 - fc) * f * l.z * d_omega_l;
+            b += fc * f * l.z * d_omega_l;
         }
     }
     (a, b)
@@ -131,7 +152,7 @@ pub fn brdf_table() -> &'static [[f32; 2]] {
             .into_par_iter()
             .map(|k| {
                 let (i, j) = (k % n, k / n);
-                // Where the horizon cuts the lobe (n·v below 0.16) the points converge slowly: four times as many.
+                // Where the horizon cuts the lobe (n·v below 0.16) the points converge slowest: four times as many.
                 let samples = if i < 5 { 4 * BRDF_TABLE_SAMPLES } else { BRDF_TABLE_SAMPLES };
                 let (a, b) = split_sum_sampled((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64, samples);
                 [a as f32, b as f32]
@@ -299,28 +320,28 @@ mod tests {
     use super::*;
 
     /// The table against the f64 quadrature of the same BRDF, at texel centres over the roughnesses where
-    /// the lobe is wide enough for the quadrature's cells (p >= 0.2): within 1e-3 from n·v = 0.15 up
-    /// (measured 7.9e-4 at most); at grazing angles, where the horizon cuts the lobe and the table's
-    /// Hammersley points converge slowly even at four times the count, within 5e-3 (measured 3.6e-3).
+    /// the lobe is wide enough for the quadrature's cells (p >= 0.2), grazing columns included: within
+    /// 1e-3 everywhere. Below n·v = 0.15 the quadrature takes twice the cells (it converges as 1 / steps
+    /// there: 800 steps lie within 1e-4 of 4 million of the table's points).
     #[test]
-    fn the_brdf_table_matches_an_f64_quadrature_within_1e_3_away_from_grazing() {
+    fn the_brdf_table_matches_an_f64_quadrature_within_1e_3() {
         let table = brdf_table();
         let n = BRDF_TABLE_SIZE;
-        let mut worst = [0.0f64; 2];
-        for j in [6, 10, 14, 20, 26, 31] {
-            for i in [0, 1, 3, 4, 6, 10, 15, 20, 25, 31] {
+        let cells: Vec<(usize, usize)> = [6, 10, 14, 20, 26, 31].into_iter().flat_map(|j| [0, 1, 3, 4, 6, 10, 15, 20, 25, 31].map(|i| (i, j))).collect();
+        let errors: Vec<(bool, f64)> = cells
+            .par_iter()
+            .map(|&(i, j)| {
                 let (n_dot_v, roughness) = ((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
                 let grazing = n_dot_v < 0.15;
-                // A lobe the horizon cuts needs finer cells.
-                let (a, b) = directional_albedo(n_dot_v, roughness, if grazing { 1000 } else { 400 });
+                let (a, b) = directional_albedo(n_dot_v, roughness, if grazing { 800 } else { 400 });
                 let t = table[j * n + i];
                 let err = (f64::from(t[0]) - a).abs().max((f64::from(t[1]) - b).abs());
-                worst[usize::from(grazing)] = worst[usize::from(grazing)].max(err);
-                let bound = if grazing { 5e-3 } else { 1e-3 };
-                assert!(err < bound, "n·v {n_dot_v:.3}, roughness {roughness:.3}: table ({}, {}), quadrature ({a:.5}, {b:.5})", t[0], t[1]);
-            }
-        }
-        println!("largest difference from the quadrature: {:.2e} from n·v 0.15, {:.2e} below", worst[0], worst[1]);
+                assert!(err < 1e-3, "n·v {n_dot_v:.3}, roughness {roughness:.3}: table ({}, {}), quadrature ({a:.5}, {b:.5})", t[0], t[1]);
+                (grazing, err)
+            })
+            .collect();
+        let worst = |g: bool| errors.iter().filter(|e| e.0 == g).map(|e| e.1).fold(0.0, f64::max);
+        println!("largest difference from the quadrature: {:.2e} from n·v 0.15, {:.2e} below", worst(false), worst(true));
     }
 
     /// The table's A + B is the single-scattering albedo: never above 1, near 1 for a smooth surface and

@@ -1,7 +1,9 @@
 //! Camera paths: keys in time, each a camera, read from TOML, and the frames a path gives at its frame
 //! rate. Between two keys the eye and the target move linearly by default (a two-key path is an exact
-//! constant-speed move); `interpolation = "spline"` passes them through a Catmull-Rom spline over the keys
-//! instead (uniform in the keys' order, the end keys repeated). The field of view, the orthographic height
+//! constant-speed move); `interpolation = "spline"` passes them through a cubic spline instead, whose
+//! velocity at each key is the chord through its neighbours over the time between them (a Catmull-Rom
+//! spline in the keys' times, one-sided at the end keys), so that keys met at a steady speed are passed at
+//! that speed. The field of view, the orthographic height
 //! and the planes move linearly in both cases; the projection and `up` are the earlier key's.
 //!
 //! ```toml
@@ -221,9 +223,15 @@ impl CameraPath {
             match self.interpolation {
                 Interpolation::Linear => pa.lerp(pb, s as f32).to_array(),
                 Interpolation::Spline => {
-                    let before = Vec3::from(pick(&self.keys[i.saturating_sub(1)].camera));
-                    let after = Vec3::from(pick(&self.keys[(i + 2).min(self.keys.len() - 1)].camera));
-                    catmull_rom(before, pa, pb, after, s as f32).to_array()
+                    // The velocity at key j: the chord through its neighbours over the time between them
+                    // (one-sided at the ends), so that keys met at a steady speed are passed at it.
+                    let velocity = |j: usize| {
+                        let (lo, hi) = (j.saturating_sub(1), (j + 1).min(self.keys.len() - 1));
+                        let (p, q) = (Vec3::from(pick(&self.keys[lo].camera)), Vec3::from(pick(&self.keys[hi].camera)));
+                        (q - p) / (self.keys[hi].t - self.keys[lo].t) as f32
+                    };
+                    let h = (b.t - a.t) as f32;
+                    hermite(pa, velocity(i) * h, pb, velocity(i + 1) * h, s as f32).to_array()
                 }
             }
         };
@@ -255,10 +263,11 @@ impl Default for CameraPath {
     }
 }
 
-/// The uniform Catmull-Rom spline through p1 (s = 0) and p2 (s = 1) with neighbours p0 and p3.
-fn catmull_rom(p0: Vec3, p1: Vec3, p2: Vec3, p3: Vec3, s: f32) -> Vec3 {
+/// The cubic through p0 (s = 0) and p1 (s = 1) leaving p0 with velocity v0 and reaching p1 with v1, both
+/// per unit of s (cubic Hermite).
+fn hermite(p0: Vec3, v0: Vec3, p1: Vec3, v1: Vec3, s: f32) -> Vec3 {
     let (s2, s3) = (s * s, s * s * s);
-    0.5 * ((2.0 * p1) + (p2 - p0) * s + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * s2 + (3.0 * p1 - p0 - 3.0 * p2 + p3) * s3)
+    (2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * v0 + (-2.0 * s3 + 3.0 * s2) * p1 + (s3 - s2) * v1
 }
 
 #[cfg(test)]
@@ -294,6 +303,21 @@ mod tests {
         assert!(mid.eye[2] < 5.0 - 1e-3 || mid.eye[2] > 5.0 + 1e-3, "{mid:?}");
         let linear = CameraPath { interpolation: Interpolation::Linear, ..path };
         assert!((linear.camera_at(10.0).eye[2] - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_spline_keeps_the_speed_that_the_keys_and_their_times_give() {
+        // Three keys in a line met at one unit a second, the second after 1 s and the third after 9 more:
+        // the spline runs through them at that speed all the way (a spline over the keys' order rather
+        // than their times sped up and slowed between 0.65 and 1.23 units a second).
+        let key = |t: f64| format!("[[key]]\nt = {t}\neye = [{t}, 1.0, 5.0]\ntarget = [{t}, 0.0, 0.0]\n");
+        let path = CameraPath::parse(&format!("interpolation = \"spline\"\n{}{}{}", key(0.0), key(1.0), key(10.0))).unwrap();
+        let dt = 0.01;
+        for step in 0..999 {
+            let t = step as f64 * dt;
+            let speed = (path.camera_at(t + dt).eye[0] - path.camera_at(t).eye[0]) / dt as f32;
+            assert!((speed - 1.0).abs() < 1e-3, "speed {speed} at t = {t}");
+        }
     }
 
     #[test]

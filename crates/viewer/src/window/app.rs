@@ -118,7 +118,7 @@ impl Running {
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
         let renderer = Renderer::new(ctx)?;
         let mut viewer = Viewer::new(renderer, args)?;
-        eprintln!("{}", viewer.scene.summary());
+        eprintln!("{}", viewer.loaded.scene.summary());
         let (mut recent, note) = crate::files::recent::Recent::load();
         if let Some(note) = note {
             viewer.report(Err(anyhow::anyhow!(note)));
@@ -218,7 +218,7 @@ impl Running {
                         (dir, last.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
                     }
                     Purpose::SaveScreenshot => {
-                        let dir = if self.viewer.screenshot_dir.is_dir() { self.viewer.screenshot_dir.clone() } else { PathBuf::from(".") };
+                        let dir = if self.viewer.screenshots.dir.is_dir() { self.viewer.screenshots.dir.clone() } else { PathBuf::from(".") };
                         (dir, "view.png".into())
                     }
                 };
@@ -231,9 +231,9 @@ impl Running {
             }
             Action::Pin => self.viewer.pin_current(),
             Action::Flick => {
-                if self.viewer.pin.is_some() {
-                    self.viewer.compare_mode = crate::window::compare::CompareMode::Flick;
-                    self.viewer.flick_pin = !self.viewer.flick_pin;
+                if self.viewer.measured.pin.is_some() {
+                    self.viewer.measured.compare_mode = crate::window::compare::CompareMode::Flick;
+                    self.viewer.compare.flick_pin = !self.viewer.compare.flick_pin;
                 }
                 return false;
             }

@@ -17,9 +17,10 @@ pub struct Pin {
 }
 
 /// How the pinned image and the live view are shown together.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum CompareMode {
     /// The live view only.
+    #[default]
     Off,
     /// The pin left of a draggable divider, live to its right.
     Wipe,

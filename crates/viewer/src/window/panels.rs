@@ -30,7 +30,7 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
         let result = viewer.start_reference(kind, state.reference_spp);
         viewer.report(result);
     }
-    let Some(job) = &viewer.reference else { return };
+    let Some(job) = &viewer.measured.reference else { return };
     let done = job.rays_done();
     if let Some(e) = job.error() {
         ui.colored_label(Color32::from_rgb(230, 90, 70), e);
@@ -51,14 +51,14 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
             ));
             if stale {
                 // A stale reference is not shown: the View menu's view is.
-                viewer.reference_view = ReferenceView::Off;
-                let changes = viewer.reference.as_ref().map(|job| viewer.reference_changes(job)).unwrap_or_default();
+                viewer.measured.reference_view = ReferenceView::Off;
+                let changes = viewer.measured.reference.as_ref().map(|job| viewer.reference_changes(job)).unwrap_or_default();
                 ui.colored_label(
                     Color32::from_rgb(230, 120, 60),
                     format!("stale: {} changed since it was traced; trace again (T) to see it or its error", changes.join(", ")),
                 );
             }
-            let mut view = viewer.reference_view;
+            let mut view = viewer.measured.reference_view;
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut view, ReferenceView::Off, "Live");
                 ui.add_enabled_ui(!stale, |ui| {
@@ -67,7 +67,7 @@ pub(crate) fn reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: 
                 });
             });
             ui.label("R: live, reference, error in turn");
-            viewer.reference_view = view;
+            viewer.measured.reference_view = view;
             let noise = reference.noise_rmse(Some(&job.mask));
             if let Some((m, _)) = viewer.reference_error().ok().flatten() {
                 if !stale {
@@ -100,7 +100,7 @@ pub(crate) fn lit_reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, sta
         let result = viewer.start_lit_reference(state.reference_spp);
         viewer.report(result);
     }
-    let Some(job) = &viewer.lit_reference else { return };
+    let Some(job) = &viewer.measured.lit_reference else { return };
     if let Some(e) = job.error() {
         ui.colored_label(Color32::from_rgb(230, 90, 70), e);
         return;
@@ -154,7 +154,7 @@ pub(crate) fn lit_reference_controls(ui: &mut egui::Ui, viewer: &mut Viewer, sta
 
 /// Where the error comes from: variance, the estimator's sampling, hidden geometry, with the noise.
 fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
-    let Some(job) = &viewer.reference else { return };
+    let Some(job) = &viewer.measured.reference else { return };
     if job.seen().is_none() {
         let done = job.seen_rays_done();
         ui.add(egui::ProgressBar::new(done as f32 / job.spp.max(1) as f32).text(format!("depth-buffer integral for the split: {done}/{}", job.spp)));
@@ -175,10 +175,10 @@ fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
                 ui.strong("mean signed");
                 ui.end_row();
                 let rows = [
-                    ("variance", "This sample count against 128 samples", split.variance, ""),
+                    ("variance", "This sample count against the converged estimate (128 samples; HBAO and GTAO 16 directions of 32 steps)", split.variance, ""),
                     (
                         "estimator sampling",
-                        "128 samples against the hemisphere integral over the surfaces the depth buffer holds (the screen-space disk is not the hemisphere)",
+                        "The converged estimate against the hemisphere integral over the surfaces the depth buffer holds (the screen-space disk is not the hemisphere)",
                         split.sampling,
                         sampling_note,
                     ),
@@ -205,7 +205,7 @@ fn error_split(ui: &mut egui::Ui, viewer: &mut Viewer) {
 pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     ui.heading("Measure");
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
-    let running = viewer.measure.as_ref().is_some_and(|m| !m.done());
+    let running = viewer.measured.measure.as_ref().is_some_and(|m| !m.done());
     ui.add_enabled_ui(!running, |ui| {
         ui.checkbox(&mut viewer.measure_all_methods, format!("every method ({})", Method::ALL.map(Method::label).join(", "))).on_hover_ui(|ui| {
             let all: usize = Method::ALL.into_iter().map(|m| crate::measure::sweep::configurations(m).len()).sum();
@@ -224,10 +224,10 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
         let result = viewer.start_measure();
         viewer.report(result);
     }
-    if !ready && viewer.measure.is_none() {
+    if !ready && viewer.measured.measure.is_none() {
         ui.label("Trace a reference for this view first.");
     }
-    let Some(m) = &viewer.measure else { return };
+    let Some(m) = &viewer.measured.measure else { return };
     let n = m.measured();
     if !m.done() {
         ui.add(egui::ProgressBar::new(n as f32 / m.total() as f32).text(format!("{n}/{} settings{}", m.total(), time_left(m.remaining_s()))));
@@ -258,7 +258,7 @@ pub(crate) fn measure_controls(ui: &mut egui::Ui, viewer: &mut Viewer) {
     }
     if let Some(live) = rows.iter().find(|r| r.setting.is(&viewer.params, viewer.render_scale)) {
         ui.label(format!("Live setting: RMSE {:.4}, filter gain {}", live.rmse, live.setting.gain_text(live.filter_gain)))
-            .on_hover_text("Filter gain: the filtered AO's RMSE against this view's 128-sample estimate over the raw AO's (below 1: the filter helps)");
+            .on_hover_text("Filter gain: the filtered AO's RMSE against this view's converged estimate over the raw AO's (below 1: the filter helps)");
     }
 }
 
@@ -386,7 +386,7 @@ fn tick_label(v: f64) -> String {
 /// shown next to the current settings.
 pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) {
     let ready = matches!(viewer.finished_reference(), Some((_, false)));
-    let running = viewer.fit.as_ref().is_some_and(|f| !f.done());
+    let running = viewer.measured.fit.as_ref().is_some_and(|f| !f.done());
     ui.horizontal_wrapped(|ui| {
         ui.add(egui::Slider::new(&mut state.fit_budget_ms, 0.5..=10_000.0).logarithmic(true).text("budget (ms)").update_while_editing(false))
             .on_hover_text("The AO passes' median time a setting may take on this adapter (0.5 to 10000 ms)");
@@ -395,7 +395,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
             viewer.report(result);
         }
     });
-    if let Some(job) = &viewer.reference {
+    if let Some(job) = &viewer.measured.reference {
         let held: Vec<&str> = crate::measure::truth::reference_fields(job.kind).iter().map(|f| f.label()).collect();
         let (what, pronoun) = if held.len() == 1 { ("it", "it") } else { ("them", "they") };
         ui.label(format!(
@@ -404,7 +404,7 @@ pub(crate) fn fit_controls(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut U
             job.kind.label()
         ));
     }
-    let Some(fit) = &viewer.fit else { return };
+    let Some(fit) = &viewer.measured.fit else { return };
     let n = fit.tried();
     if !fit.done() {
         ui.add(egui::ProgressBar::new(n as f32 / fit.total as f32).text(format!("{n}/{} grid points{}", fit.total, time_left(fit.remaining_s()))));
@@ -486,16 +486,16 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
         if ui.button("Pin A (P)").on_hover_text("Freeze the current view as A").clicked() {
             actions.push(Action::Pin);
         }
-        if viewer.pin.is_some() && ui.button("Unpin").clicked() {
-            viewer.pin = None;
-            viewer.compare_mode = CompareMode::Off;
+        if viewer.measured.pin.is_some() && ui.button("Unpin").clicked() {
+            viewer.measured.pin = None;
+            viewer.measured.compare_mode = CompareMode::Off;
         }
     });
-    if viewer.pin.is_none() {
+    if viewer.measured.pin.is_none() {
         ui.label("Pin a view, change parameters, then compare A with the live view.");
         return;
     }
-    let mut mode = viewer.compare_mode;
+    let mut mode = viewer.measured.compare_mode;
     ui.horizontal_wrapped(|ui| {
         ui.selectable_value(&mut mode, CompareMode::Off, "Live");
         ui.selectable_value(&mut mode, CompareMode::Wipe, "Wipe");
@@ -509,9 +509,9 @@ pub(crate) fn compare_controls(ui: &mut egui::Ui, viewer: &mut Viewer, actions: 
         ui.add(egui::Slider::new(gain, 1.0..=64.0).logarithmic(true).text("gain").update_while_editing(false));
         ui.label(format!("colour scale: 0 (black) to {:.3} (white){}", 1.0 / *gain, if *signed { ", negative in blue" } else { "" }));
     }
-    if mode != viewer.compare_mode {
-        viewer.compare_mode = mode;
-        viewer.comparison = None;
+    if mode != viewer.measured.compare_mode {
+        viewer.measured.compare_mode = mode;
+        viewer.measured.comparison = None;
     }
     if let Some(why) = viewer.pin_mismatch() {
         ui.colored_label(Color32::from_rgb(230, 120, 60), why);

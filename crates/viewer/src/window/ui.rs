@@ -40,7 +40,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
     egui::ScrollArea::new([narrow, true]).show(ui, |ui| {
         let mut changed = view_section(ui, viewer);
         ui.separator();
-        changed |= params_controls(ui, &mut viewer.params, &viewer.default_params, &mut viewer.sigma_follows_radius);
+        changed |= params_controls(ui, &mut viewer.params, &viewer.loaded.default_params, &mut viewer.sigma_follows_radius);
         drag_budget_control(ui, viewer);
         ui.separator();
         compare_controls(ui, viewer, &mut actions);
@@ -68,7 +68,7 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
 
 /// How slow a frame may be before dragging a slider drops the AO to half resolution until the release.
 fn drag_budget_control(ui: &mut egui::Ui, viewer: &mut Viewer) {
-    ui.add(egui::Slider::new(&mut viewer.drag_budget_ms, 0.0..=1000.0).text("half-res drag over (ms)").update_while_editing(false))
+    ui.add(egui::Slider::new(&mut viewer.drag.budget_ms, 0.0..=1000.0).text("half-res drag over (ms)").update_while_editing(false))
         .on_hover_text(
             "While a slider of this panel moves an AO parameter and full-resolution frames take longer than this, the AO renders at half resolution, so the view keeps up with the hand (the overlay says so); releasing the slider renders full resolution again. A drag of σ or k alone reshapes the kept estimate instead of sampling, and is judged by its own frames. 0: never.",
         );
@@ -100,11 +100,11 @@ fn view_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         });
         ui.horizontal(|ui| {
             ui.label("right method:");
-            let current = viewer.right_method;
+            let current = viewer.compare.right_method;
             let name = |m: Option<ao_core::Method>| m.map_or("the same", |m| m.title());
             egui::ComboBox::from_id_salt("right_method").selected_text(name(current)).show_ui(ui, |ui| {
                 for choice in std::iter::once(None).chain(ao_core::Method::ALL.map(Some)) {
-                    if ui.selectable_value(&mut viewer.right_method, choice, name(choice)).changed() {
+                    if ui.selectable_value(&mut viewer.compare.right_method, choice, name(choice)).changed() {
                         changed = true;
                     }
                 }
@@ -165,8 +165,8 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
             changed = true;
         }
     });
-    ui.label(format!("environment: {}", viewer.renderer.environment_name));
-    if viewer.environment_path.is_some() && ui.button("Use the procedural sky").clicked() {
+    ui.label(format!("environment: {}", viewer.renderer.environment().name));
+    if viewer.loaded.environment_path.is_some() && ui.button("Use the procedural sky").clicked() {
         viewer.procedural_environment();
     }
     changed
@@ -176,8 +176,8 @@ fn lighting_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
 fn camera_section(ui: &mut egui::Ui, viewer: &mut Viewer, actions: &mut Vec<Action>) -> bool {
     let mut changed = false;
     ui.heading("Camera");
-    let own: Vec<String> = viewer.scene.cameras.iter().map(|c| c.name.clone()).collect();
-    let shipped = crate::files::shipped::cameras_for(&viewer.scene_source);
+    let own: Vec<String> = viewer.loaded.scene.cameras.iter().map(|c| c.name.clone()).collect();
+    let shipped = crate::files::shipped::cameras_for(&viewer.loaded.source);
     ui.horizontal(|ui| {
         if ui.button("Frame all (F)").clicked() {
             actions.push(Action::FrameAll);
@@ -286,12 +286,12 @@ fn files_section(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, ac
     }
     ui.horizontal(|ui| {
         ui.label("folder");
-        let mut folder = viewer.screenshot_dir.display().to_string();
+        let mut folder = viewer.screenshots.dir.display().to_string();
         if ui.text_edit_singleline(&mut folder).changed() {
-            viewer.screenshot_dir = PathBuf::from(folder);
+            viewer.screenshots.dir = PathBuf::from(folder);
         }
     });
-    let full = std::path::absolute(&viewer.screenshot_dir).unwrap_or_else(|_| viewer.screenshot_dir.clone());
+    let full = std::path::absolute(&viewer.screenshots.dir).unwrap_or_else(|_| viewer.screenshots.dir.clone());
     ui.horizontal_wrapped(|ui| {
         ui.label(format!("Screenshots go to {}", full.display()));
         if full.is_dir() && ui.button("Open folder").clicked() {

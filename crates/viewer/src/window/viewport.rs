@@ -20,14 +20,14 @@ fn color_image(width: u32, height: u32, rgb_or_rgba: &[u8], channels: usize) -> 
 
 /// Uploads the reference (`error` false) or its error map when it changed and returns its texture.
 pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &mut Viewer, state: &mut UiState, error: bool) -> Option<egui::TextureId> {
-    let job = viewer.reference.as_ref()?;
-    let key = (job.generation, error, if error { viewer.frame_generation } else { 0 });
+    let job = viewer.measured.reference.as_ref()?;
+    let key = (job.generation, error, if error { viewer.last_frame.generation } else { 0 });
     if state.reference_texture.as_ref().map(|(k, _)| *k) != Some(key) {
         let image = if error {
             let (_, map) = viewer.reference_error().ok().flatten()?;
             display_image(map)
         } else {
-            let job = viewer.reference.as_ref()?;
+            let job = viewer.measured.reference.as_ref()?;
             let reference = job.result()?;
             let grey: Vec<u8> = reference
                 .values
@@ -47,10 +47,10 @@ pub(crate) fn reference_texture(ui: &egui::Ui, viewer: &mut Viewer, state: &mut 
 /// Draws the pin against the live view in `mode` (as `Viewer::shown` decided it).
 fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, live: egui::TextureId, mode: CompareMode, rect: egui::Rect) {
     let full = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-    if let Some(pin) = &viewer.pin {
-        if state.pin_texture.as_ref().map(|(g, _)| *g) != Some(viewer.pin_generation) {
+    if let Some(pin) = &viewer.measured.pin {
+        if state.pin_texture.as_ref().map(|(g, _)| *g) != Some(viewer.compare.pin_generation) {
             let image = display_image(&pin.image);
-            state.pin_texture = Some((viewer.pin_generation, ui.ctx().load_texture("ao_pin", image, egui::TextureOptions::LINEAR)));
+            state.pin_texture = Some((viewer.compare.pin_generation, ui.ctx().load_texture("ao_pin", image, egui::TextureOptions::LINEAR)));
         }
     }
     let Some(pin) = state.pin_texture.as_ref().map(|(_, t)| t.id()) else { return };
@@ -65,16 +65,20 @@ fn draw_compare(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, liv
     match mode {
         CompareMode::Wipe => {
             painter.image(live, rect, full, Color32::WHITE);
-            let x = rect.left() + viewer.wipe_at * rect.width();
+            let x = rect.left() + viewer.compare.wipe_at * rect.width();
             let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.bottom()));
-            painter.image(pin, left, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(viewer.wipe_at, 1.0)), Color32::WHITE);
+            painter.image(pin, left, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(viewer.compare.wipe_at, 1.0)), Color32::WHITE);
             // Either side of the wipe's line, where the eye already is.
             label(egui::pos2(x - 10.0, rect.bottom() - 60.0), egui::Align2::RIGHT_BOTTOM, "A");
             label(egui::pos2(x + 10.0, rect.bottom() - 60.0), egui::Align2::LEFT_BOTTOM, "live");
         }
         CompareMode::Flick => {
-            painter.image(if viewer.flick_pin { pin } else { live }, rect, full, Color32::WHITE);
-            label(rect.center_bottom() + egui::vec2(0.0, -12.0), egui::Align2::CENTER_BOTTOM, if viewer.flick_pin { "A (X: live)" } else { "live (X: A)" });
+            painter.image(if viewer.compare.flick_pin { pin } else { live }, rect, full, Color32::WHITE);
+            label(
+                rect.center_bottom() + egui::vec2(0.0, -12.0),
+                egui::Align2::CENTER_BOTTOM,
+                if viewer.compare.flick_pin { "A (X: live)" } else { "live (X: A)" },
+            );
         }
         CompareMode::Difference { .. } => {
             let heat = viewer.compare_with_pin().ok().flatten().and_then(|c| c.heat.as_ref()).map(display_image);
@@ -111,7 +115,7 @@ fn divider_id() -> egui::Id {
 /// split view's; and whether it is the wipe's.
 fn divider(viewer: &Viewer) -> Option<(f32, bool)> {
     match viewer.shown() {
-        Shown::Compare(CompareMode::Wipe) => Some((viewer.wipe_at, true)),
+        Shown::Compare(CompareMode::Wipe) => Some((viewer.compare.wipe_at, true)),
         Shown::Live => viewer.view.split.map(|s| (s, false)),
         _ => None,
     }
@@ -186,7 +190,7 @@ pub fn view_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState, t
 fn split_labels(viewer: &Viewer) -> Option<(String, String)> {
     viewer.view.split?;
     let live = viewer.params.method;
-    let right_method = viewer.right_method.filter(|m| *m != live);
+    let right_method = viewer.compare.right_method.filter(|m| *m != live);
     // A side names its method only where its view shows AO.
     let side = |view: View, method: ao_core::Method| {
         if right_method.is_some() && (view.needs_ao() || view == View::Lit) {
@@ -238,7 +242,7 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
                 ]);
             }
             if views.contains(&Some(View::Depth)) {
-                let bounds = viewer.scene.bounds();
+                let bounds = viewer.loaded.scene.bounds();
                 let (_, far) = viewer.camera().near_far(&bounds);
                 let white = viewer.camera().depth_white(&bounds);
                 lines.push(plain(format!(
@@ -256,7 +260,7 @@ fn legend(ui: &egui::Ui, viewer: &Viewer, rect: egui::Rect) {
             if views.contains(&Some(View::BakedAo)) {
                 lines.push(plain(format!(
                     "baked AO: the file's occlusion map with its strength, white where a material has none{}",
-                    if viewer.scene.has_occlusion_maps() { "" } else { " (this scene has no occlusion map: all white)" }
+                    if viewer.loaded.scene.has_occlusion_maps() { "" } else { " (this scene has no occlusion map: all white)" }
                 )));
             }
             if views.contains(&Some(View::History)) {
@@ -353,7 +357,7 @@ fn camera_input(ui: &egui::Ui, viewer: &mut Viewer, state: &UiState, response: &
         if let (Some(pos), Some((_, wipe))) = (pointer, divider(viewer)) {
             let at = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0);
             if wipe {
-                viewer.wipe_at = at;
+                viewer.compare.wipe_at = at;
             } else {
                 viewer.view.split = Some(at);
                 viewer.dirty = true;
@@ -429,8 +433,8 @@ fn shown_label(viewer: &Viewer) -> String {
 /// the adapter. It can be dragged anywhere over the view (off the model it covers), and a click folds it
 /// to its first line and the AO's (O hides it).
 fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egui::Rect, clamped: bool) {
-    let mut lines = vec![format!("frame {:.1} ms · {}", viewer.frame_ms, shown_label(viewer))];
-    for t in &viewer.last_times {
+    let mut lines = vec![format!("frame {:.1} ms · {}", viewer.last_frame.ms, shown_label(viewer))];
+    for t in &viewer.last_frame.times {
         if t.kept {
             lines.push(format!("{}: kept from the last frame", t.pass.label()));
         } else {
@@ -438,18 +442,21 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
         }
     }
     let reads = viewer.params.reads_per_pixel();
-    match viewer.last_ao_ms {
+    match viewer.last_frame.ao_ms {
         Some((method, ms)) if method == viewer.params.method => {
-            let when = ao_time_when(&viewer.last_times, viewer.params.samples);
+            let when = ao_time_when(&viewer.last_frame.times, viewer.params.samples);
             lines.push(format!("AO {}: {ms:.2} ms {when}, {reads} reads/px", method.title()))
         }
         _ => lines.push(format!("AO {}: {reads} reads/px", viewer.params.method.title())),
     }
-    if let Some((method, ms)) = viewer.right_ao_ms.filter(|(m, _)| viewer.view.split.is_some() && viewer.right_method == Some(*m) && *m != viewer.params.method)
+    if let Some((method, ms)) =
+        viewer.last_frame.right_ao_ms.filter(|(m, _)| viewer.view.split.is_some() && viewer.compare.right_method == Some(*m) && *m != viewer.params.method)
     {
         lines.push(format!("AO {} (right of the divider): {ms:.2} ms", method.title()));
     }
-    if let Some((method, ms)) = viewer.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.compare_mode != crate::window::compare::CompareMode::Off) {
+    if let Some((method, ms)) =
+        viewer.measured.pin.as_ref().and_then(|p| p.ao_ms).filter(|_| viewer.measured.compare_mode != crate::window::compare::CompareMode::Off)
+    {
         lines.push(format!("pin AO {}: {ms:.2} ms", method.title()));
     }
     // The frames since the camera last moved: what a still view has converged over.
@@ -459,8 +466,8 @@ fn timing_overlay(ui: &egui::Ui, viewer: &Viewer, state: &mut UiState, rect: egu
     if let Some(t) = viewer.targets() {
         lines.push(format!("render {}x{}", t.width, t.height));
     }
-    if viewer.drag_half {
-        lines.push(format!("AO at half resolution while the slider moves (frames over {:.0} ms); full on release", viewer.drag_budget_ms));
+    if viewer.drag.half {
+        lines.push(format!("AO at half resolution while the slider moves (frames over {:.0} ms); full on release", viewer.drag.budget_ms));
     }
     lines.push(viewer.renderer.ctx.adapter_description());
     if clamped {

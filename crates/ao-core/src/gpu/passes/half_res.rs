@@ -1,21 +1,80 @@
-//! Half resolution: the G-buffer point-sampled to half size, the estimate and filter there, and the
-//! upsample back to full size weighted by depth and normal (`shaders/half_res.wgsl`).
+//! Half resolution: the G-buffer point-sampled to half size, and the upsample of half-resolution AO back
+//! to full size weighted by depth and normal (`shaders/half_res.wgsl`). The estimate and the filter run
+//! between them at half size (`AoPasses`).
 
-use super::layout::{compute_pipeline, dispatch, resources, view};
-use super::{AoInputs, AoPasses, AoStage, AoTargets, EstimateHints, Recorder};
-use crate::{cpu, AoError, AoParams, Projection};
+use std::sync::Mutex;
+
+use super::layout::PipelineCache;
+use super::layout::{compute_pipeline, dispatch, entries, pipeline_layout, resources, storage_texture_entry, storage_texture_entry_as, texture_entry, view};
+use super::targets::{AoInputs, AoStage, AoTargets};
+use crate::error::AoError;
+use crate::gpu::shaders;
 
 /// The half-resolution G-buffer and AO targets for a full G-buffer of `size` with a guard band of `guard`.
-pub(super) struct Half {
+struct Half {
     size: (u32, u32, u32),
     depth: wgpu::Texture,
     normal: wgpu::Texture,
     targets: AoTargets,
 }
 
-impl AoPasses {
+/// The half-size G-buffer and targets with the downsample and upsample pipelines.
+pub(crate) struct HalfRes {
+    module: wgpu::ShaderModule,
+    down_layout: wgpu::BindGroupLayout,
+    down_pipeline_layout: wgpu::PipelineLayout,
+    up_layout: wgpu::BindGroupLayout,
+    up_pipeline_layout: wgpu::PipelineLayout,
+    /// (downsample, upsample) per (full guard, half guard).
+    pipelines: PipelineCache<(u32, u32), (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
+    half: Mutex<Option<Half>>,
+    /// The G-buffer key (`EstimateHints::gbuffer_key`) and size the half-size G-buffer was last
+    /// downsampled from.
+    source: Mutex<Option<(u64, u32, u32, u32)>>,
+}
+
+impl HalfRes {
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
+        let down_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("half_down_bind_group_layout"),
+            entries: &entries(
+                0,
+                [
+                    texture_entry,
+                    texture_entry,
+                    |b| storage_texture_entry_as(b, wgpu::TextureFormat::R32Float),
+                    |b| storage_texture_entry_as(b, wgpu::TextureFormat::Rgba16Float),
+                ],
+            ),
+        });
+        let up_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("half_up_bind_group_layout"),
+            // After the downsample's four: both entry points live in one module.
+            entries: &entries(4, [texture_entry, texture_entry, texture_entry, storage_texture_entry]),
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("half_res_shader"),
+            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::HALF_RES).into()),
+        });
+        Self {
+            module,
+            down_pipeline_layout: pipeline_layout(device, "half_down_pipeline_layout", &down_layout),
+            up_pipeline_layout: pipeline_layout(device, "half_up_pipeline_layout", &up_layout),
+            down_layout,
+            up_layout,
+            pipelines: PipelineCache::default(),
+            half: Mutex::new(None),
+            source: Mutex::new(None),
+        }
+    }
+
+    /// How many pipelines it has built.
+    pub(crate) fn built(&self) -> usize {
+        self.pipelines.built()
+    }
+
     /// The half-resolution resources for a full G-buffer of `gw` x `gh` with `guard` px of guard band.
-    pub(super) fn half_resources(&self, device: &wgpu::Device, gw: u32, gh: u32, guard: u32) -> (wgpu::Texture, wgpu::Texture, AoTargets) {
+    pub(crate) fn resources(&self, device: &wgpu::Device, gw: u32, gh: u32, guard: u32) -> (wgpu::Texture, wgpu::Texture, AoTargets) {
         let mut slot = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(h) = slot.as_ref().filter(|h| h.size == (gw, gh, guard)) {
             return (h.depth.clone(), h.normal.clone(), h.targets.clone());
@@ -45,35 +104,32 @@ impl AoPasses {
         out
     }
 
-    pub(super) fn half_pipelines(&self, device: &wgpu::Device, guard: u32) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
+    fn pipelines(&self, device: &wgpu::Device, guard: u32) -> Result<(wgpu::ComputePipeline, wgpu::ComputePipeline), AoError> {
         let key = (guard, guard / 2);
-        self.half_pipelines.get_or_build(key, || {
+        self.pipelines.get_or_build(key, || {
             let constants = [("FULL_GUARD", f64::from(key.0)), ("HALF_GUARD", f64::from(key.1))];
-            let down = compute_pipeline(device, "half_downsample_pipeline", &self.down_pipeline_layout, &self.half_module, "downsample", &constants)?;
-            let up = compute_pipeline(device, "half_upsample_pipeline", &self.up_pipeline_layout, &self.half_module, "upsample", &constants)?;
+            let down = compute_pipeline(device, "half_downsample_pipeline", &self.down_pipeline_layout, &self.module, "downsample", &constants)?;
+            let up = compute_pipeline(device, "half_upsample_pipeline", &self.up_pipeline_layout, &self.module, "upsample", &constants)?;
             Ok((down, up))
         })
     }
 
-    /// The estimate at half resolution: the G-buffer point-sampled to half size (kept while `hints`'
-    /// G-buffer key stays the same), the estimate there, and its raw AO brought to full size when
-    /// `hints.raw_full_size` (the filter, when it runs, does the same with its output).
-    pub(super) fn record_half_estimate(
+    /// The half-size G-buffer and targets for `inputs` with `guard` px of guard band, the G-buffer
+    /// point-sampled into them unless it was downsampled from the same `gbuffer_key` and size last time.
+    pub(crate) fn record_downsample(
         &self,
-        rec: &mut Recorder<'_>,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
         inputs: &AoInputs<'_>,
-        targets: &AoTargets,
-        params: &AoParams,
-        hints: EstimateHints,
-    ) -> Result<(), AoError> {
-        let device = rec.device;
-        let guard = params.guard_band_px;
+        guard: u32,
+        gbuffer_key: Option<u64>,
+    ) -> Result<(wgpu::Texture, wgpu::Texture, AoTargets), AoError> {
         let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
-        let (depth, normal, half) = self.half_resources(device, gw, gh, guard);
-        let (down, _) = self.half_pipelines(device, guard)?;
+        let (depth, normal, half) = self.resources(device, gw, gh, guard);
+        let (down, _) = self.pipelines(device, guard)?;
         let kept = {
-            let mut slot = self.half_source.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-            let source = hints.gbuffer_key.map(|key| (key, gw, gh, guard));
+            let mut slot = self.source.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let source = gbuffer_key.map(|key| (key, gw, gh, guard));
             let kept = source.is_some() && *slot == source;
             *slot = source;
             kept
@@ -92,43 +148,20 @@ impl AoPasses {
                     ],
                 ),
             });
-            dispatch(rec.encoder, "half_downsample_pass", None, &down, &bind, (depth.width(), depth.height()));
+            dispatch(encoder, "half_downsample_pass", None, &down, &bind, (depth.width(), depth.height()));
         }
-        let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: cpu::half_projection(&inputs.projection, guard) };
-        self.record_estimate(rec, &half_inputs, &half, &cpu::half_params(params))?;
-        if !hints.raw_full_size {
-            return Ok(());
-        }
-        self.record_upsample(device, rec.encoder, inputs, &half.raw, &targets.raw, guard)
+        Ok((depth, normal, half))
     }
 
     /// The half-resolution image of `stage` held for a full G-buffer of `gw` x `gh` with `guard` px of
-    /// guard band (what `record_estimate_with` or `record_filter_with` left at half size), if one is held.
-    pub fn half_image(&self, gw: u32, gh: u32, guard: u32, stage: AoStage) -> Option<wgpu::Texture> {
+    /// guard band, if one is held.
+    pub(crate) fn image(&self, gw: u32, gh: u32, guard: u32, stage: AoStage) -> Option<wgpu::Texture> {
         let slot = self.half.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         slot.as_ref().filter(|h| h.size == (gw, gh, guard)).map(|h| h.targets.image(stage).clone())
     }
 
-    /// Brings the last half-resolution image of `stage` (left at half size by `record_estimate_with`
-    /// without `raw_full_size`, or by `record_filter_with` without `filtered_full_size`, for these `inputs`
-    /// and `params`) to full size in `targets`. Errors when the half-size image held is for another
-    /// G-buffer size.
-    pub fn record_half_upsample(
-        &self,
-        rec: &mut Recorder<'_>,
-        inputs: &AoInputs<'_>,
-        targets: &AoTargets,
-        params: &AoParams,
-        stage: AoStage,
-    ) -> Result<(), AoError> {
-        let (gw, gh, guard) = (inputs.depth.width(), inputs.depth.height(), params.guard_band_px);
-        let half =
-            self.half_image(gw, gh, guard, stage).ok_or_else(|| AoError::Size(format!("no half-resolution {stage:?} image held for a {gw}x{gh} G-buffer")))?;
-        self.record_upsample(rec.device, rec.encoder, inputs, &half, targets.image(stage), guard)
-    }
-
     /// Brings the half-size AO texture `half` to `out` (full AO size), reading the full G-buffer.
-    pub(super) fn record_upsample(
+    pub(crate) fn record_upsample(
         &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
@@ -137,7 +170,7 @@ impl AoPasses {
         out: &wgpu::Texture,
         guard: u32,
     ) -> Result<(), AoError> {
-        let (_, up) = self.half_pipelines(device, guard)?;
+        let (_, up) = self.pipelines(device, guard)?;
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("half_up_bind_group"),
             layout: &self.up_layout,
@@ -153,16 +186,5 @@ impl AoPasses {
         });
         dispatch(encoder, "half_upsample_pass", None, &up, &bind, (out.width(), out.height()));
         Ok(())
-    }
-
-    /// Where an accumulation of `params` runs: `targets` and the projection of `inputs` at full resolution;
-    /// at half resolution the half-size targets the estimate wrote and their projection.
-    pub fn accumulation_targets(&self, device: &wgpu::Device, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> (AoTargets, Projection) {
-        if !(params.half_resolution && params.samples > 0) {
-            return (targets.clone(), inputs.projection);
-        }
-        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
-        let (_, _, half) = self.half_resources(device, gw, gh, params.guard_band_px);
-        (half, cpu::half_projection(&inputs.projection, params.guard_band_px))
     }
 }

@@ -1,12 +1,32 @@
 //! Building blocks of the passes' pipelines: bind group layout entries and bind group entries numbered in
-//! order, compute pipelines with constants, and the cache of specialised pipelines.
+//! order, compute pipelines with constants, the cache of specialised pipelines, and what recording a pass
+//! is given.
 
 use std::collections::HashMap;
 use std::sync::Mutex;
 
 use super::targets::AO_FORMAT;
+use crate::error::AoError;
+use crate::gpu::context::validated;
+use crate::gpu::timer::GpuTimer;
 use crate::gpu::uniform::AoUniform;
-use crate::AoError;
+
+/// What recording a pass needs besides its own inputs: the device, the queue (the estimate writes the
+/// uniform through it), the encoder the passes go into and the timer that times them.
+pub struct Recorder<'a> {
+    /// The device pipelines, bind groups and scratch textures are made on.
+    pub device: &'a wgpu::Device,
+    /// The queue uniforms and buffers are written through before the encoder is submitted.
+    pub queue: &'a wgpu::Queue,
+    /// The encoder the passes are recorded into; the caller submits it.
+    pub encoder: &'a mut wgpu::CommandEncoder,
+    /// Hands out the passes' timestamp slots (none where the device has no timestamps).
+    pub timer: &'a mut GpuTimer,
+}
+
+/// Side of the square workgroup of every AO pass (`@workgroup_size(8, 8, 1)` in the WGSL; a test holds
+/// them equal).
+pub const WORKGROUP_SIZE: u32 = 8;
 
 pub(crate) fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -64,7 +84,6 @@ pub(crate) fn dispatch(
     bind: &wgpu::BindGroup,
     (width, height): (u32, u32),
 ) {
-    use crate::gpu::WORKGROUP_SIZE;
     let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes });
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind, &[]);
@@ -79,7 +98,7 @@ pub(crate) fn compute_pipeline(
     entry: &str,
     constants: &[(&str, f64)],
 ) -> Result<wgpu::ComputePipeline, AoError> {
-    crate::gpu::validated(device, label, || {
+    validated(device, label, || {
         device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
@@ -130,27 +149,6 @@ impl<K: std::hash::Hash + Eq, V: Clone> PipelineCache<K, V> {
     }
 }
 
-/// A 2-D texture of `width` x `height`, one mip level, one sample, for `usage`.
-pub(crate) fn texture_2d(
-    device: &wgpu::Device,
-    label: &str,
-    width: u32,
-    height: u32,
-    format: wgpu::TextureFormat,
-    usage: wgpu::TextureUsages,
-) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats: &[],
-    })
-}
-
 pub(crate) fn view(texture: &wgpu::Texture) -> wgpu::TextureView {
     texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
@@ -166,7 +164,7 @@ pub(crate) fn storage_buffer_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 /// Layout entries numbered in order from `first`: `entries(0, [a, b, c])` binds a at 0, b at 1, c at 2.
-pub(crate) fn entries<const N: usize>(first: u32, kinds: [fn(u32) -> wgpu::BindGroupLayoutEntry; N]) -> [wgpu::BindGroupLayoutEntry; N] {
+pub fn entries<const N: usize>(first: u32, kinds: [fn(u32) -> wgpu::BindGroupLayoutEntry; N]) -> [wgpu::BindGroupLayoutEntry; N] {
     let mut binding = first;
     kinds.map(|make| {
         let entry = make(binding);
@@ -176,7 +174,7 @@ pub(crate) fn entries<const N: usize>(first: u32, kinds: [fn(u32) -> wgpu::BindG
 }
 
 /// Bind group entries numbered in order from `first`, as `entries` numbered their layout.
-pub(crate) fn resources<'a, const N: usize>(first: u32, resources: [wgpu::BindingResource<'a>; N]) -> [wgpu::BindGroupEntry<'a>; N] {
+pub fn resources<'a, const N: usize>(first: u32, resources: [wgpu::BindingResource<'a>; N]) -> [wgpu::BindGroupEntry<'a>; N] {
     let mut binding = first;
     resources.map(|resource| {
         let entry = wgpu::BindGroupEntry { binding, resource };

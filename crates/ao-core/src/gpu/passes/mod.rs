@@ -5,6 +5,10 @@
 //! `AoPasses` owns pipelines, layouts and the constant pattern table; `AoTargets` owns the size-dependent AO
 //! textures and is rebuilt on resize. Work the view does not need is skipped: s = 0 clears the raw target to
 //! 1 without running the estimate, and the filter runs only when asked for and wider than one tap.
+//!
+//! Each pass is a part of its own file (`EstimatePass`, `FilterPass`, `HalfRes`, `DepthPyramid`) that knows
+//! nothing of the others; `AoPasses` here holds them with what they share (the uniform, the frame and the
+//! accumulation's state) and decides which run, in what order and at what size.
 
 mod estimate;
 mod filter;
@@ -13,50 +17,27 @@ mod layout;
 mod pyramid;
 mod targets;
 
-use std::sync::Mutex;
-
-use wgpu::util::DeviceExt;
-
 pub use estimate::reshapes;
-use layout::storage_buffer_entry;
-pub use layout::PipelineCache;
-pub(crate) use layout::{compute_pipeline, dispatch, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry, view};
-pub(crate) use layout::{entries, resources};
-pub(crate) use layout::{storage_texture_entry_as, texture_2d};
-pub(crate) use targets::ao_texture;
-pub use targets::{AoInputs, AoStage, AoTargets, EstimateHints, GpuGBuffer, AO_FORMAT, SUMS_FORMAT};
+pub(crate) use layout::{compute_pipeline, dispatch, params_entry, pipeline_layout, storage_texture_entry, texture_entry, uniform_entry};
+pub use layout::{entries, resources, PipelineCache, Recorder, WORKGROUP_SIZE};
+pub(crate) use layout::{storage_texture_entry_as, view};
+pub(crate) use targets::{ao_texture, texture_2d};
+pub use targets::{filter_runs, AoInputs, AoStage, AoTargets, EstimateHints, GpuGBuffer, AO_FORMAT};
 
-use estimate::EstimateVariant;
-use filter::FilterVariant;
-use half_res::Half;
-use pyramid::Pyramid;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
-use super::shaders;
-use super::timer::GpuTimer;
-use super::uniform::AoUniform;
-use crate::{cpu, pattern, AoError, AoParams, Method, Projection};
+use estimate::{record_clear, EstimatePass, EstimateRun, Sums};
+use filter::FilterPass;
+use half_res::HalfRes;
+use pyramid::DepthPyramid;
+use targets::check_sizes;
 
-/// What recording a pass needs besides its own inputs: the device, the queue (the estimate writes the
-/// uniform through it), the encoder the passes go into and the timer that times them.
-pub struct Recorder<'a> {
-    /// The device pipelines, bind groups and scratch textures are made on.
-    pub device: &'a wgpu::Device,
-    /// The queue uniforms and buffers are written through before the encoder is submitted.
-    pub queue: &'a wgpu::Queue,
-    /// The encoder the passes are recorded into; the caller submits it.
-    pub encoder: &'a mut wgpu::CommandEncoder,
-    /// Hands out the passes' timestamp slots (none where the device has no timestamps).
-    pub timer: &'a mut GpuTimer,
-}
-
-/// Side of the square workgroup of every AO pass (`@workgroup_size(8, 8, 1)` in the WGSL; a test holds
-/// them equal).
-pub const WORKGROUP_SIZE: u32 = 8;
-
-/// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
-pub fn filter_runs(params: &AoParams) -> bool {
-    params.filter_radius() > 0 && params.samples > 0
-}
+use crate::cpu::half_res::{half_params, half_projection};
+use crate::error::AoError;
+use crate::gpu::context::validated;
+use crate::gpu::uniform::AoUniform;
+use crate::params::{AoParams, Temporal};
+use crate::projection::Projection;
 
 /// Pipelines, layouts and constant buffers of the estimate and the filter.
 ///
@@ -66,182 +47,41 @@ pub fn filter_runs(params: &AoParams) -> bool {
 /// the branches, which measured clearly faster on lavapipe (docs/performance.md, "Parameter buffers and
 /// pipeline constants").
 pub struct AoPasses {
-    estimate_layout: wgpu::BindGroupLayout,
-    estimate_pipeline_layout: wgpu::PipelineLayout,
-    /// One module per method, in `Method::ALL` order.
-    estimate_modules: Vec<wgpu::ShaderModule>,
-    estimates: PipelineCache<EstimateVariant, wgpu::ComputePipeline>,
-    filter_layout: wgpu::BindGroupLayout,
-    filter_pipeline_layout: wgpu::PipelineLayout,
-    filter_module: wgpu::ShaderModule,
-    /// (horizontal, vertical) per filter radius and edge weight.
-    filters: PipelineCache<FilterVariant, (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
+    estimate: EstimatePass,
+    filter: FilterPass,
+    half: HalfRes,
+    pyramid: DepthPyramid,
     uniform: wgpu::Buffer,
-    pattern: wgpu::Buffer,
-    mip_layout: wgpu::BindGroupLayout,
-    mip_pipeline: wgpu::ComputePipeline,
-    /// The depth pyramid, made again when the depth buffer's size changes.
-    pyramid: Mutex<Option<Pyramid>>,
-    half_module: wgpu::ShaderModule,
-    down_layout: wgpu::BindGroupLayout,
-    down_pipeline_layout: wgpu::PipelineLayout,
-    up_layout: wgpu::BindGroupLayout,
-    up_pipeline_layout: wgpu::PipelineLayout,
-    /// (downsample, upsample) per (full guard, half guard).
-    half_pipelines: PipelineCache<(u32, u32), (wgpu::ComputePipeline, wgpu::ComputePipeline)>,
-    half: Mutex<Option<Half>>,
-    /// The G-buffer key (`EstimateHints::gbuffer_key`) and size the half-size G-buffer was last
-    /// downsampled from.
-    half_source: Mutex<Option<(u64, u32, u32, u32)>>,
     /// The frame of an accumulation the next uniform is written for (`set_frame`).
-    frame: std::sync::atomic::AtomicU32,
+    frame: AtomicU32,
     /// Whether a `TemporalPass` accumulates the next estimates (`set_accumulating`).
-    accumulating: std::sync::atomic::AtomicBool,
-    /// The history of the accumulation the filter runs after (`set_filter_history`).
-    filter_history: Mutex<Option<wgpu::Texture>>,
-    /// A 1x1 texture bound in its place when the filter does not read it.
-    history_stand_in: wgpu::Texture,
-    /// 1x1 sums textures bound where the estimate neither writes nor reads the sums target: (written, read).
-    sums_stand_ins: (wgpu::Texture, wgpu::Texture),
+    accumulating: AtomicBool,
 }
 
 impl AoPasses {
     /// Builds the pipelines; a shader or layout the device rejects comes back as an error.
     pub fn new(device: &wgpu::Device) -> Result<Self, AoError> {
-        super::validated(device, "building the AO pipelines", || Self::build(device))
-    }
-
-    fn build(device: &wgpu::Device) -> Self {
-        let estimate_modules = Method::ALL
-            .iter()
-            .map(|method| {
-                device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(&format!("ao_estimate_{method}_shader")),
-                    source: wgpu::ShaderSource::Wgsl(shaders::compose_estimate(*method).into()),
-                })
-            })
-            .collect();
-        let filter_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ao_filter_shader"),
-            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::AO_FILTER).into()),
-        });
-        let estimate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ao_estimate_bind_group_layout"),
-            entries: &entries(
-                0,
-                [
-                    params_entry,
-                    texture_entry,
-                    texture_entry,
-                    storage_buffer_entry,
-                    storage_texture_entry,
-                    texture_entry,
-                    |b| storage_texture_entry_as(b, SUMS_FORMAT),
-                    texture_entry,
-                ],
-            ),
-        });
-        let mip_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("depth_mips_bind_group_layout"),
-            entries: &entries(0, [texture_entry, |b| storage_texture_entry_as(b, wgpu::TextureFormat::R32Float)]),
-        });
-        let mip_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("depth_mips_shader"),
-            source: wgpu::ShaderSource::Wgsl(shaders::DEPTH_MIPS.into()),
-        });
-        let mip_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("depth_mips_pipeline"),
-            layout: Some(&pipeline_layout(device, "depth_mips_pipeline_layout", &mip_layout)),
-            module: &mip_module,
-            entry_point: Some("downsample"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let down_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("half_down_bind_group_layout"),
-            entries: &entries(
-                0,
-                [
-                    texture_entry,
-                    texture_entry,
-                    |b| storage_texture_entry_as(b, wgpu::TextureFormat::R32Float),
-                    |b| storage_texture_entry_as(b, wgpu::TextureFormat::Rgba16Float),
-                ],
-            ),
-        });
-        let up_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("half_up_bind_group_layout"),
-            // After the downsample's four: both entry points live in one module.
-            entries: &entries(4, [texture_entry, texture_entry, texture_entry, storage_texture_entry]),
-        });
-        let half_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("half_res_shader"),
-            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::HALF_RES).into()),
-        });
-        let filter_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ao_filter_bind_group_layout"),
-            entries: &entries(0, [params_entry, texture_entry, storage_texture_entry, texture_entry]),
-        });
-        let estimate_pipeline_layout = pipeline_layout(device, "ao_estimate_pipeline_layout", &estimate_layout);
-        let filter_pipeline_layout = pipeline_layout(device, "ao_filter_pipeline_layout", &filter_layout);
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("ao_uniform"),
-            size: std::mem::size_of::<AoUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let pattern = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("ao_pattern_table"),
-            contents: bytemuck::cast_slice(&pattern::pattern_table()),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        Self {
-            estimate_layout,
-            estimate_pipeline_layout,
-            estimate_modules,
-            estimates: PipelineCache::default(),
-            filter_layout,
-            filter_pipeline_layout,
-            filter_module,
-            filters: PipelineCache::default(),
-            uniform,
-            pattern,
-            mip_layout,
-            mip_pipeline,
-            pyramid: Mutex::new(None),
-            down_pipeline_layout: pipeline_layout(device, "half_down_pipeline_layout", &down_layout),
-            up_pipeline_layout: pipeline_layout(device, "half_up_pipeline_layout", &up_layout),
-            half_module,
-            down_layout,
-            up_layout,
-            half_pipelines: PipelineCache::default(),
-            half: Mutex::new(None),
-            half_source: Mutex::new(None),
-            frame: std::sync::atomic::AtomicU32::new(0),
-            accumulating: std::sync::atomic::AtomicBool::new(false),
-            filter_history: Mutex::new(None),
-            history_stand_in: device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("ao_filter_history_stand_in"),
-                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::R32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
+        validated(device, "building the AO pipelines", || Self {
+            estimate: EstimatePass::new(device),
+            filter: FilterPass::new(device),
+            half: HalfRes::new(device),
+            pyramid: DepthPyramid::new(device),
+            uniform: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ao_uniform"),
+                size: std::mem::size_of::<AoUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
             }),
-            sums_stand_ins: (
-                texture_2d(device, "ao_sums_written_stand_in", 1, 1, SUMS_FORMAT, wgpu::TextureUsages::STORAGE_BINDING),
-                texture_2d(device, "ao_sums_read_stand_in", 1, 1, SUMS_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING),
-            ),
-        }
+            frame: AtomicU32::new(0),
+            accumulating: AtomicBool::new(false),
+        })
     }
 
     /// Sets the frame of an accumulation the next estimates are for: with `temporal = accumulate` the
     /// pattern turns by `pattern::frame_offsets(frame)` (frame 0 is the still frame's pattern); without, it
     /// is ignored.
     pub fn set_frame(&self, frame: u32) {
-        self.frame.store(frame, std::sync::atomic::Ordering::Relaxed);
+        self.frame.store(frame, Ordering::Relaxed);
     }
 
     /// Says whether a `TemporalPass` will accumulate the next estimates (`Accumulation` in the viewer sets
@@ -249,22 +89,22 @@ impl AoPasses {
     /// accumulation instead of in the raw target; without it such an estimate is a still frame's estimate
     /// with the frame's turn of the pattern, in the raw target as always.
     pub fn set_accumulating(&self, accumulating: bool) {
-        self.accumulating.store(accumulating, std::sync::atomic::Ordering::Relaxed);
+        self.accumulating.store(accumulating, Ordering::Relaxed);
     }
 
     /// Whether the estimates for `params` are accumulated (`set_accumulating` and `temporal = accumulate`).
     pub fn accumulates(&self, params: &AoParams) -> bool {
-        params.temporal == crate::Temporal::Accumulate && self.accumulating.load(std::sync::atomic::Ordering::Relaxed)
+        params.temporal == Temporal::Accumulate && self.accumulating.load(Ordering::Relaxed)
     }
 
     /// How many pipelines the passes have built so far (`PipelineCache::built`).
     pub fn pipelines_built(&self) -> usize {
-        self.estimates.built() + self.filters.built() + self.half_pipelines.built()
+        self.estimate.built() + self.filter.built() + self.half.built()
     }
 
     /// The frame `set_frame` last set.
     pub fn frame(&self) -> u32 {
-        self.frame.load(std::sync::atomic::Ordering::Relaxed)
+        self.frame.load(Ordering::Relaxed)
     }
 
     /// Writes the uniform for `params` (the estimate does this itself; views that only need the parameters,
@@ -272,7 +112,7 @@ impl AoPasses {
     pub fn write_uniform(&self, queue: &wgpu::Queue, params: &AoParams, projection: &Projection, out_size: [u32; 2]) {
         // At half resolution the passes that read it run on the half-size image.
         let uniform = if params.half_resolution {
-            AoUniform::new(&cpu::half_params(params), &cpu::half_projection(projection, params.guard_band_px), out_size.map(|v| v.div_ceil(2)), self.frame())
+            AoUniform::new(&half_params(params), &half_projection(projection, params.guard_band_px), out_size.map(|v| v.div_ceil(2)), self.frame())
         } else {
             AoUniform::new(params, projection, out_size, self.frame())
         };
@@ -294,6 +134,176 @@ impl AoPasses {
             self.record_filter(rec, inputs, targets, params)?;
         }
         Ok(())
+    }
+
+    /// Records the estimate alone (s = 0: a clear to A = 1) and writes the uniform the filter uses too.
+    pub fn record_estimate(&self, rec: &mut Recorder<'_>, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> Result<(), AoError> {
+        self.record_estimate_with(rec, inputs, targets, params, EstimateHints::default())
+    }
+
+    /// `record_estimate` with what the caller knows of the frame (`EstimateHints`).
+    pub fn record_estimate_with(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        hints: EstimateHints,
+    ) -> Result<(), AoError> {
+        check_sizes(inputs, targets, params)?;
+        if params.half_resolution && params.samples > 0 {
+            return self.record_half_estimate(rec, inputs, targets, params, hints);
+        }
+        let sums = if hints.keep_sums && reshapes(params, params) { Sums::Keep } else { Sums::Off };
+        self.write_uniform(rec.queue, params, &inputs.projection, [targets.width, targets.height]);
+        if params.samples == 0 {
+            // A = 1 everywhere: clear instead of estimating.
+            record_clear(rec.encoder, targets);
+            return Ok(());
+        }
+        let pipeline = self.estimate.pipeline(rec.device, params, sums)?;
+        rec.encoder.push_debug_group("ao_estimate");
+        // The pyramid is built in the same submission, so its cost counts in the estimate's time.
+        let (pyramid, levels) = self.pyramid.texture(rec.device, (inputs.depth.width(), inputs.depth.height()));
+        if params.depth_mips {
+            self.pyramid.record(rec.device, rec.encoder, &view(inputs.depth), &pyramid, levels);
+        }
+        let run = EstimateRun { pipeline: &pipeline, uniform: &self.uniform, pyramid: &pyramid, sums, accumulating: self.accumulates(params) };
+        self.estimate.record(rec, inputs, targets, &run);
+        rec.encoder.pop_debug_group();
+        Ok(())
+    }
+
+    /// The estimate at half resolution: the G-buffer point-sampled to half size (kept while `hints`'
+    /// G-buffer key stays the same), the estimate there, and its raw AO brought to full size when
+    /// `hints.raw_full_size` (the filter, when it runs, does the same with its output).
+    fn record_half_estimate(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        hints: EstimateHints,
+    ) -> Result<(), AoError> {
+        let guard = params.guard_band_px;
+        let (depth, normal, half) = self.half.record_downsample(rec.device, rec.encoder, inputs, guard, hints.gbuffer_key)?;
+        let half_inputs = AoInputs { depth: &depth, normal: &normal, projection: half_projection(&inputs.projection, guard) };
+        self.record_estimate(rec, &half_inputs, &half, &half_params(params))?;
+        if !hints.raw_full_size {
+            return Ok(());
+        }
+        self.half.record_upsample(rec.device, rec.encoder, inputs, &half.raw, &targets.raw, guard)
+    }
+
+    /// Makes the raw estimate for `params` from the sums an estimate for `kept` left (recorded with
+    /// `EstimateHints::keep_sums` into these `targets`, from the same inputs, nothing recorded into them
+    /// since): where `reshapes(kept, params)`, without sampling, the same texels bit for bit as an estimate
+    /// for `params`; elsewhere an `AoError::Unsupported` naming why (inputs of another size: `AoError::Size`),
+    /// and nothing is recorded. Writes the
+    /// uniform the filter uses, as `record_estimate` does; timed as `Pass::AoReshape`.
+    pub fn record_reshape(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        kept: &AoParams,
+        params: &AoParams,
+    ) -> Result<(), AoError> {
+        check_sizes(inputs, targets, params)?;
+        if !reshapes(kept, params) {
+            return Err(AoError::Unsupported(
+                "a reshape needs full resolution, no accumulation, s > 0, and the kept estimate's parameters but for sigma and contrast".into(),
+            ));
+        }
+        if !targets.has_sums() {
+            return Err(AoError::Unsupported("no estimate has kept its sums in these targets (EstimateHints::keep_sums)".into()));
+        }
+        self.write_uniform(rec.queue, params, &inputs.projection, [targets.width, targets.height]);
+        let pipeline = self.estimate.pipeline(rec.device, params, Sums::Reshape)?;
+        let (pyramid, _) = self.pyramid.texture(rec.device, (inputs.depth.width(), inputs.depth.height()));
+        let run = EstimateRun { pipeline: &pipeline, uniform: &self.uniform, pyramid: &pyramid, sums: Sums::Reshape, accumulating: false };
+        self.estimate.record(rec, inputs, targets, &run);
+        Ok(())
+    }
+
+    /// The history of the accumulation the next filter runs after (`TemporalPass::record` sets it): with
+    /// `temporal = accumulate` the filter's centre weighs by its history lengths (`temporal_sharpen`).
+    pub fn set_filter_history(&self, history: Option<wgpu::Texture>) {
+        self.filter.set_history(history);
+    }
+
+    /// Records both filter passes over the raw estimate, with the uniform the last `record_estimate` wrote
+    /// (the same `params`). Does nothing where the filter does not run (width 1 or s = 0).
+    pub fn record_filter(&self, rec: &mut Recorder<'_>, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> Result<(), AoError> {
+        self.record_filter_with(rec, inputs, targets, params, true)
+    }
+
+    /// `record_filter`, where at half resolution the filtered image is brought to full size only when
+    /// `filtered_full_size`; otherwise it stays at half size (`half_filtered`) for a pass that upsamples it
+    /// as it reads it (the shading does), and `record_half_upsample` brings it up later.
+    pub fn record_filter_with(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        filtered_full_size: bool,
+    ) -> Result<(), AoError> {
+        if !filter_runs(params) {
+            return Ok(());
+        }
+        if !params.half_resolution {
+            return self.filter.record(rec, &self.uniform, targets, params);
+        }
+        // The half-size image, then its filtered AO brought to full size.
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        let (_, _, half) = self.half.resources(rec.device, gw, gh, params.guard_band_px);
+        self.record_filter(rec, inputs, &half, &half_params(params))?;
+        if !filtered_full_size {
+            return Ok(());
+        }
+        self.half.record_upsample(rec.device, rec.encoder, inputs, &half.filtered, &targets.filtered, params.guard_band_px)
+    }
+
+    /// The half-resolution image of `stage` held for a full G-buffer of `gw` x `gh` with `guard` px of
+    /// guard band (what `record_estimate_with` or `record_filter_with` left at half size), if one is held.
+    pub fn half_image(&self, gw: u32, gh: u32, guard: u32, stage: AoStage) -> Option<wgpu::Texture> {
+        self.half.image(gw, gh, guard, stage)
+    }
+
+    /// Brings the last half-resolution image of `stage` (left at half size by `record_estimate_with`
+    /// without `raw_full_size`, or by `record_filter_with` without `filtered_full_size`, for these `inputs`
+    /// and `params`) to full size in `targets`. Errors when the half-size image held is for another
+    /// G-buffer size.
+    pub fn record_half_upsample(
+        &self,
+        rec: &mut Recorder<'_>,
+        inputs: &AoInputs<'_>,
+        targets: &AoTargets,
+        params: &AoParams,
+        stage: AoStage,
+    ) -> Result<(), AoError> {
+        let (gw, gh, guard) = (inputs.depth.width(), inputs.depth.height(), params.guard_band_px);
+        let half =
+            self.half_image(gw, gh, guard, stage).ok_or_else(|| AoError::Size(format!("no half-resolution {stage:?} image held for a {gw}x{gh} G-buffer")))?;
+        self.half.record_upsample(rec.device, rec.encoder, inputs, &half, targets.image(stage), guard)
+    }
+
+    /// Where an accumulation of `params` runs: `targets` and the projection of `inputs` at full resolution;
+    /// at half resolution the half-size targets the estimate wrote and their projection.
+    pub fn accumulation_targets(&self, device: &wgpu::Device, inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> (AoTargets, Projection) {
+        if !(params.half_resolution && params.samples > 0) {
+            return (targets.clone(), inputs.projection);
+        }
+        let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+        let (_, _, half) = self.half.resources(device, gw, gh, params.guard_band_px);
+        (half, half_projection(&inputs.projection, params.guard_band_px))
+    }
+
+    /// The depth pyramid the last estimate with `depth_mips` read, level 1 first: (width, height, depths), as
+    /// `cpu::depth_pyramid` gives them (for tests).
+    pub fn read_depth_pyramid(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<(u32, u32, Vec<f32>)>, AoError> {
+        self.pyramid.read(device, queue)
     }
 }
 

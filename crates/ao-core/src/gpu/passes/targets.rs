@@ -3,8 +3,10 @@
 
 use wgpu::util::DeviceExt;
 
-use super::filter_runs;
-use crate::{cpu, AoParams, Projection};
+use crate::cpu;
+use crate::error::AoError;
+use crate::params::AoParams;
+use crate::projection::Projection;
 
 /// The G-buffer textures the passes read and the projection that made them.
 pub struct AoInputs<'a> {
@@ -87,7 +89,7 @@ pub const SUMS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 /// next, with `extra` uses besides.
 pub(crate) fn ao_texture(device: &wgpu::Device, label: &str, width: u32, height: u32, extra: wgpu::TextureUsages) -> wgpu::Texture {
     let usage = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | extra;
-    super::texture_2d(device, label, width, height, AO_FORMAT, usage)
+    texture_2d(device, label, width, height, AO_FORMAT, usage)
 }
 
 impl AoTargets {
@@ -102,7 +104,7 @@ impl AoTargets {
     pub(super) fn sums(&self, device: &wgpu::Device) -> &wgpu::Texture {
         self.sums.get_or_init(|| {
             let usage = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING;
-            super::texture_2d(device, "ao_sums_target", self.width, self.height, SUMS_FORMAT, usage)
+            texture_2d(device, "ao_sums_target", self.width, self.height, SUMS_FORMAT, usage)
         })
     }
 
@@ -178,4 +180,51 @@ impl Default for EstimateHints {
     fn default() -> Self {
         Self { raw_full_size: true, gbuffer_key: None, keep_sums: false }
     }
+}
+
+/// A 2-D texture of `width` x `height`, one mip level, one sample, for `usage`.
+pub(crate) fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// Whether the reconstruction runs for `params` (wider than one tap, and an estimate to filter).
+pub fn filter_runs(params: &AoParams) -> bool {
+    params.filter_radius() > 0 && params.samples > 0
+}
+
+/// Checks `params` and that the G-buffer `inputs` are the size of `targets` with the guard band.
+pub(crate) fn check_sizes(inputs: &AoInputs<'_>, targets: &AoTargets, params: &AoParams) -> Result<(), AoError> {
+    params.validate()?;
+    let guard = 2 * params.guard_band_px;
+    let (gw, gh) = (inputs.depth.width(), inputs.depth.height());
+    if gw != targets.width + guard || gh != targets.height + guard {
+        return Err(AoError::Size(format!(
+            "G-buffer is {gw}x{gh}, but AO targets of {}x{} with a guard band of {} px need {}x{}",
+            targets.width,
+            targets.height,
+            params.guard_band_px,
+            targets.width + guard,
+            targets.height + guard
+        )));
+    }
+    if inputs.normal.width() != gw || inputs.normal.height() != gh {
+        return Err(AoError::Size(format!("normal texture is {}x{}, depth is {gw}x{gh}", inputs.normal.width(), inputs.normal.height())));
+    }
+    Ok(())
 }

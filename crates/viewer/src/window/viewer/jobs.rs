@@ -16,7 +16,7 @@ impl Viewer {
     /// The finished reference for the current view as an image, and its geometry mask; `needed_for` ends the
     /// message when there is none.
     fn current_reference(&self, needed_for: &str) -> Result<(crate::files::compare::FloatImage, Vec<bool>)> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else {
+        let (Some(job), Some((reference, false))) = (self.measured.reference.as_ref(), self.finished_reference()) else {
             bail!("trace a reference for this view first (Reference section); {needed_for}");
         };
         Ok((crate::measure::truth::reference_image(&reference, job.width, job.height), job.mask.clone()))
@@ -35,7 +35,7 @@ impl Viewer {
         let total = configs.len();
         let work = MeasureWork {
             ctx: self.renderer.ctx.clone(),
-            scene: Arc::clone(&self.gpu_scene),
+            scene: Arc::clone(&self.loaded.gpu),
             camera: self.controller.camera(),
             params: self.params,
             configs,
@@ -43,13 +43,13 @@ impl Viewer {
             mask,
         };
         // A running sweep is stopped when this one replaces it.
-        self.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
+        self.measured.measure = Some(Measure { total, work: Background::spawn("ao-measure", "measuring", move |rows, stop| work.run(rows, stop))? });
         Ok(format!("measuring {total} settings against the reference"))
     }
 
     /// Applies a measured configuration to the live view.
     pub fn apply_measured(&mut self, row: usize) {
-        if let Some(measured) = self.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
+        if let Some(measured) = self.measured.measure.as_ref().and_then(|m| m.rows().get(row).copied()) {
             self.params = measured.setting.params(&self.params);
             self.render_scale = measured.setting.scale;
             self.dirty = true;
@@ -83,16 +83,8 @@ impl MeasureWork {
             if stop() {
                 break;
             }
-            let m = crate::measure::sweep::measure(
-                &mut renderer,
-                &self.scene,
-                &self.camera,
-                &self.params,
-                setting,
-                &truths,
-                crate::measure::sweep::WARM_UP_FRAMES,
-                crate::measure::sweep::TIMED_FRAMES,
-            )?;
+            let mut shot = crate::measure::sweep::Shot { renderer: &mut renderer, scene: &self.scene, camera: &self.camera };
+            let m = crate::measure::sweep::measure(&mut shot, &self.params, setting, &truths, crate::measure::sweep::Frames::WINDOW)?;
             lock(rows).push(MeasuredRow { setting, ms: m.ms, rmse: m.errors[0].rmse, filter_gain: m.filter.gain });
         }
         Ok(())
@@ -104,8 +96,8 @@ impl Viewer {
     /// thread of its own with its own renderer on the same device and scene.
     pub fn start_fit(&mut self, budget_ms: f64) -> Result<String> {
         let (reference, mask) = self.current_reference("the fit matches it")?;
-        let held = crate::measure::truth::reference_fields(self.reference.as_ref().context("no reference")?.kind);
-        let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.gpu_scene), self.controller.camera(), self.params);
+        let held = crate::measure::truth::reference_fields(self.measured.reference.as_ref().context("no reference")?.kind);
+        let (ctx, scene, camera, params) = (self.renderer.ctx.clone(), Arc::clone(&self.loaded.gpu), self.controller.camera(), self.params);
         let grid = crate::measure::fit::grid();
         let total = grid.len();
         let work = Background::spawn("ao-fit", "fitting", move |progress: &FitProgress, stop| {
@@ -137,13 +129,13 @@ impl Viewer {
             )?;
             Ok(())
         })?;
-        self.fit = Some(FitState { budget_ms, total, work });
+        self.measured.fit = Some(FitState { budget_ms, total, work });
         Ok(format!("fitting to the reference within {budget_ms:.1} ms"))
     }
 
     /// Applies the fit's best parameters.
     pub fn apply_fit(&mut self) {
-        if let Some(fitted) = self.fit.as_ref().and_then(FitState::best) {
+        if let Some(fitted) = self.measured.fit.as_ref().and_then(FitState::best) {
             self.params = fitted.params;
             self.dirty = true;
         }

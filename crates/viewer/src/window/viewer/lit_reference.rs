@@ -7,7 +7,6 @@ use anyhow::{Context, Result};
 
 use crate::gpu::render::{FrameTargets, Present, View, ViewSpec};
 use crate::measure::lit::{self, LitSplit};
-use crate::model::environment::Environment;
 use crate::window::background::{lock, Background, LitProgress, LitReferenceJob};
 
 use super::Viewer;
@@ -23,25 +22,21 @@ impl Viewer {
         };
         let targets = FrameTargets::new(&self.renderer.ctx.device, width, height, self.params.guard_band_px);
         let camera = self.camera();
-        self.renderer.render(&self.gpu_scene, &camera, &self.params, &ViewSpec::single(View::Lit), &targets, Present::Linear)?;
-        let (samples, pixels) = lit::lit_pixels(&self.renderer, &targets, &camera, &self.gpu_scene)?;
-        let geometry = crate::measure::truth::TraceGeometry::of(&self.scene);
-        let environment_path = self.environment_path.clone();
+        self.renderer.render(&self.loaded.gpu, &camera, &self.params, &ViewSpec::single(View::Lit), &targets, Present::Linear)?;
+        let (samples, pixels) = lit::lit_pixels(&self.renderer, &targets, &camera, &self.loaded.gpu)?;
+        let geometry = crate::measure::truth::TraceGeometry::of(&self.loaded.scene);
+        let environment = self.renderer.environment().clone();
         let radius = self.params.radius;
         let truth = crate::measure::truth::truth_params(&self.params, ao_truth::Kind::Ao, spp, 1, None);
         let traced = pixels.clone();
         let work = Background::spawn("ao-lit-reference", "tracing the lit frame", move |progress: &LitProgress, _stop| {
-            let environment = match &environment_path {
-                Some(path) => Environment::load(path)?,
-                None => Environment::procedural(),
-            };
             let tracer = geometry.tracer();
             let reference = lit::trace_lit(&tracer, &samples, &traced, &environment, radius, spp, 1);
             let ao = ao_truth::integrate(&tracer, &samples, &truth, |_, _| {});
             *lock(&progress.result) = Some((reference, ao.values));
             Ok(())
         })?;
-        self.lit_reference = Some(LitReferenceJob { spp, work, pixels, recipe: self.recipe(), split: None });
+        self.measured.lit_reference = Some(LitReferenceJob { spp, work, pixels, recipe: self.recipe(), split: None });
         Ok(format!("tracing the lit frame, {spp} rays per pixel for each lobe"))
     }
 
@@ -49,7 +44,7 @@ impl Viewer {
     /// holds (the scene, the camera, the size, the radius, the environment: the AO's other settings and
     /// the shading's change the lit frame measured against it, not the reference).
     pub fn lit_reference_changes(&self) -> Vec<String> {
-        let Some(job) = &self.lit_reference else { return Vec::new() };
+        let Some(job) = &self.measured.lit_reference else { return Vec::new() };
         let (was, now) = (&job.recipe, self.recipe());
         let mut changes = Vec::new();
         for (what, changed) in [
@@ -72,9 +67,9 @@ impl Viewer {
         if !self.lit_reference_changes().is_empty() {
             return Ok(None);
         }
-        let Some(mut job) = self.lit_reference.take() else { return Ok(None) };
+        let Some(mut job) = self.measured.lit_reference.take() else { return Ok(None) };
         let result = self.measure_lit(&mut job);
-        self.lit_reference = Some(job);
+        self.measured.lit_reference = Some(job);
         result
     }
 
@@ -87,7 +82,7 @@ impl Viewer {
         let Some((reference, ao)) = lock(&job.work.progress().result).clone() else { return Ok(None) };
         let targets = FrameTargets::new(&self.renderer.ctx.device, job.recipe.width, job.recipe.height, self.params.guard_band_px);
         let camera = self.camera();
-        let shot = lit::Shot { scene: &self.gpu_scene, camera: &camera, targets: &targets };
+        let shot = lit::Shot { scene: &self.loaded.gpu, camera: &camera, targets: &targets };
         let split = lit::measure(&mut self.renderer, shot, &self.params, (&job.pixels, &reference), &ao, &[self.params.method])?;
         job.split = Some((self.params, split.clone()));
         Ok(Some(split))

@@ -5,6 +5,7 @@
 
 mod jobs;
 mod lit_reference;
+mod parts;
 mod pin;
 mod reference;
 mod scene_rule;
@@ -19,13 +20,13 @@ use ao_core::AoParams;
 
 use crate::files::output;
 use crate::files::recipe::Recipe;
-use crate::gpu::render::{FrameTargets, GpuScene, PassTimes, Present, Renderer, ViewSpec};
+use crate::gpu::render::{FrameTargets, GpuScene, Present, Renderer, ViewSpec};
 use crate::measure::session::{load_scene, prepare, resolve_params, SceneSpec};
 use crate::model::camera::{Camera, OrbitController};
 use crate::model::environment::Environment;
 use crate::model::scene::Scene;
-use crate::window::background::{FitState, Measure, ReferenceJob};
-use crate::window::compare::{CompareMode, Comparison, Pin};
+use crate::window::compare::CompareMode;
+pub use parts::{CompareView, Drag, LastFrame, Loaded, Measured, ReferenceView, Screenshots, DEFAULT_DRAG_BUDGET_MS};
 
 /// What the window opens with.
 #[derive(Clone, Debug)]
@@ -41,16 +42,6 @@ pub struct WindowOptions {
     pub frames: u32,
     /// Where screenshots go (`None`: `files::recent::default_screenshot_dir`).
     pub screenshot_dir: Option<PathBuf>,
-}
-
-/// What the 3-D view shows instead of the live image, from the reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ReferenceView {
-    Off,
-    /// The reference itself, as grey.
-    Reference,
-    /// Live filtered AO minus the reference, signed, with a legend.
-    Error,
 }
 
 /// What the 3-D view shows this frame, decided from the View menu, the Reference section and the Compare
@@ -91,77 +82,30 @@ impl Notice {
 
 pub struct Viewer {
     pub renderer: Renderer,
-    pub scene: Scene,
-    /// `builtin` or the scene's path.
-    pub scene_source: String,
-    /// Shared with the Measure panel's thread.
-    gpu_scene: Arc<GpuScene>,
+    /// The scene on screen and what came with it.
+    pub loaded: Loaded,
     pub params: AoParams,
-    /// What "Reset" returns to: the defaults for this scene.
-    pub default_params: AoParams,
     pub controller: OrbitController,
     /// The Camera path section's path and playback.
     pub player: crate::window::player::PathPlayer,
     pub view: ViewSpec,
     /// Render resolution as a fraction of the view's pixels.
     pub render_scale: f32,
-    pub environment_path: Option<PathBuf>,
     targets: Option<FrameTargets>,
-    pub last_times: PassTimes,
-    /// The AO passes' time (estimate and filter) the last time the estimate ran, with the method it ran.
-    pub last_ao_ms: Option<(ao_core::Method, f64)>,
-    /// The Measure panel sweeps every method (each over its own settings) instead of the live one only.
-    pub measure_all_methods: bool,
-    /// With the view split: the method right of the divider (`None`: the live method on both sides).
-    pub right_method: Option<ao_core::Method>,
-    /// The right method's AO time in the last split frame.
-    pub right_ao_ms: Option<(ao_core::Method, f64)>,
-    /// Where the right method's image waits while the live method renders (see `render_right_method`).
-    split_scratch: Option<wgpu::Texture>,
-    pub frame_ms: f64,
-    /// While a slider of the panel is dragged, the AO renders at half resolution when the last
-    /// full-resolution frame took longer than this many ms (0: never); full resolution again on release.
-    pub drag_budget_ms: f64,
-    /// A slider of the panel is being dragged (set by the window before each frame): the AO parameters
-    /// when the drag began, and whether the drag has changed them since (a drag of the exposure or the
-    /// camera's controls moves no AO parameter and keeps full resolution).
-    slider_drag: Option<(AoParams, bool)>,
-    /// The parameters the last frame was rendered with (`frame_params` then).
-    rendered_params: AoParams,
-    /// The last frame rendered at the parameters' own resolution, ms.
-    full_frame_ms: f64,
-    /// In a drag that has moved only the strength or the contrast, the wall time of its last frame at
-    /// full resolution (which shapes the kept sums again where it can): what such a drag is judged by.
-    shaping_drag_ms: Option<f64>,
-    /// The frame on screen rendered its AO at half resolution because a slider was being dragged.
-    pub drag_half: bool,
+    /// What the last frame took and was rendered with.
+    pub last_frame: LastFrame,
+    /// How a slider drag renders.
+    pub drag: Drag,
+    /// What the scene has been measured and compared against; forgotten with the scene.
+    pub measured: Measured,
+    /// How the pin and the split are shown (kept across scenes).
+    pub compare: CompareView,
     pub notice: Option<Notice>,
     /// Set when anything that changes the image changed.
     pub dirty: bool,
-    pub screenshot_dir: PathBuf,
-    screenshot_count: u32,
-    pub pin: Option<Pin>,
-    pub compare_mode: CompareMode,
-    /// Where the wipe divider sits, as a fraction of the width.
-    pub wipe_at: f32,
-    /// In flick mode: whether the pin is showing.
-    pub flick_pin: bool,
-    /// The numbers for the current live frame against the pin; recomputed after each new frame.
-    pub comparison: Option<Comparison>,
-    /// Counts pins, so the UI knows when to upload a new one.
-    pub pin_generation: u64,
-    pub reference: Option<ReferenceJob>,
-    /// The lit frame's reference (`lit_reference`), with its last split.
-    pub lit_reference: Option<crate::window::background::LitReferenceJob>,
-    pub reference_view: ReferenceView,
-    /// The live AO against the reference, for which reference (its generation) and frame.
-    reference_error: Option<((u64, u64), crate::files::compare::Metrics, crate::files::output::DisplayImage)>,
-    /// The last error split: for which reference (its generation) and parameters.
-    error_split: Option<(u64, AoParams, crate::measure::truth::ErrorSplit)>,
-    /// Counts rendered frames, so views derived from the live image know when to update.
-    pub frame_generation: u64,
-    pub measure: Option<Measure>,
-    pub fit: Option<FitState>,
+    pub screenshots: Screenshots,
+    /// The Measure panel sweeps every method (each over its own settings) instead of the live one only.
+    pub measure_all_methods: bool,
     /// Whether σ is moved with r (keeping σ/r) when the radius changes in the panel.
     pub sigma_follows_radius: bool,
     /// The opening view frames the scene: frame it again once the view's size (its aspect) is known.
@@ -187,57 +131,31 @@ impl Viewer {
         renderer.reuse = true;
         renderer.ao_normal_maps = job.ao_normal_maps;
         if let Some(env) = &job.environment {
-            renderer.set_environment(env);
+            renderer.set_environment(env.clone());
         }
         let gpu_scene = Arc::new(GpuScene::new(&renderer, &job.scene));
         let default_params = job.scene.default_params();
         let controller = OrbitController::from_camera(&job.camera, scale_of(&job.scene));
+        let summary = job.scene.summary();
         Ok(Self {
             renderer,
-            scene_source: args.scene.scene.clone(),
-            gpu_scene,
+            loaded: Loaded { scene: job.scene, source: args.scene.scene.clone(), gpu: gpu_scene, environment_path: args.scene.env.clone(), default_params },
             params: job.params,
-            default_params,
             controller,
             view: args.view,
             render_scale: 1.0,
-            environment_path: args.scene.env.clone(),
             targets: None,
-            last_times: Vec::new(),
-            last_ao_ms: None,
-            measure_all_methods: false,
-            right_method: args.right_method,
-            right_ao_ms: None,
-            split_scratch: None,
-            frame_ms: 0.0,
-            drag_budget_ms: DEFAULT_DRAG_BUDGET_MS,
-            slider_drag: None,
-            rendered_params: job.params,
-            full_frame_ms: 0.0,
-            shaping_drag_ms: None,
-            drag_half: false,
-            notice: Some(Notice::info(job.scene.summary())),
+            last_frame: LastFrame { params: job.params, ..LastFrame::default() },
+            drag: Drag::default(),
+            measured: Measured::default(),
+            compare: CompareView { right_method: args.right_method, ..CompareView::default() },
+            notice: Some(Notice::info(summary)),
             dirty: true,
             player: Default::default(),
-            screenshot_dir: args.screenshot_dir.clone().unwrap_or_else(crate::files::recent::default_screenshot_dir),
-            screenshot_count: 0,
-            pin: None,
-            compare_mode: CompareMode::Off,
-            wipe_at: 0.5,
-            flick_pin: false,
-            comparison: None,
-            pin_generation: 0,
-            reference: None,
-            lit_reference: None,
-            error_split: None,
-            reference_view: ReferenceView::Off,
-            frame_generation: 0,
-            reference_error: None,
-            measure: None,
-            fit: None,
+            screenshots: Screenshots { dir: args.screenshot_dir.clone().unwrap_or_else(crate::files::recent::default_screenshot_dir), count: 0 },
+            measure_all_methods: false,
             sigma_follows_radius: true,
             reframe,
-            scene: job.scene,
         })
     }
 
@@ -259,13 +177,13 @@ impl Viewer {
     /// Loads a scene; on failure the current one stays.
     pub fn open_scene(&mut self, source: &str) -> Result<String> {
         let scene = load_scene(source)?;
-        self.gpu_scene = Arc::new(GpuScene::new(&self.renderer, &scene));
+        self.loaded.gpu = Arc::new(GpuScene::new(&self.renderer, &scene));
         let d = scene.default_params();
         let kept = self.adopt_scene_params(&d);
-        self.default_params = d;
+        self.loaded.default_params = d;
         let camera = scene.default_camera(self.aspect());
         self.controller = OrbitController::from_camera(&camera, scale_of(&scene));
-        self.scene_source = source.to_string();
+        self.loaded.source = source.to_string();
         let mut summary = scene.summary();
         if scene.cameras.is_empty() {
             // An enclosed scene (an atrium, a room) framed whole is seen from outside.
@@ -274,9 +192,9 @@ impl Viewer {
         if !kept.is_empty() {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
-        self.scene = scene;
+        self.loaded.scene = scene;
         // The last AO time was the scene before's.
-        self.last_ao_ms = None;
+        self.last_frame.ao_ms = None;
         let stopped = self.forget_measurements();
         if !stopped.is_empty() {
             summary.push_str(&format!("; stopped, as it was of the scene before: {}", stopped.join(", ")));
@@ -297,23 +215,23 @@ impl Viewer {
         renderer.ao_normal_maps = self.renderer.ao_normal_maps;
         renderer.fuse_upsample = self.renderer.fuse_upsample;
         // The split's scratch texture belonged to the lost device.
-        self.split_scratch = None;
+        self.compare.split_scratch = None;
         let mut note = String::new();
-        if let Some(path) = &self.environment_path {
+        if let Some(path) = &self.loaded.environment_path {
             match Environment::load(path) {
-                Ok(env) => renderer.set_environment(&env),
+                Ok(env) => renderer.set_environment(env),
                 Err(e) => {
                     note = format!("; the environment could not be read again ({e:#}), so the procedural sky is shown");
-                    self.environment_path = None;
+                    self.loaded.environment_path = None;
                 }
             }
         }
-        self.gpu_scene = Arc::new(GpuScene::new(&renderer, &self.scene));
+        self.loaded.gpu = Arc::new(GpuScene::new(&renderer, &self.loaded.scene));
         self.renderer = renderer;
         self.targets = None;
-        self.comparison = None;
+        self.measured.comparison = None;
         self.dirty = true;
-        Ok(format!("renderer rebuilt on {adapter} and {} uploaded again{note}", self.scene_source))
+        Ok(format!("renderer rebuilt on {adapter} and {} uploaded again{note}", self.loaded.source))
     }
 
     /// The 3-D view's width over its height (16:9 before the first frame).
@@ -333,54 +251,55 @@ impl Viewer {
 
     /// The whole scene in view with a margin, at the current field of view and the view's aspect.
     pub fn frame_all(&mut self) {
-        let camera = self.controller.camera().framed_like(&self.scene.bounds(), self.aspect());
-        self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
+        let camera = self.controller.camera().framed_like(&self.loaded.scene.bounds(), self.aspect());
+        self.controller = OrbitController::from_camera(&camera, scale_of(&self.loaded.scene));
         self.dirty = true;
     }
 
     /// Looks through a camera file (a shipped one from the camera menu, say); on failure the camera stays.
     pub fn use_camera_file(&mut self, path: &Path) -> Result<String> {
         let camera = Camera::load(path)?;
-        self.controller = OrbitController::from_camera(&camera, scale_of(&self.scene));
+        self.controller = OrbitController::from_camera(&camera, scale_of(&self.loaded.scene));
         self.dirty = true;
         Ok(format!("camera {}", crate::files::shipped::name_of(path).unwrap_or_else(|| path.display().to_string())))
     }
 
     /// Moves the live view to the pin's camera and view, so the two can be laid over each other again.
     pub fn go_to_pin(&mut self) -> Result<String> {
-        let pin = self.pin.as_ref().context("nothing is pinned")?;
-        self.controller = OrbitController::from_camera(&pin.recipe.camera, scale_of(&self.scene));
+        let pin = self.measured.pin.as_ref().context("nothing is pinned")?;
+        self.controller = OrbitController::from_camera(&pin.recipe.camera, scale_of(&self.loaded.scene));
         self.view = pin.recipe.view;
         self.dirty = true;
         Ok("back at A's camera and view".into())
     }
 
     pub fn use_scene_camera(&mut self, index: usize) {
-        if let Some(c) = self.scene.cameras.get(index) {
-            self.controller = OrbitController::from_camera(&c.camera, scale_of(&self.scene));
+        if let Some(c) = self.loaded.scene.cameras.get(index) {
+            self.controller = OrbitController::from_camera(&c.camera, scale_of(&self.loaded.scene));
             self.dirty = true;
         }
     }
 
     pub fn open_environment(&mut self, path: &Path) -> Result<String> {
         let env = Environment::load(path)?;
-        self.renderer.set_environment(&env);
-        self.environment_path = Some(path.to_path_buf());
+        let said = format!("environment: {}", env.name);
+        self.renderer.set_environment(env);
+        self.loaded.environment_path = Some(path.to_path_buf());
         self.dirty = true;
-        Ok(format!("environment: {}", env.name))
+        Ok(said)
     }
 
     pub fn procedural_environment(&mut self) {
-        self.renderer.set_environment(&Environment::procedural());
-        self.environment_path = None;
+        self.renderer.set_environment(Environment::procedural());
+        self.loaded.environment_path = None;
         self.dirty = true;
     }
 
     /// Applies a preset on top of the current parameters; any bad key leaves them untouched.
     pub fn load_preset(&mut self, path: &Path) -> Result<String> {
-        let args = SceneSpec { scene: self.scene_source.clone(), presets: vec![path.to_path_buf()], ..SceneSpec::default() };
+        let args = SceneSpec { scene: self.loaded.source.clone(), presets: vec![path.to_path_buf()], ..SceneSpec::default() };
         // Presets apply over the scene's defaults, as on the command line.
-        let params = resolve_params(&self.scene, &args)?;
+        let params = resolve_params(&self.loaded.scene, &args)?;
         self.params = params;
         self.dirty = true;
         Ok(format!("preset {} loaded", crate::files::shipped::name_of(path).unwrap_or_else(|| path.display().to_string())))
@@ -394,8 +313,8 @@ impl Viewer {
     pub fn recipe(&self) -> Recipe {
         let (w, h) = self.targets.as_ref().map(|t| (t.width, t.height)).unwrap_or((1, 1));
         Recipe {
-            scene: self.scene_source.clone(),
-            environment: self.environment_path.as_ref().map(|p| p.display().to_string()),
+            scene: self.loaded.source.clone(),
+            environment: self.loaded.environment_path.as_ref().map(|p| p.display().to_string()),
             width: w,
             height: h,
             view: self.view,
@@ -417,7 +336,7 @@ impl Viewer {
     /// Restores a screenshot's view from its sidecar `.toml` or its PNG.
     pub fn load_recipe(&mut self, path: &Path) -> Result<String> {
         let recipe = Recipe::load(path)?;
-        if recipe.scene != self.scene_source {
+        if recipe.scene != self.loaded.source {
             self.open_scene(&recipe.scene).with_context(|| format!("{}: its scene", path.display()))?;
         }
         match &recipe.environment {
@@ -431,7 +350,7 @@ impl Viewer {
         self.renderer.lighting = recipe.lighting;
         self.renderer.back_faces = recipe.back_faces;
         self.renderer.ao_normal_maps = recipe.ao_normal_maps;
-        self.controller = OrbitController::from_camera(&recipe.camera, scale_of(&self.scene));
+        self.controller = OrbitController::from_camera(&recipe.camera, scale_of(&self.loaded.scene));
         self.dirty = true;
         Ok(format!("restored {}", path.display()))
     }
@@ -514,37 +433,37 @@ impl Viewer {
         }
         let (start, built) = (std::time::Instant::now(), self.renderer.pipelines_built());
         let params = self.frame_params();
-        self.drag_half = params.half_resolution && !self.params.half_resolution;
-        self.rendered_params = params;
+        self.drag.half = params.half_resolution && !self.params.half_resolution;
+        self.last_frame.params = params;
         let camera = self.controller.camera();
-        let right = self.right_method.filter(|m| *m != self.params.method).zip(self.view.split);
+        let right = self.compare.right_method.filter(|m| *m != self.params.method).zip(self.view.split);
         let right_half = match right {
             Some((method, at)) => Some(self.render_right_method(&camera, method, at)?),
             None => None,
         };
         let Some(targets) = self.targets.as_ref() else { return Ok(()) };
-        let result = self.renderer.render(&self.gpu_scene, &camera, &params, &self.view, targets, Present::Display);
+        let result = self.renderer.render(&self.loaded.gpu, &camera, &params, &self.view, targets, Present::Display);
         if let (Some((scratch, x0)), Ok(_)) = (&right_half, &result) {
             crate::gpu::targets::copy_columns(&self.renderer.ctx, scratch, &targets.display, *x0, targets.width, targets.height);
         }
-        self.last_times = result?;
+        self.last_frame.times = result?;
         // Accumulating, a still view keeps rendering until its history is full: it converges on screen
         // (only where this frame accumulated: views without AO do not).
-        let accumulated = self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoTemporal && !t.kept);
+        let accumulated = self.last_frame.times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoTemporal && !t.kept);
         let still = self.renderer.accumulation.as_ref().map_or(0, |a| a.still_frames());
         self.dirty = accumulated && still < self.params.temporal_frames;
         // The Reference section measures the live filtered AO each frame: bring a half-size one up for it.
-        if self.reference.is_some() {
+        if self.measured.reference.is_some() {
             let Some(targets) = self.targets.as_ref() else { return Ok(()) };
             self.renderer.ensure(ao_core::gpu::AoStage::Filtered, targets, &params)?;
         }
         // The AO time follows whatever made this frame's AO: the estimate, or the clear at s = 0.
-        if self.params.samples == 0 || self.last_times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
-            self.last_ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_times)));
+        if self.params.samples == 0 || self.last_frame.times.iter().any(|t| t.pass == ao_core::gpu::Pass::AoEstimate && !t.kept) {
+            self.last_frame.ao_ms = Some((self.params.method, crate::measure::sweep::ao_ms(&self.last_frame.times)));
         }
         self.note_frame_ms(start.elapsed().as_secs_f64() * 1e3, built);
-        self.comparison = None;
-        self.frame_generation += 1;
+        self.measured.comparison = None;
+        self.last_frame.generation += 1;
         Ok(())
     }
 }
@@ -561,10 +480,10 @@ impl Viewer {
         let path = match path {
             Some(p) => p.to_path_buf(),
             None => {
-                std::fs::create_dir_all(&self.screenshot_dir).with_context(|| format!("cannot create {}", self.screenshot_dir.display()))?;
+                std::fs::create_dir_all(&self.screenshots.dir).with_context(|| format!("cannot create {}", self.screenshots.dir.display()))?;
                 loop {
-                    self.screenshot_count += 1;
-                    let p = self.screenshot_dir.join(format!("ao-{:04}.png", self.screenshot_count));
+                    self.screenshots.count += 1;
+                    let p = self.screenshots.dir.join(format!("ao-{:04}.png", self.screenshots.count));
                     if !p.exists() {
                         break p;
                     }
@@ -589,9 +508,6 @@ impl Viewer {
         (self.params.radius / self.controller.units_per_px_at_target(t.height as f32).max(1e-12)).min(self.params.max_radius_px)
     }
 }
-
-/// The frame time above which dragging a slider renders the AO at half resolution, by default (ms).
-pub const DEFAULT_DRAG_BUDGET_MS: f64 = 50.0;
 
 /// A length as the panel shows it: three significant digits.
 fn format_length(v: f32) -> String {

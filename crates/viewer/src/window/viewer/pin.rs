@@ -21,12 +21,12 @@ impl Viewer {
     pub fn pin_current(&mut self) -> Result<String> {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let image = crate::gpu::readback::read_display(&self.renderer, t)?;
-        let ao_ms = self.last_ao_ms.filter(|(method, _)| *method == self.params.method);
-        self.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.shown_recipe(), geometry: self.geometry_mask()?, ao_ms });
-        self.pin_generation += 1;
-        self.comparison = None;
-        if self.compare_mode == CompareMode::Off {
-            self.compare_mode = CompareMode::Wipe;
+        let ao_ms = self.last_frame.ao_ms.filter(|(method, _)| *method == self.params.method);
+        self.measured.pin = Some(Pin { image, grey: output::is_grey(&self.view), recipe: self.shown_recipe(), geometry: self.geometry_mask()?, ao_ms });
+        self.compare.pin_generation += 1;
+        self.measured.comparison = None;
+        if self.measured.compare_mode == CompareMode::Off {
+            self.measured.compare_mode = CompareMode::Wipe;
         }
         Ok("pinned the current view as A".into())
     }
@@ -34,12 +34,12 @@ impl Viewer {
     /// Whether the pin was taken at another render size (no camera or view change brings it back).
     pub fn pin_size_differs(&self) -> bool {
         let live = self.recipe();
-        self.pin.as_ref().is_some_and(|pin| (pin.recipe.width, pin.recipe.height) != (live.width, live.height))
+        self.measured.pin.as_ref().is_some_and(|pin| (pin.recipe.width, pin.recipe.height) != (live.width, live.height))
     }
 
     /// Why the pin and the live view cannot be laid over each other, if they cannot: another camera or size.
     pub fn pin_mismatch(&self) -> Option<String> {
-        let pin = self.pin.as_ref()?;
+        let pin = self.measured.pin.as_ref()?;
         let live = self.recipe();
         if self.pin_size_differs() {
             return Some(format!(
@@ -72,12 +72,12 @@ impl Viewer {
     /// The numbers for the live frame against the pin (and the heat map in difference mode), computed once
     /// per frame.
     pub fn compare_with_pin(&mut self) -> Result<Option<&Comparison>> {
-        if self.pin.is_none() || self.pin_mismatch().is_some() {
-            self.comparison = None;
+        if self.measured.pin.is_none() || self.pin_mismatch().is_some() {
+            self.measured.comparison = None;
             return Ok(None);
         }
-        if self.comparison.is_none() {
-            let pin = self.pin.as_ref().context("no pin")?;
+        if self.measured.comparison.is_none() {
+            let pin = self.measured.pin.as_ref().context("no pin")?;
             let t = self.targets.as_ref().context("nothing rendered yet")?;
             let live = crate::gpu::readback::read_display(&self.renderer, t)?;
             let grey = pin.grey && output::is_grey(&self.view);
@@ -86,15 +86,15 @@ impl Viewer {
             let live_geometry = self.geometry_mask()?;
             let mask: Vec<bool> = pin.geometry.iter().zip(&live_geometry).map(|(p, l)| *p || *l).collect();
             let metrics = crate::files::compare::compare(&a, &b, Some(&mask))?;
-            let heat = match self.compare_mode {
+            let heat = match self.measured.compare_mode {
                 CompareMode::Difference { signed, gain } => Some(crate::files::compare::heatmap_image(&a, &b, signed, gain)?),
                 _ => None,
             };
             let live_recipe = self.recipe();
             let differences = pin.recipe.differences(&live_recipe);
             let frames = (pin.recipe.frames, live_recipe.frames);
-            self.comparison = Some(Comparison { metrics, differences, frames, heat });
+            self.measured.comparison = Some(Comparison { metrics, differences, frames, heat });
         }
-        Ok(self.comparison.as_ref())
+        Ok(self.measured.comparison.as_ref())
     }
 }

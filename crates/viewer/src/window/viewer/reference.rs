@@ -17,11 +17,11 @@ impl Viewer {
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let view = crate::measure::truth::gbuffer_view(&self.renderer, t, &self.camera())?;
         let mask = view.mask();
-        let geometry = crate::measure::truth::TraceGeometry::of(&self.scene);
+        let geometry = crate::measure::truth::TraceGeometry::of(&self.loaded.scene);
         let params = crate::measure::truth::truth_params(&self.params, kind, spp, 1, None);
         let work = ReferenceJob::spawn(geometry, view, params)?;
-        let generation = self.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
-        self.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
+        let generation = self.measured.reference.as_ref().map(|r| r.generation + 1).unwrap_or(0);
+        self.measured.reference = Some(ReferenceJob { kind, spp, work, recipe: self.recipe(), width: t.width, height: t.height, mask, generation });
         // Lower case but for the abbreviation ("a classic AO reference").
         let label = kind.label().to_lowercase().replace(" ao", " AO");
         let article = if label.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
@@ -30,7 +30,7 @@ impl Viewer {
 
     /// The finished reference, if any, and whether the view has changed since it was traced.
     pub fn finished_reference(&self) -> Option<(ao_truth::Reference, bool)> {
-        let job = self.reference.as_ref()?;
+        let job = self.measured.reference.as_ref()?;
         let reference = job.result()?;
         Some((reference, self.reference_stale(job)))
     }
@@ -40,21 +40,21 @@ impl Viewer {
     /// section in any view, the Error view's legend, the tests) shows the same ones.
     /// The map is lent, not copied: the panel asks for the numbers every UI frame.
     pub fn reference_error(&mut self) -> Result<Option<(crate::files::compare::Metrics, &DisplayImage)>> {
-        let (Some(job), Some((reference, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
-        let key = (job.generation, self.frame_generation);
+        let (Some(job), Some((reference, false))) = (self.measured.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
+        let key = (job.generation, self.last_frame.generation);
         // A frame dropped to half resolution by a slider's drag is not what the parameters render: the
         // numbers of the last full frame stay until the release renders one.
-        if self.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) && !self.drag_half {
+        if self.measured.reference_error.as_ref().map(|(k, _, _)| *k) != Some(key) && !self.drag.half {
             let t = self.targets.as_ref().context("nothing rendered yet")?;
             // Read as the frame on screen was rendered (a parameter changed since renders next frame).
-            let live = crate::measure::truth::read_ao(&self.renderer, t, &self.rendered_params, true)?;
+            let live = crate::measure::truth::read_ao(&self.renderer, t, &self.last_frame.params, true)?;
             let a = crate::measure::truth::reference_image(&reference, job.width, job.height);
             let b = crate::files::compare::FloatImage { width: job.width, height: job.height, channels: 1, data: live };
             let metrics = crate::files::compare::compare(&a, &b, Some(&job.mask))?;
             let map = crate::files::compare::heatmap_image(&a, &b, true, 2.0)?;
-            self.reference_error = Some((key, metrics, map));
+            self.measured.reference_error = Some((key, metrics, map));
         }
-        Ok(self.reference_error.as_ref().filter(|(k, _, _)| k.0 == job.generation).map(|(_, metrics, map)| (*metrics, map)))
+        Ok(self.measured.reference_error.as_ref().filter(|(k, _, _)| k.0 == job.generation).map(|(_, metrics, map)| (*metrics, map)))
     }
 }
 
@@ -63,12 +63,12 @@ impl Viewer {
     /// depth-buffer integral is traced too. It renders the view's 128-sample estimate (into targets of its
     /// own), so it is computed once per reference and estimate setting (the filter's do not count) and kept.
     pub fn error_split(&mut self) -> Result<Option<crate::measure::truth::ErrorSplit>> {
-        let (Some(job), Some((full, false))) = (self.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
+        let (Some(job), Some((full, false))) = (self.measured.reference.as_ref(), self.finished_reference()) else { return Ok(None) };
         let Some(seen) = job.seen() else { return Ok(None) };
         // The split reads the raw estimate, never the filter's output: a filter setting changed in the Error
         // view measures the filtered AO again (`reference_error`) without rendering the 128-sample estimate.
         let estimate = crate::gpu::accumulation::estimate_inputs(&self.params);
-        if let Some((generation, params, split)) = &self.error_split {
+        if let Some((generation, params, split)) = &self.measured.error_split {
             if *generation == job.generation && *params == estimate {
                 return Ok(Some(*split));
             }
@@ -76,16 +76,16 @@ impl Viewer {
         // The split reads the live raw estimate: only once the frame on screen was rendered with these
         // parameters at their own resolution. Until then the last split of this reference stays.
         if !self.frame_is_current() {
-            return Ok(self.error_split.as_ref().filter(|(generation, _, _)| *generation == job.generation).map(|(_, _, split)| *split));
+            return Ok(self.measured.error_split.as_ref().filter(|(generation, _, _)| *generation == job.generation).map(|(_, _, split)| *split));
         }
         let (generation, mask) = (job.generation, job.mask.clone());
         let t = self.targets.as_ref().context("nothing rendered yet")?;
         let raw = crate::measure::truth::read_raw(&mut self.renderer, t, &self.params)?;
         let scratch = FrameTargets::new(&self.renderer.ctx.device, t.width, t.height, self.params.guard_band_px);
         let camera = self.camera();
-        let converged = crate::measure::truth::converged(&mut self.renderer, &self.gpu_scene, &camera, &self.params, &scratch)?;
+        let converged = crate::measure::truth::converged(&mut self.renderer, &self.loaded.gpu, &camera, &self.params, &scratch)?;
         let split = crate::measure::truth::ErrorSplit::measure(&raw, &converged, &seen, &full, &mask);
-        self.error_split = Some((generation, estimate, split));
+        self.measured.error_split = Some((generation, estimate, split));
         Ok(Some(split))
     }
 }
@@ -93,7 +93,7 @@ impl Viewer {
 impl Viewer {
     /// Whether the reference is finished and still holds for the live view (without copying it).
     fn reference_current(&self) -> bool {
-        self.reference.as_ref().is_some_and(|job| job.finished() && !self.reference_stale(job))
+        self.measured.reference.as_ref().is_some_and(|job| job.finished() && !self.reference_stale(job))
     }
 
     /// Whether the live view changed since `job` was traced in a way the reference depends on.
@@ -128,13 +128,13 @@ impl Viewer {
     /// reference is current for this view (a stale one is never shown: the View menu's view is), else the
     /// pin against the live view when a compare mode is on, else the live view.
     pub fn shown(&self) -> Shown {
-        if self.reference_view != ReferenceView::Off && self.reference_current() {
-            return if self.reference_view == ReferenceView::Error { Shown::ReferenceError } else { Shown::Reference };
+        if self.measured.reference_view != ReferenceView::Off && self.reference_current() {
+            return if self.measured.reference_view == ReferenceView::Error { Shown::ReferenceError } else { Shown::Reference };
         }
-        if self.pin.is_none() {
+        if self.measured.pin.is_none() {
             return Shown::Live;
         }
-        match (self.compare_mode, self.pin_mismatch()) {
+        match (self.measured.compare_mode, self.pin_mismatch()) {
             (CompareMode::Off, _) => Shown::Live,
             (CompareMode::Wipe | CompareMode::Flick | CompareMode::Difference { .. }, Some(_)) => Shown::Compare(CompareMode::SideBySide),
             (mode, _) => Shown::Compare(mode),
@@ -150,7 +150,7 @@ impl Viewer {
         match self.shown() {
             Shown::Live => Ok((live, live_grey, None)),
             Shown::Reference => {
-                let job = self.reference.as_ref().context("no reference")?;
+                let job = self.measured.reference.as_ref().context("no reference")?;
                 let reference = job.result().context("the reference is not finished")?;
                 let what = format!("the ray-traced {} reference, {} rays per pixel", job.kind.label().to_lowercase(), reference.spp);
                 Ok((DisplayImage::grey(job.width, job.height, &reference.values), true, Some(what)))
@@ -160,20 +160,24 @@ impl Viewer {
                 Ok((map, false, Some("live filtered AO minus the reference (orange: lighter, blue: darker; full colour at ±0.5)".into())))
             }
             Shown::Compare(mode) => {
-                let pin = self.pin.as_ref().context("nothing is pinned")?;
+                let pin = self.measured.pin.as_ref().context("nothing is pinned")?;
                 let grey = pin.grey && live_grey;
                 let a = &pin.image;
                 match mode {
                     CompareMode::Wipe => {
-                        let split = (self.wipe_at * live.width as f32).round() as usize;
+                        let split = (self.compare.wipe_at * live.width as f32).round() as usize;
                         let mut rgba = live.rgba.clone();
                         for (row, pinned) in rgba.chunks_exact_mut(4 * live.width as usize).zip(a.rgba.chunks_exact(4 * a.width as usize)) {
                             let n = 4 * split.min(row.len() / 4).min(pinned.len() / 4);
                             row[..n].copy_from_slice(&pinned[..n]);
                         }
-                        Ok((DisplayImage { rgba, ..live }, grey, Some(format!("pin A left of {:.2} of the width, the live view right of it", self.wipe_at))))
+                        Ok((
+                            DisplayImage { rgba, ..live },
+                            grey,
+                            Some(format!("pin A left of {:.2} of the width, the live view right of it", self.compare.wipe_at)),
+                        ))
                     }
-                    CompareMode::Flick if self.flick_pin => Ok((a.clone(), pin.grey, Some("pin A".into()))),
+                    CompareMode::Flick if self.compare.flick_pin => Ok((a.clone(), pin.grey, Some("pin A".into()))),
                     CompareMode::Difference { signed, gain } => {
                         let heat = self.compare_with_pin()?.and_then(|c| c.heat.clone()).context("no difference to show")?;
                         Ok((heat, false, Some(format!("live minus pin A, {}, gain {gain}", if signed { "signed" } else { "absolute" }))))
@@ -211,7 +215,7 @@ impl Viewer {
     /// the view shown.
     pub fn show_view(&mut self, view: crate::model::view::View) {
         self.view.left = view;
-        self.reference_view = ReferenceView::Off;
+        self.measured.reference_view = ReferenceView::Off;
         self.dirty = true;
     }
 
@@ -219,15 +223,15 @@ impl Viewer {
     /// this view.
     pub fn cycle_reference(&mut self) -> Result<String> {
         if !self.reference_current() {
-            self.reference_view = ReferenceView::Off;
+            self.measured.reference_view = ReferenceView::Off;
             bail!("no reference holds for this view: trace one (T, or the Reference section)");
         }
-        self.reference_view = match self.reference_view {
+        self.measured.reference_view = match self.measured.reference_view {
             ReferenceView::Off => ReferenceView::Reference,
             ReferenceView::Reference => ReferenceView::Error,
             ReferenceView::Error => ReferenceView::Off,
         };
-        Ok(match self.reference_view {
+        Ok(match self.measured.reference_view {
             ReferenceView::Off => "showing the live view",
             ReferenceView::Reference => "showing the reference",
             ReferenceView::Error => "showing live minus the reference",

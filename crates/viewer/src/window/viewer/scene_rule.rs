@@ -2,7 +2,7 @@
 
 use ao_core::AoParams;
 
-use super::{CompareMode, ReferenceView, Viewer};
+use super::{Measured, Viewer};
 
 impl Viewer {
     /// Drops what was measured on the scene before: the pin and its comparison, the reference and its
@@ -10,28 +10,19 @@ impl Viewer {
     /// still running and is now stopped ("the reference trace, the fit"), for the notice.
     pub(super) fn forget_measurements(&mut self) -> Vec<&'static str> {
         let mut running = Vec::new();
-        if self.reference.as_ref().is_some_and(|r| !r.work.done()) {
+        if self.measured.reference.as_ref().is_some_and(|r| !r.work.done()) {
             running.push("the reference trace");
         }
-        if self.lit_reference.as_ref().is_some_and(|r| !r.finished() && r.error().is_none()) {
+        if self.measured.lit_reference.as_ref().is_some_and(|r| !r.finished() && r.error().is_none()) {
             running.push("the lit reference trace");
         }
-        if self.measure.as_ref().is_some_and(|m| !m.done()) {
+        if self.measured.measure.as_ref().is_some_and(|m| !m.done()) {
             running.push("the Measure sweep");
         }
-        if self.fit.as_ref().is_some_and(|f| !f.done()) {
+        if self.measured.fit.as_ref().is_some_and(|f| !f.done()) {
             running.push("the fit");
         }
-        self.reference = None;
-        self.lit_reference = None;
-        self.error_split = None;
-        self.reference_error = None;
-        self.reference_view = ReferenceView::Off;
-        self.measure = None;
-        self.fit = None;
-        self.pin = None;
-        self.compare_mode = CompareMode::Off;
-        self.comparison = None;
+        self.measured = Measured::default();
         running
     }
 }

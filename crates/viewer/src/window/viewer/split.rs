@@ -17,11 +17,11 @@ impl Viewer {
         // The right of the divider does not accumulate: one history serves the live method, and a second
         // method through it would start it again every frame.
         let params = AoParams { method, temporal: ao_core::Temporal::Off, ..self.frame_params() };
-        let times = self.renderer.render(&self.gpu_scene, camera, &params, &self.view, targets, Present::Display)?;
-        self.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
+        let times = self.renderer.render(&self.loaded.gpu, camera, &params, &self.view, targets, Present::Display)?;
+        self.last_frame.right_ao_ms = Some((method, crate::measure::sweep::ao_ms(&times)));
         let (w, h) = (targets.width, targets.height);
         // Kept between frames; made again when the view's size changes.
-        let scratch = match self.split_scratch.as_ref().filter(|t| (t.width(), t.height()) == (w, h)) {
+        let scratch = match self.compare.split_scratch.as_ref().filter(|t| (t.width(), t.height()) == (w, h)) {
             Some(t) => t.clone(),
             None => {
                 let t = self.renderer.ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -34,7 +34,7 @@ impl Viewer {
                     usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
                     view_formats: &[],
                 });
-                self.split_scratch = Some(t.clone());
+                self.compare.split_scratch = Some(t.clone());
                 t
             }
         };

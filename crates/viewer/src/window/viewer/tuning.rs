@@ -11,13 +11,13 @@ impl Viewer {
     /// Whether a slider of the panel is being dragged. Its release renders the frame again at full
     /// resolution when the drag had dropped it to half.
     pub fn set_slider_drag(&mut self, dragging: bool) {
-        if self.slider_drag.is_some() && !dragging && self.drag_half {
+        if self.drag.slider.is_some() && !dragging && self.drag.half {
             self.dirty = true;
         }
-        if !dragging || self.slider_drag.is_none() {
-            self.shaping_drag_ms = None;
+        if !dragging || self.drag.slider.is_none() {
+            self.drag.shaping_ms = None;
         }
-        self.slider_drag = match (dragging, self.slider_drag) {
+        self.drag.slider = match (dragging, self.drag.slider) {
             (false, _) => None,
             (true, None) => Some((self.params, false)),
             (true, Some((start, _))) => Some((start, self.drag_moves_ao())),
@@ -26,7 +26,7 @@ impl Viewer {
 
     /// Whether the slider being dragged has moved an AO parameter since the drag began.
     fn drag_moves_ao(&self) -> bool {
-        self.slider_drag.is_some_and(|(start, moved)| moved || start != self.params)
+        self.drag.slider.is_some_and(|(start, moved)| moved || start != self.params)
     }
 
     /// Records the time of the frame just rendered (`built`: the renderer's pipelines before it) as what a
@@ -34,11 +34,11 @@ impl Viewer {
     /// or k alone, the drag's own; one that compiled a pipeline is not what the drag costs, so the next
     /// frame of such a drag renders at full resolution again and measures it.
     pub(crate) fn note_frame_ms(&mut self, ms: f64, built: usize) {
-        self.frame_ms = ms;
-        if !self.drag_half && self.drag_shapes_only() {
-            self.shaping_drag_ms = (self.renderer.pipelines_built() == built).then_some(ms);
-        } else if !self.drag_half {
-            self.full_frame_ms = ms;
+        self.last_frame.ms = ms;
+        if !self.drag.half && self.drag_shapes_only() {
+            self.drag.shaping_ms = (self.renderer.pipelines_built() == built).then_some(ms);
+        } else if !self.drag.half {
+            self.last_frame.full_resolution_ms = ms;
         }
     }
 
@@ -46,7 +46,7 @@ impl Viewer {
     /// the drag began: its frames shape the kept estimate's sums again where they can
     /// (`ao_core::gpu::reshapes`), so they cost less than frames that estimate.
     pub(crate) fn drag_shapes_only(&self) -> bool {
-        self.slider_drag.is_some_and(|(start, _)| start != self.params && start.same_but_shape(&self.params))
+        self.drag.slider.is_some_and(|(start, _)| start != self.params && start.same_but_shape(&self.params))
     }
 
     /// The parameters the next frame renders with: the live ones, at half resolution while a dragged slider
@@ -54,8 +54,8 @@ impl Viewer {
     /// A drag of σ or k alone is judged by its own frames instead: its first renders at full resolution
     /// (a reshape where one applies), and the drag drops to half only once such a frame is over the budget.
     pub fn frame_params(&self) -> AoParams {
-        let over = |ms: f64| self.drag_budget_ms > 0.0 && ms > self.drag_budget_ms;
-        let slow = if self.drag_shapes_only() { self.shaping_drag_ms.is_some_and(over) } else { over(self.full_frame_ms) };
+        let over = |ms: f64| self.drag.budget_ms > 0.0 && ms > self.drag.budget_ms;
+        let slow = if self.drag_shapes_only() { self.drag.shaping_ms.is_some_and(over) } else { over(self.last_frame.full_resolution_ms) };
         AoParams { half_resolution: self.params.half_resolution || (self.drag_moves_ao() && slow), ..self.params }
     }
 
@@ -63,8 +63,8 @@ impl Viewer {
     /// a slider's drag dropped it to half resolution (so a screenshot or a pin taken then says so).
     pub fn shown_recipe(&self) -> Recipe {
         let mut recipe = self.recipe();
-        if self.drag_half {
-            recipe.params = self.rendered_params;
+        if self.drag.half {
+            recipe.params = self.last_frame.params;
         }
         recipe
     }
@@ -72,6 +72,6 @@ impl Viewer {
     /// Whether the frame on screen was rendered with the live parameters as they are now (none changed
     /// since, and no drag dropped it to half resolution): what a measurement of it must wait for.
     pub fn frame_is_current(&self) -> bool {
-        self.rendered_params == self.params
+        self.last_frame.params == self.params
     }
 }
