@@ -1,6 +1,9 @@
 //! A file's first animation poses the scene at its first key time: every node it moves takes the
 //! translation, rotation, scale and morph weights of that instant, below parents the animation leaves
-//! alone; and an animated camera under a moved parent follows the parent's own transform.
+//! alone; and an animated camera under a moved parent follows the parent's own transform. Any animation
+//! poses the scene at any time (`Scene::pose`): translations, scales and weights as a hand computation
+//! gives them, rotations slerped, skins following their joints; a channel that cannot be played is left
+//! out with a note naming it.
 
 // The fixture outside the #[test] function unwraps too (clippy.toml allows it inside them): a panic is the report.
 #![allow(clippy::unwrap_used)]
@@ -74,7 +77,7 @@ fn animated_gltf(dir: &std::path::Path, quantized_turn: bool) -> std::path::Path
 fn the_first_animation_poses_the_scene_at_its_first_key() {
     let dir = Scratch::new("gltf-animation");
     let scene = ao_viewer::model::gltf_io::load(&animated_gltf(dir.path(), false)).unwrap();
-    assert!(scene.skipped.iter().any(|s| s == "1 animations (not played; drawn as 'move' starts)"), "{:?}", scene.skipped);
+    assert!(scene.skipped.iter().any(|s| s == "1 animations (drawn as 'move' starts unless posed: --animation, --time)"), "{:?}", scene.skipped);
     let moved = scene.meshes.iter().position(|m| m.name.contains("mesh 0")).unwrap();
     let instance = scene.instances.iter().find(|i| i.mesh == moved).unwrap();
     let world: Vec<glam::Vec3> = scene.meshes[moved].positions.iter().map(|p| instance.world_from_local.transform_point3(glam::Vec3::from(*p))).collect();
@@ -115,4 +118,150 @@ fn a_quantized_rotation_channel_turns_its_node() {
     // morph's lift (0.5 after the scale) becomes z.
     let (min, max) = world_corners(&scene);
     assert!(min.abs_diff_eq(glam::Vec3::new(0.0, -1.0, 0.5), 1e-3) && max.abs_diff_eq(glam::Vec3::new(4.0, 3.0, 0.5), 1e-3), "{min} {max}");
+}
+
+/// The fixture posed between its keys, after them and before them: translation, scale and the morph's
+/// weight each interpolated linearly (x from 2 to 4, weight from 0.25 to 1, over 0.5 to 1.5 s).
+#[test]
+fn an_animation_poses_the_scene_at_any_time() {
+    let dir = Scratch::new("gltf-animation-times");
+    let mut scene = ao_viewer::model::gltf_io::load(&animated_gltf(dir.path(), false)).unwrap();
+    let loaded = world_corners(&scene);
+    for (which, t, x, weight) in [("move", 1.0, 3.0f32, 0.625f32), ("0", 1.25, 3.5, 0.8125), ("move", 9.0, 4.0, 1.0), ("move", 0.0, 2.0, 0.25)] {
+        scene.pose(which, t).unwrap();
+        // Under the parent's y = 1, scaled 2 about the node: x within 2 of its translation, the lift
+        // (the weight times 1, scaled 2) above y = 1.
+        let (min, max) = world_corners(&scene);
+        let y = 1.0 + 2.0 * weight;
+        assert!(
+            min.abs_diff_eq(glam::Vec3::new(x - 2.0, y, -2.0), 1e-5) && max.abs_diff_eq(glam::Vec3::new(x + 2.0, y, 2.0), 1e-5),
+            "{which} at {t} s: {min} {max}"
+        );
+        assert_eq!(scene.posed(), Some(("move".to_string(), t)));
+    }
+    // Posed back at its start, it is the scene as loaded.
+    scene.pose("move", 0.5).unwrap();
+    assert_eq!(world_corners(&scene), loaded);
+    // An animation the file does not have is refused, naming those it has, and the pose is kept.
+    let err = scene.pose("walk", 1.0).unwrap_err().to_string();
+    assert!(err.contains("no animation 'walk'") && err.contains("0 'move'"), "{err}");
+    assert!(scene.pose("move", f64::NAN).is_err());
+    assert_eq!(world_corners(&scene), loaded);
+}
+
+/// A glTF file of one buffer built from its accessors' data: each (bytes, accessor JSON without its
+/// bufferView) becomes one view and one accessor, in order.
+fn gltf_file(dir: &std::path::Path, name: &str, body: &str, data: &[(Vec<u8>, &str)]) -> std::path::PathBuf {
+    let mut bin = Vec::new();
+    let (mut views, mut accessors) = (Vec::new(), Vec::new());
+    for (i, (bytes, accessor)) in data.iter().enumerate() {
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        views.push(format!(r#"{{"buffer": 0, "byteOffset": {}, "byteLength": {}}}"#, bin.len(), bytes.len()));
+        accessors.push(format!(r#"{{"bufferView": {i}, {accessor}}}"#));
+        bin.extend_from_slice(bytes);
+    }
+    std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, {body}, "buffers": [{{"uri": "{name}.bin", "byteLength": {}}}], "bufferViews": [{}], "accessors": [{}]}}"#,
+        bin.len(),
+        views.join(", "),
+        accessors.join(", ")
+    );
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, json).unwrap();
+    path
+}
+
+fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// A quad's corner (1, 0, 0) on a node turned from 0 to 120 degrees about y over one second: a
+/// quarter of the way it has turned 30 degrees (a normalised lerp of the quaternions gives 27.8), and a
+/// STEP channel holds its first value until the second key.
+#[test]
+fn a_rotation_is_slerped_and_a_step_holds() {
+    let dir = Scratch::new("gltf-animation-slerp");
+    let half = |deg: f32| (deg.to_radians() / 2.0).sin_cos();
+    let (s0, c0) = half(0.0);
+    let (s1, c1) = half(120.0);
+    let quad = [(
+        f32_bytes(&[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0]),
+        r#""componentType": 5126, "count": 3, "type": "VEC3", "min": [-1, 0, 0], "max": [1, 0, 1]"#,
+    )];
+    let rest = [
+        (f32_bytes(&[0.0, 1.0]), r#""componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]"#),
+        (f32_bytes(&[0.0, s0, 0.0, c0, 0.0, s1, 0.0, c1]), r#""componentType": 5126, "count": 2, "type": "VEC4""#),
+    ];
+    let data: Vec<(Vec<u8>, &str)> = quad.into_iter().chain(rest).collect();
+    for (interpolation, at_quarter) in [("LINEAR", 30.0f32), ("STEP", 0.0)] {
+        let body = format!(
+            r#""scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}], "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+            "animations": [{{"name": "turn", "channels": [{{"sampler": 0, "target": {{"node": 0, "path": "rotation"}}}}],
+                "samplers": [{{"input": 1, "output": 2, "interpolation": "{interpolation}"}}]}}]"#
+        );
+        let mut scene = ao_viewer::model::gltf_io::load(&gltf_file(dir.path(), interpolation, &body, &data)).unwrap();
+        for (t, deg) in [(0.25, at_quarter), (1.0, 120.0)] {
+            scene.pose("turn", t).unwrap();
+            let corner = scene.instances[0].world_from_local.transform_point3(glam::Vec3::X);
+            // Turning about y takes +x towards -z.
+            let turned = (-corner.z).atan2(corner.x).to_degrees();
+            assert!((turned - deg).abs() < 1e-2, "{interpolation} at {t} s: turned {turned} degrees, not {deg}");
+        }
+    }
+}
+
+/// A skinned triangle whose one joint is moved up by 2 over a second: at half a second every vertex is
+/// 1 higher than at rest; the skinned mesh is placed by its joint alone.
+#[test]
+fn a_skinned_mesh_follows_its_animated_joint() {
+    let dir = Scratch::new("gltf-animation-skin");
+    let joints: Vec<u8> = [0u8; 12].to_vec();
+    let weights = f32_bytes(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let data: Vec<(Vec<u8>, &str)> = vec![
+        (f32_bytes(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]), r#""componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]"#),
+        (joints, r#""componentType": 5121, "count": 3, "type": "VEC4""#),
+        (weights, r#""componentType": 5126, "count": 3, "type": "VEC4""#),
+        (f32_bytes(&[0.0, 1.0]), r#""componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]"#),
+        (f32_bytes(&[0.0, 0.0, 0.0, 0.0, 2.0, 0.0]), r#""componentType": 5126, "count": 2, "type": "VEC3""#),
+    ];
+    let body = r#""scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0, "skin": 0, "translation": [50, 0, 0]}, {"name": "bone"}],
+        "skins": [{"joints": [1]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}}]}],
+        "animations": [{"name": "lift", "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}], "samplers": [{"input": 3, "output": 4}]}]"#;
+    let mut scene = ao_viewer::model::gltf_io::load(&gltf_file(dir.path(), "skin", body, &data)).unwrap();
+    let ys = |scene: &ao_viewer::model::scene::Scene| scene.meshes[0].positions.iter().map(|p| p[1]).collect::<Vec<f32>>();
+    assert_eq!(ys(&scene), vec![0.0; 3]);
+    scene.pose("lift", 0.5).unwrap();
+    assert_eq!(ys(&scene), vec![1.0; 3]);
+    assert_eq!(scene.meshes[0].positions[1][0], 1.0, "the skinned node's own translation does not apply");
+    assert_eq!(scene.instances[0].world_from_local, glam::Mat4::IDENTITY);
+}
+
+/// Channels that cannot be played (times that do not increase, a NaN value) are left out with a note
+/// naming the animation, the channel and why; the file loads, and its good channel plays.
+#[test]
+fn a_bad_animation_channel_is_skipped_with_a_note() {
+    let dir = Scratch::new("gltf-animation-bad");
+    let data: Vec<(Vec<u8>, &str)> = vec![
+        (f32_bytes(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]), r#""componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 0, 1]"#),
+        (f32_bytes(&[0.0, 1.0, 1.0]), r#""componentType": 5126, "count": 3, "type": "SCALAR", "min": [0], "max": [1]"#),
+        (f32_bytes(&[0.0; 9]), r#""componentType": 5126, "count": 3, "type": "VEC3""#),
+        (f32_bytes(&[0.0, 1.0]), r#""componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]"#),
+        (f32_bytes(&[1.0, 1.0, 1.0, f32::NAN, 1.0, 1.0]), r#""componentType": 5126, "count": 2, "type": "VEC3""#),
+        (f32_bytes(&[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]), r#""componentType": 5126, "count": 2, "type": "VEC3""#),
+    ];
+    let body = r#""scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "animations": [{"name": "bad", "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}},
+            {"sampler": 1, "target": {"node": 0, "path": "scale"}}, {"sampler": 2, "target": {"node": 0, "path": "translation"}}],
+          "samplers": [{"input": 1, "output": 2}, {"input": 3, "output": 4}, {"input": 3, "output": 5}]}]"#;
+    let mut scene = ao_viewer::model::gltf_io::load(&gltf_file(dir.path(), "bad", body, &data)).unwrap();
+    let notes = scene.skipped.join("; ");
+    assert!(notes.contains("animation 'bad' channel 0 (node 0 Translation) skipped: key times do not increase"), "{notes}");
+    assert!(notes.contains("animation 'bad' channel 1 (node 0 Scale) skipped: a value is not finite"), "{notes}");
+    scene.pose("bad", 0.5).unwrap();
+    let moved = scene.instances[0].world_from_local.transform_point3(glam::Vec3::ZERO);
+    assert_eq!(moved, glam::Vec3::new(2.0, 0.0, 0.0), "the good channel plays");
 }

@@ -34,6 +34,13 @@ pub struct SceneArgs {
     /// normal, which the references integrate around). The references and the normals view keep the geometric one.
     #[arg(long)]
     pub ao_normal_maps: bool,
+    /// Pose the scene at `--time` of this animation of the file (its name or its index). Default: the
+    /// start of the first.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub animation: Option<String>,
+    /// Seconds into the animation (`--animation`, else the first) the scene is posed at.
+    #[arg(long, value_name = "SECONDS")]
+    pub time: Option<f64>,
 }
 
 impl SceneArgs {
@@ -46,6 +53,8 @@ impl SceneArgs {
             camera: self.camera.clone(),
             env: self.env.clone(),
             ao_normal_maps: self.ao_normal_maps,
+            animation: self.animation.clone(),
+            time: self.time,
         }
     }
 }

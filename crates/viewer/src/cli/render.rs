@@ -80,7 +80,8 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
     let (job, spec, (lighting, back_faces), size, recipe_frames) = match &args.from {
         Some(path) => {
             let recipe = Recipe::load(path)?;
-            let scene = load_scene(&recipe.scene)?;
+            let mut scene = load_scene(&recipe.scene)?;
+            crate::measure::session::pose_scene(&mut scene, recipe.animation.as_deref(), recipe.time)?;
             let mut params = recipe.params;
             apply_sets(&mut params, &args.scene.sets)?;
             let environment = recipe.environment.as_deref().map(|e| Environment::load(Path::new(e))).transpose()?.map(std::sync::Arc::new);
@@ -117,6 +118,8 @@ pub(super) fn run(args: &RenderArgs) -> Result<()> {
         back_faces: renderer.back_faces,
         ao_normal_maps: renderer.ao_normal_maps,
         frames: if job.params.temporal == ao_core::Temporal::Accumulate { frames } else { 1 },
+        animation: job.scene.posed().map(|(name, _)| name),
+        time: job.scene.posed().map(|(_, t)| t),
     };
     let bytes = match kind {
         FileKind::Png => output::png_bytes(&crate::gpu::readback::read_display(&renderer, &targets)?, output::is_grey(&spec), &recipe.png_chunks()?)?,

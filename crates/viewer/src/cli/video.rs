@@ -118,6 +118,20 @@ struct Headless<'a> {
     spec: ViewSpec,
 }
 
+/// The scene posed at `t` seconds of the path's animation (where it names one), uploaded anew.
+fn posed_at(
+    path: &CameraPath,
+    job: &mut crate::measure::session::Job,
+    renderer: &Renderer,
+    gpu_scene: &mut crate::gpu::render::GpuScene,
+    t: f64,
+) -> Result<()> {
+    let Some(animation) = &path.animation else { return Ok(()) };
+    job.scene.pose(&animation.which(), t).context("the camera path's animation")?;
+    *gpu_scene = gpu_scene.reposed(renderer, &job.scene);
+    Ok(())
+}
+
 /// The path `--path` names: a file, or one of the scene's animated cameras.
 fn resolve_path(args: &VideoArgs, scene: &crate::model::scene::Scene) -> Result<CameraPath> {
     let text = args.path.to_string_lossy();
@@ -146,9 +160,9 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot make the output folder", args.out.display()))?;
     let start = std::time::Instant::now();
-    let crate::measure::session::Headless { job, mut renderer, gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
+    let crate::measure::session::Headless { mut job, mut renderer, mut gpu_scene, adapter } = headless(&args.scene.spec(), args.size)?;
     let path = resolve_path(args, &job.scene)?;
-    let h = Headless { gpu_scene: &gpu_scene, spec: ViewSpec::single(args.view) };
+    let spec = ViewSpec::single(args.view);
     let present = if exr { Present::Linear } else { Present::Display };
     let mut runs = vec![Run::new(&renderer, job.params, args.size)];
     if args.against_off && job.params.temporal != Temporal::Off {
@@ -160,6 +174,8 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     let frames = path.frame_count();
     for k in 0..frames {
         let camera = path.frame_camera(k);
+        posed_at(&path, &mut job, &renderer, &mut gpu_scene, path.frame_time(k))?;
+        let h = Headless { gpu_scene: &gpu_scene, spec };
         let converged = if args.converged { Some(t::converged(&mut renderer, &gpu_scene, &camera, &converged_params, &converged_targets)?) } else { None };
         let mut line = json!({"frame": k, "t": path.frame_time(k), "camera": {"eye": camera.eye, "target": camera.target, "fov_y_deg": camera.fov_y_deg, "projection": camera.projection.name()}});
         let mut tiles = Vec::new();
@@ -177,7 +193,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
         let bytes = if exr {
             output::exr_bytes(&crate::gpu::readback::read_linear(&renderer, &shown.targets, args.view)?)?
         } else {
-            output::png_bytes(&crate::gpu::readback::read_display(&renderer, &shown.targets)?, output::is_grey(&h.spec), &[])?
+            output::png_bytes(&crate::gpu::readback::read_display(&renderer, &shown.targets)?, output::is_grey(&spec), &[])?
         };
         output::write_atomic(&file, &bytes)?;
         line["output"] = json!(file.display().to_string());

@@ -44,6 +44,12 @@ pub struct Recipe {
     /// single frame. `render --from` renders as many.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub frames: u32,
+    /// The animation the scene was posed in and the time in seconds (`--animation`, `--time`); absent:
+    /// as the file loads, at the start of its first animation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
 }
 
 fn one() -> u32 {
@@ -160,6 +166,8 @@ mod tests {
             back_faces: false,
             ao_normal_maps: false,
             frames: 1,
+            animation: None,
+            time: None,
         }
     }
 

@@ -91,6 +91,16 @@ impl GpuScene {
         }
         gpu
     }
+
+    /// `scene`, uploaded before in another pose, in its pose now (`Scene::pose`): the geometry anew, the
+    /// textures and materials kept.
+    pub fn reposed(&self, renderer: &Renderer, scene: &Scene) -> Self {
+        let gpu = self.reposed_on(&renderer.ctx, scene);
+        if gpu.layer.is_some() {
+            renderer.layer_pipelines();
+        }
+        gpu
+    }
 }
 
 /// The time of each pass of a frame, those kept from the last frame included.

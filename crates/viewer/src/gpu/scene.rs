@@ -103,17 +103,7 @@ impl GpuScene {
     /// Uploads `scene` with the material layout and defaults of `pipes`.
     pub(crate) fn upload(ctx: &GpuContext, pipes: &Pipelines, scene: &Scene) -> Self {
         let (device, queue) = (&ctx.device, &ctx.queue);
-        let geometry = scene.world_geometry();
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene_vertices"),
-            contents: bytemuck::cast_slice(&geometry.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene_indices"),
-            contents: bytemuck::cast_slice(&geometry.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let geometry = Geometry::upload(device, scene);
         let textures: Vec<wgpu::TextureView> = scene.textures.iter().map(|t| upload_texture(device, queue, t).create_view(&Default::default())).collect();
         let mut samplers = std::collections::HashMap::new();
         for s in scene.materials.iter().flat_map(|m| [m.sampler, m.emissive_sampler, m.normal_sampler, m.metallic_roughness_sampler, m.occlusion_sampler]) {
@@ -170,20 +160,6 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        let blended = scene.blended_geometry();
-        let layer = (!blended.draws.is_empty()).then(|| LayerGeometry {
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("layer_vertices"),
-                contents: bytemuck::cast_slice(&blended.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("layer_indices"),
-                contents: bytemuck::cast_slice(&blended.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            draws: blended.draws,
-        });
         let extras =
             GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), material_maps: scene.has_material_maps(), ao_normal: false }
                 .within(device);
@@ -191,16 +167,66 @@ impl GpuScene {
         pipes.gbuffer_for(extras);
         Self {
             id: next_id(),
-            vertices,
-            indices,
+            vertices: geometry.vertices,
+            indices: geometry.indices,
             draws: geometry.draws,
             materials,
             masked,
             double_sided,
-            layer,
+            layer: geometry.layer,
             extras,
-            triangles: geometry.indices.len() / 3,
+            triangles: geometry.triangles,
             bounds: scene.bounds(),
+        }
+    }
+
+    /// The same scene in another pose (`Scene::pose`): `scene`'s geometry uploaded again, the textures
+    /// and materials kept. `scene` must be the one uploaded, posed otherwise.
+    pub(crate) fn reposed_on(&self, ctx: &GpuContext, scene: &Scene) -> Self {
+        let geometry = Geometry::upload(&ctx.device, scene);
+        Self {
+            id: next_id(),
+            vertices: geometry.vertices,
+            indices: geometry.indices,
+            draws: geometry.draws,
+            materials: self.materials.clone(),
+            masked: self.masked.clone(),
+            double_sided: self.double_sided.clone(),
+            layer: geometry.layer,
+            extras: self.extras,
+            triangles: geometry.triangles,
+            bounds: scene.bounds(),
+        }
+    }
+}
+
+/// A scene's geometry on the GPU: what changes when it is posed again.
+struct Geometry {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    draws: Vec<DrawRange>,
+    layer: Option<LayerGeometry>,
+    triangles: usize,
+}
+
+impl Geometry {
+    fn upload(device: &wgpu::Device, scene: &Scene) -> Self {
+        let buffer = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        };
+        let geometry = scene.world_geometry();
+        let blended = scene.blended_geometry();
+        let layer = (!blended.draws.is_empty()).then(|| LayerGeometry {
+            vertices: buffer("layer_vertices", bytemuck::cast_slice(&blended.vertices), wgpu::BufferUsages::VERTEX),
+            indices: buffer("layer_indices", bytemuck::cast_slice(&blended.indices), wgpu::BufferUsages::INDEX),
+            draws: blended.draws,
+        });
+        Self {
+            vertices: buffer("scene_vertices", bytemuck::cast_slice(&geometry.vertices), wgpu::BufferUsages::VERTEX),
+            indices: buffer("scene_indices", bytemuck::cast_slice(&geometry.indices), wgpu::BufferUsages::INDEX),
+            triangles: geometry.indices.len() / 3,
+            draws: geometry.draws,
+            layer,
         }
     }
 }

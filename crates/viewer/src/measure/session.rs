@@ -30,6 +30,10 @@ pub struct SceneSpec {
     pub env: Option<PathBuf>,
     /// The AO reads the normal maps (`Renderer::ao_normal_maps`).
     pub ao_normal_maps: bool,
+    /// The animation (name or index) the scene is posed in, and the time in seconds; either alone means
+    /// the first animation, or its start.
+    pub animation: Option<String>,
+    pub time: Option<f64>,
 }
 
 impl SceneSpec {
@@ -55,6 +59,17 @@ pub fn load_scene(name: &str) -> Result<Scene> {
         bail!("{name}: the scene has no triangles to draw ({})", scene.summary());
     }
     Ok(scene)
+}
+
+/// Poses `scene` at `time` seconds of `animation` (a name or an index; the first where only a time is
+/// given, its start where only an animation is); nothing asked, nothing done.
+pub fn pose_scene(scene: &mut Scene, animation: Option<&str>, time: Option<f64>) -> Result<()> {
+    if animation.is_none() && time.is_none() {
+        return Ok(());
+    }
+    let which = animation.unwrap_or("0");
+    let start = scene.animation.as_ref().and_then(|a| a.rig.find(which).ok().and_then(|i| a.animations.get(i))).map_or(0.0, |a| a.start);
+    scene.pose(which, time.unwrap_or(start))
 }
 
 /// The parameters for a scene: defaults, the scene's radius unless a preset or `--set` gives one, then the
@@ -106,7 +121,8 @@ pub struct Job {
 }
 
 pub fn prepare(args: &SceneSpec, aspect: f32) -> Result<Job> {
-    let scene = load_scene(&args.scene)?;
+    let mut scene = load_scene(&args.scene)?;
+    pose_scene(&mut scene, args.animation.as_deref(), args.time)?;
     let params = resolve_params(&scene, args)?;
     let camera = match &args.camera {
         Some(path) => Camera::load(path)?,

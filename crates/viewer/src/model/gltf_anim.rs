@@ -1,15 +1,20 @@
-//! Animated glTF cameras as camera paths: for each camera node that an animation moves (its own
-//! translation or rotation, or an ancestor's), the node's world transform is evaluated at every key time of
-//! the channels that move it, and each time becomes a path key with the camera the node has then (eye at
-//! the node's origin, looking down its -z, its +y up), and at the default frame rate between them, so a
-//! turn between sparse keys is followed frame by frame. Channel interpolation: LINEAR (rotations by
-//! spherical interpolation of the quaternions, the nearer of q and -q), STEP, and CUBICSPLINE (the cubic
-//! Hermite through the key values with the file's in- and out-tangents, rotations normalised after). An ancestor's animated scale moves the camera node's origin and is followed; morph weights
-//! do not move a camera and are ignored there.
+//! glTF animations: every channel of any of a file's animations read into tracks (translation, rotation,
+//! scale, morph weights), a pose at any time (`pose_at`: what each animated node's local transform and
+//! morph weights are then), and animated cameras as camera paths. Channel interpolation: LINEAR
+//! (rotations by spherical interpolation of the quaternions, the nearer of q and -q), STEP, and
+//! CUBICSPLINE (the cubic Hermite through the key values with the file's in- and out-tangents, rotations
+//! normalised after). Before its first key a channel holds its first value, after its last its last. A
+//! channel whose times are not finite or do not increase, or whose values are not finite, is left out
+//! with a note naming it.
 //!
-//! The scene itself is drawn at the start of the first animation (`start_pose`): every node the
-//! animation moves takes its translation, rotation, scale and morph weights at the animation's first key
-//! time, as a player paused at its first frame shows it.
+//! Camera paths: for each camera node that the first animation moves (its own translation or rotation,
+//! or an ancestor's translation, rotation and scale), the node's world transform is evaluated at every
+//! key time of the channels that move it, and each time becomes a path key with the camera the node has
+//! then (eye at the node's origin, looking down its -z, its +y up), and at the default frame rate between
+//! them, so a turn between sparse keys is followed frame by frame.
+//!
+//! Unless told another animation and time, a file is drawn at the start of its first animation, as a
+//! player paused at its first frame shows it (`model::gltf_rig`).
 
 use std::collections::BTreeMap;
 
@@ -76,110 +81,178 @@ impl Track {
     }
 }
 
-/// A node's translation, rotation and scale tracks, and its morph weights at their first key.
+/// A node's translation, rotation and scale tracks, and its morph weights (one track per four targets).
 #[derive(Default)]
 struct NodeTracks {
     translation: Option<Track>,
     rotation: Option<Track>,
     scale: Option<Track>,
-    weights: Option<(f32, Vec<f32>)>,
+    /// The weights' tracks, four targets each, and how many targets there are.
+    weights: Option<(Vec<Track>, usize)>,
 }
 
-/// The first animation's channels by node, read once per file for both the starting pose and the camera
-/// paths.
-pub struct Tracks(BTreeMap<usize, NodeTracks>);
+/// One animation's channels by node, with its name and the span of its key times.
+pub struct Tracks {
+    nodes: BTreeMap<usize, NodeTracks>,
+    /// The file's name for it, or "animation N".
+    pub name: String,
+    /// Its first and last key time, in seconds (0 and 0 without a readable channel).
+    pub start: f32,
+    pub end: f32,
+}
 
-/// The first animation's channels by node, read through the decoded buffer views (meshopt-compressed and
-/// quantized ones included); a channel that cannot be read is left out.
+impl Tracks {
+    /// Whether any channel was read.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Whether the animation sets `node`'s morph weights.
+    pub fn moves_weights(&self, node: usize) -> bool {
+        self.nodes.get(&node).is_some_and(|k| k.weights.is_some())
+    }
+
+    /// `node`'s local transform at `t` seconds, from its rest translation, rotation and scale with each
+    /// animated one replaced; `None` where the animation does not move it (or the result is not finite).
+    pub fn local_at(&self, node: usize, (t0, r0, s0): (Vec3, Quat, Vec3), t: f32) -> Option<Mat4> {
+        let k = self.nodes.get(&node)?;
+        if k.translation.is_none() && k.rotation.is_none() && k.scale.is_none() {
+            return None;
+        }
+        let v3 = |track: &Option<Track>, rest: Vec3| track.as_ref().map_or(rest, |tr| Vec3::from_slice(&tr.at(t)[..3]));
+        let rotation = k.rotation.as_ref().map_or(r0, |tr| Quat::from_array(tr.at(t)).normalize());
+        let local = Mat4::from_scale_rotation_translation(v3(&k.scale, s0), rotation, v3(&k.translation, t0));
+        local.is_finite().then_some(local)
+    }
+
+    /// `node`'s morph weights at `t` seconds, where the animation sets them.
+    pub fn weights_at(&self, node: usize, t: f32) -> Option<Vec<f32>> {
+        let (tracks, count) = self.nodes.get(&node)?.weights.as_ref()?;
+        Some(tracks.iter().flat_map(|tr| tr.at(t)).take(*count).collect())
+    }
+}
+
+/// The first animation's channels (what a file is drawn at and what its camera paths follow).
 pub fn read_tracks(doc: &gltf::Document, views: &Views) -> Tracks {
-    Tracks(read_channels(doc, views))
+    read_animation(doc, views, 0).0
 }
 
-fn read_channels(doc: &gltf::Document, views: &Views) -> BTreeMap<usize, NodeTracks> {
-    let mut tracks: BTreeMap<usize, NodeTracks> = BTreeMap::new();
-    // Only the first animation drives the paths: files with several (walk, run) mean alternatives.
-    let Some(animation) = doc.animations().next() else { return tracks };
-    for channel in animation.channels() {
-        let sampler = channel.sampler();
-        let Ok(times) = read_f32(&sampler.input(), views, "animation input") else { continue };
-        let interpolation = sampler.interpolation();
-        let cubic = interpolation == gltf::animation::Interpolation::CubicSpline;
-        let step = interpolation == gltf::animation::Interpolation::Step;
+/// Animation `index`'s channels by node, read through the decoded buffer views (meshopt-compressed and
+/// quantized ones included), and one note per channel left out: one that cannot be read, whose key times
+/// are not finite or do not increase, whose values are not finite or do not match its times in number.
+pub fn read_animation(doc: &gltf::Document, views: &Views, index: usize) -> (Tracks, Vec<String>) {
+    let mut tracks = Tracks { nodes: BTreeMap::new(), name: String::new(), start: 0.0, end: 0.0 };
+    let mut notes = Vec::new();
+    let Some(animation) = doc.animations().nth(index) else { return (tracks, notes) };
+    tracks.name = animation.name().map(str::to_string).unwrap_or_else(|| format!("animation {index}"));
+    let (mut start, mut end) = (f32::INFINITY, f32::NEG_INFINITY);
+    for (c, channel) in animation.channels().enumerate() {
         let property = channel.target().property();
-        let Ok(raw) = read_f32(&sampler.output(), views, "animation output") else { continue };
-        if times.is_empty() {
-            continue;
-        }
-        // A cubic spline stores (in-tangent, value, out-tangent) per key: the values are the middle ones.
-        let per_key = if cubic { 3 } else { 1 };
         let node = channel.target().node().index();
-        if property == gltf::animation::Property::MorphTargetWeights {
-            // One weight per target per key: the first key's weights.
-            let targets = raw.len() / (times.len() * per_key);
-            let first = if cubic { raw.get(targets..2 * targets) } else { raw.get(..targets) };
-            if let Some(first) = first.filter(|_| targets > 0) {
-                tracks.entry(node).or_default().weights = Some((times[0], first.to_vec()));
+        let what = format!("animation '{}' channel {c} (node {node} {property:?})", tracks.name);
+        match read_channel(&channel, views) {
+            Ok(Channel::Transform(track)) => {
+                (start, end) = (start.min(track.times[0]), end.max(track.times[track.times.len() - 1]));
+                let entry = tracks.nodes.entry(node).or_default();
+                match property {
+                    gltf::animation::Property::Translation => entry.translation = Some(track),
+                    gltf::animation::Property::Rotation => entry.rotation = Some(track),
+                    _ => entry.scale = Some(track),
+                }
             }
-            continue;
-        }
-        let n = if property == gltf::animation::Property::Rotation { 4 } else { 3 };
-        let elements: Vec<[f32; 4]> = raw.chunks_exact(n).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))).collect();
-        let tangents: Vec<([f32; 4], [f32; 4])> = if cubic { elements.chunks_exact(3).map(|c| (c[0], c[2])).collect() } else { Vec::new() };
-        let values: Vec<[f32; 4]> = if cubic { elements.chunks(3).filter_map(|c| c.get(1).copied()).collect() } else { elements };
-        if values.len() != times.len() || (cubic && tangents.len() != times.len()) {
-            continue;
-        }
-        let track = Track { times, values, step, tangents, quaternion: n == 4 };
-        let entry = tracks.entry(node).or_default();
-        match property {
-            gltf::animation::Property::Translation => entry.translation = Some(track),
-            gltf::animation::Property::Rotation => entry.rotation = Some(track),
-            gltf::animation::Property::Scale => entry.scale = Some(track),
-            gltf::animation::Property::MorphTargetWeights => {}
+            Ok(Channel::Weights(weights, count)) => {
+                (start, end) = (start.min(weights[0].times[0]), end.max(*weights[0].times.last().unwrap_or(&0.0)));
+                tracks.nodes.entry(node).or_default().weights = Some((weights, count));
+            }
+            Err(why) => notes.push(format!("{what} skipped: {why}")),
         }
     }
-    tracks
+    if start <= end {
+        (tracks.start, tracks.end) = (start, end);
+    }
+    (tracks, notes)
 }
 
-/// What the first animation sets at its start: per node (by index) the local transform of each node it
-/// moves, and the morph weights of each node whose weights it animates; `name` is the animation's.
+enum Channel {
+    Transform(Track),
+    Weights(Vec<Track>, usize),
+}
+
+fn read_channel(channel: &gltf::animation::Channel, views: &Views) -> Result<Channel, String> {
+    let sampler = channel.sampler();
+    let times = read_f32(&sampler.input(), views, "input").map_err(|e| e.to_string())?;
+    let raw = read_f32(&sampler.output(), views, "output").map_err(|e| e.to_string())?;
+    if times.is_empty() {
+        return Err("no key times".into());
+    }
+    if let Some(k) = times.iter().position(|t| !t.is_finite()) {
+        return Err(format!("key time {k} is not finite"));
+    }
+    if let Some(k) = times.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(format!("key times do not increase ({} then {} at key {})", times[k], times[k + 1], k + 1));
+    }
+    if raw.iter().any(|v| !v.is_finite()) {
+        return Err("a value is not finite".into());
+    }
+    let interpolation = sampler.interpolation();
+    let cubic = interpolation == gltf::animation::Interpolation::CubicSpline;
+    let step = interpolation == gltf::animation::Interpolation::Step;
+    // A cubic spline stores (in-tangent, value, out-tangent) per key: the values are the middle ones.
+    let per_key = if cubic { 3 } else { 1 };
+    let property = channel.target().property();
+    let n = match property {
+        gltf::animation::Property::Rotation => 4,
+        gltf::animation::Property::MorphTargetWeights => {
+            let count = raw.len() / (times.len() * per_key);
+            if count == 0 || raw.len() != count * times.len() * per_key {
+                return Err(format!("{} weights for {} keys", raw.len(), times.len()));
+            }
+            count
+        }
+        _ => 3,
+    };
+    if raw.len() != n * times.len() * per_key {
+        return Err(format!("{} values for {} keys of {n}", raw.len(), times.len()));
+    }
+    // The values in groups of four (a weights channel of many targets as several groups).
+    let groups = n.div_ceil(4);
+    let track = |g: usize| {
+        let elements: Vec<[f32; 4]> =
+            raw.chunks_exact(n).map(|c| std::array::from_fn(|k| c.get(4 * g + k).copied().filter(|_| 4 * g + k < n).unwrap_or(0.0))).collect();
+        let tangents: Vec<([f32; 4], [f32; 4])> = if cubic { elements.chunks_exact(3).map(|c| (c[0], c[2])).collect() } else { Vec::new() };
+        let values: Vec<[f32; 4]> = if cubic { elements.chunks_exact(3).map(|c| c[1]).collect() } else { elements };
+        Track { times: times.clone(), values, step, tangents, quaternion: n == 4 && property == gltf::animation::Property::Rotation }
+    };
+    Ok(match property {
+        gltf::animation::Property::MorphTargetWeights => Channel::Weights((0..groups).map(track).collect(), n),
+        _ => Channel::Transform(track(0)),
+    })
+}
+
+/// What an animation sets at one time: per node (by index) the local transform of each node it moves,
+/// and the morph weights of each node whose weights it animates.
 #[derive(Default)]
-pub struct StartPose {
+pub struct Pose {
     pub local: Vec<Option<Mat4>>,
     pub weights: BTreeMap<usize, Vec<f32>>,
-    pub name: Option<String>,
 }
 
-/// The scene at the first key time of the first animation (every channel read there, those that start
-/// later at their first value).
-pub fn start_pose(doc: &gltf::Document, Tracks(tracks): &Tracks) -> StartPose {
-    let mut pose = StartPose { local: vec![None; doc.nodes().count()], ..Default::default() };
-    let Some(animation) = doc.animations().next().filter(|_| !tracks.is_empty()) else { return pose };
-    pose.name = Some(animation.name().map(str::to_string).unwrap_or_else(|| format!("animation {}", animation.index())));
-    let firsts = tracks.values().flat_map(|k| [&k.translation, &k.rotation, &k.scale]).flatten().filter_map(|t| t.times.first().copied());
-    let t0 = firsts.chain(tracks.values().filter_map(|k| k.weights.as_ref().map(|w| w.0))).fold(f32::INFINITY, f32::min);
-    let nodes: Vec<gltf::Node> = doc.nodes().collect();
-    for (&n, k) in tracks {
-        let Some(node) = nodes.get(n) else { continue };
-        if let Some((_, w)) = &k.weights {
-            pose.weights.insert(n, w.clone());
-        }
-        if k.translation.is_none() && k.rotation.is_none() && k.scale.is_none() {
-            continue;
-        }
-        let (t, r, s) = node.transform().decomposed();
-        let v3 = |track: &Option<Track>, default: [f32; 3]| track.as_ref().map_or(Vec3::from(default), |tr| Vec3::from_slice(&tr.at(t0)[..3]));
-        let rotation = k.rotation.as_ref().map_or(Quat::from_array(r), |tr| Quat::from_array(tr.at(t0)).normalize());
-        let local = Mat4::from_scale_rotation_translation(v3(&k.scale, s), rotation, v3(&k.translation, t));
-        if local.is_finite() {
-            pose.local[n] = Some(local);
+/// The scene at `t` seconds of `tracks` (channels that start later at their first value, those that end
+/// sooner at their last); `rest`: every node's translation, rotation and scale in the file.
+pub fn pose_at(tracks: &Tracks, rest: &[(Vec3, Quat, Vec3)], t: f32) -> Pose {
+    let mut pose = Pose { local: vec![None; rest.len()], ..Default::default() };
+    for &n in tracks.nodes.keys() {
+        let Some(r) = rest.get(n) else { continue };
+        pose.local[n] = tracks.local_at(n, *r, t);
+        if let Some(w) = tracks.weights_at(n, t) {
+            pose.weights.insert(n, w);
         }
     }
     pose
 }
 
 /// Every camera node's animated path, named by the camera (or "camera N"), in the document's node order.
-pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(String, CameraPath)> {
+pub fn camera_paths(doc: &gltf::Document, Tracks { nodes: tracks, .. }: &Tracks) -> Vec<(String, CameraPath)> {
     if tracks.is_empty() {
         return Vec::new();
     }
@@ -265,7 +338,7 @@ pub fn camera_paths(doc: &gltf::Document, Tracks(tracks): &Tracks) -> Vec<(Strin
                 camera.validate().is_ok().then_some(Key { t: f64::from(*t), camera })
             })
             .collect();
-        let path = CameraPath { fps: DEFAULT_FPS, interpolation: Interpolation::Linear, keys };
+        let path = CameraPath { fps: DEFAULT_FPS, interpolation: Interpolation::Linear, animation: None, keys };
         if path.validate().is_ok() {
             let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cam.index()));
             out.push((name, path));

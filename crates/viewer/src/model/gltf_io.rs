@@ -15,13 +15,13 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use glam::Mat4;
 
 use super::gltf_data::{read_uri, Views};
 use super::{gltf_mesh, gltf_nodes};
 use ao_truth::Wrap;
 
-use crate::model::scene::{Instance, Material, Mesh, NamedCamera, Sampler, Scene, TextureImage};
+use super::gltf_rig::{Rig, RigPrimitive};
+use crate::model::scene::{Animated, Instance, Material, NamedCamera, Posable, Sampler, Scene, TextureImage};
 
 /// Extensions a file may require that change only how a surface is shaded: drawn with the core
 /// metallic-roughness material (base colour factor and texture) and noted in `skipped`.
@@ -199,7 +199,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
     // Each glTF mesh's drawable primitives as the file holds them, with their material and whether a
     // normal map is drawn on them; texture transforms are applied to the coordinates here, so the
     // G-buffer, shading and the tracers' alpha masks all read the transformed ones.
-    let mut primitives: Vec<Vec<(String, gltf_mesh::Primitive, usize, bool)>> = Vec::new();
+    let mut primitives: Vec<Vec<RigPrimitive>> = Vec::new();
     for mesh in doc.meshes() {
         let mut ours = Vec::new();
         for (pi, prim) in mesh.primitives().enumerate() {
@@ -231,86 +231,24 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             if let Some(e) = own {
                 e.apply(&mut read.emissive_uvs);
             }
-            ours.push((label, read, prim.material().index().unwrap_or(default_material), normal_mapped));
+            ours.push(RigPrimitive { label, primitive: read, material: prim.material().index().unwrap_or(default_material), normal_mapped });
         }
         primitives.push(ours);
     }
 
     // Drawn as the first animation starts (a file's rest pose where it has none).
-    let tracks = crate::model::gltf_anim::read_tracks(doc, &views);
-    let pose = crate::model::gltf_anim::start_pose(doc, &tracks);
-    let world = gltf_nodes::world_transforms(doc, &pose.local)?;
+    let (rig, notes) = Rig::new(doc, &views, primitives)?;
+    for note in notes {
+        *skipped.entry(note).or_default() += 1;
+    }
+    let pose = rig.pose(None);
+    let world = rig.world(&pose)?;
+    let (meshes, instances) = rig.place(&pose, &world, &mut skipped)?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("the file has no scene"))?;
-    let mut meshes: Vec<Mesh> = Vec::new();
-    let mut instances = Vec::new();
     let mut cameras = Vec::new();
-    // A glTF mesh at one set of morph weights becomes our meshes once, however many nodes place it.
-    let mut built: HashMap<(usize, Vec<u32>), Vec<usize>> = HashMap::new();
-    let build = |prims: &[(String, gltf_mesh::Primitive, usize, bool)],
-                 weights: &[f32],
-                 joints: Option<&[Mat4]>,
-                 meshes: &mut Vec<Mesh>,
-                 skipped: &mut BTreeMap<String, usize>| {
-        let mut ids = Vec::new();
-        for (label, prim, material, normal_mapped) in prims {
-            if let Some(t) = prim.triangles(weights, joints, skipped) {
-                // Tangents only where a normal map needs them: the file's, else MikkTSpace's.
-                let tangents = match (normal_mapped, t.tangents) {
-                    (false, _) => Vec::new(),
-                    (true, Some(file)) => file,
-                    (true, None) if !t.uvs.is_empty() => {
-                        *skipped.entry("normal-mapped primitives without tangents (MikkTSpace tangents generated)".into()).or_default() += 1;
-                        crate::model::tangents::generate(&t.positions, &t.normals, &t.uvs, &t.indices)
-                    }
-                    (true, None) => {
-                        *skipped.entry("normal maps on primitives without texture coordinates (drawn without)".into()).or_default() += 1;
-                        Vec::new()
-                    }
-                };
-                ids.push(meshes.len());
-                meshes.push(Mesh {
-                    name: label.clone(),
-                    positions: t.positions,
-                    normals: t.normals,
-                    uvs: t.uvs,
-                    emissive_uvs: t.emissive_uvs,
-                    tangents,
-                    colors: t.colors,
-                    indices: t.indices,
-                    material: *material,
-                });
-            }
-        }
-        ids
-    };
     for node in gltf_nodes::scene_order(&scene)? {
-        let at = world[node.index()];
-        if let Some(mesh) = node.mesh() {
-            let prims = &primitives[mesh.index()];
-            let weights = pose.weights.get(&node.index()).map(Vec::as_slice).or(node.weights()).or(mesh.weights()).unwrap_or(&[]);
-            if let Some(skin) = node.skin() {
-                // A skinned mesh is placed by its joints alone; the node's own transform does not apply.
-                let joints = gltf_nodes::joint_matrices(&skin, &world, &views)?;
-                for id in build(prims, weights, Some(&joints), &mut meshes, &mut skipped) {
-                    instances.push(Instance { mesh: id, world_from_local: Mat4::IDENTITY });
-                }
-            } else {
-                let key = (mesh.index(), weights.iter().map(|w| w.to_bits()).collect());
-                let ids = match built.get(&key) {
-                    Some(ids) => ids.clone(),
-                    None => {
-                        let ids = build(prims, weights, None, &mut meshes, &mut skipped);
-                        built.insert(key, ids.clone());
-                        ids
-                    }
-                };
-                for copy in gltf_nodes::instance_transforms(&node, doc, &views)? {
-                    instances.extend(ids.iter().map(|&id| Instance { mesh: id, world_from_local: at * copy }));
-                }
-            }
-        }
         if let Some(cam) = node.camera() {
-            match gltf_nodes::node_camera(&cam, at) {
+            match gltf_nodes::node_camera(&cam, world[node.index()]) {
                 Some(camera) => {
                     let name = cam.name().map(str::to_string).unwrap_or_else(|| format!("camera {}", cameras.len()));
                     cameras.push(NamedCamera { name, camera });
@@ -319,18 +257,21 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             }
         }
     }
-    if doc.animations().count() > 0 {
-        let what = match &pose.name {
-            Some(name) => format!("animations (not played; drawn as '{name}' starts)"),
-            None => "animations (not played; drawn at rest)".into(),
+    let tracks = crate::model::gltf_anim::read_tracks(doc, &views);
+    let camera_paths = crate::model::gltf_anim::camera_paths(doc, &tracks);
+    let animation = (doc.animations().count() > 0).then(|| {
+        let what = match rig.first_animation() {
+            Some(name) => format!("animations (drawn as '{name}' starts unless posed: --animation, --time)"),
+            None => "animations (none readable; drawn at rest)".into(),
         };
         *skipped.entry(what).or_default() += doc.animations().count();
-    }
+        let rig = std::sync::Arc::new(rig);
+        Animated { animations: rig.animations(), rig, posed: None }
+    });
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    let camera_paths = crate::model::gltf_anim::camera_paths(doc, &tracks);
     let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| materials.get(m.material)).is_some_and(|m| m.blend);
     let (blended, instances) = instances.into_iter().partition(see_through);
-    Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped })
+    Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped, animation })
 }
 
 /// The file's materials as the renderer draws them. A metallic-roughness or occlusion texture that reads

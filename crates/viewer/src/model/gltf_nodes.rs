@@ -1,5 +1,5 @@
 //! Where a glTF file's meshes go: every node's world transform, the default scene's nodes in the order
-//! they are met, the copies `EXT_mesh_gpu_instancing` asks for, the joint matrices that pose a skin, and
+//! they are met, the copies `EXT_mesh_gpu_instancing` asks for, a skin's joints and inverse binds, and
 //! the viewpoints of camera nodes.
 
 use anyhow::{anyhow, bail, Result};
@@ -11,13 +11,10 @@ use super::gltf_data::{read_vec, Views};
 /// Nodes nested deeper than this are refused (a cycle, or a file built to exhaust the stack).
 pub const MAX_NODE_DEPTH: usize = 256;
 
-/// The world transform of every node of `doc` (its parents' transforms times its own), whether or not
-/// the default scene holds it: a skin's joints may hang anywhere. `posed`: a node's local transform in
-/// place of the file's, where it has one (`gltf_anim::start_pose`).
-pub fn world_transforms(doc: &gltf::Document, posed: &[Option<Mat4>]) -> Result<Vec<Mat4>> {
-    let nodes: Vec<gltf::Node> = doc.nodes().collect();
-    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
-    for node in &nodes {
+/// Every node's parent (by index), checked: a node that two nodes claim as their child is refused.
+pub fn parents(doc: &gltf::Document) -> Result<Vec<Option<usize>>> {
+    let mut parent: Vec<Option<usize>> = vec![None; doc.nodes().count()];
+    for node in doc.nodes() {
         for child in node.children() {
             if let Some(previous) = parent[child.index()].replace(node.index()) {
                 if previous != node.index() {
@@ -26,10 +23,14 @@ pub fn world_transforms(doc: &gltf::Document, posed: &[Option<Mat4>]) -> Result<
             }
         }
     }
-    let local: Vec<Mat4> =
-        nodes.iter().map(|n| posed.get(n.index()).copied().flatten().unwrap_or_else(|| Mat4::from_cols_array_2d(&n.transform().matrix()))).collect();
-    let mut world: Vec<Option<Mat4>> = vec![None; nodes.len()];
-    for start in 0..nodes.len() {
+    Ok(parent)
+}
+
+/// The world transform of every node (its parents' transforms times its own `local` one), whether or not
+/// the default scene holds it: a skin's joints may hang anywhere.
+pub fn compose(parent: &[Option<usize>], local: &[Mat4]) -> Result<Vec<Mat4>> {
+    let mut world: Vec<Option<Mat4>> = vec![None; local.len()];
+    for start in 0..local.len() {
         // Walk up to the first node whose transform is known (or a root), then back down.
         let mut chain = vec![start];
         while world[*chain.last().unwrap_or(&start)].is_none() {
@@ -105,26 +106,19 @@ pub fn instance_transforms(node: &gltf::Node, doc: &gltf::Document, views: &View
         .collect())
 }
 
-/// Each joint's world transform times its inverse bind matrix: what moves a bind-pose vertex to where
-/// the joint has taken it (identity inverse binds where the skin gives none).
-pub fn joint_matrices(skin: &gltf::Skin, world: &[Mat4], views: &Views) -> Result<Vec<Mat4>> {
+/// A skin's joints (node indices) and their inverse bind matrices (identity where the skin gives none).
+pub fn skin_joints(skin: &gltf::Skin, views: &Views) -> Result<(Vec<usize>, Vec<Mat4>)> {
     let label = format!("skin {}", skin.index());
     let inverse_binds = match skin.inverse_bind_matrices() {
         Some(a) => read_vec::<16>(&a, views, &format!("{label} inverseBindMatrices"))?,
         None => Vec::new(),
     };
-    let joints: Vec<gltf::Node> = skin.joints().collect();
+    let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
     if !inverse_binds.is_empty() && inverse_binds.len() < joints.len() {
         bail!("{label}: {} inverse bind matrices for {} joints", inverse_binds.len(), joints.len());
     }
-    Ok(joints
-        .iter()
-        .enumerate()
-        .map(|(k, j)| {
-            let inverse_bind = inverse_binds.get(k).map_or(Mat4::IDENTITY, Mat4::from_cols_array);
-            world[j.index()] * inverse_bind
-        })
-        .collect())
+    let binds = (0..joints.len()).map(|k| inverse_binds.get(k).map_or(Mat4::IDENTITY, Mat4::from_cols_array)).collect();
+    Ok((joints, binds))
 }
 
 /// The viewpoint of a camera node placed at `world`; `None` when it is degenerate.

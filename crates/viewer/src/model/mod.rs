@@ -12,6 +12,7 @@ pub mod gltf_io;
 pub mod gltf_mesh;
 pub mod gltf_meshopt;
 pub mod gltf_nodes;
+pub mod gltf_rig;
 pub mod gltf_write;
 pub mod ibl;
 pub mod io;

@@ -119,8 +119,30 @@ pub struct CameraPath {
     pub fps: f64,
     #[serde(default)]
     pub interpolation: Interpolation,
+    /// A glTF animation of the scene (its name, or its index) played on the path's clock: frame k is
+    /// posed at its path time t_k. Absent: the scene stays as loaded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<PathAnimation>,
     #[serde(rename = "key", default)]
     pub keys: Vec<Key>,
+}
+
+/// A path's animation, as a file writes it: `animation = "Walk"` or `animation = 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PathAnimation {
+    Index(usize),
+    Name(String),
+}
+
+impl PathAnimation {
+    /// As `Scene::pose` takes it.
+    pub fn which(&self) -> String {
+        match self {
+            Self::Index(i) => i.to_string(),
+            Self::Name(name) => name.clone(),
+        }
+    }
 }
 
 fn default_fps() -> f64 {
@@ -133,7 +155,12 @@ pub const MAX_FRAMES: u32 = 1_000_000;
 impl CameraPath {
     /// A path through `cameras`, one key a second apart, at `fps`.
     pub fn through(cameras: &[Camera], fps: f64) -> Self {
-        Self { fps, interpolation: Interpolation::Linear, keys: cameras.iter().enumerate().map(|(i, c)| Key { t: i as f64, camera: *c }).collect() }
+        Self {
+            fps,
+            interpolation: Interpolation::Linear,
+            animation: None,
+            keys: cameras.iter().enumerate().map(|(i, c)| Key { t: i as f64, camera: *c }).collect(),
+        }
     }
 
     /// Reads and checks a path file; errors name the file, the key and the field.
@@ -259,7 +286,7 @@ impl CameraPath {
 
 impl Default for CameraPath {
     fn default() -> Self {
-        Self { fps: default_fps(), interpolation: Interpolation::Linear, keys: Vec::new() }
+        Self { fps: default_fps(), interpolation: Interpolation::Linear, animation: None, keys: Vec::new() }
     }
 }
 

@@ -223,6 +223,40 @@ pub struct Scene {
     pub camera_paths: Vec<(String, crate::model::path::CameraPath)>,
     /// One line per kind of item the loader ignored or repaired ("3 Lines primitives", ...).
     pub skipped: Vec<String>,
+    /// A file's animations and what poses the scene at any of their times; `None` without any.
+    pub animation: Option<Animated>,
+}
+
+/// One animation of a file: its name and the span of its key times in seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnimationInfo {
+    pub name: String,
+    pub start: f64,
+    pub end: f64,
+}
+
+/// What can pose a scene's meshes at a time of one of its animations (`model::gltf_rig::Rig`).
+pub trait Posable: Send + Sync {
+    fn animations(&self) -> Vec<AnimationInfo>;
+    /// An animation by its name or its index; the error lists the file's.
+    fn find(&self, which: &str) -> anyhow::Result<usize>;
+    /// The meshes and instances (opaque and see-through together) at `t` seconds of `animation`.
+    fn place_at(&self, animation: usize, t: f64) -> anyhow::Result<(Vec<Mesh>, Vec<Instance>)>;
+}
+
+/// A scene's animations, and the one it is posed at now.
+#[derive(Clone)]
+pub struct Animated {
+    pub rig: std::sync::Arc<dyn Posable>,
+    pub animations: Vec<AnimationInfo>,
+    /// The animation and time the meshes show; `None` at the start of the first, as loaded.
+    pub posed: Option<(usize, f64)>,
+}
+
+impl std::fmt::Debug for Animated {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Animated").field("animations", &self.animations).field("posed", &self.posed).finish()
+    }
 }
 
 /// One vertex of the world-space vertex buffer.
@@ -257,6 +291,33 @@ pub struct WorldGeometry {
 }
 
 impl Scene {
+    /// The animation `which` names (a name or an index) and a time in it: the meshes and instances are
+    /// posed there. A scene without animations, an unknown name or a time that is not finite is refused
+    /// and the scene is left as it was.
+    pub fn pose(&mut self, which: &str, t: f64) -> anyhow::Result<()> {
+        let Some(animated) = &self.animation else { anyhow::bail!("{}: the scene has no animations", self.name) };
+        let index = animated.rig.find(which)?;
+        self.pose_index(index, t)
+    }
+
+    /// `pose` by the animation's index.
+    pub fn pose_index(&mut self, index: usize, t: f64) -> anyhow::Result<()> {
+        let Some(animated) = &mut self.animation else { anyhow::bail!("{}: the scene has no animations", self.name) };
+        let (meshes, instances) = animated.rig.place_at(index, t)?;
+        animated.posed = Some((index, t));
+        let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| self.materials.get(m.material)).is_some_and(|m| m.blend);
+        let (blended, instances) = instances.into_iter().partition(see_through);
+        (self.meshes, self.instances, self.blended) = (meshes, instances, blended);
+        Ok(())
+    }
+
+    /// The animation and time the scene is posed at, by the animation's name.
+    pub fn posed(&self) -> Option<(String, f64)> {
+        let animated = self.animation.as_ref()?;
+        let (i, t) = animated.posed?;
+        Some((animated.animations.get(i)?.name.clone(), t))
+    }
+
     /// Triangles after instancing (the see-through ones not counted: `blended_triangle_count`).
     pub fn triangle_count(&self) -> usize {
         self.instances.iter().map(|i| self.meshes[i.mesh].triangle_count()).sum()

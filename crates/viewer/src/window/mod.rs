@@ -10,6 +10,7 @@ pub mod panels;
 pub mod params_ui;
 pub mod player;
 pub mod state;
+pub mod timeline;
 pub mod ui;
 pub mod viewer;
 pub mod viewport;

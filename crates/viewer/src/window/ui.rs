@@ -56,6 +56,10 @@ pub fn side_panel(ui: &mut egui::Ui, viewer: &mut Viewer, state: &mut UiState) -
         ui.separator();
         changed |= path_section(ui, viewer);
         ui.separator();
+        if viewer.loaded.scene.animation.is_some() {
+            animation_section(ui, viewer);
+            ui.separator();
+        }
         files_section(ui, viewer, state, &mut actions);
         ui.separator();
         help_section(ui);
@@ -458,6 +462,52 @@ fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         moved = true;
     }
     moved
+}
+
+/// The Animation section (`window::timeline`): the scene's glTF animations, chosen, played, paused,
+/// scrubbed, at a speed, looping or not.
+fn animation_section(ui: &mut egui::Ui, viewer: &mut Viewer) {
+    let Some(animations) = viewer.loaded.scene.animation.as_ref().map(|a| a.animations.clone()) else { return };
+    ui.heading("Animation");
+    let timeline = &mut viewer.loaded.timeline;
+    let (mut animation, mut t) = (timeline.animation.min(animations.len().saturating_sub(1)), timeline.t);
+    let mut pose = false;
+    egui::ComboBox::from_id_salt("animation").selected_text(animations.get(animation).map_or("", |a| a.name.as_str())).show_ui(ui, |ui| {
+        for (i, a) in animations.iter().enumerate() {
+            if ui.selectable_value(&mut animation, i, format!("{} ({:.2} s)", a.name, a.end - a.start)).changed() {
+                t = a.start;
+                pose = true;
+            }
+        }
+    });
+    let Some(info) = animations.get(animation) else { return };
+    ui.horizontal(|ui| {
+        let playing = timeline.is_playing();
+        if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
+            if playing {
+                timeline.pause();
+            } else {
+                timeline.play();
+            }
+        }
+        ui.checkbox(&mut timeline.looping, "loop");
+        ui.add(egui::DragValue::new(&mut timeline.speed).range(-8.0..=8.0).speed(0.01).suffix("x")).on_hover_text("Speed: seconds of animation per second");
+    });
+    if ui.add(egui::Slider::new(&mut t, info.start..=info.end.max(info.start)).text("time (s)").update_while_editing(false)).changed() {
+        timeline.pause();
+        pose = true;
+    }
+    if let Some(now) = timeline.advance(info) {
+        t = now;
+        pose = true;
+        ui.ctx().request_repaint();
+    }
+    if pose {
+        let result = viewer.pose(animation, t);
+        if let Err(e) = result {
+            viewer.report(Err(e));
+        }
+    }
 }
 
 #[cfg(test)]

@@ -139,7 +139,14 @@ impl Viewer {
         let summary = job.scene.summary();
         Ok(Self {
             renderer,
-            loaded: Loaded { scene: job.scene, source: args.scene.scene.clone(), gpu: gpu_scene, environment_path: args.scene.env.clone(), default_params },
+            loaded: Loaded {
+                timeline: crate::window::timeline::Timeline::of(&job.scene),
+                scene: job.scene,
+                source: args.scene.scene.clone(),
+                gpu: gpu_scene,
+                environment_path: args.scene.env.clone(),
+                default_params,
+            },
             params: job.params,
             controller,
             view: args.view,
@@ -192,6 +199,7 @@ impl Viewer {
         if !kept.is_empty() {
             summary.push_str(&format!("; kept from before: {} (Reset gives this scene's defaults)", kept.join(", ")));
         }
+        self.loaded.timeline = crate::window::timeline::Timeline::of(&scene);
         self.loaded.scene = scene;
         // The last AO time was the scene before's.
         self.last_frame.ao_ms = None;
@@ -330,6 +338,8 @@ impl Viewer {
                 ao_core::Temporal::Accumulate => self.renderer.accumulation.as_ref().map_or(1, |a| a.still_frames().clamp(1, 4096)),
                 ao_core::Temporal::Off => 1,
             },
+            animation: self.loaded.scene.posed().map(|(name, _)| name),
+            time: self.loaded.scene.posed().map(|(_, t)| t),
         }
     }
 
@@ -338,6 +348,13 @@ impl Viewer {
         let recipe = Recipe::load(path)?;
         if recipe.scene != self.loaded.source {
             self.open_scene(&recipe.scene).with_context(|| format!("{}: its scene", path.display()))?;
+        }
+        if let Some(animated) = &self.loaded.scene.animation {
+            // The recipe's pose, or the start of the first animation where it names none.
+            let which = recipe.animation.as_deref().unwrap_or("0");
+            let index = animated.rig.find(which).with_context(|| format!("{}: its animation", path.display()))?;
+            let t = recipe.time.unwrap_or_else(|| animated.animations.get(index).map_or(0.0, |a| a.start));
+            self.pose(index, t).with_context(|| format!("{}: its animation", path.display()))?;
         }
         match &recipe.environment {
             Some(env) => {

@@ -21,6 +21,8 @@ pub struct Loaded {
     pub environment_path: Option<PathBuf>,
     /// What "Reset" returns to: the defaults for this scene.
     pub default_params: AoParams,
+    /// The scene's animation shown and its time (`window::timeline`).
+    pub timeline: crate::window::timeline::Timeline,
 }
 
 /// What the last frame took and was rendered with.

@@ -39,3 +39,17 @@ impl Viewer {
         ao_core::params::Field::ALL.iter().filter(|f| params.get(**f) != scene_defaults.get(**f)).map(|f| format!("{} {}", f.label(), params.get(*f))).collect()
     }
 }
+
+impl Viewer {
+    /// Poses the scene at `t` seconds of its animation `animation` and uploads its geometry again: the
+    /// accumulated history starts again (the scene it was made of moved) and what was measured of the
+    /// pose before is dropped. On failure the scene stays as it was.
+    pub fn pose(&mut self, animation: usize, t: f64) -> anyhow::Result<()> {
+        self.loaded.scene.pose_index(animation, t)?;
+        self.loaded.gpu = std::sync::Arc::new(self.loaded.gpu.reposed(&self.renderer, &self.loaded.scene));
+        (self.loaded.timeline.animation, self.loaded.timeline.t) = (animation, t);
+        self.forget_measurements();
+        self.dirty = true;
+        Ok(())
+    }
+}
