@@ -5,7 +5,8 @@
 // `temporal_tolerance` x depth of the pixel's tangent plane, carried into the previous view too, and its normal within
 // `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way, rounded
 // to whole frames) grows by one, capped at `temporal_frames`, by how far the view of the point turned and
-// by the blur the bilinear fetches gather (`temporal_blur`), and
+// by the blur the bilinear fetches gather (`temporal_blur`); the history is clipped to the current
+// estimate's 3 x 3 mean +- `temporal_clip` standard deviations, and
 // A = history + (current - history) / length (a running mean, then an
 // exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
 // `ao_core::cpu::temporal`.
@@ -23,6 +24,8 @@ override PREVIOUS_ORTHOGRAPHIC: bool = false;
 const MIN_WEIGHT: f32 = 0.05;
 // `temporal_blur` at this or above caps nothing (`ao_core::params::MAX_TEMPORAL_BLUR`).
 const MAX_TEMPORAL_BLUR: f32 = 64.0;
+// `temporal_clip` at this or above clips nothing (`ao_core::params::MAX_TEMPORAL_CLIP`).
+const MAX_TEMPORAL_CLIP: f32 = 16.0;
 
 @group(0) @binding(0) var<uniform> u: AoUniform;
 @group(0) @binding(1) var<uniform> t: TemporalUniform;
@@ -42,6 +45,30 @@ fn previous_position(coord: vec2<i32>, depth: f32) -> vec3<f32> {
         return vec3<f32>(p.x, -p.y, -depth);
     }
     return vec3<f32>(p.x * depth, -p.y * depth, -depth);
+}
+
+// The current estimate's mean and standard deviation over the 3 x 3 pixels around `p` that hold geometry
+// (`ao_core::cpu::temporal::neighbourhood`).
+fn neighbourhood(p: vec2<i32>, size: vec2<u32>) -> vec2<f32> {
+    var sum = 0.0;
+    var squares = 0.0;
+    var n = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let q = p + vec2<i32>(dx, dy);
+            if any(q < vec2<i32>(0)) || any(q >= vec2<i32>(size)) {
+                continue;
+            }
+            let c = textureLoad(current, q, 0);
+            if is_geometry(c.y) {
+                sum += c.x;
+                squares += c.x * c.x;
+                n += 1.0;
+            }
+        }
+    }
+    let mean = sum / n;
+    return vec2<f32>(mean, sqrt(max(squares / n - mean * mean, 0.0)));
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -127,7 +154,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 }
                 let longest = floor(clamp(cap, 1.0, frames));
                 count = min(floor(h_count / total + 0.5) + 1.0, longest);
-                let history_a = h_a / total;
+                var history_a = h_a / total;
+                if u.temporal_clip < MAX_TEMPORAL_CLIP {
+                    // Clipped to the current estimate's neighbourhood: what changed is not carried over.
+                    let band = neighbourhood(p, size);
+                    history_a = clamp(history_a, band.x - u.temporal_clip * band.y, band.x + u.temporal_clip * band.y);
+                }
                 // Clamped: a weight of 1/n rounded up could carry 1 just past 1, and 2n + A must decode.
                 a = clamp(history_a + (c.x - history_a) * (1.0 / count), 0.0, 1.0);
             }

@@ -145,6 +145,7 @@ fn the_gpu_accumulates_as_the_cpu_does() {
     let corner = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
     let cases: Vec<(&str, Frames, Projection)> = vec![
         ("still corner", still_frames(&corner, &p, 6), p),
+        ("still corner, history clipped", still_frames(&corner, &p, 6), p),
         ("orthographic pan", pan_frames(&o, 6), o),
         ("sub-pixel orthographic pan", pan_frames_by(&o, 6, 0.37), o),
         ("sub-pixel turn without a view cap", turning_frames(&p, 6, 0.01), p),
@@ -162,7 +163,9 @@ fn the_gpu_accumulates_as_the_cpu_does() {
                 "sub-pixel turn without a view cap" => (0.3, 180.0),
                 _ => (params(method).temporal_blur, params(method).temporal_view_deg),
             };
-            let params = AoParams { temporal_frames: 4, temporal_sharpen: 0.5, temporal_blur: blur, temporal_view_deg: view_deg, ..params(method) };
+            let clip = if name.ends_with("clipped") { 1.0 } else { params(method).temporal_clip };
+            let params =
+                AoParams { temporal_frames: 4, temporal_sharpen: 0.5, temporal_blur: blur, temporal_view_deg: view_deg, temporal_clip: clip, ..params(method) };
             let cpu = cpu_frames(frames, proj, &params);
             let gpu = gpu_frames(&ctx, frames, proj, &params);
             for (k, (c, (g, count, filtered))) in cpu.iter().zip(&gpu).enumerate() {
@@ -283,6 +286,32 @@ fn a_history_that_is_not_a_number_is_dropped_not_carried() {
     let next = accumulate(&raw, &corner, &p, &params, Some((&first, &Motion::still(p))));
     assert!(next.values.iter().all(|v| v.is_finite()), "a NaN history was carried forward");
     assert_eq!(next.values, raw.values, "without a history every pixel is its own estimate");
+}
+
+#[test]
+fn a_history_far_from_the_current_neighbourhood_is_clipped_to_it() {
+    // A history of 0 everywhere (fully occluded) over a corner whose estimate is lighter: clipped to 0
+    // standard deviations it is the current 3 x 3 mean at each pixel, so the blend is mean + (A - mean) / 2;
+    // unclipped (16), A / 2.
+    let p = projection(W, H, G);
+    let corner = synthetic::inner_corner(W + 2 * G, H + 2 * G, &p, 4.0).unwrap();
+    let frames = still_frames(&corner, &p, 2);
+    let raw = cpu::estimate_frame(&corner, &p, &params(Method::Alchemy), 1).unwrap();
+    for clip in [0.0f32, ao_core::params::MAX_TEMPORAL_CLIP] {
+        let params = AoParams { temporal_clip: clip, ..params(Method::Alchemy) };
+        let mut first = cpu_frames(&frames[..1], &p, &params).remove(0);
+        first.values.iter_mut().for_each(|v| *v = 0.0);
+        let next = accumulate(&raw, &corner, &p, &params, Some((&first, &Motion::still(p))));
+        let (x, y) = (W / 2, H / 2);
+        let depth_at = |qx: u32, qy: u32| corner.depth[((qy + G) * corner.width + qx + G) as usize];
+        let (mean, _) = ao_core::cpu::temporal::neighbourhood(&raw, x, y, depth_at);
+        let a = raw.get(x, y);
+        let history = if clip == 0.0 { mean } else { 0.0 };
+        let expected = history + (a - history) / 2.0;
+        let got = next.values[(y * W + x) as usize];
+        assert!((got - expected).abs() < 1e-9, "clip {clip}: {got}, not {expected}");
+        assert!(mean > 0.3, "the corner's estimate should be lighter than the history: {mean}");
+    }
 }
 
 #[test]

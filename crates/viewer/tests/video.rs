@@ -310,3 +310,44 @@ fn accumulation_runs_at_half_resolution_too() {
     assert!((reported - worst).abs() < 1e-9 * worst, "reported {reported}, frames 1 and later give {worst}");
     assert!(worst < 1.0 && (on[0] - off[0]).abs() < 1e-12, "{on:?} against {off:?}");
 }
+
+/// A still camera watching the sliding box's animation (`animation = "slide"` in the path, two equal
+/// keys): frame k is posed at its path time, so without accumulation it is exactly what `render
+/// --animation slide --time t_k` makes; the box moves between frames, and a recipe written by `render`
+/// reproduces its pose.
+#[test]
+fn a_paths_animation_poses_each_frame_at_its_time() {
+    if GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = Scratch::new("video-animation");
+    let scene = dir.path().join("sliding.glb");
+    lines(&ao_viewer(&["export-builtin", scene.to_str().unwrap(), "--scene", "sliding-box"]));
+    let key = "eye = [0.0, 4.0, 7.0]\ntarget = [0.0, 0.3, 0.0]\nfov_y_deg = 50.0\n";
+    let path = dir.path().join("still.toml");
+    std::fs::write(&path, format!("fps = 2\nanimation = \"slide\"\n[[key]]\nt = 0.0\n{key}[[key]]\nt = 1.5\n{key}")).unwrap();
+    let out = dir.path().join("frames");
+    let base = ["video", scene.to_str().unwrap(), "--path", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "96x54", "--view", "ao"];
+    let run = lines(&ao_viewer(&base));
+    assert_eq!(run.len(), 5, "four frames and a summary: {run:?}");
+    let camera = dir.path().join("camera.toml");
+    std::fs::write(&camera, key).unwrap();
+    let alone = dir.path().join("alone.png");
+    let rendered = ["render", scene.to_str().unwrap(), "--camera", camera.to_str().unwrap(), "--size", "96x54", "--view", "ao"];
+    let line = lines(&ao_viewer(&[&rendered[..], &["--animation", "slide", "--time", "1.0", "-o", alone.to_str().unwrap()]].concat()));
+    let frame = out.join("frame_00002.png");
+    let c = lines(&ao_viewer(&["compare", frame.to_str().unwrap(), alone.to_str().unwrap(), "--threshold", "0"]));
+    assert_eq!((c[0]["rmse"].as_f64(), c[0]["max_abs"].as_f64()), (Some(0.0), Some(0.0)), "frame 2 (t = 1 s) and render differ: {c:?}");
+    let first = out.join("frame_00000.png");
+    let c = lines(&ao_viewer(&["compare", first.to_str().unwrap(), frame.to_str().unwrap(), "--threshold", "1"]));
+    assert!(c[0]["max_abs"].as_f64().unwrap() > 0.1, "the box did not move: {c:?}");
+    // The image's recipe holds the pose: rendered from it, the same image.
+    assert!(line[0]["loaded"].as_str().unwrap().contains("animations"), "{line:?}");
+    let again = dir.path().join("again.png");
+    lines(&ao_viewer(&["render", "--from", alone.to_str().unwrap(), "-o", again.to_str().unwrap()]));
+    let c = lines(&ao_viewer(&["compare", again.to_str().unwrap(), alone.to_str().unwrap(), "--threshold", "0"]));
+    assert_eq!(c[0]["max_abs"].as_f64(), Some(0.0), "render --from lost the pose: {c:?}");
+    // An animation the file does not have is refused, naming the ones it has.
+    let bad = ao_viewer(&[&rendered[..], &["--animation", "walk", "-o", again.to_str().unwrap()]].concat());
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("0 'slide'"), "{}", String::from_utf8_lossy(&bad.stderr));
+}

@@ -5,10 +5,11 @@
 //! normals within `temporal_normal_deg`), and the current estimate is blended in with weight 1 / n, n the
 //! history length (read the same way) plus one, capped at `temporal_frames`, at how many frames
 //! `temporal_view_deg` spans at the view's turn, and at how many keep the bilinear fetches' blur within
-//! `temporal_blur` (`history_cap`). Elsewhere (newly seen, off the previous image, no history, a history
+//! `temporal_blur` (`history_cap`); the history is first clipped to the current estimate's 3 x 3 mean ±
+//! `temporal_clip` standard deviations (`neighbourhood`). Elsewhere (newly seen, off the previous image, no history, a history
 //! that is not a number) the pixel starts again with the current value.
 
-use crate::params::{AoParams, MAX_TEMPORAL_BLUR};
+use crate::params::{AoParams, MAX_TEMPORAL_BLUR, MAX_TEMPORAL_CLIP};
 use crate::projection::{is_geometry, Projection};
 
 use crate::cpu::gbuffer::{filter_normal, AoImage, GBuffer};
@@ -205,6 +206,22 @@ pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
     taps.iter().map(|(k, w)| w * values(*k)).sum()
 }
 
+/// The mean and standard deviation of `current` over the 3 x 3 pixels around (x, y) that hold geometry
+/// (`depth_at` gives each pixel's depth).
+pub fn neighbourhood(current: &AoImage, x: u32, y: u32, depth_at: impl Fn(u32, u32) -> f32) -> (f64, f64) {
+    let (mut sum, mut squares, mut n) = (0.0, 0.0, 0.0);
+    for qy in y.saturating_sub(1)..=(y + 1).min(current.height - 1) {
+        for qx in x.saturating_sub(1)..=(x + 1).min(current.width - 1) {
+            if is_geometry(depth_at(qx, qy)) {
+                let a = current.get(qx, qy);
+                (sum, squares, n) = (sum + a, squares + a * a, n + 1.0);
+            }
+        }
+    }
+    let mean = sum / n;
+    (mean, (squares / n - mean * mean).max(0.0).sqrt())
+}
+
 /// This frame's accumulated AO from its raw estimate `current` (of `gbuffer`, seen through `projection`)
 /// and, when there is one, the previous frame's accumulation and the camera's motion since.
 pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, previous: Option<(&Accumulated, &Motion)>) -> Accumulated {
@@ -232,7 +249,13 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                     let longest = history_cap(params, view_turn_deg(projection, guard, x, y, depth, motion), blur);
                     // Whole frames, as the shader packs them beside A.
                     let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
-                    let history = sample(&taps, |k| prev.values[k]);
+                    let mut history = sample(&taps, |k| prev.values[k]);
+                    if params.temporal_clip < MAX_TEMPORAL_CLIP {
+                        let depth_at = |qx: u32, qy: u32| params.depth_precision.quantize(gbuffer.depth[gbuffer.index(qx + guard, qy + guard)]);
+                        let (mean, sd) = neighbourhood(current, x, y, depth_at);
+                        let band = f64::from(params.temporal_clip) * sd;
+                        history = history.clamp(mean - band, mean + band);
+                    }
                     // Clamped as the shader clamps: a weight of 1/n rounded up could carry 1 just past 1.
                     out.values.push((history + (a - history) * f64::from(1.0 / count)).clamp(0.0, 1.0));
                     out.count.push(count);

@@ -28,6 +28,8 @@ pub const CONVERGED_SAMPLES: u32 = 128;
 pub const MAX_FILTER_WIDTH: u32 = 31;
 /// `temporal_blur`'s largest value, which turns its cap off (`shaders/temporal.wgsl` holds the same).
 pub const MAX_TEMPORAL_BLUR: f32 = 64.0;
+/// `temporal_clip`'s largest value, which turns the clip off (`shaders/temporal.wgsl` holds the same).
+pub const MAX_TEMPORAL_CLIP: f32 = 16.0;
 /// `v` as the decimal it prints as (the shortest text that reads back to it), in f64: a value derived from
 /// typed ones in f64 from these rounds once, to the f32 nearest the decimal result, so 0.6 · 0.7 gives the
 /// 0.42 a user would type rather than f32 arithmetic's 0.42000002.
@@ -189,6 +191,16 @@ declare_params! {
     /// to 0.32x (1 brought the error to 0.54x but the flicker to 0.42x; docs/motion.md). Range 0.01 to 64.
     temporal_blur: f32 = 2.0, float(0.01, MAX_TEMPORAL_BLUR as f64, "texel²", true), Accumulation if temporal == Value::Choice("accumulate"), "history blur (texel²)",
         "Where the history is fetched between texels, it is kept at most as many frames as keep its blur within this variance (64: no cap)";
+    /// Accumulation: the history kept at a pixel is clipped to the current estimate's 3 x 3 neighbourhood,
+    /// its mean ± `temporal_clip` times its standard deviation (variance clipping, Salvi 2016), so that what
+    /// changed since the last frame is not carried over where it leaves the band the estimate's own noise
+    /// spans. 16 turns the clip off, the default: measured (docs/motion.md), a clip of 3 to 1 cost the still
+    /// camera 1-15% of its gain on the built-in scene, FlightHelmet and Sponza (0.38x of one frame's error
+    /// to 0.38x-0.58x) and gained the orbit at most 4% (0.93x to 0.90x); a box's contact shadow sliding
+    /// 2.7 pixels a frame stayed 1.9x (clip 1) to 4x (none) worse than one frame where the AO changed, had
+    /// its history been kept (it is not: a scene posed again starts the history again). Range 0 to 16.
+    temporal_clip: f32 = MAX_TEMPORAL_CLIP, float(0.0, MAX_TEMPORAL_CLIP as f64, "σ", false), Accumulation if temporal == Value::Choice("accumulate"), "history clip (σ)",
+        "The history is clipped to this many standard deviations about the current estimate's 3 x 3 mean (16: no clip)";
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +
     /// `temporal_sharpen` · (n − 1) for a history of n frames, so a converged pixel keeps its detail
     /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0: measured on the

@@ -1,4 +1,5 @@
-//! `export-builtin`: the built-in scene as a binary glTF file.
+//! `export-builtin`: a generated scene as a binary glTF file: the built-in scene, or the sliding box
+//! (`model::builtin::sliding_box`, with its animation).
 
 use std::path::Path;
 
@@ -7,15 +8,28 @@ use serde_json::json;
 
 use crate::{model::builtin, model::gltf_write};
 
-pub(super) fn run(out: &Path) -> Result<()> {
+/// The generated scenes `export-builtin --scene` writes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Generated {
+    /// The built-in scene.
+    #[default]
+    Builtin,
+    /// A box sliding over a floor beside a column, animated ("slide", 4 s).
+    SlidingBox,
+}
+
+pub(super) fn run(out: &Path, which: Generated) -> Result<()> {
     if out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("glb") {
         bail!("export-builtin: {} must end in .glb", out.display());
     }
-    let scene = builtin::scene();
-    gltf_write::write_glb(&scene, out).with_context(|| format!("export-builtin: {}", out.display()))?;
+    let (scene, animations) = match which {
+        Generated::Builtin => (builtin::scene(), Vec::new()),
+        Generated::SlidingBox => builtin::sliding_box(),
+    };
+    gltf_write::write_animated_glb(&scene, &animations, out).with_context(|| format!("export-builtin: {}", out.display()))?;
     println!(
         "{}",
-        json!({"output": out.display().to_string(), "meshes": scene.meshes.len(), "nodes": scene.instances.len(), "triangles": scene.triangle_count()})
+        json!({"output": out.display().to_string(), "meshes": scene.meshes.len(), "nodes": scene.instances.len(), "triangles": scene.triangle_count(), "animations": animations.len()})
     );
     Ok(())
 }

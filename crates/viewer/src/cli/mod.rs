@@ -66,10 +66,13 @@ pub struct OpenArgs {
 pub enum Command {
     /// Render one view of a scene to a PNG or EXR file and print a JSON line describing it.
     Render(render::RenderArgs),
-    /// Write the built-in scene as a binary glTF file.
+    /// Write a generated scene (the built-in one, or the animated sliding box) as a binary glTF file.
     ExportBuiltin {
         /// Output path, ending in .glb.
         out: PathBuf,
+        /// Which generated scene to write.
+        #[arg(long, value_enum, default_value_t)]
+        scene: export_builtin::Generated,
     },
     /// Time each AO pass at 1280x720 on the built-in scene over a range of settings.
     Bench(bench::BenchArgs),
@@ -104,7 +107,7 @@ pub fn run(command: Command) -> Result<i32> {
     match command {
         Command::Render(args) if args.from.is_none() && args.scene.presets.len() > 1 => render::contact_sheet(&args).context("render").map(|_| 0),
         Command::Render(args) => render::run(&args).context("render").map(|_| 0),
-        Command::ExportBuiltin { out } => export_builtin::run(&out).map(|_| 0),
+        Command::ExportBuiltin { out, scene } => export_builtin::run(&out, scene).map(|_| 0),
         Command::Bench(args) => bench::run(&args).context("bench").map(|_| 0),
         Command::Compare(args) => Ok(compare::run(&args)),
         Command::Truth(args) => truth::run(&args).context("truth").map(|_| 0),

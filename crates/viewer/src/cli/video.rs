@@ -13,7 +13,7 @@ use serde_json::json;
 use super::args::{parse_size, view_parser, SceneArgs};
 use crate::files::output;
 use crate::gpu::render::{FrameTargets, Present, Renderer, View, ViewSpec};
-use crate::measure::motion::{flicker, rmse_over_geometry, MotionFrame};
+use crate::measure::motion::{flicker, rmse_over_geometry, rmse_where, MotionFrame};
 use crate::measure::session::{headless, params_json};
 use crate::measure::truth as t;
 use crate::model::camera::Camera;
@@ -67,11 +67,19 @@ struct Run {
     last: Option<MotionFrame>,
     flicker: Vec<f64>,
     error: Vec<f64>,
+    /// From frame 1, with `--converged`: the error where the converged estimate changed since the frame
+    /// before (by more than `CHANGED`: what moved, and its shadow), and where it did not.
+    changed: Vec<f64>,
+    unchanged: Vec<f64>,
 }
+
+/// A converged AO that moved by more than this since the last frame marks a pixel as changed.
+const CHANGED: f32 = 0.02;
 
 impl Run {
     fn new(renderer: &Renderer, params: AoParams, (w, h): (u32, u32)) -> Self {
-        Self { targets: FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px), params, last: None, flicker: Vec::new(), error: Vec::new() }
+        let targets = FrameTargets::new(&renderer.ctx.device, w, h, params.guard_band_px);
+        Self { targets, params, last: None, flicker: Vec::new(), error: Vec::new(), changed: Vec::new(), unchanged: Vec::new() }
     }
 
     /// Renders the frame, measures it against the last one (and the converged estimate), returns
@@ -82,6 +90,7 @@ impl Run {
         h: &Headless<'_>,
         camera: &Camera,
         converged: Option<&[f32]>,
+        converged_before: Option<&[f32]>,
         present: Present,
     ) -> Result<(serde_json::Value, Option<f64>, Option<f64>)> {
         let times = renderer.render(h.gpu_scene, camera, &self.params, &h.spec, &self.targets, present)?;
@@ -89,6 +98,11 @@ impl Run {
         let frame = MotionFrame::read(renderer, &self.targets, camera, &self.params)?;
         let f = self.last.as_ref().map(|last| flicker(last, &frame, &self.params).0);
         let e = converged.map(|c| rmse_over_geometry(&frame, &frame.ao, c));
+        if let (Some(c), Some(before)) = (converged, converged_before) {
+            let moved = |i: usize| (c[i] - before[i]).abs() > CHANGED;
+            self.changed.push(rmse_where(&frame, &frame.ao, c, moved));
+            self.unchanged.push(rmse_where(&frame, &frame.ao, c, |i| !moved(i)));
+        }
         self.flicker.extend(f);
         self.error.extend(e);
         self.last = Some(frame);
@@ -99,8 +113,10 @@ impl Run {
         let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
         // The error in motion over the second half, once an accumulation has had time to fill.
         let second = &self.error[self.error.len() / 2..];
+        let unchanged_second = &self.unchanged[self.unchanged.len() / 2..];
         json!({"temporal": self.params.temporal.as_str(), "flicker_rmse": rms(&self.flicker), "error_rmse": rms(&self.error), "error_second_half_rmse": rms(second),
-            "error_per_frame": self.error, "flicker_per_frame": self.flicker, "flicker_mean": mean(&self.flicker)})
+            "error_per_frame": self.error, "flicker_per_frame": self.flicker, "flicker_mean": mean(&self.flicker),
+            "changed_error_per_frame": self.changed, "unchanged_error_second_half_rmse": rms(unchanged_second)})
     }
 }
 
@@ -171,6 +187,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     let converged_params = job.params.converged();
     let converged_targets = FrameTargets::new(&renderer.ctx.device, args.size.0, args.size.1, job.params.guard_band_px);
     let mut preview = Vec::new();
+    let mut converged_before: Option<Vec<f32>> = None;
     let frames = path.frame_count();
     for k in 0..frames {
         let camera = path.frame_camera(k);
@@ -181,7 +198,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
         let mut tiles = Vec::new();
         // The setting asked for last, so its frame is the one in the targets written below.
         for run in runs.iter_mut().rev() {
-            let (ms, f, e) = run.frame(&mut renderer, &h, &camera, converged.as_deref(), present)?;
+            let (ms, f, e) = run.frame(&mut renderer, &h, &camera, converged.as_deref(), converged_before.as_deref(), present)?;
             let key = run.params.temporal.as_str();
             line[key] = json!({"ms": ms, "flicker_rmse": f, "error_rmse": e});
             if args.preview.is_some() {
@@ -201,6 +218,7 @@ pub fn run(args: &VideoArgs) -> Result<()> {
         if !tiles.is_empty() {
             preview.push(tiles);
         }
+        converged_before = converged;
     }
     if let Some(file) = &args.preview {
         output::write_atomic(file, &crate::files::animation::apng(&preview, path.fps)?)?;
@@ -216,12 +234,20 @@ pub fn run(args: &VideoArgs) -> Result<()> {
         .get(1)
         .filter(|off| off.error.len() > 1)
         .map(|off| runs[0].error.iter().zip(&off.error).skip(1).map(|(on, off)| on / off).fold(f64::NEG_INFINITY, f64::max));
+    // Where the converged AO changed (a moving object and its shadow): the mean and the worst frame's ratio
+    // of the error with accumulation to without, over frames where such pixels exist.
+    let changed: Vec<f64> =
+        runs.get(1).map_or(Vec::new(), |off| runs[0].changed.iter().zip(&off.changed).map(|(on, off)| on / off).filter(|r| r.is_finite()).collect());
+    let changed_mean = (!changed.is_empty()).then(|| changed.iter().sum::<f64>() / changed.len() as f64);
+    let changed_worst = changed.iter().copied().reduce(f64::max);
     println!(
         "{}",
         json!({"summary": true, "frames": frames, "fps": path.fps, "interpolation": path.interpolation.name(), "scene": job.scene.name, "view": args.view.name(),
             "width": args.size.0, "height": args.size.1, "adapter": adapter, "params": params_json(&job.params), "runs": summaries,
             "flicker_ratio_to_off": ratio("flicker_rmse"), "error_second_half_ratio_to_off": ratio("error_second_half_rmse"),
             "worst_frame_error_ratio_to_off": worst,
+            "changed_error_ratio_to_off": changed_mean, "changed_worst_frame_ratio_to_off": changed_worst,
+            "unchanged_error_second_half_ratio_to_off": ratio("unchanged_error_second_half_rmse"),
             "seconds": start.elapsed().as_secs_f64(), "out": args.out.display().to_string(),
             "preview": args.preview.as_ref().map(|p| p.display().to_string())})
     );

@@ -88,9 +88,14 @@ pub fn flicker(earlier: &MotionFrame, later: &MotionFrame, params: &AoParams) ->
 
 /// RMSE of `a` against `b` over the pixels `frame` shows geometry at.
 pub fn rmse_over_geometry(frame: &MotionFrame, a: &[f32], b: &[f32]) -> f64 {
+    rmse_where(frame, a, b, |_| true)
+}
+
+/// `rmse_over_geometry` over the pixels `keep` takes (by index).
+pub fn rmse_where(frame: &MotionFrame, a: &[f32], b: &[f32], keep: impl Fn(usize) -> bool) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for (i, c) in frame.surface.count.iter().enumerate() {
-        if *c > 0.0 {
+        if *c > 0.0 && keep(i) {
             let d = f64::from(a[i]) - f64::from(b[i]);
             sum += d * d;
             n += 1;

@@ -194,6 +194,28 @@ pub fn contact_scene() -> Scene {
     Scene { name: "contact".into(), meshes, instances, materials, ..Default::default() }
 }
 
+/// The moving-object case: a floor (top at y = 0, 12 m by 8 m), a wall behind it and a box of 1 m that
+/// slides along the floor from x = -3 to x = 3 and back over 4 s (animation "slide"), its contact shadow
+/// moving with it; a still column beside its track. Written as a glTF file by `export-builtin --scene
+/// sliding-box`, since an animation is a file's (the scene itself is drawn as the animation starts).
+pub fn sliding_box() -> (Scene, Vec<crate::model::gltf_write::NodeAnimation>) {
+    let materials = vec![Material::pbr("floor", FLOOR, 0.0, 0.8), Material::plain("wall", WALL), Material::pbr("red", RED, 0.0, 0.6)];
+    let meshes = vec![unit_box("floor_box", 0), unit_box("wall_box", 1), unit_box("box", 2), unit_cylinder("column", 2, 32)];
+    let instances = vec![
+        Instance { mesh: 0, world_from_local: place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(12.0, 0.2, 8.0), 0.0) },
+        Instance { mesh: 1, world_from_local: place(Vec3::new(0.0, 1.5, -2.1), Vec3::new(12.0, 3.0, 0.2), 0.0) },
+        Instance { mesh: 2, world_from_local: place(Vec3::new(-3.0, 0.5, 0.0), Vec3::splat(1.0), 0.0) },
+        Instance { mesh: 3, world_from_local: Mat4::from_scale_rotation_translation(Vec3::new(0.3, 2.0, 0.3), Quat::IDENTITY, Vec3::new(0.0, 0.0, -1.2)) },
+    ];
+    let slide = crate::model::gltf_write::NodeAnimation {
+        name: "slide".into(),
+        instance: 2,
+        times: vec![0.0, 2.0, 4.0],
+        translations: vec![[-3.0, 0.5, 0.0], [3.0, 0.5, 0.0], [-3.0, 0.5, 0.0]],
+    };
+    (Scene { name: "sliding box".into(), meshes, instances, materials, ..Default::default() }, vec![slide])
+}
+
 /// The world points of [`angle_scene`] whose AO is compared across camera poses: (name, position); each lies
 /// on the floor (normal +y).
 pub fn angle_points() -> Vec<(&'static str, [f32; 3])> {

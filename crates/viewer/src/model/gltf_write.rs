@@ -6,9 +6,26 @@ use anyhow::Result;
 
 use crate::model::scene::Scene;
 
+/// A node's translation over time, as a LINEAR glTF animation channel writes it.
+#[derive(Clone, Debug)]
+pub struct NodeAnimation {
+    /// The animation's name (channels of one name form one animation).
+    pub name: String,
+    /// The instance (its node) that moves.
+    pub instance: usize,
+    pub times: Vec<f32>,
+    pub translations: Vec<[f32; 3]>,
+}
+
 /// Writes `scene` as a binary glTF (.glb): one glTF mesh per mesh, its materials' factors, one node per
 /// instance. Textures are not written (the built-in scene has none).
 pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
+    write_animated_glb(scene, &[], path)
+}
+
+/// `write_glb` with animations: each instance an animation moves is written as its translation, rotation
+/// and scale (so the channel replaces the translation alone).
+pub fn write_animated_glb(scene: &Scene, animations: &[NodeAnimation], path: &Path) -> Result<()> {
     use serde_json::json;
     let mut bin: Vec<u8> = Vec::new();
     let mut views = Vec::new();
@@ -49,8 +66,49 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         .iter()
         .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness}}))
         .collect();
-    let nodes: Vec<_> = scene.instances.iter().map(|inst| json!({"mesh": inst.mesh, "matrix": inst.world_from_local.to_cols_array()})).collect();
-    let doc = json!({
+    let nodes: Vec<_> = scene
+        .instances
+        .iter()
+        .enumerate()
+        .map(|(i, inst)| {
+            if animations.iter().any(|a| a.instance == i) {
+                let (s, r, t) = inst.world_from_local.to_scale_rotation_translation();
+                json!({"mesh": inst.mesh, "translation": t.to_array(), "rotation": r.to_array(), "scale": s.to_array()})
+            } else {
+                json!({"mesh": inst.mesh, "matrix": inst.world_from_local.to_cols_array()})
+            }
+        })
+        .collect();
+    let mut gl_animations: Vec<serde_json::Value> = Vec::new();
+    for a in animations {
+        let times = push_view(&mut bin, bytemuck::cast_slice(&a.times), 0);
+        let (lo, hi) = a.times.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), t| (lo.min(*t), hi.max(*t)));
+        accessors.push(json!({"bufferView": times, "componentType": 5126, "count": a.times.len(), "type": "SCALAR", "min": [lo], "max": [hi]}));
+        let values = push_view(&mut bin, bytemuck::cast_slice(&a.translations), 0);
+        accessors.push(json!({"bufferView": values, "componentType": 5126, "count": a.translations.len(), "type": "VEC3"}));
+        let (input, output) = (accessors.len() - 2, accessors.len() - 1);
+        let index = match gl_animations.iter().position(|g| g["name"] == a.name.as_str()) {
+            Some(i) => i,
+            None => {
+                gl_animations.push(json!({"name": a.name, "channels": [], "samplers": []}));
+                gl_animations.len() - 1
+            }
+        };
+        let g = &mut gl_animations[index];
+        let sampler = g["samplers"].as_array().map_or(0, Vec::len);
+        g["samplers"].as_array_mut().into_iter().for_each(|v| v.push(json!({"input": input, "output": output, "interpolation": "LINEAR"})));
+        g["channels"].as_array_mut().into_iter().for_each(|v| v.push(json!({"sampler": sampler, "target": {"node": a.instance, "path": "translation"}})));
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    // A view that is no vertex or index data has no target.
+    for v in &mut views {
+        if v["target"] == 0 {
+            v.as_object_mut().map(|o| o.remove("target"));
+        }
+    }
+    let mut doc = json!({
         "asset": {"version": "2.0", "generator": "ao-viewer export-builtin"},
         "scene": 0,
         "scenes": [{"name": scene.name, "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
@@ -61,6 +119,9 @@ pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len()}],
     });
+    if !gl_animations.is_empty() {
+        doc["animations"] = json!(gl_animations);
+    }
     crate::model::io::write_atomic(path, &glb_bytes(&doc, &bin)?)
 }
 
