@@ -194,11 +194,12 @@ declare_params! {
     /// Accumulation: the history kept at a pixel is clipped to the current estimate's 3 x 3 neighbourhood,
     /// its mean ± `temporal_clip` times its standard deviation (variance clipping, Salvi 2016), so that what
     /// changed since the last frame is not carried over where it leaves the band the estimate's own noise
-    /// spans. 16 turns the clip off, the default: measured (docs/motion.md), a clip of 3 to 1 cost the still
-    /// camera 1-15% of its gain on the built-in scene, FlightHelmet and Sponza (0.38x of one frame's error
-    /// to 0.38x-0.58x) and gained the orbit at most 4% (0.93x to 0.90x); a box's contact shadow sliding
-    /// 2.7 pixels a frame stayed 1.9x (clip 1) to 4x (none) worse than one frame where the AO changed, had
-    /// its history been kept (it is not: a scene posed again starts the history again). Range 0 to 16.
+    /// spans. 16 turns the clip off, the default: measured (docs/motion.md), clips of 3 to 1 took the
+    /// built-in still camera from 0.38x of one frame's error to 0.38x-0.58x (FlightHelmet 0.52x to
+    /// 0.53x-0.57x and Sponza 0.80x to 0.81x-0.83x at 3 and 2) and gained its orbit at most 4% (0.93x to
+    /// 0.90x), and a box's contact shadow sliding 2.7 pixels a frame stayed 1.9x (1 σ) to 4x (none) worse
+    /// than one frame where the AO changed, had its history been kept across poses (it is not: a scene
+    /// posed again starts the history again). Range 0 to 16.
     temporal_clip: f32 = MAX_TEMPORAL_CLIP, float(0.0, MAX_TEMPORAL_CLIP as f64, "σ", false), Accumulation if temporal == Value::Choice("accumulate"), "history clip (σ)",
         "The history is clipped to this many standard deviations about the current estimate's 3 x 3 mean (16: no clip)";
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +

@@ -134,18 +134,21 @@ struct Headless<'a> {
     spec: ViewSpec,
 }
 
-/// The scene posed at `t` seconds of the path's animation (where it names one), uploaded anew.
+/// The scene posed at `t` seconds of the path's animation (where it names one), uploaded anew; the wall
+/// time each part took, ms (posing on the CPU, then the upload).
 fn posed_at(
     path: &CameraPath,
     job: &mut crate::measure::session::Job,
     renderer: &Renderer,
     gpu_scene: &mut crate::gpu::render::GpuScene,
     t: f64,
-) -> Result<()> {
-    let Some(animation) = &path.animation else { return Ok(()) };
+) -> Result<Option<(f64, f64)>> {
+    let Some(animation) = &path.animation else { return Ok(None) };
+    let start = std::time::Instant::now();
     job.scene.pose(&animation.which(), t).context("the camera path's animation")?;
+    let posed = start.elapsed().as_secs_f64() * 1e3;
     *gpu_scene = gpu_scene.reposed(renderer, &job.scene);
-    Ok(())
+    Ok(Some((posed, start.elapsed().as_secs_f64() * 1e3 - posed)))
 }
 
 /// The path `--path` names: a file, or one of the scene's animated cameras.
@@ -191,10 +194,13 @@ pub fn run(args: &VideoArgs) -> Result<()> {
     let frames = path.frame_count();
     for k in 0..frames {
         let camera = path.frame_camera(k);
-        posed_at(&path, &mut job, &renderer, &mut gpu_scene, path.frame_time(k))?;
+        let pose_ms = posed_at(&path, &mut job, &renderer, &mut gpu_scene, path.frame_time(k))?;
         let h = Headless { gpu_scene: &gpu_scene, spec };
         let converged = if args.converged { Some(t::converged(&mut renderer, &gpu_scene, &camera, &converged_params, &converged_targets)?) } else { None };
         let mut line = json!({"frame": k, "t": path.frame_time(k), "camera": {"eye": camera.eye, "target": camera.target, "fov_y_deg": camera.fov_y_deg, "projection": camera.projection.name()}});
+        if let Some((pose, upload)) = pose_ms {
+            line["pose_ms"] = json!({"pose": pose, "upload": upload});
+        }
         let mut tiles = Vec::new();
         // The setting asked for last, so its frame is the one in the targets written below.
         for run in runs.iter_mut().rev() {

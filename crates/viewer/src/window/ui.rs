@@ -493,7 +493,7 @@ fn animation_section(ui: &mut egui::Ui, viewer: &mut Viewer) {
         ui.checkbox(&mut timeline.looping, "loop");
         ui.add(egui::DragValue::new(&mut timeline.speed).range(-8.0..=8.0).speed(0.01).suffix("x")).on_hover_text("Speed: seconds of animation per second");
     });
-    if ui.add(egui::Slider::new(&mut t, info.start..=info.end.max(info.start)).text("time (s)").update_while_editing(false)).changed() {
+    if ui.add(egui::Slider::new(&mut t, info.start..=info.end.max(info.start)).text("time (s)").fixed_decimals(2).update_while_editing(false)).changed() {
         timeline.pause();
         pose = true;
     }
