@@ -265,3 +265,29 @@ fn a_bad_animation_channel_is_skipped_with_a_note() {
     let moved = scene.instances[0].world_from_local.transform_point3(glam::Vec3::ZERO);
     assert_eq!(moved, glam::Vec3::new(2.0, 0.0, 0.0), "the good channel plays");
 }
+
+/// The generated foliage, written and read back: alpha-tested, double-sided cards with their blades'
+/// texture, swayed by "wind" about their roots (the tips move, the roots stay on the ground).
+#[test]
+fn the_generated_foliage_is_alpha_tested_and_sways_about_its_roots() {
+    let dir = Scratch::new("gltf-animation-foliage");
+    let path = dir.path().join("foliage.glb");
+    let (scene, animations) = ao_viewer::model::builtin::foliage();
+    ao_viewer::model::gltf_write::write_animated_glb(&scene, &animations, &path).unwrap();
+    let mut loaded = ao_viewer::model::gltf_io::load(&path).unwrap();
+    let grass = loaded.materials.iter().find(|m| m.name == "grass").unwrap();
+    assert_eq!((grass.alpha_cutoff, grass.double_sided), (Some(0.5), true));
+    let texture = &loaded.textures[grass.base_color_texture.unwrap()];
+    assert_eq!((texture.width, texture.height), (64, 64));
+    let cut = texture.rgba8.chunks(4).filter(|p| p[3] == 0).count();
+    assert!(cut > 64 * 64 / 4 && cut < 64 * 64 * 9 / 10, "{cut} texels cut out");
+    assert_eq!(loaded.instances.len(), 50);
+    let at = |s: &ao_viewer::model::scene::Scene, p: glam::Vec3| s.instances[2..].iter().map(|i| i.world_from_local.transform_point3(p)).collect::<Vec<_>>();
+    let (tips, roots) = (at(&loaded, glam::Vec3::Y), at(&loaded, glam::Vec3::ZERO));
+    loaded.pose("wind", 0.5).unwrap();
+    let moved = tips.iter().zip(at(&loaded, glam::Vec3::Y)).filter(|(a, b)| a.distance(*b) > 0.05).count();
+    assert!(moved > 40, "only {moved} of 48 cards swayed");
+    for (a, b) in roots.iter().zip(at(&loaded, glam::Vec3::ZERO)) {
+        assert!(a.distance(b) < 1e-5, "a root moved from {a} to {b}");
+    }
+}

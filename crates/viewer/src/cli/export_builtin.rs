@@ -1,5 +1,5 @@
-//! `export-builtin`: a generated scene as a binary glTF file: the built-in scene, or the sliding box
-//! (`model::builtin::sliding_box`, with its animation).
+//! `export-builtin`: a generated scene as a binary glTF file: the built-in scene, the sliding box or the
+//! foliage (`model::builtin::sliding_box`, `foliage`, with their animations).
 
 use std::path::Path;
 
@@ -16,6 +16,8 @@ pub enum Generated {
     Builtin,
     /// A box sliding over a floor beside a column, animated ("slide", 4 s).
     SlidingBox,
+    /// Alpha-tested grass cards swaying in the wind ("wind", 2 s).
+    Foliage,
 }
 
 pub(super) fn run(out: &Path, which: Generated) -> Result<()> {
@@ -25,6 +27,7 @@ pub(super) fn run(out: &Path, which: Generated) -> Result<()> {
     let (scene, animations) = match which {
         Generated::Builtin => (builtin::scene(), Vec::new()),
         Generated::SlidingBox => builtin::sliding_box(),
+        Generated::Foliage => builtin::foliage(),
     };
     gltf_write::write_animated_glb(&scene, &animations, out).with_context(|| format!("export-builtin: {}", out.display()))?;
     println!(

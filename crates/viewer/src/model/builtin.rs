@@ -211,9 +211,72 @@ pub fn sliding_box() -> (Scene, Vec<crate::model::gltf_write::NodeAnimation>) {
         name: "slide".into(),
         instance: 2,
         times: vec![0.0, 2.0, 4.0],
-        translations: vec![[-3.0, 0.5, 0.0], [3.0, 0.5, 0.0], [-3.0, 0.5, 0.0]],
+        channel: crate::model::gltf_write::Channel::Translation(vec![[-3.0, 0.5, 0.0], [3.0, 0.5, 0.0], [-3.0, 0.5, 0.0]]),
     };
     (Scene { name: "sliding box".into(), meshes, instances, materials, ..Default::default() }, vec![slide])
+}
+
+/// A grass card's texture: blades that taper to their tips (alpha 1 inside, 0 outside; the card is cut at
+/// 0.5), greener towards the tips. 64 x 64, sRGB.
+fn blades_texture() -> crate::model::scene::TextureImage {
+    let (w, h) = (64u32, 64u32);
+    let mut rgba8 = vec![0u8; (w * h * 4) as usize];
+    // (centre at the root, lean to the tip, half width at the root), in texture widths.
+    let blades = [(0.14, 0.06, 0.07), (0.3, -0.05, 0.06), (0.47, 0.08, 0.08), (0.63, -0.07, 0.06), (0.8, 0.04, 0.07), (0.92, -0.08, 0.05)];
+    for y in 0..h {
+        // v = 0 at the top of the image (the blades' tips), 1 at the root.
+        let up = 1.0 - (y as f32 + 0.5) / h as f32;
+        for x in 0..w {
+            let u = (x as f32 + 0.5) / w as f32;
+            let inside = blades.iter().any(|(c, lean, half)| (u - (c + lean * up * up)).abs() < half * (1.0 - up));
+            let i = ((y * w + x) * 4) as usize;
+            let g = 0.35 + 0.45 * up;
+            rgba8[i..i + 4].copy_from_slice(&[(255.0 * 0.25 * g) as u8, (255.0 * g) as u8, (255.0 * 0.15) as u8, if inside { 255 } else { 0 }]);
+        }
+    }
+    crate::model::scene::TextureImage { name: "blades".into(), width: w, height: h, rgba8, linear: false }
+}
+
+/// The talk's foliage case: 48 alpha-tested grass cards (each a double-sided quad whose texture cuts out
+/// six blades) standing on a ground slab in front of a wall, swayed by the wind (animation "wind": each
+/// card turns about its root, 12 degrees each way, every 2 s, each at its own phase). The cards' cut-out
+/// edges and their contact with the ground are what the AO must hold still in motion. Written as a glTF
+/// file by `export-builtin --scene foliage`.
+pub fn foliage() -> (Scene, Vec<crate::model::gltf_write::NodeAnimation>) {
+    use crate::model::gltf_write::{Channel, NodeAnimation};
+    let blades = Material { base_color_texture: Some(0), alpha_cutoff: Some(0.5), double_sided: true, ..Material::pbr("grass", [1.0; 4], 0.0, 0.7) };
+    let materials = vec![Material::pbr("ground", SAND, 0.0, 0.9), Material::plain("wall", WALL), blades];
+    let mut card = Mesh { name: "card".into(), material: 2, ..Default::default() };
+    for (x, y) in [(-0.5f32, 0.0f32), (0.5, 0.0), (0.5, 1.0), (-0.5, 1.0)] {
+        card.positions.push([x, y, 0.0]);
+        card.normals.push([0.0, 0.0, 1.0]);
+        card.uvs.push([x + 0.5, 1.0 - y]);
+    }
+    card.indices = vec![0, 1, 2, 0, 2, 3];
+    let meshes = vec![unit_box("ground", 0), unit_box("wall", 1), card];
+    let mut instances = vec![
+        Instance { mesh: 0, world_from_local: place(Vec3::new(0.0, -0.1, 0.0), Vec3::new(10.0, 0.2, 7.0), 0.0) },
+        Instance { mesh: 1, world_from_local: place(Vec3::new(0.0, 1.5, -3.6), Vec3::new(10.0, 3.0, 0.2), 0.0) },
+    ];
+    let mut animations = Vec::new();
+    let times: Vec<f32> = (0..=8).map(|k| 0.25 * k as f32).collect();
+    for row in 0..6 {
+        for col in 0..8 {
+            let i = row * 8 + col;
+            // A fixed scatter (no random numbers): rows 0.9 m apart, cards 1 m apart, offset and turned.
+            let jitter = ((i * 37) % 11) as f32 / 11.0 - 0.5;
+            let at = Vec3::new(-3.5 + col as f32 + 0.4 * jitter, 0.0, -2.6 + 0.9 * row as f32 + 0.3 * jitter);
+            let yaw = Quat::from_rotation_y((25.0 * jitter + if (row + col) % 2 == 0 { 15.0 } else { -20.0 }).to_radians());
+            let size = Vec3::new(0.9 + 0.3 * jitter, 0.8 + 0.3 * jitter.abs(), 1.0);
+            instances.push(Instance { mesh: 2, world_from_local: Mat4::from_scale_rotation_translation(size, yaw, at) });
+            let phase = i as f32 * 0.7;
+            let rotations =
+                times.iter().map(|t| (yaw * Quat::from_rotation_x(12f32.to_radians() * (std::f32::consts::PI * t + phase).sin())).to_array()).collect();
+            animations.push(NodeAnimation { name: "wind".into(), instance: instances.len() - 1, times: times.clone(), channel: Channel::Rotation(rotations) });
+        }
+    }
+    let scene = Scene { name: "foliage".into(), meshes, instances, materials, textures: vec![blades_texture()], ..Default::default() };
+    (scene, animations)
 }
 
 /// The world points of [`angle_scene`] whose AO is compared across camera poses: (name, position); each lies

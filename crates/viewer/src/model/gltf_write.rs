@@ -6,7 +6,7 @@ use anyhow::Result;
 
 use crate::model::scene::Scene;
 
-/// A node's translation over time, as a LINEAR glTF animation channel writes it.
+/// A node's translation or rotation over time, as a LINEAR glTF animation channel writes it.
 #[derive(Clone, Debug)]
 pub struct NodeAnimation {
     /// The animation's name (channels of one name form one animation).
@@ -14,11 +14,20 @@ pub struct NodeAnimation {
     /// The instance (its node) that moves.
     pub instance: usize,
     pub times: Vec<f32>,
-    pub translations: Vec<[f32; 3]>,
+    pub channel: Channel,
 }
 
-/// Writes `scene` as a binary glTF (.glb): one glTF mesh per mesh, its materials' factors, one node per
-/// instance. Textures are not written (the built-in scene has none).
+/// What a `NodeAnimation` moves: one value per key time.
+#[derive(Clone, Debug)]
+pub enum Channel {
+    Translation(Vec<[f32; 3]>),
+    /// Quaternions (x, y, z, w).
+    Rotation(Vec<[f32; 4]>),
+}
+
+/// Writes `scene` as a binary glTF (.glb): one glTF mesh per mesh (texture coordinates where it has
+/// them), its materials' factors, base colour textures (as PNG), alpha masks and sidedness, one node per
+/// instance.
 pub fn write_glb(scene: &Scene, path: &Path) -> Result<()> {
     write_animated_glb(scene, &[], path)
 }
@@ -55,16 +64,43 @@ pub fn write_animated_glb(scene: &Scene, animations: &[NodeAnimation], path: &Pa
         let iv = push_view(&mut bin, bytemuck::cast_slice(&mesh.indices), 34963);
         accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": mesh.indices.len(), "type": "SCALAR"}));
         let a = accessors.len() - 3;
-        gl_meshes
-            .push(json!({"name": mesh.name, "primitives": [{"attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "material": mesh.material}]}));
+        let mut attributes = json!({"POSITION": a, "NORMAL": a + 1});
+        if !mesh.uvs.is_empty() {
+            let uv = push_view(&mut bin, bytemuck::cast_slice(&mesh.uvs), 34962);
+            accessors.push(json!({"bufferView": uv, "componentType": 5126, "count": mesh.uvs.len(), "type": "VEC2"}));
+            attributes["TEXCOORD_0"] = json!(accessors.len() - 1);
+        }
+        gl_meshes.push(json!({"name": mesh.name, "primitives": [{"attributes": attributes, "indices": a + 2, "material": mesh.material}]}));
     }
     while bin.len() % 4 != 0 {
         bin.push(0);
     }
+    let mut images = Vec::new();
+    for t in &scene.textures {
+        let image =
+            image::RgbaImage::from_raw(t.width, t.height, t.rgba8.clone()).ok_or_else(|| anyhow::anyhow!("texture {}: its size and bytes disagree", t.name))?;
+        let mut png = std::io::Cursor::new(Vec::new());
+        image.write_to(&mut png, image::ImageFormat::Png)?;
+        let view = push_view(&mut bin, png.get_ref(), 0);
+        images.push(json!({"name": t.name, "bufferView": view, "mimeType": "image/png"}));
+    }
     let materials: Vec<_> = scene
         .materials
         .iter()
-        .map(|m| json!({"name": m.name, "pbrMetallicRoughness": {"baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness}}))
+        .map(|m| {
+            let mut pbr = json!({"baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness});
+            if let Some(t) = m.base_color_texture.filter(|t| *t < scene.textures.len()) {
+                pbr["baseColorTexture"] = json!({"index": t});
+            }
+            let mut material = json!({"name": m.name, "pbrMetallicRoughness": pbr});
+            if let Some(cutoff) = m.alpha_cutoff {
+                (material["alphaMode"], material["alphaCutoff"]) = (json!("MASK"), json!(cutoff));
+            }
+            if m.double_sided {
+                material["doubleSided"] = json!(true);
+            }
+            material
+        })
         .collect();
     let nodes: Vec<_> = scene
         .instances
@@ -84,8 +120,12 @@ pub fn write_animated_glb(scene: &Scene, animations: &[NodeAnimation], path: &Pa
         let times = push_view(&mut bin, bytemuck::cast_slice(&a.times), 0);
         let (lo, hi) = a.times.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), t| (lo.min(*t), hi.max(*t)));
         accessors.push(json!({"bufferView": times, "componentType": 5126, "count": a.times.len(), "type": "SCALAR", "min": [lo], "max": [hi]}));
-        let values = push_view(&mut bin, bytemuck::cast_slice(&a.translations), 0);
-        accessors.push(json!({"bufferView": values, "componentType": 5126, "count": a.translations.len(), "type": "VEC3"}));
+        let (bytes, kind, count, path) = match &a.channel {
+            Channel::Translation(v) => (bytemuck::cast_slice::<[f32; 3], u8>(v), "VEC3", v.len(), "translation"),
+            Channel::Rotation(v) => (bytemuck::cast_slice::<[f32; 4], u8>(v), "VEC4", v.len(), "rotation"),
+        };
+        let values = push_view(&mut bin, bytes, 0);
+        accessors.push(json!({"bufferView": values, "componentType": 5126, "count": count, "type": kind}));
         let (input, output) = (accessors.len() - 2, accessors.len() - 1);
         let index = match gl_animations.iter().position(|g| g["name"] == a.name.as_str()) {
             Some(i) => i,
@@ -97,7 +137,7 @@ pub fn write_animated_glb(scene: &Scene, animations: &[NodeAnimation], path: &Pa
         let g = &mut gl_animations[index];
         let sampler = g["samplers"].as_array().map_or(0, Vec::len);
         g["samplers"].as_array_mut().into_iter().for_each(|v| v.push(json!({"input": input, "output": output, "interpolation": "LINEAR"})));
-        g["channels"].as_array_mut().into_iter().for_each(|v| v.push(json!({"sampler": sampler, "target": {"node": a.instance, "path": "translation"}})));
+        g["channels"].as_array_mut().into_iter().for_each(|v| v.push(json!({"sampler": sampler, "target": {"node": a.instance, "path": path}})));
     }
     while bin.len() % 4 != 0 {
         bin.push(0);
@@ -121,6 +161,10 @@ pub fn write_animated_glb(scene: &Scene, animations: &[NodeAnimation], path: &Pa
     });
     if !gl_animations.is_empty() {
         doc["animations"] = json!(gl_animations);
+    }
+    if !images.is_empty() {
+        doc["textures"] = json!((0..images.len()).map(|i| json!({"source": i})).collect::<Vec<_>>());
+        doc["images"] = json!(images);
     }
     crate::model::io::write_atomic(path, &glb_bytes(&doc, &bin)?)
 }
