@@ -6,7 +6,8 @@
 // `normal_cos`), the weights renormalised over them. Kept: the history length (read the same way, rounded
 // to whole frames) grows by one, capped at `temporal_frames`, by how far the view of the point turned and
 // by the blur the bilinear fetches gather (`temporal_blur`); the history is clipped to the current
-// estimate's 3 x 3 mean +- `temporal_clip` standard deviations, and
+// estimate's 3 x 3 mean +- `temporal_clip` standard deviations, it is kept only where the surroundings
+// within `temporal_reach` AO radii are where they were, and
 // A = history + (current - history) / length (a running mean, then an
 // exponential one). Otherwise the pixel starts again from the current estimate. Mirrors
 // `ao_core::cpu::temporal`.
@@ -71,6 +72,50 @@ fn neighbourhood(p: vec2<i32>, size: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(mean, sqrt(max(squares / n - mean * mean, 0.0)));
 }
 
+// Whether what surrounds AO pixel `p` (at eight points `temporal_reach` AO radii around it and eight at half
+// that, between them) is where it
+// was: each point's surface now, carried into the previous view, lies on the surface the previous frame
+// shows at its nearest texel there (the taps' tests). Points off either image, or on the sky now, are not
+// counted (`ao_core::cpu::temporal::surroundings_kept`).
+fn surroundings_kept(p: vec2<i32>, size: vec2<u32>, depth: f32) -> bool {
+    let guard = vec2<i32>(i32(u.guard_band_px));
+    let reach = u.temporal_reach * min(radius_px_at(u, depth), u.max_radius_px);
+    for (var k = 0u; k < 16u; k++) {
+        // Eight points at the reach and eight between them at half of it.
+        let angle = f32(k) * 0.7853982 + select(0.0, 0.3926991, k >= 8u);
+        let q = p + vec2<i32>(round(vec2<f32>(cos(angle), sin(angle)) * reach * select(1.0, 0.5, k >= 8u)));
+        if any(q < vec2<i32>(0)) || any(q >= vec2<i32>(size)) {
+            continue;
+        }
+        let c = textureLoad(current, q, 0);
+        if !is_geometry(c.y) {
+            continue;
+        }
+        let seen = (t.previous_from_current * vec4<f32>(view_position(u, q + guard, c.y), 1.0)).xyz;
+        var w = -seen.z;
+        if PREVIOUS_ORTHOGRAPHIC {
+            w = 1.0;
+        } else if !(seen.z < 0.0) {
+            continue;
+        }
+        let pixel = t.previous_center_px + t.previous_focal_px * vec2<f32>(seen.x, -seen.y) / w;
+        let r = vec2<i32>(floor(pixel)) - guard;
+        if any(r < vec2<i32>(0)) || any(r >= vec2<i32>(size)) {
+            continue;
+        }
+        let h = textureLoad(history, r, 0);
+        if !is_geometry(h.y) {
+            return false;
+        }
+        let n = (t.previous_from_current * vec4<f32>(stored_normal(c.zw), 0.0)).xyz;
+        let there = previous_position(r + guard, h.y);
+        if !(abs(dot(n, there - seen)) <= u.temporal_tolerance * -seen.z) {
+            return false;
+        }
+    }
+    return true;
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = textureDimensions(out_ao);
@@ -128,7 +173,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                     h_count += wk * n_k;
                 }
             }
-            if total >= MIN_WEIGHT {
+            if total >= MIN_WEIGHT && (u.temporal_reach <= 0.0 || surroundings_kept(p, size, c.y)) {
                 // How far the view of the point turned since the last frame caps the history's length.
                 var ray = normalize((t.previous_from_current * vec4<f32>(point, 0.0)).xyz);
                 var ray_before = normalize(seen);

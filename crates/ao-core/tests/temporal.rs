@@ -124,6 +124,27 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
     out
 }
 
+/// A still camera on the inner corner whose wall moves towards the camera by `step` a frame (an object
+/// moving in the scene), as `panned_corner` builds the corner.
+fn moving_wall_frames(p: &Projection, n: usize, step: f64) -> Frames {
+    let (floor_n, floor_offset) = ([0.0, 0.87758, 0.47943], -1.0);
+    let wall_n = [0.0, -floor_n[2], floor_n[1]];
+    (0..n)
+        .map(|k| {
+            let gbuffer = synthetic::raycast_from(W + 2 * G, H + 2 * G, p, |o, dir| {
+                let floor = synthetic::plane_hit_from(o, dir, floor_n, floor_offset).map(|t| (t, floor_n));
+                let wall = synthetic::plane_hit_from(o, dir, wall_n, -4.0 * floor_n[1] + step * k as f64).map(|t| (t, wall_n));
+                match (floor, wall) {
+                    (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+                    (a, b) => a.or(b),
+                }
+            })
+            .unwrap();
+            (gbuffer, (k > 0).then(|| Motion::still(*p)))
+        })
+        .collect()
+}
+
 fn still_frames(gbuffer: &GBuffer, p: &Projection, n: usize) -> Frames {
     (0..n).map(|k| (gbuffer.clone(), (k > 0).then(|| Motion::still(*p)))).collect()
 }
@@ -146,6 +167,8 @@ fn the_gpu_accumulates_as_the_cpu_does() {
     let cases: Vec<(&str, Frames, Projection)> = vec![
         ("still corner", still_frames(&corner, &p, 6), p),
         ("still corner, history clipped", still_frames(&corner, &p, 6), p),
+        ("moving wall, surroundings checked", moving_wall_frames(&p, 6, 0.3), p),
+        ("orthographic pan, surroundings checked", pan_frames(&o, 6), o),
         ("orthographic pan", pan_frames(&o, 6), o),
         ("sub-pixel orthographic pan", pan_frames_by(&o, 6, 0.37), o),
         ("sub-pixel turn without a view cap", turning_frames(&p, 6, 0.01), p),
@@ -164,8 +187,16 @@ fn the_gpu_accumulates_as_the_cpu_does() {
                 _ => (params(method).temporal_blur, params(method).temporal_view_deg),
             };
             let clip = if name.ends_with("clipped") { 1.0 } else { params(method).temporal_clip };
-            let params =
-                AoParams { temporal_frames: 4, temporal_sharpen: 0.5, temporal_blur: blur, temporal_view_deg: view_deg, temporal_clip: clip, ..params(method) };
+            let reach = if name.ends_with("surroundings checked") { 1.0 } else { params(method).temporal_reach };
+            let params = AoParams {
+                temporal_frames: 4,
+                temporal_sharpen: 0.5,
+                temporal_blur: blur,
+                temporal_view_deg: view_deg,
+                temporal_clip: clip,
+                temporal_reach: reach,
+                ..params(method)
+            };
             let cpu = cpu_frames(frames, proj, &params);
             let gpu = gpu_frames(&ctx, frames, proj, &params);
             for (k, (c, (g, count, filtered))) in cpu.iter().zip(&gpu).enumerate() {
@@ -286,6 +317,26 @@ fn a_history_that_is_not_a_number_is_dropped_not_carried() {
     let next = accumulate(&raw, &corner, &p, &params, Some((&first, &Motion::still(p))));
     assert!(next.values.iter().all(|v| v.is_finite()), "a NaN history was carried forward");
     assert_eq!(next.values, raw.values, "without a history every pixel is its own estimate");
+}
+
+#[test]
+fn a_pixel_whose_surroundings_moved_starts_again() {
+    // The wall of the corner moves towards the camera between two frames: without the surroundings test
+    // the floor keeps its history right up to the wall, where its AO changed; with it (one AO radius)
+    // the floor within reach of the wall starts again, and the floor far from it keeps its history.
+    let p = projection(W, H, G);
+    let frames = moving_wall_frames(&p, 2, 0.3);
+    let kept = |reach: f32| {
+        let params = AoParams { temporal_reach: reach, ..params(Method::Alchemy) };
+        let last = cpu_frames(&frames, &p, &params).pop().unwrap();
+        (0..H).map(|y| (0..W).filter(|x| last.count[(y * W + x) as usize] > 1.5).count()).collect::<Vec<usize>>()
+    };
+    let (without, with) = (kept(0.0), kept(1.0));
+    let (all_without, all_with): (usize, usize) = (without.iter().sum(), with.iter().sum());
+    assert!(all_with + 200 < all_without, "the test kept {all_with} histories of {all_without}");
+    // The bottom row is floor far from the wall: it keeps its history either way.
+    assert_eq!(with[(H - 1) as usize], without[(H - 1) as usize], "the far floor's histories");
+    assert!(with[(H - 1) as usize] > (W as usize) / 2);
 }
 
 #[test]

@@ -6,8 +6,11 @@
 //! history length (read the same way) plus one, capped at `temporal_frames`, at how many frames
 //! `temporal_view_deg` spans at the view's turn, and at how many keep the bilinear fetches' blur within
 //! `temporal_blur` (`history_cap`); the history is first clipped to the current estimate's 3 x 3 mean ±
-//! `temporal_clip` standard deviations (`neighbourhood`). Elsewhere (newly seen, off the previous image, no history, a history
+//! `temporal_clip` standard deviations (`neighbourhood`), and kept only where the surroundings within
+//! `temporal_reach` AO radii are where they were (`surroundings_kept`). Elsewhere (newly seen, off the previous image, no history, a history
 //! that is not a number) the pixel starts again with the current value.
+
+use std::f64::consts::FRAC_PI_4;
 
 use crate::params::{AoParams, MAX_TEMPORAL_BLUR, MAX_TEMPORAL_CLIP};
 use crate::projection::{is_geometry, Projection};
@@ -206,6 +209,65 @@ pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
     taps.iter().map(|(k, w)| w * values(*k)).sum()
 }
 
+/// Whether what surrounds AO pixel (x, y) at linear depth `depth` is where it was: at eight points
+/// `temporal_reach` AO radii (clamped as the estimate clamps them) around it and eight at half that between
+/// them, the surface seen now
+/// (`depth_at`, `normal_at`) carried into the previous view lies on the surface the previous frame shows at
+/// its nearest texel there, within `temporal_tolerance` of its depth along the normal. Points off either
+/// image, behind the previous camera, or on the sky now are not counted; one that was sky, or another
+/// surface, fails.
+pub fn surroundings_kept(
+    projection: &Projection,
+    params: &AoParams,
+    (x, y, depth): (u32, u32, f32),
+    depth_at: impl Fn(u32, u32) -> f32,
+    normal_at: impl Fn(u32, u32) -> [f64; 3],
+    motion: &Motion,
+    previous: &Accumulated,
+) -> bool {
+    let g = params.guard_band_px as i32;
+    let radius_focal = f64::from(params.radius * projection.focal_px[1]);
+    let radius_px = if projection.orthographic { radius_focal } else { radius_focal / f64::from(depth) }.min(f64::from(params.max_radius_px));
+    let reach = f64::from(params.temporal_reach) * radius_px;
+    let prev = &motion.previous_projection;
+    for k in 0..16 {
+        // Eight points at the reach and eight between them at half of it.
+        let (angle, at) = if k < 8 { (f64::from(k) * FRAC_PI_4, reach) } else { (f64::from(k) * FRAC_PI_4 + FRAC_PI_4 / 2.0, 0.5 * reach) };
+        let (qx, qy) = (i64::from(x) + (angle.cos() * at).round() as i64, i64::from(y) + (angle.sin() * at).round() as i64);
+        if qx < 0 || qy < 0 || qx >= i64::from(previous.width) || qy >= i64::from(previous.height) {
+            continue;
+        }
+        let (qx, qy) = (qx as u32, qy as u32);
+        let d = depth_at(qx, qy);
+        if !is_geometry(d) {
+            continue;
+        }
+        let point = crate::cpu::gbuffer::view_position(projection, qx as i32 + g, qy as i32 + g, f64::from(d));
+        let seen = motion.to_previous(point, 1.0);
+        if !prev.orthographic && seen[2] >= 0.0 {
+            continue;
+        }
+        let [px, py] = prev.project(seen);
+        let (rx, ry) = (px.floor() - f64::from(g), py.floor() - f64::from(g));
+        if rx < 0.0 || ry < 0.0 || rx >= f64::from(previous.width) || ry >= f64::from(previous.height) {
+            continue;
+        }
+        let i = ry as usize * previous.width as usize + rx as usize;
+        let h = previous.depth[i];
+        if !is_geometry(h) {
+            return false;
+        }
+        let n = motion.to_previous(normal_at(qx, qy), 0.0);
+        let there = crate::cpu::gbuffer::view_position(prev, rx as i32 + g, ry as i32 + g, f64::from(h));
+        // (A distance that is not a number fails, as the shader's negated test does.)
+        let off = dot(n, sub(there, seen)).abs();
+        if off.is_nan() || off > f64::from(params.temporal_tolerance) * -seen[2] {
+            return false;
+        }
+    }
+    true
+}
+
 /// The mean and standard deviation of `current` over the 3 x 3 pixels around (x, y) that hold geometry
 /// (`depth_at` gives each pixel's depth).
 pub fn neighbourhood(current: &AoImage, x: u32, y: u32, depth_at: impl Fn(u32, u32) -> f32) -> (f64, f64) {
@@ -240,9 +302,13 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                 continue;
             }
             let at = SurfacePixel { x, y, depth, normal };
+            let depth_at = |qx: u32, qy: u32| params.depth_precision.quantize(gbuffer.depth[gbuffer.index(qx + guard, qy + guard)]);
             let kept = previous.and_then(|(prev, motion)| {
                 let place = previous_place(projection, guard, at, motion)?;
-                taps_at(guard, at, place, motion, prev, params).map(|taps| (prev, motion, taps, fetch_blur(place.1)))
+                let taps = taps_at(guard, at, place, motion, prev, params)?;
+                let normal_at = |qx: u32, qy: u32| filter_normal(gbuffer, qx + guard, qy + guard);
+                let around = params.temporal_reach <= 0.0 || surroundings_kept(projection, params, (x, y, depth), depth_at, normal_at, motion, prev);
+                around.then(|| (prev, motion, taps, fetch_blur(place.1)))
             });
             match kept {
                 Some((prev, motion, taps, blur)) => {
@@ -251,10 +317,10 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
                     let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
                     let mut history = sample(&taps, |k| prev.values[k]);
                     if params.temporal_clip < MAX_TEMPORAL_CLIP {
-                        let depth_at = |qx: u32, qy: u32| params.depth_precision.quantize(gbuffer.depth[gbuffer.index(qx + guard, qy + guard)]);
                         let (mean, sd) = neighbourhood(current, x, y, depth_at);
                         let band = f64::from(params.temporal_clip) * sd;
-                        history = history.clamp(mean - band, mean + band);
+                        // As WGSL's clamp: max, then min (a NaN bound leaves the history, not a panic).
+                        history = history.max(mean - band).min(mean + band);
                     }
                     // Clamped as the shader clamps: a weight of 1/n rounded up could carry 1 just past 1.
                     out.values.push((history + (a - history) * f64::from(1.0 / count)).clamp(0.0, 1.0));

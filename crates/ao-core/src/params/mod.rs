@@ -202,6 +202,19 @@ declare_params! {
     /// posed again starts the history again). Range 0 to 16.
     temporal_clip: f32 = MAX_TEMPORAL_CLIP, float(0.0, MAX_TEMPORAL_CLIP as f64, "σ", false), Accumulation if temporal == Value::Choice("accumulate"), "history clip (σ)",
         "The history is clipped to this many standard deviations about the current estimate's 3 x 3 mean (16: no clip)";
+    /// Accumulation: the history is kept only where the surroundings the AO reads are where they were: at
+    /// eight points around the pixel, `temporal_reach` times its AO radius away (in pixels), and eight at
+    /// half that between them, the surface seen now is carried into the last frame and must show there too
+    /// (the same surface tests as the pixel's own); where one does not (something moved, or came into view,
+    /// within reach of the pixel), the pixel starts again. AO at a point depends on what lies within r of
+    /// it, so a shadow that moved with its object is dropped, not trailed, and a scene posed again keeps
+    /// its history elsewhere (with 0, a scene posed again starts its history again everywhere). Default 0
+    /// (off), measured (docs/motion.md): at 1, a box sliding under a still camera went from 1.00x of one
+    /// frame's error to 0.73x (0.65x on the floor away from it, 1.2x where the AO changed), but a
+    /// 0.37-pixel pan's flicker rose from 0.27x to 0.59x and the foliage's in the wind from 1.0x to 2.4x
+    /// (pixels starting again next to pixels that did not). Range 0 to 2.
+    temporal_reach: f32 = 0.0, float(0.0, 2.0, "× r", false), Accumulation if temporal == Value::Choice("accumulate"), "surroundings checked (× r)",
+        "The history is kept only where what lies this many AO radii around the pixel did not move (0: off)";
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +
     /// `temporal_sharpen` · (n − 1) for a history of n frames, so a converged pixel keeps its detail
     /// instead of taking its neighbours' blur; 0 filters as on a still frame. Default 0: measured on the

@@ -12,6 +12,8 @@ use crate::gpu::targets::FrameTargets;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct GBufferKey {
     pub(crate) scene: u64,
+    /// Shared by the uploads of one loaded scene in its poses (`GpuScene::lineage`).
+    pub(crate) lineage: u64,
     pub(crate) targets: u64,
     pub(crate) clip_from_world: [[f32; 4]; 4],
     pub(crate) view_from_world: [[f32; 4]; 4],

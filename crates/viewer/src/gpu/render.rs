@@ -241,6 +241,7 @@ impl Renderer {
         let frame = Frame {
             key: GBufferKey {
                 scene: scene.id,
+                lineage: scene.lineage,
                 targets: targets.id,
                 clip_from_world: clip,
                 view_from_world: view,
@@ -422,7 +423,10 @@ impl Renderer {
                 Some(a) => a,
                 slot => slot.insert(Accumulation::new(device)?),
             };
-            self.ao.set_frame(accumulation.begin(key.scene, key.targets, params, key.back_faces, req.frame.extras.ao_reads_shading_normal()));
+            // A scene posed again keeps its history only where the accumulation checks what moved around each
+            // pixel (`temporal_reach`); otherwise it starts again.
+            let source = if params.temporal_reach > 0.0 { key.lineage } else { key.scene };
+            self.ao.set_frame(accumulation.begin(source, key.targets, params, key.back_faces, req.frame.extras.ao_reads_shading_normal()));
         } else {
             self.ao.set_frame(0);
         }

@@ -21,6 +21,9 @@ pub struct LayerGeometry {
 pub struct GpuScene {
     /// Tells uploads apart, for `Renderer::reuse`.
     pub(crate) id: u64,
+    /// The same for every pose of one loaded scene (`reposed`): an accumulation that checks what moved
+    /// around each pixel (`temporal_reach`) keeps its history across them.
+    pub(crate) lineage: u64,
     pub(crate) vertices: wgpu::Buffer,
     pub(crate) indices: wgpu::Buffer,
     pub(crate) draws: Vec<DrawRange>,
@@ -165,8 +168,10 @@ impl GpuScene {
                 .within(device);
         // Built here, so that a scene's first frame does not wait on them.
         pipes.gbuffer_for(extras);
+        let id = next_id();
         Self {
-            id: next_id(),
+            id,
+            lineage: id,
             vertices: geometry.vertices,
             indices: geometry.indices,
             draws: geometry.draws,
@@ -186,6 +191,7 @@ impl GpuScene {
         let geometry = Geometry::upload(&ctx.device, scene);
         Self {
             id: next_id(),
+            lineage: self.lineage,
             vertices: geometry.vertices,
             indices: geometry.indices,
             draws: geometry.draws,

@@ -52,7 +52,10 @@ impl Rig {
     /// animation channel left out and why.
     pub fn new(doc: &gltf::Document, views: &Views, primitives: Vec<Vec<RigPrimitive>>) -> Result<(Self, Vec<String>)> {
         let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow::anyhow!("the file has no scene"))?;
-        let order = gltf_nodes::scene_order(&scene)?.iter().map(gltf::Node::index).collect();
+        let order: Vec<usize> = gltf_nodes::scene_order(&scene)?.iter().map(gltf::Node::index).collect();
+        // Instanced copies and skins are read only for the meshes the default scene draws: a broken
+        // extension or skin elsewhere in the file does not stop it loading.
+        let drawn: std::collections::BTreeSet<usize> = order.iter().copied().filter(|n| doc.nodes().nth(*n).is_some_and(|n| n.mesh().is_some())).collect();
         let mut nodes = Vec::new();
         for node in doc.nodes() {
             let (t, r, s) = node.transform().decomposed();
@@ -63,10 +66,14 @@ impl Rig {
                 mesh: node.mesh().map(|m| m.index()),
                 skin: node.skin().map(|s| s.index()),
                 weights,
-                copies: gltf_nodes::instance_transforms(&node, doc, views)?,
+                copies: if drawn.contains(&node.index()) { gltf_nodes::instance_transforms(&node, doc, views)? } else { vec![Mat4::IDENTITY] },
             });
         }
-        let skins = doc.skins().map(|s| gltf_nodes::skin_joints(&s, views)).collect::<Result<Vec<_>>>()?;
+        let used: std::collections::BTreeSet<usize> = doc.nodes().filter(|n| drawn.contains(&n.index())).filter_map(|n| n.skin().map(|s| s.index())).collect();
+        let skins = doc
+            .skins()
+            .map(|s| if used.contains(&s.index()) { gltf_nodes::skin_joints(&s, views) } else { Ok((Vec::new(), Vec::new())) })
+            .collect::<Result<Vec<_>>>()?;
         let mut notes = Vec::new();
         let animations = (0..doc.animations().count())
             .map(|i| {

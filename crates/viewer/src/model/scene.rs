@@ -303,6 +303,9 @@ impl Scene {
     /// `pose` by the animation's index.
     pub fn pose_index(&mut self, index: usize, t: f64) -> anyhow::Result<()> {
         let Some(animated) = &mut self.animation else { anyhow::bail!("{}: the scene has no animations", self.name) };
+        if index >= animated.animations.len() {
+            anyhow::bail!("{}: no animation {index} (it has {})", self.name, animated.animations.len());
+        }
         let (meshes, instances) = animated.rig.place_at(index, t)?;
         animated.posed = Some((index, t));
         let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| self.materials.get(m.material)).is_some_and(|m| m.blend);
@@ -311,11 +314,14 @@ impl Scene {
         Ok(())
     }
 
-    /// The animation and time the scene is posed at, by the animation's name.
+    /// The animation and time the scene is posed at, the animation by its name where that names it alone
+    /// (and does not read as an index), else by its index: what `pose` finds it by again.
     pub fn posed(&self) -> Option<(String, f64)> {
         let animated = self.animation.as_ref()?;
         let (i, t) = animated.posed?;
-        Some((animated.animations.get(i)?.name.clone(), t))
+        let name = &animated.animations.get(i)?.name;
+        let unique = animated.animations.iter().filter(|a| a.name == *name).count() == 1 && name.parse::<usize>().is_err();
+        Some((if unique { name.clone() } else { i.to_string() }, t))
     }
 
     /// Triangles after instancing (the see-through ones not counted: `blended_triangle_count`).

@@ -481,13 +481,15 @@ fn animation_section(ui: &mut egui::Ui, viewer: &mut Viewer) {
         }
     });
     let Some(info) = animations.get(animation) else { return };
+    // A new animation or time shown is where playing goes on from.
+    (timeline.animation, timeline.t) = (animation, t);
     ui.horizontal(|ui| {
         let playing = timeline.is_playing();
         if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
             if playing {
                 timeline.pause();
             } else {
-                timeline.play();
+                timeline.play(info);
             }
         }
         ui.checkbox(&mut timeline.looping, "loop");
@@ -495,11 +497,14 @@ fn animation_section(ui: &mut egui::Ui, viewer: &mut Viewer) {
     });
     if ui.add(egui::Slider::new(&mut t, info.start..=info.end.max(info.start)).text("time (s)").fixed_decimals(2).update_while_editing(false)).changed() {
         timeline.pause();
+        timeline.t = t;
         pose = true;
     }
     if let Some(now) = timeline.advance(info) {
         t = now;
         pose = true;
+    }
+    if timeline.is_playing() {
         ui.ctx().request_repaint();
     }
     if pose {

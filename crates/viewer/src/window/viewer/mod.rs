@@ -349,6 +349,9 @@ impl Viewer {
         if recipe.scene != self.loaded.source {
             self.open_scene(&recipe.scene).with_context(|| format!("{}: its scene", path.display()))?;
         }
+        if self.loaded.scene.animation.is_none() && (recipe.animation.is_some() || recipe.time.is_some()) {
+            anyhow::bail!("{}: it poses an animation, and {} has none", path.display(), self.loaded.source);
+        }
         if let Some(animated) = &self.loaded.scene.animation {
             // The recipe's pose, or the start of the first animation where it names none.
             let which = recipe.animation.as_deref().unwrap_or("0");
