@@ -534,3 +534,35 @@ fn a_scene_opened_in_the_window_gets_its_own_lengths_and_says_what_it_kept() {
     assert_eq!(summary.contains("flies in"), v.loaded.scene.cameras.is_empty(), "{summary}");
     assert!(v.measured.pin.is_none(), "the old scene's pin stayed");
 }
+
+/// The window's Animation section poses the scene through `Viewer::pose`: the box of the generated sliding
+/// scene is where the animation puts it, the recipe records the pose, a recipe restores it, and an
+/// animation the file does not have is refused with the pose kept.
+#[test]
+fn the_window_poses_an_animated_scene_and_a_recipe_restores_the_pose() {
+    let Some(mut v) = support::viewer() else { return };
+    let dir = support::tempdir("animation");
+    let path = dir.path().join("sliding.glb");
+    let (scene, animations) = ao_viewer::model::builtin::sliding_box();
+    ao_viewer::model::gltf_write::write_animated_glb(&scene, &animations, &path).unwrap();
+    v.open_scene(path.to_str().unwrap()).unwrap();
+    let box_x = |v: &ao_viewer::window::viewer::Viewer| {
+        let scene = &v.loaded.scene;
+        let i = scene.instances.iter().find(|i| scene.meshes[i.mesh].name.contains("mesh 2")).unwrap();
+        i.world_from_local.transform_point3(glam::Vec3::ZERO).x
+    };
+    assert!((box_x(&v) + 3.0).abs() < 1e-5, "loaded as the slide starts: {}", box_x(&v));
+    v.pose(0, 1.0).unwrap();
+    assert!(box_x(&v).abs() < 1e-5, "half way to x = 3 at 1 s: {}", box_x(&v));
+    v.render().unwrap();
+    let recipe = v.recipe();
+    assert_eq!((recipe.animation.as_deref(), recipe.time), (Some("slide"), Some(1.0)));
+    let file = dir.path().join("posed.toml");
+    std::fs::write(&file, recipe.to_toml().unwrap()).unwrap();
+    v.pose(0, 3.5).unwrap();
+    v.load_recipe(&file).unwrap();
+    assert_eq!(v.loaded.scene.posed(), Some(("slide".to_string(), 1.0)));
+    assert!(box_x(&v).abs() < 1e-5);
+    assert!(v.pose(3, 1.0).is_err());
+    assert!(box_x(&v).abs() < 1e-5, "a refused pose keeps the scene");
+}

@@ -487,6 +487,12 @@ impl GBufferExtras {
     /// The optional targets a scene asks for, as far as the device's colour attachment bytes allow: both
     /// take 40 bytes a pixel with the rest of the G-buffer, over WebGPU's guaranteed 32, and a device that
     /// allows no more draws the emission and shades with the geometric normal.
+    /// The optional targets `scene` draws (emission where a material emits, the shading normal where one
+    /// has a normal map, the material maps), within `device`'s limits.
+    pub(crate) fn of(scene: &crate::model::scene::Scene, device: &wgpu::Device) -> Self {
+        Self { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), material_maps: scene.has_material_maps(), ao_normal: false }.within(device)
+    }
+
     pub(crate) fn within(self, device: &wgpu::Device) -> Self {
         if gbuffer_bytes(self) <= device.limits().max_color_attachment_bytes_per_sample {
             self

@@ -95,7 +95,11 @@ impl GpuScene {
     /// `scene`, uploaded before in another pose, in its pose now (`Scene::pose`): the geometry anew, the
     /// textures and materials kept.
     pub fn reposed(&self, renderer: &Renderer, scene: &Scene) -> Self {
-        let gpu = self.reposed_on(&renderer.ctx, scene);
+        let mut gpu = self.reposed_on(&renderer.ctx, scene);
+        // The optional targets follow the meshes this pose draws (a primitive left out in one pose, where
+        // its triangles collapsed, may carry the only normal map).
+        gpu.extras = crate::gpu::pipelines::GBufferExtras::of(scene, &renderer.ctx.device);
+        renderer.pipes.gbuffer_for(gpu.extras);
         if gpu.layer.is_some() {
             renderer.layer_pipelines();
         }

@@ -163,9 +163,7 @@ impl GpuScene {
             .collect();
         let masked = scene.materials.iter().map(|m| m.alpha_cutoff.is_some()).collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        let extras =
-            GBufferExtras { emission: scene.has_emission(), normal_map: scene.has_normal_maps(), material_maps: scene.has_material_maps(), ao_normal: false }
-                .within(device);
+        let extras = GBufferExtras::of(scene, device);
         // Built here, so that a scene's first frame does not wait on them.
         pipes.gbuffer_for(extras);
         let id = next_id();

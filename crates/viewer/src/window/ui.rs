@@ -442,6 +442,7 @@ fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
             viewer.player.t = t;
             viewer.controller = crate::model::camera::OrbitController::from_camera(&viewer.player.path.camera_at(t), viewer.controller.scale);
             moved = true;
+            path_animation(viewer);
         }
     }
     ui.horizontal(|ui| {
@@ -460,8 +461,25 @@ fn path_section(ui: &mut egui::Ui, viewer: &mut Viewer) -> bool {
         viewer.controller = crate::model::camera::OrbitController::from_camera(&camera, viewer.controller.scale);
         ui.ctx().request_repaint();
         moved = true;
+        path_animation(viewer);
     }
     moved
+}
+
+/// A camera path that names an animation (`animation =`) poses the scene at the path's time as it plays or
+/// is scrubbed, as `video` does.
+fn path_animation(viewer: &mut Viewer) {
+    let Some(which) = viewer.player.path.animation.as_ref().map(crate::model::path::PathAnimation::which) else { return };
+    let found = viewer.loaded.scene.animation.as_ref().map(|a| a.rig.find(&which));
+    let result = match found {
+        Some(Ok(index)) => viewer.pose(index, viewer.player.t),
+        Some(Err(e)) => Err(e),
+        None => Err(anyhow::anyhow!("the camera path plays the animation '{which}', and the scene has none")),
+    };
+    if let Err(e) = result {
+        viewer.player.pause();
+        viewer.report(Err(e));
+    }
 }
 
 /// The Animation section (`window::timeline`): the scene's glTF animations, chosen, played, paused,
