@@ -19,6 +19,8 @@
 // HAS_HISTORY false after a reset (every pixel starts again); PREVIOUS_ORTHOGRAPHIC for the previous camera.
 override HAS_HISTORY: bool = false;
 override PREVIOUS_ORTHOGRAPHIC: bool = false;
+// HAS_MOTION: `moved` holds how far each G-buffer pixel's surface moved since the last frame.
+override HAS_MOTION: bool = false;
 
 // Below this share of the bilinear weight on the same surface the history is not kept
 // (`ao_core::cpu::temporal::MIN_WEIGHT`).
@@ -38,6 +40,20 @@ const MAX_TEMPORAL_CLIP: f32 = 16.0;
 // The accumulated AO as the filter and the views read it, and the history for the next frame.
 @group(0) @binding(4) var out_ao: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(5) var out_history: texture_storage_2d<rgba32float, write>;
+// Per G-buffer pixel (guard band included, at the G-buffer's size): how far the surface there moved since
+// the last frame, this frame's point minus the last one's, in this frame's view space (read with HAS_MOTION).
+@group(0) @binding(6) var moved: texture_2d<f32>;
+
+// How far the surface at AO pixel `p` moved since the last frame (`ao_core::cpu::temporal::displacement`):
+// the G-buffer pixel under the AO pixel's centre, at the ratio of their sizes (1 at full resolution).
+fn displacement(p: vec2<i32>, size: vec2<u32>) -> vec3<f32> {
+    if !HAS_MOTION {
+        return vec3<f32>(0.0);
+    }
+    let guard = f32(u.guard_band_px);
+    let at = (vec2<f32>(p) + vec2<f32>(guard + 0.5)) * vec2<f32>(textureDimensions(moved)) / (vec2<f32>(size) + vec2<f32>(2.0 * guard));
+    return textureLoad(moved, vec2<i32>(floor(at)), 0).xyz;
+}
 
 // The previous view's position of G-buffer pixel `coord` at linear depth `depth`.
 fn previous_position(coord: vec2<i32>, depth: f32) -> vec3<f32> {
@@ -77,7 +93,7 @@ fn neighbourhood(p: vec2<i32>, size: vec2<u32>) -> vec2<f32> {
 // was: each point's surface now, carried into the previous view, lies on the surface the previous frame
 // shows at its nearest texel there (the taps' tests). Points off either image, or on the sky now, are not
 // counted (`ao_core::cpu::temporal::surroundings_kept`).
-fn surroundings_kept(p: vec2<i32>, size: vec2<u32>, depth: f32) -> bool {
+fn surroundings_kept(p: vec2<i32>, size: vec2<u32>, depth: f32, own: vec3<f32>) -> bool {
     let guard = vec2<i32>(i32(u.guard_band_px));
     let reach = u.temporal_reach * min(radius_px_at(u, depth), u.max_radius_px);
     for (var k = 0u; k < 16u; k++) {
@@ -91,7 +107,13 @@ fn surroundings_kept(p: vec2<i32>, size: vec2<u32>, depth: f32) -> bool {
         if !is_geometry(c.y) {
             continue;
         }
-        let seen = (t.previous_from_current * vec4<f32>(view_position(u, q + guard, c.y), 1.0)).xyz;
+        // Each point carried back by its own motion; one that moved otherwise than the pixel (by more than
+        // `temporal_tolerance` of the AO radius) changed what the pixel's AO reads.
+        let d = displacement(q, size);
+        if HAS_MOTION && length(d - own) > u.temporal_tolerance * u.radius {
+            return false;
+        }
+        let seen = (t.previous_from_current * vec4<f32>(view_position(u, q + guard, c.y) - d, 1.0)).xyz;
         var w = -seen.z;
         if PREVIOUS_ORTHOGRAPHIC {
             w = 1.0;
@@ -134,7 +156,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if HAS_HISTORY {
         let guard = vec2<i32>(i32(u.guard_band_px));
         let point = view_position(u, p + guard, c.y);
-        let seen = (t.previous_from_current * vec4<f32>(point, 1.0)).xyz;
+        let own = displacement(p, size);
+        let seen = (t.previous_from_current * vec4<f32>(point - own, 1.0)).xyz;
         let n = (t.previous_from_current * vec4<f32>(stored_normal(c.zw), 0.0)).xyz;
         var in_front = seen.z < 0.0;
         var w = -seen.z;
@@ -173,7 +196,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                     h_count += wk * n_k;
                 }
             }
-            if total >= MIN_WEIGHT && (u.temporal_reach <= 0.0 || surroundings_kept(p, size, c.y)) {
+            if total >= MIN_WEIGHT && (u.temporal_reach <= 0.0 || surroundings_kept(p, size, c.y, own)) {
                 // How far the view of the point turned since the last frame caps the history's length.
                 var ray = normalize((t.previous_from_current * vec4<f32>(point, 0.0)).xyz);
                 var ray_before = normalize(seen);

@@ -319,6 +319,90 @@ fn a_history_that_is_not_a_number_is_dropped_not_carried() {
     assert_eq!(next.values, raw.values, "without a history every pixel is its own estimate");
 }
 
+/// How far each G-buffer pixel of a `moving_wall_frames` frame moved since the one before: the wall by
+/// `step` along its normal (its plane's offset grew by as much), the floor not at all.
+fn wall_motion(gbuffer: &GBuffer, step: f64) -> Vec<[f32; 3]> {
+    let wall_n = [0.0f32, -0.47943, 0.87758];
+    gbuffer
+        .normal
+        .iter()
+        .map(|n| if n[0] * wall_n[0] + n[1] * wall_n[1] + n[2] * wall_n[2] > 0.99 { wall_n.map(|c| c * step as f32) } else { [0.0; 3] })
+        .collect()
+}
+
+#[test]
+fn moving_surfaces_accumulate_on_the_gpu_as_on_the_cpu() {
+    // The wall moves towards the camera each frame; given its motion, each wall pixel is carried back by
+    // it, and the surroundings test tells points that moved with the pixel from those that did not.
+    let Some(ctx) = gpu() else { return };
+    let p = projection(W, H, G);
+    let step = 0.3;
+    let frames = moving_wall_frames(&p, 5, step);
+    let params = AoParams { temporal_frames: 4, temporal_reach: 1.0, ..params(Method::Alchemy) };
+    let moved: Vec<Vec<[f32; 3]>> =
+        frames.iter().enumerate().map(|(k, (g, _))| if k == 0 { vec![[0.0; 3]; g.depth.len()] } else { wall_motion(g, step) }).collect();
+    let mut cpu_out: Vec<Accumulated> = Vec::new();
+    for (k, (gbuffer, motion)) in frames.iter().enumerate() {
+        let raw = cpu::estimate_frame(gbuffer, &p, &params, k as u32).unwrap();
+        let previous = cpu_out.last().zip(motion.as_ref());
+        cpu_out.push(ao_core::cpu::temporal::accumulate_moving(&raw, gbuffer, &p, &params, previous, Some(&moved[k])));
+    }
+    // Without the wall's motion the wall's pixels would reproject to where it is not: they keep fewer
+    // histories than with it.
+    let without = cpu_frames(&frames, &p, &params);
+    let kept = |a: &Accumulated| a.count.iter().filter(|c| **c > 1.5).count();
+    assert!(kept(&cpu_out[4]) > kept(&without[4]) + 100, "with the motion {} kept, without {}", kept(&cpu_out[4]), kept(&without[4]));
+    let gpu_out = gpu_frames_moving(&ctx, &frames, &moved, &p, &params);
+    for (k, (c, (g, count))) in cpu_out.iter().zip(&gpu_out).enumerate() {
+        let worst = c.values.iter().zip(g).map(|(a, b)| (a - f64::from(*b)).abs()).fold(0.0, f64::max);
+        assert!(worst < 2e-3, "frame {k}: the GPU differs by {worst}");
+        let differ = c.count.iter().zip(count).filter(|(a, b)| (**a - **b).abs() > 1e-3).count();
+        assert_eq!(differ, 0, "frame {k}: history lengths differ at {differ} pixels");
+    }
+}
+
+/// `gpu_frames` with each frame's surfaces' motion (`moved`, per G-buffer pixel) given to the pass.
+fn gpu_frames_moving(ctx: &GpuContext, frames: &Frames, moved: &[Vec<[f32; 3]>], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>)> {
+    let passes = AoPasses::new(&ctx.device).unwrap();
+    let temporal = TemporalPass::new(&ctx.device).unwrap();
+    let targets = AoTargets::new(&ctx.device, W, H);
+    let mut history = History::new(&ctx.device, W, H);
+    let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
+    let mut out = Vec::new();
+    for (k, (gbuffer, motion)) in frames.iter().enumerate() {
+        let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
+        let texels: Vec<f32> = moved[k].iter().flat_map(|m| [m[0], m[1], m[2], 0.0]).collect();
+        let texture = wgpu::util::DeviceExt::create_texture_with_data(
+            &ctx.device,
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("moved"),
+                size: wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&texels),
+        );
+        passes.set_frame(k as u32);
+        passes.set_accumulating(true);
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
+        passes.record_estimate(&mut rec, &uploaded.inputs(*p), &targets, params).unwrap();
+        let moves = ao_core::gpu::Moves { camera: motion.as_ref(), surfaces: Some(&texture) };
+        temporal.record_moving(&mut rec, &passes, &targets, &mut history, params, moves).unwrap();
+        ctx.queue.submit([encoder.finish()]);
+        let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
+        let count: Vec<f32> = read_texture_f32(&ctx.device, &ctx.queue, history.texture()).unwrap().into_iter().map(|v| unpack_history(v).1).collect();
+        out.push((raw, count));
+    }
+    out
+}
+
 #[test]
 fn a_pixel_whose_surroundings_moved_starts_again() {
     // The wall of the corner moves towards the camera between two frames: without the surroundings test

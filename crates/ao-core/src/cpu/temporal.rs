@@ -156,9 +156,15 @@ fn taps_at(
 /// its fractional part is where between four texels a bilinear fetch reads it); `None` behind the previous
 /// camera.
 pub fn previous_place(projection: &Projection, guard: u32, at: SurfacePixel, motion: &Motion) -> Option<([f64; 3], [f64; 2])> {
+    previous_place_by(projection, guard, at, motion, [0.0; 3])
+}
+
+/// `previous_place` for a surface that moved by `moved` (this frame's point minus the last one's, in this
+/// frame's view space) since the previous frame.
+fn previous_place_by(projection: &Projection, guard: u32, at: SurfacePixel, motion: &Motion, moved: [f64; 3]) -> Option<([f64; 3], [f64; 2])> {
     let g = guard as i32;
     let point = crate::cpu::gbuffer::view_position(projection, at.x as i32 + g, at.y as i32 + g, f64::from(at.depth));
-    let seen = motion.to_previous(point, 1.0);
+    let seen = motion.to_previous(sub(point, moved), 1.0);
     let prev = &motion.previous_projection;
     if !prev.orthographic && seen[2] >= 0.0 {
         return None;
@@ -177,10 +183,16 @@ pub fn fetch_blur(place: [f64; 2]) -> f64 {
 /// between the unit view rays of the two frames (the angle to within 0.1% below 10 degrees, and cheaper
 /// for the shader than an arc cosine).
 pub fn view_turn_deg(projection: &Projection, guard: u32, x: u32, y: u32, depth: f32, motion: &Motion) -> f64 {
+    view_turn_by(projection, guard, (x, y, depth), motion, [0.0; 3])
+}
+
+/// `view_turn_deg` for a surface that moved by `moved` since the previous frame (the ray before is to
+/// where it was).
+fn view_turn_by(projection: &Projection, guard: u32, (x, y, depth): (u32, u32, f32), motion: &Motion, moved: [f64; 3]) -> f64 {
     let g = guard as i32;
     let point = crate::cpu::gbuffer::view_position(projection, x as i32 + g, y as i32 + g, f64::from(depth));
     let ray = if projection.orthographic { motion.to_previous([0.0, 0.0, -1.0], 0.0) } else { motion.to_previous(point, 0.0) };
-    let before = if motion.previous_projection.orthographic { [0.0, 0.0, -1.0] } else { motion.to_previous(point, 1.0) };
+    let before = if motion.previous_projection.orthographic { [0.0, 0.0, -1.0] } else { motion.to_previous(sub(point, moved), 1.0) };
     let (ray, before) = (normalize(ray), normalize(before));
     dot(sub(ray, before), sub(ray, before)).sqrt().to_degrees()
 }
@@ -209,19 +221,30 @@ pub fn sample(taps: &[(usize, f64)], values: impl Fn(usize) -> f64) -> f64 {
     taps.iter().map(|(k, w)| w * values(*k)).sum()
 }
 
+/// What the surroundings test reads of the current frame at an AO pixel: its depth (as the estimate read
+/// it), its unit view-space normal, and how far its surface moved since the last frame (this frame's
+/// point minus the last one's, in this frame's view space; 0 where only the camera moved).
+pub struct Around<'a> {
+    /// Linear depth at an AO pixel (x, y).
+    pub depth: &'a dyn Fn(u32, u32) -> f32,
+    /// Unit view-space normal there.
+    pub normal: &'a dyn Fn(u32, u32) -> [f64; 3],
+    /// How far its surface moved since the last frame.
+    pub moved: &'a dyn Fn(u32, u32) -> [f64; 3],
+}
+
 /// Whether what surrounds AO pixel (x, y) at linear depth `depth` is where it was: at eight points
 /// `temporal_reach` AO radii (clamped as the estimate clamps them) around it and eight at half that between
-/// them, the surface seen now
-/// (`depth_at`, `normal_at`) carried into the previous view lies on the surface the previous frame shows at
-/// its nearest texel there, within `temporal_tolerance` of its depth along the normal. Points off either
-/// image, behind the previous camera, or on the sky now are not counted; one that was sky, or another
-/// surface, fails.
+/// them, the surface seen now (`around`) carried into the previous view, each by its own motion, lies on
+/// the surface the previous frame shows at its nearest texel there, within `temporal_tolerance` of its
+/// depth along the normal, and moved as the pixel did (within `temporal_tolerance` of the AO radius). Points off
+/// either image, behind the previous camera, or on the sky now are not counted; one that was sky, or
+/// another surface, fails.
 pub fn surroundings_kept(
     projection: &Projection,
     params: &AoParams,
     (x, y, depth): (u32, u32, f32),
-    depth_at: impl Fn(u32, u32) -> f32,
-    normal_at: impl Fn(u32, u32) -> [f64; 3],
+    around: &Around<'_>,
     motion: &Motion,
     previous: &Accumulated,
 ) -> bool {
@@ -230,6 +253,7 @@ pub fn surroundings_kept(
     let radius_px = if projection.orthographic { radius_focal } else { radius_focal / f64::from(depth) }.min(f64::from(params.max_radius_px));
     let reach = f64::from(params.temporal_reach) * radius_px;
     let prev = &motion.previous_projection;
+    let own = (around.moved)(x, y);
     for k in 0..16 {
         // Eight points at the reach and eight between them at half of it.
         let (angle, at) = if k < 8 { (f64::from(k) * FRAC_PI_4, reach) } else { (f64::from(k) * FRAC_PI_4 + FRAC_PI_4 / 2.0, 0.5 * reach) };
@@ -238,12 +262,17 @@ pub fn surroundings_kept(
             continue;
         }
         let (qx, qy) = (qx as u32, qy as u32);
-        let d = depth_at(qx, qy);
+        let d = (around.depth)(qx, qy);
         if !is_geometry(d) {
             continue;
         }
+        let moved = (around.moved)(qx, qy);
+        let apart = sub(moved, own);
+        if dot(apart, apart).sqrt() > f64::from(params.temporal_tolerance) * f64::from(params.radius) {
+            return false;
+        }
         let point = crate::cpu::gbuffer::view_position(projection, qx as i32 + g, qy as i32 + g, f64::from(d));
-        let seen = motion.to_previous(point, 1.0);
+        let seen = motion.to_previous(sub(point, moved), 1.0);
         if !prev.orthographic && seen[2] >= 0.0 {
             continue;
         }
@@ -257,7 +286,7 @@ pub fn surroundings_kept(
         if !is_geometry(h) {
             return false;
         }
-        let n = motion.to_previous(normal_at(qx, qy), 0.0);
+        let n = motion.to_previous((around.normal)(qx, qy), 0.0);
         let there = crate::cpu::gbuffer::view_position(prev, rx as i32 + g, ry as i32 + g, f64::from(h));
         // (A distance that is not a number fails, as the shader's negated test does.)
         let off = dot(n, sub(there, seen)).abs();
@@ -287,7 +316,28 @@ pub fn neighbourhood(current: &AoImage, x: u32, y: u32, depth_at: impl Fn(u32, u
 /// This frame's accumulated AO from its raw estimate `current` (of `gbuffer`, seen through `projection`)
 /// and, when there is one, the previous frame's accumulation and the camera's motion since.
 pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection, params: &AoParams, previous: Option<(&Accumulated, &Motion)>) -> Accumulated {
+    accumulate_moving(current, gbuffer, projection, params, previous, None)
+}
+
+/// `accumulate` where the scene's surfaces moved too: `moved` holds, per G-buffer pixel (guard band
+/// included, `gbuffer`'s layout), this frame's point minus the last one's in this frame's view space, as
+/// `gpu::Moves::surfaces` does. Each pixel's surface is carried back by its own motion before the camera's.
+pub fn accumulate_moving(
+    current: &AoImage,
+    gbuffer: &GBuffer,
+    projection: &Projection,
+    params: &AoParams,
+    previous: Option<(&Accumulated, &Motion)>,
+    moved: Option<&[[f32; 3]]>,
+) -> Accumulated {
     let (w, h, guard) = (current.width, current.height, params.guard_band_px);
+    // The G-buffer pixel under an AO pixel's centre, at the ratio of their sizes (as the shader reads it).
+    let moved_at = |x: u32, y: u32| -> [f64; 3] {
+        let Some(m) = moved else { return [0.0; 3] };
+        let at = |c: u32, n: u32, full: u32| ((f64::from(c) + f64::from(guard) + 0.5) * f64::from(full) / f64::from(n + 2 * guard)).floor() as usize;
+        let (gx, gy) = (at(x, w, gbuffer.width), at(y, h, gbuffer.height));
+        m.get(gy * gbuffer.width as usize + gx).map_or([0.0; 3], |v| v.map(f64::from))
+    };
     let mut out = Accumulated::with_capacity(w, h);
     for y in 0..h {
         for x in 0..w {
@@ -303,16 +353,18 @@ pub fn accumulate(current: &AoImage, gbuffer: &GBuffer, projection: &Projection,
             }
             let at = SurfacePixel { x, y, depth, normal };
             let depth_at = |qx: u32, qy: u32| params.depth_precision.quantize(gbuffer.depth[gbuffer.index(qx + guard, qy + guard)]);
+            let own = moved_at(x, y);
             let kept = previous.and_then(|(prev, motion)| {
-                let place = previous_place(projection, guard, at, motion)?;
+                let place = previous_place_by(projection, guard, at, motion, own)?;
                 let taps = taps_at(guard, at, place, motion, prev, params)?;
                 let normal_at = |qx: u32, qy: u32| filter_normal(gbuffer, qx + guard, qy + guard);
-                let around = params.temporal_reach <= 0.0 || surroundings_kept(projection, params, (x, y, depth), depth_at, normal_at, motion, prev);
-                around.then(|| (prev, motion, taps, fetch_blur(place.1)))
+                let around = Around { depth: &depth_at, normal: &normal_at, moved: &moved_at };
+                let unchanged = params.temporal_reach <= 0.0 || surroundings_kept(projection, params, (x, y, depth), &around, motion, prev);
+                unchanged.then(|| (prev, motion, taps, fetch_blur(place.1)))
             });
             match kept {
                 Some((prev, motion, taps, blur)) => {
-                    let longest = history_cap(params, view_turn_deg(projection, guard, x, y, depth, motion), blur);
+                    let longest = history_cap(params, view_turn_by(projection, guard, (x, y, depth), motion, own), blur);
                     // Whole frames, as the shader packs them beside A.
                     let count = ((sample(&taps, |k| f64::from(prev.count[k])) as f32 + 0.5).floor() + 1.0).min(longest);
                     let mut history = sample(&taps, |k| prev.values[k]);

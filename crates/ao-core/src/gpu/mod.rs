@@ -20,7 +20,7 @@ pub use passes::{
 };
 pub use probe::{EstimateLike, ProbePasses};
 pub use readback::{read_texture_f32, read_texture_level_f32, read_texture_rgba, read_texture_u32};
-pub use temporal::{unpack_history, History, TemporalPass};
+pub use temporal::{unpack_history, History, Moves, TemporalPass};
 pub use timer::{GpuTimer, Pass, PassTime};
 
 /// Field names and byte offsets of the private uniform, and its size, for the layout test.

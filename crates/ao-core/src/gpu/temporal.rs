@@ -63,14 +63,29 @@ impl History {
     }
 }
 
+/// What moved since the frame a history holds.
+#[derive(Clone, Copy, Default)]
+pub struct Moves<'a> {
+    /// The camera (`None`: every pixel starts again).
+    pub camera: Option<&'a Motion>,
+    /// The scene's surfaces: per G-buffer pixel (guard band included, a float texture of at least three
+    /// channels), how far the surface there moved, this frame's point minus the last one's, in this
+    /// frame's view space. Each pixel's surface is carried back by it before the camera's motion, and
+    /// `temporal_reach`'s points each by their own, where one that moved otherwise than the pixel counts
+    /// as changed. `None`: nothing but the camera moved.
+    pub surfaces: Option<&'a wgpu::Texture>,
+}
+
 /// The accumulation pipelines.
 pub struct TemporalPass {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// Per (has history, previous camera orthographic).
-    pipelines: PipelineCache<(bool, bool), wgpu::ComputePipeline>,
+    /// Per (has history, previous camera orthographic, surfaces' motion given).
+    pipelines: PipelineCache<(bool, bool, bool), wgpu::ComputePipeline>,
     uniform: wgpu::Buffer,
+    /// Bound where no motion is given: one texel of none.
+    still: wgpu::Texture,
 }
 
 impl TemporalPass {
@@ -89,6 +104,7 @@ impl TemporalPass {
                         texture_entry,
                         storage_texture_entry,
                         storage_texture_entry,
+                        texture_entry,
                     ],
                 ),
             });
@@ -103,7 +119,17 @@ impl TemporalPass {
                 mapped_at_creation: false,
             });
             let pipeline_layout = pipeline_layout(device, "ao_temporal_pipeline_layout", &layout);
-            Ok(Self { layout, pipeline_layout, module, pipelines: PipelineCache::default(), uniform })
+            let still = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ao_temporal_no_motion"),
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba16Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            Ok(Self { layout, pipeline_layout, module, pipelines: PipelineCache::default(), uniform, still })
         })?
     }
 
@@ -123,6 +149,19 @@ impl TemporalPass {
         params: &AoParams,
         motion: Option<&Motion>,
     ) -> Result<(), AoError> {
+        self.record_moving(rec, passes, targets, history, params, Moves { camera: motion, surfaces: None })
+    }
+
+    /// `record` where surfaces of the scene may have moved too (`Moves::surfaces`).
+    pub fn record_moving(
+        &self,
+        rec: &mut Recorder<'_>,
+        passes: &AoPasses,
+        targets: &AoTargets,
+        history: &mut History,
+        params: &AoParams,
+        Moves { camera: motion, surfaces: moved }: Moves<'_>,
+    ) -> Result<(), AoError> {
         let Recorder { device, queue, encoder, timer } = rec;
         if params.samples == 0 {
             return Err(AoError::Params("no estimate to accumulate: samples is 0".into()));
@@ -140,7 +179,7 @@ impl TemporalPass {
         let still = Motion::still(crate::projection::Projection::symmetric(targets.width, targets.height, 1.0));
         let m = motion.unwrap_or(&still);
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&TemporalUniform::new(params, m)));
-        let key = (motion.is_some(), m.previous_projection.orthographic);
+        let key = (motion.is_some(), m.previous_projection.orthographic, moved.is_some());
         let pipeline = self.pipelines.get_or_build(key, || {
             compute_pipeline(
                 device,
@@ -148,7 +187,11 @@ impl TemporalPass {
                 &self.pipeline_layout,
                 &self.module,
                 "main",
-                &[("HAS_HISTORY", f64::from(u8::from(key.0))), ("PREVIOUS_ORTHOGRAPHIC", f64::from(u8::from(key.1)))],
+                &[
+                    ("HAS_HISTORY", f64::from(u8::from(key.0))),
+                    ("PREVIOUS_ORTHOGRAPHIC", f64::from(u8::from(key.1))),
+                    ("HAS_MOTION", f64::from(u8::from(key.2))),
+                ],
             )
         })?;
         let (read, write) = (history.latest, 1 - history.latest);
@@ -164,6 +207,7 @@ impl TemporalPass {
                     wgpu::BindingResource::TextureView(&view(&history.ao[read])),
                     wgpu::BindingResource::TextureView(&view(targets.raw())),
                     wgpu::BindingResource::TextureView(&view(&history.ao[write])),
+                    wgpu::BindingResource::TextureView(&view(moved.unwrap_or(&self.still))),
                 ],
             ),
         });

@@ -205,14 +205,17 @@ declare_params! {
     /// Accumulation: the history is kept only where the surroundings the AO reads are where they were: at
     /// eight points around the pixel, `temporal_reach` times its AO radius away (in pixels), and eight at
     /// half that between them, the surface seen now is carried into the last frame and must show there too
-    /// (the same surface tests as the pixel's own); where one does not (something moved, or came into view,
-    /// within reach of the pixel), the pixel starts again. AO at a point depends on what lies within r of
-    /// it, so a shadow that moved with its object is dropped, not trailed, and a scene posed again keeps
-    /// its history elsewhere (with 0, a scene posed again starts its history again everywhere). Default 0
-    /// (off), measured (docs/motion.md): at 1, a box sliding under a still camera went from 1.00x of one
-    /// frame's error to 0.73x (0.65x on the floor away from it, 1.2x where the AO changed), but a
-    /// 0.37-pixel pan's flicker rose from 0.27x to 0.59x and the foliage's in the wind from 1.0x to 2.4x
-    /// (pixels starting again next to pixels that did not). Range 0 to 2.
+    /// (the same surface tests as the pixel's own, each point carried back by its own motion where the
+    /// renderer gives the surfaces' motion, `gpu::Moves`, and one that moved otherwise than the pixel by
+    /// more than `temporal_tolerance` of r counting as changed); where one does not (something moved, or
+    /// came into view, within reach of the pixel), the pixel starts again. AO at a point depends on what
+    /// lies within r of it, so a shadow that moved with its object is dropped, not trailed, and a scene
+    /// posed again keeps its history elsewhere (with 0, a scene posed again starts its history again
+    /// everywhere). Default 0 (off), measured (docs/motion.md): at 1 with motion vectors, a box sliding
+    /// under a still camera went from 1.00x of one frame's error to 0.72x (0.67x on the floor away from
+    /// it, 1.07x where the AO changed), but a 0.37-pixel pan's flicker rose from 0.27x to 0.59x and the
+    /// foliage's in the wind from 1.0x to 2.8x (pixels starting again next to pixels that did not). Range
+    /// 0 to 2.
     temporal_reach: f32 = 0.0, float(0.0, 2.0, "× r", false), Accumulation if temporal == Value::Choice("accumulate"), "surroundings checked (× r)",
         "The history is kept only where what lies this many AO radii around the pixel did not move (0: off)";
     /// Accumulation: the filter's weight on a pixel's own value grows with its history, to 1 +

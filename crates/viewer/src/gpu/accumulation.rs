@@ -26,6 +26,8 @@ struct Made {
     source: Source,
     view_from_world: glam::Mat4,
     projection: Projection,
+    /// The scene upload the frame drew (`GpuScene::id`).
+    scene: u64,
 }
 
 pub struct Accumulation {
@@ -37,11 +39,13 @@ pub struct Accumulation {
     frames: u32,
     /// Frames accumulated since the history started again or the camera last moved.
     still: u32,
+    /// The scene upload of the frame `begin` opened.
+    upload: u64,
 }
 
 impl Accumulation {
     pub fn new(device: &wgpu::Device) -> anyhow::Result<Self> {
-        Ok(Self { pass: TemporalPass::new(device)?, history: None, source: None, last: None, frames: 0, still: 0 })
+        Ok(Self { pass: TemporalPass::new(device)?, history: None, source: None, last: None, frames: 0, still: 0, upload: 0 })
     }
 
     /// Frames accumulated since the history last started again.
@@ -60,6 +64,11 @@ impl Accumulation {
         self.history.as_ref().filter(|h| h.is_valid()).map(History::texture)
     }
 
+    /// The scene upload (`GpuScene::id`) the last accumulated frame drew.
+    pub fn last_scene(&self) -> Option<u64> {
+        self.last.map(|m| m.scene)
+    }
+
     /// Starts the history again at the next frame.
     pub fn reset(&mut self) {
         self.last = None;
@@ -71,11 +80,13 @@ impl Accumulation {
     }
 
     /// The frame index the next estimate is for (set it on `AoPasses` before recording the estimate),
-    /// starting the history again first when what the frame is made from changed: the scene, the targets,
-    /// the back faces drawn, whether the AO reads the normal-mapped normal (`mapped_normals`) or a
-    /// parameter the estimate reads.
-    pub fn begin(&mut self, scene: u64, targets: u64, params: &AoParams, back_faces: bool, mapped_normals: bool) -> u32 {
+    /// starting the history again first when what the frame is made from changed: the scene (`scene`:
+    /// what keys the history, an upload or all poses of one scene; `upload`: the upload drawn), the
+    /// targets, the back faces drawn, whether the AO reads the normal-mapped normal (`mapped_normals`) or
+    /// a parameter the estimate reads.
+    pub fn begin(&mut self, (scene, upload): (u64, u64), targets: u64, params: &AoParams, back_faces: bool, mapped_normals: bool) -> u32 {
         let source = Source { scene, targets, back_faces, mapped_normals, params: estimate_inputs(params) };
+        self.upload = upload;
         if self.last.is_none_or(|m| m.source != source) {
             self.reset();
         }
@@ -84,15 +95,16 @@ impl Accumulation {
     }
 
     /// Records the accumulation of the raw estimate just recorded into `targets` (for the frame `begin`
-    /// opened), which it then replaces.
+    /// opened), which it then replaces. `surfaces`: how far each G-buffer pixel's surface moved since the
+    /// last accumulated frame (`gpu::motion`), where the scene was posed again since.
     pub fn record(
         &mut self,
         rec: &mut Recorder<'_>,
         passes: &AoPasses,
         targets: &AoTargets,
         params: &AoParams,
-        view_from_world: glam::Mat4,
-        projection: Projection,
+        (view_from_world, projection): (glam::Mat4, Projection),
+        surfaces: Option<&wgpu::Texture>,
     ) -> anyhow::Result<()> {
         let source = self.source.context("an accumulation frame recorded without begin")?;
         let history = match &mut self.history {
@@ -102,9 +114,9 @@ impl Accumulation {
         let motion = self
             .last
             .map(|m| Motion { previous_projection: m.projection, previous_from_current: (m.view_from_world * view_from_world.inverse()).to_cols_array_2d() });
-        self.pass.record(rec, passes, targets, history, params, motion.as_ref())?;
+        self.pass.record_moving(rec, passes, targets, history, params, ao_core::gpu::Moves { camera: motion.as_ref(), surfaces })?;
         let moved = self.last.is_none_or(|m| m.view_from_world != view_from_world || m.projection != projection);
-        self.last = Some(Made { source, view_from_world, projection });
+        self.last = Some(Made { source, view_from_world, projection, scene: self.upload });
         self.frames = self.frames.saturating_add(1);
         self.still = if moved { 1 } else { self.still.saturating_add(1) };
         Ok(())

@@ -33,6 +33,12 @@ pub(crate) struct Frame {
     pub(crate) extras: crate::gpu::pipelines::GBufferExtras,
     /// The see-through layer is drawn and composited (the scene has see-through surfaces and a lit view shows).
     pub(crate) layer: bool,
+    /// Accumulating with `temporal_reach`: the scene was posed again since the last accumulated frame,
+    /// from the upload that frame drew, and the surfaces' motion is drawn (`gpu::motion`).
+    pub(crate) moving: bool,
+    /// The last accumulated frame drew this upload, or the one this was posed again from with `moving`:
+    /// a history that follows the scene's poses goes on; otherwise it starts again.
+    pub(crate) continuous: bool,
 }
 
 impl Frame {

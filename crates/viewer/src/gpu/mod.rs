@@ -6,6 +6,7 @@ pub(crate) mod frustum;
 pub(crate) mod gbuffer;
 pub(crate) mod layer;
 pub(crate) mod light;
+pub(crate) mod motion;
 pub mod pipelines;
 pub mod readback;
 pub mod render;

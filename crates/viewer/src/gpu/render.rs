@@ -79,6 +79,8 @@ pub struct Renderer {
     pub accumulation: Option<Accumulation>,
     /// The see-through layer's pipelines, built when a scene with see-through surfaces is uploaded.
     layer_pipelines: std::sync::OnceLock<crate::gpu::layer::LayerPipelines>,
+    /// The surface motion pass's pipeline, built when a moving scene first accumulates.
+    motion_pipeline: std::sync::OnceLock<crate::gpu::motion::MotionPipeline>,
 }
 
 impl GpuScene {
@@ -144,6 +146,7 @@ impl Renderer {
             fuse_upsample: true,
             accumulation: None,
             layer_pipelines: std::sync::OnceLock::new(),
+            motion_pipeline: std::sync::OnceLock::new(),
         })
     }
 
@@ -242,6 +245,15 @@ impl Renderer {
         if self.ao_normal_maps && scene.extras.normal_map {
             (extras.normal_map, extras.ao_normal) = (true, true);
         }
+        // Accumulating over a scene posed again since the last accumulated frame, from the upload that frame
+        // drew: the surfaces' motion is drawn, and the history follows the pose (`temporal_reach`).
+        let last_scene = self.accumulation.as_ref().and_then(crate::gpu::accumulation::Accumulation::last_scene);
+        let moving = params.temporal == ao_core::Temporal::Accumulate
+            && params.samples > 0
+            && params.temporal_reach > 0.0
+            && scene.previous_positions.is_some()
+            && scene.predecessor.is_some()
+            && last_scene == scene.predecessor;
         let frame = Frame {
             key: GBufferKey {
                 scene: scene.id,
@@ -257,6 +269,8 @@ impl Renderer {
             depth_white: camera.depth_white(&scene.bounds),
             extras,
             layer: lit && scene.layer.is_some(),
+            moving,
+            continuous: moving || last_scene == Some(scene.id),
         };
         self.last_ao_normal = frame.extras.ao_reads_shading_normal();
         let timed = self.timer.enabled();
@@ -275,6 +289,14 @@ impl Renderer {
             cpu_times.push(PassTime::kept(Pass::GBuffer));
         } else {
             crate::gpu::gbuffer::record_gbuffer(&self.pipes, &mut self.timer, &mut encoder, scene, targets, &frame);
+            if frame.moving {
+                self.motion_pipeline.get_or_init(|| crate::gpu::motion::MotionPipeline::new(&self.ctx.device, &self.pipes)).record(
+                    &self.pipes,
+                    &mut encoder,
+                    scene,
+                    targets,
+                );
+            }
             if !timed {
                 encoder = submit_timed(&self.ctx.device, &self.ctx.queue, encoder, Pass::GBuffer, &mut cpu_times)?;
             }
@@ -430,7 +452,10 @@ impl Renderer {
             // A scene posed again keeps its history only where the accumulation checks what moved around each
             // pixel (`temporal_reach`); otherwise it starts again.
             let source = if params.temporal_reach > 0.0 { key.lineage } else { key.scene };
-            self.ao.set_frame(accumulation.begin(source, key.targets, params, key.back_faces, req.frame.extras.ao_reads_shading_normal()));
+            if params.temporal_reach > 0.0 && !req.frame.continuous {
+                accumulation.reset();
+            }
+            self.ao.set_frame(accumulation.begin((source, key.scene), key.targets, params, key.back_faces, req.frame.extras.ao_reads_shading_normal()));
         } else {
             self.ao.set_frame(0);
         }
@@ -449,7 +474,8 @@ impl Renderer {
         if let Some(accumulation) = self.accumulation.as_mut().filter(|_| accumulate) {
             let (ao_targets, projection) = self.ao.accumulation_targets(device, &inputs, &req.targets.ao, params);
             let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer };
-            accumulation.record(&mut rec, &self.ao, &ao_targets, params, req.frame.view_from_world, projection)?;
+            let surfaces = req.frame.moving.then(|| req.targets.moved());
+            accumulation.record(&mut rec, &self.ao, &ao_targets, params, (req.frame.view_from_world, projection), surfaces)?;
             if half_accumulation && raw_full_size {
                 self.ao.record_half_upsample(&mut rec, &inputs, &req.targets.ao, params, AoStage::Raw)?;
             }

@@ -24,6 +24,12 @@ pub struct GpuScene {
     /// The same for every pose of one loaded scene (`reposed`): an accumulation that checks what moved
     /// around each pixel (`temporal_reach`) keeps its history across them.
     pub(crate) lineage: u64,
+    /// The upload this one was posed again from (`reposed`), and its vertices' world positions, one per
+    /// vertex of `vertices` (`None` where the two poses' vertices do not match one to one).
+    pub(crate) predecessor: Option<u64>,
+    pub(crate) previous_positions: Option<wgpu::Buffer>,
+    /// This pose's vertices' world positions, for the pose after it.
+    positions: std::sync::Arc<Vec<[f32; 3]>>,
     pub(crate) vertices: wgpu::Buffer,
     pub(crate) indices: wgpu::Buffer,
     pub(crate) draws: Vec<DrawRange>,
@@ -170,6 +176,9 @@ impl GpuScene {
         Self {
             id,
             lineage: id,
+            predecessor: None,
+            previous_positions: None,
+            positions: geometry.positions,
             vertices: geometry.vertices,
             indices: geometry.indices,
             draws: geometry.draws,
@@ -190,6 +199,15 @@ impl GpuScene {
         Self {
             id: next_id(),
             lineage: self.lineage,
+            predecessor: Some(self.id),
+            previous_positions: (self.positions.len() == geometry.positions.len() && !self.positions.is_empty()).then(|| {
+                ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("scene_previous_positions"),
+                    contents: bytemuck::cast_slice(self.positions.as_slice()),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            }),
+            positions: geometry.positions,
             vertices: geometry.vertices,
             indices: geometry.indices,
             draws: geometry.draws,
@@ -206,6 +224,7 @@ impl GpuScene {
 
 /// A scene's geometry on the GPU: what changes when it is posed again.
 struct Geometry {
+    positions: std::sync::Arc<Vec<[f32; 3]>>,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     draws: Vec<DrawRange>,
@@ -226,6 +245,7 @@ impl Geometry {
             draws: blended.draws,
         });
         Self {
+            positions: std::sync::Arc::new(geometry.vertices.iter().map(|v| v.position).collect()),
             vertices: buffer("scene_vertices", bytemuck::cast_slice(&geometry.vertices), wgpu::BufferUsages::VERTEX),
             indices: buffer("scene_indices", bytemuck::cast_slice(&geometry.indices), wgpu::BufferUsages::INDEX),
             triangles: geometry.indices.len() / 3,

@@ -16,6 +16,8 @@ pub(crate) const MATERIAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32
 pub(crate) const EMISSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The normal-mapped normal the lit views shade with (only for scenes with normal maps).
 pub(crate) const SHADING_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// How far each pixel's surface moved since the last frame (`gpu::motion`): xyz, view space.
+pub(crate) const MOVED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The see-through layer: the radiance its surfaces add and the share they let through (only for scenes
 /// with see-through surfaces).
 pub(crate) const LAYER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -45,9 +47,10 @@ pub struct FrameTargets {
     pub albedo: wgpu::Texture,
     /// Metallic, roughness, baked occlusion and sqrt(F0), packed (`MATERIAL_FORMAT`).
     pub material: wgpu::Texture,
-    /// Emitted radiance, the shading normal and the see-through layer: made on first use, by a scene
-    /// with emissive, normal-mapped or see-through materials (`emission`, `shading_normal`, `layer`).
-    extras: [std::sync::OnceLock<wgpu::Texture>; 3],
+    /// Emitted radiance, the shading normal, the see-through layer and the surfaces' motion: made on first
+    /// use, by a scene with emissive, normal-mapped or see-through materials or one that moves
+    /// (`emission`, `shading_normal`, `layer`, `moved`).
+    extras: [std::sync::OnceLock<wgpu::Texture>; 4],
     device: wgpu::Device,
     pub ao: AoTargets,
     pub display: wgpu::Texture,
@@ -83,6 +86,11 @@ impl FrameTargets {
     /// The see-through layer (`gpu::layer`; made on first use).
     pub fn layer(&self) -> &wgpu::Texture {
         self.extra(2, "layer", LAYER_FORMAT)
+    }
+
+    /// How far each pixel's surface moved since the last frame (`gpu::motion`; made on first use).
+    pub fn moved(&self) -> &wgpu::Texture {
+        self.extra(3, "gbuffer_moved", MOVED_FORMAT)
     }
 
     fn extra(&self, k: usize, label: &str, format: wgpu::TextureFormat) -> &wgpu::Texture {
