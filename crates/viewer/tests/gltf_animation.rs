@@ -10,6 +10,9 @@
 
 use ao_viewer::files::scratch::Scratch;
 
+mod support;
+use support::{f32_bytes, gltf_file};
+
 /// A 2 x 2 quad (node 2, under node 1 at y = 1) whose translation runs from x = 2 at 0.5 s to x = 4 at
 /// 1.5 s and whose scale is 2 from 0.5 s; a one-target morph on it (the target lifts every corner by 1)
 /// whose weight is 0.25 at 0.5 s and 1 at 1.5 s; and a camera (node 3, also under node 1) moved from z = 5 to
@@ -147,35 +150,6 @@ fn an_animation_poses_the_scene_at_any_time() {
     assert!(err.contains("no animation 'walk'") && err.contains("0 'move'"), "{err}");
     assert!(scene.pose("move", f64::NAN).is_err());
     assert_eq!(world_corners(&scene), loaded);
-}
-
-/// A glTF file of one buffer built from its accessors' data: each (bytes, accessor JSON without its
-/// bufferView) becomes one view and one accessor, in order.
-fn gltf_file(dir: &std::path::Path, name: &str, body: &str, data: &[(Vec<u8>, &str)]) -> std::path::PathBuf {
-    let mut bin = Vec::new();
-    let (mut views, mut accessors) = (Vec::new(), Vec::new());
-    for (i, (bytes, accessor)) in data.iter().enumerate() {
-        while bin.len() % 4 != 0 {
-            bin.push(0);
-        }
-        views.push(format!(r#"{{"buffer": 0, "byteOffset": {}, "byteLength": {}}}"#, bin.len(), bytes.len()));
-        accessors.push(format!(r#"{{"bufferView": {i}, {accessor}}}"#));
-        bin.extend_from_slice(bytes);
-    }
-    std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
-    let json = format!(
-        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, {body}, "buffers": [{{"uri": "{name}.bin", "byteLength": {}}}], "bufferViews": [{}], "accessors": [{}]}}"#,
-        bin.len(),
-        views.join(", "),
-        accessors.join(", ")
-    );
-    let path = dir.join(format!("{name}.gltf"));
-    std::fs::write(&path, json).unwrap();
-    path
-}
-
-fn f32_bytes(v: &[f32]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
 /// A quad's corner (1, 0, 0) on a node turned from 0 to 120 degrees about y over one second: a

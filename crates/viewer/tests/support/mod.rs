@@ -86,3 +86,32 @@ pub fn traced(v: &mut ao_viewer::window::viewer::Viewer) {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
 }
+
+/// A glTF file of one buffer built from its accessors' data: each (bytes, accessor JSON without its
+/// bufferView) becomes one view and one accessor, in order.
+pub fn gltf_file(dir: &std::path::Path, name: &str, body: &str, data: &[(Vec<u8>, &str)]) -> std::path::PathBuf {
+    let mut bin = Vec::new();
+    let (mut views, mut accessors) = (Vec::new(), Vec::new());
+    for (i, (bytes, accessor)) in data.iter().enumerate() {
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        views.push(format!(r#"{{"buffer": 0, "byteOffset": {}, "byteLength": {}}}"#, bin.len(), bytes.len()));
+        accessors.push(format!(r#"{{"bufferView": {i}, {accessor}}}"#));
+        bin.extend_from_slice(bytes);
+    }
+    std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, {body}, "buffers": [{{"uri": "{name}.bin", "byteLength": {}}}], "bufferViews": [{}], "accessors": [{}]}}"#,
+        bin.len(),
+        views.join(", "),
+        accessors.join(", ")
+    );
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, json).unwrap();
+    path
+}
+
+pub fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
