@@ -95,8 +95,20 @@ fn cpu_frames(frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoP
     out
 }
 
-/// The same on the GPU: per frame the accumulated AO and the history lengths.
+/// The same on the GPU: per frame the accumulated AO, the history lengths and the filtered AO.
 fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
+    gpu_frames_moving(ctx, frames, None, p, params)
+}
+
+/// `gpu_frames` with, where given, each frame's surfaces' motion (`moved`, per G-buffer pixel) handed to
+/// the pass as `Moves::surfaces`.
+fn gpu_frames_moving(
+    ctx: &GpuContext,
+    frames: &[(GBuffer, Option<Motion>)],
+    moved: Option<&[Vec<[f32; 3]>]>,
+    p: &Projection,
+    params: &AoParams,
+) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
     let passes = AoPasses::new(&ctx.device).unwrap();
     let temporal = TemporalPass::new(&ctx.device).unwrap();
     let targets = AoTargets::new(&ctx.device, W, H);
@@ -105,12 +117,32 @@ fn gpu_frames(ctx: &GpuContext, frames: &[(GBuffer, Option<Motion>)], p: &Projec
     let mut out = Vec::new();
     for (k, (gbuffer, motion)) in frames.iter().enumerate() {
         let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
+        let surfaces = moved.map(|m| {
+            let texels: Vec<f32> = m[k].iter().flat_map(|v| [v[0], v[1], v[2], 0.0]).collect();
+            wgpu::util::DeviceExt::create_texture_with_data(
+                &ctx.device,
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("moved"),
+                    size: wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                bytemuck::cast_slice(&texels),
+            )
+        });
         passes.set_frame(k as u32);
         passes.set_accumulating(true);
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
         passes.record_estimate(&mut rec, &uploaded.inputs(*p), &targets, params).unwrap();
-        temporal.record(&mut rec, &passes, &targets, &mut history, params, motion.as_ref()).unwrap();
+        let moves = ao_core::gpu::Moves { camera: motion.as_ref(), surfaces: surfaces.as_ref() };
+        temporal.record_moving(&mut rec, &passes, &targets, &mut history, params, moves).unwrap();
         ctx.queue.submit([encoder.finish()]);
         let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
         let count: Vec<f32> = read_texture_f32(&ctx.device, &ctx.queue, history.texture()).unwrap().into_iter().map(|v| unpack_history(v).1).collect();
@@ -352,55 +384,13 @@ fn moving_surfaces_accumulate_on_the_gpu_as_on_the_cpu() {
     let without = cpu_frames(&frames, &p, &params);
     let kept = |a: &Accumulated| a.count.iter().filter(|c| **c > 1.5).count();
     assert!(kept(&cpu_out[4]) > kept(&without[4]) + 100, "with the motion {} kept, without {}", kept(&cpu_out[4]), kept(&without[4]));
-    let gpu_out = gpu_frames_moving(&ctx, &frames, &moved, &p, &params);
-    for (k, (c, (g, count))) in cpu_out.iter().zip(&gpu_out).enumerate() {
+    let gpu_out = gpu_frames_moving(&ctx, &frames, Some(&moved), &p, &params);
+    for (k, (c, (g, count, _))) in cpu_out.iter().zip(&gpu_out).enumerate() {
         let worst = c.values.iter().zip(g).map(|(a, b)| (a - f64::from(*b)).abs()).fold(0.0, f64::max);
         assert!(worst < 2e-3, "frame {k}: the GPU differs by {worst}");
         let differ = c.count.iter().zip(count).filter(|(a, b)| (**a - **b).abs() > 1e-3).count();
         assert_eq!(differ, 0, "frame {k}: history lengths differ at {differ} pixels");
     }
-}
-
-/// `gpu_frames` with each frame's surfaces' motion (`moved`, per G-buffer pixel) given to the pass.
-fn gpu_frames_moving(ctx: &GpuContext, frames: &Frames, moved: &[Vec<[f32; 3]>], p: &Projection, params: &AoParams) -> Vec<(Vec<f32>, Vec<f32>)> {
-    let passes = AoPasses::new(&ctx.device).unwrap();
-    let temporal = TemporalPass::new(&ctx.device).unwrap();
-    let targets = AoTargets::new(&ctx.device, W, H);
-    let mut history = History::new(&ctx.device, W, H);
-    let mut timer = GpuTimer::new(&ctx.device, &ctx.queue, false, 0);
-    let mut out = Vec::new();
-    for (k, (gbuffer, motion)) in frames.iter().enumerate() {
-        let uploaded = GpuGBuffer::upload(&ctx.device, &ctx.queue, gbuffer);
-        let texels: Vec<f32> = moved[k].iter().flat_map(|m| [m[0], m[1], m[2], 0.0]).collect();
-        let texture = wgpu::util::DeviceExt::create_texture_with_data(
-            &ctx.device,
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("moved"),
-                size: wgpu::Extent3d { width: gbuffer.width, height: gbuffer.height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            bytemuck::cast_slice(&texels),
-        );
-        passes.set_frame(k as u32);
-        passes.set_accumulating(true);
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        let mut rec = Recorder { device: &ctx.device, queue: &ctx.queue, encoder: &mut encoder, timer: &mut timer };
-        passes.record_estimate(&mut rec, &uploaded.inputs(*p), &targets, params).unwrap();
-        let moves = ao_core::gpu::Moves { camera: motion.as_ref(), surfaces: Some(&texture) };
-        temporal.record_moving(&mut rec, &passes, &targets, &mut history, params, moves).unwrap();
-        ctx.queue.submit([encoder.finish()]);
-        let raw = read_texture_f32(&ctx.device, &ctx.queue, targets.raw()).unwrap();
-        let count: Vec<f32> = read_texture_f32(&ctx.device, &ctx.queue, history.texture()).unwrap().into_iter().map(|v| unpack_history(v).1).collect();
-        out.push((raw, count));
-    }
-    out
 }
 
 #[test]

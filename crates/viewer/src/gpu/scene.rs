@@ -28,7 +28,7 @@ pub struct GpuScene {
     /// vertex of `vertices` (`None` where the two poses' vertices do not match one to one).
     pub(crate) predecessor: Option<u64>,
     pub(crate) previous_positions: Option<wgpu::Buffer>,
-    /// This pose's vertices' world positions, for the pose after it.
+    /// This pose's vertices' world positions, for the pose after it (empty for a scene without animations).
     positions: std::sync::Arc<Vec<[f32; 3]>>,
     pub(crate) vertices: wgpu::Buffer,
     pub(crate) indices: wgpu::Buffer,
@@ -245,7 +245,8 @@ impl Geometry {
             draws: blended.draws,
         });
         Self {
-            positions: std::sync::Arc::new(geometry.vertices.iter().map(|v| v.position).collect()),
+            // Kept only for a scene that can be posed again (the motion pass reads the pose before).
+            positions: std::sync::Arc::new(if scene.animation.is_some() { geometry.vertices.iter().map(|v| v.position).collect() } else { Vec::new() }),
             vertices: buffer("scene_vertices", bytemuck::cast_slice(&geometry.vertices), wgpu::BufferUsages::VERTEX),
             indices: buffer("scene_indices", bytemuck::cast_slice(&geometry.indices), wgpu::BufferUsages::INDEX),
             triangles: geometry.indices.len() / 3,

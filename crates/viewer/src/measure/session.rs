@@ -64,12 +64,10 @@ pub fn load_scene(name: &str) -> Result<Scene> {
 /// Poses `scene` at `time` seconds of `animation` (a name or an index; the first where only a time is
 /// given, its start where only an animation is); nothing asked, nothing done.
 pub fn pose_scene(scene: &mut Scene, animation: Option<&str>, time: Option<f64>) -> Result<()> {
-    if animation.is_none() && time.is_none() {
-        return Ok(());
+    match scene.pose_asked(animation, time)? {
+        Some((index, t)) => scene.pose_index(index, t),
+        None => Ok(()),
     }
-    let which = animation.unwrap_or("0");
-    let start = scene.animation.as_ref().and_then(|a| a.rig.find(which).ok().and_then(|i| a.animations.get(i))).map_or(0.0, |a| a.start);
-    scene.pose(which, time.unwrap_or(start))
 }
 
 /// The parameters for a scene: defaults, the scene's radius unless a preset or `--set` gives one, then the

@@ -132,11 +132,6 @@ impl Tracks {
     }
 }
 
-/// The first animation's channels (what a file is drawn at and what its camera paths follow).
-pub fn read_tracks(doc: &gltf::Document, views: &Views) -> Tracks {
-    read_animation(doc, views, 0).0
-}
-
 /// Animation `index`'s channels by node, read through the decoded buffer views (meshopt-compressed and
 /// quantized ones included), and one note per channel left out: one that cannot be read, whose key times
 /// are not finite or do not increase, whose values are not finite or do not match its times in number.

@@ -21,7 +21,7 @@ use super::{gltf_mesh, gltf_nodes};
 use ao_truth::Wrap;
 
 use super::gltf_rig::{Rig, RigPrimitive};
-use crate::model::scene::{Animated, Instance, Material, NamedCamera, Posable, Sampler, Scene, TextureImage};
+use crate::model::scene::{Animated, Material, NamedCamera, Posable, Sampler, Scene, TextureImage};
 
 /// Extensions a file may require that change only how a surface is shaded: drawn with the core
 /// metallic-roughness material (base colour factor and texture) and noted in `skipped`.
@@ -257,8 +257,7 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
             }
         }
     }
-    let tracks = crate::model::gltf_anim::read_tracks(doc, &views);
-    let camera_paths = crate::model::gltf_anim::camera_paths(doc, &tracks);
+    let camera_paths = rig.first_tracks().map_or_else(Vec::new, |tracks| crate::model::gltf_anim::camera_paths(doc, tracks));
     let animation = (doc.animations().count() > 0).then(|| {
         let what = match rig.first_animation() {
             Some(name) => format!("animations (drawn as '{name}' starts unless posed: --animation, --time)"),
@@ -269,9 +268,9 @@ fn from_document(doc: &gltf::Document, buffers: &[gltf::buffer::Data], base: &Pa
         Animated { animations: rig.animations(), rig, posed: None }
     });
     let skipped = skipped.into_iter().map(|(what, n)| format!("{n} {what}")).collect();
-    let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| materials.get(m.material)).is_some_and(|m| m.blend);
-    let (blended, instances) = instances.into_iter().partition(see_through);
-    Ok(Scene { name, meshes, instances, blended, materials, textures, cameras, camera_paths, skipped, animation })
+    let mut scene = Scene { name, materials, textures, cameras, camera_paths, skipped, animation, ..Default::default() };
+    scene.place(meshes, instances);
+    Ok(scene)
 }
 
 /// The file's materials as the renderer draws them. A metallic-roughness or occlusion texture that reads

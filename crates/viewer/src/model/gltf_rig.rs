@@ -101,9 +101,14 @@ impl Rig {
         gltf_nodes::compose(&self.parent, &local)
     }
 
+    /// The first animation's tracks (what its camera paths follow), where it has a readable channel.
+    pub fn first_tracks(&self) -> Option<&Tracks> {
+        self.animations.first().filter(|a| !a.is_empty())
+    }
+
     /// The first animation's name, for the load note.
     pub fn first_animation(&self) -> Option<&str> {
-        self.animations.first().filter(|a| !a.is_empty()).map(|a| a.name.as_str())
+        self.first_tracks().map(|a| a.name.as_str())
     }
 
     /// The default scene's meshes and instances in `pose` (`world`: its node transforms). A glTF mesh at

@@ -300,6 +300,18 @@ impl Scene {
         self.pose_index(index, t)
     }
 
+    /// Where `animation` (a name or an index; the first where only a time is given) and `time` (seconds;
+    /// the animation's start where only an animation is given) pose the scene; `None` when neither is
+    /// given. Refused for a scene without animations and for an animation it does not have.
+    pub fn pose_asked(&self, animation: Option<&str>, time: Option<f64>) -> anyhow::Result<Option<(usize, f64)>> {
+        if animation.is_none() && time.is_none() {
+            return Ok(None);
+        }
+        let Some(animated) = &self.animation else { anyhow::bail!("{}: the scene has no animations", self.name) };
+        let index = animated.rig.find(animation.unwrap_or("0"))?;
+        Ok(Some((index, time.unwrap_or_else(|| animated.animations.get(index).map_or(0.0, |a| a.start)))))
+    }
+
     /// `pose` by the animation's index.
     pub fn pose_index(&mut self, index: usize, t: f64) -> anyhow::Result<()> {
         let Some(animated) = &mut self.animation else { anyhow::bail!("{}: the scene has no animations", self.name) };
@@ -308,10 +320,15 @@ impl Scene {
         }
         let (meshes, instances) = animated.rig.place_at(index, t)?;
         animated.posed = Some((index, t));
-        let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| self.materials.get(m.material)).is_some_and(|m| m.blend);
-        let (blended, instances) = instances.into_iter().partition(see_through);
-        (self.meshes, self.instances, self.blended) = (meshes, instances, blended);
+        self.place(meshes, instances);
         Ok(())
+    }
+
+    /// Takes `meshes` and their `instances`, the see-through ones (`Material::blend`) apart in `blended`.
+    pub fn place(&mut self, meshes: Vec<Mesh>, instances: Vec<Instance>) {
+        let see_through = |i: &Instance| meshes.get(i.mesh).and_then(|m| self.materials.get(m.material)).is_some_and(|m| m.blend);
+        (self.blended, self.instances) = instances.into_iter().partition(see_through);
+        self.meshes = meshes;
     }
 
     /// The animation and time the scene is posed at, the animation by its name where that names it alone

@@ -349,14 +349,10 @@ impl Viewer {
         if recipe.scene != self.loaded.source {
             self.open_scene(&recipe.scene).with_context(|| format!("{}: its scene", path.display()))?;
         }
-        if self.loaded.scene.animation.is_none() && (recipe.animation.is_some() || recipe.time.is_some()) {
-            anyhow::bail!("{}: it poses an animation, and {} has none", path.display(), self.loaded.source);
-        }
+        let asked = self.loaded.scene.pose_asked(recipe.animation.as_deref(), recipe.time).with_context(|| format!("{}: its animation", path.display()))?;
         if let Some(animated) = &self.loaded.scene.animation {
             // The recipe's pose, or the start of the first animation where it names none.
-            let which = recipe.animation.as_deref().unwrap_or("0");
-            let index = animated.rig.find(which).with_context(|| format!("{}: its animation", path.display()))?;
-            let t = recipe.time.unwrap_or_else(|| animated.animations.get(index).map_or(0.0, |a| a.start));
+            let (index, t) = asked.unwrap_or((0, animated.animations.first().map_or(0.0, |a| a.start)));
             self.pose(index, t).with_context(|| format!("{}: its animation", path.display()))?;
         }
         match &recipe.environment {
